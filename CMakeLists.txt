@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(swell VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SWELL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SWELL_BUILD_TESTS "Build the test suite" ON)
+option(SWELL_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+if(SWELL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# OpenCL 1.2 API through the Khronos C++ bindings; the kernels are OpenCL C 1.2.
+set(OpenCL_CL_VERSION 120)
+find_package(OpenCL REQUIRED)
+find_package(OpenCLHeaders REQUIRED)
+find_package(OpenCLHeadersCpp REQUIRED)
+# OpenImageIO through pkg-config: Debian 12's CMake config of OIIO 2.4 names include folders of
+# optional packages (OpenCV, PyImath) that are not installed with it, which fails configuration.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(tinyobjloader CONFIG REQUIRED)
+find_package(glm CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+include(cmake/Embed.cmake)
+
+# Kernel sources (and the shared header) become strings inside the binary.
+file(GLOB_RECURSE SWELL_KERNEL_FILES CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR}/kernels
+     ${CMAKE_SOURCE_DIR}/kernels/*.cl ${CMAKE_SOURCE_DIR}/kernels/*.h)
+swell_embed(SWELL_EMBEDDED_KERNELS ${CMAKE_SOURCE_DIR}/kernels embedded_kernel_files
+            "${SWELL_KERNEL_FILES}")
+
+file(GLOB_RECURSE SWELL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
+list(FILTER SWELL_CORE_SOURCES EXCLUDE REGEX ".*/host/main\\.cpp$")
+
+add_library(swell_core STATIC ${SWELL_CORE_SOURCES} ${SWELL_EMBEDDED_KERNELS})
+target_include_directories(swell_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
+target_compile_definitions(swell_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
+                           CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS
+                           GLM_FORCE_XYZW_ONLY)
+target_compile_options(swell_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+target_link_libraries(swell_core PUBLIC OpenCL::OpenCL OpenCL::HeadersCpp PkgConfig::OIIO
+                      tinyobjloader::tinyobjloader glm::glm nlohmann_json::nlohmann_json
+                      Threads::Threads)
+
+add_executable(swell host/main.cpp)
+target_link_libraries(swell PRIVATE swell_core CLI11::CLI11)
+target_compile_options(swell PRIVATE -Wall -Wextra)
+set_target_properties(swell PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(SWELL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

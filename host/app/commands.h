@@ -1,0 +1,33 @@
+// The subcommands of build/swell. main.cpp parses the command line into these option structs.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/settings.h"
+#include "scene/scene.h"
+
+namespace swell {
+
+struct RenderOptions {
+  std::string scene;
+  std::string device;
+  SettingsOverrides settings;  // from the command line; override the scene file's
+  std::optional<Integrator> integrator;
+  std::optional<size_t> local_size;
+  std::optional<glm::vec3> camera_pos, look_at, up;
+  std::optional<float> fov;
+  std::vector<std::string> outputs;
+  std::string stats_json;
+  double time_limit_s = 0.0;
+  bool quiet = false;
+};
+
+// `swell devices`: prints every platform and device.
+int run_devices();
+
+// `swell render SCENE ...`. Returns the process exit code.
+int run_render(const RenderOptions& options);
+
+}  // namespace swell

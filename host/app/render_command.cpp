@@ -1,0 +1,148 @@
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "app/commands.h"
+#include "app/signals.h"
+#include "bvh/bvh_builder.h"
+#include "cl/device.h"
+#include "core/error.h"
+#include "image/image_io.h"
+#include "render/renderer.h"
+#include "scene/scene_file.h"
+
+namespace swell {
+namespace {
+
+// Progress on stderr: rewritten in place on a terminal, a line every few seconds otherwise.
+class ProgressPrinter {
+ public:
+  ProgressPrinter(uint64_t pixels, bool quiet)
+      : pixels_(pixels), quiet_(quiet), tty_(::isatty(STDERR_FILENO) != 0) {}
+
+  void operator()(uint64_t done, uint64_t total, double elapsed) {
+    if (quiet_) return;
+    bool last = done == total;
+    if (!last && elapsed - last_print_ < (tty_ ? 0.25 : 5.0)) return;
+    last_print_ = elapsed;
+    double fraction = static_cast<double>(done) / static_cast<double>(total);
+    double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+    std::fprintf(stderr, "%srendering: %5.1f%% (%.1f of %llu spp), %.1f s elapsed, ETA %.1f s%s",
+                 tty_ ? "\r" : "", 100.0 * fraction, static_cast<double>(done) / pixels_,
+                 static_cast<unsigned long long>(total / pixels_), elapsed, eta,
+                 tty_ && !last ? "" : "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  uint64_t pixels_;
+  bool quiet_;
+  bool tty_;
+  double last_print_ = -1e9;
+};
+
+std::string default_output_stem(const std::string& scene) {
+  return (std::filesystem::path("out") / std::filesystem::path(scene).stem()).string();
+}
+
+}  // namespace
+
+int run_devices() {
+  std::fputs(format_device_table(list_devices()).c_str(), stdout);
+  return 0;
+}
+
+int run_render(const RenderOptions& options) {
+  // Everything that can be wrong with the request is checked before the device is touched.
+  SceneFile scene_file = read_scene_file(options.scene);
+  RenderSettings settings;
+  scene_file.settings.apply_to(settings);
+  options.settings.apply_to(settings);
+  if (options.integrator) settings.integrator = *options.integrator;
+  if (options.local_size) settings.local_size = *options.local_size;
+  validate(settings);
+
+  std::vector<std::string> outputs = options.outputs;
+  if (outputs.empty()) {
+    std::filesystem::create_directories("out");
+    std::string stem = default_output_stem(options.scene);
+    outputs = {stem + ".png", stem + ".exr"};
+  }
+  for (const std::string& o : outputs) check_output_path(o);
+  if (!options.stats_json.empty()) {
+    std::filesystem::path p(options.stats_json);
+    std::filesystem::path folder = p.parent_path().empty() ? "." : p.parent_path();
+    if (!std::filesystem::is_directory(folder) || ::access(folder.c_str(), W_OK) != 0) {
+      throw Error("--stats-json " + options.stats_json + ": folder '" + folder.string() +
+                  "' does not exist or is not writable");
+    }
+  }
+
+  Warnings warnings;
+  Scene scene = load_scene(scene_file, warnings);
+  print_warnings(warnings);
+  if (scene.emissive_triangle_count() == 0) {
+    print_warning(options.scene + ": the scene has no emitters (no material with Ke > 0); the image will be black");
+  }
+  Camera camera = scene_file.camera ? *scene_file.camera : default_camera(scene.bounds());
+  if (options.camera_pos) camera.position = *options.camera_pos;
+  if (options.look_at) camera.look_at = *options.look_at;
+  if (options.up) camera.up = *options.up;
+  if (options.fov) camera.fov_degrees = *options.fov;
+  if (!(camera.fov_degrees > 0.0f && camera.fov_degrees < 180.0f)) {
+    throw Error("--fov " + std::to_string(camera.fov_degrees) + ": must be between 0 and 180");
+  }
+  if (glm::length(camera.look_at - camera.position) == 0.0f ||
+      glm::length(glm::cross(camera.look_at - camera.position, camera.up)) == 0.0f) {
+    throw Error("--camera-pos/--look-at/--up: the view direction must be non-zero and not parallel to up");
+  }
+
+  DeviceInfo info = select_device(options.device);
+  DeviceContext device(info);
+  Bvh bvh = build_bvh(scene.triangles);
+  if (!options.quiet) {
+    std::fprintf(stderr,
+                 "scene: %zu triangles, %zu materials, %zu emissive triangles; BVH: %zu nodes, "
+                 "%zu blocks (%.0f%% full), depth %d, built in %.1f ms\n",
+                 scene.triangles.size(), scene.materials.size(), scene.emissive_triangle_count(),
+                 bvh.stats.nodes, bvh.stats.blocks, 100.0 * bvh.stats.lane_fill, bvh.stats.depth,
+                 bvh.stats.build_seconds * 1e3);
+    std::fprintf(stderr, "device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
+  }
+  Renderer renderer(device, scene, bvh);
+
+  install_stop_signal_handlers();
+  ProgressPrinter progress(static_cast<uint64_t>(settings.width) * settings.height, options.quiet);
+  RenderControl control;
+  control.on_progress = [&](uint64_t done, uint64_t total, double elapsed) {
+    progress(done, total, elapsed);
+  };
+  control.stop_requested = [] { return stop_signal() != 0; };
+  control.time_limit_s = options.time_limit_s;
+  RenderResult result = renderer.render(settings, camera, control);
+
+  Image image{settings.width, settings.height, 3, result.film.mean_rgb()};
+  for (const std::string& o : outputs) {
+    write_image(o, image);
+    if (!options.quiet) std::fprintf(stderr, "wrote %s\n", o.c_str());
+  }
+  std::fputs(format_stats_table(result.stats).c_str(), stdout);
+  if (!options.stats_json.empty()) {
+    std::ofstream out(options.stats_json);
+    out << stats_to_json(result.stats).dump(2) << "\n";
+    if (!out) throw Error("--stats-json " + options.stats_json + ": writing failed");
+  }
+  if (!result.complete) {
+    double spp_done = static_cast<double>(result.stats.samples) /
+                      (static_cast<double>(settings.width) * settings.height);
+    std::fprintf(stderr, "stopped after %.2f of %d samples per pixel (%llu samples)\n", spp_done,
+                 settings.spp, static_cast<unsigned long long>(result.stats.samples));
+    if (int sig = stop_signal()) return 128 + sig;
+  }
+  return 0;
+}
+
+}  // namespace swell

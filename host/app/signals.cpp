@@ -1,0 +1,29 @@
+#include "app/signals.h"
+
+#include <csignal>
+
+namespace swell {
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void handle_stop_signal(int sig) {
+  if (g_stop_signal != 0) {
+    // Second signal: give up on the graceful stop.
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  g_stop_signal = sig;
+}
+
+}  // namespace
+
+void install_stop_signal_handlers() {
+  std::signal(SIGINT, handle_stop_signal);
+  std::signal(SIGTERM, handle_stop_signal);
+}
+
+int stop_signal() { return g_stop_signal; }
+
+}  // namespace swell

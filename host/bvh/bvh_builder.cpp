@@ -1,0 +1,381 @@
+#include "bvh/bvh_builder.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <future>
+#include <limits>
+
+#include "core/error.h"
+
+namespace swell {
+namespace {
+
+struct Box {
+  float lo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
+                 std::numeric_limits<float>::infinity()};
+  float hi[3] = {-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                 -std::numeric_limits<float>::infinity()};
+  void grow(const Box& b) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], b.lo[a]);
+      hi[a] = std::max(hi[a], b.hi[a]);
+    }
+  }
+  void grow(const float p[3]) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], p[a]);
+      hi[a] = std::max(hi[a], p[a]);
+    }
+  }
+  float area() const {
+    float dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
+    if (dx < 0.0f) return 0.0f;
+    return 2.0f * (dx * dy + dy * dz + dz * dx);
+  }
+};
+
+struct BinaryNode {
+  Box box;
+  int left = -1;  // leaf when < 0
+  int right = -1;
+  uint32_t first = 0;  // leaf: range of `order`
+  uint32_t count = 0;
+};
+
+int blocks_for(uint32_t n) { return static_cast<int>((n + SWELL_BLOCK_SIZE - 1) / SWELL_BLOCK_SIZE); }
+
+class BinaryBuilder {
+ public:
+  BinaryBuilder(const std::vector<Triangle>& triangles, const BvhBuildOptions& options)
+      : options_(options),
+        boxes_(triangles.size()),
+        centroids_(triangles.size()),
+        order_(triangles.size()),
+        nodes_(std::max<size_t>(1, 2 * triangles.size())) {
+    for (size_t i = 0; i < triangles.size(); ++i) {
+      Box b;
+      for (const glm::vec3& v : triangles[i].v) {
+        float p[3] = {v.x, v.y, v.z};
+        b.grow(p);
+      }
+      boxes_[i] = b;
+      for (int a = 0; a < 3; ++a) centroids_[i][a] = 0.5f * (b.lo[a] + b.hi[a]);
+      order_[i] = static_cast<uint32_t>(i);
+    }
+  }
+
+  int build() {
+    int root = allocate();
+    build_node(root, 0, static_cast<uint32_t>(order_.size()), 0);
+    return root;
+  }
+
+  const std::vector<BinaryNode>& nodes() const { return nodes_; }
+  const std::vector<uint32_t>& order() const { return order_; }
+
+ private:
+  int allocate() { return static_cast<int>(next_node_.fetch_add(1)); }
+
+  void make_leaf(BinaryNode& node, uint32_t first, uint32_t count) {
+    node.left = node.right = -1;
+    node.first = first;
+    node.count = count;
+  }
+
+  // Splits [first, first + count) at its middle along the widest centroid axis.
+  uint32_t median_split(uint32_t first, uint32_t count, const Box& centroid_box) {
+    int axis = widest_axis(centroid_box);
+    uint32_t mid = first + count / 2;
+    std::nth_element(order_.begin() + first, order_.begin() + mid, order_.begin() + first + count,
+                     [&](uint32_t a, uint32_t b) { return centroids_[a][axis] < centroids_[b][axis]; });
+    return mid;
+  }
+
+  static int widest_axis(const Box& b) {
+    float dx = b.hi[0] - b.lo[0], dy = b.hi[1] - b.lo[1], dz = b.hi[2] - b.lo[2];
+    return dx >= dy ? (dx >= dz ? 0 : 2) : (dy >= dz ? 1 : 2);
+  }
+
+  void build_node(int index, uint32_t first, uint32_t count, int depth) {
+    Box box, centroid_box;
+    for (uint32_t i = first; i < first + count; ++i) {
+      box.grow(boxes_[order_[i]]);
+      centroid_box.grow(centroids_[order_[i]].data());
+    }
+    nodes_[index].box = box;
+    if (count <= SWELL_BLOCK_SIZE) {
+      make_leaf(nodes_[index], first, count);
+      return;
+    }
+    uint32_t mid;
+    if (depth >= options_.median_split_depth) {
+      mid = median_split(first, count, centroid_box);
+    } else {
+      mid = sah_split(first, count, box, centroid_box);
+      if (mid == first) {  // a leaf is cheapest
+        make_leaf(nodes_[index], first, count);
+        return;
+      }
+    }
+    int left = allocate();
+    int right = allocate();
+    nodes_[index].left = left;
+    nodes_[index].right = right;
+    uint32_t left_count = mid - first;
+    if (options_.parallel_threshold > 0 && count > options_.parallel_threshold) {
+      auto task = std::async(std::launch::async,
+                             [&] { build_node(left, first, left_count, depth + 1); });
+      build_node(right, mid, count - left_count, depth + 1);
+      task.get();
+    } else {
+      build_node(left, first, left_count, depth + 1);
+      build_node(right, mid, count - left_count, depth + 1);
+    }
+  }
+
+  // Binned SAH. Returns the partition point, or `first` (an empty left side) when a leaf is
+  // cheaper than any split (only for leaves that fit max_leaf_blocks).
+  uint32_t sah_split(uint32_t first, uint32_t count, const Box& box, const Box& centroid_box) {
+    constexpr int kMaxBins = 64;
+    const int bins = std::clamp(options_.bins, 2, kMaxBins);
+    struct Bin {
+      Box box;
+      uint32_t count = 0;
+    };
+    std::array<std::array<Bin, kMaxBins>, 3> bin{};
+    float scale[3];
+    for (int a = 0; a < 3; ++a) {
+      float extent = centroid_box.hi[a] - centroid_box.lo[a];
+      scale[a] = extent > 0.0f ? static_cast<float>(bins) * (1.0f - 1e-6f) / extent : 0.0f;
+    }
+    auto bin_of = [&](uint32_t prim, int a) {
+      int b = static_cast<int>((centroids_[prim][a] - centroid_box.lo[a]) * scale[a]);
+      return std::clamp(b, 0, bins - 1);
+    };
+    for (uint32_t i = first; i < first + count; ++i) {
+      uint32_t p = order_[i];
+      for (int a = 0; a < 3; ++a) {
+        Bin& b = bin[a][bin_of(p, a)];
+        b.box.grow(boxes_[p]);
+        ++b.count;
+      }
+    }
+    float best_cost = std::numeric_limits<float>::infinity();
+    int best_axis = -1, best_split = 0;
+    for (int a = 0; a < 3; ++a) {
+      if (scale[a] == 0.0f) continue;
+      // Areas and counts of everything right of each plane.
+      std::array<float, kMaxBins> right_area{};
+      std::array<uint32_t, kMaxBins> right_count{};
+      Box acc;
+      uint32_t n = 0;
+      for (int b = bins - 1; b > 0; --b) {
+        acc.grow(bin[a][b].box);
+        n += bin[a][b].count;
+        right_area[b] = acc.area();
+        right_count[b] = n;
+      }
+      acc = Box{};
+      n = 0;
+      for (int b = 0; b < bins - 1; ++b) {
+        acc.grow(bin[a][b].box);
+        n += bin[a][b].count;
+        if (n == 0 || right_count[b + 1] == 0) continue;
+        float cost = acc.area() * static_cast<float>(blocks_for(n)) +
+                     right_area[b + 1] * static_cast<float>(blocks_for(right_count[b + 1]));
+        if (cost < best_cost) {
+          best_cost = cost;
+          best_axis = a;
+          best_split = b + 1;
+        }
+      }
+    }
+    float parent_area = box.area();
+    int leaf_blocks = blocks_for(count);
+    float leaf_cost = static_cast<float>(leaf_blocks) * options_.block_cost;
+    if (best_axis < 0) {
+      // All centroids coincide: no plane separates them. Keep a leaf if it fits, else split the
+      // range in two arbitrarily so the tree stays valid.
+      if (leaf_blocks <= options_.max_leaf_blocks) return first;
+      return first + count / 2;
+    }
+    float split_cost = options_.node_cost +
+                       (parent_area > 0.0f ? best_cost / parent_area : 0.0f) * options_.block_cost;
+    if (leaf_blocks <= options_.max_leaf_blocks && leaf_cost <= split_cost) return first;
+    auto middle = std::partition(order_.begin() + first, order_.begin() + first + count,
+                                 [&](uint32_t p) { return bin_of(p, best_axis) < best_split; });
+    return static_cast<uint32_t>(middle - order_.begin());
+  }
+
+  const BvhBuildOptions& options_;
+  std::vector<Box> boxes_;
+  std::vector<std::array<float, 3>> centroids_;
+  std::vector<uint32_t> order_;
+  std::vector<BinaryNode> nodes_;
+  std::atomic<uint32_t> next_node_{0};
+};
+
+// Turns the binary tree into the wide, flat device layout.
+class WideFlattener {
+ public:
+  WideFlattener(const std::vector<BinaryNode>& nodes, const std::vector<uint32_t>& order,
+                const std::vector<Triangle>& triangles, Bvh& out)
+      : binary_(nodes), order_(order), triangles_(triangles), out_(out) {}
+
+  void flatten(int root) {
+    root_area_ = binary_[root].box.area();
+    out_.nodes.push_back(BvhNode{});
+    if (binary_[root].left < 0) {
+      // A single leaf: a root with one leaf child.
+      fill_node(0, {root}, 1);
+    } else {
+      fill_node(0, collect_children(root), 1);
+    }
+  }
+
+  int max_depth() const { return max_depth_; }
+  double sah_cost() const { return sah_cost_; }
+
+ private:
+  std::vector<int> collect_children(int binary_index) {
+    std::vector<int> children = {binary_[binary_index].left, binary_[binary_index].right};
+    while (children.size() < SWELL_BVH_WIDTH) {
+      int best = -1;
+      float best_area = -1.0f;
+      for (size_t i = 0; i < children.size(); ++i) {
+        const BinaryNode& c = binary_[children[i]];
+        if (c.left >= 0 && c.box.area() > best_area) {
+          best_area = c.box.area();
+          best = static_cast<int>(i);
+        }
+      }
+      if (best < 0) break;  // all leaves
+      int opened = children[best];
+      children[best] = binary_[opened].left;
+      children.push_back(binary_[opened].right);
+    }
+    return children;
+  }
+
+  void fill_node(size_t wide_index, const std::vector<int>& children, int depth) {
+    max_depth_ = std::max(max_depth_, depth);
+    BvhNode node{};
+    for (int c = 0; c < SWELL_BVH_WIDTH; ++c) {
+      for (int a = 0; a < 3; ++a) {
+        node.bounds[2 * a][c] = std::numeric_limits<float>::infinity();
+        node.bounds[2 * a + 1][c] = -std::numeric_limits<float>::infinity();
+      }
+      node.child[c] = 0;
+      node.pad[c] = 0;
+    }
+    std::vector<std::pair<size_t, std::vector<int>>> inner_children;
+    for (size_t c = 0; c < children.size(); ++c) {
+      const BinaryNode& b = binary_[children[c]];
+      for (int a = 0; a < 3; ++a) {
+        node.bounds[2 * a][c] = b.box.lo[a];
+        node.bounds[2 * a + 1][c] = b.box.hi[a];
+      }
+      double rel_area = root_area_ > 0.0f ? b.box.area() / root_area_ : 0.0;
+      if (b.left < 0) {
+        int first_block = static_cast<int>(out_.blocks.size());
+        int n_blocks = emit_leaf(b);
+        node.child[c] = SWELL_LEAF_ENTRY(first_block, n_blocks);
+        sah_cost_ += rel_area * n_blocks;
+        ++out_.stats.leaves;
+      } else {
+        size_t child_index = out_.nodes.size();
+        out_.nodes.push_back(BvhNode{});
+        node.child[c] = static_cast<int>(child_index);
+        sah_cost_ += rel_area;
+        inner_children.emplace_back(child_index, collect_children(children[c]));
+      }
+    }
+    out_.nodes[wide_index] = node;
+    if (wide_index == 0) sah_cost_ += 1.0;  // the root is always visited
+    for (auto& [index, grand_children] : inner_children) fill_node(index, grand_children, depth + 1);
+  }
+
+  int emit_leaf(const BinaryNode& leaf) {
+    int n_blocks = blocks_for(leaf.count);
+    for (int b = 0; b < n_blocks; ++b) {
+      TriangleBlock block{};
+      for (int lane = 0; lane < SWELL_BLOCK_SIZE; ++lane) {
+        uint32_t k = static_cast<uint32_t>(b * SWELL_BLOCK_SIZE + lane);
+        if (k < leaf.count) {
+          uint32_t prim = order_[leaf.first + k];
+          const Triangle& t = triangles_[prim];
+          for (int v = 0; v < 3; ++v) {
+            block.v[v][0][lane] = t.v[v].x;
+            block.v[v][1][lane] = t.v[v].y;
+            block.v[v][2][lane] = t.v[v].z;
+          }
+          block.prim[lane] = static_cast<int>(prim);
+          ++used_lanes_;
+        } else {
+          block.prim[lane] = -1;  // degenerate: all vertices at the origin, never hit
+        }
+      }
+      out_.blocks.push_back(block);
+    }
+    return n_blocks;
+  }
+
+ public:
+  size_t used_lanes_ = 0;
+
+ private:
+  const std::vector<BinaryNode>& binary_;
+  const std::vector<uint32_t>& order_;
+  const std::vector<Triangle>& triangles_;
+  Bvh& out_;
+  float root_area_ = 0.0f;
+  int max_depth_ = 0;
+  double sah_cost_ = 0.0;
+};
+
+}  // namespace
+
+Bvh build_bvh(const std::vector<Triangle>& triangles, const BvhBuildOptions& options) {
+  if (triangles.empty()) throw Error("cannot build a BVH of an empty scene");
+  if (triangles.size() > (size_t{1} << 28)) {
+    throw Error("scene has " + std::to_string(triangles.size()) +
+                " triangles; swell supports at most 2^28");
+  }
+  auto start = std::chrono::steady_clock::now();
+  BvhBuildOptions opts = options;
+  // An SAH tree can be arbitrarily deep; if it is deeper than the traversal stack allows, build
+  // the lower levels (then all levels) by object median, whose depth is log2(n / 4) + 1.
+  for (int attempt = 0;; ++attempt) {
+    BinaryBuilder builder(triangles, opts);
+    int root = builder.build();
+    Bvh bvh;
+    WideFlattener flattener(builder.nodes(), builder.order(), triangles, bvh);
+    flattener.flatten(root);
+    const int max_depth = std::min(opts.max_depth, SWELL_MAX_TREE_DEPTH);
+    if (flattener.max_depth() > max_depth && attempt < 2) {
+      opts.median_split_depth = attempt == 0 ? max_depth / 2 : 0;
+      continue;
+    }
+    if (flattener.max_depth() > max_depth) {
+      throw Error("BVH of " + std::to_string(triangles.size()) + " triangles is " +
+                  std::to_string(flattener.max_depth()) + " levels deep even with median splits (at most " +
+                  std::to_string(max_depth) + ")");
+    }
+    bvh.stats.triangles = triangles.size();
+    bvh.stats.nodes = bvh.nodes.size();
+    bvh.stats.blocks = bvh.blocks.size();
+    bvh.stats.depth = flattener.max_depth();
+    bvh.stats.lane_fill = static_cast<double>(flattener.used_lanes_) /
+                          static_cast<double>(bvh.blocks.size() * SWELL_BLOCK_SIZE);
+    bvh.stats.sah_cost = flattener.sah_cost();
+    bvh.stats.median_split_depth = attempt == 0 ? -1 : opts.median_split_depth;
+    bvh.stats.build_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return bvh;
+  }
+}
+
+}  // namespace swell

@@ -1,0 +1,58 @@
+// Bounding volume hierarchy construction on the host, in the layout the kernels traverse.
+//
+// 1. A binary tree by binned SAH (Wald, "On fast Construction of SAH-based Bounding Volume
+//    Hierarchies", IEEE RT 2007): at each node the triangles' centroids are binned along each
+//    axis and the split plane with the lowest surface-area-heuristic cost is taken. Leaf cost
+//    counts blocks of four triangles, since a block costs one float4 test.
+// 2. Collapsed into a 4-wide tree: each wide node adopts up to four descendants of the binary
+//    node, repeatedly opening the child with the largest surface area (as in Embree's BVH4
+//    builders), so each traversal step tests four boxes with one float4 slab test.
+// 3. Flattened: nodes depth-first with the root at 0, leaves as runs of TriangleBlocks.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "kernels/shared/device_types.h"
+#include "scene/scene.h"
+
+namespace swell {
+
+struct BvhBuildOptions {
+  int bins = 16;
+  float node_cost = 1.0f;   // SAH cost of testing one node (four boxes)
+  float block_cost = 1.0f;  // SAH cost of testing one block (four triangles)
+  int max_leaf_blocks = SWELL_MAX_LEAF_BLOCKS;
+  // Build subtrees larger than this in a second thread (0 disables threading).
+  size_t parallel_threshold = 32768;
+  // At and below this binary depth, split at the object median instead of by SAH. The builder
+  // lowers it by itself when an SAH tree would be deeper than the traversal stack allows.
+  int median_split_depth = 1 << 30;
+  // Deepest wide tree allowed; the traversal stack is sized for SWELL_MAX_TREE_DEPTH.
+  int max_depth = SWELL_MAX_TREE_DEPTH;
+};
+
+struct BvhStats {
+  size_t triangles = 0;
+  size_t nodes = 0;   // wide inner nodes
+  size_t leaves = 0;
+  size_t blocks = 0;
+  int depth = 0;  // wide levels, root = 1
+  double lane_fill = 0.0;  // used triangle lanes / all lanes of the blocks
+  double sah_cost = 0.0;   // expected cost of a random ray hitting the root box, in SAH units
+  double build_seconds = 0.0;
+  // Binary depth from which splits were object medians because the SAH tree was too deep
+  // (-1: pure SAH, the normal case).
+  int median_split_depth = -1;
+};
+
+struct Bvh {
+  std::vector<BvhNode> nodes;  // root at index 0
+  std::vector<TriangleBlock> blocks;
+  BvhStats stats;
+};
+
+// Builds the BVH of `triangles`; TriangleBlock::prim holds indices into `triangles`.
+Bvh build_bvh(const std::vector<Triangle>& triangles, const BvhBuildOptions& options = {});
+
+}  // namespace swell

@@ -1,0 +1,167 @@
+#include "cl/device.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace swell {
+namespace {
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+std::string trim(std::string s) {
+  while (!s.empty() && (s.back() == '\0' || std::isspace(static_cast<unsigned char>(s.back())))) {
+    s.pop_back();
+  }
+  return s;
+}
+
+std::string type_name(cl_device_type type) {
+  if (type & CL_DEVICE_TYPE_GPU) return "GPU";
+  if (type & CL_DEVICE_TYPE_CPU) return "CPU";
+  if (type & CL_DEVICE_TYPE_ACCELERATOR) return "accelerator";
+  return "other";
+}
+
+constexpr const char* kInstallHint =
+    "install an OpenCL driver, e.g. PoCL for the CPU: sudo apt-get install pocl-opencl-icd "
+    "(then `clinfo -l` should list a device)";
+
+}  // namespace
+
+std::vector<DeviceInfo> list_devices() {
+  std::vector<cl::Platform> platforms;
+  try {
+    cl::Platform::get(&platforms);
+  } catch (const cl::Error& e) {
+    // The ICD loader reports CL_PLATFORM_NOT_FOUND_KHR (-1001) when no driver is installed.
+    throw Error(std::string("no OpenCL platform found (") + cl_error_name(e.err()) + "): " +
+                kInstallHint);
+  }
+  if (platforms.empty()) throw Error(std::string("no OpenCL platform found: ") + kInstallHint);
+  std::vector<DeviceInfo> out;
+  for (const cl::Platform& platform : platforms) {
+    std::vector<cl::Device> devices;
+    try {
+      platform.getDevices(CL_DEVICE_TYPE_ALL, &devices);
+    } catch (const cl::Error&) {
+      continue;  // CL_DEVICE_NOT_FOUND: a platform without devices
+    }
+    for (const cl::Device& device : devices) {
+      DeviceInfo d;
+      d.index = static_cast<int>(out.size());
+      d.platform = platform;
+      d.device = device;
+      d.platform_name = trim(platform.getInfo<CL_PLATFORM_NAME>());
+      d.name = trim(device.getInfo<CL_DEVICE_NAME>());
+      d.vendor = trim(device.getInfo<CL_DEVICE_VENDOR>());
+      cl_device_type type = device.getInfo<CL_DEVICE_TYPE>();
+      d.type = type_name(type);
+      d.is_cpu = (type & CL_DEVICE_TYPE_CPU) != 0;
+      d.compute_units = device.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
+      d.global_memory = device.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
+      d.max_allocation = device.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
+      d.max_work_group_size = device.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
+      d.opencl_c_version = trim(device.getInfo<CL_DEVICE_OPENCL_C_VERSION>());
+      d.driver_version = trim(device.getInfo<CL_DRIVER_VERSION>());
+      out.push_back(d);
+    }
+  }
+  if (out.empty()) throw Error(std::string("no OpenCL device found: ") + kInstallHint);
+  return out;
+}
+
+std::string format_device_table(const std::vector<DeviceInfo>& devices) {
+  std::ostringstream s;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-5s %-28s %-44s %-22s %-6s %5s %10s  %s\n", "index",
+                "platform", "device", "vendor", "type", "CUs", "memory", "OpenCL C");
+  s << line;
+  for (const DeviceInfo& d : devices) {
+    std::snprintf(line, sizeof line, "%-5d %-28.28s %-44.44s %-22.22s %-6s %5u %6.1f GiB  %s\n",
+                  d.index, d.platform_name.c_str(), d.name.c_str(), d.vendor.c_str(),
+                  d.type.c_str(), d.compute_units,
+                  static_cast<double>(d.global_memory) / (1024.0 * 1024.0 * 1024.0),
+                  d.opencl_c_version.c_str());
+    s << line;
+  }
+  return s.str();
+}
+
+DeviceInfo select_device(const std::string& spec) {
+  std::vector<DeviceInfo> devices = list_devices();
+  if (spec.empty()) {
+    for (const DeviceInfo& d : devices) {
+      if (d.is_cpu) return d;
+    }
+    return devices.front();
+  }
+  bool numeric = std::all_of(spec.begin(), spec.end(),
+                             [](unsigned char c) { return std::isdigit(c); });
+  if (numeric) {
+    size_t index = std::stoul(spec);
+    if (index < devices.size()) return devices[index];
+  } else {
+    std::string needle = lower(spec);
+    for (const DeviceInfo& d : devices) {
+      if (lower(d.name).find(needle) != std::string::npos ||
+          lower(d.platform_name).find(needle) != std::string::npos) {
+        return d;
+      }
+    }
+  }
+  throw Error("--device " + spec +
+              ": no OpenCL device matches (give an index or part of a platform or device "
+              "name); the devices are:\n" +
+              format_device_table(devices));
+}
+
+DeviceContext::DeviceContext(const DeviceInfo& device_info)
+    : info(device_info),
+      context(info.device),
+      queue(context, info.device, CL_QUEUE_PROFILING_ENABLE) {}
+
+std::string cl_error_name(cl_int code) {
+  switch (code) {
+#define SWELL_CL_ERROR(name) \
+  case name:                 \
+    return #name;
+    SWELL_CL_ERROR(CL_DEVICE_NOT_FOUND)
+    SWELL_CL_ERROR(CL_DEVICE_NOT_AVAILABLE)
+    SWELL_CL_ERROR(CL_COMPILER_NOT_AVAILABLE)
+    SWELL_CL_ERROR(CL_MEM_OBJECT_ALLOCATION_FAILURE)
+    SWELL_CL_ERROR(CL_OUT_OF_RESOURCES)
+    SWELL_CL_ERROR(CL_OUT_OF_HOST_MEMORY)
+    SWELL_CL_ERROR(CL_BUILD_PROGRAM_FAILURE)
+    SWELL_CL_ERROR(CL_INVALID_VALUE)
+    SWELL_CL_ERROR(CL_INVALID_DEVICE)
+    SWELL_CL_ERROR(CL_INVALID_BINARY)
+    SWELL_CL_ERROR(CL_INVALID_BUILD_OPTIONS)
+    SWELL_CL_ERROR(CL_INVALID_PROGRAM_EXECUTABLE)
+    SWELL_CL_ERROR(CL_INVALID_KERNEL_NAME)
+    SWELL_CL_ERROR(CL_INVALID_KERNEL_ARGS)
+    SWELL_CL_ERROR(CL_INVALID_ARG_INDEX)
+    SWELL_CL_ERROR(CL_INVALID_ARG_VALUE)
+    SWELL_CL_ERROR(CL_INVALID_ARG_SIZE)
+    SWELL_CL_ERROR(CL_INVALID_WORK_GROUP_SIZE)
+    SWELL_CL_ERROR(CL_INVALID_WORK_ITEM_SIZE)
+    SWELL_CL_ERROR(CL_INVALID_GLOBAL_WORK_SIZE)
+    SWELL_CL_ERROR(CL_INVALID_BUFFER_SIZE)
+    SWELL_CL_ERROR(CL_INVALID_MEM_OBJECT)
+    SWELL_CL_ERROR(CL_INVALID_COMMAND_QUEUE)
+    SWELL_CL_ERROR(CL_INVALID_CONTEXT)
+#undef SWELL_CL_ERROR
+    case -1001:
+      return "CL_PLATFORM_NOT_FOUND_KHR";
+    default:
+      return "OpenCL error " + std::to_string(code);
+  }
+}
+
+}  // namespace swell

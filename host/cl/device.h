@@ -1,0 +1,53 @@
+// OpenCL platforms and devices: listing, choosing one from a --device spec, and the context and
+// profiling queue swell runs on.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cl/opencl.h"
+
+namespace swell {
+
+struct DeviceInfo {
+  int index = 0;  // position in list_devices(), across all platforms
+  cl::Platform platform;
+  cl::Device device;
+  std::string platform_name;
+  std::string name;
+  std::string vendor;
+  std::string type;  // "CPU", "GPU", "accelerator" or "other"
+  bool is_cpu = false;
+  uint32_t compute_units = 0;
+  uint64_t global_memory = 0;
+  uint64_t max_allocation = 0;
+  size_t max_work_group_size = 0;
+  std::string opencl_c_version;
+  std::string driver_version;
+};
+
+// Every device of every platform. Throws swell::Error saying how to install PoCL when there is
+// no OpenCL platform at all.
+std::vector<DeviceInfo> list_devices();
+
+// The device a --device spec names: an index into list_devices(), or a case-insensitive substring
+// of the platform or device name; an empty spec picks the first CPU device (else the first
+// device). Throws swell::Error listing the devices when nothing matches.
+DeviceInfo select_device(const std::string& spec);
+
+// A human-readable table of list_devices(), for `swell devices` and error messages.
+std::string format_device_table(const std::vector<DeviceInfo>& devices);
+
+// A device with its context and an in-order queue with profiling enabled.
+struct DeviceContext {
+  explicit DeviceContext(const DeviceInfo& info);
+  DeviceInfo info;
+  cl::Context context;
+  cl::CommandQueue queue;
+};
+
+// A readable name for an OpenCL error code.
+std::string cl_error_name(cl_int code);
+
+}  // namespace swell

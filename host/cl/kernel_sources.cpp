@@ -1,0 +1,66 @@
+#include "cl/kernel_sources.h"
+
+#include <set>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace swell {
+namespace {
+
+// The file named by an `#include "name"` line, or empty if the line is not one.
+std::string_view included_name(std::string_view line) {
+  size_t i = line.find_first_not_of(" \t");
+  if (i == std::string_view::npos || line[i] != '#') return {};
+  i = line.find_first_not_of(" \t", i + 1);
+  if (i == std::string_view::npos || line.substr(i, 7) != "include") return {};
+  size_t open = line.find('"', i + 7);
+  if (open == std::string_view::npos) return {};
+  size_t close = line.find('"', open + 1);
+  if (close == std::string_view::npos) return {};
+  return line.substr(open + 1, close - open - 1);
+}
+
+void expand(const SourceFiles& files, std::string_view name, std::set<std::string_view>& done,
+            std::string& out) {
+  auto it = files.find(name);
+  done.insert(it->first);
+  std::string_view text = it->second;
+  out += "#line 1 \"" + std::string(name) + "\"\n";
+  int line_number = 0;
+  size_t pos = 0;
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_number;
+    std::string_view inc = included_name(line);
+    if (inc.empty()) {
+      out.append(line);
+      out += '\n';
+      continue;
+    }
+    auto target = files.find(inc);
+    if (target == files.end()) {
+      throw Error("kernel source " + std::string(name) + ":" + std::to_string(line_number) +
+                  ": included file \"" + std::string(inc) + "\" is not among the embedded kernels");
+    }
+    if (!done.count(target->first)) expand(files, target->first, done, out);
+    out += "#line " + std::to_string(line_number + 1) + " \"" + std::string(name) + "\"\n";
+  }
+}
+
+}  // namespace
+
+std::string expand_includes(const SourceFiles& files, std::string_view root) {
+  if (!files.count(root)) {
+    throw Error("kernel source \"" + std::string(root) + "\" is not among the embedded kernels");
+  }
+  std::set<std::string_view> done;
+  std::string out;
+  expand(files, root, done, out);
+  return out;
+}
+
+}  // namespace swell

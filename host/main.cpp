@@ -1,0 +1,111 @@
+// build/swell: the command line. Each subcommand's work lives in host/app/.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "app/commands.h"
+#include "cl/device.h"
+#include "core/error.h"
+
+namespace {
+
+// Adds an option "x,y,z" that fills `target` when given.
+CLI::Option* add_vec3(CLI::App* app, const std::string& name, std::vector<float>& storage,
+                      const std::string& help) {
+  return app->add_option(name, storage, help)->delimiter(',')->expected(3)->type_name("X,Y,Z");
+}
+
+std::optional<glm::vec3> to_vec3(const std::vector<float>& v) {
+  if (v.empty()) return std::nullopt;
+  return glm::vec3(v[0], v[1], v[2]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"swell: an OpenCL wavefront path tracer"};
+  app.require_subcommand(1);
+
+  app.add_subcommand("devices", "List every OpenCL platform and device");
+
+  CLI::App* render = app.add_subcommand("render", "Render a scene (.obj or .json scene file)");
+  swell::RenderOptions ro;
+  int spp = 0, width = 0, height = 0, max_bounces = 0;
+  uint32_t seed = 0;
+  size_t paths = 0, local_size = 0;
+  float fov = 0.0f;
+  std::string sampling, lights, integrator;
+  std::vector<float> camera_pos, look_at, up;
+  bool two_sided = false;
+  render->add_option("scene", ro.scene, "Scene: an OBJ file or a JSON scene file")->required();
+  render->add_option("--device", ro.device,
+                     "Device: index from `swell devices`, or part of a platform or device name "
+                     "(default: the first CPU device)");
+  auto* o_spp = render->add_option("--spp", spp, "Samples per pixel");
+  auto* o_width = render->add_option("--width", width, "Image width in pixels");
+  auto* o_height = render->add_option("--height", height, "Image height in pixels");
+  auto* o_bounces = render->add_option("--max-bounces", max_bounces,
+                                       "Maximum bounces (0: direct lighting only)");
+  auto* o_seed = render->add_option("--seed", seed, "Random seed");
+  auto* o_sampling = render->add_option("--sampling", sampling,
+                                        "Diffuse bounce sampling: uniform or cosine (default)");
+  auto* o_lights = render->add_option("--lights", lights,
+                                      "How light is found: bsdf, nee or mis (default)");
+  auto* o_paths = render->add_option("--paths", paths,
+                                     "Paths in flight per batch (wavefront size), default 262144");
+  auto* o_local = render->add_option("--local-size", local_size,
+                                     "Work-group size of every kernel (default: from the device)");
+  auto* o_integrator = render->add_option("--integrator", integrator,
+                                          "wavefront (default) or megakernel");
+  auto* o_two_sided = render->add_flag("--two-sided-lights", two_sided,
+                                       "Area lights emit from both faces (as Blender Cycles)");
+  add_vec3(render, "--camera-pos", camera_pos, "Camera position");
+  add_vec3(render, "--look-at", look_at, "Point the camera looks at");
+  add_vec3(render, "--up", up, "Camera up direction");
+  auto* o_fov = render->add_option("--fov", fov, "Vertical field of view in degrees");
+  render->add_option("--output,-o", ro.outputs,
+                     "Output image; format from the extension (.exr linear float, .png 8-bit "
+                     "sRGB); repeat for several (default: out/<scene>.png and .exr)");
+  render->add_option("--stats-json", ro.stats_json, "Write the throughput report as JSON");
+  render->add_option("--time-limit", ro.time_limit_s,
+                     "Stop after this many seconds, writing what is done");
+  render->add_flag("--quiet,-q", ro.quiet, "No progress or scene summary on stderr");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (app.got_subcommand("devices")) return swell::run_devices();
+    const std::string where = "--";
+    if (o_spp->count()) ro.settings.spp = spp;
+    if (o_width->count()) ro.settings.width = width;
+    if (o_height->count()) ro.settings.height = height;
+    if (o_bounces->count()) ro.settings.max_bounces = max_bounces;
+    if (o_seed->count()) ro.settings.seed = seed;
+    if (o_paths->count()) ro.settings.paths = paths;
+    if (o_two_sided->count()) ro.settings.two_sided_lights = two_sided;
+    if (o_sampling->count()) ro.settings.sampling = swell::parse_sampling(sampling, "--sampling");
+    if (o_lights->count()) ro.settings.lights = swell::parse_lights(lights, "--lights");
+    if (o_integrator->count()) {
+      ro.integrator = swell::parse_integrator(integrator, "--integrator");
+    }
+    if (o_local->count()) ro.local_size = local_size;
+    if (o_fov->count()) ro.fov = fov;
+    ro.camera_pos = to_vec3(camera_pos);
+    ro.look_at = to_vec3(look_at);
+    ro.up = to_vec3(up);
+    return swell::run_render(ro);
+  } catch (const swell::Error& e) {
+    std::fprintf(stderr, "swell: error: %s\n", e.what());
+    return 1;
+  } catch (const cl::Error& e) {
+    std::fprintf(stderr, "swell: OpenCL error: %s in %s\n", swell::cl_error_name(e.err()).c_str(),
+                 e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "swell: error: %s\n", e.what());
+    return 1;
+  }
+}

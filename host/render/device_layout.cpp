@@ -1,0 +1,57 @@
+// Compile-time checks that the host's view of kernels/shared/device_types.h is the layout the
+// kernels read: OpenCL C and C++ must agree on every size and offset.
+#include <cstddef>
+
+#include "kernels/shared/device_types.h"
+
+namespace swell {
+
+static_assert(sizeof(float) == 4 && sizeof(int) == 4 && sizeof(unsigned int) == 4);
+
+static_assert(sizeof(BvhNode) == 128, "BvhNode must stay two cache lines");
+static_assert(offsetof(BvhNode, bounds) == 0);
+static_assert(offsetof(BvhNode, child) == 96);
+static_assert(offsetof(BvhNode, pad) == 112);
+
+static_assert(sizeof(TriangleBlock) == 160);
+static_assert(offsetof(TriangleBlock, v) == 0);
+static_assert(offsetof(TriangleBlock, prim) == 144);
+
+static_assert(sizeof(ShadingTriangle) == 48);
+static_assert(offsetof(ShadingTriangle, v0) == 0);
+static_assert(offsetof(ShadingTriangle, material) == 12);
+static_assert(offsetof(ShadingTriangle, v1) == 16);
+static_assert(offsetof(ShadingTriangle, light_pdf_area) == 28);
+static_assert(offsetof(ShadingTriangle, v2) == 32);
+
+static_assert(sizeof(Material) == 32);
+static_assert(offsetof(Material, albedo) == 0);
+static_assert(offsetof(Material, emissive) == 12);
+static_assert(offsetof(Material, emission) == 16);
+
+static_assert(sizeof(Emitter) == 16);
+static_assert(offsetof(Emitter, triangle) == 0);
+static_assert(offsetof(Emitter, cdf) == 4);
+static_assert(offsetof(Emitter, pdf_select) == 8);
+static_assert(offsetof(Emitter, area) == 12);
+
+static_assert(sizeof(FrameConstants) == 128);
+static_assert(offsetof(FrameConstants, camera_origin) == 0);
+static_assert(offsetof(FrameConstants, width) == 12);
+static_assert(offsetof(FrameConstants, camera_top_left) == 16);
+static_assert(offsetof(FrameConstants, height) == 28);
+static_assert(offsetof(FrameConstants, camera_horizontal) == 32);
+static_assert(offsetof(FrameConstants, max_bounces) == 44);
+static_assert(offsetof(FrameConstants, camera_vertical) == 48);
+static_assert(offsetof(FrameConstants, sampling) == 60);
+static_assert(offsetof(FrameConstants, lights) == 64);
+static_assert(offsetof(FrameConstants, num_emitters) == 68);
+static_assert(offsetof(FrameConstants, roulette_start) == 72);
+static_assert(offsetof(FrameConstants, two_sided_lights) == 76);
+static_assert(offsetof(FrameConstants, seed) == 80);
+
+static_assert(SWELL_LEAF_FIRST(SWELL_LEAF_ENTRY(12345, 8)) == 12345);
+static_assert(SWELL_LEAF_COUNT(SWELL_LEAF_ENTRY(12345, 8)) == 8);
+static_assert(SWELL_LEAF_COUNT(SWELL_LEAF_ENTRY(0, 1)) == 1 && SWELL_LEAF_ENTRY(0, 1) < 0);
+
+}  // namespace swell

@@ -1,0 +1,27 @@
+// The film: per-pixel sums of sample radiance and sample counts.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace swell {
+
+struct Film {
+  int width = 0;
+  int height = 0;
+  // Four floats per pixel: the sum of the samples' RGB radiance, and (w) the number of rays the
+  // pixel's paths traced.
+  std::vector<float> sum;
+  std::vector<uint32_t> count;  // samples added per pixel
+
+  Film() = default;
+  Film(int w, int h);
+  size_t pixels() const { return static_cast<size_t>(width) * static_cast<size_t>(height); }
+  // The estimate of each pixel, sum / count, three floats per pixel (0 where count is 0).
+  std::vector<float> mean_rgb() const;
+  uint64_t total_samples() const;
+  double total_rays() const;
+};
+
+}  // namespace swell

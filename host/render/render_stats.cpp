@@ -1,0 +1,84 @@
+#include "render/render_stats.h"
+
+#include <cstdio>
+#include <sstream>
+
+namespace swell {
+
+KernelStats& RenderStats::kernel(const std::string& name) {
+  for (KernelStats& k : kernels) {
+    if (k.name == name) return k;
+  }
+  kernels.push_back(KernelStats{name});
+  return kernels.back();
+}
+
+double RenderStats::kernel_ms() const {
+  double ms = 0.0;
+  for (const KernelStats& k : kernels) ms += k.ms;
+  return ms;
+}
+
+std::string format_stats_table(const RenderStats& s) {
+  std::ostringstream out;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-12s %9s %11s %14s %11s %7s\n", "kernel", "launches",
+                "total ms", "items", "M items/s", "share");
+  out << line;
+  double total_ms = s.kernel_ms();
+  for (const KernelStats& k : s.kernels) {
+    std::snprintf(line, sizeof line, "%-12s %9llu %11.1f %14llu %11.2f %6.1f%%\n", k.name.c_str(),
+                  static_cast<unsigned long long>(k.launches), k.ms,
+                  static_cast<unsigned long long>(k.items), k.items_per_s() * 1e-6,
+                  total_ms > 0.0 ? 100.0 * k.ms / total_ms : 0.0);
+    out << line;
+  }
+  std::snprintf(line, sizeof line, "%-12s %9s %11.1f\n", "all kernels", "", total_ms);
+  out << line;
+  std::snprintf(line, sizeof line,
+                "%s, %s, %dx%d, %d spp, %zu paths in flight, work-group %zu\n"
+                "%.2f s: %.3f M paths/s, %.3f M rays/s (%llu rays",
+                s.device.c_str(), s.integrator.c_str(), s.width, s.height, s.spp, s.paths,
+                s.local_size, s.wall_s, s.paths_per_s() * 1e-6, s.rays_per_s() * 1e-6,
+                static_cast<unsigned long long>(s.total_rays));
+  out << line;
+  if (s.closest_rays + s.shadow_rays > 0) {
+    out << ": " << s.closest_rays << " closest + " << s.shadow_rays << " shadow";
+  }
+  out << ")\n";
+  if (s.nonfinite_samples > 0) {
+    out << "dropped " << s.nonfinite_samples << " NaN or infinite samples\n";
+  }
+  return out.str();
+}
+
+nlohmann::json stats_to_json(const RenderStats& s) {
+  nlohmann::json kernels = nlohmann::json::object();
+  for (const KernelStats& k : s.kernels) {
+    kernels[k.name] = {{"launches", k.launches},
+                       {"ms", k.ms},
+                       {"items", k.items},
+                       {"items_per_s", k.items_per_s()}};
+  }
+  return {{"device", s.device},
+          {"integrator", s.integrator},
+          {"width", s.width},
+          {"height", s.height},
+          {"spp", s.spp},
+          {"paths", s.paths},
+          {"local_size", s.local_size},
+          {"setup_s", s.setup_s},
+          {"wall_s", s.wall_s},
+          {"samples", s.samples},
+          {"paths_per_s", s.paths_per_s()},
+          {"rays_per_s", s.rays_per_s()},
+          {"rays", s.total_rays},
+          {"closest_rays", s.closest_rays},
+          {"shadow_rays", s.shadow_rays},
+          {"nonfinite_samples", s.nonfinite_samples},
+          {"bytes_per_path", s.bytes_per_path},
+          {"device_bytes", s.device_bytes},
+          {"kernels", kernels}};
+}
+
+}  // namespace swell

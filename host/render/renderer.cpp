@@ -1,0 +1,369 @@
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "cl/program.h"
+#include "core/error.h"
+
+namespace swell {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+size_t round_up(size_t n, size_t multiple) { return (n + multiple - 1) / multiple * multiple; }
+
+// Per-launch OpenCL profiling: events are kept until the batch has finished, then their
+// START..END times are added to the kernel's row, so timing never adds a synchronisation.
+class Launcher {
+ public:
+  Launcher(const cl::CommandQueue& queue, size_t local_size, RenderStats& stats)
+      : queue_(queue), local_size_(local_size), stats_(stats) {}
+
+  // Runs `kernel` over `items` work-items (padded up to the work-group size; kernels ignore the
+  // padding).
+  void launch(const cl::Kernel& kernel, size_t stats_index, uint64_t items) {
+    if (items == 0) return;
+    cl::Event event;
+    queue_.enqueueNDRangeKernel(kernel, cl::NullRange,
+                                cl::NDRange(round_up(static_cast<size_t>(items), local_size_)),
+                                cl::NDRange(local_size_), nullptr, &event);
+    pending_.push_back({stats_index, event});
+    KernelStats& k = stats_.kernels[stats_index];
+    ++k.launches;
+    k.items += items;
+  }
+
+  // One work-group that does nothing (every kernel ignores items beyond its count), not timed.
+  void warm_up(const cl::Kernel& kernel) {
+    queue_.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(local_size_),
+                                cl::NDRange(local_size_));
+  }
+
+  // Call after the queue has finished.
+  void collect() {
+    for (Pending& p : pending_) {
+      cl_ulong start = p.event.getProfilingInfo<CL_PROFILING_COMMAND_START>();
+      cl_ulong end = p.event.getProfilingInfo<CL_PROFILING_COMMAND_END>();
+      stats_.kernels[p.stats_index].ms += static_cast<double>(end - start) * 1e-6;
+    }
+    pending_.clear();
+  }
+
+ private:
+  struct Pending {
+    size_t stats_index;
+    cl::Event event;
+  };
+  const cl::CommandQueue& queue_;
+  size_t local_size_;
+  RenderStats& stats_;
+  std::vector<Pending> pending_;
+};
+
+// Rows of the throughput table, in pipeline order.
+enum KernelRow : size_t { kRaygen, kIntersect, kShade, kShadow, kAccumulate, kMegakernel };
+const char* const kKernelNames[] = {"raygen", "intersect", "shade", "shadow", "accumulate",
+                                    "megakernel"};
+
+}  // namespace
+
+FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camera,
+                                    int num_emitters) {
+  FrameConstants fc{};
+  glm::vec3 forward = glm::normalize(camera.look_at - camera.position);
+  glm::vec3 right = glm::normalize(glm::cross(forward, camera.up));
+  glm::vec3 up = glm::cross(right, forward);
+  float half_height = std::tan(glm::radians(camera.fov_degrees) * 0.5f);
+  float half_width = half_height * static_cast<float>(s.width) / static_cast<float>(s.height);
+  glm::vec3 horizontal = 2.0f * half_width * right;
+  glm::vec3 vertical = 2.0f * half_height * up;
+  glm::vec3 top_left = forward - 0.5f * horizontal + 0.5f * vertical;
+  for (int a = 0; a < 3; ++a) {
+    fc.camera_origin[a] = camera.position[a];
+    fc.camera_top_left[a] = top_left[a];
+    fc.camera_horizontal[a] = horizontal[a];
+    fc.camera_vertical[a] = vertical[a];
+  }
+  fc.width = s.width;
+  fc.height = s.height;
+  fc.max_bounces = s.max_bounces;
+  fc.sampling = static_cast<int>(s.sampling);
+  fc.lights = static_cast<int>(s.lights);
+  fc.num_emitters = num_emitters;
+  fc.roulette_start = s.roulette_start;
+  fc.two_sided_lights = s.two_sided_lights ? 1 : 0;
+  fc.seed = s.seed;
+  return fc;
+}
+
+struct Renderer::Impl {
+  Impl(const DeviceContext& device, const Scene& scene, const Bvh& bvh)
+      : scene(device, scene, bvh),
+        program(build_program(device, embedded_kernel_files(), "swell.cl",
+                              default_build_options())),
+        raygen(program, "raygen"),
+        intersect(program, "intersect"),
+        shade(program, "shade"),
+        shadow(program, "shadow"),
+        accumulate(program, "accumulate"),
+        megakernel(program, "megakernel") {}
+
+  DeviceScene scene;
+  cl::Program program;
+  cl::Kernel raygen, intersect, shade, shadow, accumulate, megakernel;
+
+  // The largest work-group size every kernel accepts on this device.
+  size_t max_local_size(const cl::Device& device) const {
+    size_t m = device.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
+    for (const cl::Kernel* k : {&raygen, &intersect, &shade, &shadow, &accumulate, &megakernel}) {
+      m = std::min(m, k->getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device));
+    }
+    return m;
+  }
+};
+
+Renderer::Renderer(const DeviceContext& device, const Scene& scene, const Bvh& bvh)
+    : device_(device) {
+  auto start = Clock::now();
+  impl_ = std::make_unique<Impl>(device, scene, bvh);
+  setup_s_ = seconds_since(start);
+}
+
+Renderer::~Renderer() = default;
+
+RenderResult Renderer::render(const RenderSettings& settings, const Camera& camera,
+                              const RenderControl& control) {
+  validate(settings);
+  auto setup_start = Clock::now();
+  const cl::Context& context = device_.context;
+  const cl::CommandQueue& queue = device_.queue;
+  Impl& k = *impl_;
+
+  const uint64_t num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  const uint64_t total_samples = num_pixels * static_cast<uint64_t>(settings.spp);
+  const size_t paths = static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples));
+  const bool wavefront = settings.integrator == Integrator::wavefront;
+
+  // One work-group size for every kernel: each distinct size costs PoCL a compile.
+  size_t local_size = settings.local_size;
+  size_t max_local = k.max_local_size(device_.info.device);
+  if (local_size == 0) local_size = device_.info.is_cpu ? 64 : 128;
+  local_size = std::min(local_size, max_local);
+
+  RenderResult result;
+  RenderStats& stats = result.stats;
+  stats.device = device_.info.name;
+  stats.integrator = to_string(settings.integrator);
+  stats.width = settings.width;
+  stats.height = settings.height;
+  stats.spp = settings.spp;
+  stats.paths = paths;
+  stats.local_size = local_size;
+  if (wavefront) {
+    for (size_t row : {kRaygen, kIntersect, kShade, kShadow, kAccumulate}) {
+      stats.kernel(kKernelNames[row]);
+    }
+  } else {
+    for (size_t row : {kMegakernel, kAccumulate}) stats.kernel(kKernelNames[row]);
+  }
+  // Row indices in stats.kernels.
+  auto row_of = [&](size_t row) {
+    for (size_t i = 0; i < stats.kernels.size(); ++i) {
+      if (stats.kernels[i].name == kKernelNames[row]) return i;
+    }
+    return size_t{0};
+  };
+
+  FrameConstants fc = make_frame_constants(settings, camera, k.scene.num_emitters);
+  cl::Buffer constants(context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof fc, &fc);
+
+  // Path state, structure of arrays: one slot per path in flight.
+  size_t bytes_per_path = 0;
+  auto per_path = [&](size_t element_bytes) {
+    bytes_per_path += element_bytes;
+    return cl::Buffer(context, CL_MEM_READ_WRITE, paths * element_bytes);
+  };
+  const size_t f4 = 4 * sizeof(cl_float);
+  cl::Buffer radiance = per_path(f4);
+  cl::Buffer ray_origin, ray_direction, hits, throughput, path_key, queues[2], shadow_queue,
+      shadow_origin, shadow_direction, shadow_contribution, queue_counts;
+  const int max_iterations = settings.max_bounces + 2;  // bounce ray of the last vertex included
+  if (wavefront) {
+    ray_origin = per_path(f4);
+    ray_direction = per_path(f4);
+    hits = per_path(f4);
+    throughput = per_path(f4);
+    path_key = per_path(sizeof(cl_uint));
+    queues[0] = per_path(sizeof(cl_uint));
+    queues[1] = per_path(sizeof(cl_uint));
+    shadow_queue = per_path(sizeof(cl_uint));
+    shadow_origin = per_path(f4);
+    shadow_direction = per_path(f4);
+    shadow_contribution = per_path(f4);
+    // Per bounce: [next queue size, shadow queue size].
+    queue_counts = cl::Buffer(context, CL_MEM_READ_WRITE, 2 * max_iterations * sizeof(cl_uint));
+  }
+  cl::Buffer film_sum(context, CL_MEM_READ_WRITE, num_pixels * f4);
+  cl::Buffer film_count(context, CL_MEM_READ_WRITE, num_pixels * sizeof(cl_uint));
+  cl::Buffer counters(context, CL_MEM_READ_WRITE, SWELL_NUM_COUNTERS * sizeof(cl_uint));
+  queue.enqueueFillBuffer(film_sum, cl_float(0), 0, num_pixels * f4);
+  queue.enqueueFillBuffer(film_count, cl_uint(0), 0, num_pixels * sizeof(cl_uint));
+  queue.enqueueFillBuffer(counters, cl_uint(0), 0, SWELL_NUM_COUNTERS * sizeof(cl_uint));
+  stats.bytes_per_path = bytes_per_path;
+  stats.device_bytes = k.scene.bytes + paths * bytes_per_path + num_pixels * (f4 + sizeof(cl_uint));
+
+  // Arguments that stay the same for the whole render.
+  const DeviceScene& sc = k.scene;
+  if (wavefront) {
+    k.raygen.setArg(0, constants);
+    k.raygen.setArg(3, ray_origin);
+    k.raygen.setArg(4, ray_direction);
+    k.raygen.setArg(5, throughput);
+    k.raygen.setArg(6, radiance);
+    k.raygen.setArg(7, path_key);
+    k.raygen.setArg(8, queues[0]);
+
+    k.intersect.setArg(0, sc.nodes);
+    k.intersect.setArg(1, sc.blocks);
+    k.intersect.setArg(4, ray_origin);
+    k.intersect.setArg(5, ray_direction);
+    k.intersect.setArg(6, hits);
+
+    k.shade.setArg(0, constants);
+    k.shade.setArg(1, sc.nodes);
+    k.shade.setArg(2, sc.blocks);
+    k.shade.setArg(3, sc.triangles);
+    k.shade.setArg(4, sc.materials);
+    k.shade.setArg(5, sc.emitters);
+    k.shade.setArg(9, hits);
+    k.shade.setArg(10, ray_origin);
+    k.shade.setArg(11, ray_direction);
+    k.shade.setArg(12, throughput);
+    k.shade.setArg(13, radiance);
+    k.shade.setArg(14, path_key);
+    k.shade.setArg(16, queue_counts);
+    k.shade.setArg(17, shadow_queue);
+    k.shade.setArg(18, shadow_origin);
+    k.shade.setArg(19, shadow_direction);
+    k.shade.setArg(20, shadow_contribution);
+
+    k.shadow.setArg(0, sc.nodes);
+    k.shadow.setArg(1, sc.blocks);
+    k.shadow.setArg(2, shadow_queue);
+    k.shadow.setArg(4, shadow_origin);
+    k.shadow.setArg(5, shadow_direction);
+    k.shadow.setArg(6, shadow_contribution);
+    k.shadow.setArg(7, radiance);
+  } else {
+    k.megakernel.setArg(0, constants);
+    k.megakernel.setArg(1, sc.nodes);
+    k.megakernel.setArg(2, sc.blocks);
+    k.megakernel.setArg(3, sc.triangles);
+    k.megakernel.setArg(4, sc.materials);
+    k.megakernel.setArg(5, sc.emitters);
+    k.megakernel.setArg(8, radiance);
+  }
+  k.accumulate.setArg(2, static_cast<cl_uint>(num_pixels));
+  k.accumulate.setArg(3, radiance);
+  k.accumulate.setArg(4, film_sum);
+  k.accumulate.setArg(5, film_count);
+  k.accumulate.setArg(6, counters);
+  Launcher launcher(queue, local_size, stats);
+  std::vector<cl_uint> counts(2);
+  // One batch: `n` paths from global sample index `first`. With n == 0 every kernel is launched
+  // once over one empty work-group instead, so PoCL compiles its work-group functions during
+  // setup rather than inside the timed loop.
+  auto enqueue_batch = [&](cl_ulong first, cl_uint n) {
+    const bool warm_up = n == 0;
+    auto run = [&](const cl::Kernel& kernel, KernelRow row, uint64_t items) {
+      if (warm_up) {
+        launcher.warm_up(kernel);
+      } else {
+        launcher.launch(kernel, row_of(row), items);
+      }
+    };
+    if (wavefront) {
+      k.raygen.setArg(1, first);
+      k.raygen.setArg(2, n);
+      run(k.raygen, kRaygen, n);
+      queue.enqueueFillBuffer(queue_counts, cl_uint(0), 0, 2 * max_iterations * sizeof(cl_uint));
+      cl_uint count = n;
+      int current = 0;
+      for (int bounce = 0; bounce < max_iterations && (count > 0 || warm_up); ++bounce) {
+        k.intersect.setArg(2, queues[current]);
+        k.intersect.setArg(3, count);
+        run(k.intersect, kIntersect, count);
+        k.shade.setArg(6, static_cast<cl_int>(bounce));
+        k.shade.setArg(7, queues[current]);
+        k.shade.setArg(8, count);
+        k.shade.setArg(15, queues[1 - current]);
+        k.shade.setArg(21, static_cast<cl_int>(2 * bounce));
+        run(k.shade, kShade, count);
+        // The queue sizes decide the next launches: the one synchronisation per bounce.
+        queue.enqueueReadBuffer(queue_counts, CL_TRUE, 2 * bounce * sizeof(cl_uint),
+                                2 * sizeof(cl_uint), counts.data());
+        if (counts[1] > 0 || warm_up) {
+          k.shadow.setArg(3, counts[1]);
+          run(k.shadow, kShadow, counts[1]);
+        }
+        if (warm_up) break;
+        count = counts[0];
+        current = 1 - current;
+      }
+    } else {
+      k.megakernel.setArg(6, first);
+      k.megakernel.setArg(7, n);
+      run(k.megakernel, kMegakernel, n);
+    }
+    k.accumulate.setArg(0, first);
+    k.accumulate.setArg(1, n);
+    // One work-item per pixel the batch touches; the items reported are samples.
+    uint64_t accumulate_items = std::min<uint64_t>(n, num_pixels);
+    run(k.accumulate, kAccumulate, accumulate_items);
+    if (!warm_up) stats.kernels[row_of(kAccumulate)].items += n - accumulate_items;
+    queue.finish();
+  };
+  enqueue_batch(0, 0);
+  stats.setup_s = setup_s_ + seconds_since(setup_start);
+
+  auto start = Clock::now();
+  uint64_t done = 0;
+  while (done < total_samples) {
+    const cl_uint n = static_cast<cl_uint>(std::min<uint64_t>(paths, total_samples - done));
+    enqueue_batch(done, n);
+    launcher.collect();
+    done += n;
+    double elapsed = seconds_since(start);
+    if (control.on_progress) control.on_progress(done, total_samples, elapsed);
+    if (done < total_samples) {
+      if (control.stop_requested && control.stop_requested()) break;
+      if (control.time_limit_s > 0.0 && elapsed >= control.time_limit_s) break;
+    }
+  }
+
+  result.film = Film(settings.width, settings.height);
+  queue.enqueueReadBuffer(film_sum, CL_TRUE, 0, num_pixels * f4, result.film.sum.data());
+  queue.enqueueReadBuffer(film_count, CL_TRUE, 0, num_pixels * sizeof(cl_uint),
+                          result.film.count.data());
+  std::vector<cl_uint> counter_values(SWELL_NUM_COUNTERS);
+  queue.enqueueReadBuffer(counters, CL_TRUE, 0, SWELL_NUM_COUNTERS * sizeof(cl_uint),
+                          counter_values.data());
+  stats.wall_s = seconds_since(start);
+  stats.samples = done;
+  stats.nonfinite_samples = counter_values[SWELL_COUNTER_NONFINITE];
+  if (wavefront) {
+    stats.closest_rays = stats.kernels[row_of(kIntersect)].items;
+    stats.shadow_rays = stats.kernels[row_of(kShadow)].items;
+  }
+  stats.total_rays = static_cast<uint64_t>(std::llround(result.film.total_rays()));
+  result.complete = done == total_samples;
+  return result;
+}
+
+}  // namespace swell

@@ -1,0 +1,75 @@
+#include "render/settings.h"
+
+#include "core/error.h"
+
+namespace swell {
+
+void SettingsOverrides::apply_to(RenderSettings& s) const {
+  if (width) s.width = *width;
+  if (height) s.height = *height;
+  if (spp) s.spp = *spp;
+  if (max_bounces) s.max_bounces = *max_bounces;
+  if (seed) s.seed = *seed;
+  if (sampling) s.sampling = *sampling;
+  if (lights) s.lights = *lights;
+  if (paths) s.paths = *paths;
+  if (two_sided_lights) s.two_sided_lights = *two_sided_lights;
+}
+
+Sampling parse_sampling(const std::string& value, const std::string& what) {
+  if (value == "uniform") return Sampling::uniform;
+  if (value == "cosine") return Sampling::cosine;
+  throw Error(what + ": unknown sampling '" + value + "' (expected uniform or cosine)");
+}
+
+LightStrategy parse_lights(const std::string& value, const std::string& what) {
+  if (value == "bsdf") return LightStrategy::bsdf;
+  if (value == "nee") return LightStrategy::nee;
+  if (value == "mis") return LightStrategy::mis;
+  throw Error(what + ": unknown light strategy '" + value + "' (expected bsdf, nee or mis)");
+}
+
+Integrator parse_integrator(const std::string& value, const std::string& what) {
+  if (value == "wavefront") return Integrator::wavefront;
+  if (value == "megakernel") return Integrator::megakernel;
+  throw Error(what + ": unknown integrator '" + value + "' (expected wavefront or megakernel)");
+}
+
+const char* to_string(Sampling s) { return s == Sampling::uniform ? "uniform" : "cosine"; }
+
+const char* to_string(LightStrategy l) {
+  switch (l) {
+    case LightStrategy::bsdf:
+      return "bsdf";
+    case LightStrategy::nee:
+      return "nee";
+    case LightStrategy::mis:
+      return "mis";
+  }
+  return "?";
+}
+
+const char* to_string(Integrator i) {
+  return i == Integrator::wavefront ? "wavefront" : "megakernel";
+}
+
+void validate(const RenderSettings& s) {
+  // Pixel indices are 32-bit on the device.
+  if (s.width <= 0 || s.height <= 0) {
+    throw Error("image size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+                ": --width and --height must be positive");
+  }
+  if (static_cast<uint64_t>(s.width) * static_cast<uint64_t>(s.height) > (uint64_t{1} << 31)) {
+    throw Error("image size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+                " is too large (at most 2^31 pixels)");
+  }
+  if (s.spp <= 0) throw Error("--spp " + std::to_string(s.spp) + ": must be positive");
+  if (s.max_bounces < 0 || s.max_bounces > 1024) {
+    throw Error("--max-bounces " + std::to_string(s.max_bounces) + ": must be in 0..1024");
+  }
+  if (s.paths == 0 || s.paths > (size_t{1} << 26)) {
+    throw Error("--paths " + std::to_string(s.paths) + ": must be in 1..67108864");
+  }
+}
+
+}  // namespace swell

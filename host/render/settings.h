@@ -1,0 +1,60 @@
+// What a render is asked to do: image size, sample budget and sampling strategy.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "kernels/shared/device_types.h"
+
+namespace swell {
+
+enum class Sampling { uniform = SWELL_SAMPLING_UNIFORM, cosine = SWELL_SAMPLING_COSINE };
+enum class LightStrategy { bsdf = SWELL_LIGHTS_BSDF, nee = SWELL_LIGHTS_NEE, mis = SWELL_LIGHTS_MIS };
+enum class Integrator { wavefront, megakernel };
+
+struct RenderSettings {
+  int width = 512;
+  int height = 512;
+  int spp = 64;
+  int max_bounces = 8;  // Cycles' meaning: 0 is direct lighting only
+  uint32_t seed = 0;
+  Sampling sampling = Sampling::cosine;
+  LightStrategy lights = LightStrategy::mis;
+  Integrator integrator = Integrator::wavefront;
+  // Paths in flight per batch (the wavefront size); device memory is proportional to it.
+  size_t paths = size_t{1} << 18;
+  // Work-group size of every kernel; 0 picks one from the device.
+  size_t local_size = 0;
+  int roulette_start = 3;  // Russian roulette from this bounce on
+  // Whether area lights emit from both faces (Blender Cycles' default) or only from the front
+  // face, the side the triangle's winding faces (pbrt's and Mitsuba's default).
+  bool two_sided_lights = false;
+};
+
+// Settings a scene file may give; unset fields keep the defaults (and the command line
+// overrides both).
+struct SettingsOverrides {
+  std::optional<int> width, height, spp, max_bounces;
+  std::optional<uint32_t> seed;
+  std::optional<Sampling> sampling;
+  std::optional<LightStrategy> lights;
+  std::optional<size_t> paths;
+  std::optional<bool> two_sided_lights;
+  void apply_to(RenderSettings& s) const;
+};
+
+// Parse the names used on the command line and in scene files; throw swell::Error naming
+// `what` (an option or a file) and the accepted values.
+Sampling parse_sampling(const std::string& value, const std::string& what);
+LightStrategy parse_lights(const std::string& value, const std::string& what);
+Integrator parse_integrator(const std::string& value, const std::string& what);
+const char* to_string(Sampling s);
+const char* to_string(LightStrategy l);
+const char* to_string(Integrator i);
+
+// Throws swell::Error naming the offending setting when a value is out of range.
+void validate(const RenderSettings& s);
+
+}  // namespace swell

@@ -1,0 +1,69 @@
+// The scene on the host: triangles with materials, in world space, plus an optional camera.
+#pragma once
+
+#include <glm/glm.hpp>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace swell {
+
+// A Lambertian material; emission > 0 makes every triangle using it an area light.
+struct SceneMaterial {
+  std::string name;
+  glm::vec3 albedo{0.5f};  // Kd
+  glm::vec3 emission{0.0f};  // Ke, as emitted radiance
+  bool is_emissive() const { return emission.x > 0.0f || emission.y > 0.0f || emission.z > 0.0f; }
+};
+
+struct Triangle {
+  glm::vec3 v[3];
+  int material = 0;
+  float area() const { return 0.5f * glm::length(glm::cross(v[1] - v[0], v[2] - v[0])); }
+};
+
+// Pinhole camera with a vertical field of view.
+struct Camera {
+  glm::vec3 position{0.0f, 0.0f, 1.0f};
+  glm::vec3 look_at{0.0f};
+  glm::vec3 up{0.0f, 1.0f, 0.0f};
+  float fov_degrees = 40.0f;
+};
+
+struct Bounds {
+  glm::vec3 lo{std::numeric_limits<float>::infinity()};
+  glm::vec3 hi{-std::numeric_limits<float>::infinity()};
+  void grow(const glm::vec3& p) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  void grow(const Bounds& b) {
+    lo = glm::min(lo, b.lo);
+    hi = glm::max(hi, b.hi);
+  }
+  bool empty() const { return lo.x > hi.x; }
+  glm::vec3 center() const { return 0.5f * (lo + hi); }
+  glm::vec3 extent() const { return hi - lo; }
+  // Surface area; 0 for an empty box.
+  float area() const {
+    if (empty()) return 0.0f;
+    glm::vec3 e = extent();
+    return 2.0f * (e.x * e.y + e.y * e.z + e.z * e.x);
+  }
+};
+
+struct Scene {
+  std::vector<Triangle> triangles;
+  std::vector<SceneMaterial> materials;
+
+  size_t emissive_triangle_count() const;
+  Bounds bounds() const;
+  // The material called `name`, added with default values if there is none yet.
+  int find_or_add_material(const std::string& name);
+};
+
+// A camera that frames the whole scene from +z (used when a bare OBJ is rendered): looking at the
+// centre of the bounds, far enough that the larger of width and height fits the field of view.
+Camera default_camera(const Bounds& bounds, float fov_degrees = 40.0f);
+
+}  // namespace swell

@@ -1,0 +1,195 @@
+#include "scene/scene_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "scene/obj_loader.h"
+
+namespace swell {
+namespace {
+
+using nlohmann::json;
+
+// Reports a problem with one key of the scene file.
+[[noreturn]] void fail(const std::filesystem::path& source, const std::string& key,
+                       const std::string& message) {
+  throw Error(source.string() + ": \"" + key + "\" " + message);
+}
+
+void check_keys(const json& object, const std::set<std::string>& allowed,
+                const std::filesystem::path& source, const std::string& where) {
+  for (auto it = object.begin(); it != object.end(); ++it) {
+    if (!allowed.count(it.key())) {
+      std::string list;
+      for (const std::string& k : allowed) list += (list.empty() ? "" : ", ") + k;
+      fail(source, where + it.key(), "is not a known key (known: " + list + ")");
+    }
+  }
+}
+
+float get_number(const json& j, const std::filesystem::path& source, const std::string& key) {
+  if (!j.is_number()) fail(source, key, "must be a number");
+  double v = j.get<double>();
+  if (!std::isfinite(v)) fail(source, key, "must be finite");
+  return static_cast<float>(v);
+}
+
+glm::vec3 get_vec3(const json& j, const std::filesystem::path& source, const std::string& key) {
+  if (!j.is_array() || j.size() != 3) fail(source, key, "must be an array of three numbers");
+  return {get_number(j[0], source, key), get_number(j[1], source, key),
+          get_number(j[2], source, key)};
+}
+
+int64_t get_integer(const json& j, const std::filesystem::path& source, const std::string& key,
+                    int64_t min_value, int64_t max_value) {
+  if (!j.is_number_integer()) fail(source, key, "must be an integer");
+  int64_t v = j.get<int64_t>();
+  if (v < min_value || v > max_value) {
+    fail(source, key,
+         "must be in " + std::to_string(min_value) + ".." + std::to_string(max_value) +
+             " (got " + std::to_string(v) + ")");
+  }
+  return v;
+}
+
+std::string get_string(const json& j, const std::filesystem::path& source,
+                       const std::string& key) {
+  if (!j.is_string()) fail(source, key, "must be a string");
+  return j.get<std::string>();
+}
+
+ObjReference parse_obj(const json& j, const std::filesystem::path& source, size_t index) {
+  std::string where = "objs[" + std::to_string(index) + "].";
+  if (!j.is_object()) fail(source, "objs[" + std::to_string(index) + "]", "must be an object");
+  check_keys(j, {"path", "translate", "rotate", "scale"}, source, where);
+  ObjReference o;
+  if (!j.contains("path")) fail(source, where + "path", "is missing");
+  std::string p = get_string(j["path"], source, where + "path");
+  if (p.empty()) fail(source, where + "path", "must not be empty");
+  o.path = std::filesystem::path(p);
+  if (o.path.is_relative()) o.path = source.parent_path() / o.path;
+  if (j.contains("translate")) o.translate = get_vec3(j["translate"], source, where + "translate");
+  if (j.contains("rotate")) o.rotate_degrees = get_vec3(j["rotate"], source, where + "rotate");
+  if (j.contains("scale")) {
+    const json& s = j["scale"];
+    o.scale = s.is_array() ? get_vec3(s, source, where + "scale")
+                           : glm::vec3(get_number(s, source, where + "scale"));
+    if (o.scale.x == 0.0f || o.scale.y == 0.0f || o.scale.z == 0.0f) {
+      fail(source, where + "scale", "must not be zero");
+    }
+  }
+  return o;
+}
+
+Camera parse_camera(const json& j, const std::filesystem::path& source) {
+  if (!j.is_object()) fail(source, "camera", "must be an object");
+  check_keys(j, {"pos", "look_at", "up", "fov"}, source, "camera.");
+  Camera c;
+  if (!j.contains("pos")) fail(source, "camera.pos", "is missing");
+  if (!j.contains("look_at")) fail(source, "camera.look_at", "is missing");
+  c.position = get_vec3(j["pos"], source, "camera.pos");
+  c.look_at = get_vec3(j["look_at"], source, "camera.look_at");
+  if (j.contains("up")) c.up = get_vec3(j["up"], source, "camera.up");
+  if (j.contains("fov")) c.fov_degrees = get_number(j["fov"], source, "camera.fov");
+  if (!(c.fov_degrees > 0.0f && c.fov_degrees < 180.0f)) {
+    fail(source, "camera.fov", "must be between 0 and 180 degrees");
+  }
+  glm::vec3 forward = c.look_at - c.position;
+  if (glm::length(forward) == 0.0f) fail(source, "camera.look_at", "must differ from camera.pos");
+  if (glm::length(glm::cross(forward, c.up)) == 0.0f) {
+    fail(source, "camera.up", "must not be parallel to the viewing direction");
+  }
+  return c;
+}
+
+}  // namespace
+
+glm::mat4 ObjReference::matrix() const {
+  glm::mat4 m = glm::translate(glm::mat4(1.0f), translate);
+  m = glm::rotate(m, glm::radians(rotate_degrees.z), glm::vec3(0, 0, 1));
+  m = glm::rotate(m, glm::radians(rotate_degrees.y), glm::vec3(0, 1, 0));
+  m = glm::rotate(m, glm::radians(rotate_degrees.x), glm::vec3(1, 0, 0));
+  return glm::scale(m, scale);
+}
+
+SceneFile parse_scene_json(const std::string& text, const std::filesystem::path& source) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // nlohmann's message carries the line and column.
+    std::string what = e.what();
+    size_t colon = what.find(": ");
+    throw Error(source.string() + ": not valid JSON: " +
+                (colon == std::string::npos ? what : what.substr(colon + 2)));
+  }
+  if (!j.is_object()) throw Error(source.string() + ": a scene file must be a JSON object");
+  check_keys(j,
+             {"objs", "camera", "width", "height", "spp", "max_bounces", "seed", "sampling",
+              "lights", "paths", "two_sided_lights"},
+             source, "");
+  SceneFile f;
+  f.source = source;
+  if (!j.contains("objs")) fail(source, "objs", "is missing (list the OBJ files to load)");
+  const json& objs = j["objs"];
+  if (!objs.is_array() || objs.empty()) fail(source, "objs", "must be a non-empty array");
+  for (size_t i = 0; i < objs.size(); ++i) f.objs.push_back(parse_obj(objs[i], source, i));
+  if (j.contains("camera")) f.camera = parse_camera(j["camera"], source);
+  constexpr int64_t kMaxInt = 1 << 30;
+  SettingsOverrides& s = f.settings;
+  if (j.contains("width")) s.width = static_cast<int>(get_integer(j["width"], source, "width", 1, kMaxInt));
+  if (j.contains("height")) s.height = static_cast<int>(get_integer(j["height"], source, "height", 1, kMaxInt));
+  if (j.contains("spp")) s.spp = static_cast<int>(get_integer(j["spp"], source, "spp", 1, kMaxInt));
+  if (j.contains("max_bounces")) {
+    s.max_bounces = static_cast<int>(get_integer(j["max_bounces"], source, "max_bounces", 0, 1024));
+  }
+  if (j.contains("seed")) {
+    s.seed = static_cast<uint32_t>(get_integer(j["seed"], source, "seed", 0, 0xffffffffLL));
+  }
+  if (j.contains("paths")) {
+    s.paths = static_cast<size_t>(get_integer(j["paths"], source, "paths", 1, 1 << 26));
+  }
+  if (j.contains("sampling")) {
+    s.sampling = parse_sampling(get_string(j["sampling"], source, "sampling"),
+                                source.string() + ": \"sampling\"");
+  }
+  if (j.contains("lights")) {
+    s.lights = parse_lights(get_string(j["lights"], source, "lights"),
+                            source.string() + ": \"lights\"");
+  }
+  if (j.contains("two_sided_lights")) {
+    if (!j["two_sided_lights"].is_boolean()) fail(source, "two_sided_lights", "must be true or false");
+    s.two_sided_lights = j["two_sided_lights"].get<bool>();
+  }
+  return f;
+}
+
+SceneFile read_scene_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(path.string() + ": file not found");
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".json") {
+    SceneFile f;
+    f.source = path;
+    f.objs.push_back(ObjReference{path});
+    return f;
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string() + ": cannot be read (check its permissions)");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_scene_json(buffer.str(), path);
+}
+
+Scene load_scene(const SceneFile& file, Warnings& warnings) {
+  Scene scene;
+  for (const ObjReference& obj : file.objs) load_obj(obj.path, obj.matrix(), scene, warnings);
+  return scene;
+}
+
+}  // namespace swell

@@ -1,0 +1,52 @@
+// Scene files: a JSON file naming OBJ files (each with an optional transform) plus the camera and
+// render settings, or a bare OBJ file.
+//
+//   {
+//     "objs": [{"path": "box.obj"},
+//              {"path": "bunny.obj", "scale": 8, "rotate": [0, 90, 0], "translate": [0, 1, 0]}],
+//     "camera": {"pos": [0, 1, 3.9], "look_at": [0, 1, 0], "up": [0, 1, 0], "fov": 40},
+//     "width": 512, "height": 512, "spp": 64, "max_bounces": 8, "seed": 0,
+//     "sampling": "cosine", "lights": "mis", "paths": 262144, "two_sided_lights": false
+//   }
+//
+// Paths are relative to the JSON file. A transform scales, then rotates about x, then y, then z
+// (degrees), then translates. "fov" is the vertical field of view in degrees.
+#pragma once
+
+#include <filesystem>
+#include <glm/glm.hpp>
+#include <optional>
+#include <vector>
+
+#include "core/error.h"
+#include "render/settings.h"
+#include "scene/scene.h"
+
+namespace swell {
+
+struct ObjReference {
+  std::filesystem::path path;
+  glm::vec3 translate{0.0f};
+  glm::vec3 rotate_degrees{0.0f};
+  glm::vec3 scale{1.0f};
+  glm::mat4 matrix() const;
+};
+
+struct SceneFile {
+  std::filesystem::path source;  // the file this came from
+  std::vector<ObjReference> objs;
+  std::optional<Camera> camera;
+  SettingsOverrides settings;
+};
+
+// Reads a scene: a .json scene file, or an .obj (any other extension is read as OBJ). Throws
+// swell::Error naming the file, and the key or line, when it is malformed.
+SceneFile read_scene_file(const std::filesystem::path& path);
+
+// Parses JSON scene text; `source` names it in errors and anchors relative paths.
+SceneFile parse_scene_json(const std::string& text, const std::filesystem::path& source);
+
+// Loads every OBJ the scene file names into one scene.
+Scene load_scene(const SceneFile& file, Warnings& warnings);
+
+}  // namespace swell

@@ -1,0 +1,249 @@
+// Ray traversal of the 4-wide BVH: closest hit and any hit.
+//
+// On a CPU OpenCL device (PoCL) a traversal loop is not vectorised across work-items, because
+// its trip count differs between rays; each work-item runs it as scalar code. So the SIMD width
+// is used *within* a ray instead: one float4 operation tests the ray against the four child boxes
+// of a node, and one against four triangles of a leaf block. On a GPU the same float4 code simply
+// runs as four scalar operations per thread.
+#ifndef SWELL_BVH_TRAVERSE_H
+#define SWELL_BVH_TRAVERSE_H
+
+// Result of a closest-hit query: prim < 0 means the ray escaped.
+typedef struct Hit {
+  float t;
+  float b1, b2;  // barycentric coordinates of vertices 1 and 2
+  int prim;
+} Hit;
+
+// Per-ray values computed once and reused at every node and triangle.
+typedef struct RaySetup {
+  float3 inv_d;   // 1 / direction (tiny components clamped so no lane becomes 0 * inf = NaN)
+  float3 o_inv;   // origin / direction, so a slab distance is one fma: bound * inv_d - o_inv
+  int near_x, near_y, near_z;  // index of the near bound row of each axis (by direction sign)
+  // Watertight triangle test (Woop, Benthin, Wald, "Watertight Ray/Triangle Intersection",
+  // JCGT 2013): the axis kz where the direction is largest becomes "z"; a shear maps the ray to
+  // the +z axis, and the hit test becomes 2D edge functions that are exact in sign at shared
+  // edges, so no ray leaks between adjacent triangles.
+  int kx, ky, kz;
+  float sx, sy, sz;
+  float okx, oky, okz;  // origin, permuted
+} RaySetup;
+
+inline float safe_inverse(float d) {
+  const float tiny = 1e-20f;
+  return 1.0f / (fabs(d) > tiny ? d : copysign(tiny, d));
+}
+
+inline RaySetup setup_ray(float3 o, float3 d) {
+  RaySetup r;
+  r.inv_d = (float3)(safe_inverse(d.x), safe_inverse(d.y), safe_inverse(d.z));
+  r.o_inv = o * r.inv_d;
+  r.near_x = r.inv_d.x < 0.0f ? 1 : 0;
+  r.near_y = r.inv_d.y < 0.0f ? 3 : 2;
+  r.near_z = r.inv_d.z < 0.0f ? 5 : 4;
+  float3 ad = fabs(d);
+  int kz = ad.x > ad.y ? (ad.x > ad.z ? 0 : 2) : (ad.y > ad.z ? 1 : 2);
+  int kx = kz == 2 ? 0 : kz + 1;
+  int ky = kx == 2 ? 0 : kx + 1;
+  float dk[3] = {d.x, d.y, d.z};
+  float ok[3] = {o.x, o.y, o.z};
+  // Keep the winding: swap x and y when the ray points down the chosen axis.
+  if (dk[kz] < 0.0f) {
+    int tmp = kx;
+    kx = ky;
+    ky = tmp;
+  }
+  r.kx = kx;
+  r.ky = ky;
+  r.kz = kz;
+  r.sx = dk[kx] / dk[kz];
+  r.sy = dk[ky] / dk[kz];
+  r.sz = 1.0f / dk[kz];
+  r.okx = ok[kx];
+  r.oky = ok[ky];
+  r.okz = ok[kz];
+  return r;
+}
+
+// Slab test of one ray against the four child boxes of a node. Returns the entry distances;
+// *mask is -1 in lanes whose box the ray enters within [0, tmax].
+inline float4 intersect_node_boxes(__global const BvhNode* node, const RaySetup* r, float tmax,
+                                   int4* mask) {
+  float4 tnx = fma(vload4(0, node->bounds[r->near_x]), r->inv_d.x, -r->o_inv.x);
+  float4 tfx = fma(vload4(0, node->bounds[r->near_x ^ 1]), r->inv_d.x, -r->o_inv.x);
+  float4 tny = fma(vload4(0, node->bounds[r->near_y]), r->inv_d.y, -r->o_inv.y);
+  float4 tfy = fma(vload4(0, node->bounds[r->near_y ^ 1]), r->inv_d.y, -r->o_inv.y);
+  float4 tnz = fma(vload4(0, node->bounds[r->near_z]), r->inv_d.z, -r->o_inv.z);
+  float4 tfz = fma(vload4(0, node->bounds[r->near_z ^ 1]), r->inv_d.z, -r->o_inv.z);
+  float4 tnear = fmax(fmax(tnx, tny), fmax(tnz, (float4)(0.0f)));
+  // Robust BVH traversal (Ize, "Robust BVH Ray Traversal", JCGT 2013): enlarge the exit distance
+  // by 2 gamma(3) so rounding in the slab distances can never cull a box the ray does enter.
+  float4 tfar = fmin(fmin(tfx, tfy), fmin(tfz, (float4)(tmax))) * 1.00000036f;
+  *mask = islessequal(tnear, tfar);
+  return tnear;
+}
+
+// Watertight test of one ray against the four triangles of a block. Returns a lane mask of hits
+// closer than tmax (and farther than 0), with their distances and barycentrics.
+inline int4 intersect_block(__global const TriangleBlock* block, const RaySetup* r, float tmax,
+                            float4* t_out, float4* b1_out, float4* b2_out) {
+  // The test is watertight only if each edge function is computed exactly as the negation of
+  // its neighbour's: a fused multiply-add (a * b - c * d with one product unrounded) breaks that,
+  // and would even make a * b - b * a non-zero. So no contraction here.
+#pragma OPENCL FP_CONTRACT OFF
+  // Vertices relative to the ray origin, in the permuted axes.
+  float4 akx = vload4(0, block->v[0][r->kx]) - r->okx;
+  float4 aky = vload4(0, block->v[0][r->ky]) - r->oky;
+  float4 akz = vload4(0, block->v[0][r->kz]) - r->okz;
+  float4 bkx = vload4(0, block->v[1][r->kx]) - r->okx;
+  float4 bky = vload4(0, block->v[1][r->ky]) - r->oky;
+  float4 bkz = vload4(0, block->v[1][r->kz]) - r->okz;
+  float4 ckx = vload4(0, block->v[2][r->kx]) - r->okx;
+  float4 cky = vload4(0, block->v[2][r->ky]) - r->oky;
+  float4 ckz = vload4(0, block->v[2][r->kz]) - r->okz;
+  // Shear so the ray runs along +z.
+  float4 ax = akx - r->sx * akz, ay = aky - r->sy * akz;
+  float4 bx = bkx - r->sx * bkz, by = bky - r->sy * bkz;
+  float4 cx = ckx - r->sx * ckz, cy = cky - r->sy * ckz;
+  // Scaled barycentrics: 2D edge functions (the weights of a, b and c).
+  float4 u = cx * by - cy * bx;
+  float4 v = ax * cy - ay * cx;
+  float4 w = bx * ay - by * ax;
+  int4 any_negative = (u < 0.0f) | (v < 0.0f) | (w < 0.0f);
+  int4 any_positive = (u > 0.0f) | (v > 0.0f) | (w > 0.0f);
+  float4 det = u + v + w;
+  // Scaled distance; the hit distance is t_scaled / det.
+  float4 t_scaled = r->sz * (u * akz + v * bkz + w * ckz);
+  float4 t = t_scaled / det;
+  int4 used = vload4(0, block->prim) >= 0;  // empty lanes of a partly filled block
+  int4 hit = used & ~(any_negative & any_positive) & (det != 0.0f) & (t > 0.0f) & (t < tmax);
+  *t_out = t;
+  *b1_out = v / det;
+  *b2_out = w / det;
+  return hit;
+}
+
+// Closest hit of the leaf's blocks, updating *hit when a closer triangle is found.
+inline void intersect_leaf_closest(__global const TriangleBlock* blocks, int entry,
+                                   const RaySetup* r, Hit* hit) {
+  int first = SWELL_LEAF_FIRST(entry);
+  int count = SWELL_LEAF_COUNT(entry);
+  for (int b = first; b < first + count; ++b) {
+    float4 t, b1, b2;
+    int4 m = intersect_block(&blocks[b], r, hit->t, &t, &b1, &b2);
+    if (!any(m)) continue;
+    // Nearest hit lane (lanes that missed compare as +inf).
+    float4 tm = select((float4)(INFINITY), t, m);
+    int lane = 0;
+    float best = tm.s0;
+    if (tm.s1 < best) { best = tm.s1; lane = 1; }
+    if (tm.s2 < best) { best = tm.s2; lane = 2; }
+    if (tm.s3 < best) { best = tm.s3; lane = 3; }
+    float b1s[4], b2s[4];
+    vstore4(b1, 0, b1s);
+    vstore4(b2, 0, b2s);
+    hit->t = best;
+    hit->b1 = b1s[lane];
+    hit->b2 = b2s[lane];
+    hit->prim = blocks[b].prim[lane];
+  }
+}
+
+// Inserts (entry, t) into a list kept sorted by increasing t.
+#define SWELL_INSERT_SORTED(lane)                                   \
+  if (mask.lane) {                                                  \
+    float tt = tnear.lane;                                          \
+    int ee = node->child[lane_index_##lane];                        \
+    int j = n++;                                                    \
+    while (j > 0 && order_t[j - 1] > tt) {                          \
+      order_t[j] = order_t[j - 1];                                  \
+      order_e[j] = order_e[j - 1];                                  \
+      --j;                                                          \
+    }                                                               \
+    order_t[j] = tt;                                                \
+    order_e[j] = ee;                                                \
+  }
+#define lane_index_s0 0
+#define lane_index_s1 1
+#define lane_index_s2 2
+#define lane_index_s3 3
+
+// Closest hit along o + t d for t in (0, tmax). Children are visited nearest first and entries
+// farther than the best hit so far are skipped when they are popped.
+inline Hit intersect_closest(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
+                             float3 o, float3 d, float tmax) {
+  RaySetup r = setup_ray(o, d);
+  Hit hit;
+  hit.t = tmax;
+  hit.b1 = 0.0f;
+  hit.b2 = 0.0f;
+  hit.prim = -1;
+  int stack_entry[SWELL_STACK_SIZE];
+  float stack_t[SWELL_STACK_SIZE];
+  int sp = 0;
+  int entry = 0;  // the root is always inner node 0
+  for (;;) {
+    if (entry >= 0) {
+      __global const BvhNode* node = &nodes[entry];
+      int4 mask;
+      float4 tnear = intersect_node_boxes(node, &r, hit.t, &mask);
+      int n = 0;
+      float order_t[SWELL_BVH_WIDTH];
+      int order_e[SWELL_BVH_WIDTH];
+      SWELL_INSERT_SORTED(s0)
+      SWELL_INSERT_SORTED(s1)
+      SWELL_INSERT_SORTED(s2)
+      SWELL_INSERT_SORTED(s3)
+      if (n > 0) {
+        // Push the farther children, continue with the nearest.
+        for (int i = n - 1; i > 0; --i) {
+          stack_entry[sp] = order_e[i];
+          stack_t[sp] = order_t[i];
+          ++sp;
+        }
+        entry = order_e[0];
+        continue;
+      }
+    } else {
+      intersect_leaf_closest(blocks, entry, &r, &hit);
+    }
+    // Pop the next entry that can still hold a closer hit.
+    for (;;) {
+      if (sp == 0) return hit;
+      --sp;
+      if (stack_t[sp] < hit.t) break;
+    }
+    entry = stack_entry[sp];
+  }
+}
+
+// Whether anything is hit along o + t d for t in (0, tmax): stops at the first hit found.
+inline bool intersect_any(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
+                          float3 o, float3 d, float tmax) {
+  RaySetup r = setup_ray(o, d);
+  int stack_entry[SWELL_STACK_SIZE];
+  int sp = 0;
+  int entry = 0;
+  for (;;) {
+    if (entry >= 0) {
+      __global const BvhNode* node = &nodes[entry];
+      int4 mask;
+      intersect_node_boxes(node, &r, tmax, &mask);
+      if (mask.s0) stack_entry[sp++] = node->child[0];
+      if (mask.s1) stack_entry[sp++] = node->child[1];
+      if (mask.s2) stack_entry[sp++] = node->child[2];
+      if (mask.s3) stack_entry[sp++] = node->child[3];
+    } else {
+      int first = SWELL_LEAF_FIRST(entry);
+      int count = SWELL_LEAF_COUNT(entry);
+      for (int b = first; b < first + count; ++b) {
+        float4 t, b1, b2;
+        if (any(intersect_block(&blocks[b], &r, tmax, &t, &b1, &b2))) return true;
+      }
+    }
+    if (sp == 0) return false;
+    entry = stack_entry[--sp];
+  }
+}
+
+#endif  // SWELL_BVH_TRAVERSE_H

@@ -1,0 +1,76 @@
+// Stage 3: shade the hit of every path in the queue (path_vertex.h), then push the paths that
+// continue into the next queue and their shadow rays into the shadow queue.
+#include "common.h"
+
+// Queue append with work-group aggregation: each work-item takes a position with a local atomic,
+// then one work-item per group reserves the group's range with a single global atomic. This
+// replaces one contended global atomic per item (measured 4.6-35 ms for 786k items on PoCL, vs a
+// stable 5 ms: shared/notes/wavefront-on-pocl.md). Returns the queue index, or nothing if !push.
+// Every work-item of the group must call it (it has barriers).
+inline uint queue_append(bool push, __global uint* counter, __local uint* group_count,
+                         __local uint* group_base) {
+  uint lid = get_local_id(0);
+  if (lid == 0) *group_count = 0;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  uint local_index = push ? atomic_inc(group_count) : 0;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (lid == 0 && *group_count > 0) *group_base = atomic_add(counter, *group_count);
+  barrier(CLK_LOCAL_MEM_FENCE);
+  return *group_base + local_index;
+}
+
+__kernel void shade(__constant const FrameConstants* fc, __global const BvhNode* nodes,
+                    __global const TriangleBlock* blocks,
+                    __global const ShadingTriangle* triangles,
+                    __global const Material* materials, __global const Emitter* emitters,
+                    int bounce, __global const uint* queue, uint count,
+                    __global const float4* hits, __global float4* ray_origin,
+                    __global float4* ray_direction, __global float4* throughput,
+                    __global float4* radiance, __global const uint* path_keys,
+                    __global uint* next_queue, __global uint* queue_counts,
+                    __global uint* shadow_queue, __global float4* shadow_origin,
+                    __global float4* shadow_direction, __global float4* shadow_contribution,
+                    int count_index) {
+  // queue_counts[count_index] sizes the next queue, queue_counts[count_index + 1] the shadow queue.
+  __global uint* next_count = &queue_counts[count_index];
+  __global uint* shadow_count = &queue_counts[count_index + 1];
+  __local uint group_count, group_base;
+  uint i = get_global_id(0);
+  // No early return: every work-item must reach the barriers of queue_append.
+  bool active = i < count;
+  uint slot = active ? queue[i] : 0;
+  bool continues = false;
+  bool has_shadow = false;
+  if (active) {
+    SceneView scene = {nodes, blocks, triangles, materials, emitters};
+    float4 h = hits[slot];
+    Hit hit = {h.x, h.y, h.z, as_int(h.w)};
+    float4 tp = throughput[slot];
+    PathState p;
+    p.origin = ray_origin[slot].xyz;
+    p.direction = ray_direction[slot].xyz;
+    p.throughput = tp.xyz;
+    p.bsdf_pdf = tp.w;
+    float4 l = radiance[slot];
+    p.radiance = l.xyz;
+    p.rays = l.w;
+    p.key = path_keys[slot];
+    ShadowRay sr;
+    continues = shade_vertex(fc, &scene, bounce, hit, &p, &sr, &has_shadow);
+    radiance[slot] = (float4)(p.radiance, p.rays);
+    if (continues) {
+      ray_origin[slot] = (float4)(p.origin, 0.0f);
+      ray_direction[slot] = (float4)(p.direction, 0.0f);
+      throughput[slot] = (float4)(p.throughput, p.bsdf_pdf);
+    }
+    if (has_shadow) {
+      shadow_origin[slot] = (float4)(sr.origin, 0.0f);
+      shadow_direction[slot] = (float4)(sr.direction, 0.0f);
+      shadow_contribution[slot] = (float4)(sr.contribution, 0.0f);
+    }
+  }
+  uint next_index = queue_append(continues, next_count, &group_count, &group_base);
+  if (continues) next_queue[next_index] = slot;
+  uint shadow_index = queue_append(has_shadow, shadow_count, &group_count, &group_base);
+  if (has_shadow) shadow_queue[shadow_index] = slot;
+}

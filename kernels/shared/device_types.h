@@ -1,0 +1,124 @@
+// The one definition of every struct that crosses the host/device boundary.
+//
+// This header is compiled twice: as OpenCL C 1.2 by the kernels and as C++20 by the host
+// (host/render/device_layout.cpp checks it with static_asserts). To make both compilers agree on
+// the layout without relying on OpenCL vector-type alignment rules, every member is a 4-byte
+// scalar (float, int, unsigned int) or an array of them; structs are padded by hand to a multiple
+// of 16 bytes so arrays of them can be read with vload4.
+#ifndef SWELL_DEVICE_TYPES_H
+#define SWELL_DEVICE_TYPES_H
+
+// Width of the BVH: every inner node stores the boxes of up to SWELL_BVH_WIDTH children, laid
+// out so one ray is tested against all of them with one float4 operation per slab.
+#define SWELL_BVH_WIDTH 4
+// Triangles are stored in blocks of SWELL_BLOCK_SIZE, structure-of-arrays, so a leaf tests four
+// triangles at once with float4 arithmetic.
+#define SWELL_BLOCK_SIZE 4
+// Private traversal stack. A node visit pops one entry and pushes at most WIDTH - 1, so a tree
+// of depth D needs at most (WIDTH - 1) * D + 1 entries; the builder guarantees
+// D <= SWELL_MAX_TREE_DEPTH (host/bvh/bvh_builder.cpp), so the stack cannot overflow.
+#define SWELL_MAX_TREE_DEPTH 31
+#define SWELL_STACK_SIZE ((SWELL_BVH_WIDTH - 1) * SWELL_MAX_TREE_DEPTH + 1)
+// A leaf holds at most this many triangle blocks.
+#define SWELL_MAX_LEAF_BLOCKS 8
+
+// How diffuse bounces are sampled (--sampling).
+#define SWELL_SAMPLING_UNIFORM 0
+#define SWELL_SAMPLING_COSINE 1
+
+// How light is found (--lights).
+#define SWELL_LIGHTS_BSDF 0  // BSDF sampling only: light counts when a bounce ray hits it.
+#define SWELL_LIGHTS_NEE 1   // Light sampling only (next-event estimation).
+#define SWELL_LIGHTS_MIS 2   // Both, combined by the power heuristic.
+
+// Random-number dimensions within one bounce (counter = base + bounce * stride + dimension).
+#define SWELL_RNG_CAMERA_X 0
+#define SWELL_RNG_CAMERA_Y 1
+#define SWELL_RNG_LIGHT_SELECT 0
+#define SWELL_RNG_LIGHT_U 1
+#define SWELL_RNG_LIGHT_V 2
+#define SWELL_RNG_BSDF_U 3
+#define SWELL_RNG_BSDF_V 4
+#define SWELL_RNG_ROULETTE 5
+#define SWELL_RNG_DIMS_PER_BOUNCE 8
+
+// A 4-wide BVH node (128 bytes, two cache lines).
+typedef struct BvhNode {
+  // bounds[axis * 2 + 0][c] is the lower bound of child c on that axis, bounds[axis * 2 + 1][c]
+  // the upper bound. Unused children have lower > upper so no ray ever enters them.
+  float bounds[6][SWELL_BVH_WIDTH];
+  // child[c] >= 0: index of an inner node. child[c] < 0: a leaf, encoded by swell_leaf_entry.
+  // Unused slots hold 0 and an empty box.
+  int child[SWELL_BVH_WIDTH];
+  int pad[SWELL_BVH_WIDTH];
+} BvhNode;
+
+// A leaf of `count` (1..SWELL_MAX_LEAF_BLOCKS) blocks starting at block `first`, as a negative
+// child entry, so the traversal stack holds inner nodes and leaves alike in one int.
+#define SWELL_LEAF_ENTRY(first, count) (~(((first) << 3) | ((count)-1)))
+#define SWELL_LEAF_FIRST(entry) ((~(entry)) >> 3)
+#define SWELL_LEAF_COUNT(entry) (((~(entry)) & 7) + 1)
+
+// Four triangles, structure-of-arrays (160 bytes). Unused lanes repeat a degenerate triangle
+// (all vertices at the origin) with prim == -1; the intersection test rejects them.
+typedef struct TriangleBlock {
+  float v[3][3][SWELL_BLOCK_SIZE];  // [vertex][axis][lane]
+  int prim[SWELL_BLOCK_SIZE];       // index into the ShadingTriangle array
+} TriangleBlock;
+
+// What shading needs to know about a triangle (48 bytes).
+typedef struct ShadingTriangle {
+  float v0[3];
+  int material;
+  float v1[3];
+  // Probability density, per unit area, with which light sampling picks a point on this
+  // triangle: P(select this emitter) / area. Zero for triangles that do not emit.
+  float light_pdf_area;
+  float v2[3];
+  int pad0;
+} ShadingTriangle;
+
+// A Lambertian material, optionally emissive (32 bytes).
+typedef struct Material {
+  float albedo[3];  // diffuse reflectance rho: the BRDF is rho / pi
+  int emissive;     // non-zero when emission is non-zero
+  float emission[3];  // emitted radiance Le (W sr^-1 m^-2 per channel)
+  int pad0;
+} Material;
+
+// One emissive triangle in the light-sampling table (16 bytes).
+typedef struct Emitter {
+  int triangle;      // index into the ShadingTriangle array
+  float cdf;         // P(select an emitter with index <= this one); the last entry is 1
+  float pdf_select;  // P(select this emitter), proportional to its power
+  float area;
+} Emitter;
+
+// Everything a frame's kernels read that does not change during the frame (128 bytes).
+typedef struct FrameConstants {
+  // Pinhole camera: the ray through image position (sx, sy) in [0,1]^2 (sy down) has direction
+  // normalize(top_left + sx * horizontal - sy * vertical).
+  float camera_origin[3];
+  int width;
+  float camera_top_left[3];
+  int height;
+  float camera_horizontal[3];
+  int max_bounces;  // Cycles' meaning: 0 is direct lighting only
+  float camera_vertical[3];
+  int sampling;  // SWELL_SAMPLING_*
+  int lights;    // SWELL_LIGHTS_*
+  int num_emitters;
+  int roulette_start;  // first bounce at which Russian roulette may end a path
+  int two_sided_lights;
+  unsigned int seed;
+  int pad0;
+  int pad1;
+  int pad2;
+  float pad3[8];
+} FrameConstants;
+
+// Counters the kernels update on the device (one per frame, read back at the end).
+#define SWELL_COUNTER_NONFINITE 0  // samples dropped by accumulate because they were NaN or inf
+#define SWELL_NUM_COUNTERS 4
+
+#endif  // SWELL_DEVICE_TYPES_H

@@ -1,0 +1,14 @@
+// The OpenCL program swell builds: one file per stage of the wavefront, in the order a path
+// meets them, plus the megakernel that runs whole paths with the same device functions.
+//
+//   raygen      camera rays for a batch of pixel samples            (raygen.cl)
+//   intersect   closest hit for every ray in the queue              (intersect.cl)
+//   shade       emission, light sampling, diffuse bounce, roulette  (shade.cl)
+//   shadow      any-hit test of the shadow rays shade queued         (shadow.cl)
+//   accumulate  each path's radiance into the film                  (accumulate.cl)
+#include "raygen.cl"
+#include "intersect.cl"
+#include "shade.cl"
+#include "shadow.cl"
+#include "accumulate.cl"
+#include "megakernel.cl"

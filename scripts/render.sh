@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds Release into build/, renders the default Cornell box to
+# out/cornell-box.png and out/cornell-box.exr and prints the per-kernel throughput table.
+# Extra arguments go to `swell render` (e.g. --spp 256 --device basic).
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+swell_build
+mkdir -p "$SWELL_ROOT/out"
+cd "$SWELL_ROOT"
+"$SWELL_BUILD_DIR/swell" render scenes/cornell-box/cornell-box.json \
+  --output out/cornell-box.png --output out/cornell-box.exr \
+  --stats-json out/cornell-box-stats.json "$@"

@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+find_package(Boost REQUIRED)
+include(GoogleTest)
+
+# Probe kernels that expose device functions (samplers, RNG) to the tests; they include files
+# from kernels/, so both folders are embedded together for them.
+file(GLOB SWELL_TEST_KERNEL_FILES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+     ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl)
+swell_embed(SWELL_EMBEDDED_TEST_KERNELS ${CMAKE_CURRENT_SOURCE_DIR} embedded_test_kernel_files
+            "${SWELL_TEST_KERNEL_FILES}")
+
+add_library(swell_test_support STATIC support/test_support.cpp support/image_stats.cpp
+            ${SWELL_EMBEDDED_TEST_KERNELS})
+target_link_libraries(swell_test_support PUBLIC swell_core GTest::gtest Boost::headers)
+target_include_directories(swell_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# ../shared holds the public scenes and the reference render; tests that need it skip without it.
+target_compile_definitions(swell_test_support PUBLIC
+  SWELL_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+  SWELL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  SWELL_BINARY="$<TARGET_FILE:swell>")
+
+# One executable per concern. Every TEST becomes its own ctest entry.
+function(swell_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE swell_test_support GTest::gtest_main)
+  add_dependencies(${name} swell)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+swell_test(bvh_test bvh_test.cpp)

@@ -1,0 +1,364 @@
+// The BVH and both traversals (closest hit, any hit) against brute force over every triangle:
+// on the host, and through the real `intersect` and `shadow` kernels on the OpenCL device.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <set>
+
+#include "bvh/bvh_builder.h"
+#include "bvh/ray_queries.h"
+#include "cl/program.h"
+#include "render/device_scene.h"
+#include "support/test_support.h"
+
+namespace swell {
+namespace {
+
+struct Ray {
+  glm::vec3 o, d;
+};
+
+// A mix of the rays a renderer traces: from outside and inside the bounds in every direction,
+// and "bounce" rays leaving a point on a random triangle.
+std::vector<Ray> make_rays(const std::vector<Triangle>& tris, size_t n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  Bounds b;
+  for (const Triangle& t : tris) {
+    for (const glm::vec3& v : t.v) b.grow(v);
+  }
+  glm::vec3 c = b.center(), e = b.extent() * 0.75f + 1e-3f;
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f), u01(0.0f, 1.0f);
+  std::uniform_int_distribution<size_t> pick(0, tris.size() - 1);
+  std::vector<Ray> rays;
+  for (size_t i = 0; i < n; ++i) {
+    Ray r;
+    if (i % 2 == 0) {
+      r.o = c + glm::vec3(u(rng), u(rng), u(rng)) * e;
+    } else {
+      const Triangle& t = tris[pick(rng)];
+      float s = std::sqrt(u01(rng)), w = u01(rng);
+      glm::vec3 p = (1 - s) * t.v[0] + s * (1 - w) * t.v[1] + s * w * t.v[2];
+      glm::vec3 n = glm::normalize(glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]));
+      r.o = p + n * (1e-4f * glm::length(b.extent()));
+    }
+    r.d = test::random_direction(rng);
+    rays.push_back(r);
+  }
+  return rays;
+}
+
+std::vector<Triangle> random_soup(size_t n, uint32_t seed, float size) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<Triangle> tris;
+  while (tris.size() < n) {
+    glm::vec3 c(u(rng), u(rng), u(rng));
+    Triangle t{{c + size * glm::vec3(u(rng), u(rng), u(rng)),
+                c + size * glm::vec3(u(rng), u(rng), u(rng)),
+                c + size * glm::vec3(u(rng), u(rng), u(rng))},
+               0};
+    if (t.area() > 0.0f) tris.push_back(t);
+  }
+  return tris;
+}
+
+// Both hit at the same distance; the triangle may differ only on ties (shared edges, duplicated
+// faces). The kernel compiler may fuse multiply-adds where the host does not, so distances agree
+// to rounding: the tolerance is 1e-5 relative plus 1e-6 of the scene size, since the watertight
+// test's rounding error scales with the coordinates, not with t.
+void expect_same_hit(const HostHit& expected, const HostHit& got, float scene_size, size_t ray) {
+  ASSERT_EQ(expected.prim < 0, got.prim < 0) << "ray " << ray << ": expected prim "
+                                             << expected.prim << " t " << expected.t << ", got "
+                                             << got.prim << " t " << got.t;
+  if (expected.prim < 0) return;
+  EXPECT_NEAR(expected.t, got.t, 1e-5f * expected.t + 1e-6f * scene_size)
+      << "ray " << ray << " prims " << expected.prim << " vs " << got.prim;
+}
+
+void check_host_traversal(const std::vector<Triangle>& tris, size_t n_rays) {
+  Bvh bvh = build_bvh(tris);
+  std::vector<Ray> rays = make_rays(tris, n_rays, 7);
+  size_t hits = 0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const Ray& r = rays[i];
+    HostHit bf = closest_hit_brute_force(tris, r.o, r.d, INFINITY);
+    HostHit bv = closest_hit_bvh(bvh, r.o, r.d, INFINITY);
+    // Same arithmetic on the same machine: exactly the same distance.
+    ASSERT_EQ(bf.prim < 0, bv.prim < 0) << "ray " << i;
+    if (bf.prim >= 0) {
+      ++hits;
+      ASSERT_EQ(bf.t, bv.t) << "ray " << i;
+      float tmax = (i % 3 == 0) ? bf.t * 0.5f : bf.t * 1.5f;
+      ASSERT_EQ(any_hit_brute_force(tris, r.o, r.d, tmax), any_hit_bvh(bvh, r.o, r.d, tmax))
+          << "ray " << i;
+    } else {
+      ASSERT_FALSE(any_hit_bvh(bvh, r.o, r.d, INFINITY));
+    }
+  }
+  // The ray set must exercise both outcomes.
+  EXPECT_GT(hits, n_rays / 10);
+  EXPECT_LT(hits, n_rays);
+}
+
+TEST(BvhHost, RandomSoupsMatchBruteForce) {
+  for (size_t n : {1, 3, 17, 200, 5000}) {
+    SCOPED_TRACE("soup of " + std::to_string(n));
+    check_host_traversal(random_soup(n, static_cast<uint32_t>(n), 0.2f), 2000);
+  }
+}
+
+TEST(BvhHost, BunnyMatchesBruteForce) {
+  SWELL_REQUIRE_SHARED("scenes/stanford-bunny/stanford-bunny.obj");
+  check_host_traversal(test::load_shared_obj("stanford-bunny/stanford-bunny.obj").triangles, 1500);
+}
+
+TEST(BvhHost, TeapotMatchesBruteForce) {
+  SWELL_REQUIRE_SHARED("scenes/utah-teapot/teapot.obj");
+  check_host_traversal(test::load_shared_obj("utah-teapot/teapot.obj").triangles, 3000);
+}
+
+TEST(BvhBuilder, EveryTriangleInExactlyOneLaneAndInsideItsBoxes) {
+  std::vector<Triangle> tris = random_soup(3000, 11, 0.3f);
+  Bvh bvh = build_bvh(tris);
+  std::multiset<int> seen;
+  // Walk the tree and check each leaf's triangles lie inside the box that points to it.
+  std::vector<int> stack = {0};
+  while (!stack.empty()) {
+    const BvhNode& n = bvh.nodes[static_cast<size_t>(stack.back())];
+    stack.pop_back();
+    for (int c = 0; c < SWELL_BVH_WIDTH; ++c) {
+      if (n.bounds[0][c] > n.bounds[1][c]) continue;  // unused slot
+      if (n.child[c] >= 0) {
+        const BvhNode& child = bvh.nodes[static_cast<size_t>(n.child[c])];
+        for (int cc = 0; cc < SWELL_BVH_WIDTH; ++cc) {
+          if (child.bounds[0][cc] > child.bounds[1][cc]) continue;
+          for (int a = 0; a < 3; ++a) {
+            EXPECT_GE(child.bounds[2 * a][cc], n.bounds[2 * a][c]);
+            EXPECT_LE(child.bounds[2 * a + 1][cc], n.bounds[2 * a + 1][c]);
+          }
+        }
+        stack.push_back(n.child[c]);
+        continue;
+      }
+      int first = SWELL_LEAF_FIRST(n.child[c]), count = SWELL_LEAF_COUNT(n.child[c]);
+      ASSERT_LE(first + count, static_cast<int>(bvh.blocks.size()));
+      for (int b = first; b < first + count; ++b) {
+        for (int lane = 0; lane < SWELL_BLOCK_SIZE; ++lane) {
+          int prim = bvh.blocks[static_cast<size_t>(b)].prim[lane];
+          if (prim < 0) continue;
+          seen.insert(prim);
+          for (const glm::vec3& v : tris[static_cast<size_t>(prim)].v) {
+            for (int a = 0; a < 3; ++a) {
+              EXPECT_GE(v[a], n.bounds[2 * a][c]);
+              EXPECT_LE(v[a], n.bounds[2 * a + 1][c]);
+            }
+          }
+        }
+      }
+    }
+  }
+  ASSERT_EQ(seen.size(), tris.size());
+  for (size_t i = 0; i < tris.size(); ++i) EXPECT_EQ(seen.count(static_cast<int>(i)), 1u);
+  EXPECT_LE(bvh.stats.depth, SWELL_MAX_TREE_DEPTH);
+  EXPECT_GT(bvh.stats.lane_fill, 0.7);  // the SAH leaf cost counts blocks, so leaves fill them
+}
+
+// When the SAH tree is deeper than allowed (the traversal stack holds (4 - 1) * depth + 1
+// entries), the builder must fall back to median splits and still produce a correct tree.
+TEST(BvhBuilder, TooDeepSahTreeFallsBackToMedianSplits) {
+  // Clusters at exponentially spread positions: SAH isolates them one by one and builds a tree
+  // deeper than an object-median split would.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<Triangle> tris;
+  for (int i = 0; i < 5000; ++i) {
+    glm::vec3 c(std::exp(8.0f * u(rng)), std::exp(8.0f * u(rng)), std::exp(8.0f * u(rng)));
+    float s = 0.01f * c.x;
+    tris.push_back(Triangle{{c, c + glm::vec3(s, 0, 0), c + glm::vec3(0, s, s)}, 0});
+  }
+  Bvh sah = build_bvh(tris);
+  BvhBuildOptions median;
+  median.median_split_depth = 0;
+  ASSERT_GT(sah.stats.depth, build_bvh(tris, median).stats.depth) << "the test needs a deep SAH tree";
+  EXPECT_EQ(sah.stats.median_split_depth, -1);
+  BvhBuildOptions options;
+  options.max_depth = sah.stats.depth - 1;
+  Bvh bvh = build_bvh(tris, options);
+  EXPECT_GE(bvh.stats.median_split_depth, 0);
+  EXPECT_LE(bvh.stats.depth, options.max_depth);
+  std::vector<Ray> rays = make_rays(tris, 2000, 5);
+  size_t skipped = 0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    HostHit a = closest_hit_brute_force(tris, rays[i].o, rays[i].d, INFINITY);
+    if (a.prim >= 0) {
+      // Rays from thousands of units away to triangles a hundredth of a unit wide: single
+      // precision cannot place such a hit, and brute force may report a point off the triangle,
+      // which a (correctly) tight box then culls. Only well-placed hits are compared.
+      glm::vec3 p = rays[i].o + a.t * rays[i].d;
+      Bounds box;
+      for (const glm::vec3& v : tris[static_cast<size_t>(a.prim)].v) box.grow(v);
+      glm::vec3 slack = glm::vec3(1e-5f * glm::length(p));
+      if (glm::any(glm::lessThan(p, box.lo - slack)) || glm::any(glm::greaterThan(p, box.hi + slack))) {
+        ++skipped;
+        continue;
+      }
+    }
+    HostHit b = closest_hit_bvh(bvh, rays[i].o, rays[i].d, INFINITY);
+    ASSERT_EQ(a.prim, b.prim) << "ray " << i;
+    ASSERT_EQ(a.t, b.t) << "ray " << i;
+  }
+  EXPECT_LT(skipped, rays.size() / 20);
+}
+
+// Runs the device kernels on ray batches.
+class KernelQueries {
+ public:
+  explicit KernelQueries(const std::vector<Triangle>& tris)
+      : device_(test::default_device()),
+        bvh_(build_bvh(tris)),
+        program_(build_program(device_, embedded_kernel_files(), "swell.cl",
+                               default_build_options())) {
+    nodes_ = cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                        bvh_.nodes.size() * sizeof(BvhNode), bvh_.nodes.data());
+    blocks_ = cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                         bvh_.blocks.size() * sizeof(TriangleBlock), bvh_.blocks.data());
+  }
+
+  std::vector<HostHit> closest(const std::vector<Ray>& rays) {
+    size_t n = rays.size();
+    cl::Buffer origin = upload_rays(rays, false), direction = upload_rays(rays, true);
+    cl::Buffer queue = identity(n);
+    cl::Buffer hits(device_.context, CL_MEM_READ_WRITE, n * sizeof(cl_float4));
+    cl::Kernel k(program_, "intersect");
+    k.setArg(0, nodes_);
+    k.setArg(1, blocks_);
+    k.setArg(2, queue);
+    k.setArg(3, static_cast<cl_uint>(n));
+    k.setArg(4, origin);
+    k.setArg(5, direction);
+    k.setArg(6, hits);
+    launch(k, n);
+    std::vector<cl_float4> out(n);
+    device_.queue.enqueueReadBuffer(hits, CL_TRUE, 0, n * sizeof(cl_float4), out.data());
+    std::vector<HostHit> result(n);
+    for (size_t i = 0; i < n; ++i) {
+      int prim;
+      std::memcpy(&prim, &out[i].s[3], sizeof prim);
+      result[i].prim = prim;
+      if (prim >= 0) {
+        result[i].t = out[i].s[0];
+        result[i].b1 = out[i].s[1];
+        result[i].b2 = out[i].s[2];
+      }
+    }
+    return result;
+  }
+
+  // Any hit for t in (0, tmax[i]), through the shadow kernel: its direction reaches the end at
+  // t = 1, and it adds the contribution (1) to radiance only when nothing is in the way.
+  std::vector<bool> occluded(const std::vector<Ray>& rays, const std::vector<float>& tmax) {
+    size_t n = rays.size();
+    std::vector<Ray> scaled = rays;
+    for (size_t i = 0; i < n; ++i) scaled[i].d *= tmax[i];
+    cl::Buffer origin = upload_rays(scaled, false), direction = upload_rays(scaled, true);
+    cl::Buffer queue = identity(n);
+    std::vector<cl_float4> ones(n, cl_float4{{1.0f, 1.0f, 1.0f, 0.0f}});
+    std::vector<cl_float4> zeros(n, cl_float4{{0.0f, 0.0f, 0.0f, 0.0f}});
+    cl::Buffer contribution(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                            n * sizeof(cl_float4), ones.data());
+    cl::Buffer radiance(device_.context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR,
+                        n * sizeof(cl_float4), zeros.data());
+    cl::Kernel k(program_, "shadow");
+    k.setArg(0, nodes_);
+    k.setArg(1, blocks_);
+    k.setArg(2, queue);
+    k.setArg(3, static_cast<cl_uint>(n));
+    k.setArg(4, origin);
+    k.setArg(5, direction);
+    k.setArg(6, contribution);
+    k.setArg(7, radiance);
+    launch(k, n);
+    device_.queue.enqueueReadBuffer(radiance, CL_TRUE, 0, n * sizeof(cl_float4), zeros.data());
+    std::vector<bool> result(n);
+    for (size_t i = 0; i < n; ++i) result[i] = zeros[i].s[0] == 0.0f;
+    return result;
+  }
+
+ private:
+  cl::Buffer upload_rays(const std::vector<Ray>& rays, bool direction) {
+    std::vector<cl_float4> v(rays.size());
+    for (size_t i = 0; i < rays.size(); ++i) {
+      const glm::vec3& x = direction ? rays[i].d : rays[i].o;
+      v[i] = cl_float4{{x.x, x.y, x.z, 0.0f}};
+    }
+    return cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                      v.size() * sizeof(cl_float4), v.data());
+  }
+  cl::Buffer identity(size_t n) {
+    std::vector<cl_uint> q(n);
+    for (size_t i = 0; i < n; ++i) q[i] = static_cast<cl_uint>(i);
+    return cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                      n * sizeof(cl_uint), q.data());
+  }
+  void launch(const cl::Kernel& k, size_t n) {
+    const size_t local = 64;
+    device_.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((n + local - 1) / local * local),
+                                       cl::NDRange(local));
+    device_.queue.finish();
+  }
+
+  const DeviceContext& device_;
+  Bvh bvh_;
+  cl::Program program_;
+  cl::Buffer nodes_, blocks_;
+};
+
+void check_kernels(const std::vector<Triangle>& tris, size_t n_rays) {
+  std::vector<Ray> rays = make_rays(tris, n_rays, 99);
+  Bounds bounds;
+  for (const Triangle& t : tris) {
+    for (const glm::vec3& v : t.v) bounds.grow(v);
+  }
+  const float scene_size = glm::length(bounds.extent());
+  KernelQueries kernels(tris);
+  std::vector<HostHit> got = kernels.closest(rays);
+  std::vector<HostHit> expected(rays.size());
+  std::vector<float> tmax(rays.size());
+  for (size_t i = 0; i < rays.size(); ++i) {
+    expected[i] = closest_hit_brute_force(tris, rays[i].o, rays[i].d, INFINITY);
+    expect_same_hit(expected[i], got[i], scene_size, i);
+    // Shadow rays that stop short of the closest hit, or reach past it.
+    tmax[i] = expected[i].prim < 0 ? 1e3f : expected[i].t * ((i % 2) ? 0.9f : 1.1f);
+  }
+  std::vector<bool> blocked = kernels.occluded(rays, tmax);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    EXPECT_EQ(any_hit_brute_force(tris, rays[i].o, rays[i].d, tmax[i]), blocked[i])
+        << "ray " << i << " tmax " << tmax[i] << " closest " << expected[i].t;
+  }
+}
+
+TEST(BvhKernels, RandomSoupsMatchBruteForce) {
+  for (size_t n : {1, 40, 3000}) {
+    SCOPED_TRACE("soup of " + std::to_string(n));
+    check_kernels(random_soup(n, static_cast<uint32_t>(n + 5), 0.15f), 4000);
+  }
+}
+
+TEST(BvhKernels, BunnyMatchesBruteForce) {
+  SWELL_REQUIRE_SHARED("scenes/stanford-bunny/stanford-bunny.obj");
+  check_kernels(test::load_shared_obj("stanford-bunny/stanford-bunny.obj").triangles, 2000);
+}
+
+TEST(BvhKernels, TeapotMatchesBruteForce) {
+  SWELL_REQUIRE_SHARED("scenes/utah-teapot/teapot.obj");
+  check_kernels(test::load_shared_obj("utah-teapot/teapot.obj").triangles, 4000);
+}
+
+TEST(BvhKernels, CornellBoxWithDuplicatedFacesMatchesBruteForce) {
+  SWELL_REQUIRE_SHARED("scenes/cornell-box/CornellBox-Original.obj");
+  check_kernels(test::load_shared_obj("cornell-box/CornellBox-Original.obj").triangles, 4000);
+}
+
+}  // namespace
+}  // namespace swell

@@ -1,0 +1,54 @@
+// Helpers shared by the tests: the shared-data folder, one OpenCL device per process, and
+// renders of in-memory scenes.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+#include <random>
+
+#include "bvh/bvh_builder.h"
+#include "cl/device.h"
+#include "cl/kernel_sources.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+
+namespace swell::test {
+
+// ../shared next to the source tree (public scenes, reference renders).
+std::filesystem::path shared_dir();
+
+// Skips the current test, with a message, when a file under ../shared is absent.
+#define SWELL_REQUIRE_SHARED(relative)                                                    \
+  do {                                                                                    \
+    if (!std::filesystem::exists(::swell::test::shared_dir() / (relative))) {             \
+      GTEST_SKIP() << "needs " << (::swell::test::shared_dir() / (relative)).string()     \
+                   << ", which is absent (../shared is not part of a user's clone)";      \
+    }                                                                                     \
+  } while (0)
+
+// The first CPU OpenCL device, created once per process.
+const DeviceContext& default_device();
+
+// The device whose name contains `needle` (case-insensitive), or nullptr.
+std::unique_ptr<DeviceContext> device_named(const std::string& needle);
+
+// Kernel files plus the test probe kernels (tests/kernels/*.cl, named "kernels/<file>"), for
+// building probe programs.
+SourceFiles kernel_and_probe_files();
+
+// Loads an OBJ from ../shared/scenes.
+Scene load_shared_obj(const std::string& relative, const glm::mat4& transform = glm::mat4(1.0f));
+
+// Renders an in-memory scene on `device`.
+RenderResult render(const DeviceContext& device, const Scene& scene,
+                    const RenderSettings& settings, const Camera& camera);
+
+// A closed cube [-1, 1]^3 of six quads with normals pointing inwards, all of one material.
+Scene closed_box(glm::vec3 albedo, glm::vec3 emission);
+
+// Uniformly distributed unit vector.
+glm::vec3 random_direction(std::mt19937& rng);
+
+}  // namespace swell::test

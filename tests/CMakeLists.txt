@@ -10,6 +10,7 @@ swell_embed(SWELL_EMBEDDED_TEST_KERNELS ${CMAKE_CURRENT_SOURCE_DIR} embedded_tes
             "${SWELL_TEST_KERNEL_FILES}")
 
 add_library(swell_test_support STATIC support/test_support.cpp support/image_stats.cpp
+            support/chi_square.cpp
             ${SWELL_EMBEDDED_TEST_KERNELS})
 target_link_libraries(swell_test_support PUBLIC swell_core GTest::gtest Boost::headers)
 target_include_directories(swell_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -28,3 +29,5 @@ function(swell_test name)
 endfunction()
 
 swell_test(bvh_test bvh_test.cpp)
+swell_test(loader_test loader_test.cpp)
+swell_test(sampling_test sampling_test.cpp)

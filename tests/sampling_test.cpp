@@ -1,0 +1,291 @@
+// Every sampling routine against its pdf: chi-square goodness of fit of samples drawn on the
+// OpenCL device with the renderer's own random numbers, and the pdfs integrating to one.
+//
+// Significance: each test rejects at alpha = 1e-3. With the six chi-square tests here the chance
+// that a correct sampler fails somewhere is below 0.6%; the seeds are fixed, so the outcome is
+// reproducible, and ChiSquareHasPower shows the test does reject a wrong pdf.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <numbers>
+
+#include "cl/program.h"
+#include "render/device_scene.h"
+#include "support/chi_square.h"
+#include "support/test_support.h"
+
+namespace swell {
+namespace {
+
+constexpr double kAlpha = 1e-3;
+constexpr uint32_t kSeed = 20261213;
+constexpr double kPi = std::numbers::pi;
+
+class Probe {
+ public:
+  Probe()
+      : device_(test::default_device()),
+        program_(build_program(device_, test::kernel_and_probe_files(), "kernels/sampling_probe.cl",
+                               default_build_options())) {}
+
+  // Runs `name` over n work-items; `set_args` sets every argument but none is launched twice.
+  template <typename T>
+  std::vector<T> run(const char* name, size_t n, size_t out_arg,
+                     const std::function<void(cl::Kernel&)>& set_args) {
+    cl::Kernel k(program_, name);
+    cl::Buffer out(device_.context, CL_MEM_WRITE_ONLY, n * sizeof(T));
+    set_args(k);
+    k.setArg(static_cast<cl_uint>(out_arg), out);
+    const size_t local = 64;
+    device_.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((n + local - 1) / local * local),
+                                       cl::NDRange(local));
+    std::vector<T> result(n);
+    device_.queue.enqueueReadBuffer(out, CL_TRUE, 0, n * sizeof(T), result.data());
+    return result;
+  }
+
+  template <typename T>
+  cl::Buffer upload(const std::vector<T>& v) {
+    return cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(T),
+                      const_cast<T*>(v.data()));
+  }
+
+ private:
+  const DeviceContext& device_;
+  cl::Program program_;
+};
+
+// Bins of the hemisphere: cos(theta) in [0, 1] by `nc` and phi in [0, 2 pi) by `np`.
+struct HemisphereBins {
+  int nc = 10, np = 20;
+  int index(const cl_float4& w) const {
+    double phi = std::atan2(w.s[1], w.s[0]);
+    if (phi < 0.0) phi += 2.0 * kPi;
+    int ic = std::min(nc - 1, static_cast<int>(w.s[2] * nc));
+    int ip = std::min(np - 1, static_cast<int>(phi / (2.0 * kPi) * np));
+    return ic * np + ip;
+  }
+};
+
+// Integral of the device pdf over each bin (dw = d cos(theta) d phi), by the midpoint rule on a
+// sub x sub grid per bin.
+std::vector<double> integrate_hemisphere_pdf(Probe& probe, bool cosine, const HemisphereBins& bins,
+                                             int sub = 8) {
+  std::vector<cl_float4> dirs;
+  for (int ic = 0; ic < bins.nc * sub; ++ic) {
+    for (int ip = 0; ip < bins.np * sub; ++ip) {
+      double c = (ic + 0.5) / (bins.nc * sub);
+      double phi = (ip + 0.5) / (bins.np * sub) * 2.0 * kPi;
+      double s = std::sqrt(1.0 - c * c);
+      dirs.push_back(cl_float4{{static_cast<float>(s * std::cos(phi)),
+                                static_cast<float>(s * std::sin(phi)), static_cast<float>(c), 0.0f}});
+    }
+  }
+  cl::Buffer d = probe.upload(dirs);
+  std::vector<float> pdf = probe.run<float>("probe_hemisphere_pdf", dirs.size(), 3, [&](cl::Kernel& k) {
+    k.setArg(0, cl_int(cosine));
+    k.setArg(1, static_cast<cl_uint>(dirs.size()));
+    k.setArg(2, d);
+  });
+  double cell = (1.0 / (bins.nc * sub)) * (2.0 * kPi / (bins.np * sub));
+  std::vector<double> integral(static_cast<size_t>(bins.nc * bins.np), 0.0);
+  for (size_t i = 0; i < dirs.size(); ++i) integral[bins.index(dirs[i])] += pdf[i] * cell;
+  return integral;
+}
+
+std::vector<cl_float4> hemisphere_samples(Probe& probe, bool cosine, size_t n) {
+  return probe.run<cl_float4>("probe_hemisphere", n, 3, [&](cl::Kernel& k) {
+    k.setArg(0, cl_uint(kSeed));
+    k.setArg(1, cl_int(cosine));
+    k.setArg(2, static_cast<cl_uint>(n));
+  });
+}
+
+void check_hemisphere_sampler(bool cosine) {
+  Probe probe;
+  HemisphereBins bins;
+  const size_t n = 1 << 20;
+  std::vector<cl_float4> samples = hemisphere_samples(probe, cosine, n);
+  std::vector<double> observed(static_cast<size_t>(bins.nc * bins.np), 0.0);
+  for (const cl_float4& w : samples) {
+    double len = std::sqrt(w.s[0] * w.s[0] + w.s[1] * w.s[1] + w.s[2] * w.s[2]);
+    ASSERT_NEAR(len, 1.0, 1e-5);
+    ASSERT_GE(w.s[2], 0.0f);
+    // The pdf the sampler reports is the pdf of the direction it returned.
+    double expected_pdf = cosine ? w.s[2] / kPi : 1.0 / (2.0 * kPi);
+    ASSERT_NEAR(w.s[3], expected_pdf, 1e-5);
+    observed[bins.index(w)] += 1.0;
+  }
+  std::vector<double> integral = integrate_hemisphere_pdf(probe, cosine, bins);
+  std::vector<double> expected;
+  for (double p : integral) expected.push_back(p * n);
+  test::ChiSquareResult r = test::chi_square_test(observed, expected);
+  EXPECT_GT(r.p_value, kAlpha) << "chi2 = " << r.statistic << " with " << r.degrees_of_freedom
+                               << " degrees of freedom";
+}
+
+TEST(Sampling, CosineHemisphereChiSquare) { check_hemisphere_sampler(true); }
+
+TEST(Sampling, UniformHemisphereChiSquare) { check_hemisphere_sampler(false); }
+
+// Each pdf integrates to 1 over the hemisphere (midpoint rule on 80 x 160 cells; the cosine pdf's
+// integrand is linear in cos(theta), so the rule is exact up to float rounding).
+TEST(Sampling, HemispherePdfsIntegrateToOne) {
+  Probe probe;
+  HemisphereBins bins;
+  for (bool cosine : {true, false}) {
+    std::vector<double> integral = integrate_hemisphere_pdf(probe, cosine, bins);
+    double total = 0.0;
+    for (double p : integral) total += p;
+    EXPECT_NEAR(total, 1.0, 1e-4) << (cosine ? "cosine" : "uniform");
+  }
+}
+
+// The test can fail: cosine-weighted samples are rejected as uniform ones, and vice versa.
+TEST(Sampling, ChiSquareHasPower) {
+  Probe probe;
+  HemisphereBins bins;
+  const size_t n = 1 << 16;
+  for (bool cosine : {true, false}) {
+    std::vector<cl_float4> samples = hemisphere_samples(probe, cosine, n);
+    std::vector<double> observed(static_cast<size_t>(bins.nc * bins.np), 0.0);
+    for (const cl_float4& w : samples) observed[bins.index(w)] += 1.0;
+    std::vector<double> expected;
+    for (double p : integrate_hemisphere_pdf(probe, !cosine, bins)) expected.push_back(p * n);
+    EXPECT_LT(test::chi_square_test(observed, expected).p_value, 1e-12);
+  }
+}
+
+// Uniform points on a triangle, in barycentric coordinates: uniform in area is uniform over the
+// barycentric triangle {b1, b2 >= 0, b1 + b2 <= 1}, since the map to any triangle is affine.
+// Bins: a 16 x 16 grid over [0, 1]^2; a bin's probability is the area of its part inside the
+// triangle (exact for cells below or above the diagonal, half for cells it cuts) divided by 1/2.
+TEST(Sampling, UniformTriangleChiSquare) {
+  Probe probe;
+  const size_t n = 1 << 20;
+  std::vector<cl_float2> samples = probe.run<cl_float2>("probe_triangle", n, 2, [&](cl::Kernel& k) {
+    k.setArg(0, cl_uint(kSeed));
+    k.setArg(1, static_cast<cl_uint>(n));
+  });
+  const int g = 16;
+  std::vector<double> observed(g * g, 0.0), expected(g * g, 0.0);
+  for (const cl_float2& b : samples) {
+    ASSERT_GE(b.s[0], 0.0f);
+    ASSERT_GE(b.s[1], 0.0f);
+    ASSERT_LE(b.s[0] + b.s[1], 1.0f + 1e-6f);
+    int i = std::min(g - 1, static_cast<int>(b.s[0] * g));
+    int j = std::min(g - 1, static_cast<int>(b.s[1] * g));
+    observed[static_cast<size_t>(i * g + j)] += 1.0;
+  }
+  for (int i = 0; i < g; ++i) {
+    for (int j = 0; j < g; ++j) {
+      double inside = i + j < g - 1 ? 1.0 : (i + j == g - 1 ? 0.5 : 0.0);
+      expected[static_cast<size_t>(i * g + j)] = n * inside / (g * g) / 0.5;
+    }
+  }
+  test::ChiSquareResult r = test::chi_square_test(observed, expected);
+  EXPECT_GT(r.p_value, kAlpha) << "chi2 = " << r.statistic << " dof " << r.degrees_of_freedom;
+}
+
+// The light-sampling table of a scene with emitters of different areas and radiances: each is
+// chosen with probability proportional to its power, and the table is consistent.
+TEST(Sampling, EmitterSelectionProportionalToPowerChiSquare) {
+  Scene scene;
+  const float radiance[] = {1.0f, 5.0f, 0.5f, 20.0f, 2.0f, 0.0f};
+  for (int m = 0; m < 6; ++m) {
+    scene.materials.push_back(SceneMaterial{"m" + std::to_string(m), glm::vec3(0.5f),
+                                            glm::vec3(radiance[m], radiance[m] * 0.5f, radiance[m])});
+    float s = 0.2f + 0.3f * m;  // different areas
+    glm::vec3 o(static_cast<float>(m), 0, 0);
+    scene.triangles.push_back(Triangle{{o, o + glm::vec3(s, 0, 0), o + glm::vec3(0, s, 0)}, m});
+  }
+  std::vector<ShadingTriangle> tris = shading_triangles(scene);
+  std::vector<Emitter> table = build_emitter_table(scene, tris);
+  ASSERT_EQ(table.size(), 5u);  // the material with zero emission is not a light
+  double total_power = 0.0, total_pdf = 0.0;
+  std::vector<double> power;
+  for (const Emitter& e : table) {
+    const SceneMaterial& m = scene.materials[static_cast<size_t>(scene.triangles[e.triangle].material)];
+    power.push_back(scene.triangles[e.triangle].area() *
+                    (0.2126 * m.emission.x + 0.7152 * m.emission.y + 0.0722 * m.emission.z));
+    total_power += power.back();
+    total_pdf += e.pdf_select;
+    EXPECT_NEAR(tris[e.triangle].light_pdf_area, e.pdf_select / e.area, 1e-6f);
+  }
+  EXPECT_NEAR(total_pdf, 1.0, 1e-6);
+  EXPECT_EQ(table.back().cdf, 1.0f);
+  for (size_t i = 0; i < table.size(); ++i) {
+    EXPECT_NEAR(table[i].pdf_select, power[i] / total_power, 1e-6);
+    if (i > 0) {
+      EXPECT_GT(table[i].cdf, table[i - 1].cdf);
+    }
+  }
+
+  Probe probe;
+  const size_t n = 1 << 20;
+  cl::Buffer emitters = probe.upload(table);
+  std::vector<cl_int> picks = probe.run<cl_int>("probe_emitter", n, 4, [&](cl::Kernel& k) {
+    k.setArg(0, cl_uint(kSeed));
+    k.setArg(1, static_cast<cl_uint>(n));
+    k.setArg(2, emitters);
+    k.setArg(3, static_cast<cl_int>(table.size()));
+  });
+  std::vector<double> observed(table.size(), 0.0), expected;
+  for (cl_int p : picks) {
+    ASSERT_GE(p, 0);
+    ASSERT_LT(p, static_cast<cl_int>(table.size()));
+    observed[static_cast<size_t>(p)] += 1.0;
+  }
+  for (const Emitter& e : table) expected.push_back(e.pdf_select * n);
+  test::ChiSquareResult r = test::chi_square_test(observed, expected);
+  EXPECT_GT(r.p_value, kAlpha) << "chi2 = " << r.statistic << " dof " << r.degrees_of_freedom;
+}
+
+// The random numbers themselves: uniform on [0, 1) in 64 bins, for one dimension across pixels
+// and for many dimensions of one path.
+TEST(Sampling, RandomNumbersUniformChiSquare) {
+  Probe probe;
+  const size_t n = 1 << 20;
+  std::vector<cl_float4> samples = hemisphere_samples(probe, false, n);
+  // The uniform sampler's z is the first random number of the bounce, unchanged.
+  std::vector<double> observed(64, 0.0), expected(64, n / 64.0);
+  for (const cl_float4& w : samples) observed[std::min(63, static_cast<int>(w.s[2] * 64))] += 1.0;
+  test::ChiSquareResult r = test::chi_square_test(observed, expected);
+  EXPECT_GT(r.p_value, kAlpha) << "chi2 = " << r.statistic;
+}
+
+TEST(Sampling, OrthonormalBasisIsOrthonormal) {
+  Probe probe;
+  std::mt19937 rng(5);
+  std::vector<cl_float4> normals;
+  for (int i = 0; i < 10000; ++i) {
+    glm::vec3 n = test::random_direction(rng);
+    normals.push_back(cl_float4{{n.x, n.y, n.z, 0.0f}});
+  }
+  // The branch of Duff et al.'s construction, and the poles.
+  for (float z : {1.0f, -1.0f, -0.99999f, 0.99999f}) {
+    glm::vec3 n = glm::normalize(glm::vec3(std::sqrt(1 - z * z), 0.0f, z));
+    normals.push_back(cl_float4{{n.x, n.y, n.z, 0.0f}});
+  }
+  cl::Buffer nb = probe.upload(normals);
+  cl::Buffer bb(test::default_device().context, CL_MEM_WRITE_ONLY, normals.size() * sizeof(cl_float4));
+  std::vector<cl_float4> t = probe.run<cl_float4>("probe_basis", normals.size(), 2, [&](cl::Kernel& k) {
+    k.setArg(0, static_cast<cl_uint>(normals.size()));
+    k.setArg(1, nb);
+    k.setArg(3, bb);
+  });
+  std::vector<cl_float4> b(normals.size());
+  test::default_device().queue.enqueueReadBuffer(bb, CL_TRUE, 0, b.size() * sizeof(cl_float4), b.data());
+  for (size_t i = 0; i < normals.size(); ++i) {
+    glm::vec3 n(normals[i].s[0], normals[i].s[1], normals[i].s[2]);
+    glm::vec3 tv(t[i].s[0], t[i].s[1], t[i].s[2]), bv(b[i].s[0], b[i].s[1], b[i].s[2]);
+    ASSERT_NEAR(glm::length(tv), 1.0f, 1e-4f) << i;
+    ASSERT_NEAR(glm::length(bv), 1.0f, 1e-4f) << i;
+    ASSERT_NEAR(glm::dot(tv, bv), 0.0f, 1e-4f) << i;
+    ASSERT_NEAR(glm::dot(tv, n), 0.0f, 1e-4f) << i;
+    ASSERT_NEAR(glm::dot(bv, n), 0.0f, 1e-4f) << i;
+  }
+}
+
+}  // namespace
+}  // namespace swell

@@ -31,3 +31,10 @@ endfunction()
 swell_test(bvh_test bvh_test.cpp)
 swell_test(loader_test loader_test.cpp)
 swell_test(sampling_test sampling_test.cpp)
+swell_test(render_test render_test.cpp)
+swell_test(cli_test cli_test.cpp)
+# PoCL lists its `basic` device next to `pthread` only when asked to.
+add_executable(device_test device_test.cpp)
+target_link_libraries(device_test PRIVATE swell_test_support GTest::gtest_main)
+gtest_discover_tests(device_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300 ENVIRONMENT "POCL_DEVICES=pthread basic")

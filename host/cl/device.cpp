@@ -78,15 +78,23 @@ std::vector<DeviceInfo> list_devices() {
 }
 
 std::string format_device_table(const std::vector<DeviceInfo>& devices) {
+  // Columns as wide as their longest entry: device names are how users pick a device.
+  int platform_w = 8, device_w = 6, vendor_w = 6;
+  for (const DeviceInfo& d : devices) {
+    platform_w = std::max(platform_w, static_cast<int>(d.platform_name.size()));
+    device_w = std::max(device_w, static_cast<int>(d.name.size()));
+    vendor_w = std::max(vendor_w, static_cast<int>(d.vendor.size()));
+  }
   std::ostringstream s;
-  char line[512];
-  std::snprintf(line, sizeof line, "%-5s %-28s %-44s %-22s %-6s %5s %10s  %s\n", "index",
-                "platform", "device", "vendor", "type", "CUs", "memory", "OpenCL C");
+  char line[1024];
+  std::snprintf(line, sizeof line, "%-5s  %-*s  %-*s  %-*s  %-11s  %3s  %10s  %s\n", "index",
+                platform_w, "platform", device_w, "device", vendor_w, "vendor", "type",
+                "CUs", "memory", "OpenCL C");
   s << line;
   for (const DeviceInfo& d : devices) {
-    std::snprintf(line, sizeof line, "%-5d %-28.28s %-44.44s %-22.22s %-6s %5u %6.1f GiB  %s\n",
-                  d.index, d.platform_name.c_str(), d.name.c_str(), d.vendor.c_str(),
-                  d.type.c_str(), d.compute_units,
+    std::snprintf(line, sizeof line, "%-5d  %-*s  %-*s  %-*s  %-11s  %3u  %6.1f GiB  %s\n",
+                  d.index, platform_w, d.platform_name.c_str(), device_w, d.name.c_str(),
+                  vendor_w, d.vendor.c_str(), d.type.c_str(), d.compute_units,
                   static_cast<double>(d.global_memory) / (1024.0 * 1024.0 * 1024.0),
                   d.opencl_c_version.c_str());
     s << line;

@@ -1,6 +1,7 @@
 #include "support/test_support.h"
 
 #include <algorithm>
+#include <array>
 
 #include "core/error.h"
 #include "scene/obj_loader.h"
@@ -71,6 +72,41 @@ Scene closed_box(glm::vec3 albedo, glm::vec3 emission) {
     glm::vec3 n = glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]);
     glm::vec3 centroid = (t.v[0] + t.v[1] + t.v[2]) / 3.0f;
     if (glm::dot(n, -centroid) < 0.0f) std::swap(t.v[1], t.v[2]);
+  }
+  return scene;
+}
+
+Scene closed_sphere(int subdivisions, glm::vec3 albedo, glm::vec3 emission) {
+  const float g = (1.0f + std::sqrt(5.0f)) / 2.0f;
+  std::vector<glm::vec3> v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
+                              {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+  const int f[20][3] = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                        {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                        {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                        {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  std::vector<std::array<glm::vec3, 3>> tris;
+  for (const auto& t : f) {
+    tris.push_back({glm::normalize(v[t[0]]), glm::normalize(v[t[1]]), glm::normalize(v[t[2]])});
+  }
+  for (int s = 0; s < subdivisions; ++s) {
+    std::vector<std::array<glm::vec3, 3>> next;
+    for (const auto& t : tris) {
+      glm::vec3 a = glm::normalize(t[0] + t[1]), b = glm::normalize(t[1] + t[2]),
+                c = glm::normalize(t[2] + t[0]);
+      next.push_back({t[0], a, c});
+      next.push_back({t[1], b, a});
+      next.push_back({t[2], c, b});
+      next.push_back({a, b, c});
+    }
+    tris = next;
+  }
+  Scene scene;
+  scene.materials.push_back(SceneMaterial{"wall", albedo, emission});
+  for (const auto& t : tris) {
+    Triangle tri{{t[0], t[1], t[2]}, 0};
+    glm::vec3 n = glm::cross(tri.v[1] - tri.v[0], tri.v[2] - tri.v[0]);
+    if (glm::dot(n, tri.v[0]) > 0.0f) std::swap(tri.v[1], tri.v[2]);  // face the centre
+    scene.triangles.push_back(tri);
   }
   return scene;
 }

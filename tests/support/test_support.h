@@ -48,6 +48,10 @@ RenderResult render(const DeviceContext& device, const Scene& scene,
 // A closed cube [-1, 1]^3 of six quads with normals pointing inwards, all of one material.
 Scene closed_box(glm::vec3 albedo, glm::vec3 emission);
 
+// A closed sphere of radius 1 (a subdivided icosahedron, 20 * 4^subdivisions triangles) with
+// normals pointing inwards, all of one material.
+Scene closed_sphere(int subdivisions, glm::vec3 albedo, glm::vec3 emission);
+
 // Uniformly distributed unit vector.
 glm::vec3 random_direction(std::mt19937& rng);
 

@@ -1,0 +1,113 @@
+// The command line, run as a user runs it: build/swell in a shell.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "image/image_io.h"
+
+namespace {
+
+struct CommandResult {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+CommandResult swell(const std::string& args) {
+  std::string cmd = std::string(SWELL_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::filesystem::path temp_dir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("swell_cli_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+const std::string kScene = std::string(SWELL_SOURCE_DIR) + "/scenes/cornell-box/cornell-box.json";
+
+TEST(Cli, DevicesListsAtLeastOneCpu) {
+  CommandResult r = swell("devices");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("CPU"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("OpenCL C"), std::string::npos) << r.output;
+}
+
+TEST(Cli, RenderWritesImagesAndStats) {
+  auto d = temp_dir("render");
+  CommandResult r = swell("render " + kScene + " --spp 2 --width 48 --height 32 --output " +
+                (d / "a.png").string() + " -o " + (d / "a.exr").string() + " --stats-json " +
+                (d / "s.json").string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  swell::Image png = swell::read_image(d / "a.png");
+  swell::Image exr = swell::read_image(d / "a.exr");
+  EXPECT_EQ(png.width, 48);
+  EXPECT_EQ(png.height, 32);
+  EXPECT_EQ(exr.width, 48);
+  EXPECT_EQ(exr.channels, 3);
+  // The table has one row per kernel.
+  for (const char* k : {"raygen", "intersect", "shade", "shadow", "accumulate"}) {
+    EXPECT_NE(r.output.find(k), std::string::npos) << k;
+  }
+  std::ifstream in(d / "s.json");
+  nlohmann::json j = nlohmann::json::parse(in);
+  for (const char* key : {"device", "width", "height", "spp", "wall_s", "paths_per_s", "rays_per_s"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["width"], 48);
+  EXPECT_EQ(j["spp"], 2);
+  for (const char* k : {"raygen", "intersect", "shade", "shadow", "accumulate"}) {
+    ASSERT_TRUE(j["kernels"].contains(k)) << k;
+    for (const char* f : {"launches", "ms", "items", "items_per_s"}) {
+      EXPECT_TRUE(j["kernels"][k].contains(f)) << k << "." << f;
+    }
+  }
+  EXPECT_EQ(j["kernels"]["raygen"]["items"], 48 * 32 * 2);
+  // The PNG is the EXR tonemapped: clamped, sRGB-encoded, 8 bits.
+  for (int i = 0; i < 48 * 32 * 3; i += 97) {
+    float expected = std::round(255.0f * swell::linear_to_srgb(exr.pixels[i])) / 255.0f;
+    EXPECT_NEAR(png.pixels[i], expected, 0.5f / 255.0f);
+  }
+}
+
+TEST(Cli, RendersABareObjWithCameraOptionsFromAnyFolder) {
+  auto d = temp_dir("obj");
+  std::string obj = std::string(SWELL_SOURCE_DIR) + "/scenes/cornell-box/cornell-box.obj";
+  CommandResult r = swell("render " + obj + " --spp 1 --width 16 --height 16 --camera-pos 278,273,-800 " +
+                "--look-at 278,273,0 --fov 39.3 --max-bounces 2 --lights nee --sampling uniform " +
+                "--seed 3 --paths 100 -q -o " + (d / "x.exr").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(swell::read_image(d / "x.exr").width, 16);
+}
+
+TEST(Cli, BadOptionsFailWithAMessage) {
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"render " + kScene + " --spp 0", "--spp"},
+      {"render " + kScene + " --width -4", "--width"},
+      {"render " + kScene + " --sampling stratified", "uniform or cosine"},
+      {"render " + kScene + " --lights all", "bsdf, nee or mis"},
+      {"render " + kScene + " --device nothing-like-this", "no OpenCL device matches"},
+      {"render " + kScene + " --output /tmp/x.unknownext", "cannot write"},
+      {"render " + kScene + " --output /nonexistent-folder/x.png", "does not exist"},
+      {"render /nonexistent.obj", "file not found"},
+  };
+  for (const Case& c : cases) {
+    CommandResult r = swell(c.args);
+    EXPECT_NE(r.exit_code, 0) << c.args;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+  }
+}
+
+}  // namespace

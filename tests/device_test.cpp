@@ -1,0 +1,78 @@
+// Device selection and device swapping. ctest runs this with POCL_DEVICES="pthread basic", so
+// PoCL exposes its single-threaded `basic` device next to the `pthread` one.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "core/error.h"
+#include "scene/scene_file.h"
+#include "support/image_stats.h"
+#include "support/test_support.h"
+
+namespace swell {
+namespace {
+
+bool has_device(const std::string& needle) { return test::device_named(needle) != nullptr; }
+
+TEST(Devices, SelectByIndexNameAndDefault) {
+  std::vector<DeviceInfo> all = list_devices();
+  ASSERT_FALSE(all.empty());
+  for (const DeviceInfo& d : all) {
+    EXPECT_EQ(select_device(std::to_string(d.index)).name, d.name);
+    EXPECT_FALSE(d.name.empty());
+    EXPECT_GT(d.compute_units, 0u);
+    EXPECT_GT(d.global_memory, 0u);
+    EXPECT_NE(d.opencl_c_version.find("OpenCL C"), std::string::npos);
+  }
+  EXPECT_TRUE(select_device("").is_cpu);
+  if (has_device("basic")) {
+    EXPECT_NE(select_device("BASIC").name.find("basic"), std::string::npos);  // case-insensitive
+    EXPECT_NE(select_device("pthread").name.find("pthread"), std::string::npos);
+  }
+  // A platform name matches too.
+  EXPECT_EQ(select_device(all.front().platform_name.substr(0, 8)).index, all.front().index);
+}
+
+TEST(Devices, NoMatchListsTheDevices) {
+  try {
+    select_device("no-such-device-xyz");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("--device no-such-device-xyz"), std::string::npos) << m;
+    EXPECT_NE(m.find(list_devices().front().name), std::string::npos) << m;
+  }
+  EXPECT_THROW(select_device("99"), Error);
+}
+
+// The same kernels on PoCL's single-threaded `basic` device and its `pthread` device render the
+// same image: within noise with different seeds (|z| < 5 for the image and every 8x8 block), and
+// with the same seed to within float rounding.
+TEST(Devices, BasicAndPthreadRenderTheSameImage) {
+  auto basic = test::device_named("basic");
+  auto pthread = test::device_named("pthread");
+  if (!basic || !pthread) GTEST_SKIP() << "needs PoCL's basic and pthread devices (POCL_DEVICES)";
+  Warnings w;
+  SceneFile f = read_scene_file(std::filesystem::path(SWELL_SOURCE_DIR) /
+                                "scenes/cornell-box/cornell-box.json");
+  Scene scene = load_scene(f, w);
+  RenderSettings s;
+  s.width = s.height = 64;
+  s.spp = 32;
+  RenderResult a = test::render(*pthread, scene, s, *f.camera);
+  RenderResult same_seed = test::render(*basic, scene, s, *f.camera);
+  s.seed = 77;
+  RenderResult b = test::render(*basic, scene, s, *f.camera);
+  test::NoiseAgreement n = test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+  EXPECT_LT(n.whole_image_z, 5.0);
+  EXPECT_LT(n.worst_block_z, 5.0);
+  std::vector<float> x = a.film.mean_rgb(), y = same_seed.film.mean_rgb();
+  double max_diff = 0.0;
+  for (size_t i = 0; i < x.size(); ++i) max_diff = std::max(max_diff, std::fabs(double(x[i]) - y[i]));
+  EXPECT_LT(max_diff, 1e-3);
+  EXPECT_EQ(a.stats.device.find("pthread") != std::string::npos, true);
+  EXPECT_EQ(b.stats.device.find("basic") != std::string::npos, true);
+}
+
+}  // namespace
+}  // namespace swell

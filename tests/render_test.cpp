@@ -1,0 +1,274 @@
+// Whole renders: the white furnace, determinism, and integrators and sampling strategies agreeing
+// within noise.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "scene/scene_file.h"
+#include "support/image_stats.h"
+#include "support/test_support.h"
+
+namespace swell {
+namespace {
+
+// Agreement "within noise": |z| < 5 for the whole image and for every 8x8 block and channel
+// (compare_within_noise). A correct renderer exceeds 5 sigma with probability 5.7e-7 per test,
+// so over the ~200 tests of one comparison a false failure has odds below 1e-4; a bias of a few
+// percent in any block fails it at these sample counts.
+constexpr double kNoiseZ = 5.0;
+
+// ---------------------------------------------------------------------------------------------
+// White furnace: inside a closed surface whose walls all have albedo a and emit Le, radiance is
+// Le (1 + a + a^2 + ...) = Le / (1 - a) everywhere, whatever the geometry.
+constexpr float kAlbedo = 0.5f;
+constexpr float kLe = 1.0f;
+constexpr float kFurnaceRadiance = kLe / (1.0f - kAlbedo);
+
+Camera inside_camera() {
+  Camera c;
+  c.position = glm::vec3(0.1f, -0.2f, 0.3f);
+  c.look_at = glm::vec3(0.6f, 0.1f, -1.0f);
+  c.fov_degrees = 90.0f;
+  return c;
+}
+
+struct FurnaceResult {
+  double worst_pixel_error = 0.0;  // max over pixels and channels of |L / expected - 1|
+  double image_mean_error = 0.0;
+};
+
+FurnaceResult render_furnace(const Scene& scene, Sampling sampling, LightStrategy lights) {
+  RenderSettings s;
+  s.width = s.height = 8;
+  // Russian roulette makes the per-sample standard deviation about 30% of the answer with cosine
+  // sampling, so 16384 samples give a pixel sigma of ~0.23% and the 1% bound is over four sigma.
+  // Uniform sampling's bounce weight 2 rho cos(theta) varies too: its pixel sigma was measured at
+  // 0.42% with 16384 samples, so it gets four times as many (sigma ~0.21%).
+  s.spp = sampling == Sampling::uniform ? 65536 : 16384;
+  s.max_bounces = 200;  // truncation error a^201, far below float precision
+  s.sampling = sampling;
+  s.lights = lights;
+  s.seed = 7;
+  RenderResult r = test::render(test::default_device(), scene, s, inside_camera());
+  FurnaceResult f;
+  std::vector<float> rgb = r.film.mean_rgb();
+  double sum = 0.0;
+  for (float v : rgb) {
+    f.worst_pixel_error = std::max(f.worst_pixel_error, std::fabs(v / kFurnaceRadiance - 1.0));
+    sum += v;
+  }
+  f.image_mean_error = std::fabs(sum / rgb.size() / kFurnaceRadiance - 1.0);
+  return f;
+}
+
+struct Strategy {
+  Sampling sampling;
+  LightStrategy lights;
+};
+
+std::string name_of(const ::testing::TestParamInfo<Strategy>& info) {
+  return std::string(to_string(info.param.sampling)) + "_" + to_string(info.param.lights);
+}
+
+class FurnaceAll : public ::testing::TestWithParam<Strategy> {};
+class FurnaceBoxBsdfMis : public ::testing::TestWithParam<Strategy> {};
+
+// A sphere: cos(theta_x) cos(theta_y) / d^2 is the same for every pair of points on a sphere, so
+// light sampling has almost no geometric variance and every strategy converges per pixel.
+TEST_P(FurnaceAll, SphereEveryPixelWithinOnePercent) {
+  Scene sphere = test::closed_sphere(2, glm::vec3(kAlbedo), glm::vec3(kLe));
+  FurnaceResult f = render_furnace(sphere, GetParam().sampling, GetParam().lights);
+  EXPECT_LT(f.worst_pixel_error, 0.01);
+}
+
+INSTANTIATE_TEST_SUITE_P(Strategies, FurnaceAll,
+                         ::testing::Values(Strategy{Sampling::uniform, LightStrategy::bsdf},
+                                           Strategy{Sampling::uniform, LightStrategy::nee},
+                                           Strategy{Sampling::uniform, LightStrategy::mis},
+                                           Strategy{Sampling::cosine, LightStrategy::bsdf},
+                                           Strategy{Sampling::cosine, LightStrategy::nee},
+                                           Strategy{Sampling::cosine, LightStrategy::mis}),
+                         name_of);
+
+// The closed box, with BSDF sampling and with MIS: every pixel within 1%.
+TEST_P(FurnaceBoxBsdfMis, BoxEveryPixelWithinOnePercent) {
+  Scene box = test::closed_box(glm::vec3(kAlbedo), glm::vec3(kLe));
+  FurnaceResult f = render_furnace(box, GetParam().sampling, GetParam().lights);
+  EXPECT_LT(f.worst_pixel_error, 0.01);
+}
+
+INSTANTIATE_TEST_SUITE_P(Strategies, FurnaceBoxBsdfMis,
+                         ::testing::Values(Strategy{Sampling::uniform, LightStrategy::bsdf},
+                                           Strategy{Sampling::uniform, LightStrategy::mis},
+                                           Strategy{Sampling::cosine, LightStrategy::bsdf},
+                                           Strategy{Sampling::cosine, LightStrategy::mis}),
+                         name_of);
+
+// Light sampling alone in the box converges, but not per pixel at any test budget: for a vertex
+// at distance a from an edge, area sampling the adjacent wall gives contributions ~ a b / d^4
+// (b the sample's distance from the edge, d^2 = a^2 + b^2), whose second moment grows as 1/a^3;
+// integrated over vertex positions near edges, the variance is infinite, so rare fireflies keep
+// single pixels off. The image mean is checked instead.
+TEST(FurnaceBoxNee, ImageMeanWithinOnePercent) {
+  Scene box = test::closed_box(glm::vec3(kAlbedo), glm::vec3(kLe));
+  for (Sampling s : {Sampling::uniform, Sampling::cosine}) {
+    FurnaceResult f = render_furnace(box, s, LightStrategy::nee);
+    EXPECT_LT(f.image_mean_error, 0.01) << to_string(s);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Determinism and agreement between settings, on the project's Cornell box.
+
+struct CornellRender {
+  Scene scene;
+  Camera camera;
+  CornellRender() {
+    Warnings w;
+    SceneFile f = read_scene_file(std::filesystem::path(SWELL_SOURCE_DIR) /
+                                  "scenes/cornell-box/cornell-box.json");
+    scene = load_scene(f, w);
+    camera = *f.camera;
+  }
+  RenderResult render(RenderSettings s) const {
+    return test::render(test::default_device(), scene, s, camera);
+  }
+};
+
+RenderSettings small_settings() {
+  RenderSettings s;
+  s.width = s.height = 64;
+  s.spp = 32;
+  s.max_bounces = 8;
+  return s;
+}
+
+bool bit_identical(const Film& a, const Film& b) {
+  return a.sum.size() == b.sum.size() &&
+         std::memcmp(a.sum.data(), b.sum.data(), a.sum.size() * sizeof(float)) == 0 &&
+         a.count == b.count;
+}
+
+TEST(Determinism, SameSeedIsBitIdentical) {
+  CornellRender cornell;
+  RenderResult a = cornell.render(small_settings());
+  RenderResult b = cornell.render(small_settings());
+  EXPECT_TRUE(bit_identical(a.film, b.film));
+  EXPECT_EQ(a.film.total_samples(), 64u * 64u * 32u);
+}
+
+TEST(Determinism, SeedChangesTheNoiseNotTheImage) {
+  CornellRender cornell;
+  RenderSettings s = small_settings();
+  RenderResult a = cornell.render(s);
+  s.seed = 12345;
+  RenderResult b = cornell.render(s);
+  EXPECT_FALSE(bit_identical(a.film, b.film));
+  test::NoiseAgreement n = test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+  EXPECT_LT(n.whole_image_z, kNoiseZ);
+  EXPECT_LT(n.worst_block_z, kNoiseZ);
+}
+
+// The wavefront size changes which paths share a batch, not the image: random numbers are keyed
+// by (seed, pixel, sample, bounce, dimension), and accumulate adds each pixel's samples in sample
+// order whatever the batch boundaries, so the film is bit-identical (stronger than agreeing
+// within noise). 777 paths is not a divisor of the 4096 pixels, so batches straddle passes.
+TEST(Determinism, WavefrontSizeDoesNotChangeTheImage) {
+  CornellRender cornell;
+  RenderSettings s = small_settings();
+  RenderResult a = cornell.render(s);
+  for (size_t paths : {size_t{777}, size_t{4096}, size_t{1} << 20}) {
+    s.paths = paths;
+    RenderResult b = cornell.render(s);
+    EXPECT_TRUE(bit_identical(a.film, b.film)) << "--paths " << paths;
+    test::NoiseAgreement n = test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+    EXPECT_LT(n.worst_block_z, kNoiseZ);
+  }
+}
+
+// Every traced ray is counted twice, independently: by the launch sizes and by the paths.
+TEST(Determinism, RayCountsAgree) {
+  CornellRender cornell;
+  RenderResult r = cornell.render(small_settings());
+  EXPECT_EQ(r.stats.total_rays, r.stats.closest_rays + r.stats.shadow_rays);
+  EXPECT_EQ(r.stats.kernel("raygen").items, 64u * 64u * 32u);
+  EXPECT_EQ(r.stats.kernel("accumulate").items, 64u * 64u * 32u);
+  EXPECT_EQ(r.stats.nonfinite_samples, 0u);
+}
+
+// The megakernel runs the same device functions on the same random numbers: with another seed it
+// must agree within noise, so the two integrators compute the same estimator.
+TEST(Integrators, MegakernelAgreesWithWavefront) {
+  CornellRender cornell;
+  RenderSettings s = small_settings();
+  s.spp = 64;
+  RenderResult a = cornell.render(s);
+  s.integrator = Integrator::megakernel;
+  s.seed = 99;
+  RenderResult b = cornell.render(s);
+  test::NoiseAgreement n = test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+  EXPECT_LT(n.whole_image_z, kNoiseZ);
+  EXPECT_LT(n.worst_block_z, kNoiseZ);
+  EXPECT_GT(b.stats.total_rays, 0u);
+}
+
+// Uniform and cosine hemisphere sampling estimate the same integral: the images agree within
+// noise (uniform is noisier, which the noise estimate of the difference includes).
+TEST(Sampling, UniformAndCosineConvergeToTheSameImage) {
+  CornellRender cornell;
+  for (LightStrategy l : {LightStrategy::bsdf, LightStrategy::mis}) {
+    RenderSettings s = small_settings();
+    s.spp = 128;
+    s.lights = l;
+    s.sampling = Sampling::cosine;
+    RenderResult a = cornell.render(s);
+    s.sampling = Sampling::uniform;
+    s.seed = 3;
+    RenderResult b = cornell.render(s);
+    test::NoiseAgreement n = test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+    EXPECT_LT(n.whole_image_z, kNoiseZ) << to_string(l);
+    EXPECT_LT(n.worst_block_z, kNoiseZ) << to_string(l);
+  }
+}
+
+// Light sampling, BSDF sampling and MIS estimate the same integral too.
+TEST(Sampling, LightStrategiesConvergeToTheSameImage) {
+  CornellRender cornell;
+  RenderSettings s = small_settings();
+  s.spp = 128;
+  s.lights = LightStrategy::mis;
+  RenderResult mis = cornell.render(s);
+  for (LightStrategy l : {LightStrategy::nee, LightStrategy::bsdf}) {
+    s.lights = l;
+    s.seed = 11;
+    RenderResult b = cornell.render(s);
+    test::NoiseAgreement n = test::compare_within_noise(mis.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+    EXPECT_LT(n.whole_image_z, kNoiseZ) << to_string(l);
+    EXPECT_LT(n.worst_block_z, kNoiseZ) << to_string(l);
+  }
+}
+
+// Cycles' bounce counting: with max_bounces = 0 only direct light reaches the camera, so a
+// surface that sees no light directly (the box's back faces) is black except for emission.
+TEST(Bounces, ZeroBouncesIsDirectLightingOnly) {
+  CornellRender cornell;
+  RenderSettings s = small_settings();
+  s.max_bounces = 0;
+  RenderResult direct = cornell.render(s);
+  s.max_bounces = 8;
+  RenderResult full = cornell.render(s);
+  glm::dvec3 d = test::mean_rgb(direct.film.mean_rgb()), f = test::mean_rgb(full.film.mean_rgb());
+  for (int c = 0; c < 3; ++c) EXPECT_LT(d[c], f[c]);
+  // Each path traces at most the camera ray, one bounce ray and one shadow ray.
+  EXPECT_LE(direct.stats.total_rays, 3u * 64u * 64u * 32u);
+  // With BSDF sampling alone, direct light still arrives through the one bounce ray.
+  s.max_bounces = 0;
+  s.lights = LightStrategy::bsdf;
+  s.seed = 5;
+  RenderResult bsdf = cornell.render(s);
+  test::NoiseAgreement n = test::compare_within_noise(direct.film.mean_rgb(), bsdf.film.mean_rgb(), 64, 64, 8);
+  EXPECT_LT(n.whole_image_z, kNoiseZ);
+}
+
+}  // namespace
+}  // namespace swell

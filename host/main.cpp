@@ -43,19 +43,19 @@ int main(int argc, char** argv) {
   auto* o_spp = render->add_option("--spp", spp, "Samples per pixel");
   auto* o_width = render->add_option("--width", width, "Image width in pixels");
   auto* o_height = render->add_option("--height", height, "Image height in pixels");
-  auto* o_bounces = render->add_option("--max-bounces", max_bounces,
-                                       "Maximum bounces (0: direct lighting only)");
+  auto* o_bounces =
+      render->add_option("--max-bounces", max_bounces, "Maximum bounces (0: direct lighting only)");
   auto* o_seed = render->add_option("--seed", seed, "Random seed");
   auto* o_sampling = render->add_option("--sampling", sampling,
                                         "Diffuse bounce sampling: uniform or cosine (default)");
-  auto* o_lights = render->add_option("--lights", lights,
-                                      "How light is found: bsdf, nee or mis (default)");
+  auto* o_lights =
+      render->add_option("--lights", lights, "How light is found: bsdf, nee or mis (default)");
   auto* o_paths = render->add_option("--paths", paths,
                                      "Paths in flight per batch (wavefront size), default 262144");
   auto* o_local = render->add_option("--local-size", local_size,
                                      "Work-group size of every kernel (default: from the device)");
-  auto* o_integrator = render->add_option("--integrator", integrator,
-                                          "wavefront (default) or megakernel");
+  auto* o_integrator =
+      render->add_option("--integrator", integrator, "wavefront (default) or megakernel");
   auto* o_two_sided = render->add_flag("--two-sided-lights", two_sided,
                                        "Area lights emit from both faces (as Blender Cycles)");
   add_vec3(render, "--camera-pos", camera_pos, "Camera position");

@@ -17,8 +17,8 @@ typedef struct Hit {
 
 // Per-ray values computed once and reused at every node and triangle.
 typedef struct RaySetup {
-  float3 inv_d;   // 1 / direction (tiny components clamped so no lane becomes 0 * inf = NaN)
-  float3 o_inv;   // origin / direction, so a slab distance is one fma: bound * inv_d - o_inv
+  float3 inv_d;  // 1 / direction (tiny components clamped so no lane becomes 0 * inf = NaN)
+  float3 o_inv;  // origin / direction, so a slab distance is one fma: bound * inv_d - o_inv
   int near_x, near_y, near_z;  // index of the near bound row of each axis (by direction sign)
   // Watertight triangle test (Woop, Benthin, Wald, "Watertight Ray/Triangle Intersection",
   // JCGT 2013): the axis kz where the direction is largest becomes "z"; a shear maps the ray to
@@ -136,9 +136,18 @@ inline void intersect_leaf_closest(__global const TriangleBlock* blocks, int ent
     float4 tm = select((float4)(INFINITY), t, m);
     int lane = 0;
     float best = tm.s0;
-    if (tm.s1 < best) { best = tm.s1; lane = 1; }
-    if (tm.s2 < best) { best = tm.s2; lane = 2; }
-    if (tm.s3 < best) { best = tm.s3; lane = 3; }
+    if (tm.s1 < best) {
+      best = tm.s1;
+      lane = 1;
+    }
+    if (tm.s2 < best) {
+      best = tm.s2;
+      lane = 2;
+    }
+    if (tm.s3 < best) {
+      best = tm.s3;
+      lane = 3;
+    }
     float b1s[4], b2s[4];
     vstore4(b1, 0, b1s);
     vstore4(b2, 0, b2s);
@@ -150,18 +159,18 @@ inline void intersect_leaf_closest(__global const TriangleBlock* blocks, int ent
 }
 
 // Inserts (entry, t) into a list kept sorted by increasing t.
-#define SWELL_INSERT_SORTED(lane)                                   \
-  if (mask.lane) {                                                  \
-    float tt = tnear.lane;                                          \
-    int ee = node->child[lane_index_##lane];                        \
-    int j = n++;                                                    \
-    while (j > 0 && order_t[j - 1] > tt) {                          \
-      order_t[j] = order_t[j - 1];                                  \
-      order_e[j] = order_e[j - 1];                                  \
-      --j;                                                          \
-    }                                                               \
-    order_t[j] = tt;                                                \
-    order_e[j] = ee;                                                \
+#define SWELL_INSERT_SORTED(lane)            \
+  if (mask.lane) {                           \
+    float tt = tnear.lane;                   \
+    int ee = node->child[lane_index_##lane]; \
+    int j = n++;                             \
+    while (j > 0 && order_t[j - 1] > tt) {   \
+      order_t[j] = order_t[j - 1];           \
+      order_e[j] = order_e[j - 1];           \
+      --j;                                   \
+    }                                        \
+    order_t[j] = tt;                         \
+    order_e[j] = ee;                         \
   }
 #define lane_index_s0 0
 #define lane_index_s1 1

@@ -2,10 +2,16 @@
 #ifndef SWELL_GEOMETRY_H
 #define SWELL_GEOMETRY_H
 
-inline float3 load_float3(const __global float* p) { return (float3)(p[0], p[1], p[2]); }
-inline float3 load_float3_constant(const __constant float* p) { return (float3)(p[0], p[1], p[2]); }
+inline float3 load_float3(const __global float* p) {
+  return (float3)(p[0], p[1], p[2]);
+}
+inline float3 load_float3_constant(const __constant float* p) {
+  return (float3)(p[0], p[1], p[2]);
+}
 
-inline float max_component(float3 v) { return fmax(v.x, fmax(v.y, v.z)); }
+inline float max_component(float3 v) {
+  return fmax(v.x, fmax(v.y, v.z));
+}
 
 // Moves a surface point off the surface, to the side of normal n, far enough that a ray leaving
 // from it cannot hit the surface it lies on (nor a coplanar twin of it), and no further.

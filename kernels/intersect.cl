@@ -3,13 +3,11 @@
 
 // hits[slot] = (t, b1, b2, as_float(prim)), prim < 0 for a miss.
 __kernel void intersect(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
-                        __global const uint* queue, uint count,
-                        __global const float4* ray_origin, __global const float4* ray_direction,
-                        __global float4* hits) {
+                        __global const uint* queue, uint count, __global const float4* ray_origin,
+                        __global const float4* ray_direction, __global float4* hits) {
   uint i = get_global_id(0);
   if (i >= count) return;
   uint slot = queue[i];
-  Hit h = intersect_closest(nodes, blocks, ray_origin[slot].xyz, ray_direction[slot].xyz,
-                            INFINITY);
+  Hit h = intersect_closest(nodes, blocks, ray_origin[slot].xyz, ray_direction[slot].xyz, INFINITY);
   hits[slot] = (float4)(h.t, h.b1, h.b2, as_float(h.prim));
 }

@@ -31,10 +31,10 @@ typedef struct PathState {
   float3 origin;     // ray leaving the current vertex
   float3 direction;  // unit length
   float3 throughput;
-  float3 radiance;   // radiance gathered so far
-  float bsdf_pdf;    // solid-angle pdf of the bounce that made this ray; 0 for a camera ray
-  float rays;        // rays this path has traced (closest and shadow), for the throughput report
-  uint key;          // random-number key of this pixel sample
+  float3 radiance;  // radiance gathered so far
+  float bsdf_pdf;   // solid-angle pdf of the bounce that made this ray; 0 for a camera ray
+  float rays;       // rays this path has traced (closest and shadow), for the throughput report
+  uint key;         // random-number key of this pixel sample
 } PathState;
 
 // A shadow ray from a vertex to a point on a light, with what it adds if nothing blocks it.
@@ -50,7 +50,7 @@ typedef struct ShadowRay {
 inline bool shade_vertex(__constant const FrameConstants* fc, const SceneView* scene, int bounce,
                          Hit hit, PathState* p, ShadowRay* shadow, bool* has_shadow) {
   *has_shadow = false;
-  p->rays += 1.0f;  // the ray that found this hit
+  p->rays += 1.0f;                 // the ray that found this hit
   if (hit.prim < 0) return false;  // escaped: the world is black
 
   __global const ShadingTriangle* tri = &scene->triangles[hit.prim];
@@ -90,8 +90,8 @@ inline bool shade_vertex(__constant const FrameConstants* fc, const SceneView* s
     float u_select = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LIGHT_SELECT));
     float u1 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LIGHT_U));
     float u2 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LIGHT_V));
-    Emitter emitter = scene->emitters[sample_emitter_index(scene->emitters, fc->num_emitters,
-                                                           u_select)];
+    Emitter emitter =
+        scene->emitters[sample_emitter_index(scene->emitters, fc->num_emitters, u_select)];
     __global const ShadingTriangle* light = &scene->triangles[emitter.triangle];
     float3 l0 = load_float3(light->v0);
     float3 l1 = load_float3(light->v1);
@@ -112,7 +112,8 @@ inline bool shade_vertex(__constant const FrameConstants* fc, const SceneView* s
                                                              : uniform_hemisphere_pdf();
       float weight = fc->lights == SWELL_LIGHTS_MIS ? power_heuristic(light_pdf, bsdf_pdf) : 1.0f;
       float3 le = load_float3(scene->materials[light->material].emission);
-      float3 contribution = p->throughput * albedo * le * (SWELL_INV_PI * cos_x * weight / light_pdf);
+      float3 contribution =
+          p->throughput * albedo * le * (SWELL_INV_PI * cos_x * weight / light_pdf);
       if (max_component(contribution) > 0.0f) {
         // Offset the light point towards x too, so the light itself never blocks the ray.
         float3 target = offset_ray_origin(y, dot(ny, wi) < 0.0f ? ny : -ny);

@@ -14,7 +14,9 @@ inline float3 sample_cosine_hemisphere(float u1, float u2) {
   float phi = 2.0f * SWELL_PI * u2;
   return (float3)(r * cos(phi), r * sin(phi), sqrt(fmax(0.0f, 1.0f - u1)));
 }
-inline float cosine_hemisphere_pdf(float cos_theta) { return fmax(cos_theta, 0.0f) * SWELL_INV_PI; }
+inline float cosine_hemisphere_pdf(float cos_theta) {
+  return fmax(cos_theta, 0.0f) * SWELL_INV_PI;
+}
 
 // Uniform direction on the hemisphere around +z, p(w) = 1 / (2 pi): cos(theta) = u1 is uniform
 // because the solid angle of a band is proportional to its height (Archimedes).
@@ -24,7 +26,9 @@ inline float3 sample_uniform_hemisphere(float u1, float u2) {
   float phi = 2.0f * SWELL_PI * u2;
   return (float3)(r * cos(phi), r * sin(phi), z);
 }
-inline float uniform_hemisphere_pdf(void) { return SWELL_INV_2PI; }
+inline float uniform_hemisphere_pdf(void) {
+  return SWELL_INV_2PI;
+}
 
 // Uniform point on a triangle as the barycentrics (b1, b2) of v1 and v2, p = 1 / area
 // (Pharr, Jakob, Humphreys, PBR 3rd ed., 13.6.5: b0 = 1 - sqrt(u1), b1 = u2 sqrt(u1)).

@@ -20,17 +20,15 @@ inline uint queue_append(bool push, __global uint* counter, __local uint* group_
 }
 
 __kernel void shade(__constant const FrameConstants* fc, __global const BvhNode* nodes,
-                    __global const TriangleBlock* blocks,
-                    __global const ShadingTriangle* triangles,
+                    __global const TriangleBlock* blocks, __global const ShadingTriangle* triangles,
                     __global const Material* materials, __global const Emitter* emitters,
-                    int bounce, __global const uint* queue, uint count,
-                    __global const float4* hits, __global float4* ray_origin,
-                    __global float4* ray_direction, __global float4* throughput,
-                    __global float4* radiance, __global const uint* path_keys,
-                    __global uint* next_queue, __global uint* queue_counts,
-                    __global uint* shadow_queue, __global float4* shadow_origin,
-                    __global float4* shadow_direction, __global float4* shadow_contribution,
-                    int count_index) {
+                    int bounce, __global const uint* queue, uint count, __global const float4* hits,
+                    __global float4* ray_origin, __global float4* ray_direction,
+                    __global float4* throughput, __global float4* radiance,
+                    __global const uint* path_keys, __global uint* next_queue,
+                    __global uint* queue_counts, __global uint* shadow_queue,
+                    __global float4* shadow_origin, __global float4* shadow_direction,
+                    __global float4* shadow_contribution, int count_index) {
   // queue_counts[count_index] sizes the next queue, queue_counts[count_index + 1] the shadow queue.
   __global uint* next_count = &queue_counts[count_index];
   __global uint* shadow_count = &queue_counts[count_index + 1];

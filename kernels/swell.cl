@@ -6,9 +6,9 @@
 //   shade       emission, light sampling, diffuse bounce, roulette  (shade.cl)
 //   shadow      any-hit test of the shadow rays shade queued         (shadow.cl)
 //   accumulate  each path's radiance into the film                  (accumulate.cl)
-#include "raygen.cl"
+#include "accumulate.cl"
 #include "intersect.cl"
+#include "megakernel.cl"
+#include "raygen.cl"
 #include "shade.cl"
 #include "shadow.cl"
-#include "accumulate.cl"
-#include "megakernel.cl"

@@ -54,10 +54,10 @@ std::vector<Triangle> random_soup(size_t n, uint32_t seed, float size) {
   std::vector<Triangle> tris;
   while (tris.size() < n) {
     glm::vec3 c(u(rng), u(rng), u(rng));
-    Triangle t{{c + size * glm::vec3(u(rng), u(rng), u(rng)),
-                c + size * glm::vec3(u(rng), u(rng), u(rng)),
-                c + size * glm::vec3(u(rng), u(rng), u(rng))},
-               0};
+    Triangle t{
+        {c + size * glm::vec3(u(rng), u(rng), u(rng)), c + size * glm::vec3(u(rng), u(rng), u(rng)),
+         c + size * glm::vec3(u(rng), u(rng), u(rng))},
+        0};
     if (t.area() > 0.0f) tris.push_back(t);
   }
   return tris;
@@ -68,9 +68,9 @@ std::vector<Triangle> random_soup(size_t n, uint32_t seed, float size) {
 // to rounding: the tolerance is 1e-5 relative plus 1e-6 of the scene size, since the watertight
 // test's rounding error scales with the coordinates, not with t.
 void expect_same_hit(const HostHit& expected, const HostHit& got, float scene_size, size_t ray) {
-  ASSERT_EQ(expected.prim < 0, got.prim < 0) << "ray " << ray << ": expected prim "
-                                             << expected.prim << " t " << expected.t << ", got "
-                                             << got.prim << " t " << got.t;
+  ASSERT_EQ(expected.prim < 0, got.prim < 0)
+      << "ray " << ray << ": expected prim " << expected.prim << " t " << expected.t << ", got "
+      << got.prim << " t " << got.t;
   if (expected.prim < 0) return;
   EXPECT_NEAR(expected.t, got.t, 1e-5f * expected.t + 1e-6f * scene_size)
       << "ray " << ray << " prims " << expected.prim << " vs " << got.prim;
@@ -180,7 +180,8 @@ TEST(BvhBuilder, TooDeepSahTreeFallsBackToMedianSplits) {
   Bvh sah = build_bvh(tris);
   BvhBuildOptions median;
   median.median_split_depth = 0;
-  ASSERT_GT(sah.stats.depth, build_bvh(tris, median).stats.depth) << "the test needs a deep SAH tree";
+  ASSERT_GT(sah.stats.depth, build_bvh(tris, median).stats.depth)
+      << "the test needs a deep SAH tree";
   EXPECT_EQ(sah.stats.median_split_depth, -1);
   BvhBuildOptions options;
   options.max_depth = sah.stats.depth - 1;
@@ -199,7 +200,8 @@ TEST(BvhBuilder, TooDeepSahTreeFallsBackToMedianSplits) {
       Bounds box;
       for (const glm::vec3& v : tris[static_cast<size_t>(a.prim)].v) box.grow(v);
       glm::vec3 slack = glm::vec3(1e-5f * glm::length(p));
-      if (glm::any(glm::lessThan(p, box.lo - slack)) || glm::any(glm::greaterThan(p, box.hi + slack))) {
+      if (glm::any(glm::lessThan(p, box.lo - slack)) ||
+          glm::any(glm::greaterThan(p, box.hi + slack))) {
         ++skipped;
         continue;
       }
@@ -217,8 +219,8 @@ class KernelQueries {
   explicit KernelQueries(const std::vector<Triangle>& tris)
       : device_(test::default_device()),
         bvh_(build_bvh(tris)),
-        program_(build_program(device_, embedded_kernel_files(), "swell.cl",
-                               default_build_options())) {
+        program_(
+            build_program(device_, embedded_kernel_files(), "swell.cl", default_build_options())) {
     nodes_ = cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                         bvh_.nodes.size() * sizeof(BvhNode), bvh_.nodes.data());
     blocks_ = cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
@@ -298,13 +300,13 @@ class KernelQueries {
   cl::Buffer identity(size_t n) {
     std::vector<cl_uint> q(n);
     for (size_t i = 0; i < n; ++i) q[i] = static_cast<cl_uint>(i);
-    return cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                      n * sizeof(cl_uint), q.data());
+    return cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, n * sizeof(cl_uint),
+                      q.data());
   }
   void launch(const cl::Kernel& k, size_t n) {
     const size_t local = 64;
-    device_.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((n + local - 1) / local * local),
-                                       cl::NDRange(local));
+    device_.queue.enqueueNDRangeKernel(
+        k, cl::NullRange, cl::NDRange((n + local - 1) / local * local), cl::NDRange(local));
     device_.queue.finish();
   }
 

@@ -45,8 +45,8 @@ TEST(Cli, DevicesListsAtLeastOneCpu) {
 TEST(Cli, RenderWritesImagesAndStats) {
   auto d = temp_dir("render");
   CommandResult r = swell("render " + kScene + " --spp 2 --width 48 --height 32 --output " +
-                (d / "a.png").string() + " -o " + (d / "a.exr").string() + " --stats-json " +
-                (d / "s.json").string() + " --quiet");
+                          (d / "a.png").string() + " -o " + (d / "a.exr").string() +
+                          " --stats-json " + (d / "s.json").string() + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   swell::Image png = swell::read_image(d / "a.png");
   swell::Image exr = swell::read_image(d / "a.exr");
@@ -60,7 +60,8 @@ TEST(Cli, RenderWritesImagesAndStats) {
   }
   std::ifstream in(d / "s.json");
   nlohmann::json j = nlohmann::json::parse(in);
-  for (const char* key : {"device", "width", "height", "spp", "wall_s", "paths_per_s", "rays_per_s"}) {
+  for (const char* key :
+       {"device", "width", "height", "spp", "wall_s", "paths_per_s", "rays_per_s"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["width"], 48);
@@ -82,9 +83,10 @@ TEST(Cli, RenderWritesImagesAndStats) {
 TEST(Cli, RendersABareObjWithCameraOptionsFromAnyFolder) {
   auto d = temp_dir("obj");
   std::string obj = std::string(SWELL_SOURCE_DIR) + "/scenes/cornell-box/cornell-box.obj";
-  CommandResult r = swell("render " + obj + " --spp 1 --width 16 --height 16 --camera-pos 278,273,-800 " +
-                "--look-at 278,273,0 --fov 39.3 --max-bounces 2 --lights nee --sampling uniform " +
-                "--seed 3 --paths 100 -q -o " + (d / "x.exr").string());
+  CommandResult r =
+      swell("render " + obj + " --spp 1 --width 16 --height 16 --camera-pos 278,273,-800 " +
+            "--look-at 278,273,0 --fov 39.3 --max-bounces 2 --lights nee --sampling uniform " +
+            "--seed 3 --paths 100 -q -o " + (d / "x.exr").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(swell::read_image(d / "x.exr").width, 16);
 }

@@ -12,7 +12,9 @@
 namespace swell {
 namespace {
 
-bool has_device(const std::string& needle) { return test::device_named(needle) != nullptr; }
+bool has_device(const std::string& needle) {
+  return test::device_named(needle) != nullptr;
+}
 
 TEST(Devices, SelectByIndexNameAndDefault) {
   std::vector<DeviceInfo> all = list_devices();
@@ -63,12 +65,14 @@ TEST(Devices, BasicAndPthreadRenderTheSameImage) {
   RenderResult same_seed = test::render(*basic, scene, s, *f.camera);
   s.seed = 77;
   RenderResult b = test::render(*basic, scene, s, *f.camera);
-  test::NoiseAgreement n = test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+  test::NoiseAgreement n =
+      test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
   EXPECT_LT(n.whole_image_z, 5.0);
   EXPECT_LT(n.worst_block_z, 5.0);
   std::vector<float> x = a.film.mean_rgb(), y = same_seed.film.mean_rgb();
   double max_diff = 0.0;
-  for (size_t i = 0; i < x.size(); ++i) max_diff = std::max(max_diff, std::fabs(double(x[i]) - y[i]));
+  for (size_t i = 0; i < x.size(); ++i)
+    max_diff = std::max(max_diff, std::fabs(double(x[i]) - y[i]));
   EXPECT_LT(max_diff, 1e-3);
   EXPECT_EQ(a.stats.device.find("pthread") != std::string::npos, true);
   EXPECT_EQ(b.stats.device.find("basic") != std::string::npos, true);

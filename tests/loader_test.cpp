@@ -95,7 +95,8 @@ TEST_P(CornellVariant, LoadsWithTheCountsOfTheFile) {
   // Each material swell cannot render yet is named in a warning.
   for (const std::string& name : expected.unsupported) {
     bool named = false;
-    for (const std::string& w : warnings.messages) named |= w.find("'" + name + "'") != std::string::npos;
+    for (const std::string& w : warnings.messages)
+      named |= w.find("'" + name + "'") != std::string::npos;
     EXPECT_TRUE(named) << "no warning names material " << name;
   }
   // The floor is at y = 0 in every variant (the "Squashed" box is lower, the others 2 high).
@@ -197,7 +198,8 @@ TEST(SceneFileJson, TransformsAndRelativePaths) {
   EXPECT_NEAR(b.lo.y, 0.0f, 0.01f);
 
   // A relative path is resolved against the scene file's folder.
-  std::filesystem::copy_file(bunny, dir / "b.obj", std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::copy_file(bunny, dir / "b.obj",
+                             std::filesystem::copy_options::overwrite_existing);
   SceneFile rel = parse_scene_json(R"({"objs": [{"path": "b.obj", "rotate": [0, 90, 0]}]})",
                                    dir / "scene.json");
   Scene rotated = load_scene(rel, warnings);

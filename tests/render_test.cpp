@@ -164,7 +164,8 @@ TEST(Determinism, SeedChangesTheNoiseNotTheImage) {
   s.seed = 12345;
   RenderResult b = cornell.render(s);
   EXPECT_FALSE(bit_identical(a.film, b.film));
-  test::NoiseAgreement n = test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+  test::NoiseAgreement n =
+      test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
   EXPECT_LT(n.whole_image_z, kNoiseZ);
   EXPECT_LT(n.worst_block_z, kNoiseZ);
 }
@@ -181,7 +182,8 @@ TEST(Determinism, WavefrontSizeDoesNotChangeTheImage) {
     s.paths = paths;
     RenderResult b = cornell.render(s);
     EXPECT_TRUE(bit_identical(a.film, b.film)) << "--paths " << paths;
-    test::NoiseAgreement n = test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+    test::NoiseAgreement n =
+        test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
     EXPECT_LT(n.worst_block_z, kNoiseZ);
   }
 }
@@ -206,7 +208,8 @@ TEST(Integrators, MegakernelAgreesWithWavefront) {
   s.integrator = Integrator::megakernel;
   s.seed = 99;
   RenderResult b = cornell.render(s);
-  test::NoiseAgreement n = test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+  test::NoiseAgreement n =
+      test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
   EXPECT_LT(n.whole_image_z, kNoiseZ);
   EXPECT_LT(n.worst_block_z, kNoiseZ);
   EXPECT_GT(b.stats.total_rays, 0u);
@@ -225,7 +228,8 @@ TEST(Sampling, UniformAndCosineConvergeToTheSameImage) {
     s.sampling = Sampling::uniform;
     s.seed = 3;
     RenderResult b = cornell.render(s);
-    test::NoiseAgreement n = test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+    test::NoiseAgreement n =
+        test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
     EXPECT_LT(n.whole_image_z, kNoiseZ) << to_string(l);
     EXPECT_LT(n.worst_block_z, kNoiseZ) << to_string(l);
   }
@@ -242,7 +246,8 @@ TEST(Sampling, LightStrategiesConvergeToTheSameImage) {
     s.lights = l;
     s.seed = 11;
     RenderResult b = cornell.render(s);
-    test::NoiseAgreement n = test::compare_within_noise(mis.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+    test::NoiseAgreement n =
+        test::compare_within_noise(mis.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
     EXPECT_LT(n.whole_image_z, kNoiseZ) << to_string(l);
     EXPECT_LT(n.worst_block_z, kNoiseZ) << to_string(l);
   }
@@ -266,7 +271,8 @@ TEST(Bounces, ZeroBouncesIsDirectLightingOnly) {
   s.lights = LightStrategy::bsdf;
   s.seed = 5;
   RenderResult bsdf = cornell.render(s);
-  test::NoiseAgreement n = test::compare_within_noise(direct.film.mean_rgb(), bsdf.film.mean_rgb(), 64, 64, 8);
+  test::NoiseAgreement n =
+      test::compare_within_noise(direct.film.mean_rgb(), bsdf.film.mean_rgb(), 64, 64, 8);
   EXPECT_LT(n.whole_image_z, kNoiseZ);
 }
 

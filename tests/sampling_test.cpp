@@ -37,8 +37,8 @@ class Probe {
     set_args(k);
     k.setArg(static_cast<cl_uint>(out_arg), out);
     const size_t local = 64;
-    device_.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((n + local - 1) / local * local),
-                                       cl::NDRange(local));
+    device_.queue.enqueueNDRangeKernel(
+        k, cl::NullRange, cl::NDRange((n + local - 1) / local * local), cl::NDRange(local));
     std::vector<T> result(n);
     device_.queue.enqueueReadBuffer(out, CL_TRUE, 0, n * sizeof(T), result.data());
     return result;
@@ -46,8 +46,8 @@ class Probe {
 
   template <typename T>
   cl::Buffer upload(const std::vector<T>& v) {
-    return cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(T),
-                      const_cast<T*>(v.data()));
+    return cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                      v.size() * sizeof(T), const_cast<T*>(v.data()));
   }
 
  private:
@@ -77,16 +77,18 @@ std::vector<double> integrate_hemisphere_pdf(Probe& probe, bool cosine, const He
       double c = (ic + 0.5) / (bins.nc * sub);
       double phi = (ip + 0.5) / (bins.np * sub) * 2.0 * kPi;
       double s = std::sqrt(1.0 - c * c);
-      dirs.push_back(cl_float4{{static_cast<float>(s * std::cos(phi)),
-                                static_cast<float>(s * std::sin(phi)), static_cast<float>(c), 0.0f}});
+      dirs.push_back(
+          cl_float4{{static_cast<float>(s * std::cos(phi)), static_cast<float>(s * std::sin(phi)),
+                     static_cast<float>(c), 0.0f}});
     }
   }
   cl::Buffer d = probe.upload(dirs);
-  std::vector<float> pdf = probe.run<float>("probe_hemisphere_pdf", dirs.size(), 3, [&](cl::Kernel& k) {
-    k.setArg(0, cl_int(cosine));
-    k.setArg(1, static_cast<cl_uint>(dirs.size()));
-    k.setArg(2, d);
-  });
+  std::vector<float> pdf =
+      probe.run<float>("probe_hemisphere_pdf", dirs.size(), 3, [&](cl::Kernel& k) {
+        k.setArg(0, cl_int(cosine));
+        k.setArg(1, static_cast<cl_uint>(dirs.size()));
+        k.setArg(2, d);
+      });
   double cell = (1.0 / (bins.nc * sub)) * (2.0 * kPi / (bins.np * sub));
   std::vector<double> integral(static_cast<size_t>(bins.nc * bins.np), 0.0);
   for (size_t i = 0; i < dirs.size(); ++i) integral[bins.index(dirs[i])] += pdf[i] * cell;
@@ -124,9 +126,13 @@ void check_hemisphere_sampler(bool cosine) {
                                << " degrees of freedom";
 }
 
-TEST(Sampling, CosineHemisphereChiSquare) { check_hemisphere_sampler(true); }
+TEST(Sampling, CosineHemisphereChiSquare) {
+  check_hemisphere_sampler(true);
+}
 
-TEST(Sampling, UniformHemisphereChiSquare) { check_hemisphere_sampler(false); }
+TEST(Sampling, UniformHemisphereChiSquare) {
+  check_hemisphere_sampler(false);
+}
 
 // Each pdf integrates to 1 over the hemisphere (midpoint rule on 80 x 160 cells; the cosine pdf's
 // integrand is linear in cos(theta), so the rule is exact up to float rounding).
@@ -193,8 +199,9 @@ TEST(Sampling, EmitterSelectionProportionalToPowerChiSquare) {
   Scene scene;
   const float radiance[] = {1.0f, 5.0f, 0.5f, 20.0f, 2.0f, 0.0f};
   for (int m = 0; m < 6; ++m) {
-    scene.materials.push_back(SceneMaterial{"m" + std::to_string(m), glm::vec3(0.5f),
-                                            glm::vec3(radiance[m], radiance[m] * 0.5f, radiance[m])});
+    scene.materials.push_back(
+        SceneMaterial{"m" + std::to_string(m), glm::vec3(0.5f),
+                      glm::vec3(radiance[m], radiance[m] * 0.5f, radiance[m])});
     float s = 0.2f + 0.3f * m;  // different areas
     glm::vec3 o(static_cast<float>(m), 0, 0);
     scene.triangles.push_back(Triangle{{o, o + glm::vec3(s, 0, 0), o + glm::vec3(0, s, 0)}, m});
@@ -205,7 +212,8 @@ TEST(Sampling, EmitterSelectionProportionalToPowerChiSquare) {
   double total_power = 0.0, total_pdf = 0.0;
   std::vector<double> power;
   for (const Emitter& e : table) {
-    const SceneMaterial& m = scene.materials[static_cast<size_t>(scene.triangles[e.triangle].material)];
+    const SceneMaterial& m =
+        scene.materials[static_cast<size_t>(scene.triangles[e.triangle].material)];
     power.push_back(scene.triangles[e.triangle].area() *
                     (0.2126 * m.emission.x + 0.7152 * m.emission.y + 0.0722 * m.emission.z));
     total_power += power.back();
@@ -268,14 +276,17 @@ TEST(Sampling, OrthonormalBasisIsOrthonormal) {
     normals.push_back(cl_float4{{n.x, n.y, n.z, 0.0f}});
   }
   cl::Buffer nb = probe.upload(normals);
-  cl::Buffer bb(test::default_device().context, CL_MEM_WRITE_ONLY, normals.size() * sizeof(cl_float4));
-  std::vector<cl_float4> t = probe.run<cl_float4>("probe_basis", normals.size(), 2, [&](cl::Kernel& k) {
-    k.setArg(0, static_cast<cl_uint>(normals.size()));
-    k.setArg(1, nb);
-    k.setArg(3, bb);
-  });
+  cl::Buffer bb(test::default_device().context, CL_MEM_WRITE_ONLY,
+                normals.size() * sizeof(cl_float4));
+  std::vector<cl_float4> t =
+      probe.run<cl_float4>("probe_basis", normals.size(), 2, [&](cl::Kernel& k) {
+        k.setArg(0, static_cast<cl_uint>(normals.size()));
+        k.setArg(1, nb);
+        k.setArg(3, bb);
+      });
   std::vector<cl_float4> b(normals.size());
-  test::default_device().queue.enqueueReadBuffer(bb, CL_TRUE, 0, b.size() * sizeof(cl_float4), b.data());
+  test::default_device().queue.enqueueReadBuffer(bb, CL_TRUE, 0, b.size() * sizeof(cl_float4),
+                                                 b.data());
   for (size_t i = 0; i < normals.size(); ++i) {
     glm::vec3 n(normals[i].s[0], normals[i].s[1], normals[i].s[2]);
     glm::vec3 tv(t[i].s[0], t[i].s[1], t[i].s[2]), bv(b[i].s[0], b[i].s[1], b[i].s[2]);

@@ -85,7 +85,8 @@ int run_render(const RenderOptions& options) {
   Scene scene = load_scene(scene_file, warnings);
   print_warnings(warnings);
   if (scene.emissive_triangle_count() == 0) {
-    print_warning(options.scene + ": the scene has no emitters (no material with Ke > 0); the image will be black");
+    print_warning(options.scene +
+                  ": the scene has no emitters (no material with Ke > 0); the image will be black");
   }
   Camera camera = scene_file.camera ? *scene_file.camera : default_camera(scene.bounds());
   if (options.camera_pos) camera.position = *options.camera_pos;
@@ -97,7 +98,8 @@ int run_render(const RenderOptions& options) {
   }
   if (glm::length(camera.look_at - camera.position) == 0.0f ||
       glm::length(glm::cross(camera.look_at - camera.position, camera.up)) == 0.0f) {
-    throw Error("--camera-pos/--look-at/--up: the view direction must be non-zero and not parallel to up");
+    throw Error(
+        "--camera-pos/--look-at/--up: the view direction must be non-zero and not parallel to up");
   }
 
   DeviceInfo info = select_device(options.device);

@@ -24,6 +24,8 @@ void install_stop_signal_handlers() {
   std::signal(SIGTERM, handle_stop_signal);
 }
 
-int stop_signal() { return g_stop_signal; }
+int stop_signal() {
+  return g_stop_signal;
+}
 
 }  // namespace swell

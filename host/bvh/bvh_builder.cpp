@@ -45,7 +45,9 @@ struct BinaryNode {
   uint32_t count = 0;
 };
 
-int blocks_for(uint32_t n) { return static_cast<int>((n + SWELL_BLOCK_SIZE - 1) / SWELL_BLOCK_SIZE); }
+int blocks_for(uint32_t n) {
+  return static_cast<int>((n + SWELL_BLOCK_SIZE - 1) / SWELL_BLOCK_SIZE);
+}
 
 class BinaryBuilder {
  public:
@@ -89,8 +91,9 @@ class BinaryBuilder {
   uint32_t median_split(uint32_t first, uint32_t count, const Box& centroid_box) {
     int axis = widest_axis(centroid_box);
     uint32_t mid = first + count / 2;
-    std::nth_element(order_.begin() + first, order_.begin() + mid, order_.begin() + first + count,
-                     [&](uint32_t a, uint32_t b) { return centroids_[a][axis] < centroids_[b][axis]; });
+    std::nth_element(
+        order_.begin() + first, order_.begin() + mid, order_.begin() + first + count,
+        [&](uint32_t a, uint32_t b) { return centroids_[a][axis] < centroids_[b][axis]; });
     return mid;
   }
 
@@ -126,8 +129,8 @@ class BinaryBuilder {
     nodes_[index].right = right;
     uint32_t left_count = mid - first;
     if (options_.parallel_threshold > 0 && count > options_.parallel_threshold) {
-      auto task = std::async(std::launch::async,
-                             [&] { build_node(left, first, left_count, depth + 1); });
+      auto task =
+          std::async(std::launch::async, [&] { build_node(left, first, left_count, depth + 1); });
       build_node(right, mid, count - left_count, depth + 1);
       task.get();
     } else {
@@ -295,7 +298,8 @@ class WideFlattener {
     }
     out_.nodes[wide_index] = node;
     if (wide_index == 0) sah_cost_ += 1.0;  // the root is always visited
-    for (auto& [index, grand_children] : inner_children) fill_node(index, grand_children, depth + 1);
+    for (auto& [index, grand_children] : inner_children)
+      fill_node(index, grand_children, depth + 1);
   }
 
   int emit_leaf(const BinaryNode& leaf) {
@@ -361,8 +365,9 @@ Bvh build_bvh(const std::vector<Triangle>& triangles, const BvhBuildOptions& opt
     }
     if (flattener.max_depth() > max_depth) {
       throw Error("BVH of " + std::to_string(triangles.size()) + " triangles is " +
-                  std::to_string(flattener.max_depth()) + " levels deep even with median splits (at most " +
-                  std::to_string(max_depth) + ")");
+                  std::to_string(flattener.max_depth()) +
+                  " levels deep even with median splits (at most " + std::to_string(max_depth) +
+                  ")");
     }
     bvh.stats.triangles = triangles.size();
     bvh.stats.nodes = bvh.nodes.size();

@@ -34,10 +34,10 @@ struct BvhBuildOptions {
 
 struct BvhStats {
   size_t triangles = 0;
-  size_t nodes = 0;   // wide inner nodes
+  size_t nodes = 0;  // wide inner nodes
   size_t leaves = 0;
   size_t blocks = 0;
-  int depth = 0;  // wide levels, root = 1
+  int depth = 0;           // wide levels, root = 1
   double lane_fill = 0.0;  // used triangle lanes / all lanes of the blocks
   double sah_cost = 0.0;   // expected cost of a random ray hitting the root box, in SAH units
   double build_seconds = 0.0;

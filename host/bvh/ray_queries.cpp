@@ -135,9 +135,9 @@ HostHit closest_hit_bvh(const Bvh& bvh, const glm::vec3& o, const glm::vec3& d, 
       const TriangleBlock& block = bvh.blocks[static_cast<size_t>(b)];
       for (int lane = 0; lane < SWELL_BLOCK_SIZE; ++lane) {
         if (block.prim[lane] < 0) continue;
-        HostHit h = intersect_with_setup(s, o, block_vertex(block, 0, lane),
-                                         block_vertex(block, 1, lane),
-                                         block_vertex(block, 2, lane), best.t);
+        HostHit h =
+            intersect_with_setup(s, o, block_vertex(block, 0, lane), block_vertex(block, 1, lane),
+                                 block_vertex(block, 2, lane), best.t);
         if (h.prim >= 0) {
           best = h;
           best.prim = block.prim[lane];

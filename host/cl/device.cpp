@@ -41,8 +41,8 @@ std::vector<DeviceInfo> list_devices() {
     cl::Platform::get(&platforms);
   } catch (const cl::Error& e) {
     // The ICD loader reports CL_PLATFORM_NOT_FOUND_KHR (-1001) when no driver is installed.
-    throw Error(std::string("no OpenCL platform found (") + cl_error_name(e.err()) + "): " +
-                kInstallHint);
+    throw Error(std::string("no OpenCL platform found (") + cl_error_name(e.err()) +
+                "): " + kInstallHint);
   }
   if (platforms.empty()) throw Error(std::string("no OpenCL platform found: ") + kInstallHint);
   std::vector<DeviceInfo> out;
@@ -88,13 +88,13 @@ std::string format_device_table(const std::vector<DeviceInfo>& devices) {
   std::ostringstream s;
   char line[1024];
   std::snprintf(line, sizeof line, "%-5s  %-*s  %-*s  %-*s  %-11s  %3s  %10s  %s\n", "index",
-                platform_w, "platform", device_w, "device", vendor_w, "vendor", "type",
-                "CUs", "memory", "OpenCL C");
+                platform_w, "platform", device_w, "device", vendor_w, "vendor", "type", "CUs",
+                "memory", "OpenCL C");
   s << line;
   for (const DeviceInfo& d : devices) {
-    std::snprintf(line, sizeof line, "%-5d  %-*s  %-*s  %-*s  %-11s  %3u  %6.1f GiB  %s\n",
-                  d.index, platform_w, d.platform_name.c_str(), device_w, d.name.c_str(),
-                  vendor_w, d.vendor.c_str(), d.type.c_str(), d.compute_units,
+    std::snprintf(line, sizeof line, "%-5d  %-*s  %-*s  %-*s  %-11s  %3u  %6.1f GiB  %s\n", d.index,
+                  platform_w, d.platform_name.c_str(), device_w, d.name.c_str(), vendor_w,
+                  d.vendor.c_str(), d.type.c_str(), d.compute_units,
                   static_cast<double>(d.global_memory) / (1024.0 * 1024.0 * 1024.0),
                   d.opencl_c_version.c_str());
     s << line;
@@ -110,8 +110,8 @@ DeviceInfo select_device(const std::string& spec) {
     }
     return devices.front();
   }
-  bool numeric = std::all_of(spec.begin(), spec.end(),
-                             [](unsigned char c) { return std::isdigit(c); });
+  bool numeric =
+      std::all_of(spec.begin(), spec.end(), [](unsigned char c) { return std::isdigit(c); });
   if (numeric) {
     size_t index = std::stoul(spec);
     if (index < devices.size()) return devices[index];

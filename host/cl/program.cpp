@@ -4,7 +4,9 @@
 
 namespace swell {
 
-std::string default_build_options() { return "-cl-std=CL1.2"; }
+std::string default_build_options() {
+  return "-cl-std=CL1.2";
+}
 
 cl::Program build_program(const DeviceContext& device, const SourceFiles& files,
                           std::string_view root, const std::string& options) {
@@ -20,8 +22,7 @@ cl::Program build_program(const DeviceContext& device, const SourceFiles& files,
       log = "(no build log available)";
     }
     throw Error("building kernel program " + std::string(root) + " for device '" +
-                device.info.name + "' failed (" + cl_error_name(e.err()) + "); build log:\n" +
-                log);
+                device.info.name + "' failed (" + cl_error_name(e.err()) + "); build log:\n" + log);
   }
   return program;
 }

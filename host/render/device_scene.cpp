@@ -72,8 +72,8 @@ cl::Buffer upload(const DeviceContext& device, const std::vector<T>& data, size_
   // A zero-sized buffer is invalid in OpenCL; keep one element.
   std::vector<T> copy = data.empty() ? std::vector<T>(1) : data;
   bytes += copy.size() * sizeof(T);
-  return cl::Buffer(device.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, copy.size() * sizeof(T),
-                    copy.data());
+  return cl::Buffer(device.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                    copy.size() * sizeof(T), copy.data());
 }
 
 }  // namespace

@@ -22,17 +22,17 @@ struct RenderStats {
   int width = 0;
   int height = 0;
   int spp = 0;
-  size_t paths = 0;       // wavefront size
-  size_t local_size = 0;  // work-group size
-  double setup_s = 0.0;   // program build, BVH upload, buffer allocation
-  double wall_s = 0.0;    // the sample loop, first launch to film read back
-  uint64_t samples = 0;   // pixel samples (paths) completed
+  size_t paths = 0;           // wavefront size
+  size_t local_size = 0;      // work-group size
+  double setup_s = 0.0;       // program build, BVH upload, buffer allocation
+  double wall_s = 0.0;        // the sample loop, first launch to film read back
+  uint64_t samples = 0;       // pixel samples (paths) completed
   uint64_t total_rays = 0;    // closest plus shadow rays traced (counted by the paths)
   uint64_t closest_rays = 0;  // closest-hit and shadow rays, counted by launches (wavefront)
   uint64_t shadow_rays = 0;
-  uint64_t nonfinite_samples = 0;  // NaN or infinite samples dropped
-  size_t bytes_per_path = 0;       // device memory per path slot
-  size_t device_bytes = 0;         // all device memory of the render (scene, paths, film)
+  uint64_t nonfinite_samples = 0;    // NaN or infinite samples dropped
+  size_t bytes_per_path = 0;         // device memory per path slot
+  size_t device_bytes = 0;           // all device memory of the render (scene, paths, film)
   std::vector<KernelStats> kernels;  // in pipeline order
 
   KernelStats& kernel(const std::string& name);

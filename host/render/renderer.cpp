@@ -16,7 +16,9 @@ double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-size_t round_up(size_t n, size_t multiple) { return (n + multiple - 1) / multiple * multiple; }
+size_t round_up(size_t n, size_t multiple) {
+  return (n + multiple - 1) / multiple * multiple;
+}
 
 // Per-launch OpenCL profiling: events are kept until the batch has finished, then their
 // START..END times are added to the kernel's row, so timing never adds a synchronisation.
@@ -68,8 +70,8 @@ class Launcher {
 
 // Rows of the throughput table, in pipeline order.
 enum KernelRow : size_t { kRaygen, kIntersect, kShade, kShadow, kAccumulate, kMegakernel };
-const char* const kKernelNames[] = {"raygen", "intersect", "shade", "shadow", "accumulate",
-                                    "megakernel"};
+const char* const kKernelNames[] = {"raygen", "intersect",  "shade",
+                                    "shadow", "accumulate", "megakernel"};
 
 }  // namespace
 
@@ -105,8 +107,8 @@ FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camer
 struct Renderer::Impl {
   Impl(const DeviceContext& device, const Scene& scene, const Bvh& bvh)
       : scene(device, scene, bvh),
-        program(build_program(device, embedded_kernel_files(), "swell.cl",
-                              default_build_options())),
+        program(
+            build_program(device, embedded_kernel_files(), "swell.cl", default_build_options())),
         raygen(program, "raygen"),
         intersect(program, "intersect"),
         shade(program, "shade"),

@@ -35,7 +35,9 @@ Integrator parse_integrator(const std::string& value, const std::string& what) {
   throw Error(what + ": unknown integrator '" + value + "' (expected wavefront or megakernel)");
 }
 
-const char* to_string(Sampling s) { return s == Sampling::uniform ? "uniform" : "cosine"; }
+const char* to_string(Sampling s) {
+  return s == Sampling::uniform ? "uniform" : "cosine";
+}
 
 const char* to_string(LightStrategy l) {
   switch (l) {

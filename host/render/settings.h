@@ -11,7 +11,11 @@
 namespace swell {
 
 enum class Sampling { uniform = SWELL_SAMPLING_UNIFORM, cosine = SWELL_SAMPLING_COSINE };
-enum class LightStrategy { bsdf = SWELL_LIGHTS_BSDF, nee = SWELL_LIGHTS_NEE, mis = SWELL_LIGHTS_MIS };
+enum class LightStrategy {
+  bsdf = SWELL_LIGHTS_BSDF,
+  nee = SWELL_LIGHTS_NEE,
+  mis = SWELL_LIGHTS_MIS
+};
 enum class Integrator { wavefront, megakernel };
 
 struct RenderSettings {

@@ -19,8 +19,9 @@ std::string trim(const std::string& s) {
 // Why a material cannot be rendered exactly by a Lambertian BRDF, or empty if it can.
 std::string unsupported_reason(const tinyobj::material_t& m) {
   if (m.illum >= 3 && m.illum <= 9) {
-    static const char* kModels[] = {"", "", "", "reflection", "glass", "mirror", "refraction",
-                                    "refraction with Fresnel", "reflection", "glass"};
+    static const char* kModels[] = {"",           "",       "",           "reflection",
+                                    "glass",      "mirror", "refraction", "refraction with Fresnel",
+                                    "reflection", "glass"};
     return "illum " + std::to_string(m.illum) + ": " + kModels[m.illum];
   }
   if (m.specular[0] > 0 || m.specular[1] > 0 || m.specular[2] > 0) {
@@ -38,7 +39,8 @@ void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Sce
   {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error(name + ": file not found");
-    if (std::filesystem::is_directory(path, ec)) throw Error(name + ": is a folder, not an OBJ file");
+    if (std::filesystem::is_directory(path, ec))
+      throw Error(name + ": is a folder, not an OBJ file");
     std::ifstream probe(path);
     if (!probe) throw Error(name + ": cannot be read (check its permissions)");
   }

@@ -6,9 +6,9 @@
 namespace swell {
 
 size_t Scene::emissive_triangle_count() const {
-  return static_cast<size_t>(std::count_if(triangles.begin(), triangles.end(), [&](const Triangle& t) {
-    return materials[static_cast<size_t>(t.material)].is_emissive();
-  }));
+  return static_cast<size_t>(std::count_if(
+      triangles.begin(), triangles.end(),
+      [&](const Triangle& t) { return materials[static_cast<size_t>(t.material)].is_emissive(); }));
 }
 
 Bounds Scene::bounds() const {

@@ -11,7 +11,7 @@ namespace swell {
 // A Lambertian material; emission > 0 makes every triangle using it an area light.
 struct SceneMaterial {
   std::string name;
-  glm::vec3 albedo{0.5f};  // Kd
+  glm::vec3 albedo{0.5f};    // Kd
   glm::vec3 emission{0.0f};  // Ke, as emitted radiance
   bool is_emissive() const { return emission.x > 0.0f || emission.y > 0.0f || emission.z > 0.0f; }
 };

@@ -50,14 +50,13 @@ int64_t get_integer(const json& j, const std::filesystem::path& source, const st
   int64_t v = j.get<int64_t>();
   if (v < min_value || v > max_value) {
     fail(source, key,
-         "must be in " + std::to_string(min_value) + ".." + std::to_string(max_value) +
-             " (got " + std::to_string(v) + ")");
+         "must be in " + std::to_string(min_value) + ".." + std::to_string(max_value) + " (got " +
+             std::to_string(v) + ")");
   }
   return v;
 }
 
-std::string get_string(const json& j, const std::filesystem::path& source,
-                       const std::string& key) {
+std::string get_string(const json& j, const std::filesystem::path& source, const std::string& key) {
   if (!j.is_string()) fail(source, key, "must be a string");
   return j.get<std::string>();
 }
@@ -141,8 +140,10 @@ SceneFile parse_scene_json(const std::string& text, const std::filesystem::path&
   if (j.contains("camera")) f.camera = parse_camera(j["camera"], source);
   constexpr int64_t kMaxInt = 1 << 30;
   SettingsOverrides& s = f.settings;
-  if (j.contains("width")) s.width = static_cast<int>(get_integer(j["width"], source, "width", 1, kMaxInt));
-  if (j.contains("height")) s.height = static_cast<int>(get_integer(j["height"], source, "height", 1, kMaxInt));
+  if (j.contains("width"))
+    s.width = static_cast<int>(get_integer(j["width"], source, "width", 1, kMaxInt));
+  if (j.contains("height"))
+    s.height = static_cast<int>(get_integer(j["height"], source, "height", 1, kMaxInt));
   if (j.contains("spp")) s.spp = static_cast<int>(get_integer(j["spp"], source, "spp", 1, kMaxInt));
   if (j.contains("max_bounces")) {
     s.max_bounces = static_cast<int>(get_integer(j["max_bounces"], source, "max_bounces", 0, 1024));
@@ -158,11 +159,12 @@ SceneFile parse_scene_json(const std::string& text, const std::filesystem::path&
                                 source.string() + ": \"sampling\"");
   }
   if (j.contains("lights")) {
-    s.lights = parse_lights(get_string(j["lights"], source, "lights"),
-                            source.string() + ": \"lights\"");
+    s.lights =
+        parse_lights(get_string(j["lights"], source, "lights"), source.string() + ": \"lights\"");
   }
   if (j.contains("two_sided_lights")) {
-    if (!j["two_sided_lights"].is_boolean()) fail(source, "two_sided_lights", "must be true or false");
+    if (!j["two_sided_lights"].is_boolean())
+      fail(source, "two_sided_lights", "must be true or false");
     s.two_sided_lights = j["two_sided_lights"].get<bool>();
   }
   return f;

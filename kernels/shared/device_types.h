@@ -80,8 +80,8 @@ typedef struct ShadingTriangle {
 
 // A Lambertian material, optionally emissive (32 bytes).
 typedef struct Material {
-  float albedo[3];  // diffuse reflectance rho: the BRDF is rho / pi
-  int emissive;     // non-zero when emission is non-zero
+  float albedo[3];    // diffuse reflectance rho: the BRDF is rho / pi
+  int emissive;       // non-zero when emission is non-zero
   float emission[3];  // emitted radiance Le (W sr^-1 m^-2 per channel)
   int pad0;
 } Material;

@@ -1,9 +1,9 @@
 // Exposes the device sampling routines to tests/sampling_test.cpp: each probe draws its random
 // numbers exactly as the renderer does (the key of pixel i, sample 0, at bounce 0).
-#include "shared/device_types.h"
-#include "rng.h"
 #include "geometry.h"
+#include "rng.h"
 #include "sampling.h"
+#include "shared/device_types.h"
 
 // Direction (xyz, in the local frame, z along the normal) and its pdf (w).
 __kernel void probe_hemisphere(uint seed, int cosine, uint n, __global float4* out) {

@@ -11,7 +11,8 @@ ChiSquareResult chi_square_test(const std::vector<double>& observed,
   ChiSquareResult r;
   std::vector<size_t> order(expected.size());
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return expected[a] < expected[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return expected[a] < expected[b]; });
   // Ascending order: small bins accumulate into a pool that is emitted once it is large enough;
   // from then on each bin is large enough on its own.
   double pool_obs = 0.0, pool_exp = 0.0;

@@ -17,8 +17,8 @@ glm::dvec3 mean_rgb(const std::vector<float>& rgb) {
 namespace {
 
 // |mean| / standard error of the values of channel c in the pixel rectangle.
-double z_score(const std::vector<float>& a, const std::vector<float>& b, int width, int x0,
-               int y0, int x1, int y1, int c) {
+double z_score(const std::vector<float>& a, const std::vector<float>& b, int width, int x0, int y0,
+               int x1, int y1, int c) {
   double sum = 0.0, sum2 = 0.0;
   int n = 0;
   for (int y = y0; y < y1; ++y) {

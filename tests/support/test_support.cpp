@@ -12,7 +12,9 @@ const std::map<std::string_view, std::string_view>& embedded_test_kernel_files()
 
 namespace swell::test {
 
-std::filesystem::path shared_dir() { return std::filesystem::path(SWELL_SHARED_DIR); }
+std::filesystem::path shared_dir() {
+  return std::filesystem::path(SWELL_SHARED_DIR);
+}
 
 const DeviceContext& default_device() {
   static DeviceContext device(select_device(""));
@@ -43,8 +45,8 @@ Scene load_shared_obj(const std::string& relative, const glm::mat4& transform) {
   return scene;
 }
 
-RenderResult render(const DeviceContext& device, const Scene& scene,
-                    const RenderSettings& settings, const Camera& camera) {
+RenderResult render(const DeviceContext& device, const Scene& scene, const RenderSettings& settings,
+                    const Camera& camera) {
   Bvh bvh = build_bvh(scene.triangles);
   Renderer renderer(device, scene, bvh);
   return renderer.render(settings, camera);
@@ -78,8 +80,9 @@ Scene closed_box(glm::vec3 albedo, glm::vec3 emission) {
 
 Scene closed_sphere(int subdivisions, glm::vec3 albedo, glm::vec3 emission) {
   const float g = (1.0f + std::sqrt(5.0f)) / 2.0f;
-  std::vector<glm::vec3> v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
-                              {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+  std::vector<glm::vec3> v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0},
+                              {0, -1, g}, {0, 1, g}, {0, -1, -g}, {0, 1, -g},
+                              {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
   const int f[20][3] = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                         {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
                         {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},

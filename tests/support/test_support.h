@@ -20,12 +20,12 @@ namespace swell::test {
 std::filesystem::path shared_dir();
 
 // Skips the current test, with a message, when a file under ../shared is absent.
-#define SWELL_REQUIRE_SHARED(relative)                                                    \
-  do {                                                                                    \
-    if (!std::filesystem::exists(::swell::test::shared_dir() / (relative))) {             \
-      GTEST_SKIP() << "needs " << (::swell::test::shared_dir() / (relative)).string()     \
-                   << ", which is absent (../shared is not part of a user's clone)";      \
-    }                                                                                     \
+#define SWELL_REQUIRE_SHARED(relative)                                                \
+  do {                                                                                \
+    if (!std::filesystem::exists(::swell::test::shared_dir() / (relative))) {         \
+      GTEST_SKIP() << "needs " << (::swell::test::shared_dir() / (relative)).string() \
+                   << ", which is absent (../shared is not part of a user's clone)";  \
+    }                                                                                 \
   } while (0)
 
 // The first CPU OpenCL device, created once per process.
@@ -42,8 +42,8 @@ SourceFiles kernel_and_probe_files();
 Scene load_shared_obj(const std::string& relative, const glm::mat4& transform = glm::mat4(1.0f));
 
 // Renders an in-memory scene on `device`.
-RenderResult render(const DeviceContext& device, const Scene& scene,
-                    const RenderSettings& settings, const Camera& camera);
+RenderResult render(const DeviceContext& device, const Scene& scene, const RenderSettings& settings,
+                    const Camera& camera);
 
 // A closed cube [-1, 1]^3 of six quads with normals pointing inwards, all of one material.
 Scene closed_box(glm::vec3 albedo, glm::vec3 emission);

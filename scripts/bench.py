@@ -1,0 +1,161 @@
+#!/usr/bin/python3
+"""Benchmark driver for swell (run through scripts/bench.sh).
+
+Runs `build/swell render` for each configuration of a matrix, several times each, reads the
+--stats-json of every run and reports medians: one JSON file, a Markdown table and plots in
+out/bench/. Timings come from swell's own report (OpenCL profiling events per kernel, and the
+wall time of the sample loop, which excludes program build and scene setup).
+
+Matrices:
+  quick     the issue-2 benchmark: CornellBox-Original, 512x512, 64 spp, 8 bounces
+  standard  scenes x devices x integrators, plus sweeps of --paths and --local-size
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SHARED = ROOT.parent / "shared"
+CAMERA = ["--camera-pos", "0,1,3.9", "--look-at", "0,1,0", "--fov", "40"]
+BASE = ["--width", "512", "--height", "512", "--spp", "64", "--max-bounces", "8"]
+
+
+def run_swell(binary, args, env=None):
+    with tempfile.TemporaryDirectory() as tmp:
+        stats = Path(tmp) / "stats.json"
+        cmd = [str(binary), "render", *args, "--quiet", "--stats-json", str(stats),
+               "--output", str(Path(tmp) / "image.exr")]
+        result = subprocess.run(cmd, env=env, capture_output=True, text=True)
+        if result.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd)} failed:\n{result.stdout}\n{result.stderr}")
+        return json.loads(stats.read_text())
+
+
+def median_of(runs):
+    """Median of every figure over repeated runs (per kernel too)."""
+    out = {k: runs[0][k] for k in ("device", "integrator", "width", "height", "spp", "paths",
+                                   "local_size", "bytes_per_path", "device_bytes")}
+    for k in ("wall_s", "setup_s", "paths_per_s", "rays_per_s"):
+        out[k] = statistics.median(r[k] for r in runs)
+    out["runs"] = len(runs)
+    out["paths_per_s_all"] = [r["paths_per_s"] for r in runs]
+    kernels = {}
+    for name in runs[0]["kernels"]:
+        ks = [r["kernels"][name] for r in runs]
+        kernels[name] = {
+            "launches": ks[0]["launches"],
+            "items": ks[0]["items"],
+            "ms": statistics.median(k["ms"] for k in ks),
+            "items_per_s": statistics.median(k["items_per_s"] for k in ks),
+            "ms_per_launch": statistics.median(k["ms"] / max(1, k["launches"]) for k in ks),
+        }
+    total_ms = sum(k["ms"] for k in kernels.values())
+    for k in kernels.values():
+        k["share"] = k["ms"] / total_ms if total_ms > 0 else 0.0
+    out["kernels"] = kernels
+    return out
+
+
+def scene_args(name, tmp):
+    """Command-line arguments that render scene `name`; None when its files are absent."""
+    if name == "cornell-original":
+        obj = SHARED / "scenes/cornell-box/CornellBox-Original.obj"
+        return [str(obj), *CAMERA] if obj.exists() else None
+    if name == "cornell-mm":
+        return [str(ROOT / "scenes/cornell-box/cornell-box.json")]
+    json_scene = ROOT / "scenes" / "bench" / f"{name}.json"
+    if name == "sponza":
+        archive = SHARED / "scenes/sponza-dabrovic-geometry-only/sponza.zip"
+        if not archive.exists():
+            return None
+        with zipfile.ZipFile(archive) as z:
+            z.extractall(tmp)
+        # The scene file names the OBJ relative to itself: write it next to the unzipped files.
+        spec = json.loads(json_scene.read_text())
+        sponza_obj = next(Path(tmp).rglob("*.obj"))
+        spec["objs"][0]["path"] = str(sponza_obj)
+        for o in spec["objs"][1:]:
+            o["path"] = str((json_scene.parent / o["path"]).resolve())
+        out = Path(tmp) / "sponza.json"
+        out.write_text(json.dumps(spec))
+        return [str(out)]
+    if not json_scene.exists():
+        return None
+    spec = json.loads(json_scene.read_text())
+    for o in spec["objs"]:
+        if not (json_scene.parent / o["path"]).resolve().exists():
+            return None
+    return [str(json_scene)]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--binary", default=str(ROOT / "build/swell"))
+    parser.add_argument("--matrix", default="quick", choices=["quick", "standard"])
+    parser.add_argument("--repeat", type=int, default=3, help="runs per configuration")
+    parser.add_argument("--out", default=str(ROOT / "out/bench"))
+    parser.add_argument("--devices", default=None,
+                        help="comma-separated --device specs (default: every device found)")
+    args = parser.parse_args()
+    out_dir = Path(args.out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+
+    configs = []  # (label, scene, extra args, env)
+    if args.matrix == "quick":
+        configs.append(("cornell-original", "cornell-original", BASE, None))
+    else:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        import bench_matrix
+        configs = bench_matrix.configurations(args, BASE)
+
+    results = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, scene, extra, env in configs:
+            sargs = scene_args(scene, tmp)
+            if sargs is None:
+                print(f"bench: skipping {label}: scene files are absent", file=sys.stderr)
+                continue
+            runs = [run_swell(args.binary, sargs + extra, env) for _ in range(args.repeat)]
+            m = median_of(runs)
+            m["label"] = label
+            m["scene"] = scene
+            m["args"] = extra
+            results.append(m)
+            print(f"bench: {label}: {m['paths_per_s'] / 1e6:.3f} M paths/s, "
+                  f"{m['rays_per_s'] / 1e6:.3f} M rays/s (median of {len(runs)}: "
+                  + ", ".join(f"{r['paths_per_s'] / 1e6:.3f}" for r in runs) + ")",
+                  file=sys.stderr)
+
+    (out_dir / "bench.json").write_text(json.dumps({"matrix": args.matrix, "results": results},
+                                                   indent=2))
+    lines = ["| configuration | device | M paths/s | M rays/s | " +
+             " | ".join(f"{k} M items/s (ms/launch, share)" for k in
+                        ["raygen", "intersect", "shade", "shadow", "accumulate", "megakernel"]) + " |",
+             "|---|---|---:|---:|" + "---:|" * 6]
+    for r in results:
+        cells = []
+        for k in ["raygen", "intersect", "shade", "shadow", "accumulate", "megakernel"]:
+            if k in r["kernels"]:
+                kk = r["kernels"][k]
+                cells.append(f"{kk['items_per_s'] / 1e6:.2f} ({kk['ms_per_launch']:.2f}, "
+                             f"{100 * kk['share']:.0f}%)")
+            else:
+                cells.append("")
+        lines.append(f"| {r['label']} | {r['device']} | {r['paths_per_s'] / 1e6:.3f} | "
+                     f"{r['rays_per_s'] / 1e6:.3f} | " + " | ".join(cells) + " |")
+    (out_dir / "bench.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    if args.matrix != "quick":
+        import bench_matrix
+        bench_matrix.plots(results, out_dir)
+
+
+if __name__ == "__main__":
+    main()

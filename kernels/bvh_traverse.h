@@ -8,6 +8,8 @@
 #ifndef SWELL_BVH_TRAVERSE_H
 #define SWELL_BVH_TRAVERSE_H
 
+#include "shared/device_types.h"
+
 // Result of a closest-hit query: prim < 0 means the ray escaped.
 typedef struct Hit {
   float t;

@@ -2,6 +2,10 @@
 #ifndef SWELL_CAMERA_H
 #define SWELL_CAMERA_H
 
+#include "geometry.h"
+#include "rng.h"
+#include "shared/device_types.h"
+
 // Primary ray of one pixel sample: a uniformly jittered position inside the pixel (a box filter of
 // width one pixel, as in the Cycles reference), through the pinhole. The direction is normalised,
 // so hit distances are lengths.

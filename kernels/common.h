@@ -1,4 +1,5 @@
-// Device code shared by every kernel, in dependency order.
+// Device code shared by every kernel stage. Each header includes what it uses, so the order
+// here does not matter.
 #ifndef SWELL_COMMON_H
 #define SWELL_COMMON_H
 #include "bvh_traverse.h"

@@ -17,6 +17,12 @@
 #ifndef SWELL_PATH_VERTEX_H
 #define SWELL_PATH_VERTEX_H
 
+#include "bvh_traverse.h"
+#include "geometry.h"
+#include "rng.h"
+#include "sampling.h"
+#include "shared/device_types.h"
+
 // The scene as the kernels see it.
 typedef struct SceneView {
   __global const BvhNode* nodes;

@@ -6,6 +6,8 @@
 #ifndef SWELL_RNG_H
 #define SWELL_RNG_H
 
+#include "shared/device_types.h"
+
 // "lowbias32" integer hash (Chris Wellons, hash-prospector, 2018): a bijection on 32-bit
 // integers with very low avalanche bias. Being a bijection, distinct samples of one pixel always
 // get distinct keys.

@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "scene/obj_loader.h"
 #include "scene/scene_file.h"
 #include "support/image_stats.h"
 #include "support/test_support.h"
@@ -274,6 +275,33 @@ TEST(Bounces, ZeroBouncesIsDirectLightingOnly) {
   test::NoiseAgreement n =
       test::compare_within_noise(direct.film.mean_rgb(), bsdf.film.mean_rgb(), 64, 64, 8);
   EXPECT_LT(n.whole_image_z, kNoiseZ);
+}
+
+// CornellBox-Original repeats two side faces of its boxes exactly (coplanar twins). With the
+// watertight test and the ray offsets, a path leaving one twin never hits the other, so the scene
+// renders as the same scene without the duplicates (the reference's -nodup.obj): no stripes.
+TEST(Robustness, DuplicatedCoplanarFacesRenderLikeSingleFaces) {
+  SWELL_REQUIRE_SHARED("scenes/cornell-box/CornellBox-Original.obj");
+  SWELL_REQUIRE_SHARED("reference/cbox-original/CornellBox-Original-nodup.obj");
+  Scene dup = test::load_shared_obj("cornell-box/CornellBox-Original.obj");
+  Scene nodup;
+  Warnings w;
+  load_obj(test::shared_dir() / "reference/cbox-original/CornellBox-Original-nodup.obj",
+           glm::mat4(1.0f), nodup, w);
+  ASSERT_EQ(dup.triangles.size(), nodup.triangles.size() + 4);
+  Camera c;
+  c.position = glm::vec3(0, 1, 3.9f);
+  c.look_at = glm::vec3(0, 1, 0);
+  c.fov_degrees = 40;
+  RenderSettings s;
+  s.width = s.height = 64;
+  s.spp = 64;
+  RenderResult a = test::render(test::default_device(), dup, s, c);
+  s.seed = 8;
+  RenderResult b = test::render(test::default_device(), nodup, s, c);
+  test::NoiseAgreement n = test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+  EXPECT_LT(n.whole_image_z, kNoiseZ);
+  EXPECT_LT(n.worst_block_z, kNoiseZ);
 }
 
 }  // namespace

@@ -69,6 +69,24 @@ int main(int argc, char** argv) {
   render->add_option("--time-limit", ro.time_limit_s,
                      "Stop after this many seconds, writing what is done");
   render->add_flag("--quiet,-q", ro.quiet, "No progress or scene summary on stderr");
+  render->add_option("--snapshot-spp", ro.snapshot_spp,
+                     "Also write the image at these samples per pixel (e.g. 1,2,4,8)")
+      ->delimiter(',');
+  render->add_option("--snapshot", ro.snapshot_pattern,
+                     "Path pattern of the snapshots, with {spp} (e.g. out/mis-{spp}.exr)");
+
+  CLI::App* compare = app.add_subcommand(
+      "compare", "Compare an image with a reference: bias, RMSE, relMSE, block-mean errors");
+  swell::CompareOptions co;
+  compare->add_option("test", co.test, "Image to check (any format OpenImageIO reads)")->required();
+  compare->add_option("reference", co.reference, "Reference image")->required();
+  compare->add_option("--json", co.json, "Also write the figures as JSON");
+  compare->add_option("--block", co.block_size, "Block size for block-mean errors (default 16)")
+      ->check(CLI::PositiveNumber);
+  compare->add_option("--max-rel-mean-error", co.max_rel_mean_error,
+                      "Exit 2 when a channel's relative mean error exceeds this (e.g. 0.01)");
+  compare->add_option("--max-block-p95", co.max_block_p95,
+                      "Exit 2 when the block-mean 95th percentile error exceeds this (e.g. 0.03)");
 
   try {
     app.parse(argc, argv);
@@ -78,6 +96,7 @@ int main(int argc, char** argv) {
 
   try {
     if (app.got_subcommand("devices")) return swell::run_devices();
+    if (app.got_subcommand("compare")) return swell::run_compare(co);
     const std::string where = "--";
     if (o_spp->count()) ro.settings.spp = spp;
     if (o_width->count()) ro.settings.width = width;

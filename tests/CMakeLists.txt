@@ -38,3 +38,5 @@ add_executable(device_test device_test.cpp)
 target_link_libraries(device_test PRIVATE swell_test_support GTest::gtest_main)
 gtest_discover_tests(device_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300 ENVIRONMENT "POCL_DEVICES=pthread basic")
+swell_test(compare_test compare_test.cpp)
+swell_test(reference_test reference_test.cpp)

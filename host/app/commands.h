@@ -22,7 +22,21 @@ struct RenderOptions {
   std::string stats_json;
   double time_limit_s = 0.0;
   bool quiet = false;
+  // Images of the render in progress at these samples per pixel, written to snapshot_pattern
+  // with "{spp}" replaced.
+  std::vector<int> snapshot_spp;
+  std::string snapshot_pattern;
 };
+
+struct CompareOptions {
+  std::string test, reference, json;
+  int block_size = 16;
+  double max_rel_mean_error = 0.0;  // > 0: exit 2 when a channel's bias exceeds it
+  double max_block_p95 = 0.0;       // > 0: exit 2 when the block-mean p95 error exceeds it
+};
+
+// `swell compare TEST REFERENCE`: prints (and optionally writes) the comparison.
+int run_compare(const CompareOptions& options);
 
 // `swell devices`: prints every platform and device.
 int run_devices();

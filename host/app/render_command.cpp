@@ -1,5 +1,6 @@
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -72,6 +73,22 @@ int run_render(const RenderOptions& options) {
     outputs = {stem + ".png", stem + ".exr"};
   }
   for (const std::string& o : outputs) check_output_path(o);
+  if (!options.snapshot_spp.empty() && options.snapshot_pattern.find("{spp}") == std::string::npos) {
+    throw Error("--snapshot " + options.snapshot_pattern +
+                ": the pattern must contain {spp} (e.g. out/mis-{spp}.exr) when --snapshot-spp is given");
+  }
+  auto snapshot_path = [&](int spp) {
+    std::string p = options.snapshot_pattern;
+    p.replace(p.find("{spp}"), 5, std::to_string(spp));
+    return p;
+  };
+  for (int spp : options.snapshot_spp) {
+    if (spp <= 0 || spp > settings.spp) {
+      throw Error("--snapshot-spp " + std::to_string(spp) + ": must be in 1.." +
+                  std::to_string(settings.spp) + " (--spp)");
+    }
+    check_output_path(snapshot_path(spp));
+  }
   if (!options.stats_json.empty()) {
     std::filesystem::path p(options.stats_json);
     std::filesystem::path folder = p.parent_path().empty() ? "." : p.parent_path();
@@ -124,6 +141,18 @@ int run_render(const RenderOptions& options) {
   };
   control.stop_requested = [] { return stop_signal() != 0; };
   control.time_limit_s = options.time_limit_s;
+  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  std::vector<int> snapshot_spp = options.snapshot_spp;
+  std::sort(snapshot_spp.begin(), snapshot_spp.end());
+  snapshot_spp.erase(std::unique(snapshot_spp.begin(), snapshot_spp.end()), snapshot_spp.end());
+  for (int spp : snapshot_spp) control.snapshot_at.push_back(static_cast<uint64_t>(spp) * pixels);
+  nlohmann::json snapshots = nlohmann::json::array();
+  control.on_snapshot = [&](const Film& film, uint64_t done, double elapsed) {
+    int spp = static_cast<int>(done / pixels);
+    std::string path = snapshot_path(spp);
+    write_image(path, Image{settings.width, settings.height, 3, film.mean_rgb()});
+    snapshots.push_back({{"spp", spp}, {"seconds", elapsed}, {"file", path}});
+  };
   RenderResult result = renderer.render(settings, camera, control);
 
   Image image{settings.width, settings.height, 3, result.film.mean_rgb()};
@@ -134,7 +163,9 @@ int run_render(const RenderOptions& options) {
   std::fputs(format_stats_table(result.stats).c_str(), stdout);
   if (!options.stats_json.empty()) {
     std::ofstream out(options.stats_json);
-    out << stats_to_json(result.stats).dump(2) << "\n";
+    nlohmann::json j = stats_to_json(result.stats);
+    if (!snapshots.empty()) j["snapshots"] = snapshots;
+    out << j.dump(2) << "\n";
     if (!out) throw Error("--stats-json " + options.stats_json + ": writing failed");
   }
   if (!result.complete) {

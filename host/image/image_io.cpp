@@ -87,6 +87,8 @@ Image read_image(const std::filesystem::path& path) {
   image.width = spec.width;
   image.height = spec.height;
   image.channels = spec.nchannels;
+  image.channel_names = spec.channelnames;
+  image.alpha_channel = spec.alpha_channel;
   image.pixels.resize(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) {
     throw Error(name + ": cannot read image: " + in->geterror());

@@ -334,14 +334,36 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   enqueue_batch(0, 0);
   stats.setup_s = setup_s_ + seconds_since(setup_start);
 
+  auto read_film = [&](Film& film) {
+    queue.enqueueReadBuffer(film_sum, CL_TRUE, 0, num_pixels * f4, film.sum.data());
+    queue.enqueueReadBuffer(film_count, CL_TRUE, 0, num_pixels * sizeof(cl_uint),
+                            film.count.data());
+  };
+  result.film = Film(settings.width, settings.height);
+
   auto start = Clock::now();
   uint64_t done = 0;
+  size_t next_snapshot = 0;
   while (done < total_samples) {
-    const cl_uint n = static_cast<cl_uint>(std::min<uint64_t>(paths, total_samples - done));
+    uint64_t batch_end = std::min<uint64_t>(done + paths, total_samples);
+    while (next_snapshot < control.snapshot_at.size() && control.snapshot_at[next_snapshot] <= done) {
+      ++next_snapshot;
+    }
+    if (next_snapshot < control.snapshot_at.size()) {
+      batch_end = std::min(batch_end, control.snapshot_at[next_snapshot]);
+    }
+    const cl_uint n = static_cast<cl_uint>(batch_end - done);
     enqueue_batch(done, n);
     launcher.collect();
     done += n;
     double elapsed = seconds_since(start);
+    if (next_snapshot < control.snapshot_at.size() && done == control.snapshot_at[next_snapshot]) {
+      ++next_snapshot;
+      if (control.on_snapshot) {
+        read_film(result.film);
+        control.on_snapshot(result.film, done, elapsed);
+      }
+    }
     if (control.on_progress) control.on_progress(done, total_samples, elapsed);
     if (done < total_samples) {
       if (control.stop_requested && control.stop_requested()) break;
@@ -349,10 +371,7 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
     }
   }
 
-  result.film = Film(settings.width, settings.height);
-  queue.enqueueReadBuffer(film_sum, CL_TRUE, 0, num_pixels * f4, result.film.sum.data());
-  queue.enqueueReadBuffer(film_count, CL_TRUE, 0, num_pixels * sizeof(cl_uint),
-                          result.film.count.data());
+  read_film(result.film);
   std::vector<cl_uint> counter_values(SWELL_NUM_COUNTERS);
   queue.enqueueReadBuffer(counters, CL_TRUE, 0, SWELL_NUM_COUNTERS * sizeof(cl_uint),
                           counter_values.data());

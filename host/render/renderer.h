@@ -31,6 +31,10 @@ struct RenderControl {
   // Polled after every batch; true stops the render after the batch in flight.
   std::function<bool()> stop_requested;
   double time_limit_s = 0.0;  // > 0: stop after the batch that crosses this many seconds
+  // Total sample counts (ascending) at which a batch must end and on_snapshot receive the film:
+  // with N pixels, count k * N is exactly k samples per pixel.
+  std::vector<uint64_t> snapshot_at;
+  std::function<void(const Film& film, uint64_t done, double elapsed_s)> on_snapshot;
 };
 
 struct RenderResult {

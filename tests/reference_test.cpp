@@ -1,0 +1,68 @@
+// Agreement with an independent renderer: Blender Cycles' render of CornellBox-Original
+// (../shared/reference/cbox-original, settings in its README and spec.json).
+#include <gtest/gtest.h>
+
+#include "image/compare.h"
+#include "image/image_io.h"
+#include "scene/obj_loader.h"
+#include "support/test_support.h"
+
+namespace swell {
+namespace {
+
+const char* kReferenceDir = "reference/cbox-original";
+
+Camera reference_camera() {  // spec.json: pinhole at (0, 1, 3.9) looking at (0, 1, 0), fov 40
+  Camera c;
+  c.position = glm::vec3(0.0f, 1.0f, 3.9f);
+  c.look_at = glm::vec3(0.0f, 1.0f, 0.0f);
+  c.fov_degrees = 40.0f;
+  return c;
+}
+
+// The reference's settings at half its resolution: 128 x 128 against the 256 x 256 Cycles image
+// averaged over 2 x 2 pixels. A one-pixel box filter at 256 x 256 averaged that way *is* a
+// one-pixel box filter at 128 x 128, so the comparison is exact, at a quarter of the cost.
+ImageComparison render_and_compare(int spp, bool two_sided) {
+  Scene scene;
+  Warnings w;
+  load_obj(test::shared_dir() / kReferenceDir / "CornellBox-Original-nodup.obj", glm::mat4(1.0f),
+           scene, w);
+  RenderSettings s;
+  s.width = s.height = 128;
+  s.spp = spp;
+  s.max_bounces = 64;           // as the reference
+  s.lights = LightStrategy::mis;  // Cycles: next-event estimation with MIS
+  s.two_sided_lights = two_sided;
+  RenderResult r = test::render(test::default_device(), scene, s, reference_camera());
+  Image ours{128, 128, 3, r.film.mean_rgb()};
+  Image reference = downsample(read_image(test::shared_dir() / kReferenceDir / "reference.exr"), 2);
+  return compare_images(ours, reference, 16);
+}
+
+// Cycles' mesh lights emit from both faces. swell's default is one face (pbrt's and Mitsuba's
+// convention), so the comparison uses --two-sided-lights; the next test shows why it matters.
+//
+// Thresholds (issue 3): whole-image relative mean error within 1% per channel, and the 95th
+// percentile of 16x16 block-mean relative errors within 3%. At 2048 spp the measured values were
+// about 0.1% and 1.5%; the reference's own block noise is about 0.3%.
+TEST(Reference, CyclesCornellBoxAgrees) {
+  SWELL_REQUIRE_SHARED(std::string(kReferenceDir) + "/reference.exr");
+  ImageComparison c = render_and_compare(2048, true);
+  for (size_t k = 0; k < c.channels.size(); ++k) {
+    EXPECT_LT(std::fabs(c.rel_mean_error[k]), 0.01) << c.channels[k];
+  }
+  EXPECT_LT(c.block_rel_error_p95, 0.03);
+  std::printf("%s", format_comparison(c).c_str());
+}
+
+// The comparison can fail: with one-sided emission the light's back face no longer lights the
+// 1 cm gap between it and the ceiling, and the whole image is about 12% darker than Cycles'.
+TEST(Reference, OneSidedLightsAreDarkerThanCycles) {
+  SWELL_REQUIRE_SHARED(std::string(kReferenceDir) + "/reference.exr");
+  ImageComparison c = render_and_compare(128, false);
+  for (size_t k = 0; k < c.channels.size(); ++k) EXPECT_LT(c.rel_mean_error[k], -0.08);
+}
+
+}  // namespace
+}  // namespace swell

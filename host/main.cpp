@@ -69,9 +69,22 @@ int main(int argc, char** argv) {
   render->add_option("--time-limit", ro.time_limit_s,
                      "Stop after this many seconds, writing what is done");
   render->add_flag("--quiet,-q", ro.quiet, "No progress or scene summary on stderr");
-  render->add_option("--snapshot-spp", ro.snapshot_spp,
-                     "Also write the image at these samples per pixel (e.g. 1,2,4,8)")
+  render
+      ->add_option("--snapshot-spp", ro.snapshot_spp,
+                   "Also write the image at these samples per pixel (e.g. 1,2,4,8)")
       ->delimiter(',');
+  render->add_option("--checkpoint", ro.checkpoint,
+                     "Save the film to this file every --checkpoint-interval seconds, when "
+                     "stopped, and at the end (atomically: written aside, then renamed)");
+  render->add_option("--checkpoint-interval", ro.checkpoint_interval_s,
+                     "Seconds between checkpoints (default 60)");
+  render->add_option("--resume", ro.resume,
+                     "Continue the render saved in this checkpoint up to --spp; the result is "
+                     "bit-identical to an uninterrupted render");
+  render->add_option("--cl-options", ro.cl_options, "Extra OpenCL build options for the kernels");
+  render->add_option("--device-memory", ro.device_memory_mib,
+                     "Device memory swell may use, in MiB (default: 90% of the device's); a "
+                     "wavefront that does not fit is made smaller");
   render->add_option("--snapshot", ro.snapshot_pattern,
                      "Path pattern of the snapshots, with {spp} (e.g. out/mis-{spp}.exr)");
 

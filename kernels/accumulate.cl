@@ -17,10 +17,12 @@ __kernel void accumulate(ulong first_sample, uint count, uint num_pixels,
   uint n = film_count[pixel];
   for (uint i = j; i < count; i += num_pixels) {
     float4 l = radiance[i];
-    // A NaN or infinite sample would poison the pixel forever: drop it (as a zero sample) and
-    // count it.
-    if (isfinite(l.x) && isfinite(l.y) && isfinite(l.z)) {
-      sum += l;
+    // A NaN or infinite sample (or one that would overflow the sum) would poison the pixel for
+    // good: drop it, as a black sample, and count it.
+    float4 next = sum + l;
+    if (isfinite(l.x) && isfinite(l.y) && isfinite(l.z) && isfinite(next.x) && isfinite(next.y) &&
+        isfinite(next.z)) {
+      sum = next;
     } else {
       sum.w += l.w;
       atomic_inc(&counters[SWELL_COUNTER_NONFINITE]);

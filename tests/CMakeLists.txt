@@ -40,3 +40,5 @@ gtest_discover_tests(device_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300 ENVIRONMENT "POCL_DEVICES=pthread basic")
 swell_test(compare_test compare_test.cpp)
 swell_test(reference_test reference_test.cpp)
+swell_test(bad_input_test bad_input_test.cpp)
+swell_test(recovery_test recovery_test.cpp)

@@ -105,7 +105,7 @@ TEST(Compare, CommandLineWritesJsonAndFailsOnMismatch) {
   EXPECT_TRUE(std::filesystem::exists(dir / "j.json"));
   EXPECT_EQ(run(b + " " + a + " --max-rel-mean-error 0.05"), 2);  // 10% bias
   EXPECT_EQ(run(b + " " + a + " --max-rel-mean-error 0.2"), 0);
-  EXPECT_NE(run(a + " " + c), 0);                                 // sizes differ
+  EXPECT_NE(run(a + " " + c), 0);  // sizes differ
   EXPECT_NE(run(a + " " + (dir / "missing.exr").string()), 0);
   std::filesystem::remove_all(dir);
 }

@@ -31,7 +31,7 @@ ImageComparison render_and_compare(int spp, bool two_sided) {
   RenderSettings s;
   s.width = s.height = 128;
   s.spp = spp;
-  s.max_bounces = 64;           // as the reference
+  s.max_bounces = 64;             // as the reference
   s.lights = LightStrategy::mis;  // Cycles: next-event estimation with MIS
   s.two_sided_lights = two_sided;
   RenderResult r = test::render(test::default_device(), scene, s, reference_camera());

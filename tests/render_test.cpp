@@ -299,7 +299,8 @@ TEST(Robustness, DuplicatedCoplanarFacesRenderLikeSingleFaces) {
   RenderResult a = test::render(test::default_device(), dup, s, c);
   s.seed = 8;
   RenderResult b = test::render(test::default_device(), nodup, s, c);
-  test::NoiseAgreement n = test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+  test::NoiseAgreement n =
+      test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
   EXPECT_LT(n.whole_image_z, kNoiseZ);
   EXPECT_LT(n.worst_block_z, kNoiseZ);
 }

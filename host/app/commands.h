@@ -26,6 +26,11 @@ struct RenderOptions {
   // with "{spp}" replaced.
   std::vector<int> snapshot_spp;
   std::string snapshot_pattern;
+  std::string checkpoint;  // save the film here periodically, on stop and at the end
+  double checkpoint_interval_s = 60.0;
+  std::string resume;              // continue from this checkpoint
+  std::string cl_options;          // extra OpenCL build options
+  uint64_t device_memory_mib = 0;  // device memory budget (0: 90% of the device's)
 };
 
 struct CompareOptions {

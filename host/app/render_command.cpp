@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "app/commands.h"
 #include "app/signals.h"
@@ -12,6 +14,7 @@
 #include "cl/device.h"
 #include "core/error.h"
 #include "image/image_io.h"
+#include "render/checkpoint.h"
 #include "render/renderer.h"
 #include "scene/scene_file.h"
 
@@ -73,9 +76,11 @@ int run_render(const RenderOptions& options) {
     outputs = {stem + ".png", stem + ".exr"};
   }
   for (const std::string& o : outputs) check_output_path(o);
-  if (!options.snapshot_spp.empty() && options.snapshot_pattern.find("{spp}") == std::string::npos) {
-    throw Error("--snapshot " + options.snapshot_pattern +
-                ": the pattern must contain {spp} (e.g. out/mis-{spp}.exr) when --snapshot-spp is given");
+  if (!options.snapshot_spp.empty() &&
+      options.snapshot_pattern.find("{spp}") == std::string::npos) {
+    throw Error(
+        "--snapshot " + options.snapshot_pattern +
+        ": the pattern must contain {spp} (e.g. out/mis-{spp}.exr) when --snapshot-spp is given");
   }
   auto snapshot_path = [&](int spp) {
     std::string p = options.snapshot_pattern;
@@ -98,6 +103,22 @@ int run_render(const RenderOptions& options) {
     }
   }
 
+  auto check_folder = [](const std::string& option, const std::string& file) {
+    std::filesystem::path p(file);
+    std::filesystem::path folder = p.parent_path().empty() ? "." : p.parent_path();
+    if (!std::filesystem::is_directory(folder) || ::access(folder.c_str(), W_OK) != 0) {
+      throw Error(option + " " + file + ": folder '" + folder.string() +
+                  "' does not exist or is not writable");
+    }
+  };
+  if (!options.checkpoint.empty()) check_folder("--checkpoint", options.checkpoint);
+  if (options.checkpoint_interval_s <= 0.0) {
+    throw Error("--checkpoint-interval " + std::to_string(options.checkpoint_interval_s) +
+                ": must be positive");
+  }
+  std::optional<Checkpoint> resume;
+  if (!options.resume.empty()) resume = read_checkpoint(options.resume);
+
   Warnings warnings;
   Scene scene = load_scene(scene_file, warnings);
   print_warnings(warnings);
@@ -119,6 +140,17 @@ int run_render(const RenderOptions& options) {
         "--camera-pos/--look-at/--up: the view direction must be non-zero and not parallel to up");
   }
 
+  const nlohmann::json identity = render_identity(settings, camera, scene);
+  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  if (resume) {
+    check_resumable(*resume, identity, options.resume);
+    if (resume->samples_done > pixels * static_cast<uint64_t>(settings.spp)) {
+      throw Error("--resume " + options.resume + ": the checkpoint already has " +
+                  std::to_string(resume->samples_done / pixels) +
+                  " samples per pixel, more than --spp " + std::to_string(settings.spp));
+    }
+  }
+
   DeviceInfo info = select_device(options.device);
   DeviceContext device(info);
   Bvh bvh = build_bvh(scene.triangles);
@@ -131,7 +163,7 @@ int run_render(const RenderOptions& options) {
                  bvh.stats.build_seconds * 1e3);
     std::fprintf(stderr, "device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
   }
-  Renderer renderer(device, scene, bvh);
+  Renderer renderer(device, scene, bvh, options.cl_options);
 
   install_stop_signal_handlers();
   ProgressPrinter progress(static_cast<uint64_t>(settings.width) * settings.height, options.quiet);
@@ -141,7 +173,18 @@ int run_render(const RenderOptions& options) {
   };
   control.stop_requested = [] { return stop_signal() != 0; };
   control.time_limit_s = options.time_limit_s;
-  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  control.device_memory_limit = options.device_memory_mib << 20;
+  if (resume) {
+    control.resume_film = &resume->film;
+    control.resume_samples = resume->samples_done;
+  }
+  auto save_checkpoint = [&](const Film& film, uint64_t done) {
+    write_checkpoint(options.checkpoint, Checkpoint{identity, done, film});
+  };
+  if (!options.checkpoint.empty()) {
+    control.checkpoint_interval_s = options.checkpoint_interval_s;
+    control.on_checkpoint = save_checkpoint;
+  }
   std::vector<int> snapshot_spp = options.snapshot_spp;
   std::sort(snapshot_spp.begin(), snapshot_spp.end());
   snapshot_spp.erase(std::unique(snapshot_spp.begin(), snapshot_spp.end()), snapshot_spp.end());
@@ -154,6 +197,9 @@ int run_render(const RenderOptions& options) {
     snapshots.push_back({{"spp", spp}, {"seconds", elapsed}, {"file", path}});
   };
   RenderResult result = renderer.render(settings, camera, control);
+  for (const std::string& w : result.warnings) print_warning(w);
+  const uint64_t samples_done = result.film.total_samples();
+  if (!options.checkpoint.empty()) save_checkpoint(result.film, samples_done);
 
   Image image{settings.width, settings.height, 3, result.film.mean_rgb()};
   for (const std::string& o : outputs) {
@@ -168,12 +214,21 @@ int run_render(const RenderOptions& options) {
     out << j.dump(2) << "\n";
     if (!out) throw Error("--stats-json " + options.stats_json + ": writing failed");
   }
+  if (result.stats.nonfinite_samples > 0) {
+    print_warning("dropped " + std::to_string(result.stats.nonfinite_samples) +
+                  " NaN or infinite samples (counted as black)");
+  }
   if (!result.complete) {
-    double spp_done = static_cast<double>(result.stats.samples) /
-                      (static_cast<double>(settings.width) * settings.height);
-    std::fprintf(stderr, "stopped after %.2f of %d samples per pixel (%llu samples)\n", spp_done,
-                 settings.spp, static_cast<unsigned long long>(result.stats.samples));
-    if (int sig = stop_signal()) return 128 + sig;
+    double spp_done = static_cast<double>(samples_done) / static_cast<double>(pixels);
+    int sig = stop_signal();
+    std::fprintf(
+        stderr,
+        "swell: %s after %.2f of %d samples per pixel (%llu samples); the outputs hold them%s%s\n",
+        sig ? (sig == SIGINT ? "interrupted (SIGINT)" : "terminated (SIGTERM)")
+            : "stopped at the time limit",
+        spp_done, settings.spp, static_cast<unsigned long long>(samples_done),
+        options.checkpoint.empty() ? "" : "; continue with --resume ", options.checkpoint.c_str());
+    if (sig) return 128 + sig;
   }
   return 0;
 }

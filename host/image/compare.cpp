@@ -111,8 +111,8 @@ nlohmann::json comparison_to_json(const ImageComparison& c) {
 std::string format_comparison(const ImageComparison& c) {
   std::ostringstream s;
   char line[256];
-  std::snprintf(line, sizeof line, "%-8s %14s %12s %12s %16s\n", "channel", "rel mean err",
-                "RMSE", "relMSE", "block p95 err");
+  std::snprintf(line, sizeof line, "%-8s %14s %12s %12s %16s\n", "channel", "rel mean err", "RMSE",
+                "relMSE", "block p95 err");
   s << line;
   for (size_t k = 0; k < c.channels.size(); ++k) {
     std::snprintf(line, sizeof line, "%-8s %+13.3f%% %12.5g %12.5g %15.3f%%\n",
@@ -141,8 +141,8 @@ Image downsample(const Image& image, int factor) {
   for (int y = 0; y < image.height; ++y) {
     for (int x = 0; x < image.width; ++x) {
       for (int c = 0; c < image.channels; ++c) {
-        out.pixels[(static_cast<size_t>(y / factor) * out.width + x / factor) * image.channels + c] +=
-            w * image.at(x, y, c);
+        out.pixels[(static_cast<size_t>(y / factor) * out.width + x / factor) * image.channels +
+                   c] += w * image.at(x, y, c);
       }
     }
   }

@@ -11,7 +11,7 @@ struct Image {
   int width = 0;
   int height = 0;
   int channels = 0;
-  std::vector<float> pixels;  // row-major, top row first, `channels` floats per pixel
+  std::vector<float> pixels;               // row-major, top row first, `channels` floats per pixel
   std::vector<std::string> channel_names;  // as the file names them (R, G, B, A, ...)
   int alpha_channel = -1;                  // index of the alpha channel, -1 if none
   float at(int x, int y, int c) const {

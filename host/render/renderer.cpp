@@ -73,6 +73,44 @@ enum KernelRow : size_t { kRaygen, kIntersect, kShade, kShadow, kAccumulate, kMe
 const char* const kKernelNames[] = {"raygen", "intersect",  "shade",
                                     "shadow", "accumulate", "megakernel"};
 
+bool is_allocation_error(cl_int code) {
+  return code == CL_MEM_OBJECT_ALLOCATION_FAILURE || code == CL_OUT_OF_RESOURCES ||
+         code == CL_OUT_OF_HOST_MEMORY || code == CL_INVALID_BUFFER_SIZE;
+}
+
+// The wavefront's path state, structure of arrays (see bytes_per_path_slot).
+struct PathBuffers {
+  cl::Buffer radiance, ray_origin, ray_direction, hits, throughput, path_key, queues[2],
+      shadow_queue, shadow_origin, shadow_direction, shadow_contribution, queue_counts;
+  PathBuffers() = default;
+  PathBuffers(const cl::Context& context, const cl::CommandQueue& queue, size_t paths,
+              bool wavefront, int max_iterations) {
+    const size_t f4 = 4 * sizeof(cl_float), u = sizeof(cl_uint);
+    std::vector<std::pair<cl::Buffer*, size_t>> all = {{&radiance, f4}};
+    if (wavefront) {
+      all.insert(all.end(), {{&ray_origin, f4},
+                             {&ray_direction, f4},
+                             {&hits, f4},
+                             {&throughput, f4},
+                             {&path_key, u},
+                             {&queues[0], u},
+                             {&queues[1], u},
+                             {&shadow_queue, u},
+                             {&shadow_origin, f4},
+                             {&shadow_direction, f4},
+                             {&shadow_contribution, f4}});
+      // Per bounce: [next queue size, shadow queue size].
+      queue_counts = cl::Buffer(context, CL_MEM_READ_WRITE, 2 * max_iterations * u);
+    }
+    for (auto& [buffer, element] : all) {
+      *buffer = cl::Buffer(context, CL_MEM_READ_WRITE, paths * element);
+      // Touch it, so a device that allocates lazily fails here rather than mid-render.
+      queue.enqueueFillBuffer(*buffer, cl_uint(0), 0, paths * element);
+    }
+    queue.finish();
+  }
+};
+
 }  // namespace
 
 FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camera,
@@ -104,11 +142,21 @@ FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camer
   return fc;
 }
 
+size_t bytes_per_path_slot(Integrator integrator) {
+  const size_t f4 = 4 * sizeof(cl_float), u = sizeof(cl_uint);
+  // Wavefront: ray origin and direction, hit, throughput, radiance, shadow origin, direction and
+  // contribution (float4 each); path key, two path queues and the shadow queue (uint each).
+  // Megakernel: the radiance of each path only.
+  return integrator == Integrator::wavefront ? 8 * f4 + 4 * u : f4;
+}
+
 struct Renderer::Impl {
-  Impl(const DeviceContext& device, const Scene& scene, const Bvh& bvh)
+  Impl(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
+       const std::string& extra_options)
       : scene(device, scene, bvh),
-        program(
-            build_program(device, embedded_kernel_files(), "swell.cl", default_build_options())),
+        program(build_program(
+            device, embedded_kernel_files(), "swell.cl",
+            default_build_options() + (extra_options.empty() ? "" : " " + extra_options))),
         raygen(program, "raygen"),
         intersect(program, "intersect"),
         shade(program, "shade"),
@@ -130,10 +178,11 @@ struct Renderer::Impl {
   }
 };
 
-Renderer::Renderer(const DeviceContext& device, const Scene& scene, const Bvh& bvh)
+Renderer::Renderer(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
+                   const std::string& extra_build_options)
     : device_(device) {
   auto start = Clock::now();
-  impl_ = std::make_unique<Impl>(device, scene, bvh);
+  impl_ = std::make_unique<Impl>(device, scene, bvh, extra_build_options);
   setup_s_ = seconds_since(start);
 }
 
@@ -149,8 +198,36 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
 
   const uint64_t num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
   const uint64_t total_samples = num_pixels * static_cast<uint64_t>(settings.spp);
-  const size_t paths = static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples));
   const bool wavefront = settings.integrator == Integrator::wavefront;
+  RenderResult result;
+  size_t paths = static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples));
+  {
+    // Fit the wavefront into the device memory budget and the largest single allocation.
+    const size_t f4 = 4 * sizeof(cl_float);
+    uint64_t budget = control.device_memory_limit > 0 ? control.device_memory_limit
+                                                      : device_.info.global_memory / 10 * 9;
+    uint64_t film_bytes = num_pixels * (f4 + sizeof(cl_uint));
+    uint64_t fixed = impl_->scene.bytes + film_bytes;
+    if (fixed >= budget || num_pixels * f4 > device_.info.max_allocation) {
+      throw Error("a " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
+                  " image needs " + std::to_string((fixed >> 20) + 1) + " MiB of device memory " +
+                  "for the film and the scene, more than the " + std::to_string(budget >> 20) +
+                  " MiB allowed on '" + device_.info.name + "'; render a smaller image");
+    }
+    uint64_t per_path = bytes_per_path_slot(settings.integrator);
+    uint64_t fit =
+        std::min<uint64_t>((budget - fixed) / per_path, device_.info.max_allocation / f4);
+    if (paths > fit) {
+      size_t smaller = 1;
+      while (smaller * 2 <= fit) smaller *= 2;
+      result.warnings.push_back(
+          "--paths " + std::to_string(paths) + " needs " +
+          std::to_string((paths * per_path) >> 20) + " MiB of device memory, more than the " +
+          std::to_string((budget - fixed) >> 20) + " MiB left on '" + device_.info.name +
+          "'; using " + std::to_string(smaller) + " paths in flight instead");
+      paths = smaller;
+    }
+  }
 
   // One work-group size for every kernel: each distinct size costs PoCL a compile.
   size_t local_size = settings.local_size;
@@ -158,14 +235,12 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   if (local_size == 0) local_size = device_.info.is_cpu ? 64 : 128;
   local_size = std::min(local_size, max_local);
 
-  RenderResult result;
   RenderStats& stats = result.stats;
   stats.device = device_.info.name;
   stats.integrator = to_string(settings.integrator);
   stats.width = settings.width;
   stats.height = settings.height;
   stats.spp = settings.spp;
-  stats.paths = paths;
   stats.local_size = local_size;
   if (wavefront) {
     for (size_t row : {kRaygen, kIntersect, kShade, kShadow, kAccumulate}) {
@@ -185,38 +260,54 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   FrameConstants fc = make_frame_constants(settings, camera, k.scene.num_emitters);
   cl::Buffer constants(context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof fc, &fc);
 
-  // Path state, structure of arrays: one slot per path in flight.
-  size_t bytes_per_path = 0;
-  auto per_path = [&](size_t element_bytes) {
-    bytes_per_path += element_bytes;
-    return cl::Buffer(context, CL_MEM_READ_WRITE, paths * element_bytes);
-  };
+  // Path state, structure of arrays: one slot per path in flight. If the device refuses the
+  // allocation, halve the wavefront and try again.
   const size_t f4 = 4 * sizeof(cl_float);
-  cl::Buffer radiance = per_path(f4);
-  cl::Buffer ray_origin, ray_direction, hits, throughput, path_key, queues[2], shadow_queue,
-      shadow_origin, shadow_direction, shadow_contribution, queue_counts;
   const int max_iterations = settings.max_bounces + 2;  // bounce ray of the last vertex included
-  if (wavefront) {
-    ray_origin = per_path(f4);
-    ray_direction = per_path(f4);
-    hits = per_path(f4);
-    throughput = per_path(f4);
-    path_key = per_path(sizeof(cl_uint));
-    queues[0] = per_path(sizeof(cl_uint));
-    queues[1] = per_path(sizeof(cl_uint));
-    shadow_queue = per_path(sizeof(cl_uint));
-    shadow_origin = per_path(f4);
-    shadow_direction = per_path(f4);
-    shadow_contribution = per_path(f4);
-    // Per bounce: [next queue size, shadow queue size].
-    queue_counts = cl::Buffer(context, CL_MEM_READ_WRITE, 2 * max_iterations * sizeof(cl_uint));
+  PathBuffers pb;
+  for (;;) {
+    try {
+      pb = PathBuffers(context, queue, paths, wavefront, max_iterations);
+      break;
+    } catch (const cl::Error& e) {
+      if (!is_allocation_error(e.err()) || paths <= 1024) {
+        throw Error("device '" + device_.info.name + "' could not allocate " +
+                    std::to_string((paths * bytes_per_path_slot(settings.integrator)) >> 20) +
+                    " MiB for " + std::to_string(paths) + " paths in flight (" +
+                    cl_error_name(e.err()) + "); try a smaller --paths or image");
+      }
+      result.warnings.push_back("device '" + device_.info.name + "' refused " +
+                                std::to_string(paths) + " paths in flight (" +
+                                cl_error_name(e.err()) + "); using " + std::to_string(paths / 2) +
+                                " instead");
+      paths /= 2;
+    }
   }
+  stats.paths = paths;
+  cl::Buffer &radiance = pb.radiance, &ray_origin = pb.ray_origin,
+             &ray_direction = pb.ray_direction, &hits = pb.hits, &throughput = pb.throughput,
+             &path_key = pb.path_key, &shadow_queue = pb.shadow_queue,
+             &shadow_origin = pb.shadow_origin, &shadow_direction = pb.shadow_direction,
+             &shadow_contribution = pb.shadow_contribution, &queue_counts = pb.queue_counts;
+  cl::Buffer* queues = pb.queues;
+  const size_t bytes_per_path = bytes_per_path_slot(settings.integrator);
   cl::Buffer film_sum(context, CL_MEM_READ_WRITE, num_pixels * f4);
   cl::Buffer film_count(context, CL_MEM_READ_WRITE, num_pixels * sizeof(cl_uint));
   cl::Buffer counters(context, CL_MEM_READ_WRITE, SWELL_NUM_COUNTERS * sizeof(cl_uint));
   queue.enqueueFillBuffer(film_sum, cl_float(0), 0, num_pixels * f4);
   queue.enqueueFillBuffer(film_count, cl_uint(0), 0, num_pixels * sizeof(cl_uint));
   queue.enqueueFillBuffer(counters, cl_uint(0), 0, SWELL_NUM_COUNTERS * sizeof(cl_uint));
+  uint64_t done = 0;
+  if (control.resume_film) {
+    const Film& f = *control.resume_film;
+    if (static_cast<uint64_t>(f.width) * f.height != num_pixels ||
+        control.resume_samples > total_samples) {
+      throw Error("the film to resume does not match this render (size or sample count)");
+    }
+    queue.enqueueWriteBuffer(film_sum, CL_TRUE, 0, num_pixels * f4, f.sum.data());
+    queue.enqueueWriteBuffer(film_count, CL_TRUE, 0, num_pixels * sizeof(cl_uint), f.count.data());
+    done = control.resume_samples;
+  }
   stats.bytes_per_path = bytes_per_path;
   stats.device_bytes = k.scene.bytes + paths * bytes_per_path + num_pixels * (f4 + sizeof(cl_uint));
 
@@ -342,11 +433,13 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   result.film = Film(settings.width, settings.height);
 
   auto start = Clock::now();
-  uint64_t done = 0;
+  const uint64_t first_sample = done;
+  double last_checkpoint = 0.0;
   size_t next_snapshot = 0;
   while (done < total_samples) {
     uint64_t batch_end = std::min<uint64_t>(done + paths, total_samples);
-    while (next_snapshot < control.snapshot_at.size() && control.snapshot_at[next_snapshot] <= done) {
+    while (next_snapshot < control.snapshot_at.size() &&
+           control.snapshot_at[next_snapshot] <= done) {
       ++next_snapshot;
     }
     if (next_snapshot < control.snapshot_at.size()) {
@@ -365,6 +458,12 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
       }
     }
     if (control.on_progress) control.on_progress(done, total_samples, elapsed);
+    if (control.checkpoint_interval_s > 0.0 && control.on_checkpoint && done < total_samples &&
+        elapsed - last_checkpoint >= control.checkpoint_interval_s) {
+      read_film(result.film);
+      control.on_checkpoint(result.film, done);
+      last_checkpoint = elapsed;
+    }
     if (done < total_samples) {
       if (control.stop_requested && control.stop_requested()) break;
       if (control.time_limit_s > 0.0 && elapsed >= control.time_limit_s) break;
@@ -376,13 +475,14 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   queue.enqueueReadBuffer(counters, CL_TRUE, 0, SWELL_NUM_COUNTERS * sizeof(cl_uint),
                           counter_values.data());
   stats.wall_s = seconds_since(start);
-  stats.samples = done;
+  stats.samples = done - first_sample;
   stats.nonfinite_samples = counter_values[SWELL_COUNTER_NONFINITE];
   if (wavefront) {
     stats.closest_rays = stats.kernels[row_of(kIntersect)].items;
     stats.shadow_rays = stats.kernels[row_of(kShadow)].items;
   }
-  stats.total_rays = static_cast<uint64_t>(std::llround(result.film.total_rays()));
+  double resumed_rays = control.resume_film ? control.resume_film->total_rays() : 0.0;
+  stats.total_rays = static_cast<uint64_t>(std::llround(result.film.total_rays() - resumed_rays));
   result.complete = done == total_samples;
   return result;
 }

@@ -35,18 +35,33 @@ struct RenderControl {
   // with N pixels, count k * N is exactly k samples per pixel.
   std::vector<uint64_t> snapshot_at;
   std::function<void(const Film& film, uint64_t done, double elapsed_s)> on_snapshot;
+  // > 0: after the batch that crosses each such interval, on_checkpoint receives the film.
+  double checkpoint_interval_s = 0.0;
+  std::function<void(const Film& film, uint64_t done)> on_checkpoint;
+  // Continue a render: the film of its first `resume_samples` samples (in sample order).
+  const Film* resume_film = nullptr;
+  uint64_t resume_samples = 0;
+  // Device memory the render may use (0: 90% of the device's global memory). When the
+  // wavefront does not fit, it is made smaller (with a warning in RenderResult::warnings).
+  uint64_t device_memory_limit = 0;
 };
 
 struct RenderResult {
   Film film;
   RenderStats stats;
   bool complete = false;  // false when stopped early (every pixel still has >= samples/pixel - 1)
+  std::vector<std::string> warnings;  // e.g. a wavefront made smaller to fit the device
 };
+
+// Device memory of one path slot of the wavefront (or of the megakernel), in bytes.
+size_t bytes_per_path_slot(Integrator integrator);
 
 class Renderer {
  public:
-  // Builds the OpenCL program for the device and uploads the scene and its BVH.
-  Renderer(const DeviceContext& device, const Scene& scene, const Bvh& bvh);
+  // Builds the OpenCL program for the device (with extra build options appended) and uploads the
+  // scene and its BVH.
+  Renderer(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
+           const std::string& extra_build_options = "");
   ~Renderer();
 
   RenderResult render(const RenderSettings& settings, const Camera& camera,

@@ -4,7 +4,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
+
+#include "scene/obj_validate.h"
 
 namespace swell {
 namespace {
@@ -33,28 +36,85 @@ std::string unsupported_reason(const tinyobj::material_t& m) {
 
 }  // namespace
 
+namespace {
+
+std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+// The names of the material libraries an OBJ refers to (mtllib lines).
+std::vector<std::string> material_libraries(const std::string& obj_text) {
+  std::vector<std::string> libs;
+  std::istringstream in(obj_text);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream s(line);
+    std::string key;
+    s >> key;
+    if (key != "mtllib") continue;
+    std::string rest;
+    std::getline(s, rest);
+    rest = trim(rest);
+    size_t hash = rest.find('#');
+    if (hash != std::string::npos) rest = trim(rest.substr(0, hash));
+    if (!rest.empty()) libs.push_back(rest);
+  }
+  return libs;
+}
+
+bool finite_non_negative(const float v[3]) {
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(v[i]) || v[i] < 0.0f) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Scene& scene,
               Warnings& warnings) {
   const std::string name = path.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(name + ": file not found");
+  if (std::filesystem::is_directory(path, ec)) throw Error(name + ": is a folder, not an OBJ file");
   {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw Error(name + ": file not found");
-    if (std::filesystem::is_directory(path, ec))
-      throw Error(name + ": is a folder, not an OBJ file");
     std::ifstream probe(path);
     if (!probe) throw Error(name + ": cannot be read (check its permissions)");
   }
+  std::string obj_text = read_file(path);
+  std::string mtl_text;
+  for (const std::string& lib : material_libraries(obj_text)) {
+    std::filesystem::path mtl = path.parent_path() / lib;
+    std::ifstream probe(mtl);
+    if (!std::filesystem::is_regular_file(mtl, ec) || !probe) {
+      warnings.add(name + ": material library '" + lib + "' not found in '" +
+                   path.parent_path().string() + "'; its materials get the default (albedo 0.5)");
+      continue;
+    }
+    mtl_text += read_file(mtl) + "\n";
+  }
+  load_obj_text(obj_text, mtl_text, name, transform, scene, warnings);
+}
 
+void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
+                   const std::string& name, const glm::mat4& transform, Scene& scene,
+                   Warnings& warnings) {
+  validate_obj_text(obj_text, name, warnings);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;
-  config.mtl_search_path = path.parent_path().string();
   tinyobj::ObjReader reader;
-  bool ok = reader.ParseFromFile(name, config);
+  bool ok = reader.ParseFromString(obj_text, mtl_text, config);
   if (!reader.Warning().empty()) {
     std::istringstream lines(reader.Warning());
+    std::set<std::string> seen;
     for (std::string line; std::getline(lines, line);) {
-      if (!trim(line).empty()) warnings.add(name + ": " + trim(line));
+      line = trim(line);
+      // The missing library was reported above, with its folder.
+      if (line.empty() || line.find("Material file") != std::string::npos) continue;
+      if (seen.insert(line).second) warnings.add(name + ": " + line);
     }
   }
   if (!ok) throw Error(name + ": " + trim(reader.Error()));
@@ -63,10 +123,21 @@ void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Sce
   const auto& materials = reader.GetMaterials();
   std::vector<int> material_index(materials.size());
   int default_material = -1;
+  std::set<std::string> unknown_keys;  // warned once per key
   for (size_t i = 0; i < materials.size(); ++i) {
     const tinyobj::material_t& m = materials[i];
     SceneMaterial mat;
     mat.name = trim(m.name);
+    if (!finite_non_negative(m.diffuse) || !finite_non_negative(m.emission)) {
+      throw Error(name + ": material '" + mat.name +
+                  "': Kd and Ke must be finite and non-negative");
+    }
+    for (const auto& [key, value] : m.unknown_parameter) {
+      if (unknown_keys.insert(key).second) {
+        warnings.add(name + ": unknown MTL key '" + key + "' ignored (first in material '" +
+                     mat.name + "')");
+      }
+    }
     mat.albedo = glm::vec3(m.diffuse[0], m.diffuse[1], m.diffuse[2]);
     mat.emission = glm::vec3(m.emission[0], m.emission[1], m.emission[2]);
     std::string reason = unsupported_reason(m);

@@ -17,4 +17,10 @@ namespace swell {
 void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Scene& scene,
               Warnings& warnings);
 
+// The same from text in memory: the OBJ and the contents of its material libraries. `name` names
+// the input in messages. (load_obj reads the files and calls this; so does the fuzzer.)
+void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
+                   const std::string& name, const glm::mat4& transform, Scene& scene,
+                   Warnings& warnings);
+
 }  // namespace swell

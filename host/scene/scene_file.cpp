@@ -120,11 +120,21 @@ SceneFile parse_scene_json(const std::string& text, const std::filesystem::path&
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
-    // nlohmann's message carries the line and column.
+    // e.byte is the 1-based offset of the error; report it as file:line:column.
+    size_t line = 1, column = 1;
+    for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
     std::string what = e.what();
-    size_t colon = what.find(": ");
-    throw Error(source.string() + ": not valid JSON: " +
-                (colon == std::string::npos ? what : what.substr(colon + 2)));
+    size_t colon = what.rfind(": ");  // the reason follows nlohmann's last ": "
+    throw Error(
+        source.string() + ":" + std::to_string(line) + ":" + std::to_string(column) +
+        ": not valid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
   }
   if (!j.is_object()) throw Error(source.string() + ": a scene file must be a JSON object");
   check_keys(j,
@@ -190,7 +200,17 @@ SceneFile read_scene_file(const std::filesystem::path& path) {
 
 Scene load_scene(const SceneFile& file, Warnings& warnings) {
   Scene scene;
-  for (const ObjReference& obj : file.objs) load_obj(obj.path, obj.matrix(), scene, warnings);
+  const bool from_json = file.source.extension() == ".json";
+  for (size_t i = 0; i < file.objs.size(); ++i) {
+    const ObjReference& obj = file.objs[i];
+    try {
+      load_obj(obj.path, obj.matrix(), scene, warnings);
+    } catch (const Error& e) {
+      if (!from_json) throw;
+      // Say which entry of the scene file named the broken OBJ.
+      throw Error(file.source.string() + ": objs[" + std::to_string(i) + "]: " + e.what());
+    }
+  }
   return scene;
 }
 

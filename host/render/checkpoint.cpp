@@ -1,0 +1,150 @@
+#include "render/checkpoint.h"
+
+#include <unistd.h>
+#include <cstring>
+#include <fstream>
+
+#include "core/error.h"
+
+namespace swell {
+namespace {
+
+constexpr char kMagic[8] = {'S', 'W', 'E', 'L', 'L', 'C', 'K', '1'};
+
+// FNV-1a, 64-bit (Fowler, Noll, Vo): identifies the scene's triangles and materials.
+uint64_t fnv1a(const void* data, size_t n, uint64_t h = 14695981039346656037ull) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string scene_hash(const Scene& scene) {
+  uint64_t h = fnv1a(nullptr, 0);
+  for (const Triangle& t : scene.triangles) {
+    h = fnv1a(&t.v, sizeof t.v, h);
+    h = fnv1a(&t.material, sizeof t.material, h);
+  }
+  for (const SceneMaterial& m : scene.materials) {
+    h = fnv1a(&m.albedo, sizeof m.albedo, h);
+    h = fnv1a(&m.emission, sizeof m.emission, h);
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::vector<float> to_vector(const glm::vec3& v) {
+  return {v.x, v.y, v.z};
+}
+
+}  // namespace
+
+nlohmann::json render_identity(const RenderSettings& s, const Camera& c, const Scene& scene) {
+  return {{"width", s.width},
+          {"height", s.height},
+          {"seed", s.seed},
+          {"max_bounces", s.max_bounces},
+          {"sampling", to_string(s.sampling)},
+          {"lights", to_string(s.lights)},
+          {"integrator", to_string(s.integrator)},
+          {"roulette_start", s.roulette_start},
+          {"two_sided_lights", s.two_sided_lights},
+          {"camera",
+           {{"pos", to_vector(c.position)},
+            {"look_at", to_vector(c.look_at)},
+            {"up", to_vector(c.up)},
+            {"fov", c.fov_degrees}}},
+          {"scene", scene_hash(scene)},
+          {"triangles", scene.triangles.size()}};
+}
+
+void write_checkpoint(const std::filesystem::path& path, const Checkpoint& ck) {
+  nlohmann::json header = {{"identity", ck.identity},
+                           {"samples_done", ck.samples_done},
+                           {"width", ck.film.width},
+                           {"height", ck.film.height}};
+  std::string text = header.dump();
+  std::filesystem::path tmp = path;
+  tmp += ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out)
+      throw Error(path.string() +
+                  ": cannot write the checkpoint (folder missing or not writable?)");
+    uint32_t n = static_cast<uint32_t>(text.size());
+    out.write(kMagic, sizeof kMagic);
+    out.write(reinterpret_cast<const char*>(&n), sizeof n);
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.write(reinterpret_cast<const char*>(ck.film.sum.data()),
+              static_cast<std::streamsize>(ck.film.sum.size() * sizeof(float)));
+    out.write(reinterpret_cast<const char*>(ck.film.count.data()),
+              static_cast<std::streamsize>(ck.film.count.size() * sizeof(uint32_t)));
+    out.flush();
+    if (!out) throw Error(path.string() + ": writing the checkpoint failed (disk full?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw Error(path.string() + ": cannot replace the checkpoint: " + ec.message());
+  }
+}
+
+Checkpoint read_checkpoint(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(name + ": checkpoint not found or not readable");
+  char magic[8];
+  uint32_t n = 0;
+  in.read(magic, sizeof magic);
+  in.read(reinterpret_cast<char*>(&n), sizeof n);
+  if (!in || std::memcmp(magic, kMagic, sizeof magic) != 0) {
+    throw Error(name + ": not a swell checkpoint (written by --checkpoint)");
+  }
+  if (n > (1u << 24)) throw Error(name + ": corrupt checkpoint header");
+  std::string text(n, '\0');
+  in.read(text.data(), n);
+  if (!in) throw Error(name + ": truncated checkpoint");
+  nlohmann::json header;
+  try {
+    header = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    throw Error(name + ": corrupt checkpoint header");
+  }
+  Checkpoint ck;
+  try {
+    ck.identity = header.at("identity");
+    ck.samples_done = header.at("samples_done").get<uint64_t>();
+    int w = header.at("width").get<int>(), h = header.at("height").get<int>();
+    if (w <= 0 || h <= 0 || static_cast<uint64_t>(w) * h > (uint64_t{1} << 31)) throw Error("size");
+    ck.film = Film(w, h);
+  } catch (const std::exception&) {
+    throw Error(name + ": corrupt checkpoint header");
+  }
+  in.read(reinterpret_cast<char*>(ck.film.sum.data()),
+          static_cast<std::streamsize>(ck.film.sum.size() * sizeof(float)));
+  in.read(reinterpret_cast<char*>(ck.film.count.data()),
+          static_cast<std::streamsize>(ck.film.count.size() * sizeof(uint32_t)));
+  if (!in) throw Error(name + ": truncated checkpoint (the film is incomplete)");
+  if (ck.film.total_samples() != ck.samples_done) {
+    throw Error(name + ": corrupt checkpoint (sample counts do not add up)");
+  }
+  return ck;
+}
+
+void check_resumable(const Checkpoint& ck, const nlohmann::json& identity,
+                     const std::filesystem::path& path) {
+  for (auto it = identity.begin(); it != identity.end(); ++it) {
+    if (!ck.identity.contains(it.key()) || ck.identity[it.key()] != it.value()) {
+      std::string was = ck.identity.contains(it.key()) ? ck.identity[it.key()].dump() : "absent";
+      throw Error(path.string() + ": cannot resume: the checkpoint was made with " + it.key() +
+                  " = " + was + ", this render has " + it.value().dump() +
+                  " (only --spp, --paths and outputs may change)");
+    }
+  }
+}
+
+}  // namespace swell

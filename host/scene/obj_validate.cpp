@@ -1,0 +1,178 @@
+#include "scene/obj_validate.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <set>
+#include <vector>
+
+namespace swell {
+namespace {
+
+// Statements of the OBJ format (Wavefront's specification); swell uses v and f (and o, g,
+// usemtl, mtllib) and ignores the rest silently.
+const std::set<std::string_view> kKnown = {
+    "v",         "vt",    "vn",     "vp",     "f",        "l",        "p",    "o",
+    "g",         "s",     "usemtl", "mtllib", "cstype",   "deg",      "bmat", "step",
+    "curv",      "curv2", "surf",   "parm",   "trim",     "hole",     "scrv", "sp",
+    "end",       "con",   "mg",     "bevel",  "c_interp", "d_interp", "lod",  "shadow_obj",
+    "trace_obj", "ctech", "stech",  "maplib", "usemap"};
+
+bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+std::vector<std::string_view> tokens(std::string_view line) {
+  std::vector<std::string_view> t;
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && is_space(line[i])) ++i;
+    size_t b = i;
+    while (i < line.size() && !is_space(line[i])) ++i;
+    if (i > b) t.push_back(line.substr(b, i - b));
+  }
+  return t;
+}
+
+bool parse_float(std::string_view token, float& out) {
+  std::string s(token);
+  char* end = nullptr;
+  errno = 0;
+  out = std::strtof(s.c_str(), &end);
+  return end == s.c_str() + s.size() && !s.empty();
+}
+
+bool parse_int(std::string_view token, long& out) {
+  std::string s(token);
+  char* end = nullptr;
+  errno = 0;
+  out = std::strtol(s.c_str(), &end, 10);
+  return end == s.c_str() + s.size() && !s.empty() && errno == 0;
+}
+
+struct Counts {
+  long v = 0, vt = 0, vn = 0;
+};
+
+[[noreturn]] void fail(const std::string& name, int line, const std::string& what) {
+  throw Error(name + ":" + std::to_string(line) + ": " + what);
+}
+
+// One index of a face vertex: non-zero, and within the `total` elements of its kind in the file
+// (positive) or the `so_far` defined before this line (negative, relative).
+void check_index(std::string_view token, const char* kind, long so_far, long total,
+                 const std::string& name, int line) {
+  long i;
+  if (!parse_int(token, i)) {
+    fail(name, line,
+         std::string("face ") + kind + " index '" + std::string(token) + "' is not an integer");
+  }
+  if (i == 0) fail(name, line, std::string("face ") + kind + " index 0 (OBJ indices start at 1)");
+  if (i > 0 && i > total) {
+    fail(name, line,
+         std::string("face ") + kind + " index " + std::to_string(i) +
+             " is out of range: the file defines " + std::to_string(total));
+  }
+  if (i < 0 && -i > so_far) {
+    fail(name, line,
+         std::string("face ") + kind + " index " + std::to_string(i) + " is out of range: only " +
+             std::to_string(so_far) + " are defined before this line");
+  }
+}
+
+}  // namespace
+
+void validate_obj_text(std::string_view text, const std::string& name, Warnings& warnings) {
+  // Binary data: a NUL or another control character no text file has.
+  int line_number = 1;
+  for (size_t i = 0; i < text.size(); ++i) {
+    unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') ++line_number;
+    if (c < 0x20 && c != '\n' && !is_space(static_cast<char>(c))) {
+      fail(name, line_number,
+           "binary data (byte " + std::to_string(c) + " at offset " + std::to_string(i) +
+               "): this is not a text OBJ file");
+    }
+  }
+  // Pass 1: totals, for positive indices (which may refer to vertices defined later).
+  Counts total;
+  for (size_t pos = 0; pos <= text.size();) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    size_t i = 0;
+    while (i < line.size() && is_space(line[i])) ++i;
+    if (line.substr(i, 2) == "v " || line.substr(i, 2) == "v\t") ++total.v;
+    if (line.substr(i, 3) == "vt " || line.substr(i, 3) == "vt\t") ++total.vt;
+    if (line.substr(i, 3) == "vn " || line.substr(i, 3) == "vn\t") ++total.vn;
+  }
+  // Pass 2: each statement.
+  Counts so_far;
+  std::set<std::string> warned;
+  line_number = 0;
+  for (size_t pos = 0; pos < text.size();) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_number;
+    size_t hash = line.find('#');
+    if (hash != std::string_view::npos) line = line.substr(0, hash);
+    std::vector<std::string_view> t = tokens(line);
+    if (t.empty()) continue;
+    std::string_view key = t[0];
+    if (key == "v") {
+      if (t.size() < 4) {
+        fail(name, line_number,
+             "vertex needs three coordinates (x y z), got " + std::to_string(t.size() - 1) +
+                 " (a truncated line?)");
+      }
+      for (size_t k = 1; k < 4; ++k) {
+        float x;
+        if (!parse_float(t[k], x)) {
+          fail(name, line_number, "vertex coordinate '" + std::string(t[k]) + "' is not a number");
+        }
+        if (!std::isfinite(x)) {
+          fail(name, line_number, "vertex coordinate '" + std::string(t[k]) + "' is not finite");
+        }
+      }
+      ++so_far.v;
+    } else if (key == "vt") {
+      ++so_far.vt;
+    } else if (key == "vn") {
+      ++so_far.vn;
+    } else if (key == "f") {
+      if (t.size() < 4) {
+        fail(name, line_number,
+             "face needs at least three vertices, got " + std::to_string(t.size() - 1) +
+                 " (a truncated line?)");
+      }
+      for (size_t k = 1; k < t.size(); ++k) {
+        std::string_view ref = t[k];
+        size_t s1 = ref.find('/');
+        check_index(ref.substr(0, s1), "vertex", so_far.v, total.v, name, line_number);
+        if (s1 == std::string_view::npos) continue;
+        std::string_view rest = ref.substr(s1 + 1);
+        size_t s2 = rest.find('/');
+        std::string_view vt = rest.substr(0, s2);
+        if (!vt.empty()) check_index(vt, "texture", so_far.vt, total.vt, name, line_number);
+        if (s2 != std::string_view::npos) {
+          std::string_view vn = rest.substr(s2 + 1);
+          if (!vn.empty()) check_index(vn, "normal", so_far.vn, total.vn, name, line_number);
+        }
+      }
+    } else if (!kKnown.count(key)) {
+      std::string k(key);
+      if (warned.insert(k).second) {
+        warnings.add(name + ":" + std::to_string(line_number) + ": unknown OBJ statement '" + k +
+                     "' ignored");
+      }
+    }
+  }
+  bool blank = true;
+  for (char c : text) blank = blank && (is_space(c) || c == '\n');
+  if (blank) throw Error(name + ": the file is empty");
+}
+
+}  // namespace swell

@@ -1,0 +1,233 @@
+// Bad input gets one clear message naming the file and line, the option or the device, and a
+// non-zero exit; never a crash, a hang or a silent wrong image. Runs build/swell on the corpus in
+// tests/corpus/ and on bad options, as a user would.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+
+#include "image/image_io.h"
+
+namespace {
+
+struct CommandResult {
+  int exit_code;
+  std::string output;
+};
+
+CommandResult run(const std::string& command) {
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
+}
+
+const std::string kCorpus = std::string(SWELL_SOURCE_DIR) + "/tests/corpus/";
+const std::string kSwell = SWELL_BINARY;
+const std::string kScene = std::string(SWELL_SOURCE_DIR) + "/scenes/cornell-box/cornell-box.json";
+
+std::string out_dir() {
+  auto d = std::filesystem::temp_directory_path() / "swell_bad_input";
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+// A render that must fail: non-zero exit (not a crash) and every fragment in the message.
+void expect_failure(const std::string& args, const std::vector<std::string>& fragments) {
+  CommandResult r = run(kSwell + " render " + args + " --spp 1 --width 8 --height 8 -q -o " +
+                        out_dir() + "/x.exr");
+  EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.output;  // 1: a reported error, not a signal
+  for (const std::string& f : fragments) {
+    EXPECT_NE(r.output.find(f), std::string::npos) << args << ": no '" << f << "' in\n" << r.output;
+  }
+  EXPECT_EQ(r.output.find("terminate called"), std::string::npos) << r.output;
+}
+
+// A render that must succeed with a warning containing every fragment.
+CommandResult expect_warning(const std::string& args, const std::vector<std::string>& fragments) {
+  CommandResult r =
+      run(kSwell + " render " + args + " --spp 2 --width 8 --height 8 -o " + out_dir() + "/w.exr");
+  EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.output;
+  EXPECT_NE(r.output.find("warning"), std::string::npos) << r.output;
+  for (const std::string& f : fragments) {
+    EXPECT_NE(r.output.find(f), std::string::npos) << args << ": no '" << f << "' in\n" << r.output;
+  }
+  return r;
+}
+
+struct Case {
+  std::string file;
+  std::vector<std::string> fragments;  // beside the file name
+};
+
+TEST(BadInput, SceneFilesFailNamingFileAndLine) {
+  const Case cases[] = {
+      {"missing-file.obj", {"file not found"}},
+      {"empty.obj", {"empty"}},
+      {"no_faces.obj", {"no triangles"}},
+      {"truncated_vertex.obj", {":3:", "three coordinates"}},
+      {"truncated_face.obj", {":4:", "at least three vertices"}},
+      {"index_out_of_range.obj", {":4:", "index 7 is out of range"}},
+      {"index_zero.obj", {":4:", "index 0"}},
+      {"negative_index_out_of_range.obj", {":4:", "index -5 is out of range"}},
+      {"index_not_a_number.obj", {":4:", "not an integer"}},
+      {"nan_vertex.obj", {":2:", "not finite"}},
+      {"inf_vertex.obj", {":3:", "not finite"}},
+      {"overflow_vertex.obj", {":3:", "not finite"}},
+      {"binary.obj", {"binary data", "not a text OBJ"}},
+      {"negative_kd.obj", {"material 'bad'", "non-negative"}},
+      {"wrong_type.json", {"\"width\"", "integer"}},
+      {"unknown_key.json", {"\"widht\"", "not a known key"}},
+      {"missing_obj.json", {"objs[0]", "does-not-exist.obj", "file not found"}},
+      {"truncated.json", {"truncated.json:1:", "not valid JSON"}},
+      {"bad_transform.json", {"objs[0].scale", "three numbers"}},
+      {"no_objs.json", {"\"objs\"", "missing"}},
+      {"camera_degenerate.json", {"camera.look_at", "must differ"}},
+      {"bad_lights.json", {"\"lights\"", "bsdf, nee or mis"}},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> f = c.fragments;
+    f.push_back(c.file);
+    expect_failure(kCorpus + c.file, f);
+  }
+}
+
+TEST(BadInput, AFolderIsNotAScene) {
+  expect_failure(kCorpus, {"folder"});
+}
+
+TEST(BadInput, UnreadableFile) {
+  if (::geteuid() == 0) GTEST_SKIP() << "running as root: permissions do not stop reading";
+  std::string f = out_dir() + "/unreadable.obj";
+  std::filesystem::copy_file(kCorpus + "no_emitters.obj", f,
+                             std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::permissions(f, std::filesystem::perms::none);
+  expect_failure(f, {"unreadable.obj", "cannot be read"});
+}
+
+TEST(BadInput, DegenerateTrianglesAreSkippedAndCounted) {
+  expect_warning(kCorpus + "degenerate.obj", {"degenerate.obj", "skipped 1 degenerate"});
+}
+
+TEST(BadInput, UnknownStatementWarnsOnce) {
+  CommandResult r = expect_warning(kCorpus + "unknown_statement.obj", {":4:", "'wobble'"});
+  EXPECT_EQ(r.output.find(":5:"), std::string::npos) << "warned twice:\n" << r.output;
+}
+
+TEST(BadInput, MissingMaterialLibraryWarnsAndUsesTheDefault) {
+  expect_warning(kCorpus + "missing_mtl.obj", {"missing_mtl.obj", "'missing.mtl' not found"});
+}
+
+TEST(BadInput, UnknownMaterialKeyWarnsOnce) {
+  CommandResult r = expect_warning(kCorpus + "unknown_mtl_key.obj", {"'sparkle'", "'glow'"});
+  EXPECT_EQ(r.output.find("sparkle"), r.output.rfind("sparkle")) << "warned twice:\n" << r.output;
+}
+
+// No emitters: a warning, and a black image (not a hang).
+TEST(BadInput, NoEmittersRendersBlackWithAWarning) {
+  expect_warning(kCorpus + "no_emitters.obj", {"no emitters", "black"});
+  swell::Image im = swell::read_image(out_dir() + "/w.exr");
+  for (float v : im.pixels) EXPECT_EQ(v, 0.0f);
+}
+
+TEST(BadInput, OptionsFailNamingTheOption) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"--spp 0", "--spp"},
+      {"--spp -3", "--spp"},
+      {"--width 0", "--width"},
+      {"--height -2", "--height"},
+      {"--paths 0", "--paths"},
+      {"--max-bounces -1", "--max-bounces"},
+      {"--sampling stratified",
+       "--sampling: unknown sampling 'stratified' (expected uniform or cosine)"},
+      {"--lights sun", "--lights: unknown light strategy 'sun' (expected bsdf, nee or mis)"},
+      {"--integrator magic", "--integrator"},
+      {"--fov 0", "--fov"},
+      {"--fov 200", "--fov"},
+      {"--camera-pos 0,0,0 --look-at 0,0,0", "view direction"},
+      {"--checkpoint-interval 0 --checkpoint /tmp/c.ck", "--checkpoint-interval"},
+  };
+  for (const auto& [args, fragment] : cases) {
+    CommandResult r =
+        run(kSwell + " render " + kScene + " " + args + " -q -o " + out_dir() + "/o.exr");
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_NE(r.output.find(fragment), std::string::npos) << args << "\n" << r.output;
+  }
+}
+
+// Outputs are checked before rendering starts, so a long render never fails at the end.
+TEST(BadInput, OutputsAreCheckedBeforeRendering) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"-o /tmp/x.unknownext", "cannot write '.unknownext' files"},
+      {"-o /tmp/noextension", "no file extension"},
+      {"-o /nonexistent-folder/x.png", "'/nonexistent-folder' does not exist"},
+      {"-o /tmp/x.png --stats-json /nonexistent-folder/s.json", "--stats-json"},
+      {"-o /tmp/x.png --checkpoint /nonexistent-folder/c.ck", "--checkpoint"},
+  };
+  for (const auto& [args, fragment] : cases) {
+    // 100000 spp would take minutes: failing fast proves the check comes first.
+    CommandResult r = run(kSwell + " render " + kScene + " --spp 100000 -q " + args);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_NE(r.output.find(fragment), std::string::npos) << args << "\n" << r.output;
+  }
+  if (::geteuid() != 0) {
+    std::string ro = out_dir() + "/readonly";
+    std::filesystem::create_directories(ro);
+    std::filesystem::permissions(
+        ro, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
+    CommandResult r = run(kSwell + " render " + kScene + " -q -o " + ro + "/x.png");
+    EXPECT_NE(r.output.find("not writable"), std::string::npos) << r.output;
+  }
+}
+
+TEST(BadInput, DeviceMatchingNothingListsTheDevices) {
+  CommandResult r = run(kSwell + " render " + kScene + " --device quantum-computer -q -o " +
+                        out_dir() + "/d.exr");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("--device quantum-computer: no OpenCL device matches"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("index"), std::string::npos) << "no device list:\n" << r.output;
+}
+
+// With the ICD loader pointed at an empty vendor folder there is no platform at all.
+TEST(BadInput, NoOpenClPlatformSaysHowToInstallPocl) {
+  std::string empty = out_dir() + "/no-icd";
+  std::filesystem::create_directories(empty);
+  CommandResult r = run("OCL_ICD_VENDORS=" + empty + " " + kSwell + " devices");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("no OpenCL platform"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("pocl-opencl-icd"), std::string::npos) << r.output;
+}
+
+TEST(BadInput, KernelBuildFailurePrintsTheBuildLog) {
+  CommandResult r = run(kSwell + " render " + kScene + " --cl-options -Dfloat4=int -q -o " +
+                        out_dir() + "/k.exr");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("building kernel program"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("build log"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bvh_traverse.h:"), std::string::npos) << "log without file:line\n"
+                                                                 << r.output;
+}
+
+TEST(BadInput, WavefrontTooLargeForTheDeviceIsMadeSmaller) {
+  // 64 x 64 x 256 samples: a wavefront of 2^20 paths would be used in full.
+  CommandResult r = run(kSwell + " render " + kScene + " --spp 256 --width 64 --height 64 " +
+                        "--paths 1048576 --device-memory 64 -o " + out_dir() + "/m.exr");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("--paths 1048576 needs"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("paths in flight instead"), std::string::npos) << r.output;
+}
+
+TEST(BadInput, ImageTooLargeForTheDeviceFailsClearly) {
+  CommandResult r = run(kSwell + " render " + kScene + " --width 8192 --height 8192 " +
+                        "--device-memory 64 -q -o " + out_dir() + "/m.exr");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("8192x8192 image needs"), std::string::npos) << r.output;
+}
+
+}  // namespace

@@ -51,8 +51,23 @@ target_compile_definitions(swell_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
                            GLM_FORCE_XYZW_ONLY)
 target_compile_options(swell_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 target_link_libraries(swell_core PUBLIC OpenCL::OpenCL OpenCL::HeadersCpp PkgConfig::OIIO
-                      tinyobjloader::tinyobjloader glm::glm nlohmann_json::nlohmann_json
-                      Threads::Threads)
+                      glm::glm nlohmann_json::nlohmann_json Threads::Threads)
+if(SWELL_BUILD_FUZZERS)
+  # libFuzzer (clang): instrument swell's code, and tinyobjloader compiled from its header.
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SWELL_BUILD_FUZZERS needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  target_compile_options(swell_core PUBLIC -fsanitize=fuzzer-no-link,address,undefined -g)
+  target_link_options(swell_core PUBLIC -fsanitize=address,undefined)
+  target_sources(swell_core PRIVATE tests/fuzz/tinyobj_implementation.cpp)
+  foreach(target fuzz_obj fuzz_scene_json)
+    add_executable(${target} tests/fuzz/${target}.cpp)
+    target_link_libraries(${target} PRIVATE swell_core)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+else()
+  target_link_libraries(swell_core PUBLIC tinyobjloader::tinyobjloader)
+endif()
 
 add_executable(swell host/main.cpp)
 target_link_libraries(swell PRIVATE swell_core CLI11::CLI11)

@@ -1,8 +1,25 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds Release into build/ and runs the whole test suite with ctest.
-# Extra arguments go to ctest (e.g. -R bvh).
+#   ./scripts/test.sh              the test suite (extra arguments go to ctest, e.g. -R Furnace)
+#   ./scripts/test.sh --sanitize   the same suite built with AddressSanitizer and
+#                                  UndefinedBehaviorSanitizer, in build-sanitize/
 set -euo pipefail
+sanitize=0
+if [ "${1:-}" = "--sanitize" ]; then
+  sanitize=1
+  shift
+  export SWELL_BUILD_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/build-sanitize"
+  export SWELL_BUILD_TYPE=RelWithDebInfo
+fi
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
-swell_build
+if [ "$sanitize" = 1 ]; then
+  swell_build -DSWELL_SANITIZE=ON
+  # Any report fails the test. Leaks are checked by scripts/leakcheck.sh with suppressions for
+  # the OpenCL driver, whose caches live until exit.
+  export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:halt_on_error=1"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+else
+  swell_build
+fi
 cd "$SWELL_BUILD_DIR"
 ctest --output-on-failure "$@"

@@ -89,6 +89,8 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"no_objs.json", {"\"objs\"", "missing"}},
       {"camera_degenerate.json", {"camera.look_at", "must differ"}},
       {"bad_lights.json", {"\"lights\"", "bsdf, nee or mis"}},
+      // Found by the fuzzer: nlohmann throws out_of_range, not parse_error, for 1e5555...
+      {"fuzz_number_overflow.json", {"invalid scene file", "number overflow"}},
   };
   for (const Case& c : cases) {
     std::vector<std::string> f = c.fragments;

@@ -118,6 +118,22 @@ TEST(BvhHost, TeapotMatchesBruteForce) {
   check_host_traversal(test::load_shared_obj("utah-teapot/teapot.obj").triangles, 3000);
 }
 
+// Found by the fuzzer: a ray with a zero direction component whose origin lies exactly on a
+// triangle edge that is also a box face. The watertight test counts the edge as hit; the box test
+// must not cull it (boxes are one ulp wider than their triangles for this).
+TEST(BvhHost, AxisAlignedRayAlongATriangleEdgeOnABoxFace) {
+  std::vector<Triangle> tris = {
+      Triangle{{glm::vec3(0.5643f, 0.6459f, -0.5076f), glm::vec3(0.5643f, 0.6405f, -0.5657f),
+                glm::vec3(0.5433f, 0.6405f, -0.5617f)},
+               0}};
+  glm::vec3 o(0.5643f, 2.0f, -0.53565f), d(0.0f, -1.0f, 0.0f);
+  HostHit bf = closest_hit_brute_force(tris, o, d, INFINITY);
+  ASSERT_GE(bf.prim, 0) << "the edge hit this test is about";
+  Bvh bvh = build_bvh(tris);
+  EXPECT_EQ(closest_hit_bvh(bvh, o, d, INFINITY).t, bf.t);
+  EXPECT_TRUE(any_hit_bvh(bvh, o, d, INFINITY));
+}
+
 TEST(BvhBuilder, EveryTriangleInExactlyOneLaneAndInsideItsBoxes) {
   std::vector<Triangle> tris = random_soup(3000, 11, 0.3f);
   Bvh bvh = build_bvh(tris);

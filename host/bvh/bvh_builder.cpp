@@ -278,8 +278,13 @@ class WideFlattener {
     for (size_t c = 0; c < children.size(); ++c) {
       const BinaryNode& b = binary_[children[c]];
       for (int a = 0; a < 3; ++a) {
-        node.bounds[2 * a][c] = b.box.lo[a];
-        node.bounds[2 * a + 1][c] = b.box.hi[a];
+        // One ulp wider than the triangles: a ray with a zero direction component whose origin
+        // lies exactly on a box face (and on a triangle edge there, which the watertight test
+        // counts as a hit) would otherwise get an exit distance of 0 * (1 / tiny) = 0 and miss
+        // the box.
+        node.bounds[2 * a][c] = std::nextafter(b.box.lo[a], -std::numeric_limits<float>::infinity());
+        node.bounds[2 * a + 1][c] =
+            std::nextafter(b.box.hi[a], std::numeric_limits<float>::infinity());
       }
       double rel_area = root_area_ > 0.0f ? b.box.area() / root_area_ : 0.0;
       if (b.left < 0) {

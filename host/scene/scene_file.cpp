@@ -105,6 +105,8 @@ Camera parse_camera(const json& j, const std::filesystem::path& source) {
   return c;
 }
 
+SceneFile parse_scene_json_checked(const std::string& text, const std::filesystem::path& source);
+
 }  // namespace
 
 glm::mat4 ObjReference::matrix() const {
@@ -116,6 +118,18 @@ glm::mat4 ObjReference::matrix() const {
 }
 
 SceneFile parse_scene_json(const std::string& text, const std::filesystem::path& source) {
+  try {
+    return parse_scene_json_checked(text, source);
+  } catch (const json::exception& e) {
+    // parse_scene_json_checked checks types and ranges; anything nlohmann still throws (a number too
+    // large to represent, say) is bad input too, not a crash.
+    throw Error(source.string() + ": invalid scene file: " + e.what());
+  }
+}
+
+namespace {
+
+SceneFile parse_scene_json_checked(const std::string& text, const std::filesystem::path& source) {
   json j;
   try {
     j = json::parse(text);
@@ -179,6 +193,8 @@ SceneFile parse_scene_json(const std::string& text, const std::filesystem::path&
   }
   return f;
 }
+
+}  // namespace
 
 SceneFile read_scene_file(const std::filesystem::path& path) {
   std::error_code ec;

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Fuzzes the OBJ/MTL loader (with the BVH builder behind it) and the JSON scene parser with
+# libFuzzer, each for a bounded time, starting from the malformed-input corpus and the project's
+# scenes. Builds with clang into build-fuzz/. Prints executions and crashes per target; a crash
+# leaves its input in build-fuzz/crashes/<target>/ and makes the script fail.
+#   ./scripts/fuzz.sh [SECONDS per target, default 60]
+set -euo pipefail
+seconds="${1:-60}"
+export SWELL_BUILD_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/build-fuzz"
+export SWELL_BUILD_TYPE=RelWithDebInfo
+source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+swell_install_packages clang libclang-rt-dev
+CXX=clang++ swell_build -DCMAKE_CXX_COMPILER=clang++ -DSWELL_BUILD_FUZZERS=ON -DSWELL_BUILD_TESTS=OFF
+
+fuzz() {
+  local target="$1"
+  shift
+  local corpus="$SWELL_BUILD_DIR/corpus/$target" crashes="$SWELL_BUILD_DIR/crashes/$target"
+  mkdir -p "$corpus" "$crashes"
+  for seed in "$@"; do [ -f "$seed" ] && cp "$seed" "$corpus/" || true; done
+  local log="$SWELL_BUILD_DIR/$target.log"
+  set +e
+  ASAN_OPTIONS=detect_leaks=1 "$SWELL_BUILD_DIR/$target" -max_total_time="$seconds" \
+    -artifact_prefix="$crashes/" -print_final_stats=1 -max_len=65536 "$corpus" >"$log" 2>&1
+  local rc=$?
+  set -e
+  local execs
+  execs=$(grep -E "stat::number_of_executed_units" "$log" | awk '{print $2}')
+  local found
+  found=$(find "$crashes" -type f | wc -l)
+  echo "fuzz: $target: ${execs:-?} executions in ${seconds} s, $found crashing input(s), exit $rc"
+  [ "$rc" = 0 ] && [ "$found" = 0 ]
+}
+
+root="$SWELL_ROOT"
+status=0
+fuzz fuzz_obj "$root"/tests/corpus/*.obj "$root"/scenes/*/*.obj \
+  "$root"/../shared/scenes/cornell-box/*.obj || status=1
+fuzz fuzz_scene_json "$root"/tests/corpus/*.json "$root"/scenes/*/*.json || status=1
+exit $status

@@ -1,0 +1,48 @@
+// libFuzzer target: OBJ + MTL text through swell's loader (validation, tinyobjloader, material
+// checks), then the BVH builder and a few ray queries on whatever geometry came out.
+// Input: OBJ text, optionally followed by a NUL byte and MTL text.
+// The only acceptable failure is swell::Error (a reported bad input); anything else — a crash, a
+// sanitizer report, another exception — is a bug.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "bvh/bvh_builder.h"
+#include "bvh/ray_queries.h"
+#include "core/error.h"
+#include "scene/obj_loader.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  std::string input(reinterpret_cast<const char*>(data), size);
+  size_t nul = input.find('\0');
+  std::string obj = input.substr(0, nul);
+  std::string mtl = nul == std::string::npos ? "" : input.substr(nul + 1);
+  swell::Scene scene;
+  swell::Warnings warnings;
+  try {
+    swell::load_obj_text(obj, mtl, "fuzz.obj", glm::mat4(1.0f), scene, warnings);
+  } catch (const swell::Error&) {
+    return 0;
+  }
+  if (scene.triangles.empty() || scene.triangles.size() > 100000) return 0;
+  swell::BvhBuildOptions options;
+  options.parallel_threshold = 0;
+  swell::Bvh bvh;
+  try {
+    bvh = swell::build_bvh(scene.triangles, options);
+  } catch (const swell::Error&) {
+    return 0;
+  }
+  swell::Bounds b = scene.bounds();
+  glm::vec3 c = b.center();
+  for (glm::vec3 d : {glm::vec3(1, 0, 0), glm::vec3(0, -1, 0), glm::vec3(0.3f, 0.5f, -0.8f)}) {
+    glm::vec3 o = c - d * (glm::length(b.extent()) + 1.0f);
+    swell::HostHit h = swell::closest_hit_bvh(bvh, o, d, INFINITY);
+    swell::HostHit r = swell::closest_hit_brute_force(scene.triangles, o, d, INFINITY);
+    if ((h.prim < 0) != (r.prim < 0) && std::isfinite(glm::length(b.extent()))) {
+      // Tolerated only where single precision cannot place the hit (huge or tiny coordinates).
+      if (glm::length(b.extent()) < 1e6f && glm::length(b.extent()) > 1e-3f) __builtin_trap();
+    }
+  }
+  return 0;
+}

@@ -42,3 +42,9 @@ swell_test(compare_test compare_test.cpp)
 swell_test(reference_test reference_test.cpp)
 swell_test(bad_input_test bad_input_test.cpp)
 swell_test(recovery_test recovery_test.cpp)
+
+# Microbenchmarks (not tests): run by scripts/bench.sh.
+find_package(benchmark REQUIRED)
+add_executable(kernel_bench benchmarks/kernel_bench.cpp)
+target_link_libraries(kernel_bench PRIVATE swell_test_support benchmark::benchmark)
+set_target_properties(kernel_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/benchmarks)

@@ -2,9 +2,9 @@
 //
 // On a CPU OpenCL device (PoCL) a traversal loop is not vectorised across work-items, because
 // its trip count differs between rays; each work-item runs it as scalar code. So the SIMD width
-// is used *within* a ray instead: one float4 operation tests the ray against the four child boxes
-// of a node, and one against four triangles of a leaf block. On a GPU the same float4 code simply
-// runs as four scalar operations per thread.
+// is used *within* a ray instead: one float8 (float4 for SWELL_BVH_WIDTH 4) operation tests the
+// ray against all child boxes of a node, and one float4 operation against the four triangles of
+// a leaf block. On a GPU the same vector code simply runs as scalar operations per thread.
 #ifndef SWELL_BVH_TRAVERSE_H
 #define SWELL_BVH_TRAVERSE_H
 
@@ -16,6 +16,38 @@ typedef struct Hit {
   float b1, b2;  // barycentric coordinates of vertices 1 and 2
   int prim;
 } Hit;
+
+// The node's SIMD types: one lane per child.
+#if SWELL_BVH_WIDTH == 8
+typedef float8 node_float;
+typedef int8 node_int;
+#define SWELL_NODE_LOAD(p) vload8(0, (p))
+#define SWELL_FOR_EACH_LANE(X) \
+  X(s0, 0) X(s1, 1) X(s2, 2) X(s3, 3) X(s4, 4) X(s5, 5) X(s6, 6) X(s7, 7)
+#elif SWELL_BVH_WIDTH == 4
+typedef float4 node_float;
+typedef int4 node_int;
+#define SWELL_NODE_LOAD(p) vload4(0, (p))
+#define SWELL_FOR_EACH_LANE(X) X(s0, 0) X(s1, 1) X(s2, 2) X(s3, 3)
+#else
+#error "SWELL_BVH_WIDTH must be 4 or 8"
+#endif
+
+// A triangle block's SIMD types: one lane per triangle.
+#if SWELL_BLOCK_SIZE == 8
+typedef float8 block_float;
+typedef int8 block_int;
+#define SWELL_BLOCK_LOAD(p) vload8(0, (p))
+#define SWELL_FOR_EACH_BLOCK_LANE(X) \
+  X(s0, 0) X(s1, 1) X(s2, 2) X(s3, 3) X(s4, 4) X(s5, 5) X(s6, 6) X(s7, 7)
+#elif SWELL_BLOCK_SIZE == 4
+typedef float4 block_float;
+typedef int4 block_int;
+#define SWELL_BLOCK_LOAD(p) vload4(0, (p))
+#define SWELL_FOR_EACH_BLOCK_LANE(X) X(s0, 0) X(s1, 1) X(s2, 2) X(s3, 3)
+#else
+#error "SWELL_BLOCK_SIZE must be 4 or 8"
+#endif
 
 // Per-ray values computed once and reused at every node and triangle.
 typedef struct RaySetup {
@@ -67,61 +99,69 @@ inline RaySetup setup_ray(float3 o, float3 d) {
   return r;
 }
 
-// Slab test of one ray against the four child boxes of a node. Returns the entry distances;
+// Slab test of one ray against the child boxes of a node. Returns the entry distances;
 // *mask is -1 in lanes whose box the ray enters within [0, tmax].
-inline float4 intersect_node_boxes(__global const BvhNode* node, const RaySetup* r, float tmax,
-                                   int4* mask) {
-  float4 tnx = fma(vload4(0, node->bounds[r->near_x]), r->inv_d.x, -r->o_inv.x);
-  float4 tfx = fma(vload4(0, node->bounds[r->near_x ^ 1]), r->inv_d.x, -r->o_inv.x);
-  float4 tny = fma(vload4(0, node->bounds[r->near_y]), r->inv_d.y, -r->o_inv.y);
-  float4 tfy = fma(vload4(0, node->bounds[r->near_y ^ 1]), r->inv_d.y, -r->o_inv.y);
-  float4 tnz = fma(vload4(0, node->bounds[r->near_z]), r->inv_d.z, -r->o_inv.z);
-  float4 tfz = fma(vload4(0, node->bounds[r->near_z ^ 1]), r->inv_d.z, -r->o_inv.z);
-  float4 tnear = fmax(fmax(tnx, tny), fmax(tnz, (float4)(0.0f)));
+inline node_float intersect_node_boxes(__global const BvhNode* node, const RaySetup* r, float tmax,
+                                       node_int* mask) {
+  node_float tnx = fma(SWELL_NODE_LOAD(node->bounds[r->near_x]), r->inv_d.x, -r->o_inv.x);
+  node_float tfx = fma(SWELL_NODE_LOAD(node->bounds[r->near_x ^ 1]), r->inv_d.x, -r->o_inv.x);
+  node_float tny = fma(SWELL_NODE_LOAD(node->bounds[r->near_y]), r->inv_d.y, -r->o_inv.y);
+  node_float tfy = fma(SWELL_NODE_LOAD(node->bounds[r->near_y ^ 1]), r->inv_d.y, -r->o_inv.y);
+  node_float tnz = fma(SWELL_NODE_LOAD(node->bounds[r->near_z]), r->inv_d.z, -r->o_inv.z);
+  node_float tfz = fma(SWELL_NODE_LOAD(node->bounds[r->near_z ^ 1]), r->inv_d.z, -r->o_inv.z);
+  // max/min rather than fmax/fmin: no slab distance is NaN (the inverse direction is finite and
+  // non-zero), so the NaN handling fmax requires would only cost instructions.
+  node_float tnear = max(max(tnx, tny), max(tnz, (node_float)(0.0f)));
   // Robust BVH traversal (Ize, "Robust BVH Ray Traversal", JCGT 2013): enlarge the exit distance
   // by 2 gamma(3) so rounding in the slab distances can never cull a box the ray does enter.
-  float4 tfar = fmin(fmin(tfx, tfy), fmin(tfz, (float4)(tmax))) * 1.00000036f;
+  node_float tfar = min(min(tfx, tfy), min(tfz, (node_float)(tmax))) * 1.00000036f;
   *mask = islessequal(tnear, tfar);
   return tnear;
 }
 
 // Watertight test of one ray against the four triangles of a block. Returns a lane mask of hits
 // closer than tmax (and farther than 0), with their distances and barycentrics.
-inline int4 intersect_block(__global const TriangleBlock* block, const RaySetup* r, float tmax,
-                            float4* t_out, float4* b1_out, float4* b2_out) {
+inline block_int intersect_block(__global const TriangleBlock* block, const RaySetup* r, float tmax,
+                                 block_float* t_out, block_float* b1_out, block_float* b2_out) {
   // The test is watertight only if each edge function is computed exactly as the negation of
   // its neighbour's: a fused multiply-add (a * b - c * d with one product unrounded) breaks that,
   // and would even make a * b - b * a non-zero. So no contraction here.
 #pragma OPENCL FP_CONTRACT OFF
   // Vertices relative to the ray origin, in the permuted axes.
-  float4 akx = vload4(0, block->v[0][r->kx]) - r->okx;
-  float4 aky = vload4(0, block->v[0][r->ky]) - r->oky;
-  float4 akz = vload4(0, block->v[0][r->kz]) - r->okz;
-  float4 bkx = vload4(0, block->v[1][r->kx]) - r->okx;
-  float4 bky = vload4(0, block->v[1][r->ky]) - r->oky;
-  float4 bkz = vload4(0, block->v[1][r->kz]) - r->okz;
-  float4 ckx = vload4(0, block->v[2][r->kx]) - r->okx;
-  float4 cky = vload4(0, block->v[2][r->ky]) - r->oky;
-  float4 ckz = vload4(0, block->v[2][r->kz]) - r->okz;
+  block_float akx = SWELL_BLOCK_LOAD(block->v[0][r->kx]) - r->okx;
+  block_float aky = SWELL_BLOCK_LOAD(block->v[0][r->ky]) - r->oky;
+  block_float akz = SWELL_BLOCK_LOAD(block->v[0][r->kz]) - r->okz;
+  block_float bkx = SWELL_BLOCK_LOAD(block->v[1][r->kx]) - r->okx;
+  block_float bky = SWELL_BLOCK_LOAD(block->v[1][r->ky]) - r->oky;
+  block_float bkz = SWELL_BLOCK_LOAD(block->v[1][r->kz]) - r->okz;
+  block_float ckx = SWELL_BLOCK_LOAD(block->v[2][r->kx]) - r->okx;
+  block_float cky = SWELL_BLOCK_LOAD(block->v[2][r->ky]) - r->oky;
+  block_float ckz = SWELL_BLOCK_LOAD(block->v[2][r->kz]) - r->okz;
   // Shear so the ray runs along +z.
-  float4 ax = akx - r->sx * akz, ay = aky - r->sy * akz;
-  float4 bx = bkx - r->sx * bkz, by = bky - r->sy * bkz;
-  float4 cx = ckx - r->sx * ckz, cy = cky - r->sy * ckz;
+  block_float ax = akx - r->sx * akz, ay = aky - r->sy * akz;
+  block_float bx = bkx - r->sx * bkz, by = bky - r->sy * bkz;
+  block_float cx = ckx - r->sx * ckz, cy = cky - r->sy * ckz;
   // Scaled barycentrics: 2D edge functions (the weights of a, b and c).
-  float4 u = cx * by - cy * bx;
-  float4 v = ax * cy - ay * cx;
-  float4 w = bx * ay - by * ax;
-  int4 any_negative = (u < 0.0f) | (v < 0.0f) | (w < 0.0f);
-  int4 any_positive = (u > 0.0f) | (v > 0.0f) | (w > 0.0f);
-  float4 det = u + v + w;
-  // Scaled distance; the hit distance is t_scaled / det.
-  float4 t_scaled = r->sz * (u * akz + v * bkz + w * ckz);
-  float4 t = t_scaled / det;
-  int4 used = vload4(0, block->prim) >= 0;  // empty lanes of a partly filled block
-  int4 hit = used & ~(any_negative & any_positive) & (det != 0.0f) & (t > 0.0f) & (t < tmax);
-  *t_out = t;
-  *b1_out = v / det;
-  *b2_out = w / det;
+  block_float u = cx * by - cy * bx;
+  block_float v = ax * cy - ay * cx;
+  block_float w = bx * ay - by * ax;
+  block_int any_negative = (u < 0.0f) | (v < 0.0f) | (w < 0.0f);
+  block_int any_positive = (u > 0.0f) | (v > 0.0f) | (w > 0.0f);
+  block_float det = u + v + w;
+  // Scaled distance: the hit distance is t_scaled / det. Compare before dividing (Woop et al.):
+  // 0 < t < tmax is 0 < t_scaled * sign(det) < tmax * |det|.
+  block_float t_scaled = r->sz * (u * akz + v * bkz + w * ckz);
+  block_float sign = copysign((block_float)(1.0f), det);
+  block_float ts = t_scaled * sign;
+  block_int used = SWELL_BLOCK_LOAD(block->prim) >= 0;  // empty lanes of a partly filled block
+  block_int hit =
+      used & ~(any_negative & any_positive) & (det != 0.0f) & (ts > 0.0f) & (ts < tmax * fabs(det));
+  if (any(hit)) {
+    block_float inv_det = 1.0f / det;
+    *t_out = t_scaled * inv_det;
+    *b1_out = v * inv_det;
+    *b2_out = w * inv_det;
+  }
   return hit;
 }
 
@@ -131,28 +171,28 @@ inline void intersect_leaf_closest(__global const TriangleBlock* blocks, int ent
   int first = SWELL_LEAF_FIRST(entry);
   int count = SWELL_LEAF_COUNT(entry);
   for (int b = first; b < first + count; ++b) {
-    float4 t, b1, b2;
-    int4 m = intersect_block(&blocks[b], r, hit->t, &t, &b1, &b2);
+    block_float t, b1, b2;
+    block_int m = intersect_block(&blocks[b], r, hit->t, &t, &b1, &b2);
     if (!any(m)) continue;
     // Nearest hit lane (lanes that missed compare as +inf).
-    float4 tm = select((float4)(INFINITY), t, m);
+    block_float tm = select((block_float)(INFINITY), t, m);
     int lane = 0;
-    float best = tm.s0;
-    if (tm.s1 < best) {
-      best = tm.s1;
-      lane = 1;
-    }
-    if (tm.s2 < best) {
-      best = tm.s2;
-      lane = 2;
-    }
-    if (tm.s3 < best) {
-      best = tm.s3;
-      lane = 3;
-    }
-    float b1s[4], b2s[4];
+    float best = INFINITY;
+#define SWELL_NEAREST_LANE(l, index) \
+  if (tm.l < best) {                 \
+    best = tm.l;                     \
+    lane = index;                    \
+  }
+    SWELL_FOR_EACH_BLOCK_LANE(SWELL_NEAREST_LANE)
+#undef SWELL_NEAREST_LANE
+    float b1s[SWELL_BLOCK_SIZE], b2s[SWELL_BLOCK_SIZE];
+#if SWELL_BLOCK_SIZE == 8
+    vstore8(b1, 0, b1s);
+    vstore8(b2, 0, b2s);
+#else
     vstore4(b1, 0, b1s);
     vstore4(b2, 0, b2s);
+#endif
     hit->t = best;
     hit->b1 = b1s[lane];
     hit->b2 = b2s[lane];
@@ -160,24 +200,22 @@ inline void intersect_leaf_closest(__global const TriangleBlock* blocks, int ent
   }
 }
 
-// Inserts (entry, t) into a list kept sorted by increasing t.
-#define SWELL_INSERT_SORTED(lane)            \
-  if (mask.lane) {                           \
-    float tt = tnear.lane;                   \
-    int ee = node->child[lane_index_##lane]; \
-    int j = n++;                             \
-    while (j > 0 && order_t[j - 1] > tt) {   \
-      order_t[j] = order_t[j - 1];           \
-      order_e[j] = order_e[j - 1];           \
-      --j;                                   \
-    }                                        \
-    order_t[j] = tt;                         \
-    order_e[j] = ee;                         \
+// Inserts (child, entry distance) of an entered lane into a list kept sorted by distance.
+#define SWELL_INSERT_SORTED(lane, index)   \
+  if (mask.lane) {                         \
+    float tt = tnear.lane;                 \
+    int ee = node->child[index];           \
+    int j = n++;                           \
+    while (j > 0 && order_t[j - 1] > tt) { \
+      order_t[j] = order_t[j - 1];         \
+      order_e[j] = order_e[j - 1];         \
+      --j;                                 \
+    }                                      \
+    order_t[j] = tt;                       \
+    order_e[j] = ee;                       \
   }
-#define lane_index_s0 0
-#define lane_index_s1 1
-#define lane_index_s2 2
-#define lane_index_s3 3
+#define SWELL_PUSH_ENTERED(lane, index) \
+  if (mask.lane) stack_entry[sp++] = node->child[index];
 
 // Closest hit along o + t d for t in (0, tmax). Children are visited nearest first and entries
 // farther than the best hit so far are skipped when they are popped.
@@ -196,15 +234,12 @@ inline Hit intersect_closest(__global const BvhNode* nodes, __global const Trian
   for (;;) {
     if (entry >= 0) {
       __global const BvhNode* node = &nodes[entry];
-      int4 mask;
-      float4 tnear = intersect_node_boxes(node, &r, hit.t, &mask);
+      node_int mask;
+      node_float tnear = intersect_node_boxes(node, &r, hit.t, &mask);
       int n = 0;
       float order_t[SWELL_BVH_WIDTH];
       int order_e[SWELL_BVH_WIDTH];
-      SWELL_INSERT_SORTED(s0)
-      SWELL_INSERT_SORTED(s1)
-      SWELL_INSERT_SORTED(s2)
-      SWELL_INSERT_SORTED(s3)
+      SWELL_FOR_EACH_LANE(SWELL_INSERT_SORTED)
       if (n > 0) {
         // Push the farther children, continue with the nearest.
         for (int i = n - 1; i > 0; --i) {
@@ -238,17 +273,14 @@ inline bool intersect_any(__global const BvhNode* nodes, __global const Triangle
   for (;;) {
     if (entry >= 0) {
       __global const BvhNode* node = &nodes[entry];
-      int4 mask;
+      node_int mask;
       intersect_node_boxes(node, &r, tmax, &mask);
-      if (mask.s0) stack_entry[sp++] = node->child[0];
-      if (mask.s1) stack_entry[sp++] = node->child[1];
-      if (mask.s2) stack_entry[sp++] = node->child[2];
-      if (mask.s3) stack_entry[sp++] = node->child[3];
+      SWELL_FOR_EACH_LANE(SWELL_PUSH_ENTERED)
     } else {
       int first = SWELL_LEAF_FIRST(entry);
       int count = SWELL_LEAF_COUNT(entry);
       for (int b = first; b < first + count; ++b) {
-        float4 t, b1, b2;
+        block_float t, b1, b2;
         if (any(intersect_block(&blocks[b], &r, tmax, &t, &b1, &b2))) return true;
       }
     }

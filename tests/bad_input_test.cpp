@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <regex>
 
 #include "image/image_io.h"
 
@@ -212,8 +213,11 @@ TEST(BadInput, KernelBuildFailurePrintsTheBuildLog) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("building kernel program"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("build log"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("bvh_traverse.h:"), std::string::npos) << "log without file:line\n"
-                                                                 << r.output;
+  // Errors point into the kernel sources by file and line (the #line directives of the expanded
+  // source), e.g. "error: accumulate.cl:23:19: ...".
+  EXPECT_TRUE(std::regex_search(r.output, std::regex(R"([a-z_]+\.(cl|h):[0-9]+:)")))
+      << "log without file:line\n"
+      << r.output;
 }
 
 TEST(BadInput, WavefrontTooLargeForTheDeviceIsMadeSmaller) {

@@ -282,7 +282,8 @@ class WideFlattener {
         // lies exactly on a box face (and on a triangle edge there, which the watertight test
         // counts as a hit) would otherwise get an exit distance of 0 * (1 / tiny) = 0 and miss
         // the box.
-        node.bounds[2 * a][c] = std::nextafter(b.box.lo[a], -std::numeric_limits<float>::infinity());
+        node.bounds[2 * a][c] =
+            std::nextafter(b.box.lo[a], -std::numeric_limits<float>::infinity());
         node.bounds[2 * a + 1][c] =
             std::nextafter(b.box.hi[a], std::numeric_limits<float>::infinity());
       }

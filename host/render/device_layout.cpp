@@ -8,14 +8,14 @@ namespace swell {
 
 static_assert(sizeof(float) == 4 && sizeof(int) == 4 && sizeof(unsigned int) == 4);
 
-static_assert(sizeof(BvhNode) == 128, "BvhNode must stay two cache lines");
+static_assert(sizeof(BvhNode) == 32 * SWELL_BVH_WIDTH, "BvhNode: whole cache lines");
 static_assert(offsetof(BvhNode, bounds) == 0);
-static_assert(offsetof(BvhNode, child) == 96);
-static_assert(offsetof(BvhNode, pad) == 112);
+static_assert(offsetof(BvhNode, child) == 24 * SWELL_BVH_WIDTH);
+static_assert(offsetof(BvhNode, pad) == 28 * SWELL_BVH_WIDTH);
 
-static_assert(sizeof(TriangleBlock) == 160);
+static_assert(sizeof(TriangleBlock) == 40 * SWELL_BLOCK_SIZE);
 static_assert(offsetof(TriangleBlock, v) == 0);
-static_assert(offsetof(TriangleBlock, prim) == 144);
+static_assert(offsetof(TriangleBlock, prim) == 36 * SWELL_BLOCK_SIZE);
 
 static_assert(sizeof(ShadingTriangle) == 48);
 static_assert(offsetof(ShadingTriangle, v0) == 0);

@@ -121,8 +121,8 @@ SceneFile parse_scene_json(const std::string& text, const std::filesystem::path&
   try {
     return parse_scene_json_checked(text, source);
   } catch (const json::exception& e) {
-    // parse_scene_json_checked checks types and ranges; anything nlohmann still throws (a number too
-    // large to represent, say) is bad input too, not a crash.
+    // parse_scene_json_checked checks types and ranges; anything nlohmann still throws (a number
+    // too large to represent, say) is bad input too, not a crash.
     throw Error(source.string() + ": invalid scene file: " + e.what());
   }
 }

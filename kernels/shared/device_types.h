@@ -8,12 +8,16 @@
 #ifndef SWELL_DEVICE_TYPES_H
 #define SWELL_DEVICE_TYPES_H
 
-// Width of the BVH: every inner node stores the boxes of up to SWELL_BVH_WIDTH children, laid
-// out so one ray is tested against all of them with one float4 operation per slab.
-#define SWELL_BVH_WIDTH 4
-// Triangles are stored in blocks of SWELL_BLOCK_SIZE, structure-of-arrays, so a leaf tests four
-// triangles at once with float4 arithmetic.
-#define SWELL_BLOCK_SIZE 4
+// Width of the BVH: every inner node stores the boxes of up to SWELL_BVH_WIDTH (4 or 8) children,
+// laid out so one ray is tested against all of them with one vector operation per slab.
+#ifndef SWELL_BVH_WIDTH
+#define SWELL_BVH_WIDTH 8
+#endif
+// Triangles are stored in blocks of SWELL_BLOCK_SIZE (4 or 8), structure-of-arrays, so a leaf
+// tests a whole block at once with one vector operation per step.
+#ifndef SWELL_BLOCK_SIZE
+#define SWELL_BLOCK_SIZE 8
+#endif
 // Private traversal stack. A node visit pops one entry and pushes at most WIDTH - 1, so a tree
 // of depth D needs at most (WIDTH - 1) * D + 1 entries; the builder guarantees
 // D <= SWELL_MAX_TREE_DEPTH (host/bvh/bvh_builder.cpp), so the stack cannot overflow.
@@ -42,7 +46,7 @@
 #define SWELL_RNG_ROULETTE 5
 #define SWELL_RNG_DIMS_PER_BOUNCE 8
 
-// A 4-wide BVH node (128 bytes, two cache lines).
+// A wide BVH node (32 * SWELL_BVH_WIDTH bytes: four cache lines when 8 wide).
 typedef struct BvhNode {
   // bounds[axis * 2 + 0][c] is the lower bound of child c on that axis, bounds[axis * 2 + 1][c]
   // the upper bound. Unused children have lower > upper so no ray ever enters them.
@@ -59,8 +63,9 @@ typedef struct BvhNode {
 #define SWELL_LEAF_FIRST(entry) ((~(entry)) >> 3)
 #define SWELL_LEAF_COUNT(entry) (((~(entry)) & 7) + 1)
 
-// Four triangles, structure-of-arrays (160 bytes). Unused lanes repeat a degenerate triangle
-// (all vertices at the origin) with prim == -1; the intersection test rejects them.
+// A block of triangles, structure-of-arrays (40 * SWELL_BLOCK_SIZE bytes). Unused lanes repeat a
+// degenerate triangle (all vertices at the origin) with prim == -1; the intersection test rejects
+// them.
 typedef struct TriangleBlock {
   float v[3][3][SWELL_BLOCK_SIZE];  // [vertex][axis][lane]
   int prim[SWELL_BLOCK_SIZE];       // index into the ShadingTriangle array

@@ -22,7 +22,9 @@
 namespace swell {
 namespace {
 
-std::filesystem::path shared() { return std::filesystem::path(SWELL_SHARED_DIR); }
+std::filesystem::path shared() {
+  return std::filesystem::path(SWELL_SHARED_DIR);
+}
 
 struct RaySet {
   std::vector<cl_float4> origin, direction;
@@ -39,11 +41,19 @@ struct Fixture {
   size_t local_size;
 
   explicit Fixture(size_t n_rays)
-      : device(select_device(std::getenv("SWELL_BENCH_DEVICE") ? std::getenv("SWELL_BENCH_DEVICE") : "")) {
+      : device(select_device(std::getenv("SWELL_BENCH_DEVICE") ? std::getenv("SWELL_BENCH_DEVICE")
+                                                               : "")) {
     Warnings w;
-    SceneFile f = read_scene_file(std::filesystem::path(SWELL_SOURCE_DIR) / "scenes/bench/bunny-in-box.json");
+    SceneFile f =
+        read_scene_file(std::filesystem::path(SWELL_SOURCE_DIR) / "scenes/bench/bunny-in-box.json");
     scene = load_scene(f, w);
-    bvh = build_bvh(scene.triangles);
+    BvhBuildOptions options;
+    // Experiments with the SAH constants (not used by the renderer unless adopted there).
+    if (const char* c = std::getenv("SWELL_BENCH_BLOCK_COST")) options.block_cost = std::stof(c);
+    if (const char* c = std::getenv("SWELL_BENCH_BINS")) options.bins = std::stoi(c);
+    bvh = build_bvh(scene.triangles, options);
+    std::fprintf(stderr, "BVH: %zu nodes, %zu blocks, depth %d, SAH %.2f\n", bvh.nodes.size(),
+                 bvh.blocks.size(), bvh.stats.depth, bvh.stats.sah_cost);
     program = build_program(device, embedded_kernel_files(), "swell.cl", default_build_options());
     nodes = cl::Buffer(device.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                        bvh.nodes.size() * sizeof(BvhNode), bvh.nodes.data());
@@ -68,7 +78,8 @@ struct Fixture {
     }
     for (int y = 0; y < height; ++y) {
       for (int x = 0; x < width; ++x) {
-        float sx = (2.0f * (x + u(rng)) / width - 1.0f) * wr, sy = (1.0f - 2.0f * (y + u(rng)) / height) * h;
+        float sx = (2.0f * (x + u(rng)) / width - 1.0f) * wr,
+              sy = (1.0f - 2.0f * (y + u(rng)) / height) * h;
         glm::vec3 d = glm::normalize(fwd + sx * right + sy * up);
         primary.origin.push_back({{cam.position.x, cam.position.y, cam.position.z, 0}});
         primary.direction.push_back({{d.x, d.y, d.z, 0}});
@@ -88,7 +99,8 @@ struct Fixture {
         bounce.direction.push_back({{b.x, b.y, b.z, 0}});
         const Triangle& l = *lights[static_cast<size_t>(u(rng) * lights.size()) % lights.size()];
         float s = std::sqrt(u(rng)), v = u(rng);
-        glm::vec3 q = (1 - s) * l.v[0] + s * (1 - v) * l.v[1] + s * v * l.v[2] - glm::vec3(0, 1e-4f, 0);
+        glm::vec3 q =
+            (1 - s) * l.v[0] + s * (1 - v) * l.v[1] + s * v * l.v[2] - glm::vec3(0, 1e-4f, 0);
         glm::vec3 to = q - p;  // reaches the light at t = 1
         shadow.origin.push_back({{p.x, p.y, p.z, 0}});
         shadow.direction.push_back({{to.x, to.y, to.z, 0}});
@@ -100,7 +112,8 @@ struct Fixture {
 Fixture& fixture() {
   // 1024 x 768 primary rays, as in the measurements of shared/notes (SWELL_BENCH_RAYS overrides,
   // e.g. for a run under cachegrind).
-  static Fixture f(std::getenv("SWELL_BENCH_RAYS") ? std::stoul(std::getenv("SWELL_BENCH_RAYS")) : 786432);
+  static Fixture f(std::getenv("SWELL_BENCH_RAYS") ? std::stoul(std::getenv("SWELL_BENCH_RAYS"))
+                                                   : 786432);
   return f;
 }
 
@@ -116,7 +129,8 @@ void run_rays(benchmark::State& state, const char* kernel_name, const RaySet& ra
   for (size_t i = 0; i < n; ++i) identity[i] = static_cast<cl_uint>(i);
   std::vector<cl_float4> ones(n, cl_float4{{1, 1, 1, 0}});
   cl::Buffer queue = upload(identity.data(), n * 4);
-  cl::Buffer origin = upload(rays.origin.data(), n * 16), direction = upload(rays.direction.data(), n * 16);
+  cl::Buffer origin = upload(rays.origin.data(), n * 16),
+             direction = upload(rays.direction.data(), n * 16);
   cl::Buffer out(f.device.context, CL_MEM_READ_WRITE, n * 16);
   cl::Buffer contribution = upload(ones.data(), n * 16);
   cl::Kernel k(f.program, kernel_name);
@@ -133,7 +147,8 @@ void run_rays(benchmark::State& state, const char* kernel_name, const RaySet& ra
     k.setArg(7, out);
   }
   size_t global = (n + f.local_size - 1) / f.local_size * f.local_size;
-  f.device.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(global), cl::NDRange(f.local_size));
+  f.device.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(global),
+                                      cl::NDRange(f.local_size));
   f.device.queue.finish();  // warm-up: compiles the work-group function
   for (auto _ : state) {
     cl::Event e;
@@ -141,7 +156,8 @@ void run_rays(benchmark::State& state, const char* kernel_name, const RaySet& ra
                                         cl::NDRange(f.local_size), nullptr, &e);
     e.wait();
     double s = (e.getProfilingInfo<CL_PROFILING_COMMAND_END>() -
-                e.getProfilingInfo<CL_PROFILING_COMMAND_START>()) * 1e-9;
+                e.getProfilingInfo<CL_PROFILING_COMMAND_START>()) *
+               1e-9;
     state.SetIterationTime(s);
   }
   state.counters["rays_per_s"] =
@@ -149,9 +165,15 @@ void run_rays(benchmark::State& state, const char* kernel_name, const RaySet& ra
   state.counters["rays"] = static_cast<double>(n);
 }
 
-void BM_IntersectPrimary(benchmark::State& s) { run_rays(s, "intersect", fixture().primary); }
-void BM_IntersectBounce(benchmark::State& s) { run_rays(s, "intersect", fixture().bounce); }
-void BM_ShadowBounce(benchmark::State& s) { run_rays(s, "shadow", fixture().shadow); }
+void BM_IntersectPrimary(benchmark::State& s) {
+  run_rays(s, "intersect", fixture().primary);
+}
+void BM_IntersectBounce(benchmark::State& s) {
+  run_rays(s, "intersect", fixture().bounce);
+}
+void BM_ShadowBounce(benchmark::State& s) {
+  run_rays(s, "shadow", fixture().shadow);
+}
 
 std::vector<Triangle> generated_mesh(size_t target) {
   // A wavy sphere, (n x n/2) quads: a connected mesh like a scan, at any size.
@@ -160,7 +182,8 @@ std::vector<Triangle> generated_mesh(size_t target) {
   auto p = [&](size_t i, size_t j) {
     float th = 3.14159265f * j / (n / 2), ph = 2 * 3.14159265f * i / n;
     float r = 1.0f + 0.05f * std::sin(17 * th) * std::cos(13 * ph);
-    return glm::vec3(r * std::sin(th) * std::cos(ph), r * std::cos(th), r * std::sin(th) * std::sin(ph));
+    return glm::vec3(r * std::sin(th) * std::cos(ph), r * std::cos(th),
+                     r * std::sin(th) * std::sin(ph));
   };
   for (size_t j = 0; j < n / 2; ++j) {
     for (size_t i = 0; i < n; ++i) {

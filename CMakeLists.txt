@@ -12,6 +12,8 @@ endif()
 option(SWELL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SWELL_BUILD_TESTS "Build the test suite" ON)
 option(SWELL_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+set(SWELL_BVH_WIDTH 8 CACHE STRING "Children per BVH node: 4 or 8")
+set(SWELL_BLOCK_SIZE 8 CACHE STRING "Triangles per leaf block: 4 or 8")
 
 if(SWELL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -48,7 +50,8 @@ add_library(swell_core STATIC ${SWELL_CORE_SOURCES} ${SWELL_EMBEDDED_KERNELS})
 target_include_directories(swell_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
 target_compile_definitions(swell_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
                            CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS
-                           GLM_FORCE_XYZW_ONLY)
+                           GLM_FORCE_XYZW_ONLY SWELL_BVH_WIDTH=${SWELL_BVH_WIDTH}
+                           SWELL_BLOCK_SIZE=${SWELL_BLOCK_SIZE})
 target_compile_options(swell_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 target_link_libraries(swell_core PUBLIC OpenCL::OpenCL OpenCL::HeadersCpp PkgConfig::OIIO
                       glm::glm nlohmann_json::nlohmann_json Threads::Threads)

@@ -63,7 +63,7 @@ inline bool shade_vertex(__constant const FrameConstants* fc, const SceneView* s
   float3 v0 = load_float3(tri->v0);
   float3 v1 = load_float3(tri->v1);
   float3 v2 = load_float3(tri->v2);
-  float3 ng = normalize(cross(v1 - v0, v2 - v0));
+  float3 ng = load_float3(tri->normal);
   float cos_out = -dot(ng, p->direction);  // > 0 when the ray hit the front face
   __global const Material* material = &scene->materials[tri->material];
 
@@ -104,7 +104,7 @@ inline bool shade_vertex(__constant const FrameConstants* fc, const SceneView* s
     float3 l2 = load_float3(light->v2);
     float2 bary = sample_uniform_triangle(u1, u2);
     float3 y = (1.0f - bary.x - bary.y) * l0 + bary.x * l1 + bary.y * l2;
-    float3 ny = normalize(cross(l1 - l0, l2 - l0));
+    float3 ny = load_float3(light->normal);
     float3 to_light = y - x;
     float dist2 = dot(to_light, to_light);
     float dist = sqrt(dist2);

@@ -11,10 +11,11 @@
 
 // Cosine-weighted direction on the hemisphere around +z, p(w) = cos(theta) / pi
 // (Malley's method: a uniform point on the unit disk, r = sqrt(u1), projected up).
+// The angle phi = 2 pi u2 is evaluated with sinpi/cospi(2 u2): their argument reduction is exact
+// and cheap, where sin/cos of a radian argument go through a general reduction.
 inline float3 sample_cosine_hemisphere(float u1, float u2) {
   float r = sqrt(u1);
-  float phi = 2.0f * SWELL_PI * u2;
-  return (float3)(r * cos(phi), r * sin(phi), sqrt(fmax(0.0f, 1.0f - u1)));
+  return (float3)(r * cospi(2.0f * u2), r * sinpi(2.0f * u2), sqrt(fmax(0.0f, 1.0f - u1)));
 }
 inline float cosine_hemisphere_pdf(float cos_theta) {
   return fmax(cos_theta, 0.0f) * SWELL_INV_PI;
@@ -25,8 +26,7 @@ inline float cosine_hemisphere_pdf(float cos_theta) {
 inline float3 sample_uniform_hemisphere(float u1, float u2) {
   float z = u1;
   float r = sqrt(fmax(0.0f, 1.0f - z * z));
-  float phi = 2.0f * SWELL_PI * u2;
-  return (float3)(r * cos(phi), r * sin(phi), z);
+  return (float3)(r * cospi(2.0f * u2), r * sinpi(2.0f * u2), z);
 }
 inline float uniform_hemisphere_pdf(void) {
   return SWELL_INV_2PI;

@@ -2,21 +2,31 @@
 // continue into the next queue and their shadow rays into the shadow queue.
 #include "common.h"
 
-// Queue append with work-group aggregation: each work-item takes a position with a local atomic,
-// then one work-item per group reserves the group's range with a single global atomic. This
-// replaces one contended global atomic per item (measured 4.6-35 ms for 786k items on PoCL, vs a
-// stable 5 ms: shared/notes/wavefront-on-pocl.md). Returns the queue index, or nothing if !push.
-// Every work-item of the group must call it (it has barriers).
-inline uint queue_append(bool push, __global uint* counter, __local uint* group_count,
-                         __local uint* group_base) {
+// Queue appends with work-group aggregation: each work-item takes its positions with local
+// atomics, then one work-item per group reserves the group's ranges with a single global atomic
+// per queue. This replaces one contended global atomic per item (measured 4.6-35 ms for 786k items
+// on PoCL, vs a stable 5 ms: shared/notes/wavefront-on-pocl.md; in swell the shade kernel ran 1.8x
+// slower with per-item atomics). Both queues share one set of barriers. Every work-item of the
+// group must call it. Returns the positions in *next_index and *shadow_index.
+inline void queue_append2(bool push_next, bool push_shadow, __global uint* next_count,
+                          __global uint* shadow_count, __local uint* group_count,
+                          __local uint* group_base, uint* next_index, uint* shadow_index) {
   uint lid = get_local_id(0);
-  if (lid == 0) *group_count = 0;
+  if (lid == 0) {
+    group_count[0] = 0;
+    group_count[1] = 0;
+  }
   barrier(CLK_LOCAL_MEM_FENCE);
-  uint local_index = push ? atomic_inc(group_count) : 0;
+  uint local_next = push_next ? atomic_inc(&group_count[0]) : 0;
+  uint local_shadow = push_shadow ? atomic_inc(&group_count[1]) : 0;
   barrier(CLK_LOCAL_MEM_FENCE);
-  if (lid == 0 && *group_count > 0) *group_base = atomic_add(counter, *group_count);
+  if (lid == 0) {
+    if (group_count[0] > 0) group_base[0] = atomic_add(next_count, group_count[0]);
+    if (group_count[1] > 0) group_base[1] = atomic_add(shadow_count, group_count[1]);
+  }
   barrier(CLK_LOCAL_MEM_FENCE);
-  return *group_base + local_index;
+  *next_index = group_base[0] + local_next;
+  *shadow_index = group_base[1] + local_shadow;
 }
 
 __kernel void shade(__constant const FrameConstants* fc, __global const BvhNode* nodes,
@@ -32,7 +42,7 @@ __kernel void shade(__constant const FrameConstants* fc, __global const BvhNode*
   // queue_counts[count_index] sizes the next queue, queue_counts[count_index + 1] the shadow queue.
   __global uint* next_count = &queue_counts[count_index];
   __global uint* shadow_count = &queue_counts[count_index + 1];
-  __local uint group_count, group_base;
+  __local uint group_count[2], group_base[2];
   uint i = get_global_id(0);
   // No early return: every work-item must reach the barriers of queue_append.
   bool active = i < count;
@@ -67,8 +77,9 @@ __kernel void shade(__constant const FrameConstants* fc, __global const BvhNode*
       shadow_contribution[slot] = (float4)(sr.contribution, 0.0f);
     }
   }
-  uint next_index = queue_append(continues, next_count, &group_count, &group_base);
+  uint next_index, shadow_index;
+  queue_append2(continues, has_shadow, next_count, shadow_count, group_count, group_base,
+                &next_index, &shadow_index);
   if (continues) next_queue[next_index] = slot;
-  uint shadow_index = queue_append(has_shadow, shadow_count, &group_count, &group_base);
   if (has_shadow) shadow_queue[shadow_index] = slot;
 }

@@ -1,11 +1,15 @@
 #include "cl/program.h"
 
 #include "core/error.h"
+#include "kernels/shared/device_types.h"
 
 namespace swell {
 
 std::string default_build_options() {
-  return "-cl-std=CL1.2";
+  // The layout constants of kernels/shared/device_types.h as the host was compiled with them,
+  // so the kernels read the BVH the host built.
+  return "-cl-std=CL1.2 -DSWELL_BVH_WIDTH=" + std::to_string(SWELL_BVH_WIDTH) +
+         " -DSWELL_BLOCK_SIZE=" + std::to_string(SWELL_BLOCK_SIZE);
 }
 
 cl::Program build_program(const DeviceContext& device, const SourceFiles& files,

@@ -10,7 +10,7 @@
 namespace swell {
 
 // The build options every swell program uses: OpenCL C 1.2, no vendor extensions, no fast-math
-// (isfinite() must keep working to drop NaN samples).
+// (isfinite() must keep working to drop NaN samples), and the host's BVH layout constants.
 std::string default_build_options();
 
 // Builds `root` (a file of `files`, with its includes expanded) for the context's device. Throws

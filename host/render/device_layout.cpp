@@ -17,7 +17,8 @@ static_assert(sizeof(TriangleBlock) == 40 * SWELL_BLOCK_SIZE);
 static_assert(offsetof(TriangleBlock, v) == 0);
 static_assert(offsetof(TriangleBlock, prim) == 36 * SWELL_BLOCK_SIZE);
 
-static_assert(sizeof(ShadingTriangle) == 48);
+static_assert(sizeof(ShadingTriangle) == 64);
+static_assert(offsetof(ShadingTriangle, normal) == 48);
 static_assert(offsetof(ShadingTriangle, v0) == 0);
 static_assert(offsetof(ShadingTriangle, material) == 12);
 static_assert(offsetof(ShadingTriangle, v1) == 16);

@@ -12,9 +12,11 @@ std::vector<ShadingTriangle> shading_triangles(const Scene& scene) {
       s.v1[a] = t.v[1][a];
       s.v2[a] = t.v[2][a];
     }
+    glm::vec3 n = glm::normalize(glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]));
+    for (int a = 0; a < 3; ++a) s.normal[a] = n[a];
     s.material = t.material;
     s.light_pdf_area = 0.0f;
-    s.pad0 = 0;
+    s.pad0 = s.pad1 = 0;
   }
   return out;
 }

@@ -71,7 +71,7 @@ typedef struct TriangleBlock {
   int prim[SWELL_BLOCK_SIZE];       // index into the ShadingTriangle array
 } TriangleBlock;
 
-// What shading needs to know about a triangle (48 bytes).
+// What shading needs to know about a triangle (64 bytes: one cache line).
 typedef struct ShadingTriangle {
   float v0[3];
   int material;
@@ -81,6 +81,9 @@ typedef struct ShadingTriangle {
   float light_pdf_area;
   float v2[3];
   int pad0;
+  // Unit geometric normal, normalize(cross(v1 - v0, v2 - v0)): its side is the front face.
+  float normal[3];
+  int pad1;
 } ShadingTriangle;
 
 // A Lambertian material, optionally emissive (32 bytes).

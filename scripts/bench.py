@@ -94,6 +94,38 @@ def scene_args(name, tmp):
     return [str(json_scene)]
 
 
+def memory_figures(binary):
+    """Device memory per path slot, and for a 1080p render, read from swell's own report."""
+    cornell = ROOT / "scenes/cornell-box/cornell-box.json"
+    s = run_swell(binary, [str(cornell), "--width", "1920", "--height", "1080", "--spp", "1"])
+    m = run_swell(binary, [str(cornell), "--width", "64", "--height", "64", "--spp", "1",
+                           "--integrator", "megakernel"])
+    return {"bytes_per_path": s["bytes_per_path"], "megakernel_bytes_per_path": m["bytes_per_path"],
+            "paths": s["paths"], "device_bytes_1080p": s["device_bytes"]}
+
+
+def microbenchmarks(build_dir, repeat):
+    """The kernel and BVH-build microbenchmarks (tests/benchmarks/kernel_bench.cpp), medians."""
+    exe = Path(build_dir) / "tests/benchmarks/kernel_bench"
+    if not exe.exists():
+        print(f"bench: {exe} not built; skipping microbenchmarks", file=sys.stderr)
+        return {}
+    out = subprocess.run([str(exe), "--benchmark_format=json",
+                          f"--benchmark_repetitions={max(3, repeat)}",
+                          "--benchmark_report_aggregates_only=true"],
+                         capture_output=True, text=True, check=True).stdout
+    result = {}
+    for b in json.loads(out)["benchmarks"]:
+        if b.get("aggregate_name") != "median":
+            continue
+        name = b["run_name"].replace("swell::BM_", "").replace("/manual_time", "").replace("/real_time", "")
+        result[name] = {k: b[k] for k in ("rays_per_s", "triangles_per_s", "rays", "triangles",
+                                          "real_time", "time_unit") if k in b}
+        print(f"bench: micro {name}: " + ", ".join(f"{k} {v:.4g}" for k, v in result[name].items()
+                                                   if isinstance(v, float)), file=sys.stderr)
+    return result
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -102,18 +134,24 @@ def main():
     parser.add_argument("--repeat", type=int, default=3, help="runs per configuration")
     parser.add_argument("--out", default=str(ROOT / "out/bench"))
     parser.add_argument("--devices", default=None,
-                        help="comma-separated --device specs (default: every device found)")
+                        help="comma-separated device names or indices (default: every device)")
+    parser.add_argument("--spp", type=int, default=None,
+                        help="samples per pixel instead of 64 (a quicker, noisier matrix)")
+    parser.add_argument("--no-micro", action="store_true", help="skip the kernel microbenchmarks")
     args = parser.parse_args()
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
 
     configs = []  # (label, scene, extra args, env)
+    base = list(BASE)
+    if args.spp:
+        base[base.index("--spp") + 1] = str(args.spp)
     if args.matrix == "quick":
-        configs.append(("cornell-original", "cornell-original", BASE, None))
+        configs.append(("cornell-original", "cornell-original", base, None))
     else:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         import bench_matrix
-        configs = bench_matrix.configurations(args, BASE)
+        configs = bench_matrix.configurations(args, base)
 
     results = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -133,8 +171,14 @@ def main():
                   + ", ".join(f"{r['paths_per_s'] / 1e6:.3f}" for r in runs) + ")",
                   file=sys.stderr)
 
-    (out_dir / "bench.json").write_text(json.dumps({"matrix": args.matrix, "results": results},
-                                                   indent=2))
+    report = {"matrix": args.matrix, "repeat": args.repeat, "results": results}
+    if args.matrix != "quick":
+        import bench_matrix
+        report["wavefront_over_megakernel"] = bench_matrix.derived(results)
+    report["memory"] = memory_figures(args.binary)
+    if not args.no_micro:
+        report["microbenchmarks"] = microbenchmarks(Path(args.binary).parent, args.repeat)
+    (out_dir / "bench.json").write_text(json.dumps(report, indent=2))
     lines = ["| configuration | device | M paths/s | M rays/s | " +
              " | ".join(f"{k} M items/s (ms/launch, share)" for k in
                         ["raygen", "intersect", "shade", "shadow", "accumulate", "megakernel"]) + " |",
@@ -150,6 +194,20 @@ def main():
                 cells.append("")
         lines.append(f"| {r['label']} | {r['device']} | {r['paths_per_s'] / 1e6:.3f} | "
                      f"{r['rays_per_s'] / 1e6:.3f} | " + " | ".join(cells) + " |")
+    if "wavefront_over_megakernel" in report:
+        lines += ["", "| scene, device | wavefront / megakernel (paths/s) |", "|---|---:|"]
+        lines += [f"| {k} | {v:.2f} |" for k, v in report["wavefront_over_megakernel"].items()]
+    m = report["memory"]
+    lines += ["", f"Device memory: {m['bytes_per_path']} bytes per path slot (wavefront), "
+              f"{m['megakernel_bytes_per_path']} (megakernel); a 1920x1080 render of the Cornell "
+              f"box with the default {m['paths']} paths in flight holds "
+              f"{m['device_bytes_1080p'] / 2**20:.1f} MiB on the device."]
+    if report.get("microbenchmarks"):
+        lines += ["", "| microbenchmark (median) | rate |", "|---|---:|"]
+        for name, b in report["microbenchmarks"].items():
+            rate = b.get("rays_per_s") or b.get("triangles_per_s")
+            unit = "M rays/s" if "rays_per_s" in b else "M triangles/s"
+            lines.append(f"| {name} | {rate / 1e6:.2f} {unit} |")
     (out_dir / "bench.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     if args.matrix != "quick":

@@ -113,3 +113,27 @@ TEST(Cli, BadOptionsFailWithAMessage) {
 }
 
 }  // namespace
+
+namespace {
+
+// The kernel binary cache (forced on: PoCL has its own): a second start-up loads the cached
+// binary and renders the same image; a corrupt cache file is rebuilt, not fatal.
+TEST(Cli, KernelBinaryCacheRoundTripAndCorruption) {
+  auto d = temp_dir("cache");
+  std::string env = "SWELL_KERNEL_CACHE=1 SWELL_CACHE_DIR=" + (d / "cache").string() + " ";
+  std::string args = "render " + kScene + " --spp 1 --width 16 --height 16 -q -o ";
+  auto run_env = [&](const std::string& out) {
+    return system((env + SWELL_BINARY + " " + args + out + " > /dev/null 2>&1").c_str());
+  };
+  ASSERT_EQ(run_env((d / "a.exr").string()), 0);
+  ASSERT_EQ(std::distance(std::filesystem::directory_iterator(d / "cache"), {}), 1);
+  ASSERT_EQ(run_env((d / "b.exr").string()), 0);
+  EXPECT_EQ(swell::read_image(d / "a.exr").pixels, swell::read_image(d / "b.exr").pixels);
+  for (auto& f : std::filesystem::directory_iterator(d / "cache")) {
+    std::ofstream(f.path(), std::ios::binary | std::ios::trunc) << "garbage";
+  }
+  ASSERT_EQ(run_env((d / "c.exr").string()), 0);
+  EXPECT_EQ(swell::read_image(d / "a.exr").pixels, swell::read_image(d / "c.exr").pixels);
+}
+
+}  // namespace

@@ -15,6 +15,10 @@ std::string default_build_options();
 
 // Builds `root` (a file of `files`, with its includes expanded) for the context's device. Throws
 // swell::Error with the compiler's build log when the build fails.
+//
+// Compiled programs are cached (CL_PROGRAM_BINARIES) in $SWELL_CACHE_DIR, $XDG_CACHE_HOME/swell
+// or ~/.cache/swell, keyed by source, options, device and driver, so a start-up does not
+// recompile; SWELL_KERNEL_CACHE=0 turns the cache off. A binary that fails to load is rebuilt.
 cl::Program build_program(const DeviceContext& device, const SourceFiles& files,
                           std::string_view root, const std::string& options);
 

@@ -41,9 +41,14 @@ class Launcher {
     k.items += items;
   }
 
-  // One work-group that does nothing (every kernel ignores items beyond its count), not timed.
-  void warm_up(const cl::Kernel& kernel) {
+  // Launches that do nothing (every kernel ignores items beyond its count), not timed: one
+  // work-group, and the full wavefront. PoCL compiles a separate work-group function for small
+  // and for large grids, so both are built here rather than inside the timed loop.
+  void warm_up(const cl::Kernel& kernel, size_t wavefront) {
     queue_.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(local_size_),
+                                cl::NDRange(local_size_));
+    queue_.enqueueNDRangeKernel(kernel, cl::NullRange,
+                                cl::NDRange(round_up(wavefront, local_size_)),
                                 cl::NDRange(local_size_));
   }
 
@@ -376,7 +381,7 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
     const bool warm_up = n == 0;
     auto run = [&](const cl::Kernel& kernel, KernelRow row, uint64_t items) {
       if (warm_up) {
-        launcher.warm_up(kernel);
+        launcher.warm_up(kernel, paths);
       } else {
         launcher.launch(kernel, row_of(row), items);
       }

@@ -1,0 +1,139 @@
+"""The standard benchmark matrix of scripts/bench.py, and its plots.
+
+Configurations: every scene of scenes/bench/ on every OpenCL device found (PoCL is asked to expose
+its `basic` device next to `pthread`; a GPU platform is listed as it is), with both integrators;
+then sweeps of the wavefront size (--paths) and the work-group size (--local-size) on the first
+CPU device.
+"""
+import json
+import os
+import re
+import subprocess
+from pathlib import Path
+
+SCENES = ["cornell-original", "bunny-in-box", "teapot-in-box", "sponza"]
+PATHS_SWEEP = [4096, 16384, 65536, 262144, 1048576]
+LOCAL_SWEEP = [16, 32, 64, 128, 256]
+KERNELS = ["raygen", "intersect", "shade", "shadow", "accumulate", "megakernel"]
+
+
+def device_env():
+    env = dict(os.environ)
+    env.setdefault("POCL_DEVICES", "pthread basic")
+    return env
+
+
+def list_devices(binary):
+    """[(index, name)] from `swell devices`."""
+    out = subprocess.run([str(binary), "devices"], env=device_env(), capture_output=True,
+                         text=True, check=True).stdout
+    devices = []
+    for line in out.splitlines()[1:]:
+        m = re.match(r"^(\d+)\s+(.*?)\s{2,}(.*?)\s{2,}", line)
+        if m:
+            devices.append((int(m.group(1)), m.group(3)))
+    return devices
+
+
+def configurations(args, base):
+    env = device_env()
+    devices = list_devices(args.binary)
+    if args.devices:
+        wanted = [w.lower() for w in args.devices.split(",")]
+        devices = [d for d in devices if any(w in d[1].lower() or w == str(d[0]) for w in wanted)]
+    configs = []
+    extra = list(base)
+    if getattr(args, "spp", None):
+        extra = [a for a in extra]
+        extra[extra.index("--spp") + 1] = str(args.spp)
+    for scene in SCENES:
+        for index, name in devices:
+            short = name.split("-")[0] if "-" in name else name
+            for integrator in ("wavefront", "megakernel"):
+                configs.append((f"{scene} {short} {integrator}", scene,
+                                extra + ["--device", str(index), "--integrator", integrator], env))
+    cpu = next((d for d in devices if "pthread" in d[1]), devices[0] if devices else None)
+    if cpu:
+        for paths in PATHS_SWEEP:
+            configs.append((f"sweep-paths {paths}", "cornell-original",
+                            extra + ["--device", str(cpu[0]), "--paths", str(paths)], env))
+            configs.append((f"sweep-paths-megakernel {paths}", "cornell-original",
+                            extra + ["--device", str(cpu[0]), "--paths", str(paths),
+                                     "--integrator", "megakernel"], env))
+        for local in LOCAL_SWEEP:
+            configs.append((f"sweep-local {local}", "cornell-original",
+                            extra + ["--device", str(cpu[0]), "--local-size", str(local)], env))
+    return configs
+
+
+def derived(results):
+    """Wavefront / megakernel per scene and device, from the matrix rows."""
+    ratios = {}
+    for r in results:
+        if not r["label"].endswith(" wavefront"):
+            continue
+        mega = r["label"][: -len("wavefront")] + "megakernel"
+        m = next((x for x in results if x["label"] == mega), None)
+        if m:
+            ratios[r["label"][: -len(" wavefront")]] = r["paths_per_s"] / m["paths_per_s"]
+    return ratios
+
+
+def plots(results, out_dir):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    out_dir = Path(out_dir)
+    # 1. Per-kernel throughput per device (wavefront), one panel per scene.
+    rows = [r for r in results if r["label"].endswith(" wavefront")]
+    scenes = [s for s in SCENES if any(r["scene"] == s for r in rows)]
+    if scenes:
+        fig, axes = plt.subplots(1, len(scenes), figsize=(5 * len(scenes), 4.5), squeeze=False)
+        for ax, scene in zip(axes[0], scenes):
+            srows = [r for r in rows if r["scene"] == scene]
+            kernels = [k for k in KERNELS if k in srows[0]["kernels"]]
+            x = np.arange(len(kernels))
+            width = 0.8 / max(1, len(srows))
+            for i, r in enumerate(srows):
+                ax.bar(x + i * width, [r["kernels"][k]["items_per_s"] / 1e6 for k in kernels],
+                       width, label=r["device"][:28])
+            ax.set_xticks(x + width * (len(srows) - 1) / 2)
+            ax.set_xticklabels(kernels, rotation=30)
+            ax.set_yscale("log")
+            ax.set_ylabel("M items/s (median)")
+            ax.set_title(scene)
+            ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out_dir / "kernels_per_device.png", dpi=110)
+        plt.close(fig)
+    # 2. Paths/s against the wavefront size (and the megakernel at the same batch size).
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for prefix, label in (("sweep-paths ", "wavefront"), ("sweep-paths-megakernel ", "megakernel")):
+        pts = sorted((int(r["label"].split()[-1]), r["paths_per_s"] / 1e6)
+                     for r in results if r["label"].startswith(prefix))
+        if pts:
+            ax.semilogx([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
+    ax.set_xlabel("paths in flight (--paths)")
+    ax.set_ylabel("M paths/s (median)")
+    ax.set_title("Cornell box, PoCL pthread: throughput against wavefront size")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out_dir / "paths_vs_wavefront_size.png", dpi=110)
+    plt.close(fig)
+    # 3. Work-group size sweep.
+    pts = sorted((int(r["label"].split()[-1]), r["paths_per_s"] / 1e6)
+                 for r in results if r["label"].startswith("sweep-local "))
+    if pts:
+        fig, ax = plt.subplots(figsize=(6.5, 4.5))
+        ax.semilogx([p[0] for p in pts], [p[1] for p in pts], "o-", base=2)
+        ax.set_xlabel("work-group size (--local-size)")
+        ax.set_ylabel("M paths/s (median)")
+        ax.set_title("Cornell box, PoCL pthread: throughput against work-group size")
+        ax.grid(True, alpha=0.3)
+        fig.tight_layout()
+        fig.savefig(out_dir / "paths_vs_local_size.png", dpi=110)
+        plt.close(fig)

@@ -50,31 +50,36 @@ __kernel void shade(__constant const FrameConstants* fc, __global const BvhNode*
   bool continues = false;
   bool has_shadow = false;
   if (active) {
-    SceneView scene = {nodes, blocks, triangles, materials, emitters};
     float4 h = hits[slot];
     Hit hit = {h.x, h.y, h.z, as_int(h.w)};
-    float4 tp = throughput[slot];
-    PathState p;
-    p.origin = ray_origin[slot].xyz;
-    p.direction = ray_direction[slot].xyz;
-    p.throughput = tp.xyz;
-    p.bsdf_pdf = tp.w;
-    float4 l = radiance[slot];
-    p.radiance = l.xyz;
-    p.rays = l.w;
-    p.key = path_keys[slot];
-    ShadowRay sr;
-    continues = shade_vertex(fc, &scene, bounce, hit, &p, &sr, &has_shadow);
-    radiance[slot] = (float4)(p.radiance, p.rays);
-    if (continues) {
-      ray_origin[slot] = (float4)(p.origin, 0.0f);
-      ray_direction[slot] = (float4)(p.direction, 0.0f);
-      throughput[slot] = (float4)(p.throughput, p.bsdf_pdf);
-    }
-    if (has_shadow) {
-      shadow_origin[slot] = (float4)(sr.origin, 0.0f);
-      shadow_direction[slot] = (float4)(sr.direction, 0.0f);
-      shadow_contribution[slot] = (float4)(sr.contribution, 0.0f);
+    if (hit.prim < 0) {
+      // Escaped into the black world: only its ray is counted (as shade_vertex would).
+      radiance[slot].w += 1.0f;
+    } else {
+      SceneView scene = {nodes, blocks, triangles, materials, emitters};
+      float4 tp = throughput[slot];
+      float4 l = radiance[slot];
+      PathState p;
+      // p.origin is not read: shade_vertex sets the new origin from the hit point.
+      p.direction = ray_direction[slot].xyz;
+      p.throughput = tp.xyz;
+      p.bsdf_pdf = tp.w;
+      p.radiance = l.xyz;
+      p.rays = l.w;
+      p.key = path_keys[slot];
+      ShadowRay sr;
+      continues = shade_vertex(fc, &scene, bounce, hit, &p, &sr, &has_shadow);
+      radiance[slot] = (float4)(p.radiance, p.rays);
+      if (continues) {
+        ray_origin[slot] = (float4)(p.origin, 0.0f);
+        ray_direction[slot] = (float4)(p.direction, 0.0f);
+        throughput[slot] = (float4)(p.throughput, p.bsdf_pdf);
+      }
+      if (has_shadow) {
+        shadow_origin[slot] = (float4)(sr.origin, 0.0f);
+        shadow_direction[slot] = (float4)(sr.direction, 0.0f);
+        shadow_contribution[slot] = (float4)(sr.contribution, 0.0f);
+      }
     }
   }
   uint next_index, shadow_index;

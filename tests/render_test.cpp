@@ -67,6 +67,12 @@ struct Strategy {
   LightStrategy lights;
 };
 
+// gtest prints parameters in test listings (and so in ctest's output): print a readable name
+// rather than the raw bytes.
+void PrintTo(const Strategy& s, std::ostream* os) {
+  *os << "--sampling " << to_string(s.sampling) << " --lights " << to_string(s.lights);
+}
+
 std::string name_of(const ::testing::TestParamInfo<Strategy>& info) {
   return std::string(to_string(info.param.sampling)) + "_" + to_string(info.param.lights);
 }
@@ -199,21 +205,24 @@ TEST(Determinism, RayCountsAgree) {
   EXPECT_EQ(r.stats.nonfinite_samples, 0u);
 }
 
-// The megakernel runs the same device functions on the same random numbers: with another seed it
-// must agree within noise, so the two integrators compute the same estimator.
-TEST(Integrators, MegakernelAgreesWithWavefront) {
+// The megakernel runs the same device functions on the same random numbers, and accumulate adds
+// in the same order: with the same seed the two integrators give the same film, bit for bit; with
+// another seed they agree within noise.
+TEST(Integrators, MegakernelMatchesWavefront) {
   CornellRender cornell;
   RenderSettings s = small_settings();
   s.spp = 64;
   RenderResult a = cornell.render(s);
   s.integrator = Integrator::megakernel;
+  RenderResult same = cornell.render(s);
+  EXPECT_TRUE(bit_identical(a.film, same.film));
+  EXPECT_EQ(same.stats.total_rays, a.stats.total_rays);
   s.seed = 99;
   RenderResult b = cornell.render(s);
   test::NoiseAgreement n =
       test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
   EXPECT_LT(n.whole_image_z, kNoiseZ);
   EXPECT_LT(n.worst_block_z, kNoiseZ);
-  EXPECT_GT(b.stats.total_rays, 0u);
 }
 
 // Uniform and cosine hemisphere sampling estimate the same integral: the images agree within

@@ -1,13 +1,14 @@
-// Ray traversal of the 4-wide BVH: closest hit and any hit.
+// Ray traversal of the wide BVH (SWELL_BVH_WIDTH children per node): closest hit and any hit.
 //
 // On a CPU OpenCL device (PoCL) a traversal loop is not vectorised across work-items, because
 // its trip count differs between rays; each work-item runs it as scalar code. So the SIMD width
 // is used *within* a ray instead: one float8 (float4 for SWELL_BVH_WIDTH 4) operation tests the
-// ray against all child boxes of a node, and one float4 operation against the four triangles of
+// ray against all child boxes of a node, and one block_float operation against the triangles of
 // a leaf block. On a GPU the same vector code simply runs as scalar operations per thread.
 #ifndef SWELL_BVH_TRAVERSE_H
 #define SWELL_BVH_TRAVERSE_H
 
+#include "force_inline.h"
 #include "shared/device_types.h"
 
 // Result of a closest-hit query: prim < 0 means the ray escaped.
@@ -68,7 +69,7 @@ inline float safe_inverse(float d) {
   return 1.0f / (fabs(d) > tiny ? d : copysign(tiny, d));
 }
 
-inline RaySetup setup_ray(float3 o, float3 d) {
+SWELL_INLINE RaySetup setup_ray(float3 o, float3 d) {
   RaySetup r;
   r.inv_d = (float3)(safe_inverse(d.x), safe_inverse(d.y), safe_inverse(d.z));
   r.o_inv = o * r.inv_d;
@@ -101,8 +102,8 @@ inline RaySetup setup_ray(float3 o, float3 d) {
 
 // Slab test of one ray against the child boxes of a node. Returns the entry distances;
 // *mask is -1 in lanes whose box the ray enters within [0, tmax].
-inline node_float intersect_node_boxes(__global const BvhNode* node, const RaySetup* r, float tmax,
-                                       node_int* mask) {
+SWELL_INLINE node_float intersect_node_boxes(__global const BvhNode* node, const RaySetup* r,
+                                             float tmax, node_int* mask) {
   node_float tnx = fma(SWELL_NODE_LOAD(node->bounds[r->near_x]), r->inv_d.x, -r->o_inv.x);
   node_float tfx = fma(SWELL_NODE_LOAD(node->bounds[r->near_x ^ 1]), r->inv_d.x, -r->o_inv.x);
   node_float tny = fma(SWELL_NODE_LOAD(node->bounds[r->near_y]), r->inv_d.y, -r->o_inv.y);
@@ -119,10 +120,11 @@ inline node_float intersect_node_boxes(__global const BvhNode* node, const RaySe
   return tnear;
 }
 
-// Watertight test of one ray against the four triangles of a block. Returns a lane mask of hits
+// Watertight test of one ray against the SWELL_BLOCK_SIZE triangles of a block. Returns a lane mask of hits
 // closer than tmax (and farther than 0), with their distances and barycentrics.
-inline block_int intersect_block(__global const TriangleBlock* block, const RaySetup* r, float tmax,
-                                 block_float* t_out, block_float* b1_out, block_float* b2_out) {
+SWELL_INLINE block_int intersect_block(__global const TriangleBlock* block, const RaySetup* r,
+                                       float tmax, block_float* t_out, block_float* b1_out,
+                                       block_float* b2_out) {
   // The test is watertight only if each edge function is computed exactly as the negation of
   // its neighbour's: a fused multiply-add (a * b - c * d with one product unrounded) breaks that,
   // and would even make a * b - b * a non-zero. So no contraction here.
@@ -166,8 +168,8 @@ inline block_int intersect_block(__global const TriangleBlock* block, const RayS
 }
 
 // Closest hit of the leaf's blocks, updating *hit when a closer triangle is found.
-inline void intersect_leaf_closest(__global const TriangleBlock* blocks, int entry,
-                                   const RaySetup* r, Hit* hit) {
+SWELL_INLINE void intersect_leaf_closest(__global const TriangleBlock* blocks, int entry,
+                                         const RaySetup* r, Hit* hit) {
   int first = SWELL_LEAF_FIRST(entry);
   int count = SWELL_LEAF_COUNT(entry);
   for (int b = first; b < first + count; ++b) {
@@ -219,8 +221,9 @@ inline void intersect_leaf_closest(__global const TriangleBlock* blocks, int ent
 
 // Closest hit along o + t d for t in (0, tmax). Children are visited nearest first and entries
 // farther than the best hit so far are skipped when they are popped.
-inline Hit intersect_closest(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
-                             float3 o, float3 d, float tmax) {
+SWELL_INLINE Hit intersect_closest(__global const BvhNode* nodes,
+                                   __global const TriangleBlock* blocks, float3 o, float3 d,
+                                   float tmax) {
   RaySetup r = setup_ray(o, d);
   Hit hit;
   hit.t = tmax;
@@ -264,8 +267,8 @@ inline Hit intersect_closest(__global const BvhNode* nodes, __global const Trian
 }
 
 // Whether anything is hit along o + t d for t in (0, tmax): stops at the first hit found.
-inline bool intersect_any(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
-                          float3 o, float3 d, float tmax) {
+SWELL_INLINE bool intersect_any(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
+                                float3 o, float3 d, float tmax) {
   RaySetup r = setup_ray(o, d);
   int stack_entry[SWELL_STACK_SIZE];
   int sp = 0;

@@ -53,8 +53,9 @@ typedef struct ShadowRay {
 // Shades the vertex where the path's ray hit `hit` (at path depth `bounce`, 0 for the camera
 // ray's hit). Adds emission to p->radiance, fills *shadow and sets *has_shadow when light sampling
 // produced a contribution to test, and returns whether the path continues with a new ray.
-inline bool shade_vertex(__constant const FrameConstants* fc, const SceneView* scene, int bounce,
-                         Hit hit, PathState* p, ShadowRay* shadow, bool* has_shadow) {
+SWELL_INLINE bool shade_vertex(__constant const FrameConstants* fc, const SceneView* scene,
+                               int bounce, Hit hit, PathState* p, ShadowRay* shadow,
+                               bool* has_shadow) {
   *has_shadow = false;
   p->rays += 1.0f;                 // the ray that found this hit
   if (hit.prim < 0) return false;  // escaped: the world is black

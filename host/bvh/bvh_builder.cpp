@@ -13,28 +13,39 @@
 namespace swell {
 namespace {
 
+// Boxes are 4-wide vectors (GCC and Clang vector extensions; the fourth lane is unused), so that
+// growing a box is one vector min and max: binning, which grows one bin box per primitive and
+// axis, is most of the build time, and left to itself the compiler kept it scalar.
+typedef float float4_v __attribute__((vector_size(16)));
+typedef int int4_v __attribute__((vector_size(16)));
+
 struct Box {
-  float lo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
-                 std::numeric_limits<float>::infinity()};
-  float hi[3] = {-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
-                 -std::numeric_limits<float>::infinity()};
+  static constexpr float kInf = std::numeric_limits<float>::infinity();
+  float4_v lo = {kInf, kInf, kInf, kInf};
+  float4_v hi = {-kInf, -kInf, -kInf, -kInf};
   void grow(const Box& b) {
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], b.lo[a]);
-      hi[a] = std::max(hi[a], b.hi[a]);
-    }
+    lo = lo < b.lo ? lo : b.lo;
+    hi = hi > b.hi ? hi : b.hi;
   }
-  void grow(const float p[3]) {
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], p[a]);
-      hi[a] = std::max(hi[a], p[a]);
-    }
+  void grow(float4_v p) {
+    lo = lo < p ? lo : p;
+    hi = hi > p ? hi : p;
   }
+  float4_v centroid() const { return 0.5f * (lo + hi); }
   float area() const {
     float dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
     if (dx < 0.0f) return 0.0f;
     return 2.0f * (dx * dy + dy * dz + dz * dx);
   }
+};
+
+// A primitive as the builder sorts it: its box and its index. The builder partitions these
+// records themselves rather than an index array into separate box and centroid arrays, so every
+// pass over a node's range reads memory in order (the centroid is recomputed from the box).
+struct PrimRef {
+  Box box;
+  uint32_t index;
+  float centroid(int axis) const { return 0.5f * (box.lo[axis] + box.hi[axis]); }
 };
 
 struct BinaryNode {
@@ -53,25 +64,22 @@ class BinaryBuilder {
  public:
   BinaryBuilder(const std::vector<Triangle>& triangles, const BvhBuildOptions& options)
       : options_(options),
-        boxes_(triangles.size()),
-        centroids_(triangles.size()),
+        refs_(triangles.size()),
         order_(triangles.size()),
         nodes_(std::max<size_t>(1, 2 * triangles.size())) {
     for (size_t i = 0; i < triangles.size(); ++i) {
       Box b;
       for (const glm::vec3& v : triangles[i].v) {
-        float p[3] = {v.x, v.y, v.z};
-        b.grow(p);
+        b.grow(float4_v{v.x, v.y, v.z, 0.0f});
       }
-      boxes_[i] = b;
-      for (int a = 0; a < 3; ++a) centroids_[i][a] = 0.5f * (b.lo[a] + b.hi[a]);
-      order_[i] = static_cast<uint32_t>(i);
+      refs_[i] = PrimRef{b, static_cast<uint32_t>(i)};
     }
   }
 
   int build() {
     int root = allocate();
-    build_node(root, 0, static_cast<uint32_t>(order_.size()), 0);
+    build_node(root, 0, static_cast<uint32_t>(refs_.size()), 0);
+    for (size_t i = 0; i < refs_.size(); ++i) order_[i] = refs_[i].index;
     return root;
   }
 
@@ -92,8 +100,8 @@ class BinaryBuilder {
     int axis = widest_axis(centroid_box);
     uint32_t mid = first + count / 2;
     std::nth_element(
-        order_.begin() + first, order_.begin() + mid, order_.begin() + first + count,
-        [&](uint32_t a, uint32_t b) { return centroids_[a][axis] < centroids_[b][axis]; });
+        refs_.begin() + first, refs_.begin() + mid, refs_.begin() + first + count,
+        [&](const PrimRef& a, const PrimRef& b) { return a.centroid(axis) < b.centroid(axis); });
     return mid;
   }
 
@@ -105,8 +113,8 @@ class BinaryBuilder {
   void build_node(int index, uint32_t first, uint32_t count, int depth) {
     Box box, centroid_box;
     for (uint32_t i = first; i < first + count; ++i) {
-      box.grow(boxes_[order_[i]]);
-      centroid_box.grow(centroids_[order_[i]].data());
+      box.grow(refs_[i].box);
+      centroid_box.grow(refs_[i].box.centroid());
     }
     nodes_[index].box = box;
     if (count <= SWELL_BLOCK_SIZE) {
@@ -149,21 +157,24 @@ class BinaryBuilder {
       uint32_t count = 0;
     };
     std::array<std::array<Bin, kMaxBins>, 3> bin{};
-    float scale[3];
+    float4_v scale = {0.0f, 0.0f, 0.0f, 0.0f};
     for (int a = 0; a < 3; ++a) {
       float extent = centroid_box.hi[a] - centroid_box.lo[a];
       scale[a] = extent > 0.0f ? static_cast<float>(bins) * (1.0f - 1e-6f) / extent : 0.0f;
     }
-    auto bin_of = [&](uint32_t prim, int a) {
-      int b = static_cast<int>((centroids_[prim][a] - centroid_box.lo[a]) * scale[a]);
-      return std::clamp(b, 0, bins - 1);
+    // The bin of a primitive on all three axes at once.
+    auto bins_of = [&](const PrimRef& prim) {
+      int4_v b = __builtin_convertvector((prim.box.centroid() - centroid_box.lo) * scale, int4_v);
+      b = b < 0 ? 0 : b;
+      return b > bins - 1 ? bins - 1 : b;
     };
     for (uint32_t i = first; i < first + count; ++i) {
-      uint32_t p = order_[i];
+      const PrimRef& p = refs_[i];
+      int4_v b = bins_of(p);
       for (int a = 0; a < 3; ++a) {
-        Bin& b = bin[a][bin_of(p, a)];
-        b.box.grow(boxes_[p]);
-        ++b.count;
+        Bin& target = bin[a][b[a]];
+        target.box.grow(p.box);
+        ++target.count;
       }
     }
     float best_cost = std::numeric_limits<float>::infinity();
@@ -171,8 +182,8 @@ class BinaryBuilder {
     for (int a = 0; a < 3; ++a) {
       if (scale[a] == 0.0f) continue;
       // Areas and counts of everything right of each plane.
-      std::array<float, kMaxBins> right_area{};
-      std::array<uint32_t, kMaxBins> right_count{};
+      std::array<float, kMaxBins> right_area;
+      std::array<uint32_t, kMaxBins> right_count;
       Box acc;
       uint32_t n = 0;
       for (int b = bins - 1; b > 0; --b) {
@@ -208,15 +219,15 @@ class BinaryBuilder {
     float split_cost = options_.node_cost +
                        (parent_area > 0.0f ? best_cost / parent_area : 0.0f) * options_.block_cost;
     if (leaf_blocks <= options_.max_leaf_blocks && leaf_cost <= split_cost) return first;
-    auto middle = std::partition(order_.begin() + first, order_.begin() + first + count,
-                                 [&](uint32_t p) { return bin_of(p, best_axis) < best_split; });
-    return static_cast<uint32_t>(middle - order_.begin());
+    auto middle =
+        std::partition(refs_.begin() + first, refs_.begin() + first + count,
+                       [&](const PrimRef& p) { return bins_of(p)[best_axis] < best_split; });
+    return static_cast<uint32_t>(middle - refs_.begin());
   }
 
   const BvhBuildOptions& options_;
-  std::vector<Box> boxes_;
-  std::vector<std::array<float, 3>> centroids_;
-  std::vector<uint32_t> order_;
+  std::vector<PrimRef> refs_;
+  std::vector<uint32_t> order_;  // refs_[i].index once built
   std::vector<BinaryNode> nodes_;
   std::atomic<uint32_t> next_node_{0};
 };

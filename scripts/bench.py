@@ -8,6 +8,8 @@ wall time of the sample loop, which excludes program build and scene setup).
 
 Matrices:
   quick     the issue-2 benchmark: CornellBox-Original, 512x512, 64 spp, 8 bounces
+  targets   the issue-5 targets: Cornell box and bunny in the box, wavefront and megakernel,
+            on the first CPU device
   standard  scenes x devices x integrators, plus sweeps of --paths and --local-size
 """
 import argparse
@@ -130,7 +132,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--binary", default=str(ROOT / "build/swell"))
-    parser.add_argument("--matrix", default="quick", choices=["quick", "standard"])
+    parser.add_argument("--matrix", default="quick", choices=["quick", "targets", "standard"])
     parser.add_argument("--repeat", type=int, default=3, help="runs per configuration")
     parser.add_argument("--out", default=str(ROOT / "out/bench"))
     parser.add_argument("--devices", default=None,
@@ -151,24 +153,38 @@ def main():
     else:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         import bench_matrix
-        configs = bench_matrix.configurations(args, base)
+        if args.matrix == "targets":
+            configs = bench_matrix.target_configurations(args, base)
+        else:
+            configs = bench_matrix.configurations(args, base)
 
     results = []
     with tempfile.TemporaryDirectory() as tmp:
+        present = []
         for label, scene, extra, env in configs:
             sargs = scene_args(scene, tmp)
             if sargs is None:
                 print(f"bench: skipping {label}: scene files are absent", file=sys.stderr)
                 continue
-            runs = [run_swell(args.binary, sargs + extra, env) for _ in range(args.repeat)]
-            m = median_of(runs)
+            present.append((label, scene, extra, env, sargs))
+        # Repeats are interleaved (every configuration once, then again): on a shared, noisy
+        # machine a slow spell then hits all configurations alike instead of biasing the one
+        # that happened to run during it, so the ratios between them stay meaningful.
+        runs = {label: [] for label, *_ in present}
+        for rep in range(args.repeat):
+            for label, scene, extra, env, sargs in present:
+                runs[label].append(run_swell(args.binary, sargs + extra, env))
+                print(f"bench: run {rep + 1}/{args.repeat} {label}: "
+                      f"{runs[label][-1]['paths_per_s'] / 1e6:.3f} M paths/s", file=sys.stderr)
+        for label, scene, extra, env, sargs in present:
+            m = median_of(runs[label])
             m["label"] = label
             m["scene"] = scene
             m["args"] = extra
             results.append(m)
             print(f"bench: {label}: {m['paths_per_s'] / 1e6:.3f} M paths/s, "
-                  f"{m['rays_per_s'] / 1e6:.3f} M rays/s (median of {len(runs)}: "
-                  + ", ".join(f"{r['paths_per_s'] / 1e6:.3f}" for r in runs) + ")",
+                  f"{m['rays_per_s'] / 1e6:.3f} M rays/s (median of {len(runs[label])}: "
+                  + ", ".join(f"{r['paths_per_s'] / 1e6:.3f}" for r in runs[label]) + ")",
                   file=sys.stderr)
 
     report = {"matrix": args.matrix, "repeat": args.repeat, "results": results}
@@ -210,7 +226,7 @@ def main():
             lines.append(f"| {name} | {rate / 1e6:.2f} {unit} |")
     (out_dir / "bench.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
-    if args.matrix != "quick":
+    if args.matrix == "standard":
         import bench_matrix
         bench_matrix.plots(results, out_dir)
 

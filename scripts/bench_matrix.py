@@ -66,6 +66,19 @@ def configurations(args, base):
     return configs
 
 
+def target_configurations(args, base):
+    """The issue-5 targets: Cornell box and bunny in the box, both integrators, first CPU device."""
+    env = device_env()
+    devices = list_devices(args.binary)
+    cpu = next((d for d in devices if "pthread" in d[1]), devices[0] if devices else None)
+    device = ["--device", str(cpu[0])] if cpu else []
+    short = cpu[1].split("-")[0] if cpu and "-" in cpu[1] else (cpu[1] if cpu else "default")
+    return [(f"{scene} {short} {integrator}", scene,
+             list(base) + device + ["--integrator", integrator], env)
+            for scene in ("cornell-original", "bunny-in-box")
+            for integrator in ("wavefront", "megakernel")]
+
+
 def derived(results):
     """Wavefront / megakernel per scene and device, from the matrix rows."""
     ratios = {}

@@ -120,8 +120,8 @@ SWELL_INLINE node_float intersect_node_boxes(__global const BvhNode* node, const
   return tnear;
 }
 
-// Watertight test of one ray against the SWELL_BLOCK_SIZE triangles of a block. Returns a lane mask of hits
-// closer than tmax (and farther than 0), with their distances and barycentrics.
+// Watertight test of one ray against the SWELL_BLOCK_SIZE triangles of a block. Returns a lane mask
+// of hits closer than tmax (and farther than 0), with their distances and barycentrics.
 SWELL_INLINE block_int intersect_block(__global const TriangleBlock* block, const RaySetup* r,
                                        float tmax, block_float* t_out, block_float* b1_out,
                                        block_float* b2_out) {

@@ -18,10 +18,10 @@ __kernel void accumulate(ulong first_sample, uint count, uint num_pixels,
   for (uint i = j; i < count; i += num_pixels) {
     float4 l = radiance[i];
     // A NaN or infinite sample (or one that would overflow the sum) would poison the pixel for
-    // good: drop it, as a black sample, and count it.
+    // good: drop it, as a black sample, and count it. The sum is always finite, so testing the
+    // new sum catches a non-finite sample too.
     float4 next = sum + l;
-    if (isfinite(l.x) && isfinite(l.y) && isfinite(l.z) && isfinite(next.x) && isfinite(next.y) &&
-        isfinite(next.z)) {
+    if (all(isfinite(next.xyz))) {
       sum = next;
     } else {
       sum.w += l.w;

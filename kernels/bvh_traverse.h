@@ -18,37 +18,30 @@ typedef struct Hit {
   int prim;
 } Hit;
 
-// The node's SIMD types: one lane per child.
-#if SWELL_BVH_WIDTH == 8
-typedef float8 node_float;
-typedef int8 node_int;
-#define SWELL_NODE_LOAD(p) vload8(0, (p))
-#define SWELL_FOR_EACH_LANE(X) \
-  X(s0, 0) X(s1, 1) X(s2, 2) X(s3, 3) X(s4, 4) X(s5, 5) X(s6, 6) X(s7, 7)
-#elif SWELL_BVH_WIDTH == 4
-typedef float4 node_float;
-typedef int4 node_int;
-#define SWELL_NODE_LOAD(p) vload4(0, (p))
-#define SWELL_FOR_EACH_LANE(X) X(s0, 0) X(s1, 1) X(s2, 2) X(s3, 3)
-#else
+#if SWELL_BVH_WIDTH != 4 && SWELL_BVH_WIDTH != 8
 #error "SWELL_BVH_WIDTH must be 4 or 8"
 #endif
-
-// A triangle block's SIMD types: one lane per triangle.
-#if SWELL_BLOCK_SIZE == 8
-typedef float8 block_float;
-typedef int8 block_int;
-#define SWELL_BLOCK_LOAD(p) vload8(0, (p))
-#define SWELL_FOR_EACH_BLOCK_LANE(X) \
-  X(s0, 0) X(s1, 1) X(s2, 2) X(s3, 3) X(s4, 4) X(s5, 5) X(s6, 6) X(s7, 7)
-#elif SWELL_BLOCK_SIZE == 4
-typedef float4 block_float;
-typedef int4 block_int;
-#define SWELL_BLOCK_LOAD(p) vload4(0, (p))
-#define SWELL_FOR_EACH_BLOCK_LANE(X) X(s0, 0) X(s1, 1) X(s2, 2) X(s3, 3)
-#else
+#if SWELL_BLOCK_SIZE != 4 && SWELL_BLOCK_SIZE != 8
 #error "SWELL_BLOCK_SIZE must be 4 or 8"
 #endif
+#define SWELL_CAT_(a, b) a##b
+#define SWELL_CAT(a, b) SWELL_CAT_(a, b)
+// X(component, index) for each lane of a 4- or 8-wide vector.
+#define SWELL_LANES_4(X) X(s0, 0) X(s1, 1) X(s2, 2) X(s3, 3)
+#define SWELL_LANES_8(X) SWELL_LANES_4(X) X(s4, 4) X(s5, 5) X(s6, 6) X(s7, 7)
+
+// The node's SIMD types: one lane per child (float8 for SWELL_BVH_WIDTH 8, and so on).
+typedef SWELL_CAT(float, SWELL_BVH_WIDTH) node_float;
+typedef SWELL_CAT(int, SWELL_BVH_WIDTH) node_int;
+#define SWELL_NODE_LOAD(p) SWELL_CAT(vload, SWELL_BVH_WIDTH)(0, (p))
+#define SWELL_FOR_EACH_LANE(X) SWELL_CAT(SWELL_LANES_, SWELL_BVH_WIDTH)(X)
+
+// A triangle block's SIMD types: one lane per triangle.
+typedef SWELL_CAT(float, SWELL_BLOCK_SIZE) block_float;
+typedef SWELL_CAT(int, SWELL_BLOCK_SIZE) block_int;
+#define SWELL_BLOCK_LOAD(p) SWELL_CAT(vload, SWELL_BLOCK_SIZE)(0, (p))
+#define SWELL_BLOCK_STORE(v, p) SWELL_CAT(vstore, SWELL_BLOCK_SIZE)((v), 0, (p))
+#define SWELL_FOR_EACH_BLOCK_LANE(X) SWELL_CAT(SWELL_LANES_, SWELL_BLOCK_SIZE)(X)
 
 // Per-ray values computed once and reused at every node and triangle.
 typedef struct RaySetup {
@@ -156,8 +149,9 @@ SWELL_INLINE block_int intersect_block(__global const TriangleBlock* block, cons
   block_float sign = copysign((block_float)(1.0f), det);
   block_float ts = t_scaled * sign;
   block_int used = SWELL_BLOCK_LOAD(block->prim) >= 0;  // empty lanes of a partly filled block
-  block_int hit =
-      used & ~(any_negative & any_positive) & (det != 0.0f) & (ts > 0.0f) & (ts < tmax * fabs(det));
+  // det == 0 (a ray parallel to the triangle) fails the last test: tmax * |det| is 0, or NaN
+  // for an infinite tmax.
+  block_int hit = used & ~(any_negative & any_positive) & (ts > 0.0f) & (ts < tmax * fabs(det));
   if (any(hit)) {
     block_float inv_det = 1.0f / det;
     *t_out = t_scaled * inv_det;
@@ -188,13 +182,8 @@ SWELL_INLINE void intersect_leaf_closest(__global const TriangleBlock* blocks, i
     SWELL_FOR_EACH_BLOCK_LANE(SWELL_NEAREST_LANE)
 #undef SWELL_NEAREST_LANE
     float b1s[SWELL_BLOCK_SIZE], b2s[SWELL_BLOCK_SIZE];
-#if SWELL_BLOCK_SIZE == 8
-    vstore8(b1, 0, b1s);
-    vstore8(b2, 0, b2s);
-#else
-    vstore4(b1, 0, b1s);
-    vstore4(b2, 0, b2s);
-#endif
+    SWELL_BLOCK_STORE(b1, b1s);
+    SWELL_BLOCK_STORE(b2, b2s);
     hit->t = best;
     hit->b1 = b1s[lane];
     hit->b2 = b2s[lane];

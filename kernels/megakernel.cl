@@ -12,7 +12,7 @@ __kernel void megakernel(__constant const FrameConstants* fc, __global const Bvh
                          ulong first_sample, uint count, __global float4* radiance) {
   uint i = get_global_id(0);
   if (i >= count) return;
-  SceneView scene = {nodes, blocks, triangles, materials, emitters};
+  SceneView scene = {triangles, materials, emitters};
   ulong s = first_sample + i;
   ulong num_pixels = (ulong)fc->width * (ulong)fc->height;
   uint pixel = (uint)(s % num_pixels);

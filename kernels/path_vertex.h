@@ -25,8 +25,6 @@
 
 // The scene as the kernels see it.
 typedef struct SceneView {
-  __global const BvhNode* nodes;
-  __global const TriangleBlock* blocks;
   __global const ShadingTriangle* triangles;
   __global const Material* materials;
   __global const Emitter* emitters;

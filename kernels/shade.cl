@@ -29,8 +29,7 @@ inline void queue_append2(bool push_next, bool push_shadow, __global uint* next_
   *shadow_index = group_base[1] + local_shadow;
 }
 
-__kernel void shade(__constant const FrameConstants* fc, __global const BvhNode* nodes,
-                    __global const TriangleBlock* blocks, __global const ShadingTriangle* triangles,
+__kernel void shade(__constant const FrameConstants* fc, __global const ShadingTriangle* triangles,
                     __global const Material* materials, __global const Emitter* emitters,
                     int bounce, __global const uint* queue, uint count, __global const float4* hits,
                     __global float4* ray_origin, __global float4* ray_direction,
@@ -56,7 +55,7 @@ __kernel void shade(__constant const FrameConstants* fc, __global const BvhNode*
       // Escaped into the black world: only its ray is counted (as shade_vertex would).
       radiance[slot].w += 1.0f;
     } else {
-      SceneView scene = {nodes, blocks, triangles, materials, emitters};
+      SceneView scene = {triangles, materials, emitters};
       float4 tp = throughput[slot];
       float4 l = radiance[slot];
       PathState p;

@@ -14,7 +14,6 @@ Matrices:
 """
 import argparse
 import json
-import os
 import statistics
 import subprocess
 import sys
@@ -22,9 +21,10 @@ import tempfile
 import zipfile
 from pathlib import Path
 
+import bench_matrix  # next to this file, so on sys.path when run as a script
+
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared"
-CAMERA = ["--camera-pos", "0,1,3.9", "--look-at", "0,1,0", "--fov", "40"]
 BASE = ["--width", "512", "--height", "512", "--spp", "64", "--max-bounces", "8"]
 
 
@@ -65,12 +65,8 @@ def median_of(runs):
 
 
 def scene_args(name, tmp):
-    """Command-line arguments that render scene `name`; None when its files are absent."""
-    if name == "cornell-original":
-        obj = SHARED / "scenes/cornell-box/CornellBox-Original.obj"
-        return [str(obj), *CAMERA] if obj.exists() else None
-    if name == "cornell-mm":
-        return [str(ROOT / "scenes/cornell-box/cornell-box.json")]
+    """Command-line arguments that render scene `name` (scenes/bench/<name>.json, Sponza unzipped
+    into `tmp` first); None when its files are absent."""
     json_scene = ROOT / "scenes" / "bench" / f"{name}.json"
     if name == "sponza":
         archive = SHARED / "scenes/sponza-dabrovic-geometry-only/sponza.zip"
@@ -150,19 +146,19 @@ def main():
         base[base.index("--spp") + 1] = str(args.spp)
     if args.matrix == "quick":
         configs.append(("cornell-original", "cornell-original", base, None))
+    elif args.matrix == "targets":
+        configs = bench_matrix.target_configurations(args, base)
     else:
-        sys.path.insert(0, str(Path(__file__).resolve().parent))
-        import bench_matrix
-        if args.matrix == "targets":
-            configs = bench_matrix.target_configurations(args, base)
-        else:
-            configs = bench_matrix.configurations(args, base)
+        configs = bench_matrix.configurations(args, base)
 
     results = []
     with tempfile.TemporaryDirectory() as tmp:
         present = []
+        scene_cache = {}  # each scene prepared once (Sponza is unzipped), however many configs
         for label, scene, extra, env in configs:
-            sargs = scene_args(scene, tmp)
+            if scene not in scene_cache:
+                scene_cache[scene] = scene_args(scene, tmp)
+            sargs = scene_cache[scene]
             if sargs is None:
                 print(f"bench: skipping {label}: scene files are absent", file=sys.stderr)
                 continue
@@ -189,7 +185,6 @@ def main():
 
     report = {"matrix": args.matrix, "repeat": args.repeat, "results": results}
     if args.matrix != "quick":
-        import bench_matrix
         report["wavefront_over_megakernel"] = bench_matrix.derived(results)
     report["memory"] = memory_figures(args.binary)
     if not args.no_micro:
@@ -197,11 +192,11 @@ def main():
     (out_dir / "bench.json").write_text(json.dumps(report, indent=2))
     lines = ["| configuration | device | M paths/s | M rays/s | " +
              " | ".join(f"{k} M items/s (ms/launch, share)" for k in
-                        ["raygen", "intersect", "shade", "shadow", "accumulate", "megakernel"]) + " |",
+                        bench_matrix.KERNELS) + " |",
              "|---|---|---:|---:|" + "---:|" * 6]
     for r in results:
         cells = []
-        for k in ["raygen", "intersect", "shade", "shadow", "accumulate", "megakernel"]:
+        for k in bench_matrix.KERNELS:
             if k in r["kernels"]:
                 kk = r["kernels"][k]
                 cells.append(f"{kk['items_per_s'] / 1e6:.2f} ({kk['ms_per_launch']:.2f}, "
@@ -227,7 +222,6 @@ def main():
     (out_dir / "bench.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     if args.matrix == "standard":
-        import bench_matrix
         bench_matrix.plots(results, out_dir)
 
 

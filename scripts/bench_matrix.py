@@ -5,7 +5,6 @@ its `basic` device next to `pthread`; a GPU platform is listed as it is), with b
 then sweeps of the wavefront size (--paths) and the work-group size (--local-size) on the first
 CPU device.
 """
-import json
 import os
 import re
 import subprocess
@@ -35,6 +34,16 @@ def list_devices(binary):
     return devices
 
 
+def first_cpu(devices):
+    """PoCL's pthread device if present, else the first device; None when there are none."""
+    return next((d for d in devices if "pthread" in d[1]), devices[0] if devices else None)
+
+
+def short_name(device_name):
+    """'pthread-skylake-avx512-Intel(R) ...' -> 'pthread'."""
+    return device_name.split("-")[0] if "-" in device_name else device_name
+
+
 def configurations(args, base):
     env = device_env()
     devices = list_devices(args.binary)
@@ -43,16 +52,12 @@ def configurations(args, base):
         devices = [d for d in devices if any(w in d[1].lower() or w == str(d[0]) for w in wanted)]
     configs = []
     extra = list(base)
-    if getattr(args, "spp", None):
-        extra = [a for a in extra]
-        extra[extra.index("--spp") + 1] = str(args.spp)
     for scene in SCENES:
         for index, name in devices:
-            short = name.split("-")[0] if "-" in name else name
             for integrator in ("wavefront", "megakernel"):
-                configs.append((f"{scene} {short} {integrator}", scene,
+                configs.append((f"{scene} {short_name(name)} {integrator}", scene,
                                 extra + ["--device", str(index), "--integrator", integrator], env))
-    cpu = next((d for d in devices if "pthread" in d[1]), devices[0] if devices else None)
+    cpu = first_cpu(devices)
     if cpu:
         for paths in PATHS_SWEEP:
             configs.append((f"sweep-paths {paths}", "cornell-original",
@@ -70,9 +75,9 @@ def target_configurations(args, base):
     """The issue-5 targets: Cornell box and bunny in the box, both integrators, first CPU device."""
     env = device_env()
     devices = list_devices(args.binary)
-    cpu = next((d for d in devices if "pthread" in d[1]), devices[0] if devices else None)
+    cpu = first_cpu(devices)
     device = ["--device", str(cpu[0])] if cpu else []
-    short = cpu[1].split("-")[0] if cpu and "-" in cpu[1] else (cpu[1] if cpu else "default")
+    short = short_name(cpu[1]) if cpu else "default"
     return [(f"{scene} {short} {integrator}", scene,
              list(base) + device + ["--integrator", integrator], env)
             for scene in ("cornell-original", "bunny-in-box")

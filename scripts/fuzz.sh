@@ -10,7 +10,7 @@ export SWELL_BUILD_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/build-f
 export SWELL_BUILD_TYPE=RelWithDebInfo
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 swell_install_packages clang libclang-rt-dev
-CXX=clang++ swell_build -DCMAKE_CXX_COMPILER=clang++ -DSWELL_BUILD_FUZZERS=ON -DSWELL_BUILD_TESTS=OFF
+swell_build -DCMAKE_CXX_COMPILER=clang++ -DSWELL_BUILD_FUZZERS=ON -DSWELL_BUILD_TESTS=OFF
 
 fuzz() {
   local target="$1"

@@ -3,10 +3,8 @@
 # (build-sanitize/, made by ./scripts/test.sh --sanitize if missing). Leaks inside the OpenCL
 # driver are suppressed (scripts/lsan.supp); any leak in swell's own code fails the script.
 set -euo pipefail
-export SWELL_BUILD_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/build-sanitize"
-export SWELL_BUILD_TYPE=RelWithDebInfo
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
-swell_build -DSWELL_SANITIZE=ON
+swell_build_sanitize
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1"

@@ -46,4 +46,12 @@ swell_build() {
   cmake --build "$SWELL_BUILD_DIR" -j"$(nproc)"
 }
 
+# The AddressSanitizer + UndefinedBehaviorSanitizer build in build-sanitize/ (test.sh --sanitize,
+# leakcheck.sh); sets SWELL_BUILD_DIR to it.
+swell_build_sanitize() {
+  SWELL_BUILD_DIR="$SWELL_ROOT/build-sanitize"
+  SWELL_BUILD_TYPE=RelWithDebInfo
+  swell_build -DSWELL_SANITIZE=ON
+}
+
 swell_install_packages "${SWELL_PACKAGES[@]}"

@@ -4,16 +4,10 @@
 #   ./scripts/test.sh --sanitize   the same suite built with AddressSanitizer and
 #                                  UndefinedBehaviorSanitizer, in build-sanitize/
 set -euo pipefail
-sanitize=0
-if [ "${1:-}" = "--sanitize" ]; then
-  sanitize=1
-  shift
-  export SWELL_BUILD_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/build-sanitize"
-  export SWELL_BUILD_TYPE=RelWithDebInfo
-fi
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
-if [ "$sanitize" = 1 ]; then
-  swell_build -DSWELL_SANITIZE=ON
+if [ "${1:-}" = "--sanitize" ]; then
+  shift
+  swell_build_sanitize
   # Any report fails the test. Leaks are checked by scripts/leakcheck.sh with suppressions for
   # the OpenCL driver, whose caches live until exit.
   export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:halt_on_error=1"

@@ -11,22 +11,11 @@
 #include <regex>
 
 #include "image/image_io.h"
+#include "support/test_support.h"
 
 namespace {
 
-struct CommandResult {
-  int exit_code;
-  std::string output;
-};
-
-CommandResult run(const std::string& command) {
-  FILE* p = popen((command + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
-}
+using swell::test::CommandResult;
 
 const std::string kCorpus = std::string(SWELL_SOURCE_DIR) + "/tests/corpus/";
 const std::string kSwell = SWELL_BINARY;
@@ -40,8 +29,8 @@ std::string out_dir() {
 
 // A render that must fail: non-zero exit (not a crash) and every fragment in the message.
 void expect_failure(const std::string& args, const std::vector<std::string>& fragments) {
-  CommandResult r = run(kSwell + " render " + args + " --spp 1 --width 8 --height 8 -q -o " +
-                        out_dir() + "/x.exr");
+  CommandResult r = swell::test::run_command(
+      kSwell + " render " + args + " --spp 1 --width 8 --height 8 -q -o " + out_dir() + "/x.exr");
   EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.output;  // 1: a reported error, not a signal
   for (const std::string& f : fragments) {
     EXPECT_NE(r.output.find(f), std::string::npos) << args << ": no '" << f << "' in\n" << r.output;
@@ -51,8 +40,8 @@ void expect_failure(const std::string& args, const std::vector<std::string>& fra
 
 // A render that must succeed with a warning containing every fragment.
 CommandResult expect_warning(const std::string& args, const std::vector<std::string>& fragments) {
-  CommandResult r =
-      run(kSwell + " render " + args + " --spp 2 --width 8 --height 8 -o " + out_dir() + "/w.exr");
+  CommandResult r = swell::test::run_command(
+      kSwell + " render " + args + " --spp 2 --width 8 --height 8 -o " + out_dir() + "/w.exr");
   EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.output;
   EXPECT_NE(r.output.find("warning"), std::string::npos) << r.output;
   for (const std::string& f : fragments) {
@@ -156,8 +145,8 @@ TEST(BadInput, OptionsFailNamingTheOption) {
       {"--checkpoint-interval 0 --checkpoint /tmp/c.ck", "--checkpoint-interval"},
   };
   for (const auto& [args, fragment] : cases) {
-    CommandResult r =
-        run(kSwell + " render " + kScene + " " + args + " -q -o " + out_dir() + "/o.exr");
+    CommandResult r = swell::test::run_command(kSwell + " render " + kScene + " " + args +
+                                               " -q -o " + out_dir() + "/o.exr");
     EXPECT_NE(r.exit_code, 0) << args;
     EXPECT_NE(r.output.find(fragment), std::string::npos) << args << "\n" << r.output;
   }
@@ -174,7 +163,8 @@ TEST(BadInput, OutputsAreCheckedBeforeRendering) {
   };
   for (const auto& [args, fragment] : cases) {
     // 100000 spp would take minutes: failing fast proves the check comes first.
-    CommandResult r = run(kSwell + " render " + kScene + " --spp 100000 -q " + args);
+    CommandResult r =
+        swell::test::run_command(kSwell + " render " + kScene + " --spp 100000 -q " + args);
     EXPECT_EQ(r.exit_code, 1) << args;
     EXPECT_NE(r.output.find(fragment), std::string::npos) << args << "\n" << r.output;
   }
@@ -183,14 +173,15 @@ TEST(BadInput, OutputsAreCheckedBeforeRendering) {
     std::filesystem::create_directories(ro);
     std::filesystem::permissions(
         ro, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
-    CommandResult r = run(kSwell + " render " + kScene + " -q -o " + ro + "/x.png");
+    CommandResult r =
+        swell::test::run_command(kSwell + " render " + kScene + " -q -o " + ro + "/x.png");
     EXPECT_NE(r.output.find("not writable"), std::string::npos) << r.output;
   }
 }
 
 TEST(BadInput, DeviceMatchingNothingListsTheDevices) {
-  CommandResult r = run(kSwell + " render " + kScene + " --device quantum-computer -q -o " +
-                        out_dir() + "/d.exr");
+  CommandResult r = swell::test::run_command(
+      kSwell + " render " + kScene + " --device quantum-computer -q -o " + out_dir() + "/d.exr");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("--device quantum-computer: no OpenCL device matches"), std::string::npos)
       << r.output;
@@ -201,15 +192,16 @@ TEST(BadInput, DeviceMatchingNothingListsTheDevices) {
 TEST(BadInput, NoOpenClPlatformSaysHowToInstallPocl) {
   std::string empty = out_dir() + "/no-icd";
   std::filesystem::create_directories(empty);
-  CommandResult r = run("OCL_ICD_VENDORS=" + empty + " " + kSwell + " devices");
+  CommandResult r =
+      swell::test::run_command("OCL_ICD_VENDORS=" + empty + " " + kSwell + " devices");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("no OpenCL platform"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("pocl-opencl-icd"), std::string::npos) << r.output;
 }
 
 TEST(BadInput, KernelBuildFailurePrintsTheBuildLog) {
-  CommandResult r = run(kSwell + " render " + kScene + " --cl-options -Dfloat4=int -q -o " +
-                        out_dir() + "/k.exr");
+  CommandResult r = swell::test::run_command(
+      kSwell + " render " + kScene + " --cl-options -Dfloat4=int -q -o " + out_dir() + "/k.exr");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("building kernel program"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("build log"), std::string::npos) << r.output;
@@ -222,16 +214,18 @@ TEST(BadInput, KernelBuildFailurePrintsTheBuildLog) {
 
 TEST(BadInput, WavefrontTooLargeForTheDeviceIsMadeSmaller) {
   // 64 x 64 x 256 samples: a wavefront of 2^20 paths would be used in full.
-  CommandResult r = run(kSwell + " render " + kScene + " --spp 256 --width 64 --height 64 " +
-                        "--paths 1048576 --device-memory 64 -o " + out_dir() + "/m.exr");
+  CommandResult r =
+      swell::test::run_command(kSwell + " render " + kScene + " --spp 256 --width 64 --height 64 " +
+                               "--paths 1048576 --device-memory 64 -o " + out_dir() + "/m.exr");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("--paths 1048576 needs"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("paths in flight instead"), std::string::npos) << r.output;
 }
 
 TEST(BadInput, ImageTooLargeForTheDeviceFailsClearly) {
-  CommandResult r = run(kSwell + " render " + kScene + " --width 8192 --height 8192 " +
-                        "--device-memory 64 -q -o " + out_dir() + "/m.exr");
+  CommandResult r =
+      swell::test::run_command(kSwell + " render " + kScene + " --width 8192 --height 8192 " +
+                               "--device-memory 64 -q -o " + out_dir() + "/m.exr");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("8192x8192 image needs"), std::string::npos) << r.output;
 }

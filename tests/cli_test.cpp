@@ -8,22 +8,14 @@
 #include <nlohmann/json.hpp>
 
 #include "image/image_io.h"
+#include "support/test_support.h"
 
 namespace {
 
-struct CommandResult {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
+using swell::test::CommandResult;
 
 CommandResult swell(const std::string& args) {
-  std::string cmd = std::string(SWELL_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return swell::test::run_command(std::string(SWELL_BINARY) + " " + args);
 }
 
 std::filesystem::path temp_dir(const std::string& name) {

@@ -54,17 +54,15 @@ TEST(Devices, BasicAndPthreadRenderTheSameImage) {
   auto basic = test::device_named("basic");
   auto pthread = test::device_named("pthread");
   if (!basic || !pthread) GTEST_SKIP() << "needs PoCL's basic and pthread devices (POCL_DEVICES)";
-  Warnings w;
-  SceneFile f = read_scene_file(std::filesystem::path(SWELL_SOURCE_DIR) /
-                                "scenes/cornell-box/cornell-box.json");
-  Scene scene = load_scene(f, w);
+  test::ProjectScene cornell = test::cornell_box();
+  const Scene& scene = cornell.scene;
   RenderSettings s;
   s.width = s.height = 64;
   s.spp = 32;
-  RenderResult a = test::render(*pthread, scene, s, *f.camera);
-  RenderResult same_seed = test::render(*basic, scene, s, *f.camera);
+  RenderResult a = test::render(*pthread, scene, s, cornell.camera);
+  RenderResult same_seed = test::render(*basic, scene, s, cornell.camera);
   s.seed = 77;
-  RenderResult b = test::render(*basic, scene, s, *f.camera);
+  RenderResult b = test::render(*basic, scene, s, cornell.camera);
   test::NoiseAgreement n =
       test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
   EXPECT_LT(n.whole_image_z, 5.0);

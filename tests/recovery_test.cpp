@@ -16,17 +16,7 @@
 namespace swell {
 namespace {
 
-struct Cornell {
-  Scene scene;
-  Camera camera;
-  Cornell() {
-    Warnings w;
-    SceneFile f = read_scene_file(std::filesystem::path(SWELL_SOURCE_DIR) /
-                                  "scenes/cornell-box/cornell-box.json");
-    scene = load_scene(f, w);
-    camera = *f.camera;
-  }
-};
+using test::CommandResult;
 
 RenderSettings small() {
   RenderSettings s;
@@ -36,13 +26,8 @@ RenderSettings small() {
   return s;
 }
 
-bool same_film(const Film& a, const Film& b) {
-  return a.count == b.count &&
-         std::memcmp(a.sum.data(), b.sum.data(), a.sum.size() * sizeof(float)) == 0;
-}
-
 TEST(Resume, StoppedAndResumedRenderIsBitIdentical) {
-  Cornell c;
+  test::ProjectScene c = test::cornell_box();
   Bvh bvh = build_bvh(c.scene.triangles);
   Renderer renderer(test::default_device(), c.scene, bvh);
   RenderResult straight = renderer.render(small(), c.camera);
@@ -65,12 +50,12 @@ TEST(Resume, StoppedAndResumedRenderIsBitIdentical) {
   resume.resume_samples = done;
   RenderResult finished = renderer.render(more, c.camera, resume);
   EXPECT_TRUE(finished.complete);
-  EXPECT_TRUE(same_film(straight.film, finished.film));
+  EXPECT_TRUE(test::films_bit_identical(straight.film, finished.film));
   EXPECT_EQ(finished.stats.samples, 48u * 48u * 12u - done);
 }
 
 TEST(Resume, CheckpointsArrivePeriodicallyWithConsistentFilms) {
-  Cornell c;
+  test::ProjectScene c = test::cornell_box();
   RenderControl control;
   control.checkpoint_interval_s = 1e-9;  // after every batch
   int calls = 0;
@@ -88,7 +73,7 @@ TEST(CheckpointFile, RoundTripIsExactAndAtomic) {
   auto dir = std::filesystem::temp_directory_path() / "swell_ck_test";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  Cornell c;
+  test::ProjectScene c = test::cornell_box();
   Checkpoint ck;
   ck.identity = render_identity(small(), c.camera, c.scene);
   ck.film = Film(5, 3);
@@ -100,7 +85,7 @@ TEST(CheckpointFile, RoundTripIsExactAndAtomic) {
   Checkpoint back = read_checkpoint(dir / "a.ck");
   EXPECT_EQ(back.identity, ck.identity);
   EXPECT_EQ(back.samples_done, ck.samples_done);
-  EXPECT_TRUE(same_film(back.film, ck.film));
+  EXPECT_TRUE(test::films_bit_identical(back.film, ck.film));
   // Only the checkpoint remains: the temporary file was renamed over it.
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1);
 
@@ -152,20 +137,6 @@ TEST(NonFinite, InfiniteSamplesAreDroppedAndCounted) {
 
 // --- The command line: signals, time limit, checkpoint and resume. ---
 
-struct CommandResult {
-  int exit_code;
-  std::string output;
-};
-
-CommandResult shell(const std::string& command) {
-  FILE* p = popen(("(" + command + ") 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
 std::string tmp(const std::string& name) {
   auto d = std::filesystem::temp_directory_path() / "swell_recovery";
   std::filesystem::create_directories(d);
@@ -181,8 +152,9 @@ const std::string kRender = std::string(SWELL_BINARY) + " render " + SWELL_SOURC
 void interrupt_and_resume(const char* signal, int expected_exit, const char* word) {
   std::string ck = tmp(std::string("sig.ck") + signal), png = tmp("sig.png"), exr = tmp("sig.exr");
   std::filesystem::remove(ck);
-  CommandResult r = shell(kRender + "--spp 20000 -o " + png + " -o " + exr + " --checkpoint " + ck +
-                          " & pid=$!; sleep 2; kill -" + signal + " $pid; wait $pid");
+  CommandResult r =
+      test::run_command(kRender + "--spp 20000 -o " + png + " -o " + exr + " --checkpoint " + ck +
+                        " & pid=$!; sleep 2; kill -" + signal + " $pid; wait $pid");
   EXPECT_EQ(r.exit_code, expected_exit) << r.output;
   EXPECT_NE(r.output.find(word), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("samples per pixel"), std::string::npos) << r.output;
@@ -201,9 +173,9 @@ void interrupt_and_resume(const char* signal, int expected_exit, const char* wor
   const int spp = static_cast<int>(saved.samples_done / 1024) + 3;
   std::string a = tmp("resumed.exr"), b = tmp("straight.exr");
   CommandResult resumed =
-      shell(kRender + "--spp " + std::to_string(spp) + " --resume " + ck + " -o " + a);
+      test::run_command(kRender + "--spp " + std::to_string(spp) + " --resume " + ck + " -o " + a);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
-  CommandResult straight = shell(kRender + "--spp " + std::to_string(spp) + " -o " + b);
+  CommandResult straight = test::run_command(kRender + "--spp " + std::to_string(spp) + " -o " + b);
   ASSERT_EQ(straight.exit_code, 0) << straight.output;
   EXPECT_EQ(read_image(a).pixels, read_image(b).pixels);
 }
@@ -220,7 +192,7 @@ TEST(TimeLimit, StopsCleanlyWithOutputsWritten) {
   std::string exr = tmp("limit.exr");
   std::filesystem::remove(exr);
   auto start = std::chrono::steady_clock::now();
-  CommandResult r = shell(kRender + "--spp 1000000 --time-limit 1 -o " + exr);
+  CommandResult r = test::run_command(kRender + "--spp 1000000 --time-limit 1 -o " + exr);
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("stopped at the time limit"), std::string::npos) << r.output;

@@ -128,17 +128,9 @@ TEST(FurnaceBoxNee, ImageMeanWithinOnePercent) {
 // Determinism and agreement between settings, on the project's Cornell box.
 
 struct CornellRender {
-  Scene scene;
-  Camera camera;
-  CornellRender() {
-    Warnings w;
-    SceneFile f = read_scene_file(std::filesystem::path(SWELL_SOURCE_DIR) /
-                                  "scenes/cornell-box/cornell-box.json");
-    scene = load_scene(f, w);
-    camera = *f.camera;
-  }
+  test::ProjectScene cornell = test::cornell_box();
   RenderResult render(RenderSettings s) const {
-    return test::render(test::default_device(), scene, s, camera);
+    return test::render(test::default_device(), cornell.scene, s, cornell.camera);
   }
 };
 
@@ -150,17 +142,11 @@ RenderSettings small_settings() {
   return s;
 }
 
-bool bit_identical(const Film& a, const Film& b) {
-  return a.sum.size() == b.sum.size() &&
-         std::memcmp(a.sum.data(), b.sum.data(), a.sum.size() * sizeof(float)) == 0 &&
-         a.count == b.count;
-}
-
 TEST(Determinism, SameSeedIsBitIdentical) {
   CornellRender cornell;
   RenderResult a = cornell.render(small_settings());
   RenderResult b = cornell.render(small_settings());
-  EXPECT_TRUE(bit_identical(a.film, b.film));
+  EXPECT_TRUE(test::films_bit_identical(a.film, b.film));
   EXPECT_EQ(a.film.total_samples(), 64u * 64u * 32u);
 }
 
@@ -170,7 +156,7 @@ TEST(Determinism, SeedChangesTheNoiseNotTheImage) {
   RenderResult a = cornell.render(s);
   s.seed = 12345;
   RenderResult b = cornell.render(s);
-  EXPECT_FALSE(bit_identical(a.film, b.film));
+  EXPECT_FALSE(test::films_bit_identical(a.film, b.film));
   test::NoiseAgreement n =
       test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
   EXPECT_LT(n.whole_image_z, kNoiseZ);
@@ -188,7 +174,7 @@ TEST(Determinism, WavefrontSizeDoesNotChangeTheImage) {
   for (size_t paths : {size_t{777}, size_t{4096}, size_t{1} << 20}) {
     s.paths = paths;
     RenderResult b = cornell.render(s);
-    EXPECT_TRUE(bit_identical(a.film, b.film)) << "--paths " << paths;
+    EXPECT_TRUE(test::films_bit_identical(a.film, b.film)) << "--paths " << paths;
     test::NoiseAgreement n =
         test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
     EXPECT_LT(n.worst_block_z, kNoiseZ);
@@ -215,7 +201,7 @@ TEST(Integrators, MegakernelMatchesWavefront) {
   RenderResult a = cornell.render(s);
   s.integrator = Integrator::megakernel;
   RenderResult same = cornell.render(s);
-  EXPECT_TRUE(bit_identical(a.film, same.film));
+  EXPECT_TRUE(test::films_bit_identical(a.film, same.film));
   EXPECT_EQ(same.stats.total_rays, a.stats.total_rays);
   s.seed = 99;
   RenderResult b = cornell.render(s);

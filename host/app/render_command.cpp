@@ -94,15 +94,6 @@ int run_render(const RenderOptions& options) {
     }
     check_output_path(snapshot_path(spp));
   }
-  if (!options.stats_json.empty()) {
-    std::filesystem::path p(options.stats_json);
-    std::filesystem::path folder = p.parent_path().empty() ? "." : p.parent_path();
-    if (!std::filesystem::is_directory(folder) || ::access(folder.c_str(), W_OK) != 0) {
-      throw Error("--stats-json " + options.stats_json + ": folder '" + folder.string() +
-                  "' does not exist or is not writable");
-    }
-  }
-
   auto check_folder = [](const std::string& option, const std::string& file) {
     std::filesystem::path p(file);
     std::filesystem::path folder = p.parent_path().empty() ? "." : p.parent_path();
@@ -111,6 +102,7 @@ int run_render(const RenderOptions& options) {
                   "' does not exist or is not writable");
     }
   };
+  if (!options.stats_json.empty()) check_folder("--stats-json", options.stats_json);
   if (!options.checkpoint.empty()) check_folder("--checkpoint", options.checkpoint);
   if (options.checkpoint_interval_s <= 0.0) {
     throw Error("--checkpoint-interval " + std::to_string(options.checkpoint_interval_s) +
@@ -140,7 +132,9 @@ int run_render(const RenderOptions& options) {
         "--camera-pos/--look-at/--up: the view direction must be non-zero and not parallel to up");
   }
 
-  const nlohmann::json identity = render_identity(settings, camera, scene);
+  // What a checkpoint is keyed by; hashing the scene is only worth it when one is read or written.
+  nlohmann::json identity;
+  if (resume || !options.checkpoint.empty()) identity = render_identity(settings, camera, scene);
   const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
   if (resume) {
     check_resumable(*resume, identity, options.resume);
@@ -179,7 +173,7 @@ int run_render(const RenderOptions& options) {
     control.resume_samples = resume->samples_done;
   }
   auto save_checkpoint = [&](const Film& film, uint64_t done) {
-    write_checkpoint(options.checkpoint, Checkpoint{identity, done, film});
+    write_checkpoint(options.checkpoint, identity, done, film);
   };
   if (!options.checkpoint.empty()) {
     control.checkpoint_interval_s = options.checkpoint_interval_s;

@@ -45,14 +45,13 @@ struct Box {
 struct PrimRef {
   Box box;
   uint32_t index;
-  float centroid(int axis) const { return 0.5f * (box.lo[axis] + box.hi[axis]); }
 };
 
 struct BinaryNode {
   Box box;
   int left = -1;  // leaf when < 0
   int right = -1;
-  uint32_t first = 0;  // leaf: range of `order`
+  uint32_t first = 0;  // leaf: range of `prims()`
   uint32_t count = 0;
 };
 
@@ -65,7 +64,6 @@ class BinaryBuilder {
   BinaryBuilder(const std::vector<Triangle>& triangles, const BvhBuildOptions& options)
       : options_(options),
         refs_(triangles.size()),
-        order_(triangles.size()),
         nodes_(std::max<size_t>(1, 2 * triangles.size())) {
     for (size_t i = 0; i < triangles.size(); ++i) {
       Box b;
@@ -79,12 +77,12 @@ class BinaryBuilder {
   int build() {
     int root = allocate();
     build_node(root, 0, static_cast<uint32_t>(refs_.size()), 0);
-    for (size_t i = 0; i < refs_.size(); ++i) order_[i] = refs_[i].index;
     return root;
   }
 
   const std::vector<BinaryNode>& nodes() const { return nodes_; }
-  const std::vector<uint32_t>& order() const { return order_; }
+  // The primitives in leaf order: a leaf's range [first, first + count) indexes this.
+  const std::vector<PrimRef>& prims() const { return refs_; }
 
  private:
   int allocate() { return static_cast<int>(next_node_.fetch_add(1)); }
@@ -99,9 +97,10 @@ class BinaryBuilder {
   uint32_t median_split(uint32_t first, uint32_t count, const Box& centroid_box) {
     int axis = widest_axis(centroid_box);
     uint32_t mid = first + count / 2;
-    std::nth_element(
-        refs_.begin() + first, refs_.begin() + mid, refs_.begin() + first + count,
-        [&](const PrimRef& a, const PrimRef& b) { return a.centroid(axis) < b.centroid(axis); });
+    std::nth_element(refs_.begin() + first, refs_.begin() + mid, refs_.begin() + first + count,
+                     [&](const PrimRef& a, const PrimRef& b) {
+                       return a.box.centroid()[axis] < b.box.centroid()[axis];
+                     });
     return mid;
   }
 
@@ -227,7 +226,6 @@ class BinaryBuilder {
 
   const BvhBuildOptions& options_;
   std::vector<PrimRef> refs_;
-  std::vector<uint32_t> order_;  // refs_[i].index once built
   std::vector<BinaryNode> nodes_;
   std::atomic<uint32_t> next_node_{0};
 };
@@ -235,9 +233,9 @@ class BinaryBuilder {
 // Turns the binary tree into the wide, flat device layout.
 class WideFlattener {
  public:
-  WideFlattener(const std::vector<BinaryNode>& nodes, const std::vector<uint32_t>& order,
+  WideFlattener(const std::vector<BinaryNode>& nodes, const std::vector<PrimRef>& prims,
                 const std::vector<Triangle>& triangles, Bvh& out)
-      : binary_(nodes), order_(order), triangles_(triangles), out_(out) {}
+      : binary_(nodes), prims_(prims), triangles_(triangles), out_(out) {}
 
   void flatten(int root) {
     root_area_ = binary_[root].box.area();
@@ -326,7 +324,7 @@ class WideFlattener {
       for (int lane = 0; lane < SWELL_BLOCK_SIZE; ++lane) {
         uint32_t k = static_cast<uint32_t>(b * SWELL_BLOCK_SIZE + lane);
         if (k < leaf.count) {
-          uint32_t prim = order_[leaf.first + k];
+          uint32_t prim = prims_[leaf.first + k].index;
           const Triangle& t = triangles_[prim];
           for (int v = 0; v < 3; ++v) {
             block.v[v][0][lane] = t.v[v].x;
@@ -349,7 +347,7 @@ class WideFlattener {
 
  private:
   const std::vector<BinaryNode>& binary_;
-  const std::vector<uint32_t>& order_;
+  const std::vector<PrimRef>& prims_;
   const std::vector<Triangle>& triangles_;
   Bvh& out_;
   float root_area_ = 0.0f;
@@ -373,7 +371,7 @@ Bvh build_bvh(const std::vector<Triangle>& triangles, const BvhBuildOptions& opt
     BinaryBuilder builder(triangles, opts);
     int root = builder.build();
     Bvh bvh;
-    WideFlattener flattener(builder.nodes(), builder.order(), triangles, bvh);
+    WideFlattener flattener(builder.nodes(), builder.prims(), triangles, bvh);
     flattener.flatten(root);
     const int max_depth = std::min(opts.max_depth, SWELL_MAX_TREE_DEPTH);
     if (flattener.max_depth() > max_depth && attempt < 2) {

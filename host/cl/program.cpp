@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/hash.h"
 #include "kernels/shared/device_types.h"
 
 namespace swell {
@@ -23,21 +24,16 @@ std::string default_build_options() {
 
 namespace {
 
-// FNV-1a, 64-bit, of everything the compiled binary depends on.
+// FNV-1a of everything the compiled binary depends on, each part followed by a 0xff separator.
 std::string cache_key(const std::string& source, const std::string& options, const DeviceInfo& d) {
-  uint64_t h = 14695981039346656037ull;
+  uint64_t h = kFnv1aOffset;
+  const unsigned char separator = 0xff;
   for (const std::string* part :
        {&source, &options, &d.name, &d.driver_version, &d.platform_name, &d.opencl_c_version}) {
-    for (unsigned char c : *part) {
-      h ^= c;
-      h *= 1099511628211ull;
-    }
-    h ^= 0xff;  // separator
-    h *= 1099511628211ull;
+    h = fnv1a(part->data(), part->size(), h);
+    h = fnv1a(&separator, 1, h);
   }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return hex64(h);
 }
 
 // $SWELL_CACHE_DIR, else $XDG_CACHE_HOME/swell, else ~/.cache/swell; empty when caching is off

@@ -5,24 +5,15 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "core/hash.h"
 
 namespace swell {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'W', 'E', 'L', 'L', 'C', 'K', '1'};
 
-// FNV-1a, 64-bit (Fowler, Noll, Vo): identifies the scene's triangles and materials.
-uint64_t fnv1a(const void* data, size_t n, uint64_t h = 14695981039346656037ull) {
-  const unsigned char* p = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 std::string scene_hash(const Scene& scene) {
-  uint64_t h = fnv1a(nullptr, 0);
+  uint64_t h = kFnv1aOffset;
   for (const Triangle& t : scene.triangles) {
     h = fnv1a(&t.v, sizeof t.v, h);
     h = fnv1a(&t.material, sizeof t.material, h);
@@ -31,9 +22,7 @@ std::string scene_hash(const Scene& scene) {
     h = fnv1a(&m.albedo, sizeof m.albedo, h);
     h = fnv1a(&m.emission, sizeof m.emission, h);
   }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return hex64(h);
 }
 
 std::vector<float> to_vector(const glm::vec3& v) {
@@ -62,10 +51,15 @@ nlohmann::json render_identity(const RenderSettings& s, const Camera& c, const S
 }
 
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& ck) {
-  nlohmann::json header = {{"identity", ck.identity},
-                           {"samples_done", ck.samples_done},
-                           {"width", ck.film.width},
-                           {"height", ck.film.height}};
+  write_checkpoint(path, ck.identity, ck.samples_done, ck.film);
+}
+
+void write_checkpoint(const std::filesystem::path& path, const nlohmann::json& identity,
+                      uint64_t samples_done, const Film& film) {
+  nlohmann::json header = {{"identity", identity},
+                           {"samples_done", samples_done},
+                           {"width", film.width},
+                           {"height", film.height}};
   std::string text = header.dump();
   std::filesystem::path tmp = path;
   tmp += ".tmp-" + std::to_string(::getpid());
@@ -78,10 +72,10 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& ck) {
     out.write(kMagic, sizeof kMagic);
     out.write(reinterpret_cast<const char*>(&n), sizeof n);
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.write(reinterpret_cast<const char*>(ck.film.sum.data()),
-              static_cast<std::streamsize>(ck.film.sum.size() * sizeof(float)));
-    out.write(reinterpret_cast<const char*>(ck.film.count.data()),
-              static_cast<std::streamsize>(ck.film.count.size() * sizeof(uint32_t)));
+    out.write(reinterpret_cast<const char*>(film.sum.data()),
+              static_cast<std::streamsize>(film.sum.size() * sizeof(float)));
+    out.write(reinterpret_cast<const char*>(film.count.data()),
+              static_cast<std::streamsize>(film.count.size() * sizeof(uint32_t)));
     out.flush();
     if (!out) throw Error(path.string() + ": writing the checkpoint failed (disk full?)");
   }

@@ -30,6 +30,9 @@ nlohmann::json render_identity(const RenderSettings& settings, const Camera& cam
 // Writes to a temporary file next to `path`, then renames it over `path`, so a crash while
 // writing never leaves a half-written checkpoint. Throws swell::Error naming the path.
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
+// The same from the parts, without copying the film into a Checkpoint.
+void write_checkpoint(const std::filesystem::path& path, const nlohmann::json& identity,
+                      uint64_t samples_done, const Film& film);
 
 // Throws swell::Error naming the file when it is missing, truncated or not a checkpoint.
 Checkpoint read_checkpoint(const std::filesystem::path& path);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "cl/program.h"
 #include "core/error.h"
@@ -83,13 +84,16 @@ bool is_allocation_error(cl_int code) {
          code == CL_OUT_OF_HOST_MEMORY || code == CL_INVALID_BUFFER_SIZE;
 }
 
-// The wavefront's path state, structure of arrays (see bytes_per_path_slot).
+// The path state, structure of arrays: one slot per path in flight. Megakernel paths keep only
+// their radiance; wavefront paths also keep their ray, hit, throughput, random-number key, a place
+// in the two path queues and in the shadow queue, and a pending shadow ray.
 struct PathBuffers {
   cl::Buffer radiance, ray_origin, ray_direction, hits, throughput, path_key, queues[2],
       shadow_queue, shadow_origin, shadow_direction, shadow_contribution, queue_counts;
-  PathBuffers() = default;
-  PathBuffers(const cl::Context& context, const cl::CommandQueue& queue, size_t paths,
-              bool wavefront, int max_iterations) {
+
+  // Each per-slot buffer with the bytes it holds per slot: the one list both the allocation and
+  // the memory budget read.
+  std::vector<std::pair<cl::Buffer*, size_t>> per_slot(bool wavefront) {
     const size_t f4 = 4 * sizeof(cl_float), u = sizeof(cl_uint);
     std::vector<std::pair<cl::Buffer*, size_t>> all = {{&radiance, f4}};
     if (wavefront) {
@@ -104,10 +108,18 @@ struct PathBuffers {
                              {&shadow_origin, f4},
                              {&shadow_direction, f4},
                              {&shadow_contribution, f4}});
-      // Per bounce: [next queue size, shadow queue size].
-      queue_counts = cl::Buffer(context, CL_MEM_READ_WRITE, 2 * max_iterations * u);
     }
-    for (auto& [buffer, element] : all) {
+    return all;
+  }
+
+  PathBuffers() = default;
+  PathBuffers(const cl::Context& context, const cl::CommandQueue& queue, size_t paths,
+              bool wavefront, int max_iterations) {
+    if (wavefront) {
+      // Per bounce: [next queue size, shadow queue size].
+      queue_counts = cl::Buffer(context, CL_MEM_READ_WRITE, 2 * max_iterations * sizeof(cl_uint));
+    }
+    for (auto& [buffer, element] : per_slot(wavefront)) {
       *buffer = cl::Buffer(context, CL_MEM_READ_WRITE, paths * element);
       // Touch it, so a device that allocates lazily fails here rather than mid-render.
       queue.enqueueFillBuffer(*buffer, cl_uint(0), 0, paths * element);
@@ -115,6 +127,14 @@ struct PathBuffers {
     queue.finish();
   }
 };
+
+size_t bytes_per_path_slot(Integrator integrator) {
+  size_t bytes = 0;
+  for (const auto& field : PathBuffers().per_slot(integrator == Integrator::wavefront)) {
+    bytes += field.second;
+  }
+  return bytes;
+}
 
 }  // namespace
 
@@ -145,14 +165,6 @@ FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camer
   fc.two_sided_lights = s.two_sided_lights ? 1 : 0;
   fc.seed = s.seed;
   return fc;
-}
-
-size_t bytes_per_path_slot(Integrator integrator) {
-  const size_t f4 = 4 * sizeof(cl_float), u = sizeof(cl_uint);
-  // Wavefront: ray origin and direction, hit, throughput, radiance, shadow origin, direction and
-  // contribution (float4 each); path key, two path queues and the shadow queue (uint each).
-  // Megakernel: the radiance of each path only.
-  return integrator == Integrator::wavefront ? 8 * f4 + 4 * u : f4;
 }
 
 struct Renderer::Impl {
@@ -206,12 +218,13 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   const bool wavefront = settings.integrator == Integrator::wavefront;
   RenderResult result;
   size_t paths = static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples));
+  const size_t f4 = 4 * sizeof(cl_float);
+  const size_t bytes_per_path = bytes_per_path_slot(settings.integrator);
+  const uint64_t film_bytes = num_pixels * (f4 + sizeof(cl_uint));  // sums and sample counts
   {
     // Fit the wavefront into the device memory budget and the largest single allocation.
-    const size_t f4 = 4 * sizeof(cl_float);
     uint64_t budget = control.device_memory_limit > 0 ? control.device_memory_limit
                                                       : device_.info.global_memory / 10 * 9;
-    uint64_t film_bytes = num_pixels * (f4 + sizeof(cl_uint));
     uint64_t fixed = impl_->scene.bytes + film_bytes;
     if (fixed >= budget || num_pixels * f4 > device_.info.max_allocation) {
       throw Error("a " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
@@ -219,15 +232,14 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
                   "for the film and the scene, more than the " + std::to_string(budget >> 20) +
                   " MiB allowed on '" + device_.info.name + "'; render a smaller image");
     }
-    uint64_t per_path = bytes_per_path_slot(settings.integrator);
     uint64_t fit =
-        std::min<uint64_t>((budget - fixed) / per_path, device_.info.max_allocation / f4);
+        std::min<uint64_t>((budget - fixed) / bytes_per_path, device_.info.max_allocation / f4);
     if (paths > fit) {
       size_t smaller = 1;
       while (smaller * 2 <= fit) smaller *= 2;
       result.warnings.push_back(
           "--paths " + std::to_string(paths) + " needs " +
-          std::to_string((paths * per_path) >> 20) + " MiB of device memory, more than the " +
+          std::to_string((paths * bytes_per_path) >> 20) + " MiB of device memory, more than the " +
           std::to_string((budget - fixed) >> 20) + " MiB left on '" + device_.info.name +
           "'; using " + std::to_string(smaller) + " paths in flight instead");
       paths = smaller;
@@ -267,7 +279,6 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
 
   // Path state, structure of arrays: one slot per path in flight. If the device refuses the
   // allocation, halve the wavefront and try again.
-  const size_t f4 = 4 * sizeof(cl_float);
   const int max_iterations = settings.max_bounces + 2;  // bounce ray of the last vertex included
   PathBuffers pb;
   for (;;) {
@@ -277,9 +288,9 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
     } catch (const cl::Error& e) {
       if (!is_allocation_error(e.err()) || paths <= 1024) {
         throw Error("device '" + device_.info.name + "' could not allocate " +
-                    std::to_string((paths * bytes_per_path_slot(settings.integrator)) >> 20) +
-                    " MiB for " + std::to_string(paths) + " paths in flight (" +
-                    cl_error_name(e.err()) + "); try a smaller --paths or image");
+                    std::to_string((paths * bytes_per_path) >> 20) + " MiB for " +
+                    std::to_string(paths) + " paths in flight (" + cl_error_name(e.err()) +
+                    "); try a smaller --paths or image");
       }
       result.warnings.push_back("device '" + device_.info.name + "' refused " +
                                 std::to_string(paths) + " paths in flight (" +
@@ -295,7 +306,6 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
              &shadow_origin = pb.shadow_origin, &shadow_direction = pb.shadow_direction,
              &shadow_contribution = pb.shadow_contribution, &queue_counts = pb.queue_counts;
   cl::Buffer* queues = pb.queues;
-  const size_t bytes_per_path = bytes_per_path_slot(settings.integrator);
   cl::Buffer film_sum(context, CL_MEM_READ_WRITE, num_pixels * f4);
   cl::Buffer film_count(context, CL_MEM_READ_WRITE, num_pixels * sizeof(cl_uint));
   cl::Buffer counters(context, CL_MEM_READ_WRITE, SWELL_NUM_COUNTERS * sizeof(cl_uint));
@@ -314,7 +324,7 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
     done = control.resume_samples;
   }
   stats.bytes_per_path = bytes_per_path;
-  stats.device_bytes = k.scene.bytes + paths * bytes_per_path + num_pixels * (f4 + sizeof(cl_uint));
+  stats.device_bytes = k.scene.bytes + paths * bytes_per_path + film_bytes;
 
   // Arguments that stay the same for the whole render.
   const DeviceScene& sc = k.scene;
@@ -334,22 +344,20 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
     k.intersect.setArg(6, hits);
 
     k.shade.setArg(0, constants);
-    k.shade.setArg(1, sc.nodes);
-    k.shade.setArg(2, sc.blocks);
-    k.shade.setArg(3, sc.triangles);
-    k.shade.setArg(4, sc.materials);
-    k.shade.setArg(5, sc.emitters);
-    k.shade.setArg(9, hits);
-    k.shade.setArg(10, ray_origin);
-    k.shade.setArg(11, ray_direction);
-    k.shade.setArg(12, throughput);
-    k.shade.setArg(13, radiance);
-    k.shade.setArg(14, path_key);
-    k.shade.setArg(16, queue_counts);
-    k.shade.setArg(17, shadow_queue);
-    k.shade.setArg(18, shadow_origin);
-    k.shade.setArg(19, shadow_direction);
-    k.shade.setArg(20, shadow_contribution);
+    k.shade.setArg(1, sc.triangles);
+    k.shade.setArg(2, sc.materials);
+    k.shade.setArg(3, sc.emitters);
+    k.shade.setArg(7, hits);
+    k.shade.setArg(8, ray_origin);
+    k.shade.setArg(9, ray_direction);
+    k.shade.setArg(10, throughput);
+    k.shade.setArg(11, radiance);
+    k.shade.setArg(12, path_key);
+    k.shade.setArg(14, queue_counts);
+    k.shade.setArg(15, shadow_queue);
+    k.shade.setArg(16, shadow_origin);
+    k.shade.setArg(17, shadow_direction);
+    k.shade.setArg(18, shadow_contribution);
 
     k.shadow.setArg(0, sc.nodes);
     k.shadow.setArg(1, sc.blocks);
@@ -397,11 +405,11 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
         k.intersect.setArg(2, queues[current]);
         k.intersect.setArg(3, count);
         run(k.intersect, kIntersect, count);
-        k.shade.setArg(6, static_cast<cl_int>(bounce));
-        k.shade.setArg(7, queues[current]);
-        k.shade.setArg(8, count);
-        k.shade.setArg(15, queues[1 - current]);
-        k.shade.setArg(21, static_cast<cl_int>(2 * bounce));
+        k.shade.setArg(4, static_cast<cl_int>(bounce));
+        k.shade.setArg(5, queues[current]);
+        k.shade.setArg(6, count);
+        k.shade.setArg(13, queues[1 - current]);
+        k.shade.setArg(19, static_cast<cl_int>(2 * bounce));
         run(k.shade, kShade, count);
         // The queue sizes decide the next launches: the one synchronisation per bounce.
         queue.enqueueReadBuffer(queue_counts, CL_TRUE, 2 * bounce * sizeof(cl_uint),
@@ -430,12 +438,17 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   enqueue_batch(0, 0);
   stats.setup_s = setup_s_ + seconds_since(setup_start);
 
-  auto read_film = [&](Film& film) {
-    queue.enqueueReadBuffer(film_sum, CL_TRUE, 0, num_pixels * f4, film.sum.data());
-    queue.enqueueReadBuffer(film_count, CL_TRUE, 0, num_pixels * sizeof(cl_uint),
-                            film.count.data());
-  };
+  // Reads the device film into result.film, unless it already holds the film after `done`
+  // samples (a batch can end at a snapshot, a checkpoint and the end of the render at once).
   result.film = Film(settings.width, settings.height);
+  uint64_t film_read_at = std::numeric_limits<uint64_t>::max();
+  auto read_film = [&] {
+    if (film_read_at == done) return;
+    queue.enqueueReadBuffer(film_sum, CL_TRUE, 0, num_pixels * f4, result.film.sum.data());
+    queue.enqueueReadBuffer(film_count, CL_TRUE, 0, num_pixels * sizeof(cl_uint),
+                            result.film.count.data());
+    film_read_at = done;
+  };
 
   auto start = Clock::now();
   const uint64_t first_sample = done;
@@ -458,14 +471,14 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
     if (next_snapshot < control.snapshot_at.size() && done == control.snapshot_at[next_snapshot]) {
       ++next_snapshot;
       if (control.on_snapshot) {
-        read_film(result.film);
+        read_film();
         control.on_snapshot(result.film, done, elapsed);
       }
     }
     if (control.on_progress) control.on_progress(done, total_samples, elapsed);
     if (control.checkpoint_interval_s > 0.0 && control.on_checkpoint && done < total_samples &&
         elapsed - last_checkpoint >= control.checkpoint_interval_s) {
-      read_film(result.film);
+      read_film();
       control.on_checkpoint(result.film, done);
       last_checkpoint = elapsed;
     }
@@ -475,7 +488,7 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
     }
   }
 
-  read_film(result.film);
+  read_film();
   std::vector<cl_uint> counter_values(SWELL_NUM_COUNTERS);
   queue.enqueueReadBuffer(counters, CL_TRUE, 0, SWELL_NUM_COUNTERS * sizeof(cl_uint),
                           counter_values.data());

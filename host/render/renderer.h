@@ -53,9 +53,6 @@ struct RenderResult {
   std::vector<std::string> warnings;  // e.g. a wavefront made smaller to fit the device
 };
 
-// Device memory of one path slot of the wavefront (or of the megakernel), in bytes.
-size_t bytes_per_path_slot(Integrator integrator);
-
 class Renderer {
  public:
   // Builds the OpenCL program for the device (with extra build options appended) and uploads the

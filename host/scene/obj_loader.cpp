@@ -112,8 +112,7 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
     std::set<std::string> seen;
     for (std::string line; std::getline(lines, line);) {
       line = trim(line);
-      // The missing library was reported above, with its folder.
-      if (line.empty() || line.find("Material file") != std::string::npos) continue;
+      if (line.empty()) continue;
       if (seen.insert(line).second) warnings.add(name + ": " + line);
     }
   }

@@ -37,7 +37,6 @@ std::vector<std::string_view> tokens(std::string_view line) {
 bool parse_float(std::string_view token, float& out) {
   std::string s(token);
   char* end = nullptr;
-  errno = 0;
   out = std::strtof(s.c_str(), &end);
   return end == s.c_str() + s.size() && !s.empty();
 }

@@ -26,7 +26,6 @@ ChiSquareResult chi_square_test(const std::vector<double>& observed,
       }
       continue;
     }
-    if (expected[i] < min_expected) ++r.pooled_bins;
     pool_obs += observed[i];
     pool_exp += expected[i];
     if (pool_exp < min_expected) continue;

@@ -9,7 +9,6 @@ struct ChiSquareResult {
   double statistic = 0.0;
   int degrees_of_freedom = 0;
   double p_value = 1.0;  // P(chi2 >= statistic) if the samples follow the expected distribution
-  int pooled_bins = 0;   // bins merged because their expected count was small
 };
 
 // Bins whose expected count is below `min_expected` are pooled (smallest first) until the pool

@@ -1,10 +1,15 @@
 #include "support/test_support.h"
 
+#include <sys/wait.h>
 #include <algorithm>
+
 #include <array>
+#include <cstdio>
+#include <cstring>
 
 #include "core/error.h"
 #include "scene/obj_loader.h"
+#include "scene/scene_file.h"
 
 namespace swell {
 const std::map<std::string_view, std::string_view>& embedded_test_kernel_files();
@@ -121,6 +126,29 @@ glm::vec3 random_direction(std::mt19937& rng) {
     float l2 = glm::dot(v, v);
     if (l2 > 1e-4f && l2 <= 1.0f) return v / std::sqrt(l2);
   }
+}
+
+ProjectScene cornell_box() {
+  Warnings w;
+  SceneFile f = read_scene_file(std::filesystem::path(SWELL_SOURCE_DIR) /
+                                "scenes/cornell-box/cornell-box.json");
+  return ProjectScene{load_scene(f, w), *f.camera};
+}
+
+bool films_bit_identical(const Film& a, const Film& b) {
+  return a.sum.size() == b.sum.size() &&
+         std::memcmp(a.sum.data(), b.sum.data(), a.sum.size() * sizeof(float)) == 0 &&
+         a.count == b.count;
+}
+
+CommandResult run_command(const std::string& command) {
+  FILE* p = popen(("(" + command + ") 2>&1").c_str(), "r");
+  if (!p) return {-1, "popen failed: " + command};
+  std::string out;
+  std::array<char, 4096> buf;
+  while (size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+  int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
 }
 
 }  // namespace swell::test

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <memory>
 #include <random>
+#include <string>
 
 #include "bvh/bvh_builder.h"
 #include "cl/device.h"
@@ -40,6 +41,24 @@ SourceFiles kernel_and_probe_files();
 
 // Loads an OBJ from ../shared/scenes.
 Scene load_shared_obj(const std::string& relative, const glm::mat4& transform = glm::mat4(1.0f));
+
+// The project's default scene (scenes/cornell-box/cornell-box.json) and its camera.
+struct ProjectScene {
+  Scene scene;
+  Camera camera;
+};
+ProjectScene cornell_box();
+
+// Whether two films hold the same sums and sample counts, bit for bit.
+bool films_bit_identical(const Film& a, const Film& b);
+
+// Runs `command` in a subshell; its exit status (128 + signal when killed) and its stdout and
+// stderr together.
+struct CommandResult {
+  int exit_code;
+  std::string output;
+};
+CommandResult run_command(const std::string& command);
 
 // Renders an in-memory scene on `device`.
 RenderResult render(const DeviceContext& device, const Scene& scene, const RenderSettings& settings,

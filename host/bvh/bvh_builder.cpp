@@ -7,6 +7,9 @@
 #include <cmath>
 #include <future>
 #include <limits>
+#include <memory>
+#include <new>
+#include <type_traits>
 
 #include "core/error.h"
 
@@ -55,6 +58,9 @@ struct BinaryNode {
   uint32_t count = 0;
 };
 
+// The builder constructs nodes in raw storage and never destroys them.
+static_assert(std::is_trivially_destructible_v<BinaryNode>);
+
 int blocks_for(uint32_t n) {
   return static_cast<int>((n + SWELL_BLOCK_SIZE - 1) / SWELL_BLOCK_SIZE);
 }
@@ -64,7 +70,12 @@ class BinaryBuilder {
   BinaryBuilder(const std::vector<Triangle>& triangles, const BvhBuildOptions& options)
       : options_(options),
         refs_(triangles.size()),
-        nodes_(std::max<size_t>(1, 2 * triangles.size())) {
+        // A binary tree over n primitives has at most 2n - 1 nodes. The array is allocated
+        // uninitialised and each node constructed when allocated, so that only the pages of the
+        // nodes actually used are touched (value-initialising 2n nodes cost ~10% of the build).
+        nodes_(static_cast<BinaryNode*>(
+            ::operator new (std::max<size_t>(1, 2 * triangles.size()) * sizeof(BinaryNode),
+                            std::align_val_t{alignof(BinaryNode)}))) {
     for (size_t i = 0; i < triangles.size(); ++i) {
       Box b;
       for (const glm::vec3& v : triangles[i].v) {
@@ -80,12 +91,17 @@ class BinaryBuilder {
     return root;
   }
 
-  const std::vector<BinaryNode>& nodes() const { return nodes_; }
+  const BinaryNode* nodes() const { return nodes_.get(); }
+  size_t node_count() const { return next_node_.load(); }
   // The primitives in leaf order: a leaf's range [first, first + count) indexes this.
   const std::vector<PrimRef>& prims() const { return refs_; }
 
  private:
-  int allocate() { return static_cast<int>(next_node_.fetch_add(1)); }
+  int allocate() {
+    uint32_t index = next_node_.fetch_add(1);
+    new (&nodes_[index]) BinaryNode();
+    return static_cast<int>(index);
+  }
 
   void make_leaf(BinaryNode& node, uint32_t first, uint32_t count) {
     node.left = node.right = -1;
@@ -151,11 +167,16 @@ class BinaryBuilder {
   uint32_t sah_split(uint32_t first, uint32_t count, const Box& box, const Box& centroid_box) {
     constexpr int kMaxBins = 64;
     const int bins = std::clamp(options_.bins, 2, kMaxBins);
+    // Trivially constructible, so that only the bins in use are reset: initialising all
+    // 3 x kMaxBins on every one of the ~n/4 calls took longer than binning the small nodes.
     struct Bin {
-      Box box;
-      uint32_t count = 0;
+      Box box() const { return Box{lo, hi}; }
+      float4_v lo, hi;
+      uint32_t count;
     };
-    std::array<std::array<Bin, kMaxBins>, 3> bin{};
+    std::array<std::array<Bin, kMaxBins>, 3> bin;
+    const Box empty;
+    for (auto& axis_bins : bin) std::fill_n(axis_bins.begin(), bins, Bin{empty.lo, empty.hi, 0});
     float4_v scale = {0.0f, 0.0f, 0.0f, 0.0f};
     for (int a = 0; a < 3; ++a) {
       float extent = centroid_box.hi[a] - centroid_box.lo[a];
@@ -172,7 +193,8 @@ class BinaryBuilder {
       int4_v b = bins_of(p);
       for (int a = 0; a < 3; ++a) {
         Bin& target = bin[a][b[a]];
-        target.box.grow(p.box);
+        target.lo = target.lo < p.box.lo ? target.lo : p.box.lo;
+        target.hi = target.hi > p.box.hi ? target.hi : p.box.hi;
         ++target.count;
       }
     }
@@ -186,7 +208,7 @@ class BinaryBuilder {
       Box acc;
       uint32_t n = 0;
       for (int b = bins - 1; b > 0; --b) {
-        acc.grow(bin[a][b].box);
+        acc.grow(bin[a][b].box());
         n += bin[a][b].count;
         right_area[b] = acc.area();
         right_count[b] = n;
@@ -194,7 +216,7 @@ class BinaryBuilder {
       acc = Box{};
       n = 0;
       for (int b = 0; b < bins - 1; ++b) {
-        acc.grow(bin[a][b].box);
+        acc.grow(bin[a][b].box());
         n += bin[a][b].count;
         if (n == 0 || right_count[b + 1] == 0) continue;
         float cost = acc.area() * static_cast<float>(blocks_for(n)) +
@@ -226,18 +248,37 @@ class BinaryBuilder {
 
   const BvhBuildOptions& options_;
   std::vector<PrimRef> refs_;
-  std::vector<BinaryNode> nodes_;
+  // BinaryNode is trivially destructible: freeing the storage is enough.
+  struct FreeStorage {
+    void operator()(BinaryNode* p) const {
+      ::operator delete (p, std::align_val_t{alignof(BinaryNode)});
+    }
+  };
+  std::unique_ptr<BinaryNode[], FreeStorage> nodes_;
   std::atomic<uint32_t> next_node_{0};
 };
 
 // Turns the binary tree into the wide, flat device layout.
 class WideFlattener {
  public:
-  WideFlattener(const std::vector<BinaryNode>& nodes, const std::vector<PrimRef>& prims,
+  WideFlattener(const BinaryNode* nodes, size_t node_count, const std::vector<PrimRef>& prims,
                 const std::vector<Triangle>& triangles, Bvh& out)
-      : binary_(nodes), prims_(prims), triangles_(triangles), out_(out) {}
+      : binary_(nodes), node_count_(node_count), prims_(prims), triangles_(triangles), out_(out) {}
 
   void flatten(int root) {
+    // Reserve the output: growing a million-triangle BVH's arrays by doubling spent ~10% of the
+    // build copying and faulting in pages. Every binary leaf becomes its own blocks; every wide
+    // node but the root replaces at least one binary inner node.
+    size_t blocks = 0, inner = 0;
+    for (size_t i = 0; i < node_count_; ++i) {
+      if (binary_[i].left < 0) {
+        blocks += static_cast<size_t>(blocks_for(binary_[i].count));
+      } else {
+        ++inner;
+      }
+    }
+    out_.blocks.reserve(blocks);
+    out_.nodes.reserve(inner + 1);
     root_area_ = binary_[root].box.area();
     out_.nodes.push_back(BvhNode{});
     if (binary_[root].left < 0) {
@@ -346,7 +387,8 @@ class WideFlattener {
   size_t used_lanes_ = 0;
 
  private:
-  const std::vector<BinaryNode>& binary_;
+  const BinaryNode* binary_;
+  size_t node_count_;
   const std::vector<PrimRef>& prims_;
   const std::vector<Triangle>& triangles_;
   Bvh& out_;
@@ -371,7 +413,7 @@ Bvh build_bvh(const std::vector<Triangle>& triangles, const BvhBuildOptions& opt
     BinaryBuilder builder(triangles, opts);
     int root = builder.build();
     Bvh bvh;
-    WideFlattener flattener(builder.nodes(), builder.prims(), triangles, bvh);
+    WideFlattener flattener(builder.nodes(), builder.node_count(), builder.prims(), triangles, bvh);
     flattener.flatten(root);
     const int max_depth = std::min(opts.max_depth, SWELL_MAX_TREE_DEPTH);
     if (flattener.max_depth() > max_depth && attempt < 2) {

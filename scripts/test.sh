@@ -5,6 +5,8 @@
 #                                  UndefinedBehaviorSanitizer, in build-sanitize/
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+# Only the tests need these: the offline GPU compile check (scripts/gpu_targets.sh).
+swell_install_packages clang-15 llvm-15 libclc-15
 if [ "${1:-}" = "--sanitize" ]; then
   shift
   swell_build_sanitize

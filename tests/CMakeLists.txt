@@ -43,6 +43,20 @@ swell_test(reference_test reference_test.cpp)
 swell_test(bad_input_test bad_input_test.cpp)
 swell_test(recovery_test recovery_test.cpp)
 
+# The kernels compiled offline for NVIDIA and AMD GPU targets with every OpenCL extension off
+# (scripts/gpu_targets.sh), and a kernel that needs an extension, which that check must reject.
+set(SWELL_GPU_TARGETS_ENV SWELL_BVH_WIDTH=${SWELL_BVH_WIDTH} SWELL_BLOCK_SIZE=${SWELL_BLOCK_SIZE})
+add_test(NAME GpuTargets.KernelsCompileForNvidiaAndAmdWithoutExtensions
+         COMMAND ${CMAKE_SOURCE_DIR}/scripts/gpu_targets.sh ${CMAKE_CURRENT_BINARY_DIR}/out/gpu_targets)
+add_test(NAME GpuTargets.RejectsAKernelThatNeedsAnExtension
+         COMMAND ${CMAKE_SOURCE_DIR}/scripts/gpu_targets.sh
+                 ${CMAKE_CURRENT_BINARY_DIR}/out/gpu_targets_rejected)
+set_tests_properties(GpuTargets.KernelsCompileForNvidiaAndAmdWithoutExtensions PROPERTIES
+                     ENVIRONMENT "${SWELL_GPU_TARGETS_ENV}" TIMEOUT 300)
+set_tests_properties(GpuTargets.RejectsAKernelThatNeedsAnExtension PROPERTIES
+                     ENVIRONMENT "SWELL_KERNEL_DIR=${CMAKE_CURRENT_SOURCE_DIR}/kernels/uses_extension"
+                     PASS_REGULAR_EXPRESSION "requires cl_khr_fp64 support" TIMEOUT 300)
+
 # Microbenchmarks (not tests): run by scripts/bench.sh.
 find_package(benchmark REQUIRED)
 add_executable(kernel_bench benchmarks/kernel_bench.cpp)

@@ -82,23 +82,27 @@ void check_index(std::string_view token, const char* kind, long so_far, long tot
 }  // namespace
 
 void validate_obj_text(std::string_view text, const std::string& name, Warnings& warnings) {
-  // Binary data: a NUL or another control character no text file has.
-  int line_number = 1;
-  for (size_t i = 0; i < text.size(); ++i) {
-    unsigned char c = static_cast<unsigned char>(text[i]);
-    if (c == '\n') ++line_number;
-    if (c < 0x20 && c != '\n' && !is_space(static_cast<char>(c))) {
-      fail(name, line_number,
-           "binary data (byte " + std::to_string(c) + " at offset " + std::to_string(i) +
-               "): this is not a text OBJ file");
-    }
-  }
-  // Pass 1: totals, for positive indices (which may refer to vertices defined later).
+  // Pass 1, over the raw lines: binary data (a NUL or another control character no text file
+  // has), an empty file, and the totals that positive indices are checked against (they may refer
+  // to vertices defined later).
   Counts total;
+  bool blank = true;
+  int line_number = 0;
   for (size_t pos = 0; pos <= text.size();) {
     size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
     std::string_view line = text.substr(pos, end - pos);
+    ++line_number;
+    for (size_t k = 0; k < line.size(); ++k) {
+      unsigned char c = static_cast<unsigned char>(line[k]);
+      if (is_space(line[k])) continue;
+      if (c < 0x20) {
+        fail(name, line_number,
+             "binary data (byte " + std::to_string(c) + " at offset " + std::to_string(pos + k) +
+                 "): this is not a text OBJ file");
+      }
+      blank = false;
+    }
     pos = end + 1;
     size_t i = 0;
     while (i < line.size() && is_space(line[i])) ++i;
@@ -106,6 +110,7 @@ void validate_obj_text(std::string_view text, const std::string& name, Warnings&
     if (line.substr(i, 3) == "vt " || line.substr(i, 3) == "vt\t") ++total.vt;
     if (line.substr(i, 3) == "vn " || line.substr(i, 3) == "vn\t") ++total.vn;
   }
+  if (blank) throw Error(name + ": the file is empty");
   // Pass 2: each statement.
   Counts so_far;
   std::set<std::string> warned;
@@ -169,9 +174,6 @@ void validate_obj_text(std::string_view text, const std::string& name, Warnings&
       }
     }
   }
-  bool blank = true;
-  for (char c : text) blank = blank && (is_space(c) || c == '\n');
-  if (blank) throw Error(name + ": the file is empty");
 }
 
 }  // namespace swell

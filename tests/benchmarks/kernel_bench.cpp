@@ -18,13 +18,10 @@
 #include "cl/program.h"
 #include "scene/obj_loader.h"
 #include "scene/scene_file.h"
+#include "support/test_support.h"
 
 namespace swell {
 namespace {
-
-std::filesystem::path shared() {
-  return std::filesystem::path(SWELL_SHARED_DIR);
-}
 
 struct RaySet {
   std::vector<cl_float4> origin, direction;
@@ -205,7 +202,7 @@ void run_build(benchmark::State& state, const std::vector<Triangle>& tris) {
 void BM_BuildBunny(benchmark::State& s) {
   Scene bunny;
   Warnings w;
-  load_obj(shared() / "scenes/stanford-bunny/stanford-bunny.obj", glm::mat4(1), bunny, w);
+  load_obj(test::shared_dir() / "scenes/stanford-bunny/stanford-bunny.obj", glm::mat4(1), bunny, w);
   run_build(s, bunny.triangles);
 }
 

@@ -174,6 +174,8 @@ def main():
                       f"{runs[label][-1]['paths_per_s'] / 1e6:.3f} M paths/s", file=sys.stderr)
         for label, scene, extra, env, sargs in present:
             m = median_of(runs[label])
+            # Every run, in order: run k of each configuration ran in the same round.
+            m["runs_paths_per_s"] = [r["paths_per_s"] for r in runs[label]]
             m["label"] = label
             m["scene"] = scene
             m["args"] = extra
@@ -206,8 +208,11 @@ def main():
         lines.append(f"| {r['label']} | {r['device']} | {r['paths_per_s'] / 1e6:.3f} | "
                      f"{r['rays_per_s'] / 1e6:.3f} | " + " | ".join(cells) + " |")
     if "wavefront_over_megakernel" in report:
-        lines += ["", "| scene, device | wavefront / megakernel (paths/s) |", "|---|---:|"]
-        lines += [f"| {k} | {v:.2f} |" for k, v in report["wavefront_over_megakernel"].items()]
+        lines += ["", "| scene, device | wavefront / megakernel (ratio of medians) | "
+                  "per round: median (min-max) |", "|---|---:|---:|"]
+        lines += [f"| {k} | {v['of_medians']:.2f} | {v['paired_median']:.2f} "
+                  f"({v['paired_min']:.2f}-{v['paired_max']:.2f}) |"
+                  for k, v in report["wavefront_over_megakernel"].items()]
     m = report["memory"]
     lines += ["", f"Device memory: {m['bytes_per_path']} bytes per path slot (wavefront), "
               f"{m['megakernel_bytes_per_path']} (megakernel); a 1920x1080 render of the Cornell "

@@ -7,6 +7,7 @@ CPU device.
 """
 import os
 import re
+import statistics
 import subprocess
 from pathlib import Path
 
@@ -85,7 +86,9 @@ def target_configurations(args, base):
 
 
 def derived(results):
-    """Wavefront / megakernel per scene and device, from the matrix rows."""
+    """Wavefront / megakernel per scene and device, from the matrix rows: the ratio of the
+    medians, and the ratios within each round of the interleaved repeats (the two runs of a round
+    ran minutes apart at most, so a slow spell of a shared machine cancels in them)."""
     ratios = {}
     for r in results:
         if not r["label"].endswith(" wavefront"):
@@ -93,7 +96,13 @@ def derived(results):
         mega = r["label"][: -len("wavefront")] + "megakernel"
         m = next((x for x in results if x["label"] == mega), None)
         if m:
-            ratios[r["label"][: -len(" wavefront")]] = r["paths_per_s"] / m["paths_per_s"]
+            paired = [w / k for w, k in zip(r["runs_paths_per_s"], m["runs_paths_per_s"])]
+            ratios[r["label"][: -len(" wavefront")]] = {
+                "of_medians": r["paths_per_s"] / m["paths_per_s"],
+                "paired_median": statistics.median(paired),
+                "paired_min": min(paired),
+                "paired_max": max(paired),
+            }
     return ratios
 
 

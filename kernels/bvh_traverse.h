@@ -93,21 +93,31 @@ SWELL_INLINE RaySetup setup_ray(float3 o, float3 d) {
   return r;
 }
 
+// One row of a node's quantised child bounds (device_types.h) as slab distances along the ray:
+// bound = origin + q * scale, so (bound - o) / d = q * (scale / d) + (origin / d - o / d), one fma
+// per child with a and b computed once per node and axis.
+#define SWELL_NODE_Q_LOAD(node, row) \
+  SWELL_CAT(convert_float, SWELL_BVH_WIDTH)(SWELL_NODE_LOAD((__global const uchar*)(node)->q[row]))
+
 // Slab test of one ray against the child boxes of a node. Returns the entry distances;
 // *mask is -1 in lanes whose box the ray enters within [0, tmax].
 SWELL_INLINE node_float intersect_node_boxes(__global const BvhNode* node, const RaySetup* r,
                                              float tmax, node_int* mask) {
-  node_float tnx = fma(SWELL_NODE_LOAD(node->bounds[r->near_x]), r->inv_d.x, -r->o_inv.x);
-  node_float tfx = fma(SWELL_NODE_LOAD(node->bounds[r->near_x ^ 1]), r->inv_d.x, -r->o_inv.x);
-  node_float tny = fma(SWELL_NODE_LOAD(node->bounds[r->near_y]), r->inv_d.y, -r->o_inv.y);
-  node_float tfy = fma(SWELL_NODE_LOAD(node->bounds[r->near_y ^ 1]), r->inv_d.y, -r->o_inv.y);
-  node_float tnz = fma(SWELL_NODE_LOAD(node->bounds[r->near_z]), r->inv_d.z, -r->o_inv.z);
-  node_float tfz = fma(SWELL_NODE_LOAD(node->bounds[r->near_z ^ 1]), r->inv_d.z, -r->o_inv.z);
+  float ax = node->scale[0] * r->inv_d.x, bx = fma(node->origin[0], r->inv_d.x, -r->o_inv.x);
+  float ay = node->scale[1] * r->inv_d.y, by = fma(node->origin[1], r->inv_d.y, -r->o_inv.y);
+  float az = node->scale[2] * r->inv_d.z, bz = fma(node->origin[2], r->inv_d.z, -r->o_inv.z);
+  node_float tnx = fma(SWELL_NODE_Q_LOAD(node, r->near_x), ax, bx);
+  node_float tfx = fma(SWELL_NODE_Q_LOAD(node, r->near_x ^ 1), ax, bx);
+  node_float tny = fma(SWELL_NODE_Q_LOAD(node, r->near_y), ay, by);
+  node_float tfy = fma(SWELL_NODE_Q_LOAD(node, r->near_y ^ 1), ay, by);
+  node_float tnz = fma(SWELL_NODE_Q_LOAD(node, r->near_z), az, bz);
+  node_float tfz = fma(SWELL_NODE_Q_LOAD(node, r->near_z ^ 1), az, bz);
   // max/min rather than fmax/fmin: no slab distance is NaN (the inverse direction is finite and
   // non-zero), so the NaN handling fmax requires would only cost instructions.
   node_float tnear = max(max(tnx, tny), max(tnz, (node_float)(0.0f)));
   // Robust BVH traversal (Ize, "Robust BVH Ray Traversal", JCGT 2013): enlarge the exit distance
   // by 2 gamma(3) so rounding in the slab distances can never cull a box the ray does enter.
+  // (The quantised boxes also have a whole grid step of slack: bvh_builder.cpp.)
   node_float tfar = min(min(tfx, tfy), min(tfz, (node_float)(tmax))) * 1.00000036f;
   *mask = islessequal(tnear, tfar);
   return tnear;

@@ -138,23 +138,20 @@ TEST(BvhBuilder, EveryTriangleInExactlyOneLaneAndInsideItsBoxes) {
   std::vector<Triangle> tris = random_soup(3000, 11, 0.3f);
   Bvh bvh = build_bvh(tris);
   std::multiset<int> seen;
-  // Walk the tree and check each leaf's triangles lie inside the box that points to it.
-  std::vector<int> stack = {0};
+  // Walk the tree and check each leaf's triangles lie inside every box on the way to it, as the
+  // traversal tests them (quantised, then turned back into floats).
+  std::vector<std::pair<int, std::vector<ChildBox>>> stack = {{0, {}}};
   while (!stack.empty()) {
-    const BvhNode& n = bvh.nodes[static_cast<size_t>(stack.back())];
+    auto [index, path] = stack.back();
     stack.pop_back();
+    const BvhNode& n = bvh.nodes[static_cast<size_t>(index)];
     for (int c = 0; c < SWELL_BVH_WIDTH; ++c) {
-      if (n.bounds[0][c] > n.bounds[1][c]) continue;  // unused slot
+      ChildBox box = child_box(n, c);
+      if (box.lo.x > box.hi.x) continue;  // unused slot
+      std::vector<ChildBox> boxes = path;
+      boxes.push_back(box);
       if (n.child[c] >= 0) {
-        const BvhNode& child = bvh.nodes[static_cast<size_t>(n.child[c])];
-        for (int cc = 0; cc < SWELL_BVH_WIDTH; ++cc) {
-          if (child.bounds[0][cc] > child.bounds[1][cc]) continue;
-          for (int a = 0; a < 3; ++a) {
-            EXPECT_GE(child.bounds[2 * a][cc], n.bounds[2 * a][c]);
-            EXPECT_LE(child.bounds[2 * a + 1][cc], n.bounds[2 * a + 1][c]);
-          }
-        }
-        stack.push_back(n.child[c]);
+        stack.push_back({n.child[c], boxes});
         continue;
       }
       int first = SWELL_LEAF_FIRST(n.child[c]), count = SWELL_LEAF_COUNT(n.child[c]);
@@ -165,9 +162,11 @@ TEST(BvhBuilder, EveryTriangleInExactlyOneLaneAndInsideItsBoxes) {
           if (prim < 0) continue;
           seen.insert(prim);
           for (const glm::vec3& v : tris[static_cast<size_t>(prim)].v) {
-            for (int a = 0; a < 3; ++a) {
-              EXPECT_GE(v[a], n.bounds[2 * a][c]);
-              EXPECT_LE(v[a], n.bounds[2 * a + 1][c]);
+            for (const ChildBox& on_the_way : boxes) {
+              for (int a = 0; a < 3; ++a) {
+                EXPECT_GE(v[a], on_the_way.lo[a]);
+                EXPECT_LE(v[a], on_the_way.hi[a]);
+              }
             }
           }
         }

@@ -313,30 +313,61 @@ class WideFlattener {
     return children;
   }
 
+  // Quantises the children's boxes onto a grid of 2^k steps over the node (device_types.h).
+  // Every child box gets at least one whole step of slack on each side: the kernel computes a
+  // slab distance as q * (scale / d) + (origin - o) / d, whose rounding differs from that of
+  // (bound - o) / d by a few ulps of the node's extent, far less than a step, so no box the ray
+  // enters is ever missed. A step costs boxes 1/253 of the node's extent per side.
+  static void quantise(BvhNode& node, const std::vector<Box>& boxes) {
+    Box all;
+    for (const Box& b : boxes) all.grow(b);
+    for (int a = 0; a < 3; ++a) {
+      double extent = static_cast<double>(all.hi[a]) - all.lo[a];
+      // The smallest power of two with extent <= 251 steps, so that the origin (rounded down to
+      // a step, one step below the lowest child) and one step above the highest child still fit
+      // in 0..255; and no finer than 2^-20 of the coordinates, so a step stays many float ulps
+      // wide however small the node is where it is.
+      double magnitude = std::max(std::fabs(all.lo[a]), std::fabs(all.hi[a]));
+      double finest = std::max(extent / 251.0, std::ldexp(magnitude, -20));
+      int e = finest > 0.0 ? static_cast<int>(std::floor(std::log2(finest))) : -126;
+      e = std::clamp(e, -126, 127);
+      while (e < 127 && std::ldexp(1.0, e) < finest) ++e;  // log2 rounding
+      double step = std::ldexp(1.0, e);
+      // One step below the lowest child, rounded down to a float.
+      double origin = std::floor((static_cast<double>(all.lo[a]) - step) / step) * step;
+      node.origin[a] = static_cast<float>(origin);
+      if (node.origin[a] > origin) node.origin[a] = std::nextafter(node.origin[a], -INFINITY);
+      node.scale[a] = static_cast<float>(step);
+      for (size_t c = 0; c < boxes.size(); ++c) {
+        double lo = (static_cast<double>(boxes[c].lo[a]) - node.origin[a]) / step;
+        double hi = (static_cast<double>(boxes[c].hi[a]) - node.origin[a]) / step;
+        set_q(node, 2 * a, static_cast<int>(c), std::clamp(std::floor(lo) - 1.0, 0.0, 255.0));
+        set_q(node, 2 * a + 1, static_cast<int>(c), std::clamp(std::ceil(hi) + 1.0, 0.0, 255.0));
+      }
+    }
+  }
+
+  static void set_q(BvhNode& node, int row, int c, double q) {
+    reinterpret_cast<uint8_t*>(node.q[row])[c] = static_cast<uint8_t>(q);
+  }
+
   void fill_node(size_t wide_index, const std::vector<int>& children, int depth) {
     max_depth_ = std::max(max_depth_, depth);
     BvhNode node{};
     for (int c = 0; c < SWELL_BVH_WIDTH; ++c) {
+      // An unused slot: lower 255 above upper 0 on every axis, never entered.
       for (int a = 0; a < 3; ++a) {
-        node.bounds[2 * a][c] = std::numeric_limits<float>::infinity();
-        node.bounds[2 * a + 1][c] = -std::numeric_limits<float>::infinity();
+        set_q(node, 2 * a, c, 255);
+        set_q(node, 2 * a + 1, c, 0);
       }
       node.child[c] = 0;
-      node.pad[c] = 0;
     }
+    std::vector<Box> boxes;
+    for (int child : children) boxes.push_back(binary_[child].box);
+    quantise(node, boxes);
     std::vector<std::pair<size_t, std::vector<int>>> inner_children;
     for (size_t c = 0; c < children.size(); ++c) {
       const BinaryNode& b = binary_[children[c]];
-      for (int a = 0; a < 3; ++a) {
-        // One ulp wider than the triangles: a ray with a zero direction component whose origin
-        // lies exactly on a box face (and on a triangle edge there, which the watertight test
-        // counts as a hit) would otherwise get an exit distance of 0 * (1 / tiny) = 0 and miss
-        // the box.
-        node.bounds[2 * a][c] =
-            std::nextafter(b.box.lo[a], -std::numeric_limits<float>::infinity());
-        node.bounds[2 * a + 1][c] =
-            std::nextafter(b.box.hi[a], std::numeric_limits<float>::infinity());
-      }
       double rel_area = root_area_ > 0.0f ? b.box.area() / root_area_ : 0.0;
       if (b.left < 0) {
         int first_block = static_cast<int>(out_.blocks.size());
@@ -398,6 +429,29 @@ class WideFlattener {
 };
 
 }  // namespace
+
+int node_q(const BvhNode& node, int row, int c) {
+  return reinterpret_cast<const uint8_t*>(node.q[row])[c];
+}
+
+ChildBox child_box(const BvhNode& node, int c) {
+  ChildBox box;
+  for (int a = 0; a < 3; ++a) {
+    // origin + q * scale in double is exact (scale is a power of two); the nearest float is then
+    // nudged outwards if rounding moved it inwards.
+    auto bound = [&](int row, float outwards) {
+      double exact = static_cast<double>(node.origin[a]) +
+                     node_q(node, row, c) * static_cast<double>(node.scale[a]);
+      float f = static_cast<float>(exact);
+      if ((outwards < 0 && f > exact) || (outwards > 0 && f < exact))
+        f = std::nextafter(f, outwards);
+      return f;
+    };
+    box.lo[a] = bound(2 * a, -INFINITY);
+    box.hi[a] = bound(2 * a + 1, INFINITY);
+  }
+  return box;
+}
 
 Bvh build_bvh(const std::vector<Triangle>& triangles, const BvhBuildOptions& options) {
   if (triangles.empty()) throw Error("cannot build a BVH of an empty scene");

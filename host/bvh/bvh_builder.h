@@ -4,10 +4,12 @@
 //    Hierarchies", IEEE RT 2007): at each node the triangles' centroids are binned along each
 //    axis and the split plane with the lowest surface-area-heuristic cost is taken. Leaf cost
 //    counts blocks of four triangles, since a block costs one float4 test.
-// 2. Collapsed into a 4-wide tree: each wide node adopts up to four descendants of the binary
-//    node, repeatedly opening the child with the largest surface area (as in Embree's BVH4
-//    builders), so each traversal step tests four boxes with one float4 slab test.
-// 3. Flattened: nodes depth-first with the root at 0, leaves as runs of TriangleBlocks.
+// 2. Collapsed into a SWELL_BVH_WIDTH-wide tree: each wide node adopts up to that many
+//    descendants of the binary node, repeatedly opening the child with the largest surface area
+//    (as in Embree's wide BVH builders), so each traversal step tests all children's boxes with
+//    one vector slab test.
+// 3. Flattened: nodes depth-first with the root at 0, leaves as runs of TriangleBlocks; child
+//    boxes quantised to 8 bits on a grid over each node (kernels/shared/device_types.h).
 #pragma once
 
 #include <cstddef>
@@ -54,5 +56,16 @@ struct Bvh {
 
 // Builds the BVH of `triangles`; TriangleBlock::prim holds indices into `triangles`.
 Bvh build_bvh(const std::vector<Triangle>& triangles, const BvhBuildOptions& options = {});
+
+// The quantised bound of child c in `row` (axis * 2 for the lower bound, axis * 2 + 1 for the
+// upper), in grid steps.
+int node_q(const BvhNode& node, int row, int c);
+
+// The box of child c as the traversal tests it: its quantised bounds as floats, rounded outwards.
+// An unused slot has lo > hi on every axis.
+struct ChildBox {
+  glm::vec3 lo, hi;
+};
+ChildBox child_box(const BvhNode& node, int c);
 
 }  // namespace swell

@@ -51,12 +51,13 @@ glm::vec3 block_vertex(const TriangleBlock& b, int v, int lane) {
 bool enters_box(const BvhNode& n, int c, const glm::vec3& o, const glm::vec3& inv, float tmax,
                 float& tnear) {
   float t0 = 0.0f, t1 = tmax;
+  ChildBox box = child_box(n, c);
   for (int a = 0; a < 3; ++a) {
     // Near and far planes chosen by the direction's sign (not by comparing the distances), so an
-    // unused slot's inverted box (lower = +inf, upper = -inf) is never entered.
-    int near = inv[a] < 0.0f ? 1 : 0;
-    float tn = (n.bounds[2 * a + near][c] - o[a]) * inv[a];
-    float tf = (n.bounds[2 * a + 1 - near][c] - o[a]) * inv[a];
+    // unused slot's inverted box (lower > upper) is never entered.
+    bool near_is_hi = inv[a] < 0.0f;
+    float tn = ((near_is_hi ? box.hi[a] : box.lo[a]) - o[a]) * inv[a];
+    float tf = ((near_is_hi ? box.lo[a] : box.hi[a]) - o[a]) * inv[a];
     t0 = std::max(t0, tn);
     t1 = std::min(t1, tf);
   }

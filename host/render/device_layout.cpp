@@ -8,10 +8,11 @@ namespace swell {
 
 static_assert(sizeof(float) == 4 && sizeof(int) == 4 && sizeof(unsigned int) == 4);
 
-static_assert(sizeof(BvhNode) == 32 * SWELL_BVH_WIDTH, "BvhNode: whole cache lines");
-static_assert(offsetof(BvhNode, bounds) == 0);
-static_assert(offsetof(BvhNode, child) == 24 * SWELL_BVH_WIDTH);
-static_assert(offsetof(BvhNode, pad) == 28 * SWELL_BVH_WIDTH);
+static_assert(sizeof(BvhNode) == 16 * SWELL_BVH_WIDTH, "BvhNode: whole cache lines");
+static_assert(offsetof(BvhNode, origin) == 0);
+static_assert(offsetof(BvhNode, scale) == 12);
+static_assert(offsetof(BvhNode, q) == 24);
+static_assert(offsetof(BvhNode, child) == 24 + 6 * SWELL_BVH_WIDTH);
 
 static_assert(sizeof(TriangleBlock) == 40 * SWELL_BLOCK_SIZE);
 static_assert(offsetof(TriangleBlock, v) == 0);

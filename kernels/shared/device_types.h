@@ -46,15 +46,25 @@
 #define SWELL_RNG_ROULETTE 5
 #define SWELL_RNG_DIMS_PER_BOUNCE 8
 
-// A wide BVH node (32 * SWELL_BVH_WIDTH bytes: four cache lines when 8 wide).
+// A wide BVH node with quantised child boxes (128 bytes, two cache lines, when 8 wide; 64 when 4
+// wide). The child boxes are stored in 8-bit steps of a grid over the node: on that axis, child
+// c spans [origin + q[2a][c] * scale, origin + q[2a + 1][c] * scale], rounded outwards so the box
+// always contains the child (Ylitie, Karras, Laine, "Efficient Incoherent Ray Traversal on GPUs
+// Through Compressed Wide BVHs", HPG 2017, use the same power-of-two grid). Traversal is bound by
+// the latency of fetching nodes; half the bytes per node is half the cache lines waited for.
 typedef struct BvhNode {
-  // bounds[axis * 2 + 0][c] is the lower bound of child c on that axis, bounds[axis * 2 + 1][c]
-  // the upper bound. Unused children have lower > upper so no ray ever enters them.
-  float bounds[6][SWELL_BVH_WIDTH];
+  float origin[3];  // the grid's lower corner
+  float scale[3];   // grid step per axis, a power of two (so q * scale is exact)
+  // q[axis * 2 + 0][c] and q[axis * 2 + 1][c] as bytes (read them through a byte pointer, see
+  // swell_node_q): unsigned int only so that every member is a 4-byte scalar. Unused children
+  // have lower 255 > upper 0, so no ray ever enters them.
+  unsigned int q[6][SWELL_BVH_WIDTH / 4];
   // child[c] >= 0: index of an inner node. child[c] < 0: a leaf, encoded by swell_leaf_entry.
-  // Unused slots hold 0 and an empty box.
+  // Unused slots hold 0.
   int child[SWELL_BVH_WIDTH];
-  int pad[SWELL_BVH_WIDTH];
+#if SWELL_BVH_WIDTH == 8
+  int pad[6];
+#endif
 } BvhNode;
 
 // A leaf of `count` (1..SWELL_MAX_LEAF_BLOCKS) blocks starting at block `first`, as a negative

@@ -317,7 +317,8 @@ class WideFlattener {
   // Every child box gets at least one whole step of slack on each side: the kernel computes a
   // slab distance as q * (scale / d) + (origin - o) / d, whose rounding differs from that of
   // (bound - o) / d by a few ulps of the node's extent, far less than a step, so no box the ray
-  // enters is ever missed. A step costs boxes 1/253 of the node's extent per side.
+  // enters is ever missed. The slack and the rounding to the grid cost each box at most two
+  // steps, 2/251 of the node's extent, per side.
   static void quantise(BvhNode& node, const std::vector<Box>& boxes) {
     Box all;
     for (const Box& b : boxes) all.grow(b);
@@ -333,7 +334,7 @@ class WideFlattener {
       e = std::clamp(e, -126, 127);
       while (e < 127 && std::ldexp(1.0, e) < finest) ++e;  // log2 rounding
       double step = std::ldexp(1.0, e);
-      // One step below the lowest child, rounded down to a float.
+      // On the grid, at least one step below the lowest child; rounded down to a float.
       double origin = std::floor((static_cast<double>(all.lo[a]) - step) / step) * step;
       node.origin[a] = static_cast<float>(origin);
       if (node.origin[a] > origin) node.origin[a] = std::nextafter(node.origin[a], -INFINITY);

@@ -211,6 +211,25 @@ TEST(Integrators, MegakernelMatchesWavefront) {
   EXPECT_LT(n.worst_block_z, kNoiseZ);
 }
 
+// The shade kernel's queue appends have two implementations (kernels/shade.cl): a serial sum per
+// work-group, which CPU devices get, and local atomics, which GPUs get. The queues' order differs
+// but random numbers are keyed by pixel, sample and bounce, so the film must be the same, bit for
+// bit; this runs the GPU variant on the CPU device.
+TEST(Integrators, BothQueueAppendVariantsGiveTheSameFilm) {
+  CornellRender cornell;
+  RenderSettings s = small_settings();
+  Bvh bvh = build_bvh(cornell.cornell.scene.triangles);
+  Renderer serial(test::default_device(), cornell.cornell.scene, bvh,
+                  "-DSWELL_GROUP_APPEND_SERIAL=1");
+  Renderer atomics(test::default_device(), cornell.cornell.scene, bvh,
+                   "-DSWELL_GROUP_APPEND_SERIAL=0");
+  RenderResult a = serial.render(s, cornell.cornell.camera);
+  RenderResult b = atomics.render(s, cornell.cornell.camera);
+  EXPECT_TRUE(test::films_bit_identical(a.film, b.film));
+  EXPECT_EQ(a.stats.total_rays, b.stats.total_rays);
+  EXPECT_GT(a.stats.total_rays, 0u);
+}
+
 // Uniform and cosine hemisphere sampling estimate the same integral: the images agree within
 // noise (uniform is noisier, which the noise estimate of the difference includes).
 TEST(Sampling, UniformAndCosineConvergeToTheSameImage) {

@@ -74,6 +74,18 @@ class Launcher {
   std::vector<Pending> pending_;
 };
 
+// The program's build options for this device, then `extra`: on a CPU, the shade kernel's queue
+// appends add up each work-group's pushes in a loop rather than with local atomics
+// (kernels/shade.cl), unless `extra` chooses (as a test of the GPU variant does).
+std::string build_options_for(const DeviceContext& device, const std::string& extra) {
+  std::string options = default_build_options();
+  if (extra.find("SWELL_GROUP_APPEND_SERIAL") == std::string::npos) {
+    options +=
+        device.info.is_cpu ? " -DSWELL_GROUP_APPEND_SERIAL=1" : " -DSWELL_GROUP_APPEND_SERIAL=0";
+  }
+  return extra.empty() ? options : options + " " + extra;
+}
+
 // Rows of the throughput table, in pipeline order.
 enum KernelRow : size_t { kRaygen, kIntersect, kShade, kShadow, kAccumulate, kMegakernel };
 const char* const kKernelNames[] = {"raygen", "intersect",  "shade",
@@ -171,9 +183,8 @@ struct Renderer::Impl {
   Impl(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
        const std::string& extra_options)
       : scene(device, scene, bvh),
-        program(build_program(
-            device, embedded_kernel_files(), "swell.cl",
-            default_build_options() + (extra_options.empty() ? "" : " " + extra_options))),
+        program(build_program(device, embedded_kernel_files(), "swell.cl",
+                              build_options_for(device, extra_options))),
         raygen(program, "raygen"),
         intersect(program, "intersect"),
         shade(program, "shade"),
@@ -358,6 +369,8 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
     k.shade.setArg(16, shadow_origin);
     k.shade.setArg(17, shadow_direction);
     k.shade.setArg(18, shadow_contribution);
+    k.shade.setArg(20, cl::Local(local_size * sizeof(cl_uint)));  // one uint per work-item
+    k.shade.setArg(20, cl::Local(local_size * sizeof(cl_uint)));
 
     k.shadow.setArg(0, sc.nodes);
     k.shadow.setArg(1, sc.blocks);

@@ -64,10 +64,14 @@ def median_of(runs):
     return out
 
 
+# The benchmark's Cornell box is the default scene.
+BENCH_SCENE_FILES = {"cornell-original": ROOT / "scenes/cornell-box/cornell-box.json"}
+
+
 def scene_args(name, tmp):
-    """Command-line arguments that render scene `name` (scenes/bench/<name>.json, Sponza unzipped
-    into `tmp` first); None when its files are absent."""
-    json_scene = ROOT / "scenes" / "bench" / f"{name}.json"
+    """Command-line arguments that render scene `name` (scenes/bench/<name>.json or the file
+    BENCH_SCENE_FILES names, Sponza unzipped into `tmp` first); None when its files are absent."""
+    json_scene = BENCH_SCENE_FILES.get(name, ROOT / "scenes" / "bench" / f"{name}.json")
     if name == "sponza":
         archive = SHARED / "scenes/sponza-dabrovic-geometry-only/sponza.zip"
         if not archive.exists():

@@ -5,6 +5,13 @@
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 swell_build
+# The default scene reads CornellBox-Original from ../shared/scenes (public scenes are read from
+# there, not copied into the project).
+if [ ! -f "$SWELL_ROOT/../shared/scenes/cornell-box/CornellBox-Original.obj" ]; then
+  echo "render.sh: the default scene needs $SWELL_ROOT/../shared/scenes/cornell-box/CornellBox-Original.obj," \
+    "which is absent; render another scene with: $SWELL_BUILD_DIR/swell render SCENE" >&2
+  exit 1
+fi
 mkdir -p "$SWELL_ROOT/out"
 cd "$SWELL_ROOT"
 "$SWELL_BUILD_DIR/swell" render scenes/cornell-box/cornell-box.json \

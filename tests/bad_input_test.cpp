@@ -128,6 +128,7 @@ TEST(BadInput, NoEmittersRendersBlackWithAWarning) {
 }
 
 TEST(BadInput, OptionsFailNamingTheOption) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   const std::pair<std::string, std::string> cases[] = {
       {"--spp 0", "--spp"},
       {"--spp -3", "--spp"},
@@ -154,6 +155,7 @@ TEST(BadInput, OptionsFailNamingTheOption) {
 
 // Outputs are checked before rendering starts, so a long render never fails at the end.
 TEST(BadInput, OutputsAreCheckedBeforeRendering) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   const std::pair<std::string, std::string> cases[] = {
       {"-o /tmp/x.unknownext", "cannot write '.unknownext' files"},
       {"-o /tmp/noextension", "no file extension"},
@@ -180,6 +182,7 @@ TEST(BadInput, OutputsAreCheckedBeforeRendering) {
 }
 
 TEST(BadInput, DeviceMatchingNothingListsTheDevices) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   CommandResult r = swell::test::run_command(
       kSwell + " render " + kScene + " --device quantum-computer -q -o " + out_dir() + "/d.exr");
   EXPECT_EQ(r.exit_code, 1);
@@ -200,6 +203,7 @@ TEST(BadInput, NoOpenClPlatformSaysHowToInstallPocl) {
 }
 
 TEST(BadInput, KernelBuildFailurePrintsTheBuildLog) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   CommandResult r = swell::test::run_command(
       kSwell + " render " + kScene + " --cl-options -Dfloat4=int -q -o " + out_dir() + "/k.exr");
   EXPECT_EQ(r.exit_code, 1);
@@ -213,6 +217,7 @@ TEST(BadInput, KernelBuildFailurePrintsTheBuildLog) {
 }
 
 TEST(BadInput, WavefrontTooLargeForTheDeviceIsMadeSmaller) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   // 64 x 64 x 256 samples: a wavefront of 2^20 paths would be used in full.
   CommandResult r =
       swell::test::run_command(kSwell + " render " + kScene + " --spp 256 --width 64 --height 64 " +
@@ -223,6 +228,7 @@ TEST(BadInput, WavefrontTooLargeForTheDeviceIsMadeSmaller) {
 }
 
 TEST(BadInput, ImageTooLargeForTheDeviceFailsClearly) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   CommandResult r =
       swell::test::run_command(kSwell + " render " + kScene + " --width 8192 --height 8192 " +
                                "--device-memory 64 -q -o " + out_dir() + "/m.exr");

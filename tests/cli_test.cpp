@@ -35,6 +35,7 @@ TEST(Cli, DevicesListsAtLeastOneCpu) {
 }
 
 TEST(Cli, RenderWritesImagesAndStats) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   auto d = temp_dir("render");
   CommandResult r = swell("render " + kScene + " --spp 2 --width 48 --height 32 --output " +
                           (d / "a.png").string() + " -o " + (d / "a.exr").string() +
@@ -74,16 +75,19 @@ TEST(Cli, RenderWritesImagesAndStats) {
 
 TEST(Cli, RendersABareObjWithCameraOptionsFromAnyFolder) {
   auto d = temp_dir("obj");
-  std::string obj = std::string(SWELL_SOURCE_DIR) + "/scenes/cornell-box/cornell-box.obj";
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  std::string obj =
+      (swell::test::shared_dir() / "scenes/cornell-box/CornellBox-Original.obj").string();
   CommandResult r =
-      swell("render " + obj + " --spp 1 --width 16 --height 16 --camera-pos 278,273,-800 " +
-            "--look-at 278,273,0 --fov 39.3 --max-bounces 2 --lights nee --sampling uniform " +
+      swell("render " + obj + " --spp 1 --width 16 --height 16 --camera-pos 0,1,3.9 " +
+            "--look-at 0,1,0 --fov 40 --max-bounces 2 --lights nee --sampling uniform " +
             "--seed 3 --paths 100 -q -o " + (d / "x.exr").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(swell::read_image(d / "x.exr").width, 16);
 }
 
 TEST(Cli, BadOptionsFailWithAMessage) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   struct Case {
     std::string args, message;
   };
@@ -111,6 +115,7 @@ namespace {
 // The kernel binary cache (forced on: PoCL has its own): a second start-up loads the cached
 // binary and renders the same image; a corrupt cache file is rebuilt, not fatal.
 TEST(Cli, KernelBinaryCacheRoundTripAndCorruption) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   auto d = temp_dir("cache");
   std::string env = "SWELL_KERNEL_CACHE=1 SWELL_CACHE_DIR=" + (d / "cache").string() + " ";
   std::string args = "render " + kScene + " --spp 1 --width 16 --height 16 -q -o ";

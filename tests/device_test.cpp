@@ -51,6 +51,7 @@ TEST(Devices, NoMatchListsTheDevices) {
 // same image: within noise with different seeds (|z| < 5 for the image and every 8x8 block), and
 // with the same seed to within float rounding.
 TEST(Devices, BasicAndPthreadRenderTheSameImage) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   auto basic = test::device_named("basic");
   auto pthread = test::device_named("pthread");
   if (!basic || !pthread) GTEST_SKIP() << "needs PoCL's basic and pthread devices (POCL_DEVICES)";

@@ -142,32 +142,25 @@ TEST(CornellOriginal, NoWarnings) {
   EXPECT_TRUE(warnings.messages.empty()) << warnings.messages.front();
 }
 
-TEST(ProjectScene, DefaultCornellBoxMatchesCornellData) {
+// The default scene reads ../shared's CornellBox-Original (not a copy in the project), with the
+// archive's camera; its light faces down into the room, as one-sided emission needs.
+TEST(ProjectScene, DefaultSceneIsTheSharedOriginalCornellBox) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   Warnings warnings;
   SceneFile file = read_scene_file(std::filesystem::path(SWELL_SOURCE_DIR) /
                                    "scenes/cornell-box/cornell-box.json");
   Scene scene = load_scene(file, warnings);
   EXPECT_TRUE(warnings.messages.empty());
-  EXPECT_EQ(scene.triangles.size(), 32u);  // 16 quads: 5 walls, light, 2 x 5 block faces
+  Scene direct = test::load_shared_obj("cornell-box/CornellBox-Original.obj");
+  EXPECT_EQ(scene.triangles.size(), direct.triangles.size());
   EXPECT_EQ(scene.emissive_triangle_count(), 2u);
   ASSERT_TRUE(file.camera.has_value());
-  EXPECT_EQ(file.camera->position, glm::vec3(278, 273, -800));
-  // 35 mm lens on a 25 mm film: vertical fov = 2 atan(12.5 / 35).
-  EXPECT_NEAR(file.camera->fov_degrees, glm::degrees(2.0f * std::atan(12.5f / 35.0f)), 1e-3f);
-  Bounds b = scene.bounds();
-  EXPECT_NEAR(b.hi.x, 556.0f, 1e-3f);
-  EXPECT_NEAR(b.hi.y, 548.8f, 1e-3f);
-  EXPECT_NEAR(b.hi.z, 559.2f, 1e-3f);
-  // Every polygon faces into the room: its normal points towards the box's centre.
-  glm::vec3 centre(278.0f, 274.4f, 279.6f);
+  EXPECT_EQ(file.camera->position, glm::vec3(0.0f, 1.0f, 3.9f));
+  EXPECT_EQ(file.camera->look_at, glm::vec3(0.0f, 1.0f, 0.0f));
+  EXPECT_FLOAT_EQ(file.camera->fov_degrees, 40.0f);
   for (const Triangle& t : scene.triangles) {
-    glm::vec3 n = glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]);
-    glm::vec3 c = (t.v[0] + t.v[1] + t.v[2]) / 3.0f;
-    if (scene.materials[static_cast<size_t>(t.material)].is_emissive()) {
-      EXPECT_LT(n.y, 0.0f) << "the light must face down";
-    } else if (c.y < 1.0f || c.y > 548.0f || c.x < 1.0f || c.x > 548.0f || c.z > 558.0f) {
-      EXPECT_GT(glm::dot(n, centre - c), 0.0f) << "a wall faces out of the box";
-    }
+    if (!scene.materials[static_cast<size_t>(t.material)].is_emissive()) continue;
+    EXPECT_LT(glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]).y, 0.0f) << "the light must face down";
   }
 }
 

@@ -27,6 +27,7 @@ RenderSettings small() {
 }
 
 TEST(Resume, StoppedAndResumedRenderIsBitIdentical) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   test::ProjectScene c = test::cornell_box();
   Bvh bvh = build_bvh(c.scene.triangles);
   Renderer renderer(test::default_device(), c.scene, bvh);
@@ -55,6 +56,7 @@ TEST(Resume, StoppedAndResumedRenderIsBitIdentical) {
 }
 
 TEST(Resume, CheckpointsArrivePeriodicallyWithConsistentFilms) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   test::ProjectScene c = test::cornell_box();
   RenderControl control;
   control.checkpoint_interval_s = 1e-9;  // after every batch
@@ -70,6 +72,7 @@ TEST(Resume, CheckpointsArrivePeriodicallyWithConsistentFilms) {
 }
 
 TEST(CheckpointFile, RoundTripIsExactAndAtomic) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   auto dir = std::filesystem::temp_directory_path() / "swell_ck_test";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
@@ -181,14 +184,17 @@ void interrupt_and_resume(const char* signal, int expected_exit, const char* wor
 }
 
 TEST(Signals, SigintWritesOutputsAndResumesExactly) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   interrupt_and_resume("INT", 130, "interrupted (SIGINT)");
 }
 
 TEST(Signals, SigtermWritesOutputsAndResumesExactly) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   interrupt_and_resume("TERM", 143, "terminated (SIGTERM)");
 }
 
 TEST(TimeLimit, StopsCleanlyWithOutputsWritten) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   std::string exr = tmp("limit.exr");
   std::filesystem::remove(exr);
   auto start = std::chrono::steady_clock::now();

@@ -143,6 +143,7 @@ RenderSettings small_settings() {
 }
 
 TEST(Determinism, SameSeedIsBitIdentical) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   RenderResult a = cornell.render(small_settings());
   RenderResult b = cornell.render(small_settings());
@@ -151,6 +152,7 @@ TEST(Determinism, SameSeedIsBitIdentical) {
 }
 
 TEST(Determinism, SeedChangesTheNoiseNotTheImage) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   RenderSettings s = small_settings();
   RenderResult a = cornell.render(s);
@@ -168,6 +170,7 @@ TEST(Determinism, SeedChangesTheNoiseNotTheImage) {
 // order whatever the batch boundaries, so the film is bit-identical (stronger than agreeing
 // within noise). 777 paths is not a divisor of the 4096 pixels, so batches straddle passes.
 TEST(Determinism, WavefrontSizeDoesNotChangeTheImage) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   RenderSettings s = small_settings();
   RenderResult a = cornell.render(s);
@@ -183,6 +186,7 @@ TEST(Determinism, WavefrontSizeDoesNotChangeTheImage) {
 
 // Every traced ray is counted twice, independently: by the launch sizes and by the paths.
 TEST(Determinism, RayCountsAgree) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   RenderResult r = cornell.render(small_settings());
   EXPECT_EQ(r.stats.total_rays, r.stats.closest_rays + r.stats.shadow_rays);
@@ -195,6 +199,7 @@ TEST(Determinism, RayCountsAgree) {
 // in the same order: with the same seed the two integrators give the same film, bit for bit; with
 // another seed they agree within noise.
 TEST(Integrators, MegakernelMatchesWavefront) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   RenderSettings s = small_settings();
   s.spp = 64;
@@ -216,6 +221,7 @@ TEST(Integrators, MegakernelMatchesWavefront) {
 // but random numbers are keyed by pixel, sample and bounce, so the film must be the same, bit for
 // bit; this runs the GPU variant on the CPU device.
 TEST(Integrators, BothQueueAppendVariantsGiveTheSameFilm) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   RenderSettings s = small_settings();
   Bvh bvh = build_bvh(cornell.cornell.scene.triangles);
@@ -233,6 +239,7 @@ TEST(Integrators, BothQueueAppendVariantsGiveTheSameFilm) {
 // Uniform and cosine hemisphere sampling estimate the same integral: the images agree within
 // noise (uniform is noisier, which the noise estimate of the difference includes).
 TEST(Sampling, UniformAndCosineConvergeToTheSameImage) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   for (LightStrategy l : {LightStrategy::bsdf, LightStrategy::mis}) {
     RenderSettings s = small_settings();
@@ -252,6 +259,7 @@ TEST(Sampling, UniformAndCosineConvergeToTheSameImage) {
 
 // Light sampling, BSDF sampling and MIS estimate the same integral too.
 TEST(Sampling, LightStrategiesConvergeToTheSameImage) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   RenderSettings s = small_settings();
   s.spp = 128;
@@ -271,6 +279,7 @@ TEST(Sampling, LightStrategiesConvergeToTheSameImage) {
 // Cycles' bounce counting: with max_bounces = 0 only direct light reaches the camera, so a
 // surface that sees no light directly (the box's back faces) is black except for emission.
 TEST(Bounces, ZeroBouncesIsDirectLightingOnly) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   RenderSettings s = small_settings();
   s.max_bounces = 0;

@@ -29,6 +29,10 @@ std::filesystem::path shared_dir();
     }                                                                                 \
   } while (0)
 
+// Skips the current test when the default scene's OBJ (../shared's CornellBox-Original) is absent.
+#define SWELL_REQUIRE_DEFAULT_SCENE() \
+  SWELL_REQUIRE_SHARED("scenes/cornell-box/CornellBox-Original.obj")
+
 // The first CPU OpenCL device, created once per process.
 const DeviceContext& default_device();
 
@@ -42,7 +46,8 @@ SourceFiles kernel_and_probe_files();
 // Loads an OBJ from ../shared/scenes.
 Scene load_shared_obj(const std::string& relative, const glm::mat4& transform = glm::mat4(1.0f));
 
-// The project's default scene (scenes/cornell-box/cornell-box.json) and its camera.
+// The project's default scene (scenes/cornell-box/cornell-box.json: ../shared's
+// CornellBox-Original) and its camera. Tests that use it start with SWELL_REQUIRE_DEFAULT_SCENE().
 struct ProjectScene {
   Scene scene;
   Camera camera;

@@ -61,6 +61,17 @@ struct BinaryNode {
 // The builder constructs nodes in raw storage and never destroys them.
 static_assert(std::is_trivially_destructible_v<BinaryNode>);
 
+// A row of a node's quantised bounds as bytes (device_types.h stores them in unsigned ints).
+uint8_t* q_bytes(BvhNode& node, int row) {
+  return reinterpret_cast<uint8_t*>(node.q[row]);
+}
+const uint8_t* q_bytes(const BvhNode& node, int row) {
+  return reinterpret_cast<const uint8_t*>(node.q[row]);
+}
+void set_q(BvhNode& node, int row, int c, double q) {
+  q_bytes(node, row)[c] = static_cast<uint8_t>(q);
+}
+
 int blocks_for(uint32_t n) {
   return static_cast<int>((n + SWELL_BLOCK_SIZE - 1) / SWELL_BLOCK_SIZE);
 }
@@ -348,20 +359,15 @@ class WideFlattener {
     }
   }
 
-  static void set_q(BvhNode& node, int row, int c, double q) {
-    reinterpret_cast<uint8_t*>(node.q[row])[c] = static_cast<uint8_t>(q);
-  }
-
   void fill_node(size_t wide_index, const std::vector<int>& children, int depth) {
     max_depth_ = std::max(max_depth_, depth);
-    BvhNode node{};
+    BvhNode node{};  // child entries 0
     for (int c = 0; c < SWELL_BVH_WIDTH; ++c) {
       // An unused slot: lower 255 above upper 0 on every axis, never entered.
       for (int a = 0; a < 3; ++a) {
         set_q(node, 2 * a, c, 255);
         set_q(node, 2 * a + 1, c, 0);
       }
-      node.child[c] = 0;
     }
     std::vector<Box> boxes;
     for (int child : children) boxes.push_back(binary_[child].box);
@@ -432,7 +438,7 @@ class WideFlattener {
 }  // namespace
 
 int node_q(const BvhNode& node, int row, int c) {
-  return reinterpret_cast<const uint8_t*>(node.q[row])[c];
+  return q_bytes(node, row)[c];
 }
 
 ChildBox child_box(const BvhNode& node, int c) {

@@ -370,7 +370,6 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
     k.shade.setArg(17, shadow_direction);
     k.shade.setArg(18, shadow_contribution);
     k.shade.setArg(20, cl::Local(local_size * sizeof(cl_uint)));  // one uint per work-item
-    k.shade.setArg(20, cl::Local(local_size * sizeof(cl_uint)));
 
     k.shadow.setArg(0, sc.nodes);
     k.shadow.setArg(1, sc.blocks);

@@ -2,8 +2,7 @@
 #ifndef SWELL_CAMERA_H
 #define SWELL_CAMERA_H
 
-#include "geometry.h"
-#include "rng.h"
+#include "shading.h"
 #include "shared/device_types.h"
 
 // Primary ray of one pixel sample: a uniformly jittered position inside the pixel (a box filter of

@@ -4,9 +4,6 @@
 #define SWELL_COMMON_H
 #include "bvh_traverse.h"
 #include "camera.h"
-#include "geometry.h"
-#include "path_vertex.h"
-#include "rng.h"
-#include "sampling.h"
+#include "shading.h"
 #include "shared/device_types.h"
 #endif  // SWELL_COMMON_H

@@ -26,8 +26,8 @@ __kernel void megakernel(__constant const FrameConstants* fc, __global const Bvh
   for (int bounce = 0;; ++bounce) {
     Hit hit = intersect_closest(nodes, blocks, p.origin, p.direction, INFINITY);
     ShadowRay sr;
-    bool has_shadow;
-    bool continues = shade_vertex(fc, &scene, bounce, hit, &p, &sr, &has_shadow);
+    int has_shadow;
+    int continues = shade_vertex(fc, &scene, bounce, 1, hit, &p, &sr, &has_shadow);
     if (has_shadow && !intersect_any(nodes, blocks, sr.origin, sr.direction, 1.0f)) {
       p.radiance += sr.contribution;
     }

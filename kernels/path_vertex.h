@@ -14,132 +14,179 @@
 //     if x and y see each other;
 //   - the bounce direction is drawn with p = cos/pi (then f cos / p = rho) or p = 1/(2 pi) (then
 //     f cos / p = 2 rho cos), and throughput is multiplied by that weight.
-#ifndef SWELL_PATH_VERTEX_H
-#define SWELL_PATH_VERTEX_H
-
-#include "bvh_traverse.h"
-#include "geometry.h"
-#include "rng.h"
-#include "sampling.h"
-#include "shared/device_types.h"
-
+//
+// Written for a lane width (lanes.h): at width N, shade_vertex shades the N paths of a work-item
+// at once, and each per-path decision is a lane mask. shading.h includes this header once per
+// width, so it has no include guard.
+// swell: expanded at every include
+#if SWELL_LANES == 1
 // The scene as the kernels see it.
 typedef struct SceneView {
   __global const ShadingTriangle* triangles;
   __global const Material* materials;
   __global const Emitter* emitters;
 } SceneView;
+#else
+// The hits of a work-item's paths, one lane each (Hit in bvh_traverse.h is one path's).
+typedef struct Hit {
+  lane_float t;
+  lane_float b1, b2;
+  lane_int prim;
+} Hit;
+#endif
 
 // The state a path carries from one vertex to the next.
 typedef struct PathState {
-  float3 origin;     // ray leaving the current vertex
-  float3 direction;  // unit length
-  float3 throughput;
-  float3 radiance;  // radiance gathered so far
-  float bsdf_pdf;   // solid-angle pdf of the bounce that made this ray; 0 for a camera ray
-  float rays;       // rays this path has traced (closest and shadow), for the throughput report
-  uint key;         // random-number key of this pixel sample
+  lane_vec3 origin;     // ray leaving the current vertex
+  lane_vec3 direction;  // unit length
+  lane_vec3 throughput;
+  lane_vec3 radiance;   // radiance gathered so far
+  lane_float bsdf_pdf;  // solid-angle pdf of the bounce that made this ray; 0 for a camera ray
+  lane_float rays;      // rays this path has traced (closest and shadow), for the throughput report
+  lane_uint key;        // random-number key of this pixel sample
 } PathState;
 
 // A shadow ray from a vertex to a point on a light, with what it adds if nothing blocks it.
 typedef struct ShadowRay {
-  float3 origin;
-  float3 direction;  // not normalised: origin + direction is the (offset) point on the light
-  float3 contribution;
+  lane_vec3 origin;
+  lane_vec3 direction;  // not normalised: origin + direction is the (offset) point on the light
+  lane_vec3 contribution;
 } ShadowRay;
 
-// Shades the vertex where the path's ray hit `hit` (at path depth `bounce`, 0 for the camera
-// ray's hit). Adds emission to p->radiance, fills *shadow and sets *has_shadow when light sampling
-// produced a contribution to test, and returns whether the path continues with a new ray.
-SWELL_INLINE bool shade_vertex(__constant const FrameConstants* fc, const SceneView* scene,
-                               int bounce, Hit hit, PathState* p, ShadowRay* shadow,
-                               bool* has_shadow) {
-  *has_shadow = false;
-  p->rays += 1.0f;                 // the ray that found this hit
-  if (hit.prim < 0) return false;  // escaped: the world is black
+// Shades the vertex where the ray of each path in `active` hit `hit` (at path depth `bounce`, 0
+// for the camera ray's hit). Adds emission to p->radiance, fills *shadow and sets *has_shadow in
+// the lanes where light sampling produced a contribution to test, and returns the mask of the
+// paths that continue with a new ray. Lanes outside `active` are left as they are.
+SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const SceneView* scene,
+                                   int bounce, lane_int active, Hit hit, PathState* p,
+                                   ShadowRay* shadow, lane_int* has_shadow) {
+  *has_shadow = (lane_int)(0);
+  p->rays += select((lane_float)(0.0f), (lane_float)(1.0f), active);  // the ray that found this hit
+  lane_int alive = active & (hit.prim >= 0);  // an escaped ray ends its path: the world is black
+  if (!lane_any(alive)) return alive;
+  lane_int prim = select((lane_int)(0), hit.prim, alive);  // a valid index in every lane
 
-  __global const ShadingTriangle* tri = &scene->triangles[hit.prim];
-  float3 v0 = load_float3(tri->v0);
-  float3 v1 = load_float3(tri->v1);
-  float3 v2 = load_float3(tri->v2);
-  float3 ng = load_float3(tri->normal);
-  float cos_out = -dot(ng, p->direction);  // > 0 when the ray hit the front face
-  __global const Material* material = &scene->materials[tri->material];
+  // Per-lane reads of the scene arrays (lane_gather_*).
+  __global const ShadingTriangle* triangles = scene->triangles;
+  __global const Material* materials = scene->materials;
+  __global const Emitter* emitters = scene->emitters;
+#define SWELL_TRI_V0(i) triangles[i].v0
+#define SWELL_TRI_V1(i) triangles[i].v1
+#define SWELL_TRI_V2(i) triangles[i].v2
+#define SWELL_TRI_NORMAL(i) triangles[i].normal
+#define SWELL_TRI_MATERIAL(i) triangles[i].material
+#define SWELL_TRI_LIGHT_PDF(i) triangles[i].light_pdf_area
+#define SWELL_MAT_EMISSIVE(i) materials[i].emissive
+#define SWELL_MAT_EMISSION(i) materials[i].emission
+#define SWELL_MAT_ALBEDO(i) materials[i].albedo
+#define SWELL_EMITTER_TRIANGLE(i) emitters[i].triangle
+#define SWELL_EMITTER_PDF(i) emitters[i].pdf_select
+#define SWELL_EMITTER_AREA(i) emitters[i].area
+
+  lane_vec3 v0 = lane_gather_vec3(SWELL_TRI_V0, prim);
+  lane_vec3 v1 = lane_gather_vec3(SWELL_TRI_V1, prim);
+  lane_vec3 v2 = lane_gather_vec3(SWELL_TRI_V2, prim);
+  lane_vec3 ng = lane_gather_vec3(SWELL_TRI_NORMAL, prim);
+  lane_float cos_out = -v3_dot(ng, p->direction);  // > 0 when the ray hit the front face
+  lane_int material = lane_gather_int(SWELL_TRI_MATERIAL, prim);
 
   // Emission along the ray. A camera ray (bsdf_pdf == 0) always counts it fully.
-  if (material->emissive && (cos_out > 0.0f || fc->two_sided_lights)) {
-    float weight = 1.0f;
-    if (p->bsdf_pdf > 0.0f) {
-      if (fc->lights == SWELL_LIGHTS_NEE) {
-        weight = 0.0f;  // light sampling already counted this light at the previous vertex
-      } else if (fc->lights == SWELL_LIGHTS_MIS) {
-        float light_pdf = tri->light_pdf_area * hit.t * hit.t / fabs(cos_out);
-        weight = power_heuristic(p->bsdf_pdf, light_pdf);
-      }
+  lane_int sees_emission = alive & (lane_gather_int(SWELL_MAT_EMISSIVE, material) != 0) &
+                           (fc->two_sided_lights ? lane_true : cos_out > 0.0f);
+  if (lane_any(sees_emission)) {
+    lane_float weight = 1.0f;
+    lane_int bounced = p->bsdf_pdf > 0.0f;
+    if (fc->lights == SWELL_LIGHTS_NEE) {
+      // Light sampling already counted this light at the previous vertex.
+      weight = select(weight, (lane_float)(0.0f), bounced);
+    } else if (fc->lights == SWELL_LIGHTS_MIS) {
+      lane_float light_pdf =
+          lane_gather_float(SWELL_TRI_LIGHT_PDF, prim) * hit.t * hit.t / fabs(cos_out);
+      weight = select(weight, power_heuristic(p->bsdf_pdf, light_pdf), bounced);
     }
-    p->radiance += weight * p->throughput * load_float3(material->emission);
+    lane_vec3 emitted =
+        v3_mul(v3_scale(p->throughput, weight), lane_gather_vec3(SWELL_MAT_EMISSION, material));
+    p->radiance = v3_select(p->radiance, v3_add(p->radiance, emitted), sees_emission);
   }
   // Cycles' bounce counting: with max_bounces = N a path scatters at most N + 1 times; the ray
   // leaving the last scattering vertex is traced only to pick up the emission it hits.
-  if (bounce > fc->max_bounces) return false;
+  if (bounce > fc->max_bounces) return (lane_int)(0);
 
-  float3 albedo = load_float3(material->albedo);
-  float3 n = cos_out > 0.0f ? ng : -ng;  // the side the path arrived from
-  float b0 = 1.0f - hit.b1 - hit.b2;
+  lane_vec3 albedo = lane_gather_vec3(SWELL_MAT_ALBEDO, material);
+  lane_vec3 n = v3_select(v3_neg(ng), ng, cos_out > 0.0f);  // the side the path arrived from
+  lane_float b0 = 1.0f - hit.b1 - hit.b2;
   // The hit point from barycentrics is more accurate than origin + t * direction.
-  float3 x = b0 * v0 + hit.b1 * v1 + hit.b2 * v2;
-  float3 origin = offset_ray_origin(x, n);
+  lane_vec3 x = v3_add(v3_add(v3_scale(v0, b0), v3_scale(v1, hit.b1)), v3_scale(v2, hit.b2));
+  lane_vec3 origin = offset_ray_origin(x, n);
 
   // Light sampling (next-event estimation).
   if (fc->lights != SWELL_LIGHTS_BSDF && fc->num_emitters > 0) {
-    float u_select = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LIGHT_SELECT));
-    float u1 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LIGHT_U));
-    float u2 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LIGHT_V));
-    Emitter emitter =
-        scene->emitters[sample_emitter_index(scene->emitters, fc->num_emitters, u_select)];
-    __global const ShadingTriangle* light = &scene->triangles[emitter.triangle];
-    float3 l0 = load_float3(light->v0);
-    float3 l1 = load_float3(light->v1);
-    float3 l2 = load_float3(light->v2);
-    float2 bary = sample_uniform_triangle(u1, u2);
-    float3 y = (1.0f - bary.x - bary.y) * l0 + bary.x * l1 + bary.y * l2;
-    float3 ny = load_float3(light->normal);
-    float3 to_light = y - x;
-    float dist2 = dot(to_light, to_light);
-    float dist = sqrt(dist2);
-    float3 wi = to_light / dist;
-    float cos_x = dot(n, wi);
-    float cos_y = -dot(ny, wi);
-    if (fc->two_sided_lights) cos_y = fabs(cos_y);
-    if (cos_x > 0.0f && cos_y > 0.0f && dist2 > 0.0f) {
-      float light_pdf = emitter.pdf_select / emitter.area * dist2 / cos_y;
-      float bsdf_pdf = fc->sampling == SWELL_SAMPLING_COSINE ? cosine_hemisphere_pdf(cos_x)
-                                                             : uniform_hemisphere_pdf();
-      float weight = fc->lights == SWELL_LIGHTS_MIS ? power_heuristic(light_pdf, bsdf_pdf) : 1.0f;
-      float3 le = load_float3(scene->materials[light->material].emission);
-      float3 contribution =
-          p->throughput * albedo * le * (SWELL_INV_PI * cos_x * weight / light_pdf);
-      if (max_component(contribution) > 0.0f) {
-        // Offset the light point towards x too, so the light itself never blocks the ray.
-        float3 target = offset_ray_origin(y, dot(ny, wi) < 0.0f ? ny : -ny);
-        shadow->origin = origin;
-        shadow->direction = target - origin;
-        shadow->contribution = contribution;
-        *has_shadow = true;
-        p->rays += 1.0f;
-      }
+    lane_float u_select = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LIGHT_SELECT));
+    lane_float u1 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LIGHT_U));
+    lane_float u2 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LIGHT_V));
+    lane_int emitter = sample_emitter_index(emitters, fc->num_emitters, u_select);
+    lane_int light = lane_gather_int(SWELL_EMITTER_TRIANGLE, emitter);
+    lane_vec3 l0 = lane_gather_vec3(SWELL_TRI_V0, light);
+    lane_vec3 l1 = lane_gather_vec3(SWELL_TRI_V1, light);
+    lane_vec3 l2 = lane_gather_vec3(SWELL_TRI_V2, light);
+    lane_float bary1, bary2;
+    sample_uniform_triangle(u1, u2, &bary1, &bary2);
+    lane_vec3 y = v3_add(v3_add(v3_scale(l0, 1.0f - bary1 - bary2), v3_scale(l1, bary1)),
+                         v3_scale(l2, bary2));
+    lane_vec3 ny = lane_gather_vec3(SWELL_TRI_NORMAL, light);
+    lane_vec3 to_light = v3_sub(y, x);
+    lane_float dist2 = v3_dot(to_light, to_light);
+    lane_float dist = sqrt(dist2);
+    lane_vec3 wi = v3_scale(to_light, 1.0f / dist);
+    lane_float cos_x = v3_dot(n, wi);
+    lane_float ny_wi = v3_dot(ny, wi);
+    lane_float cos_y = fc->two_sided_lights ? fabs(ny_wi) : -ny_wi;
+    lane_int faces = alive & (cos_x > 0.0f) & (cos_y > 0.0f) & (dist2 > 0.0f);
+    if (lane_any(faces)) {
+      lane_float pdf_select = lane_gather_float(SWELL_EMITTER_PDF, emitter);
+      lane_float area = lane_gather_float(SWELL_EMITTER_AREA, emitter);
+      lane_float light_pdf = pdf_select / area * dist2 / cos_y;
+      lane_float bsdf_pdf = fc->sampling == SWELL_SAMPLING_COSINE
+                                ? cosine_hemisphere_pdf(cos_x)
+                                : (lane_float)(uniform_hemisphere_pdf());
+      lane_float weight = fc->lights == SWELL_LIGHTS_MIS ? power_heuristic(light_pdf, bsdf_pdf)
+                                                         : (lane_float)(1.0f);
+      lane_vec3 le =
+          lane_gather_vec3(SWELL_MAT_EMISSION, lane_gather_int(SWELL_TRI_MATERIAL, light));
+      lane_vec3 contribution = v3_scale(v3_mul(v3_mul(p->throughput, albedo), le),
+                                        SWELL_INV_PI * cos_x * weight / light_pdf);
+      lane_int shadowed = faces & (v3_max_component(contribution) > 0.0f);
+      // Offset the light point towards x too, so the light itself never blocks the ray.
+      lane_vec3 target = offset_ray_origin(y, v3_select(v3_neg(ny), ny, ny_wi < 0.0f));
+      shadow->origin = origin;
+      shadow->direction = v3_sub(target, origin);
+      shadow->contribution = contribution;
+      *has_shadow = shadowed;
+      p->rays += select((lane_float)(0.0f), (lane_float)(1.0f), shadowed);
     }
   }
+#undef SWELL_TRI_V0
+#undef SWELL_TRI_V1
+#undef SWELL_TRI_V2
+#undef SWELL_TRI_NORMAL
+#undef SWELL_TRI_MATERIAL
+#undef SWELL_TRI_LIGHT_PDF
+#undef SWELL_MAT_EMISSIVE
+#undef SWELL_MAT_EMISSION
+#undef SWELL_MAT_ALBEDO
+#undef SWELL_EMITTER_TRIANGLE
+#undef SWELL_EMITTER_PDF
+#undef SWELL_EMITTER_AREA
 
   // With light sampling only, the last bounce ray could only find emission, which it ignores.
-  if (fc->lights == SWELL_LIGHTS_NEE && bounce == fc->max_bounces) return false;
+  if (fc->lights == SWELL_LIGHTS_NEE && bounce == fc->max_bounces) return (lane_int)(0);
 
   // The diffuse bounce.
-  float u3 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_BSDF_U));
-  float u4 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_BSDF_V));
-  float3 wl;  // bounce direction in the local frame (z along the normal)
-  float pdf;
-  float3 weight;
+  lane_float u3 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_BSDF_U));
+  lane_float u4 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_BSDF_V));
+  lane_vec3 wl;  // bounce direction in the local frame (z along the normal)
+  lane_float pdf;
+  lane_vec3 weight;
   if (fc->sampling == SWELL_SAMPLING_COSINE) {
     wl = sample_cosine_hemisphere(u3, u4);
     pdf = cosine_hemisphere_pdf(wl.z);
@@ -147,24 +194,23 @@ SWELL_INLINE bool shade_vertex(__constant const FrameConstants* fc, const SceneV
   } else {
     wl = sample_uniform_hemisphere(u3, u4);
     pdf = uniform_hemisphere_pdf();
-    weight = albedo * (2.0f * wl.z);  // (rho / pi) cos * 2 pi
+    weight = v3_scale(albedo, 2.0f * wl.z);  // (rho / pi) cos * 2 pi
   }
-  if (wl.z <= 0.0f) return false;  // on the horizon: zero contribution
-  float3 t, b;
+  alive &= wl.z > 0.0f;  // on the horizon: zero contribution
+  lane_vec3 t, b;
   orthonormal_basis(n, &t, &b);
-  p->throughput *= weight;
+  p->throughput = v3_mul(p->throughput, weight);
 
   // Russian roulette (Arvo and Kirk 1990): survive with probability q = min(1, max throughput)
   // and divide by q, so the estimator stays unbiased while dim paths stop early.
   if (bounce >= fc->roulette_start) {
-    float q = fmin(max_component(p->throughput), 1.0f);
-    if (rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_ROULETTE)) >= q) return false;
-    p->throughput /= q;
+    lane_float q = fmin(v3_max_component(p->throughput), 1.0f);
+    alive &= rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_ROULETTE)) < q;
+    p->throughput = v3_scale(p->throughput, 1.0f / q);
   }
   p->origin = origin;
-  p->direction = normalize(wl.x * t + wl.y * b + wl.z * n);
+  p->direction =
+      v3_normalize(v3_add(v3_add(v3_scale(t, wl.x), v3_scale(b, wl.y)), v3_scale(n, wl.z)));
   p->bsdf_pdf = pdf;
-  return true;
+  return alive;
 }
-
-#endif  // SWELL_PATH_VERTEX_H

@@ -3,15 +3,14 @@
 // Every random number is a pure function of (seed, pixel, sample, bounce, dimension), so the image
 // does not depend on the order in which paths are processed: the same seed on the same device
 // gives a bit-identical image whatever the wavefront size, and a resumed render continues exactly.
-#ifndef SWELL_RNG_H
-#define SWELL_RNG_H
-
-#include "shared/device_types.h"
+//
+// Written for a lane width (lanes.h); included by shading.h once per width, so no include guard.
+// swell: expanded at every include
 
 // "lowbias32" integer hash (Chris Wellons, hash-prospector, 2018): a bijection on 32-bit
 // integers with very low avalanche bias. Being a bijection, distinct samples of one pixel always
 // get distinct keys.
-inline uint hash_u32(uint x) {
+inline lane_uint hash_u32(lane_uint x) {
   x ^= x >> 16;
   x *= 0x7feb352dU;
   x ^= x >> 15;
@@ -20,6 +19,13 @@ inline uint hash_u32(uint x) {
   return x;
 }
 
+// A uniform float in [0, 1): the top 24 bits of the hash, so every value is exact in float.
+// The counter (rng_counter) is the same for every lane.
+inline lane_float rng_uniform(lane_uint key, uint counter) {
+  return lane_convert_float(hash_u32(key ^ hash_u32((lane_uint)(counter))) >> 8) * 0x1.0p-24f;
+}
+
+#if SWELL_LANES == 1
 // The key of one path: one sample of one pixel.
 inline uint path_key(uint seed, uint pixel, uint sample) {
   return hash_u32(hash_u32(hash_u32(seed) ^ pixel) ^ sample);
@@ -29,10 +35,4 @@ inline uint path_key(uint seed, uint pixel, uint sample) {
 inline uint rng_counter(int bounce, int dimension) {
   return (uint)((bounce + 1) * SWELL_RNG_DIMS_PER_BOUNCE + dimension);
 }
-
-// A uniform float in [0, 1): the top 24 bits of the hash, so every value is exact in float.
-inline float rng_uniform(uint key, uint counter) {
-  return (float)(hash_u32(key ^ hash_u32(counter)) >> 8) * 0x1.0p-24f;
-}
-
-#endif  // SWELL_RNG_H
+#endif

@@ -1,5 +1,8 @@
 // Stage 3: shade the hit of every path in the queue (path_vertex.h), then push the paths that
 // continue into the next queue and their shadow rays into the shadow queue.
+//
+// Each work-item shades SWELL_SHADE_LANES consecutive queue entries at once, one per lane
+// (lanes.h): 8 on a CPU, where that is what vectorises the shading, and 1 on a GPU.
 #include "common.h"
 
 // Queue appends with work-group aggregation: each work-item gets its position within the group,
@@ -7,7 +10,8 @@
 // This replaces one contended global atomic per item (measured 4.6-35 ms for 786k items on PoCL,
 // vs a stable 5 ms: shared/notes/wavefront-on-pocl.md; in swell the shade kernel ran 1.8x slower
 // with per-item atomics). Both queues share one set of barriers. Every work-item of the group
-// must call it. Returns the positions in *next_index and *shadow_index.
+// must call it, with the number of entries it pushes to each queue (at most SWELL_SHADE_LANES).
+// Returns the position of its first entry in each queue in *next_index and *shadow_index.
 //
 // The positions within the group come from local atomics on a GPU, where they are cheap. On a CPU
 // (SWELL_GROUP_APPEND_SERIAL, set by the host for CPU devices) a work-group is one thread running
@@ -16,14 +20,15 @@
 #ifndef SWELL_GROUP_APPEND_SERIAL
 #define SWELL_GROUP_APPEND_SERIAL 0
 #endif
-inline void queue_append2(bool push_next, bool push_shadow, __global uint* next_count,
+inline void queue_append2(uint push_next, uint push_shadow, __global uint* next_count,
                           __global uint* shadow_count, __local uint* group_scratch,
                           __local uint* group_base, uint* next_index, uint* shadow_index) {
   uint lid = get_local_id(0);
 #if SWELL_GROUP_APPEND_SERIAL
   // group_scratch[i]: work-item i's pushes (next in the low 16 bits, shadow in the high 16),
-  // then the pushes of the work-items before it: an exclusive prefix sum.
-  group_scratch[lid] = (push_next ? 1u : 0u) | (push_shadow ? 0x10000u : 0u);
+  // then the pushes of the work-items before it: an exclusive prefix sum. The host keeps the
+  // group's total below 2^16 (local size times SWELL_SHADE_LANES).
+  group_scratch[lid] = push_next | (push_shadow << 16);
   barrier(CLK_LOCAL_MEM_FENCE);
   if (lid == 0) {
     uint sum = 0;
@@ -46,8 +51,8 @@ inline void queue_append2(bool push_next, bool push_shadow, __global uint* next_
     group_scratch[1] = 0;
   }
   barrier(CLK_LOCAL_MEM_FENCE);
-  uint local_next = push_next ? atomic_inc(&group_scratch[0]) : 0;
-  uint local_shadow = push_shadow ? atomic_inc(&group_scratch[1]) : 0;
+  uint local_next = push_next > 0 ? atomic_add(&group_scratch[0], push_next) : 0;
+  uint local_shadow = push_shadow > 0 ? atomic_add(&group_scratch[1], push_shadow) : 0;
   barrier(CLK_LOCAL_MEM_FENCE);
   if (lid == 0) {
     if (group_scratch[0] > 0) group_base[0] = atomic_add(next_count, group_scratch[0]);
@@ -57,6 +62,55 @@ inline void queue_append2(bool push_next, bool push_shadow, __global uint* next_
 #endif
   *next_index = group_base[0] + local_next;
   *shadow_index = group_base[1] + local_shadow;
+}
+
+// The rest of this file is written at the kernel's lane width, with the shading code's _lanes names
+// when that width is above 1 (shading.h instantiated them).
+#undef SWELL_LANES
+#define SWELL_LANES SWELL_SHADE_LANES
+#include "lanes.h"
+#if SWELL_LANES != 1
+#include "lane_names_on.h"
+#endif
+
+// Per-lane writes: buffer[slot] = (x, y, z, w) in the lanes where mask is set. Each lane is
+// taken out of the vectors by a constant component (lane_for_each), so nothing goes through
+// private memory.
+SWELL_INLINE void scatter_float4(__global float4* buffer, lane_int mask, lane_uint slot,
+                                 lane_float x, lane_float y, lane_float z, lane_float w) {
+#if SWELL_LANES == 1
+  if (mask) buffer[slot] = (float4)(x, y, z, w);
+#else
+#define SWELL_STORE_LANE(l) \
+  if (mask.l) buffer[slot.l] = (float4)(x.l, y.l, z.l, w.l);
+  lane_for_each(SWELL_STORE_LANE)
+#undef SWELL_STORE_LANE
+#endif
+}
+
+// The number of lanes set in the mask m.
+SWELL_INLINE uint lane_count(lane_int m) {
+#if SWELL_LANES == 1
+  return m ? 1 : 0;
+#else
+  uint n = 0;
+#define SWELL_COUNT_LANE(l) n += m.l ? 1 : 0;
+  lane_for_each(SWELL_COUNT_LANE)
+#undef SWELL_COUNT_LANE
+      return n;
+#endif
+}
+
+// queue[*index++] = slot for each lane set in the mask, in lane order.
+SWELL_INLINE void push_lanes(__global uint* queue, uint index, lane_int mask, lane_uint slot) {
+#if SWELL_LANES == 1
+  if (mask) queue[index] = slot;
+#else
+#define SWELL_PUSH_LANE(l) \
+  if (mask.l) queue[index++] = slot.l;
+  lane_for_each(SWELL_PUSH_LANE)
+#undef SWELL_PUSH_LANE
+#endif
 }
 
 __kernel void shade(__constant const FrameConstants* fc, __global const ShadingTriangle* triangles,
@@ -74,48 +128,83 @@ __kernel void shade(__constant const FrameConstants* fc, __global const ShadingT
   __global uint* shadow_count = &queue_counts[count_index + 1];
   // group_scratch holds one uint per work-item (the host sizes it so); see queue_append2.
   __local uint group_base[2];
-  uint i = get_global_id(0);
-  // No early return: every work-item must reach the barriers of queue_append.
-  bool active = i < count;
-  uint slot = active ? queue[i] : 0;
-  bool continues = false;
-  bool has_shadow = false;
-  if (active) {
-    float4 h = hits[slot];
-    Hit hit = {h.x, h.y, h.z, as_int(h.w)};
-    if (hit.prim < 0) {
-      // Escaped into the black world: only its ray is counted (as shade_vertex would).
-      radiance[slot].w += 1.0f;
-    } else {
-      SceneView scene = {triangles, materials, emitters};
-      float4 tp = throughput[slot];
-      float4 l = radiance[slot];
-      PathState p;
-      // p.origin is not read: shade_vertex sets the new origin from the hit point.
-      p.direction = ray_direction[slot].xyz;
-      p.throughput = tp.xyz;
-      p.bsdf_pdf = tp.w;
-      p.radiance = l.xyz;
-      p.rays = l.w;
-      p.key = path_keys[slot];
-      ShadowRay sr;
-      continues = shade_vertex(fc, &scene, bounce, hit, &p, &sr, &has_shadow);
-      radiance[slot] = (float4)(p.radiance, p.rays);
-      if (continues) {
-        ray_origin[slot] = (float4)(p.origin, 0.0f);
-        ray_direction[slot] = (float4)(p.direction, 0.0f);
-        throughput[slot] = (float4)(p.throughput, p.bsdf_pdf);
-      }
-      if (has_shadow) {
-        shadow_origin[slot] = (float4)(sr.origin, 0.0f);
-        shadow_direction[slot] = (float4)(sr.direction, 0.0f);
-        shadow_contribution[slot] = (float4)(sr.contribution, 0.0f);
-      }
-    }
+  // No early return: every work-item must reach the barriers of queue_append2.
+  lane_uint entry = (lane_uint)(get_global_id(0) * SWELL_LANES) + lane_index;
+  lane_int active = entry < count;
+#define SWELL_QUEUE(i) queue[i]
+  lane_uint slot = lane_gather_uint(SWELL_QUEUE, select((lane_uint)(0), entry, active));
+#undef SWELL_QUEUE
+
+  // Load the paths. Inactive lanes read slot 0's state and store nothing.
+#define SWELL_HIT_T(i) hits[i].x
+#define SWELL_HIT_B1(i) hits[i].y
+#define SWELL_HIT_B2(i) hits[i].z
+#define SWELL_HIT_PRIM(i) as_int(hits[i].w)
+#define SWELL_DIRECTION(i) ((__global const float*)&ray_direction[i])
+#define SWELL_THROUGHPUT(i) ((__global const float*)&throughput[i])
+#define SWELL_BSDF_PDF(i) throughput[i].w
+#define SWELL_RADIANCE(i) ((__global const float*)&radiance[i])
+#define SWELL_RAYS(i) radiance[i].w
+#define SWELL_KEY(i) path_keys[i]
+  Hit hit;
+  hit.t = lane_gather_float(SWELL_HIT_T, slot);
+  hit.b1 = lane_gather_float(SWELL_HIT_B1, slot);
+  hit.b2 = lane_gather_float(SWELL_HIT_B2, slot);
+  hit.prim = lane_gather_int(SWELL_HIT_PRIM, slot);
+  PathState p;
+  // p.origin is not read: shade_vertex sets the new origin from the hit point.
+  p.direction = lane_gather_vec3(SWELL_DIRECTION, slot);
+  p.throughput = lane_gather_vec3(SWELL_THROUGHPUT, slot);
+  p.bsdf_pdf = lane_gather_float(SWELL_BSDF_PDF, slot);
+  p.radiance = lane_gather_vec3(SWELL_RADIANCE, slot);
+  p.rays = lane_gather_float(SWELL_RAYS, slot);
+  p.key = lane_gather_uint(SWELL_KEY, slot);
+#undef SWELL_HIT_T
+#undef SWELL_HIT_B1
+#undef SWELL_HIT_B2
+#undef SWELL_HIT_PRIM
+#undef SWELL_DIRECTION
+#undef SWELL_THROUGHPUT
+#undef SWELL_BSDF_PDF
+#undef SWELL_RADIANCE
+#undef SWELL_RAYS
+#undef SWELL_KEY
+
+  SceneView scene = {triangles, materials, emitters};
+  ShadowRay sr;
+  lane_int has_shadow;
+  lane_int continues = shade_vertex(fc, &scene, bounce, active, hit, &p, &sr, &has_shadow);
+
+  // Store them back.
+  scatter_float4(radiance, active, slot, p.radiance.x, p.radiance.y, p.radiance.z, p.rays);
+  if (lane_any(continues)) {
+    lane_float zero = 0.0f;
+    scatter_float4(ray_origin, continues, slot, p.origin.x, p.origin.y, p.origin.z, zero);
+    scatter_float4(ray_direction, continues, slot, p.direction.x, p.direction.y, p.direction.z,
+                   zero);
+    scatter_float4(throughput, continues, slot, p.throughput.x, p.throughput.y, p.throughput.z,
+                   p.bsdf_pdf);
   }
+  if (lane_any(has_shadow)) {
+    lane_float zero = 0.0f;
+    scatter_float4(shadow_origin, has_shadow, slot, sr.origin.x, sr.origin.y, sr.origin.z, zero);
+    scatter_float4(shadow_direction, has_shadow, slot, sr.direction.x, sr.direction.y,
+                   sr.direction.z, zero);
+    scatter_float4(shadow_contribution, has_shadow, slot, sr.contribution.x, sr.contribution.y,
+                   sr.contribution.z, zero);
+  }
+
+  // Queue the continuing paths and the shadow rays, in lane order.
   uint next_index, shadow_index;
-  queue_append2(continues, has_shadow, next_count, shadow_count, group_scratch, group_base,
-                &next_index, &shadow_index);
-  if (continues) next_queue[next_index] = slot;
-  if (has_shadow) shadow_queue[shadow_index] = slot;
+  queue_append2(lane_count(continues), lane_count(has_shadow), next_count, shadow_count,
+                group_scratch, group_base, &next_index, &shadow_index);
+  push_lanes(next_queue, next_index, continues, slot);
+  push_lanes(shadow_queue, shadow_index, has_shadow, slot);
 }
+
+#if SWELL_LANES != 1
+#include "lane_names_off.h"
+#endif
+#undef SWELL_LANES
+#define SWELL_LANES 1
+#include "lanes.h"

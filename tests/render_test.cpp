@@ -236,6 +236,38 @@ TEST(Integrators, BothQueueAppendVariantsGiveTheSameFilm) {
   EXPECT_GT(a.stats.total_rays, 0u);
 }
 
+// The shade kernel shades SWELL_SHADE_LANES paths per work-item (kernels/lanes.h): 8 on a CPU,
+// 1 on a GPU. Every width runs the same operations in the same order, so for every light
+// strategy and sampling method the film must be the same, bit for bit, at widths 1, 8 and 16;
+// width 1 is what a GPU runs.
+TEST(Integrators, EveryShadeLaneWidthGivesTheSameFilm) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  CornellRender cornell;
+  Bvh bvh = build_bvh(cornell.cornell.scene.triangles);
+  Renderer one(test::default_device(), cornell.cornell.scene, bvh, "-DSWELL_SHADE_LANES=1");
+  Renderer eight(test::default_device(), cornell.cornell.scene, bvh, "-DSWELL_SHADE_LANES=8");
+  Renderer sixteen(test::default_device(), cornell.cornell.scene, bvh, "-DSWELL_SHADE_LANES=16");
+  RenderSettings s = small_settings();
+  s.width = s.height = 32;
+  s.spp = 8;
+  for (LightStrategy l : {LightStrategy::bsdf, LightStrategy::nee, LightStrategy::mis}) {
+    for (Sampling m : {Sampling::cosine, Sampling::uniform}) {
+      s.lights = l;
+      s.sampling = m;
+      s.two_sided_lights = l == LightStrategy::nee;
+      RenderResult a = one.render(s, cornell.cornell.camera);
+      RenderResult b = eight.render(s, cornell.cornell.camera);
+      RenderResult c = sixteen.render(s, cornell.cornell.camera);
+      std::string what = std::string(to_string(l)) + ", " + to_string(m);
+      EXPECT_TRUE(test::films_bit_identical(a.film, b.film)) << what;
+      EXPECT_TRUE(test::films_bit_identical(a.film, c.film)) << what;
+      EXPECT_EQ(a.stats.total_rays, b.stats.total_rays) << what;
+      EXPECT_EQ(a.stats.total_rays, c.stats.total_rays) << what;
+      EXPECT_GT(a.stats.total_rays, 0u) << what;
+    }
+  }
+}
+
 // Uniform and cosine hemisphere sampling estimate the same integral: the images agree within
 // noise (uniform is noisier, which the noise estimate of the difference includes).
 TEST(Sampling, UniformAndCosineConvergeToTheSameImage) {

@@ -21,10 +21,20 @@ std::string_view included_name(std::string_view line) {
   return line.substr(open + 1, close - open - 1);
 }
 
+// A file with this line is expanded at every #include of it rather than once: the shading headers,
+// which are included once per lane width (kernels/lanes.h).
+constexpr std::string_view kRepeatableMarker = "// swell: expanded at every include";
+
+bool is_repeatable(std::string_view text) {
+  return text.find(kRepeatableMarker) != std::string_view::npos;
+}
+
+// `open` holds the files being expanded, so an include cycle of repeatable files stops.
 void expand(const SourceFiles& files, std::string_view name, std::set<std::string_view>& done,
-            std::string& out) {
+            std::set<std::string_view>& open, std::string& out) {
   auto it = files.find(name);
   done.insert(it->first);
+  open.insert(it->first);
   std::string_view text = it->second;
   out += "#line 1 \"" + std::string(name) + "\"\n";
   int line_number = 0;
@@ -46,9 +56,11 @@ void expand(const SourceFiles& files, std::string_view name, std::set<std::strin
       throw Error("kernel source " + std::string(name) + ":" + std::to_string(line_number) +
                   ": included file \"" + std::string(inc) + "\" is not among the embedded kernels");
     }
-    if (!done.count(target->first)) expand(files, target->first, done, out);
+    bool again = is_repeatable(target->second) && !open.count(target->first);
+    if (!done.count(target->first) || again) expand(files, target->first, done, open, out);
     out += "#line " + std::to_string(line_number + 1) + " \"" + std::string(name) + "\"\n";
   }
+  open.erase(it->first);
 }
 
 }  // namespace
@@ -57,9 +69,9 @@ std::string expand_includes(const SourceFiles& files, std::string_view root) {
   if (!files.count(root)) {
     throw Error("kernel source \"" + std::string(root) + "\" is not among the embedded kernels");
   }
-  std::set<std::string_view> done;
+  std::set<std::string_view> done, open;
   std::string out;
-  expand(files, root, done, out);
+  expand(files, root, done, open, out);
   return out;
 }
 

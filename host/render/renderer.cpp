@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <string>
 
 #include "cl/program.h"
 #include "core/error.h"
@@ -28,13 +30,15 @@ class Launcher {
   Launcher(const cl::CommandQueue& queue, size_t local_size, RenderStats& stats)
       : queue_(queue), local_size_(local_size), stats_(stats) {}
 
-  // Runs `kernel` over `items` work-items (padded up to the work-group size; kernels ignore the
-  // padding).
-  void launch(const cl::Kernel& kernel, size_t stats_index, uint64_t items) {
+  // Runs `kernel` over `items` items, `per_work_item` of them per work-item, in work-items padded
+  // up to the work-group size (kernels ignore the padding).
+  void launch(const cl::Kernel& kernel, size_t stats_index, uint64_t items,
+              size_t per_work_item = 1) {
     if (items == 0) return;
     cl::Event event;
+    size_t work_items = (static_cast<size_t>(items) + per_work_item - 1) / per_work_item;
     queue_.enqueueNDRangeKernel(kernel, cl::NullRange,
-                                cl::NDRange(round_up(static_cast<size_t>(items), local_size_)),
+                                cl::NDRange(round_up(work_items, local_size_)),
                                 cl::NDRange(local_size_), nullptr, &event);
     pending_.push_back({stats_index, event});
     KernelStats& k = stats_.kernels[stats_index];
@@ -45,12 +49,13 @@ class Launcher {
   // Launches that do nothing (every kernel ignores items beyond its count), not timed: one
   // work-group, and the full wavefront. PoCL compiles a separate work-group function for small
   // and for large grids, so both are built here rather than inside the timed loop.
-  void warm_up(const cl::Kernel& kernel, size_t wavefront) {
+  void warm_up(const cl::Kernel& kernel, size_t wavefront, size_t per_work_item = 1) {
     queue_.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(local_size_),
                                 cl::NDRange(local_size_));
-    queue_.enqueueNDRangeKernel(kernel, cl::NullRange,
-                                cl::NDRange(round_up(wavefront, local_size_)),
-                                cl::NDRange(local_size_));
+    queue_.enqueueNDRangeKernel(
+        kernel, cl::NullRange,
+        cl::NDRange(round_up((wavefront + per_work_item - 1) / per_work_item, local_size_)),
+        cl::NDRange(local_size_));
   }
 
   // Call after the queue has finished.
@@ -74,14 +79,32 @@ class Launcher {
   std::vector<Pending> pending_;
 };
 
-// The program's build options for this device, then `extra`: on a CPU, the shade kernel's queue
-// appends add up each work-group's pushes in a loop rather than with local atomics
-// (kernels/shade.cl), unless `extra` chooses (as a test of the GPU variant does).
+// Paths per work-item of the `shade` kernel (kernels/lanes.h): on a CPU, 8 lanes of one AVX
+// register shade 8 paths at once; a GPU shades one path per work-item.
+int default_shade_lanes(const DeviceContext& device) {
+  return device.info.is_cpu ? 8 : 1;
+}
+
+// The value of `-Dname=value` in `options`, if it is there.
+std::optional<int> defined_value(const std::string& options, const std::string& name) {
+  size_t at = options.find("-D" + name + "=");
+  if (at == std::string::npos) return std::nullopt;
+  return std::atoi(options.c_str() + at + name.size() + 3);
+}
+
+// The program's build options for this device, then `extra` (which may choose either macro
+// itself, as the tests of the GPU variants do):
+// - SWELL_SHADE_LANES, the paths per work-item of `shade` (default_shade_lanes);
+// - SWELL_GROUP_APPEND_SERIAL: on a CPU, the shade kernel's queue appends add up each
+//   work-group's pushes in a loop rather than with local atomics (kernels/shade.cl).
 std::string build_options_for(const DeviceContext& device, const std::string& extra) {
   std::string options = default_build_options();
   if (extra.find("SWELL_GROUP_APPEND_SERIAL") == std::string::npos) {
     options +=
         device.info.is_cpu ? " -DSWELL_GROUP_APPEND_SERIAL=1" : " -DSWELL_GROUP_APPEND_SERIAL=0";
+  }
+  if (!defined_value(extra, "SWELL_SHADE_LANES")) {
+    options += " -DSWELL_SHADE_LANES=" + std::to_string(default_shade_lanes(device));
   }
   return extra.empty() ? options : options + " " + extra;
 }
@@ -183,6 +206,8 @@ struct Renderer::Impl {
   Impl(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
        const std::string& extra_options)
       : scene(device, scene, bvh),
+        shade_lanes(defined_value(extra_options, "SWELL_SHADE_LANES")
+                        .value_or(default_shade_lanes(device))),
         program(build_program(device, embedded_kernel_files(), "swell.cl",
                               build_options_for(device, extra_options))),
         raygen(program, "raygen"),
@@ -193,6 +218,7 @@ struct Renderer::Impl {
         megakernel(program, "megakernel") {}
 
   DeviceScene scene;
+  int shade_lanes;  // SWELL_SHADE_LANES: each shade work-item shades this many paths
   cl::Program program;
   cl::Kernel raygen, intersect, shade, shadow, accumulate, megakernel;
 
@@ -262,6 +288,10 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   size_t max_local = k.max_local_size(device_.info.device);
   if (local_size == 0) local_size = device_.info.is_cpu ? 64 : 128;
   local_size = std::min(local_size, max_local);
+  // shade's queue appends count a work-group's pushes in 16 bits (kernels/shade.cl).
+  while (local_size > 1 && local_size * static_cast<size_t>(k.shade_lanes) > 0xffff) {
+    local_size /= 2;
+  }
 
   RenderStats& stats = result.stats;
   stats.device = device_.info.name;
@@ -399,11 +429,12 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   // setup rather than inside the timed loop.
   auto enqueue_batch = [&](cl_ulong first, cl_uint n) {
     const bool warm_up = n == 0;
-    auto run = [&](const cl::Kernel& kernel, KernelRow row, uint64_t items) {
+    auto run = [&](const cl::Kernel& kernel, KernelRow row, uint64_t items,
+                   size_t per_work_item = 1) {
       if (warm_up) {
-        launcher.warm_up(kernel, paths);
+        launcher.warm_up(kernel, paths, per_work_item);
       } else {
-        launcher.launch(kernel, row_of(row), items);
+        launcher.launch(kernel, row_of(row), items, per_work_item);
       }
     };
     if (wavefront) {
@@ -422,7 +453,7 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
         k.shade.setArg(6, count);
         k.shade.setArg(13, queues[1 - current]);
         k.shade.setArg(19, static_cast<cl_int>(2 * bounce));
-        run(k.shade, kShade, count);
+        run(k.shade, kShade, count, static_cast<size_t>(k.shade_lanes));
         // The queue sizes decide the next launches: the one synchronisation per bounce.
         queue.enqueueReadBuffer(queue_counts, CL_TRUE, 2 * bounce * sizeof(cl_uint),
                                 2 * sizeof(cl_uint), counts.data());

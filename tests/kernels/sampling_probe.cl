@@ -1,8 +1,6 @@
 // Exposes the device sampling routines to tests/sampling_test.cpp: each probe draws its random
 // numbers exactly as the renderer does (the key of pixel i, sample 0, at bounce 0).
-#include "geometry.h"
-#include "rng.h"
-#include "sampling.h"
+#include "shading.h"
 #include "shared/device_types.h"
 
 // Direction (xyz, in the local frame, z along the normal) and its pdf (w).
@@ -30,8 +28,10 @@ __kernel void probe_triangle(uint seed, uint n, __global float2* out) {
   uint i = get_global_id(0);
   if (i >= n) return;
   uint key = path_key(seed, i, 0);
-  out[i] = sample_uniform_triangle(rng_uniform(key, rng_counter(0, SWELL_RNG_LIGHT_U)),
-                                   rng_uniform(key, rng_counter(0, SWELL_RNG_LIGHT_V)));
+  float b1, b2;
+  sample_uniform_triangle(rng_uniform(key, rng_counter(0, SWELL_RNG_LIGHT_U)),
+                          rng_uniform(key, rng_counter(0, SWELL_RNG_LIGHT_V)), &b1, &b2);
+  out[i] = (float2)(b1, b2);
 }
 
 // Emitter indices chosen from the light-sampling table.

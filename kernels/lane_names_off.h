@@ -1,0 +1,29 @@
+// Ends the _lanes names of lane_names_on.h: the plain names mean the width-1 shading code again.
+// No include guard: it is included wherever wide code ends.
+// swell: expanded at every include
+#undef Vec3
+#undef v3
+#undef v3_add
+#undef v3_sub
+#undef v3_mul
+#undef v3_scale
+#undef v3_dot
+#undef v3_neg
+#undef v3_select
+#undef v3_normalize
+#undef v3_max_component
+#undef hash_u32
+#undef rng_uniform
+#undef offset_coordinate
+#undef offset_ray_origin
+#undef sample_cosine_hemisphere
+#undef cosine_hemisphere_pdf
+#undef sample_uniform_hemisphere
+#undef sample_uniform_triangle
+#undef orthonormal_basis
+#undef sample_emitter_index
+#undef power_heuristic
+#undef Hit
+#undef PathState
+#undef ShadowRay
+#undef shade_vertex

@@ -1,0 +1,115 @@
+// Lanes: the shading code written once for any number of paths per work-item.
+//
+// Why: on a CPU device PoCL runs each work-item as scalar code. It vectorises a kernel across
+// work-items only when the kernel has no vector-typed instruction, and the float3 arithmetic of
+// shading is full of them (LLVM 15's loop vectorizer refuses them; see the note on issue 5). So on
+// a CPU the `shade` kernel gives each work-item SWELL_SHADE_LANES paths (8 by default: one AVX
+// register of floats) and runs the shading of all of them at once with floatN operations, in the
+// style of ISPC and of Embree's ray packets. On a GPU a work-item shades one path, and the same
+// code runs with plain scalars. The megakernel always shades one path per work-item.
+//
+// The shading headers (vec3.h, rng.h, geometry.h, sampling.h, path_vertex.h) are written for a
+// lane width SWELL_LANES with the names below; shading.h includes them once for width 1 and once
+// more for SWELL_SHADE_LANES. At width N:
+//   lane_float, lane_int, lane_uint   floatN, intN, uintN (float, int, uint at width 1)
+//   lane_vec3                         a struct of three lane_floats (float3 at width 1)
+//   lane_true                         a mask with every lane set (-1 per lane; 1 at width 1)
+//   lane_any(m)                       whether any lane of the mask m is set
+//   lane_index                        (0, 1, ..., N - 1): each lane's place in the work-item
+//   lane_gather_float(E, i)           the lane_float whose lane k is E(i.sk), for a macro E
+//   lane_gather_int, lane_gather_uint likewise
+//   lane_gather_vec3(E, i)            the lane_vec3 whose lane k is E(i.sk)[0..2]
+//   lane_store(v, p)                  the N lanes of v into p[0..N-1]
+//   lane_for_each(X)                  X(s0) X(s1) ... X(sN-1): a statement per lane (width > 1)
+//   lane_convert_float, lane_convert_int, lane_as_float, lane_as_int: OpenCL's conversions
+// A per-path `if` becomes a mask (a lane_int from a comparison) and `select`; a branch on a
+// frame constant stays a branch. Masks are only ever made from comparisons and combined with &,
+// | and !, which mean the same at width 1 (0 or 1) and at width N (0 or -1).
+//
+// This header has no include guard on purpose: it is included again for each width.
+// swell: expanded at every include
+
+#ifndef SWELL_LANES
+#error "define SWELL_LANES before including lanes.h"
+#endif
+#ifndef SWELL_CAT
+#define SWELL_CAT_(a, b) a##b
+#define SWELL_CAT(a, b) SWELL_CAT_(a, b)
+#endif
+
+#undef lane_float
+#undef lane_int
+#undef lane_uint
+#undef lane_vec3
+#undef lane_true
+#undef lane_any
+#undef lane_index
+#undef lane_gather_float
+#undef lane_gather_int
+#undef lane_gather_uint
+#undef lane_gather_vec3
+#undef lane_store
+#undef lane_convert_float
+#undef lane_convert_int
+#undef lane_as_float
+#undef lane_as_int
+#undef SWELL_LANE_EACH
+#undef lane_for_each
+
+#if SWELL_LANES == 1
+#define lane_float float
+#define lane_int int
+#define lane_uint uint
+#define lane_vec3 float3
+#define lane_true 1
+#define lane_any(m) ((m) != 0)
+#define lane_index 0u
+#define lane_gather_float(E, i) (E(i))
+#define lane_gather_int(E, i) (E(i))
+#define lane_gather_uint(E, i) (E(i))
+#define lane_gather_vec3(E, i) ((float3)(E(i)[0], E(i)[1], E(i)[2]))
+#define lane_store(v, p) (*(p) = (v))
+#define lane_convert_float(x) ((float)(x))
+#define lane_convert_int(x) ((int)(x))
+#define lane_as_float(x) as_float(x)
+#define lane_as_int(x) as_int(x)
+#else
+#if SWELL_LANES == 8
+#define lane_index ((uint8)(0, 1, 2, 3, 4, 5, 6, 7))
+#define lane_for_each(X) X(s0) X(s1) X(s2) X(s3) X(s4) X(s5) X(s6) X(s7)
+// E(i.s0) suffix, E(i.s1) suffix, ...: one expression per lane.
+#define SWELL_LANE_EACH(E, i, ...)                                                  \
+  E((i).s0)                                                                         \
+  __VA_ARGS__, E((i).s1) __VA_ARGS__, E((i).s2) __VA_ARGS__, E((i).s3) __VA_ARGS__, \
+      E((i).s4) __VA_ARGS__, E((i).s5) __VA_ARGS__, E((i).s6) __VA_ARGS__, E((i).s7) __VA_ARGS__
+#elif SWELL_LANES == 16
+#define lane_index ((uint16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
+#define lane_for_each(X) \
+  X(s0) X(s1) X(s2) X(s3) X(s4) X(s5) X(s6) X(s7) X(s8) X(s9) X(sa) X(sb) X(sc) X(sd) X(se) X(sf)
+#define SWELL_LANE_EACH(E, i, ...)                                                                \
+  E((i).s0)                                                                                       \
+  __VA_ARGS__, E((i).s1) __VA_ARGS__, E((i).s2) __VA_ARGS__, E((i).s3) __VA_ARGS__,               \
+      E((i).s4) __VA_ARGS__, E((i).s5) __VA_ARGS__, E((i).s6) __VA_ARGS__, E((i).s7) __VA_ARGS__, \
+      E((i).s8) __VA_ARGS__, E((i).s9) __VA_ARGS__, E((i).sa) __VA_ARGS__, E((i).sb) __VA_ARGS__, \
+      E((i).sc) __VA_ARGS__, E((i).sd) __VA_ARGS__, E((i).se) __VA_ARGS__, E((i).sf) __VA_ARGS__
+#else
+#error "SWELL_LANES must be 1, 8 or 16"
+#endif
+#define lane_float SWELL_CAT(float, SWELL_LANES)
+#define lane_int SWELL_CAT(int, SWELL_LANES)
+#define lane_uint SWELL_CAT(uint, SWELL_LANES)
+#define lane_vec3 Vec3
+#define lane_true ((lane_int)(-1))
+#define lane_any(m) any(m)
+#define lane_gather_float(E, i) ((lane_float)(SWELL_LANE_EACH(E, i, )))
+#define lane_gather_int(E, i) ((lane_int)(SWELL_LANE_EACH(E, i, )))
+#define lane_gather_uint(E, i) ((lane_uint)(SWELL_LANE_EACH(E, i, )))
+#define lane_gather_vec3(E, i)                                                           \
+  v3((lane_float)(SWELL_LANE_EACH(E, i, [0])), (lane_float)(SWELL_LANE_EACH(E, i, [1])), \
+     (lane_float)(SWELL_LANE_EACH(E, i, [2])))
+#define lane_store(v, p) SWELL_CAT(vstore, SWELL_LANES)((v), 0, (p))
+#define lane_convert_float(x) SWELL_CAT(convert_float, SWELL_LANES)(x)
+#define lane_convert_int(x) SWELL_CAT(convert_int, SWELL_LANES)(x)
+#define lane_as_float(x) SWELL_CAT(as_float, SWELL_LANES)(x)
+#define lane_as_int(x) SWELL_CAT(as_int, SWELL_LANES)(x)
+#endif

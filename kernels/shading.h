@@ -1,0 +1,47 @@
+// The shading code (vec3.h, rng.h, geometry.h, sampling.h, path_vertex.h), instantiated for one
+// path per work-item under the plain names (the megakernel, the camera, the sampling tests) and,
+// when SWELL_SHADE_LANES is above 1, once more for SWELL_SHADE_LANES paths per work-item under
+// the names of lane_names_on.h (the `shade` kernel on a CPU). See lanes.h.
+//
+// After this header, the lane macros of lanes.h are those of width 1.
+#ifndef SWELL_SHADING_H
+#define SWELL_SHADING_H
+
+#include "bvh_traverse.h"
+#include "force_inline.h"
+#include "shared/device_types.h"
+
+// Paths per work-item of the `shade` kernel: the host sets 8 on CPU devices and 1 on GPUs.
+#ifndef SWELL_SHADE_LANES
+#define SWELL_SHADE_LANES 1
+#endif
+
+// The order of these includes matters (each header uses the ones before it), so it is kept
+// out of clang-format's include sorting.
+// clang-format off
+#define SWELL_LANES 1
+#include "lanes.h"
+#include "vec3.h"
+#include "rng.h"
+#include "geometry.h"
+#include "sampling.h"
+#include "path_vertex.h"
+
+#if SWELL_SHADE_LANES != 1
+#undef SWELL_LANES
+#define SWELL_LANES SWELL_SHADE_LANES
+#include "lanes.h"
+#include "lane_names_on.h"
+#include "vec3.h"
+#include "rng.h"
+#include "geometry.h"
+#include "sampling.h"
+#include "path_vertex.h"
+#include "lane_names_off.h"
+#undef SWELL_LANES
+#define SWELL_LANES 1
+#include "lanes.h"
+#endif
+// clang-format on
+
+#endif  // SWELL_SHADING_H

@@ -15,7 +15,7 @@
 //
 // The positions within the group come from local atomics on a GPU, where they are cheap. On a CPU
 // (SWELL_GROUP_APPEND_SERIAL, set by the host for CPU devices) a work-group is one thread running
-// its work-items in turn, so one of them adds up the group's flags in a plain loop instead: each
+// its work-items in turn, so one of them adds up the group's counts in a plain loop instead: each
 // local atomic was a locked instruction there, and the loop made `shade` 10-15% faster (PoCL).
 #ifndef SWELL_GROUP_APPEND_SERIAL
 #define SWELL_GROUP_APPEND_SERIAL 0

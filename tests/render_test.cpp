@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "scene/obj_loader.h"
 #include "scene/scene_file.h"
@@ -238,15 +241,20 @@ TEST(Integrators, BothQueueAppendVariantsGiveTheSameFilm) {
 
 // The shade kernel shades SWELL_SHADE_LANES paths per work-item (kernels/lanes.h): 8 on a CPU,
 // 1 on a GPU. Every width runs the same operations in the same order, so for every light
-// strategy and sampling method the film must be the same, bit for bit, at widths 1, 8 and 16;
-// width 1 is what a GPU runs.
+// strategy and sampling method the film must be the same, bit for bit, at widths 1, 8 and 16,
+// and with what a GPU runs (width 1 and local-atomic queue appends).
 TEST(Integrators, EveryShadeLaneWidthGivesTheSameFilm) {
   SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   Bvh bvh = build_bvh(cornell.cornell.scene.triangles);
-  Renderer one(test::default_device(), cornell.cornell.scene, bvh, "-DSWELL_SHADE_LANES=1");
-  Renderer eight(test::default_device(), cornell.cornell.scene, bvh, "-DSWELL_SHADE_LANES=8");
-  Renderer sixteen(test::default_device(), cornell.cornell.scene, bvh, "-DSWELL_SHADE_LANES=16");
+  const std::vector<std::string> variants = {"-DSWELL_SHADE_LANES=1", "-DSWELL_SHADE_LANES=8",
+                                             "-DSWELL_SHADE_LANES=16",
+                                             "-DSWELL_SHADE_LANES=1 -DSWELL_GROUP_APPEND_SERIAL=0"};
+  std::vector<std::unique_ptr<Renderer>> renderers;
+  for (const std::string& options : variants) {
+    renderers.push_back(
+        std::make_unique<Renderer>(test::default_device(), cornell.cornell.scene, bvh, options));
+  }
   RenderSettings s = small_settings();
   s.width = s.height = 32;
   s.spp = 8;
@@ -255,15 +263,14 @@ TEST(Integrators, EveryShadeLaneWidthGivesTheSameFilm) {
       s.lights = l;
       s.sampling = m;
       s.two_sided_lights = l == LightStrategy::nee;
-      RenderResult a = one.render(s, cornell.cornell.camera);
-      RenderResult b = eight.render(s, cornell.cornell.camera);
-      RenderResult c = sixteen.render(s, cornell.cornell.camera);
-      std::string what = std::string(to_string(l)) + ", " + to_string(m);
-      EXPECT_TRUE(test::films_bit_identical(a.film, b.film)) << what;
-      EXPECT_TRUE(test::films_bit_identical(a.film, c.film)) << what;
-      EXPECT_EQ(a.stats.total_rays, b.stats.total_rays) << what;
-      EXPECT_EQ(a.stats.total_rays, c.stats.total_rays) << what;
-      EXPECT_GT(a.stats.total_rays, 0u) << what;
+      RenderResult first = renderers[0]->render(s, cornell.cornell.camera);
+      EXPECT_GT(first.stats.total_rays, 0u);
+      for (size_t v = 1; v < variants.size(); ++v) {
+        RenderResult r = renderers[v]->render(s, cornell.cornell.camera);
+        std::string what = variants[v] + ", " + to_string(l) + ", " + to_string(m);
+        EXPECT_TRUE(test::films_bit_identical(first.film, r.film)) << what;
+        EXPECT_EQ(first.stats.total_rays, r.stats.total_rays) << what;
+      }
     }
   }
 }

@@ -2,11 +2,12 @@
 //
 // Why: on a CPU device PoCL runs each work-item as scalar code. It vectorises a kernel across
 // work-items only when the kernel has no vector-typed instruction, and the float3 arithmetic of
-// shading is full of them (LLVM 15's loop vectorizer refuses them; see the note on issue 5). So on
-// a CPU the `shade` kernel gives each work-item SWELL_SHADE_LANES paths (8 by default: one AVX
-// register of floats) and runs the shading of all of them at once with floatN operations, in the
-// style of ISPC and of Embree's ray packets. On a GPU a work-item shades one path, and the same
-// code runs with plain scalars. The megakernel always shades one path per work-item.
+// shading is full of them (LLVM 15's loop vectorizer refuses any instruction of vector type, and
+// PoCL 3.1 offers no option to avoid them). So on a CPU the `shade` kernel gives each work-item
+// SWELL_SHADE_LANES paths (8 by default: one AVX register of floats) and runs the shading of all
+// of them at once with floatN operations, in the style of ISPC and of Embree's ray packets. On a
+// GPU a work-item shades one path, and the same code runs with plain scalars. The megakernel always
+// shades one path per work-item.
 //
 // The shading headers (vec3.h, rng.h, geometry.h, sampling.h, path_vertex.h) are written for a
 // lane width SWELL_LANES with the names below; shading.h includes them once for width 1 and once
@@ -19,12 +20,14 @@
 //   lane_gather_float(E, i)           the lane_float whose lane k is E(i.sk), for a macro E
 //   lane_gather_int, lane_gather_uint likewise
 //   lane_gather_vec3(E, i)            the lane_vec3 whose lane k is E(i.sk)[0..2]
-//   lane_store(v, p)                  the N lanes of v into p[0..N-1]
 //   lane_for_each(X)                  X(s0) X(s1) ... X(sN-1): a statement per lane (width > 1)
 //   lane_convert_float, lane_convert_int, lane_as_float, lane_as_int: OpenCL's conversions
 // A per-path `if` becomes a mask (a lane_int from a comparison) and `select`; a branch on a
-// frame constant stays a branch. Masks are only ever made from comparisons and combined with &,
-// | and !, which mean the same at width 1 (0 or 1) and at width N (0 or -1).
+// frame constant stays a branch. Masks are only ever made from comparisons or lane_true and
+// combined with &, | and !, which mean the same at width 1 (0 or 1) and at width N (0 or -1).
+// Never build a width-N mask from a scalar 1 or `true`: select and any read the top bit of each
+// lane, so a lane holding 1 counts as unset. A frame constant enters a mask as
+// `flag ? lane_true : mask`.
 //
 // This header has no include guard on purpose: it is included again for each width.
 // swell: expanded at every include
@@ -48,7 +51,6 @@
 #undef lane_gather_int
 #undef lane_gather_uint
 #undef lane_gather_vec3
-#undef lane_store
 #undef lane_convert_float
 #undef lane_convert_int
 #undef lane_as_float
@@ -68,30 +70,27 @@
 #define lane_gather_int(E, i) (E(i))
 #define lane_gather_uint(E, i) (E(i))
 #define lane_gather_vec3(E, i) ((float3)(E(i)[0], E(i)[1], E(i)[2]))
-#define lane_store(v, p) (*(p) = (v))
 #define lane_convert_float(x) ((float)(x))
 #define lane_convert_int(x) ((int)(x))
 #define lane_as_float(x) as_float(x)
 #define lane_as_int(x) as_int(x)
 #else
 #if SWELL_LANES == 8
-#define lane_index ((uint8)(0, 1, 2, 3, 4, 5, 6, 7))
+#define lane_index ((uint8)(0u, 1u, 2u, 3u, 4u, 5u, 6u, 7u))
 #define lane_for_each(X) X(s0) X(s1) X(s2) X(s3) X(s4) X(s5) X(s6) X(s7)
-// E(i.s0) suffix, E(i.s1) suffix, ...: one expression per lane.
-#define SWELL_LANE_EACH(E, i, ...)                                                  \
-  E((i).s0)                                                                         \
-  __VA_ARGS__, E((i).s1) __VA_ARGS__, E((i).s2) __VA_ARGS__, E((i).s3) __VA_ARGS__, \
-      E((i).s4) __VA_ARGS__, E((i).s5) __VA_ARGS__, E((i).s6) __VA_ARGS__, E((i).s7) __VA_ARGS__
+// E(i.s0) S, E(i.s1) S, ...: one expression per lane, S a suffix such as [1] (or nothing).
+#define SWELL_LANE_EACH(E, i, S) \
+  E((i).s0)                      \
+  S, E((i).s1) S, E((i).s2) S, E((i).s3) S, E((i).s4) S, E((i).s5) S, E((i).s6) S, E((i).s7) S
 #elif SWELL_LANES == 16
-#define lane_index ((uint16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
+#define lane_index ((uint16)(0u, 1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u, 9u, 10u, 11u, 12u, 13u, 14u, 15u))
 #define lane_for_each(X) \
   X(s0) X(s1) X(s2) X(s3) X(s4) X(s5) X(s6) X(s7) X(s8) X(s9) X(sa) X(sb) X(sc) X(sd) X(se) X(sf)
-#define SWELL_LANE_EACH(E, i, ...)                                                                \
-  E((i).s0)                                                                                       \
-  __VA_ARGS__, E((i).s1) __VA_ARGS__, E((i).s2) __VA_ARGS__, E((i).s3) __VA_ARGS__,               \
-      E((i).s4) __VA_ARGS__, E((i).s5) __VA_ARGS__, E((i).s6) __VA_ARGS__, E((i).s7) __VA_ARGS__, \
-      E((i).s8) __VA_ARGS__, E((i).s9) __VA_ARGS__, E((i).sa) __VA_ARGS__, E((i).sb) __VA_ARGS__, \
-      E((i).sc) __VA_ARGS__, E((i).sd) __VA_ARGS__, E((i).se) __VA_ARGS__, E((i).sf) __VA_ARGS__
+#define SWELL_LANE_EACH(E, i, S)                                                                 \
+  E((i).s0)                                                                                      \
+  S, E((i).s1) S, E((i).s2) S, E((i).s3) S, E((i).s4) S, E((i).s5) S, E((i).s6) S, E((i).s7) S,  \
+      E((i).s8) S, E((i).s9) S, E((i).sa) S, E((i).sb) S, E((i).sc) S, E((i).sd) S, E((i).se) S, \
+      E((i).sf) S
 #else
 #error "SWELL_LANES must be 1, 8 or 16"
 #endif
@@ -107,7 +106,6 @@
 #define lane_gather_vec3(E, i)                                                           \
   v3((lane_float)(SWELL_LANE_EACH(E, i, [0])), (lane_float)(SWELL_LANE_EACH(E, i, [1])), \
      (lane_float)(SWELL_LANE_EACH(E, i, [2])))
-#define lane_store(v, p) SWELL_CAT(vstore, SWELL_LANES)((v), 0, (p))
 #define lane_convert_float(x) SWELL_CAT(convert_float, SWELL_LANES)(x)
 #define lane_convert_int(x) SWELL_CAT(convert_int, SWELL_LANES)(x)
 #define lane_as_float(x) SWELL_CAT(as_float, SWELL_LANES)(x)

@@ -27,7 +27,8 @@ __kernel void megakernel(__constant const FrameConstants* fc, __global const Bvh
     Hit hit = intersect_closest(nodes, blocks, p.origin, p.direction, INFINITY);
     ShadowRay sr;
     int has_shadow;
-    int continues = shade_vertex(fc, &scene, bounce, 1, hit, &p, &sr, &has_shadow);
+    // One path per work-item: width 1 of the shading code, its one lane active.
+    int continues = shade_vertex(fc, &scene, bounce, lane_true, hit, &p, &sr, &has_shadow);
     if (has_shadow && !intersect_any(nodes, blocks, sr.origin, sr.direction, 1.0f)) {
       p.radiance += sr.contribution;
     }

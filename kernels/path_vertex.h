@@ -1,8 +1,9 @@
 // What happens at one path vertex: emission, light sampling, the diffuse bounce, Russian roulette.
 //
 // shade_vertex() is the one implementation of the light transport; the wavefront `shade` kernel
-// (shade.cl) loads a path from its slot, calls it and stores the path back, and the megakernel
-// (megakernel.cl) calls it in a loop. So both integrators compute the same estimator.
+// (shade.cl) loads the paths of its lanes from their slots, calls it and stores them back, and
+// the megakernel (megakernel.cl) calls it in a loop for one path. So both integrators compute the
+// same estimator.
 //
 // The estimator (Veach 1997; Pharr, Jakob, Humphreys, PBR 3rd ed., ch. 14): at each vertex x with
 // Lambertian BRDF f = rho / pi,
@@ -56,7 +57,11 @@ typedef struct ShadowRay {
 // Shades the vertex where the ray of each path in `active` hit `hit` (at path depth `bounce`, 0
 // for the camera ray's hit). Adds emission to p->radiance, fills *shadow and sets *has_shadow in
 // the lanes where light sampling produced a contribution to test, and returns the mask of the
-// paths that continue with a new ray. Lanes outside `active` are left as they are.
+// paths that continue with a new ray. Only radiance and rays are kept as they were in the lanes
+// outside `active`; the other fields of *p are valid only in the lanes of the returned mask, and
+// *shadow only where *has_shadow is set. (Where the old one-path code returned early, a lane
+// leaves the mask; for the two tests on wl.z and the roulette draw the inputs are never NaN, so
+// the negated comparisons decide alike.)
 SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const SceneView* scene,
                                    int bounce, lane_int active, Hit hit, PathState* p,
                                    ShadowRay* shadow, lane_int* has_shadow) {

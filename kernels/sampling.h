@@ -54,7 +54,8 @@ inline void orthonormal_basis(lane_vec3 n, lane_vec3* t, lane_vec3* b) {
 }
 
 // Pick one of n entries of a cumulative distribution (cdf[n - 1] == 1) by binary search for the
-// first entry whose cdf exceeds u: every lane takes the same ceil(log2 n) steps.
+// first entry whose cdf exceeds u. A lane whose search has ended (lo == hi) waits, masked out, for
+// the others, which may need one step more.
 inline lane_int sample_emitter_index(__global const Emitter* emitters, int n, lane_float u) {
   lane_int lo = 0, hi = n - 1;
 #define SWELL_EMITTER_CDF(i) emitters[i].cdf

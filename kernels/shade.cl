@@ -83,7 +83,7 @@ SWELL_INLINE void scatter_float4(__global float4* buffer, lane_int mask, lane_ui
 #else
 #define SWELL_STORE_LANE(l) \
   if (mask.l) buffer[slot.l] = (float4)(x.l, y.l, z.l, w.l);
-  lane_for_each(SWELL_STORE_LANE)
+  lane_for_each(SWELL_STORE_LANE);
 #undef SWELL_STORE_LANE
 #endif
 }
@@ -95,20 +95,20 @@ SWELL_INLINE uint lane_count(lane_int m) {
 #else
   uint n = 0;
 #define SWELL_COUNT_LANE(l) n += m.l ? 1 : 0;
-  lane_for_each(SWELL_COUNT_LANE)
+  lane_for_each(SWELL_COUNT_LANE);
 #undef SWELL_COUNT_LANE
-      return n;
+  return n;
 #endif
 }
 
-// queue[*index++] = slot for each lane set in the mask, in lane order.
+// queue[index], queue[index + 1], ... = the slots of the lanes set in the mask, in lane order.
 SWELL_INLINE void push_lanes(__global uint* queue, uint index, lane_int mask, lane_uint slot) {
 #if SWELL_LANES == 1
   if (mask) queue[index] = slot;
 #else
 #define SWELL_PUSH_LANE(l) \
   if (mask.l) queue[index++] = slot.l;
-  lane_for_each(SWELL_PUSH_LANE)
+  lane_for_each(SWELL_PUSH_LANE);
 #undef SWELL_PUSH_LANE
 #endif
 }
@@ -135,7 +135,9 @@ __kernel void shade(__constant const FrameConstants* fc, __global const ShadingT
   lane_uint slot = lane_gather_uint(SWELL_QUEUE, select((lane_uint)(0), entry, active));
 #undef SWELL_QUEUE
 
-  // Load the paths. Inactive lanes read slot 0's state and store nothing.
+  // Load the paths. Inactive lanes read queue[0] (the queues are allocated for every path slot
+  // and zero-filled, so it holds a valid slot even when count is 0), load that slot's state and
+  // store nothing.
 #define SWELL_HIT_T(i) hits[i].x
 #define SWELL_HIT_B1(i) hits[i].y
 #define SWELL_HIT_B2(i) hits[i].z

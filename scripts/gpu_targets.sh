@@ -58,6 +58,15 @@ if [ -n "$ptxas" ]; then
   }
 fi
 
+# The 8-lane shading code that CPU devices run (-DSWELL_SHADE_LANES=8, kernels/lanes.h) must be
+# plain OpenCL C 1.2 too, though a GPU shades one path per work-item: the same check, for NVIDIA.
+compile nvptx64-nvidia-nvcl "-DSWELL_SHADE_LANES=8" nvptx64--nvidiacl.bc nvptx-lanes8
+"$llvm/llc" -mcpu=sm_70 "$out/nvptx-lanes8-opt.bc" -o "$out/swell-lanes8.ptx"
+if grep -n "^\.extern \.func" "$out/swell-lanes8.ptx" >&2; then
+  echo "gpu_targets: builtins left unresolved in the 8-lane PTX (above)" >&2
+  exit 1
+fi
+
 # AMD: a code object; an unresolved builtin would be an undefined symbol.
 compile amdgcn-amd-amdhsa "-mcpu=gfx90a -nogpulib" amdgcn--amdhsa.bc amdgcn
 "$llvm/llc" -mtriple=amdgcn-amd-amdhsa -mcpu=gfx90a "$out/amdgcn-opt.bc" -o "$out/swell-gfx90a.s"
@@ -108,4 +117,4 @@ missing = {"raygen", "intersect", "shade", "shadow", "accumulate", "megakernel"}
 if missing:
     sys.exit(f"gpu_targets: kernels missing from the AMD code object: {sorted(missing)}")
 EOF
-echo "gpu_targets: all kernels compile for nvptx64 (sm_70+) and amdgcn (gfx90a); report in $out/report.md"
+echo "gpu_targets: all kernels compile for nvptx64 (sm_70+, also with 8 shading lanes) and amdgcn (gfx90a); report in $out/report.md"

@@ -216,6 +216,18 @@ TEST(BadInput, KernelBuildFailurePrintsTheBuildLog) {
       << r.output;
 }
 
+// The host sizes the shade launches by SWELL_SHADE_LANES, so a spelling of it that the host
+// cannot read is refused instead of launching too few work-items.
+TEST(BadInput, ShadeLanesOptionTheHostCannotReadIsRefused) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  for (const char* option : {"'-D SWELL_SHADE_LANES=1'", "-DSWELL_SHADE_LANES=eight"}) {
+    CommandResult r = swell::test::run_command(kSwell + " render " + kScene + " --cl-options " +
+                                               option + " -q -o " + out_dir() + "/lanes.exr");
+    EXPECT_EQ(r.exit_code, 1) << option << "\n" << r.output;
+    EXPECT_NE(r.output.find("SWELL_SHADE_LANES"), std::string::npos) << r.output;
+  }
+}
+
 TEST(BadInput, WavefrontTooLargeForTheDeviceIsMadeSmaller) {
   SWELL_REQUIRE_DEFAULT_SCENE();
   // 64 x 64 x 256 samples: a wavefront of 2^20 paths would be used in full.

@@ -8,6 +8,7 @@
 
 #include <cstring>
 #include <numbers>
+#include <string>
 
 #include "cl/program.h"
 #include "render/device_scene.h"
@@ -23,10 +24,10 @@ constexpr double kPi = std::numbers::pi;
 
 class Probe {
  public:
-  Probe()
+  explicit Probe(const std::string& extra_options = "")
       : device_(test::default_device()),
         program_(build_program(device_, test::kernel_and_probe_files(), "kernels/sampling_probe.cl",
-                               default_build_options())) {}
+                               default_build_options() + " " + extra_options)) {}
 
   // Runs `name` over n work-items; `set_args` sets every argument but none is launched twice.
   template <typename T>
@@ -247,6 +248,38 @@ TEST(Sampling, EmitterSelectionProportionalToPowerChiSquare) {
   for (const Emitter& e : table) expected.push_back(e.pdf_select * n);
   test::ChiSquareResult r = test::chi_square_test(observed, expected);
   EXPECT_GT(r.p_value, kAlpha) << "chi2 = " << r.statistic << " dof " << r.degrees_of_freedom;
+}
+
+// The CPU shade kernel runs the sampling routines 8 paths at a time (kernels/lanes.h). The
+// chi-square tests above check the one-path routines; this checks that the 8-lane ones return
+// exactly the same bits for the same random numbers, over 2^20 samples, with the 5-light table of
+// the test above (a length that is not a power of two, so the lanes' binary searches end at
+// different steps).
+TEST(Sampling, EightLaneRoutinesMatchTheOnePathRoutines) {
+  Scene scene;
+  for (int m = 0; m < 5; ++m) {
+    scene.materials.push_back(SceneMaterial{"m" + std::to_string(m), glm::vec3(0.5f),
+                                            glm::vec3(1.0f + 3.0f * static_cast<float>(m))});
+    glm::vec3 o(static_cast<float>(m), 0, 0);
+    float s = 0.2f + 0.3f * static_cast<float>(m);
+    scene.triangles.push_back(Triangle{{o, o + glm::vec3(s, 0, 0), o + glm::vec3(0, s, 0)}, m});
+  }
+  std::vector<ShadingTriangle> tris = shading_triangles(scene);
+  std::vector<Emitter> table = build_emitter_table(scene, tris);
+  ASSERT_EQ(table.size(), 5u);
+  Probe probe("-DSWELL_SHADE_LANES=8");
+  const size_t work_items = (1 << 20) / 8;
+  cl::Buffer emitters = probe.upload(table);
+  std::vector<cl_int> bad =
+      probe.run<cl_int>("probe_lanes_match", work_items, 4, [&](cl::Kernel& k) {
+        k.setArg(0, cl_uint(kSeed));
+        k.setArg(1, static_cast<cl_uint>(work_items));
+        k.setArg(2, emitters);
+        k.setArg(3, static_cast<cl_int>(table.size()));
+      });
+  size_t mismatches = 0;
+  for (cl_int b : bad) mismatches += static_cast<size_t>(b);
+  EXPECT_EQ(mismatches, 0u);
 }
 
 // The random numbers themselves: uniform on [0, 1) in 64 bins, for one dimension across pixels

@@ -21,12 +21,21 @@ std::string_view included_name(std::string_view line) {
   return line.substr(open + 1, close - open - 1);
 }
 
-// A file with this line is expanded at every #include of it rather than once: the shading headers,
-// which are included once per lane width (kernels/lanes.h).
+// A file with this line (the whole line) is expanded at every #include of it rather than once:
+// the shading headers, which are included once per lane width (kernels/lanes.h). The expansion
+// is textual, before the preprocessor runs, so a once-only header must not be first included
+// inside an #if that turns out false; only repeatable headers are included under #if.
 constexpr std::string_view kRepeatableMarker = "// swell: expanded at every include";
 
 bool is_repeatable(std::string_view text) {
-  return text.find(kRepeatableMarker) != std::string_view::npos;
+  for (size_t at = text.find(kRepeatableMarker); at != std::string_view::npos;
+       at = text.find(kRepeatableMarker, at + 1)) {
+    size_t end = at + kRepeatableMarker.size();
+    bool line_start = at == 0 || text[at - 1] == '\n';
+    bool line_end = end == text.size() || text[end] == '\n';
+    if (line_start && line_end) return true;
+  }
+  return false;
 }
 
 // `open` holds the files being expanded, so an include cycle of repeatable files stops.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <string>
@@ -85,11 +86,24 @@ int default_shade_lanes(const DeviceContext& device) {
   return device.info.is_cpu ? 8 : 1;
 }
 
-// The value of `-Dname=value` in `options`, if it is there.
+// The value of `-Dname=value` in `options`, if it is there. The host sizes launches by
+// SWELL_SHADE_LANES, so any other spelling of it (`-D name`, no value) is refused rather than
+// letting the kernel and the host disagree.
 std::optional<int> defined_value(const std::string& options, const std::string& name) {
   size_t at = options.find("-D" + name + "=");
-  if (at == std::string::npos) return std::nullopt;
-  return std::atoi(options.c_str() + at + name.size() + 3);
+  if (at == std::string::npos) {
+    if (options.find(name) != std::string::npos) {
+      throw Error("--cl-options: write " + name + " as -D" + name + "=<value>");
+    }
+    return std::nullopt;
+  }
+  const char* value = options.c_str() + at + name.size() + 3;
+  char* end = nullptr;
+  long v = std::strtol(value, &end, 10);
+  if (end == value || (*end != '\0' && *end != ' ')) {
+    throw Error("--cl-options: " + name + " needs an integer value");
+  }
+  return static_cast<int>(v);
 }
 
 // The program's build options for this device, then `extra` (which may choose either macro

@@ -54,3 +54,63 @@ __kernel void probe_basis(uint n, __global const float4* normals, __global float
   t_out[i] = (float4)(t, 0.0f);
   b_out[i] = (float4)(b, 0.0f);
 }
+
+#if SWELL_SHADE_LANES == 8
+// The 8-lane sampling routines (the CPU `shade` kernel's, shading.h) against the one-path ones:
+// work-item i draws the inputs of samples 8i .. 8i + 7 in its lanes and counts the lanes where a
+// wide result differs in any bit from the scalar result for the same inputs.
+__kernel void probe_lanes_match(uint seed, uint n, __global const Emitter* emitters, int n_emitters,
+                                __global int* mismatches) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  uint keys[8];
+  for (int l = 0; l < 8; ++l) keys[l] = path_key(seed, 8 * i + l, 0);
+  uint8 key = vload8(0, keys);
+  uint c1 = rng_counter(0, SWELL_RNG_BSDF_U), c2 = rng_counter(0, SWELL_RNG_BSDF_V);
+  uint c3 = rng_counter(0, SWELL_RNG_LIGHT_SELECT);
+  float8 u1 = rng_uniform_lanes(key, c1), u2 = rng_uniform_lanes(key, c2);
+  float8 u3 = rng_uniform_lanes(key, c3);
+  Vec3_lanes cosine = sample_cosine_hemisphere_lanes(u1, u2);
+  Vec3_lanes uniform = sample_uniform_hemisphere_lanes(u1, u2);
+  float8 pdf = cosine_hemisphere_pdf_lanes(cosine.z);
+  float8 b1, b2;
+  sample_uniform_triangle_lanes(u1, u2, &b1, &b2);
+  int8 emitter = sample_emitter_index_lanes(emitters, n_emitters, u3);
+  Vec3_lanes t, b;
+  orthonormal_basis_lanes(cosine, &t, &b);
+  // Points from near the origin (the absolute offset) to far from it (the ULP offset).
+  Vec3_lanes x = v3_lanes(u1 * 10.0f - 5.0f, u2 * 1e-3f, u3 * 1e4f);
+  Vec3_lanes moved = offset_ray_origin_lanes(x, uniform);
+  float8 weight = power_heuristic_lanes(u1, u3);
+  float8 wide[21] = {u1,        u2,        u3,  cosine.x, cosine.y, cosine.z, uniform.x,
+                     uniform.y, uniform.z, pdf, b1,       b2,       t.x,      t.y,
+                     t.z,       b.x,       b.y, b.z,      moved.x,  moved.y,  moved.z};
+  float lanes[21][8];
+  for (int f = 0; f < 21; ++f) vstore8(wide[f], 0, lanes[f]);
+  int emitters_wide[8];
+  vstore8(emitter, 0, emitters_wide);
+  float weights[8];
+  vstore8(weight, 0, weights);
+  int bad = 0;
+  for (int l = 0; l < 8; ++l) {
+    float s1 = rng_uniform(keys[l], c1), s2 = rng_uniform(keys[l], c2);
+    float s3 = rng_uniform(keys[l], c3);
+    float3 sc = sample_cosine_hemisphere(s1, s2);
+    float3 su = sample_uniform_hemisphere(s1, s2);
+    float sb1, sb2;
+    sample_uniform_triangle(s1, s2, &sb1, &sb2);
+    float3 st, sb;
+    orthonormal_basis(sc, &st, &sb);
+    float3 smoved = offset_ray_origin((float3)(s1 * 10.0f - 5.0f, s2 * 1e-3f, s3 * 1e4f), su);
+    float scalar[21] = {
+        s1,      s2,  s3,   sc.x, sc.y, sc.z, su.x, su.y, su.z,     cosine_hemisphere_pdf(sc.z),
+        sb1,     sb2, st.x, st.y, st.z, sb.x, sb.y, sb.z, smoved.x, smoved.y,
+        smoved.z};
+    bool same = sample_emitter_index(emitters, n_emitters, s3) == emitters_wide[l] &&
+                as_uint(power_heuristic(s1, s3)) == as_uint(weights[l]);
+    for (int f = 0; f < 21; ++f) same = same && as_uint(scalar[f]) == as_uint(lanes[f][l]);
+    if (!same) ++bad;
+  }
+  mismatches[i] = bad;
+}
+#endif

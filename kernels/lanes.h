@@ -75,7 +75,11 @@
 #define lane_as_float(x) as_float(x)
 #define lane_as_int(x) as_int(x)
 #else
-#if SWELL_LANES == 8
+#if SWELL_LANES == 4
+#define lane_index ((uint4)(0u, 1u, 2u, 3u))
+#define lane_for_each(X) X(s0) X(s1) X(s2) X(s3)
+#define SWELL_LANE_EACH(E, i, S) E((i).s0) S, E((i).s1) S, E((i).s2) S, E((i).s3) S
+#elif SWELL_LANES == 8
 #define lane_index ((uint8)(0u, 1u, 2u, 3u, 4u, 5u, 6u, 7u))
 #define lane_for_each(X) X(s0) X(s1) X(s2) X(s3) X(s4) X(s5) X(s6) X(s7)
 // E(i.s0) S, E(i.s1) S, ...: one expression per lane, S a suffix such as [1] (or nothing).
@@ -92,7 +96,7 @@
       E((i).s8) S, E((i).s9) S, E((i).sa) S, E((i).sb) S, E((i).sc) S, E((i).sd) S, E((i).se) S, \
       E((i).sf) S
 #else
-#error "SWELL_LANES must be 1, 8 or 16"
+#error "SWELL_LANES must be 1, 4, 8 or 16"
 #endif
 #define lane_float SWELL_CAT(float, SWELL_LANES)
 #define lane_int SWELL_CAT(int, SWELL_LANES)

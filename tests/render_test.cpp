@@ -241,14 +241,14 @@ TEST(Integrators, BothQueueAppendVariantsGiveTheSameFilm) {
 
 // The shade kernel shades SWELL_SHADE_LANES paths per work-item (kernels/lanes.h): 8 on a CPU,
 // 1 on a GPU. Every width runs the same operations in the same order, so for every light
-// strategy and sampling method the film must be the same, bit for bit, at widths 1, 8 and 16,
+// strategy and sampling method the film must be the same, bit for bit, at widths 1, 4, 8 and 16,
 // and with what a GPU runs (width 1 and local-atomic queue appends).
 TEST(Integrators, EveryShadeLaneWidthGivesTheSameFilm) {
   SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   Bvh bvh = build_bvh(cornell.cornell.scene.triangles);
-  const std::vector<std::string> variants = {"-DSWELL_SHADE_LANES=1", "-DSWELL_SHADE_LANES=8",
-                                             "-DSWELL_SHADE_LANES=16",
+  const std::vector<std::string> variants = {"-DSWELL_SHADE_LANES=1", "-DSWELL_SHADE_LANES=4",
+                                             "-DSWELL_SHADE_LANES=8", "-DSWELL_SHADE_LANES=16",
                                              "-DSWELL_SHADE_LANES=1 -DSWELL_GROUP_APPEND_SERIAL=0"};
   std::vector<std::unique_ptr<Renderer>> renderers;
   for (const std::string& options : variants) {

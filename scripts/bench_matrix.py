@@ -2,8 +2,8 @@
 
 Configurations: every scene of scenes/bench/ on every OpenCL device found (PoCL is asked to expose
 its `basic` device next to `pthread`; a GPU platform is listed as it is), with both integrators;
-then sweeps of the wavefront size (--paths) and the work-group size (--local-size) on the first
-CPU device.
+then sweeps of the wavefront size (--paths), the work-group size (--local-size) and the shade
+kernel's lane width (-DSWELL_SHADE_LANES) on the first CPU device.
 """
 import os
 import re
@@ -14,6 +14,8 @@ from pathlib import Path
 SCENES = ["cornell-original", "bunny-in-box", "teapot-in-box", "sponza"]
 PATHS_SWEEP = [4096, 16384, 65536, 262144, 1048576]
 LOCAL_SWEEP = [16, 32, 64, 128, 256]
+# Paths each `shade` work-item shades (kernels/lanes.h); 1 is what a GPU runs.
+LANES_SWEEP = [1, 4, 8, 16]
 KERNELS = ["raygen", "intersect", "shade", "shadow", "accumulate", "megakernel"]
 
 
@@ -69,6 +71,10 @@ def configurations(args, base):
         for local in LOCAL_SWEEP:
             configs.append((f"sweep-local {local}", "cornell-original",
                             extra + ["--device", str(cpu[0]), "--local-size", str(local)], env))
+        for lanes in LANES_SWEEP:
+            configs.append((f"sweep-lanes {lanes}", "cornell-original",
+                            extra + ["--device", str(cpu[0]),
+                                     f"--cl-options=-DSWELL_SHADE_LANES={lanes}"], env))
     return configs
 
 
@@ -163,4 +169,25 @@ def plots(results, out_dir):
         ax.grid(True, alpha=0.3)
         fig.tight_layout()
         fig.savefig(out_dir / "paths_vs_local_size.png", dpi=110)
+        plt.close(fig)
+    # 4. The shade kernel's lane width: its own throughput and the whole render's.
+    rows = sorted((int(r["label"].split()[-1]), r) for r in results
+                  if r["label"].startswith("sweep-lanes "))
+    if rows:
+        fig, ax = plt.subplots(figsize=(6.5, 4.5))
+        lanes = [n for n, _ in rows]
+        ax.plot(lanes, [r["kernels"]["shade"]["items_per_s"] / 1e6 for _, r in rows], "o-",
+                label="shade kernel (M items/s)")
+        ax.plot(lanes, [10 * r["paths_per_s"] / 1e6 for _, r in rows], "s-",
+                label="whole render (10 x M paths/s)")
+        ax.set_xscale("log", base=2)
+        ax.set_xticks(lanes)
+        ax.set_xticklabels([str(n) for n in lanes])
+        ax.set_xlabel("paths per shade work-item (-DSWELL_SHADE_LANES)")
+        ax.set_ylabel("median")
+        ax.set_title("Cornell box, PoCL pthread: throughput against shade lane width")
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(out_dir / "shade_vs_lane_width.png", dpi=110)
         plt.close(fig)

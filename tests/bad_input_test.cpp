@@ -79,6 +79,8 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"no_objs.json", {"\"objs\"", "missing"}},
       {"camera_degenerate.json", {"camera.look_at", "must differ"}},
       {"bad_lights.json", {"\"lights\"", "bsdf, nee or mis"}},
+      {"bad_quad_light.json", {"quad_lights[0].corners", "four"}},
+      {"dark_quad_light.json", {"quad_lights[0].radiance", "not all zero"}},
       // Found by the fuzzer: nlohmann throws out_of_range, not parse_error, for 1e5555...
       {"fuzz_number_overflow.json", {"invalid scene file", "number overflow"}},
   };

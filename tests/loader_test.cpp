@@ -164,6 +164,33 @@ TEST(ProjectScene, DefaultSceneIsTheSharedOriginalCornellBox) {
   }
 }
 
+// A quad light of the scene file becomes two black, emissive triangles that cover the quad and
+// face the side its corners turn counter-clockwise around.
+TEST(SceneFileJson, QuadLightBecomesTwoEmissiveTriangles) {
+  std::filesystem::path corpus = std::filesystem::path(SWELL_SOURCE_DIR) / "tests/corpus";
+  SceneFile f = parse_scene_json(
+      R"({"objs": [{"path": "no_emitters.obj"}],
+          "quad_lights": [{"corners": [[-8, 14, -3.5], [8, 14, -3.5], [8, 14, 3.5], [-8, 14, 3.5]],
+                           "radiance": [12, 11, 10]}]})",
+      corpus / "quad.json");
+  ASSERT_EQ(f.quad_lights.size(), 1u);
+  Warnings warnings;
+  Scene scene = load_scene(f, warnings);
+  Scene obj_only = load_scene(read_scene_file(corpus / "no_emitters.obj"), warnings);
+  ASSERT_EQ(scene.triangles.size(), obj_only.triangles.size() + 2);
+  EXPECT_EQ(scene.emissive_triangle_count(), 2u);
+  float area = 0.0f;
+  for (size_t i = obj_only.triangles.size(); i < scene.triangles.size(); ++i) {
+    const Triangle& t = scene.triangles[i];
+    const SceneMaterial& m = scene.materials[static_cast<size_t>(t.material)];
+    EXPECT_EQ(m.emission, glm::vec3(12.0f, 11.0f, 10.0f));
+    EXPECT_EQ(m.albedo, glm::vec3(0.0f));
+    EXPECT_LT(glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]).y, 0.0f) << "the corners face down";
+    area += t.area();
+  }
+  EXPECT_FLOAT_EQ(area, 16.0f * 7.0f);
+}
+
 TEST(SceneFileJson, TransformsAndRelativePaths) {
   SWELL_REQUIRE_SHARED("scenes/stanford-bunny/stanford-bunny.obj");
   std::filesystem::path dir = std::filesystem::temp_directory_path() / "swell_loader_test";

@@ -61,6 +61,31 @@ std::string get_string(const json& j, const std::filesystem::path& source, const
   return j.get<std::string>();
 }
 
+QuadLight parse_quad_light(const json& j, const std::filesystem::path& source, size_t index) {
+  std::string where = "quad_lights[" + std::to_string(index) + "]";
+  if (!j.is_object()) fail(source, where, "must be an object");
+  check_keys(j, {"corners", "radiance"}, source, where + ".");
+  if (!j.contains("corners")) fail(source, where + ".corners", "is missing");
+  if (!j.contains("radiance")) fail(source, where + ".radiance", "is missing");
+  const json& corners = j["corners"];
+  if (!corners.is_array() || corners.size() != 4) {
+    fail(source, where + ".corners", "must be an array of four [x, y, z] points");
+  }
+  QuadLight q;
+  for (size_t c = 0; c < 4; ++c) {
+    q.corners[c] = get_vec3(corners[c], source, where + ".corners[" + std::to_string(c) + "]");
+  }
+  if (glm::length(glm::cross(q.corners[1] - q.corners[0], q.corners[2] - q.corners[0])) == 0.0f ||
+      glm::length(glm::cross(q.corners[2] - q.corners[0], q.corners[3] - q.corners[0])) == 0.0f) {
+    fail(source, where + ".corners", "must span a quad of non-zero area");
+  }
+  q.radiance = get_vec3(j["radiance"], source, where + ".radiance");
+  if (glm::any(glm::lessThan(q.radiance, glm::vec3(0.0f))) || q.radiance == glm::vec3(0.0f)) {
+    fail(source, where + ".radiance", "must be non-negative and not all zero");
+  }
+  return q;
+}
+
 ObjReference parse_obj(const json& j, const std::filesystem::path& source, size_t index) {
   std::string where = "objs[" + std::to_string(index) + "].";
   if (!j.is_object()) fail(source, "objs[" + std::to_string(index) + "]", "must be an object");
@@ -153,7 +178,7 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
   if (!j.is_object()) throw Error(source.string() + ": a scene file must be a JSON object");
   check_keys(j,
              {"objs", "camera", "width", "height", "spp", "max_bounces", "seed", "sampling",
-              "lights", "paths", "two_sided_lights"},
+              "lights", "paths", "two_sided_lights", "quad_lights"},
              source, "");
   SceneFile f;
   f.source = source;
@@ -161,6 +186,13 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
   const json& objs = j["objs"];
   if (!objs.is_array() || objs.empty()) fail(source, "objs", "must be a non-empty array");
   for (size_t i = 0; i < objs.size(); ++i) f.objs.push_back(parse_obj(objs[i], source, i));
+  if (j.contains("quad_lights")) {
+    const json& lights = j["quad_lights"];
+    if (!lights.is_array()) fail(source, "quad_lights", "must be an array");
+    for (size_t i = 0; i < lights.size(); ++i) {
+      f.quad_lights.push_back(parse_quad_light(lights[i], source, i));
+    }
+  }
   if (j.contains("camera")) f.camera = parse_camera(j["camera"], source);
   constexpr int64_t kMaxInt = 1 << 30;
   SettingsOverrides& s = f.settings;
@@ -226,6 +258,14 @@ Scene load_scene(const SceneFile& file, Warnings& warnings) {
       // Say which entry of the scene file named the broken OBJ.
       throw Error(file.source.string() + ": objs[" + std::to_string(i) + "]: " + e.what());
     }
+  }
+  for (size_t i = 0; i < file.quad_lights.size(); ++i) {
+    const QuadLight& q = file.quad_lights[i];
+    int material = static_cast<int>(scene.materials.size());
+    scene.materials.push_back(
+        SceneMaterial{"quad_lights[" + std::to_string(i) + "]", glm::vec3(0.0f), q.radiance});
+    scene.triangles.push_back(Triangle{{q.corners[0], q.corners[1], q.corners[2]}, material});
+    scene.triangles.push_back(Triangle{{q.corners[0], q.corners[2], q.corners[3]}, material});
   }
   return scene;
 }

@@ -9,6 +9,7 @@
 #define SWELL_BVH_TRAVERSE_H
 
 #include "force_inline.h"
+#include "macros.h"
 #include "shared/device_types.h"
 
 // Result of a closest-hit query: prim < 0 means the ray escaped.
@@ -24,11 +25,6 @@ typedef struct Hit {
 #if SWELL_BLOCK_SIZE != 4 && SWELL_BLOCK_SIZE != 8
 #error "SWELL_BLOCK_SIZE must be 4 or 8"
 #endif
-#define SWELL_CAT_(a, b) a##b
-#define SWELL_CAT(a, b) SWELL_CAT_(a, b)
-// X(component, index) for each lane of a 4- or 8-wide vector.
-#define SWELL_LANES_4(X) X(s0, 0) X(s1, 1) X(s2, 2) X(s3, 3)
-#define SWELL_LANES_8(X) SWELL_LANES_4(X) X(s4, 4) X(s5, 5) X(s6, 6) X(s7, 7)
 
 // The node's SIMD types: one lane per child (float8 for SWELL_BVH_WIDTH 8, and so on).
 typedef SWELL_CAT(float, SWELL_BVH_WIDTH) node_float;

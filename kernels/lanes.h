@@ -20,7 +20,8 @@
 //   lane_gather_float(E, i)           the lane_float whose lane k is E(i.sk), for a macro E
 //   lane_gather_int, lane_gather_uint likewise
 //   lane_gather_vec3(E, i)            the lane_vec3 whose lane k is E(i.sk)[0..2]
-//   lane_for_each(X)                  X(s0) X(s1) ... X(sN-1): a statement per lane (width > 1)
+//   lane_for_each(X)                  X(s0, 0) ... X(sN-1, N-1): a statement per lane (width > 1;
+//                                     macros.h)
 //   lane_convert_float, lane_convert_int, lane_as_float, lane_as_int: OpenCL's conversions
 // A per-path `if` becomes a mask (a lane_int from a comparison) and `select`; a branch on a
 // frame constant stays a branch. Masks are only ever made from comparisons or lane_true and
@@ -35,10 +36,7 @@
 #ifndef SWELL_LANES
 #error "define SWELL_LANES before including lanes.h"
 #endif
-#ifndef SWELL_CAT
-#define SWELL_CAT_(a, b) a##b
-#define SWELL_CAT(a, b) SWELL_CAT_(a, b)
-#endif
+#include "macros.h"
 
 #undef lane_float
 #undef lane_int
@@ -77,19 +75,15 @@
 #else
 #if SWELL_LANES == 4
 #define lane_index ((uint4)(0u, 1u, 2u, 3u))
-#define lane_for_each(X) X(s0) X(s1) X(s2) X(s3)
 #define SWELL_LANE_EACH(E, i, S) E((i).s0) S, E((i).s1) S, E((i).s2) S, E((i).s3) S
 #elif SWELL_LANES == 8
 #define lane_index ((uint8)(0u, 1u, 2u, 3u, 4u, 5u, 6u, 7u))
-#define lane_for_each(X) X(s0) X(s1) X(s2) X(s3) X(s4) X(s5) X(s6) X(s7)
 // E(i.s0) S, E(i.s1) S, ...: one expression per lane, S a suffix such as [1] (or nothing).
 #define SWELL_LANE_EACH(E, i, S) \
   E((i).s0)                      \
   S, E((i).s1) S, E((i).s2) S, E((i).s3) S, E((i).s4) S, E((i).s5) S, E((i).s6) S, E((i).s7) S
 #elif SWELL_LANES == 16
 #define lane_index ((uint16)(0u, 1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u, 9u, 10u, 11u, 12u, 13u, 14u, 15u))
-#define lane_for_each(X) \
-  X(s0) X(s1) X(s2) X(s3) X(s4) X(s5) X(s6) X(s7) X(s8) X(s9) X(sa) X(sb) X(sc) X(sd) X(se) X(sf)
 #define SWELL_LANE_EACH(E, i, S)                                                                 \
   E((i).s0)                                                                                      \
   S, E((i).s1) S, E((i).s2) S, E((i).s3) S, E((i).s4) S, E((i).s5) S, E((i).s6) S, E((i).s7) S,  \
@@ -98,6 +92,7 @@
 #else
 #error "SWELL_LANES must be 1, 4, 8 or 16"
 #endif
+#define lane_for_each(X) SWELL_CAT(SWELL_LANES_, SWELL_LANES)(X)
 #define lane_float SWELL_CAT(float, SWELL_LANES)
 #define lane_int SWELL_CAT(int, SWELL_LANES)
 #define lane_uint SWELL_CAT(uint, SWELL_LANES)

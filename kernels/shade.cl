@@ -81,7 +81,7 @@ SWELL_INLINE void scatter_float4(__global float4* buffer, lane_int mask, lane_ui
 #if SWELL_LANES == 1
   if (mask) buffer[slot] = (float4)(x, y, z, w);
 #else
-#define SWELL_STORE_LANE(l) \
+#define SWELL_STORE_LANE(l, k) \
   if (mask.l) buffer[slot.l] = (float4)(x.l, y.l, z.l, w.l);
   lane_for_each(SWELL_STORE_LANE);
 #undef SWELL_STORE_LANE
@@ -94,7 +94,7 @@ SWELL_INLINE uint lane_count(lane_int m) {
   return m ? 1 : 0;
 #else
   uint n = 0;
-#define SWELL_COUNT_LANE(l) n += m.l ? 1 : 0;
+#define SWELL_COUNT_LANE(l, k) n += m.l ? 1 : 0;
   lane_for_each(SWELL_COUNT_LANE);
 #undef SWELL_COUNT_LANE
   return n;
@@ -106,7 +106,7 @@ SWELL_INLINE void push_lanes(__global uint* queue, uint index, lane_int mask, la
 #if SWELL_LANES == 1
   if (mask) queue[index] = slot;
 #else
-#define SWELL_PUSH_LANE(l) \
+#define SWELL_PUSH_LANE(l, k) \
   if (mask.l) queue[index++] = slot.l;
   lane_for_each(SWELL_PUSH_LANE);
 #undef SWELL_PUSH_LANE

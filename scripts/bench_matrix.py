@@ -143,51 +143,49 @@ def plots(results, out_dir):
         fig.savefig(out_dir / "kernels_per_device.png", dpi=110)
         plt.close(fig)
     # 2. Paths/s against the wavefront size (and the megakernel at the same batch size).
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    for prefix, label in (("sweep-paths ", "wavefront"), ("sweep-paths-megakernel ", "megakernel")):
-        pts = sorted((int(r["label"].split()[-1]), r["paths_per_s"] / 1e6)
-                     for r in results if r["label"].startswith(prefix))
-        if pts:
-            ax.semilogx([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
-    ax.set_xlabel("paths in flight (--paths)")
-    ax.set_ylabel("M paths/s (median)")
-    ax.set_title("Cornell box, PoCL pthread: throughput against wavefront size")
-    ax.grid(True, alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(out_dir / "paths_vs_wavefront_size.png", dpi=110)
-    plt.close(fig)
+    sweep_plot(plt, out_dir / "paths_vs_wavefront_size.png", "paths in flight (--paths)",
+               "M paths/s (median)", "throughput against wavefront size", 10,
+               [(label, [(n, r["paths_per_s"] / 1e6) for n, r in sweep_rows(results, prefix)])
+                for prefix, label in (("sweep-paths ", "wavefront"),
+                                      ("sweep-paths-megakernel ", "megakernel"))])
     # 3. Work-group size sweep.
-    pts = sorted((int(r["label"].split()[-1]), r["paths_per_s"] / 1e6)
-                 for r in results if r["label"].startswith("sweep-local "))
-    if pts:
-        fig, ax = plt.subplots(figsize=(6.5, 4.5))
-        ax.semilogx([p[0] for p in pts], [p[1] for p in pts], "o-", base=2)
-        ax.set_xlabel("work-group size (--local-size)")
-        ax.set_ylabel("M paths/s (median)")
-        ax.set_title("Cornell box, PoCL pthread: throughput against work-group size")
-        ax.grid(True, alpha=0.3)
-        fig.tight_layout()
-        fig.savefig(out_dir / "paths_vs_local_size.png", dpi=110)
-        plt.close(fig)
+    sweep_plot(plt, out_dir / "paths_vs_local_size.png", "work-group size (--local-size)",
+               "M paths/s (median)", "throughput against work-group size", 2,
+               [(None, [(n, r["paths_per_s"] / 1e6)
+                        for n, r in sweep_rows(results, "sweep-local ")])])
     # 4. The shade kernel's lane width: its own throughput and the whole render's.
-    rows = sorted((int(r["label"].split()[-1]), r) for r in results
-                  if r["label"].startswith("sweep-lanes "))
-    if rows:
-        fig, ax = plt.subplots(figsize=(6.5, 4.5))
-        lanes = [n for n, _ in rows]
-        ax.plot(lanes, [r["kernels"]["shade"]["items_per_s"] / 1e6 for _, r in rows], "o-",
-                label="shade kernel (M items/s)")
-        ax.plot(lanes, [10 * r["paths_per_s"] / 1e6 for _, r in rows], "s-",
-                label="whole render (10 x M paths/s)")
-        ax.set_xscale("log", base=2)
-        ax.set_xticks(lanes)
-        ax.set_xticklabels([str(n) for n in lanes])
-        ax.set_xlabel("paths per shade work-item (-DSWELL_SHADE_LANES)")
-        ax.set_ylabel("median")
-        ax.set_title("Cornell box, PoCL pthread: throughput against shade lane width")
-        ax.grid(True, alpha=0.3)
+    lanes = sweep_rows(results, "sweep-lanes ")
+    sweep_plot(plt, out_dir / "shade_vs_lane_width.png",
+               "paths per shade work-item (-DSWELL_SHADE_LANES)", "median",
+               "throughput against shade lane width", 2,
+               [("shade kernel (M items/s)",
+                 [(n, r["kernels"]["shade"]["items_per_s"] / 1e6) for n, r in lanes]),
+                ("whole render (10 x M paths/s)",
+                 [(n, 10 * r["paths_per_s"] / 1e6) for n, r in lanes])])
+
+
+def sweep_rows(results, prefix):
+    """[(swept value, row)] of the rows labelled `prefix` + value, in order of the value."""
+    return sorted(((int(r["label"].split()[-1]), r) for r in results
+                   if r["label"].startswith(prefix)), key=lambda p: p[0])
+
+
+def sweep_plot(plt, path, xlabel, ylabel, title, log_base, curves):
+    """One line per (label, [(x, y)]) curve against a logarithmic x axis; nothing if all are
+    empty."""
+    curves = [(label, pts) for label, pts in curves if pts]
+    if not curves:
+        return
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for label, pts in curves:
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
+    ax.set_xscale("log", base=log_base)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title("Cornell box, PoCL pthread: " + title)
+    ax.grid(True, alpha=0.3)
+    if any(label for label, _ in curves):
         ax.legend()
-        fig.tight_layout()
-        fig.savefig(out_dir / "shade_vs_lane_width.png", dpi=110)
-        plt.close(fig)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

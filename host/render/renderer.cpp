@@ -20,8 +20,12 @@ double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
+size_t ceil_div(size_t n, size_t d) {
+  return (n + d - 1) / d;
+}
+
 size_t round_up(size_t n, size_t multiple) {
-  return (n + multiple - 1) / multiple * multiple;
+  return ceil_div(n, multiple) * multiple;
 }
 
 // Per-launch OpenCL profiling: events are kept until the batch has finished, then their
@@ -37,7 +41,7 @@ class Launcher {
               size_t per_work_item = 1) {
     if (items == 0) return;
     cl::Event event;
-    size_t work_items = (static_cast<size_t>(items) + per_work_item - 1) / per_work_item;
+    size_t work_items = ceil_div(static_cast<size_t>(items), per_work_item);
     queue_.enqueueNDRangeKernel(kernel, cl::NullRange,
                                 cl::NDRange(round_up(work_items, local_size_)),
                                 cl::NDRange(local_size_), nullptr, &event);
@@ -55,7 +59,7 @@ class Launcher {
                                 cl::NDRange(local_size_));
     queue_.enqueueNDRangeKernel(
         kernel, cl::NullRange,
-        cl::NDRange(round_up((wavefront + per_work_item - 1) / per_work_item, local_size_)),
+        cl::NDRange(round_up(ceil_div(wavefront, per_work_item), local_size_)),
         cl::NDRange(local_size_));
   }
 
@@ -108,17 +112,19 @@ std::optional<int> defined_value(const std::string& options, const std::string& 
 
 // The program's build options for this device, then `extra` (which may choose either macro
 // itself, as the tests of the GPU variants do):
-// - SWELL_SHADE_LANES, the paths per work-item of `shade` (default_shade_lanes);
+// - SWELL_SHADE_LANES, the paths per work-item of `shade`: `shade_lanes`, which the host launches
+//   by (defined_value of `extra`, else default_shade_lanes);
 // - SWELL_GROUP_APPEND_SERIAL: on a CPU, the shade kernel's queue appends add up each
 //   work-group's pushes in a loop rather than with local atomics (kernels/shade.cl).
-std::string build_options_for(const DeviceContext& device, const std::string& extra) {
+std::string build_options_for(const DeviceContext& device, const std::string& extra,
+                              int shade_lanes) {
   std::string options = default_build_options();
   if (extra.find("SWELL_GROUP_APPEND_SERIAL") == std::string::npos) {
     options +=
         device.info.is_cpu ? " -DSWELL_GROUP_APPEND_SERIAL=1" : " -DSWELL_GROUP_APPEND_SERIAL=0";
   }
-  if (!defined_value(extra, "SWELL_SHADE_LANES")) {
-    options += " -DSWELL_SHADE_LANES=" + std::to_string(default_shade_lanes(device));
+  if (extra.find("SWELL_SHADE_LANES") == std::string::npos) {
+    options += " -DSWELL_SHADE_LANES=" + std::to_string(shade_lanes);
   }
   return extra.empty() ? options : options + " " + extra;
 }
@@ -223,7 +229,7 @@ struct Renderer::Impl {
         shade_lanes(defined_value(extra_options, "SWELL_SHADE_LANES")
                         .value_or(default_shade_lanes(device))),
         program(build_program(device, embedded_kernel_files(), "swell.cl",
-                              build_options_for(device, extra_options))),
+                              build_options_for(device, extra_options, shade_lanes))),
         raygen(program, "raygen"),
         intersect(program, "intersect"),
         shade(program, "shade"),

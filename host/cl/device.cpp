@@ -133,7 +133,13 @@ DeviceInfo select_device(const std::string& spec) {
 DeviceContext::DeviceContext(const DeviceInfo& device_info)
     : info(device_info),
       context(info.device),
-      queue(context, info.device, CL_QUEUE_PROFILING_ENABLE) {}
+      queue(context, info.device, CL_QUEUE_PROFILING_ENABLE) {
+  // Buffers are uploaded in the host's byte order, and the kernels read the BVH's byte-packed
+  // child bounds as words (bvh_traverse.h): both need a little-endian device.
+  if (!info.device.getInfo<CL_DEVICE_ENDIAN_LITTLE>()) {
+    throw Error("device " + info.name + " is big-endian; swell needs a little-endian device");
+  }
+}
 
 std::string cl_error_name(cl_int code) {
   switch (code) {

@@ -3,7 +3,7 @@
 // 1. A binary tree by binned SAH (Wald, "On fast Construction of SAH-based Bounding Volume
 //    Hierarchies", IEEE RT 2007): at each node the triangles' centroids are binned along each
 //    axis and the split plane with the lowest surface-area-heuristic cost is taken. Leaf cost
-//    counts blocks of four triangles, since a block costs one float4 test.
+//    counts blocks of SWELL_BLOCK_SIZE triangles, since a block costs one vector test.
 // 2. Collapsed into a SWELL_BVH_WIDTH-wide tree: each wide node adopts up to that many
 //    descendants of the binary node, repeatedly opening the child with the largest surface area
 //    (as in Embree's wide BVH builders), so each traversal step tests all children's boxes with
@@ -22,8 +22,8 @@ namespace swell {
 
 struct BvhBuildOptions {
   int bins = 16;
-  float node_cost = 1.0f;   // SAH cost of testing one node (four boxes)
-  float block_cost = 1.0f;  // SAH cost of testing one block (four triangles)
+  float node_cost = 1.0f;   // SAH cost of testing one binary node
+  float block_cost = 1.0f;  // SAH cost of testing one block (SWELL_BLOCK_SIZE triangles)
   int max_leaf_blocks = SWELL_MAX_LEAF_BLOCKS;
   // Build subtrees larger than this in a second thread (0 disables threading).
   size_t parallel_threshold = 32768;

@@ -26,7 +26,7 @@ HostHit closest_hit_brute_force(const std::vector<Triangle>& triangles, const gl
 bool any_hit_brute_force(const std::vector<Triangle>& triangles, const glm::vec3& o,
                          const glm::vec3& d, float tmax);
 
-// Traversal of the flattened 4-wide BVH (the kernels' layout) on the host.
+// Traversal of the flattened SWELL_BVH_WIDTH-wide BVH (the kernels' layout) on the host.
 HostHit closest_hit_bvh(const Bvh& bvh, const glm::vec3& o, const glm::vec3& d, float tmax);
 bool any_hit_bvh(const Bvh& bvh, const glm::vec3& o, const glm::vec3& d, float tmax);
 

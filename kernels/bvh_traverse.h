@@ -95,8 +95,9 @@ SWELL_INLINE RaySetup setup_ray(float3 o, float3 d) {
 // A row is read as whole 32-bit words and reinterpreted as bytes, which on a little-endian device
 // (every OpenCL CPU and GPU swell targets; the host uploads the bytes in its own, little-endian,
 // order) puts child c in lane c. Read through a uchar pointer, PoCL assembled the 8 bytes from
-// four 2-byte loads and shuffles; the word load is one instruction, and made the bunny's bounce
-// rays about 12% and its shadow rays about 17% faster (kernel_bench, paired runs).
+// four overlapping loads and three shuffles; the word load is one instruction, and made the
+// bunny's bounce rays 10% and its shadow rays 16% faster (kernel_bench, medians of 10 paired
+// rounds).
 #if SWELL_BVH_WIDTH == 8
 #define SWELL_NODE_Q_LOAD(node, row) convert_float8(as_uchar8(vload2(0, (node)->q[row])))
 #else

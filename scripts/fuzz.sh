@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes the OBJ/MTL loader (with the BVH builder behind it) and the JSON scene parser with
-# libFuzzer, each for a bounded time, starting from the malformed-input corpus and the project's
-# scenes. Builds with clang into build-fuzz/. Prints executions and crashes per target; a crash
+# libFuzzer, each for a bounded time, starting from the malformed-input corpus, the project's
+# scene files and the Cornell boxes of ../shared/scenes (read in place). Builds with clang into build-fuzz/. Prints executions and crashes per target; a crash
 # leaves its input in build-fuzz/crashes/<target>/ and makes the script fail.
 #   ./scripts/fuzz.sh [SECONDS per target, default 60]
 set -euo pipefail
@@ -12,16 +12,26 @@ source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 swell_install_packages clang libclang-rt-dev
 swell_build -DCMAKE_CXX_COMPILER=clang++ -DSWELL_BUILD_FUZZERS=ON -DSWELL_BUILD_TESTS=OFF
 
+# fuzz TARGET SEED...: a seed file (the project's own) is copied into the target's writable corpus;
+# a seed folder is handed to libFuzzer as a read-only corpus, which it reads but never writes, so
+# the public scenes are read from ../shared where they live instead of being copied.
 fuzz() {
   local target="$1"
   shift
   local corpus="$SWELL_BUILD_DIR/corpus/$target" crashes="$SWELL_BUILD_DIR/crashes/$target"
+  local seed_dirs=()
   mkdir -p "$corpus" "$crashes"
-  for seed in "$@"; do [ -f "$seed" ] && cp "$seed" "$corpus/" || true; done
+  for seed in "$@"; do
+    if [ -d "$seed" ]; then
+      seed_dirs+=("$seed")
+    elif [ -f "$seed" ]; then
+      cp "$seed" "$corpus/"
+    fi
+  done
   local log="$SWELL_BUILD_DIR/$target.log"
   set +e
   ASAN_OPTIONS=detect_leaks=1 "$SWELL_BUILD_DIR/$target" -max_total_time="$seconds" \
-    -artifact_prefix="$crashes/" -print_final_stats=1 -max_len=65536 "$corpus" >"$log" 2>&1
+    -artifact_prefix="$crashes/" -print_final_stats=1 -max_len=65536 "$corpus" "${seed_dirs[@]}" >"$log" 2>&1
   local rc=$?
   set -e
   local execs
@@ -34,7 +44,6 @@ fuzz() {
 
 root="$SWELL_ROOT"
 status=0
-fuzz fuzz_obj "$root"/tests/corpus/*.obj "$root"/scenes/*/*.obj \
-  "$root"/../shared/scenes/cornell-box/*.obj || status=1
+fuzz fuzz_obj "$root"/tests/corpus/*.obj "$root"/../shared/scenes/cornell-box || status=1
 fuzz fuzz_scene_json "$root"/tests/corpus/*.json "$root"/scenes/*/*.json || status=1
 exit $status

@@ -193,9 +193,10 @@ TEST(SceneFileJson, QuadLightBecomesTwoEmissiveTriangles) {
 
 TEST(SceneFileJson, TransformsAndRelativePaths) {
   SWELL_REQUIRE_SHARED("scenes/stanford-bunny/stanford-bunny.obj");
-  std::filesystem::path dir = std::filesystem::temp_directory_path() / "swell_loader_test";
-  std::filesystem::create_directories(dir);
   std::filesystem::path bunny = test::shared_dir() / "scenes/stanford-bunny/stanford-bunny.obj";
+  // Scene files are parsed from text here; their paths (never written) only anchor relative
+  // OBJ paths, so the bunny is read where it lives in ../shared.
+  std::filesystem::path dir = bunny.parent_path();
   Scene plain = test::load_shared_obj("stanford-bunny/stanford-bunny.obj");
   std::string json = R"({"objs": [{"path": ")" + bunny.string() +
                      R"(", "scale": 8, "translate": [0.135, -0.264, 0.012]}],
@@ -218,16 +219,13 @@ TEST(SceneFileJson, TransformsAndRelativePaths) {
   EXPECT_NEAR(b.lo.y, 0.0f, 0.01f);
 
   // A relative path is resolved against the scene file's folder.
-  std::filesystem::copy_file(bunny, dir / "b.obj",
-                             std::filesystem::copy_options::overwrite_existing);
-  SceneFile rel = parse_scene_json(R"({"objs": [{"path": "b.obj", "rotate": [0, 90, 0]}]})",
-                                   dir / "scene.json");
+  SceneFile rel = parse_scene_json(
+      R"({"objs": [{"path": "stanford-bunny.obj", "rotate": [0, 90, 0]}]})", dir / "scene.json");
   Scene rotated = load_scene(rel, warnings);
   // Rotating 90 degrees about y maps (x, z) to (z, -x).
   Bounds r = rotated.bounds();
   EXPECT_NEAR(r.lo.x, a.lo.z, 1e-4f);
   EXPECT_NEAR(r.hi.z, -a.lo.x, 1e-4f);
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

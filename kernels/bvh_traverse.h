@@ -29,7 +29,6 @@ typedef struct Hit {
 // The node's SIMD types: one lane per child (float8 for SWELL_BVH_WIDTH 8, and so on).
 typedef SWELL_CAT(float, SWELL_BVH_WIDTH) node_float;
 typedef SWELL_CAT(int, SWELL_BVH_WIDTH) node_int;
-#define SWELL_NODE_LOAD(p) SWELL_CAT(vload, SWELL_BVH_WIDTH)(0, (p))
 #define SWELL_FOR_EACH_LANE(X) SWELL_CAT(SWELL_LANES_, SWELL_BVH_WIDTH)(X)
 
 // A triangle block's SIMD types: one lane per triangle.

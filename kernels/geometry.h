@@ -4,9 +4,6 @@
 // swell: expanded at every include
 
 #if SWELL_LANES == 1
-inline float3 load_float3(const __global float* p) {
-  return (float3)(p[0], p[1], p[2]);
-}
 inline float3 load_float3_constant(const __constant float* p) {
   return (float3)(p[0], p[1], p[2]);
 }

@@ -1,6 +1,7 @@
-// Ends the _lanes names of lane_names_on.h: the plain names mean the width-1 shading code again.
-// No include guard: it is included wherever wide code ends.
+// Ends the code begun by lane_names_on.h: the plain names mean the width-1 shading code again,
+// and SWELL_LANES is 1. No include guard: it is included wherever wide code ends.
 // swell: expanded at every include
+#if SWELL_LANES != 1
 #undef Vec3
 #undef v3
 #undef v3_add
@@ -27,3 +28,7 @@
 #undef PathState
 #undef ShadowRay
 #undef shade_vertex
+#endif
+#undef SWELL_LANES
+#define SWELL_LANES 1
+#include "lanes.h"

@@ -1,11 +1,16 @@
-// The names of the shading code at a lane width above 1 (lanes.h): after this header every function
-// and struct of the shading headers gets the suffix _lanes, so the width-1 code (the megakernel's,
-// with the plain names) and the wide code (the CPU `shade` kernel's) live in one program.
-// lane_names_off.h takes the suffixes away again.
+// Begins code written at the `shade` kernel's lane width, SWELL_SHADE_LANES (lanes.h): sets
+// SWELL_LANES to it and, when it is above 1, gives every function and struct of the shading
+// headers the suffix _lanes, so the width-1 code (the megakernel's, with the plain names) and the
+// wide code (the CPU `shade` kernel's) live in one program. lane_names_off.h ends it: the plain
+// names and width 1 again.
 //
 // Every name a shading header defines must be listed here and in lane_names_off.h. No include
 // guard: it is included wherever wide code begins.
 // swell: expanded at every include
+#undef SWELL_LANES
+#define SWELL_LANES SWELL_SHADE_LANES
+#include "lanes.h"
+#if SWELL_LANES != 1
 // vec3.h
 #define Vec3 Vec3_lanes
 #define v3 v3_lanes
@@ -37,3 +42,4 @@
 #define PathState PathState_lanes
 #define ShadowRay ShadowRay_lanes
 #define shade_vertex shade_vertex_lanes
+#endif

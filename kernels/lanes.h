@@ -20,8 +20,11 @@
 //   lane_gather_float(E, i)           the lane_float whose lane k is E(i.sk), for a macro E
 //   lane_gather_int, lane_gather_uint likewise
 //   lane_gather_vec3(E, i)            the lane_vec3 whose lane k is E(i.sk)[0..2]
-//   lane_for_each(X)                  X(s0, 0) ... X(sN-1, N-1): a statement per lane (width > 1;
-//                                     macros.h)
+//   lane_gather_xyz(E, i)             likewise from E(i.sk).xyz, for an E that names a float4
+//   lane_for_each(X)                  X(s0, 0) ... X(sN-1, N-1): a statement per lane (macros.h);
+//                                     X(, 0) at width 1
+//   lane_at(v, c)                     component c of v (v.c; v itself at width 1), for the c
+//                                     that lane_for_each passes
 //   lane_convert_float, lane_convert_int, lane_as_float, lane_as_int: OpenCL's conversions
 // A per-path `if` becomes a mask (a lane_int from a comparison) and `select`; a branch on a
 // frame constant stays a branch. Masks are only ever made from comparisons or lane_true and
@@ -49,12 +52,14 @@
 #undef lane_gather_int
 #undef lane_gather_uint
 #undef lane_gather_vec3
+#undef lane_gather_xyz
 #undef lane_convert_float
 #undef lane_convert_int
 #undef lane_as_float
 #undef lane_as_int
 #undef SWELL_LANE_EACH
 #undef lane_for_each
+#undef lane_at
 
 #if SWELL_LANES == 1
 #define lane_float float
@@ -68,10 +73,13 @@
 #define lane_gather_int(E, i) (E(i))
 #define lane_gather_uint(E, i) (E(i))
 #define lane_gather_vec3(E, i) ((float3)(E(i)[0], E(i)[1], E(i)[2]))
+#define lane_gather_xyz(E, i) (E(i).xyz)
 #define lane_convert_float(x) ((float)(x))
 #define lane_convert_int(x) ((int)(x))
 #define lane_as_float(x) as_float(x)
 #define lane_as_int(x) as_int(x)
+#define lane_for_each(X) X(, 0)
+#define lane_at(v, c) (v)
 #else
 #if SWELL_LANES == 4
 #define lane_index ((uint4)(0u, 1u, 2u, 3u))
@@ -93,6 +101,7 @@
 #error "SWELL_LANES must be 1, 4, 8 or 16"
 #endif
 #define lane_for_each(X) SWELL_CAT(SWELL_LANES_, SWELL_LANES)(X)
+#define lane_at(v, c) (v).c
 #define lane_float SWELL_CAT(float, SWELL_LANES)
 #define lane_int SWELL_CAT(int, SWELL_LANES)
 #define lane_uint SWELL_CAT(uint, SWELL_LANES)
@@ -105,6 +114,9 @@
 #define lane_gather_vec3(E, i)                                                           \
   v3((lane_float)(SWELL_LANE_EACH(E, i, [0])), (lane_float)(SWELL_LANE_EACH(E, i, [1])), \
      (lane_float)(SWELL_LANE_EACH(E, i, [2])))
+#define lane_gather_xyz(E, i)                                                          \
+  v3((lane_float)(SWELL_LANE_EACH(E, i, .x)), (lane_float)(SWELL_LANE_EACH(E, i, .y)), \
+     (lane_float)(SWELL_LANE_EACH(E, i, .z)))
 #define lane_convert_float(x) SWELL_CAT(convert_float, SWELL_LANES)(x)
 #define lane_convert_int(x) SWELL_CAT(convert_int, SWELL_LANES)(x)
 #define lane_as_float(x) SWELL_CAT(as_float, SWELL_LANES)(x)

@@ -59,9 +59,9 @@ typedef struct ShadowRay {
 // the lanes where light sampling produced a contribution to test, and returns the mask of the
 // paths that continue with a new ray. Only radiance and rays are kept as they were in the lanes
 // outside `active`; the other fields of *p are valid only in the lanes of the returned mask, and
-// *shadow only where *has_shadow is set. (Where the old one-path code returned early, a lane
-// leaves the mask; for the two tests on wl.z and the roulette draw the inputs are never NaN, so
-// the negated comparisons decide alike.)
+// *shadow only where *has_shadow is set. A path whose one-path code would end here leaves the
+// mask instead: `alive &= condition` where the early return tested !condition, which decides
+// alike because those inputs (wl.z, the roulette draw) are never NaN.
 SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const SceneView* scene,
                                    int bounce, lane_int active, Hit hit, PathState* p,
                                    ShadowRay* shadow, lane_int* has_shadow) {

@@ -66,51 +66,37 @@ inline void queue_append2(uint push_next, uint push_shadow, __global uint* next_
 
 // The rest of this file is written at the kernel's lane width, with the shading code's _lanes names
 // when that width is above 1 (shading.h instantiated them).
-#undef SWELL_LANES
-#define SWELL_LANES SWELL_SHADE_LANES
-#include "lanes.h"
-#if SWELL_LANES != 1
 #include "lane_names_on.h"
-#endif
 
 // Per-lane writes: buffer[slot] = (x, y, z, w) in the lanes where mask is set. Each lane is
 // taken out of the vectors by a constant component (lane_for_each), so nothing goes through
 // private memory.
 SWELL_INLINE void scatter_float4(__global float4* buffer, lane_int mask, lane_uint slot,
                                  lane_float x, lane_float y, lane_float z, lane_float w) {
-#if SWELL_LANES == 1
-  if (mask) buffer[slot] = (float4)(x, y, z, w);
-#else
-#define SWELL_STORE_LANE(l, k) \
-  if (mask.l) buffer[slot.l] = (float4)(x.l, y.l, z.l, w.l);
+#define SWELL_STORE_LANE(l, k)                                                \
+  if (lane_at(mask, l)) {                                                     \
+    buffer[lane_at(slot, l)] =                                                \
+        (float4)(lane_at(x, l), lane_at(y, l), lane_at(z, l), lane_at(w, l)); \
+  }
   lane_for_each(SWELL_STORE_LANE);
 #undef SWELL_STORE_LANE
-#endif
 }
 
 // The number of lanes set in the mask m.
 SWELL_INLINE uint lane_count(lane_int m) {
-#if SWELL_LANES == 1
-  return m ? 1 : 0;
-#else
   uint n = 0;
-#define SWELL_COUNT_LANE(l, k) n += m.l ? 1 : 0;
+#define SWELL_COUNT_LANE(l, k) n += lane_at(m, l) ? 1 : 0;
   lane_for_each(SWELL_COUNT_LANE);
 #undef SWELL_COUNT_LANE
   return n;
-#endif
 }
 
 // queue[index], queue[index + 1], ... = the slots of the lanes set in the mask, in lane order.
 SWELL_INLINE void push_lanes(__global uint* queue, uint index, lane_int mask, lane_uint slot) {
-#if SWELL_LANES == 1
-  if (mask) queue[index] = slot;
-#else
 #define SWELL_PUSH_LANE(l, k) \
-  if (mask.l) queue[index++] = slot.l;
+  if (lane_at(mask, l)) queue[index++] = lane_at(slot, l);
   lane_for_each(SWELL_PUSH_LANE);
 #undef SWELL_PUSH_LANE
-#endif
 }
 
 __kernel void shade(__constant const FrameConstants* fc, __global const ShadingTriangle* triangles,
@@ -142,10 +128,10 @@ __kernel void shade(__constant const FrameConstants* fc, __global const ShadingT
 #define SWELL_HIT_B1(i) hits[i].y
 #define SWELL_HIT_B2(i) hits[i].z
 #define SWELL_HIT_PRIM(i) as_int(hits[i].w)
-#define SWELL_DIRECTION(i) ((__global const float*)&ray_direction[i])
-#define SWELL_THROUGHPUT(i) ((__global const float*)&throughput[i])
+#define SWELL_DIRECTION(i) ray_direction[i]
+#define SWELL_THROUGHPUT(i) throughput[i]
 #define SWELL_BSDF_PDF(i) throughput[i].w
-#define SWELL_RADIANCE(i) ((__global const float*)&radiance[i])
+#define SWELL_RADIANCE(i) radiance[i]
 #define SWELL_RAYS(i) radiance[i].w
 #define SWELL_KEY(i) path_keys[i]
   Hit hit;
@@ -155,10 +141,10 @@ __kernel void shade(__constant const FrameConstants* fc, __global const ShadingT
   hit.prim = lane_gather_int(SWELL_HIT_PRIM, slot);
   PathState p;
   // p.origin is not read: shade_vertex sets the new origin from the hit point.
-  p.direction = lane_gather_vec3(SWELL_DIRECTION, slot);
-  p.throughput = lane_gather_vec3(SWELL_THROUGHPUT, slot);
+  p.direction = lane_gather_xyz(SWELL_DIRECTION, slot);
+  p.throughput = lane_gather_xyz(SWELL_THROUGHPUT, slot);
   p.bsdf_pdf = lane_gather_float(SWELL_BSDF_PDF, slot);
-  p.radiance = lane_gather_vec3(SWELL_RADIANCE, slot);
+  p.radiance = lane_gather_xyz(SWELL_RADIANCE, slot);
   p.rays = lane_gather_float(SWELL_RAYS, slot);
   p.key = lane_gather_uint(SWELL_KEY, slot);
 #undef SWELL_HIT_T
@@ -204,9 +190,4 @@ __kernel void shade(__constant const FrameConstants* fc, __global const ShadingT
   push_lanes(shadow_queue, shadow_index, has_shadow, slot);
 }
 
-#if SWELL_LANES != 1
 #include "lane_names_off.h"
-#endif
-#undef SWELL_LANES
-#define SWELL_LANES 1
-#include "lanes.h"

@@ -28,9 +28,6 @@
 #include "path_vertex.h"
 
 #if SWELL_SHADE_LANES != 1
-#undef SWELL_LANES
-#define SWELL_LANES SWELL_SHADE_LANES
-#include "lanes.h"
 #include "lane_names_on.h"
 #include "vec3.h"
 #include "rng.h"
@@ -38,9 +35,6 @@
 #include "sampling.h"
 #include "path_vertex.h"
 #include "lane_names_off.h"
-#undef SWELL_LANES
-#define SWELL_LANES 1
-#include "lanes.h"
 #endif
 // clang-format on
 

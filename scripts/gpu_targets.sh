@@ -42,12 +42,17 @@ compile() {  # target triple, extra clang flags, libclc library, output stem
 }
 
 # NVIDIA: PTX, where an unresolved builtin would remain as an .extern .func declaration.
-compile nvptx64-nvidia-nvcl "" nvptx64--nvidiacl.bc nvptx
-"$llvm/llc" -mcpu=sm_70 "$out/nvptx-opt.bc" -o "$out/swell.ptx"
-if grep -n "^\.extern \.func" "$out/swell.ptx" >&2; then
-  echo "gpu_targets: builtins left unresolved in the PTX (above)" >&2
-  exit 1
-fi
+# ptx NAME EXTRA_FLAGS: compiles, lowers to $out/NAME.ptx and fails on unresolved builtins.
+ptx() {
+  compile nvptx64-nvidia-nvcl "$2" nvptx64--nvidiacl.bc "$1"
+  "$llvm/llc" -mcpu=sm_70 "$out/$1-opt.bc" -o "$out/$1.ptx"
+  if grep -n "^\.extern \.func" "$out/$1.ptx" >&2; then
+    echo "gpu_targets: builtins left unresolved in $1.ptx (above)" >&2
+    exit 1
+  fi
+}
+ptx swell ""
+
 ptxas="$(command -v ptxas || true)"
 [ -z "$ptxas" ] && [ -x /usr/local/cuda/bin/ptxas ] && ptxas=/usr/local/cuda/bin/ptxas
 if [ -n "$ptxas" ]; then
@@ -60,12 +65,7 @@ fi
 
 # The 8-lane shading code that CPU devices run (-DSWELL_SHADE_LANES=8, kernels/lanes.h) must be
 # plain OpenCL C 1.2 too, though a GPU shades one path per work-item: the same check, for NVIDIA.
-compile nvptx64-nvidia-nvcl "-DSWELL_SHADE_LANES=8" nvptx64--nvidiacl.bc nvptx-lanes8
-"$llvm/llc" -mcpu=sm_70 "$out/nvptx-lanes8-opt.bc" -o "$out/swell-lanes8.ptx"
-if grep -n "^\.extern \.func" "$out/swell-lanes8.ptx" >&2; then
-  echo "gpu_targets: builtins left unresolved in the 8-lane PTX (above)" >&2
-  exit 1
-fi
+ptx swell-lanes8 "-DSWELL_SHADE_LANES=8"
 
 # AMD: a code object; an unresolved builtin would be an undefined symbol.
 compile amdgcn-amd-amdhsa "-mcpu=gfx90a -nogpulib" amdgcn--amdhsa.bc amdgcn

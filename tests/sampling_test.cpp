@@ -196,17 +196,23 @@ TEST(Sampling, UniformTriangleChiSquare) {
 
 // The light-sampling table of a scene with emitters of different areas and radiances: each is
 // chosen with probability proportional to its power, and the table is consistent.
-TEST(Sampling, EmitterSelectionProportionalToPowerChiSquare) {
+// One triangle per emission, each with its own material and a different area.
+Scene emitter_scene(const std::vector<glm::vec3>& emission) {
   Scene scene;
-  const float radiance[] = {1.0f, 5.0f, 0.5f, 20.0f, 2.0f, 0.0f};
-  for (int m = 0; m < 6; ++m) {
-    scene.materials.push_back(
-        SceneMaterial{"m" + std::to_string(m), glm::vec3(0.5f),
-                      glm::vec3(radiance[m], radiance[m] * 0.5f, radiance[m])});
-    float s = 0.2f + 0.3f * m;  // different areas
+  for (size_t i = 0; i < emission.size(); ++i) {
+    int m = static_cast<int>(i);
+    scene.materials.push_back(SceneMaterial{"m" + std::to_string(m), glm::vec3(0.5f), emission[i]});
+    float s = 0.2f + 0.3f * static_cast<float>(m);
     glm::vec3 o(static_cast<float>(m), 0, 0);
     scene.triangles.push_back(Triangle{{o, o + glm::vec3(s, 0, 0), o + glm::vec3(0, s, 0)}, m});
   }
+  return scene;
+}
+
+TEST(Sampling, EmitterSelectionProportionalToPowerChiSquare) {
+  std::vector<glm::vec3> emission;
+  for (float r : {1.0f, 5.0f, 0.5f, 20.0f, 2.0f, 0.0f}) emission.emplace_back(r, r * 0.5f, r);
+  Scene scene = emitter_scene(emission);
   std::vector<ShadingTriangle> tris = shading_triangles(scene);
   std::vector<Emitter> table = build_emitter_table(scene, tris);
   ASSERT_EQ(table.size(), 5u);  // the material with zero emission is not a light
@@ -252,18 +258,13 @@ TEST(Sampling, EmitterSelectionProportionalToPowerChiSquare) {
 
 // The CPU shade kernel runs the sampling routines 8 paths at a time (kernels/lanes.h). The
 // chi-square tests above check the one-path routines; this checks that the 8-lane ones return
-// exactly the same bits for the same random numbers, over 2^20 samples, with the 5-light table of
-// the test above (a length that is not a power of two, so the lanes' binary searches end at
+// exactly the same bits for the same random numbers, over 2^20 samples, with a 5-light table like
+// the test above's (a length that is not a power of two, so the lanes' binary searches end at
 // different steps).
 TEST(Sampling, EightLaneRoutinesMatchTheOnePathRoutines) {
-  Scene scene;
-  for (int m = 0; m < 5; ++m) {
-    scene.materials.push_back(SceneMaterial{"m" + std::to_string(m), glm::vec3(0.5f),
-                                            glm::vec3(1.0f + 3.0f * static_cast<float>(m))});
-    glm::vec3 o(static_cast<float>(m), 0, 0);
-    float s = 0.2f + 0.3f * static_cast<float>(m);
-    scene.triangles.push_back(Triangle{{o, o + glm::vec3(s, 0, 0), o + glm::vec3(0, s, 0)}, m});
-  }
+  std::vector<glm::vec3> emission;
+  for (int m = 0; m < 5; ++m) emission.emplace_back(1.0f + 3.0f * static_cast<float>(m));
+  Scene scene = emitter_scene(emission);
   std::vector<ShadingTriangle> tris = shading_triangles(scene);
   std::vector<Emitter> table = build_emitter_table(scene, tris);
   ASSERT_EQ(table.size(), 5u);

@@ -65,8 +65,10 @@ void expand(const SourceFiles& files, std::string_view name, std::set<std::strin
       throw Error("kernel source " + std::string(name) + ":" + std::to_string(line_number) +
                   ": included file \"" + std::string(inc) + "\" is not among the embedded kernels");
     }
-    bool again = is_repeatable(target->second) && !open.count(target->first);
-    if (!done.count(target->first) || again) expand(files, target->first, done, open, out);
+    // A file is expanded the first time, and again only if it asks to be (and is not open).
+    bool expand_it =
+        !done.count(target->first) || (!open.count(target->first) && is_repeatable(target->second));
+    if (expand_it) expand(files, target->first, done, open, out);
     out += "#line " + std::to_string(line_number + 1) + " \"" + std::string(name) + "\"\n";
   }
   open.erase(it->first);

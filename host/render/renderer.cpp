@@ -41,9 +41,8 @@ class Launcher {
               size_t per_work_item = 1) {
     if (items == 0) return;
     cl::Event event;
-    size_t work_items = ceil_div(static_cast<size_t>(items), per_work_item);
     queue_.enqueueNDRangeKernel(kernel, cl::NullRange,
-                                cl::NDRange(round_up(work_items, local_size_)),
+                                cl::NDRange(global_size(static_cast<size_t>(items), per_work_item)),
                                 cl::NDRange(local_size_), nullptr, &event);
     pending_.push_back({stats_index, event});
     KernelStats& k = stats_.kernels[stats_index];
@@ -57,10 +56,9 @@ class Launcher {
   void warm_up(const cl::Kernel& kernel, size_t wavefront, size_t per_work_item = 1) {
     queue_.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(local_size_),
                                 cl::NDRange(local_size_));
-    queue_.enqueueNDRangeKernel(
-        kernel, cl::NullRange,
-        cl::NDRange(round_up(ceil_div(wavefront, per_work_item), local_size_)),
-        cl::NDRange(local_size_));
+    queue_.enqueueNDRangeKernel(kernel, cl::NullRange,
+                                cl::NDRange(global_size(wavefront, per_work_item)),
+                                cl::NDRange(local_size_));
   }
 
   // Call after the queue has finished.
@@ -74,6 +72,11 @@ class Launcher {
   }
 
  private:
+  // Work-items for `items` items, `per_work_item` each, padded up to whole work-groups.
+  size_t global_size(size_t items, size_t per_work_item) const {
+    return round_up(ceil_div(items, per_work_item), local_size_);
+  }
+
   struct Pending {
     size_t stats_index;
     cl::Event event;

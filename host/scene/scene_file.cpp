@@ -75,9 +75,8 @@ QuadLight parse_quad_light(const json& j, const std::filesystem::path& source, s
   for (size_t c = 0; c < 4; ++c) {
     q.corners[c] = get_vec3(corners[c], source, where + ".corners[" + std::to_string(c) + "]");
   }
-  if (glm::length(glm::cross(q.corners[1] - q.corners[0], q.corners[2] - q.corners[0])) == 0.0f ||
-      glm::length(glm::cross(q.corners[2] - q.corners[0], q.corners[3] - q.corners[0])) == 0.0f) {
-    fail(source, where + ".corners", "must span a quad of non-zero area");
+  for (const Triangle& t : q.triangles(0)) {
+    if (t.area() == 0.0f) fail(source, where + ".corners", "must span a quad of non-zero area");
   }
   q.radiance = get_vec3(j["radiance"], source, where + ".radiance");
   if (glm::any(glm::lessThan(q.radiance, glm::vec3(0.0f))) || q.radiance == glm::vec3(0.0f)) {
@@ -264,8 +263,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings) {
     int material = static_cast<int>(scene.materials.size());
     scene.materials.push_back(
         SceneMaterial{"quad_lights[" + std::to_string(i) + "]", glm::vec3(0.0f), q.radiance});
-    scene.triangles.push_back(Triangle{{q.corners[0], q.corners[1], q.corners[2]}, material});
-    scene.triangles.push_back(Triangle{{q.corners[0], q.corners[2], q.corners[3]}, material});
+    for (const Triangle& t : q.triangles(material)) scene.triangles.push_back(t);
   }
   return scene;
 }

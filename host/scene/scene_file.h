@@ -17,6 +17,7 @@
 // material's Ke) from the side its corners turn counter-clockwise around (the right-hand rule).
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <glm/glm.hpp>
 #include <optional>
@@ -39,6 +40,11 @@ struct ObjReference {
 struct QuadLight {
   glm::vec3 corners[4];
   glm::vec3 radiance{0.0f};
+  // The quad as its two triangles (see above).
+  std::array<Triangle, 2> triangles(int material) const {
+    return {Triangle{{corners[0], corners[1], corners[2]}, material},
+            Triangle{{corners[0], corners[2], corners[3]}, material}};
+  }
 };
 
 struct SceneFile {

@@ -56,9 +56,9 @@ typedef struct BvhNode {
   float origin[3];  // the grid's lower corner
   float scale[3];   // grid step per axis, a power of two (so q * scale is exact)
   // q[axis * 2 + 0][c] and q[axis * 2 + 1][c] as bytes, child c in byte c of the row in memory
-  // order (the kernels read a row as one load: SWELL_NODE_Q_LOAD in bvh_traverse.h); declared
-  // unsigned int only so that every member is a 4-byte scalar. Unused children have lower
-  // 255 > upper 0, so no ray ever enters them.
+  // order, stored as unsigned int words so the kernels read a row in one load
+  // (SWELL_NODE_Q_LOAD in bvh_traverse.h). Unused children have lower 255 > upper 0, so no ray
+  // ever enters them.
   unsigned int q[6][SWELL_BVH_WIDTH / 4];
   // child[c] >= 0: index of an inner node. child[c] < 0: a leaf, encoded by swell_leaf_entry.
   // Unused slots hold 0.

@@ -39,6 +39,15 @@ fuzz() {
   local found
   found=$(find "$crashes" -type f | wc -l)
   echo "fuzz: $target: ${execs:-?} executions in ${seconds} s, $found crashing input(s), exit $rc"
+  # A CI run leaves nothing behind but its output: print what failed and the input itself, so a
+  # crash found on a clean clone can be reproduced (`build-fuzz/TARGET FILE` runs one input).
+  if [ "$rc" != 0 ] || [ "$found" != 0 ]; then
+    grep -E "^(==[0-9]+==ERROR|SUMMARY|    #[0-9] )" "$log" | head -n 20 || true
+    for f in $(find "$crashes" -type f | head -n 3); do
+      echo "fuzz: $f ($(stat -c %s "$f") bytes), base64 (first 4 KiB):"
+      head -c 4096 "$f" | base64
+    done
+  fi
   [ "$rc" = 0 ] && [ "$found" = 0 ]
 }
 

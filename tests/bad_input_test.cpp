@@ -66,6 +66,12 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"index_zero.obj", {":4:", "index 0"}},
       {"negative_index_out_of_range.obj", {":4:", "index -5 is out of range"}},
       {"index_not_a_number.obj", {":4:", "not an integer"}},
+      {"forward_index.obj", {":3:", "index 3 is out of range", "only 2 are defined"}},
+      // Lone "\r" line ends: four lines, as tinyobjloader reads them, not one.
+      {"cr_line_ends.obj", {":4:", "index 40 is out of range"}},
+      // "v\v0 1 0" was once a vertex to the line check and not to tinyobjloader, so a face passed
+      // the check and the loader read past the parser's vertices (an ASan crash).
+      {"vertical_tab.obj", {":3:", "binary data (byte 11"}},
       {"nan_vertex.obj", {":2:", "not finite"}},
       {"inf_vertex.obj", {":3:", "not finite"}},
       {"overflow_vertex.obj", {":3:", "not finite"}},

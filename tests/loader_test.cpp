@@ -142,6 +142,44 @@ TEST(CornellOriginal, NoWarnings) {
   EXPECT_TRUE(warnings.messages.empty()) << warnings.messages.front();
 }
 
+std::string file_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Windows ("\r\n") and classic Mac ("\r") line ends: the same triangles and materials as "\n".
+// swell's line check must split lines exactly as tinyobjloader does (a lone "\r" ends a line
+// there), or it checks indices against a different count of vertices than the parser makes.
+TEST(CornellOriginal, LineEndsCrLfAndCrLoadTheSameTriangles) {
+  SWELL_REQUIRE_SHARED("scenes/cornell-box/CornellBox-Original.obj");
+  const std::filesystem::path dir = test::shared_dir() / "scenes/cornell-box";
+  // The archive's file has "\r\n" line ends; made "\n" first, then each of the three.
+  const std::string obj =
+      std::regex_replace(file_text(dir / "CornellBox-Original.obj"), std::regex("\r\n"), "\n");
+  const std::string mtl = file_text(dir / "CornellBox-Original.mtl");
+  ASSERT_EQ(obj.find('\r'), std::string::npos);
+  auto load = [&](const std::string& line_end) {
+    std::string text = std::regex_replace(obj, std::regex("\n"), line_end);
+    Scene scene;
+    Warnings warnings;
+    load_obj_text(text, mtl, "CornellBox-Original.obj", glm::mat4(1.0f), scene, warnings);
+    return scene;
+  };
+  const Scene lf = load("\n");
+  ASSERT_EQ(lf.triangles.size(), 36u);
+  for (const std::string line_end : {"\r\n", "\r"}) {
+    const Scene other = load(line_end);
+    ASSERT_EQ(other.triangles.size(), lf.triangles.size());
+    for (size_t i = 0; i < lf.triangles.size(); ++i) {
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(other.triangles[i].v[k], lf.triangles[i].v[k]);
+      EXPECT_EQ(other.materials[other.triangles[i].material].name,
+                lf.materials[lf.triangles[i].material].name);
+    }
+  }
+}
+
 // The default scene reads ../shared's CornellBox-Original (not a copy in the project), with the
 // archive's camera; its light faces down into the room, as one-sided emission needs.
 TEST(ProjectScene, DefaultSceneIsTheSharedOriginalCornellBox) {

@@ -149,6 +149,7 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
   }
 
   const tinyobj::attrib_t& attrib = reader.GetAttrib();
+  const size_t vertex_count = attrib.vertices.size() / 3;
   size_t degenerate = 0;
   size_t added = 0;
   for (const tinyobj::shape_t& shape : reader.GetShapes()) {
@@ -163,6 +164,12 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
       Triangle tri;
       for (size_t k = 0; k < 3; ++k) {
         int vi = mesh.indices[offset + k].vertex_index;
+        // validate_obj_text has checked every index with tinyobjloader's reading of the lines;
+        // this is the last guard before the array, should the two ever read a line differently.
+        if (vi < 0 || static_cast<size_t>(vi) >= vertex_count) {
+          throw Error(name + ": a face refers to vertex " + std::to_string(vi + 1) +
+                      ", but the file defines " + std::to_string(vertex_count));
+        }
         glm::vec4 p(attrib.vertices[3 * static_cast<size_t>(vi) + 0],
                     attrib.vertices[3 * static_cast<size_t>(vi) + 1],
                     attrib.vertices[3 * static_cast<size_t>(vi) + 2], 1.0f);

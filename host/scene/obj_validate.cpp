@@ -18,8 +18,23 @@ const std::set<std::string_view> kKnown = {
     "end",       "con",   "mg",     "bevel",  "c_interp", "d_interp", "lod",  "shadow_obj",
     "trace_obj", "ctech", "stech",  "maplib", "usemap"};
 
+// Whitespace and line ends as tinyobjloader reads them (its IS_SPACE and safeGetline): only space
+// and tab separate tokens, and a line ends at "\n", "\r\n" or a lone "\r". This pass must split
+// the text exactly as the parser behind it does, or the two count different vertices and an
+// index that passes here points past tinyobjloader's arrays (an ASan crash, with
+// "v\v0 1 0": a vertex here, an unknown statement there).
 bool is_space(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+  return c == ' ' || c == '\t';
+}
+
+// The line that starts at `pos`, and where the next one starts.
+std::string_view next_line(std::string_view text, size_t& pos) {
+  size_t end = text.find_first_of("\r\n", pos);
+  if (end == std::string_view::npos) end = text.size();
+  std::string_view line = text.substr(pos, end - pos);
+  pos = end + 1;
+  if (end + 1 < text.size() && text[end] == '\r' && text[end + 1] == '\n') ++pos;
+  return line;
 }
 
 std::vector<std::string_view> tokens(std::string_view line) {
@@ -57,22 +72,19 @@ struct Counts {
   throw Error(name + ":" + std::to_string(line) + ": " + what);
 }
 
-// One index of a face vertex: non-zero, and within the `total` elements of its kind in the file
-// (positive) or the `so_far` defined before this line (negative, relative).
-void check_index(std::string_view token, const char* kind, long so_far, long total,
-                 const std::string& name, int line) {
+// One index of a face vertex: non-zero, and within the `so_far` elements of its kind defined
+// before this line, counted from the first (positive) or back from the last (negative). A face
+// may not refer to a vertex defined after it: tinyobjloader triangulates a polygon when its group
+// ends, using only the vertices it has read by then.
+void check_index(std::string_view token, const char* kind, long so_far, const std::string& name,
+                 int line) {
   long i;
   if (!parse_int(token, i)) {
     fail(name, line,
          std::string("face ") + kind + " index '" + std::string(token) + "' is not an integer");
   }
   if (i == 0) fail(name, line, std::string("face ") + kind + " index 0 (OBJ indices start at 1)");
-  if (i > 0 && i > total) {
-    fail(name, line,
-         std::string("face ") + kind + " index " + std::to_string(i) +
-             " is out of range: the file defines " + std::to_string(total));
-  }
-  if (i < 0 && -i > so_far) {
+  if ((i > 0 && i > so_far) || (i < 0 && -i > so_far)) {
     fail(name, line,
          std::string("face ") + kind + " index " + std::to_string(i) + " is out of range: only " +
              std::to_string(so_far) + " are defined before this line");
@@ -83,32 +95,23 @@ void check_index(std::string_view token, const char* kind, long so_far, long tot
 
 void validate_obj_text(std::string_view text, const std::string& name, Warnings& warnings) {
   // Pass 1, over the raw lines: binary data (a NUL or another control character no text file
-  // has), an empty file, and the totals that positive indices are checked against (they may refer
-  // to vertices defined later).
-  Counts total;
+  // has) and an empty file.
   bool blank = true;
   int line_number = 0;
-  for (size_t pos = 0; pos <= text.size();) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(pos, end - pos);
+  for (size_t pos = 0; pos < text.size();) {
+    size_t start = pos;
+    std::string_view line = next_line(text, pos);
     ++line_number;
     for (size_t k = 0; k < line.size(); ++k) {
       unsigned char c = static_cast<unsigned char>(line[k]);
       if (is_space(line[k])) continue;
       if (c < 0x20) {
         fail(name, line_number,
-             "binary data (byte " + std::to_string(c) + " at offset " + std::to_string(pos + k) +
+             "binary data (byte " + std::to_string(c) + " at offset " + std::to_string(start + k) +
                  "): this is not a text OBJ file");
       }
       blank = false;
     }
-    pos = end + 1;
-    size_t i = 0;
-    while (i < line.size() && is_space(line[i])) ++i;
-    if (line.substr(i, 2) == "v " || line.substr(i, 2) == "v\t") ++total.v;
-    if (line.substr(i, 3) == "vt " || line.substr(i, 3) == "vt\t") ++total.vt;
-    if (line.substr(i, 3) == "vn " || line.substr(i, 3) == "vn\t") ++total.vn;
   }
   if (blank) throw Error(name + ": the file is empty");
   // Pass 2: each statement.
@@ -116,10 +119,7 @@ void validate_obj_text(std::string_view text, const std::string& name, Warnings&
   std::set<std::string> warned;
   line_number = 0;
   for (size_t pos = 0; pos < text.size();) {
-    size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
+    std::string_view line = next_line(text, pos);
     ++line_number;
     size_t hash = line.find('#');
     if (hash != std::string_view::npos) line = line.substr(0, hash);
@@ -155,15 +155,15 @@ void validate_obj_text(std::string_view text, const std::string& name, Warnings&
       for (size_t k = 1; k < t.size(); ++k) {
         std::string_view ref = t[k];
         size_t s1 = ref.find('/');
-        check_index(ref.substr(0, s1), "vertex", so_far.v, total.v, name, line_number);
+        check_index(ref.substr(0, s1), "vertex", so_far.v, name, line_number);
         if (s1 == std::string_view::npos) continue;
         std::string_view rest = ref.substr(s1 + 1);
         size_t s2 = rest.find('/');
         std::string_view vt = rest.substr(0, s2);
-        if (!vt.empty()) check_index(vt, "texture", so_far.vt, total.vt, name, line_number);
+        if (!vt.empty()) check_index(vt, "texture", so_far.vt, name, line_number);
         if (s2 != std::string_view::npos) {
           std::string_view vn = rest.substr(s2 + 1);
-          if (!vn.empty()) check_index(vn, "normal", so_far.vn, total.vn, name, line_number);
+          if (!vn.empty()) check_index(vn, "normal", so_far.vn, name, line_number);
         }
       }
     } else if (!kKnown.count(key)) {

@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
 # Fuzzes the OBJ/MTL loader (with the BVH builder behind it) and the JSON scene parser with
 # libFuzzer, each for a bounded time, starting from the malformed-input corpus, the project's
-# scene files and the Cornell boxes of ../shared/scenes (read in place). Builds with clang into build-fuzz/. Prints executions and crashes per target; a crash
-# leaves its input in build-fuzz/crashes/<target>/ and makes the script fail.
+# scene files and the Cornell boxes of ../shared/scenes (read in place). Builds with clang into
+# build-fuzz/. Prints executions and crashes per target; a crash prints the sanitizer's summary and
+# the input, leaves the input in build-fuzz/crashes/<target>/ and makes the script fail.
 #   ./scripts/fuzz.sh [SECONDS per target, default 60]
+# libFuzzer's seed is fixed (SWELL_FUZZ_SEED, default 1), so CI explores the same inputs first on
+# every run; set another seed, or run longer, to search further. The corpus in build-fuzz/ grows
+# from run to run on one machine.
 set -euo pipefail
 seconds="${1:-60}"
 export SWELL_BUILD_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/build-fuzz"
@@ -31,6 +35,7 @@ fuzz() {
   local log="$SWELL_BUILD_DIR/$target.log"
   set +e
   ASAN_OPTIONS=detect_leaks=1 "$SWELL_BUILD_DIR/$target" -max_total_time="$seconds" \
+    -seed="${SWELL_FUZZ_SEED:-1}" \
     -artifact_prefix="$crashes/" -print_final_stats=1 -max_len=65536 "$corpus" "${seed_dirs[@]}" >"$log" 2>&1
   local rc=$?
   set -e

@@ -6,8 +6,7 @@
 # the input, leaves the input in build-fuzz/crashes/<target>/ and makes the script fail.
 #   ./scripts/fuzz.sh [SECONDS per target, default 60]
 # libFuzzer's seed is fixed (SWELL_FUZZ_SEED, default 1), so CI explores the same inputs first on
-# every run; set another seed, or run longer, to search further. The corpus in build-fuzz/ grows
-# from run to run on one machine.
+# every run; set another seed, or run longer, to search further.
 set -euo pipefail
 seconds="${1:-60}"
 export SWELL_BUILD_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/build-fuzz"
@@ -16,13 +15,21 @@ source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 swell_install_packages clang libclang-rt-dev
 swell_build -DCMAKE_CXX_COMPILER=clang++ -DSWELL_BUILD_FUZZERS=ON -DSWELL_BUILD_TESTS=OFF
 
+# libFuzzer writes the inputs it finds into its first corpus folder, and most of those are mutated
+# copies of the seeds, the public scenes of ../shared included. So that folder is a temporary one
+# outside the project, removed when the script ends; build-fuzz/ keeps only crashing inputs.
+# (Earlier versions kept it in build-fuzz/corpus, which is deleted here.)
+rm -rf "$SWELL_BUILD_DIR/corpus"
+work="$(mktemp -d -t swell-fuzz.XXXXXX)"
+trap 'rm -rf "$work"' EXIT
+
 # fuzz TARGET SEED...: a seed file (the project's own) is copied into the target's writable corpus;
 # a seed folder is handed to libFuzzer as a read-only corpus, which it reads but never writes, so
-# the public scenes are read from ../shared where they live instead of being copied.
+# the public scenes are read from ../shared where they live.
 fuzz() {
   local target="$1"
   shift
-  local corpus="$SWELL_BUILD_DIR/corpus/$target" crashes="$SWELL_BUILD_DIR/crashes/$target"
+  local corpus="$work/corpus/$target" crashes="$SWELL_BUILD_DIR/crashes/$target"
   local seed_dirs=()
   mkdir -p "$corpus" "$crashes"
   for seed in "$@"; do

@@ -7,6 +7,7 @@
 #include <regex>
 #include <sstream>
 
+#include "core/file.h"
 #include "scene/obj_loader.h"
 #include "scene/scene_file.h"
 #include "support/test_support.h"
@@ -142,13 +143,6 @@ TEST(CornellOriginal, NoWarnings) {
   EXPECT_TRUE(warnings.messages.empty()) << warnings.messages.front();
 }
 
-std::string file_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // Windows ("\r\n") and classic Mac ("\r") line ends: the same triangles and materials as "\n".
 // swell's line check must split lines exactly as tinyobjloader does (a lone "\r" ends a line
 // there), or it checks indices against a different count of vertices than the parser makes.
@@ -157,8 +151,8 @@ TEST(CornellOriginal, LineEndsCrLfAndCrLoadTheSameTriangles) {
   const std::filesystem::path dir = test::shared_dir() / "scenes/cornell-box";
   // The archive's file has "\r\n" line ends; made "\n" first, then each of the three.
   const std::string obj =
-      std::regex_replace(file_text(dir / "CornellBox-Original.obj"), std::regex("\r\n"), "\n");
-  const std::string mtl = file_text(dir / "CornellBox-Original.mtl");
+      std::regex_replace(read_file(dir / "CornellBox-Original.obj"), std::regex("\r\n"), "\n");
+  const std::string mtl = read_file(dir / "CornellBox-Original.mtl");
   ASSERT_EQ(obj.find('\r'), std::string::npos);
   auto load = [&](const std::string& line_end) {
     std::string text = std::regex_replace(obj, std::regex("\n"), line_end);

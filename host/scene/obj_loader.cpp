@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/file.h"
 #include "scene/obj_validate.h"
 
 namespace swell {
@@ -37,13 +38,6 @@ std::string unsupported_reason(const tinyobj::material_t& m) {
 }  // namespace
 
 namespace {
-
-std::string read_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
 
 // The names of the material libraries an OBJ refers to (mtllib lines).
 std::vector<std::string> material_libraries(const std::string& obj_text) {
@@ -79,10 +73,6 @@ void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Sce
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw Error(name + ": file not found");
   if (std::filesystem::is_directory(path, ec)) throw Error(name + ": is a folder, not an OBJ file");
-  {
-    std::ifstream probe(path);
-    if (!probe) throw Error(name + ": cannot be read (check its permissions)");
-  }
   std::string obj_text = read_file(path);
   std::string mtl_text;
   for (const std::string& lib : material_libraries(obj_text)) {

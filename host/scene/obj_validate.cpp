@@ -84,7 +84,7 @@ void check_index(std::string_view token, const char* kind, long so_far, const st
          std::string("face ") + kind + " index '" + std::string(token) + "' is not an integer");
   }
   if (i == 0) fail(name, line, std::string("face ") + kind + " index 0 (OBJ indices start at 1)");
-  if ((i > 0 && i > so_far) || (i < 0 && -i > so_far)) {
+  if (std::labs(i) > so_far) {
     fail(name, line,
          std::string("face ") + kind + " index " + std::to_string(i) + " is out of range: only " +
              std::to_string(so_far) + " are defined before this line");

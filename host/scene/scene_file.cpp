@@ -1,12 +1,11 @@
 #include "scene/scene_file.h"
 
 #include <cmath>
-#include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 
+#include "core/file.h"
 #include "scene/obj_loader.h"
 
 namespace swell {
@@ -238,11 +237,7 @@ SceneFile read_scene_file(const std::filesystem::path& path) {
     f.objs.push_back(ObjReference{path});
     return f;
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot be read (check its permissions)");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_scene_json(buffer.str(), path);
+  return parse_scene_json(read_file(path), path);
 }
 
 Scene load_scene(const SceneFile& file, Warnings& warnings) {

@@ -83,7 +83,7 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
 #define SWELL_TRI_LIGHT_PDF(i) triangles[i].light_pdf_area
 #define SWELL_MAT_EMISSIVE(i) materials[i].emissive
 #define SWELL_MAT_EMISSION(i) materials[i].emission
-#define SWELL_MAT_ALBEDO(i) materials[i].albedo
+#define SWELL_MAT_ALBEDO(i) materials[i].diffuse
 #define SWELL_EMITTER_TRIANGLE(i) emitters[i].triangle
 #define SWELL_EMITTER_PDF(i) emitters[i].pdf_select
 #define SWELL_EMITTER_AREA(i) emitters[i].area
@@ -151,7 +151,7 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
       lane_float pdf_select = lane_gather_float(SWELL_EMITTER_PDF, emitter);
       lane_float area = lane_gather_float(SWELL_EMITTER_AREA, emitter);
       lane_float light_pdf = pdf_select / area * dist2 / cos_y;
-      lane_float bsdf_pdf = fc->sampling == SWELL_SAMPLING_COSINE
+      lane_float bsdf_pdf = fc->sampling != SWELL_SAMPLING_UNIFORM
                                 ? cosine_hemisphere_pdf(cos_x)
                                 : (lane_float)(uniform_hemisphere_pdf());
       lane_float weight = fc->lights == SWELL_LIGHTS_MIS ? power_heuristic(light_pdf, bsdf_pdf)
@@ -192,7 +192,7 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
   lane_vec3 wl;  // bounce direction in the local frame (z along the normal)
   lane_float pdf;
   lane_vec3 weight;
-  if (fc->sampling == SWELL_SAMPLING_COSINE) {
+  if (fc->sampling != SWELL_SAMPLING_UNIFORM) {
     wl = sample_cosine_hemisphere(u3, u4);
     pdf = cosine_hemisphere_pdf(wl.z);
     weight = albedo;  // (rho / pi) cos / (cos / pi)

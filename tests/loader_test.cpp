@@ -126,9 +126,9 @@ TEST(CornellOriginal, MaterialsAndInlineComments) {
   EXPECT_EQ(scene.triangles.size(), 36u);
   int left = scene.find_or_add_material("leftWall");
   // "Kd 0.63 0.065 0.05" followed by "# Red" in the MTL.
-  EXPECT_FLOAT_EQ(scene.materials[left].albedo.x, 0.63f);
-  EXPECT_FLOAT_EQ(scene.materials[left].albedo.y, 0.065f);
-  EXPECT_FLOAT_EQ(scene.materials[left].albedo.z, 0.05f);
+  EXPECT_FLOAT_EQ(scene.materials[left].diffuse.x, 0.63f);
+  EXPECT_FLOAT_EQ(scene.materials[left].diffuse.y, 0.065f);
+  EXPECT_FLOAT_EQ(scene.materials[left].diffuse.z, 0.05f);
   int light = scene.find_or_add_material("light");
   EXPECT_EQ(scene.materials[light].emission, glm::vec3(17, 12, 4));
   EXPECT_EQ(scene.materials.size(), 8u);  // nothing was added by the lookups
@@ -216,7 +216,7 @@ TEST(SceneFileJson, QuadLightBecomesTwoEmissiveTriangles) {
     const Triangle& t = scene.triangles[i];
     const SceneMaterial& m = scene.materials[static_cast<size_t>(t.material)];
     EXPECT_EQ(m.emission, glm::vec3(12.0f, 11.0f, 10.0f));
-    EXPECT_EQ(m.albedo, glm::vec3(0.0f));
+    EXPECT_EQ(m.diffuse, glm::vec3(0.0f));
     EXPECT_LT(glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]).y, 0.0f) << "the corners face down";
     area += t.area();
   }

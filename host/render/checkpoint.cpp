@@ -19,7 +19,7 @@ std::string scene_hash(const Scene& scene) {
     h = fnv1a(&t.material, sizeof t.material, h);
   }
   for (const SceneMaterial& m : scene.materials) {
-    h = fnv1a(&m.albedo, sizeof m.albedo, h);
+    h = fnv1a(&m.diffuse, sizeof m.diffuse, h);
     h = fnv1a(&m.emission, sizeof m.emission, h);
   }
   return hex64(h);

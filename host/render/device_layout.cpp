@@ -26,10 +26,24 @@ static_assert(offsetof(ShadingTriangle, v1) == 16);
 static_assert(offsetof(ShadingTriangle, light_pdf_area) == 28);
 static_assert(offsetof(ShadingTriangle, v2) == 32);
 
-static_assert(sizeof(Material) == 32);
-static_assert(offsetof(Material, albedo) == 0);
-static_assert(offsetof(Material, emissive) == 12);
-static_assert(offsetof(Material, emission) == 16);
+static_assert(offsetof(ShadingTriangle, normals) == 44);
+
+static_assert(sizeof(Material) == 96);
+static_assert(offsetof(Material, diffuse) == 0);
+static_assert(offsetof(Material, kind) == 12);
+static_assert(offsetof(Material, glossy) == 16);
+static_assert(offsetof(Material, alpha) == 28);
+static_assert(offsetof(Material, mirror) == 32);
+static_assert(offsetof(Material, emissive) == 44);
+static_assert(offsetof(Material, glass) == 48);
+static_assert(offsetof(Material, ior) == 60);
+static_assert(offsetof(Material, emission) == 64);
+static_assert(offsetof(Material, glass_alpha) == 76);
+static_assert(offsetof(Material, lobe_cdf) == 80);
+
+static_assert(sizeof(VertexNormals) == 48);
+static_assert(offsetof(VertexNormals, n1) == 12);
+static_assert(offsetof(VertexNormals, n2) == 24);
 
 static_assert(sizeof(Emitter) == 16);
 static_assert(offsetof(Emitter, triangle) == 0);

@@ -2,7 +2,26 @@
 
 namespace swell {
 
-std::vector<ShadingTriangle> shading_triangles(const Scene& scene) {
+namespace {
+
+// Vertex normals that all equal the geometric normal (within rounding) shade like a flat
+// triangle, so they are dropped: the Cornell box's walls then cost no normal interpolation.
+bool is_flat(const Triangle& t, const glm::vec3& ng) {
+  if (!t.has_normals) return true;
+  for (const glm::vec3& n : t.n) {
+    if (glm::dot(n, ng) < 0.99999f) return false;
+  }
+  return true;
+}
+
+float mean(const glm::vec3& c) {
+  return (c.x + c.y + c.z) / 3.0f;
+}
+
+}  // namespace
+
+std::vector<ShadingTriangle> shading_triangles(const Scene& scene,
+                                               std::vector<VertexNormals>* normals) {
   std::vector<ShadingTriangle> out(scene.triangles.size());
   for (size_t i = 0; i < scene.triangles.size(); ++i) {
     const Triangle& t = scene.triangles[i];
@@ -16,22 +35,62 @@ std::vector<ShadingTriangle> shading_triangles(const Scene& scene) {
     for (int a = 0; a < 3; ++a) s.normal[a] = n[a];
     s.material = t.material;
     s.light_pdf_area = 0.0f;
-    s.pad0 = s.pad1 = 0;
+    s.normals = -1;
+    s.pad1 = 0;
+    if (normals && !is_flat(t, n)) {
+      s.normals = static_cast<int>(normals->size());
+      VertexNormals vn{};
+      for (int a = 0; a < 3; ++a) {
+        vn.n0[a] = t.n[0][a];
+        vn.n1[a] = t.n[1][a];
+        vn.n2[a] = t.n[2][a];
+      }
+      normals->push_back(vn);
+    }
   }
   return out;
 }
 
+::Material device_material(const SceneMaterial& m) {
+  ::Material d{};
+  for (int a = 0; a < 3; ++a) {
+    d.diffuse[a] = m.diffuse[a];
+    d.glossy[a] = m.glossy[a];
+    d.mirror[a] = m.mirror[a];
+    d.glass[a] = m.glass[a];
+    d.emission[a] = m.emission[a];
+  }
+  d.emissive = m.is_emissive() ? 1 : 0;
+  d.alpha = m.roughness * m.roughness;
+  d.ior = m.ior;
+  d.glass_alpha = m.glass_roughness * m.glass_roughness;
+  d.kind = is_nonzero(m.glass)                              ? SWELL_KIND_GLASS
+           : is_nonzero(m.glossy) || is_nonzero(m.mirror) ? SWELL_KIND_GLOSSY
+                                                            : SWELL_KIND_DIFFUSE;
+  // Lobe selection by estimated albedo: each lobe's colour mean (a lobe scales at most that much
+  // energy), so a dim lobe is rarely sampled and a black one never.
+  const float weight[4] = {mean(m.diffuse), mean(m.glossy), mean(m.mirror), mean(m.glass)};
+  float total = weight[0] + weight[1] + weight[2] + weight[3];
+  if (total > 0.0f) {
+    float running = 0.0f;
+    for (int l = 0; l < 4; ++l) {
+      running += weight[l];
+      d.lobe_cdf[l] = running / total;
+    }
+    // Exact, whatever the rounding: the last present lobe ends the distribution.
+    for (int l = 3; l >= 0; --l) {
+      if (weight[l] > 0.0f) {
+        for (int k = l; k < 4; ++k) d.lobe_cdf[k] = 1.0f;
+        break;
+      }
+    }
+  }
+  return d;
+}
+
 std::vector<::Material> device_materials(const Scene& scene) {
   std::vector<::Material> out;
-  for (const SceneMaterial& m : scene.materials) {
-    ::Material d{};
-    for (int a = 0; a < 3; ++a) {
-      d.albedo[a] = m.albedo[a];
-      d.emission[a] = m.emission[a];
-    }
-    d.emissive = m.is_emissive() ? 1 : 0;
-    out.push_back(d);
-  }
+  for (const SceneMaterial& m : scene.materials) out.push_back(device_material(m));
   if (out.empty()) out.push_back(::Material{});
   return out;
 }
@@ -81,7 +140,8 @@ cl::Buffer upload(const DeviceContext& device, const std::vector<T>& data, size_
 }  // namespace
 
 DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh) {
-  std::vector<ShadingTriangle> tris = shading_triangles(scene);
+  std::vector<VertexNormals> vertex_normals;
+  std::vector<ShadingTriangle> tris = shading_triangles(scene, &vertex_normals);
   std::vector<Emitter> table = build_emitter_table(scene, tris);
   num_emitters = static_cast<int>(table.size());
   nodes = upload(device, bvh.nodes, bytes);
@@ -89,6 +149,7 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   triangles = upload(device, tris, bytes);
   materials = upload(device, device_materials(scene), bytes);
   emitters = upload(device, table, bytes);
+  normals = upload(device, vertex_normals, bytes);
 }
 
 }  // namespace swell

@@ -15,12 +15,16 @@ namespace swell {
 std::vector<Emitter> build_emitter_table(const Scene& scene,
                                          std::vector<ShadingTriangle>& triangles);
 
-std::vector<ShadingTriangle> shading_triangles(const Scene& scene);
+// The triangles as shading reads them; with `normals`, the vertex normals of every triangle that
+// is not flat are appended there and indexed by ShadingTriangle::normals.
+std::vector<ShadingTriangle> shading_triangles(const Scene& scene,
+                                               std::vector<VertexNormals>* normals = nullptr);
+::Material device_material(const SceneMaterial& m);
 std::vector<::Material> device_materials(const Scene& scene);
 
 struct DeviceScene {
   DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh);
-  cl::Buffer nodes, blocks, triangles, materials, emitters;
+  cl::Buffer nodes, blocks, triangles, materials, emitters, normals;
   int num_emitters = 0;
   size_t bytes = 0;  // device memory held by the scene
 };

@@ -19,7 +19,8 @@ void SettingsOverrides::apply_to(RenderSettings& s) const {
 Sampling parse_sampling(const std::string& value, const std::string& what) {
   if (value == "uniform") return Sampling::uniform;
   if (value == "cosine") return Sampling::cosine;
-  throw Error(what + ": unknown sampling '" + value + "' (expected uniform or cosine)");
+  if (value == "bsdf") return Sampling::bsdf;
+  throw Error(what + ": unknown sampling '" + value + "' (expected uniform, cosine or bsdf)");
 }
 
 LightStrategy parse_lights(const std::string& value, const std::string& what) {
@@ -36,7 +37,15 @@ Integrator parse_integrator(const std::string& value, const std::string& what) {
 }
 
 const char* to_string(Sampling s) {
-  return s == Sampling::uniform ? "uniform" : "cosine";
+  switch (s) {
+    case Sampling::uniform:
+      return "uniform";
+    case Sampling::cosine:
+      return "cosine";
+    case Sampling::bsdf:
+      return "bsdf";
+  }
+  return "?";
 }
 
 const char* to_string(LightStrategy l) {

@@ -10,7 +10,11 @@
 
 namespace swell {
 
-enum class Sampling { uniform = SWELL_SAMPLING_UNIFORM, cosine = SWELL_SAMPLING_COSINE };
+enum class Sampling {
+  uniform = SWELL_SAMPLING_UNIFORM,
+  cosine = SWELL_SAMPLING_COSINE,
+  bsdf = SWELL_SAMPLING_BSDF
+};
 enum class LightStrategy {
   bsdf = SWELL_LIGHTS_BSDF,
   nee = SWELL_LIGHTS_NEE,
@@ -24,7 +28,7 @@ struct RenderSettings {
   int spp = 64;
   int max_bounces = 8;  // Cycles' meaning: 0 is direct lighting only
   uint32_t seed = 0;
-  Sampling sampling = Sampling::cosine;
+  Sampling sampling = Sampling::bsdf;
   LightStrategy lights = LightStrategy::mis;
   Integrator integrator = Integrator::wavefront;
   // Paths in flight per batch (the wavefront size); device memory is proportional to it.

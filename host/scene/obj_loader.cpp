@@ -127,7 +127,7 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
                      mat.name + "')");
       }
     }
-    mat.albedo = glm::vec3(m.diffuse[0], m.diffuse[1], m.diffuse[2]);
+    mat.diffuse = glm::vec3(m.diffuse[0], m.diffuse[1], m.diffuse[2]);
     mat.emission = glm::vec3(m.emission[0], m.emission[1], m.emission[2]);
     std::string reason = unsupported_reason(m);
     if (!reason.empty()) {

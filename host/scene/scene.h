@@ -8,17 +8,38 @@
 
 namespace swell {
 
-// A Lambertian material; emission > 0 makes every triangle using it an area light.
+// A material is a sum of lobes (README, "Materials"); a lobe whose colour is zero is absent.
+// Emission > 0 makes every triangle using it an area light.
+//   diffuse  Lambertian, BRDF diffuse / pi
+//   glossy   GGX microfacet reflection, alpha = roughness^2, separable Smith G, no Fresnel: the
+//            colour scales the lobe (Blender Cycles 3.4's Glossy BSDF, distribution GGX)
+//   mirror   perfect specular reflection scaled by the colour
+//   glass    dielectric with index of refraction `ior` and exact Fresnel; the colour scales both
+//            reflection and transmission (Cycles' Glass BSDF); glass_roughness > 0 makes it a rough
+//            GGX dielectric (Walter, Marschner, Li, Torrance, EGSR 2007)
 struct SceneMaterial {
   std::string name;
-  glm::vec3 albedo{0.5f};    // Kd
+  glm::vec3 diffuse{0.5f};   // Kd
   glm::vec3 emission{0.0f};  // Ke, as emitted radiance
+  glm::vec3 glossy{0.0f};    // Ks (illum other than 3..9)
+  float roughness = 0.5f;    // of the glossy lobe, in [0, 1]
+  glm::vec3 mirror{0.0f};    // Ks with illum 3 or 5
+  glm::vec3 glass{0.0f};     // Tf with illum 4, 6, 7 or 9
+  float ior = 1.5f;          // Ni
+  float glass_roughness = 0.0f;
   bool is_emissive() const { return emission.x > 0.0f || emission.y > 0.0f || emission.z > 0.0f; }
 };
+
+inline bool is_nonzero(const glm::vec3& c) {
+  return c.x > 0.0f || c.y > 0.0f || c.z > 0.0f;
+}
 
 struct Triangle {
   glm::vec3 v[3];
   int material = 0;
+  // Shading normals at the vertices (OBJ vn, transformed and normalised), when the file has them.
+  bool has_normals = false;
+  glm::vec3 n[3]{};
   float area() const { return 0.5f * glm::length(glm::cross(v[1] - v[0], v[2] - v[0])); }
 };
 

@@ -26,9 +26,13 @@
 // A leaf holds at most this many triangle blocks.
 #define SWELL_MAX_LEAF_BLOCKS 8
 
-// How diffuse bounces are sampled (--sampling).
+// How the bounce direction of a non-delta lobe is sampled (--sampling): every such lobe by uniform
+// hemisphere directions, every one by cosine-weighted directions, or each by its own distribution
+// (diffuse by the cosine, glossy by GGX visible normals: the default). Rough glass always samples
+// its microfacet normals, since a hemisphere around the normal cannot reach its transmission.
 #define SWELL_SAMPLING_UNIFORM 0
 #define SWELL_SAMPLING_COSINE 1
+#define SWELL_SAMPLING_BSDF 2
 
 // How light is found (--lights).
 #define SWELL_LIGHTS_BSDF 0  // BSDF sampling only: light counts when a bounce ray hits it.
@@ -91,19 +95,53 @@ typedef struct ShadingTriangle {
   // triangle: P(select this emitter) / area. Zero for triangles that do not emit.
   float light_pdf_area;
   float v2[3];
-  int pad0;
+  // Index of the triangle's VertexNormals, or -1 for a flat triangle (no vn, or vertex normals
+  // equal to the geometric normal): then shading uses the geometric normal.
+  int normals;
   // Unit geometric normal, normalize(cross(v1 - v0, v2 - v0)): its side is the front face.
   float normal[3];
   int pad1;
 } ShadingTriangle;
 
-// A Lambertian material, optionally emissive (32 bytes).
+// Which shading kernel a material's hits go to (one wavefront queue each, kernels/sort_hits.cl):
+// only a diffuse lobe (and emission); a glossy or mirror lobe (with or without diffuse); glass.
+#define SWELL_KIND_DIFFUSE 0
+#define SWELL_KIND_GLOSSY 1
+#define SWELL_KIND_GLASS 2
+#define SWELL_NUM_KINDS 3
+
+// The lobes of a material, in the order of Material::lobe_cdf.
+#define SWELL_LOBE_DIFFUSE 0
+#define SWELL_LOBE_GLOSSY 1
+#define SWELL_LOBE_MIRROR 2
+#define SWELL_LOBE_GLASS 3
+
+// A material: a sum of optional lobes (host/scene/scene.h, README "Materials"); a lobe with a
+// zero colour is absent (96 bytes).
 typedef struct Material {
-  float albedo[3];    // diffuse reflectance rho: the BRDF is rho / pi
-  int emissive;       // non-zero when emission is non-zero
+  float diffuse[3];  // Lambertian reflectance rho: the BRDF is rho / pi
+  int kind;          // SWELL_KIND_*
+  float glossy[3];   // GGX reflection colour (no Fresnel: the colour scales the lobe)
+  float alpha;       // GGX alpha = roughness^2 of the glossy lobe
+  float mirror[3];   // perfect specular reflection colour
+  int emissive;      // non-zero when emission is non-zero
+  float glass[3];    // dielectric colour: scales reflection and transmission
+  float ior;         // glass index of refraction (inside over outside)
   float emission[3];  // emitted radiance Le (W sr^-1 m^-2 per channel)
-  int pad0;
+  float glass_alpha;  // rough glass GGX alpha = glass_roughness^2; 0: smooth
+  // P(BSDF sampling picks lobe <= i), i in SWELL_LOBE_* order, by the lobes' estimated albedo
+  // (their colours' mean); the last entry is 1 (0 in every entry: no lobe, the material is black).
+  float lobe_cdf[4];
 } Material;
+
+// Shading normals of a triangle with vertex normals (OBJ vn), indexed by
+// ShadingTriangle::normals (48 bytes).
+typedef struct VertexNormals {
+  float n0[3];
+  float n1[3];
+  float n2[3];
+  float pad[3];
+} VertexNormals;
 
 // One emissive triangle in the light-sampling table (16 bytes).
 typedef struct Emitter {

@@ -46,8 +46,10 @@ int main(int argc, char** argv) {
   auto* o_bounces =
       render->add_option("--max-bounces", max_bounces, "Maximum bounces (0: direct lighting only)");
   auto* o_seed = render->add_option("--seed", seed, "Random seed");
-  auto* o_sampling = render->add_option("--sampling", sampling,
-                                        "Diffuse bounce sampling: uniform or cosine (default)");
+  auto* o_sampling =
+      render->add_option("--sampling", sampling,
+                         "Bounce sampling of diffuse and glossy lobes: uniform, cosine, or bsdf "
+                         "(default: cosine for diffuse, GGX visible normals for glossy)");
   auto* o_lights =
       render->add_option("--lights", lights, "How light is found: bsdf, nee or mis (default)");
   auto* o_paths = render->add_option("--paths", paths,

@@ -28,6 +28,12 @@
 #undef PathState
 #undef ShadowRay
 #undef shade_vertex
+#undef SurfacePoint
+#undef LightSample
+#undef surface_point
+#undef add_emission
+#undef sample_light
+#undef roulette
 #endif
 #undef SWELL_LANES
 #define SWELL_LANES 1

@@ -42,4 +42,10 @@
 #define PathState PathState_lanes
 #define ShadowRay ShadowRay_lanes
 #define shade_vertex shade_vertex_lanes
+#define SurfacePoint SurfacePoint_lanes
+#define LightSample LightSample_lanes
+#define surface_point surface_point_lanes
+#define add_emission add_emission_lanes
+#define sample_light sample_light_lanes
+#define roulette roulette_lanes
 #endif

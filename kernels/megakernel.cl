@@ -1,6 +1,7 @@
 // The megakernel: each work-item runs one whole path with the same device functions the wavefront
-// stages use (camera_ray, intersect_closest, shade_vertex, intersect_any), so both integrators
-// compute the same estimator from the same random numbers. Its radiance goes through the same
+// stages use (camera_ray, intersect_closest, shade_vertex for diffuse materials and
+// shade_material_vertex for the others, intersect_any), so both integrators compute the same
+// estimator from the same random numbers. Its radiance goes through the same
 // accumulate kernel. The comparison of Laine, Karras and Aila, "Megakernels Considered Harmful"
 // (HPG 2013).
 #include "common.h"
@@ -9,10 +10,11 @@ __kernel void megakernel(__constant const FrameConstants* fc, __global const Bvh
                          __global const TriangleBlock* blocks,
                          __global const ShadingTriangle* triangles,
                          __global const Material* materials, __global const Emitter* emitters,
-                         ulong first_sample, uint count, __global float4* radiance) {
+                         __global const VertexNormals* normals, ulong first_sample, uint count,
+                         __global float4* radiance) {
   uint i = get_global_id(0);
   if (i >= count) return;
-  SceneView scene = {triangles, materials, emitters};
+  SceneView scene = {triangles, materials, emitters, normals};
   ulong s = first_sample + i;
   ulong num_pixels = (ulong)fc->width * (ulong)fc->height;
   uint pixel = (uint)(s % num_pixels);
@@ -27,8 +29,12 @@ __kernel void megakernel(__constant const FrameConstants* fc, __global const Bvh
     Hit hit = intersect_closest(nodes, blocks, p.origin, p.direction, INFINITY);
     ShadowRay sr;
     int has_shadow;
+    // The shading kernel sort_hits would choose; a miss is shade_vertex's (it ends the path).
+    int kind = hit.prim >= 0 ? materials[triangles[hit.prim].material].kind : SWELL_KIND_DIFFUSE;
     // One path per work-item: width 1 of the shading code, its one lane active.
-    int continues = shade_vertex(fc, &scene, bounce, lane_true, hit, &p, &sr, &has_shadow);
+    int continues = kind == SWELL_KIND_DIFFUSE
+                        ? shade_vertex(fc, &scene, bounce, lane_true, hit, &p, &sr, &has_shadow)
+                        : shade_material_vertex(fc, &scene, bounce, hit, &p, &sr, &has_shadow);
     if (has_shadow && !intersect_any(nodes, blocks, sr.origin, sr.direction, 1.0f)) {
       p.radiance += sr.contribution;
     }

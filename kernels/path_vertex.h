@@ -1,9 +1,12 @@
-// What happens at one path vertex: emission, light sampling, the diffuse bounce, Russian roulette.
+// What happens at one path vertex of a diffuse material: emission, light sampling, the diffuse
+// bounce, Russian roulette; and the pieces of it that every material shares (surface_point,
+// add_emission, sample_light, roulette), which material_vertex.h reuses at width 1 for glossy,
+// mirror and glass materials.
 //
-// shade_vertex() is the one implementation of the light transport; the wavefront `shade` kernel
-// (shade.cl) loads the paths of its lanes from their slots, calls it and stores them back, and
-// the megakernel (megakernel.cl) calls it in a loop for one path. So both integrators compute the
-// same estimator.
+// shade_vertex() is the one implementation of diffuse light transport; the wavefront
+// `shade_diffuse` kernel (shade_diffuse.cl) loads the paths of its lanes from their slots, calls
+// it and stores them back, and the megakernel (megakernel.cl) calls it in a loop for one path. So
+// both integrators compute the same estimator.
 //
 // The estimator (Veach 1997; Pharr, Jakob, Humphreys, PBR 3rd ed., ch. 14): at each vertex x with
 // Lambertian BRDF f = rho / pi,
@@ -16,6 +19,11 @@
 //   - the bounce direction is drawn with p = cos/pi (then f cos / p = rho) or p = 1/(2 pi) (then
 //     f cos / p = 2 rho cos), and throughput is multiplied by that weight.
 //
+// Shading normals (interpolated OBJ vn) orient the BSDF; the geometric normal decides the side:
+// a direction is only used when both normals put it on the same side, so a shading normal can
+// neither let light through a surface nor add energy (cosine sampling around it gives weight rho,
+// and the directions it loses below the geometric surface only remove energy).
+//
 // Written for a lane width (lanes.h): at width N, shade_vertex shades the N paths of a work-item
 // at once, and each per-path decision is a lane mask. shading.h includes this header once per
 // width, so it has no include guard.
@@ -26,6 +34,7 @@ typedef struct SceneView {
   __global const ShadingTriangle* triangles;
   __global const Material* materials;
   __global const Emitter* emitters;
+  __global const VertexNormals* normals;
 } SceneView;
 #else
 // The hits of a work-item's paths, one lane each (Hit in bvh_traverse.h is one path's).
@@ -41,10 +50,12 @@ typedef struct PathState {
   lane_vec3 origin;     // ray leaving the current vertex
   lane_vec3 direction;  // unit length
   lane_vec3 throughput;
-  lane_vec3 radiance;   // radiance gathered so far
-  lane_float bsdf_pdf;  // solid-angle pdf of the bounce that made this ray; 0 for a camera ray
-  lane_float rays;      // rays this path has traced (closest and shadow), for the throughput report
-  lane_uint key;        // random-number key of this pixel sample
+  lane_vec3 radiance;  // radiance gathered so far
+  // Solid-angle pdf of the bounce that made this ray, for MIS at the emitter it hits; 0 for a
+  // camera ray or a delta (mirror, smooth glass) bounce, whose emission always counts in full.
+  lane_float bsdf_pdf;
+  lane_float rays;  // rays this path has traced (closest and shadow), for the throughput report
+  lane_uint key;    // random-number key of this pixel sample
 } PathState;
 
 // A shadow ray from a vertex to a point on a light, with what it adds if nothing blocks it.
@@ -54,14 +65,153 @@ typedef struct ShadowRay {
   lane_vec3 contribution;
 } ShadowRay;
 
+// The surface point a path's ray hit.
+typedef struct SurfacePoint {
+  lane_vec3 x;         // position, from the barycentrics (more accurate than origin + t * dir)
+  lane_vec3 n;         // unit geometric normal on the side the ray arrived from
+  lane_vec3 ns;        // unit shading normal on that side (n where the triangle is flat)
+  lane_int smooth;     // mask: ns comes from vertex normals and may differ from n
+  lane_float cos_out;  // -dot(geometric normal, ray direction): > 0 on the front face
+  lane_int material;
+} SurfacePoint;
+
+// Per-lane reads of the scene arrays (lane_gather_*), for functions with a SceneView* scene.
+#define SWELL_TRI_V0(i) scene->triangles[i].v0
+#define SWELL_TRI_V1(i) scene->triangles[i].v1
+#define SWELL_TRI_V2(i) scene->triangles[i].v2
+#define SWELL_TRI_NORMAL(i) scene->triangles[i].normal
+#define SWELL_TRI_NORMALS(i) scene->triangles[i].normals
+#define SWELL_TRI_MATERIAL(i) scene->triangles[i].material
+#define SWELL_TRI_LIGHT_PDF(i) scene->triangles[i].light_pdf_area
+#define SWELL_VN_N0(i) scene->normals[i].n0
+#define SWELL_VN_N1(i) scene->normals[i].n1
+#define SWELL_VN_N2(i) scene->normals[i].n2
+#define SWELL_MAT_EMISSIVE(i) scene->materials[i].emissive
+#define SWELL_MAT_EMISSION(i) scene->materials[i].emission
+#define SWELL_MAT_DIFFUSE(i) scene->materials[i].diffuse
+#define SWELL_EMITTER_TRIANGLE(i) scene->emitters[i].triangle
+#define SWELL_EMITTER_PDF(i) scene->emitters[i].pdf_select
+#define SWELL_EMITTER_AREA(i) scene->emitters[i].area
+
+// The point where the ray `direction` hit triangle `prim` (a valid index in every lane) at
+// barycentrics (b1, b2). Vertex normals are read only in the lanes of `alive` whose triangle has
+// them. A shading normal that faces away from the viewer (which interpolation allows near a
+// silhouette) is replaced by the geometric normal, so the viewer is always above it.
+SWELL_INLINE SurfacePoint surface_point(const SceneView* scene, lane_int prim, lane_float b1,
+                                        lane_float b2, lane_vec3 direction, lane_int alive) {
+  SurfacePoint sp;
+  lane_vec3 v0 = lane_gather_vec3(SWELL_TRI_V0, prim);
+  lane_vec3 v1 = lane_gather_vec3(SWELL_TRI_V1, prim);
+  lane_vec3 v2 = lane_gather_vec3(SWELL_TRI_V2, prim);
+  lane_vec3 ng = lane_gather_vec3(SWELL_TRI_NORMAL, prim);
+  sp.cos_out = -v3_dot(ng, direction);
+  sp.material = lane_gather_int(SWELL_TRI_MATERIAL, prim);
+  lane_float b0 = 1.0f - b1 - b2;
+  sp.x = v3_add(v3_add(v3_scale(v0, b0), v3_scale(v1, b1)), v3_scale(v2, b2));
+  sp.n = v3_select(v3_neg(ng), ng, sp.cos_out > 0.0f);
+  sp.ns = sp.n;
+  lane_int normals = lane_gather_int(SWELL_TRI_NORMALS, prim);
+  sp.smooth = alive & (normals >= 0);
+  if (lane_any(sp.smooth)) {
+    lane_int vn = select((lane_int)(0), normals, sp.smooth);
+    lane_vec3 interpolated = v3_add(v3_add(v3_scale(lane_gather_vec3(SWELL_VN_N0, vn), b0),
+                                           v3_scale(lane_gather_vec3(SWELL_VN_N1, vn), b1)),
+                                    v3_scale(lane_gather_vec3(SWELL_VN_N2, vn), b2));
+    lane_float len2 = v3_dot(interpolated, interpolated);
+    lane_vec3 ns = v3_scale(interpolated, 1.0f / sqrt(fmax(len2, 1e-30f)));
+    ns = v3_select(ns, v3_neg(ns), v3_dot(ns, sp.n) < 0.0f);  // on the side the ray came from
+    sp.smooth &= (len2 > 0.0f) & (-v3_dot(ns, direction) > 0.0f);
+    sp.ns = v3_select(sp.n, ns, sp.smooth);
+  }
+  return sp;
+}
+
+// Adds the emission the ray of each path in `alive` found at sp to p->radiance. A camera ray or a
+// delta bounce (bsdf_pdf == 0) always counts it fully; after another bounce, light sampling may
+// have counted this light already, so the path weighs it by MIS (or not at all with NEE only).
+SWELL_INLINE void add_emission(__constant const FrameConstants* fc, const SceneView* scene, Hit hit,
+                               lane_int prim, const SurfacePoint* sp, lane_int alive,
+                               PathState* p) {
+  lane_int sees_emission = alive & (lane_gather_int(SWELL_MAT_EMISSIVE, sp->material) != 0) &
+                           (fc->two_sided_lights ? lane_true : sp->cos_out > 0.0f);
+  if (!lane_any(sees_emission)) return;
+  lane_float weight = 1.0f;
+  lane_int bounced = p->bsdf_pdf > 0.0f;
+  if (fc->lights == SWELL_LIGHTS_NEE) {
+    weight = select(weight, (lane_float)(0.0f), bounced);
+  } else if (fc->lights == SWELL_LIGHTS_MIS) {
+    lane_float light_pdf =
+        lane_gather_float(SWELL_TRI_LIGHT_PDF, prim) * hit.t * hit.t / fabs(sp->cos_out);
+    weight = select(weight, power_heuristic(p->bsdf_pdf, light_pdf), bounced);
+  }
+  lane_vec3 emitted =
+      v3_mul(v3_scale(p->throughput, weight), lane_gather_vec3(SWELL_MAT_EMISSION, sp->material));
+  p->radiance = v3_select(p->radiance, v3_add(p->radiance, emitted), sees_emission);
+}
+
+// A point on a light chosen by light sampling, seen from a vertex.
+typedef struct LightSample {
+  lane_vec3 wi;        // unit direction from the vertex to the point
+  lane_float pdf;      // solid-angle density of wi: P(emitter) / area * dist^2 / cos_y
+  lane_vec3 radiance;  // Le of the emitter
+  lane_vec3 target;    // the point, moved off the light towards the vertex
+} LightSample;
+
+// Light sampling (next-event estimation) from x: an emitter with probability proportional to
+// its power, then a uniform point on it. Returns the mask of the lanes of `alive` where the point
+// faces x and so can contribute.
+SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const SceneView* scene,
+                                   int bounce, lane_uint key, lane_vec3 x, lane_int alive,
+                                   LightSample* ls) {
+  lane_float u_select = rng_uniform(key, rng_counter(bounce, SWELL_RNG_LIGHT_SELECT));
+  lane_float u1 = rng_uniform(key, rng_counter(bounce, SWELL_RNG_LIGHT_U));
+  lane_float u2 = rng_uniform(key, rng_counter(bounce, SWELL_RNG_LIGHT_V));
+  lane_int emitter = sample_emitter_index(scene->emitters, fc->num_emitters, u_select);
+  lane_int light = lane_gather_int(SWELL_EMITTER_TRIANGLE, emitter);
+  lane_vec3 l0 = lane_gather_vec3(SWELL_TRI_V0, light);
+  lane_vec3 l1 = lane_gather_vec3(SWELL_TRI_V1, light);
+  lane_vec3 l2 = lane_gather_vec3(SWELL_TRI_V2, light);
+  lane_float bary1, bary2;
+  sample_uniform_triangle(u1, u2, &bary1, &bary2);
+  lane_vec3 y =
+      v3_add(v3_add(v3_scale(l0, 1.0f - bary1 - bary2), v3_scale(l1, bary1)), v3_scale(l2, bary2));
+  lane_vec3 ny = lane_gather_vec3(SWELL_TRI_NORMAL, light);
+  lane_vec3 to_light = v3_sub(y, x);
+  lane_float dist2 = v3_dot(to_light, to_light);
+  lane_float dist = sqrt(dist2);
+  ls->wi = v3_scale(to_light, 1.0f / dist);
+  lane_float ny_wi = v3_dot(ny, ls->wi);
+  lane_float cos_y = fc->two_sided_lights ? fabs(ny_wi) : -ny_wi;
+  lane_float pdf_select = lane_gather_float(SWELL_EMITTER_PDF, emitter);
+  lane_float area = lane_gather_float(SWELL_EMITTER_AREA, emitter);
+  ls->pdf = pdf_select / area * dist2 / cos_y;
+  ls->radiance = lane_gather_vec3(SWELL_MAT_EMISSION, lane_gather_int(SWELL_TRI_MATERIAL, light));
+  // Offset the light point towards x too, so the light itself never blocks the ray.
+  ls->target = offset_ray_origin(y, v3_select(v3_neg(ny), ny, ny_wi < 0.0f));
+  return alive & (cos_y > 0.0f) & (dist2 > 0.0f);
+}
+
+// Russian roulette (Arvo and Kirk 1990): from fc->roulette_start on, survive with probability
+// q = min(1, max throughput) and divide by q, so the estimator stays unbiased while dim paths stop
+// early. Returns the lanes of `alive` that survive.
+SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, int bounce, PathState* p,
+                               lane_int alive) {
+  if (bounce < fc->roulette_start) return alive;
+  lane_float q = fmin(v3_max_component(p->throughput), 1.0f);
+  alive &= rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_ROULETTE)) < q;
+  p->throughput = v3_scale(p->throughput, 1.0f / q);
+  return alive;
+}
+
 // Shades the vertex where the ray of each path in `active` hit `hit` (at path depth `bounce`, 0
-// for the camera ray's hit). Adds emission to p->radiance, fills *shadow and sets *has_shadow in
-// the lanes where light sampling produced a contribution to test, and returns the mask of the
-// paths that continue with a new ray. Only radiance and rays are kept as they were in the lanes
-// outside `active`; the other fields of *p are valid only in the lanes of the returned mask, and
-// *shadow only where *has_shadow is set. A path whose one-path code would end here leaves the
-// mask instead: `alive &= condition` where the early return tested !condition, which decides
-// alike because those inputs (wl.z, the roulette draw) are never NaN.
+// for the camera ray's hit), for paths whose hit has a diffuse material (SWELL_KIND_DIFFUSE) or
+// none (a miss). Adds emission to p->radiance, fills *shadow and sets *has_shadow in the lanes
+// where light sampling produced a contribution to test, and returns the mask of the paths that
+// continue with a new ray. Only radiance and rays are kept as they were in the lanes outside
+// `active`; the other fields of *p are valid only in the lanes of the returned mask, and *shadow
+// only where *has_shadow is set. A path whose one-path code would end here leaves the mask
+// instead: `alive &= condition` where the early return tested !condition, which decides alike
+// because those inputs (wl.z, the roulette draw) are never NaN.
 SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const SceneView* scene,
                                    int bounce, lane_int active, Hit hit, PathState* p,
                                    ShadowRay* shadow, lane_int* has_shadow) {
@@ -71,122 +221,42 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
   if (!lane_any(alive)) return alive;
   lane_int prim = select((lane_int)(0), hit.prim, alive);  // a valid index in every lane
 
-  // Per-lane reads of the scene arrays (lane_gather_*).
-  __global const ShadingTriangle* triangles = scene->triangles;
-  __global const Material* materials = scene->materials;
-  __global const Emitter* emitters = scene->emitters;
-#define SWELL_TRI_V0(i) triangles[i].v0
-#define SWELL_TRI_V1(i) triangles[i].v1
-#define SWELL_TRI_V2(i) triangles[i].v2
-#define SWELL_TRI_NORMAL(i) triangles[i].normal
-#define SWELL_TRI_MATERIAL(i) triangles[i].material
-#define SWELL_TRI_LIGHT_PDF(i) triangles[i].light_pdf_area
-#define SWELL_MAT_EMISSIVE(i) materials[i].emissive
-#define SWELL_MAT_EMISSION(i) materials[i].emission
-#define SWELL_MAT_ALBEDO(i) materials[i].diffuse
-#define SWELL_EMITTER_TRIANGLE(i) emitters[i].triangle
-#define SWELL_EMITTER_PDF(i) emitters[i].pdf_select
-#define SWELL_EMITTER_AREA(i) emitters[i].area
-
-  lane_vec3 v0 = lane_gather_vec3(SWELL_TRI_V0, prim);
-  lane_vec3 v1 = lane_gather_vec3(SWELL_TRI_V1, prim);
-  lane_vec3 v2 = lane_gather_vec3(SWELL_TRI_V2, prim);
-  lane_vec3 ng = lane_gather_vec3(SWELL_TRI_NORMAL, prim);
-  lane_float cos_out = -v3_dot(ng, p->direction);  // > 0 when the ray hit the front face
-  lane_int material = lane_gather_int(SWELL_TRI_MATERIAL, prim);
-
-  // Emission along the ray. A camera ray (bsdf_pdf == 0) always counts it fully.
-  lane_int sees_emission = alive & (lane_gather_int(SWELL_MAT_EMISSIVE, material) != 0) &
-                           (fc->two_sided_lights ? lane_true : cos_out > 0.0f);
-  if (lane_any(sees_emission)) {
-    lane_float weight = 1.0f;
-    lane_int bounced = p->bsdf_pdf > 0.0f;
-    if (fc->lights == SWELL_LIGHTS_NEE) {
-      // Light sampling already counted this light at the previous vertex.
-      weight = select(weight, (lane_float)(0.0f), bounced);
-    } else if (fc->lights == SWELL_LIGHTS_MIS) {
-      lane_float light_pdf =
-          lane_gather_float(SWELL_TRI_LIGHT_PDF, prim) * hit.t * hit.t / fabs(cos_out);
-      weight = select(weight, power_heuristic(p->bsdf_pdf, light_pdf), bounced);
-    }
-    lane_vec3 emitted =
-        v3_mul(v3_scale(p->throughput, weight), lane_gather_vec3(SWELL_MAT_EMISSION, material));
-    p->radiance = v3_select(p->radiance, v3_add(p->radiance, emitted), sees_emission);
-  }
+  SurfacePoint sp = surface_point(scene, prim, hit.b1, hit.b2, p->direction, alive);
+  add_emission(fc, scene, hit, prim, &sp, alive, p);
   // Cycles' bounce counting: with max_bounces = N a path scatters at most N + 1 times; the ray
   // leaving the last scattering vertex is traced only to pick up the emission it hits.
   if (bounce > fc->max_bounces) return (lane_int)(0);
 
-  lane_vec3 albedo = lane_gather_vec3(SWELL_MAT_ALBEDO, material);
-  lane_vec3 n = v3_select(v3_neg(ng), ng, cos_out > 0.0f);  // the side the path arrived from
-  lane_float b0 = 1.0f - hit.b1 - hit.b2;
-  // The hit point from barycentrics is more accurate than origin + t * direction.
-  lane_vec3 x = v3_add(v3_add(v3_scale(v0, b0), v3_scale(v1, hit.b1)), v3_scale(v2, hit.b2));
-  lane_vec3 origin = offset_ray_origin(x, n);
+  lane_vec3 albedo = lane_gather_vec3(SWELL_MAT_DIFFUSE, sp.material);
+  lane_vec3 origin = offset_ray_origin(sp.x, sp.n);
 
   // Light sampling (next-event estimation).
   if (fc->lights != SWELL_LIGHTS_BSDF && fc->num_emitters > 0) {
-    lane_float u_select = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LIGHT_SELECT));
-    lane_float u1 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LIGHT_U));
-    lane_float u2 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LIGHT_V));
-    lane_int emitter = sample_emitter_index(emitters, fc->num_emitters, u_select);
-    lane_int light = lane_gather_int(SWELL_EMITTER_TRIANGLE, emitter);
-    lane_vec3 l0 = lane_gather_vec3(SWELL_TRI_V0, light);
-    lane_vec3 l1 = lane_gather_vec3(SWELL_TRI_V1, light);
-    lane_vec3 l2 = lane_gather_vec3(SWELL_TRI_V2, light);
-    lane_float bary1, bary2;
-    sample_uniform_triangle(u1, u2, &bary1, &bary2);
-    lane_vec3 y = v3_add(v3_add(v3_scale(l0, 1.0f - bary1 - bary2), v3_scale(l1, bary1)),
-                         v3_scale(l2, bary2));
-    lane_vec3 ny = lane_gather_vec3(SWELL_TRI_NORMAL, light);
-    lane_vec3 to_light = v3_sub(y, x);
-    lane_float dist2 = v3_dot(to_light, to_light);
-    lane_float dist = sqrt(dist2);
-    lane_vec3 wi = v3_scale(to_light, 1.0f / dist);
-    lane_float cos_x = v3_dot(n, wi);
-    lane_float ny_wi = v3_dot(ny, wi);
-    lane_float cos_y = fc->two_sided_lights ? fabs(ny_wi) : -ny_wi;
-    lane_int faces = alive & (cos_x > 0.0f) & (cos_y > 0.0f) & (dist2 > 0.0f);
+    LightSample ls;
+    lane_int faces = sample_light(fc, scene, bounce, p->key, sp.x, alive, &ls);
+    lane_float cos_x = v3_dot(sp.ns, ls.wi);
+    faces &= (cos_x > 0.0f) & (!sp.smooth | (v3_dot(sp.n, ls.wi) > 0.0f));
     if (lane_any(faces)) {
-      lane_float pdf_select = lane_gather_float(SWELL_EMITTER_PDF, emitter);
-      lane_float area = lane_gather_float(SWELL_EMITTER_AREA, emitter);
-      lane_float light_pdf = pdf_select / area * dist2 / cos_y;
       lane_float bsdf_pdf = fc->sampling != SWELL_SAMPLING_UNIFORM
                                 ? cosine_hemisphere_pdf(cos_x)
                                 : (lane_float)(uniform_hemisphere_pdf());
-      lane_float weight = fc->lights == SWELL_LIGHTS_MIS ? power_heuristic(light_pdf, bsdf_pdf)
-                                                         : (lane_float)(1.0f);
-      lane_vec3 le =
-          lane_gather_vec3(SWELL_MAT_EMISSION, lane_gather_int(SWELL_TRI_MATERIAL, light));
-      lane_vec3 contribution = v3_scale(v3_mul(v3_mul(p->throughput, albedo), le),
-                                        SWELL_INV_PI * cos_x * weight / light_pdf);
+      lane_float weight =
+          fc->lights == SWELL_LIGHTS_MIS ? power_heuristic(ls.pdf, bsdf_pdf) : (lane_float)(1.0f);
+      lane_vec3 contribution = v3_scale(v3_mul(v3_mul(p->throughput, albedo), ls.radiance),
+                                        SWELL_INV_PI * cos_x * weight / ls.pdf);
       lane_int shadowed = faces & (v3_max_component(contribution) > 0.0f);
-      // Offset the light point towards x too, so the light itself never blocks the ray.
-      lane_vec3 target = offset_ray_origin(y, v3_select(v3_neg(ny), ny, ny_wi < 0.0f));
       shadow->origin = origin;
-      shadow->direction = v3_sub(target, origin);
+      shadow->direction = v3_sub(ls.target, origin);
       shadow->contribution = contribution;
       *has_shadow = shadowed;
       p->rays += select((lane_float)(0.0f), (lane_float)(1.0f), shadowed);
     }
   }
-#undef SWELL_TRI_V0
-#undef SWELL_TRI_V1
-#undef SWELL_TRI_V2
-#undef SWELL_TRI_NORMAL
-#undef SWELL_TRI_MATERIAL
-#undef SWELL_TRI_LIGHT_PDF
-#undef SWELL_MAT_EMISSIVE
-#undef SWELL_MAT_EMISSION
-#undef SWELL_MAT_ALBEDO
-#undef SWELL_EMITTER_TRIANGLE
-#undef SWELL_EMITTER_PDF
-#undef SWELL_EMITTER_AREA
 
   // With light sampling only, the last bounce ray could only find emission, which it ignores.
   if (fc->lights == SWELL_LIGHTS_NEE && bounce == fc->max_bounces) return (lane_int)(0);
 
-  // The diffuse bounce.
+  // The diffuse bounce, around the shading normal.
   lane_float u3 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_BSDF_U));
   lane_float u4 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_BSDF_V));
   lane_vec3 wl;  // bounce direction in the local frame (z along the normal)
@@ -203,19 +273,31 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
   }
   alive &= wl.z > 0.0f;  // on the horizon: zero contribution
   lane_vec3 t, b;
-  orthonormal_basis(n, &t, &b);
+  orthonormal_basis(sp.ns, &t, &b);
   p->throughput = v3_mul(p->throughput, weight);
-
-  // Russian roulette (Arvo and Kirk 1990): survive with probability q = min(1, max throughput)
-  // and divide by q, so the estimator stays unbiased while dim paths stop early.
-  if (bounce >= fc->roulette_start) {
-    lane_float q = fmin(v3_max_component(p->throughput), 1.0f);
-    alive &= rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_ROULETTE)) < q;
-    p->throughput = v3_scale(p->throughput, 1.0f / q);
-  }
+  alive = roulette(fc, bounce, p, alive);
   p->origin = origin;
   p->direction =
-      v3_normalize(v3_add(v3_add(v3_scale(t, wl.x), v3_scale(b, wl.y)), v3_scale(n, wl.z)));
+      v3_normalize(v3_add(v3_add(v3_scale(t, wl.x), v3_scale(b, wl.y)), v3_scale(sp.ns, wl.z)));
+  // Below the geometric surface: the shading normal would let the path through it.
+  alive &= !sp.smooth | (v3_dot(p->direction, sp.n) > 0.0f);
   p->bsdf_pdf = pdf;
   return alive;
 }
+
+#undef SWELL_TRI_V0
+#undef SWELL_TRI_V1
+#undef SWELL_TRI_V2
+#undef SWELL_TRI_NORMAL
+#undef SWELL_TRI_NORMALS
+#undef SWELL_TRI_MATERIAL
+#undef SWELL_TRI_LIGHT_PDF
+#undef SWELL_VN_N0
+#undef SWELL_VN_N1
+#undef SWELL_VN_N2
+#undef SWELL_MAT_EMISSIVE
+#undef SWELL_MAT_EMISSION
+#undef SWELL_MAT_DIFFUSE
+#undef SWELL_EMITTER_TRIANGLE
+#undef SWELL_EMITTER_PDF
+#undef SWELL_EMITTER_AREA

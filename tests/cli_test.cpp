@@ -48,7 +48,7 @@ TEST(Cli, RenderWritesImagesAndStats) {
   EXPECT_EQ(exr.width, 48);
   EXPECT_EQ(exr.channels, 3);
   // The table has one row per kernel.
-  for (const char* k : {"raygen", "intersect", "shade", "shadow", "accumulate"}) {
+  for (const char* k : {"raygen", "intersect", "shade_diffuse", "shadow", "accumulate"}) {
     EXPECT_NE(r.output.find(k), std::string::npos) << k;
   }
   std::ifstream in(d / "s.json");
@@ -59,7 +59,7 @@ TEST(Cli, RenderWritesImagesAndStats) {
   }
   EXPECT_EQ(j["width"], 48);
   EXPECT_EQ(j["spp"], 2);
-  for (const char* k : {"raygen", "intersect", "shade", "shadow", "accumulate"}) {
+  for (const char* k : {"raygen", "intersect", "shade_diffuse", "shadow", "accumulate"}) {
     ASSERT_TRUE(j["kernels"].contains(k)) << k;
     for (const char* f : {"launches", "ms", "items", "items_per_s"}) {
       EXPECT_TRUE(j["kernels"][k].contains(f)) << k << "." << f;
@@ -94,7 +94,7 @@ TEST(Cli, BadOptionsFailWithAMessage) {
   const Case cases[] = {
       {"render " + kScene + " --spp 0", "--spp"},
       {"render " + kScene + " --width -4", "--width"},
-      {"render " + kScene + " --sampling stratified", "uniform or cosine"},
+      {"render " + kScene + " --sampling stratified", "uniform, cosine or bsdf"},
       {"render " + kScene + " --lights all", "bsdf, nee or mis"},
       {"render " + kScene + " --device nothing-like-this", "no OpenCL device matches"},
       {"render " + kScene + " --output /tmp/x.unknownext", "cannot write"},

@@ -64,9 +64,9 @@ std::vector<ShadingTriangle> shading_triangles(const Scene& scene,
   d.alpha = m.roughness * m.roughness;
   d.ior = m.ior;
   d.glass_alpha = m.glass_roughness * m.glass_roughness;
-  d.kind = is_nonzero(m.glass)                              ? SWELL_KIND_GLASS
+  d.kind = is_nonzero(m.glass)                            ? SWELL_KIND_GLASS
            : is_nonzero(m.glossy) || is_nonzero(m.mirror) ? SWELL_KIND_GLOSSY
-                                                            : SWELL_KIND_DIFFUSE;
+                                                          : SWELL_KIND_DIFFUSE;
   // Lobe selection by estimated albedo: each lobe's colour mean (a lobe scales at most that much
   // energy), so a dim lobe is rarely sampled and a black one never.
   const float weight[4] = {mean(m.diffuse), mean(m.glossy), mean(m.mirror), mean(m.glass)};
@@ -147,7 +147,10 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   nodes = upload(device, bvh.nodes, bytes);
   blocks = upload(device, bvh.blocks, bytes);
   triangles = upload(device, tris, bytes);
-  materials = upload(device, device_materials(scene), bytes);
+  std::vector<::Material> mats = device_materials(scene);
+  for (const Triangle& t : scene.triangles)
+    kinds[mats[static_cast<size_t>(t.material)].kind] = true;
+  materials = upload(device, mats, bytes);
   emitters = upload(device, table, bytes);
   normals = upload(device, vertex_normals, bytes);
 }

@@ -26,7 +26,9 @@ struct DeviceScene {
   DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh);
   cl::Buffer nodes, blocks, triangles, materials, emitters, normals;
   int num_emitters = 0;
-  size_t bytes = 0;  // device memory held by the scene
+  size_t bytes = 0;                  // device memory held by the scene
+  bool kinds[SWELL_NUM_KINDS] = {};  // which material kinds (SWELL_KIND_*) its triangles use
+  bool has_kind(int a, int b) const { return kinds[a] || kinds[b]; }
 };
 
 }  // namespace swell

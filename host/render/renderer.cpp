@@ -28,47 +28,78 @@ size_t round_up(size_t n, size_t multiple) {
   return ceil_div(n, multiple) * multiple;
 }
 
-// Per-launch OpenCL profiling: events are kept until the batch has finished, then their
-// START..END times are added to the kernel's row, so timing never adds a synchronisation.
+// One kernel of the pipeline: its name is its row in the throughput table, and its arguments are
+// bound all at once, in the order of its .cl signature (bind), right before each launch. So a
+// kernel's argument list is written in one place, and adding a kernel adds one Stage.
+class Stage {
+ public:
+  Stage(const cl::Program& program, const char* name) : kernel(program, name), name(name) {}
+
+  template <typename... Args>
+  Stage& bind(const Args&... args) {
+    cl_uint index = 0;
+    (kernel.setArg(index++, args), ...);
+    return *this;
+  }
+
+  cl::Kernel kernel;
+  const char* name;
+};
+
+// Launches stages with per-launch OpenCL profiling: events are kept until the batch has
+// finished, then their START..END times are added to the kernel's row, so timing never adds a
+// synchronisation.
 class Launcher {
  public:
   Launcher(const cl::CommandQueue& queue, size_t local_size, RenderStats& stats)
       : queue_(queue), local_size_(local_size), stats_(stats) {}
 
-  // Runs `kernel` over `items` items, `per_work_item` of them per work-item, in work-items padded
-  // up to the work-group size (kernels ignore the padding).
-  void launch(const cl::Kernel& kernel, size_t stats_index, uint64_t items,
-              size_t per_work_item = 1) {
+  // Runs `stage` over `items` items, `per_work_item` of them per work-item, in work-items padded
+  // up to the work-group size (kernels ignore the padding). During warm-up (items == 0 with
+  // warm_up) it runs the kernel over one empty work-group and the full wavefront instead, untimed:
+  // PoCL compiles a separate work-group function for small and for large grids, so both are built
+  // during setup rather than inside the timed loop.
+  void launch(const Stage& stage, uint64_t items, size_t per_work_item = 1) {
+    if (warm_up_wavefront_ > 0) {
+      queue_.enqueueNDRangeKernel(stage.kernel, cl::NullRange, cl::NDRange(local_size_),
+                                  cl::NDRange(local_size_));
+      queue_.enqueueNDRangeKernel(stage.kernel, cl::NullRange,
+                                  cl::NDRange(global_size(warm_up_wavefront_, per_work_item)),
+                                  cl::NDRange(local_size_));
+      return;
+    }
     if (items == 0) return;
     cl::Event event;
-    queue_.enqueueNDRangeKernel(kernel, cl::NullRange,
+    queue_.enqueueNDRangeKernel(stage.kernel, cl::NullRange,
                                 cl::NDRange(global_size(static_cast<size_t>(items), per_work_item)),
                                 cl::NDRange(local_size_), nullptr, &event);
-    pending_.push_back({stats_index, event});
-    KernelStats& k = stats_.kernels[stats_index];
+    size_t row = row_of(stage.name);
+    pending_.push_back({row, event});
+    KernelStats& k = stats_.kernels[row];
     ++k.launches;
     k.items += items;
   }
 
-  // Launches that do nothing (every kernel ignores items beyond its count), not timed: one
-  // work-group, and the full wavefront. PoCL compiles a separate work-group function for small
-  // and for large grids, so both are built here rather than inside the timed loop.
-  void warm_up(const cl::Kernel& kernel, size_t wavefront, size_t per_work_item = 1) {
-    queue_.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(local_size_),
-                                cl::NDRange(local_size_));
-    queue_.enqueueNDRangeKernel(kernel, cl::NullRange,
-                                cl::NDRange(global_size(wavefront, per_work_item)),
-                                cl::NDRange(local_size_));
-  }
+  // While > 0, launches are warm-up launches over this wavefront size.
+  void set_warm_up(size_t wavefront) { warm_up_wavefront_ = wavefront; }
+  bool warming_up() const { return warm_up_wavefront_ > 0; }
 
   // Call after the queue has finished.
   void collect() {
     for (Pending& p : pending_) {
       cl_ulong start = p.event.getProfilingInfo<CL_PROFILING_COMMAND_START>();
       cl_ulong end = p.event.getProfilingInfo<CL_PROFILING_COMMAND_END>();
-      stats_.kernels[p.stats_index].ms += static_cast<double>(end - start) * 1e-6;
+      stats_.kernels[p.row].ms += static_cast<double>(end - start) * 1e-6;
     }
     pending_.clear();
+  }
+
+  size_t row_of(const std::string& name) {
+    for (size_t i = 0; i < stats_.kernels.size(); ++i) {
+      if (stats_.kernels[i].name == name) return i;
+    }
+    stats_.kernel(name);
+    return stats_.kernels.size() - 1;
   }
 
  private:
@@ -78,16 +109,17 @@ class Launcher {
   }
 
   struct Pending {
-    size_t stats_index;
+    size_t row;
     cl::Event event;
   };
   const cl::CommandQueue& queue_;
   size_t local_size_;
   RenderStats& stats_;
   std::vector<Pending> pending_;
+  size_t warm_up_wavefront_ = 0;
 };
 
-// Paths per work-item of the `shade` kernel (kernels/lanes.h): on a CPU, 8 lanes of one AVX
+// Paths per work-item of the `shade_diffuse` kernel (kernels/lanes.h): on a CPU, 8 lanes of one AVX
 // register shade 8 paths at once; a GPU shades one path per work-item.
 int default_shade_lanes(const DeviceContext& device) {
   return device.info.is_cpu ? 8 : 1;
@@ -115,10 +147,10 @@ std::optional<int> defined_value(const std::string& options, const std::string& 
 
 // The program's build options for this device, then `extra` (which may choose either macro
 // itself, as the tests of the GPU variants do):
-// - SWELL_SHADE_LANES, the paths per work-item of `shade`: `shade_lanes`, which the host launches
-//   by (defined_value of `extra`, else default_shade_lanes);
-// - SWELL_GROUP_APPEND_SERIAL: on a CPU, the shade kernel's queue appends add up each
-//   work-group's pushes in a loop rather than with local atomics (kernels/shade.cl).
+// - SWELL_SHADE_LANES, the paths per work-item of `shade_diffuse`: `shade_lanes`, which the host
+//   launches by (defined_value of `extra`, else default_shade_lanes);
+// - SWELL_GROUP_APPEND_SERIAL: on a CPU, the queue appends add up each work-group's pushes in a
+//   loop rather than with local atomics (kernels/queue_append.h).
 std::string build_options_for(const DeviceContext& device, const std::string& extra,
                               int shade_lanes) {
   std::string options = default_build_options();
@@ -132,26 +164,28 @@ std::string build_options_for(const DeviceContext& device, const std::string& ex
   return extra.empty() ? options : options + " " + extra;
 }
 
-// Rows of the throughput table, in pipeline order.
-enum KernelRow : size_t { kRaygen, kIntersect, kShade, kShadow, kAccumulate, kMegakernel };
-const char* const kKernelNames[] = {"raygen", "intersect",  "shade",
-                                    "shadow", "accumulate", "megakernel"};
-
 bool is_allocation_error(cl_int code) {
   return code == CL_MEM_OBJECT_ALLOCATION_FAILURE || code == CL_OUT_OF_RESOURCES ||
          code == CL_OUT_OF_HOST_MEMORY || code == CL_INVALID_BUFFER_SIZE;
 }
 
+// Queue sizes the device counts per bounce, in queue_counts: the next bounce's queue and the
+// shadow queue (the shade kernels push), then one queue per material kind (sort_hits pushes).
+constexpr int kNextCount = 0, kShadowCount = 1, kKindCount = 2;
+constexpr int kCountsPerBounce = kKindCount + SWELL_NUM_KINDS;
+
 // The path state, structure of arrays: one slot per path in flight. Megakernel paths keep only
 // their radiance; wavefront paths also keep their ray, hit, throughput, random-number key, a place
-// in the two path queues and in the shadow queue, and a pending shadow ray.
+// in the two path queues, in a material-kind queue and in the shadow queue, and a pending shadow
+// ray.
 struct PathBuffers {
   cl::Buffer radiance, ray_origin, ray_direction, hits, throughput, path_key, queues[2],
-      shadow_queue, shadow_origin, shadow_direction, shadow_contribution, queue_counts;
+      kind_queues[SWELL_NUM_KINDS], shadow_queue, shadow_origin, shadow_direction,
+      shadow_contribution, queue_counts;
 
   // Each per-slot buffer with the bytes it holds per slot: the one list both the allocation and
-  // the memory budget read.
-  std::vector<std::pair<cl::Buffer*, size_t>> per_slot(bool wavefront) {
+  // the memory budget read. Kind queues only when the scene has a material that is not diffuse.
+  std::vector<std::pair<cl::Buffer*, size_t>> per_slot(bool wavefront, bool sorted) {
     const size_t f4 = 4 * sizeof(cl_float), u = sizeof(cl_uint);
     std::vector<std::pair<cl::Buffer*, size_t>> all = {{&radiance, f4}};
     if (wavefront) {
@@ -166,18 +200,21 @@ struct PathBuffers {
                              {&shadow_origin, f4},
                              {&shadow_direction, f4},
                              {&shadow_contribution, f4}});
+      if (sorted) {
+        for (cl::Buffer& q : kind_queues) all.push_back({&q, u});
+      }
     }
     return all;
   }
 
   PathBuffers() = default;
   PathBuffers(const cl::Context& context, const cl::CommandQueue& queue, size_t paths,
-              bool wavefront, int max_iterations) {
+              bool wavefront, bool sorted, int max_iterations) {
     if (wavefront) {
-      // Per bounce: [next queue size, shadow queue size].
-      queue_counts = cl::Buffer(context, CL_MEM_READ_WRITE, 2 * max_iterations * sizeof(cl_uint));
+      queue_counts = cl::Buffer(context, CL_MEM_READ_WRITE,
+                                kCountsPerBounce * max_iterations * sizeof(cl_uint));
     }
-    for (auto& [buffer, element] : per_slot(wavefront)) {
+    for (auto& [buffer, element] : per_slot(wavefront, sorted)) {
       *buffer = cl::Buffer(context, CL_MEM_READ_WRITE, paths * element);
       // Touch it, so a device that allocates lazily fails here rather than mid-render.
       queue.enqueueFillBuffer(*buffer, cl_uint(0), 0, paths * element);
@@ -186,9 +223,9 @@ struct PathBuffers {
   }
 };
 
-size_t bytes_per_path_slot(Integrator integrator) {
+size_t bytes_per_path_slot(Integrator integrator, bool sorted) {
   size_t bytes = 0;
-  for (const auto& field : PathBuffers().per_slot(integrator == Integrator::wavefront)) {
+  for (const auto& field : PathBuffers().per_slot(integrator == Integrator::wavefront, sorted)) {
     bytes += field.second;
   }
   return bytes;
@@ -235,25 +272,207 @@ struct Renderer::Impl {
                               build_options_for(device, extra_options, shade_lanes))),
         raygen(program, "raygen"),
         intersect(program, "intersect"),
-        shade(program, "shade"),
+        sort_hits(program, "sort_hits"),
+        shade_diffuse(program, "shade_diffuse"),
+        shade_glossy(program, "shade_glossy"),
+        shade_glass(program, "shade_glass"),
         shadow(program, "shadow"),
         accumulate(program, "accumulate"),
         megakernel(program, "megakernel") {}
 
   DeviceScene scene;
-  int shade_lanes;  // SWELL_SHADE_LANES: each shade work-item shades this many paths
+  int shade_lanes;  // SWELL_SHADE_LANES: each shade_diffuse work-item shades this many paths
   cl::Program program;
-  cl::Kernel raygen, intersect, shade, shadow, accumulate, megakernel;
+  Stage raygen, intersect, sort_hits, shade_diffuse, shade_glossy, shade_glass, shadow, accumulate,
+      megakernel;
+
+  // The shading stage of each material kind, SWELL_KIND_* order.
+  Stage* shade_kind(int kind) {
+    Stage* stages[SWELL_NUM_KINDS] = {&shade_diffuse, &shade_glossy, &shade_glass};
+    return stages[kind];
+  }
 
   // The largest work-group size every kernel accepts on this device.
   size_t max_local_size(const cl::Device& device) const {
     size_t m = device.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
-    for (const cl::Kernel* k : {&raygen, &intersect, &shade, &shadow, &accumulate, &megakernel}) {
-      m = std::min(m, k->getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device));
+    for (const Stage* k : {&raygen, &intersect, &sort_hits, &shade_diffuse, &shade_glossy,
+                           &shade_glass, &shadow, &accumulate, &megakernel}) {
+      m = std::min(m, k->kernel.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device));
     }
     return m;
   }
 };
+
+namespace {
+
+// Everything one batch of paths needs, for either integrator: the device buffers of the render,
+// and the kernels with the arguments that do not change during it.
+struct Batch {
+  Renderer::Impl& k;
+  const cl::CommandQueue& queue;
+  Launcher& launcher;
+  const cl::Buffer& constants;
+  PathBuffers& pb;
+  cl::Buffer &film_sum, &film_count, &counters;
+  size_t local_size;
+  uint64_t num_pixels;
+  int max_iterations;
+  bool sorted;  // the scene has materials that are not diffuse: sort_hits runs every bounce
+  std::vector<cl_uint> counts = std::vector<cl_uint>(kCountsPerBounce);
+
+  // One uint per queue per work-item: the queue appends' scratch (kernels/queue_append.h).
+  cl::LocalSpaceArg group_scratch() const {
+    return cl::Local(local_size * SWELL_MAX_QUEUES * sizeof(cl_uint));
+  }
+
+  // Shades the `count` paths listed in `queue` at `bounce` with one shading stage, pushing into
+  // `next` and the shadow queue.
+  void shade(Stage& stage, int bounce, const cl::Buffer& queue_in, cl_uint count,
+             const cl::Buffer& next, size_t per_work_item) {
+    const DeviceScene& sc = k.scene;
+    stage.bind(constants, sc.triangles, sc.materials, sc.emitters, sc.normals,
+               static_cast<cl_int>(bounce), queue_in, count, pb.hits, pb.ray_origin,
+               pb.ray_direction, pb.throughput, pb.radiance, pb.path_key, next, pb.shadow_queue,
+               pb.shadow_origin, pb.shadow_direction, pb.shadow_contribution, pb.queue_counts,
+               static_cast<cl_int>(kCountsPerBounce * bounce + kNextCount), group_scratch());
+    launcher.launch(stage, count, per_work_item);
+  }
+
+  // Reads `n` of this bounce's queue sizes, from `first`: a synchronisation.
+  void read_counts(int bounce, int first, int n) {
+    queue.enqueueReadBuffer(pb.queue_counts, CL_TRUE,
+                            (kCountsPerBounce * bounce + first) * sizeof(cl_uint),
+                            n * sizeof(cl_uint), &counts[first]);
+  }
+
+  // raygen -> { intersect -> [sort_hits] -> shade_* -> shadow -> swap queues } per bounce.
+  void wavefront(cl_ulong first, cl_uint n) {
+    const bool warm_up = launcher.warming_up();
+    const DeviceScene& sc = k.scene;
+    launcher.launch(k.raygen.bind(constants, first, n, pb.ray_origin, pb.ray_direction,
+                                  pb.throughput, pb.radiance, pb.path_key, pb.queues[0]),
+                    n);
+    queue.enqueueFillBuffer(pb.queue_counts, cl_uint(0), 0,
+                            kCountsPerBounce * max_iterations * sizeof(cl_uint));
+    cl_uint count = n;
+    int current = 0;
+    for (int bounce = 0; bounce < max_iterations && (count > 0 || warm_up); ++bounce) {
+      const cl::Buffer& paths = pb.queues[current];
+      const cl::Buffer& next = pb.queues[1 - current];
+      launcher.launch(k.intersect.bind(sc.nodes, sc.blocks, paths, count, pb.ray_origin,
+                                       pb.ray_direction, pb.hits),
+                      count);
+      if (!sorted) {
+        shade(k.shade_diffuse, bounce, paths, count, next, static_cast<size_t>(k.shade_lanes));
+      } else {
+        launcher.launch(
+            k.sort_hits.bind(sc.triangles, sc.materials, paths, count, pb.hits, pb.kind_queues[0],
+                             pb.kind_queues[1], pb.kind_queues[2], pb.queue_counts,
+                             static_cast<cl_int>(kCountsPerBounce * bounce + kKindCount),
+                             group_scratch()),
+            count);
+        // The kind queues' sizes decide the shading launches.
+        read_counts(bounce, kKindCount, SWELL_NUM_KINDS);
+        for (int kind = 0; kind < SWELL_NUM_KINDS; ++kind) {
+          size_t lanes = kind == SWELL_KIND_DIFFUSE ? static_cast<size_t>(k.shade_lanes) : 1;
+          shade(*k.shade_kind(kind), bounce, pb.kind_queues[kind], counts[kKindCount + kind], next,
+                lanes);
+        }
+      }
+      // The next queue's and the shadow queue's sizes decide the next launches.
+      read_counts(bounce, kNextCount, 2);
+      cl_uint shadows = counts[kShadowCount];
+      if (shadows > 0 || warm_up) {
+        launcher.launch(
+            k.shadow.bind(sc.nodes, sc.blocks, pb.shadow_queue, shadows, pb.shadow_origin,
+                          pb.shadow_direction, pb.shadow_contribution, pb.radiance),
+            shadows);
+      }
+      if (warm_up) break;
+      count = counts[kNextCount];
+      current = 1 - current;
+    }
+  }
+
+  void megakernel(cl_ulong first, cl_uint n) {
+    const DeviceScene& sc = k.scene;
+    launcher.launch(k.megakernel.bind(constants, sc.nodes, sc.blocks, sc.triangles, sc.materials,
+                                      sc.emitters, sc.normals, first, n, pb.radiance),
+                    n);
+  }
+
+  // One batch: `n` paths from global sample index `first`, into the film. During warm-up
+  // (launcher.set_warm_up) every kernel runs once over empty work-groups instead.
+  void run(bool use_wavefront, cl_ulong first, cl_uint n) {
+    if (use_wavefront) {
+      wavefront(first, n);
+    } else {
+      megakernel(first, n);
+    }
+    // One work-item per pixel the batch touches; the items reported are samples.
+    uint64_t accumulate_items = std::min<uint64_t>(n, num_pixels);
+    launcher.launch(k.accumulate.bind(first, n, static_cast<cl_uint>(num_pixels), pb.radiance,
+                                      film_sum, film_count, counters),
+                    accumulate_items);
+    queue.finish();
+  }
+};
+
+// The paths in flight that fit the device memory budget (with a warning in `warnings` when
+// fewer than asked); throws when not even the film and the scene fit.
+size_t fit_wavefront(const DeviceContext& device, const RenderSettings& settings,
+                     const RenderControl& control, uint64_t fixed_bytes, size_t bytes_per_path,
+                     size_t paths, std::vector<std::string>& warnings) {
+  const size_t f4 = 4 * sizeof(cl_float);
+  const uint64_t num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  uint64_t budget = control.device_memory_limit > 0 ? control.device_memory_limit
+                                                    : device.info.global_memory / 10 * 9;
+  if (fixed_bytes >= budget || num_pixels * f4 > device.info.max_allocation) {
+    throw Error("a " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
+                " image needs " + std::to_string((fixed_bytes >> 20) + 1) +
+                " MiB of device memory " + "for the film and the scene, more than the " +
+                std::to_string(budget >> 20) + " MiB allowed on '" + device.info.name +
+                "'; render a smaller image");
+  }
+  uint64_t fit =
+      std::min<uint64_t>((budget - fixed_bytes) / bytes_per_path, device.info.max_allocation / f4);
+  if (paths > fit) {
+    size_t smaller = 1;
+    while (smaller * 2 <= fit) smaller *= 2;
+    warnings.push_back(
+        "--paths " + std::to_string(paths) + " needs " +
+        std::to_string((paths * bytes_per_path) >> 20) + " MiB of device memory, more than the " +
+        std::to_string((budget - fixed_bytes) >> 20) + " MiB left on '" + device.info.name +
+        "'; using " + std::to_string(smaller) + " paths in flight instead");
+    paths = smaller;
+  }
+  return paths;
+}
+
+// The path buffers for `paths` slots; when the device refuses the allocation, halves the
+// wavefront (with a warning) and tries again.
+PathBuffers allocate_paths(const DeviceContext& device, size_t& paths, bool wavefront, bool sorted,
+                           int max_iterations, size_t bytes_per_path,
+                           std::vector<std::string>& warnings) {
+  for (;;) {
+    try {
+      return PathBuffers(device.context, device.queue, paths, wavefront, sorted, max_iterations);
+    } catch (const cl::Error& e) {
+      if (!is_allocation_error(e.err()) || paths <= 1024) {
+        throw Error("device '" + device.info.name + "' could not allocate " +
+                    std::to_string((paths * bytes_per_path) >> 20) + " MiB for " +
+                    std::to_string(paths) + " paths in flight (" + cl_error_name(e.err()) +
+                    "); try a smaller --paths or image");
+      }
+      warnings.push_back("device '" + device.info.name + "' refused " + std::to_string(paths) +
+                         " paths in flight (" + cl_error_name(e.err()) + "); using " +
+                         std::to_string(paths / 2) + " instead");
+      paths /= 2;
+    }
+  }
+}
+
+}  // namespace
 
 Renderer::Renderer(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
                    const std::string& extra_build_options)
@@ -276,45 +495,19 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   const uint64_t num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
   const uint64_t total_samples = num_pixels * static_cast<uint64_t>(settings.spp);
   const bool wavefront = settings.integrator == Integrator::wavefront;
+  const bool sorted = wavefront && k.scene.has_kind(SWELL_KIND_GLOSSY, SWELL_KIND_GLASS);
   RenderResult result;
-  size_t paths = static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples));
   const size_t f4 = 4 * sizeof(cl_float);
-  const size_t bytes_per_path = bytes_per_path_slot(settings.integrator);
+  const size_t bytes_per_path = bytes_per_path_slot(settings.integrator, sorted);
   const uint64_t film_bytes = num_pixels * (f4 + sizeof(cl_uint));  // sums and sample counts
-  {
-    // Fit the wavefront into the device memory budget and the largest single allocation.
-    uint64_t budget = control.device_memory_limit > 0 ? control.device_memory_limit
-                                                      : device_.info.global_memory / 10 * 9;
-    uint64_t fixed = impl_->scene.bytes + film_bytes;
-    if (fixed >= budget || num_pixels * f4 > device_.info.max_allocation) {
-      throw Error("a " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
-                  " image needs " + std::to_string((fixed >> 20) + 1) + " MiB of device memory " +
-                  "for the film and the scene, more than the " + std::to_string(budget >> 20) +
-                  " MiB allowed on '" + device_.info.name + "'; render a smaller image");
-    }
-    uint64_t fit =
-        std::min<uint64_t>((budget - fixed) / bytes_per_path, device_.info.max_allocation / f4);
-    if (paths > fit) {
-      size_t smaller = 1;
-      while (smaller * 2 <= fit) smaller *= 2;
-      result.warnings.push_back(
-          "--paths " + std::to_string(paths) + " needs " +
-          std::to_string((paths * bytes_per_path) >> 20) + " MiB of device memory, more than the " +
-          std::to_string((budget - fixed) >> 20) + " MiB left on '" + device_.info.name +
-          "'; using " + std::to_string(smaller) + " paths in flight instead");
-      paths = smaller;
-    }
-  }
+  size_t paths = fit_wavefront(
+      device_, settings, control, k.scene.bytes + film_bytes, bytes_per_path,
+      static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples)), result.warnings);
 
   // One work-group size for every kernel: each distinct size costs PoCL a compile.
   size_t local_size = settings.local_size;
-  size_t max_local = k.max_local_size(device_.info.device);
   if (local_size == 0) local_size = device_.info.is_cpu ? 64 : 128;
-  local_size = std::min(local_size, max_local);
-  // shade's queue appends count a work-group's pushes in 16 bits (kernels/shade.cl).
-  while (local_size > 1 && local_size * static_cast<size_t>(k.shade_lanes) > 0xffff) {
-    local_size /= 2;
-  }
+  local_size = std::min(local_size, k.max_local_size(device_.info.device));
 
   RenderStats& stats = result.stats;
   stats.device = device_.info.name;
@@ -323,53 +516,25 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   stats.height = settings.height;
   stats.spp = settings.spp;
   stats.local_size = local_size;
+  // The rows of the throughput table, in pipeline order; a scene of diffuse materials only
+  // skips sort_hits and the other shading kernels.
+  std::vector<const Stage*> rows = {&k.megakernel, &k.accumulate};
   if (wavefront) {
-    for (size_t row : {kRaygen, kIntersect, kShade, kShadow, kAccumulate}) {
-      stats.kernel(kKernelNames[row]);
+    rows = {&k.raygen, &k.intersect, &k.shade_diffuse, &k.shadow, &k.accumulate};
+    if (sorted) {
+      rows = {&k.raygen,       &k.intersect,   &k.sort_hits, &k.shade_diffuse,
+              &k.shade_glossy, &k.shade_glass, &k.shadow,    &k.accumulate};
     }
-  } else {
-    for (size_t row : {kMegakernel, kAccumulate}) stats.kernel(kKernelNames[row]);
   }
-  // Row indices in stats.kernels.
-  auto row_of = [&](size_t row) {
-    for (size_t i = 0; i < stats.kernels.size(); ++i) {
-      if (stats.kernels[i].name == kKernelNames[row]) return i;
-    }
-    return size_t{0};
-  };
+  for (const Stage* row : rows) stats.kernel(row->name);
 
   FrameConstants fc = make_frame_constants(settings, camera, k.scene.num_emitters);
   cl::Buffer constants(context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof fc, &fc);
 
-  // Path state, structure of arrays: one slot per path in flight. If the device refuses the
-  // allocation, halve the wavefront and try again.
   const int max_iterations = settings.max_bounces + 2;  // bounce ray of the last vertex included
-  PathBuffers pb;
-  for (;;) {
-    try {
-      pb = PathBuffers(context, queue, paths, wavefront, max_iterations);
-      break;
-    } catch (const cl::Error& e) {
-      if (!is_allocation_error(e.err()) || paths <= 1024) {
-        throw Error("device '" + device_.info.name + "' could not allocate " +
-                    std::to_string((paths * bytes_per_path) >> 20) + " MiB for " +
-                    std::to_string(paths) + " paths in flight (" + cl_error_name(e.err()) +
-                    "); try a smaller --paths or image");
-      }
-      result.warnings.push_back("device '" + device_.info.name + "' refused " +
-                                std::to_string(paths) + " paths in flight (" +
-                                cl_error_name(e.err()) + "); using " + std::to_string(paths / 2) +
-                                " instead");
-      paths /= 2;
-    }
-  }
+  PathBuffers pb = allocate_paths(device_, paths, wavefront, sorted, max_iterations, bytes_per_path,
+                                  result.warnings);
   stats.paths = paths;
-  cl::Buffer &radiance = pb.radiance, &ray_origin = pb.ray_origin,
-             &ray_direction = pb.ray_direction, &hits = pb.hits, &throughput = pb.throughput,
-             &path_key = pb.path_key, &shadow_queue = pb.shadow_queue,
-             &shadow_origin = pb.shadow_origin, &shadow_direction = pb.shadow_direction,
-             &shadow_contribution = pb.shadow_contribution, &queue_counts = pb.queue_counts;
-  cl::Buffer* queues = pb.queues;
   cl::Buffer film_sum(context, CL_MEM_READ_WRITE, num_pixels * f4);
   cl::Buffer film_count(context, CL_MEM_READ_WRITE, num_pixels * sizeof(cl_uint));
   cl::Buffer counters(context, CL_MEM_READ_WRITE, SWELL_NUM_COUNTERS * sizeof(cl_uint));
@@ -390,118 +555,14 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   stats.bytes_per_path = bytes_per_path;
   stats.device_bytes = k.scene.bytes + paths * bytes_per_path + film_bytes;
 
-  // Arguments that stay the same for the whole render.
-  const DeviceScene& sc = k.scene;
-  if (wavefront) {
-    k.raygen.setArg(0, constants);
-    k.raygen.setArg(3, ray_origin);
-    k.raygen.setArg(4, ray_direction);
-    k.raygen.setArg(5, throughput);
-    k.raygen.setArg(6, radiance);
-    k.raygen.setArg(7, path_key);
-    k.raygen.setArg(8, queues[0]);
-
-    k.intersect.setArg(0, sc.nodes);
-    k.intersect.setArg(1, sc.blocks);
-    k.intersect.setArg(4, ray_origin);
-    k.intersect.setArg(5, ray_direction);
-    k.intersect.setArg(6, hits);
-
-    k.shade.setArg(0, constants);
-    k.shade.setArg(1, sc.triangles);
-    k.shade.setArg(2, sc.materials);
-    k.shade.setArg(3, sc.emitters);
-    k.shade.setArg(7, hits);
-    k.shade.setArg(8, ray_origin);
-    k.shade.setArg(9, ray_direction);
-    k.shade.setArg(10, throughput);
-    k.shade.setArg(11, radiance);
-    k.shade.setArg(12, path_key);
-    k.shade.setArg(14, queue_counts);
-    k.shade.setArg(15, shadow_queue);
-    k.shade.setArg(16, shadow_origin);
-    k.shade.setArg(17, shadow_direction);
-    k.shade.setArg(18, shadow_contribution);
-    k.shade.setArg(20, cl::Local(local_size * sizeof(cl_uint)));  // one uint per work-item
-
-    k.shadow.setArg(0, sc.nodes);
-    k.shadow.setArg(1, sc.blocks);
-    k.shadow.setArg(2, shadow_queue);
-    k.shadow.setArg(4, shadow_origin);
-    k.shadow.setArg(5, shadow_direction);
-    k.shadow.setArg(6, shadow_contribution);
-    k.shadow.setArg(7, radiance);
-  } else {
-    k.megakernel.setArg(0, constants);
-    k.megakernel.setArg(1, sc.nodes);
-    k.megakernel.setArg(2, sc.blocks);
-    k.megakernel.setArg(3, sc.triangles);
-    k.megakernel.setArg(4, sc.materials);
-    k.megakernel.setArg(5, sc.emitters);
-    k.megakernel.setArg(8, radiance);
-  }
-  k.accumulate.setArg(2, static_cast<cl_uint>(num_pixels));
-  k.accumulate.setArg(3, radiance);
-  k.accumulate.setArg(4, film_sum);
-  k.accumulate.setArg(5, film_count);
-  k.accumulate.setArg(6, counters);
   Launcher launcher(queue, local_size, stats);
-  std::vector<cl_uint> counts(2);
-  // One batch: `n` paths from global sample index `first`. With n == 0 every kernel is launched
-  // once over one empty work-group instead, so PoCL compiles its work-group functions during
+  Batch batch{k,        queue,      launcher,   constants,      pb,    film_sum, film_count,
+              counters, local_size, num_pixels, max_iterations, sorted};
+  // Every kernel once over empty work-groups, so PoCL compiles its work-group functions during
   // setup rather than inside the timed loop.
-  auto enqueue_batch = [&](cl_ulong first, cl_uint n) {
-    const bool warm_up = n == 0;
-    auto run = [&](const cl::Kernel& kernel, KernelRow row, uint64_t items,
-                   size_t per_work_item = 1) {
-      if (warm_up) {
-        launcher.warm_up(kernel, paths, per_work_item);
-      } else {
-        launcher.launch(kernel, row_of(row), items, per_work_item);
-      }
-    };
-    if (wavefront) {
-      k.raygen.setArg(1, first);
-      k.raygen.setArg(2, n);
-      run(k.raygen, kRaygen, n);
-      queue.enqueueFillBuffer(queue_counts, cl_uint(0), 0, 2 * max_iterations * sizeof(cl_uint));
-      cl_uint count = n;
-      int current = 0;
-      for (int bounce = 0; bounce < max_iterations && (count > 0 || warm_up); ++bounce) {
-        k.intersect.setArg(2, queues[current]);
-        k.intersect.setArg(3, count);
-        run(k.intersect, kIntersect, count);
-        k.shade.setArg(4, static_cast<cl_int>(bounce));
-        k.shade.setArg(5, queues[current]);
-        k.shade.setArg(6, count);
-        k.shade.setArg(13, queues[1 - current]);
-        k.shade.setArg(19, static_cast<cl_int>(2 * bounce));
-        run(k.shade, kShade, count, static_cast<size_t>(k.shade_lanes));
-        // The queue sizes decide the next launches: the one synchronisation per bounce.
-        queue.enqueueReadBuffer(queue_counts, CL_TRUE, 2 * bounce * sizeof(cl_uint),
-                                2 * sizeof(cl_uint), counts.data());
-        if (counts[1] > 0 || warm_up) {
-          k.shadow.setArg(3, counts[1]);
-          run(k.shadow, kShadow, counts[1]);
-        }
-        if (warm_up) break;
-        count = counts[0];
-        current = 1 - current;
-      }
-    } else {
-      k.megakernel.setArg(6, first);
-      k.megakernel.setArg(7, n);
-      run(k.megakernel, kMegakernel, n);
-    }
-    k.accumulate.setArg(0, first);
-    k.accumulate.setArg(1, n);
-    // One work-item per pixel the batch touches; the items reported are samples.
-    uint64_t accumulate_items = std::min<uint64_t>(n, num_pixels);
-    run(k.accumulate, kAccumulate, accumulate_items);
-    if (!warm_up) stats.kernels[row_of(kAccumulate)].items += n - accumulate_items;
-    queue.finish();
-  };
-  enqueue_batch(0, 0);
+  launcher.set_warm_up(paths);
+  batch.run(wavefront, 0, 0);
+  launcher.set_warm_up(0);
   stats.setup_s = setup_s_ + seconds_since(setup_start);
 
   // Reads the device film into result.film, unless it already holds the film after `done`
@@ -530,7 +591,10 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
       batch_end = std::min(batch_end, control.snapshot_at[next_snapshot]);
     }
     const cl_uint n = static_cast<cl_uint>(batch_end - done);
-    enqueue_batch(done, n);
+    batch.run(wavefront, done, n);
+    // accumulate reports samples; its launch counted one work-item per pixel touched.
+    stats.kernels[launcher.row_of(k.accumulate.name)].items +=
+        n - std::min<uint64_t>(n, num_pixels);
     launcher.collect();
     done += n;
     double elapsed = seconds_since(start);
@@ -562,8 +626,8 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   stats.samples = done - first_sample;
   stats.nonfinite_samples = counter_values[SWELL_COUNTER_NONFINITE];
   if (wavefront) {
-    stats.closest_rays = stats.kernels[row_of(kIntersect)].items;
-    stats.shadow_rays = stats.kernels[row_of(kShadow)].items;
+    stats.closest_rays = stats.kernels[launcher.row_of(k.intersect.name)].items;
+    stats.shadow_rays = stats.kernels[launcher.row_of(k.shadow.name)].items;
   }
   double resumed_rays = control.resume_film ? control.resume_film->total_rays() : 0.0;
   stats.total_rays = static_cast<uint64_t>(std::llround(result.film.total_rays() - resumed_rays));

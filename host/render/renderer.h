@@ -1,8 +1,10 @@
 // The host side of rendering: builds the program for a device, uploads the scene, and runs the
 // wavefront (or the megakernel) batch by batch into a film.
 //
-// One batch of the wavefront (render_batch_wavefront in renderer.cpp):
-//   raygen -> { intersect -> shade -> shadow -> swap queues } per bounce -> accumulate
+// One batch of the wavefront (Batch::wavefront in renderer.cpp):
+//   raygen -> { intersect -> sort_hits -> shade_diffuse, shade_glossy, shade_glass -> shadow
+//               -> swap queues } per bounce -> accumulate
+// (a scene whose materials are all diffuse skips sort_hits and the other two shading kernels).
 // Batches run in global sample order until every pixel has its samples.
 #pragma once
 
@@ -67,8 +69,9 @@ class Renderer {
   const DeviceContext& device() const { return device_; }
   double setup_seconds() const { return setup_s_; }
 
+  struct Impl;  // the program, its kernels and the scene on the device (renderer.cpp)
+
  private:
-  struct Impl;
   const DeviceContext& device_;
   std::unique_ptr<Impl> impl_;
   double setup_s_ = 0.0;

@@ -48,6 +48,8 @@
 #define SWELL_RNG_BSDF_U 3
 #define SWELL_RNG_BSDF_V 4
 #define SWELL_RNG_ROULETTE 5
+#define SWELL_RNG_LOBE 6     // which lobe of a material BSDF sampling draws from
+#define SWELL_RNG_FRESNEL 7  // glass: reflection or refraction
 #define SWELL_RNG_DIMS_PER_BOUNCE 8
 
 // A wide BVH node with quantised child boxes (128 bytes, two cache lines, when 8 wide; 64 when 4
@@ -109,6 +111,8 @@ typedef struct ShadingTriangle {
 #define SWELL_KIND_GLOSSY 1
 #define SWELL_KIND_GLASS 2
 #define SWELL_NUM_KINDS 3
+// The most queues one kernel appends to (sort_hits: one per kind); sizes the appends' scratch.
+#define SWELL_MAX_QUEUES 3
 
 // The lobes of a material, in the order of Material::lobe_cdf.
 #define SWELL_LOBE_DIFFUSE 0

@@ -1,0 +1,131 @@
+// Stage 3a: shade the hits of the paths whose material is diffuse (and the paths that missed),
+// with shade_vertex (path_vertex.h), then push the paths that continue into the next queue and
+// their shadow rays into the shadow queue.
+//
+// Each work-item shades SWELL_SHADE_LANES consecutive queue entries at once, one per lane
+// (lanes.h): 8 on a CPU, where that is what vectorises the shading, and 1 on a GPU.
+#include "common.h"
+#include "queue_append.h"
+
+// The rest of this file is written at the kernel's lane width, with the shading code's _lanes names
+// when that width is above 1 (shading.h instantiated them).
+#include "lane_names_on.h"
+
+// Per-lane writes: buffer[slot] = (x, y, z, w) in the lanes where mask is set. Each lane is
+// taken out of the vectors by a constant component (lane_for_each), so nothing goes through
+// private memory.
+SWELL_INLINE void scatter_float4(__global float4* buffer, lane_int mask, lane_uint slot,
+                                 lane_float x, lane_float y, lane_float z, lane_float w) {
+#define SWELL_STORE_LANE(l, k)                                                \
+  if (lane_at(mask, l)) {                                                     \
+    buffer[lane_at(slot, l)] =                                                \
+        (float4)(lane_at(x, l), lane_at(y, l), lane_at(z, l), lane_at(w, l)); \
+  }
+  lane_for_each(SWELL_STORE_LANE);
+#undef SWELL_STORE_LANE
+}
+
+// The number of lanes set in the mask m.
+SWELL_INLINE uint lane_count(lane_int m) {
+  uint n = 0;
+#define SWELL_COUNT_LANE(l, k) n += lane_at(m, l) ? 1 : 0;
+  lane_for_each(SWELL_COUNT_LANE);
+#undef SWELL_COUNT_LANE
+  return n;
+}
+
+// queue[index], queue[index + 1], ... = the slots of the lanes set in the mask, in lane order.
+SWELL_INLINE void push_lanes(__global uint* queue, uint index, lane_int mask, lane_uint slot) {
+#define SWELL_PUSH_LANE(l, k) \
+  if (lane_at(mask, l)) queue[index++] = lane_at(slot, l);
+  lane_for_each(SWELL_PUSH_LANE);
+#undef SWELL_PUSH_LANE
+}
+
+__kernel void shade_diffuse(
+    __constant const FrameConstants* fc, __global const ShadingTriangle* triangles,
+    __global const Material* materials, __global const Emitter* emitters,
+    __global const VertexNormals* normals, int bounce, __global const uint* queue, uint count,
+    __global const float4* hits, __global float4* ray_origin, __global float4* ray_direction,
+    __global float4* throughput, __global float4* radiance, __global const uint* path_keys,
+    __global uint* next_queue, __global uint* shadow_queue, __global float4* shadow_origin,
+    __global float4* shadow_direction, __global float4* shadow_contribution,
+    __global uint* queue_counts, int count_index, __local uint* group_scratch) {
+  // queue_counts[count_index] sizes the next queue, queue_counts[count_index + 1] the shadow queue.
+  __local uint group_base[SWELL_MAX_QUEUES];
+  // No early return: every work-item must reach the barriers of queue_append.
+  lane_uint entry = (lane_uint)(get_global_id(0) * SWELL_LANES) + lane_index;
+  lane_int active = entry < count;
+#define SWELL_QUEUE(i) queue[i]
+  lane_uint slot = lane_gather_uint(SWELL_QUEUE, select((lane_uint)(0), entry, active));
+#undef SWELL_QUEUE
+
+  // Load the paths. Inactive lanes read queue[0] (the queues are allocated for every path slot
+  // and zero-filled, so it holds a valid slot even when count is 0), load that slot's state and
+  // store nothing.
+#define SWELL_HIT_T(i) hits[i].x
+#define SWELL_HIT_B1(i) hits[i].y
+#define SWELL_HIT_B2(i) hits[i].z
+#define SWELL_HIT_PRIM(i) as_int(hits[i].w)
+#define SWELL_DIRECTION(i) ray_direction[i]
+#define SWELL_THROUGHPUT(i) throughput[i]
+#define SWELL_BSDF_PDF(i) throughput[i].w
+#define SWELL_RADIANCE(i) radiance[i]
+#define SWELL_RAYS(i) radiance[i].w
+#define SWELL_KEY(i) path_keys[i]
+  Hit hit;
+  hit.t = lane_gather_float(SWELL_HIT_T, slot);
+  hit.b1 = lane_gather_float(SWELL_HIT_B1, slot);
+  hit.b2 = lane_gather_float(SWELL_HIT_B2, slot);
+  hit.prim = lane_gather_int(SWELL_HIT_PRIM, slot);
+  PathState p;
+  // p.origin is not read: shade_vertex sets the new origin from the hit point.
+  p.direction = lane_gather_xyz(SWELL_DIRECTION, slot);
+  p.throughput = lane_gather_xyz(SWELL_THROUGHPUT, slot);
+  p.bsdf_pdf = lane_gather_float(SWELL_BSDF_PDF, slot);
+  p.radiance = lane_gather_xyz(SWELL_RADIANCE, slot);
+  p.rays = lane_gather_float(SWELL_RAYS, slot);
+  p.key = lane_gather_uint(SWELL_KEY, slot);
+#undef SWELL_HIT_T
+#undef SWELL_HIT_B1
+#undef SWELL_HIT_B2
+#undef SWELL_HIT_PRIM
+#undef SWELL_DIRECTION
+#undef SWELL_THROUGHPUT
+#undef SWELL_BSDF_PDF
+#undef SWELL_RADIANCE
+#undef SWELL_RAYS
+#undef SWELL_KEY
+
+  SceneView scene = {triangles, materials, emitters, normals};
+  ShadowRay sr;
+  lane_int has_shadow;
+  lane_int continues = shade_vertex(fc, &scene, bounce, active, hit, &p, &sr, &has_shadow);
+
+  // Store them back.
+  scatter_float4(radiance, active, slot, p.radiance.x, p.radiance.y, p.radiance.z, p.rays);
+  if (lane_any(continues)) {
+    lane_float zero = 0.0f;
+    scatter_float4(ray_origin, continues, slot, p.origin.x, p.origin.y, p.origin.z, zero);
+    scatter_float4(ray_direction, continues, slot, p.direction.x, p.direction.y, p.direction.z,
+                   zero);
+    scatter_float4(throughput, continues, slot, p.throughput.x, p.throughput.y, p.throughput.z,
+                   p.bsdf_pdf);
+  }
+  if (lane_any(has_shadow)) {
+    lane_float zero = 0.0f;
+    scatter_float4(shadow_origin, has_shadow, slot, sr.origin.x, sr.origin.y, sr.origin.z, zero);
+    scatter_float4(shadow_direction, has_shadow, slot, sr.direction.x, sr.direction.y,
+                   sr.direction.z, zero);
+    scatter_float4(shadow_contribution, has_shadow, slot, sr.contribution.x, sr.contribution.y,
+                   sr.contribution.z, zero);
+  }
+
+  // Queue the continuing paths and the shadow rays, in lane order.
+  uint pushes[2] = {lane_count(continues), lane_count(has_shadow)}, index[2];
+  queue_append(2, pushes, &queue_counts[count_index], group_scratch, group_base, index);
+  push_lanes(next_queue, index[0], continues, slot);
+  push_lanes(shadow_queue, index[1], has_shadow, slot);
+}
+
+#include "lane_names_off.h"

@@ -172,7 +172,11 @@ inline int bsdf_sample(const Lobes* l, float3 wo, int sampling, float u_lobe, fl
     float3 m = ggx_sample_vndf(wo, l->glass_alpha, u1, u2);
     float wo_m = dot(wo, m), cos_t;
     float f = fresnel_dielectric(wo_m, l->eta, &cos_t);
-    *wi = u_fresnel < f ? reflect_about(wo, m) : refract_through(wo, m, l->eta, wo_m, cos_t);
+    int reflects = u_fresnel < f;
+    *wi = reflects ? reflect_about(wo, m) : refract_through(wo, m, l->eta, wo_m, cos_t);
+    // A steep microfacet can send either one to the wrong side: no direction then (bsdf_eval
+    // would read it as the other event).
+    if (reflects ? wi->z <= 0.0f : wi->z >= 0.0f) return 0;
   }
   float p;
   float3 f = bsdf_eval(l, wo, *wi, sampling, &p);

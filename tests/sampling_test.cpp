@@ -13,6 +13,7 @@
 #include "cl/program.h"
 #include "render/device_scene.h"
 #include "support/chi_square.h"
+#include "support/probe.h"
 #include "support/test_support.h"
 
 namespace swell {
@@ -22,39 +23,7 @@ constexpr double kAlpha = 1e-3;
 constexpr uint32_t kSeed = 20261213;
 constexpr double kPi = std::numbers::pi;
 
-class Probe {
- public:
-  explicit Probe(const std::string& extra_options = "")
-      : device_(test::default_device()),
-        program_(build_program(device_, test::kernel_and_probe_files(), "kernels/sampling_probe.cl",
-                               default_build_options() + " " + extra_options)) {}
-
-  // Runs `name` over n work-items; `set_args` sets every argument but none is launched twice.
-  template <typename T>
-  std::vector<T> run(const char* name, size_t n, size_t out_arg,
-                     const std::function<void(cl::Kernel&)>& set_args) {
-    cl::Kernel k(program_, name);
-    cl::Buffer out(device_.context, CL_MEM_WRITE_ONLY, n * sizeof(T));
-    set_args(k);
-    k.setArg(static_cast<cl_uint>(out_arg), out);
-    const size_t local = 64;
-    device_.queue.enqueueNDRangeKernel(
-        k, cl::NullRange, cl::NDRange((n + local - 1) / local * local), cl::NDRange(local));
-    std::vector<T> result(n);
-    device_.queue.enqueueReadBuffer(out, CL_TRUE, 0, n * sizeof(T), result.data());
-    return result;
-  }
-
-  template <typename T>
-  cl::Buffer upload(const std::vector<T>& v) {
-    return cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                      v.size() * sizeof(T), const_cast<T*>(v.data()));
-  }
-
- private:
-  const DeviceContext& device_;
-  cl::Program program_;
-};
+using test::Probe;
 
 // Bins of the hemisphere: cos(theta) in [0, 1] by `nc` and phi in [0, 2 pi) by `np`.
 struct HemisphereBins {

@@ -1,0 +1,42 @@
+// Exposes the material lobes (kernels/bsdf.h) to tests/bsdf_test.cpp: sampling with the
+// renderer's own random numbers (the key of pixel i, sample 0, at bounce 0, the dimensions
+// material_vertex.h uses), and evaluation at given directions. Directions are in the local
+// shading frame; `front` says whether wo is on the front face (glass enters).
+#include "shading.h"
+#include "shared/device_types.h"
+
+// Per sample: (wi.xyz, pdf) and (weight.xyz, 1 if bsdf_sample gave a direction else 0).
+__kernel void probe_bsdf_sample(uint seed, uint n, __global const Material* material, int front,
+                                float4 wo, int sampling, __global float8* out) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  uint key = path_key(seed, i, 0);
+  Lobes l = load_lobes(material, front);
+  float3 wi = (float3)(0.0f), weight = (float3)(0.0f);
+  float pdf = 0.0f;
+  int ok = bsdf_sample(&l, wo.xyz, sampling, rng_uniform(key, rng_counter(0, SWELL_RNG_LOBE)),
+                       rng_uniform(key, rng_counter(0, SWELL_RNG_BSDF_U)),
+                       rng_uniform(key, rng_counter(0, SWELL_RNG_BSDF_V)),
+                       rng_uniform(key, rng_counter(0, SWELL_RNG_FRESNEL)), &wi, &weight, &pdf);
+  out[i] = (float8)(wi, pdf, weight, ok ? 1.0f : 0.0f);
+}
+
+// f(wo, wi).xyz and the sampling pdf (w) of the non-delta lobes at each direction wi.
+__kernel void probe_bsdf_eval(uint n, __global const Material* material, int front, float4 wo,
+                              int sampling, __global const float4* directions,
+                              __global float4* out) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  Lobes l = load_lobes(material, front);
+  float pdf;
+  float3 f = bsdf_eval(&l, wo.xyz, directions[i].xyz, sampling, &pdf);
+  out[i] = (float4)(f, pdf);
+}
+
+// The GGX visible-normal density D_wo(m) and D(m) at each m, for directions[i].w = alpha.
+__kernel void probe_ggx(uint n, float4 wo, __global const float4* normals, __global float2* out) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  float alpha = normals[i].w;
+  out[i] = (float2)(ggx_vndf_pdf(wo.xyz, normals[i].xyz, alpha), ggx_d(normals[i].xyz, alpha));
+}

@@ -47,7 +47,8 @@ int main(int argc, char** argv) {
       render->add_option("--max-bounces", max_bounces, "Maximum bounces (0: direct lighting only)");
   auto* o_seed = render->add_option("--seed", seed, "Random seed");
   auto* o_sampling = render->add_option("--sampling", sampling,
-                                        "Diffuse bounce sampling: uniform or cosine (default)");
+                                        "How bounces are sampled: uniform, cosine or bsdf "
+                                        "(default: each lobe by its own distribution)");
   auto* o_lights =
       render->add_option("--lights", lights, "How light is found: bsdf, nee or mis (default)");
   auto* o_paths = render->add_option("--paths", paths,

@@ -145,7 +145,7 @@ TEST(BadInput, OptionsFailNamingTheOption) {
       {"--paths 0", "--paths"},
       {"--max-bounces -1", "--max-bounces"},
       {"--sampling stratified",
-       "--sampling: unknown sampling 'stratified' (expected uniform or cosine)"},
+       "--sampling: unknown sampling 'stratified' (expected uniform, cosine or bsdf)"},
       {"--lights sun", "--lights: unknown light strategy 'sun' (expected bsdf, nee or mis)"},
       {"--integrator magic", "--integrator"},
       {"--fov 0", "--fov"},

@@ -94,7 +94,7 @@ TEST(Cli, BadOptionsFailWithAMessage) {
   const Case cases[] = {
       {"render " + kScene + " --spp 0", "--spp"},
       {"render " + kScene + " --width -4", "--width"},
-      {"render " + kScene + " --sampling stratified", "uniform or cosine"},
+      {"render " + kScene + " --sampling stratified", "uniform, cosine or bsdf"},
       {"render " + kScene + " --lights all", "bsdf, nee or mis"},
       {"render " + kScene + " --device nothing-like-this", "no OpenCL device matches"},
       {"render " + kScene + " --output /tmp/x.unknownext", "cannot write"},

@@ -2,7 +2,9 @@
 // emitter counts that an independent reading of the files gives; JSON scene files and transforms.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <glm/gtc/matrix_transform.hpp>
 #include <map>
 #include <regex>
 #include <sstream>
@@ -27,7 +29,7 @@ struct ExpectedCounts {
   size_t triangles = 0;
   size_t emissive_triangles = 0;
   size_t materials = 0;
-  std::vector<std::string> unsupported;  // materials with a non-Lambertian model
+  std::map<std::string, int> illum;  // of each material that gives one
 };
 
 ExpectedCounts count_by_hand(const std::filesystem::path& obj) {
@@ -59,7 +61,7 @@ ExpectedCounts count_by_hand(const std::filesystem::path& obj) {
         } else if (k == "illum") {
           int illum = 0;
           ms >> illum;
-          if (illum >= 3) e.unsupported.push_back(mat);
+          e.illum[mat] = illum;
         }
       }
     } else if (key == "usemtl") {
@@ -93,12 +95,19 @@ TEST_P(CornellVariant, LoadsWithTheCountsOfTheFile) {
   for (const SceneMaterial& m : scene.materials) EXPECT_NE(m.name, "default");
   // Every material the file names is known by its trimmed name.
   for (const SceneMaterial& m : scene.materials) EXPECT_EQ(m.name, trim(m.name));
-  // Each material swell cannot render yet is named in a warning.
-  for (const std::string& name : expected.unsupported) {
-    bool named = false;
-    for (const std::string& w : warnings.messages)
-      named |= w.find("'" + name + "'") != std::string::npos;
-    EXPECT_TRUE(named) << "no warning names material " << name;
+  // illum 4, 6, 7 and 9 are glass, 3 and 5 mirrors (all these have Ks > 0), and no material of
+  // these files falls back to anything with a warning.
+  for (const auto& [name, illum] : expected.illum) {
+    const SceneMaterial& m = scene.materials[static_cast<size_t>(scene.find_or_add_material(name))];
+    bool glass = illum == 4 || illum == 6 || illum == 7 || illum == 9;
+    bool mirror = illum == 3 || illum == 5;
+    EXPECT_EQ(is_nonzero(m.glass), glass) << name;
+    EXPECT_EQ(is_nonzero(m.mirror), mirror) << name;
+    if (glass || mirror) EXPECT_FALSE(is_nonzero(m.glossy)) << name;
+  }
+  EXPECT_EQ(scene.materials.size(), expected.materials) << "the lookups added a material";
+  for (const std::string& w : warnings.messages) {
+    EXPECT_EQ(w.find("not supported"), std::string::npos) << w;
   }
   // The floor is at y = 0 in every variant (the "Squashed" box is lower, the others 2 high).
   Bounds b = scene.bounds();
@@ -141,6 +150,285 @@ TEST(CornellOriginal, NoWarnings) {
   load_obj(test::shared_dir() / "scenes/cornell-box/CornellBox-Original.obj", glm::mat4(1.0f),
            scene, warnings);
   EXPECT_TRUE(warnings.messages.empty()) << warnings.messages.front();
+}
+
+void expect_vec3_near(const glm::vec3& got, const glm::vec3& want, const char* what) {
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[k], want[k], 1e-6f) << what << "[" << k << "]";
+}
+
+const SceneMaterial& material(Scene& scene, const std::string& name) {
+  size_t before = scene.materials.size();
+  const SceneMaterial& m = scene.materials[static_cast<size_t>(scene.find_or_add_material(name))];
+  EXPECT_EQ(scene.materials.size(), before) << "no material '" << name << "'";
+  return m;
+}
+
+// The glossy box's sphere and floor: Kd stays beside the GGX lobe of Ks, whose roughness is
+// (2 / (Ns + 2))^(1/4), as in ../shared/tools/cycles_render.py.
+TEST(MtlMapping, CornellBoxGlossy) {
+  SWELL_REQUIRE_SHARED("scenes/cornell-box/CornellBox-Glossy.obj");
+  Scene scene;
+  Warnings warnings;
+  load_obj(test::shared_dir() / "scenes/cornell-box/CornellBox-Glossy.obj", glm::mat4(1.0f), scene,
+           warnings);
+  const SceneMaterial& sphere = material(scene, "sphere");
+  expect_vec3_near(sphere.diffuse, {0.486f, 0.631f, 0.663f}, "sphere.diffuse");
+  expect_vec3_near(sphere.glossy, glm::vec3(0.7f), "sphere.glossy");
+  EXPECT_NEAR(sphere.roughness, 0.4925f, 1e-4f);  // Ns 32
+  EXPECT_FLOAT_EQ(sphere.roughness, static_cast<float>(std::pow(2.0 / 34.0, 0.25)));
+  expect_vec3_near(sphere.mirror, glm::vec3(0.0f), "sphere.mirror");
+  expect_vec3_near(sphere.glass, glm::vec3(0.0f), "sphere.glass");  // Tf 1 1 1, but illum 2
+  expect_vec3_near(sphere.emission, glm::vec3(0.0f), "sphere.emission");
+  const SceneMaterial& floor = material(scene, "floor");
+  expect_vec3_near(floor.diffuse, {0.725f, 0.71f, 0.68f}, "floor.diffuse");
+  expect_vec3_near(floor.glossy, glm::vec3(0.3f), "floor.glossy");
+  EXPECT_NEAR(floor.roughness, 0.3952f, 1e-4f);  // Ns 80
+  // Ks 0: no glossy lobe.
+  expect_vec3_near(material(scene, "leftWall").glossy, glm::vec3(0.0f), "leftWall.glossy");
+  const SceneMaterial& light = material(scene, "light");
+  expect_vec3_near(light.diffuse, glm::vec3(0.78f), "light.diffuse");
+  expect_vec3_near(light.emission, glm::vec3(10.0f), "light.emission");
+  expect_vec3_near(light.glossy, glm::vec3(0.0f), "light.glossy");
+  // (tinyobjloader's own note on the file's "d" beside "Tr" is the only warning.)
+  for (const std::string& w : warnings.messages) {
+    EXPECT_NE(w.find("Both `d` and `Tr`"), std::string::npos) << w;
+  }
+}
+
+// The sphere box: illum 5 is a mirror of Ks, illum 7 glass of Tf with Ni, and neither has the
+// glossy lobe its Ks would give under illum 2.
+TEST(MtlMapping, CornellBoxSphere) {
+  SWELL_REQUIRE_SHARED("scenes/cornell-box/CornellBox-Sphere.obj");
+  Scene scene = test::load_shared_obj("cornell-box/CornellBox-Sphere.obj");
+  const SceneMaterial& left = material(scene, "leftSphere");
+  expect_vec3_near(left.mirror, glm::vec3(0.95f), "leftSphere.mirror");
+  expect_vec3_near(left.diffuse, glm::vec3(0.01f), "leftSphere.diffuse");
+  expect_vec3_near(left.glossy, glm::vec3(0.0f), "leftSphere.glossy");
+  expect_vec3_near(left.glass, glm::vec3(0.0f), "leftSphere.glass");
+  const SceneMaterial& right = material(scene, "rightSphere");
+  expect_vec3_near(right.glass, glm::vec3(0.1f), "rightSphere.glass");
+  EXPECT_FLOAT_EQ(right.ior, 2.5f);
+  EXPECT_FLOAT_EQ(right.glass_roughness, 0.0f);
+  expect_vec3_near(right.diffuse, glm::vec3(0.01f), "rightSphere.diffuse");
+  expect_vec3_near(right.glossy, glm::vec3(0.0f), "rightSphere.glossy");
+  expect_vec3_near(right.mirror, glm::vec3(0.0f), "rightSphere.mirror");
+}
+
+// One triangle using material "m" of `mtl`.
+Scene load_mtl(const std::string& mtl, Warnings* warnings_out = nullptr) {
+  const std::string obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n";
+  Scene scene;
+  Warnings warnings;
+  load_obj_text(obj, mtl, "test.obj", glm::mat4(1.0f), scene, warnings);
+  if (warnings_out) *warnings_out = warnings;
+  EXPECT_EQ(scene.triangles.size(), 1u);
+  return scene;
+}
+
+TEST(MtlMapping, GlassDefaultsWithoutNiAndTf) {
+  // tinyobjloader's own defaults would be ior 1 and transmittance 0.
+  for (int illum : {4, 6, 7, 9}) {
+    Scene scene =
+        load_mtl("newmtl m\nKd 0.2 0.3 0.4\nKs 0.5 0.5 0.5\nillum " + std::to_string(illum) + "\n");
+    const SceneMaterial& m = scene.materials[0];
+    expect_vec3_near(m.glass, glm::vec3(1.0f), "glass");
+    EXPECT_FLOAT_EQ(m.ior, 1.5f) << illum;
+    expect_vec3_near(m.diffuse, {0.2f, 0.3f, 0.4f}, "diffuse");
+    expect_vec3_near(m.glossy, glm::vec3(0.0f), "glossy");
+    expect_vec3_near(m.mirror, glm::vec3(0.0f), "mirror");
+  }
+  // Given, they are used; a comment after the value is no part of it.
+  Scene scene = load_mtl("newmtl m\nTf 0.5 0.6 0.7 # tint\nNi 1.33\nillum 4\n");
+  expect_vec3_near(scene.materials[0].glass, {0.5f, 0.6f, 0.7f}, "glass");
+  EXPECT_FLOAT_EQ(scene.materials[0].ior, 1.33f);
+  // No Kd: no diffuse lobe (the struct's default 0.5 is not used).
+  expect_vec3_near(scene.materials[0].diffuse, glm::vec3(0.0f), "diffuse");
+}
+
+TEST(MtlMapping, NiAndTfOfAnotherMaterialAreNotInherited) {
+  Scene scene;
+  Warnings warnings;
+  load_obj_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\nusemtl b\nf 1 2 3\n",
+                "newmtl a\nNi 2.0\nTf 0.1 0.1 0.1\nillum 7\nnewmtl b\nillum 7\n", "test.obj",
+                glm::mat4(1.0f), scene, warnings);
+  ASSERT_EQ(scene.materials.size(), 2u);
+  EXPECT_FLOAT_EQ(scene.materials[0].ior, 2.0f);
+  EXPECT_FLOAT_EQ(scene.materials[1].ior, 1.5f);
+  expect_vec3_near(scene.materials[1].glass, glm::vec3(1.0f), "b.glass");
+}
+
+TEST(MtlMapping, MirrorOnlyWithKs) {
+  for (int illum : {3, 5}) {
+    Scene with =
+        load_mtl("newmtl m\nKd 0.1 0.1 0.1\nKs 0.9 0.8 0.7\nillum " + std::to_string(illum) + "\n");
+    expect_vec3_near(with.materials[0].mirror, {0.9f, 0.8f, 0.7f}, "mirror");
+    expect_vec3_near(with.materials[0].glossy, glm::vec3(0.0f), "glossy");
+    Scene without = load_mtl("newmtl m\nKd 0.1 0.1 0.1\nillum " + std::to_string(illum) + "\n");
+    expect_vec3_near(without.materials[0].mirror, glm::vec3(0.0f), "mirror");
+    expect_vec3_near(without.materials[0].diffuse, glm::vec3(0.1f), "diffuse");
+  }
+}
+
+TEST(MtlMapping, GlossyRoughnessFromNs) {
+  // No Ns reads as Ns 0 (tinyobjloader's default would be 1): roughness 1.
+  Scene none = load_mtl("newmtl m\nKs 0.5 0.5 0.5\n");
+  expect_vec3_near(none.materials[0].glossy, glm::vec3(0.5f), "glossy");
+  EXPECT_FLOAT_EQ(none.materials[0].roughness, 1.0f);
+  expect_vec3_near(none.materials[0].diffuse, glm::vec3(0.0f), "diffuse");
+  for (float ns : {0.0f, 10.0f, 1000.0f}) {
+    Scene scene = load_mtl("newmtl m\nKs 0.5 0.5 0.5\nillum 2\nNs " + std::to_string(ns) + "\n");
+    EXPECT_NEAR(scene.materials[0].roughness, std::pow(2.0 / (ns + 2.0), 0.25), 1e-6) << ns;
+  }
+  // illum 0 and 1 are no exception: Ks > 0 is glossy whatever the illum outside 3..9.
+  Scene illum1 = load_mtl("newmtl m\nKs 0.25 0 0\nillum 1\nNs 2\n");
+  expect_vec3_near(illum1.materials[0].glossy, {0.25f, 0.0f, 0.0f}, "glossy");
+  EXPECT_NEAR(illum1.materials[0].roughness, std::pow(0.5, 0.25), 1e-6);
+  // Transparency (d) is not part of the mapping and no longer warns.
+  Warnings warnings;
+  load_mtl("newmtl m\nKd 0.5 0.5 0.5\nd 0.5\n", &warnings);
+  EXPECT_TRUE(warnings.messages.empty()) << warnings.messages.front();
+}
+
+TEST(MtlMapping, OutOfRangeValuesFailNamingFileAndMaterial) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"Ks -0.1 0 0\n", "Ks must be finite and non-negative"},
+      {"Ks 1e39 0 0\n", "Ks must be finite and non-negative"},
+      {"Kd 0 -1 0\n", "Kd must be finite and non-negative"},
+      {"Ke 0 0 -2\n", "Ke must be finite and non-negative"},
+      {"Tf -0.5 1 1\nillum 7\n", "Tf must be finite and non-negative"},
+      {"Ni 0\nillum 7\n", "Ni (the index of refraction of illum 7 glass) must be positive"},
+      {"Ni -1.5\nillum 4\n", "Ni (the index of refraction of illum 4 glass) must be positive"},
+      {"Ni 1e39\nillum 9\n", "Ni (the index of refraction of illum 9 glass) must be positive"},
+      {"Ns -1\nKs 0.5 0.5 0.5\n", "Ns must be finite and non-negative"},
+  };
+  for (const auto& [body, message] : cases) {
+    try {
+      load_mtl("newmtl m\n" + body);
+      ADD_FAILURE() << body << ": no error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("test.obj: material 'm': " + message), std::string::npos)
+          << body << ": " << e.what();
+    }
+  }
+  // Ni is an index of refraction only for glass: Ni 0 on a diffuse material is no error.
+  Scene scene = load_mtl("newmtl m\nKd 0.5 0.5 0.5\nNi 0\nillum 2\n");
+  EXPECT_FLOAT_EQ(scene.materials[0].ior, 1.5f);
+}
+
+// Shading normals ---------------------------------------------------------------------------
+
+Scene load_text(const std::string& obj, const glm::mat4& transform = glm::mat4(1.0f)) {
+  Scene scene;
+  Warnings warnings;
+  load_obj_text(obj, "", "normals.obj", transform, scene, warnings);
+  return scene;
+}
+
+TEST(ObjNormals, VnBecomeNormalisedShadingNormals) {
+  Scene scene = load_text(
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 2\nvn 0 3 4\nvn 1 0 0\nvt 0 0\n"
+      "f 1//1 2//2 3//3\nf 2/1/1 4/1/2 3/1/3\nf 1 2 3\n");
+  ASSERT_EQ(scene.triangles.size(), 3u);
+  const Triangle& t = scene.triangles[0];
+  ASSERT_TRUE(t.has_normals);
+  expect_vec3_near(t.n[0], {0, 0, 1}, "n[0]");
+  expect_vec3_near(t.n[1], {0, 0.6f, 0.8f}, "n[1]");
+  expect_vec3_near(t.n[2], {1, 0, 0}, "n[2]");
+  EXPECT_TRUE(scene.triangles[1].has_normals) << "v/vt/vn";
+  expect_vec3_near(scene.triangles[1].n[1], {0, 0.6f, 0.8f}, "v/vt/vn n[1]");
+  EXPECT_FALSE(scene.triangles[2].has_normals) << "no vn";
+}
+
+TEST(ObjNormals, NegativeIndicesCountBackFromTheLastNormal) {
+  Scene scene = load_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 1 0 0\nvn 0 1 0\nf 1//-1 2//-2 3//-1\n");
+  ASSERT_TRUE(scene.triangles[0].has_normals);
+  expect_vec3_near(scene.triangles[0].n[0], {0, 1, 0}, "n[0]");
+  expect_vec3_near(scene.triangles[0].n[1], {1, 0, 0}, "n[1]");
+}
+
+TEST(ObjNormals, MissingZeroOrNonFiniteNormalFlatShadesTheFace) {
+  const char* vertices = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  // A vertex of the face without vn.
+  Scene some = load_text(std::string(vertices) + "vn 0 0 1\nf 1//1 2//1 3\n");
+  EXPECT_FALSE(some.triangles[0].has_normals);
+  // A quad with one vertex (1, 1, 0) without vn: of its two triangles, those that use that
+  // vertex lack normals, and the other (if the triangulation makes one) has them.
+  Scene quad = load_text(std::string(vertices) + "v 1 1 0\nvn 0 0 1\nf 1//1 2//1 4 3//1\n");
+  ASSERT_EQ(quad.triangles.size(), 2u);
+  for (const Triangle& t : quad.triangles) {
+    bool uses = t.v[0] == glm::vec3(1, 1, 0) || t.v[1] == glm::vec3(1, 1, 0) ||
+                t.v[2] == glm::vec3(1, 1, 0);
+    EXPECT_EQ(t.has_normals, !uses);
+  }
+  Scene zero = load_text(std::string(vertices) + "vn 0 0 1\nvn 0 0 0\nf 1//1 2//2 3//1\n");
+  EXPECT_FALSE(zero.triangles[0].has_normals);
+  // 1e39 overflows a float: tinyobjloader reads it as inf.
+  Scene inf = load_text(std::string(vertices) + "vn 0 0 1\nvn 1e39 0 0\nf 1//1 2//2 3//1\n");
+  EXPECT_FALSE(inf.triangles[0].has_normals);
+  // A long but finite normal is normalised without overflow.
+  Scene big = load_text(std::string(vertices) + "vn 0 3e38 3e38\nf 1//1 2//1 3//1\n");
+  ASSERT_TRUE(big.triangles[0].has_normals);
+  expect_vec3_near(big.triangles[0].n[0], glm::vec3(0, 1, 1) / std::sqrt(2.0f), "n[0]");
+  // A transform that is singular has no inverse transpose.
+  Scene flat = load_text(std::string(vertices) + "vn 0 0 1\nf 1//1 2//1 3//1\n",
+                         glm::scale(glm::mat4(1.0f), glm::vec3(1, 1, 0)));
+  EXPECT_FALSE(flat.triangles.empty() ? false : flat.triangles[0].has_normals);
+}
+
+// Under a non-uniform scale and a rotation, a normal follows the inverse transpose: it stays
+// perpendicular to the transformed surface (the plain matrix would tilt it).
+TEST(ObjNormals, NormalsFollowTheInverseTransposeOfTheTransform) {
+  // A triangle in the plane x + y = 0, its vn that plane's normal.
+  const std::string obj = "v 0 0 0\nv 1 -1 0\nv 0 0 1\nvn 1 1 0\nf 1//1 2//1 3//1\n";
+  ObjReference ref;
+  ref.scale = glm::vec3(3.0f, 1.0f, 0.5f);
+  ref.rotate_degrees = glm::vec3(20.0f, 35.0f, -70.0f);
+  ref.translate = glm::vec3(5.0f, -2.0f, 1.0f);
+  Scene scene = load_text(obj, ref.matrix());
+  ASSERT_EQ(scene.triangles.size(), 1u);
+  const Triangle& t = scene.triangles[0];
+  ASSERT_TRUE(t.has_normals);
+  glm::vec3 geometric = glm::normalize(glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]));
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(glm::length(t.n[k]), 1.0f, 1e-6f);
+    EXPECT_NEAR(std::abs(glm::dot(t.n[k], geometric)), 1.0f, 1e-5f) << "not perpendicular";
+    EXPECT_NEAR(glm::dot(t.n[k], t.v[1] - t.v[0]), 0.0f, 1e-5f);
+    EXPECT_NEAR(glm::dot(t.n[k], t.v[2] - t.v[0]), 0.0f, 1e-5f);
+  }
+  // The plain matrix applied to the normal would not be perpendicular.
+  glm::vec3 naive = glm::normalize(glm::mat3(ref.matrix()) * glm::vec3(1, 1, 0));
+  EXPECT_LT(std::abs(glm::dot(naive, geometric)), 0.99f);
+  // A mirroring scale flips the normal with the surface: it keeps its side.
+  Scene mirrored = load_text(obj, glm::scale(glm::mat4(1.0f), glm::vec3(-1, 1, 1)));
+  expect_vec3_near(mirrored.triangles[0].n[0], glm::vec3(-1, 1, 0) / std::sqrt(2.0f), "mirrored");
+}
+
+TEST(ObjNormals, BadNormalIndicesFailNamingFileAndLine) {
+  const char* vertices = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {"f 1//2 2//1 3//1\n", "normals.obj:5: face normal index 2 is out of range"},
+      {"f 1//0 2//1 3//1\n", "normals.obj:5: face normal index 0"},
+      {"f 1//-2 2//1 3//1\n", "normals.obj:5: face normal index -2 is out of range"},
+      {"f 1//x 2//1 3//1\n", "normals.obj:5: face normal index 'x' is not an integer"},
+      {"f 1/1/1 2//1 3//1\n", "normals.obj:5: face texture index 1 is out of range"},
+      {"f 1//1.5 2//1 3//1\n", "normals.obj:5: face normal index '1.5' is not an integer"},
+      // A vn defined after the face.
+      {"f 1//1 2//1 3//2\nvn 0 1 0\n", "normals.obj:5: face normal index 2 is out of range"},
+      // tinyobjloader reads no normal from a bare "vn" (nor from "vn#"): neither may count here.
+      {"vn\nf 1//1 2//1 3//2\n", "normals.obj:6: face normal index 2 is out of range"},
+      {"vn# no normal\nf 1//1 2//1 3//2\n", "normals.obj:6: face normal index 2 is out of range"},
+  };
+  for (const auto& [face, message] : cases) {
+    try {
+      load_text(vertices + face);
+      ADD_FAILURE() << face << ": no error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << face << ": " << e.what();
+    }
+  }
+  // "vn " with a blank after it is a normal (0 0 0) to tinyobjloader, and counts.
+  Scene scene = load_text(std::string(vertices) + "vn \nf 1//1 2//1 3//2\n");
+  EXPECT_FALSE(scene.triangles[0].has_normals);
 }
 
 // Windows ("\r\n") and classic Mac ("\r") line ends: the same triangles and materials as "\n".

@@ -2,6 +2,7 @@
 
 #include <tiny_obj_loader.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -18,21 +19,6 @@ std::string trim(const std::string& s) {
   if (b == std::string::npos) return {};
   size_t e = s.find_last_not_of(" \t\r\n");
   return s.substr(b, e - b + 1);
-}
-
-// Why a material cannot be rendered exactly by a Lambertian BRDF, or empty if it can.
-std::string unsupported_reason(const tinyobj::material_t& m) {
-  if (m.illum >= 3 && m.illum <= 9) {
-    static const char* kModels[] = {"",           "",       "",           "reflection",
-                                    "glass",      "mirror", "refraction", "refraction with Fresnel",
-                                    "reflection", "glass"};
-    return "illum " + std::to_string(m.illum) + ": " + kModels[m.illum];
-  }
-  if (m.specular[0] > 0 || m.specular[1] > 0 || m.specular[2] > 0) {
-    if (m.illum != 0 && m.illum != 1) return "specular Ks";
-  }
-  if (m.dissolve < 1.0f) return "transparency d < 1";
-  return {};
 }
 
 }  // namespace
@@ -65,6 +51,103 @@ bool finite_non_negative(const float v[3]) {
   return true;
 }
 
+bool is_space(char c) {
+  return c == ' ' || c == '\t';
+}
+
+// The keys each material of an MTL text gives, in the order of tinyobjloader's materials (its
+// LoadMtl: lines end at "\n", "\r\n" or a lone "\r"; trailing blanks are trimmed; a key counts
+// when a blank and a value follow it; a material is kept at the next "newmtl" when it has a name,
+// and the last one always). tinyobjloader fills absent keys with its own defaults (Ni 1, Ns 1, Tf
+// 0), where Blender's reference tool (and so swell) uses others; this tells the two apart.
+std::vector<std::set<std::string>> mtl_keys_given(const std::string& mtl_text) {
+  std::vector<std::set<std::string>> out;
+  std::set<std::string> current;
+  bool named = false;
+  size_t pos = 0;
+  while (pos < mtl_text.size()) {
+    size_t end = mtl_text.find_first_of("\r\n", pos);
+    if (end == std::string::npos) end = mtl_text.size();
+    std::string line = mtl_text.substr(pos, end - pos);
+    pos = end + 1;
+    if (end + 1 < mtl_text.size() && mtl_text[end] == '\r' && mtl_text[end + 1] == '\n') ++pos;
+    size_t last = line.find_last_not_of(" \t");
+    line = last == std::string::npos ? std::string() : line.substr(0, last + 1);
+    size_t b = 0;
+    while (b < line.size() && is_space(line[b])) ++b;
+    if (b == line.size() || line[b] == '#') continue;
+    size_t e = b;
+    while (e < line.size() && !is_space(line[e])) ++e;
+    if (e == line.size()) continue;  // a key without a value
+    std::string key = line.substr(b, e - b);
+    if (key == "newmtl") {
+      if (named) out.push_back(current);
+      current.clear();
+      named = e + 1 < line.size();
+      continue;
+    }
+    current.insert(key);
+  }
+  out.push_back(current);
+  return out;
+}
+
+glm::vec3 to_vec3(const float v[3]) {
+  return glm::vec3(v[0], v[1], v[2]);
+}
+
+// One MTL material as swell's lobes, exactly as Blender's reference tool reads it
+// (../shared/tools/cycles_render.py, mtl_materials): Kd diffuse and Ke emission always; then
+// illum 4, 6, 7 or 9 is glass (Tf, default 1 1 1; Ni, default 1.5), illum 3 or 5 a mirror (Ks),
+// and any other illum with Ks > 0 glossy with roughness (2 / (Ns + 2))^(1/4) (Ns default 0).
+SceneMaterial to_scene_material(const tinyobj::material_t& m, const std::set<std::string>& given,
+                                const std::string& file) {
+  SceneMaterial mat;
+  mat.name = trim(m.name);
+  auto fail = [&](const std::string& what) {
+    throw Error(file + ": material '" + mat.name + "': " + what);
+  };
+  const bool has_tf = given.count("Tf") > 0;
+  const bool has_ni = given.count("Ni") > 0;
+  const bool has_ns = given.count("Ns") > 0;
+  if (!finite_non_negative(m.diffuse)) fail("Kd must be finite and non-negative");
+  if (!finite_non_negative(m.specular)) fail("Ks must be finite and non-negative");
+  if (!finite_non_negative(m.emission)) fail("Ke must be finite and non-negative");
+  if (has_tf && !finite_non_negative(m.transmittance)) fail("Tf must be finite and non-negative");
+  const float ns = has_ns ? m.shininess : 0.0f;
+  if (!std::isfinite(ns) || ns < 0.0f) {
+    fail("Ns must be finite and non-negative (got " + std::to_string(ns) + ")");
+  }
+  mat.diffuse = to_vec3(m.diffuse);
+  mat.emission = to_vec3(m.emission);
+  const glm::vec3 ks = to_vec3(m.specular);
+  switch (m.illum) {
+    case 4:
+    case 6:
+    case 7:
+    case 9: {
+      mat.glass = has_tf ? to_vec3(m.transmittance) : glm::vec3(1.0f);
+      mat.ior = has_ni ? m.ior : 1.5f;
+      if (!std::isfinite(mat.ior) || !(mat.ior > 0.0f)) {
+        fail("Ni (the index of refraction of illum " + std::to_string(m.illum) +
+             " glass) must be positive and finite (got " + std::to_string(mat.ior) + ")");
+      }
+      break;
+    }
+    case 3:
+    case 5:
+      if (is_nonzero(ks)) mat.mirror = ks;
+      break;
+    default:
+      if (is_nonzero(ks)) {
+        mat.glossy = ks;
+        mat.roughness = static_cast<float>(std::pow(2.0 / (static_cast<double>(ns) + 2.0), 0.25));
+      }
+      break;
+  }
+  return mat;
+}
+
 }  // namespace
 
 void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Scene& scene,
@@ -80,7 +163,7 @@ void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Sce
     std::ifstream probe(mtl);
     if (!std::filesystem::is_regular_file(mtl, ec) || !probe) {
       warnings.add(name + ": material library '" + lib + "' not found in '" +
-                   path.parent_path().string() + "'; its materials get the default (albedo 0.5)");
+                   path.parent_path().string() + "'; its materials get the default (diffuse 0.5)");
       continue;
     }
     mtl_text += read_file(mtl) + "\n";
@@ -113,26 +196,18 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
   std::vector<int> material_index(materials.size());
   int default_material = -1;
   std::set<std::string> unknown_keys;  // warned once per key
+  const std::vector<std::set<std::string>> given = mtl_keys_given(mtl_text);
   for (size_t i = 0; i < materials.size(); ++i) {
     const tinyobj::material_t& m = materials[i];
-    SceneMaterial mat;
-    mat.name = trim(m.name);
-    if (!finite_non_negative(m.diffuse) || !finite_non_negative(m.emission)) {
-      throw Error(name + ": material '" + mat.name +
-                  "': Kd and Ke must be finite and non-negative");
-    }
+    // tinyobjloader reads the MTL text once, for the first mtllib; any further mtllib adds an
+    // empty material, which gives no keys.
+    SceneMaterial mat =
+        to_scene_material(m, i < given.size() ? given[i] : std::set<std::string>{}, name);
     for (const auto& [key, value] : m.unknown_parameter) {
       if (unknown_keys.insert(key).second) {
         warnings.add(name + ": unknown MTL key '" + key + "' ignored (first in material '" +
                      mat.name + "')");
       }
-    }
-    mat.diffuse = glm::vec3(m.diffuse[0], m.diffuse[1], m.diffuse[2]);
-    mat.emission = glm::vec3(m.emission[0], m.emission[1], m.emission[2]);
-    std::string reason = unsupported_reason(m);
-    if (!reason.empty()) {
-      warnings.add(name + ": material '" + mat.name + "' (" + reason +
-                   ") is not supported yet; rendering it as diffuse with its Kd");
     }
     material_index[i] = static_cast<int>(scene.materials.size());
     scene.materials.push_back(mat);
@@ -140,6 +215,10 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
 
   const tinyobj::attrib_t& attrib = reader.GetAttrib();
   const size_t vertex_count = attrib.vertices.size() / 3;
+  const size_t normal_count = attrib.normals.size() / 3;
+  // Normals follow the inverse transpose of the transform, so they stay perpendicular to the
+  // surface under non-uniform scaling.
+  const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(transform)));
   size_t degenerate = 0;
   size_t added = 0;
   for (const tinyobj::shape_t& shape : reader.GetShapes()) {
@@ -164,6 +243,33 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
                     attrib.vertices[3 * static_cast<size_t>(vi) + 1],
                     attrib.vertices[3 * static_cast<size_t>(vi) + 2], 1.0f);
         tri.v[k] = glm::vec3(transform * p);
+        tri.n[k] = glm::vec3(0.0f);
+        int ni = mesh.indices[offset + k].normal_index;
+        if (ni == -1) continue;  // this vertex has no vn
+        // The same guard for normals: validate_obj_text checked the index, this keeps the array.
+        if (ni < 0 || static_cast<size_t>(ni) >= normal_count) {
+          throw Error(name + ": a face refers to normal " + std::to_string(ni + 1) +
+                      ", but the file defines " + std::to_string(normal_count));
+        }
+        glm::vec3 n(attrib.normals[3 * static_cast<size_t>(ni) + 0],
+                    attrib.normals[3 * static_cast<size_t>(ni) + 1],
+                    attrib.normals[3 * static_cast<size_t>(ni) + 2]);
+        tri.n[k] = normal_matrix * n;
+      }
+      tri.has_normals = true;
+      for (size_t k = 0; k < 3; ++k) {
+        // A vertex without vn, or a normal that is zero or not finite: the face is flat shaded.
+        // Divided by its largest component first, so a long normal's length cannot overflow.
+        glm::vec3 a = glm::abs(tri.n[k]);
+        float largest = std::max(a.x, std::max(a.y, a.z));
+        if (!(largest > 0.0f) || !std::isfinite(largest)) {
+          tri.has_normals = false;
+          break;
+        }
+        tri.n[k] = glm::normalize(tri.n[k] / largest);
+      }
+      if (!tri.has_normals) {
+        for (glm::vec3& n : tri.n) n = glm::vec3(0.0f);
       }
       offset += 3;
       int mid = mesh.material_ids.empty() ? -1 : mesh.material_ids[f];

@@ -10,10 +10,14 @@
 namespace swell {
 
 // Appends the triangles of `path` (polygons triangulated, positions transformed by `transform`)
-// and its materials to `scene`. `Kd` is the diffuse albedo and `Ke` the emitted radiance; other
-// material models fall back to diffuse with a warning naming the material. Degenerate triangles
-// are skipped with a warning that counts them. Throws swell::Error naming the file (and line where
-// known) for files that cannot be read or parsed.
+// and its materials to `scene`. MTL materials become lobes as Blender's reference tool reads them
+// (../shared/tools/cycles_render.py, mtl_materials; README "Scene files"): Kd diffuse, Ke emission,
+// illum 4/6/7/9 glass (Tf, Ni), illum 3/5 mirror (Ks), otherwise glossy Ks with roughness
+// (2 / (Ns + 2))^(1/4). A face whose three vertices have vn gets shading normals (transformed by
+// the inverse transpose of `transform`, normalised); a face with a vertex without one, or with a
+// zero or non-finite normal, gets none. Degenerate triangles are skipped with a warning that
+// counts them. Throws swell::Error naming the file (and line where known) for files that cannot be
+// read or parsed, and naming the file and material for a material out of range.
 void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Scene& scene,
               Warnings& warnings);
 

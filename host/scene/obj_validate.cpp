@@ -142,10 +142,12 @@ void validate_obj_text(std::string_view text, const std::string& name, Warnings&
         }
       }
       ++so_far.v;
-    } else if (key == "vt") {
-      ++so_far.vt;
-    } else if (key == "vn") {
-      ++so_far.vn;
+    } else if (key == "vt" || key == "vn") {
+      // tinyobjloader takes "vt" and "vn" only with a blank after them: a bare "vn" at the end of
+      // the line, or "vn#...", is no normal there, and counting it here would let a face pass with
+      // an index past the parser's normals.
+      const bool followed_by_blank = key.data() + key.size() < line.data() + line.size();
+      if (followed_by_blank) ++(key == "vt" ? so_far.vt : so_far.vn);
     } else if (key == "f") {
       if (t.size() < 4) {
         fail(name, line_number,

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/file.h"
+#include "render/settings.h"
 #include "scene/obj_loader.h"
 #include "scene/scene_file.h"
 #include "support/test_support.h"
@@ -165,7 +166,7 @@ const SceneMaterial& material(Scene& scene, const std::string& name) {
 
 // The glossy box's sphere and floor: Kd stays beside the GGX lobe of Ks, whose roughness is
 // (2 / (Ns + 2))^(1/4), as in ../shared/tools/cycles_render.py.
-TEST(MtlMapping, CornellBoxGlossy) {
+TEST(LoaderMtl, CornellBoxGlossy) {
   SWELL_REQUIRE_SHARED("scenes/cornell-box/CornellBox-Glossy.obj");
   Scene scene;
   Warnings warnings;
@@ -197,7 +198,7 @@ TEST(MtlMapping, CornellBoxGlossy) {
 
 // The sphere box: illum 5 is a mirror of Ks, illum 7 glass of Tf with Ni, and neither has the
 // glossy lobe its Ks would give under illum 2.
-TEST(MtlMapping, CornellBoxSphere) {
+TEST(LoaderMtl, CornellBoxSphere) {
   SWELL_REQUIRE_SHARED("scenes/cornell-box/CornellBox-Sphere.obj");
   Scene scene = test::load_shared_obj("cornell-box/CornellBox-Sphere.obj");
   const SceneMaterial& left = material(scene, "leftSphere");
@@ -225,7 +226,7 @@ Scene load_mtl(const std::string& mtl, Warnings* warnings_out = nullptr) {
   return scene;
 }
 
-TEST(MtlMapping, GlassDefaultsWithoutNiAndTf) {
+TEST(LoaderMtl, GlassDefaultsWithoutNiAndTf) {
   // tinyobjloader's own defaults would be ior 1 and transmittance 0.
   for (int illum : {4, 6, 7, 9}) {
     Scene scene =
@@ -245,7 +246,7 @@ TEST(MtlMapping, GlassDefaultsWithoutNiAndTf) {
   expect_vec3_near(scene.materials[0].diffuse, glm::vec3(0.0f), "diffuse");
 }
 
-TEST(MtlMapping, NiAndTfOfAnotherMaterialAreNotInherited) {
+TEST(LoaderMtl, NiAndTfOfAnotherMaterialAreNotInherited) {
   Scene scene;
   Warnings warnings;
   load_obj_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\nusemtl b\nf 1 2 3\n",
@@ -257,7 +258,7 @@ TEST(MtlMapping, NiAndTfOfAnotherMaterialAreNotInherited) {
   expect_vec3_near(scene.materials[1].glass, glm::vec3(1.0f), "b.glass");
 }
 
-TEST(MtlMapping, MirrorOnlyWithKs) {
+TEST(LoaderMtl, MirrorOnlyWithKs) {
   for (int illum : {3, 5}) {
     Scene with =
         load_mtl("newmtl m\nKd 0.1 0.1 0.1\nKs 0.9 0.8 0.7\nillum " + std::to_string(illum) + "\n");
@@ -269,7 +270,7 @@ TEST(MtlMapping, MirrorOnlyWithKs) {
   }
 }
 
-TEST(MtlMapping, GlossyRoughnessFromNs) {
+TEST(LoaderMtl, GlossyRoughnessFromNs) {
   // No Ns reads as Ns 0 (tinyobjloader's default would be 1): roughness 1.
   Scene none = load_mtl("newmtl m\nKs 0.5 0.5 0.5\n");
   expect_vec3_near(none.materials[0].glossy, glm::vec3(0.5f), "glossy");
@@ -289,7 +290,7 @@ TEST(MtlMapping, GlossyRoughnessFromNs) {
   EXPECT_TRUE(warnings.messages.empty()) << warnings.messages.front();
 }
 
-TEST(MtlMapping, OutOfRangeValuesFailNamingFileAndMaterial) {
+TEST(LoaderMtl, OutOfRangeValuesFailNamingFileAndMaterial) {
   const std::pair<std::string, std::string> cases[] = {
       {"Ks -0.1 0 0\n", "Ks must be finite and non-negative"},
       {"Ks 1e39 0 0\n", "Ks must be finite and non-negative"},
@@ -324,7 +325,7 @@ Scene load_text(const std::string& obj, const glm::mat4& transform = glm::mat4(1
   return scene;
 }
 
-TEST(ObjNormals, VnBecomeNormalisedShadingNormals) {
+TEST(LoaderNormals, VnBecomeNormalisedShadingNormals) {
   Scene scene = load_text(
       "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 2\nvn 0 3 4\nvn 1 0 0\nvt 0 0\n"
       "f 1//1 2//2 3//3\nf 2/1/1 4/1/2 3/1/3\nf 1 2 3\n");
@@ -339,14 +340,14 @@ TEST(ObjNormals, VnBecomeNormalisedShadingNormals) {
   EXPECT_FALSE(scene.triangles[2].has_normals) << "no vn";
 }
 
-TEST(ObjNormals, NegativeIndicesCountBackFromTheLastNormal) {
+TEST(LoaderNormals, NegativeIndicesCountBackFromTheLastNormal) {
   Scene scene = load_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 1 0 0\nvn 0 1 0\nf 1//-1 2//-2 3//-1\n");
   ASSERT_TRUE(scene.triangles[0].has_normals);
   expect_vec3_near(scene.triangles[0].n[0], {0, 1, 0}, "n[0]");
   expect_vec3_near(scene.triangles[0].n[1], {1, 0, 0}, "n[1]");
 }
 
-TEST(ObjNormals, MissingZeroOrNonFiniteNormalFlatShadesTheFace) {
+TEST(LoaderNormals, MissingZeroOrNonFiniteNormalFlatShadesTheFace) {
   const char* vertices = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
   // A vertex of the face without vn.
   Scene some = load_text(std::string(vertices) + "vn 0 0 1\nf 1//1 2//1 3\n");
@@ -377,7 +378,7 @@ TEST(ObjNormals, MissingZeroOrNonFiniteNormalFlatShadesTheFace) {
 
 // Under a non-uniform scale and a rotation, a normal follows the inverse transpose: it stays
 // perpendicular to the transformed surface (the plain matrix would tilt it).
-TEST(ObjNormals, NormalsFollowTheInverseTransposeOfTheTransform) {
+TEST(LoaderNormals, NormalsFollowTheInverseTransposeOfTheTransform) {
   // A triangle in the plane x + y = 0, its vn that plane's normal.
   const std::string obj = "v 0 0 0\nv 1 -1 0\nv 0 0 1\nvn 1 1 0\nf 1//1 2//1 3//1\n";
   ObjReference ref;
@@ -403,7 +404,7 @@ TEST(ObjNormals, NormalsFollowTheInverseTransposeOfTheTransform) {
   expect_vec3_near(mirrored.triangles[0].n[0], glm::vec3(-1, 1, 0) / std::sqrt(2.0f), "mirrored");
 }
 
-TEST(ObjNormals, BadNormalIndicesFailNamingFileAndLine) {
+TEST(LoaderNormals, BadNormalIndicesFailNamingFileAndLine) {
   const char* vertices = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\n";
   const std::pair<std::string, std::string> cases[] = {
       {"f 1//2 2//1 3//1\n", "normals.obj:5: face normal index 2 is out of range"},
@@ -525,7 +526,8 @@ TEST(SceneFileJson, TransformsAndRelativePaths) {
   SceneFile f = parse_scene_json(json, dir / "bunny.json");
   ASSERT_EQ(f.objs.size(), 1u);
   EXPECT_EQ(*f.settings.spp, 3);
-  EXPECT_EQ(*f.settings.lights, LightStrategy::nee);
+  EXPECT_EQ(*f.settings.lights, "nee");
+  EXPECT_EQ(*overrides_from(f.settings).lights, LightStrategy::nee);
   Warnings warnings;
   Scene scaled = load_scene(f, warnings);
   ASSERT_EQ(scaled.triangles.size(), plain.triangles.size());
@@ -546,6 +548,214 @@ TEST(SceneFileJson, TransformsAndRelativePaths) {
   Bounds r = rotated.bounds();
   EXPECT_NEAR(r.lo.x, a.lo.z, 1e-4f);
   EXPECT_NEAR(r.hi.z, -a.lo.x, 1e-4f);
+}
+
+// The reference scene of ../shared: its "materials" entry replaces the MTL's rightSphere whole
+// (clear glass of ior 1.5, no diffuse), and leaves leftSphere to the MTL mapping.
+TEST(SceneFileMaterials, ReferenceCboxSphereReplacesTheMtlMaterialWhole) {
+  SWELL_REQUIRE_SHARED("reference/cbox-sphere/scene.json");
+  SWELL_REQUIRE_SHARED("scenes/cornell-box/CornellBox-Sphere.obj");
+  SceneFile f = read_scene_file(test::shared_dir() / "reference/cbox-sphere/scene.json");
+  ASSERT_EQ(f.materials.size(), 1u);
+  Warnings warnings;
+  Scene scene = load_scene(f, warnings);
+  for (const std::string& w : warnings.messages)
+    EXPECT_EQ(w.find("unused"), std::string::npos) << w;
+  const SceneMaterial& right = material(scene, "rightSphere");
+  expect_vec3_near(right.glass, glm::vec3(1.0f), "rightSphere.glass");
+  EXPECT_FLOAT_EQ(right.ior, 1.5f);
+  expect_vec3_near(right.diffuse, glm::vec3(0.0f), "rightSphere.diffuse");
+  expect_vec3_near(right.glossy, glm::vec3(0.0f), "rightSphere.glossy");
+  expect_vec3_near(right.emission, glm::vec3(0.0f), "rightSphere.emission");
+  const SceneMaterial& left = material(scene, "leftSphere");
+  expect_vec3_near(left.mirror, glm::vec3(0.95f), "leftSphere.mirror");
+  expect_vec3_near(left.diffuse, glm::vec3(0.01f), "leftSphere.diffuse");
+  Scene direct = test::load_shared_obj("cornell-box/CornellBox-Sphere.obj");
+  EXPECT_EQ(scene.triangles.size(), direct.triangles.size());
+  EXPECT_EQ(scene.materials.size(), direct.materials.size());
+}
+
+// Two OBJs from memory, both with a material "paint" in their MTL, and a third without an MTL.
+Scene load_in_memory(const std::string& json, Warnings& warnings) {
+  SceneFile f = parse_scene_json(json, "/scenes/scene.json");
+  return load_scene(f, warnings, [](const ObjReference& obj, Scene& scene, Warnings& w) {
+    const std::string name = obj.path.filename().string();
+    const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    if (name == "plain.obj") {
+      load_obj_text(tri + "f 1 2 3\nf 1 3 2\n", "", name, obj.matrix(), scene, w);
+    } else {
+      load_obj_text("mtllib m.mtl\n" + tri + "usemtl paint\nf 1 2 3\nusemtl other\nf 1 3 2\n",
+                    "newmtl paint\nKd 0.1 0.2 0.3\nKs 0.4 0.4 0.4\nNs 10\nnewmtl other\nKd 0.5 0.5 "
+                    "0.5\n",
+                    name, obj.matrix(), scene, w);
+    }
+  });
+}
+
+TEST(SceneFileMaterials, AnEntryReplacesItsNameInEveryObj) {
+  Warnings warnings;
+  Scene scene = load_in_memory(
+      R"({"objs": [{"path": "a.obj"}, {"path": "b.obj"}],
+          "materials": {"paint": {"mirror": [0.9, 0.9, 0.9], "diffuse": [0.05, 0.05, 0.05]}}})",
+      warnings);
+  EXPECT_TRUE(warnings.messages.empty()) << warnings.messages.front();
+  ASSERT_EQ(scene.triangles.size(), 4u);
+  int paint = 0, other = 0;
+  for (const Triangle& t : scene.triangles) {
+    const SceneMaterial& m = scene.materials[static_cast<size_t>(t.material)];
+    if (m.name == "paint") {
+      ++paint;
+      expect_vec3_near(m.mirror, glm::vec3(0.9f), "paint.mirror");
+      expect_vec3_near(m.diffuse, glm::vec3(0.05f), "paint.diffuse");
+      // Whole: the MTL's glossy Ks is gone, and roughness, ior are the table's defaults.
+      expect_vec3_near(m.glossy, glm::vec3(0.0f), "paint.glossy");
+      EXPECT_FLOAT_EQ(m.roughness, 0.5f);
+      EXPECT_FLOAT_EQ(m.ior, 1.5f);
+      EXPECT_FLOAT_EQ(m.glass_roughness, 0.0f);
+    } else {
+      ++other;
+      EXPECT_EQ(m.name, "other");
+      expect_vec3_near(m.diffuse, glm::vec3(0.5f), "other.diffuse");
+    }
+  }
+  EXPECT_EQ(paint, 2);
+  EXPECT_EQ(other, 2);
+}
+
+TEST(SceneFileMaterials, EveryKeyIsRead) {
+  SceneFile f = parse_scene_json(
+      R"({"objs": [{"path": "a.obj"}],
+          "materials": {"all": {"diffuse": [0.1, 0.2, 0.3], "glossy": [0.4, 0.5, 0.6],
+                                "roughness": 0.25, "mirror": [0.7, 0.8, 0.9],
+                                "glass": [0.3, 0.2, 0.1], "ior": 1.33, "glass_roughness": 0.125,
+                                "emission": [4, 5, 6]},
+                        "glass": {"glass": [1, 1, 1]}}})",
+      "/s/scene.json");
+  ASSERT_EQ(f.materials.size(), 2u);
+  const SceneMaterial& m = f.materials.at("all");
+  EXPECT_EQ(m.name, "all");
+  expect_vec3_near(m.diffuse, {0.1f, 0.2f, 0.3f}, "diffuse");
+  expect_vec3_near(m.glossy, {0.4f, 0.5f, 0.6f}, "glossy");
+  EXPECT_FLOAT_EQ(m.roughness, 0.25f);
+  expect_vec3_near(m.mirror, {0.7f, 0.8f, 0.9f}, "mirror");
+  expect_vec3_near(m.glass, {0.3f, 0.2f, 0.1f}, "glass");
+  EXPECT_FLOAT_EQ(m.ior, 1.33f);
+  EXPECT_FLOAT_EQ(m.glass_roughness, 0.125f);
+  expect_vec3_near(m.emission, {4, 5, 6}, "emission");
+  // Defaults: no diffuse, ior 1.5, smooth glass.
+  const SceneMaterial& g = f.materials.at("glass");
+  expect_vec3_near(g.diffuse, glm::vec3(0.0f), "glass.diffuse");
+  EXPECT_FLOAT_EQ(g.ior, 1.5f);
+  EXPECT_FLOAT_EQ(g.glass_roughness, 0.0f);
+  EXPECT_FLOAT_EQ(g.roughness, 0.5f);
+}
+
+TEST(SceneFileMaterials, ObjMaterialGivesEveryFaceOneMaterial) {
+  Warnings warnings;
+  Scene scene = load_in_memory(
+      R"({"objs": [{"path": "plain.obj", "material": "white"}, {"path": "a.obj"},
+                   {"path": "b.obj", "material": "white"}, {"path": "plain.obj"}],
+          "materials": {"white": {"diffuse": [0.8, 0.8, 0.8], "emission": [1, 1, 1]}}})",
+      warnings);
+  EXPECT_TRUE(warnings.messages.empty()) << warnings.messages.front();
+  ASSERT_EQ(scene.triangles.size(), 8u);
+  // plain.obj and b.obj share one "white"; a.obj keeps its MTL's; the last plain.obj its default.
+  const int white = scene.triangles[0].material;
+  EXPECT_EQ(scene.materials[static_cast<size_t>(white)].name, "white");
+  expect_vec3_near(scene.materials[static_cast<size_t>(white)].diffuse, glm::vec3(0.8f), "white");
+  for (size_t t : {0, 1, 4, 5}) EXPECT_EQ(scene.triangles[t].material, white) << t;
+  EXPECT_EQ(scene.materials[static_cast<size_t>(scene.triangles[2].material)].name, "paint");
+  EXPECT_EQ(scene.materials[static_cast<size_t>(scene.triangles[6].material)].name, "default");
+  EXPECT_EQ(scene.emissive_triangle_count(), 4u);
+  // b.obj's own materials, used by no face, are not kept: white, a's paint and other, default.
+  EXPECT_EQ(scene.materials.size(), 4u);
+}
+
+TEST(SceneFileMaterials, AnUnusedEntryWarnsNamingIt) {
+  Warnings warnings;
+  Scene scene = load_in_memory(
+      R"({"objs": [{"path": "a.obj"}, {"path": "plain.obj", "material": "used"}],
+          "materials": {"used": {"diffuse": [1, 1, 1]}, "pain": {"diffuse": [1, 0, 0]},
+                        "paint": {"glossy": [1, 1, 1]}}})",
+      warnings);
+  ASSERT_EQ(warnings.messages.size(), 1u);
+  EXPECT_EQ(warnings.messages[0],
+            "/scenes/scene.json: \"materials.pain\" is unused: no OBJ material is called 'pain' "
+            "and no objs[i].material names it");
+  // A name replaced only in an OBJ whose faces all get objs[i].material has no effect: unused.
+  Warnings w2;
+  load_in_memory(R"({"objs": [{"path": "a.obj", "material": "used"}],
+                     "materials": {"used": {}, "paint": {}}})",
+                 w2);
+  ASSERT_EQ(w2.messages.size(), 1u);
+  EXPECT_NE(w2.messages[0].find("\"materials.paint\" is unused"), std::string::npos);
+}
+
+TEST(SceneFileMaterials, BadEntriesFailNamingTheKey) {
+  const std::pair<std::string, std::string> cases[] = {
+      {R"("materials": {"m": {"roughness": 1.5}})",
+       "\"materials.m.roughness\" must be in [0, 1] (got 1.5"},
+      {R"("materials": {"m": {"roughness": -0.01}})",
+       "\"materials.m.roughness\" must be in [0, 1]"},
+      {R"("materials": {"m": {"glass_roughness": -0.1}})",
+       "\"materials.m.glass_roughness\" must be in [0, 1]"},
+      {R"("materials": {"m": {"ior": 0}})", "\"materials.m.ior\" must be positive"},
+      {R"("materials": {"m": {"ior": -1.5}})", "\"materials.m.ior\" must be positive"},
+      {R"("materials": {"m": {"ior": 1e39}})", "\"materials.m.ior\" must be finite"},
+      {R"("materials": {"m": {"ior": "glass"}})", "\"materials.m.ior\" must be a number"},
+      {R"("materials": {"m": {"diffuse": [0.5, 0.5]}})",
+       "\"materials.m.diffuse\" must be an array of three numbers"},
+      {R"("materials": {"m": {"glossy": [0.5, -0.5, 0.5]}})",
+       "\"materials.m.glossy\" must be non-negative"},
+      {R"("materials": {"m": {"emission": [1e39, 0, 0]}})",
+       "\"materials.m.emission\" must be finite"},
+      {R"("materials": {"m": {"shiny": [1, 1, 1]}})",
+       "\"materials.m.shiny\" is not a known key (known: diffuse, emission, glass, "
+       "glass_roughness, glossy, ior, mirror, roughness)"},
+      {R"("materials": {"m": [1, 1, 1]})", "\"materials.m\" must be an object of lobes"},
+      {R"("materials": [{"diffuse": [1, 1, 1]}])", "\"materials\" must be an object"},
+      {R"("materials": {"m": {}}, "objs": [{"path": "a.obj", "material": "n"}])",
+       "\"objs[0].material\" names material 'n', which \"materials\" does not define"},
+      {R"("objs": [{"path": "a.obj", "material": 3}])", "\"objs[0].material\" must be a string"},
+  };
+  for (const auto& [body, message] : cases) {
+    std::string json = "{" + body + "}";
+    if (body.find("\"objs\"") == std::string::npos)
+      json = R"({"objs": [{"path": "a.obj"}], )" + body + "}";
+    try {
+      parse_scene_json(json, "/s/scene.json");
+      ADD_FAILURE() << json << ": no error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("/s/scene.json: " + message), std::string::npos)
+          << json << ": " << e.what();
+    }
+  }
+}
+
+// The scene layer keeps "sampling" and "lights" as written; the render layer checks them and
+// names the scene file and key.
+TEST(SceneFileSettings, RenderLayerChecksNamesNamingFileAndKey) {
+  SceneFile f = parse_scene_json(
+      R"({"objs": [{"path": "a.obj"}], "sampling": "stratified", "lights": "nee", "spp": 9})",
+      "/s/scene.json");
+  EXPECT_EQ(*f.settings.sampling, "stratified");
+  EXPECT_EQ(f.settings.source, std::filesystem::path("/s/scene.json"));
+  try {
+    overrides_from(f.settings);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "/s/scene.json: \"sampling\": unknown sampling 'stratified' (expected uniform, "
+              "cosine or bsdf)");
+  }
+  f.settings.sampling = "cosine";
+  SettingsOverrides o = overrides_from(f.settings);
+  EXPECT_EQ(*o.sampling, Sampling::cosine);
+  EXPECT_EQ(*o.lights, LightStrategy::nee);
+  EXPECT_EQ(*o.spp, 9);
+  EXPECT_FALSE(o.width.has_value());
+  f.settings.lights = "sun";
+  EXPECT_THROW(overrides_from(f.settings), Error);
 }
 
 }  // namespace

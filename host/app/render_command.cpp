@@ -63,7 +63,7 @@ int run_render(const RenderOptions& options) {
   // Everything that can be wrong with the request is checked before the device is touched.
   SceneFile scene_file = read_scene_file(options.scene);
   RenderSettings settings;
-  scene_file.settings.apply_to(settings);
+  overrides_from(scene_file.settings).apply_to(settings);
   options.settings.apply_to(settings);
   if (options.integrator) settings.integrator = *options.integrator;
   if (options.local_size) settings.local_size = *options.local_size;

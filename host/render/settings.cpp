@@ -1,6 +1,7 @@
 #include "render/settings.h"
 
 #include "core/error.h"
+#include "scene/scene_file.h"
 
 namespace swell {
 
@@ -14,6 +15,21 @@ void SettingsOverrides::apply_to(RenderSettings& s) const {
   if (lights) s.lights = *lights;
   if (paths) s.paths = *paths;
   if (two_sided_lights) s.two_sided_lights = *two_sided_lights;
+}
+
+SettingsOverrides overrides_from(const SceneSettings& scene) {
+  SettingsOverrides o;
+  o.width = scene.width;
+  o.height = scene.height;
+  o.spp = scene.spp;
+  o.max_bounces = scene.max_bounces;
+  o.seed = scene.seed;
+  o.paths = scene.paths;
+  o.two_sided_lights = scene.two_sided_lights;
+  const std::string file = scene.source.string();
+  if (scene.sampling) o.sampling = parse_sampling(*scene.sampling, file + ": \"sampling\"");
+  if (scene.lights) o.lights = parse_lights(*scene.lights, file + ": \"lights\"");
+  return o;
 }
 
 Sampling parse_sampling(const std::string& value, const std::string& what) {

@@ -53,6 +53,13 @@ struct SettingsOverrides {
   void apply_to(RenderSettings& s) const;
 };
 
+// The settings a scene file gives (scene/scene_file.h), converted: the sampling and light
+// strategy names are checked here, and an unknown one throws swell::Error naming the scene file
+// and the key, e.g. `scene.json: "sampling": unknown sampling 'x' (expected uniform, cosine or
+// bsdf)`.
+struct SceneSettings;
+SettingsOverrides overrides_from(const SceneSettings& scene);
+
 // Parse the names used on the command line and in scene files; throw swell::Error naming
 // `what` (an option or a file) and the accepted values.
 Sampling parse_sampling(const std::string& value, const std::string& what);

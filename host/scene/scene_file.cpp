@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -33,7 +34,10 @@ void check_keys(const json& object, const std::set<std::string>& allowed,
 float get_number(const json& j, const std::filesystem::path& source, const std::string& key) {
   if (!j.is_number()) fail(source, key, "must be a number");
   double v = j.get<double>();
-  if (!std::isfinite(v)) fail(source, key, "must be finite");
+  // A double beyond float's range would become inf (and the conversion is undefined behaviour).
+  if (!std::isfinite(v) || std::abs(v) > static_cast<double>(std::numeric_limits<float>::max())) {
+    fail(source, key, "must be finite (at most 3.4e38 in magnitude)");
+  }
   return static_cast<float>(v);
 }
 
@@ -87,7 +91,7 @@ QuadLight parse_quad_light(const json& j, const std::filesystem::path& source, s
 ObjReference parse_obj(const json& j, const std::filesystem::path& source, size_t index) {
   std::string where = "objs[" + std::to_string(index) + "].";
   if (!j.is_object()) fail(source, "objs[" + std::to_string(index) + "]", "must be an object");
-  check_keys(j, {"path", "translate", "rotate", "scale"}, source, where);
+  check_keys(j, {"path", "translate", "rotate", "scale", "material"}, source, where);
   ObjReference o;
   if (!j.contains("path")) fail(source, where + "path", "is missing");
   std::string p = get_string(j["path"], source, where + "path");
@@ -104,7 +108,52 @@ ObjReference parse_obj(const json& j, const std::filesystem::path& source, size_
       fail(source, where + "scale", "must not be zero");
     }
   }
+  if (j.contains("material")) o.material = get_string(j["material"], source, where + "material");
   return o;
+}
+
+// A colour lobe: [r, g, b], finite and non-negative.
+glm::vec3 get_colour(const json& j, const std::filesystem::path& source, const std::string& key) {
+  glm::vec3 c = get_vec3(j, source, key);
+  if (glm::any(glm::lessThan(c, glm::vec3(0.0f)))) fail(source, key, "must be non-negative");
+  return c;
+}
+
+// One entry of "materials": its lobes; what it does not give is zero (or the default roughness,
+// ior and glass_roughness), so an entry describes the whole material.
+SceneMaterial parse_material(const json& j, const std::filesystem::path& source,
+                             const std::string& name) {
+  const std::string where = "materials." + name;
+  if (!j.is_object()) {
+    fail(source, where, "must be an object of lobes, e.g. {\"diffuse\": [0.8, 0.8, 0.8]}");
+  }
+  check_keys(
+      j,
+      {"diffuse", "glossy", "mirror", "glass", "emission", "roughness", "ior", "glass_roughness"},
+      source, where + ".");
+  SceneMaterial m;
+  m.name = name;
+  m.diffuse = glm::vec3(0.0f);
+  if (j.contains("diffuse")) m.diffuse = get_colour(j["diffuse"], source, where + ".diffuse");
+  if (j.contains("glossy")) m.glossy = get_colour(j["glossy"], source, where + ".glossy");
+  if (j.contains("mirror")) m.mirror = get_colour(j["mirror"], source, where + ".mirror");
+  if (j.contains("glass")) m.glass = get_colour(j["glass"], source, where + ".glass");
+  if (j.contains("emission")) m.emission = get_colour(j["emission"], source, where + ".emission");
+  auto unit_interval = [&](const char* key, float& out) {
+    if (!j.contains(key)) return;
+    out = get_number(j[key], source, where + "." + key);
+    if (!(out >= 0.0f && out <= 1.0f)) {
+      fail(source, where + "." + key, "must be in [0, 1] (got " + std::to_string(out) + ")");
+    }
+  };
+  unit_interval("roughness", m.roughness);
+  unit_interval("glass_roughness", m.glass_roughness);
+  if (j.contains("ior")) {
+    m.ior = get_number(j["ior"], source, where + ".ior");
+    if (!(m.ior > 0.0f))
+      fail(source, where + ".ior", "must be positive (got " + std::to_string(m.ior) + ")");
+  }
+  return m;
 }
 
 Camera parse_camera(const json& j, const std::filesystem::path& source) {
@@ -175,8 +224,8 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
   }
   if (!j.is_object()) throw Error(source.string() + ": a scene file must be a JSON object");
   check_keys(j,
-             {"objs", "camera", "width", "height", "spp", "max_bounces", "seed", "sampling",
-              "lights", "paths", "two_sided_lights", "quad_lights"},
+             {"objs", "materials", "camera", "width", "height", "spp", "max_bounces", "seed",
+              "sampling", "lights", "paths", "two_sided_lights", "quad_lights"},
              source, "");
   SceneFile f;
   f.source = source;
@@ -184,6 +233,22 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
   const json& objs = j["objs"];
   if (!objs.is_array() || objs.empty()) fail(source, "objs", "must be a non-empty array");
   for (size_t i = 0; i < objs.size(); ++i) f.objs.push_back(parse_obj(objs[i], source, i));
+  if (j.contains("materials")) {
+    const json& materials = j["materials"];
+    if (!materials.is_object()) {
+      fail(source, "materials", "must be an object that maps material names to their lobes");
+    }
+    for (auto it = materials.begin(); it != materials.end(); ++it) {
+      f.materials[it.key()] = parse_material(it.value(), source, it.key());
+    }
+  }
+  for (size_t i = 0; i < f.objs.size(); ++i) {
+    const std::optional<std::string>& name = f.objs[i].material;
+    if (name && !f.materials.count(*name)) {
+      fail(source, "objs[" + std::to_string(i) + "].material",
+           "names material '" + *name + "', which \"materials\" does not define");
+    }
+  }
   if (j.contains("quad_lights")) {
     const json& lights = j["quad_lights"];
     if (!lights.is_array()) fail(source, "quad_lights", "must be an array");
@@ -193,7 +258,8 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
   }
   if (j.contains("camera")) f.camera = parse_camera(j["camera"], source);
   constexpr int64_t kMaxInt = 1 << 30;
-  SettingsOverrides& s = f.settings;
+  SceneSettings& s = f.settings;
+  s.source = source;
   if (j.contains("width"))
     s.width = static_cast<int>(get_integer(j["width"], source, "width", 1, kMaxInt));
   if (j.contains("height"))
@@ -208,14 +274,9 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
   if (j.contains("paths")) {
     s.paths = static_cast<size_t>(get_integer(j["paths"], source, "paths", 1, 1 << 26));
   }
-  if (j.contains("sampling")) {
-    s.sampling = parse_sampling(get_string(j["sampling"], source, "sampling"),
-                                source.string() + ": \"sampling\"");
-  }
-  if (j.contains("lights")) {
-    s.lights =
-        parse_lights(get_string(j["lights"], source, "lights"), source.string() + ": \"lights\"");
-  }
+  // Names the render layer knows (render/settings.h, overrides_from).
+  if (j.contains("sampling")) s.sampling = get_string(j["sampling"], source, "sampling");
+  if (j.contains("lights")) s.lights = get_string(j["lights"], source, "lights");
   if (j.contains("two_sided_lights")) {
     if (!j["two_sided_lights"].is_boolean())
       fail(source, "two_sided_lights", "must be true or false");
@@ -234,6 +295,7 @@ SceneFile read_scene_file(const std::filesystem::path& path) {
   if (ext != ".json") {
     SceneFile f;
     f.source = path;
+    f.settings.source = path;
     f.objs.push_back(ObjReference{path});
     return f;
   }
@@ -241,16 +303,57 @@ SceneFile read_scene_file(const std::filesystem::path& path) {
 }
 
 Scene load_scene(const SceneFile& file, Warnings& warnings) {
+  return load_scene(file, warnings, [](const ObjReference& obj, Scene& scene, Warnings& w) {
+    load_obj(obj.path, obj.matrix(), scene, w);
+  });
+}
+
+Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& load) {
   Scene scene;
   const bool from_json = file.source.extension() == ".json";
+  std::set<std::string> used;           // "materials" entries that took effect
+  std::map<std::string, int> assigned;  // objs[i].material entries, by their index in the scene
   for (size_t i = 0; i < file.objs.size(); ++i) {
     const ObjReference& obj = file.objs[i];
+    const size_t first_material = scene.materials.size();
+    const size_t first_triangle = scene.triangles.size();
     try {
-      load_obj(obj.path, obj.matrix(), scene, warnings);
+      load(obj, scene, warnings);
     } catch (const Error& e) {
       if (!from_json) throw;
       // Say which entry of the scene file named the broken OBJ.
       throw Error(file.source.string() + ": objs[" + std::to_string(i) + "]: " + e.what());
+    }
+    if (obj.material) {
+      // One material for the whole OBJ: its own are used by no triangle, and dropped.
+      auto entry = file.materials.find(*obj.material);
+      if (entry == file.materials.end()) {  // parse_scene_json refuses this; a guard for callers
+        throw Error(file.source.string() + ": \"objs[" + std::to_string(i) +
+                    "].material\" names material '" + *obj.material +
+                    "', which \"materials\" does not define");
+      }
+      scene.materials.resize(first_material);
+      auto [it, added] = assigned.emplace(*obj.material, static_cast<int>(first_material));
+      if (added) scene.materials.push_back(entry->second);
+      for (size_t t = first_triangle; t < scene.triangles.size(); ++t) {
+        scene.triangles[t].material = it->second;
+      }
+      used.insert(*obj.material);
+      continue;
+    }
+    // An entry replaces the OBJ's material of its name whole (lobes it does not give are zero).
+    for (size_t m = first_material; m < scene.materials.size(); ++m) {
+      auto entry = file.materials.find(scene.materials[m].name);
+      if (entry == file.materials.end()) continue;
+      scene.materials[m] = entry->second;
+      used.insert(entry->first);
+    }
+  }
+  for (const auto& [name, material] : file.materials) {
+    if (!used.count(name)) {
+      warnings.add(file.source.string() + ": \"materials." + name +
+                   "\" is unused: no OBJ material is called '" + name +
+                   "' and no objs[i].material names it");
     }
   }
   for (size_t i = 0; i < file.quad_lights.size(); ++i) {

@@ -1,9 +1,13 @@
-// Scene files: a JSON file naming OBJ files (each with an optional transform), area lights, the
-// camera and render settings; or a bare OBJ file.
+// Scene files: a JSON file naming OBJ files (each with an optional transform and material), a
+// table of materials, area lights, the camera and render settings; or a bare OBJ file.
 //
 //   {
 //     "objs": [{"path": "box.obj"},
-//              {"path": "bunny.obj", "scale": 8, "rotate": [0, 90, 0], "translate": [0, 1, 0]}],
+//              {"path": "bunny.obj", "scale": 8, "rotate": [0, 90, 0], "translate": [0, 1, 0],
+//               "material": "porcelain"}],
+//     "materials": {"porcelain": {"diffuse": [0.8, 0.8, 0.8], "glossy": [0.2, 0.2, 0.2],
+//                                 "roughness": 0.3},
+//                   "rightSphere": {"glass": [1, 1, 1], "ior": 1.5}},
 //     "camera": {"pos": [0, 1, 3.9], "look_at": [0, 1, 0], "up": [0, 1, 0], "fov": 40},
 //     "width": 512, "height": 512, "spp": 64, "max_bounces": 8, "seed": 0,
 //     "sampling": "cosine", "lights": "mis", "paths": 262144, "two_sided_lights": false,
@@ -15,16 +19,24 @@
 // (degrees), then translates. "fov" is the vertical field of view in degrees. A quad light is a
 // black, emissive quad (two triangles, corners 0-1-2 and 0-2-3) that emits radiance (an OBJ
 // material's Ke) from the side its corners turn counter-clockwise around (the right-hand rule).
+//
+// "materials" maps a name to lobes (scene.h, SceneMaterial): "diffuse", "glossy", "mirror",
+// "glass", "emission" (each [r, g, b], finite and non-negative; absent is zero), "roughness" (of
+// glossy, in [0, 1], default 0.5), "ior" (of glass, positive, default 1.5) and "glass_roughness"
+// (in [0, 1], default 0). An entry replaces, whole, every MTL material of that name in every OBJ;
+// objs[i].material gives every face of that OBJ the entry of that name instead of its MTL's.
 #pragma once
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <glm/glm.hpp>
+#include <map>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/error.h"
-#include "render/settings.h"
 #include "scene/scene.h"
 
 namespace swell {
@@ -34,6 +46,8 @@ struct ObjReference {
   glm::vec3 translate{0.0f};
   glm::vec3 rotate_degrees{0.0f};
   glm::vec3 scale{1.0f};
+  // A name from the scene file's "materials": every face gets it, whatever its MTL says.
+  std::optional<std::string> material;
   glm::mat4 matrix() const;
 };
 
@@ -47,12 +61,25 @@ struct QuadLight {
   }
 };
 
+// The render settings a scene file gives, as written there. The scene layer checks only their
+// JSON types and integer ranges; the render layer converts and checks the rest (render/settings.h,
+// overrides_from), naming `source` and the key.
+struct SceneSettings {
+  std::filesystem::path source;  // the scene file, for messages
+  std::optional<int> width, height, spp, max_bounces;
+  std::optional<uint32_t> seed;
+  std::optional<std::string> sampling, lights;  // names, e.g. "cosine", "mis"
+  std::optional<size_t> paths;
+  std::optional<bool> two_sided_lights;
+};
+
 struct SceneFile {
   std::filesystem::path source;  // the file this came from
   std::vector<ObjReference> objs;
+  std::map<std::string, SceneMaterial> materials;  // "materials", by name (each's name set)
   std::vector<QuadLight> quad_lights;
   std::optional<Camera> camera;
-  SettingsOverrides settings;
+  SceneSettings settings;
 };
 
 // Reads a scene: a .json scene file, or an .obj (any other extension is read as OBJ). Throws
@@ -62,7 +89,14 @@ SceneFile read_scene_file(const std::filesystem::path& path);
 // Parses JSON scene text; `source` names it in errors and anchors relative paths.
 SceneFile parse_scene_json(const std::string& text, const std::filesystem::path& source);
 
-// Loads every OBJ the scene file names, and its quad lights, into one scene.
+// Loads every OBJ the scene file names, and its quad lights, into one scene; applies "materials"
+// and objs[i].material. Warns about a "materials" entry that no OBJ material is called and no
+// objs[i].material names.
 Scene load_scene(const SceneFile& file, Warnings& warnings);
+
+// The same with another way to load each OBJ (load_scene passes load_obj on its path and
+// matrix; the fuzzer passes OBJ text from memory). It appends to the scene, as load_obj does.
+using ObjLoader = std::function<void(const ObjReference&, Scene&, Warnings&)>;
+Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& load);
 
 }  // namespace swell

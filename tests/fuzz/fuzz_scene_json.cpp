@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "render/settings.h"
 #include "scene/scene_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -13,7 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     swell::SceneFile f = swell::parse_scene_json(text, "/fuzz/scene.json");
     // Exercise what a render does with the result before loading files.
     swell::RenderSettings s;
-    f.settings.apply_to(s);
+    swell::overrides_from(f.settings).apply_to(s);
     swell::validate(s);
     for (const swell::ObjReference& o : f.objs) (void)o.matrix();
   } catch (const swell::Error&) {

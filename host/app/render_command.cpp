@@ -52,65 +52,77 @@ std::string default_output_stem(const std::string& scene) {
   return (std::filesystem::path("out") / std::filesystem::path(scene).stem()).string();
 }
 
-}  // namespace
-
-int run_devices() {
-  std::fputs(format_device_table(list_devices()).c_str(), stdout);
-  return 0;
-}
-
-int run_render(const RenderOptions& options) {
-  // Everything that can be wrong with the request is checked before the device is touched.
-  SceneFile scene_file = read_scene_file(options.scene);
+// The settings of the render: defaults, then the scene file's, then the command line's.
+RenderSettings resolve_settings(const SceneFile& scene_file, const RenderOptions& options) {
   RenderSettings settings;
   overrides_from(scene_file.settings).apply_to(settings);
   options.settings.apply_to(settings);
   if (options.integrator) settings.integrator = *options.integrator;
   if (options.local_size) settings.local_size = *options.local_size;
   validate(settings);
+  return settings;
+}
 
-  std::vector<std::string> outputs = options.outputs;
-  if (outputs.empty()) {
+// Where the render writes: images, snapshots, statistics and checkpoints. Every path is checked
+// before the render starts, so a long render never fails at the end.
+struct OutputPlan {
+  std::vector<std::string> images;
+  std::string snapshot_pattern;   // with "{spp}"
+  std::vector<int> snapshot_spp;  // sorted, without repeats
+  std::string snapshot_path(int spp) const {
+    std::string p = snapshot_pattern;
+    p.replace(p.find("{spp}"), 5, std::to_string(spp));
+    return p;
+  }
+};
+
+void check_writable_folder(const std::string& option, const std::string& file) {
+  std::filesystem::path p(file);
+  std::filesystem::path folder = p.parent_path().empty() ? "." : p.parent_path();
+  if (!std::filesystem::is_directory(folder) || ::access(folder.c_str(), W_OK) != 0) {
+    throw Error(option + " " + file + ": folder '" + folder.string() +
+                "' does not exist or is not writable");
+  }
+}
+
+OutputPlan plan_outputs(const RenderOptions& options, const RenderSettings& settings) {
+  OutputPlan plan;
+  plan.images = options.outputs;
+  if (plan.images.empty()) {
     std::filesystem::create_directories("out");
     std::string stem = default_output_stem(options.scene);
-    outputs = {stem + ".png", stem + ".exr"};
+    plan.images = {stem + ".png", stem + ".exr"};
   }
-  for (const std::string& o : outputs) check_output_path(o);
+  for (const std::string& o : plan.images) check_output_path(o);
   if (!options.snapshot_spp.empty() &&
       options.snapshot_pattern.find("{spp}") == std::string::npos) {
     throw Error(
         "--snapshot " + options.snapshot_pattern +
         ": the pattern must contain {spp} (e.g. out/mis-{spp}.exr) when --snapshot-spp is given");
   }
-  auto snapshot_path = [&](int spp) {
-    std::string p = options.snapshot_pattern;
-    p.replace(p.find("{spp}"), 5, std::to_string(spp));
-    return p;
-  };
+  plan.snapshot_pattern = options.snapshot_pattern;
   for (int spp : options.snapshot_spp) {
     if (spp <= 0 || spp > settings.spp) {
       throw Error("--snapshot-spp " + std::to_string(spp) + ": must be in 1.." +
                   std::to_string(settings.spp) + " (--spp)");
     }
-    check_output_path(snapshot_path(spp));
+    check_output_path(plan.snapshot_path(spp));
   }
-  auto check_folder = [](const std::string& option, const std::string& file) {
-    std::filesystem::path p(file);
-    std::filesystem::path folder = p.parent_path().empty() ? "." : p.parent_path();
-    if (!std::filesystem::is_directory(folder) || ::access(folder.c_str(), W_OK) != 0) {
-      throw Error(option + " " + file + ": folder '" + folder.string() +
-                  "' does not exist or is not writable");
-    }
-  };
-  if (!options.stats_json.empty()) check_folder("--stats-json", options.stats_json);
-  if (!options.checkpoint.empty()) check_folder("--checkpoint", options.checkpoint);
+  plan.snapshot_spp = options.snapshot_spp;
+  std::sort(plan.snapshot_spp.begin(), plan.snapshot_spp.end());
+  plan.snapshot_spp.erase(std::unique(plan.snapshot_spp.begin(), plan.snapshot_spp.end()),
+                          plan.snapshot_spp.end());
+  if (!options.stats_json.empty()) check_writable_folder("--stats-json", options.stats_json);
+  if (!options.checkpoint.empty()) check_writable_folder("--checkpoint", options.checkpoint);
   if (options.checkpoint_interval_s <= 0.0) {
     throw Error("--checkpoint-interval " + std::to_string(options.checkpoint_interval_s) +
                 ": must be positive");
   }
-  std::optional<Checkpoint> resume;
-  if (!options.resume.empty()) resume = read_checkpoint(options.resume);
+  return plan;
+}
 
+// The scene's triangles and materials, with the loader's warnings printed.
+Scene load_scene_reporting(const SceneFile& scene_file, const RenderOptions& options) {
   Warnings warnings;
   Scene scene = load_scene(scene_file, warnings);
   print_warnings(warnings);
@@ -118,6 +130,12 @@ int run_render(const RenderOptions& options) {
     print_warning(options.scene +
                   ": the scene has no emitters (no material with Ke > 0); the image will be black");
   }
+  return scene;
+}
+
+// The scene file's camera (or one framing the scene), with the command line's changes.
+Camera resolve_camera(const SceneFile& scene_file, const Scene& scene,
+                      const RenderOptions& options) {
   Camera camera = scene_file.camera ? *scene_file.camera : default_camera(scene.bounds());
   if (options.camera_pos) camera.position = *options.camera_pos;
   if (options.look_at) camera.look_at = *options.look_at;
@@ -131,36 +149,102 @@ int run_render(const RenderOptions& options) {
     throw Error(
         "--camera-pos/--look-at/--up: the view direction must be non-zero and not parallel to up");
   }
+  return camera;
+}
+
+// A checkpoint to continue must belong to this render and hold no more than --spp.
+void check_resume(const Checkpoint& resume, const nlohmann::json& identity,
+                  const RenderOptions& options, const RenderSettings& settings, uint64_t pixels) {
+  check_resumable(resume, identity, options.resume);
+  if (resume.samples_done > pixels * static_cast<uint64_t>(settings.spp)) {
+    throw Error("--resume " + options.resume + ": the checkpoint already has " +
+                std::to_string(resume.samples_done / pixels) +
+                " samples per pixel, more than --spp " + std::to_string(settings.spp));
+  }
+}
+
+void print_scene_summary(const Scene& scene, const Bvh& bvh, const DeviceInfo& info) {
+  std::fprintf(stderr,
+               "scene: %zu triangles, %zu materials, %zu emissive triangles; BVH: %zu nodes, "
+               "%zu blocks (%.0f%% full), depth %d, built in %.1f ms\n",
+               scene.triangles.size(), scene.materials.size(), scene.emissive_triangle_count(),
+               bvh.stats.nodes, bvh.stats.blocks, 100.0 * bvh.stats.lane_fill, bvh.stats.depth,
+               bvh.stats.build_seconds * 1e3);
+  std::fprintf(stderr, "device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
+}
+
+// Writes the images and the statistics (with the snapshots written on the way).
+void write_results(const RenderResult& result, const RenderSettings& settings,
+                   const OutputPlan& plan, const nlohmann::json& snapshots,
+                   const RenderOptions& options) {
+  Image image{settings.width, settings.height, 3, result.film.mean_rgb()};
+  for (const std::string& o : plan.images) {
+    write_image(o, image);
+    if (!options.quiet) std::fprintf(stderr, "wrote %s\n", o.c_str());
+  }
+  std::fputs(format_stats_table(result.stats).c_str(), stdout);
+  if (!options.stats_json.empty()) {
+    std::ofstream out(options.stats_json);
+    nlohmann::json j = stats_to_json(result.stats);
+    if (!snapshots.empty()) j["snapshots"] = snapshots;
+    out << j.dump(2) << "\n";
+    if (!out) throw Error("--stats-json " + options.stats_json + ": writing failed");
+  }
+  if (result.stats.nonfinite_samples > 0) {
+    print_warning("dropped " + std::to_string(result.stats.nonfinite_samples) +
+                  " NaN or infinite samples (counted as black)");
+  }
+}
+
+// The exit code: 0 for a render that completed or reached its time limit, 128 + the signal that
+// stopped it otherwise; a render stopped early says how far it got.
+int report_stop(const RenderResult& result, const RenderSettings& settings,
+                const RenderOptions& options, uint64_t pixels) {
+  if (result.complete) return 0;
+  const uint64_t samples_done = result.film.total_samples();
+  double spp_done = static_cast<double>(samples_done) / static_cast<double>(pixels);
+  int sig = stop_signal();
+  std::fprintf(
+      stderr,
+      "swell: %s after %.2f of %d samples per pixel (%llu samples); the outputs hold them%s%s\n",
+      sig ? (sig == SIGINT ? "interrupted (SIGINT)" : "terminated (SIGTERM)")
+          : "stopped at the time limit",
+      spp_done, settings.spp, static_cast<unsigned long long>(samples_done),
+      options.checkpoint.empty() ? "" : "; continue with --resume ", options.checkpoint.c_str());
+  return sig ? 128 + sig : 0;
+}
+
+}  // namespace
+
+int run_devices() {
+  std::fputs(format_device_table(list_devices()).c_str(), stdout);
+  return 0;
+}
+
+int run_render(const RenderOptions& options) {
+  // Everything that can be wrong with the request is checked before the device is touched.
+  const SceneFile scene_file = read_scene_file(options.scene);
+  const RenderSettings settings = resolve_settings(scene_file, options);
+  const OutputPlan plan = plan_outputs(options, settings);
+  std::optional<Checkpoint> resume;
+  if (!options.resume.empty()) resume = read_checkpoint(options.resume);
+  const Scene scene = load_scene_reporting(scene_file, options);
+  const Camera camera = resolve_camera(scene_file, scene, options);
 
   // What a checkpoint is keyed by; hashing the scene is only worth it when one is read or written.
   nlohmann::json identity;
   if (resume || !options.checkpoint.empty()) identity = render_identity(settings, camera, scene);
   const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
-  if (resume) {
-    check_resumable(*resume, identity, options.resume);
-    if (resume->samples_done > pixels * static_cast<uint64_t>(settings.spp)) {
-      throw Error("--resume " + options.resume + ": the checkpoint already has " +
-                  std::to_string(resume->samples_done / pixels) +
-                  " samples per pixel, more than --spp " + std::to_string(settings.spp));
-    }
-  }
+  if (resume) check_resume(*resume, identity, options, settings, pixels);
 
   DeviceInfo info = select_device(options.device);
   DeviceContext device(info);
   Bvh bvh = build_bvh(scene.triangles);
-  if (!options.quiet) {
-    std::fprintf(stderr,
-                 "scene: %zu triangles, %zu materials, %zu emissive triangles; BVH: %zu nodes, "
-                 "%zu blocks (%.0f%% full), depth %d, built in %.1f ms\n",
-                 scene.triangles.size(), scene.materials.size(), scene.emissive_triangle_count(),
-                 bvh.stats.nodes, bvh.stats.blocks, 100.0 * bvh.stats.lane_fill, bvh.stats.depth,
-                 bvh.stats.build_seconds * 1e3);
-    std::fprintf(stderr, "device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
-  }
+  if (!options.quiet) print_scene_summary(scene, bvh, info);
   Renderer renderer(device, scene, bvh, options.cl_options);
 
   install_stop_signal_handlers();
-  ProgressPrinter progress(static_cast<uint64_t>(settings.width) * settings.height, options.quiet);
+  ProgressPrinter progress(pixels, options.quiet);
   RenderControl control;
   control.on_progress = [&](uint64_t done, uint64_t total, double elapsed) {
     progress(done, total, elapsed);
@@ -179,52 +263,21 @@ int run_render(const RenderOptions& options) {
     control.checkpoint_interval_s = options.checkpoint_interval_s;
     control.on_checkpoint = save_checkpoint;
   }
-  std::vector<int> snapshot_spp = options.snapshot_spp;
-  std::sort(snapshot_spp.begin(), snapshot_spp.end());
-  snapshot_spp.erase(std::unique(snapshot_spp.begin(), snapshot_spp.end()), snapshot_spp.end());
-  for (int spp : snapshot_spp) control.snapshot_at.push_back(static_cast<uint64_t>(spp) * pixels);
+  for (int spp : plan.snapshot_spp) {
+    control.snapshot_at.push_back(static_cast<uint64_t>(spp) * pixels);
+  }
   nlohmann::json snapshots = nlohmann::json::array();
   control.on_snapshot = [&](const Film& film, uint64_t done, double elapsed) {
     int spp = static_cast<int>(done / pixels);
-    std::string path = snapshot_path(spp);
+    std::string path = plan.snapshot_path(spp);
     write_image(path, Image{settings.width, settings.height, 3, film.mean_rgb()});
     snapshots.push_back({{"spp", spp}, {"seconds", elapsed}, {"file", path}});
   };
   RenderResult result = renderer.render(settings, camera, control);
   for (const std::string& w : result.warnings) print_warning(w);
-  const uint64_t samples_done = result.film.total_samples();
-  if (!options.checkpoint.empty()) save_checkpoint(result.film, samples_done);
-
-  Image image{settings.width, settings.height, 3, result.film.mean_rgb()};
-  for (const std::string& o : outputs) {
-    write_image(o, image);
-    if (!options.quiet) std::fprintf(stderr, "wrote %s\n", o.c_str());
-  }
-  std::fputs(format_stats_table(result.stats).c_str(), stdout);
-  if (!options.stats_json.empty()) {
-    std::ofstream out(options.stats_json);
-    nlohmann::json j = stats_to_json(result.stats);
-    if (!snapshots.empty()) j["snapshots"] = snapshots;
-    out << j.dump(2) << "\n";
-    if (!out) throw Error("--stats-json " + options.stats_json + ": writing failed");
-  }
-  if (result.stats.nonfinite_samples > 0) {
-    print_warning("dropped " + std::to_string(result.stats.nonfinite_samples) +
-                  " NaN or infinite samples (counted as black)");
-  }
-  if (!result.complete) {
-    double spp_done = static_cast<double>(samples_done) / static_cast<double>(pixels);
-    int sig = stop_signal();
-    std::fprintf(
-        stderr,
-        "swell: %s after %.2f of %d samples per pixel (%llu samples); the outputs hold them%s%s\n",
-        sig ? (sig == SIGINT ? "interrupted (SIGINT)" : "terminated (SIGTERM)")
-            : "stopped at the time limit",
-        spp_done, settings.spp, static_cast<unsigned long long>(samples_done),
-        options.checkpoint.empty() ? "" : "; continue with --resume ", options.checkpoint.c_str());
-    if (sig) return 128 + sig;
-  }
-  return 0;
+  if (!options.checkpoint.empty()) save_checkpoint(result.film, result.film.total_samples());
+  write_results(result, settings, plan, snapshots, options);
+  return report_stop(result, settings, options, pixels);
 }
 
 }  // namespace swell

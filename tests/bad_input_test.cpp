@@ -77,6 +77,13 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"overflow_vertex.obj", {":3:", "not finite"}},
       {"binary.obj", {"binary data", "not a text OBJ"}},
       {"negative_kd.obj", {"material 'bad'", "non-negative"}},
+      {"negative_ks.obj", {"material 'bad'", "Ks must be finite and non-negative"}},
+      {"glass_ni_zero.obj", {"material 'bad'", "Ni (the index of refraction", "must be positive"}},
+      {"negative_ns.obj", {"material 'bad'", "Ns must be finite and non-negative"}},
+      {"normal_index_out_of_range.obj", {":5:", "normal index 2 is out of range"}},
+      {"normal_index_zero.obj", {":5:", "normal index 0"}},
+      // tinyobjloader reads no normal from a bare "vn": the line check must not count one.
+      {"bare_vn.obj", {":6:", "normal index 2 is out of range", "only 1 are defined"}},
       {"wrong_type.json", {"\"width\"", "integer"}},
       {"unknown_key.json", {"\"widht\"", "not a known key"}},
       {"missing_obj.json", {"objs[0]", "does-not-exist.obj", "file not found"}},
@@ -87,6 +94,17 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"bad_lights.json", {"\"lights\"", "bsdf, nee or mis"}},
       {"bad_quad_light.json", {"quad_lights[0].corners", "four"}},
       {"dark_quad_light.json", {"quad_lights[0].radiance", "not all zero"}},
+      {"material_negative_ior.json", {"\"materials.glassy.ior\"", "must be positive"}},
+      {"material_ior_zero.json", {"\"materials.glassy.ior\"", "must be positive"}},
+      // JSON has no inf: 1e39 is a double, but beyond float's range.
+      {"material_ior_overflow.json", {"\"materials.glassy.ior\"", "must be finite"}},
+      {"material_roughness_above_one.json", {"\"materials.shiny.roughness\"", "[0, 1]"}},
+      {"material_glass_roughness_negative.json",
+       {"\"materials.frosted.glass_roughness\"", "[0, 1]"}},
+      {"material_unknown_lobe.json", {"\"materials.chrome.metallic\"", "not a known key"}},
+      {"material_colour_two_numbers.json", {"\"materials.chrome.diffuse\"", "three numbers"}},
+      {"materials_not_object.json", {"\"materials\"", "must be an object"}},
+      {"obj_material_missing.json", {"\"objs[0].material\"", "'chrome'", "does not define"}},
       // Found by the fuzzer: nlohmann throws out_of_range, not parse_error, for 1e5555...
       {"fuzz_number_overflow.json", {"invalid scene file", "number overflow"}},
   };
@@ -126,6 +144,11 @@ TEST(BadInput, MissingMaterialLibraryWarnsAndUsesTheDefault) {
 TEST(BadInput, UnknownMaterialKeyWarnsOnce) {
   CommandResult r = expect_warning(kCorpus + "unknown_mtl_key.obj", {"'sparkle'", "'glow'"});
   EXPECT_EQ(r.output.find("sparkle"), r.output.rfind("sparkle")) << "warned twice:\n" << r.output;
+}
+
+TEST(BadInput, UnusedMaterialEntryWarnsNamingIt) {
+  expect_warning(kCorpus + "unused_material.json",
+                 {"unused_material.json", "\"materials.chrome\" is unused"});
 }
 
 // No emitters: a warning, and a black image (not a hang).

@@ -63,8 +63,30 @@ fuzz() {
   [ "$rc" = 0 ] && [ "$found" = 0 ]
 }
 
+# with_mtl FOLDER OBJ...: fuzz_obj reads an OBJ, a NUL byte and its MTL as one input; this writes
+# that input into FOLDER for each OBJ whose first mtllib names a file beside it, so the MTL cases
+# of the corpus (and the Cornell boxes' glossy, mirror and glass materials) are seeds too.
+with_mtl() {
+  local out="$1"
+  shift
+  mkdir -p "$out"
+  for obj in "$@"; do
+    [ -f "$obj" ] || continue
+    local lib
+    lib=$(sed -n 's/^[[:space:]]*mtllib[[:space:]]\{1,\}\([^#\r]*\).*/\1/p' "$obj" | head -n 1 |
+      sed 's/[[:space:]]*$//') || true
+    [ -n "$lib" ] && [ -f "$(dirname "$obj")/$lib" ] || continue
+    # The OBJ's first 400 lines, so that the MTL fits in -max_len (a face only refers to vertices
+    # before it, so the lines kept are an OBJ of their own).
+    { head -n 400 "$obj"; printf '\0'; cat "$(dirname "$obj")/$lib"; } \
+      >"$out/$(basename "$obj").with-mtl" || true
+  done
+}
+
 root="$SWELL_ROOT"
 status=0
-fuzz fuzz_obj "$root"/tests/corpus/*.obj "$root"/../shared/scenes/cornell-box || status=1
+with_mtl "$work/with-mtl" "$root"/tests/corpus/*.obj "$root"/../shared/scenes/cornell-box/*.obj
+fuzz fuzz_obj "$root"/tests/corpus/*.obj "$work"/with-mtl/* "$root"/../shared/scenes/cornell-box ||
+  status=1
 fuzz fuzz_scene_json "$root"/tests/corpus/*.json "$root"/scenes/*/*.json || status=1
 exit $status

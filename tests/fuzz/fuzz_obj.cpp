@@ -1,8 +1,9 @@
-// libFuzzer target: OBJ + MTL text through swell's loader (validation, tinyobjloader, material
-// checks), then the BVH builder and a few ray queries on whatever geometry came out.
-// Input: OBJ text, optionally followed by a NUL byte and MTL text.
-// The only acceptable failure is swell::Error (a reported bad input); anything else — a crash, a
-// sanitizer report, another exception — is a bug.
+// libFuzzer target: OBJ + MTL text through swell's loader (validation, tinyobjloader, the MTL
+// mapping and its checks, vn indices and shading normals), then the BVH builder and a few ray
+// queries on whatever geometry came out. Input: OBJ text, optionally followed by a NUL byte and MTL
+// text. The only acceptable failure is swell::Error (a reported bad input); anything else — a
+// crash, a sanitizer report, another exception — is a bug.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -23,6 +24,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     swell::load_obj_text(obj, mtl, "fuzz.obj", glm::mat4(1.0f), scene, warnings);
   } catch (const swell::Error&) {
     return 0;
+  }
+  // Shading normals are unit length where a face has them (the device trusts that).
+  for (const swell::Triangle& t : scene.triangles) {
+    if (!t.has_normals) continue;
+    for (const glm::vec3& n : t.n) {
+      if (!(std::abs(glm::length(n) - 1.0f) < 1e-3f)) __builtin_trap();
+    }
   }
   if (scene.triangles.empty() || scene.triangles.size() > 100000) return 0;
   swell::BvhBuildOptions options;

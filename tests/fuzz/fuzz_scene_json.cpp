@@ -1,4 +1,7 @@
-// libFuzzer target: JSON scene files through parse_scene_json. The only acceptable failure is
+// libFuzzer target: JSON scene files through parse_scene_json, the render layer's reading of its
+// settings, and load_scene with every OBJ read from one small text in memory (with materials named
+// as in the corpus and the Cornell boxes), so the "materials" table, objs[i].material and the
+// unused-entry warning run on whatever the parser accepts. The only acceptable failure is
 // swell::Error naming the problem; a crash, a sanitizer report or another exception is a bug.
 #include <cstddef>
 #include <cstdint>
@@ -6,6 +9,7 @@
 
 #include "core/error.h"
 #include "render/settings.h"
+#include "scene/obj_loader.h"
 #include "scene/scene_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -17,6 +21,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     swell::overrides_from(f.settings).apply_to(s);
     swell::validate(s);
     for (const swell::ObjReference& o : f.objs) (void)o.matrix();
+    if (f.objs.size() > 64) return 0;
+    swell::Warnings warnings;
+    swell::Scene scene = swell::load_scene(
+        f, warnings, [](const swell::ObjReference& o, swell::Scene& scene, swell::Warnings& w) {
+          static const std::string kObj =
+              "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 0 1\nusemtl rightSphere\n"
+              "f 1//1 2//1 3//1\nusemtl glassy\nf 1 2 4\nusemtl white\nf 1 3 4\nf 2 3 4\n";
+          static const std::string kMtl =
+              "newmtl rightSphere\nKd 0.01 0.01 0.01\nTf 0.1 0.1 0.1\nNi 2.5\nillum 7\n"
+              "newmtl glassy\nKs 0.5 0.5 0.5\nNs 10\nnewmtl white\nKd 0.8 0.8 0.8\nKe 1 1 1\n";
+          swell::load_obj_text(kObj, kMtl, "fuzz.obj", o.matrix(), scene, w);
+        });
+    for (const swell::Triangle& t : scene.triangles) {
+      if (t.material < 0 || static_cast<size_t>(t.material) >= scene.materials.size()) {
+        __builtin_trap();  // a face without a material
+      }
+    }
   } catch (const swell::Error&) {
   }
   return 0;

@@ -5,6 +5,7 @@
 #include "image/compare.h"
 #include "image/image_io.h"
 #include "scene/obj_loader.h"
+#include "scene/scene_file.h"
 #include "support/test_support.h"
 
 namespace swell {
@@ -62,6 +63,79 @@ TEST(Reference, OneSidedLightsAreDarkerThanCycles) {
   SWELL_REQUIRE_SHARED(std::string(kReferenceDir) + "/reference.exr");
   ImageComparison c = render_and_compare(128, false);
   for (size_t k = 0; k < c.channels.size(); ++k) EXPECT_LT(c.rel_mean_error[k], -0.08);
+}
+
+// The material references (issue 12): Cycles 3.4 renders of scene.json files in swell's format,
+// made with exactly swell's lobe model (../shared/reference/<name>/README.md).
+struct MaterialReference {
+  Scene scene;
+  RenderSettings settings;
+  Camera camera;
+};
+
+MaterialReference load_reference(const std::string& name) {
+  std::filesystem::path file = test::shared_dir() / "reference" / name / "scene.json";
+  SceneFile sf = read_scene_file(file);
+  Warnings w;
+  MaterialReference r{load_scene(sf, w), RenderSettings{}, *sf.camera};
+  overrides_from(sf.settings).apply_to(r.settings);
+  return r;
+}
+
+ImageComparison render_reference(const std::string& name, int spp) {
+  MaterialReference r = load_reference(name);
+  r.settings.spp = spp;
+  RenderResult out = test::render(test::default_device(), r.scene, r.settings, r.camera);
+  Image ours{r.settings.width, r.settings.height, 3, out.film.mean_rgb()};
+  ImageComparison c = compare_images(
+      ours, read_image(test::shared_dir() / "reference" / name / "reference.exr"), 16);
+  std::printf("%s at %d spp:\n%s", name.c_str(), spp, format_comparison(c).c_str());
+  return c;
+}
+
+// McGuire's Glossy box through the MTL mapping (GGX from Ks and Ns beside Kd). Limits from its
+// README, at the 512 spp it names: per-channel mean error within 1%, 95th percentile of 16x16
+// block-mean relative error at most 4% (Cycles itself gives 2.4% with another seed).
+TEST(Reference, CyclesGlossyBoxAgrees) {
+  SWELL_REQUIRE_SHARED("reference/cbox-glossy/reference.exr");
+  ImageComparison c = render_reference("cbox-glossy", 512);
+  for (size_t k = 0; k < c.channels.size(); ++k) {
+    EXPECT_LT(std::fabs(c.rel_mean_error[k]), 0.01) << c.channels[k];
+  }
+  EXPECT_LT(c.block_rel_error_p95, 0.04);
+}
+
+// The Sphere box: a mirror sphere from the MTL (illum 5) and clear glass, ior 1.5, from the
+// scene file's materials table. Limits from its README at 512 spp: mean error within 1%, block
+// p95 at most 6% (the caustic and the light seen through the spheres converge slowly).
+TEST(Reference, CyclesMirrorAndGlassBoxAgrees) {
+  SWELL_REQUIRE_SHARED("reference/cbox-sphere/reference.exr");
+  ImageComparison c = render_reference("cbox-sphere", 512);
+  for (size_t k = 0; k < c.channels.size(); ++k) {
+    EXPECT_LT(std::fabs(c.rel_mean_error[k]), 0.01) << c.channels[k];
+  }
+  EXPECT_LT(c.block_rel_error_p95, 0.06);
+}
+
+// The per-material wavefront (sort_hits, then one shading kernel per kind) and the megakernel
+// (one path per work-item, dispatching on the same kind) give the same film, bit for bit, on
+// both material references, for each light strategy.
+TEST(Integrators, MegakernelMatchesWavefrontOnMaterialScenes) {
+  SWELL_REQUIRE_SHARED("reference/cbox-sphere/scene.json");
+  for (const char* name : {"cbox-glossy", "cbox-sphere"}) {
+    MaterialReference r = load_reference(name);
+    r.settings.width = r.settings.height = 64;
+    r.settings.spp = 8;
+    for (LightStrategy l : {LightStrategy::bsdf, LightStrategy::nee, LightStrategy::mis}) {
+      r.settings.lights = l;
+      r.settings.integrator = Integrator::wavefront;
+      RenderResult a = test::render(test::default_device(), r.scene, r.settings, r.camera);
+      r.settings.integrator = Integrator::megakernel;
+      RenderResult b = test::render(test::default_device(), r.scene, r.settings, r.camera);
+      EXPECT_TRUE(test::films_bit_identical(a.film, b.film)) << name << " " << to_string(l);
+      EXPECT_GT(a.film.total_rays(), 0.0);
+    }
+  }
 }
 
 }  // namespace

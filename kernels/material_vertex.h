@@ -29,9 +29,9 @@ inline int same_side(float3 w, float3 n, float local_z) {
 
 // As shade_vertex (path_vertex.h), for one path with a glossy or glass material (or any other:
 // it implements every lobe, the diffuse one included).
-inline int shade_material_vertex(__constant const FrameConstants* fc, const SceneView* scene,
-                                 int bounce, Hit hit, PathState* p, ShadowRay* shadow,
-                                 int* has_shadow) {
+SWELL_INLINE int shade_material_vertex(__constant const FrameConstants* fc, const SceneView* scene,
+                                       int bounce, Hit hit, PathState* p, ShadowRay* shadow,
+                                       int* has_shadow) {
   *has_shadow = 0;
   p->rays += 1.0f;  // the ray that found this hit
   if (hit.prim < 0) return 0;

@@ -11,6 +11,8 @@ Matrices:
   targets   the issue-5 targets: Cornell box and bunny in the box, wavefront and megakernel,
             on the first CPU device
   standard  scenes x devices x integrators, plus sweeps of --paths and --local-size
+  materials the issue-12 matrix: the diffuse Cornell box and the Glossy and Sphere (mirror and
+            glass) boxes of ../shared/reference, wavefront and megakernel, first CPU device
 """
 import argparse
 import json
@@ -64,8 +66,11 @@ def median_of(runs):
     return out
 
 
-# The benchmark's Cornell box is the default scene.
-BENCH_SCENE_FILES = {"cornell-original": ROOT / "scenes/cornell-box/cornell-box.json"}
+# The benchmark's Cornell box is the default scene; the material scenes are the Cycles
+# references' scene files (glossy; mirror and glass), read in place.
+BENCH_SCENE_FILES = {"cornell-original": ROOT / "scenes/cornell-box/cornell-box.json",
+                     "cbox-glossy": SHARED / "reference/cbox-glossy/scene.json",
+                     "cbox-sphere": SHARED / "reference/cbox-sphere/scene.json"}
 
 
 def scene_args(name, tmp):
@@ -132,7 +137,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--binary", default=str(ROOT / "build/swell"))
-    parser.add_argument("--matrix", default="quick", choices=["quick", "targets", "standard"])
+    parser.add_argument("--matrix", default="quick", choices=["quick", "targets", "standard", "materials"])
     parser.add_argument("--repeat", type=int, default=3, help="runs per configuration")
     parser.add_argument("--out", default=str(ROOT / "out/bench"))
     parser.add_argument("--devices", default=None,
@@ -152,6 +157,9 @@ def main():
         configs.append(("cornell-original", "cornell-original", base, None))
     elif args.matrix == "targets":
         configs = bench_matrix.target_configurations(args, base)
+    elif args.matrix == "materials":
+        configs = bench_matrix.target_configurations(
+            args, base, ("cornell-original", "cbox-glossy", "cbox-sphere"))
     else:
         configs = bench_matrix.configurations(args, base)
 
@@ -199,7 +207,7 @@ def main():
     lines = ["| configuration | device | M paths/s | M rays/s | " +
              " | ".join(f"{k} M items/s (ms/launch, share)" for k in
                         bench_matrix.KERNELS) + " |",
-             "|---|---|---:|---:|" + "---:|" * 6]
+             "|---|---|---:|---:|" + "---:|" * len(bench_matrix.KERNELS)]
     for r in results:
         cells = []
         for k in bench_matrix.KERNELS:

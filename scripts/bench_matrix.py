@@ -16,7 +16,8 @@ PATHS_SWEEP = [4096, 16384, 65536, 262144, 1048576]
 LOCAL_SWEEP = [16, 32, 64, 128, 256]
 # Paths each `shade` work-item shades (kernels/lanes.h); 1 is what a GPU runs.
 LANES_SWEEP = [1, 4, 8, 16]
-KERNELS = ["raygen", "intersect", "shade", "shadow", "accumulate", "megakernel"]
+KERNELS = ["raygen", "intersect", "sort_hits", "shade_diffuse", "shade_glossy", "shade_glass",
+           "shadow", "accumulate", "megakernel"]
 
 
 def device_env():
@@ -78,8 +79,9 @@ def configurations(args, base):
     return configs
 
 
-def target_configurations(args, base):
-    """The issue-5 targets: Cornell box and bunny in the box, both integrators, first CPU device."""
+def target_configurations(args, base, scenes=("cornell-original", "bunny-in-box")):
+    """Both integrators on `scenes` on the first CPU device, interleaved: the issue-5 targets
+    (Cornell box and bunny in the box), or the material scenes (--matrix materials)."""
     env = device_env()
     devices = list_devices(args.binary)
     cpu = first_cpu(devices)
@@ -87,7 +89,7 @@ def target_configurations(args, base):
     short = short_name(cpu[1]) if cpu else "default"
     return [(f"{scene} {short} {integrator}", scene,
              list(base) + device + ["--integrator", integrator], env)
-            for scene in ("cornell-original", "bunny-in-box")
+            for scene in scenes
             for integrator in ("wavefront", "megakernel")]
 
 
@@ -159,7 +161,7 @@ def plots(results, out_dir):
                "paths per shade work-item (-DSWELL_SHADE_LANES)", "median",
                "throughput against shade lane width", 2,
                [("shade kernel (M items/s)",
-                 [(n, r["kernels"]["shade"]["items_per_s"] / 1e6) for n, r in lanes]),
+                 [(n, r["kernels"]["shade_diffuse"]["items_per_s"] / 1e6) for n, r in lanes]),
                 ("whole render (10 x M paths/s)",
                  [(n, 10 * r["paths_per_s"] / 1e6) for n, r in lanes])])
 

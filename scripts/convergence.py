@@ -9,6 +9,14 @@ strategies and measures how fast each converges to a converged swell reference:
   cosine + NEE      plus light sampling: a point on the light at every vertex
   cosine + MIS      both, weighted by the power heuristic
 
+With --scenes cbox-glossy (issue 12) it also studies McGuire's Glossy box, whose sphere and floor
+have GGX lobes (../shared/reference/cbox-glossy, into out/convergence/cbox-glossy/):
+
+  cosine + BSDF     every lobe sampled by cosine-weighted directions, the glossy one included
+  ggx + BSDF        the glossy lobe sampled by GGX visible normals (p close to the lobe)
+  ggx + NEE         plus light sampling only
+  ggx + MIS         both, weighted by the power heuristic
+
 Each strategy is one render with snapshots at 1, 2, 4, ... spp (batches end exactly there, so a
 snapshot is the image a render of that many spp gives).
 
@@ -49,6 +57,28 @@ STRATEGIES = [
     ("cosine+nee", "cosine", "nee"),
     ("cosine+mis", "cosine", "mis"),
 ]
+# Each studied scene: its Cycles reference folder, the render arguments, the strategies and the
+# pairs whose relMSE ratios are reported (worse / better).
+SCENES = {
+    "cbox-original": {
+        "ref_dir": REF_DIR,
+        "args": [str(REF_DIR / "CornellBox-Original-nodup.obj"), "--camera-pos", "0,1,3.9",
+                 "--look-at", "0,1,0", "--fov", "40"],
+        "strategies": STRATEGIES,
+        "pairs": [("uniform+bsdf", "cosine+bsdf"), ("cosine+bsdf", "cosine+nee"),
+                  ("cosine+bsdf", "cosine+mis"), ("cosine+nee", "cosine+mis")],
+        "title": "Cornell box",
+    },
+    "cbox-glossy": {
+        "ref_dir": REF_DIR.parent / "cbox-glossy",
+        "args": [str(REF_DIR.parent / "cbox-glossy" / "scene.json")],
+        "strategies": [("cosine+bsdf", "cosine", "bsdf"), ("ggx+bsdf", "bsdf", "bsdf"),
+                       ("ggx+nee", "bsdf", "nee"), ("ggx+mis", "bsdf", "mis")],
+        "pairs": [("cosine+bsdf", "ggx+bsdf"), ("ggx+bsdf", "ggx+nee"), ("ggx+bsdf", "ggx+mis"),
+                  ("ggx+nee", "ggx+mis")],
+        "title": "Glossy Cornell box",
+    },
+}
 
 
 def read_exr(path):
@@ -68,9 +98,8 @@ def srgb(x):
     return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
 
 
-def render(binary, args, stats):
-    cmd = [str(binary), "render", str(REF_DIR / "CornellBox-Original-nodup.obj"),
-           "--camera-pos", "0,1,3.9", "--look-at", "0,1,0", "--fov", "40",
+def render(binary, scene, args, stats):
+    cmd = [str(binary), "render", *scene["args"],
            "--max-bounces", "64", "--quiet", "--stats-json", str(stats), *args]
     print("convergence:", " ".join(cmd[1:]), file=sys.stderr)
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
@@ -106,18 +135,28 @@ def main():
     p.add_argument("--reuse-reference", action="store_true",
                    help="keep an existing out/convergence/reference.exr of the same size")
     p.add_argument("--conventions", default="one-sided,two-sided",
-                   help="emission conventions to study (one-sided, two-sided)")
+                   help="emission conventions to study on cbox-original (one-sided, two-sided)")
+    p.add_argument("--scenes", default="cbox-original,cbox-glossy",
+                   help="scenes to study: cbox-original (both conventions), cbox-glossy "
+                        "(two-sided, as its scene file and its Cycles reference)")
     a = p.parse_args()
-    if not (REF_DIR / "reference.exr").exists():
-        sys.exit(f"convergence: {REF_DIR} is absent; the study needs the shared reference scene")
     summary = {}
-    for convention in a.conventions.split(","):
-        extra = ["--two-sided-lights"] if convention == "two-sided" else []
-        summary[convention] = study(a, Path(a.out) / convention, extra, convention)
+    for name in a.scenes.split(","):
+        scene = SCENES[name]
+        if not (scene["ref_dir"] / "reference.exr").exists():
+            sys.exit(f"convergence: {scene['ref_dir']} is absent; the study needs the shared "
+                     "reference scene")
+        if name == "cbox-original":
+            for convention in a.conventions.split(","):
+                extra = ["--two-sided-lights"] if convention == "two-sided" else []
+                summary[convention] = study(a, scene, Path(a.out) / convention, extra, convention)
+        else:
+            summary[name] = study(a, scene, Path(a.out) / name, [], "two-sided")
     (Path(a.out) / "summary.json").write_text(json.dumps(summary, indent=2))
 
 
-def study(a, out, extra, convention):
+def study(a, scene, out, extra, convention):
+    strategies = scene["strategies"]
     out.mkdir(parents=True, exist_ok=True)
     size = ["--width", str(a.size), "--height", str(a.size), *extra]
 
@@ -125,9 +164,10 @@ def study(a, out, extra, convention):
     #    one-pixel box filter averaged over n x n pixels is a one-pixel box filter at 1/n size).
     reference = out / "reference.exr"
     if not (a.reuse_reference and reference.exists()):
-        render(a.binary, [*size, "--spp", str(a.reference_spp), "--lights", "mis", "--seed", "1000",
-                          "-o", str(reference)], out / "reference_stats.json")
-    cycles = read_exr(REF_DIR / "reference.exr")
+        render(a.binary, scene, [*size, "--spp", str(a.reference_spp), "--lights", "mis",
+                                 "--seed", "1000", "-o", str(reference)],
+               out / "reference_stats.json")
+    cycles = read_exr(scene["ref_dir"] / "reference.exr")
     factor = cycles.shape[0] // a.size
     cycles_small = cycles.reshape(a.size, factor, a.size, factor, 3).mean(axis=(1, 3))
     write_exr(out / "cycles_reference.exr", cycles_small)
@@ -140,9 +180,9 @@ def study(a, out, extra, convention):
     # 2. One render per strategy, with snapshots at every power of two.
     spps = [1 << k for k in range(int(math.log2(a.max_spp)) + 1)]
     rows = []
-    for label, sampling, lights in STRATEGIES:
+    for label, sampling, lights in strategies:
         pattern = out / f"{label}-{{spp}}.exr"
-        stats = render(a.binary, [*size, "--spp", str(a.max_spp), "--sampling", sampling,
+        stats = render(a.binary, scene, [*size, "--spp", str(a.max_spp), "--sampling", sampling,
                                   "--lights", lights, "--snapshot-spp", ",".join(map(str, spps)),
                                   "--snapshot", str(pattern), "-o", str(out / f"{label}.exr")],
                        out / f"{label}_stats.json")
@@ -159,7 +199,7 @@ def study(a, out, extra, convention):
     (out / "convergence.json").write_text(json.dumps({"reference_spp": a.reference_spp,
                                                       "size": a.size, "rows": rows}, indent=2))
 
-    by = {label: [r for r in rows if r["strategy"] == label] for label, _, _ in STRATEGIES}
+    by = {label: [r for r in rows if r["strategy"] == label] for label, _, _ in strategies}
 
     # 3. Plots: relMSE against spp and against seconds, with the ideal 1/N slope.
     for xkey, xlabel, fname in [("spp", "samples per pixel", "relmse_vs_spp.png"),
@@ -167,12 +207,12 @@ def study(a, out, extra, convention):
         fig, ax = plt.subplots(figsize=(7, 5))
         for label, series in by.items():
             ax.loglog([r[xkey] for r in series], [r["relmse"] for r in series], "o-", label=label)
-        first = by["cosine+bsdf"][0]
-        xs = np.array([r[xkey] for r in by["cosine+bsdf"]])
+        first = by[strategies[1][0]][0]
+        xs = np.array([r[xkey] for r in by[strategies[1][0]]])
         ax.loglog(xs, first["relmse"] * xs[0] / xs, "k--", linewidth=1, label="ideal 1/N")
         ax.set_xlabel(xlabel)
         ax.set_ylabel("relMSE against the converged reference")
-        ax.set_title(f"Cornell box {a.size}x{a.size}, {convention} light: relMSE by strategy")
+        ax.set_title(f"{scene['title']} {a.size}x{a.size}, {convention} light: relMSE by strategy")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend()
         fig.tight_layout()
@@ -181,7 +221,7 @@ def study(a, out, extra, convention):
 
     # 4. The image strip at equal spp.
     fig, axes = plt.subplots(1, 4, figsize=(16, 4.6))
-    for ax, (label, _, _) in zip(axes, STRATEGIES):
+    for ax, (label, _, _) in zip(axes, strategies):
         img = read_exr(out / f"{label}-{a.strip_spp}.exr")
         r = next(r for r in by[label] if r["spp"] == a.strip_spp)
         ax.imshow(srgb(img), interpolation="nearest")
@@ -192,8 +232,7 @@ def study(a, out, extra, convention):
     plt.close(fig)
 
     # 5. Ratios of relMSE: at equal spp, and at equal time (log-log interpolation).
-    pairs = [("uniform+bsdf", "cosine+bsdf"), ("cosine+bsdf", "cosine+nee"),
-             ("cosine+bsdf", "cosine+mis"), ("cosine+nee", "cosine+mis")]
+    pairs = scene["pairs"]
     ratios = {"equal_spp": {}, "equal_time": {}}
     for worse, better in pairs:
         key = f"{worse} / {better}"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The importance-sampling study: installs what is missing, builds Release, then renders the
-# Cornell box with uniform+BSDF, cosine+BSDF, cosine+NEE and cosine+MIS at 1..1024 spp against a
+# Cornell box with uniform+BSDF, cosine+BSDF, cosine+NEE and cosine+MIS, and the Glossy box with
+# cosine+BSDF, GGX+BSDF, GGX+NEE and GGX+MIS, at 1..1024 spp against a
 # converged reference, and writes CSV, JSON, plots, an image strip and relMSE ratios to
 # out/convergence/ (see scripts/convergence.py --help). About 5 minutes on 2 cores.
 set -euo pipefail

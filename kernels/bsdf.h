@@ -29,7 +29,8 @@ typedef struct Lobes {
   float alpha;        // glossy GGX alpha, clamped to SWELL_MIN_ALPHA
   float glass_alpha;  // rough glass GGX alpha (clamped), or 0 for smooth glass
   float eta;          // index of the side away from wo over the index of wo's side
-  float p[4];         // selection probability of each lobe, SWELL_LOBE_* order
+  float cdf[4];       // Material::lobe_cdf: BSDF sampling picks the first lobe whose cdf exceeds u
+  float p[4];         // the selection probability of each lobe, SWELL_LOBE_* order
 } Lobes;
 
 // `front`: the path arrived at the front face (from outside a closed dielectric).
@@ -42,10 +43,10 @@ inline Lobes load_lobes(__global const Material* m, int front) {
   l.alpha = fmax(m->alpha, SWELL_MIN_ALPHA);
   l.glass_alpha = m->glass_alpha > 0.0f ? fmax(m->glass_alpha, SWELL_MIN_ALPHA) : 0.0f;
   l.eta = front ? m->ior : 1.0f / m->ior;
-  l.p[0] = m->lobe_cdf[0];
-  l.p[1] = m->lobe_cdf[1] - m->lobe_cdf[0];
-  l.p[2] = m->lobe_cdf[2] - m->lobe_cdf[1];
-  l.p[3] = m->lobe_cdf[3] - m->lobe_cdf[2];
+  for (int i = 0; i < 4; ++i) {
+    l.cdf[i] = m->lobe_cdf[i];
+    l.p[i] = m->lobe_cdf[i] - (i > 0 ? m->lobe_cdf[i - 1] : 0.0f);
+  }
   return l;
 }
 
@@ -55,7 +56,12 @@ inline int has_smooth_lobe(const Lobes* l) {
          (l->p[SWELL_LOBE_GLASS] > 0.0f && l->glass_alpha > 0.0f);
 }
 
-// Density of a hemisphere strategy (--sampling uniform or cosine) at wi.
+// A direction from a hemisphere strategy (--sampling uniform, or cosine for the others), and its
+// density at wi.
+inline float3 sample_hemisphere(int sampling, float u1, float u2) {
+  return sampling == SWELL_SAMPLING_UNIFORM ? sample_uniform_hemisphere(u1, u2)
+                                            : sample_cosine_hemisphere(u1, u2);
+}
 inline float hemisphere_pdf(int sampling, float3 wi) {
   if (wi.z <= 0.0f) return 0.0f;
   return sampling == SWELL_SAMPLING_UNIFORM ? uniform_hemisphere_pdf()
@@ -129,24 +135,16 @@ inline float3 bsdf_eval(const Lobes* l, float3 wo, float3 wi, int sampling, floa
   return f;
 }
 
-// The direction drawn from a hemisphere strategy, or from the GGX visible normals.
-inline float3 sample_reflection_lobe(int sampling, float3 wo, float alpha, float u1, float u2) {
-  if (sampling == SWELL_SAMPLING_UNIFORM) return sample_uniform_hemisphere(u1, u2);
-  if (sampling == SWELL_SAMPLING_COSINE) return sample_cosine_hemisphere(u1, u2);
-  return reflect_about(wo, ggx_sample_vndf(wo, alpha, u1, u2));
-}
-
 // Draws wi for wo: a lobe by u_lobe, a direction by (u1, u2), and for glass reflection or
 // refraction by u_fresnel. Sets *weight = f cos / pdf (or colour / P for a delta lobe) and *pdf
 // (0 for a delta lobe); returns 0 when the draw gives no direction (a black material, a
 // direction under the horizon, a pdf of zero).
 inline int bsdf_sample(const Lobes* l, float3 wo, int sampling, float u_lobe, float u1, float u2,
                        float u_fresnel, float3* wi, float3* weight, float* pdf) {
-  float c0 = l->p[0], c1 = c0 + l->p[1], c2 = c1 + l->p[2];
-  int lobe = u_lobe < c0   ? SWELL_LOBE_DIFFUSE
-             : u_lobe < c1 ? SWELL_LOBE_GLOSSY
-             : u_lobe < c2 ? SWELL_LOBE_MIRROR
-                           : SWELL_LOBE_GLASS;
+  int lobe = u_lobe < l->cdf[0]   ? SWELL_LOBE_DIFFUSE
+             : u_lobe < l->cdf[1] ? SWELL_LOBE_GLOSSY
+             : u_lobe < l->cdf[2] ? SWELL_LOBE_MIRROR
+                                  : SWELL_LOBE_GLASS;
   if (l->p[lobe] <= 0.0f) return 0;  // a black material (every probability 0)
   *pdf = 0.0f;
   if (lobe == SWELL_LOBE_MIRROR) {
@@ -163,11 +161,11 @@ inline int bsdf_sample(const Lobes* l, float3 wo, int sampling, float u_lobe, fl
     *weight = l->glass / l->p[lobe];
     return 1;
   }
-  if (lobe == SWELL_LOBE_DIFFUSE) {
-    *wi = sampling == SWELL_SAMPLING_UNIFORM ? sample_uniform_hemisphere(u1, u2)
-                                             : sample_cosine_hemisphere(u1, u2);
-  } else if (lobe == SWELL_LOBE_GLOSSY) {
-    *wi = sample_reflection_lobe(sampling, wo, l->alpha, u1, u2);
+  if (lobe == SWELL_LOBE_DIFFUSE ||
+      (lobe == SWELL_LOBE_GLOSSY && sampling != SWELL_SAMPLING_BSDF)) {
+    *wi = sample_hemisphere(sampling, u1, u2);
+  } else if (lobe == SWELL_LOBE_GLOSSY) {  // GGX visible normals
+    *wi = reflect_about(wo, ggx_sample_vndf(wo, l->alpha, u1, u2));
   } else {  // rough glass: a visible normal, then reflection or refraction through it
     float3 m = ggx_sample_vndf(wo, l->glass_alpha, u1, u2);
     float wo_m = dot(wo, m), cos_t;

@@ -6,6 +6,7 @@
 // (lanes.h): 8 on a CPU, where that is what vectorises the shading, and 1 on a GPU.
 #include "common.h"
 #include "queue_append.h"
+#include "shade_args.h"
 
 // The rest of this file is written at the kernel's lane width, with the shading code's _lanes names
 // when that width is above 1 (shading.h instantiated them).
@@ -42,16 +43,7 @@ SWELL_INLINE void push_lanes(__global uint* queue, uint index, lane_int mask, la
 #undef SWELL_PUSH_LANE
 }
 
-__kernel void shade_diffuse(
-    __constant const FrameConstants* fc, __global const ShadingTriangle* triangles,
-    __global const Material* materials, __global const Emitter* emitters,
-    __global const VertexNormals* normals, int bounce, __global const uint* queue, uint count,
-    __global const float4* hits, __global float4* ray_origin, __global float4* ray_direction,
-    __global float4* throughput, __global float4* radiance, __global const uint* path_keys,
-    __global uint* next_queue, __global uint* shadow_queue, __global float4* shadow_origin,
-    __global float4* shadow_direction, __global float4* shadow_contribution,
-    __global uint* queue_counts, int count_index, __local uint* group_scratch) {
-  // queue_counts[count_index] sizes the next queue, queue_counts[count_index + 1] the shadow queue.
+__kernel void shade_diffuse(SWELL_SHADE_ARGS) {
   __local uint group_base[SWELL_MAX_QUEUES];
   // No early return: every work-item must reach the barriers of queue_append.
   lane_uint entry = (lane_uint)(get_global_id(0) * SWELL_LANES) + lane_index;

@@ -6,18 +6,10 @@
 // Aila, "Megakernels Considered Harmful", HPG 2013: a queue and a kernel per material).
 #include "common.h"
 #include "queue_append.h"
+#include "shade_args.h"
 
 // The body of both kernels: the same code on a different queue of paths.
-inline void shade_material_queue(
-    __constant const FrameConstants* fc, __global const ShadingTriangle* triangles,
-    __global const Material* materials, __global const Emitter* emitters,
-    __global const VertexNormals* normals, int bounce, __global const uint* queue, uint count,
-    __global const float4* hits, __global float4* ray_origin, __global float4* ray_direction,
-    __global float4* throughput, __global float4* radiance, __global const uint* path_keys,
-    __global uint* next_queue, __global uint* shadow_queue, __global float4* shadow_origin,
-    __global float4* shadow_direction, __global float4* shadow_contribution,
-    __global uint* queue_counts, int count_index, __local uint* group_scratch,
-    __local uint* group_base) {
+inline void shade_material_queue(SWELL_SHADE_ARGS, __local uint* group_base) {
   // No early return: every work-item must reach the barriers of queue_append.
   uint i = get_global_id(0);
   int active = i < count;
@@ -56,16 +48,7 @@ inline void shade_material_queue(
   if (has_shadow) shadow_queue[index[1]] = slot;
 }
 
-// The two kernels share the argument list of shade_diffuse.
-#define SWELL_SHADE_ARGS                                                                         \
-  __constant const FrameConstants *fc, __global const ShadingTriangle *triangles,                \
-      __global const Material *materials, __global const Emitter *emitters,                      \
-      __global const VertexNormals *normals, int bounce, __global const uint *queue, uint count, \
-      __global const float4 *hits, __global float4 *ray_origin, __global float4 *ray_direction,  \
-      __global float4 *throughput, __global float4 *radiance, __global const uint *path_keys,    \
-      __global uint *next_queue, __global uint *shadow_queue, __global float4 *shadow_origin,    \
-      __global float4 *shadow_direction, __global float4 *shadow_contribution,                   \
-      __global uint *queue_counts, int count_index, __local uint *group_scratch
+// The kernels pass their arguments on as they came.
 #define SWELL_SHADE_PASS                                                                       \
   fc, triangles, materials, emitters, normals, bounce, queue, count, hits, ray_origin,         \
       ray_direction, throughput, radiance, path_keys, next_queue, shadow_queue, shadow_origin, \
@@ -82,5 +65,4 @@ __kernel void shade_glass(SWELL_SHADE_ARGS) {
   shade_material_queue(SWELL_SHADE_PASS);
 }
 
-#undef SWELL_SHADE_ARGS
 #undef SWELL_SHADE_PASS

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <glm/gtc/matrix_transform.hpp>
 #include <map>
 #include <regex>
@@ -17,6 +18,17 @@
 
 namespace swell {
 namespace {
+
+// `load` must throw a swell::Error whose message contains `message`; `what` names the case.
+void expect_error_containing(const std::function<void()>& load, const std::string& message,
+                             const std::string& what) {
+  try {
+    load();
+    ADD_FAILURE() << what << ": no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << what << ": " << e.what();
+  }
+}
 
 std::string trim(std::string s) {
   size_t b = s.find_first_not_of(" \t\r\n");
@@ -303,13 +315,8 @@ TEST(LoaderMtl, OutOfRangeValuesFailNamingFileAndMaterial) {
       {"Ns -1\nKs 0.5 0.5 0.5\n", "Ns must be finite and non-negative"},
   };
   for (const auto& [body, message] : cases) {
-    try {
-      load_mtl("newmtl m\n" + body);
-      ADD_FAILURE() << body << ": no error";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("test.obj: material 'm': " + message), std::string::npos)
-          << body << ": " << e.what();
-    }
+    expect_error_containing([&] { load_mtl("newmtl m\n" + body); },
+                            "test.obj: material 'm': " + message, body);
   }
   // Ni is an index of refraction only for glass: Ni 0 on a diffuse material is no error.
   Scene scene = load_mtl("newmtl m\nKd 0.5 0.5 0.5\nNi 0\nillum 2\n");
@@ -420,12 +427,7 @@ TEST(LoaderNormals, BadNormalIndicesFailNamingFileAndLine) {
       {"vn# no normal\nf 1//1 2//1 3//2\n", "normals.obj:6: face normal index 2 is out of range"},
   };
   for (const auto& [face, message] : cases) {
-    try {
-      load_text(vertices + face);
-      ADD_FAILURE() << face << ": no error";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << face << ": " << e.what();
-    }
+    expect_error_containing([&] { load_text(vertices + face); }, message, face);
   }
   // "vn " with a blank after it is a normal (0 0 0) to tinyobjloader, and counts.
   Scene scene = load_text(std::string(vertices) + "vn \nf 1//1 2//1 3//2\n");
@@ -722,13 +724,8 @@ TEST(SceneFileMaterials, BadEntriesFailNamingTheKey) {
     std::string json = "{" + body + "}";
     if (body.find("\"objs\"") == std::string::npos)
       json = R"({"objs": [{"path": "a.obj"}], )" + body + "}";
-    try {
-      parse_scene_json(json, "/s/scene.json");
-      ADD_FAILURE() << json << ": no error";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("/s/scene.json: " + message), std::string::npos)
-          << json << ": " << e.what();
-    }
+    expect_error_containing([&] { parse_scene_json(json, "/s/scene.json"); },
+                            "/s/scene.json: " + message, json);
   }
 }
 

@@ -93,28 +93,29 @@ ImageComparison render_reference(const std::string& name, int spp) {
   return c;
 }
 
-// McGuire's Glossy box through the MTL mapping (GGX from Ks and Ns beside Kd). Limits from its
-// README, at the 512 spp it names: per-channel mean error within 1%, 95th percentile of 16x16
-// block-mean relative error at most 4% (Cycles itself gives 2.4% with another seed).
-TEST(Reference, CyclesGlossyBoxAgrees) {
-  SWELL_REQUIRE_SHARED("reference/cbox-glossy/reference.exr");
-  ImageComparison c = render_reference("cbox-glossy", 512);
+// Renders a material reference at the 512 spp its README names and checks its limits: per-channel
+// mean error within 1%, and the 95th percentile of 16x16 block-mean relative error.
+void expect_reference_agrees(const std::string& name, double block_p95_limit) {
+  ImageComparison c = render_reference(name, 512);
   for (size_t k = 0; k < c.channels.size(); ++k) {
     EXPECT_LT(std::fabs(c.rel_mean_error[k]), 0.01) << c.channels[k];
   }
-  EXPECT_LT(c.block_rel_error_p95, 0.04);
+  EXPECT_LT(c.block_rel_error_p95, block_p95_limit);
+}
+
+// McGuire's Glossy box through the MTL mapping (GGX from Ks and Ns beside Kd). Block limit 4%
+// (its README; Cycles itself gives 2.4% with another seed).
+TEST(Reference, CyclesGlossyBoxAgrees) {
+  SWELL_REQUIRE_SHARED("reference/cbox-glossy/reference.exr");
+  expect_reference_agrees("cbox-glossy", 0.04);
 }
 
 // The Sphere box: a mirror sphere from the MTL (illum 5) and clear glass, ior 1.5, from the
-// scene file's materials table. Limits from its README at 512 spp: mean error within 1%, block
-// p95 at most 6% (the caustic and the light seen through the spheres converge slowly).
+// scene file's materials table. Block limit 6% (its README: the caustic and the light seen
+// through the spheres converge slowly).
 TEST(Reference, CyclesMirrorAndGlassBoxAgrees) {
   SWELL_REQUIRE_SHARED("reference/cbox-sphere/reference.exr");
-  ImageComparison c = render_reference("cbox-sphere", 512);
-  for (size_t k = 0; k < c.channels.size(); ++k) {
-    EXPECT_LT(std::fabs(c.rel_mean_error[k]), 0.01) << c.channels[k];
-  }
-  EXPECT_LT(c.block_rel_error_p95, 0.06);
+  expect_reference_agrees("cbox-sphere", 0.06);
 }
 
 // The per-material wavefront (sort_hits, then one shading kernel per kind) and the megakernel

@@ -75,14 +75,9 @@ std::vector<ShadingTriangle> shading_triangles(const Scene& scene,
     float running = 0.0f;
     for (int l = 0; l < 4; ++l) {
       running += weight[l];
-      d.lobe_cdf[l] = running / total;
-    }
-    // Exact, whatever the rounding: the last present lobe ends the distribution.
-    for (int l = 3; l >= 0; --l) {
-      if (weight[l] > 0.0f) {
-        for (int k = l; k < 4; ++k) d.lobe_cdf[k] = 1.0f;
-        break;
-      }
+      // Summed in the order of `total`, so the last present lobe reaches it exactly: 1, whatever
+      // the rounding of the division.
+      d.lobe_cdf[l] = running == total ? 1.0f : running / total;
     }
   }
   return d;
@@ -148,8 +143,9 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   blocks = upload(device, bvh.blocks, bytes);
   triangles = upload(device, tris, bytes);
   std::vector<::Material> mats = device_materials(scene);
-  for (const Triangle& t : scene.triangles)
-    kinds[mats[static_cast<size_t>(t.material)].kind] = true;
+  for (const Triangle& t : scene.triangles) {
+    all_diffuse = all_diffuse && mats[static_cast<size_t>(t.material)].kind == SWELL_KIND_DIFFUSE;
+  }
   materials = upload(device, mats, bytes);
   emitters = upload(device, table, bytes);
   normals = upload(device, vertex_normals, bytes);

@@ -26,9 +26,9 @@ struct DeviceScene {
   DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh);
   cl::Buffer nodes, blocks, triangles, materials, emitters, normals;
   int num_emitters = 0;
-  size_t bytes = 0;                  // device memory held by the scene
-  bool kinds[SWELL_NUM_KINDS] = {};  // which material kinds (SWELL_KIND_*) its triangles use
-  bool has_kind(int a, int b) const { return kinds[a] || kinds[b]; }
+  size_t bytes = 0;  // device memory held by the scene
+  // Every triangle's material is SWELL_KIND_DIFFUSE: the wavefront needs no sort by material.
+  bool all_diffuse = true;
 };
 
 }  // namespace swell

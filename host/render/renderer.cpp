@@ -495,7 +495,7 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   const uint64_t num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
   const uint64_t total_samples = num_pixels * static_cast<uint64_t>(settings.spp);
   const bool wavefront = settings.integrator == Integrator::wavefront;
-  const bool sorted = wavefront && k.scene.has_kind(SWELL_KIND_GLOSSY, SWELL_KIND_GLASS);
+  const bool sorted = wavefront && !k.scene.all_diffuse;
   RenderResult result;
   const size_t f4 = 4 * sizeof(cl_float);
   const size_t bytes_per_path = bytes_per_path_slot(settings.integrator, sorted);

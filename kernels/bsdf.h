@@ -139,8 +139,8 @@ inline float3 bsdf_eval(const Lobes* l, float3 wo, float3 wi, int sampling, floa
 // refraction by u_fresnel. Sets *weight = f cos / pdf (or colour / P for a delta lobe) and *pdf
 // (0 for a delta lobe); returns 0 when the draw gives no direction (a black material, a
 // direction under the horizon, a pdf of zero).
-inline int bsdf_sample(const Lobes* l, float3 wo, int sampling, float u_lobe, float u1, float u2,
-                       float u_fresnel, float3* wi, float3* weight, float* pdf) {
+SWELL_INLINE int bsdf_sample(const Lobes* l, float3 wo, int sampling, float u_lobe, float u1,
+                             float u2, float u_fresnel, float3* wi, float3* weight, float* pdf) {
   int lobe = u_lobe < l->cdf[0]   ? SWELL_LOBE_DIFFUSE
              : u_lobe < l->cdf[1] ? SWELL_LOBE_GLOSSY
              : u_lobe < l->cdf[2] ? SWELL_LOBE_MIRROR

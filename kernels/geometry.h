@@ -23,6 +23,6 @@ inline lane_float offset_coordinate(lane_float p, lane_float n) {
   lane_float p_i = lane_as_float(lane_as_int(p) + select(of_i, -of_i, p < 0.0f));
   return select(p_i, p + float_scale * n, fabs(p) < origin);
 }
-inline lane_vec3 offset_ray_origin(lane_vec3 p, lane_vec3 n) {
+SWELL_INLINE lane_vec3 offset_ray_origin(lane_vec3 p, lane_vec3 n) {
   return v3(offset_coordinate(p.x, n.x), offset_coordinate(p.y, n.y), offset_coordinate(p.z, n.z));
 }

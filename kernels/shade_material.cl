@@ -9,7 +9,7 @@
 #include "shade_args.h"
 
 // The body of both kernels: the same code on a different queue of paths.
-inline void shade_material_queue(SWELL_SHADE_ARGS, __local uint* group_base) {
+SWELL_INLINE void shade_material_queue(SWELL_SHADE_ARGS, __local uint* group_base) {
   // No early return: every work-item must reach the barriers of queue_append.
   uint i = get_global_id(0);
   int active = i < count;

@@ -31,19 +31,14 @@ mkdir -p "$out"
 
 # OpenCL C 1.2 with all extensions off (-cl-ext=-all): a double, a 64-bit atomic or any other
 # extension in the kernels is a compile error here. Warnings are errors too.
-# GPU OpenCL compilers inline every device function (NVIDIA's NVVM and AMD's ROCm compiler both
-# do by default); plain clang at -O2 keeps a large `inline` function with several callers (the
-# glossy/glass vertex, the shade_glossy/shade_glass body) out of line, which C99 inline turns into
-# an unresolved symbol. The inline threshold makes this offline check inline as those drivers do.
-inline_all="-mllvm -inline-threshold=100000"
 compile() {  # target triple, extra clang flags, libclc library, output stem
   "$llvm/clang" -cl-std=CL1.2 -Xclang -cl-ext=-all -Xclang -finclude-default-header -Werror \
     -target "$1" $2 -DSWELL_BVH_WIDTH="$width" -DSWELL_BLOCK_SIZE="$block" -I "$kernels" \
-    $inline_all -O2 -emit-llvm -c "$kernels/swell.cl" -o "$out/$4.bc"
+    -O2 -emit-llvm -c "$kernels/swell.cl" -o "$out/$4.bc"
   # --only-needed: just the builtins the kernels call. The libraries' target triples are spelled
   # differently from clang's (nvptx64-unknown-nvidiacl, amdgcn-unknown-amdhsa); that is harmless.
   "$llvm/llvm-link" --only-needed "$out/$4.bc" "$clc/$3" -o "$out/$4-linked.bc" 2>/dev/null
-  "$llvm/opt" -inline-threshold=100000 -O2 "$out/$4-linked.bc" -o "$out/$4-opt.bc"
+  "$llvm/opt" -O2 "$out/$4-linked.bc" -o "$out/$4-opt.bc"
 }
 
 # NVIDIA: PTX, where an unresolved builtin would remain as an .extern .func declaration.

@@ -153,7 +153,10 @@ const std::string kRender = std::string(SWELL_BINARY) + " render " + SWELL_SOURC
 // written with the samples done, the count is printed, the exit code says which signal. Resuming
 // then gives exactly the image of an uninterrupted render.
 void interrupt_and_resume(const char* signal, int expected_exit, const char* word) {
-  std::string ck = tmp(std::string("sig.ck") + signal), png = tmp("sig.png"), exr = tmp("sig.exr");
+  // Files named by the signal: ctest -j runs the SIGINT and SIGTERM tests at the same time.
+  const std::string tag = signal;
+  std::string ck = tmp("sig.ck" + tag), png = tmp("sig" + tag + ".png"),
+              exr = tmp("sig" + tag + ".exr");
   std::filesystem::remove(ck);
   CommandResult r =
       test::run_command(kRender + "--spp 20000 -o " + png + " -o " + exr + " --checkpoint " + ck +
@@ -174,7 +177,7 @@ void interrupt_and_resume(const char* signal, int expected_exit, const char* wor
 
   // Resume to a modest count: enough to pass the interrupted point, checked bit for bit.
   const int spp = static_cast<int>(saved.samples_done / 1024) + 3;
-  std::string a = tmp("resumed.exr"), b = tmp("straight.exr");
+  std::string a = tmp("resumed" + tag + ".exr"), b = tmp("straight" + tag + ".exr");
   CommandResult resumed =
       test::run_command(kRender + "--spp " + std::to_string(spp) + " --resume " + ck + " -o " + a);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;

@@ -1,7 +1,7 @@
 // A material's BSDF as the sum of its lobes (shared/device_types.h, Material), in the local
-// shading frame (z along the shading normal, wo.z > 0 on the side the path arrived from), one
-// path per work-item. The one implementation of the lobes: material_vertex.h calls it for the
-// glossy and glass kernels and the megakernel, and tests/kernels/sampling_probe.cl for the tests.
+// shading frame (z along the shading normal, wo.z > 0 on the side the path arrived from). The one
+// implementation of the lobes: material_vertex.h calls it for the glossy and glass kernels and the
+// megakernel, and tests/kernels/bsdf_probe.cl for the tests.
 //
 //   diffuse  rho / pi
 //   glossy   colour D(h) G1(wo) G1(wi) / (4 cos_o cos_i), GGX, h the half vector, no Fresnel
@@ -18,67 +18,99 @@
 // Radiance is not scaled by 1/eta^2 across a refraction, as in Cycles; a path that enters and
 // leaves a dielectric gets the same throughput either way, and the throughput of a clear smooth
 // dielectric is exactly 1 (energy is conserved).
-#ifndef SWELL_BSDF_H
-#define SWELL_BSDF_H
+//
+// Written for a lane width (lanes.h): each lane is one path, and each lane picks its own lobe, so
+// a lobe's direction is computed where any lane needs it and selected per lane. Included by
+// shading.h once per width, so no include guard.
+// swell: expanded at every include
 
-#include "microfacet.h"
-
-// The lobes of one material at one vertex.
+// The lobes of one material per lane, at one vertex.
 typedef struct Lobes {
-  float3 diffuse, glossy, mirror, glass;
-  float alpha;        // glossy GGX alpha, clamped to SWELL_MIN_ALPHA
-  float glass_alpha;  // rough glass GGX alpha (clamped), or 0 for smooth glass
-  float eta;          // index of the side away from wo over the index of wo's side
-  float cdf[4];       // Material::lobe_cdf: BSDF sampling picks the first lobe whose cdf exceeds u
-  float p[4];         // the selection probability of each lobe, SWELL_LOBE_* order
+  lane_vec3 diffuse, glossy, mirror, glass;
+  lane_float alpha;        // glossy GGX alpha, clamped to SWELL_MIN_ALPHA
+  lane_float glass_alpha;  // rough glass GGX alpha (clamped), or 0 for smooth glass
+  lane_float eta;          // index of the side away from wo over the index of wo's side
+  // Material::lobe_cdf: BSDF sampling picks the first lobe whose cdf exceeds u (the last is 1).
+  lane_float cdf0, cdf1, cdf2;
+  // The selection probability of each lobe.
+  lane_float p_diffuse, p_glossy, p_mirror, p_glass;
 } Lobes;
 
-// `front`: the path arrived at the front face (from outside a closed dielectric).
-inline Lobes load_lobes(__global const Material* m, int front) {
+// The lobes of `material` in each lane; `front`: the path arrived at the front face (from outside
+// a closed dielectric).
+SWELL_INLINE Lobes load_lobes(const SceneView* scene, lane_int material, lane_int front) {
+#define SWELL_MAT_DIFFUSE(i) scene->materials[i].diffuse
+#define SWELL_MAT_GLOSSY(i) scene->materials[i].glossy
+#define SWELL_MAT_MIRROR(i) scene->materials[i].mirror
+#define SWELL_MAT_GLASS(i) scene->materials[i].glass
+#define SWELL_MAT_ALPHA(i) scene->materials[i].alpha
+#define SWELL_MAT_GLASS_ALPHA(i) scene->materials[i].glass_alpha
+#define SWELL_MAT_IOR(i) scene->materials[i].ior
+#define SWELL_MAT_CDF0(i) scene->materials[i].lobe_cdf[0]
+#define SWELL_MAT_CDF1(i) scene->materials[i].lobe_cdf[1]
+#define SWELL_MAT_CDF2(i) scene->materials[i].lobe_cdf[2]
+#define SWELL_MAT_CDF3(i) scene->materials[i].lobe_cdf[3]
   Lobes l;
-  l.diffuse = (float3)(m->diffuse[0], m->diffuse[1], m->diffuse[2]);
-  l.glossy = (float3)(m->glossy[0], m->glossy[1], m->glossy[2]);
-  l.mirror = (float3)(m->mirror[0], m->mirror[1], m->mirror[2]);
-  l.glass = (float3)(m->glass[0], m->glass[1], m->glass[2]);
-  l.alpha = fmax(m->alpha, SWELL_MIN_ALPHA);
-  l.glass_alpha = m->glass_alpha > 0.0f ? fmax(m->glass_alpha, SWELL_MIN_ALPHA) : 0.0f;
-  l.eta = front ? m->ior : 1.0f / m->ior;
-  for (int i = 0; i < 4; ++i) {
-    l.cdf[i] = m->lobe_cdf[i];
-    l.p[i] = m->lobe_cdf[i] - (i > 0 ? m->lobe_cdf[i - 1] : 0.0f);
-  }
+  l.diffuse = lane_gather_vec3(SWELL_MAT_DIFFUSE, material);
+  l.glossy = lane_gather_vec3(SWELL_MAT_GLOSSY, material);
+  l.mirror = lane_gather_vec3(SWELL_MAT_MIRROR, material);
+  l.glass = lane_gather_vec3(SWELL_MAT_GLASS, material);
+  l.alpha = fmax(lane_gather_float(SWELL_MAT_ALPHA, material), SWELL_MIN_ALPHA);
+  lane_float glass_alpha = lane_gather_float(SWELL_MAT_GLASS_ALPHA, material);
+  l.glass_alpha =
+      select((lane_float)(0.0f), fmax(glass_alpha, SWELL_MIN_ALPHA), glass_alpha > 0.0f);
+  lane_float ior = lane_gather_float(SWELL_MAT_IOR, material);
+  l.eta = select(1.0f / ior, ior, front);
+  l.cdf0 = lane_gather_float(SWELL_MAT_CDF0, material);
+  l.cdf1 = lane_gather_float(SWELL_MAT_CDF1, material);
+  l.cdf2 = lane_gather_float(SWELL_MAT_CDF2, material);
+  l.p_diffuse = l.cdf0;
+  l.p_glossy = l.cdf1 - l.cdf0;
+  l.p_mirror = l.cdf2 - l.cdf1;
+  l.p_glass = lane_gather_float(SWELL_MAT_CDF3, material) - l.cdf2;
+#undef SWELL_MAT_DIFFUSE
+#undef SWELL_MAT_GLOSSY
+#undef SWELL_MAT_MIRROR
+#undef SWELL_MAT_GLASS
+#undef SWELL_MAT_ALPHA
+#undef SWELL_MAT_GLASS_ALPHA
+#undef SWELL_MAT_IOR
+#undef SWELL_MAT_CDF0
+#undef SWELL_MAT_CDF1
+#undef SWELL_MAT_CDF2
+#undef SWELL_MAT_CDF3
   return l;
 }
 
-// Whether the material has a lobe that light sampling can reach (not a delta).
-inline int has_smooth_lobe(const Lobes* l) {
-  return l->p[SWELL_LOBE_DIFFUSE] > 0.0f || l->p[SWELL_LOBE_GLOSSY] > 0.0f ||
-         (l->p[SWELL_LOBE_GLASS] > 0.0f && l->glass_alpha > 0.0f);
+// The lanes whose material has a lobe light sampling can reach (not a delta).
+SWELL_INLINE lane_int has_smooth_lobe(const Lobes* l) {
+  return (l->p_diffuse > 0.0f) | (l->p_glossy > 0.0f) |
+         ((l->p_glass > 0.0f) & (l->glass_alpha > 0.0f));
 }
 
 // A direction from a hemisphere strategy (--sampling uniform, or cosine for the others), and its
 // density at wi.
-inline float3 sample_hemisphere(int sampling, float u1, float u2) {
+SWELL_INLINE lane_vec3 sample_hemisphere(int sampling, lane_float u1, lane_float u2) {
   return sampling == SWELL_SAMPLING_UNIFORM ? sample_uniform_hemisphere(u1, u2)
                                             : sample_cosine_hemisphere(u1, u2);
 }
-inline float hemisphere_pdf(int sampling, float3 wi) {
-  if (wi.z <= 0.0f) return 0.0f;
-  return sampling == SWELL_SAMPLING_UNIFORM ? uniform_hemisphere_pdf()
-                                            : cosine_hemisphere_pdf(wi.z);
+SWELL_INLINE lane_float hemisphere_pdf(int sampling, lane_vec3 wi) {
+  lane_float pdf = sampling == SWELL_SAMPLING_UNIFORM ? (lane_float)(uniform_hemisphere_pdf())
+                                                      : cosine_hemisphere_pdf(wi.z);
+  return select((lane_float)(0.0f), pdf, wi.z > 0.0f);
 }
 
 // The GGX reflection lobe without its colour: D(h) G1(wo) G1(wi) / (4 cos_o cos_i), and in
 // *pdf the density of sampling wi by visible normals, D_wo(h) / (4 wo.h) (the Jacobian of
 // reflection, Walter et al. 2007, eq. 14).
-inline float ggx_reflection(float3 wo, float3 wi, float alpha, float* pdf) {
-  *pdf = 0.0f;
-  if (wo.z <= 0.0f || wi.z <= 0.0f) return 0.0f;
-  float3 h = normalize(wo + wi);
-  float wo_h = dot(wo, h);
-  if (wo_h <= 0.0f) return 0.0f;
-  *pdf = ggx_vndf_pdf(wo, h, alpha) / (4.0f * wo_h);
-  return ggx_d(h, alpha) * ggx_g1(wo, alpha) * ggx_g1(wi, alpha) / (4.0f * wo.z * wi.z);
+SWELL_INLINE lane_float ggx_reflection(lane_vec3 wo, lane_vec3 wi, lane_float alpha,
+                                       lane_float* pdf) {
+  lane_vec3 h = v3_normalize(v3_add(wo, wi));
+  lane_float wo_h = v3_dot(wo, h);
+  lane_int ok = (wo.z > 0.0f) & (wi.z > 0.0f) & (wo_h > 0.0f);
+  *pdf = select((lane_float)(0.0f), ggx_vndf_pdf(wo, h, alpha) / (4.0f * wo_h), ok);
+  return select((lane_float)(0.0f),
+                ggx_d(h, alpha) * ggx_g1(wo, alpha) * ggx_g1(wi, alpha) / (4.0f * wo.z * wi.z), ok);
 }
 
 // The rough dielectric without its colour (Walter et al. 2007, eqs. 20 and 21 with the
@@ -86,50 +118,52 @@ inline float ggx_reflection(float3 wo, float3 wi, float alpha, float* pdf) {
 // of sampling wi: visible normals, then reflection with probability F(wo.h), with the Jacobians
 // 1 / (4 wo.h) and eta^2 |wi.h| / (wo.h + eta wi.h)^2 (eq. 17). Without Walter's 1/eta^2
 // radiance factor, as the smooth lobe (see the top of this file).
-inline float rough_dielectric(float3 wo, float3 wi, float alpha, float eta, float* pdf) {
-  *pdf = 0.0f;
-  if (wo.z <= 0.0f || wi.z == 0.0f) return 0.0f;
-  float cos_t;
-  if (wi.z > 0.0f) {
-    float3 h = normalize(wo + wi);
-    float wo_h = dot(wo, h);
-    if (wo_h <= 0.0f) return 0.0f;
-    float f = fresnel_dielectric(wo_h, eta, &cos_t);
-    *pdf = f * ggx_vndf_pdf(wo, h, alpha) / (4.0f * wo_h);
-    return f * ggx_d(h, alpha) * ggx_g1(wo, alpha) * ggx_g1(wi, alpha) / (4.0f * wo.z * wi.z);
-  }
-  float3 h = normalize(wo + eta * wi);
-  if (h.z < 0.0f) h = -h;
-  float wo_h = dot(wo, h), wi_h = dot(wi, h);
-  if (wo_h <= 0.0f || wi_h >= 0.0f) return 0.0f;  // not a refraction through h
-  float f = fresnel_dielectric(wo_h, eta, &cos_t);
-  float denom = wo_h + eta * wi_h;
-  float jacobian = eta * eta * -wi_h / (denom * denom);
-  *pdf = (1.0f - f) * ggx_vndf_pdf(wo, h, alpha) * jacobian;
-  return (1.0f - f) * ggx_d(h, alpha) * ggx_g1(wo, alpha) * ggx_g1(wi, alpha) * wo_h * jacobian /
-         (wo.z * -wi.z);
+SWELL_INLINE lane_float rough_dielectric(lane_vec3 wo, lane_vec3 wi, lane_float alpha,
+                                         lane_float eta, lane_float* pdf) {
+  lane_int reflects = wi.z > 0.0f;
+  lane_vec3 h_t = v3_normalize(v3_add(wo, v3_scale(wi, eta)));
+  h_t = v3_select(h_t, v3_neg(h_t), h_t.z < 0.0f);
+  lane_vec3 h = v3_select(h_t, v3_normalize(v3_add(wo, wi)), reflects);
+  lane_float wo_h = v3_dot(wo, h), wi_h = v3_dot(wi, h);
+  // A refraction must go through h: wi on the far side of the microfacet.
+  lane_int ok = (wo.z > 0.0f) & (wi.z != 0.0f) & (wo_h > 0.0f) & (reflects | (wi_h < 0.0f));
+  lane_float cos_t;
+  lane_float f = fresnel_dielectric(wo_h, eta, &cos_t);
+  lane_float d_g = ggx_d(h, alpha) * ggx_g1(wo, alpha) * ggx_g1(wi, alpha);
+  lane_float vndf = ggx_vndf_pdf(wo, h, alpha);
+  lane_float denom = wo_h + eta * wi_h;
+  lane_float jacobian = eta * eta * -wi_h / (denom * denom);
+  *pdf = select((lane_float)(0.0f),
+                select((1.0f - f) * vndf * jacobian, f * vndf / (4.0f * wo_h), reflects), ok);
+  return select((lane_float)(0.0f),
+                select((1.0f - f) * d_g * wo_h * jacobian / (wo.z * -wi.z),
+                       f * d_g / (4.0f * wo.z * wi.z), reflects),
+                ok);
 }
 
 // f(wo, wi) of the non-delta lobes, and in *pdf the density with which bsdf_sample draws wi
 // through them (each lobe's pdf times its selection probability).
-inline float3 bsdf_eval(const Lobes* l, float3 wo, float3 wi, int sampling, float* pdf) {
-  float3 f = (float3)(0.0f);
-  float total = 0.0f;
-  if (l->p[SWELL_LOBE_DIFFUSE] > 0.0f && wi.z > 0.0f) {
-    f += l->diffuse * SWELL_INV_PI;
-    total += l->p[SWELL_LOBE_DIFFUSE] * hemisphere_pdf(sampling, wi);
+SWELL_INLINE lane_vec3 bsdf_eval(const Lobes* l, lane_vec3 wo, lane_vec3 wi, int sampling,
+                                 lane_float* pdf) {
+  lane_float zero = 0.0f;
+  lane_int diffuse = (l->p_diffuse > 0.0f) & (wi.z > 0.0f);
+  lane_vec3 f = v3_scale(l->diffuse, select(zero, (lane_float)(SWELL_INV_PI), diffuse));
+  lane_float total = select(zero, l->p_diffuse * hemisphere_pdf(sampling, wi), diffuse);
+  lane_int glossy = l->p_glossy > 0.0f;
+  if (lane_any(glossy)) {
+    lane_float vndf_pdf;
+    lane_float g = select(zero, ggx_reflection(wo, wi, l->alpha, &vndf_pdf), glossy);
+    f = v3_add(f, v3_scale(l->glossy, g));
+    lane_float p = sampling == SWELL_SAMPLING_BSDF ? vndf_pdf : hemisphere_pdf(sampling, wi);
+    total += select(zero, l->p_glossy * p, glossy);
   }
-  if (l->p[SWELL_LOBE_GLOSSY] > 0.0f) {
-    float vndf_pdf;
-    float g = ggx_reflection(wo, wi, l->alpha, &vndf_pdf);
-    f += l->glossy * g;
-    total += l->p[SWELL_LOBE_GLOSSY] *
-             (sampling == SWELL_SAMPLING_BSDF ? vndf_pdf : hemisphere_pdf(sampling, wi));
-  }
-  if (l->p[SWELL_LOBE_GLASS] > 0.0f && l->glass_alpha > 0.0f) {
-    float glass_pdf;
-    f += l->glass * rough_dielectric(wo, wi, l->glass_alpha, l->eta, &glass_pdf);
-    total += l->p[SWELL_LOBE_GLASS] * glass_pdf;
+  lane_int rough = (l->p_glass > 0.0f) & (l->glass_alpha > 0.0f);
+  if (lane_any(rough)) {
+    lane_float glass_pdf;
+    lane_float g =
+        select(zero, rough_dielectric(wo, wi, l->glass_alpha, l->eta, &glass_pdf), rough);
+    f = v3_add(f, v3_scale(l->glass, g));
+    total += select(zero, l->p_glass * glass_pdf, rough);
   }
   *pdf = total;
   return f;
@@ -137,51 +171,64 @@ inline float3 bsdf_eval(const Lobes* l, float3 wo, float3 wi, int sampling, floa
 
 // Draws wi for wo: a lobe by u_lobe, a direction by (u1, u2), and for glass reflection or
 // refraction by u_fresnel. Sets *weight = f cos / pdf (or colour / P for a delta lobe) and *pdf
-// (0 for a delta lobe); returns 0 when the draw gives no direction (a black material, a
-// direction under the horizon, a pdf of zero).
-SWELL_INLINE int bsdf_sample(const Lobes* l, float3 wo, int sampling, float u_lobe, float u1,
-                             float u2, float u_fresnel, float3* wi, float3* weight, float* pdf) {
-  int lobe = u_lobe < l->cdf[0]   ? SWELL_LOBE_DIFFUSE
-             : u_lobe < l->cdf[1] ? SWELL_LOBE_GLOSSY
-             : u_lobe < l->cdf[2] ? SWELL_LOBE_MIRROR
-                                  : SWELL_LOBE_GLASS;
-  if (l->p[lobe] <= 0.0f) return 0;  // a black material (every probability 0)
-  *pdf = 0.0f;
-  if (lobe == SWELL_LOBE_MIRROR) {
-    *wi = (float3)(-wo.x, -wo.y, wo.z);
-    *weight = l->mirror / l->p[lobe];
-    return 1;
-  }
-  if (lobe == SWELL_LOBE_GLASS && l->glass_alpha == 0.0f) {
-    float cos_t;
-    float f = fresnel_dielectric(wo.z, l->eta, &cos_t);
-    // Reflect with probability F and refract with 1 - F: the Fresnel factor cancels.
-    *wi = u_fresnel < f ? (float3)(-wo.x, -wo.y, wo.z)
-                        : (float3)(-wo.x / l->eta, -wo.y / l->eta, -cos_t);
-    *weight = l->glass / l->p[lobe];
-    return 1;
-  }
-  if (lobe == SWELL_LOBE_DIFFUSE ||
-      (lobe == SWELL_LOBE_GLOSSY && sampling != SWELL_SAMPLING_BSDF)) {
-    *wi = sample_hemisphere(sampling, u1, u2);
-  } else if (lobe == SWELL_LOBE_GLOSSY) {  // GGX visible normals
-    *wi = reflect_about(wo, ggx_sample_vndf(wo, l->alpha, u1, u2));
-  } else {  // rough glass: a visible normal, then reflection or refraction through it
-    float3 m = ggx_sample_vndf(wo, l->glass_alpha, u1, u2);
-    float wo_m = dot(wo, m), cos_t;
-    float f = fresnel_dielectric(wo_m, l->eta, &cos_t);
-    int reflects = u_fresnel < f;
-    *wi = reflects ? reflect_about(wo, m) : refract_through(wo, m, l->eta, wo_m, cos_t);
-    // A steep microfacet can send either one to the wrong side: no direction then (bsdf_eval
-    // would read it as the other event).
-    if (reflects ? wi->z <= 0.0f : wi->z >= 0.0f) return 0;
-  }
-  float p;
-  float3 f = bsdf_eval(l, wo, *wi, sampling, &p);
-  if (!(p > 0.0f)) return 0;
-  *weight = f * (fabs(wi->z) / p);
-  *pdf = p;
-  return 1;
-}
+// (0 for a delta lobe); returns the mask of the lanes where the draw gave a direction (not a
+// black material, a direction under the horizon or a pdf of zero).
+SWELL_INLINE lane_int bsdf_sample(const Lobes* l, lane_vec3 wo, int sampling, lane_float u_lobe,
+                                  lane_float u1, lane_float u2, lane_float u_fresnel, lane_vec3* wi,
+                                  lane_vec3* weight, lane_float* pdf) {
+  lane_float zero = 0.0f;
+  lane_int is_diffuse = u_lobe < l->cdf0;
+  lane_int is_glossy = !is_diffuse & (u_lobe < l->cdf1);
+  lane_int is_mirror = !is_diffuse & !is_glossy & (u_lobe < l->cdf2);
+  lane_int is_glass = !is_diffuse & !is_glossy & !is_mirror;
+  lane_float p_lobe =
+      select(select(select(l->p_glass, l->p_mirror, is_mirror), l->p_glossy, is_glossy),
+             l->p_diffuse, is_diffuse);
+  lane_int ok = p_lobe > 0.0f;  // 0 in every lobe: a black material
+  lane_int smooth_glass = is_glass & (l->glass_alpha == 0.0f);
+  lane_int rough_glass = is_glass & (l->glass_alpha > 0.0f);
+  lane_int delta = is_mirror | smooth_glass;
 
-#endif  // SWELL_BSDF_H
+  // Mirror, and smooth glass: reflect with probability F and refract with 1 - F, so the Fresnel
+  // factor cancels in the weight.
+  lane_vec3 mirrored = v3(-wo.x, -wo.y, wo.z);
+  lane_vec3 dir = mirrored;
+  if (lane_any(smooth_glass)) {
+    lane_float cos_t;
+    lane_float f = fresnel_dielectric(wo.z, l->eta, &cos_t);
+    lane_vec3 refracted = v3(-wo.x / l->eta, -wo.y / l->eta, -cos_t);
+    dir = v3_select(dir, v3_select(refracted, mirrored, u_fresnel < f), smooth_glass);
+  }
+  // Diffuse, and glossy by a hemisphere strategy.
+  lane_int hemisphere = is_diffuse | (sampling != SWELL_SAMPLING_BSDF ? is_glossy : (lane_int)(0));
+  if (lane_any(hemisphere)) {
+    dir = v3_select(dir, sample_hemisphere(sampling, u1, u2), hemisphere);
+  }
+  // Glossy by GGX visible normals, and rough glass: a visible normal, then reflection or
+  // refraction through it. A steep microfacet can send either to the wrong side: no direction
+  // then (bsdf_eval would read it as the other event).
+  lane_int by_normal = rough_glass | (sampling == SWELL_SAMPLING_BSDF ? is_glossy : (lane_int)(0));
+  if (lane_any(by_normal)) {
+    lane_vec3 m = ggx_sample_vndf(wo, select(l->alpha, l->glass_alpha, rough_glass), u1, u2);
+    lane_float wo_m = v3_dot(wo, m), cos_t;
+    lane_float f = fresnel_dielectric(wo_m, l->eta, &cos_t);
+    lane_int reflects = !rough_glass | (u_fresnel < f);
+    lane_vec3 through =
+        v3_select(refract_through(wo, m, l->eta, wo_m, cos_t), reflect_about(wo, m), reflects);
+    dir = v3_select(dir, through, by_normal);
+    ok &= !rough_glass | select(through.z<0.0f, through.z> 0.0f, reflects);
+  }
+  *wi = dir;
+  *weight = v3_scale(v3_select(l->glass, l->mirror, is_mirror), 1.0f / p_lobe);
+  *pdf = zero;
+  lane_int smooth = ok & !delta;
+  if (lane_any(smooth)) {
+    lane_float p;
+    lane_vec3 f = bsdf_eval(l, wo, dir, sampling, &p);
+    smooth &= p > 0.0f;
+    ok &= delta | smooth;
+    *weight = v3_select(*weight, v3_scale(f, fabs(dir.z) / p), smooth);
+    *pdf = select(zero, p, smooth);
+  }
+  return ok;
+}

@@ -34,6 +34,27 @@
 #undef add_emission
 #undef sample_light
 #undef roulette
+#undef v3_cross
+#undef ggx_d
+#undef ggx_g1
+#undef ggx_sample_vndf
+#undef ggx_vndf_pdf
+#undef fresnel_dielectric
+#undef reflect_about
+#undef refract_through
+#undef Lobes
+#undef load_lobes
+#undef has_smooth_lobe
+#undef sample_hemisphere
+#undef hemisphere_pdf
+#undef ggx_reflection
+#undef rough_dielectric
+#undef bsdf_eval
+#undef bsdf_sample
+#undef to_local
+#undef to_world
+#undef same_side
+#undef shade_material_vertex
 #endif
 #undef SWELL_LANES
 #define SWELL_LANES 1

@@ -48,4 +48,25 @@
 #define add_emission add_emission_lanes
 #define sample_light sample_light_lanes
 #define roulette roulette_lanes
+#define v3_cross v3_cross_lanes
+#define ggx_d ggx_d_lanes
+#define ggx_g1 ggx_g1_lanes
+#define ggx_sample_vndf ggx_sample_vndf_lanes
+#define ggx_vndf_pdf ggx_vndf_pdf_lanes
+#define fresnel_dielectric fresnel_dielectric_lanes
+#define reflect_about reflect_about_lanes
+#define refract_through refract_through_lanes
+#define Lobes Lobes_lanes
+#define load_lobes load_lobes_lanes
+#define has_smooth_lobe has_smooth_lobe_lanes
+#define sample_hemisphere sample_hemisphere_lanes
+#define hemisphere_pdf hemisphere_pdf_lanes
+#define ggx_reflection ggx_reflection_lanes
+#define rough_dielectric rough_dielectric_lanes
+#define bsdf_eval bsdf_eval_lanes
+#define bsdf_sample bsdf_sample_lanes
+#define to_local to_local_lanes
+#define to_world to_world_lanes
+#define same_side same_side_lanes
+#define shade_material_vertex shade_material_vertex_lanes
 #endif

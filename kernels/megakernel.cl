@@ -32,9 +32,10 @@ __kernel void megakernel(__constant const FrameConstants* fc, __global const Bvh
     // The shading kernel sort_hits would choose; a miss is shade_vertex's (it ends the path).
     int kind = hit.prim >= 0 ? materials[triangles[hit.prim].material].kind : SWELL_KIND_DIFFUSE;
     // One path per work-item: width 1 of the shading code, its one lane active.
-    int continues = kind == SWELL_KIND_DIFFUSE
-                        ? shade_vertex(fc, &scene, bounce, lane_true, hit, &p, &sr, &has_shadow)
-                        : shade_material_vertex(fc, &scene, bounce, hit, &p, &sr, &has_shadow);
+    int continues =
+        kind == SWELL_KIND_DIFFUSE
+            ? shade_vertex(fc, &scene, bounce, lane_true, hit, &p, &sr, &has_shadow)
+            : shade_material_vertex(fc, &scene, bounce, lane_true, hit, &p, &sr, &has_shadow);
     if (has_shadow && !intersect_any(nodes, blocks, sr.origin, sr.direction, 1.0f)) {
       p.radiance += sr.contribution;
     }

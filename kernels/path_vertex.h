@@ -4,7 +4,7 @@
 // mirror and glass materials.
 //
 // shade_vertex() is the one implementation of diffuse light transport; the wavefront
-// `shade_diffuse` kernel (shade_diffuse.cl) loads the paths of its lanes from their slots, calls
+// `shade_diffuse` kernel (shade.cl) loads the paths of its lanes from their slots, calls
 // it and stores them back, and the megakernel (megakernel.cl) calls it in a loop for one path. So
 // both integrators compute the same estimator.
 //

@@ -1,4 +1,4 @@
-// The argument list of every shading kernel (shade_diffuse.cl, shade_material.cl), written once:
+// The argument list of every shading kernel (shade.cl), written once:
 // the host binds them in this order for each (host/render/renderer.cpp, Batch::shade).
 //   queue[0 .. count): the slots of the paths to shade at `bounce`; the paths that continue go to
 //   next_queue and their shadow rays to shadow_queue, whose sizes are

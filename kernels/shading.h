@@ -1,8 +1,8 @@
 // The shading code (vec3.h, rng.h, geometry.h, sampling.h, path_vertex.h), instantiated for one
 // path per work-item under the plain names (the megakernel, the camera, the sampling tests) and,
 // when SWELL_SHADE_LANES is above 1, once more for SWELL_SHADE_LANES paths per work-item under
-// the names of lane_names_on.h (the `shade_diffuse` kernel on a CPU). See lanes.h. The lobes of
-// glossy and glass materials (microfacet.h, bsdf.h, material_vertex.h) exist at width 1 only.
+// the names of lane_names_on.h (the shade kernels on a CPU). See lanes.h. The lobes of glossy and
+// glass materials (microfacet.h, bsdf.h, material_vertex.h) are part of it.
 //
 // After this header, the lane macros of lanes.h are those of width 1.
 #ifndef SWELL_SHADING_H
@@ -27,6 +27,8 @@
 #include "geometry.h"
 #include "sampling.h"
 #include "path_vertex.h"
+#include "microfacet.h"
+#include "bsdf.h"
 #include "material_vertex.h"
 
 #if SWELL_SHADE_LANES != 1
@@ -36,6 +38,9 @@
 #include "geometry.h"
 #include "sampling.h"
 #include "path_vertex.h"
+#include "microfacet.h"
+#include "bsdf.h"
+#include "material_vertex.h"
 #include "lane_names_off.h"
 #endif
 // clang-format on

@@ -4,16 +4,15 @@
 //   raygen         camera rays for a batch of pixel samples                  (raygen.cl)
 //   intersect      closest hit for every ray in the queue                    (intersect.cl)
 //   sort_hits      the queue split by the kind of material hit               (sort_hits.cl)
-//   shade_diffuse  emission, light sampling, diffuse bounce, roulette        (shade_diffuse.cl)
-//   shade_glossy   the same for glossy and mirror materials, any lobe mix    (shade_material.cl)
-//   shade_glass    the same for glass materials                              (shade_material.cl)
+//   shade_diffuse  emission, light sampling, diffuse bounce, roulette        (shade.cl)
+//   shade_glossy   the same for glossy and mirror materials, any lobe mix    (shade.cl)
+//   shade_glass    the same for glass materials                              (shade.cl)
 //   shadow         any-hit test of the shadow rays the shade kernels queued  (shadow.cl)
 //   accumulate     each path's radiance into the film                        (accumulate.cl)
 #include "accumulate.cl"
 #include "intersect.cl"
 #include "megakernel.cl"
 #include "raygen.cl"
-#include "shade_diffuse.cl"
-#include "shade_material.cl"
+#include "shade.cl"
 #include "shadow.cl"
 #include "sort_hits.cl"

@@ -32,6 +32,9 @@ inline lane_vec3 v3_mul(lane_vec3 a, lane_vec3 b) {
 inline lane_vec3 v3_scale(lane_vec3 a, lane_float s) {
   return v3(a.x * s, a.y * s, a.z * s);
 }
+inline lane_vec3 v3_cross(lane_vec3 a, lane_vec3 b) {
+  return v3(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
 inline lane_float v3_dot(lane_vec3 a, lane_vec3 b) {
   return a.x * b.x + a.y * b.y + a.z * b.z;
 }

@@ -119,7 +119,7 @@ class Launcher {
   size_t warm_up_wavefront_ = 0;
 };
 
-// Paths per work-item of the `shade_diffuse` kernel (kernels/lanes.h): on a CPU, 8 lanes of one AVX
+// Paths per work-item of the shade kernels (kernels/lanes.h): on a CPU, 8 lanes of one AVX
 // register shade 8 paths at once; a GPU shades one path per work-item.
 int default_shade_lanes(const DeviceContext& device) {
   return device.info.is_cpu ? 8 : 1;
@@ -147,7 +147,7 @@ std::optional<int> defined_value(const std::string& options, const std::string& 
 
 // The program's build options for this device, then `extra` (which may choose either macro
 // itself, as the tests of the GPU variants do):
-// - SWELL_SHADE_LANES, the paths per work-item of `shade_diffuse`: `shade_lanes`, which the host
+// - SWELL_SHADE_LANES, the paths per work-item of the shade kernels: `shade_lanes`, which the host
 //   launches by (defined_value of `extra`, else default_shade_lanes);
 // - SWELL_GROUP_APPEND_SERIAL: on a CPU, the queue appends add up each work-group's pushes in a
 //   loop rather than with local atomics (kernels/queue_append.h).
@@ -281,7 +281,7 @@ struct Renderer::Impl {
         megakernel(program, "megakernel") {}
 
   DeviceScene scene;
-  int shade_lanes;  // SWELL_SHADE_LANES: each shade_diffuse work-item shades this many paths
+  int shade_lanes;  // SWELL_SHADE_LANES: each shade work-item shades this many paths
   cl::Program program;
   Stage raygen, intersect, sort_hits, shade_diffuse, shade_glossy, shade_glass, shadow, accumulate,
       megakernel;
@@ -327,15 +327,16 @@ struct Batch {
 
   // Shades the `count` paths listed in `queue` at `bounce` with one shading stage, pushing into
   // `next` and the shadow queue.
+  // Each work-item shades k.shade_lanes paths.
   void shade(Stage& stage, int bounce, const cl::Buffer& queue_in, cl_uint count,
-             const cl::Buffer& next, size_t per_work_item) {
+             const cl::Buffer& next) {
     const DeviceScene& sc = k.scene;
     stage.bind(constants, sc.triangles, sc.materials, sc.emitters, sc.normals,
                static_cast<cl_int>(bounce), queue_in, count, pb.hits, pb.ray_origin,
                pb.ray_direction, pb.throughput, pb.radiance, pb.path_key, next, pb.shadow_queue,
                pb.shadow_origin, pb.shadow_direction, pb.shadow_contribution, pb.queue_counts,
                static_cast<cl_int>(kCountsPerBounce * bounce + kNextCount), group_scratch());
-    launcher.launch(stage, count, per_work_item);
+    launcher.launch(stage, count, static_cast<size_t>(k.shade_lanes));
   }
 
   // Reads `n` of this bounce's queue sizes, from `first`: a synchronisation.
@@ -363,7 +364,7 @@ struct Batch {
                                        pb.ray_direction, pb.hits),
                       count);
       if (!sorted) {
-        shade(k.shade_diffuse, bounce, paths, count, next, static_cast<size_t>(k.shade_lanes));
+        shade(k.shade_diffuse, bounce, paths, count, next);
       } else {
         launcher.launch(
             k.sort_hits.bind(sc.triangles, sc.materials, paths, count, pb.hits, pb.kind_queues[0],
@@ -374,9 +375,7 @@ struct Batch {
         // The kind queues' sizes decide the shading launches.
         read_counts(bounce, kKindCount, SWELL_NUM_KINDS);
         for (int kind = 0; kind < SWELL_NUM_KINDS; ++kind) {
-          size_t lanes = kind == SWELL_KIND_DIFFUSE ? static_cast<size_t>(k.shade_lanes) : 1;
-          shade(*k.shade_kind(kind), bounce, pb.kind_queues[kind], counts[kKindCount + kind], next,
-                lanes);
+          shade(*k.shade_kind(kind), bounce, pb.kind_queues[kind], counts[kKindCount + kind], next);
         }
       }
       // The next queue's and the shadow queue's sizes decide the next launches.

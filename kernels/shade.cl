@@ -1,6 +1,10 @@
-// Stage 3a: shade the hits of the paths whose material is diffuse (and the paths that missed),
-// with shade_vertex (path_vertex.h), then push the paths that continue into the next queue and
-// their shadow rays into the shadow queue.
+// Stage 3: shade the hits of the paths in a queue, then push the paths that continue into the next
+// queue and their shadow rays into the shadow queue. One kernel per kind of material, each over
+// the queue sort_hits filled for it, so a work-group shades one kind of material (Laine, Karras,
+// Aila, "Megakernels Considered Harmful", HPG 2013: a queue and a kernel per material):
+//   shade_diffuse  diffuse materials and misses, with shade_vertex (path_vertex.h)
+//   shade_glossy   materials with a glossy or mirror lobe, with shade_material_vertex
+//   shade_glass    materials with a glass lobe, with shade_material_vertex (material_vertex.h)
 //
 // Each work-item shades SWELL_SHADE_LANES consecutive queue entries at once, one per lane
 // (lanes.h): 8 on a CPU, where that is what vectorises the shading, and 1 on a GPU.
@@ -43,8 +47,9 @@ SWELL_INLINE void push_lanes(__global uint* queue, uint index, lane_int mask, la
 #undef SWELL_PUSH_LANE
 }
 
-__kernel void shade_diffuse(SWELL_SHADE_ARGS) {
-  __local uint group_base[SWELL_MAX_QUEUES];
+// The body of the three kernels, for paths whose material is of `kind` (a constant at each call,
+// so the other vertex function is compiled out). Forced inline: it has barriers.
+SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int kind) {
   // No early return: every work-item must reach the barriers of queue_append.
   lane_uint entry = (lane_uint)(get_global_id(0) * SWELL_LANES) + lane_index;
   lane_int active = entry < count;
@@ -92,7 +97,10 @@ __kernel void shade_diffuse(SWELL_SHADE_ARGS) {
   SceneView scene = {triangles, materials, emitters, normals};
   ShadowRay sr;
   lane_int has_shadow;
-  lane_int continues = shade_vertex(fc, &scene, bounce, active, hit, &p, &sr, &has_shadow);
+  lane_int continues =
+      kind == SWELL_KIND_DIFFUSE
+          ? shade_vertex(fc, &scene, bounce, active, hit, &p, &sr, &has_shadow)
+          : shade_material_vertex(fc, &scene, bounce, active, hit, &p, &sr, &has_shadow);
 
   // Store them back.
   scatter_float4(radiance, active, slot, p.radiance.x, p.radiance.y, p.radiance.z, p.rays);
@@ -119,5 +127,28 @@ __kernel void shade_diffuse(SWELL_SHADE_ARGS) {
   push_lanes(next_queue, index[0], continues, slot);
   push_lanes(shadow_queue, index[1], has_shadow, slot);
 }
+
+#define SWELL_SHADE_PASS                                                                       \
+  fc, triangles, materials, emitters, normals, bounce, queue, count, hits, ray_origin,         \
+      ray_direction, throughput, radiance, path_keys, next_queue, shadow_queue, shadow_origin, \
+      shadow_direction, shadow_contribution, queue_counts, count_index, group_scratch, group_base
+
+// (__local variables may only be declared in a kernel, so each declares its group_base.)
+__kernel void shade_diffuse(SWELL_SHADE_ARGS) {
+  __local uint group_base[SWELL_MAX_QUEUES];
+  shade_queue(SWELL_SHADE_PASS, SWELL_KIND_DIFFUSE);
+}
+
+__kernel void shade_glossy(SWELL_SHADE_ARGS) {
+  __local uint group_base[SWELL_MAX_QUEUES];
+  shade_queue(SWELL_SHADE_PASS, SWELL_KIND_GLOSSY);
+}
+
+__kernel void shade_glass(SWELL_SHADE_ARGS) {
+  __local uint group_base[SWELL_MAX_QUEUES];
+  shade_queue(SWELL_SHADE_PASS, SWELL_KIND_GLASS);
+}
+
+#undef SWELL_SHADE_PASS
 
 #include "lane_names_off.h"

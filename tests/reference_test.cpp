@@ -139,5 +139,35 @@ TEST(Integrators, MegakernelMatchesWavefrontOnMaterialScenes) {
   }
 }
 
+// The glossy and glass lobes are written for a lane width too (kernels/bsdf.h): at widths 1, 4, 8
+// and 16 of the shade kernels, and with what a GPU runs (width 1, local-atomic queue appends),
+// the material references give the same film bit for bit, for every sampling method.
+TEST(Integrators, EveryShadeLaneWidthGivesTheSameFilmOnMaterialScenes) {
+  SWELL_REQUIRE_SHARED("reference/cbox-sphere/scene.json");
+  const std::vector<std::string> variants = {"-DSWELL_SHADE_LANES=1", "-DSWELL_SHADE_LANES=4",
+                                             "-DSWELL_SHADE_LANES=8", "-DSWELL_SHADE_LANES=16",
+                                             "-DSWELL_SHADE_LANES=1 -DSWELL_GROUP_APPEND_SERIAL=0"};
+  for (const char* name : {"cbox-glossy", "cbox-sphere"}) {
+    MaterialReference r = load_reference(name);
+    r.settings.width = r.settings.height = 32;
+    r.settings.spp = 8;
+    Bvh bvh = build_bvh(r.scene.triangles);
+    std::vector<std::unique_ptr<Renderer>> renderers;
+    for (const std::string& options : variants) {
+      renderers.push_back(
+          std::make_unique<Renderer>(test::default_device(), r.scene, bvh, options));
+    }
+    for (Sampling m : {Sampling::bsdf, Sampling::cosine, Sampling::uniform}) {
+      r.settings.sampling = m;
+      RenderResult first = renderers[0]->render(r.settings, r.camera);
+      for (size_t v = 1; v < variants.size(); ++v) {
+        RenderResult other = renderers[v]->render(r.settings, r.camera);
+        EXPECT_TRUE(test::films_bit_identical(first.film, other.film))
+            << name << ", " << variants[v] << ", " << to_string(m);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace swell

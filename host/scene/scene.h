@@ -1,6 +1,7 @@
 // The scene on the host: triangles with materials, in world space, plus an optional camera.
 #pragma once
 
+#include <filesystem>
 #include <glm/glm.hpp>
 #include <limits>
 #include <string>
@@ -27,6 +28,9 @@ struct SceneMaterial {
   glm::vec3 glass{0.0f};     // Tf with illum 4, 6, 7 or 9
   float ior = 1.5f;          // Ni
   float glass_roughness = 0.0f;
+  // Index into Scene::textures of a texture that multiplies `diffuse` (MTL map_Kd, JSON
+  // "diffuse_texture"), or -1.
+  int diffuse_texture = -1;
   bool is_emissive() const { return emission.x > 0.0f || emission.y > 0.0f || emission.z > 0.0f; }
 };
 
@@ -40,6 +44,10 @@ struct Triangle {
   // Shading normals at the vertices (OBJ vn, transformed and normalised), when the file has them.
   bool has_normals = false;
   glm::vec3 n[3]{};
+  // Texture coordinates at the vertices (OBJ vt: v = 0 is the bottom row of the image), when the
+  // file has them.
+  bool has_uvs = false;
+  glm::vec2 uv[3]{};
   float area() const { return 0.5f * glm::length(glm::cross(v[1] - v[0], v[2] - v[0])); }
 };
 
@@ -73,9 +81,33 @@ struct Bounds {
   }
 };
 
+// An image in linear RGB, 3 floats per texel, row 0 the top row of the file. 8-bit files are
+// decoded from sRGB when they are read (README, "Textures").
+struct TextureImage {
+  std::filesystem::path path;  // for messages
+  int width = 0;
+  int height = 0;
+  std::vector<float> rgb;  // width * height * 3
+};
+
+// Light arriving from infinitely far away, from every direction a path escapes into (README,
+// "Environment light").
+//   constant  radiance `radiance` * strength from every direction
+//   map       a lat-long image: direction d (y up) is at u = 0.5 + atan2(d.x, -d.z) / (2 pi),
+//             v = acos(d.y) / pi, v = 0 the top row; radiance texel * strength
+struct Environment {
+  enum class Kind { none, constant, map };
+  Kind kind = Kind::none;
+  glm::vec3 radiance{1.0f};  // constant
+  float strength = 1.0f;
+  TextureImage image;  // map
+};
+
 struct Scene {
   std::vector<Triangle> triangles;
   std::vector<SceneMaterial> materials;
+  std::vector<TextureImage> textures;  // SceneMaterial::diffuse_texture indexes them
+  Environment environment;
 
   size_t emissive_triangle_count() const;
   Bounds bounds() const;

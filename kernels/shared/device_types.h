@@ -39,6 +39,12 @@
 #define SWELL_LIGHTS_NEE 1   // Light sampling only (next-event estimation).
 #define SWELL_LIGHTS_MIS 2   // Both, combined by the power heuristic.
 
+// How light sampling draws a direction towards the environment (--environment-sampling): from the
+// piecewise-constant distribution of its texels, weighted by sin(theta) (the default), or
+// uniformly over the sphere (for the sampling study).
+#define SWELL_ENV_SAMPLING_IMPORTANCE 0
+#define SWELL_ENV_SAMPLING_UNIFORM 1
+
 // Random-number dimensions within one bounce (counter = base + bounce * stride + dimension).
 #define SWELL_RNG_CAMERA_X 0
 #define SWELL_RNG_CAMERA_Y 1

@@ -55,6 +55,17 @@
 #undef to_world
 #undef same_side
 #undef shade_material_vertex
+#undef texels_bilinear
+#undef diffuse_albedo
+#undef env_atan2
+#undef env_direction_to_uv
+#undef env_texel_index
+#undef environment_radiance
+#undef environment_pdf
+#undef search_cdf
+#undef cdf_remainder
+#undef environment_sample
+#undef add_environment
 #endif
 #undef SWELL_LANES
 #define SWELL_LANES 1

@@ -37,6 +37,18 @@
 #define orthonormal_basis orthonormal_basis_lanes
 #define sample_emitter_index sample_emitter_index_lanes
 #define power_heuristic power_heuristic_lanes
+// textures.h, environment.h
+#define texels_bilinear texels_bilinear_lanes
+#define diffuse_albedo diffuse_albedo_lanes
+#define env_atan2 env_atan2_lanes
+#define env_direction_to_uv env_direction_to_uv_lanes
+#define env_texel_index env_texel_index_lanes
+#define environment_radiance environment_radiance_lanes
+#define environment_pdf environment_pdf_lanes
+#define search_cdf search_cdf_lanes
+#define cdf_remainder cdf_remainder_lanes
+#define environment_sample environment_sample_lanes
+#define add_environment add_environment_lanes
 // path_vertex.h
 #define Hit Hit_lanes
 #define PathState PathState_lanes

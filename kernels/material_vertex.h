@@ -43,12 +43,13 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
   if (bounce > fc->max_bounces) return (lane_int)(0);  // Cycles' bounce counting, as shade_vertex
 
   Lobes lobes = load_lobes(scene, sp.material, sp.cos_out > 0.0f);
+  lobes.diffuse = diffuse_albedo(scene, sp.material, prim, hit.b1, hit.b2, alive);
   lane_vec3 t, b;
   orthonormal_basis(sp.ns, &t, &b);
   lane_vec3 wo = to_local(v3_neg(p->direction), t, b, sp.ns);
 
   lane_int samples_light = alive & has_smooth_lobe(&lobes);
-  if (fc->lights != SWELL_LIGHTS_BSDF && fc->num_emitters > 0 && lane_any(samples_light)) {
+  if (fc->lights != SWELL_LIGHTS_BSDF && SWELL_HAS_LIGHTS(fc) && lane_any(samples_light)) {
     LightSample ls;
     lane_int faces = sample_light(fc, scene, bounce, p->key, sp.x, samples_light, &ls);
     lane_vec3 wi = to_local(ls.wi, t, b, sp.ns);

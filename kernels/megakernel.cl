@@ -1,20 +1,17 @@
 // The megakernel: each work-item runs one whole path with the same device functions the wavefront
 // stages use (camera_ray, intersect_closest, shade_vertex for diffuse materials and
-// shade_material_vertex for the others, intersect_any), so both integrators compute the same
-// estimator from the same random numbers. Its radiance goes through the same
-// accumulate kernel. The comparison of Laine, Karras and Aila, "Megakernels Considered Harmful"
-// (HPG 2013).
+// shade_material_vertex for the others, add_environment for escaped rays, intersect_any), so both
+// integrators compute the same estimator from the same random numbers. Its radiance goes through
+// the same accumulate kernel. The comparison of Laine, Karras and Aila, "Megakernels Considered
+// Harmful" (HPG 2013).
 #include "common.h"
 
 __kernel void megakernel(__constant const FrameConstants* fc, __global const BvhNode* nodes,
-                         __global const TriangleBlock* blocks,
-                         __global const ShadingTriangle* triangles,
-                         __global const Material* materials, __global const Emitter* emitters,
-                         __global const VertexNormals* normals, ulong first_sample, uint count,
-                         __global float4* radiance) {
+                         __global const TriangleBlock* blocks, SWELL_SCENE_ARGS, ulong first_sample,
+                         uint count, __global float4* radiance) {
   uint i = get_global_id(0);
   if (i >= count) return;
-  SceneView scene = {triangles, materials, emitters, normals};
+  SceneView scene = SWELL_SCENE_VIEW;
   ulong s = first_sample + i;
   ulong num_pixels = (ulong)fc->width * (ulong)fc->height;
   uint pixel = (uint)(s % num_pixels);
@@ -27,6 +24,11 @@ __kernel void megakernel(__constant const FrameConstants* fc, __global const Bvh
   p.rays = 0.0f;
   for (int bounce = 0;; ++bounce) {
     Hit hit = intersect_closest(nodes, blocks, p.origin, p.direction, INFINITY);
+    if (hit.prim < 0 && fc->env_kind != SWELL_ENV_NONE) {  // shade_escaped's path
+      p.rays += 1.0f;
+      add_environment(fc, &scene, lane_true, &p);
+      break;
+    }
     ShadowRay sr;
     int has_shadow;
     // The shading kernel sort_hits would choose; a miss is shade_vertex's (it ends the path).

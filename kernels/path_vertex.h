@@ -28,15 +28,7 @@
 // at once, and each per-path decision is a lane mask. shading.h includes this header once per
 // width, so it has no include guard.
 // swell: expanded at every include
-#if SWELL_LANES == 1
-// The scene as the kernels see it.
-typedef struct SceneView {
-  __global const ShadingTriangle* triangles;
-  __global const Material* materials;
-  __global const Emitter* emitters;
-  __global const VertexNormals* normals;
-} SceneView;
-#else
+#if SWELL_LANES != 1
 // The hits of a work-item's paths, one lane each (Hit in bvh_traverse.h is one path's).
 typedef struct Hit {
   lane_float t;
@@ -88,7 +80,6 @@ typedef struct SurfacePoint {
 #define SWELL_VN_N2(i) scene->normals[i].n2
 #define SWELL_MAT_EMISSIVE(i) scene->materials[i].emissive
 #define SWELL_MAT_EMISSION(i) scene->materials[i].emission
-#define SWELL_MAT_DIFFUSE(i) scene->materials[i].diffuse
 #define SWELL_EMITTER_TRIANGLE(i) scene->emitters[i].triangle
 #define SWELL_EMITTER_PDF(i) scene->emitters[i].pdf_select
 #define SWELL_EMITTER_AREA(i) scene->emitters[i].area
@@ -149,6 +140,29 @@ SWELL_INLINE void add_emission(__constant const FrameConstants* fc, const SceneV
   p->radiance = v3_select(p->radiance, v3_add(p->radiance, emitted), sees_emission);
 }
 
+// Adds to p->radiance what the ray of each path in `escaped` sees of the environment (it left
+// the scene). As add_emission: a camera ray or a delta bounce counts it fully; after another
+// bounce, light sampling may have picked the same direction, so the path weighs it by MIS against
+// the density with which light sampling would have (or not at all with NEE only).
+SWELL_INLINE void add_environment(__constant const FrameConstants* fc, const SceneView* scene,
+                                  lane_int escaped, PathState* p) {
+  if (fc->env_kind == SWELL_ENV_NONE || !lane_any(escaped)) return;
+  lane_float weight = 1.0f;
+  lane_int bounced = p->bsdf_pdf > 0.0f;
+  if (fc->lights == SWELL_LIGHTS_NEE) {
+    weight = select(weight, (lane_float)(0.0f), bounced);
+  } else if (fc->lights == SWELL_LIGHTS_MIS) {
+    lane_float light_pdf = fc->env_select * environment_pdf(fc, scene, p->direction);
+    weight = select(weight, power_heuristic(p->bsdf_pdf, light_pdf), bounced);
+  }
+  lane_vec3 seen =
+      v3_mul(v3_scale(p->throughput, weight), environment_radiance(fc, scene, p->direction));
+  p->radiance = v3_select(p->radiance, v3_add(p->radiance, seen), escaped);
+}
+
+// Whether light sampling has anything to sample: area lights or an environment.
+#define SWELL_HAS_LIGHTS(fc) ((fc)->num_emitters > 0 || (fc)->env_kind != SWELL_ENV_NONE)
+
 // A point on a light chosen by light sampling, seen from a vertex.
 typedef struct LightSample {
   lane_vec3 wi;        // unit direction from the vertex to the point
@@ -157,38 +171,61 @@ typedef struct LightSample {
   lane_vec3 target;    // the point, moved off the light towards the vertex
 } LightSample;
 
-// Light sampling (next-event estimation) from x: an emitter with probability proportional to
-// its power, then a uniform point on it. Returns the mask of the lanes of `alive` where the point
-// faces x and so can contribute.
+// Light sampling (next-event estimation) from x: the environment with probability
+// fc->env_select, else an emitter; both choices are by power (host/render/device_scene.cpp). An
+// emitter is picked with probability proportional to its power and a point on it uniformly; a
+// direction towards the environment by environment.h's distribution. Returns the mask of the
+// lanes of `alive` where the sample can contribute (the light point faces x; the direction has
+// density).
 SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const SceneView* scene,
                                    int bounce, lane_uint key, lane_vec3 x, lane_int alive,
                                    LightSample* ls) {
   lane_float u_select = rng_uniform(key, rng_counter(bounce, SWELL_RNG_LIGHT_SELECT));
   lane_float u1 = rng_uniform(key, rng_counter(bounce, SWELL_RNG_LIGHT_U));
   lane_float u2 = rng_uniform(key, rng_counter(bounce, SWELL_RNG_LIGHT_V));
-  lane_int emitter = sample_emitter_index(scene->emitters, fc->num_emitters, u_select);
-  lane_int light = lane_gather_int(SWELL_EMITTER_TRIANGLE, emitter);
-  lane_vec3 l0 = lane_gather_vec3(SWELL_TRI_V0, light);
-  lane_vec3 l1 = lane_gather_vec3(SWELL_TRI_V1, light);
-  lane_vec3 l2 = lane_gather_vec3(SWELL_TRI_V2, light);
-  lane_float bary1, bary2;
-  sample_uniform_triangle(u1, u2, &bary1, &bary2);
-  lane_vec3 y =
-      v3_add(v3_add(v3_scale(l0, 1.0f - bary1 - bary2), v3_scale(l1, bary1)), v3_scale(l2, bary2));
-  lane_vec3 ny = lane_gather_vec3(SWELL_TRI_NORMAL, light);
-  lane_vec3 to_light = v3_sub(y, x);
-  lane_float dist2 = v3_dot(to_light, to_light);
-  lane_float dist = sqrt(dist2);
-  ls->wi = v3_scale(to_light, 1.0f / dist);
-  lane_float ny_wi = v3_dot(ny, ls->wi);
-  lane_float cos_y = fc->two_sided_lights ? fabs(ny_wi) : -ny_wi;
-  lane_float pdf_select = lane_gather_float(SWELL_EMITTER_PDF, emitter);
-  lane_float area = lane_gather_float(SWELL_EMITTER_AREA, emitter);
-  ls->pdf = pdf_select / area * dist2 / cos_y;
-  ls->radiance = lane_gather_vec3(SWELL_MAT_EMISSION, lane_gather_int(SWELL_TRI_MATERIAL, light));
-  // Offset the light point towards x too, so the light itself never blocks the ray.
-  ls->target = offset_ray_origin(y, v3_select(v3_neg(ny), ny, ny_wi < 0.0f));
-  return alive & (cos_y > 0.0f) & (dist2 > 0.0f);
+  lane_int pick_env = u_select < fc->env_select;  // never when env_select is 0, always at 1
+  lane_int valid = (lane_int)(0);
+  ls->wi = ls->radiance = ls->target = v3(0.0f, 0.0f, 0.0f);
+  ls->pdf = 0.0f;
+  if (fc->num_emitters > 0 && lane_any(alive & !pick_env)) {
+    // The remainder of u_select, uniform in [0, 1) again (u_select itself when env_select is 0).
+    lane_float u_emitter = (u_select - fc->env_select) / (1.0f - fc->env_select);
+    lane_int emitter = sample_emitter_index(scene->emitters, fc->num_emitters, u_emitter);
+    lane_int light = lane_gather_int(SWELL_EMITTER_TRIANGLE, emitter);
+    lane_vec3 l0 = lane_gather_vec3(SWELL_TRI_V0, light);
+    lane_vec3 l1 = lane_gather_vec3(SWELL_TRI_V1, light);
+    lane_vec3 l2 = lane_gather_vec3(SWELL_TRI_V2, light);
+    lane_float bary1, bary2;
+    sample_uniform_triangle(u1, u2, &bary1, &bary2);
+    lane_vec3 y = v3_add(v3_add(v3_scale(l0, 1.0f - bary1 - bary2), v3_scale(l1, bary1)),
+                         v3_scale(l2, bary2));
+    lane_vec3 ny = lane_gather_vec3(SWELL_TRI_NORMAL, light);
+    lane_vec3 to_light = v3_sub(y, x);
+    lane_float dist2 = v3_dot(to_light, to_light);
+    lane_float dist = sqrt(dist2);
+    ls->wi = v3_scale(to_light, 1.0f / dist);
+    lane_float ny_wi = v3_dot(ny, ls->wi);
+    lane_float cos_y = fc->two_sided_lights ? fabs(ny_wi) : -ny_wi;
+    // Emitter::pdf_select includes the 1 - env_select of choosing an emitter at all.
+    lane_float pdf_select = lane_gather_float(SWELL_EMITTER_PDF, emitter);
+    lane_float area = lane_gather_float(SWELL_EMITTER_AREA, emitter);
+    ls->pdf = pdf_select / area * dist2 / cos_y;
+    ls->radiance = lane_gather_vec3(SWELL_MAT_EMISSION, lane_gather_int(SWELL_TRI_MATERIAL, light));
+    // Offset the light point towards x too, so the light itself never blocks the ray.
+    ls->target = offset_ray_origin(y, v3_select(v3_neg(ny), ny, ny_wi < 0.0f));
+    valid = !pick_env & (cos_y > 0.0f) & (dist2 > 0.0f);
+  }
+  if (fc->env_kind != SWELL_ENV_NONE && lane_any(alive & pick_env)) {
+    lane_vec3 wi;
+    lane_float pdf = fc->env_select * environment_sample(fc, scene, u1, u2, &wi);
+    ls->wi = v3_select(ls->wi, wi, pick_env);
+    ls->pdf = select(ls->pdf, pdf, pick_env);
+    ls->radiance = v3_select(ls->radiance, environment_radiance(fc, scene, wi), pick_env);
+    // A point beyond the scene, so the shadow ray tests everything in between.
+    ls->target = v3_select(ls->target, v3_add(x, v3_scale(wi, fc->env_shadow_length)), pick_env);
+    valid |= pick_env & (pdf > 0.0f);
+  }
+  return alive & valid;
 }
 
 // Russian roulette (Arvo and Kirk 1990): from fc->roulette_start on, survive with probability
@@ -217,7 +254,9 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
                                    ShadowRay* shadow, lane_int* has_shadow) {
   *has_shadow = (lane_int)(0);
   p->rays += select((lane_float)(0.0f), (lane_float)(1.0f), active);  // the ray that found this hit
-  lane_int alive = active & (hit.prim >= 0);  // an escaped ray ends its path: the world is black
+  // An escaped ray ends its path here when there is no environment (with one, sort_hits sends it
+  // to shade_escaped instead).
+  lane_int alive = active & (hit.prim >= 0);
   if (!lane_any(alive)) return alive;
   lane_int prim = select((lane_int)(0), hit.prim, alive);  // a valid index in every lane
 
@@ -227,11 +266,11 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
   // leaving the last scattering vertex is traced only to pick up the emission it hits.
   if (bounce > fc->max_bounces) return (lane_int)(0);
 
-  lane_vec3 albedo = lane_gather_vec3(SWELL_MAT_DIFFUSE, sp.material);
+  lane_vec3 albedo = diffuse_albedo(scene, sp.material, prim, hit.b1, hit.b2, alive);
   lane_vec3 origin = offset_ray_origin(sp.x, sp.n);
 
   // Light sampling (next-event estimation).
-  if (fc->lights != SWELL_LIGHTS_BSDF && fc->num_emitters > 0) {
+  if (fc->lights != SWELL_LIGHTS_BSDF && SWELL_HAS_LIGHTS(fc)) {
     LightSample ls;
     lane_int faces = sample_light(fc, scene, bounce, p->key, sp.x, alive, &ls);
     lane_float cos_x = v3_dot(sp.ns, ls.wi);
@@ -297,7 +336,6 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
 #undef SWELL_VN_N2
 #undef SWELL_MAT_EMISSIVE
 #undef SWELL_MAT_EMISSION
-#undef SWELL_MAT_DIFFUSE
 #undef SWELL_EMITTER_TRIANGLE
 #undef SWELL_EMITTER_PDF
 #undef SWELL_EMITTER_AREA

@@ -94,7 +94,7 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
 #undef SWELL_RAYS
 #undef SWELL_KEY
 
-  SceneView scene = {triangles, materials, emitters, normals};
+  SceneView scene = SWELL_SCENE_VIEW;
   ShadowRay sr;
   lane_int has_shadow;
   lane_int continues =
@@ -128,10 +128,10 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
   push_lanes(shadow_queue, index[1], has_shadow, slot);
 }
 
-#define SWELL_SHADE_PASS                                                                       \
-  fc, triangles, materials, emitters, normals, bounce, queue, count, hits, ray_origin,         \
-      ray_direction, throughput, radiance, path_keys, next_queue, shadow_queue, shadow_origin, \
-      shadow_direction, shadow_contribution, queue_counts, count_index, group_scratch, group_base
+#define SWELL_SHADE_PASS                                                                   \
+  fc, SWELL_SCENE_PASS, bounce, queue, count, hits, ray_origin, ray_direction, throughput, \
+      radiance, path_keys, next_queue, shadow_queue, shadow_origin, shadow_direction,      \
+      shadow_contribution, queue_counts, count_index, group_scratch, group_base
 
 // (__local variables may only be declared in a kernel, so each declares its group_base.)
 __kernel void shade_diffuse(SWELL_SHADE_ARGS) {

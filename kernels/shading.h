@@ -1,4 +1,5 @@
-// The shading code (vec3.h, rng.h, geometry.h, sampling.h, path_vertex.h), instantiated for one
+// The shading code (vec3.h, rng.h, geometry.h, sampling.h, textures.h, environment.h,
+// path_vertex.h), instantiated for one
 // path per work-item under the plain names (the megakernel, the camera, the sampling tests) and,
 // when SWELL_SHADE_LANES is above 1, once more for SWELL_SHADE_LANES paths per work-item under
 // the names of lane_names_on.h (the shade kernels on a CPU). See lanes.h. The lobes of glossy and
@@ -10,6 +11,7 @@
 
 #include "bvh_traverse.h"
 #include "force_inline.h"
+#include "scene_view.h"
 #include "shared/device_types.h"
 
 // Paths per work-item of the `shade` kernel: the host sets 8 on CPU devices and 1 on GPUs.
@@ -26,6 +28,8 @@
 #include "rng.h"
 #include "geometry.h"
 #include "sampling.h"
+#include "textures.h"
+#include "environment.h"
 #include "path_vertex.h"
 #include "microfacet.h"
 #include "bsdf.h"
@@ -37,6 +41,8 @@
 #include "rng.h"
 #include "geometry.h"
 #include "sampling.h"
+#include "textures.h"
+#include "environment.h"
 #include "path_vertex.h"
 #include "microfacet.h"
 #include "bsdf.h"

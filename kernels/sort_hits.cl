@@ -1,5 +1,7 @@
 // Stage 2b: partition the paths of the queue by the kind of material their ray hit, one queue per
-// shading kernel: diffuse (and misses, which shade_diffuse ends), glossy/mirror, glass. So each
+// shading kernel: diffuse, glossy/mirror, glass, and escaped (rays that left the scene, when
+// there is an environment; without one, misses go with the diffuse hits and shade_diffuse ends
+// them). So each
 // shading kernel runs over one kind of material only, and its work-groups do not diverge on the
 // material (Laine, Karras, Aila, "Megakernels Considered Harmful", HPG 2013). The order within a
 // queue does not matter: every path's random numbers depend on its key, bounce and dimension only.
@@ -7,25 +9,30 @@
 #include "queue_append.h"
 
 // kind_queues[k] gets the slots of kind k; queue_counts[count_index + k] counts them.
-__kernel void sort_hits(__global const ShadingTriangle* triangles,
+__kernel void sort_hits(__constant const FrameConstants* fc,
+                        __global const ShadingTriangle* triangles,
                         __global const Material* materials, __global const uint* queue, uint count,
                         __global const float4* hits, __global uint* diffuse_queue,
                         __global uint* glossy_queue, __global uint* glass_queue,
-                        __global uint* queue_counts, int count_index, __local uint* group_scratch) {
+                        __global uint* escaped_queue, __global uint* queue_counts, int count_index,
+                        __local uint* group_scratch) {
   __local uint group_base[SWELL_MAX_QUEUES];
   // No early return: every work-item must reach the barriers of queue_append.
   uint i = get_global_id(0);
   int active = i < count;
   uint slot = queue[active ? i : 0];
-  int kind = SWELL_KIND_DIFFUSE;
   int prim = as_int(hits[slot].w);
+  // A miss goes to shade_escaped when there is an environment to see, else to shade_diffuse,
+  // which ends it.
+  int kind = fc->env_kind != SWELL_ENV_NONE ? SWELL_KIND_ESCAPED : SWELL_KIND_DIFFUSE;
   if (prim >= 0) kind = materials[triangles[prim].material].kind;
-  uint pushes[SWELL_NUM_KINDS] = {0, 0, 0}, index[SWELL_NUM_KINDS];
+  uint pushes[SWELL_NUM_KINDS] = {0, 0, 0, 0}, index[SWELL_NUM_KINDS];
   if (active) pushes[kind] = 1;
   queue_append(SWELL_NUM_KINDS, pushes, &queue_counts[count_index], group_scratch, group_base,
                index);
   if (active) {
-    __global uint* target = kind == SWELL_KIND_GLASS    ? glass_queue
+    __global uint* target = kind == SWELL_KIND_ESCAPED  ? escaped_queue
+                            : kind == SWELL_KIND_GLASS  ? glass_queue
                             : kind == SWELL_KIND_GLOSSY ? glossy_queue
                                                         : diffuse_queue;
     target[index[kind]] = slot;

@@ -7,6 +7,7 @@
 //   shade_diffuse  emission, light sampling, diffuse bounce, roulette        (shade.cl)
 //   shade_glossy   the same for glossy and mirror materials, any lobe mix    (shade.cl)
 //   shade_glass    the same for glass materials                              (shade.cl)
+//   shade_escaped  the environment seen by rays that left the scene          (shade_escaped.cl)
 //   shadow         any-hit test of the shadow rays the shade kernels queued  (shadow.cl)
 //   accumulate     each path's radiance into the film                        (accumulate.cl)
 #include "accumulate.cl"
@@ -14,5 +15,6 @@
 #include "megakernel.cl"
 #include "raygen.cl"
 #include "shade.cl"
+#include "shade_escaped.cl"
 #include "shadow.cl"
 #include "sort_hits.cl"

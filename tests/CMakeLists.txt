@@ -32,6 +32,7 @@ swell_test(bvh_test bvh_test.cpp)
 swell_test(loader_test loader_test.cpp)
 swell_test(sampling_test sampling_test.cpp)
 swell_test(bsdf_test bsdf_test.cpp)
+swell_test(environment_test environment_test.cpp)
 swell_test(render_test render_test.cpp)
 swell_test(cli_test cli_test.cpp)
 # PoCL lists its `basic` device next to `pthread` only when asked to.

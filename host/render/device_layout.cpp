@@ -27,8 +27,9 @@ static_assert(offsetof(ShadingTriangle, light_pdf_area) == 28);
 static_assert(offsetof(ShadingTriangle, v2) == 32);
 
 static_assert(offsetof(ShadingTriangle, normals) == 44);
+static_assert(offsetof(ShadingTriangle, uvs) == 60);
 
-static_assert(sizeof(Material) == 96);
+static_assert(sizeof(Material) == 112);
 static_assert(offsetof(Material, diffuse) == 0);
 static_assert(offsetof(Material, kind) == 12);
 static_assert(offsetof(Material, glossy) == 16);
@@ -40,6 +41,12 @@ static_assert(offsetof(Material, ior) == 60);
 static_assert(offsetof(Material, emission) == 64);
 static_assert(offsetof(Material, glass_alpha) == 76);
 static_assert(offsetof(Material, lobe_cdf) == 80);
+static_assert(offsetof(Material, texture_offset) == 96);
+static_assert(offsetof(Material, texture_width) == 100);
+static_assert(offsetof(Material, texture_height) == 104);
+
+static_assert(sizeof(TriangleUVs) == 32);
+static_assert(offsetof(TriangleUVs, uv) == 0);
 
 static_assert(sizeof(VertexNormals) == 48);
 static_assert(offsetof(VertexNormals, n1) == 12);
@@ -65,6 +72,14 @@ static_assert(offsetof(FrameConstants, num_emitters) == 68);
 static_assert(offsetof(FrameConstants, roulette_start) == 72);
 static_assert(offsetof(FrameConstants, two_sided_lights) == 76);
 static_assert(offsetof(FrameConstants, seed) == 80);
+static_assert(offsetof(FrameConstants, env_kind) == 84);
+static_assert(offsetof(FrameConstants, env_width) == 88);
+static_assert(offsetof(FrameConstants, env_height) == 92);
+static_assert(offsetof(FrameConstants, env_radiance) == 96);
+static_assert(offsetof(FrameConstants, env_select) == 108);
+static_assert(offsetof(FrameConstants, env_shadow_length) == 112);
+static_assert(offsetof(FrameConstants, env_sampling) == 116);
+static_assert(offsetof(FrameConstants, env_offset) == 120);
 
 static_assert(SWELL_LEAF_FIRST(SWELL_LEAF_ENTRY(12345, 8)) == 12345);
 static_assert(SWELL_LEAF_COUNT(SWELL_LEAF_ENTRY(12345, 8)) == 8);

@@ -1,5 +1,11 @@
 #include "render/device_scene.h"
 
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+
 namespace swell {
 
 namespace {
@@ -17,6 +23,13 @@ bool is_flat(const Triangle& t, const glm::vec3& ng) {
 float mean(const glm::vec3& c) {
   return (c.x + c.y + c.z) / 3.0f;
 }
+
+// Rec. 709 luminance.
+double luminance(double r, double g, double b) {
+  return 0.2126 * r + 0.7152 * g + 0.0722 * b;
+}
+
+constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
@@ -36,7 +49,7 @@ std::vector<ShadingTriangle> shading_triangles(const Scene& scene,
     s.material = t.material;
     s.light_pdf_area = 0.0f;
     s.normals = -1;
-    s.pad1 = 0;
+    s.uvs = -1;
     if (normals && !is_flat(t, n)) {
       s.normals = static_cast<int>(normals->size());
       VertexNormals vn{};
@@ -91,16 +104,15 @@ std::vector<::Material> device_materials(const Scene& scene) {
 }
 
 std::vector<Emitter> build_emitter_table(const Scene& scene,
-                                         std::vector<ShadingTriangle>& triangles) {
+                                         std::vector<ShadingTriangle>& triangles, float share) {
   std::vector<Emitter> emitters;
   std::vector<double> power;
   for (size_t i = 0; i < scene.triangles.size(); ++i) {
     const Triangle& t = scene.triangles[i];
     const SceneMaterial& m = scene.materials[static_cast<size_t>(t.material)];
     if (!m.is_emissive()) continue;
-    // Rec. 709 luminance of the emitted radiance.
-    double luminance = 0.2126 * m.emission.x + 0.7152 * m.emission.y + 0.0722 * m.emission.z;
-    double p = static_cast<double>(t.area()) * std::max(luminance, 1e-6);
+    double p = static_cast<double>(t.area()) *
+               std::max(luminance(m.emission.x, m.emission.y, m.emission.z), 1e-6);
     Emitter e{};
     e.triangle = static_cast<int>(i);
     e.area = t.area();
@@ -112,13 +124,81 @@ std::vector<Emitter> build_emitter_table(const Scene& scene,
   double running = 0.0;
   for (size_t i = 0; i < emitters.size(); ++i) {
     running += power[i];
-    emitters[i].pdf_select = static_cast<float>(power[i] / total);
+    emitters[i].pdf_select = static_cast<float>(share * (power[i] / total));
     emitters[i].cdf = static_cast<float>(running / total);
     triangles[static_cast<size_t>(emitters[i].triangle)].light_pdf_area =
         emitters[i].pdf_select / emitters[i].area;
   }
   if (!emitters.empty()) emitters.back().cdf = 1.0f;  // exact, whatever the rounding
   return emitters;
+}
+
+EnvironmentDistribution build_environment_distribution(const TextureImage& map) {
+  const int w = map.width, h = map.height;
+  auto lum = [&](int x, int y) {
+    x = (x + w) % w;              // columns wrap
+    y = std::clamp(y, 0, h - 1);  // rows clamp at the poles
+    const float* t = &map.rgb[(static_cast<size_t>(y) * w + x) * 3];
+    return luminance(t[0], t[1], t[2]);
+  };
+  // The mean over a texel of the bilinear interpolation of the luminance: 9/16 of the texel, 3/32
+  // of each edge neighbour and 1/64 of each corner one (the tent filter integrated over the
+  // texel). So every direction where the filtered map has radiance has density.
+  std::vector<double> func(static_cast<size_t>(w) * h);
+  for (int y = 0; y < h; ++y) {
+    double sin_theta = std::sin(kPi * (y + 0.5) / h);
+    for (int x = 0; x < w; ++x) {
+      double edges = lum(x - 1, y) + lum(x + 1, y) + lum(x, y - 1) + lum(x, y + 1);
+      double corners =
+          lum(x - 1, y - 1) + lum(x + 1, y - 1) + lum(x - 1, y + 1) + lum(x + 1, y + 1);
+      func[static_cast<size_t>(y) * w + x] =
+          (9.0 / 16.0 * lum(x, y) + 3.0 / 32.0 * edges + 1.0 / 64.0 * corners) * sin_theta;
+    }
+  }
+  EnvironmentDistribution d;
+  double total = 0.0, integral = 0.0;
+  for (int y = 0; y < h; ++y) {
+    double sin_theta = std::sin(kPi * (y + 0.5) / h);
+    for (int x = 0; x < w; ++x) {
+      total += func[static_cast<size_t>(y) * w + x];
+      integral += lum(x, y) * sin_theta;
+    }
+  }
+  // d(omega) = sin(theta) dtheta dphi over texels of (pi / h) x (2 pi / w).
+  d.integral = integral * (kPi / h) * (2.0 * kPi / w);
+  if (!(total > 0.0)) {  // a black map: sample by sin(theta) alone
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x)
+        func[static_cast<size_t>(y) * w + x] = std::sin(kPi * (y + 0.5) / h);
+    }
+    total = 0.0;
+    for (double f : func) total += f;
+  }
+  const double mean_func = total / (static_cast<double>(w) * h);
+  d.pdf_uv.resize(func.size());
+  for (size_t i = 0; i < func.size(); ++i) d.pdf_uv[i] = static_cast<float>(func[i] / mean_func);
+  // Each cdf sums in the order of its total, so its last entry is exactly 1 (as device_material).
+  d.cdf.assign(static_cast<size_t>(h) + static_cast<size_t>(w) * h, 0.0f);
+  std::vector<double> row_sum(h, 0.0);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) row_sum[y] += func[static_cast<size_t>(y) * w + x];
+    double running = 0.0;
+    float* row = &d.cdf[h + static_cast<size_t>(y) * w];
+    for (int x = 0; x < w; ++x) {
+      running += func[static_cast<size_t>(y) * w + x];
+      // A row with nothing in it is never picked; give it a uniform cdf anyway.
+      row[x] = row_sum[y] > 0.0
+                   ? (running == row_sum[y] ? 1.0f : static_cast<float>(running / row_sum[y]))
+                   : static_cast<float>(x + 1) / w;
+    }
+  }
+  double rows_total = 0.0, running = 0.0;
+  for (double r : row_sum) rows_total += r;
+  for (int y = 0; y < h; ++y) {
+    running += row_sum[y];
+    d.cdf[y] = running == rows_total ? 1.0f : static_cast<float>(running / rows_total);
+  }
+  return d;
 }
 
 namespace {
@@ -134,21 +214,118 @@ cl::Buffer upload(const DeviceContext& device, const std::vector<T>& data, size_
 
 }  // namespace
 
+namespace {
+
+// The environment's power as pbrt-v4 counts an infinite light's: pi r^2 times its radiance
+// integrated over the sphere, for a scene of bounding radius r; an area light's is pi A L.
+// Light sampling chooses between them by these powers.
+float environment_select(const Scene& scene, double env_integral) {
+  double area_power = 0.0;
+  for (const Triangle& t : scene.triangles) {
+    const SceneMaterial& m = scene.materials[static_cast<size_t>(t.material)];
+    if (m.is_emissive()) {
+      area_power += kPi * t.area() * luminance(m.emission.x, m.emission.y, m.emission.z);
+    }
+  }
+  Bounds b = scene.bounds();
+  double r = b.empty() ? 1.0 : 0.5 * glm::length(b.extent());
+  double env_power = kPi * r * r * env_integral;
+  if (!(env_power > 0.0)) return area_power > 0.0 ? 0.0f : 1.0f;
+  return static_cast<float>(env_power / (env_power + area_power));
+}
+
+}  // namespace
+
 DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh) {
+  // The texel buffer: every texture, then the environment map.
+  std::vector<cl_float4> texel_data;
+  std::vector<int> texture_offset;
+  for (const TextureImage& t : scene.textures) {
+    texture_offset.push_back(static_cast<int>(texel_data.size()));
+    for (size_t i = 0; i + 2 < t.rgb.size(); i += 3) {
+      texel_data.push_back({{t.rgb[i], t.rgb[i + 1], t.rgb[i + 2], 0.0f}});
+    }
+  }
+  texture_bytes = texel_data.size() * sizeof(cl_float4);
+
+  const Environment& env = scene.environment;
+  std::vector<float> cdf;
+  double env_integral = 0.0;
+  if (env.kind == Environment::Kind::map) {
+    EnvironmentDistribution d = build_environment_distribution(env.image);
+    lights.env_kind = SWELL_ENV_MAP;
+    lights.env_width = env.image.width;
+    lights.env_height = env.image.height;
+    lights.env_offset = static_cast<int>(texel_data.size());
+    lights.env_radiance = glm::vec3(env.strength);
+    for (size_t i = 0; i < d.pdf_uv.size(); ++i) {
+      const float* t = &env.image.rgb[i * 3];
+      texel_data.push_back({{t[0], t[1], t[2], d.pdf_uv[i]}});
+    }
+    cdf = std::move(d.cdf);
+    env_integral = d.integral * env.strength;
+  } else if (env.kind == Environment::Kind::constant) {
+    lights.env_kind = SWELL_ENV_CONSTANT;
+    lights.env_radiance = env.radiance * env.strength;
+    env_integral =
+        4.0 * kPi * luminance(lights.env_radiance.x, lights.env_radiance.y, lights.env_radiance.z);
+  }
+  environment_bytes =
+      texel_data.size() * sizeof(cl_float4) - texture_bytes + cdf.size() * sizeof(float);
+  if (texel_data.size() * sizeof(cl_float4) > device.info.max_allocation) {
+    throw Error(
+        "the textures (" + std::to_string(texture_bytes >> 20) + " MiB) and the environment map (" +
+        std::to_string(environment_bytes >> 20) + " MiB) need one buffer of " +
+        std::to_string((texel_data.size() * sizeof(cl_float4)) >> 20) +
+        " MiB, more than the largest allocation '" + device.info.name + "' allows (" +
+        std::to_string(device.info.max_allocation >> 20) + " MiB); use smaller textures or map");
+  }
+  if (lights.env_kind != SWELL_ENV_NONE) {
+    lights.env_select = environment_select(scene, env_integral);
+    Bounds b = scene.bounds();
+    float diagonal = b.empty() ? 0.0f : glm::length(b.extent());
+    // From any point in the bounds, a point this far away is outside them.
+    lights.env_shadow_length = 2.0f * diagonal + 1.0f;
+  }
+
   std::vector<VertexNormals> vertex_normals;
   std::vector<ShadingTriangle> tris = shading_triangles(scene, &vertex_normals);
-  std::vector<Emitter> table = build_emitter_table(scene, tris);
-  num_emitters = static_cast<int>(table.size());
-  nodes = upload(device, bvh.nodes, bytes);
-  blocks = upload(device, bvh.blocks, bytes);
-  triangles = upload(device, tris, bytes);
+  std::vector<Emitter> table = build_emitter_table(scene, tris, 1.0f - lights.env_select);
+  lights.num_emitters = static_cast<int>(table.size());
   std::vector<::Material> mats = device_materials(scene);
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    int t = scene.materials[i].diffuse_texture;
+    if (t < 0) continue;
+    const TextureImage& image = scene.textures[static_cast<size_t>(t)];
+    mats[i].texture_offset = texture_offset[static_cast<size_t>(t)];
+    mats[i].texture_width = image.width;
+    mats[i].texture_height = image.height;
+  }
+  // Texture coordinates, only for the triangles a texture is looked up on.
+  std::vector<TriangleUVs> uv_data;
+  for (size_t i = 0; i < scene.triangles.size(); ++i) {
+    const Triangle& t = scene.triangles[i];
+    if (!t.has_uvs || mats[static_cast<size_t>(t.material)].texture_width == 0) continue;
+    tris[i].uvs = static_cast<int>(uv_data.size());
+    TriangleUVs uv{};
+    for (int v = 0; v < 3; ++v) {
+      uv.uv[2 * v] = t.uv[v].x;
+      uv.uv[2 * v + 1] = t.uv[v].y;
+    }
+    uv_data.push_back(uv);
+  }
   for (const Triangle& t : scene.triangles) {
     all_diffuse = all_diffuse && mats[static_cast<size_t>(t.material)].kind == SWELL_KIND_DIFFUSE;
   }
+  nodes = upload(device, bvh.nodes, bytes);
+  blocks = upload(device, bvh.blocks, bytes);
+  triangles = upload(device, tris, bytes);
   materials = upload(device, mats, bytes);
   emitters = upload(device, table, bytes);
   normals = upload(device, vertex_normals, bytes);
+  uvs = upload(device, uv_data, bytes);
+  texels = upload(device, texel_data, bytes);
+  env_cdf = upload(device, cdf, bytes);
 }
 
 }  // namespace swell

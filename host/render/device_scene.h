@@ -11,9 +11,12 @@ namespace swell {
 
 // The light-sampling table: every emissive triangle, chosen with probability proportional to
 // its power (area times the luminance of its emitted radiance, as pbrt's PowerLightSampler).
-// Also sets ShadingTriangle::light_pdf_area for MIS.
+// `share` is the probability that light sampling picks an emitter at all (1 - env_select):
+// Emitter::pdf_select and ShadingTriangle::light_pdf_area include it, the cdf does not. Also sets
+// ShadingTriangle::light_pdf_area for MIS.
 std::vector<Emitter> build_emitter_table(const Scene& scene,
-                                         std::vector<ShadingTriangle>& triangles);
+                                         std::vector<ShadingTriangle>& triangles,
+                                         float share = 1.0f);
 
 // The triangles as shading reads them; with `normals`, the vertex normals of every triangle that
 // is not flat are appended there and indexed by ShadingTriangle::normals.
@@ -22,11 +25,34 @@ std::vector<ShadingTriangle> shading_triangles(const Scene& scene,
 ::Material device_material(const SceneMaterial& m);
 std::vector<::Material> device_materials(const Scene& scene);
 
+// Environment importance sampling's distribution over a lat-long map (kernels/environment.h):
+// each texel's density p_uv over [0,1]^2, proportional to its luminance averaged over the texel
+// as bilinear filtering spreads it, times sin(theta) at its row; the rows' cdf (height entries),
+// then each row's conditional cdf (width entries each), each ending at exactly 1.
+struct EnvironmentDistribution {
+  std::vector<float> pdf_uv;
+  std::vector<float> cdf;
+  double integral = 0.0;  // of the luminance over the sphere, in W m^-2 (unscaled by strength)
+};
+EnvironmentDistribution build_environment_distribution(const TextureImage& map);
+
+// What the frame constants say about the scene's lights (FrameConstants::num_emitters, env_*).
+struct SceneLights {
+  int num_emitters = 0;
+  int env_kind = SWELL_ENV_NONE;
+  int env_width = 0, env_height = 0, env_offset = 0;
+  glm::vec3 env_radiance{0.0f};
+  float env_select = 0.0f;  // P(light sampling picks the environment), by power
+  float env_shadow_length = 1.0f;
+};
+
 struct DeviceScene {
   DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh);
-  cl::Buffer nodes, blocks, triangles, materials, emitters, normals;
-  int num_emitters = 0;
-  size_t bytes = 0;  // device memory held by the scene
+  cl::Buffer nodes, blocks, triangles, materials, emitters, normals, uvs, texels, env_cdf;
+  SceneLights lights;
+  size_t bytes = 0;              // device memory held by the scene
+  size_t texture_bytes = 0;      // of which the textures' texels
+  size_t environment_bytes = 0;  // and the environment map's texels and distribution
   // Every triangle's material is SWELL_KIND_DIFFUSE: the wavefront needs no sort by material.
   bool all_diffuse = true;
 };

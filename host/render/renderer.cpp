@@ -38,12 +38,25 @@ class Stage {
   template <typename... Args>
   Stage& bind(const Args&... args) {
     cl_uint index = 0;
-    (kernel.setArg(index++, args), ...);
+    (set(index, args), ...);
     return *this;
   }
 
   cl::Kernel kernel;
   const char* name;
+
+ private:
+  template <typename T>
+  void set(cl_uint& index, const T& arg) {
+    kernel.setArg(index++, arg);
+  }
+  // The scene's buffers, in the order of SWELL_SCENE_ARGS (kernels/scene_view.h).
+  void set(cl_uint& index, const DeviceScene& s) {
+    for (const cl::Buffer* b :
+         {&s.triangles, &s.materials, &s.emitters, &s.normals, &s.uvs, &s.texels, &s.env_cdf}) {
+      kernel.setArg(index++, *b);
+    }
+  }
 };
 
 // Launches stages with per-launch OpenCL profiling: events are kept until the batch has
@@ -234,7 +247,7 @@ size_t bytes_per_path_slot(Integrator integrator, bool sorted) {
 }  // namespace
 
 FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camera,
-                                    int num_emitters) {
+                                    const SceneLights& lights) {
   FrameConstants fc{};
   glm::vec3 forward = glm::normalize(camera.look_at - camera.position);
   glm::vec3 right = glm::normalize(glm::cross(forward, camera.up));
@@ -255,7 +268,15 @@ FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camer
   fc.max_bounces = s.max_bounces;
   fc.sampling = static_cast<int>(s.sampling);
   fc.lights = static_cast<int>(s.lights);
-  fc.num_emitters = num_emitters;
+  fc.num_emitters = lights.num_emitters;
+  fc.env_kind = lights.env_kind;
+  fc.env_width = lights.env_width;
+  fc.env_height = lights.env_height;
+  fc.env_offset = lights.env_offset;
+  for (int a = 0; a < 3; ++a) fc.env_radiance[a] = lights.env_radiance[a];
+  fc.env_select = lights.env_select;
+  fc.env_shadow_length = lights.env_shadow_length;
+  fc.env_sampling = static_cast<int>(s.environment_sampling);
   fc.roulette_start = s.roulette_start;
   fc.two_sided_lights = s.two_sided_lights ? 1 : 0;
   fc.seed = s.seed;
@@ -276,6 +297,7 @@ struct Renderer::Impl {
         shade_diffuse(program, "shade_diffuse"),
         shade_glossy(program, "shade_glossy"),
         shade_glass(program, "shade_glass"),
+        shade_escaped(program, "shade_escaped"),
         shadow(program, "shadow"),
         accumulate(program, "accumulate"),
         megakernel(program, "megakernel") {}
@@ -283,12 +305,13 @@ struct Renderer::Impl {
   DeviceScene scene;
   int shade_lanes;  // SWELL_SHADE_LANES: each shade work-item shades this many paths
   cl::Program program;
-  Stage raygen, intersect, sort_hits, shade_diffuse, shade_glossy, shade_glass, shadow, accumulate,
-      megakernel;
+  Stage raygen, intersect, sort_hits, shade_diffuse, shade_glossy, shade_glass, shade_escaped,
+      shadow, accumulate, megakernel;
 
-  // The shading stage of each material kind, SWELL_KIND_* order.
+  // The shading stage of each material kind, SWELL_KIND_* order (the escaped kind's takes other
+  // arguments: Batch::wavefront launches it itself).
   Stage* shade_kind(int kind) {
-    Stage* stages[SWELL_NUM_KINDS] = {&shade_diffuse, &shade_glossy, &shade_glass};
+    Stage* stages[SWELL_KIND_ESCAPED] = {&shade_diffuse, &shade_glossy, &shade_glass};
     return stages[kind];
   }
 
@@ -296,7 +319,7 @@ struct Renderer::Impl {
   size_t max_local_size(const cl::Device& device) const {
     size_t m = device.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
     for (const Stage* k : {&raygen, &intersect, &sort_hits, &shade_diffuse, &shade_glossy,
-                           &shade_glass, &shadow, &accumulate, &megakernel}) {
+                           &shade_glass, &shade_escaped, &shadow, &accumulate, &megakernel}) {
       m = std::min(m, k->kernel.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device));
     }
     return m;
@@ -331,8 +354,7 @@ struct Batch {
   void shade(Stage& stage, int bounce, const cl::Buffer& queue_in, cl_uint count,
              const cl::Buffer& next) {
     const DeviceScene& sc = k.scene;
-    stage.bind(constants, sc.triangles, sc.materials, sc.emitters, sc.normals,
-               static_cast<cl_int>(bounce), queue_in, count, pb.hits, pb.ray_origin,
+    stage.bind(constants, sc, static_cast<cl_int>(bounce), queue_in, count, pb.hits, pb.ray_origin,
                pb.ray_direction, pb.throughput, pb.radiance, pb.path_key, next, pb.shadow_queue,
                pb.shadow_origin, pb.shadow_direction, pb.shadow_contribution, pb.queue_counts,
                static_cast<cl_int>(kCountsPerBounce * bounce + kNextCount), group_scratch());
@@ -367,15 +389,22 @@ struct Batch {
         shade(k.shade_diffuse, bounce, paths, count, next);
       } else {
         launcher.launch(
-            k.sort_hits.bind(sc.triangles, sc.materials, paths, count, pb.hits, pb.kind_queues[0],
-                             pb.kind_queues[1], pb.kind_queues[2], pb.queue_counts,
-                             static_cast<cl_int>(kCountsPerBounce * bounce + kKindCount),
-                             group_scratch()),
+            k.sort_hits.bind(
+                constants, sc.triangles, sc.materials, paths, count, pb.hits, pb.kind_queues[0],
+                pb.kind_queues[1], pb.kind_queues[2], pb.kind_queues[3], pb.queue_counts,
+                static_cast<cl_int>(kCountsPerBounce * bounce + kKindCount), group_scratch()),
             count);
         // The kind queues' sizes decide the shading launches.
         read_counts(bounce, kKindCount, SWELL_NUM_KINDS);
-        for (int kind = 0; kind < SWELL_NUM_KINDS; ++kind) {
+        for (int kind = 0; kind < SWELL_KIND_ESCAPED; ++kind) {
           shade(*k.shade_kind(kind), bounce, pb.kind_queues[kind], counts[kKindCount + kind], next);
+        }
+        if (sc.lights.env_kind != SWELL_ENV_NONE) {
+          const cl_uint escaped = counts[kKindCount + SWELL_KIND_ESCAPED];
+          launcher.launch(
+              k.shade_escaped.bind(constants, sc, pb.kind_queues[SWELL_KIND_ESCAPED], escaped,
+                                   pb.ray_direction, pb.throughput, pb.radiance),
+              escaped);
         }
       }
       // The next queue's and the shadow queue's sizes decide the next launches.
@@ -395,8 +424,7 @@ struct Batch {
 
   void megakernel(cl_ulong first, cl_uint n) {
     const DeviceScene& sc = k.scene;
-    launcher.launch(k.megakernel.bind(constants, sc.nodes, sc.blocks, sc.triangles, sc.materials,
-                                      sc.emitters, sc.normals, first, n, pb.radiance),
+    launcher.launch(k.megakernel.bind(constants, sc.nodes, sc.blocks, sc, first, n, pb.radiance),
                     n);
   }
 
@@ -420,18 +448,22 @@ struct Batch {
 // The paths in flight that fit the device memory budget (with a warning in `warnings` when
 // fewer than asked); throws when not even the film and the scene fit.
 size_t fit_wavefront(const DeviceContext& device, const RenderSettings& settings,
-                     const RenderControl& control, uint64_t fixed_bytes, size_t bytes_per_path,
-                     size_t paths, std::vector<std::string>& warnings) {
+                     const RenderControl& control, const DeviceScene& scene, uint64_t film_bytes,
+                     size_t bytes_per_path, size_t paths, std::vector<std::string>& warnings) {
+  const uint64_t fixed_bytes = scene.bytes + film_bytes;
   const size_t f4 = 4 * sizeof(cl_float);
   const uint64_t num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
   uint64_t budget = control.device_memory_limit > 0 ? control.device_memory_limit
                                                     : device.info.global_memory / 10 * 9;
   if (fixed_bytes >= budget || num_pixels * f4 > device.info.max_allocation) {
+    auto mib = [](uint64_t bytes) { return std::to_string((bytes + (1 << 20) - 1) >> 20); };
     throw Error("a " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
-                " image needs " + std::to_string((fixed_bytes >> 20) + 1) +
-                " MiB of device memory " + "for the film and the scene, more than the " +
+                " image needs " + mib(fixed_bytes) + " MiB of device memory for the film (" +
+                mib(film_bytes) + " MiB) and the scene (" + mib(scene.bytes) +
+                " MiB, of which textures " + mib(scene.texture_bytes) + " MiB and environment " +
+                mib(scene.environment_bytes) + " MiB), more than the " +
                 std::to_string(budget >> 20) + " MiB allowed on '" + device.info.name +
-                "'; render a smaller image");
+                "'; render a smaller image, or use smaller textures or map");
   }
   uint64_t fit =
       std::min<uint64_t>((budget - fixed_bytes) / bytes_per_path, device.info.max_allocation / f4);
@@ -494,13 +526,15 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   const uint64_t num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
   const uint64_t total_samples = num_pixels * static_cast<uint64_t>(settings.spp);
   const bool wavefront = settings.integrator == Integrator::wavefront;
-  const bool sorted = wavefront && !k.scene.all_diffuse;
+  // Sorted by kind when there is more than one kind of hit to shade.
+  const bool has_environment = k.scene.lights.env_kind != SWELL_ENV_NONE;
+  const bool sorted = wavefront && (!k.scene.all_diffuse || has_environment);
   RenderResult result;
   const size_t f4 = 4 * sizeof(cl_float);
   const size_t bytes_per_path = bytes_per_path_slot(settings.integrator, sorted);
   const uint64_t film_bytes = num_pixels * (f4 + sizeof(cl_uint));  // sums and sample counts
   size_t paths = fit_wavefront(
-      device_, settings, control, k.scene.bytes + film_bytes, bytes_per_path,
+      device_, settings, control, k.scene, film_bytes, bytes_per_path,
       static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples)), result.warnings);
 
   // One work-group size for every kernel: each distinct size costs PoCL a compile.
@@ -523,11 +557,12 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
     if (sorted) {
       rows = {&k.raygen,       &k.intersect,   &k.sort_hits, &k.shade_diffuse,
               &k.shade_glossy, &k.shade_glass, &k.shadow,    &k.accumulate};
+      if (has_environment) rows.insert(rows.begin() + 6, &k.shade_escaped);
     }
   }
   for (const Stage* row : rows) stats.kernel(row->name);
 
-  FrameConstants fc = make_frame_constants(settings, camera, k.scene.num_emitters);
+  FrameConstants fc = make_frame_constants(settings, camera, k.scene.lights);
   cl::Buffer constants(context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof fc, &fc);
 
   const int max_iterations = settings.max_bounces + 2;  // bounce ray of the last vertex included

@@ -2,9 +2,10 @@
 // wavefront (or the megakernel) batch by batch into a film.
 //
 // One batch of the wavefront (Batch::wavefront in renderer.cpp):
-//   raygen -> { intersect -> sort_hits -> shade_diffuse, shade_glossy, shade_glass -> shadow
-//               -> swap queues } per bounce -> accumulate
-// (a scene whose materials are all diffuse skips sort_hits and the other two shading kernels).
+//   raygen -> { intersect -> sort_hits -> shade_diffuse, shade_glossy, shade_glass,
+//               shade_escaped -> shadow -> swap queues } per bounce -> accumulate
+// (a scene whose materials are all diffuse, without an environment, skips sort_hits and the
+// other shading kernels; shade_escaped runs only with an environment).
 // Batches run in global sample order until every pixel has its samples.
 #pragma once
 
@@ -24,7 +25,7 @@ namespace swell {
 
 // The per-frame constants for these settings and camera.
 FrameConstants make_frame_constants(const RenderSettings& settings, const Camera& camera,
-                                    int num_emitters);
+                                    const SceneLights& lights);
 
 // Hooks the caller gives a render: progress, cancellation, time budget.
 struct RenderControl {

@@ -21,6 +21,11 @@ enum class LightStrategy {
   mis = SWELL_LIGHTS_MIS
 };
 enum class Integrator { wavefront, megakernel };
+// How light sampling picks directions towards an environment map (kernels/environment.h).
+enum class EnvironmentSampling {
+  importance = SWELL_ENV_SAMPLING_IMPORTANCE,
+  uniform = SWELL_ENV_SAMPLING_UNIFORM
+};
 
 struct RenderSettings {
   int width = 512;
@@ -30,6 +35,7 @@ struct RenderSettings {
   uint32_t seed = 0;
   Sampling sampling = Sampling::bsdf;
   LightStrategy lights = LightStrategy::mis;
+  EnvironmentSampling environment_sampling = EnvironmentSampling::importance;
   Integrator integrator = Integrator::wavefront;
   // Paths in flight per batch (the wavefront size); device memory is proportional to it.
   size_t paths = size_t{1} << 18;

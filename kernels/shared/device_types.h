@@ -108,17 +108,29 @@ typedef struct ShadingTriangle {
   int normals;
   // Unit geometric normal, normalize(cross(v1 - v0, v2 - v0)): its side is the front face.
   float normal[3];
-  int pad1;
+  // Index of the triangle's TriangleUVs, or -1: a triangle without a texture (or without vt)
+  // has none.
+  int uvs;
 } ShadingTriangle;
+
+// Texture coordinates at a triangle's vertices (OBJ vt; v = 0 the bottom row of the image),
+// indexed by ShadingTriangle::uvs (32 bytes).
+typedef struct TriangleUVs {
+  float uv[6];  // u0, v0, u1, v1, u2, v2
+  float pad[2];
+} TriangleUVs;
 
 // Which shading kernel a material's hits go to (one wavefront queue each, kernels/sort_hits.cl):
 // only a diffuse lobe (and emission); a glossy or mirror lobe (with or without diffuse); glass.
 #define SWELL_KIND_DIFFUSE 0
 #define SWELL_KIND_GLOSSY 1
 #define SWELL_KIND_GLASS 2
-#define SWELL_NUM_KINDS 3
+// Not a material: the ray escaped the scene (shade_escaped adds the environment), or it escaped
+// and there is no environment (then it goes to the diffuse queue, whose kernel ends the path).
+#define SWELL_KIND_ESCAPED 3
+#define SWELL_NUM_KINDS 4
 // The most queues one kernel appends to (sort_hits: one per kind); sizes the appends' scratch.
-#define SWELL_MAX_QUEUES 3
+#define SWELL_MAX_QUEUES 4
 
 // The lobes of a material, in the order of Material::lobe_cdf.
 #define SWELL_LOBE_DIFFUSE 0
@@ -127,7 +139,7 @@ typedef struct ShadingTriangle {
 #define SWELL_LOBE_GLASS 3
 
 // A material: a sum of optional lobes (host/scene/scene.h, README "Materials"); a lobe with a
-// zero colour is absent (96 bytes).
+// zero colour is absent (112 bytes).
 typedef struct Material {
   float diffuse[3];  // Lambertian reflectance rho: the BRDF is rho / pi
   int kind;          // SWELL_KIND_*
@@ -142,6 +154,12 @@ typedef struct Material {
   // P(BSDF sampling picks lobe <= i), i in SWELL_LOBE_* order, by the lobes' estimated albedo
   // (their colours' mean); the last entry is 1 (0 in every entry: no lobe, the material is black).
   float lobe_cdf[4];
+  // The texture that multiplies `diffuse`: texture_width x texture_height texels from
+  // texture_offset in the texel buffer (row 0 the image's top row); texture_width 0: none.
+  int texture_offset;
+  int texture_width;
+  int texture_height;
+  int pad;
 } Material;
 
 // Shading normals of a triangle with vertex normals (OBJ vn), indexed by
@@ -178,11 +196,26 @@ typedef struct FrameConstants {
   int roulette_start;  // first bounce at which Russian roulette may end a path
   int two_sided_lights;
   unsigned int seed;
+  // The environment (kernels/environment.h): what escaped paths see.
+  int env_kind;  // SWELL_ENV_*
+  int env_width;  // SWELL_ENV_MAP: the lat-long map's texels, from env_offset in the texel buffer
+  int env_height;
+  // SWELL_ENV_CONSTANT: the radiance (times strength); SWELL_ENV_MAP: the strength, which scales
+  // every texel.
+  float env_radiance[3];
+  // P(light sampling picks the environment rather than an area light), by power.
+  float env_select;
+  // Shadow rays towards the environment end this far from their origin: outside the scene.
+  float env_shadow_length;
+  int env_sampling;  // SWELL_ENV_SAMPLING_*
+  int env_offset;
   int pad0;
-  int pad1;
-  int pad2;
-  float pad3[8];
 } FrameConstants;
+
+// What escaped paths see (FrameConstants::env_kind).
+#define SWELL_ENV_NONE 0      // black: the path ends
+#define SWELL_ENV_CONSTANT 1  // the same radiance from every direction
+#define SWELL_ENV_MAP 2       // a lat-long map, importance-sampled
 
 // Counters the kernels update on the device (one per frame, read back at the end).
 #define SWELL_COUNTER_NONFINITE 0  // samples dropped by accumulate because they were NaN or inf

@@ -11,7 +11,7 @@ __kernel void probe_bsdf_sample(uint seed, uint n, __global const Material* mate
   uint i = get_global_id(0);
   if (i >= n) return;
   uint key = path_key(seed, i, 0);
-  SceneView scene = {0, material, 0, 0};
+  SceneView scene = {0, material, 0, 0, 0, 0, 0};
   Lobes l = load_lobes(&scene, 0, front);
   float3 wi = (float3)(0.0f), weight = (float3)(0.0f);
   float pdf = 0.0f;
@@ -28,7 +28,7 @@ __kernel void probe_bsdf_eval(uint n, __global const Material* material, int fro
                               __global float4* out) {
   uint i = get_global_id(0);
   if (i >= n) return;
-  SceneView scene = {0, material, 0, 0};
+  SceneView scene = {0, material, 0, 0, 0, 0, 0};
   Lobes l = load_lobes(&scene, 0, front);
   float pdf;
   float3 f = bsdf_eval(&l, wo.xyz, directions[i].xyz, sampling, &pdf);

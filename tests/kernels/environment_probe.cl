@@ -1,0 +1,32 @@
+// Exposes environment lookups and sampling (kernels/environment.h) to
+// tests/environment_test.cpp, with the renderer's own random numbers (the key of sample i, at
+// bounce 0, the light-sampling dimensions path_vertex.h uses).
+#include "shading.h"
+#include "shared/device_types.h"
+
+// Per sample: (wi.xyz, solid-angle pdf).
+__kernel void probe_environment_sample(__constant const FrameConstants* fc,
+                                       __global const float4* texels,
+                                       __global const float* env_cdf, uint seed, uint n,
+                                       __global float4* out) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  SceneView scene = {0, 0, 0, 0, 0, texels, env_cdf};
+  uint key = path_key(seed, i, 0);
+  float3 wi;
+  float pdf = environment_sample(fc, &scene, rng_uniform(key, rng_counter(0, SWELL_RNG_LIGHT_U)),
+                                 rng_uniform(key, rng_counter(0, SWELL_RNG_LIGHT_V)), &wi);
+  out[i] = (float4)(wi, pdf);
+}
+
+// Per direction: (radiance.xyz, the solid-angle pdf of sampling it).
+__kernel void probe_environment_eval(__constant const FrameConstants* fc,
+                                     __global const float4* texels,
+                                     __global const float* env_cdf, uint n,
+                                     __global const float4* directions, __global float4* out) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  SceneView scene = {0, 0, 0, 0, 0, texels, env_cdf};
+  float3 d = directions[i].xyz;
+  out[i] = (float4)(environment_radiance(fc, &scene, d), environment_pdf(fc, &scene, d));
+}

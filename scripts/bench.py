@@ -13,6 +13,9 @@ Matrices:
   standard  scenes x devices x integrators, plus sweeps of --paths and --local-size
   materials the issue-12 matrix: the diffuse Cornell box and the Glossy and Sphere (mirror and
             glass) boxes of ../shared/reference, wavefront and megakernel, first CPU device
+  environment the issue-13 matrix: the studio under the sunset sky (../shared/reference/
+            studio-sunset, textured, 320x240) and Sponza under the courtyard sky, wavefront and
+            megakernel, first CPU device
 """
 import argparse
 import json
@@ -20,7 +23,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import zipfile
 from pathlib import Path
 
 import bench_matrix  # next to this file, so on sys.path when run as a script
@@ -66,37 +68,24 @@ def median_of(runs):
     return out
 
 
-# The benchmark's Cornell box is the default scene; the material scenes are the Cycles
-# references' scene files (glossy; mirror and glass), read in place.
+# The benchmark's Cornell box is the default scene; the material and studio scenes are the Cycles
+# references' scene files (glossy; mirror and glass; textures under a sky), read in place.
 BENCH_SCENE_FILES = {"cornell-original": ROOT / "scenes/cornell-box/cornell-box.json",
                      "cbox-glossy": SHARED / "reference/cbox-glossy/scene.json",
-                     "cbox-sphere": SHARED / "reference/cbox-sphere/scene.json"}
+                     "cbox-sphere": SHARED / "reference/cbox-sphere/scene.json",
+                     "studio-sunset": SHARED / "reference/studio-sunset/scene.json"}
 
 
-def scene_args(name, tmp):
+def scene_args(name):
     """Command-line arguments that render scene `name` (scenes/bench/<name>.json or the file
-    BENCH_SCENE_FILES names, Sponza unzipped into `tmp` first); None when its files are absent."""
+    BENCH_SCENE_FILES names, as it stands); None when a file it names is absent."""
     json_scene = BENCH_SCENE_FILES.get(name, ROOT / "scenes" / "bench" / f"{name}.json")
-    if name == "sponza":
-        archive = SHARED / "scenes/sponza-dabrovic-geometry-only/sponza.zip"
-        if not archive.exists():
-            return None
-        with zipfile.ZipFile(archive) as z:
-            z.extractall(tmp)
-        # The scene file names the OBJ relative to itself: write it next to the unzipped files.
-        spec = json.loads(json_scene.read_text())
-        sponza_obj = next(Path(tmp).rglob("*.obj"))
-        spec["objs"][0]["path"] = str(sponza_obj)
-        for o in spec["objs"][1:]:
-            o["path"] = str((json_scene.parent / o["path"]).resolve())
-        out = Path(tmp) / "sponza.json"
-        out.write_text(json.dumps(spec))
-        return [str(out)]
     if not json_scene.exists():
         return None
     spec = json.loads(json_scene.read_text())
-    for o in spec["objs"]:
-        if not (json_scene.parent / o["path"]).resolve().exists():
+    files = [o["path"] for o in spec["objs"]] + [spec.get("environment", {}).get("path")]
+    for f in files:
+        if f and not (json_scene.parent / f).resolve().exists():
             return None
     return [str(json_scene)]
 
@@ -137,7 +126,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--binary", default=str(ROOT / "build/swell"))
-    parser.add_argument("--matrix", default="quick", choices=["quick", "targets", "standard", "materials"])
+    parser.add_argument("--matrix", default="quick", choices=["quick", "targets", "standard", "materials",
+                                                             "environment"])
     parser.add_argument("--repeat", type=int, default=3, help="runs per configuration")
     parser.add_argument("--out", default=str(ROOT / "out/bench"))
     parser.add_argument("--devices", default=None,
@@ -160,42 +150,43 @@ def main():
     elif args.matrix == "materials":
         configs = bench_matrix.target_configurations(
             args, base, ("cornell-original", "cbox-glossy", "cbox-sphere"))
+    elif args.matrix == "environment":
+        # Each scene at its own size (the studio is the Cycles reference's 320x240), 64 spp.
+        spp = ["--spp", str(args.spp or 64)]
+        configs = bench_matrix.target_configurations(args, spp, ("studio-sunset",))
+        configs += bench_matrix.target_configurations(args, base, ("sponza",))
     else:
         configs = bench_matrix.configurations(args, base)
 
     results = []
-    with tempfile.TemporaryDirectory() as tmp:
-        present = []
-        scene_cache = {}  # each scene prepared once (Sponza is unzipped), however many configs
-        for label, scene, extra, env in configs:
-            if scene not in scene_cache:
-                scene_cache[scene] = scene_args(scene, tmp)
-            sargs = scene_cache[scene]
-            if sargs is None:
-                print(f"bench: skipping {label}: scene files are absent", file=sys.stderr)
-                continue
-            present.append((label, scene, extra, env, sargs))
-        # Repeats are interleaved (every configuration once, then again): on a shared, noisy
-        # machine a slow spell then hits all configurations alike instead of biasing the one
-        # that happened to run during it, so the ratios between them stay meaningful.
-        runs = {label: [] for label, *_ in present}
-        for rep in range(args.repeat):
-            for label, scene, extra, env, sargs in present:
-                runs[label].append(run_swell(args.binary, sargs + extra, env))
-                print(f"bench: run {rep + 1}/{args.repeat} {label}: "
-                      f"{runs[label][-1]['paths_per_s'] / 1e6:.3f} M paths/s", file=sys.stderr)
+    present = []
+    for label, scene, extra, env in configs:
+        sargs = scene_args(scene)
+        if sargs is None:
+            print(f"bench: skipping {label}: scene files are absent", file=sys.stderr)
+            continue
+        present.append((label, scene, extra, env, sargs))
+    # Repeats are interleaved (every configuration once, then again): on a shared, noisy
+    # machine a slow spell then hits all configurations alike instead of biasing the one
+    # that happened to run during it, so the ratios between them stay meaningful.
+    runs = {label: [] for label, *_ in present}
+    for rep in range(args.repeat):
         for label, scene, extra, env, sargs in present:
-            m = median_of(runs[label])
-            # Every run, in order: run k of each configuration ran in the same round.
-            m["runs_paths_per_s"] = [r["paths_per_s"] for r in runs[label]]
-            m["label"] = label
-            m["scene"] = scene
-            m["args"] = extra
-            results.append(m)
-            print(f"bench: {label}: {m['paths_per_s'] / 1e6:.3f} M paths/s, "
-                  f"{m['rays_per_s'] / 1e6:.3f} M rays/s (median of {len(runs[label])}: "
-                  + ", ".join(f"{r['paths_per_s'] / 1e6:.3f}" for r in runs[label]) + ")",
-                  file=sys.stderr)
+            runs[label].append(run_swell(args.binary, sargs + extra, env))
+            print(f"bench: run {rep + 1}/{args.repeat} {label}: "
+                  f"{runs[label][-1]['paths_per_s'] / 1e6:.3f} M paths/s", file=sys.stderr)
+    for label, scene, extra, env, sargs in present:
+        m = median_of(runs[label])
+        # Every run, in order: run k of each configuration ran in the same round.
+        m["runs_paths_per_s"] = [r["paths_per_s"] for r in runs[label]]
+        m["label"] = label
+        m["scene"] = scene
+        m["args"] = extra
+        results.append(m)
+        print(f"bench: {label}: {m['paths_per_s'] / 1e6:.3f} M paths/s, "
+              f"{m['rays_per_s'] / 1e6:.3f} M rays/s (median of {len(runs[label])}: "
+              + ", ".join(f"{r['paths_per_s'] / 1e6:.3f}" for r in runs[label]) + ")",
+              file=sys.stderr)
 
     report = {"matrix": args.matrix, "repeat": args.repeat, "results": results}
     if args.matrix != "quick":

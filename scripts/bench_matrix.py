@@ -11,13 +11,13 @@ import statistics
 import subprocess
 from pathlib import Path
 
-SCENES = ["cornell-original", "bunny-in-box", "teapot-in-box", "sponza"]
+SCENES = ["cornell-original", "bunny-in-box", "teapot-in-box", "sponza", "studio-sunset"]
 PATHS_SWEEP = [4096, 16384, 65536, 262144, 1048576]
 LOCAL_SWEEP = [16, 32, 64, 128, 256]
 # Paths each `shade` work-item shades (kernels/lanes.h); 1 is what a GPU runs.
 LANES_SWEEP = [1, 4, 8, 16]
 KERNELS = ["raygen", "intersect", "sort_hits", "shade_diffuse", "shade_glossy", "shade_glass",
-           "shadow", "accumulate", "megakernel"]
+           "shade_escaped", "shadow", "accumulate", "megakernel"]
 
 
 def device_env():

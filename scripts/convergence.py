@@ -9,13 +9,22 @@ strategies and measures how fast each converges to a converged swell reference:
   cosine + NEE      plus light sampling: a point on the light at every vertex
   cosine + MIS      both, weighted by the power heuristic
 
-With --scenes cbox-glossy (issue 12) it also studies McGuire's Glossy box, whose sphere and floor
+It also studies McGuire's Glossy box, whose sphere and floor
 have GGX lobes (../shared/reference/cbox-glossy, into out/convergence/cbox-glossy/):
 
   cosine + BSDF     every lobe sampled by cosine-weighted directions, the glossy one included
   ggx + BSDF        the glossy lobe sampled by GGX visible normals (p close to the lobe)
   ggx + NEE         plus light sampling only
   ggx + MIS         both, weighted by the power heuristic
+
+and the studio lit only by the sunset sky (../shared/reference/studio-sunset: a textured ground, a
+gold GGX sphere, a glass sphere and the bunny), into out/convergence/studio-sunset/:
+
+  uniform + BSDF    uniform hemisphere directions; the sky is found only by escaping rays
+  cosine + BSDF     cosine-weighted directions, the glossy lobe included
+  env-is            the sky found only by light sampling, from its texel distribution
+  MIS               both (BSDF sampling by each lobe's own distribution), power heuristic
+  MIS + uniform env the same, but light sampling picks sky directions uniformly on the sphere
 
 Each strategy is one render with snapshots at 1, 2, 4, ... spp (batches end exactly there, so a
 snapshot is the image a render of that many spp gives).
@@ -51,11 +60,16 @@ import OpenImageIO as oiio  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 REF_DIR = ROOT.parent / "shared" / "reference" / "cbox-original"
+def strategy(label, sampling, lights, *extra):
+    """A strategy: its label and the render options that select it."""
+    return (label, ["--sampling", sampling, "--lights", lights, *extra])
+
+
 STRATEGIES = [
-    ("uniform+bsdf", "uniform", "bsdf"),
-    ("cosine+bsdf", "cosine", "bsdf"),
-    ("cosine+nee", "cosine", "nee"),
-    ("cosine+mis", "cosine", "mis"),
+    strategy("uniform+bsdf", "uniform", "bsdf"),
+    strategy("cosine+bsdf", "cosine", "bsdf"),
+    strategy("cosine+nee", "cosine", "nee"),
+    strategy("cosine+mis", "cosine", "mis"),
 ]
 # Each studied scene: its Cycles reference folder, the render arguments, the strategies and the
 # pairs whose relMSE ratios are reported (worse / better).
@@ -72,11 +86,29 @@ SCENES = {
     "cbox-glossy": {
         "ref_dir": REF_DIR.parent / "cbox-glossy",
         "args": [str(REF_DIR.parent / "cbox-glossy" / "scene.json")],
-        "strategies": [("cosine+bsdf", "cosine", "bsdf"), ("ggx+bsdf", "bsdf", "bsdf"),
-                       ("ggx+nee", "bsdf", "nee"), ("ggx+mis", "bsdf", "mis")],
+        "strategies": [strategy("cosine+bsdf", "cosine", "bsdf"),
+                       strategy("ggx+bsdf", "bsdf", "bsdf"), strategy("ggx+nee", "bsdf", "nee"),
+                       strategy("ggx+mis", "bsdf", "mis")],
         "pairs": [("cosine+bsdf", "ggx+bsdf"), ("ggx+bsdf", "ggx+nee"), ("ggx+bsdf", "ggx+mis"),
                   ("ggx+nee", "ggx+mis")],
         "title": "Glossy Cornell box",
+    },
+    "studio-sunset": {
+        "ref_dir": REF_DIR.parent / "studio-sunset",
+        "args": [str(REF_DIR.parent / "studio-sunset" / "scene.json")],
+        "strategies": [strategy("uniform+bsdf", "uniform", "bsdf"),
+                       strategy("cosine+bsdf", "cosine", "bsdf"),
+                       strategy("env-is", "bsdf", "nee"),
+                       strategy("mis", "bsdf", "mis"),
+                       strategy("mis+uniform-env", "bsdf", "mis",
+                                "--environment-sampling", "uniform")],
+        "pairs": [("uniform+bsdf", "cosine+bsdf"), ("cosine+bsdf", "mis"), ("env-is", "mis"),
+                  ("mis+uniform-env", "mis"), ("cosine+bsdf", "env-is")],
+        "title": "Studio under a sunset sky",
+        # The Cycles reference is 320x240: the study renders at half that.
+        "shape": (120, 160),
+        "max_spp": 256,
+        "reference_spp": 4096,
     },
 }
 
@@ -136,9 +168,11 @@ def main():
                    help="keep an existing out/convergence/reference.exr of the same size")
     p.add_argument("--conventions", default="one-sided,two-sided",
                    help="emission conventions to study on cbox-original (one-sided, two-sided)")
-    p.add_argument("--scenes", default="cbox-original,cbox-glossy",
+    p.add_argument("--scenes", default="cbox-original,cbox-glossy,studio-sunset",
                    help="scenes to study: cbox-original (both conventions), cbox-glossy "
-                        "(two-sided, as its scene file and its Cycles reference)")
+                        "(two-sided, as its scene file and its Cycles reference), studio-sunset "
+                        "(160x120, 256 spp, against a 4096 spp reference, whatever --size, "
+                        "--max-spp and --reference-spp say)")
     a = p.parse_args()
     summary = {}
     for name in a.scenes.split(","):
@@ -158,7 +192,10 @@ def main():
 def study(a, scene, out, extra, convention):
     strategies = scene["strategies"]
     out.mkdir(parents=True, exist_ok=True)
-    size = ["--width", str(a.size), "--height", str(a.size), *extra]
+    height, width = scene.get("shape", (a.size, a.size))
+    a = argparse.Namespace(**{**vars(a), "max_spp": scene.get("max_spp", a.max_spp),
+                              "reference_spp": scene.get("reference_spp", a.reference_spp)})
+    size = ["--width", str(width), "--height", str(height), *extra]
 
     # 1. The converged reference, and its agreement with Cycles (averaged down to our size: a
     #    one-pixel box filter averaged over n x n pixels is a one-pixel box filter at 1/n size).
@@ -168,8 +205,8 @@ def study(a, scene, out, extra, convention):
                                  "--seed", "1000", "-o", str(reference)],
                out / "reference_stats.json")
     cycles = read_exr(scene["ref_dir"] / "reference.exr")
-    factor = cycles.shape[0] // a.size
-    cycles_small = cycles.reshape(a.size, factor, a.size, factor, 3).mean(axis=(1, 3))
+    factor = cycles.shape[0] // height
+    cycles_small = cycles.reshape(height, factor, width, factor, 3).mean(axis=(1, 3))
     write_exr(out / "cycles_reference.exr", cycles_small)
     vs_cycles = compare(a.binary, reference, out / "cycles_reference.exr",
                         out / "reference_vs_cycles.json")
@@ -180,10 +217,10 @@ def study(a, scene, out, extra, convention):
     # 2. One render per strategy, with snapshots at every power of two.
     spps = [1 << k for k in range(int(math.log2(a.max_spp)) + 1)]
     rows = []
-    for label, sampling, lights in strategies:
+    for label, options in strategies:
         pattern = out / f"{label}-{{spp}}.exr"
-        stats = render(a.binary, scene, [*size, "--spp", str(a.max_spp), "--sampling", sampling,
-                                  "--lights", lights, "--snapshot-spp", ",".join(map(str, spps)),
+        stats = render(a.binary, scene, [*size, "--spp", str(a.max_spp), *options,
+                                  "--snapshot-spp", ",".join(map(str, spps)),
                                   "--snapshot", str(pattern), "-o", str(out / f"{label}.exr")],
                        out / f"{label}_stats.json")
         for snap in stats["snapshots"]:
@@ -197,9 +234,9 @@ def study(a, scene, out, extra, convention):
         w.writeheader()
         w.writerows(rows)
     (out / "convergence.json").write_text(json.dumps({"reference_spp": a.reference_spp,
-                                                      "size": a.size, "rows": rows}, indent=2))
+                                                      "size": [width, height], "rows": rows}, indent=2))
 
-    by = {label: [r for r in rows if r["strategy"] == label] for label, _, _ in strategies}
+    by = {label: [r for r in rows if r["strategy"] == label] for label, _ in strategies}
 
     # 3. Plots: relMSE against spp and against seconds, with the ideal 1/N slope.
     for xkey, xlabel, fname in [("spp", "samples per pixel", "relmse_vs_spp.png"),
@@ -212,7 +249,7 @@ def study(a, scene, out, extra, convention):
         ax.loglog(xs, first["relmse"] * xs[0] / xs, "k--", linewidth=1, label="ideal 1/N")
         ax.set_xlabel(xlabel)
         ax.set_ylabel("relMSE against the converged reference")
-        ax.set_title(f"{scene['title']} {a.size}x{a.size}, {convention} light: relMSE by strategy")
+        ax.set_title(f"{scene['title']} {width}x{height}, {convention} light: relMSE by strategy")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend()
         fig.tight_layout()
@@ -220,8 +257,8 @@ def study(a, scene, out, extra, convention):
         plt.close(fig)
 
     # 4. The image strip at equal spp.
-    fig, axes = plt.subplots(1, 4, figsize=(16, 4.6))
-    for ax, (label, _, _) in zip(axes, strategies):
+    fig, axes = plt.subplots(1, len(strategies), figsize=(4 * len(strategies), 4.6 * height / width))
+    for ax, (label, _) in zip(axes, strategies):
         img = read_exr(out / f"{label}-{a.strip_spp}.exr")
         r = next(r for r in by[label] if r["spp"] == a.strip_spp)
         ax.imshow(srgb(img), interpolation="nearest")

@@ -4,7 +4,41 @@
 // integrators compute the same estimator from the same random numbers. Its radiance goes through
 // the same accumulate kernel. The comparison of Laine, Karras and Aila, "Megakernels Considered
 // Harmful" (HPG 2013).
+//
+// The same loop finishes the wavefront's tail (finish_paths): once few paths are left in flight,
+// a bounce of the wavefront costs more in launches and synchronisations than in work, so the
+// paths left run their remaining bounces in one launch, as Cycles X does on GPUs.
 #include "common.h"
+
+// Runs path p from `first_bounce` (the bounce whose ray p->origin, p->direction is) to its end.
+// The order of operations is the wavefront's for each path: closest hit, shading by the kind
+// sort_hits would choose, the shadow ray's contribution, the next bounce.
+SWELL_INLINE void trace_path(__constant const FrameConstants* fc, __global const BvhNode* nodes,
+                             __global const TriangleBlock* blocks, const SceneView* scene,
+                             int first_bounce, PathState* p) {
+  for (int bounce = first_bounce;; ++bounce) {
+    Hit hit = intersect_closest(nodes, blocks, p->origin, p->direction, INFINITY);
+    if (hit.prim < 0 && fc->env_kind != SWELL_ENV_NONE) {  // shade_escaped's path
+      p->rays += 1.0f;
+      add_environment(fc, scene, lane_true, p);
+      return;
+    }
+    ShadowRay sr;
+    int has_shadow;
+    // The shading kernel sort_hits would choose; a miss is shade_vertex's (it ends the path).
+    int kind = hit.prim >= 0 ? scene->materials[scene->triangles[hit.prim].material].kind
+                             : SWELL_KIND_DIFFUSE;
+    // One path per work-item: width 1 of the shading code, its one lane active.
+    int continues =
+        kind == SWELL_KIND_DIFFUSE
+            ? shade_vertex(fc, scene, bounce, lane_true, hit, p, &sr, &has_shadow)
+            : shade_material_vertex(fc, scene, bounce, lane_true, hit, p, &sr, &has_shadow);
+    if (has_shadow && !intersect_any(nodes, blocks, sr.origin, sr.direction, 1.0f)) {
+      p->radiance += sr.contribution;
+    }
+    if (!continues) return;
+  }
+}
 
 __kernel void megakernel(__constant const FrameConstants* fc, __global const BvhNode* nodes,
                          __global const TriangleBlock* blocks, SWELL_SCENE_ARGS, ulong first_sample,
@@ -22,26 +56,33 @@ __kernel void megakernel(__constant const FrameConstants* fc, __global const Bvh
   p.radiance = (float3)(0.0f);
   p.bsdf_pdf = 0.0f;
   p.rays = 0.0f;
-  for (int bounce = 0;; ++bounce) {
-    Hit hit = intersect_closest(nodes, blocks, p.origin, p.direction, INFINITY);
-    if (hit.prim < 0 && fc->env_kind != SWELL_ENV_NONE) {  // shade_escaped's path
-      p.rays += 1.0f;
-      add_environment(fc, &scene, lane_true, &p);
-      break;
-    }
-    ShadowRay sr;
-    int has_shadow;
-    // The shading kernel sort_hits would choose; a miss is shade_vertex's (it ends the path).
-    int kind = hit.prim >= 0 ? materials[triangles[hit.prim].material].kind : SWELL_KIND_DIFFUSE;
-    // One path per work-item: width 1 of the shading code, its one lane active.
-    int continues =
-        kind == SWELL_KIND_DIFFUSE
-            ? shade_vertex(fc, &scene, bounce, lane_true, hit, &p, &sr, &has_shadow)
-            : shade_material_vertex(fc, &scene, bounce, lane_true, hit, &p, &sr, &has_shadow);
-    if (has_shadow && !intersect_any(nodes, blocks, sr.origin, sr.direction, 1.0f)) {
-      p.radiance += sr.contribution;
-    }
-    if (!continues) break;
-  }
+  trace_path(fc, nodes, blocks, &scene, 0, &p);
   radiance[i] = (float4)(p.radiance, p.rays);
+}
+
+// The wavefront's tail: the paths in queue[0 .. count), whose rays are those of `bounce`, run to
+// their end; their radiance is left in their slots for accumulate.
+__kernel void finish_paths(__constant const FrameConstants* fc, __global const BvhNode* nodes,
+                           __global const TriangleBlock* blocks, SWELL_SCENE_ARGS, int bounce,
+                           __global const uint* queue, uint count,
+                           __global const float4* ray_origin, __global const float4* ray_direction,
+                           __global const float4* throughput, __global float4* radiance,
+                           __global const uint* path_keys, __global uint* counters) {
+  uint i = get_global_id(0);
+  if (i >= count) return;
+  uint slot = queue[i];
+  SceneView scene = SWELL_SCENE_VIEW;
+  PathState p;
+  p.origin = ray_origin[slot].xyz;
+  p.direction = ray_direction[slot].xyz;
+  p.throughput = throughput[slot].xyz;
+  p.bsdf_pdf = throughput[slot].w;
+  p.radiance = radiance[slot].xyz;
+  p.rays = radiance[slot].w;
+  p.key = path_keys[slot];
+  float rays_before = p.rays;
+  trace_path(fc, nodes, blocks, &scene, bounce, &p);
+  radiance[slot] = (float4)(p.radiance, p.rays);
+  // The rays this kernel traced, for the throughput report (a path's count is an exact integer).
+  atomic_add(&counters[SWELL_COUNTER_FINISH_RAYS], (uint)(p.rays - rays_before));
 }

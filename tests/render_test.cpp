@@ -192,7 +192,7 @@ TEST(Determinism, RayCountsAgree) {
   SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   RenderResult r = cornell.render(small_settings());
-  EXPECT_EQ(r.stats.total_rays, r.stats.closest_rays + r.stats.shadow_rays);
+  EXPECT_EQ(r.stats.total_rays, r.stats.closest_rays + r.stats.shadow_rays + r.stats.finish_rays);
   EXPECT_EQ(r.stats.kernel("raygen").items, 64u * 64u * 32u);
   EXPECT_EQ(r.stats.kernel("accumulate").items, 64u * 64u * 32u);
   EXPECT_EQ(r.stats.nonfinite_samples, 0u);

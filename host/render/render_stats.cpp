@@ -44,6 +44,7 @@ std::string format_stats_table(const RenderStats& s) {
   out << line;
   if (s.closest_rays + s.shadow_rays > 0) {
     out << ": " << s.closest_rays << " closest + " << s.shadow_rays << " shadow";
+    if (s.finish_rays > 0) out << " + " << s.finish_rays << " in finish_paths";
   }
   out << ")\n";
   if (s.nonfinite_samples > 0) {
@@ -74,6 +75,7 @@ nlohmann::json stats_to_json(const RenderStats& s) {
           {"rays_per_s", s.rays_per_s()},
           {"rays", s.total_rays},
           {"closest_rays", s.closest_rays},
+          {"finish_rays", s.finish_rays},
           {"shadow_rays", s.shadow_rays},
           {"nonfinite_samples", s.nonfinite_samples},
           {"bytes_per_path", s.bytes_per_path},

@@ -30,6 +30,7 @@ struct RenderStats {
   uint64_t total_rays = 0;    // closest plus shadow rays traced (counted by the paths)
   uint64_t closest_rays = 0;  // closest-hit and shadow rays, counted by launches (wavefront)
   uint64_t shadow_rays = 0;
+  uint64_t finish_rays = 0;          // both kinds, traced by finish_paths for the wavefront's tail
   uint64_t nonfinite_samples = 0;    // NaN or infinite samples dropped
   size_t bytes_per_path = 0;         // device memory per path slot
   size_t device_bytes = 0;           // all device memory of the render (scene, paths, film)

@@ -236,6 +236,12 @@ struct PathBuffers {
   }
 };
 
+// The wavefront's tail is finished by finish_paths below this many paths: 1/32 of the wavefront,
+// and never fewer than two work-groups per... (see Batch::wavefront).
+cl_uint finish_threshold(size_t paths, size_t local_size) {
+  return static_cast<cl_uint>(std::max(paths / 32, 4 * local_size));
+}
+
 size_t bytes_per_path_slot(Integrator integrator, bool sorted) {
   size_t bytes = 0;
   for (const auto& field : PathBuffers().per_slot(integrator == Integrator::wavefront, sorted)) {
@@ -300,13 +306,14 @@ struct Renderer::Impl {
         shade_escaped(program, "shade_escaped"),
         shadow(program, "shadow"),
         accumulate(program, "accumulate"),
-        megakernel(program, "megakernel") {}
+        megakernel(program, "megakernel"),
+        finish_paths(program, "finish_paths") {}
 
   DeviceScene scene;
   int shade_lanes;  // SWELL_SHADE_LANES: each shade work-item shades this many paths
   cl::Program program;
   Stage raygen, intersect, sort_hits, shade_diffuse, shade_glossy, shade_glass, shade_escaped,
-      shadow, accumulate, megakernel;
+      shadow, accumulate, megakernel, finish_paths;
 
   // The shading stage of each material kind, SWELL_KIND_* order (the escaped kind's takes other
   // arguments: Batch::wavefront launches it itself).
@@ -318,8 +325,9 @@ struct Renderer::Impl {
   // The largest work-group size every kernel accepts on this device.
   size_t max_local_size(const cl::Device& device) const {
     size_t m = device.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
-    for (const Stage* k : {&raygen, &intersect, &sort_hits, &shade_diffuse, &shade_glossy,
-                           &shade_glass, &shade_escaped, &shadow, &accumulate, &megakernel}) {
+    for (const Stage* k :
+         {&raygen, &intersect, &sort_hits, &shade_diffuse, &shade_glossy, &shade_glass,
+          &shade_escaped, &shadow, &accumulate, &megakernel, &finish_paths}) {
       m = std::min(m, k->kernel.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device));
     }
     return m;
@@ -341,7 +349,10 @@ struct Batch {
   uint64_t num_pixels;
   int max_iterations;
   bool sorted;  // the scene has materials that are not diffuse: sort_hits runs every bounce
+  // From the second bounce on, a queue of at most this many paths is finished by finish_paths.
+  cl_uint finish_below;
   std::vector<cl_uint> counts = std::vector<cl_uint>(kCountsPerBounce);
+  uint64_t finish_rays = 0;  // traced by finish_paths, summed over the batches
 
   // One uint per queue per work-item: the queue appends' scratch (kernels/queue_append.h).
   cl::LocalSpaceArg group_scratch() const {
@@ -382,6 +393,15 @@ struct Batch {
     for (int bounce = 0; bounce < max_iterations && (count > 0 || warm_up); ++bounce) {
       const cl::Buffer& paths = pb.queues[current];
       const cl::Buffer& next = pb.queues[1 - current];
+      // The tail: the last few paths run to their end in one launch (megakernel.cl).
+      if ((bounce > 0 && count <= finish_below) || warm_up) {
+        launcher.launch(
+            k.finish_paths.bind(constants, sc.nodes, sc.blocks, sc, static_cast<cl_int>(bounce),
+                                paths, count, pb.ray_origin, pb.ray_direction, pb.throughput,
+                                pb.radiance, pb.path_key, counters),
+            count);
+        if (!warm_up) break;
+      }
       launcher.launch(k.intersect.bind(sc.nodes, sc.blocks, paths, count, pb.ray_origin,
                                        pb.ray_direction, pb.hits),
                       count);
@@ -442,6 +462,13 @@ struct Batch {
                                       film_sum, film_count, counters),
                     accumulate_items);
     queue.finish();
+    if (use_wavefront) {  // finish_paths' ray count, reset each batch so it cannot overflow
+      const size_t at = SWELL_COUNTER_FINISH_RAYS * sizeof(cl_uint);
+      cl_uint rays = 0;
+      queue.enqueueReadBuffer(counters, CL_TRUE, at, sizeof rays, &rays);
+      queue.enqueueFillBuffer(counters, cl_uint(0), at, sizeof rays);
+      finish_rays += launcher.warming_up() ? 0 : rays;
+    }
   }
 };
 
@@ -553,10 +580,10 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   // skips sort_hits and the other shading kernels.
   std::vector<const Stage*> rows = {&k.megakernel, &k.accumulate};
   if (wavefront) {
-    rows = {&k.raygen, &k.intersect, &k.shade_diffuse, &k.shadow, &k.accumulate};
+    rows = {&k.raygen, &k.intersect, &k.shade_diffuse, &k.shadow, &k.finish_paths, &k.accumulate};
     if (sorted) {
-      rows = {&k.raygen,       &k.intersect,   &k.sort_hits, &k.shade_diffuse,
-              &k.shade_glossy, &k.shade_glass, &k.shadow,    &k.accumulate};
+      rows = {&k.raygen,      &k.intersect, &k.sort_hits,    &k.shade_diffuse, &k.shade_glossy,
+              &k.shade_glass, &k.shadow,    &k.finish_paths, &k.accumulate};
       if (has_environment) rows.insert(rows.begin() + 6, &k.shade_escaped);
     }
   }
@@ -590,8 +617,19 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   stats.device_bytes = k.scene.bytes + paths * bytes_per_path + film_bytes;
 
   Launcher launcher(queue, local_size, stats);
-  Batch batch{k,        queue,      launcher,   constants,      pb,    film_sum, film_count,
-              counters, local_size, num_pixels, max_iterations, sorted};
+  Batch batch{k,
+              queue,
+              launcher,
+              constants,
+              pb,
+              film_sum,
+              film_count,
+              counters,
+              local_size,
+              num_pixels,
+              max_iterations,
+              sorted,
+              finish_threshold(paths, local_size)};
   // Every kernel once over empty work-groups, so PoCL compiles its work-group functions during
   // setup rather than inside the timed loop.
   launcher.set_warm_up(paths);
@@ -662,6 +700,7 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   if (wavefront) {
     stats.closest_rays = stats.kernels[launcher.row_of(k.intersect.name)].items;
     stats.shadow_rays = stats.kernels[launcher.row_of(k.shadow.name)].items;
+    stats.finish_rays = batch.finish_rays;
   }
   double resumed_rays = control.resume_film ? control.resume_film->total_rays() : 0.0;
   stats.total_rays = static_cast<uint64_t>(std::llround(result.film.total_rays() - resumed_rays));

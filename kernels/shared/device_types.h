@@ -219,6 +219,7 @@ typedef struct FrameConstants {
 
 // Counters the kernels update on the device (one per frame, read back at the end).
 #define SWELL_COUNTER_NONFINITE 0  // samples dropped by accumulate because they were NaN or inf
+#define SWELL_COUNTER_FINISH_RAYS 1  // rays traced by finish_paths (read and reset every batch)
 #define SWELL_NUM_COUNTERS 4
 
 #endif  // SWELL_DEVICE_TYPES_H

@@ -43,7 +43,7 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
   if (bounce > fc->max_bounces) return (lane_int)(0);  // Cycles' bounce counting, as shade_vertex
 
   Lobes lobes = load_lobes(scene, sp.material, sp.cos_out > 0.0f);
-  lobes.diffuse = diffuse_albedo(scene, sp.material, prim, hit.b1, hit.b2, alive);
+  lobes.diffuse = diffuse_albedo(fc, scene, sp.material, prim, hit.b1, hit.b2, alive);
   lane_vec3 t, b;
   orthonormal_basis(sp.ns, &t, &b);
   lane_vec3 wo = to_local(v3_neg(p->direction), t, b, sp.ns);

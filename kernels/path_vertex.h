@@ -266,7 +266,7 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
   // leaving the last scattering vertex is traced only to pick up the emission it hits.
   if (bounce > fc->max_bounces) return (lane_int)(0);
 
-  lane_vec3 albedo = diffuse_albedo(scene, sp.material, prim, hit.b1, hit.b2, alive);
+  lane_vec3 albedo = diffuse_albedo(fc, scene, sp.material, prim, hit.b1, hit.b2, alive);
   lane_vec3 origin = offset_ray_origin(sp.x, sp.n);
 
   // Light sampling (next-event estimation).

@@ -48,12 +48,14 @@ SWELL_INLINE lane_vec3 texels_bilinear(__global const float4* texels, lane_int o
 // b2): Material::diffuse, times the material's texture at the interpolated texture coordinates
 // where it has one and the triangle has vt (as MTL's map_Kd multiplies Kd). The texture repeats in
 // both directions, and vt's v = 0 is the image's bottom row.
-SWELL_INLINE lane_vec3 diffuse_albedo(const SceneView* scene, lane_int material, lane_int prim,
-                                      lane_float b1, lane_float b2, lane_int alive) {
+SWELL_INLINE lane_vec3 diffuse_albedo(__constant const FrameConstants* fc, const SceneView* scene,
+                                      lane_int material, lane_int prim, lane_float b1,
+                                      lane_float b2, lane_int alive) {
 #define SWELL_MAT_DIFFUSE(i) scene->materials[i].diffuse
 #define SWELL_MAT_TEX_WIDTH(i) scene->materials[i].texture_width
 #define SWELL_TRI_UVS(i) scene->triangles[i].uvs
   lane_vec3 albedo = lane_gather_vec3(SWELL_MAT_DIFFUSE, material);
+  if (!fc->has_textures) return albedo;
   lane_int width = lane_gather_int(SWELL_MAT_TEX_WIDTH, material);
   lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
 #undef SWELL_MAT_DIFFUSE

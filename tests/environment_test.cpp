@@ -61,7 +61,7 @@ struct DeviceEnvironment {
     for (size_t i = 0; i < d.pdf_uv.size(); ++i) {
       t.push_back({{map.rgb[3 * i], map.rgb[3 * i + 1], map.rgb[3 * i + 2], d.pdf_uv[i]}});
     }
-    SceneLights lights;
+    SceneConstants lights;
     lights.env_kind = SWELL_ENV_MAP;
     lights.env_width = map.width;
     lights.env_height = map.height;

@@ -80,6 +80,7 @@ static_assert(offsetof(FrameConstants, env_select) == 108);
 static_assert(offsetof(FrameConstants, env_shadow_length) == 112);
 static_assert(offsetof(FrameConstants, env_sampling) == 116);
 static_assert(offsetof(FrameConstants, env_offset) == 120);
+static_assert(offsetof(FrameConstants, has_textures) == 124);
 
 static_assert(SWELL_LEAF_FIRST(SWELL_LEAF_ENTRY(12345, 8)) == 12345);
 static_assert(SWELL_LEAF_COUNT(SWELL_LEAF_ENTRY(12345, 8)) == 8);

@@ -253,11 +253,11 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   double env_integral = 0.0;
   if (env.kind == Environment::Kind::map) {
     EnvironmentDistribution d = build_environment_distribution(env.image);
-    lights.env_kind = SWELL_ENV_MAP;
-    lights.env_width = env.image.width;
-    lights.env_height = env.image.height;
-    lights.env_offset = static_cast<int>(texel_data.size());
-    lights.env_radiance = glm::vec3(env.strength);
+    constants.env_kind = SWELL_ENV_MAP;
+    constants.env_width = env.image.width;
+    constants.env_height = env.image.height;
+    constants.env_offset = static_cast<int>(texel_data.size());
+    constants.env_radiance = glm::vec3(env.strength);
     for (size_t i = 0; i < d.pdf_uv.size(); ++i) {
       const float* t = &env.image.rgb[i * 3];
       texel_data.push_back({{t[0], t[1], t[2], d.pdf_uv[i]}});
@@ -265,10 +265,11 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
     cdf = std::move(d.cdf);
     env_integral = d.integral * env.strength;
   } else if (env.kind == Environment::Kind::constant) {
-    lights.env_kind = SWELL_ENV_CONSTANT;
-    lights.env_radiance = env.radiance * env.strength;
+    constants.env_kind = SWELL_ENV_CONSTANT;
+    constants.env_radiance = env.radiance * env.strength;
     env_integral =
-        4.0 * kPi * luminance(lights.env_radiance.x, lights.env_radiance.y, lights.env_radiance.z);
+        4.0 * kPi *
+        luminance(constants.env_radiance.x, constants.env_radiance.y, constants.env_radiance.z);
   }
   environment_bytes =
       texel_data.size() * sizeof(cl_float4) - texture_bytes + cdf.size() * sizeof(float);
@@ -280,18 +281,18 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
         " MiB, more than the largest allocation '" + device.info.name + "' allows (" +
         std::to_string(device.info.max_allocation >> 20) + " MiB); use smaller textures or map");
   }
-  if (lights.env_kind != SWELL_ENV_NONE) {
-    lights.env_select = environment_select(scene, env_integral);
+  if (constants.env_kind != SWELL_ENV_NONE) {
+    constants.env_select = environment_select(scene, env_integral);
     Bounds b = scene.bounds();
     float diagonal = b.empty() ? 0.0f : glm::length(b.extent());
     // From any point in the bounds, a point this far away is outside them.
-    lights.env_shadow_length = 2.0f * diagonal + 1.0f;
+    constants.env_shadow_length = 2.0f * diagonal + 1.0f;
   }
 
   std::vector<VertexNormals> vertex_normals;
   std::vector<ShadingTriangle> tris = shading_triangles(scene, &vertex_normals);
-  std::vector<Emitter> table = build_emitter_table(scene, tris, 1.0f - lights.env_select);
-  lights.num_emitters = static_cast<int>(table.size());
+  std::vector<Emitter> table = build_emitter_table(scene, tris, 1.0f - constants.env_select);
+  constants.num_emitters = static_cast<int>(table.size());
   std::vector<::Material> mats = device_materials(scene);
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     int t = scene.materials[i].diffuse_texture;
@@ -300,6 +301,7 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
     mats[i].texture_offset = texture_offset[static_cast<size_t>(t)];
     mats[i].texture_width = image.width;
     mats[i].texture_height = image.height;
+    constants.has_textures = true;
   }
   // Texture coordinates, only for the triangles a texture is looked up on.
   std::vector<TriangleUVs> uv_data;

@@ -36,20 +36,22 @@ struct EnvironmentDistribution {
 };
 EnvironmentDistribution build_environment_distribution(const TextureImage& map);
 
-// What the frame constants say about the scene's lights (FrameConstants::num_emitters, env_*).
-struct SceneLights {
+// What the frame constants say about the scene: its lights (FrameConstants::num_emitters, env_*)
+// and whether it has textures.
+struct SceneConstants {
   int num_emitters = 0;
   int env_kind = SWELL_ENV_NONE;
   int env_width = 0, env_height = 0, env_offset = 0;
   glm::vec3 env_radiance{0.0f};
   float env_select = 0.0f;  // P(light sampling picks the environment), by power
   float env_shadow_length = 1.0f;
+  bool has_textures = false;  // some material has a texture
 };
 
 struct DeviceScene {
   DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh);
   cl::Buffer nodes, blocks, triangles, materials, emitters, normals, uvs, texels, env_cdf;
-  SceneLights lights;
+  SceneConstants constants;      // what the frame constants say about it
   size_t bytes = 0;              // device memory held by the scene
   size_t texture_bytes = 0;      // of which the textures' texels
   size_t environment_bytes = 0;  // and the environment map's texels and distribution

@@ -253,7 +253,7 @@ size_t bytes_per_path_slot(Integrator integrator, bool sorted) {
 }  // namespace
 
 FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camera,
-                                    const SceneLights& lights) {
+                                    const SceneConstants& scene) {
   FrameConstants fc{};
   glm::vec3 forward = glm::normalize(camera.look_at - camera.position);
   glm::vec3 right = glm::normalize(glm::cross(forward, camera.up));
@@ -274,15 +274,16 @@ FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camer
   fc.max_bounces = s.max_bounces;
   fc.sampling = static_cast<int>(s.sampling);
   fc.lights = static_cast<int>(s.lights);
-  fc.num_emitters = lights.num_emitters;
-  fc.env_kind = lights.env_kind;
-  fc.env_width = lights.env_width;
-  fc.env_height = lights.env_height;
-  fc.env_offset = lights.env_offset;
-  for (int a = 0; a < 3; ++a) fc.env_radiance[a] = lights.env_radiance[a];
-  fc.env_select = lights.env_select;
-  fc.env_shadow_length = lights.env_shadow_length;
+  fc.num_emitters = scene.num_emitters;
+  fc.env_kind = scene.env_kind;
+  fc.env_width = scene.env_width;
+  fc.env_height = scene.env_height;
+  fc.env_offset = scene.env_offset;
+  for (int a = 0; a < 3; ++a) fc.env_radiance[a] = scene.env_radiance[a];
+  fc.env_select = scene.env_select;
+  fc.env_shadow_length = scene.env_shadow_length;
   fc.env_sampling = static_cast<int>(s.environment_sampling);
+  fc.has_textures = scene.has_textures ? 1 : 0;
   fc.roulette_start = s.roulette_start;
   fc.two_sided_lights = s.two_sided_lights ? 1 : 0;
   fc.seed = s.seed;
@@ -419,7 +420,7 @@ struct Batch {
         for (int kind = 0; kind < SWELL_KIND_ESCAPED; ++kind) {
           shade(*k.shade_kind(kind), bounce, pb.kind_queues[kind], counts[kKindCount + kind], next);
         }
-        if (sc.lights.env_kind != SWELL_ENV_NONE) {
+        if (sc.constants.env_kind != SWELL_ENV_NONE) {
           const cl_uint escaped = counts[kKindCount + SWELL_KIND_ESCAPED];
           launcher.launch(
               k.shade_escaped.bind(constants, sc, pb.kind_queues[SWELL_KIND_ESCAPED], escaped,
@@ -554,7 +555,7 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   const uint64_t total_samples = num_pixels * static_cast<uint64_t>(settings.spp);
   const bool wavefront = settings.integrator == Integrator::wavefront;
   // Sorted by kind when there is more than one kind of hit to shade.
-  const bool has_environment = k.scene.lights.env_kind != SWELL_ENV_NONE;
+  const bool has_environment = k.scene.constants.env_kind != SWELL_ENV_NONE;
   const bool sorted = wavefront && (!k.scene.all_diffuse || has_environment);
   RenderResult result;
   const size_t f4 = 4 * sizeof(cl_float);
@@ -589,7 +590,7 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   }
   for (const Stage* row : rows) stats.kernel(row->name);
 
-  FrameConstants fc = make_frame_constants(settings, camera, k.scene.lights);
+  FrameConstants fc = make_frame_constants(settings, camera, k.scene.constants);
   cl::Buffer constants(context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof fc, &fc);
 
   const int max_iterations = settings.max_bounces + 2;  // bounce ray of the last vertex included

@@ -25,7 +25,7 @@ namespace swell {
 
 // The per-frame constants for these settings and camera.
 FrameConstants make_frame_constants(const RenderSettings& settings, const Camera& camera,
-                                    const SceneLights& lights);
+                                    const SceneConstants& scene);
 
 // Hooks the caller gives a render: progress, cancellation, time budget.
 struct RenderControl {

@@ -209,7 +209,7 @@ typedef struct FrameConstants {
   float env_shadow_length;
   int env_sampling;  // SWELL_ENV_SAMPLING_*
   int env_offset;
-  int pad0;
+  int has_textures;  // some material has a texture: shading looks them up
 } FrameConstants;
 
 // What escaped paths see (FrameConstants::env_kind).

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "core/error.h"
 
@@ -23,6 +24,11 @@ std::string lower_extension(const std::filesystem::path& path) {
 bool is_float_format(const std::filesystem::path& path) {
   std::string ext = lower_extension(path);
   return ext == ".exr" || ext == ".hdr" || ext == ".pfm" || ext == ".tif" || ext == ".tiff";
+}
+
+float srgb_to_linear(float v) {
+  const double c = std::clamp(static_cast<double>(v), 0.0, 1.0);
+  return static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
 }
 
 float linear_to_srgb(float v) {
@@ -94,6 +100,80 @@ Image read_image(const std::filesystem::path& path) {
     throw Error(name + ": cannot read image: " + in->geterror());
   }
   in->close();
+  return image;
+}
+
+}  // namespace swell
+
+namespace swell {
+namespace {
+
+// srgb_to_linear of every 16-bit code: integer images are read as 16 bits (an 8-bit code c becomes
+// 257 c, so c / 255 exactly), and one table lookup per texel decodes them.
+const std::vector<float>& srgb_decode_table() {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(65536);
+    for (size_t i = 0; i < t.size(); ++i) t[i] = srgb_to_linear(static_cast<float>(i / 65535.0));
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace
+
+Image read_linear_rgb(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(name + ": file not found");
+  if (std::filesystem::is_directory(path, ec)) throw Error(name + ": is a folder, not an image");
+  // Colours as the file stores them: OIIO would otherwise multiply a PNG's or TGA's colours by
+  // their alpha, which swell drops.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(name, &config);
+  if (!in) throw Error(name + ": cannot read image: " + OIIO::geterror());
+  const OIIO::ImageSpec spec = in->spec();
+  const int nch = spec.nchannels;
+  if (spec.width <= 0 || spec.height <= 0 || nch <= 0) {
+    throw Error(name + ": cannot read image: it has no pixels");
+  }
+  const uint64_t texels = static_cast<uint64_t>(spec.width) * static_cast<uint64_t>(spec.height);
+  // A corrupt header can claim any size; 2^28 texels (16384 x 16384) is 3 GiB of float RGB.
+  if (texels > (uint64_t{1} << 28)) {
+    throw Error(name + ": image of " + std::to_string(spec.width) + "x" +
+                std::to_string(spec.height) + " texels is too large (at most 2^28 texels)");
+  }
+  // The first three channels that are not alpha are R, G and B; with only one (grey, grey +
+  // alpha) it is copied to all three.
+  std::vector<int> colour;
+  for (int c = 0; c < nch && colour.size() < 3; ++c) {
+    if (c != spec.alpha_channel) colour.push_back(c);
+  }
+  if (colour.empty()) throw Error(name + ": cannot read image: it has only an alpha channel");
+  if (colour.size() < 3) colour.assign(3, colour[0]);
+
+  const bool linear = spec.format.is_floating_point();
+  const size_t n = static_cast<size_t>(texels) * static_cast<size_t>(nch);
+  std::vector<float> values(linear ? n : 0);
+  std::vector<uint16_t> codes(linear ? 0 : n);
+  const bool ok = linear ? in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, values.data())
+                         : in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT16, codes.data());
+  if (!ok) throw Error(name + ": cannot read image (truncated or corrupt?): " + in->geterror());
+  in->close();
+
+  Image image;
+  image.width = spec.width;
+  image.height = spec.height;
+  image.channels = 3;
+  image.channel_names = {"R", "G", "B"};
+  image.pixels.resize(static_cast<size_t>(texels) * 3);
+  const std::vector<float>& decode = srgb_decode_table();
+  for (size_t t = 0; t < texels; ++t) {
+    for (size_t k = 0; k < 3; ++k) {
+      const size_t src = t * static_cast<size_t>(nch) + static_cast<size_t>(colour[k]);
+      image.pixels[t * 3 + k] = linear ? values[src] : decode[codes[src]];
+    }
+  }
   return image;
 }
 

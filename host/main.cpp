@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
   uint32_t seed = 0;
   size_t paths = 0, local_size = 0;
   float fov = 0.0f;
-  std::string sampling, lights, integrator;
+  std::string sampling, lights, integrator, environment, environment_sampling;
+  float environment_strength = 1.0f;
   std::vector<float> camera_pos, look_at, up;
   bool two_sided = false;
   render->add_option("scene", ro.scene, "Scene: an OBJ file or a JSON scene file")->required();
@@ -52,6 +53,17 @@ int main(int argc, char** argv) {
                          "(default: cosine for diffuse, GGX visible normals for glossy)");
   auto* o_lights =
       render->add_option("--lights", lights, "How light is found: bsdf, nee or mis (default)");
+  auto* o_environment = render->add_option(
+      "--environment", environment,
+      "Light from every direction that leaves the scene: a lat-long map (EXR, HDR, PNG, ...), one "
+      "number (a constant grey radiance) or r,g,b; replaces the scene file's");
+  auto* o_environment_strength =
+      render->add_option("--environment-strength", environment_strength,
+                         "Scales the environment (the scene file's or --environment's), default 1");
+  auto* o_environment_sampling =
+      render->add_option("--environment-sampling", environment_sampling,
+                         "How light sampling picks directions towards the environment: importance "
+                         "(by its texels, default) or uniform");
   auto* o_paths = render->add_option("--paths", paths,
                                      "Paths in flight per batch (wavefront size), default 262144");
   auto* o_local = render->add_option("--local-size", local_size,
@@ -122,6 +134,17 @@ int main(int argc, char** argv) {
     if (o_two_sided->count()) ro.settings.two_sided_lights = two_sided;
     if (o_sampling->count()) ro.settings.sampling = swell::parse_sampling(sampling, "--sampling");
     if (o_lights->count()) ro.settings.lights = swell::parse_lights(lights, "--lights");
+    if (o_environment_sampling->count()) {
+      ro.settings.environment_sampling =
+          swell::parse_environment_sampling(environment_sampling, "--environment-sampling");
+    }
+    if (o_environment->count()) {
+      ro.environment = swell::parse_environment_option(environment, "--environment");
+    }
+    if (o_environment_strength->count()) {
+      swell::check_environment_strength(environment_strength, "--environment-strength");
+      ro.environment_strength = environment_strength;
+    }
     if (o_integrator->count()) {
       ro.integrator = swell::parse_integrator(integrator, "--integrator");
     }

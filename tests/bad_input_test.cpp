@@ -151,11 +151,13 @@ TEST(BadInput, UnusedMaterialEntryWarnsNamingIt) {
                  {"unused_material.json", "\"materials.chrome\" is unused"});
 }
 
-// No emitters: a warning, and a black image (not a hang).
-TEST(BadInput, NoEmittersRendersBlackWithAWarning) {
-  expect_warning(kCorpus + "no_emitters.obj", {"no emitters", "black"});
-  swell::Image im = swell::read_image(out_dir() + "/w.exr");
-  for (float v : im.pixels) EXPECT_EQ(v, 0.0f);
+// No emitters and no environment: a warning that the scene gets a white sky (and a render, not a
+// hang). What the sky looks like is the renderer's to test.
+TEST(BadInput, NoEmittersGetAWhiteSkyWithAWarning) {
+  CommandResult r = expect_warning(kCorpus + "no_emitters.obj",
+                                   {"no emitters", "no environment", "constant white sky"});
+  EXPECT_NE(r.output.find("environment constant (1, 1, 1), strength 1"), std::string::npos)
+      << r.output;
 }
 
 TEST(BadInput, OptionsFailNamingTheOption) {

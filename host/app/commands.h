@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "render/settings.h"
+#include "scene/environment.h"
 #include "scene/scene.h"
 
 namespace swell {
@@ -18,6 +19,11 @@ struct RenderOptions {
   std::optional<size_t> local_size;
   std::optional<glm::vec3> camera_pos, look_at, up;
   std::optional<float> fov;
+  // --environment (a map, or a constant radiance) replaces the scene file's environment, strength
+  // included; --environment-strength alone changes only the strength of the environment there is
+  // (the scene file's, or the white sky a scene without lights gets).
+  std::optional<EnvironmentSpec> environment;
+  std::optional<float> environment_strength;
   std::vector<std::string> outputs;
   std::string stats_json;
   double time_limit_s = 0.0;

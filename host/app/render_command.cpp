@@ -121,14 +121,34 @@ OutputPlan plan_outputs(const RenderOptions& options, const RenderSettings& sett
   return plan;
 }
 
-// The scene's triangles and materials, with the loader's warnings printed.
+// The command line's environment in place of the scene file's (scene_file.environment, which
+// load_scene reads).
+void apply_environment_options(SceneFile& scene_file, const RenderOptions& options) {
+  if (options.environment) scene_file.environment = options.environment;
+  if (options.environment_strength && scene_file.environment) {
+    scene_file.environment->strength = *options.environment_strength;
+  }
+}
+
+// The scene's triangles, materials, textures and environment, with the loader's warnings printed.
+// A scene with no light at all gets a white sky, so that it renders as something to look at.
 Scene load_scene_reporting(const SceneFile& scene_file, const RenderOptions& options) {
   Warnings warnings;
   Scene scene = load_scene(scene_file, warnings);
   print_warnings(warnings);
-  if (scene.emissive_triangle_count() == 0) {
+  const bool has_environment = scene.environment.kind != Environment::Kind::none;
+  if (scene.emissive_triangle_count() == 0 && !has_environment) {
+    scene.environment.kind = Environment::Kind::constant;
+    scene.environment.radiance = glm::vec3(1.0f);
+    scene.environment.strength = options.environment_strength.value_or(1.0f);
     print_warning(options.scene +
-                  ": the scene has no emitters (no material with Ke > 0); the image will be black");
+                  ": the scene has no emitters (no material with Ke > 0) and no environment; it is "
+                  "lit by a constant white sky of radiance 1 (choose another with \"environment\" "
+                  "or --environment)");
+  } else if (options.environment_strength && !has_environment) {
+    print_warning(
+        "--environment-strength is ignored: the scene has no environment (give one with "
+        "\"environment\" or --environment)");
   }
   return scene;
 }
@@ -163,11 +183,33 @@ void check_resume(const Checkpoint& resume, const nlohmann::json& identity,
   }
 }
 
+// "map sky.exr (1024x512), strength 1", "constant (1, 1, 1), strength 1" or "none".
+std::string describe_environment(const Environment& env) {
+  char text[512];
+  switch (env.kind) {
+    case Environment::Kind::none:
+      return "none";
+    case Environment::Kind::constant:
+      std::snprintf(text, sizeof text, "constant (%g, %g, %g), strength %g",
+                    static_cast<double>(env.radiance.x), static_cast<double>(env.radiance.y),
+                    static_cast<double>(env.radiance.z), static_cast<double>(env.strength));
+      return text;
+    case Environment::Kind::map:
+      std::snprintf(text, sizeof text, "map %s (%dx%d), strength %g",
+                    env.image.path.filename().c_str(), env.image.width, env.image.height,
+                    static_cast<double>(env.strength));
+      return text;
+  }
+  return "?";
+}
+
 void print_scene_summary(const Scene& scene, const Bvh& bvh, const DeviceInfo& info) {
   std::fprintf(stderr,
-               "scene: %zu triangles, %zu materials, %zu emissive triangles; BVH: %zu nodes, "
-               "%zu blocks (%.0f%% full), depth %d, built in %.1f ms\n",
+               "scene: %zu triangles, %zu materials, %zu emissive triangles, %zu textures, "
+               "environment %s; BVH: %zu nodes, %zu blocks (%.0f%% full), depth %d, built in "
+               "%.1f ms\n",
                scene.triangles.size(), scene.materials.size(), scene.emissive_triangle_count(),
+               scene.textures.size(), describe_environment(scene.environment).c_str(),
                bvh.stats.nodes, bvh.stats.blocks, 100.0 * bvh.stats.lane_fill, bvh.stats.depth,
                bvh.stats.build_seconds * 1e3);
   std::fprintf(stderr, "device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
@@ -223,7 +265,8 @@ int run_devices() {
 
 int run_render(const RenderOptions& options) {
   // Everything that can be wrong with the request is checked before the device is touched.
-  const SceneFile scene_file = read_scene_file(options.scene);
+  SceneFile scene_file = read_scene_file(options.scene);
+  apply_environment_options(scene_file, options);
   const RenderSettings settings = resolve_settings(scene_file, options);
   const OutputPlan plan = plan_outputs(options, settings);
   std::optional<Checkpoint> resume;

@@ -21,6 +21,26 @@ std::string scene_hash(const Scene& scene) {
   for (const SceneMaterial& m : scene.materials) {
     h = fnv1a(&m.diffuse, sizeof m.diffuse, h);
     h = fnv1a(&m.emission, sizeof m.emission, h);
+    h = fnv1a(&m.diffuse_texture, sizeof m.diffuse_texture, h);
+  }
+  // Textures and the environment decide the value of a sample too, so a checkpoint of one sky
+  // (or its strength) does not resume under another.
+  for (const Triangle& t : scene.triangles) {
+    if (t.has_uvs) h = fnv1a(&t.uv, sizeof t.uv, h);
+  }
+  auto hash_image = [&h](const TextureImage& image) {
+    h = fnv1a(&image.width, sizeof image.width, h);
+    h = fnv1a(&image.height, sizeof image.height, h);
+    h = fnv1a(image.rgb.data(), image.rgb.size() * sizeof(float), h);
+  };
+  for (const TextureImage& t : scene.textures) hash_image(t);
+  const Environment& env = scene.environment;
+  const int kind = static_cast<int>(env.kind);
+  h = fnv1a(&kind, sizeof kind, h);
+  if (env.kind != Environment::Kind::none) {
+    h = fnv1a(&env.radiance, sizeof env.radiance, h);
+    h = fnv1a(&env.strength, sizeof env.strength, h);
+    if (env.kind == Environment::Kind::map) hash_image(env.image);
   }
   return hex64(h);
 }
@@ -41,6 +61,7 @@ nlohmann::json render_identity(const RenderSettings& s, const Camera& c, const S
           {"integrator", to_string(s.integrator)},
           {"roulette_start", s.roulette_start},
           {"two_sided_lights", s.two_sided_lights},
+          {"environment_sampling", to_string(s.environment_sampling)},
           {"camera",
            {{"pos", to_vector(c.position)},
             {"look_at", to_vector(c.look_at)},

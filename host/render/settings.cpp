@@ -15,6 +15,7 @@ void SettingsOverrides::apply_to(RenderSettings& s) const {
   if (lights) s.lights = *lights;
   if (paths) s.paths = *paths;
   if (two_sided_lights) s.two_sided_lights = *two_sided_lights;
+  if (environment_sampling) s.environment_sampling = *environment_sampling;
 }
 
 SettingsOverrides overrides_from(const SceneSettings& scene) {
@@ -29,6 +30,10 @@ SettingsOverrides overrides_from(const SceneSettings& scene) {
   const std::string file = scene.source.string();
   if (scene.sampling) o.sampling = parse_sampling(*scene.sampling, file + ": \"sampling\"");
   if (scene.lights) o.lights = parse_lights(*scene.lights, file + ": \"lights\"");
+  if (scene.environment_sampling) {
+    o.environment_sampling = parse_environment_sampling(*scene.environment_sampling,
+                                                        file + ": \"environment_sampling\"");
+  }
   return o;
 }
 
@@ -44,6 +49,13 @@ LightStrategy parse_lights(const std::string& value, const std::string& what) {
   if (value == "nee") return LightStrategy::nee;
   if (value == "mis") return LightStrategy::mis;
   throw Error(what + ": unknown light strategy '" + value + "' (expected bsdf, nee or mis)");
+}
+
+EnvironmentSampling parse_environment_sampling(const std::string& value, const std::string& what) {
+  if (value == "importance") return EnvironmentSampling::importance;
+  if (value == "uniform") return EnvironmentSampling::uniform;
+  throw Error(what + ": unknown environment sampling '" + value +
+              "' (expected importance or uniform)");
 }
 
 Integrator parse_integrator(const std::string& value, const std::string& what) {
@@ -72,6 +84,16 @@ const char* to_string(LightStrategy l) {
       return "nee";
     case LightStrategy::mis:
       return "mis";
+  }
+  return "?";
+}
+
+const char* to_string(EnvironmentSampling e) {
+  switch (e) {
+    case EnvironmentSampling::importance:
+      return "importance";
+    case EnvironmentSampling::uniform:
+      return "uniform";
   }
   return "?";
 }

@@ -20,6 +20,13 @@ enum class LightStrategy {
   nee = SWELL_LIGHTS_NEE,
   mis = SWELL_LIGHTS_MIS
 };
+// How light sampling draws a direction towards the environment (--environment-sampling,
+// "environment_sampling"): from the distribution of its texels (importance, the default) or
+// uniformly over the sphere (uniform, for the sampling study). kernels/shared/device_types.h.
+enum class EnvironmentSampling {
+  importance = SWELL_ENV_SAMPLING_IMPORTANCE,
+  uniform = SWELL_ENV_SAMPLING_UNIFORM
+};
 enum class Integrator { wavefront, megakernel };
 
 struct RenderSettings {
@@ -39,6 +46,7 @@ struct RenderSettings {
   // Whether area lights emit from both faces (Blender Cycles' default) or only from the front
   // face, the side the triangle's winding faces (pbrt's and Mitsuba's default).
   bool two_sided_lights = false;
+  EnvironmentSampling environment_sampling = EnvironmentSampling::importance;
 };
 
 // Settings a scene file may give; unset fields keep the defaults (and the command line
@@ -50,13 +58,14 @@ struct SettingsOverrides {
   std::optional<LightStrategy> lights;
   std::optional<size_t> paths;
   std::optional<bool> two_sided_lights;
+  std::optional<EnvironmentSampling> environment_sampling;
   void apply_to(RenderSettings& s) const;
 };
 
-// The settings a scene file gives (scene/scene_file.h), converted: the sampling and light
-// strategy names are checked here, and an unknown one throws swell::Error naming the scene file
-// and the key, e.g. `scene.json: "sampling": unknown sampling 'x' (expected uniform, cosine or
-// bsdf)`.
+// The settings a scene file gives (scene/scene_file.h), converted: the sampling, light strategy
+// and environment sampling names are checked here, and an unknown one throws swell::Error naming
+// the scene file and the key, e.g. `scene.json: "sampling": unknown sampling 'x' (expected uniform,
+// cosine or bsdf)`.
 struct SceneSettings;
 SettingsOverrides overrides_from(const SceneSettings& scene);
 
@@ -64,9 +73,11 @@ SettingsOverrides overrides_from(const SceneSettings& scene);
 // `what` (an option or a file) and the accepted values.
 Sampling parse_sampling(const std::string& value, const std::string& what);
 LightStrategy parse_lights(const std::string& value, const std::string& what);
+EnvironmentSampling parse_environment_sampling(const std::string& value, const std::string& what);
 Integrator parse_integrator(const std::string& value, const std::string& what);
 const char* to_string(Sampling s);
 const char* to_string(LightStrategy l);
+const char* to_string(EnvironmentSampling e);
 const char* to_string(Integrator i);
 
 // Throws swell::Error naming the offending setting when a value is out of range.

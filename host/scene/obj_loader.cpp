@@ -55,17 +55,35 @@ bool is_space(char c) {
   return c == ' ' || c == '\t';
 }
 
+// What swell reads from one material of an MTL text beside tinyobjloader's material_t.
+struct MtlMaterialInfo {
+  std::set<std::string> keys;  // the keys it gives
+  size_t library = 0;          // index of the library that defines it
+  int map_kd_line = 0;         // line of its (last) map_Kd in that library; 0: none
+};
+
 // The keys each material of an MTL text gives, in the order of tinyobjloader's materials (its
 // LoadMtl: lines end at "\n", "\r\n" or a lone "\r"; trailing blanks are trimmed; a key counts
 // when a blank and a value follow it; a material is kept at the next "newmtl" when it has a name,
 // and the last one always). tinyobjloader fills absent keys with its own defaults (Ni 1, Ns 1, Tf
-// 0), where Blender's reference tool (and so swell) uses others; this tells the two apart.
-std::vector<std::set<std::string>> mtl_keys_given(const std::string& mtl_text) {
-  std::vector<std::set<std::string>> out;
-  std::set<std::string> current;
+// 0, Kd 0.6 beside map_Kd), where Blender's reference tool (and so swell) uses others; this tells
+// the two apart. The text is the libraries joined, each beginning a line at `library_starts`
+// (byte offsets, the first 0); tinyobjloader does not say on which line a key was, so this finds
+// the line of each map_Kd, for messages about its texture.
+std::vector<MtlMaterialInfo> mtl_materials(const std::string& mtl_text,
+                                           const std::vector<size_t>& library_starts) {
+  std::vector<MtlMaterialInfo> out;
+  MtlMaterialInfo current;
   bool named = false;
+  size_t library = 0;
+  int line_number = 0;  // within the library
   size_t pos = 0;
   while (pos < mtl_text.size()) {
+    while (library + 1 < library_starts.size() && pos >= library_starts[library + 1]) {
+      ++library;
+      line_number = 0;
+    }
+    ++line_number;
     size_t end = mtl_text.find_first_of("\r\n", pos);
     if (end == std::string::npos) end = mtl_text.size();
     std::string line = mtl_text.substr(pos, end - pos);
@@ -82,14 +100,25 @@ std::vector<std::set<std::string>> mtl_keys_given(const std::string& mtl_text) {
     std::string key = line.substr(b, e - b);
     if (key == "newmtl") {
       if (named) out.push_back(current);
-      current.clear();
+      current = MtlMaterialInfo{};
+      current.library = library;
       named = e + 1 < line.size();
       continue;
     }
-    current.insert(key);
+    current.keys.insert(key);
+    if (key == "map_Kd") current.map_kd_line = line_number;
   }
   out.push_back(current);
   return out;
+}
+
+// Whether a map_Kd option moves or clamps the texture, which swell does not do (it repeats the
+// texture at the face's vt).
+bool has_placement_options(const tinyobj::texture_option_t& o) {
+  for (int i = 0; i < 3; ++i) {
+    if (o.scale[i] != 1.0f || o.origin_offset[i] != 0.0f || o.turbulence[i] != 0.0f) return true;
+  }
+  return o.clamp;
 }
 
 glm::vec3 to_vec3(const float v[3]) {
@@ -110,6 +139,8 @@ SceneMaterial to_scene_material(const tinyobj::material_t& m, const std::set<std
   const bool has_tf = given.count("Tf") > 0;
   const bool has_ni = given.count("Ni") > 0;
   const bool has_ns = given.count("Ns") > 0;
+  const bool has_kd = given.count("Kd") > 0;
+  const bool has_map_kd = given.count("map_Kd") > 0;
   if (!finite_non_negative(m.diffuse)) fail("Kd must be finite and non-negative");
   if (!finite_non_negative(m.specular)) fail("Ks must be finite and non-negative");
   if (!finite_non_negative(m.emission)) fail("Ke must be finite and non-negative");
@@ -118,7 +149,9 @@ SceneMaterial to_scene_material(const tinyobj::material_t& m, const std::set<std
   if (!std::isfinite(ns) || ns < 0.0f) {
     fail("Ns must be finite and non-negative (got " + std::to_string(ns) + ")");
   }
-  mat.diffuse = to_vec3(m.diffuse);
+  // map_Kd without Kd is the texture times 1, as the reference tool reads it (tinyobjloader
+  // would make it 0.6).
+  mat.diffuse = has_map_kd && !has_kd ? glm::vec3(1.0f) : to_vec3(m.diffuse);
   mat.emission = to_vec3(m.emission);
   const glm::vec3 ks = to_vec3(m.specular);
   switch (m.illum) {
@@ -148,16 +181,64 @@ SceneMaterial to_scene_material(const tinyobj::material_t& m, const std::set<std
   return mat;
 }
 
+// Reads the map_Kd texture of every material of this file that a face uses and the caller does
+// not replace, into scene.textures (add_texture: once per file, a warning when it cannot).
+void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialLibrary>& libraries,
+                   const std::vector<MtlMaterialInfo>& given,
+                   const std::vector<int>& material_index, const std::string& name, Scene& scene,
+                   Warnings& warnings, const ObjTextureOptions& options) {
+  const auto& materials = reader.GetMaterials();
+  std::vector<bool> used(materials.size(), false);
+  for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+    for (int id : shape.mesh.material_ids) {
+      if (id >= 0 && static_cast<size_t>(id) < used.size()) used[static_cast<size_t>(id)] = true;
+    }
+  }
+  for (size_t i = 0; i < materials.size(); ++i) {
+    const tinyobj::material_t& m = materials[i];
+    const bool has_map_kd = i < given.size() && given[i].keys.count("map_Kd") > 0;
+    if (!has_map_kd || !used[i]) continue;
+    SceneMaterial& mat = scene.materials[static_cast<size_t>(material_index[i])];
+    if (options.replaced && options.replaced(mat.name)) continue;
+    const MtlMaterialInfo& info = given[i];
+    // The line of the map_Kd in its own library, so the message points at it.
+    std::string where = name;
+    std::filesystem::path folder;
+    if (info.library < libraries.size()) {
+      where = libraries[info.library].path.string();
+      folder = libraries[info.library].path.parent_path();
+    }
+    if (info.map_kd_line > 0) {
+      // Appended in two steps: GCC 12 warns falsely (-Wrestrict) about ":" + std::to_string().
+      where += ':';
+      where += std::to_string(info.map_kd_line);
+    }
+    const std::string texname = trim(m.diffuse_texname);
+    where += ": map_Kd '" + texname + "' of material '" + mat.name + "'";
+    if (texname.empty()) {
+      warnings.add(where + ": no file name; the material uses its diffuse colour alone");
+      continue;
+    }
+    if (has_placement_options(m.diffuse_texopt)) {
+      warnings.add(where +
+                   ": options -s, -o, -t and -clamp are ignored (the texture repeats at the vt)");
+    }
+    std::filesystem::path file(texname);
+    if (file.is_relative()) file = folder / file;
+    mat.diffuse_texture = add_texture(scene, file, where, warnings, options.read);
+  }
+}
+
 }  // namespace
 
 void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Scene& scene,
-              Warnings& warnings) {
+              Warnings& warnings, const ObjTextureOptions& textures) {
   const std::string name = path.string();
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw Error(name + ": file not found");
   if (std::filesystem::is_directory(path, ec)) throw Error(name + ": is a folder, not an OBJ file");
   std::string obj_text = read_file(path);
-  std::string mtl_text;
+  std::vector<MaterialLibrary> libraries;
   for (const std::string& lib : material_libraries(obj_text)) {
     std::filesystem::path mtl = path.parent_path() / lib;
     std::ifstream probe(mtl);
@@ -166,14 +247,29 @@ void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Sce
                    path.parent_path().string() + "'; its materials get the default (diffuse 0.5)");
       continue;
     }
-    mtl_text += read_file(mtl) + "\n";
+    libraries.push_back(MaterialLibrary{mtl, read_file(mtl)});
   }
-  load_obj_text(obj_text, mtl_text, name, transform, scene, warnings);
+  load_obj_text(obj_text, libraries, name, transform, scene, warnings, textures);
 }
 
 void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
                    const std::string& name, const glm::mat4& transform, Scene& scene,
                    Warnings& warnings) {
+  std::filesystem::path mtl = name;
+  mtl.replace_extension(".mtl");
+  load_obj_text(obj_text, {MaterialLibrary{mtl, mtl_text}}, name, transform, scene, warnings);
+}
+
+void load_obj_text(const std::string& obj_text, const std::vector<MaterialLibrary>& libraries,
+                   const std::string& name, const glm::mat4& transform, Scene& scene,
+                   Warnings& warnings, const ObjTextureOptions& textures) {
+  // tinyobjloader reads the libraries as one text, at the first mtllib.
+  std::string mtl_text;
+  std::vector<size_t> library_starts;
+  for (const MaterialLibrary& lib : libraries) {
+    library_starts.push_back(mtl_text.size());
+    mtl_text += lib.text + "\n";
+  }
   validate_obj_text(obj_text, name, warnings);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
@@ -196,13 +292,13 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
   std::vector<int> material_index(materials.size());
   int default_material = -1;
   std::set<std::string> unknown_keys;  // warned once per key
-  const std::vector<std::set<std::string>> given = mtl_keys_given(mtl_text);
+  const std::vector<MtlMaterialInfo> given = mtl_materials(mtl_text, library_starts);
   for (size_t i = 0; i < materials.size(); ++i) {
     const tinyobj::material_t& m = materials[i];
     // tinyobjloader reads the MTL text once, for the first mtllib; any further mtllib adds an
     // empty material, which gives no keys.
     SceneMaterial mat =
-        to_scene_material(m, i < given.size() ? given[i] : std::set<std::string>{}, name);
+        to_scene_material(m, i < given.size() ? given[i].keys : std::set<std::string>{}, name);
     for (const auto& [key, value] : m.unknown_parameter) {
       if (unknown_keys.insert(key).second) {
         warnings.add(name + ": unknown MTL key '" + key + "' ignored (first in material '" +
@@ -213,9 +309,12 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
     scene.materials.push_back(mat);
   }
 
+  load_textures(reader, libraries, given, material_index, name, scene, warnings, textures);
+
   const tinyobj::attrib_t& attrib = reader.GetAttrib();
   const size_t vertex_count = attrib.vertices.size() / 3;
   const size_t normal_count = attrib.normals.size() / 3;
+  const size_t texcoord_count = attrib.texcoords.size() / 2;
   // Normals follow the inverse transpose of the transform, so they stay perpendicular to the
   // surface under non-uniform scaling.
   const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(transform)));
@@ -231,6 +330,7 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
         continue;
       }
       Triangle tri;
+      bool has_uvs = true;
       for (size_t k = 0; k < 3; ++k) {
         int vi = mesh.indices[offset + k].vertex_index;
         // validate_obj_text has checked every index with tinyobjloader's reading of the lines;
@@ -244,6 +344,18 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
                     attrib.vertices[3 * static_cast<size_t>(vi) + 2], 1.0f);
         tri.v[k] = glm::vec3(transform * p);
         tri.n[k] = glm::vec3(0.0f);
+        int ti = mesh.indices[offset + k].texcoord_index;
+        if (ti == -1) {
+          has_uvs = false;  // this vertex has no vt
+        } else {
+          // The same guard as for vertices: validate_obj_text checked the index.
+          if (ti < 0 || static_cast<size_t>(ti) >= texcoord_count) {
+            throw Error(name + ": a face refers to texture coordinate " + std::to_string(ti + 1) +
+                        ", but the file defines " + std::to_string(texcoord_count));
+          }
+          tri.uv[k] = glm::vec2(attrib.texcoords[2 * static_cast<size_t>(ti) + 0],
+                                attrib.texcoords[2 * static_cast<size_t>(ti) + 1]);
+        }
         int ni = mesh.indices[offset + k].normal_index;
         if (ni == -1) continue;  // this vertex has no vn
         // The same guard for normals: validate_obj_text checked the index, this keeps the array.
@@ -270,6 +382,11 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
       }
       if (!tri.has_normals) {
         for (glm::vec3& n : tri.n) n = glm::vec3(0.0f);
+      }
+      // A face with a vertex without vt has no uvs at all (its material's texture is not used).
+      tri.has_uvs = has_uvs;
+      if (!has_uvs) {
+        for (glm::vec2& uv : tri.uv) uv = glm::vec2(0.0f);
       }
       offset += 3;
       int mid = mesh.material_ids.empty() ? -1 : mesh.material_ids[f];

@@ -1,5 +1,6 @@
 #include "scene/obj_validate.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -147,7 +148,23 @@ void validate_obj_text(std::string_view text, const std::string& name, Warnings&
       // the line, or "vn#...", is no normal there, and counting it here would let a face pass with
       // an index past the parser's normals.
       const bool followed_by_blank = key.data() + key.size() < line.data() + line.size();
-      if (followed_by_blank) ++(key == "vt" ? so_far.vt : so_far.vn);
+      if (!followed_by_blank) continue;
+      if (key == "vt") {
+        // u, and v when given (tinyobjloader reads two; a third, w, is unused), must be numbers
+        // and finite: they become the uvs of the faces that use them.
+        if (t.size() < 2) fail(name, line_number, "texture coordinate needs u (and v), got none");
+        for (size_t k = 1; k < std::min<size_t>(t.size(), 3); ++k) {
+          float x;
+          if (!parse_float(t[k], x)) {
+            fail(name, line_number,
+                 "texture coordinate '" + std::string(t[k]) + "' is not a number");
+          }
+          if (!std::isfinite(x)) {
+            fail(name, line_number, "texture coordinate '" + std::string(t[k]) + "' is not finite");
+          }
+        }
+      }
+      ++(key == "vt" ? so_far.vt : so_far.vn);
     } else if (key == "f") {
       if (t.size() < 4) {
         fail(name, line_number,

@@ -13,9 +13,10 @@
 namespace swell {
 
 // Throws swell::Error "name:line: ..." for: binary data, a vertex without three finite
-// coordinates, a face with fewer than three vertices, an index that is zero, not an integer, or
-// outside the vertices (texture coordinates, normals) defined before the face. Warns once per
-// unknown statement. Lines and tokens are split as tinyobjloader splits them.
+// coordinates, a texture coordinate without a u or with a u or v that is not a finite number, a
+// face with fewer than three vertices, an index that is zero, not an integer, or outside the
+// vertices (texture coordinates, normals) defined before the face. Warns once per unknown
+// statement. Lines and tokens are split as tinyobjloader splits them.
 void validate_obj_text(std::string_view text, const std::string& name, Warnings& warnings);
 
 }  // namespace swell

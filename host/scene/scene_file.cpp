@@ -127,13 +127,14 @@ SceneMaterial parse_material(const json& j, const std::filesystem::path& source,
   if (!j.is_object()) {
     fail(source, where, "must be an object of lobes, e.g. {\"diffuse\": [0.8, 0.8, 0.8]}");
   }
-  check_keys(
-      j,
-      {"diffuse", "glossy", "mirror", "glass", "emission", "roughness", "ior", "glass_roughness"},
-      source, where + ".");
+  check_keys(j,
+             {"diffuse", "glossy", "mirror", "glass", "emission", "roughness", "ior",
+              "glass_roughness", "diffuse_texture"},
+             source, where + ".");
   SceneMaterial m;
   m.name = name;
-  m.diffuse = glm::vec3(0.0f);
+  // A texture alone is the texture times 1, as Blender's reference tool reads it.
+  m.diffuse = glm::vec3(j.contains("diffuse_texture") ? 1.0f : 0.0f);
   if (j.contains("diffuse")) m.diffuse = get_colour(j["diffuse"], source, where + ".diffuse");
   if (j.contains("glossy")) m.glossy = get_colour(j["glossy"], source, where + ".glossy");
   if (j.contains("mirror")) m.mirror = get_colour(j["mirror"], source, where + ".mirror");
@@ -154,6 +155,51 @@ SceneMaterial parse_material(const json& j, const std::filesystem::path& source,
       fail(source, where + ".ior", "must be positive (got " + std::to_string(m.ior) + ")");
   }
   return m;
+}
+
+// "diffuse_texture" of a "materials" entry: the file, relative to the scene file.
+std::filesystem::path parse_texture_path(const json& j, const std::filesystem::path& source,
+                                         const std::string& key) {
+  std::string p = get_string(j, source, key);
+  if (p.empty()) fail(source, key, "must not be empty");
+  std::filesystem::path path(p);
+  return path.is_relative() ? source.parent_path() / path : path;
+}
+
+// "environment": {"path": FILE} or {"radiance": [r, g, b]}, with an optional "strength".
+EnvironmentSpec parse_environment(const json& j, const std::filesystem::path& source) {
+  if (!j.is_object()) {
+    fail(source, "environment",
+         "must be an object: {\"path\": \"sky.exr\", \"strength\": 1} or "
+         "{\"radiance\": [1, 1, 1]}");
+  }
+  check_keys(j, {"path", "radiance", "strength"}, source, "environment.");
+  const bool has_path = j.contains("path"), has_radiance = j.contains("radiance");
+  if (has_path && has_radiance) {
+    fail(source, "environment", "gives both \"path\" and \"radiance\"; give one of them");
+  }
+  if (!has_path && !has_radiance) {
+    fail(source, "environment",
+         "needs \"path\" (a lat-long map) or \"radiance\" ([r, g, b], a constant)");
+  }
+  EnvironmentSpec e;
+  if (has_path) {
+    e.kind = Environment::Kind::map;
+    e.path = parse_texture_path(j["path"], source, "environment.path");
+    e.origin = source.string() + ": \"environment.path\"";
+  } else {
+    e.kind = Environment::Kind::constant;
+    e.radiance = get_colour(j["radiance"], source, "environment.radiance");
+    e.origin = source.string() + ": \"environment.radiance\"";
+  }
+  if (j.contains("strength")) {
+    e.strength = get_number(j["strength"], source, "environment.strength");
+    if (!(e.strength >= 0.0f)) {
+      fail(source, "environment.strength",
+           "must be non-negative (got " + std::to_string(e.strength) + ")");
+    }
+  }
+  return e;
 }
 
 Camera parse_camera(const json& j, const std::filesystem::path& source) {
@@ -223,10 +269,11 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
         ": not valid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
   }
   if (!j.is_object()) throw Error(source.string() + ": a scene file must be a JSON object");
-  check_keys(j,
-             {"objs", "materials", "camera", "width", "height", "spp", "max_bounces", "seed",
-              "sampling", "lights", "paths", "two_sided_lights", "quad_lights"},
-             source, "");
+  check_keys(
+      j,
+      {"objs", "materials", "camera", "width", "height", "spp", "max_bounces", "seed", "sampling",
+       "lights", "paths", "two_sided_lights", "quad_lights", "environment", "environment_sampling"},
+      source, "");
   SceneFile f;
   f.source = source;
   if (!j.contains("objs")) fail(source, "objs", "is missing (list the OBJ files to load)");
@@ -240,6 +287,10 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
     }
     for (auto it = materials.begin(); it != materials.end(); ++it) {
       f.materials[it.key()] = parse_material(it.value(), source, it.key());
+      if (it.value().contains("diffuse_texture")) {
+        f.diffuse_textures[it.key()] = parse_texture_path(
+            it.value()["diffuse_texture"], source, "materials." + it.key() + ".diffuse_texture");
+      }
     }
   }
   for (size_t i = 0; i < f.objs.size(); ++i) {
@@ -257,6 +308,7 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
     }
   }
   if (j.contains("camera")) f.camera = parse_camera(j["camera"], source);
+  if (j.contains("environment")) f.environment = parse_environment(j["environment"], source);
   constexpr int64_t kMaxInt = 1 << 30;
   SceneSettings& s = f.settings;
   s.source = source;
@@ -277,6 +329,9 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
   // Names the render layer knows (render/settings.h, overrides_from).
   if (j.contains("sampling")) s.sampling = get_string(j["sampling"], source, "sampling");
   if (j.contains("lights")) s.lights = get_string(j["lights"], source, "lights");
+  if (j.contains("environment_sampling")) {
+    s.environment_sampling = get_string(j["environment_sampling"], source, "environment_sampling");
+  }
   if (j.contains("two_sided_lights")) {
     if (!j["two_sided_lights"].is_boolean())
       fail(source, "two_sided_lights", "must be true or false");
@@ -303,16 +358,39 @@ SceneFile read_scene_file(const std::filesystem::path& path) {
 }
 
 Scene load_scene(const SceneFile& file, Warnings& warnings) {
-  return load_scene(file, warnings, [](const ObjReference& obj, Scene& scene, Warnings& w) {
-    load_obj(obj.path, obj.matrix(), scene, w);
+  return load_scene(file, warnings, [&file](const ObjReference& obj, Scene& scene, Warnings& w) {
+    // The textures of MTL materials that the scene file replaces are never used: not read.
+    ObjTextureOptions textures;
+    textures.replaced = [&file, &obj](const std::string& material) {
+      return obj.material.has_value() || file.materials.count(material) > 0;
+    };
+    load_obj(obj.path, obj.matrix(), scene, w, textures);
   });
 }
 
-Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& load) {
+Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& load,
+                 const ImageReader& read) {
   Scene scene;
+  // The environment first: a map that cannot be read fails before a large OBJ is parsed.
+  if (file.environment) scene.environment = load_environment(*file.environment, read, warnings);
   const bool from_json = file.source.extension() == ".json";
   std::set<std::string> used;           // "materials" entries that took effect
   std::map<std::string, int> assigned;  // objs[i].material entries, by their index in the scene
+  std::map<std::string, int> textures;  // "materials" entries' diffuse_texture, once read
+  // An entry as it goes into the scene, with its texture read the first time it is used.
+  auto entry_material = [&](const std::string& name, const SceneMaterial& entry) {
+    SceneMaterial m = entry;
+    auto path = file.diffuse_textures.find(name);
+    if (path == file.diffuse_textures.end()) return m;
+    auto [it, first] = textures.emplace(name, -1);
+    if (first) {
+      it->second = add_texture(
+          scene, path->second,
+          file.source.string() + ": \"materials." + name + ".diffuse_texture\"", warnings, read);
+    }
+    m.diffuse_texture = it->second;
+    return m;
+  };
   for (size_t i = 0; i < file.objs.size(); ++i) {
     const ObjReference& obj = file.objs[i];
     const size_t first_material = scene.materials.size();
@@ -334,7 +412,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
       }
       scene.materials.resize(first_material);
       auto [it, added] = assigned.emplace(*obj.material, static_cast<int>(first_material));
-      if (added) scene.materials.push_back(entry->second);
+      if (added) scene.materials.push_back(entry_material(entry->first, entry->second));
       for (size_t t = first_triangle; t < scene.triangles.size(); ++t) {
         scene.triangles[t].material = it->second;
       }
@@ -345,7 +423,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
     for (size_t m = first_material; m < scene.materials.size(); ++m) {
       auto entry = file.materials.find(scene.materials[m].name);
       if (entry == file.materials.end()) continue;
-      scene.materials[m] = entry->second;
+      scene.materials[m] = entry_material(entry->first, entry->second);
       used.insert(entry->first);
     }
   }

@@ -12,7 +12,9 @@
 //     "width": 512, "height": 512, "spp": 64, "max_bounces": 8, "seed": 0,
 //     "sampling": "cosine", "lights": "mis", "paths": 262144, "two_sided_lights": false,
 //     "quad_lights": [{"corners": [[-8, 14, -3.5], [8, 14, -3.5], [8, 14, 3.5], [-8, 14, 3.5]],
-//                      "radiance": [12, 11, 10]}]
+//                      "radiance": [12, 11, 10]}],
+//     "environment": {"path": "sky.exr", "strength": 1},
+//     "environment_sampling": "importance"
 //   }
 //
 // Paths are relative to the JSON file. A transform scales, then rotates about x, then y, then z
@@ -23,8 +25,14 @@
 // "materials" maps a name to lobes (scene.h, SceneMaterial): "diffuse", "glossy", "mirror",
 // "glass", "emission" (each [r, g, b], finite and non-negative; absent is zero), "roughness" (of
 // glossy, in [0, 1], default 0.5), "ior" (of glass, positive, default 1.5) and "glass_roughness"
-// (in [0, 1], default 0). An entry replaces, whole, every MTL material of that name in every OBJ;
-// objs[i].material gives every face of that OBJ the entry of that name instead of its MTL's.
+// (in [0, 1], default 0), and "diffuse_texture" (an image file that multiplies "diffuse", which is
+// then 1 1 1 when absent; scene/texture.h). An entry replaces, whole, every MTL material of that
+// name in every OBJ; objs[i].material gives every face of that OBJ the entry of that name instead
+// of its MTL's.
+//
+// "environment" is the light from every direction that escapes the scene: {"path": FILE} a
+// lat-long map (scene.h, Environment), or {"radiance": [r, g, b]} a constant; either with an
+// optional "strength" (finite, non-negative, default 1) that scales it.
 #pragma once
 
 #include <array>
@@ -37,7 +45,9 @@
 #include <vector>
 
 #include "core/error.h"
+#include "scene/environment.h"
 #include "scene/scene.h"
+#include "scene/texture.h"
 
 namespace swell {
 
@@ -68,7 +78,8 @@ struct SceneSettings {
   std::filesystem::path source;  // the scene file, for messages
   std::optional<int> width, height, spp, max_bounces;
   std::optional<uint32_t> seed;
-  std::optional<std::string> sampling, lights;  // names, e.g. "cosine", "mis"
+  std::optional<std::string> sampling, lights;      // names, e.g. "cosine", "mis"
+  std::optional<std::string> environment_sampling;  // "importance" or "uniform"
   std::optional<size_t> paths;
   std::optional<bool> two_sided_lights;
 };
@@ -77,6 +88,10 @@ struct SceneFile {
   std::filesystem::path source;  // the file this came from
   std::vector<ObjReference> objs;
   std::map<std::string, SceneMaterial> materials;  // "materials", by name (each's name set)
+  // The "diffuse_texture" of those entries that give one, by name, relative paths resolved
+  // against the scene file's folder; load_scene reads them.
+  std::map<std::string, std::filesystem::path> diffuse_textures;
+  std::optional<EnvironmentSpec> environment;  // "environment", its map not read yet
   std::vector<QuadLight> quad_lights;
   std::optional<Camera> camera;
   SceneSettings settings;
@@ -90,13 +105,17 @@ SceneFile read_scene_file(const std::filesystem::path& path);
 SceneFile parse_scene_json(const std::string& text, const std::filesystem::path& source);
 
 // Loads every OBJ the scene file names, and its quad lights, into one scene; applies "materials"
-// and objs[i].material. Warns about a "materials" entry that no OBJ material is called and no
-// objs[i].material names.
+// and objs[i].material; reads the textures of the materials in use (a texture that cannot be read
+// is a warning naming the file and the key, and the material keeps its colour alone) and the
+// environment (a map that cannot be read, or has a negative or non-finite texel, is an error).
+// Warns about a "materials" entry that no OBJ material is called and no objs[i].material names.
 Scene load_scene(const SceneFile& file, Warnings& warnings);
 
 // The same with another way to load each OBJ (load_scene passes load_obj on its path and
-// matrix; the fuzzer passes OBJ text from memory). It appends to the scene, as load_obj does.
+// matrix; the fuzzer passes OBJ text from memory), and to read images (the fuzzer's reads no
+// file). The OBJ loader appends to the scene, as load_obj does.
 using ObjLoader = std::function<void(const ObjReference&, Scene&, Warnings&)>;
-Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& load);
+Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& load,
+                 const ImageReader& read = read_texture_image);
 
 }  // namespace swell

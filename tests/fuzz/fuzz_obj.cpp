@@ -1,5 +1,6 @@
 // libFuzzer target: OBJ + MTL text through swell's loader (validation, tinyobjloader, the MTL
-// mapping and its checks, vn indices and shading normals), then the BVH builder and a few ray
+// mapping and its checks, vn and vt indices, shading normals and uvs, map_Kd textures through an
+// image reader that reads no file), then the BVH builder and a few ray
 // queries on whatever geometry came out. Input: OBJ text, optionally followed by a NUL byte and MTL
 // text. The only acceptable failure is swell::Error (a reported bad input); anything else — a
 // crash, a sanitizer report, another exception — is a bug.
@@ -13,6 +14,25 @@
 #include "core/error.h"
 #include "scene/obj_loader.h"
 
+namespace {
+
+// Texture files as the fuzzer sees them: none is read from the disk (an input could name any
+// file); a name decides what comes back: an error, a bad texel or a small image.
+swell::TextureImage fake_image(const std::filesystem::path& path) {
+  const std::string name = path.filename().string();
+  if (name.find("missing") != std::string::npos) throw swell::Error(path.string() + ": not found");
+  swell::TextureImage t;
+  t.path = path;
+  t.width = 2;
+  t.height = 1;
+  t.rgb = {0.5f, 0.5f, 0.5f, 1.0f, 0.25f, 0.0f};
+  if (name.find("negative") != std::string::npos) t.rgb[4] = -1.0f;
+  if (name.find("nan") != std::string::npos) t.rgb[2] = NAN;
+  return t;
+}
+
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string input(reinterpret_cast<const char*>(data), size);
   size_t nul = input.find('\0');
@@ -21,7 +41,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   swell::Scene scene;
   swell::Warnings warnings;
   try {
-    swell::load_obj_text(obj, mtl, "fuzz.obj", glm::mat4(1.0f), scene, warnings);
+    swell::ObjTextureOptions textures;
+    textures.read = fake_image;
+    swell::load_obj_text(obj, {swell::MaterialLibrary{"fuzz.mtl", mtl}}, "fuzz.obj",
+                         glm::mat4(1.0f), scene, warnings, textures);
   } catch (const swell::Error&) {
     return 0;
   }
@@ -30,6 +53,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!t.has_normals) continue;
     for (const glm::vec3& n : t.n) {
       if (!(std::abs(glm::length(n) - 1.0f) < 1e-3f)) __builtin_trap();
+    }
+  }
+  // uvs are finite where a face has them, and a material's texture is one the scene holds.
+  for (const swell::Triangle& t : scene.triangles) {
+    if (!t.has_uvs) continue;
+    for (const glm::vec2& uv : t.uv) {
+      if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) __builtin_trap();
+    }
+  }
+  for (const swell::SceneMaterial& m : scene.materials) {
+    if (m.diffuse_texture < -1 || m.diffuse_texture >= static_cast<int>(scene.textures.size())) {
+      __builtin_trap();
     }
   }
   if (scene.triangles.empty() || scene.triangles.size() > 100000) return 0;

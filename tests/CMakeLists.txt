@@ -30,6 +30,7 @@ endfunction()
 
 swell_test(bvh_test bvh_test.cpp)
 swell_test(loader_test loader_test.cpp)
+swell_test(texture_loader_test texture_loader_test.cpp)
 swell_test(sampling_test sampling_test.cpp)
 swell_test(bsdf_test bsdf_test.cpp)
 swell_test(render_test render_test.cpp)

@@ -107,6 +107,29 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"obj_material_missing.json", {"\"objs[0].material\"", "'chrome'", "does not define"}},
       // Found by the fuzzer: nlohmann throws out_of_range, not parse_error, for 1e5555...
       {"fuzz_number_overflow.json", {"invalid scene file", "number overflow"}},
+      // Texture coordinates and textures.
+      {"vt_not_finite.obj", {":4:", "texture coordinate 'nan' is not finite"}},
+      {"vt_not_a_number.obj", {":4:", "texture coordinate 'half' is not a number"}},
+      {"texture_index_out_of_range.obj", {":6:", "texture index 3 is out of range"}},
+      {"material_texture_not_string.json",
+       {"\"materials.painted.diffuse_texture\"", "must be a string"}},
+      // The environment.
+      {"environment_not_object.json", {"\"environment\"", "must be an object"}},
+      {"environment_unknown_key.json", {"\"environment.intensity\"", "not a known key"}},
+      {"environment_path_and_radiance.json", {"\"environment\"", "gives both"}},
+      {"environment_negative_strength.json", {"\"environment.strength\"", "must be non-negative"}},
+      {"environment_strength_not_number.json", {"\"environment.strength\"", "must be a number"}},
+      {"environment_negative_radiance.json", {"\"environment.radiance\"", "must be non-negative"}},
+      {"environment_missing_map.json",
+       {"\"environment.path\"", "does-not-exist.exr", "file not found"}},
+      {"environment_corrupt_map.json",
+       {"\"environment.path\"", "environment_corrupt_map.exr", "cannot read image"}},
+      {"environment_negative_texel.json",
+       {"\"environment.path\"", "environment_negative_texel.exr", "texel (1, 0) channel G is -0.5",
+        "must be non-negative"}},
+      {"environment_sampling_unknown.json",
+       {"\"environment_sampling\"", "unknown environment sampling 'cosine'",
+        "importance or uniform"}},
   };
   for (const Case& c : cases) {
     std::vector<std::string> f = c.fragments;
@@ -146,6 +169,28 @@ TEST(BadInput, UnknownMaterialKeyWarnsOnce) {
   EXPECT_EQ(r.output.find("sparkle"), r.output.rfind("sparkle")) << "warned twice:\n" << r.output;
 }
 
+// A texture that cannot be read: a warning naming the MTL file and the line of its map_Kd (or the
+// scene file and key), and the render goes on with the material's colour.
+TEST(BadInput, MissingTextureWarnsNamingTheMtlLine) {
+  expect_warning(kCorpus + "missing_texture.obj",
+                 {"missing_texture.mtl:4: map_Kd 'missing.png' of material 'painted'",
+                  "file not found", "diffuse colour alone"});
+}
+
+TEST(BadInput, CorruptTextureWarnsNamingTheMtlLine) {
+  CommandResult r =
+      expect_warning(kCorpus + "corrupt_texture.obj",
+                     {"corrupt_texture.mtl:3: map_Kd 'corrupt_texture.png'", "cannot read image"});
+  // OIIO's several lines of error are one line of the warning.
+  EXPECT_EQ(r.output.find("\nPNG library error"), std::string::npos) << r.output;
+}
+
+TEST(BadInput, MissingJsonTextureWarnsNamingTheKey) {
+  expect_warning(kCorpus + "missing_texture.json",
+                 {"missing_texture.json: \"materials.painted.diffuse_texture\"", "missing.png",
+                  "file not found"});
+}
+
 TEST(BadInput, UnusedMaterialEntryWarnsNamingIt) {
   expect_warning(kCorpus + "unused_material.json",
                  {"unused_material.json", "\"materials.chrome\" is unused"});
@@ -177,6 +222,17 @@ TEST(BadInput, OptionsFailNamingTheOption) {
       {"--fov 200", "--fov"},
       {"--camera-pos 0,0,0 --look-at 0,0,0", "view direction"},
       {"--checkpoint-interval 0 --checkpoint /tmp/c.ck", "--checkpoint-interval"},
+      {"--environment -1", "--environment -1: the radiance must be finite and non-negative"},
+      {"--environment 1,2", "--environment 1,2: give one number (a grey radiance) or three"},
+      {"--environment 1,inf,1", "--environment 1,inf,1: the radiance must be finite"},
+      {"--environment /nonexistent/sky.exr", "--environment: /nonexistent/sky.exr: file not found"},
+      {"--environment " + kCorpus + "environment_negative_texel.exr",
+       "texel (1, 0) channel G is -0.5"},
+      {"--environment-strength -1", "--environment-strength -1: the environment strength must be"},
+      {"--environment-strength nan", "--environment-strength nan"},
+      {"--environment-sampling cosine",
+       "--environment-sampling: unknown environment sampling 'cosine' (expected importance or "
+       "uniform)"},
   };
   for (const auto& [args, fragment] : cases) {
     CommandResult r = swell::test::run_command(kSwell + " render " + kScene + " " + args +

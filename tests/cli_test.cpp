@@ -1,11 +1,14 @@
 // The command line, run as a user runs it: build/swell in a shell.
 #include <gtest/gtest.h>
 
+#include <OpenImageIO/imageio.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "image/image_io.h"
 #include "support/test_support.h"
@@ -100,12 +103,68 @@ TEST(Cli, BadOptionsFailWithAMessage) {
       {"render " + kScene + " --output /tmp/x.unknownext", "cannot write"},
       {"render " + kScene + " --output /nonexistent-folder/x.png", "does not exist"},
       {"render /nonexistent.obj", "file not found"},
+      {"render " + kScene + " --environment -0.5", "--environment -0.5: the radiance must be"},
+      {"render " + kScene + " --environment 1,2,3,4", "give one number (a grey radiance) or three"},
+      {"render " + kScene + " --environment /nonexistent/sky.hdr",
+       "--environment: /nonexistent/sky.hdr: file not found"},
+      {"render " + kScene + " --environment-strength -3", "--environment-strength -3"},
+      {"render " + kScene + " --environment-strength inf", "--environment-strength inf"},
+      {"render " + kScene + " --environment-strength bright", "--environment-strength"},
+      {"render " + kScene + " --environment-sampling mis", "importance or uniform"},
   };
   for (const Case& c : cases) {
     CommandResult r = swell(c.args);
     EXPECT_NE(r.exit_code, 0) << c.args;
     EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
   }
+}
+
+// --environment replaces the scene file's environment, strength included; --environment-strength
+// alone changes only the strength. The scene summary says what the render got.
+TEST(Cli, EnvironmentOptionsOverrideTheSceneFile) {
+  auto d = temp_dir("environment");
+  std::filesystem::copy_file(std::string(SWELL_SOURCE_DIR) + "/tests/corpus/no_emitters.obj",
+                             d / "a.obj");
+  std::ofstream(d / "s.json") << R"({"objs": [{"path": "a.obj"}],
+      "environment": {"radiance": [0.5, 0.25, 1], "strength": 3},
+      "environment_sampling": "uniform"})";
+  auto summary = [&](const std::string& args) {
+    CommandResult r =
+        swell("render " + (d / "s.json").string() + " --spp 1 --width 8 --height 8 -o " +
+              (d / "x.exr").string() + " " + args);
+    EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.output;
+    EXPECT_EQ(r.output.find("warning"), std::string::npos) << args << "\n" << r.output;
+    return r.output;
+  };
+  EXPECT_NE(summary("").find("environment constant (0.5, 0.25, 1), strength 3"), std::string::npos);
+  EXPECT_NE(summary("--environment-strength 0.5").find("constant (0.5, 0.25, 1), strength 0.5"),
+            std::string::npos);
+  EXPECT_NE(summary("--environment 2").find("constant (2, 2, 2), strength 1"), std::string::npos);
+  EXPECT_NE(summary("--environment 0.1,0.2,0.3 --environment-strength 4 "
+                    "--environment-sampling importance")
+                .find("constant (0.1, 0.2, 0.3), strength 4"),
+            std::string::npos);
+  // A map given on the command line, relative to the working folder.
+  {
+    auto out = OIIO::ImageOutput::create((d / "sky.exr").string());
+    ASSERT_TRUE(out);
+    OIIO::ImageSpec spec(4, 2, 3, OIIO::TypeDesc::FLOAT);
+    std::vector<float> texels(4 * 2 * 3, 0.75f);
+    ASSERT_TRUE(out->open((d / "sky.exr").string(), spec));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, texels.data()));
+    ASSERT_TRUE(out->close());
+  }
+  EXPECT_NE(summary("--environment " + (d / "sky.exr").string())
+                .find("environment map sky.exr (4x2), strength 1"),
+            std::string::npos);
+  // Without the scene file's environment and without emitters: the white sky, scaled.
+  CommandResult r =
+      swell("render " + (d / "a.obj").string() +
+            " --spp 1 --width 8 --height 8 --environment-strength 2 -o " + (d / "y.exr").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("constant white sky"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("environment constant (1, 1, 1), strength 2"), std::string::npos)
+      << r.output;
 }
 
 }  // namespace

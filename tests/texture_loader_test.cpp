@@ -1,0 +1,730 @@
+// Textures and the environment light as the host reads them: MTL map_Kd and JSON
+// "diffuse_texture" (sRGB decoding of integer images, float images linear, one image per file),
+// per-face vt, the scene file's "environment" and the command line's --environment values, and
+// the errors and warnings of bad input. The images are written here, with OIIO, into a temporary
+// folder; the studio-sunset reference scene of ../shared is loaded where it lives.
+#include <gtest/gtest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "image/image_io.h"
+#include "render/checkpoint.h"
+#include "render/settings.h"
+#include "scene/environment.h"
+#include "scene/obj_loader.h"
+#include "scene/scene_file.h"
+#include "scene/texture.h"
+#include "support/test_support.h"
+
+namespace swell {
+namespace {
+
+// A fresh folder for one test.
+std::filesystem::path temp_dir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("swell_texture_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  std::filesystem::create_directories(path.parent_path());
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+// Writes `values` (width * height * channels, top row first) in the format of `type`.
+template <typename T>
+void write_pixels(const std::filesystem::path& path, int width, int height, int channels,
+                  OIIO::TypeDesc type, const std::vector<T>& values) {
+  std::filesystem::create_directories(path.parent_path());
+  auto out = OIIO::ImageOutput::create(path.string());
+  ASSERT_TRUE(out) << path << ": " << OIIO::geterror();
+  OIIO::ImageSpec spec(width, height, channels, type);
+  if (channels == 2) {
+    spec.channelnames = {"Y", "A"};
+    spec.alpha_channel = 1;
+  }
+  ASSERT_TRUE(out->open(path.string(), spec)) << out->geterror();
+  ASSERT_TRUE(out->write_image(type, values.data())) << out->geterror();
+  ASSERT_TRUE(out->close()) << out->geterror();
+}
+
+void write_png8(const std::filesystem::path& path, int width, int height,
+                const std::vector<unsigned char>& rgb) {
+  write_pixels(path, width, height, 3, OIIO::TypeDesc::UINT8, rgb);
+}
+
+void write_exr(const std::filesystem::path& path, int width, int height,
+               const std::vector<float>& rgb) {
+  write_pixels(path, width, height, 3, OIIO::TypeDesc::FLOAT, rgb);
+}
+
+// The exact IEC 61966-2-1 decoding, in double precision, of an 8-bit code.
+double decode8(int code) {
+  double c = code / 255.0;
+  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+std::string joined(const Warnings& w) {
+  std::string s;
+  for (const std::string& m : w.messages) s += m + "\n";
+  return s;
+}
+
+// `f` must throw a swell::Error whose message contains every fragment.
+void expect_error(const std::function<void()>& f, const std::vector<std::string>& fragments,
+                  const std::string& what) {
+  try {
+    f();
+    ADD_FAILURE() << what << ": no error";
+  } catch (const Error& e) {
+    for (const std::string& fragment : fragments) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos)
+          << what << ": no '" << fragment << "' in: " << e.what();
+    }
+  }
+}
+
+const std::string kTriangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n";
+
+// --- Reading images -------------------------------------------------------------------------
+
+TEST(TextureImages, EightBitIsDecodedFromSrgbExactly) {
+  auto d = temp_dir("srgb");
+  write_png8(d / "t.png", 2, 2, {0, 128, 255, 10, 11, 12, 50, 100, 200, 255, 255, 255});
+  TextureImage t = read_texture_image(d / "t.png");
+  ASSERT_EQ(t.width, 2);
+  ASSERT_EQ(t.height, 2);
+  ASSERT_EQ(t.rgb.size(), 12u);
+  EXPECT_EQ(t.rgb[0], 0.0f);
+  EXPECT_NEAR(t.rgb[1], 0.2158605f, 1e-7f) << "8-bit 128";
+  EXPECT_EQ(t.rgb[2], 1.0f);
+  // 10 is on the linear segment (10/255 < 0.04045): 10 / 255 / 12.92, not (10/255)^2.2.
+  EXPECT_NEAR(t.rgb[3], 10.0 / 255.0 / 12.92, 1e-9);
+  for (int i = 0; i < 12; ++i) {
+    const int code[12] = {0, 128, 255, 10, 11, 12, 50, 100, 200, 255, 255, 255};
+    EXPECT_NEAR(t.rgb[i], decode8(code[i]), 1e-7) << i;
+  }
+  // Gamma 2.2 would give 0.2176 for 128: the exact function is told apart.
+  EXPECT_GT(std::abs(t.rgb[1] - std::pow(128.0f / 255.0f, 2.2f)), 1e-3f);
+  EXPECT_FLOAT_EQ(srgb_to_linear(128.0f / 255.0f), 0.2158605f);
+}
+
+TEST(TextureImages, SixteenBitIsSrgbToo) {
+  auto d = temp_dir("png16");
+  write_pixels(d / "t.png", 1, 1, 3, OIIO::TypeDesc::UINT16,
+               std::vector<uint16_t>{0, 32768, 65535});
+  TextureImage t = read_texture_image(d / "t.png");
+  EXPECT_EQ(t.rgb[0], 0.0f);
+  EXPECT_NEAR(t.rgb[1], srgb_to_linear(32768.0f / 65535.0f), 1e-7f);
+  EXPECT_EQ(t.rgb[2], 1.0f);
+}
+
+TEST(TextureImages, FloatFormatsAreLinear) {
+  auto d = temp_dir("float");
+  const std::vector<float> v = {0.5f, 2.0f, 0.2158605f, 0.0f, 100.0f, 1e-3f};
+  write_exr(d / "t.exr", 2, 1, v);
+  TextureImage exr = read_texture_image(d / "t.exr");
+  ASSERT_EQ(exr.rgb.size(), v.size());
+  for (size_t i = 0; i < v.size(); ++i) EXPECT_EQ(exr.rgb[i], v[i]) << i;
+  // Radiance HDR (RGBE) keeps 8 bits of mantissa: linear, within its precision.
+  write_exr(d / "t.hdr", 2, 1, v);
+  TextureImage hdr = read_texture_image(d / "t.hdr");
+  // RGBE: one exponent per texel, so each value is within 1/64 of the texel's largest.
+  for (size_t i = 0; i < v.size(); ++i) {
+    const size_t t = i / 3 * 3;
+    const float largest = std::max(v[t], std::max(v[t + 1], v[t + 2]));
+    EXPECT_NEAR(hdr.rgb[i], v[i], largest / 64.0f) << i;
+  }
+  EXPECT_NEAR(hdr.rgb[0], 0.5f, 2.0f / 64.0f) << "not sRGB-decoded (0.21)";
+}
+
+TEST(TextureImages, TgaAndJpegAreSrgb) {
+  auto d = temp_dir("tga_jpg");
+  std::vector<unsigned char> grey(8 * 8 * 3, 128);
+  write_png8(d / "t.tga", 8, 8, grey);
+  write_png8(d / "t.jpg", 8, 8, grey);
+  for (const char* f : {"t.tga", "t.jpg"}) {
+    TextureImage t = read_texture_image(d / f);
+    ASSERT_EQ(t.rgb.size(), grey.size()) << f;
+    // A flat JPEG block decodes to its value; allow one code either way.
+    EXPECT_NEAR(t.rgb[0], 0.2158605f, 0.004f) << f;
+  }
+  EXPECT_NEAR(read_texture_image(d / "t.tga").rgb[0], 0.2158605f, 1e-7f);
+}
+
+TEST(TextureImages, GreyIsExpandedAndAlphaDroppedWithoutPremultiplying) {
+  auto d = temp_dir("grey");
+  write_pixels(d / "g.png", 2, 1, 1, OIIO::TypeDesc::UINT8, std::vector<unsigned char>{128, 255});
+  TextureImage g = read_texture_image(d / "g.png");
+  ASSERT_EQ(g.rgb.size(), 6u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(g.rgb[k], 0.2158605f, 1e-7f);
+    EXPECT_EQ(g.rgb[3 + k], 1.0f);
+  }
+  // Grey + alpha 0: the grey, not grey times alpha.
+  write_pixels(d / "ga.png", 1, 1, 2, OIIO::TypeDesc::UINT8, std::vector<unsigned char>{128, 0});
+  TextureImage ga = read_texture_image(d / "ga.png");
+  ASSERT_EQ(ga.rgb.size(), 3u);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(ga.rgb[k], 0.2158605f, 1e-7f);
+  // RGBA with alpha 0.
+  write_pixels(d / "rgba.png", 1, 1, 4, OIIO::TypeDesc::UINT8,
+               std::vector<unsigned char>{255, 128, 0, 0});
+  TextureImage rgba = read_texture_image(d / "rgba.png");
+  ASSERT_EQ(rgba.rgb.size(), 3u);
+  EXPECT_EQ(rgba.rgb[0], 1.0f);
+  EXPECT_NEAR(rgba.rgb[1], 0.2158605f, 1e-7f);
+  EXPECT_EQ(rgba.rgb[2], 0.0f);
+}
+
+TEST(TextureImages, RowZeroIsTheTopRowOfTheFile) {
+  auto d = temp_dir("rows");
+  write_png8(d / "t.png", 1, 2, {255, 0, 0, 0, 0, 255});  // red above blue
+  TextureImage t = read_texture_image(d / "t.png");
+  EXPECT_EQ(t.rgb[0], 1.0f);
+  EXPECT_EQ(t.rgb[5], 1.0f);
+}
+
+TEST(TextureImages, UnreadableFilesFailNamingThem) {
+  auto d = temp_dir("unreadable");
+  expect_error([&] { read_texture_image(d / "missing.png"); }, {"missing.png", "file not found"},
+               "missing");
+  expect_error([&] { read_texture_image(d); }, {"is a folder"}, "folder");
+  write_text(d / "garbage.png", "this is not a PNG file at all");
+  expect_error([&] { read_texture_image(d / "garbage.png"); }, {"garbage.png", "cannot read"},
+               "garbage");
+  // A PNG cut short after its header.
+  std::vector<unsigned char> big(64 * 64 * 3);
+  for (size_t i = 0; i < big.size(); ++i) big[i] = static_cast<unsigned char>(i * 7919);
+  write_png8(d / "full.png", 64, 64, big);
+  std::filesystem::copy_file(d / "full.png", d / "cut.png");
+  std::filesystem::resize_file(d / "cut.png", std::filesystem::file_size(d / "full.png") / 2);
+  expect_error([&] { read_texture_image(d / "cut.png"); }, {"cut.png", "cannot read"}, "cut");
+}
+
+// --- MTL map_Kd -----------------------------------------------------------------------------
+
+TEST(TexturesMtl, MapKdIsReadRelativeToTheMtlFolder) {
+  auto d = temp_dir("map_kd");
+  write_png8(d / "obj/mats/tex/c.png", 1, 1, {128, 128, 128});
+  write_text(d / "obj/mats/a.mtl", "newmtl painted\nKd 0.5 0.25 1\nmap_Kd tex/c.png\n");
+  write_text(d / "obj/a.obj",
+             "mtllib mats/a.mtl\n" + kTriangle + "usemtl painted\nf 1/1 2/2 3/3\n");
+  Scene scene;
+  Warnings w;
+  load_obj(d / "obj/a.obj", glm::mat4(1.0f), scene, w);
+  EXPECT_TRUE(w.messages.empty()) << joined(w);
+  ASSERT_EQ(scene.textures.size(), 1u);
+  EXPECT_EQ(scene.textures[0].width, 1);
+  EXPECT_NEAR(scene.textures[0].rgb[0], 0.2158605f, 1e-7f);
+  ASSERT_EQ(scene.materials.size(), 1u);
+  EXPECT_EQ(scene.materials[0].diffuse_texture, 0);
+  EXPECT_EQ(scene.materials[0].diffuse, glm::vec3(0.5f, 0.25f, 1.0f)) << "Kd multiplies";
+}
+
+TEST(TexturesMtl, MapKdWithoutKdIsTheTextureTimesOne) {
+  auto d = temp_dir("no_kd");
+  write_png8(d / "c.png", 1, 1, {10, 20, 30});
+  write_text(d / "a.mtl", "newmtl t\nmap_Kd c.png\nnewmtl black\nKd 0 0 0\nmap_Kd c.png\n");
+  write_text(d / "a.obj",
+             "mtllib a.mtl\n" + kTriangle + "usemtl t\nf 1/1 2/2 3/3\nusemtl black\nf 1 3 2\n");
+  Scene scene;
+  Warnings w;
+  load_obj(d / "a.obj", glm::mat4(1.0f), scene, w);
+  ASSERT_EQ(scene.materials.size(), 2u);
+  EXPECT_EQ(scene.materials[0].diffuse, glm::vec3(1.0f)) << "tinyobjloader's 0.6 is not used";
+  EXPECT_EQ(scene.materials[1].diffuse, glm::vec3(0.0f)) << "Kd 0 0 0 given";
+  EXPECT_EQ(scene.materials[0].diffuse_texture, 0);
+  EXPECT_EQ(scene.materials[1].diffuse_texture, 0) << "one image for both";
+  EXPECT_EQ(scene.textures.size(), 1u);
+}
+
+TEST(TexturesMtl, ASharedFileIsReadOnce) {
+  auto d = temp_dir("shared");
+  write_png8(d / "t/c.png", 1, 1, {1, 2, 3});
+  write_text(d / "a.mtl",
+             "newmtl a\nKd 1 1 1\nmap_Kd t/c.png\nnewmtl b\nKd 1 1 1\nmap_Kd ./t/../t/c.png\n");
+  write_text(d / "a.obj",
+             "mtllib a.mtl\n" + kTriangle + "usemtl a\nf 1/1 2/2 3/3\nusemtl b\nf 1 3 2\n");
+  write_text(d / "b.obj", "mtllib a.mtl\n" + kTriangle + "usemtl a\nf 1/1 2/2 3/3\n");
+  write_text(d / "scene.json",
+             R"({"objs": [{"path": "a.obj"}, {"path": "b.obj"},
+                          {"path": "b.obj", "material": "j"}],
+                 "materials": {"j": {"diffuse_texture": "t/c.png"}}})");
+  Warnings w;
+  Scene scene = load_scene(read_scene_file(d / "scene.json"), w);
+  EXPECT_TRUE(w.messages.empty()) << joined(w);
+  ASSERT_EQ(scene.textures.size(), 1u);
+  // Every material a face uses has the one image (b.obj's own "b" is used by none, and not read).
+  std::set<int> used;
+  for (const Triangle& t : scene.triangles) used.insert(t.material);
+  int textured = 0;
+  for (int m : used) {
+    EXPECT_EQ(scene.materials[static_cast<size_t>(m)].diffuse_texture, 0) << m;
+    textured += scene.materials[static_cast<size_t>(m)].diffuse_texture == 0;
+  }
+  EXPECT_EQ(textured, 4) << "a and b of a.obj, a of b.obj, j";
+}
+
+TEST(TexturesMtl, MissingTextureWarnsNamingTheMtlFileAndLine) {
+  auto d = temp_dir("missing");
+  write_text(d / "a.mtl",
+             "# materials\nnewmtl plain\nKd 1 1 1\n\nnewmtl lost\nKd 0.5 0.5 0.5\n"
+             "map_Kd -s 2 2 1 gone.png\n");
+  // A second library: its lines are counted from its own start.
+  write_text(d / "b.mtl", "newmtl other\r\nmap_Kd nothing.png\r\n");
+  write_text(d / "a.obj", "mtllib a.mtl\nmtllib b.mtl\n" + kTriangle +
+                              "usemtl lost\nf 1/1 2/2 3/3\nusemtl other\nf 1 3 2\n");
+  Scene scene;
+  Warnings w;
+  load_obj(d / "a.obj", glm::mat4(1.0f), scene, w);
+  const std::string all = joined(w);
+  const std::string a = (d / "a.mtl").string(), b = (d / "b.mtl").string();
+  EXPECT_NE(all.find(a + ":7: map_Kd 'gone.png' of material 'lost': " + (d / "gone.png").string() +
+                     ": file not found; the material uses its diffuse colour alone"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find(a + ":7: map_Kd 'gone.png' of material 'lost': options -s"), std::string::npos)
+      << all;
+  EXPECT_NE(all.find(b + ":2: map_Kd 'nothing.png' of material 'other'"), std::string::npos) << all;
+  EXPECT_TRUE(scene.textures.empty());
+  for (const SceneMaterial& m : scene.materials) EXPECT_EQ(m.diffuse_texture, -1) << m.name;
+  EXPECT_EQ(scene.materials[static_cast<size_t>(scene.find_or_add_material("lost"))].diffuse,
+            glm::vec3(0.5f))
+      << "its colour alone";
+}
+
+TEST(TexturesMtl, CorruptOrBadTexelsWarn) {
+  auto d = temp_dir("corrupt");
+  write_text(d / "bad.png", "\x89PNG\r\n\x1a\nnot really");
+  write_exr(d / "nan.exr", 2, 1, {0.5f, NAN, 0.5f, 1, 1, 1});
+  write_exr(d / "neg.exr", 2, 1, {0.5f, 0.5f, 0.5f, 1, -1, 1});
+  write_text(d / "a.mtl",
+             "newmtl c\nmap_Kd bad.png\nnewmtl n\nmap_Kd nan.exr\nnewmtl m\nmap_Kd neg.exr\n");
+  write_text(d / "a.obj", "mtllib a.mtl\n" + kTriangle +
+                              "usemtl c\nf 1/1 2/2 3/3\nusemtl n\nf 1 3 2\nusemtl m\nf 2 1 3\n");
+  Scene scene;
+  Warnings w;
+  load_obj(d / "a.obj", glm::mat4(1.0f), scene, w);
+  const std::string all = joined(w), mtl = (d / "a.mtl").string();
+  EXPECT_NE(all.find(mtl + ":2: map_Kd 'bad.png'"), std::string::npos) << all;
+  EXPECT_NE(all.find("cannot read"), std::string::npos) << all;
+  EXPECT_NE(all.find(mtl + ":4: map_Kd 'nan.exr'"), std::string::npos) << all;
+  EXPECT_NE(all.find("texel (0, 0) channel G is nan"), std::string::npos) << all;
+  EXPECT_NE(all.find(mtl + ":6: map_Kd 'neg.exr'"), std::string::npos) << all;
+  EXPECT_NE(all.find("texel (1, 0) channel G is -1"), std::string::npos) << all;
+  EXPECT_TRUE(scene.textures.empty());
+}
+
+TEST(TexturesMtl, ReplacedMaterialsDoNotReadTheirTextures) {
+  auto d = temp_dir("replaced");
+  write_text(d / "a.mtl", "newmtl lost\nKd 1 1 1\nmap_Kd gone.png\n");
+  write_text(d / "a.obj", "mtllib a.mtl\n" + kTriangle + "usemtl lost\nf 1/1 2/2 3/3\n");
+  write_text(d / "s.json",
+             R"({"objs": [{"path": "a.obj"}], "materials": {"lost": {"diffuse": [1, 0, 0]}}})");
+  write_text(d / "t.json", R"({"objs": [{"path": "a.obj", "material": "red"}],
+                               "materials": {"red": {"diffuse": [1, 0, 0]}}})");
+  for (const char* f : {"s.json", "t.json"}) {
+    Warnings w;
+    Scene scene = load_scene(read_scene_file(d / f), w);
+    EXPECT_EQ(joined(w).find("gone.png"), std::string::npos) << f << ": " << joined(w);
+    EXPECT_TRUE(scene.textures.empty()) << f;
+  }
+}
+
+// --- JSON diffuse_texture ---------------------------------------------------------------------
+
+TEST(TexturesJson, DiffuseTextureIsRelativeToTheSceneFile) {
+  auto d = temp_dir("json");
+  write_png8(d / "tex/w.png", 2, 1, {255, 255, 255, 0, 0, 0});
+  write_text(d / "objs/a.obj", kTriangle + "f 1/1 2/2 3/3\n");
+  write_text(d / "scene.json", R"({"objs": [{"path": "objs/a.obj", "material": "m"}],
+      "materials": {"m": {"diffuse_texture": "tex/w.png"},
+                    "n": {"diffuse": [0.5, 0.5, 0.5], "diffuse_texture": "tex/w.png"}}})");
+  SceneFile f = read_scene_file(d / "scene.json");
+  ASSERT_EQ(f.diffuse_textures.size(), 2u);
+  EXPECT_EQ(f.diffuse_textures["m"], d / "tex/w.png");
+  EXPECT_EQ(f.materials["m"].diffuse, glm::vec3(1.0f)) << "a texture alone is times 1";
+  EXPECT_EQ(f.materials["n"].diffuse, glm::vec3(0.5f));
+  Warnings w;
+  Scene scene = load_scene(f, w);
+  ASSERT_EQ(scene.textures.size(), 1u);
+  EXPECT_EQ(scene.textures[0].width, 2);
+  EXPECT_EQ(scene.materials[static_cast<size_t>(scene.triangles[0].material)].diffuse_texture, 0);
+  EXPECT_NE(joined(w).find("\"materials.n\" is unused"), std::string::npos) << joined(w);
+}
+
+TEST(TexturesJson, MissingTextureWarnsNamingTheFileAndKey) {
+  auto d = temp_dir("json_missing");
+  write_text(d / "a.obj", kTriangle + "f 1/1 2/2 3/3\n");
+  write_text(d / "scene.json", R"({"objs": [{"path": "a.obj", "material": "m"}],
+      "materials": {"m": {"diffuse": [0.3, 0.3, 0.3], "diffuse_texture": "nope.png"}}})");
+  Warnings w;
+  Scene scene = load_scene(read_scene_file(d / "scene.json"), w);
+  EXPECT_NE(joined(w).find((d / "scene.json").string() + ": \"materials.m.diffuse_texture\": " +
+                           (d / "nope.png").string() + ": file not found"),
+            std::string::npos)
+      << joined(w);
+  EXPECT_EQ(scene.materials[0].diffuse_texture, -1);
+  EXPECT_EQ(scene.materials[0].diffuse, glm::vec3(0.3f));
+}
+
+TEST(TexturesJson, BadValuesFailNamingTheKey) {
+  const std::pair<std::string, std::string> cases[] = {
+      {R"("materials": {"m": {"diffuse_texture": 3}})",
+       "\"materials.m.diffuse_texture\" must be a string"},
+      {R"("materials": {"m": {"diffuse_texture": ""}})",
+       "\"materials.m.diffuse_texture\" must not be empty"},
+  };
+  for (const auto& [json, message] : cases) {
+    expect_error(
+        [&] { parse_scene_json(R"({"objs": [{"path": "a.obj"}], )" + json + "}", "/s/x.json"); },
+        {"/s/x.json: " + message}, json);
+  }
+}
+
+// --- vt -----------------------------------------------------------------------------------------
+
+TEST(TexturesVt, UvsArePerFaceAsInTheFile) {
+  const std::string obj =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+      "vt 0 0\nvt 4 0\nvt 4 4\nvt 0.25 0.75\nvn 0 0 1\n"
+      "f 1/1 2/2 3/3\n"         // uvs
+      "f 1 3 4\n"               // none
+      "f 1/1/1 3/3/1 4/-1/1\n"  // with normals, negative index: the last vt
+      "f 1//1 2//1 3//1\n"      // normals only
+      "f 1/1 2/2 3/3 4/4\n"     // a quad, triangulated
+      "f 1/1 2 3/3\n";          // one vertex without vt: no uvs
+  Scene scene;
+  Warnings w;
+  load_obj_text(obj, "", "uv.obj", glm::mat4(1.0f), scene, w);
+  ASSERT_EQ(scene.triangles.size(), 7u);
+  const Triangle* t = scene.triangles.data();
+  ASSERT_TRUE(t[0].has_uvs);
+  EXPECT_EQ(t[0].uv[0], glm::vec2(0, 0));
+  EXPECT_EQ(t[0].uv[1], glm::vec2(4, 0)) << "outside [0, 1]: kept (the kernel repeats)";
+  EXPECT_EQ(t[0].uv[2], glm::vec2(4, 4));
+  EXPECT_FALSE(t[1].has_uvs);
+  ASSERT_TRUE(t[2].has_uvs);
+  EXPECT_TRUE(t[2].has_normals);
+  EXPECT_EQ(t[2].uv[2], glm::vec2(0.25f, 0.75f)) << "v as in the file, not flipped";
+  EXPECT_FALSE(t[3].has_uvs);
+  EXPECT_TRUE(t[3].has_normals);
+  ASSERT_TRUE(t[4].has_uvs);
+  ASSERT_TRUE(t[5].has_uvs);
+  // The quad's two triangles cover its four corners with their own uvs.
+  for (int k = 0; k < 3; ++k) {
+    for (int i : {4, 5}) {
+      const glm::vec3 p = t[i].v[k];
+      const glm::vec2 expected = p == glm::vec3(0, 0, 0)   ? glm::vec2(0, 0)
+                                 : p == glm::vec3(1, 0, 0) ? glm::vec2(4, 0)
+                                 : p == glm::vec3(1, 1, 0) ? glm::vec2(4, 4)
+                                                           : glm::vec2(0.25f, 0.75f);
+      EXPECT_EQ(t[i].uv[k], expected) << i << " " << k;
+    }
+  }
+  EXPECT_FALSE(t[6].has_uvs);
+  for (const glm::vec2& uv : t[6].uv) EXPECT_EQ(uv, glm::vec2(0.0f));
+}
+
+TEST(TexturesVt, BadVtFailsNamingFileAndLine) {
+  const std::pair<std::string, std::vector<std::string>> cases[] = {
+      {"vt nan 0\n", {"bad.obj:4:", "texture coordinate 'nan' is not finite"}},
+      {"vt 0 1e39\n", {"bad.obj:4:", "'1e39' is not finite"}},
+      {"vt 0.5 abc\n", {"bad.obj:4:", "texture coordinate 'abc' is not a number"}},
+      {"vt \n", {"bad.obj:4:", "texture coordinate needs u"}},
+      {"vt 0 0\nf 1/2 2/1 3/1\n", {"bad.obj:5:", "texture index 2 is out of range"}},
+      {"f 1/1 2/1 3/1\nvt 0 0\n", {"bad.obj:4:", "texture index 1 is out of range"}},
+      {"vt 0 0\nf 1/0 2/1 3/1\n", {"bad.obj:5:", "texture index 0"}},
+      {"vt 0 0\nf 1/-2 2/1 3/1\n", {"bad.obj:5:", "texture index -2 is out of range"}},
+      {"vt 0 0\nf 1/x 2/1 3/1\n", {"bad.obj:5:", "not an integer"}},
+  };
+  for (const auto& [tail, fragments] : cases) {
+    expect_error(
+        [&] {
+          Scene scene;
+          Warnings w;
+          load_obj_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n" + tail, "", "bad.obj", glm::mat4(1.0f), scene,
+                        w);
+        },
+        fragments, tail);
+  }
+}
+
+// --- Environment --------------------------------------------------------------------------------
+
+SceneFile parse_with(const std::string& json_tail, const std::filesystem::path& source) {
+  return parse_scene_json(R"({"objs": [{"path": "a.obj"}], )" + json_tail + "}", source);
+}
+
+TEST(EnvironmentJson, BothFormsParse) {
+  SceneFile map =
+      parse_with(R"("environment": {"path": "sky/sunset.exr", "strength": 2.5})", "/s/scene.json");
+  ASSERT_TRUE(map.environment.has_value());
+  EXPECT_EQ(map.environment->kind, Environment::Kind::map);
+  EXPECT_EQ(map.environment->path, std::filesystem::path("/s/sky/sunset.exr"));
+  EXPECT_EQ(map.environment->strength, 2.5f);
+  EXPECT_EQ(map.environment->origin, "/s/scene.json: \"environment.path\"");
+  SceneFile absolute = parse_with(R"("environment": {"path": "/maps/x.hdr"})", "/s/scene.json");
+  EXPECT_EQ(absolute.environment->path, std::filesystem::path("/maps/x.hdr"));
+  EXPECT_EQ(absolute.environment->strength, 1.0f);
+
+  SceneFile constant = parse_with(R"("environment": {"radiance": [0.1, 0.2, 0.3]})", "/s/c.json");
+  ASSERT_TRUE(constant.environment.has_value());
+  EXPECT_EQ(constant.environment->kind, Environment::Kind::constant);
+  EXPECT_EQ(constant.environment->radiance, glm::vec3(0.1f, 0.2f, 0.3f));
+  EXPECT_EQ(constant.environment->strength, 1.0f);
+  Warnings w;
+  Environment env = load_environment(*constant.environment, read_texture_image, w);
+  EXPECT_EQ(env.kind, Environment::Kind::constant);
+  EXPECT_EQ(env.radiance, glm::vec3(0.1f, 0.2f, 0.3f));
+  EXPECT_EQ(parse_with(R"("environment": {"radiance": [1, 1, 1], "strength": 0})", "/s/c.json")
+                .environment->strength,
+            0.0f);
+  EXPECT_FALSE(parse_with(R"("spp": 1)", "/s/c.json").environment.has_value());
+}
+
+TEST(EnvironmentJson, BadValuesFailNamingTheKey) {
+  const std::pair<std::string, std::string> cases[] = {
+      {R"("environment": "sky.exr")", "\"environment\" must be an object"},
+      {R"("environment": {"path": "sky.exr", "intensity": 2})",
+       "\"environment.intensity\" is not a known key (known: path, radiance, strength)"},
+      {R"("environment": {"path": 3})", "\"environment.path\" must be a string"},
+      {R"("environment": {"path": ""})", "\"environment.path\" must not be empty"},
+      {R"("environment": {"radiance": [1, -1, 1]})",
+       "\"environment.radiance\" must be non-negative"},
+      {R"("environment": {"radiance": [1, 1]})", "\"environment.radiance\" must be an array"},
+      {R"("environment": {"radiance": [1e39, 1, 1]})", "\"environment.radiance\" must be finite"},
+      {R"("environment": {"radiance": [1, 1, 1], "strength": -1})",
+       "\"environment.strength\" must be non-negative"},
+      {R"("environment": {"path": "a.exr", "strength": "bright"})",
+       "\"environment.strength\" must be a number"},
+      {R"("environment": {"path": "a.exr", "strength": 1e39})",
+       "\"environment.strength\" must be finite"},
+      {R"("environment": {"path": "a.exr", "radiance": [1, 1, 1]})",
+       "\"environment\" gives both \"path\" and \"radiance\""},
+      {R"("environment": {"strength": 2})", "\"environment\" needs \"path\""},
+      {R"("environment_sampling": 1)", "\"environment_sampling\" must be a string"},
+  };
+  for (const auto& [json, message] : cases) {
+    expect_error([&] { parse_with(json, "/s/x.json"); }, {"/s/x.json: " + message}, json);
+  }
+}
+
+// A scene file with an environment map written beside it, loaded.
+Scene load_with_map(const std::filesystem::path& dir, const std::vector<float>& rgb, int width,
+                    Warnings& w) {
+  write_exr(dir / "maps/sky.exr", width, static_cast<int>(rgb.size() / 3) / width, rgb);
+  write_text(dir / "a.obj", kTriangle + "f 1 2 3\n");
+  write_text(dir / "scene.json",
+             R"({"objs": [{"path": "a.obj"}], "environment": {"path": "maps/sky.exr"}})");
+  return load_scene(read_scene_file(dir / "scene.json"), w);
+}
+
+TEST(EnvironmentMap, LoadsAsLinearFloat) {
+  auto d = temp_dir("env_map");
+  Warnings w;
+  Scene scene = load_with_map(d, {0.5f, 1.0f, 2.0f, 100.0f, 0.0f, 0.25f}, 2, w);
+  EXPECT_TRUE(w.messages.empty()) << joined(w);
+  const Environment& env = scene.environment;
+  EXPECT_EQ(env.kind, Environment::Kind::map);
+  EXPECT_EQ(env.strength, 1.0f);
+  EXPECT_EQ(env.image.width, 2);
+  EXPECT_EQ(env.image.height, 1);
+  EXPECT_EQ(env.image.rgb, (std::vector<float>{0.5f, 1.0f, 2.0f, 100.0f, 0.0f, 0.25f}));
+  EXPECT_EQ(env.image.path, d / "maps/sky.exr");
+}
+
+TEST(EnvironmentMap, ErrorsNameTheFileKeyAndTexel) {
+  auto d = temp_dir("env_errors");
+  write_text(d / "a.obj", kTriangle + "f 1 2 3\n");
+  const std::string json = (d / "scene.json").string();
+  auto load = [&](const std::string& path) {
+    write_text(d / "scene.json",
+               R"({"objs": [{"path": "a.obj"}], "environment": {"path": ")" + path + R"("}})");
+    Warnings w;
+    return load_scene(read_scene_file(d / "scene.json"), w);
+  };
+  expect_error([&] { load("missing.exr"); },
+               {json + ": \"environment.path\": " + (d / "missing.exr").string(), "file not found"},
+               "missing");
+  write_text(d / "corrupt.exr", "v/1\x01 definitely not an OpenEXR file");
+  expect_error([&] { load("corrupt.exr"); }, {"\"environment.path\"", "corrupt.exr", "cannot read"},
+               "corrupt");
+  write_exr(d / "negative.exr", 2, 2, {1, 1, 1, 1, -0.5f, 1, 1, 1, 1, 1, 1, 1});
+  expect_error([&] { load("negative.exr"); },
+               {"\"environment.path\"", "negative.exr", "texel (1, 0) channel G is -0.5",
+                "must be non-negative"},
+               "negative");
+  write_exr(d / "inf.exr", 2, 2, {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, INFINITY});
+  expect_error([&] { load("inf.exr"); }, {"inf.exr", "texel (1, 1) channel B is inf", "finite"},
+               "inf");
+  write_exr(d / "nan.exr", 1, 1, {NAN, 1, 1});
+  expect_error([&] { load("nan.exr"); }, {"nan.exr", "texel (0, 0) channel R is nan"}, "nan");
+}
+
+// Real HDR files carry a few tiny negative values from their filtering: clamped, with a warning.
+TEST(EnvironmentMap, NegligibleNegativeValuesAreClampedWithAWarning) {
+  auto d = temp_dir("env_clamp");
+  std::vector<float> rgb(64 * 32 * 3, 0.5f);
+  rgb[3 * (64 * 5 + 7) + 2] = -1e-4f;
+  Warnings w;
+  Scene scene = load_with_map(d, rgb, 64, w);
+  EXPECT_NE(joined(w).find("1 slightly negative values (the most negative texel (7, 5) channel B "
+                           "is -0.0001) are taken as 0"),
+            std::string::npos)
+      << joined(w);
+  for (float v : scene.environment.image.rgb) ASSERT_GE(v, 0.0f);
+  EXPECT_EQ(scene.environment.image.rgb[3 * (64 * 5 + 7) + 2], 0.0f);
+}
+
+TEST(EnvironmentOption, ValuesOfTheCommandLine) {
+  EnvironmentSpec grey = parse_environment_option("2", "--environment");
+  EXPECT_EQ(grey.kind, Environment::Kind::constant);
+  EXPECT_EQ(grey.radiance, glm::vec3(2.0f));
+  EXPECT_EQ(grey.strength, 1.0f);
+  EnvironmentSpec rgb = parse_environment_option("0.1,0.2,3e-1", "--environment");
+  EXPECT_EQ(rgb.kind, Environment::Kind::constant);
+  EXPECT_EQ(rgb.radiance, glm::vec3(0.1f, 0.2f, 0.3f));
+  EnvironmentSpec map = parse_environment_option("maps/sky.exr", "--environment");
+  EXPECT_EQ(map.kind, Environment::Kind::map);
+  EXPECT_EQ(map.path, std::filesystem::path("maps/sky.exr"));
+  EXPECT_EQ(map.origin, "--environment");
+  EXPECT_EQ(parse_environment_option("./2", "--environment").kind, Environment::Kind::map);
+  EXPECT_EQ(parse_environment_option("1,sky.exr", "--environment").kind, Environment::Kind::map);
+  const std::pair<std::string, std::string> bad[] = {
+      {"1,2", "--environment 1,2: give one number (a grey radiance) or three (r,g,b), not 2"},
+      {"1,2,3,4", "not 4"},
+      {"-1", "--environment -1: the radiance must be finite and non-negative"},
+      {"1,nan,1", "finite and non-negative"},
+      {"inf", "finite and non-negative"},
+      {"1e39", "finite and non-negative"},
+      {"", "--environment: needs a file, a number or r,g,b"},
+  };
+  for (const auto& [value, message] : bad) {
+    expect_error([&] { parse_environment_option(value, "--environment"); }, {message}, value);
+  }
+  EXPECT_NO_THROW(check_environment_strength(0.0f, "--environment-strength"));
+  EXPECT_NO_THROW(check_environment_strength(3.0f, "--environment-strength"));
+  expect_error([&] { check_environment_strength(-1.0f, "--environment-strength"); },
+               {"--environment-strength -1: the environment strength must be finite and "
+                "non-negative"},
+               "-1");
+  expect_error([&] { check_environment_strength(NAN, "--environment-strength"); },
+               {"--environment-strength nan"}, "nan");
+  EnvironmentSpec missing = parse_environment_option("/nonexistent/sky.exr", "--environment");
+  Warnings w;
+  expect_error([&] { load_environment(missing, read_texture_image, w); },
+               {"--environment: /nonexistent/sky.exr: file not found"}, "missing");
+}
+
+// --- Settings -------------------------------------------------------------------------------
+
+TEST(EnvironmentSamplingSetting, ParsesAndKeysTheCheckpoint) {
+  EXPECT_EQ(parse_environment_sampling("importance", "x"), EnvironmentSampling::importance);
+  EXPECT_EQ(parse_environment_sampling("uniform", "x"), EnvironmentSampling::uniform);
+  EXPECT_STREQ(to_string(EnvironmentSampling::importance), "importance");
+  EXPECT_STREQ(to_string(EnvironmentSampling::uniform), "uniform");
+  EXPECT_EQ(static_cast<int>(EnvironmentSampling::uniform), SWELL_ENV_SAMPLING_UNIFORM);
+  EXPECT_EQ(RenderSettings{}.environment_sampling, EnvironmentSampling::importance);
+  expect_error([] { parse_environment_sampling("cosine", "--environment-sampling"); },
+               {"--environment-sampling: unknown environment sampling 'cosine' (expected "
+                "importance or uniform)"},
+               "cosine");
+
+  SceneFile f = parse_with(R"("environment_sampling": "uniform")", "/s/scene.json");
+  EXPECT_EQ(*f.settings.environment_sampling, "uniform");
+  RenderSettings s;
+  overrides_from(f.settings).apply_to(s);
+  EXPECT_EQ(s.environment_sampling, EnvironmentSampling::uniform);
+  f.settings.environment_sampling = "stratified";
+  expect_error([&] { overrides_from(f.settings); },
+               {"/s/scene.json: \"environment_sampling\": unknown environment sampling "
+                "'stratified'"},
+               "stratified");
+
+  // A checkpoint of one strategy does not resume the other; nor of one sky another.
+  Scene scene;
+  scene.materials.push_back(SceneMaterial{"m"});
+  scene.triangles.push_back(Triangle{{glm::vec3(0), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0)}, 0});
+  Camera camera;
+  RenderSettings importance, uniform;
+  uniform.environment_sampling = EnvironmentSampling::uniform;
+  EXPECT_NE(render_identity(importance, camera, scene), render_identity(uniform, camera, scene));
+  EXPECT_EQ(render_identity(importance, camera, scene)["environment_sampling"], "importance");
+  Scene sky = scene;
+  sky.environment.kind = Environment::Kind::constant;
+  EXPECT_NE(render_identity(importance, camera, scene)["scene"],
+            render_identity(importance, camera, sky)["scene"]);
+  Scene brighter = sky;
+  brighter.environment.strength = 2.0f;
+  EXPECT_NE(render_identity(importance, camera, sky)["scene"],
+            render_identity(importance, camera, brighter)["scene"]);
+}
+
+// --- The reference scene ------------------------------------------------------------------------
+
+TEST(StudioSunset, ReferenceSceneLoads) {
+  SWELL_REQUIRE_SHARED("reference/studio-sunset/scene.json");
+  SWELL_REQUIRE_SHARED("envmaps/sunset.exr");
+  SWELL_REQUIRE_SHARED("scenes/studio/checker.png");
+  SWELL_REQUIRE_SHARED("scenes/stanford-bunny/stanford-bunny.obj");
+  Warnings w;
+  SceneFile f = read_scene_file(test::shared_dir() / "reference/studio-sunset/scene.json");
+  Scene scene = load_scene(f, w);
+  // The only warning: sunset.exr's few tiny negative values, clamped.
+  for (const std::string& m : w.messages) {
+    EXPECT_NE(m.find("sunset.exr: 5 slightly negative values"), std::string::npos) << m;
+  }
+  const Environment& env = scene.environment;
+  EXPECT_EQ(env.kind, Environment::Kind::map);
+  EXPECT_EQ(env.strength, 1.0f);
+  EXPECT_EQ(env.image.width, 1024);
+  EXPECT_EQ(env.image.height, 512);
+  EXPECT_EQ(scene.emissive_triangle_count(), 0u);
+  // The ground's checker, decoded: its top-left texel is the blue square (40, 90, 200).
+  ASSERT_EQ(scene.textures.size(), 1u);
+  const TextureImage& checker = scene.textures[0];
+  EXPECT_EQ(checker.path.filename(), "checker.png");
+  EXPECT_EQ(checker.width, 256);
+  EXPECT_EQ(checker.height, 256);
+  EXPECT_NEAR(checker.rgb[0], decode8(40), 1e-6);
+  EXPECT_NEAR(checker.rgb[1], decode8(90), 1e-6);
+  EXPECT_NEAR(checker.rgb[2], decode8(200), 1e-6);
+  const SceneMaterial& ground =
+      scene.materials[static_cast<size_t>(scene.find_or_add_material("ground"))];
+  EXPECT_EQ(ground.diffuse_texture, 0);
+  EXPECT_EQ(ground.diffuse, glm::vec3(1.0f));
+  const SceneMaterial& bunny =
+      scene.materials[static_cast<size_t>(scene.find_or_add_material("bunny"))];
+  EXPECT_EQ(bunny.diffuse, glm::vec3(0.8f));
+  EXPECT_EQ(bunny.diffuse_texture, -1);
+  // The ground quad's uvs run 0..4 over its 8 x 8 (v = 0 at z = +4, the near edge); the spheres
+  // have uvs; the bunny has none.
+  size_t with_uvs = 0, ground_triangles = 0;
+  for (const Triangle& t : scene.triangles) {
+    with_uvs += t.has_uvs;
+    if (scene.materials[static_cast<size_t>(t.material)].name != "ground") continue;
+    ++ground_triangles;
+    ASSERT_TRUE(t.has_uvs);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_FLOAT_EQ(t.uv[k].x, (t.v[k].x + 4.0f) / 2.0f) << k;
+      EXPECT_FLOAT_EQ(t.uv[k].y, (4.0f - t.v[k].z) / 2.0f) << k;
+    }
+  }
+  EXPECT_EQ(ground_triangles, 2u);
+  EXPECT_GT(with_uvs, 2u) << "the spheres' vt";
+  EXPECT_LT(with_uvs, scene.triangles.size()) << "the bunny has no vt";
+}
+
+}  // namespace
+}  // namespace swell

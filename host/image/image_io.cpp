@@ -108,6 +108,16 @@ Image read_image(const std::filesystem::path& path) {
 namespace swell {
 namespace {
 
+// OIIO's error text on one line: its readers report several lines ("Read error ...\nPNG library
+// error"), and a warning or an error is one line.
+std::string one_line(std::string text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  for (size_t i = text.find('\n'); i != std::string::npos; i = text.find('\n', i)) {
+    text.replace(i, 1, "; ");
+  }
+  return text;
+}
+
 // srgb_to_linear of every 16-bit code: integer images are read as 16 bits (an 8-bit code c becomes
 // 257 c, so c / 255 exactly), and one table lookup per texel decodes them.
 const std::vector<float>& srgb_decode_table() {
@@ -131,7 +141,7 @@ Image read_linear_rgb(const std::filesystem::path& path) {
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
   auto in = OIIO::ImageInput::open(name, &config);
-  if (!in) throw Error(name + ": cannot read image: " + OIIO::geterror());
+  if (!in) throw Error(name + ": cannot read image: " + one_line(OIIO::geterror()));
   const OIIO::ImageSpec spec = in->spec();
   const int nch = spec.nchannels;
   if (spec.width <= 0 || spec.height <= 0 || nch <= 0) {
@@ -158,7 +168,9 @@ Image read_linear_rgb(const std::filesystem::path& path) {
   std::vector<uint16_t> codes(linear ? 0 : n);
   const bool ok = linear ? in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, values.data())
                          : in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT16, codes.data());
-  if (!ok) throw Error(name + ": cannot read image (truncated or corrupt?): " + in->geterror());
+  if (!ok) {
+    throw Error(name + ": cannot read image (truncated or corrupt?): " + one_line(in->geterror()));
+  }
   in->close();
 
   Image image;

@@ -94,8 +94,11 @@ Environment load_environment(const EnvironmentSpec& spec, const ImageReader& rea
   }
   if (texels.negative > 0) {
     if (!texels.negatives_negligible()) {
-      throw Error(file + texels.most_negative + " (one of " + std::to_string(texels.negative) +
-                  " negative values); an environment map must be non-negative");
+      const std::string of =
+          texels.negative > 1
+              ? ", the most negative of " + std::to_string(texels.negative) + " negative values"
+              : "";
+      throw Error(file + texels.most_negative + of + "; an environment map must be non-negative");
     }
     warnings.add(file + std::to_string(texels.negative) +
                  " slightly negative values (the most negative " + texels.most_negative +

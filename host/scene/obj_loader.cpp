@@ -257,7 +257,9 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
                    Warnings& warnings) {
   std::filesystem::path mtl = name;
   mtl.replace_extension(".mtl");
-  load_obj_text(obj_text, {MaterialLibrary{mtl, mtl_text}}, name, transform, scene, warnings);
+  std::vector<MaterialLibrary> libraries;
+  if (!mtl_text.empty()) libraries.push_back(MaterialLibrary{mtl, mtl_text});
+  load_obj_text(obj_text, libraries, name, transform, scene, warnings);
 }
 
 void load_obj_text(const std::string& obj_text, const std::vector<MaterialLibrary>& libraries,

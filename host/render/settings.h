@@ -28,11 +28,6 @@ enum class EnvironmentSampling {
   uniform = SWELL_ENV_SAMPLING_UNIFORM
 };
 enum class Integrator { wavefront, megakernel };
-// How light sampling picks directions towards an environment map (kernels/environment.h).
-enum class EnvironmentSampling {
-  importance = SWELL_ENV_SAMPLING_IMPORTANCE,
-  uniform = SWELL_ENV_SAMPLING_UNIFORM
-};
 
 struct RenderSettings {
   int width = 512;
@@ -52,7 +47,6 @@ struct RenderSettings {
   // Whether area lights emit from both faces (Blender Cycles' default) or only from the front
   // face, the side the triangle's winding faces (pbrt's and Mitsuba's default).
   bool two_sided_lights = false;
-  EnvironmentSampling environment_sampling = EnvironmentSampling::importance;
 };
 
 // Settings a scene file may give; unset fields keep the defaults (and the command line

@@ -93,10 +93,10 @@ ImageComparison render_reference(const std::string& name, int spp) {
   return c;
 }
 
-// Renders a material reference at the 512 spp its README names and checks its limits: per-channel
-// mean error within 1%, and the 95th percentile of 16x16 block-mean relative error.
-void expect_reference_agrees(const std::string& name, double block_p95_limit) {
-  ImageComparison c = render_reference(name, 512);
+// Renders a reference at the spp its README names and checks its limits: per-channel mean error
+// within 1%, and the 95th percentile of 16x16 block-mean relative error.
+void expect_reference_agrees(const std::string& name, double block_p95_limit, int spp = 512) {
+  ImageComparison c = render_reference(name, spp);
   for (size_t k = 0; k < c.channels.size(); ++k) {
     EXPECT_LT(std::fabs(c.rel_mean_error[k]), 0.01) << c.channels[k];
   }
@@ -118,12 +118,23 @@ TEST(Reference, CyclesMirrorAndGlassBoxAgrees) {
   expect_reference_agrees("cbox-sphere", 0.06);
 }
 
-// The per-material wavefront (sort_hits, then one shading kernel per kind) and the megakernel
-// (one path per work-item, dispatching on the same kind) give the same film, bit for bit, on
-// both material references, for each light strategy.
+// The studio lit only by the sunset sky: a textured ground (8-bit sRGB checker, decoded then
+// filtered), a gold GGX sphere, clear glass and the bunny in a JSON material. Limits from its
+// README at 256 spp: 1% mean per channel, 1.5% block p95 (Cycles itself, another seed: 0.42%).
+// Measured: mean errors within 0.01%, block p95 0.55%.
+TEST(Reference, CyclesStudioUnderSunsetSkyAgrees) {
+  SWELL_REQUIRE_SHARED("reference/studio-sunset/reference.exr");
+  expect_reference_agrees("studio-sunset", 0.015, 256);
+}
+
+// The per-material wavefront (sort_hits, then one shading kernel per kind, escaped paths to
+// shade_escaped, the tail in finish_paths) and the megakernel (one path per work-item,
+// dispatching on the same kind) give the same film, bit for bit, on the material references and
+// the studio, for each light strategy.
 TEST(Integrators, MegakernelMatchesWavefrontOnMaterialScenes) {
   SWELL_REQUIRE_SHARED("reference/cbox-sphere/scene.json");
-  for (const char* name : {"cbox-glossy", "cbox-sphere"}) {
+  SWELL_REQUIRE_SHARED("reference/studio-sunset/scene.json");
+  for (const char* name : {"cbox-glossy", "cbox-sphere", "studio-sunset"}) {
     MaterialReference r = load_reference(name);
     r.settings.width = r.settings.height = 64;
     r.settings.spp = 8;
@@ -144,10 +155,11 @@ TEST(Integrators, MegakernelMatchesWavefrontOnMaterialScenes) {
 // the material references give the same film bit for bit, for every sampling method.
 TEST(Integrators, EveryShadeLaneWidthGivesTheSameFilmOnMaterialScenes) {
   SWELL_REQUIRE_SHARED("reference/cbox-sphere/scene.json");
+  SWELL_REQUIRE_SHARED("reference/studio-sunset/scene.json");
   const std::vector<std::string> variants = {"-DSWELL_SHADE_LANES=1", "-DSWELL_SHADE_LANES=4",
                                              "-DSWELL_SHADE_LANES=8", "-DSWELL_SHADE_LANES=16",
                                              "-DSWELL_SHADE_LANES=1 -DSWELL_GROUP_APPEND_SERIAL=0"};
-  for (const char* name : {"cbox-glossy", "cbox-sphere"}) {
+  for (const char* name : {"cbox-glossy", "cbox-sphere", "studio-sunset"}) {
     MaterialReference r = load_reference(name);
     r.settings.width = r.settings.height = 32;
     r.settings.spp = 8;

@@ -8,6 +8,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -724,6 +725,73 @@ TEST(StudioSunset, ReferenceSceneLoads) {
   EXPECT_EQ(ground_triangles, 2u);
   EXPECT_GT(with_uvs, 2u) << "the spheres' vt";
   EXPECT_LT(with_uvs, scene.triangles.size()) << "the bunny has no vt";
+}
+
+}  // namespace
+}  // namespace swell
+
+namespace swell {
+namespace {
+
+// --- Rendering a texture --------------------------------------------------------------------
+
+// A quad in z = 0 spanning [-1, 1]^2, vt from (0, 0) to (2, 2), so a 2x2 texture repeats twice
+// across it: four cells of 0.5 x 0.5 per axis. Lit by a constant white sky and found by BSDF
+// sampling only, a Lambertian plane of albedo a sends exactly a back along every path (the sky
+// fills its hemisphere), so each pixel is the texture's value where its rays land. Checked at
+// the pixel nearest each cell's centre, where bilinear filtering returns the texel:
+//   - a v flip swaps the top and bottom rows (vt's v = 0 is the image's bottom row);
+//   - a missing sRGB decode gives 128 / 255 = 0.502 instead of 0.2159;
+//   - clamping instead of repeating gives the right half the texture's right column only.
+TEST(TexturesRender, CatchesAFlipAMissingDecodeAndTheWrongWrap) {
+  auto d = temp_dir("render");
+  // Image rows, top first: A B / C D.
+  const unsigned char A[3] = {128, 0, 0}, B[3] = {0, 128, 0}, C[3] = {0, 0, 128},
+                      D[3] = {128, 128, 128};
+  std::vector<unsigned char> rgb;
+  for (const unsigned char* t : {A, B, C, D}) rgb.insert(rgb.end(), t, t + 3);
+  write_png8(d / "tex.png", 2, 2, rgb);
+  write_text(d / "quad.mtl", "newmtl tex\nKd 1 1 1\nmap_Kd tex.png\n");
+  write_text(d / "quad.obj",
+             "mtllib quad.mtl\nusemtl tex\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n"
+             "vt 0 0\nvt 2 0\nvt 2 2\nvt 0 2\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n");
+  Warnings warnings;
+  Scene scene = load_scene(read_scene_file(d / "quad.obj"), warnings);
+  ASSERT_EQ(scene.textures.size(), 1u) << joined(warnings);
+  scene.environment.kind = Environment::Kind::constant;
+  scene.environment.radiance = glm::vec3(1.0f);
+  Camera camera;
+  camera.position = {0.0f, 0.0f, 3.0f};
+  camera.look_at = {0.0f, 0.0f, 0.0f};
+  camera.fov_degrees = 45.0f;
+  RenderSettings s;
+  s.width = s.height = 128;
+  s.spp = 4;
+  s.lights = LightStrategy::bsdf;
+  Film film = test::render(test::default_device(), scene, s, camera).film;
+  std::vector<float> image = film.mean_rgb();
+  const double half = 3.0 * std::tan(22.5 * 3.14159265358979 / 180.0);  // half the view at z = 0
+  auto pixel_at = [&](double x, double y) {
+    int px = static_cast<int>((0.5 + x / (2.0 * half)) * s.width);
+    int py = static_cast<int>((0.5 - y / (2.0 * half)) * s.height);
+    const float* p = &image[(static_cast<size_t>(py) * s.width + px) * 3];
+    return std::array<double, 3>{p[0], p[1], p[2]};
+  };
+  const double lit = decode8(128);
+  const double centres[4] = {-0.75, -0.25, 0.25, 0.75};
+  for (int j = 0; j < 4; ++j) {    // quad rows, bottom (y = -0.75) first
+    for (int i = 0; i < 4; ++i) {  // quad columns, left first
+      // u = x + 1 and v = y + 1: column i % 2 of the image; v's cell j is image row 1 - j % 2.
+      const unsigned char* texel = (j % 2 == 0) ? (i % 2 == 0 ? C : D) : (i % 2 == 0 ? A : B);
+      std::array<double, 3> got = pixel_at(centres[i], centres[j]);
+      for (int c = 0; c < 3; ++c) {
+        // Within 0.02: a pixel's footprint reaches 0.04 texels from the centre, into the
+        // neighbours' share of the bilinear filter.
+        EXPECT_NEAR(got[c], texel[c] ? lit : 0.0, 0.02)
+            << "cell (" << i << ", " << j << "), channel " << c;
+      }
+    }
+  }
 }
 
 }  // namespace

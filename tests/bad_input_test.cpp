@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -196,13 +197,17 @@ TEST(BadInput, UnusedMaterialEntryWarnsNamingIt) {
                  {"unused_material.json", "\"materials.chrome\" is unused"});
 }
 
-// No emitters and no environment: a warning that the scene gets a white sky (and a render, not a
-// hang). What the sky looks like is the renderer's to test.
+// No emitters and no environment: a warning that the scene gets a white sky, and an image lit by
+// it (not a black one, not a hang).
 TEST(BadInput, NoEmittersGetAWhiteSkyWithAWarning) {
   CommandResult r = expect_warning(kCorpus + "no_emitters.obj",
                                    {"no emitters", "no environment", "constant white sky"});
   EXPECT_NE(r.output.find("environment constant (1, 1, 1), strength 1"), std::string::npos)
       << r.output;
+  swell::Image im = swell::read_image(out_dir() + "/w.exr");
+  float largest = 0.0f;
+  for (float v : im.pixels) largest = std::max(largest, v);
+  EXPECT_GT(largest, 0.99f) << "the sky, seen directly, has radiance 1";
 }
 
 TEST(BadInput, OptionsFailNamingTheOption) {

@@ -333,6 +333,22 @@ TEST(BadInput, WavefrontTooLargeForTheDeviceIsMadeSmaller) {
   EXPECT_NE(r.output.find("paths in flight instead"), std::string::npos) << r.output;
 }
 
+// The studio's 1024x512 sky takes 10 MiB of device memory (8 MiB of texels, 2 MiB of
+// distribution): in an 8 MiB budget the render stops, saying what the textures and the map need.
+TEST(BadInput, EnvironmentMapTooLargeForTheDeviceFailsWithTheSizes) {
+  SWELL_REQUIRE_SHARED("reference/studio-sunset/scene.json");
+  const std::string studio =
+      (swell::test::shared_dir() / "reference/studio-sunset/scene.json").string();
+  CommandResult r = swell::test::run_command(kSwell + " render " + studio +
+                                             " --width 16 --height 16 --spp 1 --device-memory 8 "
+                                             "-q -o " +
+                                             out_dir() + "/env.exr");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("environment 11 MiB"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("of which textures 1 MiB"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("more than the 8 MiB allowed"), std::string::npos) << r.output;
+}
+
 TEST(BadInput, ImageTooLargeForTheDeviceFailsClearly) {
   SWELL_REQUIRE_DEFAULT_SCENE();
   CommandResult r =

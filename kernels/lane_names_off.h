@@ -66,6 +66,7 @@
 #undef cdf_remainder
 #undef environment_sample
 #undef add_environment
+#undef shade_escaped_vertex
 #endif
 #undef SWELL_LANES
 #define SWELL_LANES 1

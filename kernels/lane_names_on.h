@@ -49,6 +49,7 @@
 #define cdf_remainder cdf_remainder_lanes
 #define environment_sample environment_sample_lanes
 #define add_environment add_environment_lanes
+#define shade_escaped_vertex shade_escaped_vertex_lanes
 // path_vertex.h
 #define Hit Hit_lanes
 #define PathState PathState_lanes

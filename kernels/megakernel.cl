@@ -19,8 +19,7 @@ SWELL_INLINE void trace_path(__constant const FrameConstants* fc, __global const
   for (int bounce = first_bounce;; ++bounce) {
     Hit hit = intersect_closest(nodes, blocks, p->origin, p->direction, INFINITY);
     if (hit.prim < 0 && fc->env_kind != SWELL_ENV_NONE) {  // shade_escaped's path
-      p->rays += 1.0f;
-      add_environment(fc, scene, lane_true, p);
+      shade_escaped_vertex(fc, scene, lane_true, p);
       return;
     }
     ShadowRay sr;

@@ -160,6 +160,14 @@ SWELL_INLINE void add_environment(__constant const FrameConstants* fc, const Sce
   p->radiance = v3_select(p->radiance, v3_add(p->radiance, seen), escaped);
 }
 
+// The end of a path whose ray escaped the scene into an environment (shade_escaped, and the
+// megakernel's loop): the escaped ray is counted, and what it sees of the environment added.
+SWELL_INLINE void shade_escaped_vertex(__constant const FrameConstants* fc, const SceneView* scene,
+                                       lane_int escaped, PathState* p) {
+  p->rays += select((lane_float)(0.0f), (lane_float)(1.0f), escaped);
+  add_environment(fc, scene, escaped, p);
+}
+
 // Whether light sampling has anything to sample: area lights or an environment.
 #define SWELL_HAS_LIGHTS(fc) ((fc)->num_emitters > 0 || (fc)->env_kind != SWELL_ENV_NONE)
 

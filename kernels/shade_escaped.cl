@@ -16,7 +16,7 @@ __kernel void shade_escaped(__constant const FrameConstants* fc, SWELL_SCENE_ARG
   p.throughput = throughput[slot].xyz;
   p.bsdf_pdf = throughput[slot].w;
   p.radiance = radiance[slot].xyz;
-  p.rays = radiance[slot].w + 1.0f;  // the ray that escaped
-  add_environment(fc, &scene, lane_true, &p);
+  p.rays = radiance[slot].w;
+  shade_escaped_vertex(fc, &scene, lane_true, &p);
   radiance[slot] = (float4)(p.radiance, p.rays);
 }

@@ -105,6 +105,7 @@ SCENES = {
         "pairs": [("uniform+bsdf", "cosine+bsdf"), ("cosine+bsdf", "mis"), ("env-is", "mis"),
                   ("mis+uniform-env", "mis"), ("cosine+bsdf", "env-is")],
         "title": "Studio under a sunset sky",
+        "convention": "sky",  # lit by the environment alone
         # The Cycles reference is 320x240: the study renders at half that.
         "shape": (120, 160),
         "max_spp": 256,
@@ -185,7 +186,8 @@ def main():
                 extra = ["--two-sided-lights"] if convention == "two-sided" else []
                 summary[convention] = study(a, scene, Path(a.out) / convention, extra, convention)
         else:
-            summary[name] = study(a, scene, Path(a.out) / name, [], "two-sided")
+            summary[name] = study(a, scene, Path(a.out) / name, [],
+                                  scene.get("convention", "two-sided"))
     (Path(a.out) / "summary.json").write_text(json.dumps(summary, indent=2))
 
 

@@ -12,26 +12,10 @@
 #include "bvh/bvh_builder.h"
 #include "bvh/ray_queries.h"
 #include "core/error.h"
+#include "fake_image.h"
 #include "scene/obj_loader.h"
 
-namespace {
-
-// Texture files as the fuzzer sees them: none is read from the disk (an input could name any
-// file); a name decides what comes back: an error, a bad texel or a small image.
-swell::TextureImage fake_image(const std::filesystem::path& path) {
-  const std::string name = path.filename().string();
-  if (name.find("missing") != std::string::npos) throw swell::Error(path.string() + ": not found");
-  swell::TextureImage t;
-  t.path = path;
-  t.width = 2;
-  t.height = 1;
-  t.rgb = {0.5f, 0.5f, 0.5f, 1.0f, 0.25f, 0.0f};
-  if (name.find("negative") != std::string::npos) t.rgb[4] = -1.0f;
-  if (name.find("nan") != std::string::npos) t.rgb[2] = NAN;
-  return t;
-}
-
-}  // namespace
+using swell::fuzz::fake_image;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string input(reinterpret_cast<const char*>(data), size);

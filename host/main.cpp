@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   uint32_t seed = 0;
   size_t paths = 0, local_size = 0;
   float fov = 0.0f;
-  std::string sampling, lights, integrator, environment, environment_sampling;
+  std::string sampling, lights, integrator, environment, environment_sampling, sampler;
   float environment_strength = 1.0f;
   std::vector<float> camera_pos, look_at, up;
   bool two_sided = false;
@@ -64,6 +64,10 @@ int main(int argc, char** argv) {
       render->add_option("--environment-sampling", environment_sampling,
                          "How light sampling picks directions towards the environment: importance "
                          "(by its texels, default) or uniform");
+  auto* o_sampler = render->add_option(
+      "--sampler", sampler,
+      "Which numbers the paths draw: independent (hashes, default), sobol (Owen-scrambled Sobol "
+      "per pixel) or zsobol (Z-order Sobol: blue-noise pixel errors)");
   auto* o_paths = render->add_option("--paths", paths,
                                      "Paths in flight per batch (wavefront size), default 262144");
   auto* o_local = render->add_option("--local-size", local_size,
@@ -138,6 +142,7 @@ int main(int argc, char** argv) {
       ro.settings.environment_sampling =
           swell::parse_environment_sampling(environment_sampling, "--environment-sampling");
     }
+    if (o_sampler->count()) ro.settings.sampler = swell::parse_sampler(sampler, "--sampler");
     if (o_environment->count()) {
       ro.environment = swell::parse_environment_option(environment, "--environment");
     }

@@ -6,14 +6,16 @@
 #include "shared/device_types.h"
 
 // Primary ray of one pixel sample: a uniformly jittered position inside the pixel (a box filter of
-// width one pixel, as in the Cycles reference), through the pinhole. The direction is normalised,
-// so hit distances are lengths.
-inline void camera_ray(__constant const FrameConstants* fc, uint pixel, uint key, float3* origin,
+// width one pixel, as in the Cycles reference), through the pinhole, for sample `sample` of
+// `pixel` (the camera pair of the sampler, sampler.h). The direction is normalised, so hit
+// distances are lengths.
+inline void camera_ray(__constant const FrameConstants* fc, uint pixel, uint sample, float3* origin,
                        float3* direction) {
   uint x = pixel % (uint)fc->width;
   uint y = pixel / (uint)fc->width;
-  float jx = rng_uniform(key, rng_counter(-1, SWELL_RNG_CAMERA_X));
-  float jy = rng_uniform(key, rng_counter(-1, SWELL_RNG_CAMERA_Y));
+  uint id = sampler_pixel_id(fc, pixel);
+  float jx = sampler_uniform(fc, id, sample, -1, SWELL_RNG_CAMERA_X);
+  float jy = sampler_uniform(fc, id, sample, -1, SWELL_RNG_CAMERA_Y);
   float sx = ((float)x + jx) / (float)fc->width;
   float sy = ((float)y + jy) / (float)fc->height;
   float3 d = load_float3_constant(fc->camera_top_left) +

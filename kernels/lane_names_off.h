@@ -15,6 +15,13 @@
 #undef v3_max_component
 #undef hash_u32
 #undef rng_uniform
+#undef qmc_reverse_bits
+#undef qmc_sobol_second
+#undef qmc_laine_karras
+#undef qmc_owen_scramble
+#undef qmc_spread_bits
+#undef qmc_zsobol_index
+#undef sampler_uniform
 #undef offset_coordinate
 #undef offset_ray_origin
 #undef sample_cosine_hemisphere
@@ -34,6 +41,7 @@
 #undef add_emission
 #undef sample_light
 #undef roulette
+#undef path_uniform
 #undef v3_cross
 #undef ggx_d
 #undef ggx_g1

@@ -51,7 +51,7 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
   lane_int samples_light = alive & has_smooth_lobe(&lobes);
   if (fc->lights != SWELL_LIGHTS_BSDF && SWELL_HAS_LIGHTS(fc) && lane_any(samples_light)) {
     LightSample ls;
-    lane_int faces = sample_light(fc, scene, bounce, p->key, sp.x, samples_light, &ls);
+    lane_int faces = sample_light(fc, scene, bounce, p, sp.x, samples_light, &ls);
     lane_vec3 wi = to_local(ls.wi, t, b, sp.ns);
     faces &= same_side(ls.wi, sp.n, wi.z);
     if (lane_any(faces)) {
@@ -71,10 +71,10 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
     }
   }
 
-  lane_float u_lobe = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_LOBE));
-  lane_float u1 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_BSDF_U));
-  lane_float u2 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_BSDF_V));
-  lane_float u_fresnel = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_FRESNEL));
+  lane_float u_lobe = path_uniform(fc, p, bounce, SWELL_RNG_LOBE);
+  lane_float u1 = path_uniform(fc, p, bounce, SWELL_RNG_BSDF_U);
+  lane_float u2 = path_uniform(fc, p, bounce, SWELL_RNG_BSDF_V);
+  lane_float u_fresnel = path_uniform(fc, p, bounce, SWELL_RNG_FRESNEL);
   lane_vec3 wi, weight;
   lane_float pdf;
   alive &= bsdf_sample(&lobes, wo, fc->sampling, u_lobe, u1, u2, u_fresnel, &wi, &weight, &pdf);

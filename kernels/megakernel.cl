@@ -50,8 +50,9 @@ __kernel void megakernel(__constant const FrameConstants* fc, __global const Bvh
   ulong num_pixels = (ulong)fc->width * (ulong)fc->height;
   uint pixel = (uint)(s % num_pixels);
   PathState p;
-  p.key = path_key(fc->seed, pixel, (uint)(s / num_pixels));
-  camera_ray(fc, pixel, p.key, &p.origin, &p.direction);
+  p.pixel_id = sampler_pixel_id(fc, pixel);
+  p.sample = (uint)(s / num_pixels);
+  camera_ray(fc, pixel, p.sample, &p.origin, &p.direction);
   p.throughput = (float3)(1.0f);
   p.radiance = (float3)(0.0f);
   p.bsdf_pdf = 0.0f;
@@ -67,7 +68,7 @@ __kernel void finish_paths(__constant const FrameConstants* fc, __global const B
                            __global const uint* queue, uint count,
                            __global const float4* ray_origin, __global const float4* ray_direction,
                            __global const float4* throughput, __global float4* radiance,
-                           __global const uint* path_keys, __global uint* counters) {
+                           __global const uint2* path_keys, __global uint* counters) {
   uint i = get_global_id(0);
   if (i >= count) return;
   uint slot = queue[i];
@@ -79,7 +80,8 @@ __kernel void finish_paths(__constant const FrameConstants* fc, __global const B
   p.bsdf_pdf = throughput[slot].w;
   p.radiance = radiance[slot].xyz;
   p.rays = radiance[slot].w;
-  p.key = path_keys[slot];
+  p.pixel_id = path_keys[slot].x;
+  p.sample = path_keys[slot].y;
   float rays_before = p.rays;
   trace_path(fc, nodes, blocks, &scene, bounce, &p);
   radiance[slot] = (float4)(p.radiance, p.rays);

@@ -47,8 +47,17 @@ typedef struct PathState {
   // camera ray or a delta (mirror, smooth glass) bounce, whose emission always counts in full.
   lane_float bsdf_pdf;
   lane_float rays;  // rays this path has traced (closest and shadow), for the throughput report
-  lane_uint key;    // random-number key of this pixel sample
+  // Which sample of which pixel this path is: its random numbers are path_uniform's.
+  lane_uint pixel_id;  // sampler_pixel_id of its pixel (sampler.h)
+  lane_uint sample;  // index within the pixel
 } PathState;
+
+// The number in [0, 1) that dimension `dimension` (SWELL_RNG_*) of `bounce` draws for path p, by
+// the frame's sampler (sampler.h).
+SWELL_INLINE lane_float path_uniform(__constant const FrameConstants* fc, const PathState* p,
+                                     int bounce, int dimension) {
+  return sampler_uniform(fc, p->pixel_id, p->sample, bounce, dimension);
+}
 
 // A shadow ray from a vertex to a point on a light, with what it adds if nothing blocks it.
 typedef struct ShadowRay {
@@ -178,11 +187,11 @@ typedef struct LightSample {
 // lanes of `alive` where the sample can contribute (the light point faces x; the direction has
 // density).
 SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const SceneView* scene,
-                                   int bounce, lane_uint key, lane_vec3 x, lane_int alive,
+                                   int bounce, const PathState* p, lane_vec3 x, lane_int alive,
                                    LightSample* ls) {
-  lane_float u_select = rng_uniform(key, rng_counter(bounce, SWELL_RNG_LIGHT_SELECT));
-  lane_float u1 = rng_uniform(key, rng_counter(bounce, SWELL_RNG_LIGHT_U));
-  lane_float u2 = rng_uniform(key, rng_counter(bounce, SWELL_RNG_LIGHT_V));
+  lane_float u_select = path_uniform(fc, p, bounce, SWELL_RNG_LIGHT_SELECT);
+  lane_float u1 = path_uniform(fc, p, bounce, SWELL_RNG_LIGHT_U);
+  lane_float u2 = path_uniform(fc, p, bounce, SWELL_RNG_LIGHT_V);
   lane_int pick_env = u_select < fc->env_select;  // never when env_select is 0, always at 1
   lane_int valid = (lane_int)(0);
   ls->wi = ls->radiance = ls->target = v3(0.0f, 0.0f, 0.0f);
@@ -235,7 +244,7 @@ SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, int bounce, 
                                lane_int alive) {
   if (bounce < fc->roulette_start) return alive;
   lane_float q = fmin(v3_max_component(p->throughput), 1.0f);
-  alive &= rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_ROULETTE)) < q;
+  alive &= path_uniform(fc, p, bounce, SWELL_RNG_ROULETTE) < q;
   p->throughput = v3_scale(p->throughput, 1.0f / q);
   return alive;
 }
@@ -272,7 +281,7 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
   // Light sampling (next-event estimation).
   if (fc->lights != SWELL_LIGHTS_BSDF && SWELL_HAS_LIGHTS(fc)) {
     LightSample ls;
-    lane_int faces = sample_light(fc, scene, bounce, p->key, sp.x, alive, &ls);
+    lane_int faces = sample_light(fc, scene, bounce, p, sp.x, alive, &ls);
     lane_float cos_x = v3_dot(sp.ns, ls.wi);
     faces &= (cos_x > 0.0f) & (!sp.smooth | (v3_dot(sp.n, ls.wi) > 0.0f));
     if (lane_any(faces)) {
@@ -296,8 +305,8 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
   if (fc->lights == SWELL_LIGHTS_NEE && bounce == fc->max_bounces) return (lane_int)(0);
 
   // The diffuse bounce, around the shading normal.
-  lane_float u3 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_BSDF_U));
-  lane_float u4 = rng_uniform(p->key, rng_counter(bounce, SWELL_RNG_BSDF_V));
+  lane_float u3 = path_uniform(fc, p, bounce, SWELL_RNG_BSDF_U);
+  lane_float u4 = path_uniform(fc, p, bounce, SWELL_RNG_BSDF_V);
   lane_vec3 wl;  // bounce direction in the local frame (z along the normal)
   lane_float pdf;
   lane_vec3 weight;

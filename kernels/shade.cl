@@ -69,7 +69,8 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
 #define SWELL_BSDF_PDF(i) throughput[i].w
 #define SWELL_RADIANCE(i) radiance[i]
 #define SWELL_RAYS(i) radiance[i].w
-#define SWELL_KEY(i) path_keys[i]
+#define SWELL_PIXEL(i) path_keys[i].x
+#define SWELL_SAMPLE(i) path_keys[i].y
   Hit hit;
   hit.t = lane_gather_float(SWELL_HIT_T, slot);
   hit.b1 = lane_gather_float(SWELL_HIT_B1, slot);
@@ -82,7 +83,8 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
   p.bsdf_pdf = lane_gather_float(SWELL_BSDF_PDF, slot);
   p.radiance = lane_gather_xyz(SWELL_RADIANCE, slot);
   p.rays = lane_gather_float(SWELL_RAYS, slot);
-  p.key = lane_gather_uint(SWELL_KEY, slot);
+  p.pixel_id = lane_gather_uint(SWELL_PIXEL, slot);
+  p.sample = lane_gather_uint(SWELL_SAMPLE, slot);
 #undef SWELL_HIT_T
 #undef SWELL_HIT_B1
 #undef SWELL_HIT_B2
@@ -92,7 +94,8 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
 #undef SWELL_BSDF_PDF
 #undef SWELL_RADIANCE
 #undef SWELL_RAYS
-#undef SWELL_KEY
+#undef SWELL_PIXEL
+#undef SWELL_SAMPLE
 
   SceneView scene = SWELL_SCENE_VIEW;
   ShadowRay sr;

@@ -13,7 +13,7 @@
   __constant const FrameConstants *fc, SWELL_SCENE_ARGS, int bounce, __global const uint *queue, \
       uint count, __global const float4 *hits, __global float4 *ray_origin,                      \
       __global float4 *ray_direction, __global float4 *throughput, __global float4 *radiance,    \
-      __global const uint *path_keys, __global uint *next_queue, __global uint *shadow_queue,    \
+      __global const uint2 *path_keys, __global uint *next_queue, __global uint *shadow_queue,   \
       __global float4 *shadow_origin, __global float4 *shadow_direction,                         \
       __global float4 *shadow_contribution, __global uint *queue_counts, int count_index,        \
       __local uint *group_scratch

@@ -1,4 +1,4 @@
-// The shading code (vec3.h, rng.h, geometry.h, sampling.h, textures.h, environment.h,
+// The shading code (vec3.h, rng.h, sampler.h, geometry.h, sampling.h, textures.h, environment.h,
 // path_vertex.h), instantiated for one
 // path per work-item under the plain names (the megakernel, the camera, the sampling tests) and,
 // when SWELL_SHADE_LANES is above 1, once more for SWELL_SHADE_LANES paths per work-item under
@@ -26,6 +26,7 @@
 #include "lanes.h"
 #include "vec3.h"
 #include "rng.h"
+#include "sampler.h"
 #include "geometry.h"
 #include "sampling.h"
 #include "textures.h"
@@ -39,6 +40,7 @@
 #include "lane_names_on.h"
 #include "vec3.h"
 #include "rng.h"
+#include "sampler.h"
 #include "geometry.h"
 #include "sampling.h"
 #include "textures.h"

@@ -52,23 +52,28 @@ std::vector<float> to_vector(const glm::vec3& v) {
 }  // namespace
 
 nlohmann::json render_identity(const RenderSettings& s, const Camera& c, const Scene& scene) {
-  return {{"width", s.width},
-          {"height", s.height},
-          {"seed", s.seed},
-          {"max_bounces", s.max_bounces},
-          {"sampling", to_string(s.sampling)},
-          {"lights", to_string(s.lights)},
-          {"integrator", to_string(s.integrator)},
-          {"roulette_start", s.roulette_start},
-          {"two_sided_lights", s.two_sided_lights},
-          {"environment_sampling", to_string(s.environment_sampling)},
-          {"camera",
-           {{"pos", to_vector(c.position)},
-            {"look_at", to_vector(c.look_at)},
-            {"up", to_vector(c.up)},
-            {"fov", c.fov_degrees}}},
-          {"scene", scene_hash(scene)},
-          {"triangles", scene.triangles.size()}};
+  nlohmann::json identity = {{"width", s.width},
+                             {"height", s.height},
+                             {"seed", s.seed},
+                             {"max_bounces", s.max_bounces},
+                             {"sampling", to_string(s.sampling)},
+                             {"lights", to_string(s.lights)},
+                             {"integrator", to_string(s.integrator)},
+                             {"roulette_start", s.roulette_start},
+                             {"two_sided_lights", s.two_sided_lights},
+                             {"environment_sampling", to_string(s.environment_sampling)},
+                             {"sampler", to_string(s.sampler)},
+                             {"camera",
+                              {{"pos", to_vector(c.position)},
+                               {"look_at", to_vector(c.look_at)},
+                               {"up", to_vector(c.up)},
+                               {"fov", c.fov_degrees}}},
+                             {"scene", scene_hash(scene)},
+                             {"triangles", scene.triangles.size()}};
+  // zsobol numbers a pixel's samples in 2^ceil(log2(spp)) slots, so the sample budget's power of
+  // two is part of what the samples are: a resume may raise --spp only within it.
+  if (s.sampler == Sampler::zsobol) identity["zsobol_log2_spp"] = log2_spp_ceil(s.spp);
+  return identity;
 }
 
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& ck) {

@@ -58,7 +58,7 @@ static_assert(offsetof(Emitter, cdf) == 4);
 static_assert(offsetof(Emitter, pdf_select) == 8);
 static_assert(offsetof(Emitter, area) == 12);
 
-static_assert(sizeof(FrameConstants) == 128);
+static_assert(sizeof(FrameConstants) == 144);
 static_assert(offsetof(FrameConstants, camera_origin) == 0);
 static_assert(offsetof(FrameConstants, width) == 12);
 static_assert(offsetof(FrameConstants, camera_top_left) == 16);
@@ -81,6 +81,8 @@ static_assert(offsetof(FrameConstants, env_shadow_length) == 112);
 static_assert(offsetof(FrameConstants, env_sampling) == 116);
 static_assert(offsetof(FrameConstants, env_offset) == 120);
 static_assert(offsetof(FrameConstants, has_textures) == 124);
+static_assert(offsetof(FrameConstants, sampler) == 128);
+static_assert(offsetof(FrameConstants, log2_spp) == 132);
 
 static_assert(SWELL_LEAF_FIRST(SWELL_LEAF_ENTRY(12345, 8)) == 12345);
 static_assert(SWELL_LEAF_COUNT(SWELL_LEAF_ENTRY(12345, 8)) == 8);

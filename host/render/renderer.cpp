@@ -206,7 +206,7 @@ struct PathBuffers {
                              {&ray_direction, f4},
                              {&hits, f4},
                              {&throughput, f4},
-                             {&path_key, u},
+                             {&path_key, 2 * u},  // (pixel, sample): uint2
                              {&queues[0], u},
                              {&queues[1], u},
                              {&shadow_queue, u},
@@ -287,6 +287,8 @@ FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camer
   fc.roulette_start = s.roulette_start;
   fc.two_sided_lights = s.two_sided_lights ? 1 : 0;
   fc.seed = s.seed;
+  fc.sampler = static_cast<int>(s.sampler);
+  fc.log2_spp = log2_spp_ceil(s.spp);
   return fc;
 }
 

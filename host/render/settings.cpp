@@ -16,6 +16,7 @@ void SettingsOverrides::apply_to(RenderSettings& s) const {
   if (paths) s.paths = *paths;
   if (two_sided_lights) s.two_sided_lights = *two_sided_lights;
   if (environment_sampling) s.environment_sampling = *environment_sampling;
+  if (sampler) s.sampler = *sampler;
 }
 
 SettingsOverrides overrides_from(const SceneSettings& scene) {
@@ -34,6 +35,7 @@ SettingsOverrides overrides_from(const SceneSettings& scene) {
     o.environment_sampling = parse_environment_sampling(*scene.environment_sampling,
                                                         file + ": \"environment_sampling\"");
   }
+  if (scene.sampler) o.sampler = parse_sampler(*scene.sampler, file + ": \"sampler\"");
   return o;
 }
 
@@ -56,6 +58,13 @@ EnvironmentSampling parse_environment_sampling(const std::string& value, const s
   if (value == "uniform") return EnvironmentSampling::uniform;
   throw Error(what + ": unknown environment sampling '" + value +
               "' (expected importance or uniform)");
+}
+
+Sampler parse_sampler(const std::string& value, const std::string& what) {
+  if (value == "independent") return Sampler::independent;
+  if (value == "sobol") return Sampler::sobol;
+  if (value == "zsobol") return Sampler::zsobol;
+  throw Error(what + ": unknown sampler '" + value + "' (expected independent, sobol or zsobol)");
 }
 
 Integrator parse_integrator(const std::string& value, const std::string& what) {
@@ -96,6 +105,24 @@ const char* to_string(EnvironmentSampling e) {
       return "uniform";
   }
   return "?";
+}
+
+const char* to_string(Sampler s) {
+  switch (s) {
+    case Sampler::independent:
+      return "independent";
+    case Sampler::sobol:
+      return "sobol";
+    case Sampler::zsobol:
+      return "zsobol";
+  }
+  return "?";
+}
+
+int log2_spp_ceil(int spp) {
+  int l = 0;
+  while (l < 31 && (int64_t{1} << l) < spp) ++l;
+  return l;
 }
 
 const char* to_string(Integrator i) {

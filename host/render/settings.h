@@ -27,6 +27,13 @@ enum class EnvironmentSampling {
   importance = SWELL_ENV_SAMPLING_IMPORTANCE,
   uniform = SWELL_ENV_SAMPLING_UNIFORM
 };
+// Which numbers the paths draw (--sampler, "sampler"; kernels/sampler.h): independent hashes
+// (the default), Owen-scrambled Sobol per pixel, or the Z-order Sobol of Ahmed and Wonka.
+enum class Sampler {
+  independent = SWELL_SAMPLER_INDEPENDENT,
+  sobol = SWELL_SAMPLER_SOBOL,
+  zsobol = SWELL_SAMPLER_ZSOBOL
+};
 enum class Integrator { wavefront, megakernel };
 
 struct RenderSettings {
@@ -38,6 +45,7 @@ struct RenderSettings {
   Sampling sampling = Sampling::bsdf;
   LightStrategy lights = LightStrategy::mis;
   EnvironmentSampling environment_sampling = EnvironmentSampling::importance;
+  Sampler sampler = Sampler::independent;
   Integrator integrator = Integrator::wavefront;
   // Paths in flight per batch (the wavefront size); device memory is proportional to it.
   size_t paths = size_t{1} << 18;
@@ -59,6 +67,7 @@ struct SettingsOverrides {
   std::optional<size_t> paths;
   std::optional<bool> two_sided_lights;
   std::optional<EnvironmentSampling> environment_sampling;
+  std::optional<Sampler> sampler;
   void apply_to(RenderSettings& s) const;
 };
 
@@ -74,11 +83,16 @@ SettingsOverrides overrides_from(const SceneSettings& scene);
 Sampling parse_sampling(const std::string& value, const std::string& what);
 LightStrategy parse_lights(const std::string& value, const std::string& what);
 EnvironmentSampling parse_environment_sampling(const std::string& value, const std::string& what);
+Sampler parse_sampler(const std::string& value, const std::string& what);
 Integrator parse_integrator(const std::string& value, const std::string& what);
 const char* to_string(Sampling s);
 const char* to_string(LightStrategy l);
 const char* to_string(EnvironmentSampling e);
+const char* to_string(Sampler s);
 const char* to_string(Integrator i);
+
+// ceil(log2(spp)) for spp >= 1: zsobol numbers a pixel's samples in 2^log2_spp_ceil(spp) slots.
+int log2_spp_ceil(int spp);
 
 // Throws swell::Error naming the offending setting when a value is out of range.
 void validate(const RenderSettings& s);

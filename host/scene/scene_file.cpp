@@ -269,11 +269,11 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
         ": not valid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
   }
   if (!j.is_object()) throw Error(source.string() + ": a scene file must be a JSON object");
-  check_keys(
-      j,
-      {"objs", "materials", "camera", "width", "height", "spp", "max_bounces", "seed", "sampling",
-       "lights", "paths", "two_sided_lights", "quad_lights", "environment", "environment_sampling"},
-      source, "");
+  check_keys(j,
+             {"objs", "materials", "camera", "width", "height", "spp", "max_bounces", "seed",
+              "sampling", "lights", "paths", "two_sided_lights", "quad_lights", "environment",
+              "environment_sampling", "sampler"},
+             source, "");
   SceneFile f;
   f.source = source;
   if (!j.contains("objs")) fail(source, "objs", "is missing (list the OBJ files to load)");
@@ -332,6 +332,7 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
   if (j.contains("environment_sampling")) {
     s.environment_sampling = get_string(j["environment_sampling"], source, "environment_sampling");
   }
+  if (j.contains("sampler")) s.sampler = get_string(j["sampler"], source, "sampler");
   if (j.contains("two_sided_lights")) {
     if (!j["two_sided_lights"].is_boolean())
       fail(source, "two_sided_lights", "must be true or false");

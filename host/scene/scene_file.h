@@ -14,7 +14,7 @@
 //     "quad_lights": [{"corners": [[-8, 14, -3.5], [8, 14, -3.5], [8, 14, 3.5], [-8, 14, 3.5]],
 //                      "radiance": [12, 11, 10]}],
 //     "environment": {"path": "sky.exr", "strength": 1},
-//     "environment_sampling": "importance"
+//     "environment_sampling": "importance", "sampler": "independent"
 //   }
 //
 // Paths are relative to the JSON file. A transform scales, then rotates about x, then y, then z
@@ -80,6 +80,7 @@ struct SceneSettings {
   std::optional<uint32_t> seed;
   std::optional<std::string> sampling, lights;      // names, e.g. "cosine", "mis"
   std::optional<std::string> environment_sampling;  // "importance" or "uniform"
+  std::optional<std::string> sampler;               // "independent", "sobol" or "zsobol"
   std::optional<size_t> paths;
   std::optional<bool> two_sided_lights;
 };

@@ -179,7 +179,13 @@ typedef struct Emitter {
   float area;
 } Emitter;
 
-// Everything a frame's kernels read that does not change during the frame (128 bytes).
+// Which numbers the random dimensions of a path draw (--sampler; kernels/sampler.h): independent
+// hashes, a padded Owen-scrambled Sobol sequence per pixel, or the Z-order (screen-space) Sobol.
+#define SWELL_SAMPLER_INDEPENDENT 0
+#define SWELL_SAMPLER_SOBOL 1
+#define SWELL_SAMPLER_ZSOBOL 2
+
+// Everything a frame's kernels read that does not change during the frame (144 bytes).
 typedef struct FrameConstants {
   // Pinhole camera: the ray through image position (sx, sy) in [0,1]^2 (sy down) has direction
   // normalize(top_left + sx * horizontal - sy * vertical).
@@ -210,6 +216,9 @@ typedef struct FrameConstants {
   int env_sampling;  // SWELL_ENV_SAMPLING_*
   int env_offset;
   int has_textures;  // some material has a texture: shading looks them up
+  int sampler;       // SWELL_SAMPLER_*
+  int log2_spp;      // ceil(log2(spp)): zsobol's sample index space per pixel is 2^log2_spp
+  int pad[2];
 } FrameConstants;
 
 // What escaped paths see (FrameConstants::env_kind).

@@ -1,0 +1,36 @@
+// Exposes the samplers (kernels/sampler.h) to tests/sampler_test.cpp.
+#include "shading.h"
+#include "shared/device_types.h"
+
+// The numbers that dimension `dimension` of `bounce` draws for samples first_sample ..
+// first_sample + n - 1 of `pixel`.
+__kernel void probe_sampler(__constant const FrameConstants* fc, uint pixel, int bounce,
+                            int dimension, uint first_sample, uint n, __global float* out) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  out[i] = sampler_uniform(fc, sampler_pixel_id(fc, pixel), first_sample + i, bounce, dimension);
+}
+
+#if SWELL_SHADE_LANES == 8
+// The 8-lane sampler (the CPU `shade` kernel's) against the one-path one: work-item i draws for
+// pixels 8i .. 8i + 7, sample 8i + 3 (lanes differ in both), and counts the lanes where the wide
+// number differs in any bit.
+__kernel void probe_sampler_lanes(__constant const FrameConstants* fc, int bounce, int dimension,
+                                  uint n, __global int* mismatches) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  uint8 pixel = (uint8)(8 * i) + (uint8)(0, 1, 2, 3, 4, 5, 6, 7);
+  uint8 sample = (uint8)(8 * i + 3) + (uint8)(7, 6, 5, 4, 3, 2, 1, 0);
+  float lanes[8];
+  vstore8(sampler_uniform_lanes(fc, pixel, sample, bounce, dimension), 0, lanes);
+  uint p[8], s[8];
+  vstore8(pixel, 0, p);
+  vstore8(sample, 0, s);
+  int bad = 0;
+  for (int l = 0; l < 8; ++l) {
+    float one = sampler_uniform(fc, p[l], s[l], bounce, dimension);  // (ids, not pixels)
+    bad += as_uint(one) != as_uint(lanes[l]) ? 1 : 0;
+  }
+  mismatches[i] = bad;
+}
+#endif

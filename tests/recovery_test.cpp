@@ -26,33 +26,38 @@ RenderSettings small() {
   return s;
 }
 
+// With every sampler (their numbers depend only on seed, pixel, sample, bounce and dimension).
 TEST(Resume, StoppedAndResumedRenderIsBitIdentical) {
   SWELL_REQUIRE_DEFAULT_SCENE();
   test::ProjectScene c = test::cornell_box();
   Bvh bvh = build_bvh(c.scene.triangles);
   Renderer renderer(test::default_device(), c.scene, bvh);
-  RenderResult straight = renderer.render(small(), c.camera);
-  ASSERT_TRUE(straight.complete);
+  for (Sampler sampler : {Sampler::independent, Sampler::sobol, Sampler::zsobol}) {
+    RenderSettings settings = small();
+    settings.sampler = sampler;
+    RenderResult straight = renderer.render(settings, c.camera);
+    ASSERT_TRUE(straight.complete);
 
-  int batches = 0;
-  RenderControl stop_early;
-  stop_early.stop_requested = [&] { return ++batches == 7; };
-  RenderResult part = renderer.render(small(), c.camera, stop_early);
-  ASSERT_FALSE(part.complete);
-  const uint64_t done = part.film.total_samples();
-  EXPECT_EQ(done, 7u * 1000u);
-  // Every pixel holds floor or ceil of done / pixels samples.
-  for (uint32_t n : part.film.count) EXPECT_LE(n, done / 2304 + 1);
+    int batches = 0;
+    RenderControl stop_early;
+    stop_early.stop_requested = [&] { return ++batches == 7; };
+    RenderResult part = renderer.render(settings, c.camera, stop_early);
+    ASSERT_FALSE(part.complete);
+    const uint64_t done = part.film.total_samples();
+    EXPECT_EQ(done, 7u * 1000u);
+    // Every pixel holds floor or ceil of done / pixels samples.
+    for (uint32_t n : part.film.count) EXPECT_LE(n, done / 2304 + 1);
 
-  RenderSettings more = small();
-  more.paths = 4096;  // the wavefront size may change on resume
-  RenderControl resume;
-  resume.resume_film = &part.film;
-  resume.resume_samples = done;
-  RenderResult finished = renderer.render(more, c.camera, resume);
-  EXPECT_TRUE(finished.complete);
-  EXPECT_TRUE(test::films_bit_identical(straight.film, finished.film));
-  EXPECT_EQ(finished.stats.samples, 48u * 48u * 12u - done);
+    RenderSettings more = settings;
+    more.paths = 4096;  // the wavefront size may change on resume
+    RenderControl resume;
+    resume.resume_film = &part.film;
+    resume.resume_samples = done;
+    RenderResult finished = renderer.render(more, c.camera, resume);
+    EXPECT_TRUE(finished.complete);
+    EXPECT_TRUE(test::films_bit_identical(straight.film, finished.film)) << to_string(sampler);
+    EXPECT_EQ(finished.stats.samples, 48u * 48u * 12u - done);
+  }
 }
 
 TEST(Resume, CheckpointsArrivePeriodicallyWithConsistentFilms) {

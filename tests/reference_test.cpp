@@ -24,7 +24,8 @@ Camera reference_camera() {  // spec.json: pinhole at (0, 1, 3.9) looking at (0,
 // The reference's settings at half its resolution: 128 x 128 against the 256 x 256 Cycles image
 // averaged over 2 x 2 pixels. A one-pixel box filter at 256 x 256 averaged that way *is* a
 // one-pixel box filter at 128 x 128, so the comparison is exact, at a quarter of the cost.
-ImageComparison render_and_compare(int spp, bool two_sided) {
+ImageComparison render_and_compare(int spp, bool two_sided,
+                                   Sampler sampler = Sampler::independent) {
   Scene scene;
   Warnings w;
   load_obj(test::shared_dir() / kReferenceDir / "CornellBox-Original-nodup.obj", glm::mat4(1.0f),
@@ -35,6 +36,7 @@ ImageComparison render_and_compare(int spp, bool two_sided) {
   s.max_bounces = 64;             // as the reference
   s.lights = LightStrategy::mis;  // Cycles: next-event estimation with MIS
   s.two_sided_lights = two_sided;
+  s.sampler = sampler;
   RenderResult r = test::render(test::default_device(), scene, s, reference_camera());
   Image ours{128, 128, 3, r.film.mean_rgb()};
   Image reference = downsample(read_image(test::shared_dir() / kReferenceDir / "reference.exr"), 2);
@@ -55,6 +57,20 @@ TEST(Reference, CyclesCornellBoxAgrees) {
   }
   EXPECT_LT(c.block_rel_error_p95, 0.03);
   std::printf("%s", format_comparison(c).c_str());
+}
+
+// The quasi-Monte Carlo samplers agree with Cycles as well, at the same limits and half the
+// samples (1024 spp; their error is below independent sampling's at 2048).
+TEST(Reference, CyclesCornellBoxAgreesWithEverySampler) {
+  SWELL_REQUIRE_SHARED(std::string(kReferenceDir) + "/reference.exr");
+  for (Sampler sampler : {Sampler::sobol, Sampler::zsobol}) {
+    ImageComparison c = render_and_compare(1024, true, sampler);
+    for (size_t k = 0; k < c.channels.size(); ++k) {
+      EXPECT_LT(std::fabs(c.rel_mean_error[k]), 0.01) << to_string(sampler) << " " << c.channels[k];
+    }
+    EXPECT_LT(c.block_rel_error_p95, 0.03) << to_string(sampler);
+    std::printf("%s:\n%s", to_string(sampler), format_comparison(c).c_str());
+  }
 }
 
 // The comparison can fail: with one-sided emission the light's back face no longer lights the
@@ -82,9 +98,11 @@ MaterialReference load_reference(const std::string& name) {
   return r;
 }
 
-ImageComparison render_reference(const std::string& name, int spp) {
+ImageComparison render_reference(const std::string& name, int spp,
+                                 Sampler sampler = Sampler::independent) {
   MaterialReference r = load_reference(name);
   r.settings.spp = spp;
+  r.settings.sampler = sampler;
   RenderResult out = test::render(test::default_device(), r.scene, r.settings, r.camera);
   Image ours{r.settings.width, r.settings.height, 3, out.film.mean_rgb()};
   ImageComparison c = compare_images(
@@ -95,8 +113,9 @@ ImageComparison render_reference(const std::string& name, int spp) {
 
 // Renders a reference at the spp its README names and checks its limits: per-channel mean error
 // within 1%, and the 95th percentile of 16x16 block-mean relative error.
-void expect_reference_agrees(const std::string& name, double block_p95_limit, int spp = 512) {
-  ImageComparison c = render_reference(name, spp);
+void expect_reference_agrees(const std::string& name, double block_p95_limit, int spp = 512,
+                             Sampler sampler = Sampler::independent) {
+  ImageComparison c = render_reference(name, spp, sampler);
   for (size_t k = 0; k < c.channels.size(); ++k) {
     EXPECT_LT(std::fabs(c.rel_mean_error[k]), 0.01) << c.channels[k];
   }
@@ -108,6 +127,16 @@ void expect_reference_agrees(const std::string& name, double block_p95_limit, in
 TEST(Reference, CyclesGlossyBoxAgrees) {
   SWELL_REQUIRE_SHARED("reference/cbox-glossy/reference.exr");
   expect_reference_agrees("cbox-glossy", 0.04);
+}
+
+// The glossy lobes (GGX visible normals, lobe choice) and the glass (Fresnel choice) with the
+// quasi-Monte Carlo samplers: the Glossy box with sobol and the Sphere box with zsobol, same
+// limits.
+TEST(Reference, CyclesMaterialBoxesAgreeWithTheQmcSamplers) {
+  SWELL_REQUIRE_SHARED("reference/cbox-glossy/reference.exr");
+  SWELL_REQUIRE_SHARED("reference/cbox-sphere/reference.exr");
+  expect_reference_agrees("cbox-glossy", 0.04, 512, Sampler::sobol);
+  expect_reference_agrees("cbox-sphere", 0.06, 512, Sampler::zsobol);
 }
 
 // The Sphere box: a mirror sphere from the MTL (illum 5) and clear glass, ior 1.5, from the

@@ -41,7 +41,8 @@ struct FurnaceResult {
   double image_mean_error = 0.0;
 };
 
-FurnaceResult render_furnace(const Scene& scene, Sampling sampling, LightStrategy lights) {
+FurnaceResult render_furnace(const Scene& scene, Sampling sampling, LightStrategy lights,
+                             Sampler sampler = Sampler::independent) {
   RenderSettings s;
   s.width = s.height = 8;
   // Russian roulette makes the per-sample standard deviation about 30% of the answer with cosine
@@ -52,6 +53,7 @@ FurnaceResult render_furnace(const Scene& scene, Sampling sampling, LightStrateg
   s.max_bounces = 200;  // truncation error a^201, far below float precision
   s.sampling = sampling;
   s.lights = lights;
+  s.sampler = sampler;
   s.seed = 7;
   RenderResult r = test::render(test::default_device(), scene, s, inside_camera());
   FurnaceResult f;
@@ -113,6 +115,18 @@ INSTANTIATE_TEST_SUITE_P(Strategies, FurnaceBoxBsdfMis,
                                            Strategy{Sampling::cosine, LightStrategy::bsdf},
                                            Strategy{Sampling::cosine, LightStrategy::mis}),
                          name_of);
+
+// The quasi-Monte Carlo samplers are unbiased too: the box with MIS and with BSDF sampling, every
+// pixel within 1% (the same bound; their error is below independent sampling's).
+TEST(FurnaceBoxSamplers, BoxEveryPixelWithinOnePercent) {
+  Scene box = test::closed_box(glm::vec3(kAlbedo), glm::vec3(kLe));
+  for (Sampler sampler : {Sampler::sobol, Sampler::zsobol}) {
+    for (LightStrategy l : {LightStrategy::bsdf, LightStrategy::mis}) {
+      FurnaceResult f = render_furnace(box, Sampling::cosine, l, sampler);
+      EXPECT_LT(f.worst_pixel_error, 0.01) << to_string(sampler) << ", " << to_string(l);
+    }
+  }
+}
 
 // Light sampling alone in the box converges, but not per pixel at any test budget: for a vertex
 // at distance a from an edge, area sampling the adjacent wall gives contributions ~ a b / d^4
@@ -217,6 +231,54 @@ TEST(Integrators, MegakernelMatchesWavefront) {
       test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
   EXPECT_LT(n.whole_image_z, kNoiseZ);
   EXPECT_LT(n.worst_block_z, kNoiseZ);
+}
+
+// Every sampler's numbers depend only on (seed, pixel, sample, bounce, dimension)
+// (kernels/sampler.h), so with sobol and zsobol as with independent numbers the film is the same
+// bit for bit with the megakernel, at shade lane widths 1 and 8, and at any wavefront size.
+TEST(Samplers, IntegratorsLaneWidthsAndBatchSizesGiveTheSameFilm) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  CornellRender cornell;
+  Bvh bvh = build_bvh(cornell.cornell.scene.triangles);
+  Renderer one_lane(test::default_device(), cornell.cornell.scene, bvh, "-DSWELL_SHADE_LANES=1");
+  Renderer eight_lanes(test::default_device(), cornell.cornell.scene, bvh, "-DSWELL_SHADE_LANES=8");
+  for (Sampler sampler : {Sampler::sobol, Sampler::zsobol}) {
+    RenderSettings s = small_settings();
+    s.width = 40;  // not a power of two: zsobol pads the Morton square
+    s.height = 24;
+    s.spp = 12;  // nor is this: zsobol's index space per pixel is 16
+    s.sampler = sampler;
+    RenderResult a = eight_lanes.render(s, cornell.cornell.camera);
+    EXPECT_GT(a.stats.total_rays, 0u);
+    RenderResult narrow = one_lane.render(s, cornell.cornell.camera);
+    EXPECT_TRUE(test::films_bit_identical(a.film, narrow.film)) << to_string(sampler);
+    s.paths = 777;
+    RenderResult batches = eight_lanes.render(s, cornell.cornell.camera);
+    EXPECT_TRUE(test::films_bit_identical(a.film, batches.film)) << to_string(sampler);
+    s.integrator = Integrator::megakernel;
+    RenderResult mega = eight_lanes.render(s, cornell.cornell.camera);
+    EXPECT_TRUE(test::films_bit_identical(a.film, mega.film)) << to_string(sampler);
+    EXPECT_EQ(a.stats.total_rays, mega.stats.total_rays) << to_string(sampler);
+  }
+}
+
+// The samplers estimate the same image: sobol and zsobol agree with independent sampling within
+// noise (the noise estimate treats a pixel's samples as independent, which overstates the
+// quasi-Monte Carlo error, so this is a test for bias, not for the error's size).
+TEST(Samplers, ConvergeToTheIndependentImage) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  CornellRender cornell;
+  RenderSettings s = small_settings();
+  RenderResult independent = cornell.render(s);
+  for (Sampler sampler : {Sampler::sobol, Sampler::zsobol}) {
+    s.sampler = sampler;
+    RenderResult r = cornell.render(s);
+    EXPECT_FALSE(test::films_bit_identical(independent.film, r.film));
+    test::NoiseAgreement n =
+        test::compare_within_noise(independent.film.mean_rgb(), r.film.mean_rgb(), 64, 64, 8);
+    EXPECT_LT(n.whole_image_z, kNoiseZ) << to_string(sampler);
+    EXPECT_LT(n.worst_block_z, kNoiseZ) << to_string(sampler);
+  }
 }
 
 // The shade kernel's queue appends have two implementations (kernels/shade.cl): a serial sum per

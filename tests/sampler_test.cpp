@@ -13,7 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
+#include "render/checkpoint.h"
 #include "render/settings.h"
+#include "scene/scene_file.h"
 #include "support/probe.h"
 #include "support/test_support.h"
 
@@ -188,6 +191,36 @@ TEST(Sampler, EightLanesMatchOneLane) {
       EXPECT_EQ(total, 0) << to_string(s) << " dim " << d;
     }
   }
+}
+
+// The setting: names, the default, the scene-file key and the checkpoint identity (zsobol's index
+// space per pixel, 2^ceil(log2 spp), is part of what a sample is, so it keys the checkpoint too).
+TEST(SamplerSetting, ParsesAndKeysTheCheckpoint) {
+  EXPECT_EQ(parse_sampler("independent", "x"), Sampler::independent);
+  EXPECT_EQ(parse_sampler("sobol", "x"), Sampler::sobol);
+  EXPECT_EQ(parse_sampler("zsobol", "x"), Sampler::zsobol);
+  EXPECT_STREQ(to_string(Sampler::zsobol), "zsobol");
+  EXPECT_EQ(RenderSettings{}.sampler, Sampler::independent);
+  EXPECT_THROW(parse_sampler("halton", "--sampler"), Error);
+  SceneSettings scene;
+  scene.source = "/s/scene.json";
+  scene.sampler = "sobol";
+  RenderSettings s;
+  overrides_from(scene).apply_to(s);
+  EXPECT_EQ(s.sampler, Sampler::sobol);
+  scene.sampler = "stratified";
+  EXPECT_THROW(overrides_from(scene), Error);
+  EXPECT_EQ(log2_spp_ceil(1), 0);
+  EXPECT_EQ(log2_spp_ceil(2), 1);
+  EXPECT_EQ(log2_spp_ceil(200), 8);
+  EXPECT_EQ(log2_spp_ceil(256), 8);
+  Camera camera;
+  Scene empty;
+  EXPECT_EQ(render_identity(s, camera, empty)["sampler"], "sobol");
+  EXPECT_FALSE(render_identity(s, camera, empty).contains("zsobol_log2_spp"));
+  s.sampler = Sampler::zsobol;
+  s.spp = 100;
+  EXPECT_EQ(render_identity(s, camera, empty)["zsobol_log2_spp"], 7);
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ The study runs twice, once per emission convention, into out/convergence/<conven
 Each folder holds:
   convergence.csv, convergence.json    spp, seconds, RMSE, relMSE per strategy
   relmse_vs_spp.png, relmse_vs_seconds.png   log-log, with the ideal 1/N slope
-  strip_<spp>spp.png                   the four strategies side by side at equal spp
+  strip_<spp>spp.png                   the strategies side by side at equal spp, their errors below
   ratios.json, ratios.md               relMSE ratios at equal spp and at equal time
   reference.exr, reference_vs_cycles.json   the converged reference and its agreement with Cycles
 """
@@ -78,9 +78,13 @@ SCENES = {
         "ref_dir": REF_DIR,
         "args": [str(REF_DIR / "CornellBox-Original-nodup.obj"), "--camera-pos", "0,1,3.9",
                  "--look-at", "0,1,0", "--fov", "40"],
-        "strategies": STRATEGIES,
+        # The four light strategies with independent numbers, then cosine+mis with each
+        # quasi-Monte Carlo sampler (--sampler; kernels/sampler.h).
+        "strategies": STRATEGIES + [strategy("cosine+mis+sobol", "cosine", "mis", "--sampler", "sobol"),
+                                    strategy("cosine+mis+zsobol", "cosine", "mis", "--sampler", "zsobol")],
         "pairs": [("uniform+bsdf", "cosine+bsdf"), ("cosine+bsdf", "cosine+nee"),
-                  ("cosine+bsdf", "cosine+mis"), ("cosine+nee", "cosine+mis")],
+                  ("cosine+bsdf", "cosine+mis"), ("cosine+nee", "cosine+mis"),
+                  ("cosine+mis", "cosine+mis+sobol"), ("cosine+mis", "cosine+mis+zsobol")],
         "title": "Cornell box",
     },
     "cbox-glossy": {
@@ -256,13 +260,24 @@ def study(a, scene, out, extra, convention):
         fig.savefig(out / fname, dpi=120)
         plt.close(fig)
 
-    # 4. The image strip at equal spp.
-    fig, axes = plt.subplots(1, len(strategies), figsize=(4 * len(strategies), 4.6 * height / width))
-    for ax, (label, _) in zip(axes, strategies):
-        img = read_exr(out / f"{label}-{a.strip_spp}.exr")
+    # 4. The image strip at equal spp, and under it each strategy's signed error against the
+    #    reference (mean over channels, one shared colour scale), where the samplers' error
+    #    distributions show: white noise for independent numbers, blue noise for zsobol.
+    ref_img = read_exr(reference)
+    imgs = {label: read_exr(out / f"{label}-{a.strip_spp}.exr") for label, _ in strategies}
+    errors = {label: np.mean(img - ref_img, axis=2) for label, img in imgs.items()}
+    limit = float(np.percentile(np.abs(np.concatenate([e.ravel() for e in errors.values()])), 99))
+    fig, axes = plt.subplots(2, len(strategies),
+                             figsize=(4 * len(strategies), 2 * 4.6 * height / width), squeeze=False)
+    for k, (label, _) in enumerate(strategies):
         r = next(r for r in by[label] if r["spp"] == a.strip_spp)
-        ax.imshow(srgb(img), interpolation="nearest")
+        ax = axes[0][k]
+        ax.imshow(srgb(imgs[label]), interpolation="nearest")
         ax.set_title(f"{label}, {a.strip_spp} spp ({convention} light)\nrelMSE {r['relmse']:.4f}")
+        ax.axis("off")
+        ax = axes[1][k]
+        ax.imshow(errors[label], cmap="RdBu", vmin=-limit, vmax=limit, interpolation="nearest")
+        ax.set_title(f"{label}: error (image - reference)")
         ax.axis("off")
     fig.tight_layout()
     fig.savefig(out / f"strip_{a.strip_spp}spp.png", dpi=100)

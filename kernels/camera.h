@@ -9,8 +9,8 @@
 // width one pixel, as in the Cycles reference), through the pinhole, for sample `sample` of
 // `pixel` (the camera pair of the sampler, sampler.h). The direction is normalised, so hit
 // distances are lengths.
-inline void camera_ray(__constant const FrameConstants* fc, uint pixel, uint sample, float3* origin,
-                       float3* direction) {
+SWELL_INLINE void camera_ray(__constant const FrameConstants* fc, uint pixel, uint sample,
+                             float3* origin, float3* direction) {
   uint x = pixel % (uint)fc->width;
   uint y = pixel / (uint)fc->width;
   uint id = sampler_pixel_id(fc, pixel);

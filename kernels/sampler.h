@@ -39,7 +39,7 @@
 #if SWELL_LANES == 1
 // The first dimension of the 2D pair that dimension `dimension` of `bounce` belongs to (the
 // dimension itself for a 1D dimension); the camera's two dimensions are bounce -1's pair.
-inline int sampler_pair_first(int bounce, int dimension) {
+SWELL_INLINE int sampler_pair_first(int bounce, int dimension) {
   if (bounce < 0) return SWELL_RNG_CAMERA_X;
   if (dimension == SWELL_RNG_LIGHT_V) return SWELL_RNG_LIGHT_U;
   if (dimension == SWELL_RNG_BSDF_V) return SWELL_RNG_BSDF_U;
@@ -47,7 +47,7 @@ inline int sampler_pair_first(int bounce, int dimension) {
 }
 
 // ceil(log2(n)) for n >= 1 (a loop on a frame constant: the same for every lane).
-inline int sampler_ceil_log2(uint n) {
+SWELL_INLINE int sampler_ceil_log2(uint n) {
   int l = 0;
   while (l < 32 && ((uint)1 << l) < n) ++l;
   return l;
@@ -55,7 +55,7 @@ inline int sampler_ceil_log2(uint n) {
 #endif
 
 // x with its 32 bits in reverse order.
-inline lane_uint qmc_reverse_bits(lane_uint x) {
+SWELL_INLINE lane_uint qmc_reverse_bits(lane_uint x) {
   x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
   x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
   x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
@@ -66,7 +66,7 @@ inline lane_uint qmc_reverse_bits(lane_uint x) {
 // The second dimension of the Sobol sequence at index i, as a 32-bit binary fraction: its
 // generator matrix is Pascal's triangle mod 2, whose column k (bit k of the index, from the top
 // fraction bit down) is the previous column xor itself shifted by one.
-inline lane_uint qmc_sobol_second(lane_uint i) {
+SWELL_INLINE lane_uint qmc_sobol_second(lane_uint i) {
   lane_uint r = (lane_uint)(0u);
   uint v = 0x80000000u;
   for (int k = 0; k < 32; ++k) {
@@ -79,7 +79,7 @@ inline lane_uint qmc_sobol_second(lane_uint i) {
 // Burley's hash-based Owen scrambling (JCGT 2020, sec. 3, after Laine and Karras 2011): a
 // permutation of x in which each bit depends only on itself and the bits below it, with
 // Burley's constants. Applied to bit-reversed fractions it is a nested uniform scramble.
-inline lane_uint qmc_laine_karras(lane_uint x, lane_uint seed) {
+SWELL_INLINE lane_uint qmc_laine_karras(lane_uint x, lane_uint seed) {
   x += seed;
   x ^= x * 0x6c50b47cu;
   x ^= x * 0xb82f1e52u;
@@ -90,12 +90,12 @@ inline lane_uint qmc_laine_karras(lane_uint x, lane_uint seed) {
 
 // Nested uniform (Owen) scramble of the binary fraction x: each bit flipped by a hash of the
 // bits above it.
-inline lane_uint qmc_owen_scramble(lane_uint x, lane_uint seed) {
+SWELL_INLINE lane_uint qmc_owen_scramble(lane_uint x, lane_uint seed) {
   return qmc_reverse_bits(qmc_laine_karras(qmc_reverse_bits(x), seed));
 }
 
 // Bits 0..15 of x spread to the even bits.
-inline lane_uint qmc_spread_bits(lane_uint x) {
+SWELL_INLINE lane_uint qmc_spread_bits(lane_uint x) {
   x &= 0x0000ffffu;
   x = (x | (x << 8)) & 0x00ff00ffu;
   x = (x | (x << 4)) & 0x0f0f0f0fu;
@@ -111,8 +111,8 @@ inline lane_uint qmc_spread_bits(lane_uint x) {
 // of the digits above, the digit's place and the dimension (Ahmed and Wonka 2020, sec. 4; the
 // layout of pbrt-v4's ZSobolSampler::GetSampleIndex). A bijection that maps every aligned block
 // of 4^j indices (2^j for the bottom base-2 digit) onto another.
-inline lane_uint qmc_zsobol_index(__constant const FrameConstants* fc, lane_uint morton,
-                                  lane_uint sample, lane_uint dim_seed) {
+SWELL_INLINE lane_uint qmc_zsobol_index(__constant const FrameConstants* fc, lane_uint morton,
+                                        lane_uint sample, lane_uint dim_seed) {
   int log2_res = sampler_ceil_log2((uint)max(fc->width, fc->height));
   int log2_spp = fc->log2_spp;
   lane_uint m = (morton << log2_spp) | sample;
@@ -149,7 +149,7 @@ inline lane_uint qmc_zsobol_index(__constant const FrameConstants* fc, lane_uint
 #if SWELL_LANES == 1
 // What a path keeps of its pixel for the sampler (PathState::pixel_id, the path-key buffer's x):
 // the pixel index y * width + x, or for zsobol its Morton code (computed once, at the camera).
-inline uint sampler_pixel_id(__constant const FrameConstants* fc, uint pixel) {
+SWELL_INLINE uint sampler_pixel_id(__constant const FrameConstants* fc, uint pixel) {
   if (fc->sampler != SWELL_SAMPLER_ZSOBOL) return pixel;
   uint x = pixel % (uint)fc->width, y = pixel / (uint)fc->width;
   return qmc_spread_bits(x) | (qmc_spread_bits(y) << 1);
@@ -159,8 +159,8 @@ inline uint sampler_pixel_id(__constant const FrameConstants* fc, uint pixel) {
 // The number in [0, 1) that dimension `dimension` of `bounce` (-1: the camera) draws for sample
 // `sample` of the pixel with sampler_pixel_id `pixel`, by fc->sampler. `dimension` is a constant
 // at every call.
-inline lane_float sampler_uniform(__constant const FrameConstants* fc, lane_uint pixel,
-                                  lane_uint sample, int bounce, int dimension) {
+SWELL_INLINE lane_float sampler_uniform(__constant const FrameConstants* fc, lane_uint pixel,
+                                        lane_uint sample, int bounce, int dimension) {
   lane_uint seed_hash = hash_u32((lane_uint)(fc->seed));
   if (fc->sampler == SWELL_SAMPLER_INDEPENDENT) {
     // path_key(seed, pixel, sample), at this width.

@@ -236,10 +236,13 @@ struct PathBuffers {
   }
 };
 
-// The wavefront's tail is finished by finish_paths below this many paths: 1/32 of the wavefront,
-// and never fewer than two work-groups per... (see Batch::wavefront).
+// The wavefront's tail is finished by finish_paths at this many paths or fewer: 1/8 of the
+// wavefront (at least 4 work-groups). Measured on the Sphere box, 256x256, 64 spp, alternating
+// runs: 2.50-2.68 M paths/s at 1/8, 2.45-2.48 at 1/32, 2.35-2.44 at 1/128; flat on the studio
+// scene from 1/2 to 1/32. Below it a bounce costs more in launches and synchronisations than
+// the megakernel-style loop loses by shading one path at a time.
 cl_uint finish_threshold(size_t paths, size_t local_size) {
-  return static_cast<cl_uint>(std::max(paths / 32, 4 * local_size));
+  return static_cast<cl_uint>(std::max(paths / 8, 4 * local_size));
 }
 
 size_t bytes_per_path_slot(Integrator integrator, bool sorted) {

@@ -39,6 +39,7 @@
 #undef LightSample
 #undef surface_point
 #undef add_emission
+#undef begin_vertex
 #undef sample_light
 #undef roulette
 #undef path_uniform

@@ -67,6 +67,7 @@
 #define LightSample LightSample_lanes
 #define surface_point surface_point_lanes
 #define add_emission add_emission_lanes
+#define begin_vertex begin_vertex_lanes
 #define sample_light sample_light_lanes
 #define roulette roulette_lanes
 #define path_uniform path_uniform_lanes

@@ -34,13 +34,10 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
                                             Hit hit, PathState* p, ShadowRay* shadow,
                                             lane_int* has_shadow) {
   *has_shadow = (lane_int)(0);
-  p->rays += select((lane_float)(0.0f), (lane_float)(1.0f), active);  // the ray that found this hit
-  lane_int alive = active & (hit.prim >= 0);
+  SurfacePoint sp;
+  lane_int prim;
+  lane_int alive = begin_vertex(fc, scene, bounce, active, hit, p, &sp, &prim);
   if (!lane_any(alive)) return alive;
-  lane_int prim = select((lane_int)(0), hit.prim, alive);  // a valid index in every lane
-  SurfacePoint sp = surface_point(scene, prim, hit.b1, hit.b2, p->direction, alive);
-  add_emission(fc, scene, hit, prim, &sp, alive, p);
-  if (bounce > fc->max_bounces) return (lane_int)(0);  // Cycles' bounce counting, as shade_vertex
 
   Lobes lobes = load_lobes(scene, sp.material, sp.cos_out > 0.0f);
   lobes.diffuse = diffuse_albedo(fc, scene, sp.material, prim, hit.b1, hit.b2, alive);

@@ -49,7 +49,7 @@ typedef struct PathState {
   lane_float rays;  // rays this path has traced (closest and shadow), for the throughput report
   // Which sample of which pixel this path is: its random numbers are path_uniform's.
   lane_uint pixel_id;  // sampler_pixel_id of its pixel (sampler.h)
-  lane_uint sample;  // index within the pixel
+  lane_uint sample;    // index within the pixel
 } PathState;
 
 // The number in [0, 1) that dimension `dimension` (SWELL_RNG_*) of `bounce` draws for path p, by
@@ -257,6 +257,26 @@ SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, int bounce, 
   return alive;
 }
 
+// The start every path vertex shares (shade_vertex, shade_material_vertex): counts the ray that
+// found the hit, finds the surface point (*sp, and in *prim a triangle index valid in every lane)
+// and adds the emission seen there. Returns the lanes of `active` that go on to scatter here: those
+// whose ray hit something (an escaped ray ends its path here when there is no environment; with
+// one, sort_hits sends it to shade_escaped instead), none past the bounce limit. Cycles' bounce
+// counting: with max_bounces = N a path scatters at most N + 1 times; the ray leaving the last
+// scattering vertex is traced only to pick up the emission it hits.
+SWELL_INLINE lane_int begin_vertex(__constant const FrameConstants* fc, const SceneView* scene,
+                                   int bounce, lane_int active, Hit hit, PathState* p,
+                                   SurfacePoint* sp, lane_int* prim) {
+  p->rays += select((lane_float)(0.0f), (lane_float)(1.0f), active);  // the ray that found this hit
+  lane_int alive = active & (hit.prim >= 0);
+  if (!lane_any(alive)) return alive;
+  *prim = select((lane_int)(0), hit.prim, alive);
+  *sp = surface_point(scene, *prim, hit.b1, hit.b2, p->direction, alive);
+  add_emission(fc, scene, hit, *prim, sp, alive, p);
+  if (bounce > fc->max_bounces) return (lane_int)(0);
+  return alive;
+}
+
 // Shades the vertex where the ray of each path in `active` hit `hit` (at path depth `bounce`, 0
 // for the camera ray's hit), for paths whose hit has a diffuse material (SWELL_KIND_DIFFUSE) or
 // none (a miss). Adds emission to p->radiance, fills *shadow and sets *has_shadow in the lanes
@@ -270,18 +290,10 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
                                    int bounce, lane_int active, Hit hit, PathState* p,
                                    ShadowRay* shadow, lane_int* has_shadow) {
   *has_shadow = (lane_int)(0);
-  p->rays += select((lane_float)(0.0f), (lane_float)(1.0f), active);  // the ray that found this hit
-  // An escaped ray ends its path here when there is no environment (with one, sort_hits sends it
-  // to shade_escaped instead).
-  lane_int alive = active & (hit.prim >= 0);
+  SurfacePoint sp;
+  lane_int prim;
+  lane_int alive = begin_vertex(fc, scene, bounce, active, hit, p, &sp, &prim);
   if (!lane_any(alive)) return alive;
-  lane_int prim = select((lane_int)(0), hit.prim, alive);  // a valid index in every lane
-
-  SurfacePoint sp = surface_point(scene, prim, hit.b1, hit.b2, p->direction, alive);
-  add_emission(fc, scene, hit, prim, &sp, alive, p);
-  // Cycles' bounce counting: with max_bounces = N a path scatters at most N + 1 times; the ray
-  // leaving the last scattering vertex is traced only to pick up the emission it hits.
-  if (bounce > fc->max_bounces) return (lane_int)(0);
 
   lane_vec3 albedo = diffuse_albedo(fc, scene, sp.material, prim, hit.b1, hit.b2, alive);
   lane_vec3 origin = offset_ray_origin(sp.x, sp.n);

@@ -145,25 +145,21 @@ EnvironmentDistribution build_environment_distribution(const TextureImage& map) 
   // of each edge neighbour and 1/64 of each corner one (the tent filter integrated over the
   // texel). So every direction where the filtered map has radiance has density.
   std::vector<double> func(static_cast<size_t>(w) * h);
-  for (int y = 0; y < h; ++y) {
-    double sin_theta = std::sin(kPi * (y + 0.5) / h);
-    for (int x = 0; x < w; ++x) {
-      double edges = lum(x - 1, y) + lum(x + 1, y) + lum(x, y - 1) + lum(x, y + 1);
-      double corners =
-          lum(x - 1, y - 1) + lum(x + 1, y - 1) + lum(x - 1, y + 1) + lum(x + 1, y + 1);
-      func[static_cast<size_t>(y) * w + x] =
-          (9.0 / 16.0 * lum(x, y) + 3.0 / 32.0 * edges + 1.0 / 64.0 * corners) * sin_theta;
-    }
-  }
-  EnvironmentDistribution d;
   double total = 0.0, integral = 0.0;
   for (int y = 0; y < h; ++y) {
     double sin_theta = std::sin(kPi * (y + 0.5) / h);
     for (int x = 0; x < w; ++x) {
-      total += func[static_cast<size_t>(y) * w + x];
-      integral += lum(x, y) * sin_theta;
+      double centre = lum(x, y);
+      double edges = lum(x - 1, y) + lum(x + 1, y) + lum(x, y - 1) + lum(x, y + 1);
+      double corners =
+          lum(x - 1, y - 1) + lum(x + 1, y - 1) + lum(x - 1, y + 1) + lum(x + 1, y + 1);
+      double f = (9.0 / 16.0 * centre + 3.0 / 32.0 * edges + 1.0 / 64.0 * corners) * sin_theta;
+      func[static_cast<size_t>(y) * w + x] = f;
+      total += f;
+      integral += centre * sin_theta;
     }
   }
+  EnvironmentDistribution d;
   // d(omega) = sin(theta) dtheta dphi over texels of (pi / h) x (2 pi / w).
   d.integral = integral * (kPi / h) * (2.0 * kPi / w);
   if (!(total > 0.0)) {  // a black map: sample by sin(theta) alone

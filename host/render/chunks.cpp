@@ -1,0 +1,117 @@
+#include "render/chunks.h"
+
+#include <algorithm>
+#include <string>
+
+#include "core/error.h"
+
+namespace swell {
+
+uint64_t ChunkPlan::chunks() const {
+  if (total <= first || chunk_samples == 0) return 0;
+  return (total - first + chunk_samples - 1) / chunk_samples;
+}
+
+SampleChunk ChunkPlan::chunk(uint64_t index) const {
+  SampleChunk c;
+  c.index = index;
+  c.first = first + index * chunk_samples;
+  c.count = std::min(chunk_samples, total - c.first);
+  return c;
+}
+
+ChunkQueue::ChunkQueue(const ChunkPlan& plan) : plan_(plan) {}
+
+std::optional<SampleChunk> ChunkQueue::next() {
+  std::lock_guard lock(mutex_);
+  if (stopped_) return std::nullopt;
+  if (!returned_.empty()) {
+    SampleChunk c = returned_.front();
+    returned_.pop_front();
+    return c;
+  }
+  if (next_index_ >= plan_.chunks()) return std::nullopt;
+  return plan_.chunk(next_index_++);
+}
+
+void ChunkQueue::give_back(const SampleChunk& chunk) {
+  std::lock_guard lock(mutex_);
+  returned_.push_back(chunk);
+}
+
+void ChunkQueue::stop() {
+  std::lock_guard lock(mutex_);
+  stopped_ = true;
+}
+
+FilmAssembler::FilmAssembler(const ChunkPlan& plan, const Film& start)
+    : plan_(plan),
+      width_(start.width),
+      height_(start.height),
+      sum_(start.sum.begin(), start.sum.end()),
+      count_(start.count) {}
+
+void FilmAssembler::add(const SampleChunk& chunk, const Film& film) {
+  std::lock_guard lock(mutex_);
+  if (film.width != width_ || film.height != height_) {
+    throw Error("the film of chunk " + std::to_string(chunk.index) + " is " +
+                std::to_string(film.width) + "x" + std::to_string(film.height) + ", not " +
+                std::to_string(width_) + "x" + std::to_string(height_));
+  }
+  if (chunk.index >= plan_.chunks() || chunk.index < next_index_ || waiting_.count(chunk.index)) {
+    throw Error("chunk " + std::to_string(chunk.index) + " was added twice or is not in the plan");
+  }
+  if (chunk.index != next_index_) {
+    waiting_.emplace(chunk.index, film);
+    return;
+  }
+  add_in_order(film);
+  // The chunks that were waiting for this one.
+  for (auto it = waiting_.begin(); it != waiting_.end() && it->first == next_index_;
+       it = waiting_.erase(it)) {
+    add_in_order(it->second);
+  }
+  progress_.notify_all();
+}
+
+void FilmAssembler::add_in_order(const Film& film) {
+  for (size_t i = 0; i < sum_.size(); ++i) sum_[i] += static_cast<double>(film.sum[i]);
+  for (size_t p = 0; p < count_.size(); ++p) count_[p] += film.count[p];
+  ++next_index_;
+}
+
+uint64_t FilmAssembler::done_locked() const {
+  return next_index_ >= plan_.chunks() ? std::max(plan_.first, plan_.total)
+                                       : plan_.chunk(next_index_).first;
+}
+
+uint64_t FilmAssembler::samples_done() const {
+  std::lock_guard lock(mutex_);
+  return done_locked();
+}
+
+bool FilmAssembler::complete() const {
+  std::lock_guard lock(mutex_);
+  return next_index_ >= plan_.chunks();
+}
+
+Film FilmAssembler::film() const {
+  std::lock_guard lock(mutex_);
+  Film f(width_, height_);
+  for (size_t i = 0; i < sum_.size(); ++i) f.sum[i] = static_cast<float>(sum_[i]);
+  f.count = count_;
+  return f;
+}
+
+std::vector<double> FilmAssembler::sums() const {
+  std::lock_guard lock(mutex_);
+  return sum_;
+}
+
+uint64_t FilmAssembler::wait_for_progress(uint64_t seen) const {
+  std::unique_lock lock(mutex_);
+  progress_.wait(lock, [&] { return done_locked() != seen || next_index_ >= plan_.chunks(); });
+  return done_locked();
+}
+
+}  // namespace swell

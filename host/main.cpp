@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
   uint32_t seed = 0;
   size_t paths = 0, local_size = 0;
   float fov = 0.0f;
-  std::string sampling, lights, integrator, environment, environment_sampling, sampler;
+  std::string sampling, lights, integrator, environment, environment_sampling, emitter_sampling,
+      sampler;
   float environment_strength = 1.0f;
   std::vector<float> camera_pos, look_at, up;
   bool two_sided = false;
@@ -64,6 +65,10 @@ int main(int argc, char** argv) {
       render->add_option("--environment-sampling", environment_sampling,
                          "How light sampling picks directions towards the environment: importance "
                          "(by its texels, default) or uniform");
+  auto* o_emitter_sampling = render->add_option(
+      "--emitter-sampling", emitter_sampling,
+      "How light sampling picks points on area lights: solid-angle (uniform over the solid angle "
+      "near a light, by area farther away; default) or area (a uniform point, everywhere)");
   auto* o_sampler = render->add_option(
       "--sampler", sampler,
       "Which numbers the paths draw: independent (hashes, default), sobol (Owen-scrambled Sobol "
@@ -141,6 +146,10 @@ int main(int argc, char** argv) {
     if (o_environment_sampling->count()) {
       ro.settings.environment_sampling =
           swell::parse_environment_sampling(environment_sampling, "--environment-sampling");
+    }
+    if (o_emitter_sampling->count()) {
+      ro.settings.emitter_sampling =
+          swell::parse_emitter_sampling(emitter_sampling, "--emitter-sampling");
     }
     if (o_sampler->count()) ro.settings.sampler = swell::parse_sampler(sampler, "--sampler");
     if (o_environment->count()) {

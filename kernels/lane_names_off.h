@@ -76,6 +76,11 @@
 #undef environment_sample
 #undef add_environment
 #undef shade_escaped_vertex
+#undef arith_acos
+#undef use_solid_angle
+#undef SphericalTriangle
+#undef spherical_triangle
+#undef sample_spherical_triangle
 #endif
 #undef SWELL_LANES
 #define SWELL_LANES 1

@@ -58,6 +58,12 @@
 #define environment_sample environment_sample_lanes
 #define add_environment add_environment_lanes
 #define shade_escaped_vertex shade_escaped_vertex_lanes
+// triangle_light.h
+#define arith_acos arith_acos_lanes
+#define use_solid_angle use_solid_angle_lanes
+#define SphericalTriangle SphericalTriangle_lanes
+#define spherical_triangle spherical_triangle_lanes
+#define sample_spherical_triangle sample_spherical_triangle_lanes
 // path_vertex.h
 #define Hit Hit_lanes
 #define PathState PathState_lanes

@@ -140,8 +140,23 @@ SWELL_INLINE void add_emission(__constant const FrameConstants* fc, const SceneV
   if (fc->lights == SWELL_LIGHTS_NEE) {
     weight = select(weight, (lane_float)(0.0f), bounced);
   } else if (fc->lights == SWELL_LIGHTS_MIS) {
-    lane_float light_pdf =
-        lane_gather_float(SWELL_TRI_LIGHT_PDF, prim) * hit.t * hit.t / fabs(sp->cos_out);
+    // The density with which light sampling from the ray's origin would have drawn this ray.
+    lane_float pdf_area = lane_gather_float(SWELL_TRI_LIGHT_PDF, prim);  // P(emitter) / area
+    lane_float light_pdf = pdf_area * hit.t * hit.t / fabs(sp->cos_out);
+    lane_vec3 v0 = lane_gather_vec3(SWELL_TRI_V0, prim);
+    lane_vec3 v1 = lane_gather_vec3(SWELL_TRI_V1, prim);
+    lane_vec3 v2 = lane_gather_vec3(SWELL_TRI_V2, prim);
+    // The ray's origin, from the hit: the shade kernels do not load p->origin.
+    lane_vec3 origin = v3_sub(sp->x, v3_scale(p->direction, hit.t));
+    lane_int by_solid_angle =
+        sees_emission & bounced &
+        use_solid_angle(fc, origin, v0, v1, v2, lane_gather_vec3(SWELL_TRI_NORMAL, prim));
+    if (lane_any(by_solid_angle)) {
+      SphericalTriangle st = spherical_triangle(origin, v0, v1, v2);
+      lane_float area = 0.5f * sqrt(v3_dot(v3_cross(v3_sub(v1, v0), v3_sub(v2, v0)),
+                                           v3_cross(v3_sub(v1, v0), v3_sub(v2, v0))));
+      light_pdf = select(light_pdf, pdf_area * area / st.solid_angle, by_solid_angle);
+    }
     weight = select(weight, power_heuristic(p->bsdf_pdf, light_pdf), bounced);
   }
   lane_vec3 emitted =
@@ -190,8 +205,9 @@ typedef struct LightSample {
 
 // Light sampling (next-event estimation) from x: the environment with probability
 // fc->env_select, else an emitter; both choices are by power (host/render/device_scene.cpp). An
-// emitter is picked with probability proportional to its power and a point on it uniformly; a
-// direction towards the environment by environment.h's distribution. Returns the mask of the
+// emitter is picked with probability proportional to its power, then a point on it uniformly or,
+// near it, a direction uniformly over its solid angle (triangle_light.h); a direction towards the
+// environment by environment.h's distribution. Returns the mask of the
 // lanes of `alive` where the sample can contribute (the light point faces x; the direction has
 // density).
 SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const SceneView* scene,
@@ -212,25 +228,42 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
     lane_vec3 l0 = lane_gather_vec3(SWELL_TRI_V0, light);
     lane_vec3 l1 = lane_gather_vec3(SWELL_TRI_V1, light);
     lane_vec3 l2 = lane_gather_vec3(SWELL_TRI_V2, light);
+    lane_vec3 ny = lane_gather_vec3(SWELL_TRI_NORMAL, light);
+    // Emitter::pdf_select includes the 1 - env_select of choosing an emitter at all.
+    lane_float pdf_select = lane_gather_float(SWELL_EMITTER_PDF, emitter);
+    lane_float area = lane_gather_float(SWELL_EMITTER_AREA, emitter);
+    // By area: a uniform point y on the triangle.
     lane_float bary1, bary2;
     sample_uniform_triangle(u1, u2, &bary1, &bary2);
     lane_vec3 y = v3_add(v3_add(v3_scale(l0, 1.0f - bary1 - bary2), v3_scale(l1, bary1)),
                          v3_scale(l2, bary2));
-    lane_vec3 ny = lane_gather_vec3(SWELL_TRI_NORMAL, light);
     lane_vec3 to_light = v3_sub(y, x);
     lane_float dist2 = v3_dot(to_light, to_light);
-    lane_float dist = sqrt(dist2);
-    ls->wi = v3_scale(to_light, 1.0f / dist);
+    ls->wi = v3_scale(to_light, 1.0f / sqrt(dist2));
     lane_float ny_wi = v3_dot(ny, ls->wi);
     lane_float cos_y = fc->two_sided_lights ? fabs(ny_wi) : -ny_wi;
-    // Emitter::pdf_select includes the 1 - env_select of choosing an emitter at all.
-    lane_float pdf_select = lane_gather_float(SWELL_EMITTER_PDF, emitter);
-    lane_float area = lane_gather_float(SWELL_EMITTER_AREA, emitter);
     ls->pdf = pdf_select / area * dist2 / cos_y;
+    lane_int sampled = (cos_y > 0.0f) & (dist2 > 0.0f);
+    // Near the light, by solid angle: y where a direction uniform over the light's spherical
+    // triangle meets its plane.
+    lane_int by_solid_angle = alive & (!pick_env) & use_solid_angle(fc, x, l0, l1, l2, ny);
+    if (lane_any(by_solid_angle)) {
+      SphericalTriangle st = spherical_triangle(x, l0, l1, l2);
+      lane_vec3 wi = sample_spherical_triangle(&st, u1, u2);
+      lane_float wi_ny = v3_dot(ny, wi);
+      lane_float t = v3_dot(ny, v3_sub(l0, x)) / wi_ny;
+      lane_float cos_wi = fc->two_sided_lights ? fabs(wi_ny) : -wi_ny;
+      ls->wi = v3_select(ls->wi, wi, by_solid_angle);
+      y = v3_select(y, v3_add(x, v3_scale(wi, t)), by_solid_angle);
+      ny_wi = select(ny_wi, wi_ny, by_solid_angle);
+      ls->pdf = select(ls->pdf, pdf_select / st.solid_angle, by_solid_angle);
+      sampled =
+          select(sampled, (cos_wi > 0.0f) & (t > 0.0f) & (st.solid_angle > 0.0f), by_solid_angle);
+    }
     ls->radiance = lane_gather_vec3(SWELL_MAT_EMISSION, lane_gather_int(SWELL_TRI_MATERIAL, light));
     // Offset the light point towards x too, so the light itself never blocks the ray.
     ls->target = offset_ray_origin(y, v3_select(v3_neg(ny), ny, ny_wi < 0.0f));
-    valid = !pick_env & (cos_y > 0.0f) & (dist2 > 0.0f);
+    valid = (!pick_env) & sampled;
   }
   if (fc->env_kind != SWELL_ENV_NONE && lane_any(alive & pick_env)) {
     lane_vec3 wi;
@@ -246,12 +279,15 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
 }
 
 // Russian roulette (Arvo and Kirk 1990): from fc->roulette_start on, survive with probability
-// q = min(1, max throughput) and divide by q, so the estimator stays unbiased while dim paths stop
-// early. Returns the lanes of `alive` that survive.
+// q = min(1, sqrt(max throughput)) and divide by q, so the estimator stays unbiased while dim
+// paths stop early. The square root (as Cycles has it) ends paths later than q = throughput
+// would: a path that survives is boosted less, so the rare one that reaches a bright spot late
+// (the gap between the Cornell box's ceiling and its two-sided light) makes a smaller firefly.
+// Returns the lanes of `alive` that survive.
 SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, int bounce, PathState* p,
                                lane_int alive) {
   if (bounce < fc->roulette_start) return alive;
-  lane_float q = fmin(v3_max_component(p->throughput), 1.0f);
+  lane_float q = fmin(sqrt(v3_max_component(p->throughput)), 1.0f);
   alive &= path_uniform(fc, p, bounce, SWELL_RNG_ROULETTE) < q;
   p->throughput = v3_scale(p->throughput, 1.0f / q);
   return alive;

@@ -1,5 +1,5 @@
 // The shading code (vec3.h, rng.h, sampler.h, geometry.h, sampling.h, textures.h, environment.h,
-// path_vertex.h), instantiated for one
+// triangle_light.h, path_vertex.h), instantiated for one
 // path per work-item under the plain names (the megakernel, the camera, the sampling tests) and,
 // when SWELL_SHADE_LANES is above 1, once more for SWELL_SHADE_LANES paths per work-item under
 // the names of lane_names_on.h (the shade kernels on a CPU). See lanes.h. The lobes of glossy and
@@ -31,6 +31,7 @@
 #include "sampling.h"
 #include "textures.h"
 #include "environment.h"
+#include "triangle_light.h"
 #include "path_vertex.h"
 #include "microfacet.h"
 #include "bsdf.h"
@@ -45,6 +46,7 @@
 #include "sampling.h"
 #include "textures.h"
 #include "environment.h"
+#include "triangle_light.h"
 #include "path_vertex.h"
 #include "microfacet.h"
 #include "bsdf.h"

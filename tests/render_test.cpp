@@ -377,6 +377,76 @@ TEST(Sampling, LightStrategiesConvergeToTheSameImage) {
   }
 }
 
+// Area lights sampled by area and by solid angle (kernels/triangle_light.h) estimate the same
+// image, with light sampling alone (where the density is all there is) and with MIS (where the
+// BSDF ray's weight must use the density light sampling had). Two-sided lights, so the ceiling
+// 1 cm above the light's back face is where solid-angle sampling is used most.
+TEST(Sampling, EmitterSamplingStrategiesConvergeToTheSameImage) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  CornellRender cornell;
+  RenderSettings s = small_settings();
+  s.spp = 128;
+  s.two_sided_lights = true;
+  for (LightStrategy l : {LightStrategy::nee, LightStrategy::mis}) {
+    s.lights = l;
+    s.emitter_sampling = EmitterSampling::area;
+    s.seed = 3;
+    RenderResult area = cornell.render(s);
+    s.emitter_sampling = EmitterSampling::solid_angle;
+    s.seed = 4;
+    RenderResult angle = cornell.render(s);
+    test::NoiseAgreement n =
+        test::compare_within_noise(area.film.mean_rgb(), angle.film.mean_rgb(), 64, 64, 8);
+    EXPECT_LT(n.whole_image_z, kNoiseZ) << to_string(l);
+    EXPECT_LT(n.worst_block_z, kNoiseZ) << to_string(l);
+  }
+}
+
+// Direct light only, on a floor 5 cm under a one-sided triangle light facing it: the floor
+// beside the light is where solid-angle sampling is used and where its density is far from area
+// sampling's. Area-sampled NEE is the reference; solid-angle NEE, and MIS with each, must agree
+// with it (MIS with a wrong light density at the BSDF ray's hit would not: it is biased there).
+TEST(Sampling, EmitterSamplingAgreesUnderANearLight) {
+  Scene scene;
+  scene.materials.push_back(SceneMaterial{"floor", glm::vec3(0.5f), glm::vec3(0.0f)});
+  scene.materials.push_back(SceneMaterial{"light", glm::vec3(0.0f), glm::vec3(10.0f)});
+  glm::vec3 a(-1, 0, -1), b(1, 0, -1), c(1, 0, 1), d(-1, 0, 1);
+  scene.triangles.push_back(Triangle{{a, d, c}, 0});
+  scene.triangles.push_back(Triangle{{a, c, b}, 0});
+  // Wound so that its normal points down, at the floor.
+  scene.triangles.push_back(Triangle{
+      {glm::vec3(-0.3f, 0.05f, -0.2f), glm::vec3(0.3f, 0.05f, -0.2f), glm::vec3(0.0f, 0.05f, 0.4f)},
+      1});
+  Camera camera;
+  camera.position = glm::vec3(0.0f, 2.0f, 0.0f);
+  camera.look_at = glm::vec3(0.0f);
+  camera.up = glm::vec3(0.0f, 0.0f, -1.0f);
+  camera.fov_degrees = 30.0f;
+  RenderSettings s;
+  s.width = s.height = 48;
+  s.spp = 256;
+  s.max_bounces = 0;
+  auto render = [&](LightStrategy l, EmitterSampling e, uint32_t seed) {
+    s.lights = l;
+    s.emitter_sampling = e;
+    s.seed = seed;
+    return test::render(test::default_device(), scene, s, camera).film.mean_rgb();
+  };
+  std::vector<float> reference = render(LightStrategy::nee, EmitterSampling::area, 1);
+  struct Case {
+    LightStrategy lights;
+    EmitterSampling sampling;
+  };
+  for (Case c : {Case{LightStrategy::nee, EmitterSampling::solid_angle},
+                 Case{LightStrategy::mis, EmitterSampling::solid_angle},
+                 Case{LightStrategy::mis, EmitterSampling::area}}) {
+    std::vector<float> image = render(c.lights, c.sampling, 2);
+    test::NoiseAgreement n = test::compare_within_noise(reference, image, 48, 48, 8);
+    EXPECT_LT(n.whole_image_z, kNoiseZ) << to_string(c.lights) << " " << to_string(c.sampling);
+    EXPECT_LT(n.worst_block_z, kNoiseZ) << to_string(c.lights) << " " << to_string(c.sampling);
+  }
+}
+
 // Cycles' bounce counting: with max_bounces = 0 only direct light reaches the camera, so a
 // surface that sees no light directly (the box's back faces) is black except for emission.
 TEST(Bounces, ZeroBouncesIsDirectLightingOnly) {

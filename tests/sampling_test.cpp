@@ -6,9 +6,12 @@
 // reproducible, and ChiSquareHasPower shows the test does reject a wrong pdf.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <numbers>
 #include <string>
+
+#include <glm/glm.hpp>
 
 #include "cl/program.h"
 #include "render/device_scene.h"
@@ -246,6 +249,114 @@ TEST(Sampling, EightLaneRoutinesMatchTheOnePathRoutines) {
         k.setArg(1, static_cast<cl_uint>(work_items));
         k.setArg(2, emitters);
         k.setArg(3, static_cast<cl_int>(table.size()));
+      });
+  size_t mismatches = 0;
+  for (cl_int b : bad) mismatches += static_cast<size_t>(b);
+  EXPECT_EQ(mismatches, 0u);
+}
+
+// Solid-angle light sampling (kernels/triangle_light.h, Arvo 1995). Directions towards a triangle
+// in the plane z = 0 are binned by where they cross it, in the barycentric cells of
+// UniformTriangleChiSquare; a cell's expected share is its solid angle over the triangle's, both
+// by the formula of Van Oosterom and Strackee (1983) in double precision:
+// tan(Omega / 2) = |a . (b x c)| / (|a||b||c| + (a . b)|c| + (a . c)|b| + (b . c)|a|).
+double solid_angle(const glm::dvec3& x, const glm::dvec3& p0, const glm::dvec3& p1,
+                   const glm::dvec3& p2) {
+  glm::dvec3 a = p0 - x, b = p1 - x, c = p2 - x;
+  double la = glm::length(a), lb = glm::length(b), lc = glm::length(c);
+  double num = std::abs(glm::dot(a, glm::cross(b, c)));
+  double den = la * lb * lc + glm::dot(a, b) * lc + glm::dot(a, c) * lb + glm::dot(b, c) * la;
+  return 2.0 * std::atan2(num, den);
+}
+
+struct SphericalCase {
+  glm::vec3 x;                // where the light is seen from
+  bool area_density_differs;  // near enough that area sampling's density is far from uniform
+};
+
+void spherical_triangle_chi_square(const SphericalCase& c) {
+  const glm::dvec3 v0(0, 0, 0), v1(1, 0, 0), v2(0.3, 0.9, 0);
+  const glm::dvec3 x(c.x);
+  Probe probe;
+  const size_t n = 1 << 20;
+  auto f4 = [](glm::dvec3 v) { return cl_float4{{float(v.x), float(v.y), float(v.z), 0.0f}}; };
+  std::vector<cl_float4> samples =
+      probe.run<cl_float4>("probe_spherical_triangle", n, 6, [&](cl::Kernel& k) {
+        k.setArg(0, cl_uint(kSeed));
+        k.setArg(1, static_cast<cl_uint>(n));
+        k.setArg(2, f4(x));
+        k.setArg(3, f4(v0));
+        k.setArg(4, f4(v1));
+        k.setArg(5, f4(v2));
+      });
+  const double omega = solid_angle(x, v0, v1, v2);
+  EXPECT_NEAR(samples[0].s[3], omega, 1e-4 * omega);
+  const int g = 12;
+  std::vector<double> observed(g * g, 0.0), by_angle(g * g, 0.0), by_area(g * g, 0.0);
+  const glm::dvec3 e1 = v1 - v0, e2 = v2 - v0;
+  size_t off_triangle = 0;
+  for (const cl_float4& s : samples) {
+    glm::dvec3 w(s.s[0], s.s[1], s.s[2]);
+    glm::dvec3 p = x + w * (-x.z / w.z);  // where w crosses z = 0
+    // Barycentrics (b1, b2) of p: solve p - v0 = b1 e1 + b2 e2 in the plane.
+    double det = e1.x * e2.y - e1.y * e2.x;
+    double b1 = ((p.x - v0.x) * e2.y - (p.y - v0.y) * e2.x) / det;
+    double b2 = (e1.x * (p.y - v0.y) - e1.y * (p.x - v0.x)) / det;
+    if (b1 < -1e-4 || b2 < -1e-4 || b1 + b2 > 1.0 + 1e-4) {
+      ++off_triangle;
+      continue;
+    }
+    int i = std::clamp(static_cast<int>(b1 * g), 0, g - 1);
+    int j = std::clamp(static_cast<int>(b2 * g), 0, g - 1);
+    if (i + j > g - 1) j = g - 1 - i;  // rounding across the diagonal
+    observed[static_cast<size_t>(i * g + j)] += 1.0;
+  }
+  EXPECT_EQ(off_triangle, 0u);
+  auto at = [&](double b1, double b2) { return v0 + b1 * e1 + b2 * e2; };
+  for (int i = 0; i < g; ++i) {
+    for (int j = 0; i + j < g; ++j) {
+      double a = double(i) / g, b = double(j) / g, d = 1.0 / g;
+      // The cell's lower triangle, and its upper one unless it lies on the diagonal.
+      double cell = solid_angle(x, at(a, b), at(a + d, b), at(a, b + d));
+      double area = 1.0;
+      if (i + j < g - 1) {
+        cell += solid_angle(x, at(a + d, b), at(a + d, b + d), at(a, b + d));
+        area = 2.0;
+      }
+      by_angle[static_cast<size_t>(i * g + j)] = n * cell / omega;
+      by_area[static_cast<size_t>(i * g + j)] = n * area / (g * g);
+    }
+  }
+  test::ChiSquareResult r = test::chi_square_test(observed, by_angle);
+  EXPECT_GT(r.p_value, kAlpha) << "chi2 = " << r.statistic << " dof " << r.degrees_of_freedom;
+  // The test has the power to tell solid angle from area where the two differ.
+  if (c.area_density_differs) {
+    EXPECT_LT(test::chi_square_test(observed, by_area).p_value, kAlpha);
+  }
+}
+
+TEST(Sampling, SphericalTriangleChiSquareNearTheLight) {
+  spherical_triangle_chi_square({glm::vec3(0.8f, 0.6f, 0.08f), true});
+}
+
+TEST(Sampling, SphericalTriangleChiSquareAtAGrazingAngle) {
+  spherical_triangle_chi_square({glm::vec3(-0.6f, 0.2f, 0.25f), true});
+}
+
+TEST(Sampling, SphericalTriangleChiSquareFarAway) {
+  spherical_triangle_chi_square({glm::vec3(0.4f, 0.3f, 3.0f), false});
+}
+
+TEST(Sampling, EightLaneSphericalTriangleMatchesTheOnePathRoutine) {
+  Probe probe("-DSWELL_SHADE_LANES=8");
+  const size_t work_items = (1 << 18) / 8;
+  std::vector<cl_int> bad =
+      probe.run<cl_int>("probe_spherical_lanes_match", work_items, 5, [&](cl::Kernel& k) {
+        k.setArg(0, cl_uint(kSeed));
+        k.setArg(1, static_cast<cl_uint>(work_items));
+        k.setArg(2, cl_float4{{-0.3f, -0.2f, 0.5f, 0.0f}});
+        k.setArg(3, cl_float4{{0.6f, -0.1f, 0.55f, 0.0f}});
+        k.setArg(4, cl_float4{{0.1f, 0.7f, 0.45f, 0.0f}});
       });
   size_t mismatches = 0;
   for (cl_int b : bad) mismatches += static_cast<size_t>(b);

@@ -16,6 +16,7 @@ void SettingsOverrides::apply_to(RenderSettings& s) const {
   if (paths) s.paths = *paths;
   if (two_sided_lights) s.two_sided_lights = *two_sided_lights;
   if (environment_sampling) s.environment_sampling = *environment_sampling;
+  if (emitter_sampling) s.emitter_sampling = *emitter_sampling;
   if (sampler) s.sampler = *sampler;
 }
 
@@ -58,6 +59,12 @@ EnvironmentSampling parse_environment_sampling(const std::string& value, const s
   if (value == "uniform") return EnvironmentSampling::uniform;
   throw Error(what + ": unknown environment sampling '" + value +
               "' (expected importance or uniform)");
+}
+
+EmitterSampling parse_emitter_sampling(const std::string& value, const std::string& what) {
+  if (value == "area") return EmitterSampling::area;
+  if (value == "solid-angle") return EmitterSampling::solid_angle;
+  throw Error(what + ": unknown emitter sampling '" + value + "' (expected area or solid-angle)");
 }
 
 Sampler parse_sampler(const std::string& value, const std::string& what) {
@@ -105,6 +112,10 @@ const char* to_string(EnvironmentSampling e) {
       return "uniform";
   }
   return "?";
+}
+
+const char* to_string(EmitterSampling e) {
+  return e == EmitterSampling::area ? "area" : "solid-angle";
 }
 
 const char* to_string(Sampler s) {

@@ -27,6 +27,13 @@ enum class EnvironmentSampling {
   importance = SWELL_ENV_SAMPLING_IMPORTANCE,
   uniform = SWELL_ENV_SAMPLING_UNIFORM
 };
+// How light sampling draws a direction towards an area light (--emitter-sampling;
+// kernels/triangle_light.h): a uniform point on it (area), or near it uniformly over its solid
+// angle (solid-angle, the default, as Cycles does).
+enum class EmitterSampling {
+  area = SWELL_EMITTER_SAMPLING_AREA,
+  solid_angle = SWELL_EMITTER_SAMPLING_SOLID_ANGLE
+};
 // Which numbers the paths draw (--sampler, "sampler"; kernels/sampler.h): independent hashes
 // (the default), Owen-scrambled Sobol per pixel, or the Z-order Sobol of Ahmed and Wonka.
 enum class Sampler {
@@ -45,6 +52,7 @@ struct RenderSettings {
   Sampling sampling = Sampling::bsdf;
   LightStrategy lights = LightStrategy::mis;
   EnvironmentSampling environment_sampling = EnvironmentSampling::importance;
+  EmitterSampling emitter_sampling = EmitterSampling::solid_angle;
   Sampler sampler = Sampler::independent;
   Integrator integrator = Integrator::wavefront;
   // Paths in flight per batch (the wavefront size); device memory is proportional to it.
@@ -67,6 +75,7 @@ struct SettingsOverrides {
   std::optional<size_t> paths;
   std::optional<bool> two_sided_lights;
   std::optional<EnvironmentSampling> environment_sampling;
+  std::optional<EmitterSampling> emitter_sampling;
   std::optional<Sampler> sampler;
   void apply_to(RenderSettings& s) const;
 };
@@ -83,11 +92,13 @@ SettingsOverrides overrides_from(const SceneSettings& scene);
 Sampling parse_sampling(const std::string& value, const std::string& what);
 LightStrategy parse_lights(const std::string& value, const std::string& what);
 EnvironmentSampling parse_environment_sampling(const std::string& value, const std::string& what);
+EmitterSampling parse_emitter_sampling(const std::string& value, const std::string& what);
 Sampler parse_sampler(const std::string& value, const std::string& what);
 Integrator parse_integrator(const std::string& value, const std::string& what);
 const char* to_string(Sampling s);
 const char* to_string(LightStrategy l);
 const char* to_string(EnvironmentSampling e);
+const char* to_string(EmitterSampling e);
 const char* to_string(Sampler s);
 const char* to_string(Integrator i);
 

@@ -45,6 +45,10 @@
 #define SWELL_ENV_SAMPLING_IMPORTANCE 0
 #define SWELL_ENV_SAMPLING_UNIFORM 1
 
+// How light sampling draws a direction towards an area light (kernels/triangle_light.h).
+#define SWELL_EMITTER_SAMPLING_AREA 0         // a uniform point on the triangle
+#define SWELL_EMITTER_SAMPLING_SOLID_ANGLE 1  // uniform over its solid angle, near the light
+
 // Random-number dimensions within one bounce (counter = base + bounce * stride + dimension).
 #define SWELL_RNG_CAMERA_X 0
 #define SWELL_RNG_CAMERA_Y 1
@@ -218,7 +222,8 @@ typedef struct FrameConstants {
   int has_textures;  // some material has a texture: shading looks them up
   int sampler;       // SWELL_SAMPLER_*
   int log2_spp;      // ceil(log2(spp)): zsobol's sample index space per pixel is 2^log2_spp
-  int pad[2];
+  int emitter_sampling;  // SWELL_EMITTER_SAMPLING_*
+  int pad;
 } FrameConstants;
 
 // What escaped paths see (FrameConstants::env_kind).

@@ -114,3 +114,55 @@ __kernel void probe_lanes_match(uint seed, uint n, __global const Emitter* emitt
   mismatches[i] = bad;
 }
 #endif
+
+// Directions uniform over the spherical triangle v0 v1 v2 seen from x (triangle_light.h), with
+// the triangle's solid angle in w.
+__kernel void probe_spherical_triangle(uint seed, uint n, float4 x, float4 v0, float4 v1, float4 v2,
+                                       __global float4* out) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  uint key = path_key(seed, i, 0);
+  SphericalTriangle st = spherical_triangle(x.xyz, v0.xyz, v1.xyz, v2.xyz);
+  float3 w = sample_spherical_triangle(&st, rng_uniform(key, rng_counter(0, SWELL_RNG_LIGHT_U)),
+                                       rng_uniform(key, rng_counter(0, SWELL_RNG_LIGHT_V)));
+  out[i] = (float4)(w, st.solid_angle);
+}
+
+#if SWELL_SHADE_LANES == 8
+// The 8-lane spherical triangle routines against the one-path ones, as probe_lanes_match: lane l
+// of work-item i looks from a point of its own at the triangle and draws sample 8i + l.
+__kernel void probe_spherical_lanes_match(uint seed, uint n, float4 v0, float4 v1, float4 v2,
+                                          __global int* mismatches) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  uint keys[8];
+  for (int l = 0; l < 8; ++l) keys[l] = path_key(seed, 8 * i + l, 0);
+  uint8 key = vload8(0, keys);
+  uint c1 = rng_counter(0, SWELL_RNG_LIGHT_U), c2 = rng_counter(0, SWELL_RNG_LIGHT_V);
+  uint c3 = rng_counter(0, SWELL_RNG_BSDF_U);
+  float8 u1 = rng_uniform_lanes(key, c1), u2 = rng_uniform_lanes(key, c2);
+  float8 u3 = rng_uniform_lanes(key, c3);
+  Vec3_lanes x = v3_lanes(u3 - 0.5f, u1 * u2 - 0.5f, 0.3f * u3 - 0.1f);
+  SphericalTriangle_lanes st = spherical_triangle_lanes(
+      x, v3_lanes(v0.x, v0.y, v0.z), v3_lanes(v1.x, v1.y, v1.z), v3_lanes(v2.x, v2.y, v2.z));
+  Vec3_lanes w = sample_spherical_triangle_lanes(&st, u1, u2);
+  float lanes[4][8];
+  vstore8(w.x, 0, lanes[0]);
+  vstore8(w.y, 0, lanes[1]);
+  vstore8(w.z, 0, lanes[2]);
+  vstore8(st.solid_angle, 0, lanes[3]);
+  int bad = 0;
+  for (int l = 0; l < 8; ++l) {
+    float s1 = rng_uniform(keys[l], c1), s2 = rng_uniform(keys[l], c2);
+    float s3 = rng_uniform(keys[l], c3);
+    float3 sx = (float3)(s3 - 0.5f, s1 * s2 - 0.5f, 0.3f * s3 - 0.1f);
+    SphericalTriangle sst = spherical_triangle(sx, v0.xyz, v1.xyz, v2.xyz);
+    float3 sw = sample_spherical_triangle(&sst, s1, s2);
+    float scalar[4] = {sw.x, sw.y, sw.z, sst.solid_angle};
+    bool same = true;
+    for (int f = 0; f < 4; ++f) same = same && as_uint(scalar[f]) == as_uint(lanes[f][l]);
+    if (!same) ++bad;
+  }
+  mismatches[i] = bad;
+}
+#endif

@@ -78,12 +78,16 @@ SCENES = {
         "ref_dir": REF_DIR,
         "args": [str(REF_DIR / "CornellBox-Original-nodup.obj"), "--camera-pos", "0,1,3.9",
                  "--look-at", "0,1,0", "--fov", "40"],
-        # The four light strategies with independent numbers, then cosine+mis with each
-        # quasi-Monte Carlo sampler (--sampler; kernels/sampler.h).
-        "strategies": STRATEGIES + [strategy("cosine+mis+sobol", "cosine", "mis", "--sampler", "sobol"),
+        # The four light strategies with independent numbers, cosine+mis with area lights sampled
+        # by area everywhere (--emitter-sampling area; kernels/triangle_light.h), then
+        # cosine+mis with each quasi-Monte Carlo sampler (--sampler; kernels/sampler.h).
+        "strategies": STRATEGIES + [strategy("cosine+mis+area-light", "cosine", "mis",
+                                             "--emitter-sampling", "area"),
+                                    strategy("cosine+mis+sobol", "cosine", "mis", "--sampler", "sobol"),
                                     strategy("cosine+mis+zsobol", "cosine", "mis", "--sampler", "zsobol")],
         "pairs": [("uniform+bsdf", "cosine+bsdf"), ("cosine+bsdf", "cosine+nee"),
                   ("cosine+bsdf", "cosine+mis"), ("cosine+nee", "cosine+mis"),
+                  ("cosine+mis+area-light", "cosine+mis"),
                   ("cosine+mis", "cosine+mis+sobol"), ("cosine+mis", "cosine+mis+zsobol")],
         "title": "Cornell box",
     },

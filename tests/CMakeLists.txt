@@ -10,7 +10,7 @@ swell_embed(SWELL_EMBEDDED_TEST_KERNELS ${CMAKE_CURRENT_SOURCE_DIR} embedded_tes
             "${SWELL_TEST_KERNEL_FILES}")
 
 add_library(swell_test_support STATIC support/test_support.cpp support/image_stats.cpp
-            support/chi_square.cpp
+            support/chi_square.cpp support/ray_sets.cpp support/generated_scene.cpp
             ${SWELL_EMBEDDED_TEST_KERNELS})
 target_link_libraries(swell_test_support PUBLIC swell_core GTest::gtest Boost::headers)
 target_include_directories(swell_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -47,6 +47,7 @@ swell_test(reference_test reference_test.cpp)
 swell_test(bad_input_test bad_input_test.cpp)
 swell_test(recovery_test recovery_test.cpp)
 swell_test(kernel_sources_test kernel_sources_test.cpp)
+swell_test(ray_sets_test ray_sets_test.cpp)
 
 # The kernels compiled offline for NVIDIA and AMD GPU targets with every OpenCL extension off
 # (scripts/gpu_targets.sh), and a kernel that needs an extension, which that check must reject.

@@ -359,6 +359,8 @@ struct Batch {
   cl_uint finish_below;
   std::vector<cl_uint> counts = std::vector<cl_uint>(kCountsPerBounce);
   uint64_t finish_rays = 0;  // traced by finish_paths, summed over the batches
+  // RenderControl::on_traced_rays, or null.
+  const std::function<void(const TracedRays&)>* record = nullptr;
 
   // One uint per queue per work-item: the queue appends' scratch (kernels/queue_append.h).
   cl::LocalSpaceArg group_scratch() const {
@@ -385,6 +387,31 @@ struct Batch {
                             n * sizeof(cl_uint), &counts[first]);
   }
 
+  // Hands the `count` rays listed in `slots` to the record hook (RenderControl::on_traced_rays),
+  // gathered in queue order.
+  void record_rays(TracedRays::Kind kind, int bounce, const cl::Buffer& slots, cl_uint count,
+                   const cl::Buffer& origin, const cl::Buffer& direction) {
+    if (record == nullptr || !*record || launcher.warming_up() || count == 0) return;
+    const size_t f4 = sizeof(cl_float4);
+    std::vector<cl_uint> index(count);
+    size_t slots_total = origin.getInfo<CL_MEM_SIZE>() / f4;
+    std::vector<cl_float4> all_origin(slots_total), all_direction(slots_total);
+    queue.enqueueReadBuffer(slots, CL_TRUE, 0, count * sizeof(cl_uint), index.data());
+    queue.enqueueReadBuffer(origin, CL_TRUE, 0, slots_total * f4, all_origin.data());
+    queue.enqueueReadBuffer(direction, CL_TRUE, 0, slots_total * f4, all_direction.data());
+    TracedRays rays;
+    rays.kind = kind;
+    rays.bounce = bounce;
+    rays.tmax = kind == TracedRays::Kind::closest ? INFINITY : 1.0f;
+    rays.origin.reserve(count);
+    rays.direction.reserve(count);
+    for (cl_uint slot : index) {
+      rays.origin.push_back(all_origin[slot]);
+      rays.direction.push_back(all_direction[slot]);
+    }
+    (*record)(rays);
+  }
+
   // raygen -> { intersect -> [sort_hits] -> shade_* -> shadow -> swap queues } per bounce.
   void wavefront(cl_ulong first, cl_uint n) {
     const bool warm_up = launcher.warming_up();
@@ -408,6 +435,7 @@ struct Batch {
             count);
         if (!warm_up) break;
       }
+      record_rays(TracedRays::Kind::closest, bounce, paths, count, pb.ray_origin, pb.ray_direction);
       launcher.launch(k.intersect.bind(sc.nodes, sc.blocks, paths, count, pb.ray_origin,
                                        pb.ray_direction, pb.hits),
                       count);
@@ -437,6 +465,8 @@ struct Batch {
       read_counts(bounce, kNextCount, 2);
       cl_uint shadows = counts[kShadowCount];
       if (shadows > 0 || warm_up) {
+        record_rays(TracedRays::Kind::shadow, bounce, pb.shadow_queue, shadows, pb.shadow_origin,
+                    pb.shadow_direction);
         launcher.launch(
             k.shadow.bind(sc.nodes, sc.blocks, pb.shadow_queue, shadows, pb.shadow_origin,
                           pb.shadow_direction, pb.shadow_contribution, pb.radiance),
@@ -636,6 +666,7 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
               max_iterations,
               sorted,
               finish_threshold(paths, local_size)};
+  batch.record = &control.on_traced_rays;
   // Every kernel once over empty work-groups, so PoCL compiles its work-group functions during
   // setup rather than inside the timed loop.
   launcher.set_warm_up(paths);

@@ -27,6 +27,17 @@ namespace swell {
 FrameConstants make_frame_constants(const RenderSettings& settings, const Camera& camera,
                                     const SceneConstants& scene);
 
+// One ray set the wavefront hands to `intersect` (closest hits, tmax infinite) or to `shadow`
+// (any hit, the direction reaching the light point at tmax = 1), in the order of its queue.
+// Rays traced inside finish_paths (the wavefront's tail) are not in any set.
+struct TracedRays {
+  enum class Kind { closest, shadow };
+  Kind kind = Kind::closest;
+  int bounce = 0;  // 0: camera rays and the shadow rays of their hits
+  float tmax = 0.0f;
+  std::vector<cl_float4> origin, direction;
+};
+
 // Hooks the caller gives a render: progress, cancellation, time budget.
 struct RenderControl {
   // Called after every batch with the samples done so far, the total, and seconds elapsed.
@@ -47,6 +58,11 @@ struct RenderControl {
   // Device memory the render may use (0: 90% of the device's global memory). When the
   // wavefront does not fit, it is made smaller (with a warning in RenderResult::warnings).
   uint64_t device_memory_limit = 0;
+  // A debug hook for the traversal benchmark and its test (tests/support/ray_sets.h): when set,
+  // the wavefront reads back each ray set right before tracing it and passes it here. It costs
+  // a synchronisation and a copy per launch, so renders that are timed leave it unset; it changes
+  // nothing else (the film is the same bit for bit).
+  std::function<void(const TracedRays&)> on_traced_rays;
 };
 
 struct RenderResult {

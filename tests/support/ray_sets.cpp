@@ -1,0 +1,148 @@
+#include "support/ray_sets.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "cl/kernel_sources.h"
+#include "cl/program.h"
+
+namespace swell::test {
+
+RecordedBatch record_batch(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
+                           const RenderSettings& settings, const Camera& camera) {
+  const uint64_t samples = static_cast<uint64_t>(settings.width) * settings.height * settings.spp;
+  if (samples > settings.paths) {
+    throw std::invalid_argument("record_batch: " + std::to_string(samples) +
+                                " samples do not fit one batch of " +
+                                std::to_string(settings.paths) + " paths");
+  }
+  RecordedBatch batch;
+  RenderControl control;
+  control.on_traced_rays = [&](const TracedRays& rays) { batch.launches.push_back(rays); };
+  Renderer renderer(device, scene, bvh);
+  batch.stats = renderer.render(settings, camera, control).stats;
+  return batch;
+}
+
+std::vector<RaySet> group_ray_sets(const std::vector<TracedRays>& launches) {
+  std::vector<RaySet> sets(4);
+  sets[0].kind = "primary";
+  sets[1].kind = "bounce1";
+  sets[2].kind = "later";
+  sets[3].kind = "shadow";
+  for (const TracedRays& r : launches) {
+    RaySet& s = r.kind == TracedRays::Kind::shadow ? sets[3] : sets[std::min(r.bounce, 2)];
+    s.any_hit = r.kind == TracedRays::Kind::shadow;
+    s.tmax = r.tmax;
+    s.origin.insert(s.origin.end(), r.origin.begin(), r.origin.end());
+    s.direction.insert(s.direction.end(), r.direction.begin(), r.direction.end());
+  }
+  std::erase_if(sets, [](const RaySet& s) { return s.origin.empty(); });
+  return sets;
+}
+
+size_t count_mismatches(const RaySet& set, const TraceResult& a, const TraceResult& b,
+                        float t_tolerance) {
+  size_t mismatches = 0;
+  for (size_t i = 0; i < set.size(); ++i) {
+    if (set.any_hit) {
+      mismatches += (a.occluded[i] != 0) != (b.occluded[i] != 0);
+      continue;
+    }
+    if (a.prim[i] == b.prim[i]) continue;
+    const bool both_hit = a.prim[i] >= 0 && b.prim[i] >= 0;
+    const float scale = std::max(std::fabs(a.t[i]), std::fabs(b.t[i]));
+    if (both_hit && std::fabs(a.t[i] - b.t[i]) <= t_tolerance * scale) continue;
+    ++mismatches;
+  }
+  return mismatches;
+}
+
+KernelTracer::KernelTracer(const DeviceContext& device, const Bvh& bvh,
+                           const std::string& extra_options)
+    : device_(device) {
+  std::string options = default_build_options();
+  if (!extra_options.empty()) options += " " + extra_options;
+  program_ = build_program(device, embedded_kernel_files(), "swell.cl", options);
+  nodes_ = cl::Buffer(device.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                      bvh.nodes.size() * sizeof(BvhNode), const_cast<BvhNode*>(bvh.nodes.data()));
+  blocks_ = cl::Buffer(device.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                       bvh.blocks.size() * sizeof(TriangleBlock),
+                       const_cast<TriangleBlock*>(bvh.blocks.data()));
+  // The renderer's default work-group size (RenderSettings::local_size 0).
+  local_size_ = device.info.is_cpu ? 64 : 128;
+}
+
+KernelTracer::Prepared KernelTracer::prepare(const RaySet& set) const {
+  const size_t n = set.size();
+  auto upload = [&](const void* data, size_t bytes) {
+    return cl::Buffer(device_.context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, bytes,
+                      const_cast<void*>(data));
+  };
+  std::vector<cl_uint> identity(n);
+  for (size_t i = 0; i < n; ++i) identity[i] = static_cast<cl_uint>(i);
+  Prepared p;
+  p.set = &set;
+  p.queue = upload(identity.data(), n * sizeof(cl_uint));
+  p.origin = upload(set.origin.data(), n * sizeof(cl_float4));
+  p.direction = upload(set.direction.data(), n * sizeof(cl_float4));
+  p.out = cl::Buffer(device_.context, CL_MEM_READ_WRITE, n * sizeof(cl_float4));
+  p.kernel = cl::Kernel(program_, set.any_hit ? "shadow" : "intersect");
+  cl_uint index = 0;
+  p.kernel.setArg(index++, nodes_);
+  p.kernel.setArg(index++, blocks_);
+  p.kernel.setArg(index++, p.queue);
+  p.kernel.setArg(index++, static_cast<cl_uint>(n));
+  p.kernel.setArg(index++, p.origin);
+  p.kernel.setArg(index++, p.direction);
+  if (set.any_hit) {
+    // Unoccluded rays add their contribution (1) to the output, which starts at 0.
+    std::vector<cl_float4> ones(n, cl_float4{{1, 1, 1, 0}});
+    p.contribution = upload(ones.data(), n * sizeof(cl_float4));
+    p.kernel.setArg(index++, p.contribution);
+  }
+  p.kernel.setArg(index++, p.out);
+  p.global = (n + local_size_ - 1) / local_size_ * local_size_;
+  // Warm-up: PoCL compiles the work-group function on the first launch of a size.
+  time(p);
+  return p;
+}
+
+double KernelTracer::time(Prepared& p) const {
+  if (p.set->any_hit) {
+    device_.queue.enqueueFillBuffer(p.out, cl_float(0), 0, p.set->size() * sizeof(cl_float4));
+  }
+  cl::Event e;
+  device_.queue.enqueueNDRangeKernel(p.kernel, cl::NullRange, cl::NDRange(p.global),
+                                     cl::NDRange(local_size_), nullptr, &e);
+  e.wait();
+  return static_cast<double>(e.getProfilingInfo<CL_PROFILING_COMMAND_END>() -
+                             e.getProfilingInfo<CL_PROFILING_COMMAND_START>()) *
+         1e-9;
+}
+
+TraceResult KernelTracer::trace(Prepared& p) const {
+  time(p);
+  const size_t n = p.set->size();
+  std::vector<cl_float4> out(n);
+  device_.queue.enqueueReadBuffer(p.out, CL_TRUE, 0, n * sizeof(cl_float4), out.data());
+  TraceResult r;
+  if (p.set->any_hit) {
+    r.occluded.resize(n);
+    for (size_t i = 0; i < n; ++i) r.occluded[i] = out[i].s[0] == 0.0f;
+  } else {
+    r.prim.resize(n);
+    r.t.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      int prim;
+      std::memcpy(&prim, &out[i].s[3], sizeof prim);
+      r.prim[i] = prim;
+      r.t[i] = out[i].s[0];
+    }
+  }
+  return r;
+}
+
+}  // namespace swell::test

@@ -16,6 +16,9 @@ Matrices:
   environment the issue-13 matrix: the studio under the sunset sky (../shared/reference/
             studio-sunset, textured, 320x240) and Sponza under the courtyard sky, wavefront and
             megakernel, first CPU device
+  embree    issue 14, section 2: swell's intersect and shadow kernels against Embree 3 on the ray
+            sets swell traces (tests/benchmarks/traversal_bench.cpp), into out/bench/embree.json,
+            embree.md and embree.png (scripts/bench_embree.py)
 """
 import argparse
 import json
@@ -25,7 +28,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-import bench_matrix  # next to this file, so on sys.path when run as a script
+import bench_embree  # next to this file, so on sys.path when run as a script
+import bench_matrix
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared"
@@ -127,7 +131,7 @@ def main():
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--binary", default=str(ROOT / "build/swell"))
     parser.add_argument("--matrix", default="quick", choices=["quick", "targets", "standard", "materials",
-                                                             "environment"])
+                                                             "environment", "embree"])
     parser.add_argument("--repeat", type=int, default=3, help="runs per configuration")
     parser.add_argument("--out", default=str(ROOT / "out/bench"))
     parser.add_argument("--devices", default=None,
@@ -138,6 +142,8 @@ def main():
     args = parser.parse_args()
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
+    if args.matrix == "embree":
+        sys.exit(bench_embree.run(Path(args.binary).parent, out_dir, args.repeat))
 
     configs = []  # (label, scene, extra args, env)
     base = list(BASE)

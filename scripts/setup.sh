@@ -14,6 +14,7 @@ SWELL_PACKAGES=(
   libopenimageio-dev libglm-dev libtinyobjloader-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev libboost-dev
   python3-numpy python3-matplotlib python3-openimageio unzip
+  libembree-dev  # the traversal benchmark's anchor only (bench.sh --matrix embree)
 )
 
 swell_install_packages() {

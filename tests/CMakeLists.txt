@@ -68,3 +68,14 @@ find_package(benchmark REQUIRED)
 add_executable(kernel_bench benchmarks/kernel_bench.cpp)
 target_link_libraries(kernel_bench PRIVATE swell_test_support benchmark::benchmark)
 set_target_properties(kernel_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/benchmarks)
+
+# The traversal benchmark against Embree 3 (issue 14, section 2): only where Embree is installed
+# (Debian's libembree-dev); nothing else links it. Run by `scripts/bench.sh --matrix embree`.
+find_package(embree 3 CONFIG QUIET)
+if(embree_FOUND)
+  add_executable(traversal_bench benchmarks/traversal_bench.cpp)
+  target_link_libraries(traversal_bench PRIVATE swell_test_support embree)
+  set_target_properties(traversal_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/benchmarks)
+else()
+  message(STATUS "Embree 3 not found: traversal_bench is not built (apt-get install libembree-dev)")
+endif()

@@ -1,0 +1,508 @@
+// Traversal against the native anchor (issue 14, section 2): swell's `intersect` and `shadow`
+// kernels on PoCL against Embree 3, the CPU ray tracer Blender Cycles uses, on the ray sets swell
+// really traces.
+//
+// For each scene (the bunny in the box, the Sponza atrium, a generated ~1M-triangle displaced
+// sphere in a box) one batch of swell's own wavefront is recorded (tests/support/ray_sets.h: the
+// renderer's record hook reads back every queue right before it is traced): primary rays, the
+// first bounce, the later bounces and every shadow ray. Each set is then traced
+//   - by swell's kernel on the OpenCL device (PoCL: one work-group per task on its threads),
+//     timed by profiling events, as kernel_bench does;
+//   - by Embree's rtcIntersect1 / rtcOccluded1 on as many std::threads as the device has compute
+//     units (2 here), each taking chunks of the set from a shared counter, timed by the wall clock;
+//   - for the coherent sets (primary, shadow) also by rtcIntersect8 / rtcOccluded8 over packets of
+//     8 consecutive rays of the queue, with the coherent-context flag.
+// Embree gets the same triangles (swell's scene arrays, RTC_GEOMETRY_TYPE_TRIANGLE), the same
+// rays and the same interval (tnear 0, tfar infinite or 1 for shadow rays), built as Cycles builds
+// static geometry: RTC_SCENE_FLAG_ROBUST, RTC_BUILD_QUALITY_MEDIUM (--embree-quality high for
+// spatial splits).
+//
+// Rounds are interleaved: every set by every tracer once per round (the order flipped every other
+// round), so a slow spell on a shared machine hits each tracer alike; the report gives medians over
+// rounds, the median of the per-round ratios swell / Embree and their range.
+//
+// Both must find the same hits: the same primitive, or t within 1e-4 relative (ties at shared
+// edges, coplanar overlaps); occlusion answers equal. The bench exits 1 when the mismatching rays
+// of any set exceed --max-mismatch-fraction (default 1e-4): two watertight intersectors may still
+// split a ray that grazes an edge differently (Embree's robust mode is not the Woop, Benthin, Wald
+// test swell runs), but never more than a few rays in ten thousand.
+//
+//   build/tests/benchmarks/traversal_bench [--rounds 5] [--scenes bunny-in-box,sponza,mesh1m]
+//       [--json out/bench/embree.json] [--embree-quality medium|high] [--cl-options "..."]
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/error.h"
+#include "render/settings.h"
+#include "scene/scene_file.h"
+#include "support/generated_scene.h"
+#include "support/ray_sets.h"
+
+namespace swell {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+  int rounds = 5;
+  std::vector<std::string> scenes = {"bunny-in-box", "sponza", "mesh1m"};
+  std::string json_path;
+  std::string embree_quality = "medium";
+  std::string cl_options;
+  double max_mismatch_fraction = 1e-4;
+};
+
+[[noreturn]] void usage_error(const std::string& message) {
+  std::fprintf(stderr,
+               "traversal_bench: %s\nusage: traversal_bench [--rounds N] [--scenes a,b] [--json "
+               "FILE] [--embree-quality medium|high] [--cl-options S] "
+               "[--max-mismatch-fraction F]\n",
+               message.c_str());
+  std::exit(1);
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage_error(a + " needs a value");
+      return argv[++i];
+    };
+    try {
+      if (a == "--rounds") {
+        o.rounds = std::stoi(value());
+        if (o.rounds < 1) usage_error("--rounds must be at least 1");
+      } else if (a == "--scenes") {
+        o.scenes.clear();
+        std::stringstream ss(value());
+        for (std::string s; std::getline(ss, s, ',');) o.scenes.push_back(s);
+      } else if (a == "--json") {
+        o.json_path = value();
+      } else if (a == "--embree-quality") {
+        o.embree_quality = value();
+        if (o.embree_quality != "medium" && o.embree_quality != "high") {
+          usage_error("--embree-quality must be medium or high");
+        }
+      } else if (a == "--cl-options") {
+        o.cl_options = value();
+      } else if (a == "--max-mismatch-fraction") {
+        o.max_mismatch_fraction = std::stod(value());
+        if (!(o.max_mismatch_fraction >= 0)) usage_error("--max-mismatch-fraction must be >= 0");
+      } else {
+        usage_error("unknown argument '" + a + "'");
+      }
+    } catch (const std::logic_error&) {
+      usage_error(a + ": not a number");
+    }
+  }
+  return o;
+}
+
+// A scene to benchmark, with the settings of the batch that is recorded.
+struct BenchScene {
+  std::string name;
+  Scene scene;
+  Camera camera;
+  RenderSettings settings;
+};
+
+bool load_bench_scene(const std::string& name, BenchScene& out) {
+  out.name = name;
+  out.settings.width = 512;
+  out.settings.height = 512;
+  out.settings.max_bounces = 8;
+  if (name == "mesh1m") {
+    test::GeneratedScene g = test::displaced_sphere_in_box(1000000);
+    out.scene = std::move(g.scene);
+    out.camera = g.camera;
+  } else {
+    std::filesystem::path file =
+        std::filesystem::path(SWELL_SOURCE_DIR) / "scenes/bench" / (name + ".json");
+    if (!std::filesystem::exists(file)) usage_error("unknown scene '" + name + "'");
+    try {
+      SceneFile f = read_scene_file(file);
+      Warnings w;
+      out.scene = load_scene(f, w);
+      out.camera = f.camera.value_or(default_camera(out.scene.bounds()));
+      overrides_from(f.settings).apply_to(out.settings);
+    } catch (const Error& e) {
+      std::fprintf(stderr, "traversal_bench: skipping %s: %s\n", name.c_str(), e.what());
+      return false;
+    }
+  }
+  // One batch of one sample per pixel: every path of the image in flight at once.
+  out.settings.spp = 1;
+  out.settings.paths = static_cast<size_t>(out.settings.width) * out.settings.height;
+  return true;
+}
+
+// Embree's scene of swell's triangles: one triangle mesh, vertices unshared (3 per triangle, in
+// the order of Scene::triangles), so primID is swell's primitive index.
+struct EmbreeScene {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  EmbreeScene(const std::vector<Triangle>& triangles, int threads, const std::string& quality) {
+    std::string config = "threads=" + std::to_string(threads);
+    device = rtcNewDevice(config.c_str());
+    if (!device) throw Error("Embree: rtcNewDevice failed");
+    scene = rtcNewScene(device);
+    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(scene,
+                            quality == "high" ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * triangles.size()));
+    auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), triangles.size()));
+    for (size_t t = 0; t < triangles.size(); ++t) {
+      for (int k = 0; k < 3; ++k) {
+        for (int a = 0; a < 3; ++a) v[9 * t + 3 * k + a] = triangles[t].v[k][a];
+        idx[3 * t + k] = static_cast<unsigned>(3 * t + k);
+      }
+    }
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(scene, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(scene);
+    if (rtcGetDeviceError(device) != RTC_ERROR_NONE) throw Error("Embree: scene build failed");
+  }
+  ~EmbreeScene() {
+    rtcReleaseScene(scene);
+    rtcReleaseDevice(device);
+  }
+  EmbreeScene(const EmbreeScene&) = delete;
+  EmbreeScene& operator=(const EmbreeScene&) = delete;
+};
+
+// Traces rays [begin, end) of `set` one at a time.
+void embree_single(RTCScene scene, const test::RaySet& set, size_t begin, size_t end,
+                   test::TraceResult* out) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  for (size_t i = begin; i < end; ++i) {
+    const cl_float4 &o = set.origin[i], &d = set.direction[i];
+    RTCRayHit rh;
+    rh.ray.org_x = o.s[0];
+    rh.ray.org_y = o.s[1];
+    rh.ray.org_z = o.s[2];
+    rh.ray.tnear = 0.0f;
+    rh.ray.dir_x = d.s[0];
+    rh.ray.dir_y = d.s[1];
+    rh.ray.dir_z = d.s[2];
+    rh.ray.time = 0.0f;
+    rh.ray.tfar = set.tmax;
+    rh.ray.mask = ~0u;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    if (set.any_hit) {
+      rtcOccluded1(scene, &ctx, &rh.ray);
+      if (out) out->occluded[i] = rh.ray.tfar == -INFINITY;
+    } else {
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene, &ctx, &rh);
+      if (out) {
+        const bool hit = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+        out->prim[i] = hit ? static_cast<int>(rh.hit.primID) : -1;
+        out->t[i] = hit ? rh.ray.tfar : INFINITY;
+      }
+    }
+  }
+}
+
+// Traces rays [begin, end) of `set` as packets of 8 consecutive rays (begin a multiple of 8).
+void embree_packets(RTCScene scene, const test::RaySet& set, size_t begin, size_t end,
+                    test::TraceResult* out) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  for (size_t first = begin; first < end; first += 8) {
+    alignas(32) int valid[8];
+    alignas(32) RTCRayHit8 rh;
+    for (int l = 0; l < 8; ++l) {
+      const size_t i = std::min(first + l, end - 1);
+      valid[l] = first + l < end ? -1 : 0;
+      const cl_float4 &o = set.origin[i], &d = set.direction[i];
+      rh.ray.org_x[l] = o.s[0];
+      rh.ray.org_y[l] = o.s[1];
+      rh.ray.org_z[l] = o.s[2];
+      rh.ray.tnear[l] = 0.0f;
+      rh.ray.dir_x[l] = d.s[0];
+      rh.ray.dir_y[l] = d.s[1];
+      rh.ray.dir_z[l] = d.s[2];
+      rh.ray.time[l] = 0.0f;
+      rh.ray.tfar[l] = set.tmax;
+      rh.ray.mask[l] = ~0u;
+      rh.ray.id[l] = 0;
+      rh.ray.flags[l] = 0;
+      rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.primID[l] = RTC_INVALID_GEOMETRY_ID;
+    }
+    if (set.any_hit) {
+      rtcOccluded8(valid, scene, &ctx, &rh.ray);
+    } else {
+      rtcIntersect8(valid, scene, &ctx, &rh);
+    }
+    if (!out) continue;
+    for (int l = 0; l < 8 && first + l < end; ++l) {
+      const size_t i = first + l;
+      if (set.any_hit) {
+        out->occluded[i] = rh.ray.tfar[l] == -INFINITY;
+      } else {
+        const bool hit = rh.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID;
+        out->prim[i] = hit ? static_cast<int>(rh.hit.primID[l]) : -1;
+        out->t[i] = hit ? rh.ray.tfar[l] : INFINITY;
+      }
+    }
+  }
+}
+
+// The set traced by `threads` threads taking chunks from a shared counter; wall seconds.
+double embree_trace(RTCScene scene, const test::RaySet& set, int threads, int packet,
+                    test::TraceResult* out) {
+  if (out) {
+    out->prim.assign(set.any_hit ? 0 : set.size(), -1);
+    out->t.assign(set.any_hit ? 0 : set.size(), INFINITY);
+    out->occluded.assign(set.any_hit ? set.size() : 0, 0);
+  }
+  constexpr size_t chunk = 1024;  // a multiple of 8
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (;;) {
+      size_t begin = next.fetch_add(chunk);
+      if (begin >= set.size()) return;
+      size_t end = std::min(begin + chunk, set.size());
+      if (packet == 8) {
+        embree_packets(scene, set, begin, end, out);
+      } else {
+        embree_single(scene, set, begin, end, out);
+      }
+    }
+  };
+  auto start = Clock::now();
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The coherent sets, for which Embree's 8-ray packets are measured too.
+bool coherent(const std::string& kind) {
+  return kind == "primary" || kind == "shadow";
+}
+
+// Issue 14's targets: swell / Embree single-ray throughput per kind of set.
+double target(const std::string& kind) {
+  if (kind == "primary") return 1.0;
+  if (kind == "shadow") return 0.8;
+  return 0.6;
+}
+
+struct Measured {
+  std::string scene;
+  const test::RaySet* set;
+  test::KernelTracer::Prepared prepared;
+  RTCScene embree;
+  std::vector<double> swell_s, embree_s, embree8_s;
+  size_t mismatches = 0, mismatches8 = 0;
+};
+
+int run(const Options& options) {
+  DeviceContext device(
+      select_device(std::getenv("SWELL_BENCH_DEVICE") ? std::getenv("SWELL_BENCH_DEVICE") : ""));
+  const int threads = static_cast<int>(std::max<uint32_t>(1, device.info.compute_units));
+  std::fprintf(stderr, "traversal_bench: device '%s', %d compute units; Embree %s on %d threads\n",
+               device.info.name.c_str(), device.info.compute_units, RTC_VERSION_STRING, threads);
+  // Everything stays alive through the rounds: scenes, BVHs, recorded sets, both tracers.
+  std::vector<std::unique_ptr<BenchScene>> scenes;
+  std::vector<std::unique_ptr<Bvh>> bvhs;
+  std::vector<std::unique_ptr<std::vector<test::RaySet>>> sets;
+  std::vector<std::unique_ptr<test::KernelTracer>> tracers;
+  std::vector<std::unique_ptr<EmbreeScene>> embrees;
+  std::vector<Measured> all;
+  for (const std::string& name : options.scenes) {
+    auto bs = std::make_unique<BenchScene>();
+    if (!load_bench_scene(name, *bs)) continue;
+    auto t0 = Clock::now();
+    auto bvh = std::make_unique<Bvh>(build_bvh(bs->scene.triangles));
+    auto t1 = Clock::now();
+    test::RecordedBatch batch =
+        test::record_batch(device, bs->scene, *bvh, bs->settings, bs->camera);
+    auto s = std::make_unique<std::vector<test::RaySet>>(test::group_ray_sets(batch.launches));
+    batch.launches.clear();
+    auto t2 = Clock::now();
+    auto embree =
+        std::make_unique<EmbreeScene>(bs->scene.triangles, threads, options.embree_quality);
+    auto t3 = Clock::now();
+    auto tracer = std::make_unique<test::KernelTracer>(device, *bvh, options.cl_options);
+    auto secs = [](Clock::time_point a, Clock::time_point b) {
+      return std::chrono::duration<double>(b - a).count();
+    };
+    std::fprintf(stderr,
+                 "traversal_bench: %s: %zu triangles; swell BVH %.2f s, recording %.2f s, Embree "
+                 "build %.2f s;",
+                 name.c_str(), bs->scene.triangles.size(), secs(t0, t1), secs(t1, t2),
+                 secs(t2, t3));
+    for (const test::RaySet& set : *s) {
+      std::fprintf(stderr, " %s %zu", set.kind.c_str(), set.size());
+      Measured m;
+      m.scene = name;
+      m.set = &set;
+      m.prepared = tracer->prepare(set);
+      m.embree = embree->scene;
+      all.push_back(std::move(m));
+    }
+    std::fprintf(stderr, "\n");
+    scenes.push_back(std::move(bs));
+    bvhs.push_back(std::move(bvh));
+    sets.push_back(std::move(s));
+    tracers.push_back(std::move(tracer));
+    embrees.push_back(std::move(embree));
+  }
+  if (all.empty()) {
+    std::fprintf(stderr, "traversal_bench: no scene could be loaded\n");
+    return 1;
+  }
+
+  // Correctness first, from one trace by each.
+  size_t tracer_of = 0;
+  for (size_t i = 0; i < all.size(); ++i) {
+    Measured& m = all[i];
+    if (i > 0 && all[i - 1].scene != m.scene) ++tracer_of;
+    test::TraceResult swell_hits = tracers[tracer_of]->trace(m.prepared), e1, e8;
+    embree_trace(m.embree, *m.set, threads, 1, &e1);
+    m.mismatches = test::count_mismatches(*m.set, swell_hits, e1);
+    if (coherent(m.set->kind)) {
+      embree_trace(m.embree, *m.set, threads, 8, &e8);
+      m.mismatches8 = test::count_mismatches(*m.set, swell_hits, e8);
+    }
+  }
+
+  tracer_of = 0;
+  for (int round = 0; round < options.rounds; ++round) {
+    size_t t = 0;
+    for (size_t i = 0; i < all.size(); ++i) {
+      Measured& m = all[i];
+      if (i > 0 && all[i - 1].scene != m.scene) ++t;
+      auto swell_once = [&] { m.swell_s.push_back(tracers[t]->time(m.prepared)); };
+      auto embree_once = [&] {
+        m.embree_s.push_back(embree_trace(m.embree, *m.set, threads, 1, nullptr));
+        if (coherent(m.set->kind)) {
+          m.embree8_s.push_back(embree_trace(m.embree, *m.set, threads, 8, nullptr));
+        }
+      };
+      if (round % 2 == 0) {
+        swell_once();
+        embree_once();
+      } else {
+        embree_once();
+        swell_once();
+      }
+    }
+    std::fprintf(stderr, "traversal_bench: round %d/%d done\n", round + 1, options.rounds);
+  }
+
+  nlohmann::json report;
+  report["device"] = device.info.name;
+  report["threads"] = threads;
+  report["embree_version"] = RTC_VERSION_STRING;
+  report["embree_quality"] = options.embree_quality;
+  report["cl_options"] = options.cl_options;
+  report["rounds"] = options.rounds;
+  report["max_mismatch_fraction"] = options.max_mismatch_fraction;
+  nlohmann::json rows = nlohmann::json::array();
+  bool failed = false;
+  std::printf("%-13s %-8s %8s %12s %12s %7s %13s %12s %7s %10s\n", "scene", "kind", "rays",
+              "swell M/s", "embree1 M/s", "ratio", "(range)", "embree8 M/s", "ratio8", "mismatch");
+  for (const Measured& m : all) {
+    const double n = static_cast<double>(m.set->size());
+    std::vector<double> ratio, ratio8, swell_rate, embree_rate, embree8_rate;
+    for (int r = 0; r < options.rounds; ++r) {
+      swell_rate.push_back(n / m.swell_s[r]);
+      embree_rate.push_back(n / m.embree_s[r]);
+      ratio.push_back(m.embree_s[r] / m.swell_s[r]);
+      if (!m.embree8_s.empty()) {
+        embree8_rate.push_back(n / m.embree8_s[r]);
+        ratio8.push_back(m.embree8_s[r] / m.swell_s[r]);
+      }
+    }
+    nlohmann::json row;
+    row["scene"] = m.scene;
+    row["rays"] = m.set->size();
+    row["kind"] = m.set->kind;
+    row["swell_rays_per_s"] = median(swell_rate);
+    row["embree_rays_per_s"] = median(embree_rate);
+    row["ratio"] = median(ratio);
+    row["ratio_min"] = *std::min_element(ratio.begin(), ratio.end());
+    row["ratio_max"] = *std::max_element(ratio.begin(), ratio.end());
+    row["ratio_rounds"] = ratio;
+    row["target"] = target(m.set->kind);
+    row["meets_target"] = median(ratio) >= target(m.set->kind);
+    row["mismatches"] = m.mismatches;
+    row["mismatch_fraction"] = m.mismatches / n;
+    if (!ratio8.empty()) {
+      row["embree8_rays_per_s"] = median(embree8_rate);
+      row["ratio8"] = median(ratio8);
+      row["ratio8_min"] = *std::min_element(ratio8.begin(), ratio8.end());
+      row["ratio8_max"] = *std::max_element(ratio8.begin(), ratio8.end());
+      row["mismatches8"] = m.mismatches8;
+    }
+    const bool bad = m.mismatches > options.max_mismatch_fraction * n ||
+                     m.mismatches8 > options.max_mismatch_fraction * n;
+    failed = failed || bad;
+    std::printf(
+        "%-13s %-8s %8zu %12.3f %12.3f %7.2f   (%.2f-%.2f) %12s %7s %6zu%s\n", m.scene.c_str(),
+        m.set->kind.c_str(), m.set->size(), median(swell_rate) / 1e6, median(embree_rate) / 1e6,
+        median(ratio), row["ratio_min"].get<double>(), row["ratio_max"].get<double>(),
+        ratio8.empty() ? "" : std::to_string(median(embree8_rate) / 1e6).substr(0, 6).c_str(),
+        ratio8.empty() ? "" : std::to_string(median(ratio8)).substr(0, 4).c_str(), m.mismatches,
+        bad ? " TOO MANY" : "");
+    rows.push_back(row);
+  }
+  report["sets"] = rows;
+  if (!options.json_path.empty()) {
+    std::filesystem::path p(options.json_path);
+    if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+    std::ofstream(p) << report.dump(2) << "\n";
+  }
+  if (failed) {
+    std::fprintf(
+        stderr, "traversal_bench: swell and Embree disagree on more than %g of the rays of a set\n",
+        options.max_mismatch_fraction);
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace swell
+
+int main(int argc, char** argv) {
+  try {
+    return swell::run(swell::parse(argc, argv));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "traversal_bench: %s\n", e.what());
+    return 1;
+  }
+}

@@ -17,10 +17,13 @@ def table(report):
     lines = [f"swell on {report['device']} against Embree {report['embree_version']} "
              f"({report['embree_quality']} quality) on {report['threads']} threads, "
              f"{report['rounds']} interleaved rounds; ratio = swell / Embree rays/s, median of the "
-             "per-round ratios (min-max)", "",
+             "per-round ratios (min-max). Embree 1: rtcIntersect1/rtcOccluded1 with Embree's "
+             "default flags (the bar); Cycles' flags: COMPACT | ROBUST; Embree 8: 8-ray packets",
+             "",
              "| scene | kind | rays | swell M rays/s | Embree 1 M rays/s | ratio (range) | target | "
-             "Embree 8 M rays/s | swell / Embree 8 (range) | mismatches |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "Cycles' flags M rays/s | swell / Cycles' (range) | "
+             "Embree 8 M rays/s | swell / Embree 8 (range) | mismatches (default, Cycles') |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for s in report["sets"]:
         e8 = (f"{s['embree8_rays_per_s'] / 1e6:.2f} | {s['ratio8']:.2f} "
               f"({s['ratio8_min']:.2f}-{s['ratio8_max']:.2f})") if "ratio8" in s else " | "
@@ -28,7 +31,10 @@ def table(report):
         lines.append(f"| {s['scene']} | {s['kind']} | {s['rays']} | "
                      f"{s['swell_rays_per_s'] / 1e6:.2f} | {s['embree_rays_per_s'] / 1e6:.2f} | "
                      f"{s['ratio']:.2f} ({s['ratio_min']:.2f}-{s['ratio_max']:.2f}) | "
-                     f"{s['target']:.1f} ({met}) | {e8} | {s['mismatches']} |")
+                     f"{s['target']:.1f} ({met}) | {s['embree_cycles_rays_per_s'] / 1e6:.2f} | "
+                     f"{s['ratio_cycles']:.2f} ({s['ratio_cycles_min']:.2f}-"
+                     f"{s['ratio_cycles_max']:.2f}) | {e8} | {s['mismatches']}, "
+                     f"{s['mismatches_cycles']} |")
     return lines
 
 
@@ -41,11 +47,14 @@ def plot(report, path):
     labels = [f"{s['scene']}\n{s['kind']}" for s in sets]
     x = range(len(sets))
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(max(8, 0.9 * len(sets)), 8), sharex=True)
-    w = 0.28
-    top.bar([i - w for i in x], [s["swell_rays_per_s"] / 1e6 for s in sets], w,
+    w = 0.21
+    top.bar([i - 1.5 * w for i in x], [s["swell_rays_per_s"] / 1e6 for s in sets], w,
             label="swell (PoCL)")
-    top.bar(list(x), [s["embree_rays_per_s"] / 1e6 for s in sets], w, label="Embree rtcIntersect1")
-    top.bar([i + w for i in x], [s.get("embree8_rays_per_s", 0) / 1e6 for s in sets], w,
+    top.bar([i - 0.5 * w for i in x], [s["embree_rays_per_s"] / 1e6 for s in sets], w,
+            label="Embree rtcIntersect1 (default flags)")
+    top.bar([i + 0.5 * w for i in x], [s["embree_cycles_rays_per_s"] / 1e6 for s in sets], w,
+            label="Embree rtcIntersect1 (Cycles' flags)")
+    top.bar([i + 1.5 * w for i in x], [s.get("embree8_rays_per_s", 0) / 1e6 for s in sets], w,
             label="Embree rtcIntersect8 (coherent sets)")
     top.set_ylabel("M rays/s")
     top.legend(fontsize=8)

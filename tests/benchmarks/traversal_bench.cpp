@@ -13,9 +13,12 @@
 //   - for the coherent sets (primary, shadow) also by rtcIntersect8 / rtcOccluded8 over packets of
 //     8 consecutive rays of the queue, with the coherent-context flag.
 // Embree gets the same triangles (swell's scene arrays, RTC_GEOMETRY_TYPE_TRIANGLE), the same
-// rays and the same interval (tnear 0, tfar infinite or 1 for shadow rays), built as Cycles builds
-// static geometry: RTC_SCENE_FLAG_ROBUST, RTC_BUILD_QUALITY_MEDIUM (--embree-quality high for
-// spatial splits).
+// rays and the same interval (tnear 0, tfar infinite or 1 for shadow rays), in two builds, both
+// RTC_BUILD_QUALITY_MEDIUM (--embree-quality high adds spatial splits):
+//   - the bar, "embree": Embree's default scene flags (RTC_SCENE_FLAG_NONE), its fastest mode;
+//   - "embree_cycles": the flags Cycles 3.x builds static geometry with
+//     (intern/cycles/bvh/embree.cpp), RTC_SCENE_FLAG_COMPACT | RTC_SCENE_FLAG_ROBUST: indexed
+//     triangles and the robust (watertight) test, which swell's test is too. Single rays only.
 //
 // Rounds are interleaved: every set by every tracer once per round (the order flipped every other
 // round), so a slow spell on a shared machine hits each tracer alike; the report gives medians over
@@ -29,6 +32,7 @@
 //
 //   build/tests/benchmarks/traversal_bench [--rounds 5] [--scenes bunny-in-box,sponza,mesh1m]
 //       [--json out/bench/embree.json] [--embree-quality medium|high] [--cl-options "..."]
+//       [--max-mismatch-fraction 1e-4] [--reorder]
 #include <embree3/rtcore.h>
 
 #include <algorithm>
@@ -63,13 +67,14 @@ struct Options {
   std::string embree_quality = "medium";
   std::string cl_options;
   double max_mismatch_fraction = 1e-4;
+  bool reorder = false;
 };
 
 [[noreturn]] void usage_error(const std::string& message) {
   std::fprintf(stderr,
                "traversal_bench: %s\nusage: traversal_bench [--rounds N] [--scenes a,b] [--json "
                "FILE] [--embree-quality medium|high] [--cl-options S] "
-               "[--max-mismatch-fraction F]\n",
+               "[--max-mismatch-fraction F] [--reorder]\n",
                message.c_str());
   std::exit(1);
 }
@@ -97,6 +102,8 @@ Options parse(int argc, char** argv) {
         if (o.embree_quality != "medium" && o.embree_quality != "high") {
           usage_error("--embree-quality must be medium or high");
         }
+      } else if (a == "--reorder") {
+        o.reorder = true;
       } else if (a == "--cl-options") {
         o.cl_options = value();
       } else if (a == "--max-mismatch-fraction") {
@@ -155,12 +162,14 @@ bool load_bench_scene(const std::string& name, BenchScene& out) {
 struct EmbreeScene {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
-  EmbreeScene(const std::vector<Triangle>& triangles, int threads, const std::string& quality) {
+  EmbreeScene(const std::vector<Triangle>& triangles, int threads, const std::string& quality,
+              bool cycles_flags) {
     std::string config = "threads=" + std::to_string(threads);
     device = rtcNewDevice(config.c_str());
     if (!device) throw Error("Embree: rtcNewDevice failed");
     scene = rtcNewScene(device);
-    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneFlags(
+        scene, cycles_flags ? RTC_SCENE_FLAG_COMPACT | RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
     rtcSetSceneBuildQuality(scene,
                             quality == "high" ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -301,6 +310,43 @@ double embree_trace(RTCScene scene, const test::RaySet& set, int threads, int pa
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// The 10-bit-per-axis Morton code of p in `bounds` (Morton 1966; Karras, HPG 2012's bit spreading).
+uint32_t morton30(const glm::vec3& p, const Bounds& bounds) {
+  auto spread = [](uint32_t v) {
+    v = (v * 0x00010001u) & 0xFF0000FFu;
+    v = (v * 0x00000101u) & 0x0F00F00Fu;
+    v = (v * 0x00000011u) & 0xC30C30C3u;
+    v = (v * 0x00000005u) & 0x49249249u;
+    return v;
+  };
+  glm::vec3 e = glm::max(bounds.extent(), glm::vec3(1e-20f));
+  glm::vec3 u = glm::clamp((p - bounds.lo) / e, 0.0f, 1.0f) * 1023.0f;
+  return (spread(static_cast<uint32_t>(u.x)) << 2) | (spread(static_cast<uint32_t>(u.y)) << 1) |
+         spread(static_cast<uint32_t>(u.z));
+}
+
+// Candidate "ray reordering" (issue 14): the set sorted by a ray key, the direction's octant
+// first, then the Morton code of the origin, so neighbouring work-items trace rays that start
+// close together and point the same way (as Pharr et al.'s and Moon et al.'s ray sorting do for
+// coherence; here only the kernel's time is measured, not what the sort would cost).
+test::RaySet reordered(const test::RaySet& set, const Bounds& bounds) {
+  std::vector<std::pair<uint64_t, uint32_t>> keys(set.size());
+  for (size_t i = 0; i < set.size(); ++i) {
+    const cl_float4 &o = set.origin[i], &d = set.direction[i];
+    uint64_t octant = (d.s[0] < 0 ? 4u : 0u) | (d.s[1] < 0 ? 2u : 0u) | (d.s[2] < 0 ? 1u : 0u);
+    keys[i] = {(octant << 30) | morton30({o.s[0], o.s[1], o.s[2]}, bounds),
+               static_cast<uint32_t>(i)};
+  }
+  std::stable_sort(keys.begin(), keys.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  test::RaySet out = set;
+  for (size_t i = 0; i < keys.size(); ++i) {
+    out.origin[i] = set.origin[keys[i].second];
+    out.direction[i] = set.direction[keys[i].second];
+  }
+  return out;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   size_t n = v.size();
@@ -323,9 +369,15 @@ struct Measured {
   std::string scene;
   const test::RaySet* set;
   test::KernelTracer::Prepared prepared;
-  RTCScene embree;
+  RTCScene embree, embree_cycles;
+  std::vector<double> embree_cycles_s;
+  size_t mismatches_cycles = 0;
   std::vector<double> swell_s, embree_s, embree8_s;
   size_t mismatches = 0, mismatches8 = 0;
+  // --reorder: the set sorted by ray key, traced by swell in the same rounds.
+  std::unique_ptr<test::RaySet> sorted;
+  test::KernelTracer::Prepared sorted_prepared;
+  std::vector<double> sorted_s;
 };
 
 int run(const Options& options) {
@@ -353,7 +405,9 @@ int run(const Options& options) {
     batch.launches.clear();
     auto t2 = Clock::now();
     auto embree =
-        std::make_unique<EmbreeScene>(bs->scene.triangles, threads, options.embree_quality);
+        std::make_unique<EmbreeScene>(bs->scene.triangles, threads, options.embree_quality, false);
+    auto embree_cycles =
+        std::make_unique<EmbreeScene>(bs->scene.triangles, threads, options.embree_quality, true);
     auto t3 = Clock::now();
     auto tracer = std::make_unique<test::KernelTracer>(device, *bvh, options.cl_options);
     auto secs = [](Clock::time_point a, Clock::time_point b) {
@@ -371,6 +425,11 @@ int run(const Options& options) {
       m.set = &set;
       m.prepared = tracer->prepare(set);
       m.embree = embree->scene;
+      m.embree_cycles = embree_cycles->scene;
+      if (options.reorder && set.kind != "primary") {
+        m.sorted = std::make_unique<test::RaySet>(reordered(set, bs->scene.bounds()));
+        m.sorted_prepared = tracer->prepare(*m.sorted);
+      }
       all.push_back(std::move(m));
     }
     std::fprintf(stderr, "\n");
@@ -379,6 +438,7 @@ int run(const Options& options) {
     sets.push_back(std::move(s));
     tracers.push_back(std::move(tracer));
     embrees.push_back(std::move(embree));
+    embrees.push_back(std::move(embree_cycles));
   }
   if (all.empty()) {
     std::fprintf(stderr, "traversal_bench: no scene could be loaded\n");
@@ -391,6 +451,8 @@ int run(const Options& options) {
     Measured& m = all[i];
     if (i > 0 && all[i - 1].scene != m.scene) ++tracer_of;
     test::TraceResult swell_hits = tracers[tracer_of]->trace(m.prepared), e1, e8;
+    embree_trace(m.embree_cycles, *m.set, threads, 1, &e1);
+    m.mismatches_cycles = test::count_mismatches(*m.set, swell_hits, e1);
     embree_trace(m.embree, *m.set, threads, 1, &e1);
     m.mismatches = test::count_mismatches(*m.set, swell_hits, e1);
     if (coherent(m.set->kind)) {
@@ -405,9 +467,13 @@ int run(const Options& options) {
     for (size_t i = 0; i < all.size(); ++i) {
       Measured& m = all[i];
       if (i > 0 && all[i - 1].scene != m.scene) ++t;
-      auto swell_once = [&] { m.swell_s.push_back(tracers[t]->time(m.prepared)); };
+      auto swell_once = [&] {
+        m.swell_s.push_back(tracers[t]->time(m.prepared));
+        if (m.sorted) m.sorted_s.push_back(tracers[t]->time(m.sorted_prepared));
+      };
       auto embree_once = [&] {
         m.embree_s.push_back(embree_trace(m.embree, *m.set, threads, 1, nullptr));
+        m.embree_cycles_s.push_back(embree_trace(m.embree_cycles, *m.set, threads, 1, nullptr));
         if (coherent(m.set->kind)) {
           m.embree8_s.push_back(embree_trace(m.embree, *m.set, threads, 8, nullptr));
         }
@@ -433,15 +499,19 @@ int run(const Options& options) {
   report["max_mismatch_fraction"] = options.max_mismatch_fraction;
   nlohmann::json rows = nlohmann::json::array();
   bool failed = false;
-  std::printf("%-13s %-8s %8s %12s %12s %7s %13s %12s %7s %10s\n", "scene", "kind", "rays",
-              "swell M/s", "embree1 M/s", "ratio", "(range)", "embree8 M/s", "ratio8", "mismatch");
+  std::printf("%-13s %-8s %8s %10s %10s %6s %12s %9s %7s %9s %7s %9s\n", "scene", "kind", "rays",
+              "swell M/s", "embree M/s", "ratio", "(range)", "cycles M/s", "ratio", "embree8",
+              "ratio8", "mismatch");
   for (const Measured& m : all) {
     const double n = static_cast<double>(m.set->size());
-    std::vector<double> ratio, ratio8, swell_rate, embree_rate, embree8_rate;
+    std::vector<double> ratio, ratio8, ratio_cycles, swell_rate, embree_rate, embree8_rate,
+        cycles_rate;
     for (int r = 0; r < options.rounds; ++r) {
       swell_rate.push_back(n / m.swell_s[r]);
       embree_rate.push_back(n / m.embree_s[r]);
       ratio.push_back(m.embree_s[r] / m.swell_s[r]);
+      cycles_rate.push_back(n / m.embree_cycles_s[r]);
+      ratio_cycles.push_back(m.embree_cycles_s[r] / m.swell_s[r]);
       if (!m.embree8_s.empty()) {
         embree8_rate.push_back(n / m.embree8_s[r]);
         ratio8.push_back(m.embree8_s[r] / m.swell_s[r]);
@@ -460,6 +530,11 @@ int run(const Options& options) {
     row["target"] = target(m.set->kind);
     row["meets_target"] = median(ratio) >= target(m.set->kind);
     row["mismatches"] = m.mismatches;
+    row["embree_cycles_rays_per_s"] = median(cycles_rate);
+    row["ratio_cycles"] = median(ratio_cycles);
+    row["ratio_cycles_min"] = *std::min_element(ratio_cycles.begin(), ratio_cycles.end());
+    row["ratio_cycles_max"] = *std::max_element(ratio_cycles.begin(), ratio_cycles.end());
+    row["mismatches_cycles"] = m.mismatches_cycles;
     row["mismatch_fraction"] = m.mismatches / n;
     if (!ratio8.empty()) {
       row["embree8_rays_per_s"] = median(embree8_rate);
@@ -468,16 +543,33 @@ int run(const Options& options) {
       row["ratio8_max"] = *std::max_element(ratio8.begin(), ratio8.end());
       row["mismatches8"] = m.mismatches8;
     }
+    if (!m.sorted_s.empty()) {
+      std::vector<double> gain, sorted_rate;
+      for (int r = 0; r < options.rounds; ++r) {
+        sorted_rate.push_back(n / m.sorted_s[r]);
+        gain.push_back(m.swell_s[r] / m.sorted_s[r]);
+      }
+      row["swell_sorted_rays_per_s"] = median(sorted_rate);
+      row["sorted_over_unsorted"] = median(gain);
+      row["sorted_over_unsorted_min"] = *std::min_element(gain.begin(), gain.end());
+      row["sorted_over_unsorted_max"] = *std::max_element(gain.begin(), gain.end());
+      std::fprintf(stderr, "traversal_bench: %s %s sorted by ray key: %.2fx (%.2f-%.2f)\n",
+                   m.scene.c_str(), m.set->kind.c_str(), median(gain),
+                   row["sorted_over_unsorted_min"].get<double>(),
+                   row["sorted_over_unsorted_max"].get<double>());
+    }
     const bool bad = m.mismatches > options.max_mismatch_fraction * n ||
+                     m.mismatches_cycles > options.max_mismatch_fraction * n ||
                      m.mismatches8 > options.max_mismatch_fraction * n;
     failed = failed || bad;
     std::printf(
-        "%-13s %-8s %8zu %12.3f %12.3f %7.2f   (%.2f-%.2f) %12s %7s %6zu%s\n", m.scene.c_str(),
-        m.set->kind.c_str(), m.set->size(), median(swell_rate) / 1e6, median(embree_rate) / 1e6,
-        median(ratio), row["ratio_min"].get<double>(), row["ratio_max"].get<double>(),
+        "%-13s %-8s %8zu %10.3f %10.3f %6.2f  (%.2f-%.2f) %9.3f %7.2f %9s %7s %5zu/%zu%s\n",
+        m.scene.c_str(), m.set->kind.c_str(), m.set->size(), median(swell_rate) / 1e6,
+        median(embree_rate) / 1e6, median(ratio), row["ratio_min"].get<double>(),
+        row["ratio_max"].get<double>(), median(cycles_rate) / 1e6, median(ratio_cycles),
         ratio8.empty() ? "" : std::to_string(median(embree8_rate) / 1e6).substr(0, 6).c_str(),
         ratio8.empty() ? "" : std::to_string(median(ratio8)).substr(0, 4).c_str(), m.mismatches,
-        bad ? " TOO MANY" : "");
+        m.mismatches_cycles, bad ? " TOO MANY" : "");
     rows.push_back(row);
   }
   report["sets"] = rows;

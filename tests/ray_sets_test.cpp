@@ -202,5 +202,49 @@ TEST(RaySets, KernelHitsOnRecordedSetsEqualTheHostAnswers) {
   }
 }
 
+// Ray reordering (tests/kernels/sort_rays.cl): the sorted queue is a permutation of the queue in
+// non-decreasing key order, and the traversal over it finds the same hits.
+TEST(RaySets, ReorderedQueuesAreSortedPermutationsWithTheSameHits) {
+  test::GeneratedScene g = test::displaced_sphere_in_box(20000);
+  Bvh bvh = build_bvh(g.scene.triangles);
+  test::RecordedBatch batch =
+      test::record_batch(test::default_device(), g.scene, bvh, one_batch(96, 64), g.camera);
+  std::vector<test::RaySet> sets = test::group_ray_sets(batch.launches);
+  test::KernelTracer tracer(test::default_device(), bvh);
+  const Bounds bounds = g.scene.bounds();
+  for (const test::RaySet& set : sets) {
+    SCOPED_TRACE(set.kind);
+    test::KernelTracer::Prepared plain = tracer.prepare(set);
+    test::KernelTracer::Prepared sorted = tracer.prepare(set, &bounds);
+    test::TraceResult a = tracer.trace(plain), b = tracer.trace(sorted);
+    EXPECT_EQ(a.prim, b.prim);
+    EXPECT_EQ(a.t, b.t);
+    EXPECT_EQ(a.occluded, b.occluded);
+    const size_t n = set.size();
+    std::vector<cl_uint> order(n), keys(n);
+    const cl::CommandQueue& q = test::default_device().queue;
+    q.enqueueReadBuffer(sorted.sorted_queue, CL_TRUE, 0, n * sizeof(cl_uint), order.data());
+    q.enqueueReadBuffer(sorted.keys, CL_TRUE, 0, n * sizeof(cl_uint), keys.data());
+    std::vector<char> seen(n, 0);
+    size_t distinct_keys = 1;
+    for (size_t j = 0; j < n; ++j) {
+      ASSERT_LT(order[j], n);
+      ASSERT_FALSE(seen[order[j]]) << "slot " << order[j] << " twice";
+      seen[order[j]] = 1;
+      if (j > 0) {
+        ASSERT_LE(keys[order[j - 1]], keys[order[j]]) << j;
+        distinct_keys += keys[order[j - 1]] != keys[order[j]];
+      }
+      // The key is the direction's octant above the origin's cell.
+      const cl_float4& d = set.direction[order[j]];
+      const cl_uint octant =
+          (d.s[0] < 0 ? 4u : 0u) | (d.s[1] < 0 ? 2u : 0u) | (d.s[2] < 0 ? 1u : 0u);
+      ASSERT_EQ(keys[order[j]] >> 12, octant);
+    }
+    // Past the camera rays (one origin), the origins spread over many cells.
+    if (set.kind != "primary") EXPECT_GT(distinct_keys, 8u);
+  }
+}
+
 }  // namespace
 }  // namespace swell

@@ -32,7 +32,10 @@
 //
 //   build/tests/benchmarks/traversal_bench [--rounds 5] [--scenes bunny-in-box,sponza,mesh1m]
 //       [--json out/bench/embree.json] [--embree-quality medium|high] [--cl-options "..."]
-//       [--max-mismatch-fraction 1e-4] [--reorder]
+//       [--max-mismatch-fraction 1e-4] [--reorder] [--candidate-options "..."]
+// --reorder and --candidate-options measure candidates of issue 14 paired with swell's kernels as
+// they are, in the same rounds: the queue sorted by ray key first (tests/kernels/sort_rays.cl),
+// or the kernels built with extra options (a PoCL option, a kernel macro).
 #include <embree3/rtcore.h>
 
 #include <algorithm>
@@ -68,13 +71,14 @@ struct Options {
   std::string cl_options;
   double max_mismatch_fraction = 1e-4;
   bool reorder = false;
+  std::string candidate_options;  // a second build of swell's kernels, measured in the same rounds
 };
 
 [[noreturn]] void usage_error(const std::string& message) {
   std::fprintf(stderr,
                "traversal_bench: %s\nusage: traversal_bench [--rounds N] [--scenes a,b] [--json "
                "FILE] [--embree-quality medium|high] [--cl-options S] "
-               "[--max-mismatch-fraction F] [--reorder]\n",
+               "[--max-mismatch-fraction F] [--reorder] [--candidate-options S]\n",
                message.c_str());
   std::exit(1);
 }
@@ -102,6 +106,8 @@ Options parse(int argc, char** argv) {
         if (o.embree_quality != "medium" && o.embree_quality != "high") {
           usage_error("--embree-quality must be medium or high");
         }
+      } else if (a == "--candidate-options") {
+        o.candidate_options = value();
       } else if (a == "--reorder") {
         o.reorder = true;
       } else if (a == "--cl-options") {
@@ -310,43 +316,6 @@ double embree_trace(RTCScene scene, const test::RaySet& set, int threads, int pa
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// The 10-bit-per-axis Morton code of p in `bounds` (Morton 1966; Karras, HPG 2012's bit spreading).
-uint32_t morton30(const glm::vec3& p, const Bounds& bounds) {
-  auto spread = [](uint32_t v) {
-    v = (v * 0x00010001u) & 0xFF0000FFu;
-    v = (v * 0x00000101u) & 0x0F00F00Fu;
-    v = (v * 0x00000011u) & 0xC30C30C3u;
-    v = (v * 0x00000005u) & 0x49249249u;
-    return v;
-  };
-  glm::vec3 e = glm::max(bounds.extent(), glm::vec3(1e-20f));
-  glm::vec3 u = glm::clamp((p - bounds.lo) / e, 0.0f, 1.0f) * 1023.0f;
-  return (spread(static_cast<uint32_t>(u.x)) << 2) | (spread(static_cast<uint32_t>(u.y)) << 1) |
-         spread(static_cast<uint32_t>(u.z));
-}
-
-// Candidate "ray reordering" (issue 14): the set sorted by a ray key, the direction's octant
-// first, then the Morton code of the origin, so neighbouring work-items trace rays that start
-// close together and point the same way (as Pharr et al.'s and Moon et al.'s ray sorting do for
-// coherence; here only the kernel's time is measured, not what the sort would cost).
-test::RaySet reordered(const test::RaySet& set, const Bounds& bounds) {
-  std::vector<std::pair<uint64_t, uint32_t>> keys(set.size());
-  for (size_t i = 0; i < set.size(); ++i) {
-    const cl_float4 &o = set.origin[i], &d = set.direction[i];
-    uint64_t octant = (d.s[0] < 0 ? 4u : 0u) | (d.s[1] < 0 ? 2u : 0u) | (d.s[2] < 0 ? 1u : 0u);
-    keys[i] = {(octant << 30) | morton30({o.s[0], o.s[1], o.s[2]}, bounds),
-               static_cast<uint32_t>(i)};
-  }
-  std::stable_sort(keys.begin(), keys.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
-  test::RaySet out = set;
-  for (size_t i = 0; i < keys.size(); ++i) {
-    out.origin[i] = set.origin[keys[i].second];
-    out.direction[i] = set.direction[keys[i].second];
-  }
-  return out;
-}
-
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   size_t n = v.size();
@@ -374,10 +343,16 @@ struct Measured {
   size_t mismatches_cycles = 0;
   std::vector<double> swell_s, embree_s, embree8_s;
   size_t mismatches = 0, mismatches8 = 0;
-  // --reorder: the set sorted by ray key, traced by swell in the same rounds.
-  std::unique_ptr<test::RaySet> sorted;
+  // --reorder: swell sorting the queue by ray key on the device (kernels/sort_rays.cl) before
+  // each traversal, in the same rounds; its time includes the sort's.
+  bool sorted = false;
   test::KernelTracer::Prepared sorted_prepared;
-  std::vector<double> sorted_s;
+  std::vector<double> sorted_s, sort_share;
+  // --candidate-options: the same set traced by the kernels built with those options.
+  bool candidate = false;
+  test::KernelTracer::Prepared candidate_prepared;
+  std::vector<double> candidate_s;
+  size_t candidate_mismatches = 0;
 };
 
 int run(const Options& options) {
@@ -390,7 +365,7 @@ int run(const Options& options) {
   std::vector<std::unique_ptr<BenchScene>> scenes;
   std::vector<std::unique_ptr<Bvh>> bvhs;
   std::vector<std::unique_ptr<std::vector<test::RaySet>>> sets;
-  std::vector<std::unique_ptr<test::KernelTracer>> tracers;
+  std::vector<std::unique_ptr<test::KernelTracer>> tracers, candidates;
   std::vector<std::unique_ptr<EmbreeScene>> embrees;
   std::vector<Measured> all;
   for (const std::string& name : options.scenes) {
@@ -410,6 +385,11 @@ int run(const Options& options) {
         std::make_unique<EmbreeScene>(bs->scene.triangles, threads, options.embree_quality, true);
     auto t3 = Clock::now();
     auto tracer = std::make_unique<test::KernelTracer>(device, *bvh, options.cl_options);
+    std::unique_ptr<test::KernelTracer> candidate;
+    if (!options.candidate_options.empty()) {
+      candidate = std::make_unique<test::KernelTracer>(
+          device, *bvh, options.cl_options + " " + options.candidate_options);
+    }
     auto secs = [](Clock::time_point a, Clock::time_point b) {
       return std::chrono::duration<double>(b - a).count();
     };
@@ -426,9 +406,14 @@ int run(const Options& options) {
       m.prepared = tracer->prepare(set);
       m.embree = embree->scene;
       m.embree_cycles = embree_cycles->scene;
+      if (candidate) {
+        m.candidate = true;
+        m.candidate_prepared = candidate->prepare(set);
+      }
       if (options.reorder && set.kind != "primary") {
-        m.sorted = std::make_unique<test::RaySet>(reordered(set, bs->scene.bounds()));
-        m.sorted_prepared = tracer->prepare(*m.sorted);
+        const Bounds bounds = bs->scene.bounds();
+        m.sorted = true;
+        m.sorted_prepared = tracer->prepare(set, &bounds);
       }
       all.push_back(std::move(m));
     }
@@ -437,6 +422,7 @@ int run(const Options& options) {
     bvhs.push_back(std::move(bvh));
     sets.push_back(std::move(s));
     tracers.push_back(std::move(tracer));
+    candidates.push_back(std::move(candidate));
     embrees.push_back(std::move(embree));
     embrees.push_back(std::move(embree_cycles));
   }
@@ -455,6 +441,10 @@ int run(const Options& options) {
     m.mismatches_cycles = test::count_mismatches(*m.set, swell_hits, e1);
     embree_trace(m.embree, *m.set, threads, 1, &e1);
     m.mismatches = test::count_mismatches(*m.set, swell_hits, e1);
+    if (m.candidate) {
+      m.candidate_mismatches = test::count_mismatches(
+          *m.set, candidates[tracer_of]->trace(m.candidate_prepared), swell_hits);
+    }
     if (coherent(m.set->kind)) {
       embree_trace(m.embree, *m.set, threads, 8, &e8);
       m.mismatches8 = test::count_mismatches(*m.set, swell_hits, e8);
@@ -469,7 +459,11 @@ int run(const Options& options) {
       if (i > 0 && all[i - 1].scene != m.scene) ++t;
       auto swell_once = [&] {
         m.swell_s.push_back(tracers[t]->time(m.prepared));
-        if (m.sorted) m.sorted_s.push_back(tracers[t]->time(m.sorted_prepared));
+        if (m.candidate) m.candidate_s.push_back(candidates[t]->time(m.candidate_prepared));
+        if (m.sorted) {
+          m.sorted_s.push_back(tracers[t]->time(m.sorted_prepared));
+          m.sort_share.push_back(m.sorted_prepared.last_sort_s / m.sorted_s.back());
+        }
       };
       auto embree_once = [&] {
         m.embree_s.push_back(embree_trace(m.embree, *m.set, threads, 1, nullptr));
@@ -495,6 +489,7 @@ int run(const Options& options) {
   report["embree_version"] = RTC_VERSION_STRING;
   report["embree_quality"] = options.embree_quality;
   report["cl_options"] = options.cl_options;
+  report["candidate_options"] = options.candidate_options;
   report["rounds"] = options.rounds;
   report["max_mismatch_fraction"] = options.max_mismatch_fraction;
   nlohmann::json rows = nlohmann::json::array();
@@ -543,6 +538,20 @@ int run(const Options& options) {
       row["ratio8_max"] = *std::max_element(ratio8.begin(), ratio8.end());
       row["mismatches8"] = m.mismatches8;
     }
+    if (!m.candidate_s.empty()) {
+      std::vector<double> gain;
+      for (int r = 0; r < options.rounds; ++r) gain.push_back(m.swell_s[r] / m.candidate_s[r]);
+      row["candidate_over_swell"] = median(gain);
+      row["candidate_over_swell_min"] = *std::min_element(gain.begin(), gain.end());
+      row["candidate_over_swell_max"] = *std::max_element(gain.begin(), gain.end());
+      row["candidate_mismatches"] = m.candidate_mismatches;
+      std::fprintf(stderr,
+                   "traversal_bench: %s %s with '%s': %.2fx (%.2f-%.2f), %zu rays answered "
+                   "differently\n",
+                   m.scene.c_str(), m.set->kind.c_str(), options.candidate_options.c_str(),
+                   median(gain), row["candidate_over_swell_min"].get<double>(),
+                   row["candidate_over_swell_max"].get<double>(), m.candidate_mismatches);
+    }
     if (!m.sorted_s.empty()) {
       std::vector<double> gain, sorted_rate;
       for (int r = 0; r < options.rounds; ++r) {
@@ -553,10 +562,13 @@ int run(const Options& options) {
       row["sorted_over_unsorted"] = median(gain);
       row["sorted_over_unsorted_min"] = *std::min_element(gain.begin(), gain.end());
       row["sorted_over_unsorted_max"] = *std::max_element(gain.begin(), gain.end());
-      std::fprintf(stderr, "traversal_bench: %s %s sorted by ray key: %.2fx (%.2f-%.2f)\n",
+      row["sort_share"] = median(m.sort_share);
+      std::fprintf(stderr,
+                   "traversal_bench: %s %s sorted by ray key on the device, sort included: "
+                   "%.2fx (%.2f-%.2f), the sort %.0f%% of the time\n",
                    m.scene.c_str(), m.set->kind.c_str(), median(gain),
                    row["sorted_over_unsorted_min"].get<double>(),
-                   row["sorted_over_unsorted_max"].get<double>());
+                   row["sorted_over_unsorted_max"].get<double>(), 100 * median(m.sort_share));
     }
     const bool bad = m.mismatches > options.max_mismatch_fraction * n ||
                      m.mismatches_cycles > options.max_mismatch_fraction * n ||

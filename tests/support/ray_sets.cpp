@@ -7,6 +7,7 @@
 
 #include "cl/kernel_sources.h"
 #include "cl/program.h"
+#include "support/test_support.h"
 
 namespace swell::test {
 
@@ -66,6 +67,7 @@ KernelTracer::KernelTracer(const DeviceContext& device, const Bvh& bvh,
   std::string options = default_build_options();
   if (!extra_options.empty()) options += " " + extra_options;
   program_ = build_program(device, embedded_kernel_files(), "swell.cl", options);
+  sort_program_ = build_program(device, kernel_and_probe_files(), "kernels/sort_rays.cl", options);
   nodes_ = cl::Buffer(device.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                       bvh.nodes.size() * sizeof(BvhNode), const_cast<BvhNode*>(bvh.nodes.data()));
   blocks_ = cl::Buffer(device.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
@@ -75,7 +77,8 @@ KernelTracer::KernelTracer(const DeviceContext& device, const Bvh& bvh,
   local_size_ = device.info.is_cpu ? 64 : 128;
 }
 
-KernelTracer::Prepared KernelTracer::prepare(const RaySet& set) const {
+KernelTracer::Prepared KernelTracer::prepare(const RaySet& set,
+                                             const Bounds* reorder_bounds) const {
   const size_t n = set.size();
   auto upload = [&](const void* data, size_t bytes) {
     return cl::Buffer(device_.context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, bytes,
@@ -93,7 +96,35 @@ KernelTracer::Prepared KernelTracer::prepare(const RaySet& set) const {
   cl_uint index = 0;
   p.kernel.setArg(index++, nodes_);
   p.kernel.setArg(index++, blocks_);
-  p.kernel.setArg(index++, p.queue);
+  if (reorder_bounds) {
+    // tests/kernels/sort_rays.cl: 8 octants x 2^(3 * 4) origin cells.
+    const size_t buckets = 8 << 12;
+    p.reorder = true;
+    p.keys = cl::Buffer(device_.context, CL_MEM_READ_WRITE, n * sizeof(cl_uint));
+    p.sorted_queue = cl::Buffer(device_.context, CL_MEM_READ_WRITE, n * sizeof(cl_uint));
+    p.buckets = cl::Buffer(device_.context, CL_MEM_READ_WRITE, buckets * sizeof(cl_uint));
+    glm::vec3 e = glm::max(reorder_bounds->extent(), glm::vec3(1e-20f));
+    cl_float4 lo{{reorder_bounds->lo.x, reorder_bounds->lo.y, reorder_bounds->lo.z, 0}};
+    cl_float4 scale{{16.0f / e.x, 16.0f / e.y, 16.0f / e.z, 0}};
+    p.ray_keys = cl::Kernel(sort_program_, "ray_keys");
+    p.ray_keys.setArg(0, p.queue);
+    p.ray_keys.setArg(1, static_cast<cl_uint>(n));
+    p.ray_keys.setArg(2, p.origin);
+    p.ray_keys.setArg(3, p.direction);
+    p.ray_keys.setArg(4, lo);
+    p.ray_keys.setArg(5, scale);
+    p.ray_keys.setArg(6, p.keys);
+    p.ray_keys.setArg(7, p.buckets);
+    p.scan_buckets = cl::Kernel(sort_program_, "scan_buckets");
+    p.scan_buckets.setArg(0, p.buckets);
+    p.scatter_rays = cl::Kernel(sort_program_, "scatter_rays");
+    p.scatter_rays.setArg(0, p.queue);
+    p.scatter_rays.setArg(1, static_cast<cl_uint>(n));
+    p.scatter_rays.setArg(2, p.keys);
+    p.scatter_rays.setArg(3, p.buckets);
+    p.scatter_rays.setArg(4, p.sorted_queue);
+  }
+  p.kernel.setArg(index++, p.reorder ? p.sorted_queue : p.queue);
   p.kernel.setArg(index++, static_cast<cl_uint>(n));
   p.kernel.setArg(index++, p.origin);
   p.kernel.setArg(index++, p.direction);
@@ -111,16 +142,32 @@ KernelTracer::Prepared KernelTracer::prepare(const RaySet& set) const {
 }
 
 double KernelTracer::time(Prepared& p) const {
-  if (p.set->any_hit) {
-    device_.queue.enqueueFillBuffer(p.out, cl_float(0), 0, p.set->size() * sizeof(cl_float4));
+  const cl::CommandQueue& q = device_.queue;
+  if (p.set->any_hit) q.enqueueFillBuffer(p.out, cl_float(0), 0, p.set->size() * sizeof(cl_float4));
+  auto seconds = [](const cl::Event& e) {
+    return static_cast<double>(e.getProfilingInfo<CL_PROFILING_COMMAND_END>() -
+                               e.getProfilingInfo<CL_PROFILING_COMMAND_START>()) *
+           1e-9;
+  };
+  std::vector<cl::Event> sort(4);
+  if (p.reorder) {
+    q.enqueueFillBuffer(p.buckets, cl_uint(0), 0, (8 << 12) * sizeof(cl_uint), nullptr, &sort[0]);
+    q.enqueueNDRangeKernel(p.ray_keys, cl::NullRange, cl::NDRange(p.global),
+                           cl::NDRange(local_size_), nullptr, &sort[1]);
+    q.enqueueNDRangeKernel(p.scan_buckets, cl::NullRange, cl::NDRange(local_size_),
+                           cl::NDRange(local_size_), nullptr, &sort[2]);
+    q.enqueueNDRangeKernel(p.scatter_rays, cl::NullRange, cl::NDRange(p.global),
+                           cl::NDRange(local_size_), nullptr, &sort[3]);
   }
   cl::Event e;
-  device_.queue.enqueueNDRangeKernel(p.kernel, cl::NullRange, cl::NDRange(p.global),
-                                     cl::NDRange(local_size_), nullptr, &e);
+  q.enqueueNDRangeKernel(p.kernel, cl::NullRange, cl::NDRange(p.global), cl::NDRange(local_size_),
+                         nullptr, &e);
   e.wait();
-  return static_cast<double>(e.getProfilingInfo<CL_PROFILING_COMMAND_END>() -
-                             e.getProfilingInfo<CL_PROFILING_COMMAND_START>()) *
-         1e-9;
+  p.last_sort_s = 0.0;
+  if (p.reorder) {
+    for (const cl::Event& s : sort) p.last_sort_s += seconds(s);
+  }
+  return seconds(e) + p.last_sort_s;
 }
 
 TraceResult KernelTracer::trace(Prepared& p) const {

@@ -68,17 +68,25 @@ class KernelTracer {
     cl::Buffer queue, origin, direction, out, contribution;
     cl::Kernel kernel;
     size_t global = 0;
+    // With reordering (tests/kernels/sort_rays.cl): the queue is sorted by ray key into
+    // sorted_queue before each traversal, which then runs over it.
+    bool reorder = false;
+    cl::Buffer keys, buckets, sorted_queue;
+    cl::Kernel ray_keys, scan_buckets, scatter_rays;
+    double last_sort_s = 0.0;  // the sort's share of the last time()
   };
-  // Uploads a set once, so its timed launches move no data.
-  Prepared prepare(const RaySet& set) const;
-  // One launch; the kernel's execution time in seconds (OpenCL profiling events).
+  // Uploads a set once, so its timed launches move no data. With `reorder_bounds`, every launch
+  // first sorts the queue by ray key in those bounds, as the renderer would.
+  Prepared prepare(const RaySet& set, const Bounds* reorder_bounds = nullptr) const;
+  // One launch (with reordering: the sort's launches, then the traversal); the execution time in
+  // seconds of everything launched (OpenCL profiling events).
   double time(Prepared& p) const;
   // One launch, and what it found.
   TraceResult trace(Prepared& p) const;
 
  private:
   const DeviceContext& device_;
-  cl::Program program_;
+  cl::Program program_, sort_program_;
   cl::Buffer nodes_, blocks_;
   size_t local_size_;
 };

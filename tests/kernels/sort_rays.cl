@@ -1,0 +1,66 @@
+// Ray reordering before a traversal, a candidate of issue 14 measured by traversal_bench --reorder
+// (tests/support/ray_sets.h builds it beside the renderer's program): the queue of a bounce's rays is
+// sorted by a ray key, the direction's octant, then a Morton code of the origin in the scene's
+// bounds, so the rays of one work-group start close together and point the same way, and walk
+// the same nodes while they are in cache (the coherence a wavefront can buy and a megakernel
+// cannot; cf. Pharr et al., "Rendering Complex Scenes with Memory-Coherent Ray Tracing",
+// SIGGRAPH 1997, and Moon et al., "Cache-Oblivious Ray Reordering", TOG 2010). A counting sort
+// over SWELL_SORT_BUCKETS buckets: ray_keys counts each key, scan_buckets turns the counts into
+// offsets, scatter_rays writes each slot at its bucket's next offset. The order within a bucket
+// is whatever the atomics give, which no image depends on: a path's random numbers and its slot
+// are its own, whichever place it has in a queue.
+// It did not pay (traversal_bench --reorder: the traversal over the sorted queue, sort included,
+// at 0.4-0.96x of the unsorted one on the bunny, Sponza and the 1M mesh): the kernels then gather
+// each ray from a scattered slot instead of reading the queue's nearly sequential slots, and
+// that costs more than the coherence buys. So the renderer does not run it.
+#include "common.h"
+
+// Bits of each axis in the origin's Morton code: 8 octants x 2^(3 * 4) cells.
+#define SWELL_SORT_BITS_PER_AXIS 4
+#define SWELL_SORT_BUCKETS (8 << (3 * SWELL_SORT_BITS_PER_AXIS))
+
+// The low SWELL_SORT_BITS_PER_AXIS bits of v, two zero bits after each.
+inline uint sort_spread_bits(uint v) {
+  uint r = 0;
+  for (int b = 0; b < SWELL_SORT_BITS_PER_AXIS; ++b) r |= ((v >> b) & 1u) << (3 * b);
+  return r;
+}
+
+// keys[i] = the key of the ray of queue[i]; buckets[key] counts them (zeroed before).
+// origin_scale = 2^bits / scene extent per axis, so a cell is (origin - lo) * origin_scale.
+__kernel void ray_keys(__global const uint* queue, uint count, __global const float4* ray_origin,
+                       __global const float4* ray_direction, float4 lo, float4 origin_scale,
+                       __global uint* keys, __global uint* buckets) {
+  uint i = get_global_id(0);
+  if (i >= count) return;
+  uint slot = queue[i];
+  float3 d = ray_direction[slot].xyz;
+  const float top = (float)((1 << SWELL_SORT_BITS_PER_AXIS) - 1);
+  float3 cell = clamp((ray_origin[slot].xyz - lo.xyz) * origin_scale.xyz, 0.0f, top);
+  uint morton = (sort_spread_bits((uint)cell.x) << 2) | (sort_spread_bits((uint)cell.y) << 1) |
+                sort_spread_bits((uint)cell.z);
+  uint octant = (d.x < 0.0f ? 4u : 0u) | (d.y < 0.0f ? 2u : 0u) | (d.z < 0.0f ? 1u : 0u);
+  uint key = (octant << (3 * SWELL_SORT_BITS_PER_AXIS)) | morton;
+  keys[i] = key;
+  atomic_inc(&buckets[key]);
+}
+
+// Exclusive prefix sum of the bucket counts, in place, by one work-item (a few microseconds for
+// 32768 buckets on a CPU; the other work-items of the group return).
+__kernel void scan_buckets(__global uint* buckets) {
+  if (get_global_id(0) != 0) return;
+  uint sum = 0;
+  for (uint k = 0; k < SWELL_SORT_BUCKETS; ++k) {
+    uint c = buckets[k];
+    buckets[k] = sum;
+    sum += c;
+  }
+}
+
+// sorted_queue[next offset of keys[i]'s bucket] = queue[i].
+__kernel void scatter_rays(__global const uint* queue, uint count, __global const uint* keys,
+                           __global uint* buckets, __global uint* sorted_queue) {
+  uint i = get_global_id(0);
+  if (i >= count) return;
+  sorted_queue[atomic_inc(&buckets[keys[i]])] = queue[i];
+}

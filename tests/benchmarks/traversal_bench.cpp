@@ -33,9 +33,11 @@
 //   build/tests/benchmarks/traversal_bench [--rounds 5] [--scenes bunny-in-box,sponza,mesh1m]
 //       [--json out/bench/embree.json] [--embree-quality medium|high] [--cl-options "..."]
 //       [--max-mismatch-fraction 1e-4] [--reorder] [--candidate-options "..."]
+//       [--candidate-bvh block_cost=2,bins=32,...]
 // --reorder and --candidate-options measure candidates of issue 14 paired with swell's kernels as
 // they are, in the same rounds: the queue sorted by ray key first (tests/kernels/sort_rays.cl),
-// or the kernels built with extra options (a PoCL option, a kernel macro).
+// or the kernels built with extra options (a PoCL option, a kernel macro), over a BVH built with
+// other options.
 #include <embree3/rtcore.h>
 
 #include <algorithm>
@@ -72,14 +74,48 @@ struct Options {
   double max_mismatch_fraction = 1e-4;
   bool reorder = false;
   std::string candidate_options;  // a second build of swell's kernels, measured in the same rounds
+  // A second BVH for the candidate, built with these options (key=value,...: bins, node_cost,
+  // block_cost, max_leaf_blocks).
+  BvhBuildOptions candidate_bvh;
+  bool has_candidate_bvh = false;
+  std::string candidate_bvh_text;
 };
 
+[[noreturn]] void usage_error(const std::string& message);
+
+BvhBuildOptions parse_bvh_options(const std::string& text) {
+  BvhBuildOptions b;
+  std::stringstream ss(text);
+  for (std::string kv; std::getline(ss, kv, ',');) {
+    size_t eq = kv.find('=');
+    if (eq == std::string::npos) usage_error("--candidate-bvh: '" + kv + "' is not key=value");
+    std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+    if (k == "bins") {
+      b.bins = std::stoi(v);
+    } else if (k == "node_cost") {
+      b.node_cost = std::stof(v);
+    } else if (k == "block_cost") {
+      b.block_cost = std::stof(v);
+    } else if (k == "max_leaf_blocks") {
+      b.max_leaf_blocks = std::stoi(v);
+      if (b.max_leaf_blocks < 1 || b.max_leaf_blocks > SWELL_MAX_LEAF_BLOCKS) {
+        usage_error("--candidate-bvh: max_leaf_blocks must be 1.." +
+                    std::to_string(SWELL_MAX_LEAF_BLOCKS));
+      }
+    } else {
+      usage_error("--candidate-bvh: unknown key '" + k + "'");
+    }
+  }
+  return b;
+}
+
 [[noreturn]] void usage_error(const std::string& message) {
-  std::fprintf(stderr,
-               "traversal_bench: %s\nusage: traversal_bench [--rounds N] [--scenes a,b] [--json "
-               "FILE] [--embree-quality medium|high] [--cl-options S] "
-               "[--max-mismatch-fraction F] [--reorder] [--candidate-options S]\n",
-               message.c_str());
+  std::fprintf(
+      stderr,
+      "traversal_bench: %s\nusage: traversal_bench [--rounds N] [--scenes a,b] [--json "
+      "FILE] [--embree-quality medium|high] [--cl-options S] "
+      "[--max-mismatch-fraction F] [--reorder] [--candidate-options S] [--candidate-bvh k=v,...]\n",
+      message.c_str());
   std::exit(1);
 }
 
@@ -106,6 +142,10 @@ Options parse(int argc, char** argv) {
         if (o.embree_quality != "medium" && o.embree_quality != "high") {
           usage_error("--embree-quality must be medium or high");
         }
+      } else if (a == "--candidate-bvh") {
+        o.candidate_bvh_text = value();
+        o.candidate_bvh = parse_bvh_options(o.candidate_bvh_text);
+        o.has_candidate_bvh = true;
       } else if (a == "--candidate-options") {
         o.candidate_options = value();
       } else if (a == "--reorder") {
@@ -386,13 +426,28 @@ int run(const Options& options) {
     auto t3 = Clock::now();
     auto tracer = std::make_unique<test::KernelTracer>(device, *bvh, options.cl_options);
     std::unique_ptr<test::KernelTracer> candidate;
-    if (!options.candidate_options.empty()) {
+    if (!options.candidate_options.empty() || options.has_candidate_bvh) {
+      if (options.has_candidate_bvh) {
+        bvhs.push_back(
+            std::make_unique<Bvh>(build_bvh(bs->scene.triangles, options.candidate_bvh)));
+        const BvhStats& c = bvhs.back()->stats;
+        std::fprintf(stderr,
+                     "traversal_bench: %s: candidate BVH %zu nodes, %zu blocks, lane fill %.2f, "
+                     "SAH %.2f\n",
+                     name.c_str(), c.nodes, c.blocks, c.lane_fill, c.sah_cost);
+      }
       candidate = std::make_unique<test::KernelTracer>(
-          device, *bvh, options.cl_options + " " + options.candidate_options);
+          device, options.has_candidate_bvh ? *bvhs.back() : *bvh,
+          options.cl_options + " " + options.candidate_options);
     }
     auto secs = [](Clock::time_point a, Clock::time_point b) {
       return std::chrono::duration<double>(b - a).count();
     };
+    std::fprintf(stderr,
+                 "traversal_bench: %s: swell BVH %zu nodes, %zu blocks, lane fill %.2f, SAH %.2f, "
+                 "depth %d\n",
+                 name.c_str(), bvh->stats.nodes, bvh->stats.blocks, bvh->stats.lane_fill,
+                 bvh->stats.sah_cost, bvh->stats.depth);
     std::fprintf(stderr,
                  "traversal_bench: %s: %zu triangles; swell BVH %.2f s, recording %.2f s, Embree "
                  "build %.2f s;",
@@ -490,6 +545,7 @@ int run(const Options& options) {
   report["embree_quality"] = options.embree_quality;
   report["cl_options"] = options.cl_options;
   report["candidate_options"] = options.candidate_options;
+  report["candidate_bvh"] = options.candidate_bvh_text;
   report["rounds"] = options.rounds;
   report["max_mismatch_fraction"] = options.max_mismatch_fraction;
   nlohmann::json rows = nlohmann::json::array();
@@ -545,11 +601,13 @@ int run(const Options& options) {
       row["candidate_over_swell_min"] = *std::min_element(gain.begin(), gain.end());
       row["candidate_over_swell_max"] = *std::max_element(gain.begin(), gain.end());
       row["candidate_mismatches"] = m.candidate_mismatches;
+      row["candidate_rays_per_s"] = n / median(m.candidate_s);
       std::fprintf(stderr,
-                   "traversal_bench: %s %s with '%s': %.2fx (%.2f-%.2f), %zu rays answered "
+                   "traversal_bench: %s %s with '%s' '%s': %.2fx (%.2f-%.2f), %zu rays answered "
                    "differently\n",
                    m.scene.c_str(), m.set->kind.c_str(), options.candidate_options.c_str(),
-                   median(gain), row["candidate_over_swell_min"].get<double>(),
+                   options.candidate_bvh_text.c_str(), median(gain),
+                   row["candidate_over_swell_min"].get<double>(),
                    row["candidate_over_swell_max"].get<double>(), m.candidate_mismatches);
     }
     if (!m.sorted_s.empty()) {

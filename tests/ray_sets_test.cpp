@@ -216,10 +216,14 @@ TEST(RaySets, ReorderedQueuesAreSortedPermutationsWithTheSameHits) {
     SCOPED_TRACE(set.kind);
     test::KernelTracer::Prepared plain = tracer.prepare(set);
     test::KernelTracer::Prepared sorted = tracer.prepare(set, &bounds);
-    test::TraceResult a = tracer.trace(plain), b = tracer.trace(sorted);
+    test::KernelTracer::Prepared gathered = tracer.prepare(set, &bounds, true);
+    test::TraceResult a = tracer.trace(plain), b = tracer.trace(sorted), c = tracer.trace(gathered);
     EXPECT_EQ(a.prim, b.prim);
     EXPECT_EQ(a.t, b.t);
     EXPECT_EQ(a.occluded, b.occluded);
+    EXPECT_EQ(a.prim, c.prim);
+    EXPECT_EQ(a.t, c.t);
+    EXPECT_EQ(a.occluded, c.occluded);
     const size_t n = set.size();
     std::vector<cl_uint> order(n), keys(n);
     const cl::CommandQueue& q = test::default_device().queue;

@@ -388,6 +388,9 @@ struct Measured {
   bool sorted = false;
   test::KernelTracer::Prepared sorted_prepared;
   std::vector<double> sorted_s, sort_share;
+  // And the gathering variant: the rays copied into sorted order by the sort.
+  test::KernelTracer::Prepared gather_prepared;
+  std::vector<double> gather_s;
   // --candidate-options: the same set traced by the kernels built with those options.
   bool candidate = false;
   test::KernelTracer::Prepared candidate_prepared;
@@ -469,6 +472,7 @@ int run(const Options& options) {
         const Bounds bounds = bs->scene.bounds();
         m.sorted = true;
         m.sorted_prepared = tracer->prepare(set, &bounds);
+        m.gather_prepared = tracer->prepare(set, &bounds, true);
       }
       all.push_back(std::move(m));
     }
@@ -518,6 +522,7 @@ int run(const Options& options) {
         if (m.sorted) {
           m.sorted_s.push_back(tracers[t]->time(m.sorted_prepared));
           m.sort_share.push_back(m.sorted_prepared.last_sort_s / m.sorted_s.back());
+          m.gather_s.push_back(tracers[t]->time(m.gather_prepared));
         }
       };
       auto embree_once = [&] {
@@ -621,6 +626,15 @@ int run(const Options& options) {
       row["sorted_over_unsorted_min"] = *std::min_element(gain.begin(), gain.end());
       row["sorted_over_unsorted_max"] = *std::max_element(gain.begin(), gain.end());
       row["sort_share"] = median(m.sort_share);
+      std::vector<double> gather_gain;
+      for (int r = 0; r < options.rounds; ++r) gather_gain.push_back(m.swell_s[r] / m.gather_s[r]);
+      row["sorted_gathered_over_unsorted"] = median(gather_gain);
+      std::fprintf(stderr,
+                   "traversal_bench: %s %s sorted and gathered on the device, sort included: "
+                   "%.2fx (%.2f-%.2f)\n",
+                   m.scene.c_str(), m.set->kind.c_str(), median(gather_gain),
+                   *std::min_element(gather_gain.begin(), gather_gain.end()),
+                   *std::max_element(gather_gain.begin(), gather_gain.end()));
       std::fprintf(stderr,
                    "traversal_bench: %s %s sorted by ray key on the device, sort included: "
                    "%.2fx (%.2f-%.2f), the sort %.0f%% of the time\n",

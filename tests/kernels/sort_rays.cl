@@ -9,10 +9,14 @@
 // offsets, scatter_rays writes each slot at its bucket's next offset. The order within a bucket
 // is whatever the atomics give, which no image depends on: a path's random numbers and its slot
 // are its own, whichever place it has in a queue.
-// It did not pay (traversal_bench --reorder: the traversal over the sorted queue, sort included,
-// at 0.4-0.96x of the unsorted one on the bunny, Sponza and the 1M mesh): the kernels then gather
-// each ray from a scattered slot instead of reading the queue's nearly sequential slots, and
-// that costs more than the coherence buys. So the renderer does not run it.
+// It did not pay (traversal_bench --reorder, 5 paired rounds, sort included): over the sorted
+// queue the traversal ran at 0.48-0.91x of the unsorted one on the bunny, Sponza and the 1M mesh,
+// since each work-item then gathers its ray from a scattered slot instead of the queue's nearly
+// sequential slots; with the rays gathered into sorted order by the sort (scatter_gather_rays,
+// then intersect_sorted / shadow_sorted) 0.60-0.85x on the bunny, 0.89-1.18x on Sponza and the
+// mesh (1.17x and 1.18x on their later bounces only). A full-precision sort on the host with the
+// rays moved (not counting its cost) had bought 1.04-1.53x, so the coherence is there, but this
+// sort does not buy it back. So the renderer does not run it.
 #include "common.h"
 
 // Bits of each axis in the origin's Morton code: 8 octants x 2^(3 * 4) cells.
@@ -63,4 +67,48 @@ __kernel void scatter_rays(__global const uint* queue, uint count, __global cons
   uint i = get_global_id(0);
   if (i >= count) return;
   sorted_queue[atomic_inc(&buckets[keys[i]])] = queue[i];
+}
+
+// The gathering variant: scatter_rays that also copies each ray into its sorted place, so the
+// traversal reads its rays in order (intersect_sorted, shadow_sorted) and only the hit's write
+// goes to the path's slot. It moves the scattered reads out of the traversal loop into this
+// streaming kernel, where a CPU overlaps their cache misses.
+__kernel void scatter_gather_rays(__global const uint* queue, uint count, __global const uint* keys,
+                                  __global uint* buckets, __global uint* sorted_queue,
+                                  __global const float4* ray_origin,
+                                  __global const float4* ray_direction,
+                                  __global float4* sorted_origin,
+                                  __global float4* sorted_direction) {
+  uint i = get_global_id(0);
+  if (i >= count) return;
+  uint slot = queue[i];
+  uint at = atomic_inc(&buckets[keys[i]]);
+  sorted_queue[at] = slot;
+  sorted_origin[at] = ray_origin[slot];
+  sorted_direction[at] = ray_direction[slot];
+}
+
+// intersect (intersect.cl) over rays already in queue order.
+__kernel void intersect_sorted(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
+                               __global const uint* queue, uint count,
+                               __global const float4* sorted_origin,
+                               __global const float4* sorted_direction, __global float4* hits) {
+  uint i = get_global_id(0);
+  if (i >= count) return;
+  Hit h = intersect_closest(nodes, blocks, sorted_origin[i].xyz, sorted_direction[i].xyz, INFINITY);
+  hits[queue[i]] = (float4)(h.t, h.b1, h.b2, as_float(h.prim));
+}
+
+// shadow (shadow.cl) over rays already in queue order.
+__kernel void shadow_sorted(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
+                            __global const uint* queue, uint count,
+                            __global const float4* sorted_origin,
+                            __global const float4* sorted_direction,
+                            __global const float4* shadow_contribution, __global float4* radiance) {
+  uint i = get_global_id(0);
+  if (i >= count) return;
+  uint slot = queue[i];
+  if (!intersect_any(nodes, blocks, sorted_origin[i].xyz, sorted_direction[i].xyz, 1.0f)) {
+    radiance[slot] += shadow_contribution[slot];
+  }
 }

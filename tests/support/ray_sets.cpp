@@ -77,8 +77,8 @@ KernelTracer::KernelTracer(const DeviceContext& device, const Bvh& bvh,
   local_size_ = device.info.is_cpu ? 64 : 128;
 }
 
-KernelTracer::Prepared KernelTracer::prepare(const RaySet& set,
-                                             const Bounds* reorder_bounds) const {
+KernelTracer::Prepared KernelTracer::prepare(const RaySet& set, const Bounds* reorder_bounds,
+                                             bool gather) const {
   const size_t n = set.size();
   auto upload = [&](const void* data, size_t bytes) {
     return cl::Buffer(device_.context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, bytes,
@@ -92,7 +92,12 @@ KernelTracer::Prepared KernelTracer::prepare(const RaySet& set,
   p.origin = upload(set.origin.data(), n * sizeof(cl_float4));
   p.direction = upload(set.direction.data(), n * sizeof(cl_float4));
   p.out = cl::Buffer(device_.context, CL_MEM_READ_WRITE, n * sizeof(cl_float4));
-  p.kernel = cl::Kernel(program_, set.any_hit ? "shadow" : "intersect");
+  p.gather = reorder_bounds != nullptr && gather;
+  if (p.gather) {
+    p.kernel = cl::Kernel(sort_program_, set.any_hit ? "shadow_sorted" : "intersect_sorted");
+  } else {
+    p.kernel = cl::Kernel(program_, set.any_hit ? "shadow" : "intersect");
+  }
   cl_uint index = 0;
   p.kernel.setArg(index++, nodes_);
   p.kernel.setArg(index++, blocks_);
@@ -117,17 +122,25 @@ KernelTracer::Prepared KernelTracer::prepare(const RaySet& set,
     p.ray_keys.setArg(7, p.buckets);
     p.scan_buckets = cl::Kernel(sort_program_, "scan_buckets");
     p.scan_buckets.setArg(0, p.buckets);
-    p.scatter_rays = cl::Kernel(sort_program_, "scatter_rays");
+    p.scatter_rays = cl::Kernel(sort_program_, p.gather ? "scatter_gather_rays" : "scatter_rays");
     p.scatter_rays.setArg(0, p.queue);
     p.scatter_rays.setArg(1, static_cast<cl_uint>(n));
     p.scatter_rays.setArg(2, p.keys);
     p.scatter_rays.setArg(3, p.buckets);
     p.scatter_rays.setArg(4, p.sorted_queue);
+    if (p.gather) {
+      p.sorted_origin = cl::Buffer(device_.context, CL_MEM_READ_WRITE, n * sizeof(cl_float4));
+      p.sorted_direction = cl::Buffer(device_.context, CL_MEM_READ_WRITE, n * sizeof(cl_float4));
+      p.scatter_rays.setArg(5, p.origin);
+      p.scatter_rays.setArg(6, p.direction);
+      p.scatter_rays.setArg(7, p.sorted_origin);
+      p.scatter_rays.setArg(8, p.sorted_direction);
+    }
   }
   p.kernel.setArg(index++, p.reorder ? p.sorted_queue : p.queue);
   p.kernel.setArg(index++, static_cast<cl_uint>(n));
-  p.kernel.setArg(index++, p.origin);
-  p.kernel.setArg(index++, p.direction);
+  p.kernel.setArg(index++, p.gather ? p.sorted_origin : p.origin);
+  p.kernel.setArg(index++, p.gather ? p.sorted_direction : p.direction);
   if (set.any_hit) {
     // Unoccluded rays add their contribution (1) to the output, which starts at 0.
     std::vector<cl_float4> ones(n, cl_float4{{1, 1, 1, 0}});

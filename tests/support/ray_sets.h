@@ -71,13 +71,17 @@ class KernelTracer {
     // With reordering (tests/kernels/sort_rays.cl): the queue is sorted by ray key into
     // sorted_queue before each traversal, which then runs over it.
     bool reorder = false;
-    cl::Buffer keys, buckets, sorted_queue;
+    // And with `gather`, the rays are copied into sorted order too, and the traversal
+    // (intersect_sorted, shadow_sorted) reads them in order.
+    bool gather = false;
+    cl::Buffer keys, buckets, sorted_queue, sorted_origin, sorted_direction;
     cl::Kernel ray_keys, scan_buckets, scatter_rays;
     double last_sort_s = 0.0;  // the sort's share of the last time()
   };
   // Uploads a set once, so its timed launches move no data. With `reorder_bounds`, every launch
   // first sorts the queue by ray key in those bounds, as the renderer would.
-  Prepared prepare(const RaySet& set, const Bounds* reorder_bounds = nullptr) const;
+  Prepared prepare(const RaySet& set, const Bounds* reorder_bounds = nullptr,
+                   bool gather = false) const;
   // One launch (with reordering: the sort's launches, then the traversal); the execution time in
   // seconds of everything launched (OpenCL profiling events).
   double time(Prepared& p) const;

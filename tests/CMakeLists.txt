@@ -10,7 +10,7 @@ swell_embed(SWELL_EMBEDDED_TEST_KERNELS ${CMAKE_CURRENT_SOURCE_DIR} embedded_tes
             "${SWELL_TEST_KERNEL_FILES}")
 
 add_library(swell_test_support STATIC support/test_support.cpp support/image_stats.cpp
-            support/chi_square.cpp
+            support/chi_square.cpp support/ray_sets.cpp support/generated_scene.cpp
             ${SWELL_EMBEDDED_TEST_KERNELS})
 target_link_libraries(swell_test_support PUBLIC swell_core GTest::gtest Boost::headers)
 target_include_directories(swell_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -48,6 +48,7 @@ swell_test(reference_test reference_test.cpp)
 swell_test(bad_input_test bad_input_test.cpp)
 swell_test(recovery_test recovery_test.cpp)
 swell_test(kernel_sources_test kernel_sources_test.cpp)
+swell_test(ray_sets_test ray_sets_test.cpp)
 
 # The kernels compiled offline for NVIDIA and AMD GPU targets with every OpenCL extension off
 # (scripts/gpu_targets.sh), and a kernel that needs an extension, which that check must reject.
@@ -68,3 +69,14 @@ find_package(benchmark REQUIRED)
 add_executable(kernel_bench benchmarks/kernel_bench.cpp)
 target_link_libraries(kernel_bench PRIVATE swell_test_support benchmark::benchmark)
 set_target_properties(kernel_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/benchmarks)
+
+# The traversal benchmark against Embree 3 (issue 14, section 2): only where Embree is installed
+# (Debian's libembree-dev); nothing else links it. Run by `scripts/bench.sh --matrix embree`.
+find_package(embree 3 CONFIG QUIET)
+if(embree_FOUND)
+  add_executable(traversal_bench benchmarks/traversal_bench.cpp)
+  target_link_libraries(traversal_bench PRIVATE swell_test_support embree)
+  set_target_properties(traversal_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/benchmarks)
+else()
+  message(STATUS "Embree 3 not found: traversal_bench is not built (apt-get install libembree-dev)")
+endif()

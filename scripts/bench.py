@@ -16,6 +16,10 @@ Matrices:
   environment the issue-13 matrix: the studio under the sunset sky (../shared/reference/
             studio-sunset, textured, 320x240) and Sponza under the courtyard sky, wavefront and
             megakernel, first CPU device
+  peers     the issue-14 matrix: swell against Blender Cycles and Mitsuba 3 (megakernel and
+            wavefront), interleaved, on the Cornell box, the bunny and the Cornell reference
+            (relMSE x seconds); writes out/bench/peers.json, peers.md, peers.png
+            (scripts/bench_peers.py; a peer that is not installed is skipped)
 """
 import argparse
 import json
@@ -26,6 +30,7 @@ import tempfile
 from pathlib import Path
 
 import bench_matrix  # next to this file, so on sys.path when run as a script
+import bench_peers
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared"
@@ -127,7 +132,7 @@ def main():
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--binary", default=str(ROOT / "build/swell"))
     parser.add_argument("--matrix", default="quick", choices=["quick", "targets", "standard", "materials",
-                                                             "environment"])
+                                                             "environment", "peers"])
     parser.add_argument("--repeat", type=int, default=3, help="runs per configuration")
     parser.add_argument("--out", default=str(ROOT / "out/bench"))
     parser.add_argument("--devices", default=None,
@@ -136,6 +141,8 @@ def main():
                         help="samples per pixel instead of 64 (a quicker, noisier matrix)")
     parser.add_argument("--no-micro", action="store_true", help="skip the kernel microbenchmarks")
     args = parser.parse_args()
+    if args.matrix == "peers":
+        return bench_peers.main(args)
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
 

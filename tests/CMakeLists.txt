@@ -67,3 +67,9 @@ find_package(benchmark REQUIRED)
 add_executable(kernel_bench benchmarks/kernel_bench.cpp)
 target_link_libraries(kernel_bench PRIVATE swell_test_support benchmark::benchmark)
 set_target_properties(kernel_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/benchmarks)
+
+# The peers matrix's pure-Python parts (scripts/bench_peers.py), without the peers: detection,
+# the interleaved rounds and ratios with fake renderers, relMSE against `swell compare`.
+add_test(NAME PeersBench.PurePython COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peers_bench_test.py -v)
+set_tests_properties(PeersBench.PurePython PROPERTIES TIMEOUT 60
+                     ENVIRONMENT "SWELL_BINARY=$<TARGET_FILE:swell>")

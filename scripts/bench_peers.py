@@ -386,15 +386,16 @@ def plot(report, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 5.5))
 
-    def bars(ax, items, title, ylabel, target=None):
+    def bars(ax, items, title, ylabel, target=None, rotation=25):
         labels = [k for k, _ in items]
         med = [s["median"] for _, s in items]
         err = [[s["median"] - s["min"] for _, s in items], [s["max"] - s["median"] for _, s in items]]
         ax.bar(range(len(items)), med, yerr=err, capsize=4, color="tab:blue")
         ax.set_xticks(range(len(items)))
-        ax.set_xticklabels(labels, rotation=25, ha="right", fontsize=8)
+        ax.set_xticklabels(labels, rotation=rotation, ha="right" if rotation < 90 else "center",
+                           fontsize=8)
         ax.axhline(1.0, color="grey", lw=0.8)
         if target:
             ax.axhline(target, color="tab:red", ls="--", lw=1, label=f"target {target}")
@@ -405,7 +406,8 @@ def plot(report, path):
 
     bars(axes[0], [(f"{w}\n{n}", s) for w, per in d["wall_time_over_swell"].items()
                    for n, s in per.items()],
-         "seconds over swell's (above 1: swell faster)", "ratio, median of rounds")
+         "seconds over swell's (above 1: swell faster)", "ratio, median of rounds",
+         rotation=90)
     bars(axes[1], list(d["paths_per_s_swell_over_mitsuba"].items()),
          "swell paths/s over Mitsuba llvm_ad_rgb megakernel", "ratio", PATHS_TARGET)
     bars(axes[2], list(d["relmse_s_cycles_over_swell"].items()),

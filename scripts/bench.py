@@ -19,6 +19,10 @@ Matrices:
   embree    issue 14, section 2: swell's intersect and shadow kernels against Embree 3 on the ray
             sets swell traces (tests/benchmarks/traversal_bench.cpp), into out/bench/embree.json,
             embree.md and embree.png (scripts/bench_embree.py)
+  peers     the issue-14 matrix: swell against Blender Cycles and Mitsuba 3 (megakernel and
+            wavefront), interleaved, on the Cornell box, the bunny and the Cornell reference
+            (relMSE x seconds); writes out/bench/peers.json, peers.md, peers.png
+            (scripts/bench_peers.py; a peer that is not installed is skipped)
 """
 import argparse
 import json
@@ -30,6 +34,7 @@ from pathlib import Path
 
 import bench_embree  # next to this file, so on sys.path when run as a script
 import bench_matrix
+import bench_peers
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared"
@@ -131,7 +136,7 @@ def main():
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--binary", default=str(ROOT / "build/swell"))
     parser.add_argument("--matrix", default="quick", choices=["quick", "targets", "standard", "materials",
-                                                             "environment", "embree"])
+                                                             "environment", "embree", "peers"])
     parser.add_argument("--repeat", type=int, default=3, help="runs per configuration")
     parser.add_argument("--out", default=str(ROOT / "out/bench"))
     parser.add_argument("--devices", default=None,
@@ -140,6 +145,8 @@ def main():
                         help="samples per pixel instead of 64 (a quicker, noisier matrix)")
     parser.add_argument("--no-micro", action="store_true", help="skip the kernel microbenchmarks")
     args = parser.parse_args()
+    if args.matrix == "peers":
+        return bench_peers.main(args)
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     if args.matrix == "embree":

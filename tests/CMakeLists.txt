@@ -80,3 +80,9 @@ if(embree_FOUND)
 else()
   message(STATUS "Embree 3 not found: traversal_bench is not built (apt-get install libembree-dev)")
 endif()
+
+# The peers matrix's pure-Python parts (scripts/bench_peers.py), without the peers: detection,
+# the interleaved rounds and ratios with fake renderers, relMSE against `swell compare`.
+add_test(NAME PeersBench.PurePython COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peers_bench_test.py -v)
+set_tests_properties(PeersBench.PurePython PROPERTIES TIMEOUT 60
+                     ENVIRONMENT "SWELL_BINARY=$<TARGET_FILE:swell>")

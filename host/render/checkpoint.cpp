@@ -77,15 +77,19 @@ nlohmann::json render_identity(const RenderSettings& s, const Camera& c, const S
 }
 
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& ck) {
-  write_checkpoint(path, ck.identity, ck.samples_done, ck.film);
+  write_checkpoint(path, ck.identity, ck.samples_done, ck.film, ck.sums);
 }
 
 void write_checkpoint(const std::filesystem::path& path, const nlohmann::json& identity,
-                      uint64_t samples_done, const Film& film) {
+                      uint64_t samples_done, const Film& film, const std::vector<double>& sums) {
+  if (!sums.empty() && sums.size() != film.sum.size()) {
+    throw Error(path.string() + ": the double sums do not match the film");
+  }
   nlohmann::json header = {{"identity", identity},
                            {"samples_done", samples_done},
                            {"width", film.width},
                            {"height", film.height}};
+  if (!sums.empty()) header["double_sums"] = true;
   std::string text = header.dump();
   std::filesystem::path tmp = path;
   tmp += ".tmp-" + std::to_string(::getpid());
@@ -102,6 +106,8 @@ void write_checkpoint(const std::filesystem::path& path, const nlohmann::json& i
               static_cast<std::streamsize>(film.sum.size() * sizeof(float)));
     out.write(reinterpret_cast<const char*>(film.count.data()),
               static_cast<std::streamsize>(film.count.size() * sizeof(uint32_t)));
+    out.write(reinterpret_cast<const char*>(sums.data()),
+              static_cast<std::streamsize>(sums.size() * sizeof(double)));
     out.flush();
     if (!out) throw Error(path.string() + ": writing the checkpoint failed (disk full?)");
   }
@@ -135,7 +141,9 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
     throw Error(name + ": corrupt checkpoint header");
   }
   Checkpoint ck;
+  bool double_sums = false;
   try {
+    double_sums = header.value("double_sums", false);
     ck.identity = header.at("identity");
     ck.samples_done = header.at("samples_done").get<uint64_t>();
     int w = header.at("width").get<int>(), h = header.at("height").get<int>();
@@ -149,6 +157,17 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   in.read(reinterpret_cast<char*>(ck.film.count.data()),
           static_cast<std::streamsize>(ck.film.count.size() * sizeof(uint32_t)));
   if (!in) throw Error(name + ": truncated checkpoint (the film is incomplete)");
+  if (double_sums) {
+    ck.sums.resize(ck.film.sum.size());
+    in.read(reinterpret_cast<char*>(ck.sums.data()),
+            static_cast<std::streamsize>(ck.sums.size() * sizeof(double)));
+    if (!in) throw Error(name + ": truncated checkpoint (the double sums are incomplete)");
+    for (size_t i = 0; i < ck.sums.size(); ++i) {
+      if (static_cast<float>(ck.sums[i]) != ck.film.sum[i]) {
+        throw Error(name + ": corrupt checkpoint (the double sums do not match the film)");
+      }
+    }
+  }
   if (ck.film.total_samples() != ck.samples_done) {
     throw Error(name + ": corrupt checkpoint (sample counts do not add up)");
   }

@@ -51,6 +51,20 @@ FilmAssembler::FilmAssembler(const ChunkPlan& plan, const Film& start)
       sum_(start.sum.begin(), start.sum.end()),
       count_(start.count) {}
 
+FilmAssembler::FilmAssembler(const ChunkPlan& plan, int width, int height, std::vector<double> sums,
+                             std::vector<uint32_t> counts)
+    : plan_(plan),
+      width_(width),
+      height_(height),
+      sum_(std::move(sums)),
+      count_(std::move(counts)) {
+  const size_t pixels = static_cast<size_t>(width) * static_cast<size_t>(height);
+  if (sum_.size() != 4 * pixels || count_.size() != pixels) {
+    throw Error("the sums to assemble from do not match a " + std::to_string(width) + "x" +
+                std::to_string(height) + " film");
+  }
+}
+
 void FilmAssembler::add(const SampleChunk& chunk, const Film& film) {
   std::lock_guard lock(mutex_);
   if (film.width != width_ || film.height != height_) {
@@ -95,12 +109,21 @@ bool FilmAssembler::complete() const {
   return next_index_ >= plan_.chunks();
 }
 
-Film FilmAssembler::film() const {
-  std::lock_guard lock(mutex_);
+Film FilmAssembler::film_locked() const {
   Film f(width_, height_);
   for (size_t i = 0; i < sum_.size(); ++i) f.sum[i] = static_cast<float>(sum_[i]);
   f.count = count_;
   return f;
+}
+
+Film FilmAssembler::film() const {
+  std::lock_guard lock(mutex_);
+  return film_locked();
+}
+
+FilmAssembler::Prefix FilmAssembler::prefix() const {
+  std::lock_guard lock(mutex_);
+  return Prefix{done_locked(), film_locked(), sum_};
 }
 
 std::vector<double> FilmAssembler::sums() const {

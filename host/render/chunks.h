@@ -80,6 +80,10 @@ class FilmAssembler : public ChunkSink {
   // Starts from `start` (a checkpoint's film of the plan's first `plan.first` samples, or an
   // empty film of the image's size).
   FilmAssembler(const ChunkPlan& plan, const Film& start);
+  // Starts from the double sums (four per pixel) a split render's checkpoint keeps, so that a
+  // resumed split render sums exactly as one run straight through.
+  FilmAssembler(const ChunkPlan& plan, int width, int height, std::vector<double> sums,
+                std::vector<uint32_t> counts);
   // Throws swell::Error when the film has the wrong size or the chunk was already added.
   void add(const SampleChunk& chunk, const Film& film) override;
 
@@ -91,6 +95,15 @@ class FilmAssembler : public ChunkSink {
   // The double sums (four per pixel: RGB and rays) and counts of that film.
   std::vector<double> sums() const;
 
+  // samples_done(), film() and sums() taken together under one lock, so that they agree (for a
+  // checkpoint written while chunks keep arriving).
+  struct Prefix {
+    uint64_t samples_done = 0;
+    Film film;
+    std::vector<double> sums;
+  };
+  Prefix prefix() const;
+
   // Blocks until samples_done() changes from `seen` or the assembler is complete; returns it.
   uint64_t wait_for_progress(uint64_t seen) const;
 
@@ -98,6 +111,7 @@ class FilmAssembler : public ChunkSink {
   // The caller holds mutex_.
   void add_in_order(const Film& film);
   uint64_t done_locked() const;
+  Film film_locked() const;
 
   mutable std::mutex mutex_;
   mutable std::condition_variable progress_;

@@ -1,5 +1,6 @@
 #include "render/render_stats.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -81,6 +82,82 @@ nlohmann::json stats_to_json(const RenderStats& s) {
           {"bytes_per_path", s.bytes_per_path},
           {"device_bytes", s.device_bytes},
           {"kernels", kernels}};
+}
+
+RenderStats sum_device_stats(const std::vector<DeviceShare>& devices) {
+  RenderStats total;
+  for (const DeviceShare& d : devices) {
+    const RenderStats& s = d.stats;
+    if (total.device.empty()) {
+      total = s;
+      total.kernels.clear();
+      total.samples = total.total_rays = total.closest_rays = total.shadow_rays = 0;
+      total.finish_rays = total.nonfinite_samples = 0;
+      total.paths = total.device_bytes = 0;
+      total.setup_s = 0.0;
+    } else {
+      total.device += " + " + s.device;
+    }
+    total.paths += s.paths;
+    total.device_bytes += s.device_bytes;
+    total.setup_s = std::max(total.setup_s, s.setup_s);  // the devices set up side by side
+    total.samples += s.samples;
+    total.total_rays += s.total_rays;
+    total.closest_rays += s.closest_rays;
+    total.shadow_rays += s.shadow_rays;
+    total.finish_rays += s.finish_rays;
+    total.nonfinite_samples += s.nonfinite_samples;
+    for (const KernelStats& k : s.kernels) {
+      KernelStats& sum = total.kernel(k.name);
+      sum.launches += k.launches;
+      sum.items += k.items;
+      sum.ms += k.ms;
+    }
+  }
+  total.wall_s = 0.0;
+  return total;
+}
+
+namespace {
+
+double share_of(const DeviceShare& d, const RenderStats& total) {
+  return total.samples > 0 ? static_cast<double>(d.stats.samples) / total.samples : 0.0;
+}
+
+}  // namespace
+
+std::string format_split_stats_table(const RenderStats& total,
+                                     const std::vector<DeviceShare>& devices) {
+  std::ostringstream out;
+  for (const DeviceShare& d : devices) {
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "device %d (%s): %llu chunks, %llu samples, %.1f%% of the samples%s\n", d.index,
+                  d.device.c_str(), static_cast<unsigned long long>(d.chunks),
+                  static_cast<unsigned long long>(d.stats.samples), 100.0 * share_of(d, total),
+                  d.error.empty() ? "" : " (failed)");
+    out << line << format_stats_table(d.stats) << "\n";
+  }
+  out << "all " << devices.size() << " devices:\n" << format_stats_table(total);
+  return out.str();
+}
+
+nlohmann::json split_stats_to_json(const RenderStats& total,
+                                   const std::vector<DeviceShare>& devices) {
+  nlohmann::json j = stats_to_json(total);
+  nlohmann::json rows = nlohmann::json::array();
+  for (const DeviceShare& d : devices) {
+    nlohmann::json row = {{"index", d.index},
+                          {"device", d.device},
+                          {"chunks", d.chunks},
+                          {"samples", d.stats.samples},
+                          {"share", share_of(d, total)},
+                          {"stats", stats_to_json(d.stats)}};
+    if (!d.error.empty()) row["error"] = d.error;
+    rows.push_back(row);
+  }
+  j["devices"] = rows;
+  return j;
 }
 
 }  // namespace swell

@@ -44,11 +44,34 @@ struct RenderStats {
   }
 };
 
+// What one device did in a render split across devices (render/split_render.h).
+struct DeviceShare {
+  int index = 0;        // the device's index in `swell devices`
+  std::string device;   // its name
+  RenderStats stats;    // its kernel rows; samples: those of the chunks it finished
+  uint64_t chunks = 0;  // chunks it finished
+  std::string error;    // why it stopped early (an OpenCL error), empty when it did not fail
+};
+
 // One row per kernel (launches, total ms, items, M items/s, share of kernel time), then totals.
 std::string format_stats_table(const RenderStats& stats);
+
+// The stats of several devices added up: kernel rows summed by name, samples and rays summed,
+// the device names joined with " + ". wall_s is left to the caller (the devices overlap).
+RenderStats sum_device_stats(const std::vector<DeviceShare>& devices);
+
+// Per device: a line with its chunks and share of the samples, and its kernel table; then the
+// table of `total` (every device together).
+std::string format_split_stats_table(const RenderStats& total,
+                                     const std::vector<DeviceShare>& devices);
 
 // {"device", "width", "height", "spp", "wall_s", "paths_per_s", "rays_per_s",
 //  "kernels": {"<name>": {"launches", "ms", "items", "items_per_s"}}, ...}
 nlohmann::json stats_to_json(const RenderStats& stats);
+
+// stats_to_json(total) with "devices": [{"index", "device", "chunks", "samples", "share",
+// "error" (when it failed), "stats": stats_to_json of the device}], one per device.
+nlohmann::json split_stats_to_json(const RenderStats& total,
+                                   const std::vector<DeviceShare>& devices);
 
 }  // namespace swell

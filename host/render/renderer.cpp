@@ -538,45 +538,104 @@ PathBuffers allocate_paths(const DeviceContext& device, size_t& paths, bool wave
 
 }  // namespace
 
-Renderer::Renderer(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
-                   const std::string& extra_build_options)
-    : device_(device) {
-  auto start = Clock::now();
-  impl_ = std::make_unique<Impl>(device, scene, bvh, extra_build_options);
-  setup_s_ = seconds_since(start);
-}
+// Everything one render keeps on its device between batches (and, in a split render, between
+// chunks): the settings, the wavefront sized for this device, the film and the kernels' rows.
+struct Renderer::Session::State {
+  State(const DeviceContext& device, Renderer::Impl& k, double renderer_setup_s,
+        const RenderSettings& settings, const Camera& camera, const RenderControl& control);
 
-Renderer::~Renderer() = default;
+  // Zeroes the device film (a chunk starts from nothing).
+  void clear_film() {
+    queue.enqueueFillBuffer(film_sum, cl_float(0), 0, num_pixels * f4);
+    queue.enqueueFillBuffer(film_count, cl_uint(0), 0, num_pixels * sizeof(cl_uint));
+  }
+  // The device film becomes `film` (a render resumed from a checkpoint).
+  void upload_film(const Film& film) {
+    queue.enqueueWriteBuffer(film_sum, CL_TRUE, 0, num_pixels * f4, film.sum.data());
+    queue.enqueueWriteBuffer(film_count, CL_TRUE, 0, num_pixels * sizeof(cl_uint),
+                             film.count.data());
+  }
+  void read_film(Film& film) {
+    queue.enqueueReadBuffer(film_sum, CL_TRUE, 0, num_pixels * f4, film.sum.data());
+    queue.enqueueReadBuffer(film_count, CL_TRUE, 0, num_pixels * sizeof(cl_uint),
+                            film.count.data());
+  }
+  // The counters the device keeps over the whole render (NaN samples dropped) and the ray counts
+  // of the launches, into stats.
+  void read_counters() {
+    std::vector<cl_uint> values(SWELL_NUM_COUNTERS);
+    queue.enqueueReadBuffer(counters, CL_TRUE, 0, SWELL_NUM_COUNTERS * sizeof(cl_uint),
+                            values.data());
+    stats.nonfinite_samples = values[SWELL_COUNTER_NONFINITE];
+    if (wavefront) {
+      stats.closest_rays = stats.kernels[launcher->row_of(k.intersect.name)].items;
+      stats.shadow_rays = stats.kernels[launcher->row_of(k.shadow.name)].items;
+      stats.finish_rays = batch->finish_rays;
+    }
+  }
 
-RenderResult Renderer::render(const RenderSettings& settings, const Camera& camera,
-                              const RenderControl& control) {
+  // The batch loop, the only one: batches of at most `paths` samples over [first, end) in global
+  // sample order, each added to the device film. After each batch `after_batch` (if any) gets the
+  // samples done so far and returns whether to go on. Returns where it stopped.
+  uint64_t run(uint64_t first, uint64_t end, const std::function<bool(uint64_t)>& after_batch) {
+    uint64_t done = first;
+    while (done < end) {
+      const cl_uint n = static_cast<cl_uint>(std::min<uint64_t>(done + paths, end) - done);
+      batch->run(wavefront, done, n);
+      // accumulate reports samples; its launch counted one work-item per pixel touched.
+      stats.kernels[launcher->row_of(k.accumulate.name)].items +=
+          n - std::min<uint64_t>(n, num_pixels);
+      launcher->collect();
+      done += n;
+      if (after_batch && !after_batch(done)) break;
+    }
+    return done;
+  }
+
+  static constexpr size_t f4 = 4 * sizeof(cl_float);
+  const DeviceContext& device;
+  const cl::CommandQueue& queue;
+  Renderer::Impl& k;
+  RenderSettings settings;
+  uint64_t num_pixels = 0;
+  uint64_t total_samples = 0;
+  bool wavefront = true;
+  size_t paths = 0;
+  RenderStats stats;
+  std::vector<std::string> warnings;
+  cl::Buffer constants;
+  PathBuffers pb;
+  cl::Buffer film_sum, film_count, counters;
+  std::optional<Launcher> launcher;  // both refer to the members above: State never moves
+  std::optional<Batch> batch;
+};
+
+Renderer::Session::State::State(const DeviceContext& device_context, Renderer::Impl& impl,
+                                double renderer_setup_s, const RenderSettings& s,
+                                const Camera& camera, const RenderControl& control)
+    : device(device_context), queue(device_context.queue), k(impl), settings(s) {
   validate(settings);
   auto setup_start = Clock::now();
-  const cl::Context& context = device_.context;
-  const cl::CommandQueue& queue = device_.queue;
-  Impl& k = *impl_;
+  const cl::Context& context = device.context;
 
-  const uint64_t num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
-  const uint64_t total_samples = num_pixels * static_cast<uint64_t>(settings.spp);
-  const bool wavefront = settings.integrator == Integrator::wavefront;
+  num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  total_samples = num_pixels * static_cast<uint64_t>(settings.spp);
+  wavefront = settings.integrator == Integrator::wavefront;
   // Sorted by kind when there is more than one kind of hit to shade.
   const bool has_environment = k.scene.constants.env_kind != SWELL_ENV_NONE;
   const bool sorted = wavefront && (!k.scene.all_diffuse || has_environment);
-  RenderResult result;
-  const size_t f4 = 4 * sizeof(cl_float);
   const size_t bytes_per_path = bytes_per_path_slot(settings.integrator, sorted);
   const uint64_t film_bytes = num_pixels * (f4 + sizeof(cl_uint));  // sums and sample counts
-  size_t paths = fit_wavefront(
-      device_, settings, control, k.scene, film_bytes, bytes_per_path,
-      static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples)), result.warnings);
+  paths = fit_wavefront(device, settings, control, k.scene, film_bytes, bytes_per_path,
+                        static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples)),
+                        warnings);
 
   // One work-group size for every kernel: each distinct size costs PoCL a compile.
   size_t local_size = settings.local_size;
-  if (local_size == 0) local_size = device_.info.is_cpu ? 64 : 128;
-  local_size = std::min(local_size, k.max_local_size(device_.info.device));
+  if (local_size == 0) local_size = device.info.is_cpu ? 64 : 128;
+  local_size = std::min(local_size, k.max_local_size(device.info.device));
 
-  RenderStats& stats = result.stats;
-  stats.device = device_.info.name;
+  stats.device = device.info.name;
   stats.integrator = to_string(settings.integrator);
   stats.width = settings.width;
   stats.height = settings.height;
@@ -596,52 +655,113 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   for (const Stage* row : rows) stats.kernel(row->name);
 
   FrameConstants fc = make_frame_constants(settings, camera, k.scene.constants);
-  cl::Buffer constants(context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof fc, &fc);
+  constants = cl::Buffer(context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof fc, &fc);
 
   const int max_iterations = settings.max_bounces + 2;  // bounce ray of the last vertex included
-  PathBuffers pb = allocate_paths(device_, paths, wavefront, sorted, max_iterations, bytes_per_path,
-                                  result.warnings);
+  pb = allocate_paths(device, paths, wavefront, sorted, max_iterations, bytes_per_path, warnings);
   stats.paths = paths;
-  cl::Buffer film_sum(context, CL_MEM_READ_WRITE, num_pixels * f4);
-  cl::Buffer film_count(context, CL_MEM_READ_WRITE, num_pixels * sizeof(cl_uint));
-  cl::Buffer counters(context, CL_MEM_READ_WRITE, SWELL_NUM_COUNTERS * sizeof(cl_uint));
-  queue.enqueueFillBuffer(film_sum, cl_float(0), 0, num_pixels * f4);
-  queue.enqueueFillBuffer(film_count, cl_uint(0), 0, num_pixels * sizeof(cl_uint));
+  film_sum = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * f4);
+  film_count = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * sizeof(cl_uint));
+  counters = cl::Buffer(context, CL_MEM_READ_WRITE, SWELL_NUM_COUNTERS * sizeof(cl_uint));
+  clear_film();
   queue.enqueueFillBuffer(counters, cl_uint(0), 0, SWELL_NUM_COUNTERS * sizeof(cl_uint));
-  uint64_t done = 0;
+  stats.bytes_per_path = bytes_per_path;
+  stats.device_bytes = k.scene.bytes + paths * bytes_per_path + film_bytes;
+
+  launcher.emplace(queue, local_size, stats);
+  batch.emplace(Batch{k, queue, *launcher, constants, pb, film_sum, film_count, counters,
+                      local_size, num_pixels, max_iterations, sorted,
+                      finish_threshold(paths, local_size)});
+  // Every kernel once over empty work-groups, so PoCL compiles its work-group functions during
+  // setup rather than inside the timed loop. They add nothing to the film.
+  launcher->set_warm_up(paths);
+  batch->run(wavefront, 0, 0);
+  launcher->set_warm_up(0);
+  stats.setup_s = renderer_setup_s + seconds_since(setup_start);
+}
+
+Renderer::Session::Session(std::unique_ptr<State> state) : state_(std::move(state)) {}
+Renderer::Session::Session(Session&&) noexcept = default;
+Renderer::Session& Renderer::Session::operator=(Session&&) noexcept = default;
+Renderer::Session::~Session() = default;
+
+std::optional<Film> Renderer::Session::render_range(uint64_t first, uint64_t count,
+                                                    const std::function<bool()>& stop_requested) {
+  State& st = *state_;
+  const uint64_t end = first + count;
+  if (end > st.total_samples) {
+    throw Error("samples " + std::to_string(first) + ".." + std::to_string(end) +
+                " are beyond this render's " + std::to_string(st.total_samples));
+  }
+  st.clear_film();
+  bool stopped = false;
+  // Polled after every batch, the last one included (a failure that the test hook injects there
+  // still hits a chunk of one batch); a stop after the last batch keeps the finished film.
+  st.run(first, end, [&](uint64_t done) {
+    if (stop_requested && stop_requested()) {
+      stopped = done < end;
+      return false;
+    }
+    return true;
+  });
+  if (stopped) return std::nullopt;
+  Film film(st.settings.width, st.settings.height);
+  st.read_film(film);
+  st.read_counters();
+  st.stats.samples += count;
+  st.stats.total_rays += static_cast<uint64_t>(std::llround(film.total_rays()));
+  return film;
+}
+
+const RenderStats& Renderer::Session::stats() const {
+  return state_->stats;
+}
+
+const std::vector<std::string>& Renderer::Session::warnings() const {
+  return state_->warnings;
+}
+
+size_t Renderer::Session::paths() const {
+  return state_->paths;
+}
+
+Renderer::Renderer(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
+                   const std::string& extra_build_options)
+    : device_(device) {
+  auto start = Clock::now();
+  impl_ = std::make_unique<Impl>(device, scene, bvh, extra_build_options);
+  setup_s_ = seconds_since(start);
+}
+
+Renderer::~Renderer() = default;
+
+Renderer::Session Renderer::begin(const RenderSettings& settings, const Camera& camera,
+                                  const RenderControl& control) {
+  return Session(
+      std::make_unique<Session::State>(device_, *impl_, setup_s_, settings, camera, control));
+}
+
+RenderResult Renderer::render(const RenderSettings& settings, const Camera& camera,
+                              const RenderControl& control) {
+  validate(settings);
+  const uint64_t num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  const uint64_t total_samples = num_pixels * static_cast<uint64_t>(settings.spp);
   if (control.resume_film) {
     const Film& f = *control.resume_film;
     if (static_cast<uint64_t>(f.width) * f.height != num_pixels ||
         control.resume_samples > total_samples) {
       throw Error("the film to resume does not match this render (size or sample count)");
     }
-    queue.enqueueWriteBuffer(film_sum, CL_TRUE, 0, num_pixels * f4, f.sum.data());
-    queue.enqueueWriteBuffer(film_count, CL_TRUE, 0, num_pixels * sizeof(cl_uint), f.count.data());
+  }
+  Session session = begin(settings, camera, control);
+  Session::State& st = *session.state_;
+  RenderResult result;
+  result.warnings = st.warnings;
+  uint64_t done = 0;
+  if (control.resume_film) {
+    st.upload_film(*control.resume_film);
     done = control.resume_samples;
   }
-  stats.bytes_per_path = bytes_per_path;
-  stats.device_bytes = k.scene.bytes + paths * bytes_per_path + film_bytes;
-
-  Launcher launcher(queue, local_size, stats);
-  Batch batch{k,
-              queue,
-              launcher,
-              constants,
-              pb,
-              film_sum,
-              film_count,
-              counters,
-              local_size,
-              num_pixels,
-              max_iterations,
-              sorted,
-              finish_threshold(paths, local_size)};
-  // Every kernel once over empty work-groups, so PoCL compiles its work-group functions during
-  // setup rather than inside the timed loop.
-  launcher.set_warm_up(paths);
-  batch.run(wavefront, 0, 0);
-  launcher.set_warm_up(0);
-  stats.setup_s = setup_s_ + seconds_since(setup_start);
 
   // Reads the device film into result.film, unless it already holds the film after `done`
   // samples (a batch can end at a snapshot, a checkpoint and the end of the render at once).
@@ -649,9 +769,7 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   uint64_t film_read_at = std::numeric_limits<uint64_t>::max();
   auto read_film = [&] {
     if (film_read_at == done) return;
-    queue.enqueueReadBuffer(film_sum, CL_TRUE, 0, num_pixels * f4, result.film.sum.data());
-    queue.enqueueReadBuffer(film_count, CL_TRUE, 0, num_pixels * sizeof(cl_uint),
-                            result.film.count.data());
+    st.read_film(result.film);
     film_read_at = done;
   };
 
@@ -659,22 +777,11 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   const uint64_t first_sample = done;
   double last_checkpoint = 0.0;
   size_t next_snapshot = 0;
-  while (done < total_samples) {
-    uint64_t batch_end = std::min<uint64_t>(done + paths, total_samples);
-    while (next_snapshot < control.snapshot_at.size() &&
-           control.snapshot_at[next_snapshot] <= done) {
-      ++next_snapshot;
-    }
-    if (next_snapshot < control.snapshot_at.size()) {
-      batch_end = std::min(batch_end, control.snapshot_at[next_snapshot]);
-    }
-    const cl_uint n = static_cast<cl_uint>(batch_end - done);
-    batch.run(wavefront, done, n);
-    // accumulate reports samples; its launch counted one work-item per pixel touched.
-    stats.kernels[launcher.row_of(k.accumulate.name)].items +=
-        n - std::min<uint64_t>(n, num_pixels);
-    launcher.collect();
-    done += n;
+  bool stopped = false;
+  // After every batch: the snapshot it ends at, progress, a checkpoint when one is due, then
+  // whether to stop.
+  auto after_batch = [&](uint64_t batch_end) {
+    done = batch_end;
     double elapsed = seconds_since(start);
     if (next_snapshot < control.snapshot_at.size() && done == control.snapshot_at[next_snapshot]) {
       ++next_snapshot;
@@ -691,23 +798,32 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
       last_checkpoint = elapsed;
     }
     if (done < total_samples) {
-      if (control.stop_requested && control.stop_requested()) break;
-      if (control.time_limit_s > 0.0 && elapsed >= control.time_limit_s) break;
+      if ((control.stop_requested && control.stop_requested()) ||
+          (control.time_limit_s > 0.0 && elapsed >= control.time_limit_s)) {
+        stopped = true;
+      }
     }
+    return !stopped;
+  };
+  // Batches end at every snapshot's sample count, so the loop runs up to one snapshot at a time.
+  while (done < total_samples && !stopped) {
+    while (next_snapshot < control.snapshot_at.size() &&
+           control.snapshot_at[next_snapshot] <= done) {
+      ++next_snapshot;
+    }
+    uint64_t end = total_samples;
+    if (next_snapshot < control.snapshot_at.size()) {
+      end = std::min(end, control.snapshot_at[next_snapshot]);
+    }
+    done = st.run(done, end, after_batch);
   }
 
   read_film();
-  std::vector<cl_uint> counter_values(SWELL_NUM_COUNTERS);
-  queue.enqueueReadBuffer(counters, CL_TRUE, 0, SWELL_NUM_COUNTERS * sizeof(cl_uint),
-                          counter_values.data());
+  st.read_counters();
+  RenderStats& stats = result.stats;
+  stats = st.stats;
   stats.wall_s = seconds_since(start);
   stats.samples = done - first_sample;
-  stats.nonfinite_samples = counter_values[SWELL_COUNTER_NONFINITE];
-  if (wavefront) {
-    stats.closest_rays = stats.kernels[launcher.row_of(k.intersect.name)].items;
-    stats.shadow_rays = stats.kernels[launcher.row_of(k.shadow.name)].items;
-    stats.finish_rays = batch.finish_rays;
-  }
   double resumed_rays = control.resume_film ? control.resume_film->total_rays() : 0.0;
   stats.total_rays = static_cast<uint64_t>(std::llround(result.film.total_rays() - resumed_rays));
   result.complete = done == total_samples;

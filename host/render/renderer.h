@@ -64,6 +64,43 @@ class Renderer {
            const std::string& extra_build_options = "");
   ~Renderer();
 
+  // One render's device state: the frame constants, the wavefront sized for this device, the
+  // film, and the kernels warmed up. A split render keeps one per device and renders chunk after
+  // chunk with it, so nothing is allocated or compiled again between chunks.
+  class Session {
+   public:
+    Session(Session&&) noexcept;
+    Session& operator=(Session&&) noexcept;
+    ~Session();
+
+    // The film of global samples [first, first + count): the device film is zeroed, batches of at
+    // most paths() samples run in sample order, and the film is read back. `stop_requested` is
+    // polled after every batch; when it returns true before the range is done, the partial film
+    // is dropped and the result is empty. Kernel times, samples and rays add up in stats().
+    std::optional<Film> render_range(uint64_t first, uint64_t count,
+                                     const std::function<bool()>& stop_requested = {});
+
+    // The kernel rows and counts of every range rendered so far (wall_s is the caller's).
+    const RenderStats& stats() const;
+    // Warnings of the set-up, e.g. a wavefront made smaller to fit the device.
+    const std::vector<std::string>& warnings() const;
+    size_t paths() const;
+
+    struct State;  // renderer.cpp
+
+   private:
+    friend class Renderer;
+    explicit Session(std::unique_ptr<State> state);
+    std::unique_ptr<State> state_;
+  };
+
+  // Sets up a render of these settings on this device. Of `control` it reads only
+  // device_memory_limit; the rest belongs to the caller's loop.
+  Session begin(const RenderSettings& settings, const Camera& camera,
+                const RenderControl& control = {});
+
+  // A whole render on this device, in global sample order, with progress, stop, time limit,
+  // snapshots, checkpoints and resume as `control` asks: a Session and its batch loop.
   RenderResult render(const RenderSettings& settings, const Camera& camera,
                       const RenderControl& control = {});
 

@@ -1,0 +1,69 @@
+// One render split across several devices: one host thread per device pulls chunks of the
+// sample index space from a ChunkSource, renders each with its own Renderer::Session (its own
+// wavefront, sized for its memory), and hands each chunk's film to a ChunkSink. Where the chunks
+// come from and where the films go is the caller's: a local ChunkQueue and FilmAssembler for the
+// devices of one process, or rank 0 over MPI.
+//
+// A device whose OpenCL work throws loses only its chunk in flight: that chunk goes back to the
+// source for the other devices, the device stops, and the result carries a warning naming it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/chunks.h"
+#include "render/render_stats.h"
+#include "render/renderer.h"
+
+namespace swell {
+
+// The test hook SWELL_TEST_FAIL_DEVICE=<index>:<chunks>: the device of that index (as `swell
+// devices` lists it) throws an OpenCL error (CL_OUT_OF_RESOURCES) after the first batch of the
+// chunk that follows its first <chunks> chunks, as a device that fails mid-render would.
+struct InjectedFailure {
+  int device_index = 0;
+  uint64_t after_chunks = 0;
+};
+// Reads SWELL_TEST_FAIL_DEVICE (the one place that does); nothing when it is unset. Throws
+// swell::Error naming the variable when it is not <index>:<chunks>.
+std::optional<InjectedFailure> injected_failure_from_environment();
+
+struct SplitControl {
+  // Polled after every batch of every device: true stops each device after its batch in flight;
+  // the chunks in flight then go back to the source unfinished.
+  std::function<bool()> stop_requested;
+  // Called on the calling thread after each chunk a device finishes, and at least every
+  // wake_interval_s while the devices work: progress and checkpoints are the caller's.
+  std::function<void()> on_wake;
+  double wake_interval_s = 0.25;
+  // Device memory each device may use (0: 90% of its global memory); see RenderControl.
+  uint64_t device_memory_limit = 0;
+  // The largest chunk the source hands out (0: unknown). Each device's wavefront is at most this
+  // big: slots beyond a chunk would never fill, and finish_paths, which takes over at 1/8 of the
+  // wavefront, would run every bounce of a chunk smaller than that.
+  uint64_t max_chunk_samples = 0;
+  std::optional<InjectedFailure> inject_failure;
+};
+
+struct SplitResult {
+  std::vector<DeviceShare> devices;   // in the order of the renderers
+  std::vector<std::string> warnings;  // each device's set-up warnings, and each device that failed
+  uint64_t chunks = 0;                // chunks finished, by every device together
+  uint64_t samples = 0;               // their samples
+  // From the first chunk started to the last device done (set-up excluded).
+  double wall_s = 0.0;
+};
+
+// Renders chunks from `source` on every renderer at once until the source has none left (and no
+// device has one in flight that could come back), or stop is requested. Every device sets up
+// (Renderer::begin) before any takes a chunk, so a device slow to set up still gets its share.
+// Throws swell::Error when every device failed (naming each error), and rethrows an exception of
+// `source` or `sink` after stopping the devices.
+SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSettings& settings,
+                         const Camera& camera, ChunkSource& source, ChunkSink& sink,
+                         const SplitControl& control = {});
+
+}  // namespace swell

@@ -40,7 +40,11 @@ int main(int argc, char** argv) {
   render->add_option("scene", ro.scene, "Scene: an OBJ file or a JSON scene file")->required();
   render->add_option("--device", ro.device,
                      "Device: index from `swell devices`, or part of a platform or device name "
-                     "(default: the first CPU device)");
+                     "(default: the first CPU device); several separated by commas, or all, "
+                     "split the render across them");
+  render->add_option("--chunk-spp", ro.chunk_spp,
+                     "With several devices: samples per pixel of each chunk the devices pull "
+                     "(default 4)");
   auto* o_spp = render->add_option("--spp", spp, "Samples per pixel");
   auto* o_width = render->add_option("--width", width, "Image width in pixels");
   auto* o_height = render->add_option("--height", height, "Image height in pixels");

@@ -13,7 +13,9 @@ namespace swell {
 
 struct RenderOptions {
   std::string scene;
-  std::string device;
+  std::string device;  // one device, or a comma-separated list (or "all") to split across
+  // Samples per pixel of each chunk of a render split across devices (render/split_render.h).
+  int chunk_spp = 4;
   SettingsOverrides settings;  // from the command line; override the scene file's
   std::optional<Integrator> integrator;
   std::optional<size_t> local_size;

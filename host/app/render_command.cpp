@@ -10,6 +10,7 @@
 
 #include "app/commands.h"
 #include "app/signals.h"
+#include "app/split_command.h"
 #include "bvh/bvh_builder.h"
 #include "cl/device.h"
 #include "core/error.h"
@@ -203,7 +204,8 @@ std::string describe_environment(const Environment& env) {
   return "?";
 }
 
-void print_scene_summary(const Scene& scene, const Bvh& bvh, const DeviceInfo& info) {
+void print_scene_summary(const Scene& scene, const Bvh& bvh,
+                         const std::vector<DeviceInfo>& devices) {
   std::fprintf(stderr,
                "scene: %zu triangles, %zu materials, %zu emissive triangles, %zu textures, "
                "environment %s; BVH: %zu nodes, %zu blocks (%.0f%% full), depth %d, built in "
@@ -212,24 +214,24 @@ void print_scene_summary(const Scene& scene, const Bvh& bvh, const DeviceInfo& i
                scene.textures.size(), describe_environment(scene.environment).c_str(),
                bvh.stats.nodes, bvh.stats.blocks, 100.0 * bvh.stats.lane_fill, bvh.stats.depth,
                bvh.stats.build_seconds * 1e3);
-  std::fprintf(stderr, "device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
+  for (const DeviceInfo& info : devices) {
+    std::fprintf(stderr, "device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
+  }
 }
 
-// Writes the images and the statistics (with the snapshots written on the way).
+// Writes the images and the statistics: `table` to stdout, `stats` to --stats-json.
 void write_results(const RenderResult& result, const RenderSettings& settings,
-                   const OutputPlan& plan, const nlohmann::json& snapshots,
+                   const OutputPlan& plan, const std::string& table, const nlohmann::json& stats,
                    const RenderOptions& options) {
   Image image{settings.width, settings.height, 3, result.film.mean_rgb()};
   for (const std::string& o : plan.images) {
     write_image(o, image);
     if (!options.quiet) std::fprintf(stderr, "wrote %s\n", o.c_str());
   }
-  std::fputs(format_stats_table(result.stats).c_str(), stdout);
+  std::fputs(table.c_str(), stdout);
   if (!options.stats_json.empty()) {
     std::ofstream out(options.stats_json);
-    nlohmann::json j = stats_to_json(result.stats);
-    if (!snapshots.empty()) j["snapshots"] = snapshots;
-    out << j.dump(2) << "\n";
+    out << stats.dump(2) << "\n";
     if (!out) throw Error("--stats-json " + options.stats_json + ": writing failed");
   }
   if (result.stats.nonfinite_samples > 0) {
@@ -280,14 +282,44 @@ int run_render(const RenderOptions& options) {
   const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
   if (resume) check_resume(*resume, identity, options, settings, pixels);
 
-  DeviceInfo info = select_device(options.device);
+  if (options.chunk_spp <= 0) {
+    throw Error("--chunk-spp " + std::to_string(options.chunk_spp) + ": must be positive");
+  }
+  const std::vector<DeviceInfo> infos = select_devices(options.device);
+  ProgressPrinter progress(pixels, options.quiet);
+  if (infos.size() > 1) {
+    if (!plan.snapshot_spp.empty()) {
+      throw Error("--snapshot-spp: snapshots are written by one device only, not with --device " +
+                  options.device);
+    }
+    Bvh bvh = build_bvh(scene.triangles);
+    if (!options.quiet) print_scene_summary(scene, bvh, infos);
+    SplitJob job{
+        infos,
+        scene,
+        bvh,
+        settings,
+        camera,
+        options,
+        identity,
+        resume ? &*resume : nullptr,
+        [&](uint64_t done, uint64_t total, double elapsed) { progress(done, total, elapsed); }};
+    SplitOutcome outcome = render_on_devices(job);
+    for (const std::string& w : outcome.result.warnings) print_warning(w);
+    nlohmann::json stats = split_stats_to_json(outcome.result.stats, outcome.devices);
+    stats["chunk_spp"] = options.chunk_spp;
+    write_results(outcome.result, settings, plan,
+                  format_split_stats_table(outcome.result.stats, outcome.devices), stats, options);
+    return report_stop(outcome.result, settings, options, pixels);
+  }
+
+  const DeviceInfo& info = infos.front();
   DeviceContext device(info);
   Bvh bvh = build_bvh(scene.triangles);
-  if (!options.quiet) print_scene_summary(scene, bvh, info);
+  if (!options.quiet) print_scene_summary(scene, bvh, infos);
   Renderer renderer(device, scene, bvh, options.cl_options);
 
   install_stop_signal_handlers();
-  ProgressPrinter progress(pixels, options.quiet);
   RenderControl control;
   control.on_progress = [&](uint64_t done, uint64_t total, double elapsed) {
     progress(done, total, elapsed);
@@ -319,7 +351,9 @@ int run_render(const RenderOptions& options) {
   RenderResult result = renderer.render(settings, camera, control);
   for (const std::string& w : result.warnings) print_warning(w);
   if (!options.checkpoint.empty()) save_checkpoint(result.film, result.film.total_samples());
-  write_results(result, settings, plan, snapshots, options);
+  nlohmann::json stats = stats_to_json(result.stats);
+  if (!snapshots.empty()) stats["snapshots"] = snapshots;
+  write_results(result, settings, plan, format_stats_table(result.stats), stats, options);
   return report_stop(result, settings, options, pixels);
 }
 

@@ -130,6 +130,34 @@ DeviceInfo select_device(const std::string& spec) {
               format_device_table(devices));
 }
 
+std::vector<DeviceInfo> select_devices(const std::string& spec) {
+  if (spec.find(',') == std::string::npos && lower(spec) != "all") return {select_device(spec)};
+  if (lower(spec) == "all") return list_devices();
+  std::vector<DeviceInfo> chosen;
+  size_t start = 0;
+  for (;;) {
+    const size_t comma = spec.find(',', start);
+    const std::string entry =
+        spec.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (entry.empty()) {
+      throw Error("--device " + spec +
+                  ": an empty entry in the list (give device indices or names separated by "
+                  "commas, or all)");
+    }
+    DeviceInfo d = select_device(entry);
+    for (const DeviceInfo& c : chosen) {
+      if (c.index == d.index) {
+        throw Error("--device " + spec + ": device " + std::to_string(d.index) + " (" + d.name +
+                    ") is listed twice");
+      }
+    }
+    chosen.push_back(d);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return chosen;
+}
+
 DeviceContext::DeviceContext(const DeviceInfo& device_info)
     : info(device_info),
       context(info.device),

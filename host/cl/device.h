@@ -36,6 +36,12 @@ std::vector<DeviceInfo> list_devices();
 // device). Throws swell::Error listing the devices when nothing matches.
 DeviceInfo select_device(const std::string& spec);
 
+// The devices a --device list names: indices or names (as select_device reads them) separated by
+// commas, or `all` for every device; an empty spec is the one default device. Throws
+// swell::Error naming the option for an empty entry, a device listed twice, or one that matches
+// nothing.
+std::vector<DeviceInfo> select_devices(const std::string& spec);
+
 // A human-readable table of list_devices(), for `swell devices` and error messages.
 std::string format_device_table(const std::vector<DeviceInfo>& devices);
 

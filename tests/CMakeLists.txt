@@ -43,6 +43,12 @@ add_executable(device_test device_test.cpp)
 target_link_libraries(device_test PRIVATE swell_test_support GTest::gtest_main)
 gtest_discover_tests(device_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300 ENVIRONMENT "POCL_DEVICES=pthread basic")
+# A render split across PoCL's pthread and basic devices.
+add_executable(split_render_test split_render_test.cpp)
+target_link_libraries(split_render_test PRIVATE swell_test_support GTest::gtest_main)
+add_dependencies(split_render_test swell)
+gtest_discover_tests(split_render_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300 ENVIRONMENT "POCL_DEVICES=pthread basic")
 swell_test(compare_test compare_test.cpp)
 swell_test(reference_test reference_test.cpp)
 swell_test(bad_input_test bad_input_test.cpp)

@@ -285,6 +285,27 @@ TEST(BadInput, DeviceMatchingNothingListsTheDevices) {
   EXPECT_NE(r.output.find("index"), std::string::npos) << "no device list:\n" << r.output;
 }
 
+// A --device list: an empty entry, a device listed twice (by index or by name) and a device that
+// matches nothing each fail naming the option before anything renders; so does --chunk-spp 0.
+TEST(BadInput, DeviceListsFailNamingTheOption) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  const std::pair<std::string, std::string> cases[] = {
+      {"--device ,", "--device ,: an empty entry in the list"},
+      {"--device 0,", "--device 0,: an empty entry in the list"},
+      {"--device 0,,0", "--device 0,,0: an empty entry in the list"},
+      {"--device 0,0", "--device 0,0: device 0 ("},
+      {"--device pthread,PTHREAD", "is listed twice"},
+      {"--device 0,quantum-computer", "--device quantum-computer: no OpenCL device matches"},
+      {"--chunk-spp 0 --device 0", "--chunk-spp 0: must be positive"},
+  };
+  for (const auto& [args, fragment] : cases) {
+    CommandResult r = swell::test::run_command(kSwell + " render " + kScene + " --spp 100000 " +
+                                               args + " -q -o " + out_dir() + "/l.exr");
+    EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(fragment), std::string::npos) << args << "\n" << r.output;
+  }
+}
+
 // With the ICD loader pointed at an empty vendor folder there is no platform at all.
 TEST(BadInput, NoOpenClPlatformSaysHowToInstallPocl) {
   std::string empty = out_dir() + "/no-icd";

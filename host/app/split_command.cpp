@@ -1,5 +1,6 @@
 #include "app/split_command.h"
 
+#include <atomic>
 #include <chrono>
 #include <future>
 #include <memory>
@@ -57,8 +58,16 @@ SplitOutcome render_on_devices(const SplitJob& job) {
   }
   ChunkQueue queue(plan);
 
-  const auto start = Clock::now();
-  auto elapsed = [start] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  // The clock starts when every device has set up, as one device's starts after its warm-up.
+  std::atomic<int64_t> start_ns = -1;
+  auto now_ns = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+        .count();
+  };
+  auto elapsed = [&] {
+    const int64_t start = start_ns.load();
+    return start < 0 ? 0.0 : 1e-9 * static_cast<double>(now_ns() - start);
+  };
   auto save_checkpoint = [&] {
     FilmAssembler::Prefix p = assembler->prefix();
     write_checkpoint(options.checkpoint, job.identity, p.samples_done, p.film, p.sums);
@@ -67,6 +76,7 @@ SplitOutcome render_on_devices(const SplitJob& job) {
   control.stop_requested = [&] {
     return stop_signal() != 0 || (options.time_limit_s > 0.0 && elapsed() >= options.time_limit_s);
   };
+  control.on_started = [&] { start_ns = now_ns(); };
   control.device_memory_limit = options.device_memory_mib << 20;
   control.max_chunk_samples = plan.chunk_samples;
   control.inject_failure = inject_failure;

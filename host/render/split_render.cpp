@@ -8,6 +8,7 @@
 #include <exception>
 #include <mutex>
 #include <thread>
+#include <utility>
 
 #include "core/error.h"
 
@@ -32,10 +33,10 @@ class Coordinator {
   Coordinator(ChunkSource& source, const std::function<bool()>& stop, size_t devices)
       : source_(source), stop_(stop), devices_(devices), alive_(devices) {}
 
-  // Blocks until every device has set up (or failed to).
-  void arrive() {
+  // Blocks until every device has set up (or failed to); the last to arrive calls `on_started`.
+  void arrive(const std::function<void()>& on_started) {
     std::unique_lock lock(mutex_);
-    ++arrived_;
+    if (++arrived_ == devices_ && on_started) on_started();
     work_.notify_all();
     work_.wait(lock, [&] { return arrived_ == devices_; });
   }
@@ -48,7 +49,9 @@ class Coordinator {
   // The next chunk, or nothing when there is none and none in flight could come back (or when
   // the render stops). A source with nothing now while chunks are in flight elsewhere is asked
   // again when one of them is finished or given back. Exceptions of the source propagate.
-  std::optional<SampleChunk> take() {
+  // With wait false, nothing now means nothing (before the set-up barrier, where waiting for
+  // the chunks of devices held at the barrier would never end).
+  std::optional<SampleChunk> take(bool wait = true) {
     std::unique_lock lock(mutex_);
     for (;;) {
       if (stop_requested()) return std::nullopt;
@@ -57,7 +60,7 @@ class Coordinator {
         ++in_flight_;
         return chunk;
       }
-      if (in_flight_ == 0) return std::nullopt;
+      if (in_flight_ == 0 || !wait) return std::nullopt;
       work_.wait(lock);
     }
   }
@@ -174,13 +177,25 @@ SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSe
     } catch (const std::exception& e) {
       share.error = describe(e);
     }
-    coordinator.arrive();
+    // Each device takes its first chunk before the barrier, so every device gets one even when
+    // another could render them all before this one's thread wakes up.
+    std::optional<SampleChunk> first;
+    bool take_more = session.has_value();
+    if (session) {
+      try {
+        first = coordinator.take(false);  // nothing: ask again after the barrier, waiting
+      } catch (...) {
+        coordinator.fail(std::current_exception());
+        take_more = false;
+      }
+    }
+    coordinator.arrive(control.on_started);
     const bool inject =
         control.inject_failure && control.inject_failure->device_index == info.index;
-    while (session) {
+    while (take_more) {
       std::optional<SampleChunk> chunk;
       try {
-        chunk = coordinator.take();
+        chunk = first ? std::exchange(first, std::nullopt) : coordinator.take();
       } catch (...) {
         coordinator.fail(std::current_exception());
         break;

@@ -39,6 +39,10 @@ struct SplitControl {
   // wake_interval_s while the devices work: progress and checkpoints are the caller's.
   std::function<void()> on_wake;
   double wake_interval_s = 0.25;
+  // Called once every device has set up and taken its first chunk, right before they render
+  // (on one of the device threads): where the render's clock starts, as after one device's
+  // warm-up.
+  std::function<void()> on_started;
   // Device memory each device may use (0: 90% of its global memory); see RenderControl.
   uint64_t device_memory_limit = 0;
   // The largest chunk the source hands out (0: unknown). Each device's wavefront is at most this
@@ -59,7 +63,8 @@ struct SplitResult {
 
 // Renders chunks from `source` on every renderer at once until the source has none left (and no
 // device has one in flight that could come back), or stop is requested. Every device sets up
-// (Renderer::begin) before any takes a chunk, so a device slow to set up still gets its share.
+// (Renderer::begin) and takes its first chunk before any renders, so a device slow to set up
+// still gets its share. Set settings.paths no larger than a chunk, or give max_chunk_samples.
 // Throws swell::Error when every device failed (naming each error), and rethrows an exception of
 // `source` or `sink` after stopping the devices.
 SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSettings& settings,

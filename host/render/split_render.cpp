@@ -156,6 +156,7 @@ SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSe
   std::vector<std::vector<std::string>> setup_warnings(renderers.size());
   std::vector<std::optional<Clock::time_point>> started(renderers.size());
   std::vector<Clock::time_point> finished(renderers.size());
+  std::vector<char> session_ok(renderers.size(), 0);  // char: each thread writes its own
   Coordinator coordinator(source, control.stop_requested, renderers.size());
   RenderSettings sized = settings;
   if (control.max_chunk_samples > 0) {
@@ -174,6 +175,7 @@ SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSe
       memory.device_memory_limit = control.device_memory_limit;
       session.emplace(renderers[i]->begin(sized, camera, memory));
       setup_warnings[i] = session->warnings();
+      session_ok[i] = true;
     } catch (const std::exception& e) {
       share.error = describe(e);
     }
@@ -259,8 +261,10 @@ SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSe
     ++failed;
     const std::string name = "device " + std::to_string(d.index) + " (" + d.device + ")";
     errors += (errors.empty() ? "" : "; ") + name + ": " + d.error;
-    result.warnings.push_back(name + " failed after " + std::to_string(d.chunks) + " chunks: " +
-                              d.error + "; its chunk in flight went back to the other devices");
+    result.warnings.push_back(
+        !session_ok[i] ? name + " could not set up the render and took no part: " + d.error
+                       : name + " failed after " + std::to_string(d.chunks) + " chunks: " +
+                             d.error + "; its chunk in flight went back to the other devices");
   }
   if (failed == renderers.size()) throw Error("every device failed: " + errors);
   if (first_start) {

@@ -349,9 +349,10 @@ TEST(SplitCli, TwoDevicesWriteTheirRowsAndMatchOneDevice) {
   EXPECT_EQ(chunks, 8u);
   EXPECT_NE(j["devices"][0]["device"].get<std::string>().find("pthread"), std::string::npos);
 
-  ASSERT_EQ(test::run_command(kRender + "--spp 16 --chunk-spp 2 --device basic,pthread -o " + again)
-                .exit_code,
-            0);
+  // `all` is basic and pthread here, in that order (POCL_DEVICES lists pthread, then basic, but
+  // PoCL numbers basic first).
+  ASSERT_EQ(
+      test::run_command(kRender + "--spp 16 --chunk-spp 2 --device all -o " + again).exit_code, 0);
   EXPECT_EQ(pixels_of(again), pixels_of(two));  // bit for bit, whichever device did which chunk
   ASSERT_EQ(test::run_command(kRender + "--spp 16 --device pthread -o " + one).exit_code, 0);
   expect_images_within_rounding(two, one);
@@ -424,15 +425,29 @@ TEST(SplitCli, CheckpointsResumeOnAnotherDeviceList) {
   }
 }
 
+TEST(SplitCli, SnapshotsNeedOneDevice) {
+  SWELL_REQUIRE_BOTH_DEVICES();
+  CommandResult r = test::run_command(kRender + "--spp 100000 --device pthread,basic " +
+                                      "--snapshot-spp 1 --snapshot " + tmp("s-{spp}.exr") + " -o " +
+                                      tmp("s.exr"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--snapshot-spp: snapshots are written by one device only"),
+            std::string::npos)
+      << r.output;
+}
+
 // SIGINT during a split render: every device stops after its batch, the outputs and the
-// checkpoint hold the samples summed in order, and the exit code says so.
+// checkpoint hold the samples summed in order, and the exit code says so. The signal is sent once
+// the first checkpoint exists (a checkpoint after every chunk), so the render is surely under way
+// however slow the machine.
 TEST(SplitCli, SigintWritesTheSamplesSummedInOrder) {
   SWELL_REQUIRE_BOTH_DEVICES();
   const std::string ck = tmp("sigint.ck"), exr = tmp("sigint.exr");
   std::filesystem::remove(ck);
   CommandResult r = test::run_command(
-      kRender + "--spp 100000 --chunk-spp 4 --device pthread,basic " + "--checkpoint " + ck +
-      " -o " + exr + " & pid=$!; sleep 3; kill -INT $pid; wait $pid");
+      kRender + "--spp 100000 --chunk-spp 4 --device pthread,basic --checkpoint-interval 0.001 " +
+      "--checkpoint " + ck + " -o " + exr + " & pid=$!; for i in $(seq 600); do [ -f " + ck +
+      " ] && break; sleep 0.1; done; kill -INT $pid; wait $pid");
   EXPECT_EQ(r.exit_code, 130) << r.output;
   EXPECT_NE(r.output.find("interrupted (SIGINT)"), std::string::npos) << r.output;
   Checkpoint saved = read_checkpoint(ck);

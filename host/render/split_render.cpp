@@ -155,6 +155,8 @@ SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSe
   result.devices.resize(renderers.size());
   std::vector<std::vector<std::string>> setup_warnings(renderers.size());
   std::vector<std::optional<Clock::time_point>> started(renderers.size());
+  // When each device started its first chunk and finished its last (not when it stopped waiting
+  // for the others' last chunks).
   std::vector<Clock::time_point> finished(renderers.size());
   std::vector<char> session_ok(renderers.size(), 0);  // char: each thread writes its own
   Coordinator coordinator(source, control.stop_requested, renderers.size());
@@ -215,10 +217,12 @@ SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSe
       } catch (const std::exception& e) {
         share.error = describe(e);
         coordinator.release(*chunk, true);
+        finished[i] = Clock::now();
         break;
       }
       if (!film) {  // stopped mid-chunk: the chunk is unfinished
         coordinator.release(*chunk, true);
+        finished[i] = Clock::now();
         break;
       }
       try {
@@ -230,9 +234,9 @@ SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSe
       }
       ++share.chunks;
       coordinator.release(*chunk, false);
+      finished[i] = Clock::now();
     }
     if (session) share.stats = session->stats();
-    finished[i] = Clock::now();
     share.stats.wall_s =
         started[i] ? std::chrono::duration<double>(finished[i] - *started[i]).count() : 0.0;
     coordinator.exit();

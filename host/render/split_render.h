@@ -57,7 +57,8 @@ struct SplitResult {
   std::vector<std::string> warnings;  // each device's set-up warnings, and each device that failed
   uint64_t chunks = 0;                // chunks finished, by every device together
   uint64_t samples = 0;               // their samples
-  // From the first chunk started to the last device done (set-up excluded).
+  // From the first chunk started to the last one finished (set-up excluded). Each device's
+  // stats.wall_s is the same span for its own chunks.
   double wall_s = 0.0;
 };
 

@@ -12,6 +12,7 @@ endif()
 option(SWELL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SWELL_BUILD_TESTS "Build the test suite" ON)
 option(SWELL_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(SWELL_MPI "Render across the ranks of an MPI job when Open MPI is found" ON)
 set(SWELL_BVH_WIDTH 8 CACHE STRING "Children per BVH node: 4 or 8")
 set(SWELL_BLOCK_SIZE 8 CACHE STRING "Triangles per leaf block: 4 or 8")
 
@@ -45,6 +46,22 @@ swell_embed(SWELL_EMBEDDED_KERNELS ${CMAKE_SOURCE_DIR}/kernels embedded_kernel_f
 
 file(GLOB_RECURSE SWELL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
 list(FILTER SWELL_CORE_SOURCES EXCLUDE REGEX ".*/host/main\\.cpp$")
+# MPI (mpirun -np N swell render ...): host/mpi/mpi_*.cpp call the MPI library; without it,
+# job_without_mpi.cpp makes a run under mpirun a clear error.
+if(SWELL_MPI)
+  # The C API from C++, without the deprecated C++ bindings.
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(SWELL_MPI AND MPI_CXX_FOUND)
+  set(SWELL_HAVE_MPI ON)
+  list(FILTER SWELL_CORE_SOURCES EXCLUDE REGEX ".*/host/mpi/job_without_mpi\\.cpp$")
+  message(STATUS "swell: MPI on")
+else()
+  set(SWELL_HAVE_MPI OFF)
+  list(FILTER SWELL_CORE_SOURCES EXCLUDE REGEX ".*/host/mpi/mpi_[^/]*\\.cpp$")
+  message(STATUS "swell: MPI off (Open MPI not found or SWELL_MPI=OFF)")
+endif()
 
 add_library(swell_core STATIC ${SWELL_CORE_SOURCES} ${SWELL_EMBEDDED_KERNELS})
 target_include_directories(swell_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
@@ -55,6 +72,10 @@ target_compile_definitions(swell_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
 target_compile_options(swell_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 target_link_libraries(swell_core PUBLIC OpenCL::OpenCL OpenCL::HeadersCpp PkgConfig::OIIO
                       glm::glm nlohmann_json::nlohmann_json Threads::Threads)
+if(SWELL_HAVE_MPI)
+  target_link_libraries(swell_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(swell_core PUBLIC SWELL_HAVE_MPI=1)
+endif()
 if(SWELL_BUILD_FUZZERS)
   # libFuzzer (clang): instrument swell's code, and tinyobjloader compiled from its header.
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
 
   CLI::App* render = app.add_subcommand("render", "Render a scene (.obj or .json scene file)");
   swell::RenderOptions ro;
-  int spp = 0, width = 0, height = 0, max_bounces = 0;
+  int spp = 0, width = 0, height = 0, max_bounces = 0, chunk_spp = 0;
   uint32_t seed = 0;
   size_t paths = 0, local_size = 0;
   float fov = 0.0f;
@@ -103,6 +103,10 @@ int main(int argc, char** argv) {
   render->add_option("--device-memory", ro.device_memory_mib,
                      "Device memory swell may use, in MiB (default: 90% of the device's); a "
                      "wavefront that does not fit is made smaller");
+  auto* o_chunk_spp = render->add_option(
+      "--chunk-spp", chunk_spp,
+      "Under mpirun: samples per pixel in each chunk of work rank 0 hands out (default: the "
+      "whole passes over the image that fill one wavefront)");
   render->add_option("--snapshot", ro.snapshot_pattern,
                      "Path pattern of the snapshots, with {spp} (e.g. out/mis-{spp}.exr)");
 
@@ -130,6 +134,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("compare")) return swell::run_compare(co);
     const std::string where = "--";
     if (o_spp->count()) ro.settings.spp = spp;
+    if (o_chunk_spp->count()) ro.chunk_spp = chunk_spp;
     if (o_width->count()) ro.settings.width = width;
     if (o_height->count()) ro.settings.height = height;
     if (o_bounces->count()) ro.settings.max_bounces = max_bounces;

@@ -37,6 +37,9 @@ struct RenderOptions {
   std::string resume;              // continue from this checkpoint
   std::string cl_options;          // extra OpenCL build options
   uint64_t device_memory_mib = 0;  // device memory budget (0: 90% of the device's)
+  // Under mpirun: samples per pixel in each chunk rank 0 hands out (default: whole passes over
+  // the image of at least one wavefront).
+  std::optional<int> chunk_spp;
 };
 
 struct CompareOptions {

@@ -14,6 +14,8 @@
 #include "cl/device.h"
 #include "core/error.h"
 #include "image/image_io.h"
+#include "mpi/distributed_render.h"
+#include "mpi/job.h"
 #include "render/checkpoint.h"
 #include "render/renderer.h"
 #include "scene/scene_file.h"
@@ -132,20 +134,23 @@ void apply_environment_options(SceneFile& scene_file, const RenderOptions& optio
 
 // The scene's triangles, materials, textures and environment, with the loader's warnings printed.
 // A scene with no light at all gets a white sky, so that it renders as something to look at.
-Scene load_scene_reporting(const SceneFile& scene_file, const RenderOptions& options) {
+// `report` is false on the ranks of an MPI job other than rank 0, which says it once.
+Scene load_scene_reporting(const SceneFile& scene_file, const RenderOptions& options, bool report) {
   Warnings warnings;
   Scene scene = load_scene(scene_file, warnings);
-  print_warnings(warnings);
+  if (report) print_warnings(warnings);
   const bool has_environment = scene.environment.kind != Environment::Kind::none;
   if (scene.emissive_triangle_count() == 0 && !has_environment) {
     scene.environment.kind = Environment::Kind::constant;
     scene.environment.radiance = glm::vec3(1.0f);
     scene.environment.strength = options.environment_strength.value_or(1.0f);
-    print_warning(options.scene +
-                  ": the scene has no emitters (no material with Ke > 0) and no environment; it is "
-                  "lit by a constant white sky of radiance 1 (choose another with \"environment\" "
-                  "or --environment)");
-  } else if (options.environment_strength && !has_environment) {
+    if (report)
+      print_warning(
+          options.scene +
+          ": the scene has no emitters (no material with Ke > 0) and no environment; it is "
+          "lit by a constant white sky of radiance 1 (choose another with \"environment\" "
+          "or --environment)");
+  } else if (options.environment_strength && !has_environment && report) {
     print_warning(
         "--environment-strength is ignored: the scene has no environment (give one with "
         "\"environment\" or --environment)");
@@ -218,7 +223,7 @@ void print_scene_summary(const Scene& scene, const Bvh& bvh, const DeviceInfo& i
 // Writes the images and the statistics (with the snapshots written on the way).
 void write_results(const RenderResult& result, const RenderSettings& settings,
                    const OutputPlan& plan, const nlohmann::json& snapshots,
-                   const RenderOptions& options) {
+                   const nlohmann::json& mpi_report, const RenderOptions& options) {
   Image image{settings.width, settings.height, 3, result.film.mean_rgb()};
   for (const std::string& o : plan.images) {
     write_image(o, image);
@@ -229,6 +234,7 @@ void write_results(const RenderResult& result, const RenderSettings& settings,
     std::ofstream out(options.stats_json);
     nlohmann::json j = stats_to_json(result.stats);
     if (!snapshots.empty()) j["snapshots"] = snapshots;
+    if (!mpi_report.empty()) j["mpi"] = mpi_report;
     out << j.dump(2) << "\n";
     if (!out) throw Error("--stats-json " + options.stats_json + ": writing failed");
   }
@@ -263,15 +269,29 @@ int run_devices() {
   return 0;
 }
 
-int run_render(const RenderOptions& options) {
+namespace {
+
+// The render of this process: alone (job == nullptr), or as one rank of an MPI job. Rank 0 of
+// a job does what a process alone does; the other ranks only render (no outputs, checkpoints,
+// progress or scene summary: rank 0 has them all).
+int render_here(const RenderOptions& options, mpi::Job* job) {
+  const bool worker = job != nullptr && !job->root();
   // Everything that can be wrong with the request is checked before the device is touched.
   SceneFile scene_file = read_scene_file(options.scene);
   apply_environment_options(scene_file, options);
   const RenderSettings settings = resolve_settings(scene_file, options);
-  const OutputPlan plan = plan_outputs(options, settings);
+  if (options.chunk_spp && *options.chunk_spp < 1) {
+    throw Error("--chunk-spp " + std::to_string(*options.chunk_spp) + ": must be at least 1");
+  }
+  if (job && !options.snapshot_spp.empty()) {
+    throw Error(
+        "--snapshot-spp is not available under mpirun: the ranks reduce whole chunks, which do "
+        "not end at every sample count; render the snapshots without mpirun");
+  }
+  const OutputPlan plan = worker ? OutputPlan{} : plan_outputs(options, settings);
   std::optional<Checkpoint> resume;
-  if (!options.resume.empty()) resume = read_checkpoint(options.resume);
-  const Scene scene = load_scene_reporting(scene_file, options);
+  if (!options.resume.empty() && !worker) resume = read_checkpoint(options.resume);
+  const Scene scene = load_scene_reporting(scene_file, options, !worker);
   const Camera camera = resolve_camera(scene_file, scene, options);
 
   // What a checkpoint is keyed by; hashing the scene is only worth it when one is read or written.
@@ -283,10 +303,11 @@ int run_render(const RenderOptions& options) {
   DeviceInfo info = select_device(options.device);
   DeviceContext device(info);
   Bvh bvh = build_bvh(scene.triangles);
-  if (!options.quiet) print_scene_summary(scene, bvh, info);
+  if (!options.quiet && !worker) print_scene_summary(scene, bvh, info);
   Renderer renderer(device, scene, bvh, options.cl_options);
+  if (job) job->agree_setup("");
 
-  install_stop_signal_handlers();
+  install_stop_signal_handlers(job == nullptr);
   ProgressPrinter progress(pixels, options.quiet);
   RenderControl control;
   control.on_progress = [&](uint64_t done, uint64_t total, double elapsed) {
@@ -316,11 +337,30 @@ int run_render(const RenderOptions& options) {
     write_image(path, Image{settings.width, settings.height, 3, film.mean_rgb()});
     snapshots.push_back({{"spp", spp}, {"seconds", elapsed}, {"file", path}});
   };
-  RenderResult result = renderer.render(settings, camera, control);
+  RenderResult result;
+  nlohmann::json mpi_report;
+  if (job) {
+    const int chunk_spp = options.chunk_spp.value_or(mpi::default_chunk_spp(settings));
+    mpi::DistributedResult d =
+        mpi::render_distributed(*job, renderer, settings, camera, control, chunk_spp);
+    if (!d.root) return stop_signal() ? 128 + stop_signal() : 0;
+    result = std::move(d.result);
+    mpi_report = std::move(d.report);
+  } else {
+    result = renderer.render(settings, camera, control);
+  }
   for (const std::string& w : result.warnings) print_warning(w);
   if (!options.checkpoint.empty()) save_checkpoint(result.film, result.film.total_samples());
-  write_results(result, settings, plan, snapshots, options);
+  write_results(result, settings, plan, snapshots, mpi_report, options);
   return report_stop(result, settings, options, pixels);
+}
+
+}  // namespace
+
+int run_render(const RenderOptions& options) {
+  if (!mpi::launched_by_mpirun()) return render_here(options, nullptr);
+  mpi::Job job;
+  return job.run([&] { return render_here(options, &job); });
 }
 
 }  // namespace swell

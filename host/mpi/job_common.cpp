@@ -1,0 +1,37 @@
+// The parts of job.h that need no MPI library.
+#include <algorithm>
+#include <cstdlib>
+#include <string>
+
+#include "mpi/job.h"
+
+namespace swell::mpi {
+
+bool launched_by_mpirun() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK"}) {
+    if (std::getenv(name) != nullptr) return true;
+  }
+  return false;
+}
+
+double sigkill_timeout_s() {
+  const char* v = std::getenv("OMPI_MCA_odls_base_sigkill_timeout");
+  if (v == nullptr) return 1.0;
+  char* end = nullptr;
+  double s = std::strtod(v, &end);
+  return end != v && s > 0.0 ? s : 1.0;
+}
+
+}  // namespace swell::mpi
+
+#include "mpi/distributed_render.h"
+
+namespace swell::mpi {
+
+int default_chunk_spp(const RenderSettings& settings) {
+  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  const uint64_t passes = (settings.paths + pixels - 1) / pixels;
+  return static_cast<int>(std::max<uint64_t>(1, passes));
+}
+
+}  // namespace swell::mpi

@@ -1,0 +1,491 @@
+#include <mpi.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "app/signals.h"
+#include "core/error.h"
+#include "mpi/distributed_render.h"
+#include "mpi/film_message.h"
+#include "mpi/rank_render.h"
+
+namespace swell::mpi {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// Message tags. Worker -> rank 0: request, film, give_back, done. Rank 0 -> worker: chunk (the
+// answer to a request), stop (stop after the batch in flight), finish (the answer to done).
+enum Tag : int {
+  kRequest = 1,
+  kChunk = 2,
+  kFilm = 3,
+  kGiveBack = 4,
+  kDone = 5,
+  kFinish = 6,
+  kStop = 7,
+};
+
+// Open MPI's blocking receives poll in a loop, which on a node shared with rendering threads
+// would take a core from them; waiting is done by probing and sleeping instead. A sleep of
+// 200 us adds at most that to a chunk request, against chunks that take seconds.
+constexpr auto kPollSleep = std::chrono::microseconds(200);
+
+bool probe(int source, int tag, MPI_Status& status) {
+  int flag = 0;
+  MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, &status);
+  return flag != 0;
+}
+
+void send_empty(int to, int tag) {
+  MPI_Send(nullptr, 0, MPI_BYTE, to, tag, MPI_COMM_WORLD);
+}
+
+void receive_empty(const MPI_Status& st) {
+  MPI_Recv(nullptr, 0, MPI_BYTE, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+}
+
+std::vector<unsigned char> receive_bytes(const MPI_Status& st) {
+  int n = 0;
+  MPI_Get_count(&st, MPI_BYTE, &n);
+  std::vector<unsigned char> bytes(static_cast<size_t>(n));
+  MPI_Recv(bytes.data(), n, MPI_BYTE, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return bytes;
+}
+
+// A chunk on the wire: {has, index, first, count}.
+void send_chunk(int to, int tag, const std::optional<SampleChunk>& c) {
+  uint64_t w[4] = {c ? 1u : 0u, c ? c->index : 0, c ? c->first : 0, c ? c->count : 0};
+  MPI_Send(w, 4, MPI_UINT64_T, to, tag, MPI_COMM_WORLD);
+}
+
+std::optional<SampleChunk> receive_chunk(const MPI_Status& st) {
+  uint64_t w[4] = {};
+  MPI_Recv(w, 4, MPI_UINT64_T, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  if (!w[0]) return std::nullopt;
+  return SampleChunk{w[1], w[2], w[3]};
+}
+
+// Timings of one kind of exchange, for the stats JSON.
+struct Exchanges {
+  uint64_t count = 0;
+  uint64_t bytes = 0;
+  double seconds = 0.0;
+  double max_s = 0.0;
+  void add(uint64_t b, double s) {
+    ++count;
+    bytes += b;
+    seconds += s;
+    max_s = std::max(max_s, s);
+  }
+  nlohmann::json json() const {
+    return {{"count", count},
+            {"bytes", bytes},
+            {"seconds", seconds},
+            {"mean_ms", count ? 1e3 * seconds / static_cast<double>(count) : 0.0},
+            {"max_ms", 1e3 * max_s}};
+  }
+};
+
+RenderStats stats_from_json(const nlohmann::json& j) {
+  RenderStats s;
+  s.device = j.at("device").get<std::string>();
+  s.integrator = j.at("integrator").get<std::string>();
+  s.width = j.at("width");
+  s.height = j.at("height");
+  s.spp = j.at("spp");
+  s.paths = j.at("paths");
+  s.local_size = j.at("local_size");
+  s.setup_s = j.at("setup_s");
+  s.wall_s = j.at("wall_s");
+  s.samples = j.at("samples");
+  s.total_rays = j.at("rays");
+  s.closest_rays = j.at("closest_rays");
+  s.shadow_rays = j.at("shadow_rays");
+  s.finish_rays = j.at("finish_rays");
+  s.nonfinite_samples = j.at("nonfinite_samples");
+  s.bytes_per_path = j.at("bytes_per_path");
+  s.device_bytes = j.at("device_bytes");
+  for (auto it = j.at("kernels").begin(); it != j.at("kernels").end(); ++it) {
+    KernelStats& k = s.kernel(it.key());
+    k.launches = it.value().at("launches");
+    k.items = it.value().at("items");
+    k.ms = it.value().at("ms");
+  }
+  return s;
+}
+
+// The row of one rank in the report: its device's statistics, its chunks and its exchanges.
+nlohmann::json rank_row(const Job& job, const RankWork& work, const Exchanges& requests,
+                        const Exchanges& films) {
+  nlohmann::json row = stats_to_json(work.stats);
+  row["rank"] = job.rank();
+  row["host"] = job.host();
+  row["chunks"] = work.chunks;
+  row["busy_s"] = work.stats.wall_s;
+  row["chunk_requests"] = requests.json();
+  row["films_sent"] = films.json();
+  row["warnings"] = work.warnings;
+  return row;
+}
+
+// --- the other ranks -------------------------------------------------------------------------
+
+// A worker's line to rank 0. Every exchange is a request and its answer, so they are made one at
+// a time; a stop from rank 0 may come in between and is remembered.
+class Link : public ChunkSource, public ChunkSink {
+ public:
+  std::optional<SampleChunk> next() override {
+    std::lock_guard lock(mutex_);
+    auto start = Clock::now();
+    send_empty(0, kRequest);
+    MPI_Status st;
+    for (;;) {
+      poll_stop();
+      if (probe(0, kChunk, st)) break;
+      std::this_thread::sleep_for(kPollSleep);
+    }
+    std::optional<SampleChunk> c = receive_chunk(st);
+    requests_.add(4 * sizeof(uint64_t), seconds_since(start));
+    return c;
+  }
+
+  void give_back(const SampleChunk& chunk) override {
+    std::lock_guard lock(mutex_);
+    send_chunk(0, kGiveBack, chunk);
+  }
+
+  void add(const SampleChunk& chunk, const Film& film) override {
+    std::vector<unsigned char> bytes = pack_chunk_film(chunk, film);
+    std::lock_guard lock(mutex_);
+    auto start = Clock::now();
+    MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, 0, kFilm, MPI_COMM_WORLD);
+    films_.add(bytes.size(), seconds_since(start));
+  }
+
+  bool stopped() {
+    std::lock_guard lock(mutex_);
+    poll_stop();
+    return stop_;
+  }
+
+  // Sends this rank's row and waits for rank 0's answer, which comes after any stop it sent, so
+  // no message is left unreceived at MPI_Finalize.
+  void finish(const nlohmann::json& row) {
+    std::lock_guard lock(mutex_);
+    std::string text = row.dump();
+    MPI_Send(text.data(), static_cast<int>(text.size()), MPI_CHAR, 0, kDone, MPI_COMM_WORLD);
+    MPI_Status st;
+    for (;;) {
+      poll_stop();
+      if (probe(0, kFinish, st)) break;
+      std::this_thread::sleep_for(kPollSleep);
+    }
+    receive_empty(st);
+  }
+
+  const Exchanges& requests() const { return requests_; }
+  const Exchanges& films() const { return films_; }
+
+ private:
+  void poll_stop() {
+    MPI_Status st;
+    if (probe(0, kStop, st)) {
+      receive_empty(st);
+      stop_ = true;
+    }
+  }
+
+  std::mutex mutex_;
+  bool stop_ = false;
+  Exchanges requests_, films_;
+};
+
+DistributedResult run_worker(Job& job, Renderer& renderer, const RenderSettings& settings,
+                             const Camera& camera, const RenderControl& control) {
+  Link link;
+  auto stop = [&] {
+    return (control.stop_requested && control.stop_requested()) || link.stopped();
+  };
+  RankWork work =
+      render_chunks(renderer, settings, camera, link, link, stop, control.device_memory_limit);
+  link.finish(rank_row(job, work, link.requests(), link.films()));
+  return {};
+}
+
+// --- rank 0 ----------------------------------------------------------------------------------
+
+// Rank 0's own chunks go straight into the assembler; the time of each add is the cost of
+// summing one chunk film, which the report gives with the transfers.
+class TimedSink : public ChunkSink {
+ public:
+  explicit TimedSink(FilmAssembler& assembler) : assembler_(assembler) {}
+  void add(const SampleChunk& chunk, const Film& film) override {
+    auto start = Clock::now();
+    assembler_.add(chunk, film);
+    std::lock_guard lock(mutex_);
+    sums_.add(0, seconds_since(start));
+  }
+  Exchanges sums() {
+    std::lock_guard lock(mutex_);
+    return sums_;
+  }
+
+ private:
+  FilmAssembler& assembler_;
+  std::mutex mutex_;
+  Exchanges sums_;
+};
+
+// Rank 0's thread that serves the other ranks and does everything but render: progress,
+// checkpoints, the time limit and the stop.
+class Coordinator {
+ public:
+  Coordinator(Job& job, const RenderControl& control, ChunkQueue& queue, FilmAssembler& assembler,
+              const RenderSettings& settings)
+      : job_(job),
+        control_(control),
+        queue_(queue),
+        assembler_(assembler),
+        settings_(settings),
+        active_(static_cast<size_t>(job.size()), true),
+        rows_(static_cast<size_t>(job.size())) {
+    active_[0] = false;
+    workers_left_ = job.size() - 1;
+  }
+
+  // Run on its own thread until every other rank has finished and local_done is set.
+  void serve() {
+    try {
+      loop();
+    } catch (...) {
+      error_ = std::current_exception();
+      stop_all.store(true);
+    }
+  }
+
+  std::atomic<bool> stop_all{false};    // the local render polls it after every batch
+  std::atomic<bool> local_done{false};  // rank 0's own render has returned
+  std::atomic<bool> abandon{false};     // rank 0 failed: leave at once
+
+  std::exception_ptr error() const { return error_; }
+  double elapsed_s() const { return seconds_since(start_); }
+  const std::vector<nlohmann::json>& rows() const { return rows_; }
+  nlohmann::json reduce_json() const {
+    return {{"films_received", films_.json()},
+            {"films_summed", sums_.json()},
+            {"chunk_requests_served", requests_.json()}};
+  }
+
+ private:
+  void loop() {
+    const uint64_t total = assembler_total();
+    uint64_t reported = ~uint64_t{0};
+    double last_checkpoint = 0.0;
+    for (;;) {
+      if (abandon.load()) return;
+      const double elapsed = elapsed_s();
+      const bool signalled = control_.stop_requested && control_.stop_requested();
+      const bool timed_out = control_.time_limit_s > 0.0 && elapsed >= control_.time_limit_s;
+      if ((signalled || timed_out || stop_all.load()) && !stopping_) begin_stop(signalled);
+      const uint64_t done = assembler_.samples_done();
+      if (done != reported) {
+        if (control_.on_progress) control_.on_progress(done, total, elapsed);
+        reported = done;
+      }
+      if (!stopping_ && control_.on_checkpoint && control_.checkpoint_interval_s > 0.0 &&
+          done < total && elapsed - last_checkpoint >= control_.checkpoint_interval_s) {
+        control_.on_checkpoint(assembler_.film(), done);
+        last_checkpoint = elapsed;
+      }
+      if (workers_left_ == 0 && local_done.load()) return;
+      MPI_Status st;
+      if (workers_left_ == 0 || !probe(MPI_ANY_SOURCE, MPI_ANY_TAG, st)) {
+        std::this_thread::sleep_for(kPollSleep * 5);
+        continue;
+      }
+      handle(st);
+    }
+  }
+
+  uint64_t assembler_total() const {
+    return static_cast<uint64_t>(settings_.width) * settings_.height * settings_.spp;
+  }
+
+  void begin_stop(bool signalled) {
+    stopping_ = true;
+    stop_all.store(true);
+    queue_.stop();
+    std::string waiting;
+    for (int r = 1; r < job_.size(); ++r) {
+      if (!active_[static_cast<size_t>(r)]) continue;
+      send_empty(r, kStop);
+      waiting += (waiting.empty() ? "" : ", ") + std::to_string(r);
+    }
+    // At once: a rank that never answers again (a dead one: mpirun then SIGKILLs this one too)
+    // must not cost the samples already reduced.
+    if (control_.on_checkpoint)
+      control_.on_checkpoint(assembler_.film(), assembler_.samples_done());
+    if (signalled) {
+      std::fprintf(stderr, "swell: stopping (%s): every rank stops after its batch in flight%s%s\n",
+                   stop_signal() == SIGINT ? "SIGINT" : "SIGTERM",
+                   waiting.empty() ? "" : "; waiting for rank ", waiting.c_str());
+      std::fflush(stderr);
+    }
+  }
+
+  void handle(const MPI_Status& st) {
+    const int from = st.MPI_SOURCE;
+    if (from <= 0 || from >= job_.size() || !active_[static_cast<size_t>(from)]) {
+      throw Error("rank 0 got a message (tag " + std::to_string(st.MPI_TAG) + ") from rank " +
+                  std::to_string(from) + ", which is not rendering");
+    }
+    switch (st.MPI_TAG) {
+      case kRequest: {
+        auto start = Clock::now();
+        receive_empty(st);
+        std::optional<SampleChunk> c = stopping_ ? std::nullopt : queue_.next();
+        send_chunk(from, kChunk, c);
+        requests_.add(4 * sizeof(uint64_t), seconds_since(start));
+        break;
+      }
+      case kFilm: {
+        auto start = Clock::now();
+        std::vector<unsigned char> bytes = receive_bytes(st);
+        films_.add(bytes.size(), seconds_since(start));
+        start = Clock::now();
+        ChunkFilm cf = unpack_chunk_film(bytes, settings_.width, settings_.height);
+        assembler_.add(cf.chunk, cf.film);
+        sums_.add(0, seconds_since(start));
+        break;
+      }
+      case kGiveBack: {
+        std::optional<SampleChunk> c = receive_chunk(st);
+        if (c) queue_.give_back(*c);
+        break;
+      }
+      case kDone: {
+        std::vector<unsigned char> text = receive_bytes(st);
+        rows_[static_cast<size_t>(from)] =
+            nlohmann::json::parse(std::string(text.begin(), text.end()));
+        active_[static_cast<size_t>(from)] = false;
+        --workers_left_;
+        send_empty(from, kFinish);
+        break;
+      }
+      default:
+        throw Error("rank 0 got a message with unknown tag " + std::to_string(st.MPI_TAG) +
+                    " from rank " + std::to_string(from));
+    }
+  }
+
+  Job& job_;
+  const RenderControl& control_;
+  ChunkQueue& queue_;
+  FilmAssembler& assembler_;
+  const RenderSettings& settings_;
+  Clock::time_point start_ = Clock::now();
+  std::vector<bool> active_;
+  int workers_left_ = 0;
+  bool stopping_ = false;
+  std::vector<nlohmann::json> rows_;
+  Exchanges requests_, films_, sums_;
+  std::exception_ptr error_;
+};
+
+DistributedResult run_root(Job& job, Renderer& renderer, const RenderSettings& settings,
+                           const Camera& camera, const RenderControl& control, int chunk_spp) {
+  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  const Film empty(settings.width, settings.height);
+  const Film& start = control.resume_film ? *control.resume_film : empty;
+  const ChunkPlan plan{control.resume_film ? control.resume_samples : 0,
+                       pixels * static_cast<uint64_t>(settings.spp),
+                       pixels * static_cast<uint64_t>(chunk_spp)};
+  ChunkQueue queue(plan);
+  FilmAssembler assembler(plan, start);
+  TimedSink sink(assembler);
+  Coordinator coordinator(job, control, queue, assembler, settings);
+  std::thread thread([&] { coordinator.serve(); });
+  // The thread must be joined on every way out, an error of the local render included.
+  struct Join {
+    Coordinator& c;
+    std::thread& t;
+    bool failed = true;
+    ~Join() {
+      if (failed) c.abandon.store(true);
+      c.local_done.store(true);
+      if (t.joinable()) t.join();
+    }
+  } join{coordinator, thread};
+  auto stop = [&] {
+    return coordinator.stop_all.load() || (control.stop_requested && control.stop_requested());
+  };
+  RankWork work =
+      render_chunks(renderer, settings, camera, queue, sink, stop, control.device_memory_limit);
+  join.failed = false;
+  coordinator.local_done.store(true);
+  thread.join();
+  if (coordinator.error()) std::rethrow_exception(coordinator.error());
+
+  DistributedResult out;
+  out.root = true;
+  const double wall = coordinator.elapsed_s();
+  out.result.film = assembler.film();
+  out.result.complete = assembler.complete();
+  out.result.warnings = work.warnings;
+  std::vector<nlohmann::json> rows = coordinator.rows();
+  rows[0] = rank_row(job, work, Exchanges{}, Exchanges{});
+  RenderStats& total = out.result.stats;
+  add_stats(total, work.stats);
+  for (size_t r = 1; r < rows.size(); ++r) {
+    add_stats(total, stats_from_json(rows[r]));
+    for (const auto& w : rows[r].at("warnings")) {
+      out.result.warnings.push_back("rank " + std::to_string(r) + ": " + w.get<std::string>());
+    }
+  }
+  // The job's figures: the samples reduced in order and the wall time of the whole job, so
+  // paths/s is the job's throughput; busy time per rank is in its row.
+  total.device = std::to_string(job.size()) + " ranks: " + total.device;
+  total.wall_s = wall;
+  total.samples = assembler.samples_done() - plan.first;
+  total.setup_s = work.stats.setup_s;
+  const double resumed_rays = control.resume_film ? control.resume_film->total_rays() : 0.0;
+  total.total_rays =
+      static_cast<uint64_t>(std::llround(out.result.film.total_rays() - resumed_rays));
+
+  nlohmann::json reduce = coordinator.reduce_json();
+  reduce["rank0_films_summed"] = sink.sums().json();
+  out.report = {{"ranks", rows},
+                {"size", job.size()},
+                {"chunk_spp", chunk_spp},
+                {"chunk_samples", plan.chunk_samples},
+                {"chunks", plan.chunks()},
+                {"film_bytes_per_full_chunk", chunk_film_bytes(plan.chunk(0), pixels)},
+                {"wall_s", wall},
+                {"reduce", reduce}};
+  return out;
+}
+
+}  // namespace
+
+DistributedResult render_distributed(Job& job, Renderer& renderer, const RenderSettings& settings,
+                                     const Camera& camera, const RenderControl& control,
+                                     int chunk_spp) {
+  if (chunk_spp < 1) throw Error("--chunk-spp " + std::to_string(chunk_spp) + ": must be >= 1");
+  if (job.root()) return run_root(job, renderer, settings, camera, control, chunk_spp);
+  return run_worker(job, renderer, settings, camera, control);
+}
+
+}  // namespace swell::mpi

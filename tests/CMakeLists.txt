@@ -48,6 +48,8 @@ swell_test(reference_test reference_test.cpp)
 swell_test(bad_input_test bad_input_test.cpp)
 swell_test(recovery_test recovery_test.cpp)
 swell_test(kernel_sources_test kernel_sources_test.cpp)
+# mpirun -np 2 and 3 (tests skip when swell is built without MPI or mpirun is missing).
+swell_test(mpi_test mpi_test.cpp)
 
 # The kernels compiled offline for NVIDIA and AMD GPU targets with every OpenCL extension off
 # (scripts/gpu_targets.sh), and a kernel that needs an extension, which that check must reject.

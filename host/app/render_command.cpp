@@ -305,9 +305,10 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   Bvh bvh = build_bvh(scene.triangles);
   if (!options.quiet && !worker) print_scene_summary(scene, bvh, info);
   Renderer renderer(device, scene, bvh, options.cl_options);
+  // Before the ranks agree to start, so that a signal from then on stops them gracefully.
+  install_stop_signal_handlers(job == nullptr);
   if (job) job->agree_setup("");
 
-  install_stop_signal_handlers(job == nullptr);
   ProgressPrinter progress(pixels, options.quiet);
   RenderControl control;
   control.on_progress = [&](uint64_t done, uint64_t total, double elapsed) {

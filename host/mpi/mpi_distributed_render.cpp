@@ -6,6 +6,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -147,6 +148,15 @@ nlohmann::json rank_row(const Job& job, const RankWork& work, const Exchanges& r
 // a time; a stop from rank 0 may come in between and is remembered.
 class Link : public ChunkSource, public ChunkSink {
  public:
+  // SWELL_TEST_MPI_KILL=RANK:FILMS (a test hook): rank RANK kills itself with SIGKILL after
+  // sending FILMS chunk films, as a crashed node would vanish.
+  explicit Link(int rank) {
+    if (const char* v = std::getenv("SWELL_TEST_MPI_KILL")) {
+      int r = -1, n = -1;
+      if (std::sscanf(v, "%d:%d", &r, &n) == 2 && r == rank) kill_after_films_ = n;
+    }
+  }
+
   std::optional<SampleChunk> next() override {
     std::lock_guard lock(mutex_);
     auto start = Clock::now();
@@ -173,6 +183,9 @@ class Link : public ChunkSource, public ChunkSink {
     auto start = Clock::now();
     MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, 0, kFilm, MPI_COMM_WORLD);
     films_.add(bytes.size(), seconds_since(start));
+    if (kill_after_films_ >= 0 && films_.count >= static_cast<uint64_t>(kill_after_films_)) {
+      std::raise(SIGKILL);
+    }
   }
 
   bool stopped() {
@@ -211,11 +224,12 @@ class Link : public ChunkSource, public ChunkSink {
   std::mutex mutex_;
   bool stop_ = false;
   Exchanges requests_, films_;
+  int kill_after_films_ = -1;
 };
 
 DistributedResult run_worker(Job& job, Renderer& renderer, const RenderSettings& settings,
                              const Camera& camera, const RenderControl& control) {
-  Link link;
+  Link link(job.rank());
   auto stop = [&] {
     return (control.stop_requested && control.stop_requested()) || link.stopped();
   };
@@ -292,7 +306,7 @@ class Coordinator {
  private:
   void loop() {
     const uint64_t total = assembler_total();
-    uint64_t reported = ~uint64_t{0};
+    uint64_t reported = assembler_.samples_done();
     double last_checkpoint = 0.0;
     for (;;) {
       if (abandon.load()) return;
@@ -432,8 +446,14 @@ DistributedResult run_root(Job& job, Renderer& renderer, const RenderSettings& s
   auto stop = [&] {
     return coordinator.stop_all.load() || (control.stop_requested && control.stop_requested());
   };
-  RankWork work =
-      render_chunks(renderer, settings, camera, queue, sink, stop, control.device_memory_limit);
+  // SWELL_TEST_MPI_ROOT_IDLE=1 (a test hook): rank 0 renders nothing, so that the other ranks
+  // certainly render, send and are summed, whatever the timing.
+  const char* idle = std::getenv("SWELL_TEST_MPI_ROOT_IDLE");
+  RankWork work;
+  if (idle == nullptr || std::string(idle) != "1") {
+    work =
+        render_chunks(renderer, settings, camera, queue, sink, stop, control.device_memory_limit);
+  }
   join.failed = false;
   coordinator.local_done.store(true);
   thread.join();

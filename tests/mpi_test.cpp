@@ -1,7 +1,8 @@
 // mpirun -np N swell render: N ranks render one image. The image equals a one-process render
 // within float rounding and is bit-identical for any number of ranks; checkpoints move between
 // rank counts and to a run without MPI; a dead rank fails the job, and its checkpoint resumes;
-// SIGINT to mpirun stops every rank and rank 0 writes what is done.
+// SIGINT to mpirun stops every rank and rank 0 writes what is done. Checkpoints keep the double
+// sums, so a resumed job is bit-identical to one run straight through.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -169,9 +170,10 @@ TEST(MpiRender, TwoAndThreeRanksEqualOneProcessAndAreBitIdentical) {
 TEST(MpiRender, CheckpointsResumeAcrossRankCountsAndWithoutMpi) {
   SWELL_REQUIRE_MPIRUN();
   Checkpoint straight = film_of(mpirun(2), "--spp 9 --chunk-spp 2", "straight");
-  // 3 spp with 3 ranks, resumed to 9 with 2 ranks (twice: bit-identical) and without MPI.
-  Checkpoint part = film_of(mpirun(3), "--spp 3 --chunk-spp 2", "part");
-  ASSERT_EQ(part.samples_done, 3 * kPixels);
+  // 4 spp with 3 ranks, resumed to 9 with 2 ranks (twice) and without MPI. 4 spp ends on a
+  // chunk of the straight render, so the chunks after it are the same chunks.
+  Checkpoint part = film_of(mpirun(3), "--spp 4 --chunk-spp 2", "part");
+  ASSERT_EQ(part.samples_done, 4 * kPixels);
   const std::string from = " --resume " + path("part.ck");
   Checkpoint by_two = film_of(mpirun(2), "--spp 9 --chunk-spp 2" + from, "by-two");
   Checkpoint by_two_again = film_of(mpirun(2), "--spp 9 --chunk-spp 2" + from, "by-two-again");
@@ -179,7 +181,9 @@ TEST(MpiRender, CheckpointsResumeAcrossRankCountsAndWithoutMpi) {
   EXPECT_EQ(by_two.samples_done, 9 * kPixels);
   EXPECT_EQ(by_one.samples_done, 9 * kPixels);
   EXPECT_TRUE(test::films_bit_identical(by_two.film, by_two_again.film));
-  expect_equal_within_rounding(straight.film, by_two.film);
+  // The checkpoint keeps the double sums, so the resumed job sums exactly as the straight one.
+  EXPECT_FALSE(part.sums.empty());
+  EXPECT_TRUE(test::films_bit_identical(straight.film, by_two.film));
   expect_equal_within_rounding(straight.film, by_one.film);
   // A checkpoint made without MPI (stopped between passes: 4.5 spp) resumes under mpirun.
   CommandResult r = test::run_command(alone() + "--spp 9 --time-limit 1e-9 --paths 5000 -o " +
@@ -209,7 +213,7 @@ TEST(MpiFailure, AKilledRankFailsTheJobAndItsCheckpointResumes) {
   Checkpoint resumed = film_of(mpirun(2), "--spp 6 --chunk-spp 1 --resume " + ck, "after-kill");
   Checkpoint straight = film_of(mpirun(2), "--spp 6 --chunk-spp 1", "straight-6");
   EXPECT_EQ(resumed.samples_done, 6 * kPixels);
-  expect_equal_within_rounding(straight.film, resumed.film);
+  EXPECT_TRUE(test::films_bit_identical(straight.film, resumed.film));
 }
 
 // SIGINT to mpirun (which sends every rank SIGTERM): every rank stops after its batch, rank 0
@@ -240,7 +244,7 @@ TEST(MpiSignals, SigintToMpirunStopsEveryRankAndRank0WritesWhatIsDone) {
   Checkpoint resumed =
       film_of(mpirun(3), "--spp " + spp + " --chunk-spp 1 --resume " + ck, "after-sigint");
   Checkpoint straight = film_of(mpirun(2), "--spp " + spp + " --chunk-spp 1", "straight-sigint");
-  expect_equal_within_rounding(straight.film, resumed.film);
+  EXPECT_TRUE(test::films_bit_identical(straight.film, resumed.film));
 }
 
 // What is wrong with the request is said once, not once per rank.

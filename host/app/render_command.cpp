@@ -340,18 +340,29 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   };
   RenderResult result;
   nlohmann::json mpi_report;
+  std::vector<double> sums;  // an MPI job's double sums, which its checkpoints keep
   if (job) {
-    const int chunk_spp = options.chunk_spp.value_or(mpi::default_chunk_spp(settings));
-    mpi::DistributedResult d =
-        mpi::render_distributed(*job, renderer, settings, camera, control, chunk_spp);
+    mpi::DistributedControl dc;
+    dc.render = control;
+    dc.resume = resume ? &*resume : nullptr;
+    dc.chunk_spp = options.chunk_spp.value_or(mpi::default_chunk_spp(settings));
+    if (!options.checkpoint.empty()) {
+      dc.checkpoint = [&](const FilmAssembler::Prefix& p) {
+        write_checkpoint(options.checkpoint, identity, p.samples_done, p.film, p.sums);
+      };
+    }
+    mpi::DistributedResult d = mpi::render_distributed(*job, {&renderer}, settings, camera, dc);
     if (!d.root) return stop_signal() ? 128 + stop_signal() : 0;
     result = std::move(d.result);
+    sums = std::move(d.sums);
     mpi_report = std::move(d.report);
   } else {
     result = renderer.render(settings, camera, control);
   }
   for (const std::string& w : result.warnings) print_warning(w);
-  if (!options.checkpoint.empty()) save_checkpoint(result.film, result.film.total_samples());
+  if (!options.checkpoint.empty()) {
+    write_checkpoint(options.checkpoint, identity, result.film.total_samples(), result.film, sums);
+  }
   write_results(result, settings, plan, snapshots, mpi_report, options);
   return report_stop(result, settings, options, pixels);
 }

@@ -19,22 +19,34 @@
 #include <nlohmann/json.hpp>
 
 #include "mpi/job.h"
+#include "render/checkpoint.h"
+#include "render/chunks.h"
 #include "render/renderer.h"
 
 namespace swell::mpi {
 
+struct DistributedControl {
+  // Progress, checkpoint interval and time limit (rank 0), stop_requested (every rank: its own
+  // signal), device_memory_limit (every rank). Its on_checkpoint is not used: see checkpoint.
+  RenderControl render;
+  // Rank 0: continue this checkpoint (from its double sums when it has them, so that the result
+  // is bit-identical to a render run straight through).
+  const Checkpoint* resume = nullptr;
+  // Rank 0: writes a checkpoint of the samples reduced in order so far.
+  std::function<void(const FilmAssembler::Prefix&)> checkpoint;
+  int chunk_spp = 1;  // samples per pixel per chunk (each chunk is chunk_spp passes over the image)
+};
+
 struct DistributedResult {
-  bool root = false;      // rank 0: result and report are the whole job's
-  RenderResult result;    // rank 0: the film of every sample reduced, in order; stats summed
+  bool root = false;         // rank 0: result, sums and report are the whole job's
+  RenderResult result;       // rank 0: the film of every sample reduced, in order; stats summed
+  std::vector<double> sums;  // rank 0: that film's double sums (for the final checkpoint)
   nlohmann::json report;  // rank 0: per-rank rows, chunk requests, film transfers (the "mpi" key)
 };
 
-// chunk_spp: samples per pixel per chunk (each chunk is chunk_spp full passes over the image).
-// `control` is obeyed on rank 0 (progress, checkpoints, time limit, resume); the other ranks use
-// only its stop_requested (their own signal) and device_memory_limit.
-DistributedResult render_distributed(Job& job, Renderer& renderer, const RenderSettings& settings,
-                                     const Camera& camera, const RenderControl& control,
-                                     int chunk_spp);
+DistributedResult render_distributed(Job& job, const std::vector<Renderer*>& renderers,
+                                     const RenderSettings& settings, const Camera& camera,
+                                     const DistributedControl& control);
 
 // The chunk size when --chunk-spp is not given: whole passes over the image of at least one
 // wavefront, so a chunk is never less than one full batch.

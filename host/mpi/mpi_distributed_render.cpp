@@ -100,45 +100,17 @@ struct Exchanges {
   }
 };
 
-RenderStats stats_from_json(const nlohmann::json& j) {
-  RenderStats s;
-  s.device = j.at("device").get<std::string>();
-  s.integrator = j.at("integrator").get<std::string>();
-  s.width = j.at("width");
-  s.height = j.at("height");
-  s.spp = j.at("spp");
-  s.paths = j.at("paths");
-  s.local_size = j.at("local_size");
-  s.setup_s = j.at("setup_s");
-  s.wall_s = j.at("wall_s");
-  s.samples = j.at("samples");
-  s.total_rays = j.at("rays");
-  s.closest_rays = j.at("closest_rays");
-  s.shadow_rays = j.at("shadow_rays");
-  s.finish_rays = j.at("finish_rays");
-  s.nonfinite_samples = j.at("nonfinite_samples");
-  s.bytes_per_path = j.at("bytes_per_path");
-  s.device_bytes = j.at("device_bytes");
-  for (auto it = j.at("kernels").begin(); it != j.at("kernels").end(); ++it) {
-    KernelStats& k = s.kernel(it.key());
-    k.launches = it.value().at("launches");
-    k.items = it.value().at("items");
-    k.ms = it.value().at("ms");
-  }
-  return s;
-}
-
-// The row of one rank in the report: its device's statistics, its chunks and its exchanges.
+// The row of one rank in the report: its devices' statistics, its chunks and its exchanges.
 nlohmann::json rank_row(const Job& job, const RankWork& work, const Exchanges& requests,
                         const Exchanges& films) {
-  nlohmann::json row = stats_to_json(work.stats);
+  nlohmann::json row = rank_stats_json(work);
   row["rank"] = job.rank();
   row["host"] = job.host();
-  row["chunks"] = work.chunks;
+  row["chunks"] = work.split.chunks;
   row["busy_s"] = work.stats.wall_s;
   row["chunk_requests"] = requests.json();
   row["films_sent"] = films.json();
-  row["warnings"] = work.warnings;
+  row["warnings"] = work.split.warnings;
   return row;
 }
 
@@ -227,14 +199,17 @@ class Link : public ChunkSource, public ChunkSink {
   int kill_after_films_ = -1;
 };
 
-DistributedResult run_worker(Job& job, Renderer& renderer, const RenderSettings& settings,
-                             const Camera& camera, const RenderControl& control) {
+DistributedResult run_worker(Job& job, const std::vector<Renderer*>& renderers,
+                             const RenderSettings& settings, const Camera& camera,
+                             const DistributedControl& dc) {
+  const RenderControl& control = dc.render;
   Link link(job.rank());
   auto stop = [&] {
     return (control.stop_requested && control.stop_requested()) || link.stopped();
   };
-  RankWork work =
-      render_chunks(renderer, settings, camera, link, link, stop, control.device_memory_limit);
+  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  RankWork work = render_rank(renderers, settings, camera, link, link, stop,
+                              control.device_memory_limit, pixels * dc.chunk_spp);
   link.finish(rank_row(job, work, link.requests(), link.films()));
   return {};
 }
@@ -267,10 +242,11 @@ class TimedSink : public ChunkSink {
 // checkpoints, the time limit and the stop.
 class Coordinator {
  public:
-  Coordinator(Job& job, const RenderControl& control, ChunkQueue& queue, FilmAssembler& assembler,
+  Coordinator(Job& job, const DistributedControl& dc, ChunkQueue& queue, FilmAssembler& assembler,
               const RenderSettings& settings)
       : job_(job),
-        control_(control),
+        control_(dc.render),
+        checkpoint_(dc.checkpoint),
         queue_(queue),
         assembler_(assembler),
         settings_(settings),
@@ -319,9 +295,9 @@ class Coordinator {
         if (control_.on_progress) control_.on_progress(done, total, elapsed);
         reported = done;
       }
-      if (!stopping_ && control_.on_checkpoint && control_.checkpoint_interval_s > 0.0 &&
-          done < total && elapsed - last_checkpoint >= control_.checkpoint_interval_s) {
-        control_.on_checkpoint(assembler_.film(), done);
+      if (!stopping_ && checkpoint_ && control_.checkpoint_interval_s > 0.0 && done < total &&
+          elapsed - last_checkpoint >= control_.checkpoint_interval_s) {
+        checkpoint_(assembler_.prefix());
         last_checkpoint = elapsed;
       }
       if (workers_left_ == 0 && local_done.load()) return;
@@ -350,8 +326,7 @@ class Coordinator {
     }
     // At once: a rank that never answers again (a dead one: mpirun then SIGKILLs this one too)
     // must not cost the samples already reduced.
-    if (control_.on_checkpoint)
-      control_.on_checkpoint(assembler_.film(), assembler_.samples_done());
+    if (checkpoint_) checkpoint_(assembler_.prefix());
     if (signalled) {
       std::fprintf(stderr, "swell: stopping (%s): every rank stops after its batch in flight%s%s\n",
                    stop_signal() == SIGINT ? "SIGINT" : "SIGTERM",
@@ -407,6 +382,7 @@ class Coordinator {
 
   Job& job_;
   const RenderControl& control_;
+  const std::function<void(const FilmAssembler::Prefix&)>& checkpoint_;
   ChunkQueue& queue_;
   FilmAssembler& assembler_;
   const RenderSettings& settings_;
@@ -419,18 +395,23 @@ class Coordinator {
   std::exception_ptr error_;
 };
 
-DistributedResult run_root(Job& job, Renderer& renderer, const RenderSettings& settings,
-                           const Camera& camera, const RenderControl& control, int chunk_spp) {
+DistributedResult run_root(Job& job, const std::vector<Renderer*>& renderers,
+                           const RenderSettings& settings, const Camera& camera,
+                           const DistributedControl& dc) {
+  const RenderControl& control = dc.render;
   const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
-  const Film empty(settings.width, settings.height);
-  const Film& start = control.resume_film ? *control.resume_film : empty;
-  const ChunkPlan plan{control.resume_film ? control.resume_samples : 0,
+  const Checkpoint* resume = dc.resume;
+  const ChunkPlan plan{resume ? resume->samples_done : 0,
                        pixels * static_cast<uint64_t>(settings.spp),
-                       pixels * static_cast<uint64_t>(chunk_spp)};
+                       pixels * static_cast<uint64_t>(dc.chunk_spp)};
   ChunkQueue queue(plan);
-  FilmAssembler assembler(plan, start);
+  FilmAssembler assembler =
+      !resume ? FilmAssembler(plan, Film(settings.width, settings.height))
+      : resume->sums.empty()
+          ? FilmAssembler(plan, resume->film)
+          : FilmAssembler(plan, settings.width, settings.height, resume->sums, resume->film.count);
   TimedSink sink(assembler);
-  Coordinator coordinator(job, control, queue, assembler, settings);
+  Coordinator coordinator(job, dc, queue, assembler, settings);
   std::thread thread([&] { coordinator.serve(); });
   // The thread must be joined on every way out, an error of the local render included.
   struct Join {
@@ -451,8 +432,8 @@ DistributedResult run_root(Job& job, Renderer& renderer, const RenderSettings& s
   const char* idle = std::getenv("SWELL_TEST_MPI_ROOT_IDLE");
   RankWork work;
   if (idle == nullptr || std::string(idle) != "1") {
-    work =
-        render_chunks(renderer, settings, camera, queue, sink, stop, control.device_memory_limit);
+    work = render_rank(renderers, settings, camera, queue, sink, stop, control.device_memory_limit,
+                       plan.chunk_samples);
   }
   join.failed = false;
   coordinator.local_done.store(true);
@@ -462,9 +443,11 @@ DistributedResult run_root(Job& job, Renderer& renderer, const RenderSettings& s
   DistributedResult out;
   out.root = true;
   const double wall = coordinator.elapsed_s();
-  out.result.film = assembler.film();
+  FilmAssembler::Prefix prefix = assembler.prefix();
+  out.result.film = std::move(prefix.film);
+  out.sums = std::move(prefix.sums);
   out.result.complete = assembler.complete();
-  out.result.warnings = work.warnings;
+  out.result.warnings = work.split.warnings;
   std::vector<nlohmann::json> rows = coordinator.rows();
   rows[0] = rank_row(job, work, Exchanges{}, Exchanges{});
   RenderStats& total = out.result.stats;
@@ -479,9 +462,9 @@ DistributedResult run_root(Job& job, Renderer& renderer, const RenderSettings& s
   // paths/s is the job's throughput; busy time per rank is in its row.
   total.device = std::to_string(job.size()) + " ranks: " + total.device;
   total.wall_s = wall;
-  total.samples = assembler.samples_done() - plan.first;
+  total.samples = prefix.samples_done - plan.first;
   total.setup_s = work.stats.setup_s;
-  const double resumed_rays = control.resume_film ? control.resume_film->total_rays() : 0.0;
+  const double resumed_rays = resume ? resume->film.total_rays() : 0.0;
   total.total_rays =
       static_cast<uint64_t>(std::llround(out.result.film.total_rays() - resumed_rays));
 
@@ -489,7 +472,7 @@ DistributedResult run_root(Job& job, Renderer& renderer, const RenderSettings& s
   reduce["rank0_films_summed"] = sink.sums().json();
   out.report = {{"ranks", rows},
                 {"size", job.size()},
-                {"chunk_spp", chunk_spp},
+                {"chunk_spp", dc.chunk_spp},
                 {"chunk_samples", plan.chunk_samples},
                 {"chunks", plan.chunks()},
                 {"film_bytes_per_full_chunk", chunk_film_bytes(plan.chunk(0), pixels)},
@@ -500,12 +483,14 @@ DistributedResult run_root(Job& job, Renderer& renderer, const RenderSettings& s
 
 }  // namespace
 
-DistributedResult render_distributed(Job& job, Renderer& renderer, const RenderSettings& settings,
-                                     const Camera& camera, const RenderControl& control,
-                                     int chunk_spp) {
-  if (chunk_spp < 1) throw Error("--chunk-spp " + std::to_string(chunk_spp) + ": must be >= 1");
-  if (job.root()) return run_root(job, renderer, settings, camera, control, chunk_spp);
-  return run_worker(job, renderer, settings, camera, control);
+DistributedResult render_distributed(Job& job, const std::vector<Renderer*>& renderers,
+                                     const RenderSettings& settings, const Camera& camera,
+                                     const DistributedControl& control) {
+  if (control.chunk_spp < 1) {
+    throw Error("--chunk-spp " + std::to_string(control.chunk_spp) + ": must be at least 1");
+  }
+  if (job.root()) return run_root(job, renderers, settings, camera, control);
+  return run_worker(job, renderers, settings, camera, control);
 }
 
 }  // namespace swell::mpi

@@ -6,16 +6,16 @@ namespace swell::mpi {
 
 void add_stats(RenderStats& sum, const RenderStats& part) {
   if (sum.device.empty()) {
-    sum.device = part.device;
     sum.integrator = part.integrator;
     sum.width = part.width;
     sum.height = part.height;
     sum.spp = part.spp;
     sum.setup_s = part.setup_s;
   }
-  sum.paths = part.paths;
-  sum.local_size = part.local_size;
-  sum.bytes_per_path = part.bytes_per_path;
+  if (!part.device.empty()) sum.device += (sum.device.empty() ? "" : " + ") + part.device;
+  sum.paths = std::max(sum.paths, part.paths);
+  sum.local_size = std::max(sum.local_size, part.local_size);
+  sum.bytes_per_path = std::max(sum.bytes_per_path, part.bytes_per_path);
   sum.device_bytes = std::max(sum.device_bytes, part.device_bytes);
   sum.wall_s += part.wall_s;
   sum.samples += part.samples;
@@ -32,38 +32,52 @@ void add_stats(RenderStats& sum, const RenderStats& part) {
   }
 }
 
-RankWork render_chunks(Renderer& renderer, const RenderSettings& settings, const Camera& camera,
-                       ChunkSource& source, ChunkSink& sink, const std::function<bool()>& stop,
-                       uint64_t device_memory_limit) {
+RankWork render_rank(const std::vector<Renderer*>& renderers, const RenderSettings& settings,
+                     const Camera& camera, ChunkSource& source, ChunkSink& sink,
+                     const std::function<bool()>& stop, uint64_t device_memory_limit,
+                     uint64_t chunk_samples) {
+  SplitControl control;
+  control.stop_requested = stop;
+  control.device_memory_limit = device_memory_limit;
+  control.max_chunk_samples = chunk_samples;
+  control.inject_failure = injected_failure_from_environment();
   RankWork work;
-  const Film empty(settings.width, settings.height);
-  while (!stop()) {
-    std::optional<SampleChunk> chunk = source.next();
-    if (!chunk) break;
-    // The renderer continues a render from a film and a sample index: from an empty film at the
-    // chunk's first sample it renders that chunk's samples alone. A snapshot at the chunk's end
-    // makes the last batch end there, and the stop hook ends the render at it.
-    const uint64_t end = chunk->first + chunk->count;
-    uint64_t done = chunk->first;
-    RenderControl control;
-    control.resume_film = &empty;
-    control.resume_samples = chunk->first;
-    control.snapshot_at = {end};
-    control.on_progress = [&done](uint64_t d, uint64_t, double) { done = d; };
-    control.stop_requested = [&] { return done >= end || stop(); };
-    control.device_memory_limit = device_memory_limit;
-    RenderResult r = renderer.render(settings, camera, control);
-    for (const std::string& w : r.warnings) {
-      if (std::find(work.warnings.begin(), work.warnings.end(), w) == work.warnings.end()) {
-        work.warnings.push_back(w);
-      }
-    }
-    add_stats(work.stats, r.stats);
-    if (done < end) break;  // stopped inside the chunk
-    sink.add(*chunk, r.film);
-    ++work.chunks;
-  }
+  work.split = render_split(renderers, settings, camera, source, sink, control);
+  work.stats = sum_device_stats(work.split.devices);
+  work.stats.wall_s = work.split.wall_s;
   return work;
+}
+
+nlohmann::json rank_stats_json(const RankWork& work) {
+  return split_stats_to_json(work.stats, work.split.devices);
+}
+
+RenderStats stats_from_json(const nlohmann::json& j) {
+  RenderStats s;
+  s.device = j.at("device").get<std::string>();
+  s.integrator = j.at("integrator").get<std::string>();
+  s.width = j.at("width");
+  s.height = j.at("height");
+  s.spp = j.at("spp");
+  s.paths = j.at("paths");
+  s.local_size = j.at("local_size");
+  s.setup_s = j.at("setup_s");
+  s.wall_s = j.at("wall_s");
+  s.samples = j.at("samples");
+  s.total_rays = j.at("rays");
+  s.closest_rays = j.at("closest_rays");
+  s.shadow_rays = j.at("shadow_rays");
+  s.finish_rays = j.at("finish_rays");
+  s.nonfinite_samples = j.at("nonfinite_samples");
+  s.bytes_per_path = j.at("bytes_per_path");
+  s.device_bytes = j.at("device_bytes");
+  for (auto it = j.at("kernels").begin(); it != j.at("kernels").end(); ++it) {
+    KernelStats& k = s.kernel(it.key());
+    k.launches = it.value().at("launches");
+    k.items = it.value().at("items");
+    k.ms = it.value().at("ms");
+  }
+  return s;
 }
 
 }  // namespace swell::mpi

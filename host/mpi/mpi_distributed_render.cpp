@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -300,13 +301,16 @@ class Coordinator {
         checkpoint_(assembler_.prefix());
         last_checkpoint = elapsed;
       }
-      if (workers_left_ == 0 && local_done.load()) return;
       MPI_Status st;
-      if (workers_left_ == 0 || !probe(MPI_ANY_SOURCE, MPI_ANY_TAG, st)) {
+      if (workers_left_ > 0 && probe(MPI_ANY_SOURCE, MPI_ANY_TAG, st)) {
+        handle(st);
+      } else if (!received_.empty()) {
+        sum_one();
+      } else if (workers_left_ == 0 && local_done.load()) {
+        return;
+      } else {
         std::this_thread::sleep_for(kPollSleep * 5);
-        continue;
       }
-      handle(st);
     }
   }
 
@@ -314,8 +318,20 @@ class Coordinator {
     return static_cast<uint64_t>(settings_.width) * settings_.height * settings_.spp;
   }
 
+  // Sums the oldest film received. Films are summed when no message waits, so that a request
+  // that arrives behind a film is answered first: a rank waits for its next chunk only as long
+  // as its film takes to arrive, not as long as the sum takes.
+  void sum_one() {
+    auto start = Clock::now();
+    ChunkFilm cf = unpack_chunk_film(received_.front(), settings_.width, settings_.height);
+    received_.pop_front();
+    assembler_.add(cf.chunk, cf.film);
+    sums_.add(0, seconds_since(start));
+  }
+
   void begin_stop(bool signalled) {
     stopping_ = true;
+    while (!received_.empty()) sum_one();  // every film received goes into the checkpoint
     stop_all.store(true);
     queue_.stop();
     std::string waiting;
@@ -352,12 +368,8 @@ class Coordinator {
       }
       case kFilm: {
         auto start = Clock::now();
-        std::vector<unsigned char> bytes = receive_bytes(st);
-        films_.add(bytes.size(), seconds_since(start));
-        start = Clock::now();
-        ChunkFilm cf = unpack_chunk_film(bytes, settings_.width, settings_.height);
-        assembler_.add(cf.chunk, cf.film);
-        sums_.add(0, seconds_since(start));
+        received_.push_back(receive_bytes(st));
+        films_.add(received_.back().size(), seconds_since(start));
         break;
       }
       case kGiveBack: {
@@ -392,6 +404,7 @@ class Coordinator {
   bool stopping_ = false;
   std::vector<nlohmann::json> rows_;
   Exchanges requests_, films_, sums_;
+  std::deque<std::vector<unsigned char>> received_;  // chunk films not yet summed
   std::exception_ptr error_;
 };
 

@@ -12,10 +12,14 @@ namespace {
 constexpr uint64_t kMagic = 0x53574c4c46494c4dull;  // "SWLLFILM"
 constexpr size_t kHeaderWords = 8;
 
-// Calls f(offset in the run, pixel) for each pixel of the run, in order.
+// Calls f(offset in the run, first pixel, pixels) for the one or two stretches of contiguous
+// pixels the run covers (two when it wraps round the image's end), so that each is one memcpy.
 template <typename F>
-void for_each_pixel(const PixelRun& run, uint64_t pixels, F&& f) {
-  for (uint64_t i = 0; i < run.count; ++i) f(i, (run.first + i) % pixels);
+void for_each_stretch(const PixelRun& run, uint64_t pixels, F&& f) {
+  const uint64_t first = pixels ? run.first % pixels : 0;
+  const uint64_t head = std::min(run.count, pixels - first);
+  if (head > 0) f(0, first, head);
+  if (run.count > head) f(head, 0, run.count - head);
 }
 
 }  // namespace
@@ -44,9 +48,9 @@ std::vector<unsigned char> pack_chunk_film(const SampleChunk& chunk, const Film&
   std::memcpy(bytes.data(), header, sizeof header);
   unsigned char* sums = bytes.data() + sizeof header;
   unsigned char* counts = sums + run.count * 4 * sizeof(float);
-  for_each_pixel(run, pixels, [&](uint64_t i, uint64_t p) {
-    std::memcpy(sums + i * 4 * sizeof(float), &film.sum[4 * p], 4 * sizeof(float));
-    std::memcpy(counts + i * 4, &film.count[p], 4);
+  for_each_stretch(run, pixels, [&](uint64_t i, uint64_t p, uint64_t n) {
+    std::memcpy(sums + i * 4 * sizeof(float), &film.sum[4 * p], n * 4 * sizeof(float));
+    std::memcpy(counts + i * 4, &film.count[p], n * 4);
   });
   return bytes;
 }
@@ -71,9 +75,9 @@ ChunkFilm unpack_chunk_film(const std::vector<unsigned char>& bytes, int width, 
   out.film = Film(width, height);
   const unsigned char* sums = bytes.data() + sizeof header;
   const unsigned char* counts = sums + run.count * 4 * sizeof(float);
-  for_each_pixel(run, pixels, [&](uint64_t i, uint64_t p) {
-    std::memcpy(&out.film.sum[4 * p], sums + i * 4 * sizeof(float), 4 * sizeof(float));
-    std::memcpy(&out.film.count[p], counts + i * 4, 4);
+  for_each_stretch(run, pixels, [&](uint64_t i, uint64_t p, uint64_t n) {
+    std::memcpy(&out.film.sum[4 * p], sums + i * 4 * sizeof(float), n * 4 * sizeof(float));
+    std::memcpy(&out.film.count[p], counts + i * 4, n * 4);
   });
   return out;
 }

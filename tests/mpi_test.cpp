@@ -261,6 +261,17 @@ TEST(MpiErrors, BadInputIsReportedOnceAndEveryRankExits) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("--snapshot-spp is not available under mpirun"), std::string::npos)
       << r.output;
+  // One rank alone cannot start (mpirun's MPMD form gives rank 1 another --device): it says so
+  // with its rank, and rank 0 names it.
+  const std::string good = std::string(SWELL_BINARY) + kArgs + "--spp 2 -o " + path("mpmd.exr");
+  r = test::run_command(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun "
+      "--oversubscribe -np 1 " +
+      good + " : -np 1 " + good + " --device no-such-device 2>&1");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("rank 1 ("), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no-such-device"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rank 1 could not start the render"), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -57,7 +57,7 @@ void Job::agree_setup(const std::string& error) {
   if (rank_ == 0 && oks[0]) {
     std::string list;
     for (int r : failed) list += (list.empty() ? "" : ", ") + std::to_string(r);
-    std::fprintf(stderr, "swell: error: rank %s could not start the render (see above)\n",
+    std::fprintf(stderr, "swell: error: rank %s could not start the render (see its message)\n",
                  list.c_str());
   }
   throw SetupFailedElsewhere{};

@@ -216,6 +216,27 @@ TEST(MpiFailure, AKilledRankFailsTheJobAndItsCheckpointResumes) {
   EXPECT_TRUE(test::films_bit_identical(straight.film, resumed.film));
 }
 
+// Rank 1's one device fails in its second chunk (rank 0 renders nothing at first, so rank 1
+// certainly takes chunks): that chunk goes back, rank 1 leaves with its reason, the job goes on
+// and rank 0 renders what is left. The image is the one of a run without failures.
+TEST(MpiFailure, ARankWhoseDevicesAllFailLeavesAndTheJobFinishes) {
+  SWELL_REQUIRE_MPIRUN();
+  const std::string ck = fresh("failed-device.ck");
+  const std::string args = "--spp 6 --chunk-spp 1 -o " + fresh("failed-device.exr");
+  CommandResult r = test::run_command(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 SWELL_TEST_MPI_ROOT_IDLE=1 mpirun "
+      "--oversubscribe -np 1 " +
+      alone() + args + " --checkpoint " + ck + " : -np 1 env SWELL_TEST_FAIL_DEVICE=0:1 " +
+      alone() + args + " 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("rank 1 ("), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stopped rendering after 1 chunks"), std::string::npos) << r.output;
+  Checkpoint done = read_checkpoint(ck);
+  EXPECT_EQ(done.samples_done, 6 * kPixels);
+  Checkpoint straight = film_of(mpirun(2), "--spp 6 --chunk-spp 1", "straight-no-failure");
+  EXPECT_TRUE(test::films_bit_identical(straight.film, done.film));
+}
+
 // SIGINT to mpirun (which sends every rank SIGTERM): every rank stops after its batch, rank 0
 // writes the outputs and the checkpoint of every chunk reduced, and says so.
 TEST(MpiSignals, SigintToMpirunStopsEveryRankAndRank0WritesWhatIsDone) {

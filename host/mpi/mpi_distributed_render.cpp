@@ -209,9 +209,22 @@ DistributedResult run_worker(Job& job, const std::vector<Renderer*>& renderers,
     return (control.stop_requested && control.stop_requested()) || link.stopped();
   };
   const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
-  RankWork work = render_rank(renderers, settings, camera, link, link, stop,
-                              control.device_memory_limit, pixels * dc.chunk_spp);
-  link.finish(rank_row(job, work, link.requests(), link.films()));
+  // When every device of this rank fails, their chunks in flight are back with rank 0 and the
+  // other ranks can finish the image: this rank reports why and leaves, the job goes on.
+  RankWork work;
+  std::string error;
+  try {
+    work = render_rank(renderers, settings, camera, link, link, stop, control.device_memory_limit,
+                       pixels * dc.chunk_spp);
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  nlohmann::json row = rank_row(job, work, link.requests(), link.films());
+  if (!error.empty()) {
+    row["error"] = error;
+    row["chunks"] = link.films().count;  // the render's own count went with its exception
+  }
+  link.finish(row);
   return {};
 }
 
@@ -272,6 +285,7 @@ class Coordinator {
   std::atomic<bool> abandon{false};     // rank 0 failed: leave at once
 
   std::exception_ptr error() const { return error_; }
+  bool stopped() const { return stopping_; }  // read once the thread has ended
   double elapsed_s() const { return seconds_since(start_); }
   const std::vector<nlohmann::json>& rows() const { return rows_; }
   nlohmann::json reduce_json() const {
@@ -452,6 +466,17 @@ DistributedResult run_root(Job& job, const std::vector<Renderer*>& renderers,
   coordinator.local_done.store(true);
   thread.join();
   if (coordinator.error()) std::rethrow_exception(coordinator.error());
+  // A chunk another rank gave back after rank 0's devices had run out of work (a device of that
+  // rank failed mid-chunk when its others had finished) is still in the queue, and every other
+  // rank has left: rank 0 renders what is left itself.
+  if (!assembler.complete() && !coordinator.stopped() && !stop()) {
+    RankWork rest = render_rank(renderers, settings, camera, queue, sink, stop,
+                                control.device_memory_limit, plan.chunk_samples);
+    const std::string device = work.stats.device.empty() ? rest.stats.device : work.stats.device;
+    add_stats(work.stats, rest.stats);
+    work.stats.device = device;
+    work.split.chunks += rest.split.chunks;
+  }
 
   DistributedResult out;
   out.root = true;
@@ -467,8 +492,16 @@ DistributedResult run_root(Job& job, const std::vector<Renderer*>& renderers,
   add_stats(total, work.stats);
   for (size_t r = 1; r < rows.size(); ++r) {
     add_stats(total, stats_from_json(rows[r]));
+    const std::string name =
+        "rank " + std::to_string(r) + " (" + rows[r].at("host").get<std::string>() + ")";
     for (const auto& w : rows[r].at("warnings")) {
-      out.result.warnings.push_back("rank " + std::to_string(r) + ": " + w.get<std::string>());
+      out.result.warnings.push_back(name + ": " + w.get<std::string>());
+    }
+    if (rows[r].contains("error")) {
+      out.result.warnings.push_back(name + " stopped rendering after " +
+                                    std::to_string(rows[r].at("chunks").get<uint64_t>()) +
+                                    " chunks: " + rows[r].at("error").get<std::string>() +
+                                    "; the other ranks rendered its chunks");
     }
   }
   // The job's figures: the samples reduced in order and the wall time of the whole job, so

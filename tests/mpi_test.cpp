@@ -273,7 +273,7 @@ TEST(MpiErrors, BadInputIsReportedOnceAndEveryRankExits) {
   SWELL_REQUIRE_MPIRUN();
   CommandResult r = test::run_command(mpirun(3) + "--spp 4 --chunk-spp 0 2>&1");
   EXPECT_NE(r.exit_code, 0);
-  const std::string message = "--chunk-spp 0: must be at least 1";
+  const std::string message = "--chunk-spp 0: must be positive";
   const size_t at = r.output.find(message);
   ASSERT_NE(at, std::string::npos) << r.output;
   EXPECT_EQ(r.output.find(message, at + 1), std::string::npos) << r.output;

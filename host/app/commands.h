@@ -13,7 +13,9 @@ namespace swell {
 
 struct RenderOptions {
   std::string scene;
-  std::string device;
+  std::string device;  // one device, or a comma-separated list (or "all") to split across
+  // Samples per pixel of each chunk of a render split across devices (render/split_render.h).
+  int chunk_spp = 4;
   SettingsOverrides settings;  // from the command line; override the scene file's
   std::optional<Integrator> integrator;
   std::optional<size_t> local_size;
@@ -37,9 +39,6 @@ struct RenderOptions {
   std::string resume;              // continue from this checkpoint
   std::string cl_options;          // extra OpenCL build options
   uint64_t device_memory_mib = 0;  // device memory budget (0: 90% of the device's)
-  // Under mpirun: samples per pixel in each chunk rank 0 hands out (default: whole passes over
-  // the image of at least one wavefront).
-  std::optional<int> chunk_spp;
 };
 
 struct CompareOptions {

@@ -6,10 +6,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <optional>
 
 #include "app/commands.h"
 #include "app/signals.h"
+#include "app/split_command.h"
 #include "bvh/bvh_builder.h"
 #include "cl/device.h"
 #include "core/error.h"
@@ -208,7 +210,8 @@ std::string describe_environment(const Environment& env) {
   return "?";
 }
 
-void print_scene_summary(const Scene& scene, const Bvh& bvh, const DeviceInfo& info) {
+void print_scene_summary(const Scene& scene, const Bvh& bvh,
+                         const std::vector<DeviceInfo>& devices) {
   std::fprintf(stderr,
                "scene: %zu triangles, %zu materials, %zu emissive triangles, %zu textures, "
                "environment %s; BVH: %zu nodes, %zu blocks (%.0f%% full), depth %d, built in "
@@ -217,25 +220,24 @@ void print_scene_summary(const Scene& scene, const Bvh& bvh, const DeviceInfo& i
                scene.textures.size(), describe_environment(scene.environment).c_str(),
                bvh.stats.nodes, bvh.stats.blocks, 100.0 * bvh.stats.lane_fill, bvh.stats.depth,
                bvh.stats.build_seconds * 1e3);
-  std::fprintf(stderr, "device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
+  for (const DeviceInfo& info : devices) {
+    std::fprintf(stderr, "device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
+  }
 }
 
-// Writes the images and the statistics (with the snapshots written on the way).
+// Writes the images and the statistics: `table` to stdout, `stats` to --stats-json.
 void write_results(const RenderResult& result, const RenderSettings& settings,
-                   const OutputPlan& plan, const nlohmann::json& snapshots,
-                   const nlohmann::json& mpi_report, const RenderOptions& options) {
+                   const OutputPlan& plan, const std::string& table, const nlohmann::json& stats,
+                   const RenderOptions& options) {
   Image image{settings.width, settings.height, 3, result.film.mean_rgb()};
   for (const std::string& o : plan.images) {
     write_image(o, image);
     if (!options.quiet) std::fprintf(stderr, "wrote %s\n", o.c_str());
   }
-  std::fputs(format_stats_table(result.stats).c_str(), stdout);
+  std::fputs(table.c_str(), stdout);
   if (!options.stats_json.empty()) {
     std::ofstream out(options.stats_json);
-    nlohmann::json j = stats_to_json(result.stats);
-    if (!snapshots.empty()) j["snapshots"] = snapshots;
-    if (!mpi_report.empty()) j["mpi"] = mpi_report;
-    out << j.dump(2) << "\n";
+    out << stats.dump(2) << "\n";
     if (!out) throw Error("--stats-json " + options.stats_json + ": writing failed");
   }
   if (result.stats.nonfinite_samples > 0) {
@@ -274,15 +276,66 @@ namespace {
 // The render of this process: alone (job == nullptr), or as one rank of an MPI job. Rank 0 of
 // a job does what a process alone does; the other ranks only render (no outputs, checkpoints,
 // progress or scene summary: rank 0 has them all).
+// One rank of an MPI job (host/mpi/distributed_render.h), on every device of --device. Rank 0
+// does what a process alone does; the other ranks only render: no outputs, checkpoints,
+// progress or scene summary, since rank 0 has them all.
+int render_rank_of_job(mpi::Job& job, const RenderOptions& options,
+                       const std::vector<DeviceInfo>& infos, const Scene& scene,
+                       const RenderSettings& settings, const Camera& camera, const OutputPlan& plan,
+                       const std::optional<Checkpoint>& resume, const nlohmann::json& identity,
+                       ProgressPrinter& progress) {
+  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  Bvh bvh = build_bvh(scene.triangles);
+  if (!options.quiet && job.root()) print_scene_summary(scene, bvh, infos);
+  std::vector<std::unique_ptr<DeviceContext>> devices;
+  std::vector<std::unique_ptr<Renderer>> renderers;
+  std::vector<Renderer*> pointers;
+  for (const DeviceInfo& info : infos) {
+    devices.push_back(std::make_unique<DeviceContext>(info));
+    renderers.push_back(
+        std::make_unique<Renderer>(*devices.back(), scene, bvh, options.cl_options));
+    pointers.push_back(renderers.back().get());
+  }
+  // Before the ranks agree to start, so that a signal from then on stops them gracefully.
+  install_stop_signal_handlers(false);
+  job.agree_setup("");
+
+  mpi::DistributedControl dc;
+  dc.render.on_progress = [&](uint64_t done, uint64_t total, double elapsed) {
+    progress(done, total, elapsed);
+  };
+  dc.render.stop_requested = [] { return stop_signal() != 0; };
+  dc.render.time_limit_s = options.time_limit_s;
+  dc.render.device_memory_limit = options.device_memory_mib << 20;
+  dc.render.checkpoint_interval_s = options.checkpoint_interval_s;
+  dc.resume = resume ? &*resume : nullptr;
+  dc.chunk_spp = options.chunk_spp;
+  if (!options.checkpoint.empty()) {
+    dc.checkpoint = [&](const FilmAssembler::Prefix& p) {
+      write_checkpoint(options.checkpoint, identity, p.samples_done, p.film, p.sums);
+    };
+  }
+  mpi::DistributedResult d = mpi::render_distributed(job, pointers, settings, camera, dc);
+  if (!d.root) return stop_signal() ? 128 + stop_signal() : 0;
+  RenderResult& result = d.result;
+  for (const std::string& w : result.warnings) print_warning(w);
+  if (!options.checkpoint.empty()) {
+    write_checkpoint(options.checkpoint, identity, result.film.total_samples(), result.film,
+                     d.sums);
+  }
+  nlohmann::json stats = stats_to_json(result.stats);
+  stats["chunk_spp"] = options.chunk_spp;
+  stats["mpi"] = d.report;
+  write_results(result, settings, plan, format_stats_table(result.stats), stats, options);
+  return report_stop(result, settings, options, pixels);
+}
+
 int render_here(const RenderOptions& options, mpi::Job* job) {
   const bool worker = job != nullptr && !job->root();
   // Everything that can be wrong with the request is checked before the device is touched.
   SceneFile scene_file = read_scene_file(options.scene);
   apply_environment_options(scene_file, options);
   const RenderSettings settings = resolve_settings(scene_file, options);
-  if (options.chunk_spp && *options.chunk_spp < 1) {
-    throw Error("--chunk-spp " + std::to_string(*options.chunk_spp) + ": must be at least 1");
-  }
   if (job && !options.snapshot_spp.empty()) {
     throw Error(
         "--snapshot-spp is not available under mpirun: the ranks reduce whole chunks, which do "
@@ -300,16 +353,47 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
   if (resume) check_resume(*resume, identity, options, settings, pixels);
 
-  DeviceInfo info = select_device(options.device);
+  if (options.chunk_spp <= 0) {
+    throw Error("--chunk-spp " + std::to_string(options.chunk_spp) + ": must be positive");
+  }
+  const std::vector<DeviceInfo> infos = select_devices(options.device);
+  ProgressPrinter progress(pixels, options.quiet);
+  if (job)
+    return render_rank_of_job(*job, options, infos, scene, settings, camera, plan, resume, identity,
+                              progress);
+  if (infos.size() > 1) {
+    if (!plan.snapshot_spp.empty()) {
+      throw Error("--snapshot-spp: snapshots are written by one device only, not with --device " +
+                  options.device);
+    }
+    Bvh bvh = build_bvh(scene.triangles);
+    if (!options.quiet) print_scene_summary(scene, bvh, infos);
+    SplitJob job{
+        infos,
+        scene,
+        bvh,
+        settings,
+        camera,
+        options,
+        identity,
+        resume ? &*resume : nullptr,
+        [&](uint64_t done, uint64_t total, double elapsed) { progress(done, total, elapsed); }};
+    SplitOutcome outcome = render_on_devices(job);
+    for (const std::string& w : outcome.result.warnings) print_warning(w);
+    nlohmann::json stats = split_stats_to_json(outcome.result.stats, outcome.devices);
+    stats["chunk_spp"] = options.chunk_spp;
+    write_results(outcome.result, settings, plan,
+                  format_split_stats_table(outcome.result.stats, outcome.devices), stats, options);
+    return report_stop(outcome.result, settings, options, pixels);
+  }
+
+  const DeviceInfo& info = infos.front();
   DeviceContext device(info);
   Bvh bvh = build_bvh(scene.triangles);
-  if (!options.quiet && !worker) print_scene_summary(scene, bvh, info);
+  if (!options.quiet) print_scene_summary(scene, bvh, infos);
   Renderer renderer(device, scene, bvh, options.cl_options);
-  // Before the ranks agree to start, so that a signal from then on stops them gracefully.
-  install_stop_signal_handlers(job == nullptr);
-  if (job) job->agree_setup("");
 
-  ProgressPrinter progress(pixels, options.quiet);
+  install_stop_signal_handlers();
   RenderControl control;
   control.on_progress = [&](uint64_t done, uint64_t total, double elapsed) {
     progress(done, total, elapsed);
@@ -338,32 +422,12 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
     write_image(path, Image{settings.width, settings.height, 3, film.mean_rgb()});
     snapshots.push_back({{"spp", spp}, {"seconds", elapsed}, {"file", path}});
   };
-  RenderResult result;
-  nlohmann::json mpi_report;
-  std::vector<double> sums;  // an MPI job's double sums, which its checkpoints keep
-  if (job) {
-    mpi::DistributedControl dc;
-    dc.render = control;
-    dc.resume = resume ? &*resume : nullptr;
-    dc.chunk_spp = options.chunk_spp.value_or(mpi::default_chunk_spp(settings));
-    if (!options.checkpoint.empty()) {
-      dc.checkpoint = [&](const FilmAssembler::Prefix& p) {
-        write_checkpoint(options.checkpoint, identity, p.samples_done, p.film, p.sums);
-      };
-    }
-    mpi::DistributedResult d = mpi::render_distributed(*job, {&renderer}, settings, camera, dc);
-    if (!d.root) return stop_signal() ? 128 + stop_signal() : 0;
-    result = std::move(d.result);
-    sums = std::move(d.sums);
-    mpi_report = std::move(d.report);
-  } else {
-    result = renderer.render(settings, camera, control);
-  }
+  RenderResult result = renderer.render(settings, camera, control);
   for (const std::string& w : result.warnings) print_warning(w);
-  if (!options.checkpoint.empty()) {
-    write_checkpoint(options.checkpoint, identity, result.film.total_samples(), result.film, sums);
-  }
-  write_results(result, settings, plan, snapshots, mpi_report, options);
+  if (!options.checkpoint.empty()) save_checkpoint(result.film, result.film.total_samples());
+  nlohmann::json stats = stats_to_json(result.stats);
+  if (!snapshots.empty()) stats["snapshots"] = snapshots;
+  write_results(result, settings, plan, format_stats_table(result.stats), stats, options);
   return report_stop(result, settings, options, pixels);
 }
 

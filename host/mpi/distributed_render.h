@@ -48,8 +48,4 @@ DistributedResult render_distributed(Job& job, const std::vector<Renderer*>& ren
                                      const RenderSettings& settings, const Camera& camera,
                                      const DistributedControl& control);
 
-// The chunk size when --chunk-spp is not given: whole passes over the image of at least one
-// wavefront, so a chunk is never less than one full batch.
-int default_chunk_spp(const RenderSettings& settings);
-
 }  // namespace swell::mpi

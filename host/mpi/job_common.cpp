@@ -1,5 +1,4 @@
 // The parts of job.h that need no MPI library.
-#include <algorithm>
 #include <cstdlib>
 #include <string>
 
@@ -20,18 +19,6 @@ double sigkill_timeout_s() {
   char* end = nullptr;
   double s = std::strtod(v, &end);
   return end != v && s > 0.0 ? s : 1.0;
-}
-
-}  // namespace swell::mpi
-
-#include "mpi/distributed_render.h"
-
-namespace swell::mpi {
-
-int default_chunk_spp(const RenderSettings& settings) {
-  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
-  const uint64_t passes = (settings.paths + pixels - 1) / pixels;
-  return static_cast<int>(std::max<uint64_t>(1, passes));
 }
 
 }  // namespace swell::mpi

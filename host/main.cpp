@@ -44,8 +44,8 @@ int main(int argc, char** argv) {
                      "(default: the first CPU device); several separated by commas, or all, "
                      "split the render across them");
   render->add_option("--chunk-spp", ro.chunk_spp,
-                     "With several devices: samples per pixel of each chunk the devices pull "
-                     "(default 4)");
+                     "With several devices or under mpirun: samples per pixel of each chunk the "
+                     "devices and ranks pull (default 4)");
   auto* o_spp = render->add_option("--spp", spp, "Samples per pixel");
   auto* o_width = render->add_option("--width", width, "Image width in pixels");
   auto* o_height = render->add_option("--height", height, "Image height in pixels");

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <optional>
 
 #include "app/commands.h"
@@ -15,6 +16,8 @@
 #include "cl/device.h"
 #include "core/error.h"
 #include "image/image_io.h"
+#include "mpi/distributed_render.h"
+#include "mpi/job.h"
 #include "render/checkpoint.h"
 #include "render/renderer.h"
 #include "scene/scene_file.h"
@@ -133,20 +136,23 @@ void apply_environment_options(SceneFile& scene_file, const RenderOptions& optio
 
 // The scene's triangles, materials, textures and environment, with the loader's warnings printed.
 // A scene with no light at all gets a white sky, so that it renders as something to look at.
-Scene load_scene_reporting(const SceneFile& scene_file, const RenderOptions& options) {
+// `report` is false on the ranks of an MPI job other than rank 0, which says it once.
+Scene load_scene_reporting(const SceneFile& scene_file, const RenderOptions& options, bool report) {
   Warnings warnings;
   Scene scene = load_scene(scene_file, warnings);
-  print_warnings(warnings);
+  if (report) print_warnings(warnings);
   const bool has_environment = scene.environment.kind != Environment::Kind::none;
   if (scene.emissive_triangle_count() == 0 && !has_environment) {
     scene.environment.kind = Environment::Kind::constant;
     scene.environment.radiance = glm::vec3(1.0f);
     scene.environment.strength = options.environment_strength.value_or(1.0f);
-    print_warning(options.scene +
-                  ": the scene has no emitters (no material with Ke > 0) and no environment; it is "
-                  "lit by a constant white sky of radiance 1 (choose another with \"environment\" "
-                  "or --environment)");
-  } else if (options.environment_strength && !has_environment) {
+    if (report)
+      print_warning(
+          options.scene +
+          ": the scene has no emitters (no material with Ke > 0) and no environment; it is "
+          "lit by a constant white sky of radiance 1 (choose another with \"environment\" "
+          "or --environment)");
+  } else if (options.environment_strength && !has_environment && report) {
     print_warning(
         "--environment-strength is ignored: the scene has no environment (give one with "
         "\"environment\" or --environment)");
@@ -265,15 +271,80 @@ int run_devices() {
   return 0;
 }
 
-int run_render(const RenderOptions& options) {
+namespace {
+
+// The render of this process: alone (job == nullptr), or as one rank of an MPI job. Rank 0 of
+// a job does what a process alone does; the other ranks only render (no outputs, checkpoints,
+// progress or scene summary: rank 0 has them all).
+// One rank of an MPI job (host/mpi/distributed_render.h), on every device of --device. Rank 0
+// does what a process alone does; the other ranks only render: no outputs, checkpoints,
+// progress or scene summary, since rank 0 has them all.
+int render_rank_of_job(mpi::Job& job, const RenderOptions& options,
+                       const std::vector<DeviceInfo>& infos, const Scene& scene,
+                       const RenderSettings& settings, const Camera& camera, const OutputPlan& plan,
+                       const std::optional<Checkpoint>& resume, const nlohmann::json& identity,
+                       ProgressPrinter& progress) {
+  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  Bvh bvh = build_bvh(scene.triangles);
+  if (!options.quiet && job.root()) print_scene_summary(scene, bvh, infos);
+  std::vector<std::unique_ptr<DeviceContext>> devices;
+  std::vector<std::unique_ptr<Renderer>> renderers;
+  std::vector<Renderer*> pointers;
+  for (const DeviceInfo& info : infos) {
+    devices.push_back(std::make_unique<DeviceContext>(info));
+    renderers.push_back(
+        std::make_unique<Renderer>(*devices.back(), scene, bvh, options.cl_options));
+    pointers.push_back(renderers.back().get());
+  }
+  // Before the ranks agree to start, so that a signal from then on stops them gracefully.
+  install_stop_signal_handlers(false);
+  job.agree_setup("");
+
+  mpi::DistributedControl dc;
+  dc.render.on_progress = [&](uint64_t done, uint64_t total, double elapsed) {
+    progress(done, total, elapsed);
+  };
+  dc.render.stop_requested = [] { return stop_signal() != 0; };
+  dc.render.time_limit_s = options.time_limit_s;
+  dc.render.device_memory_limit = options.device_memory_mib << 20;
+  dc.render.checkpoint_interval_s = options.checkpoint_interval_s;
+  dc.resume = resume ? &*resume : nullptr;
+  dc.chunk_spp = options.chunk_spp;
+  if (!options.checkpoint.empty()) {
+    dc.checkpoint = [&](const FilmAssembler::Prefix& p) {
+      write_checkpoint(options.checkpoint, identity, p.samples_done, p.film, p.sums);
+    };
+  }
+  mpi::DistributedResult d = mpi::render_distributed(job, pointers, settings, camera, dc);
+  if (!d.root) return stop_signal() ? 128 + stop_signal() : 0;
+  RenderResult& result = d.result;
+  for (const std::string& w : result.warnings) print_warning(w);
+  if (!options.checkpoint.empty()) {
+    write_checkpoint(options.checkpoint, identity, result.film.total_samples(), result.film,
+                     d.sums);
+  }
+  nlohmann::json stats = stats_to_json(result.stats);
+  stats["chunk_spp"] = options.chunk_spp;
+  stats["mpi"] = d.report;
+  write_results(result, settings, plan, format_stats_table(result.stats), stats, options);
+  return report_stop(result, settings, options, pixels);
+}
+
+int render_here(const RenderOptions& options, mpi::Job* job) {
+  const bool worker = job != nullptr && !job->root();
   // Everything that can be wrong with the request is checked before the device is touched.
   SceneFile scene_file = read_scene_file(options.scene);
   apply_environment_options(scene_file, options);
   const RenderSettings settings = resolve_settings(scene_file, options);
-  const OutputPlan plan = plan_outputs(options, settings);
+  if (job && !options.snapshot_spp.empty()) {
+    throw Error(
+        "--snapshot-spp is not available under mpirun: the ranks reduce whole chunks, which do "
+        "not end at every sample count; render the snapshots without mpirun");
+  }
+  const OutputPlan plan = worker ? OutputPlan{} : plan_outputs(options, settings);
   std::optional<Checkpoint> resume;
-  if (!options.resume.empty()) resume = read_checkpoint(options.resume);
-  const Scene scene = load_scene_reporting(scene_file, options);
+  if (!options.resume.empty() && !worker) resume = read_checkpoint(options.resume);
+  const Scene scene = load_scene_reporting(scene_file, options, !worker);
   const Camera camera = resolve_camera(scene_file, scene, options);
 
   // What a checkpoint is keyed by; hashing the scene is only worth it when one is read or written.
@@ -287,6 +358,9 @@ int run_render(const RenderOptions& options) {
   }
   const std::vector<DeviceInfo> infos = select_devices(options.device);
   ProgressPrinter progress(pixels, options.quiet);
+  if (job)
+    return render_rank_of_job(*job, options, infos, scene, settings, camera, plan, resume, identity,
+                              progress);
   if (infos.size() > 1) {
     if (!plan.snapshot_spp.empty()) {
       throw Error("--snapshot-spp: snapshots are written by one device only, not with --device " +
@@ -355,6 +429,14 @@ int run_render(const RenderOptions& options) {
   if (!snapshots.empty()) stats["snapshots"] = snapshots;
   write_results(result, settings, plan, format_stats_table(result.stats), stats, options);
   return report_stop(result, settings, options, pixels);
+}
+
+}  // namespace
+
+int run_render(const RenderOptions& options) {
+  if (!mpi::launched_by_mpirun()) return render_here(options, nullptr);
+  mpi::Job job;
+  return job.run([&] { return render_here(options, &job); });
 }
 
 }  // namespace swell

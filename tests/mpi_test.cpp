@@ -268,6 +268,32 @@ TEST(MpiSignals, SigintToMpirunStopsEveryRankAndRank0WritesWhatIsDone) {
   EXPECT_TRUE(test::films_bit_identical(straight.film, resumed.film));
 }
 
+// --time-limit under mpirun: the job stops after the chunk that crosses it, on every rank, and
+// rank 0 writes the chunks summed so far, a checkpoint that a resume completes to the image of a
+// straight render.
+TEST(MpiSignals, TimeLimitStopsEveryRankAndTheCheckpointResumes) {
+  SWELL_REQUIRE_MPIRUN();
+  const std::string ck = fresh("limit.ck"), exr = fresh("limit.exr"), json = fresh("limit.json");
+  CommandResult r =
+      test::run_command(mpirun(2) + "--spp 20000 --chunk-spp 1 --time-limit 1 -o " + exr +
+                        " --checkpoint " + ck + " --stats-json " + json + " 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  Checkpoint saved = read_checkpoint(ck);
+  EXPECT_GT(saved.samples_done, 0u);
+  EXPECT_LT(saved.samples_done, 20000 * kPixels);
+  EXPECT_EQ(saved.samples_done % kPixels, 0u);  // whole chunks of one pass
+  Image im = read_image(exr);
+  std::vector<float> mean = saved.film.mean_rgb();
+  for (size_t i = 0; i < mean.size(); ++i) ASSERT_EQ(im.pixels[i], mean[i]);
+  EXPECT_EQ(stats_json(json).at("mpi").at("ranks").size(), 2u);
+
+  const std::string spp = std::to_string(saved.samples_done / kPixels + 1);
+  Checkpoint resumed =
+      film_of(mpirun(2), "--spp " + spp + " --chunk-spp 1 --resume " + ck, "after-limit");
+  Checkpoint straight = film_of(mpirun(3), "--spp " + spp + " --chunk-spp 1", "straight-limit");
+  EXPECT_TRUE(test::films_bit_identical(straight.film, resumed.film));
+}
+
 // What is wrong with the request is said once, not once per rank.
 TEST(MpiErrors, BadInputIsReportedOnceAndEveryRankExits) {
   SWELL_REQUIRE_MPIRUN();

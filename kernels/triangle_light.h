@@ -5,14 +5,24 @@
 // a light (the ceiling above the Cornell box's two-sided light) then gets rare, huge samples.
 // Solid-angle sampling (Arvo, "Stratified Sampling of Spherical Triangles", SIGGRAPH 1995) draws
 // the direction uniformly over the spherical triangle the light covers, density 1 / Omega, which
-// stays bounded. It costs inverse trigonometry, so as Cycles does it is used only where it pays:
-// where x is closer to the light's plane than the light's longest edge is long; farther away
-// the two densities are nearly the same.
+// stays bounded. It costs inverse trigonometry, so as in Cycles it is used only where it pays:
+// where x is close to the light's plane compared with the light's size; farther away the two
+// densities are nearly the same.
 //
 // acos comes from env_atan2 and sin/cos from sinpi/cospi, not the radian built-ins, which PoCL
 // rounds differently at width 8 and width 1 (environment.h); the films of the two integrators
 // stay bit-identical.
 // swell: expanded at every include
+
+// Solid-angle sampling is used where x is closer to the light's plane than the light's longest
+// edge over SWELL_SOLID_ANGLE_NEAR. Cycles divides by 1; at 4 the two-sided Cornell reference
+// (256x256, 256 spp, 64 bounces) has the same relMSE (0.01237 and 0.01227, seeds 1 and 2, as at
+// 1) and the one-sided box renders a few percent faster, because fewer vertices pay for the
+// inverse trigonometry where the two densities are nearly equal anyway. An OpenCL build option
+// (--cl-options -DSWELL_SOLID_ANGLE_NEAR=...) for experiments.
+#ifndef SWELL_SOLID_ANGLE_NEAR
+#define SWELL_SOLID_ANGLE_NEAR 4.0f
+#endif
 
 // acos(x) = atan2(sqrt(1 - x^2), x), for x in [-1, 1] (clamped first, against rounding).
 SWELL_INLINE lane_float arith_acos(lane_float x) {
@@ -21,8 +31,8 @@ SWELL_INLINE lane_float arith_acos(lane_float x) {
 }
 
 // Whether light sampling draws the direction towards the triangle v0 v1 v2 (unit normal ng) from
-// x by solid angle: fc->emitter_sampling asks for it and x is closer to the triangle's plane
-// than its longest edge (Cycles' rule). The same test decides the density that MIS uses for a
+// x by solid angle: fc->emitter_sampling asks for it and x is close to the triangle's plane
+// (SWELL_SOLID_ANGLE_NEAR). The same test decides the density that MIS uses for a
 // BSDF ray that hits the light, so both agree on which density the light sample had.
 SWELL_INLINE lane_int use_solid_angle(__constant const FrameConstants* fc, lane_vec3 x,
                                       lane_vec3 v0, lane_vec3 v1, lane_vec3 v2, lane_vec3 ng) {
@@ -30,7 +40,7 @@ SWELL_INLINE lane_int use_solid_angle(__constant const FrameConstants* fc, lane_
   lane_vec3 e0 = v3_sub(v1, v0), e1 = v3_sub(v2, v0), e2 = v3_sub(v2, v1);
   lane_float longest2 = fmax(v3_dot(e0, e0), fmax(v3_dot(e1, e1), v3_dot(e2, e2)));
   lane_float plane = v3_dot(ng, v3_sub(v0, x));
-  return longest2 > plane * plane;
+  return longest2 > SWELL_SOLID_ANGLE_NEAR * SWELL_SOLID_ANGLE_NEAR * plane * plane;
 }
 
 // The triangle v0 v1 v2 projected onto the unit sphere around x: the unit directions a, b, c
@@ -39,7 +49,7 @@ SWELL_INLINE lane_int use_solid_angle(__constant const FrameConstants* fc, lane_
 // and its two edges, so it comes from the planes' normals.
 typedef struct SphericalTriangle {
   lane_vec3 a, b, c;
-  lane_float cos_alpha, sin_alpha;
+  lane_float alpha, cos_alpha, sin_alpha;
   lane_float solid_angle;
 } SphericalTriangle;
 
@@ -54,10 +64,10 @@ SWELL_INLINE SphericalTriangle spherical_triangle(lane_vec3 x, lane_vec3 v0, lan
   lane_vec3 n_bc = v3_normalize(v3_cross(st.b, st.c));
   st.cos_alpha = fmin(fmax(v3_dot(n_ab, n_ac), -1.0f), 1.0f);
   st.sin_alpha = sqrt(fmax((1.0f - st.cos_alpha) * (1.0f + st.cos_alpha), 0.0f));
-  lane_float alpha = arith_acos(st.cos_alpha);
+  st.alpha = arith_acos(st.cos_alpha);
   lane_float beta = arith_acos(-v3_dot(n_ab, n_bc));
   lane_float gamma = arith_acos(v3_dot(n_ac, n_bc));
-  st.solid_angle = fmax(alpha + beta + gamma - SWELL_PI, 0.0f);
+  st.solid_angle = fmax(st.alpha + beta + gamma - SWELL_PI, 0.0f);
   return st;
 }
 
@@ -66,9 +76,8 @@ SWELL_INLINE SphericalTriangle spherical_triangle(lane_vec3 x, lane_vec3 v0, lan
 // point on the arc from b to c' with cos(angle to b) uniform, which makes the density uniform.
 SWELL_INLINE lane_vec3 sample_spherical_triangle(const SphericalTriangle* st, lane_float u1,
                                                  lane_float u2) {
-  lane_float alpha = arith_acos(st->cos_alpha);
   // The sub-triangle's area minus alpha, as a fraction of pi for sinpi/cospi.
-  lane_float phi = (u1 * st->solid_angle - alpha) * SWELL_INV_PI;
+  lane_float phi = (u1 * st->solid_angle - st->alpha) * SWELL_INV_PI;
   lane_float s = sinpi(phi), t = cospi(phi);
   lane_float u = t - st->cos_alpha;
   lane_float v = s + st->sin_alpha * v3_dot(st->a, st->b);

@@ -237,6 +237,27 @@ TEST(MpiFailure, ARankWhoseDevicesAllFailLeavesAndTheJobFinishes) {
   EXPECT_TRUE(test::films_bit_identical(straight.film, done.film));
 }
 
+// A job stopped early (signal or time limit): its checkpoint holds whole passes of chunks
+// (--chunk-spp 1), fewer than the `spp` asked, and the image written is that checkpoint's film.
+void expect_stopped_after_whole_chunks(const Checkpoint& saved, uint64_t spp,
+                                       const std::string& exr) {
+  EXPECT_LT(saved.samples_done, spp * kPixels);
+  EXPECT_EQ(saved.samples_done % kPixels, 0u);
+  Image im = read_image(exr);
+  std::vector<float> mean = saved.film.mean_rgb();
+  for (size_t i = 0; i < mean.size(); ++i) ASSERT_EQ(im.pixels[i], mean[i]);
+}
+
+// Resuming checkpoint `ck` to `spp` with `resume_ranks` gives the film of a straight render with
+// `straight_ranks`, bit for bit.
+void expect_resumes_to_straight_render(const std::string& ck, uint64_t spp, int resume_ranks,
+                                       int straight_ranks, const std::string& name) {
+  const std::string args = "--spp " + std::to_string(spp) + " --chunk-spp 1";
+  Checkpoint resumed = film_of(mpirun(resume_ranks), args + " --resume " + ck, "after-" + name);
+  Checkpoint straight = film_of(mpirun(straight_ranks), args, "straight-" + name);
+  EXPECT_TRUE(test::films_bit_identical(straight.film, resumed.film));
+}
+
 // SIGINT to mpirun (which sends every rank SIGTERM): every rank stops after its batch, rank 0
 // writes the outputs and the checkpoint of every chunk reduced, and says so.
 TEST(MpiSignals, SigintToMpirunStopsEveryRankAndRank0WritesWhatIsDone) {
@@ -252,20 +273,11 @@ TEST(MpiSignals, SigintToMpirunStopsEveryRankAndRank0WritesWhatIsDone) {
   EXPECT_NE(r.output.find("terminated (SIGTERM)"), std::string::npos) << r.output;
   Checkpoint saved = read_checkpoint(ck);
   EXPECT_GT(saved.samples_done, 0u);
-  EXPECT_LT(saved.samples_done, 20000 * kPixels);
-  EXPECT_EQ(saved.samples_done % kPixels, 0u);  // whole chunks of one pass
-  Image im = read_image(exr);
-  std::vector<float> mean = saved.film.mean_rgb();
-  for (size_t i = 0; i < mean.size(); ++i) ASSERT_EQ(im.pixels[i], mean[i]);
+  expect_stopped_after_whole_chunks(saved, 20000, exr);
   // Both ranks stopped and reported to rank 0.
   EXPECT_EQ(stats_json(json).at("mpi").at("ranks").size(), 2u);
   EXPECT_TRUE(stats_json(json).at("mpi").at("ranks")[1].contains("chunks"));
-
-  const std::string spp = std::to_string(saved.samples_done / kPixels + 2);
-  Checkpoint resumed =
-      film_of(mpirun(3), "--spp " + spp + " --chunk-spp 1 --resume " + ck, "after-sigint");
-  Checkpoint straight = film_of(mpirun(2), "--spp " + spp + " --chunk-spp 1", "straight-sigint");
-  EXPECT_TRUE(test::films_bit_identical(straight.film, resumed.film));
+  expect_resumes_to_straight_render(ck, saved.samples_done / kPixels + 2, 3, 2, "sigint");
 }
 
 // --time-limit under mpirun: the job stops after the chunk that crosses it, on every rank, and
@@ -280,18 +292,9 @@ TEST(MpiSignals, TimeLimitStopsEveryRankAndTheCheckpointResumes) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   Checkpoint saved = read_checkpoint(ck);
   EXPECT_GT(saved.samples_done, 0u);
-  EXPECT_LT(saved.samples_done, 20000 * kPixels);
-  EXPECT_EQ(saved.samples_done % kPixels, 0u);  // whole chunks of one pass
-  Image im = read_image(exr);
-  std::vector<float> mean = saved.film.mean_rgb();
-  for (size_t i = 0; i < mean.size(); ++i) ASSERT_EQ(im.pixels[i], mean[i]);
+  expect_stopped_after_whole_chunks(saved, 20000, exr);
   EXPECT_EQ(stats_json(json).at("mpi").at("ranks").size(), 2u);
-
-  const std::string spp = std::to_string(saved.samples_done / kPixels + 1);
-  Checkpoint resumed =
-      film_of(mpirun(2), "--spp " + spp + " --chunk-spp 1 --resume " + ck, "after-limit");
-  Checkpoint straight = film_of(mpirun(3), "--spp " + spp + " --chunk-spp 1", "straight-limit");
-  EXPECT_TRUE(test::films_bit_identical(straight.film, resumed.film));
+  expect_resumes_to_straight_render(ck, saved.samples_done / kPixels + 1, 2, 3, "limit");
 }
 
 // What is wrong with the request is said once, not once per rank.

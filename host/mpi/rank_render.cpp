@@ -18,18 +18,7 @@ void add_stats(RenderStats& sum, const RenderStats& part) {
   sum.bytes_per_path = std::max(sum.bytes_per_path, part.bytes_per_path);
   sum.device_bytes = std::max(sum.device_bytes, part.device_bytes);
   sum.wall_s += part.wall_s;
-  sum.samples += part.samples;
-  sum.total_rays += part.total_rays;
-  sum.closest_rays += part.closest_rays;
-  sum.shadow_rays += part.shadow_rays;
-  sum.finish_rays += part.finish_rays;
-  sum.nonfinite_samples += part.nonfinite_samples;
-  for (const KernelStats& k : part.kernels) {
-    KernelStats& row = sum.kernel(k.name);
-    row.launches += k.launches;
-    row.items += k.items;
-    row.ms += k.ms;
-  }
+  add_work(sum, part);
 }
 
 RankWork render_rank(const std::vector<Renderer*>& renderers, const RenderSettings& settings,

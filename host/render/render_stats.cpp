@@ -84,6 +84,21 @@ nlohmann::json stats_to_json(const RenderStats& s) {
           {"kernels", kernels}};
 }
 
+void add_work(RenderStats& total, const RenderStats& part) {
+  total.samples += part.samples;
+  total.total_rays += part.total_rays;
+  total.closest_rays += part.closest_rays;
+  total.shadow_rays += part.shadow_rays;
+  total.finish_rays += part.finish_rays;
+  total.nonfinite_samples += part.nonfinite_samples;
+  for (const KernelStats& k : part.kernels) {
+    KernelStats& row = total.kernel(k.name);
+    row.launches += k.launches;
+    row.items += k.items;
+    row.ms += k.ms;
+  }
+}
+
 RenderStats sum_device_stats(const std::vector<DeviceShare>& devices) {
   RenderStats total;
   for (const DeviceShare& d : devices) {
@@ -101,18 +116,7 @@ RenderStats sum_device_stats(const std::vector<DeviceShare>& devices) {
     total.paths += s.paths;
     total.device_bytes += s.device_bytes;
     total.setup_s = std::max(total.setup_s, s.setup_s);  // the devices set up side by side
-    total.samples += s.samples;
-    total.total_rays += s.total_rays;
-    total.closest_rays += s.closest_rays;
-    total.shadow_rays += s.shadow_rays;
-    total.finish_rays += s.finish_rays;
-    total.nonfinite_samples += s.nonfinite_samples;
-    for (const KernelStats& k : s.kernels) {
-      KernelStats& sum = total.kernel(k.name);
-      sum.launches += k.launches;
-      sum.items += k.items;
-      sum.ms += k.ms;
-    }
+    add_work(total, s);
   }
   total.wall_s = 0.0;
   return total;

@@ -56,6 +56,9 @@ struct DeviceShare {
 // One row per kernel (launches, total ms, items, M items/s, share of kernel time), then totals.
 std::string format_stats_table(const RenderStats& stats);
 
+// Adds part's work to total: samples, rays, NaN samples and the kernel rows (summed by name).
+void add_work(RenderStats& total, const RenderStats& part);
+
 // The stats of several devices added up: kernel rows summed by name, samples and rays summed,
 // the device names joined with " + ". wall_s is left to the caller (the devices overlap).
 RenderStats sum_device_stats(const std::vector<DeviceShare>& devices);

@@ -153,8 +153,8 @@ SWELL_INLINE void add_emission(__constant const FrameConstants* fc, const SceneV
         use_solid_angle(fc, origin, v0, v1, v2, lane_gather_vec3(SWELL_TRI_NORMAL, prim));
     if (lane_any(by_solid_angle)) {
       SphericalTriangle st = spherical_triangle(origin, v0, v1, v2);
-      lane_float area = 0.5f * sqrt(v3_dot(v3_cross(v3_sub(v1, v0), v3_sub(v2, v0)),
-                                           v3_cross(v3_sub(v1, v0), v3_sub(v2, v0))));
+      lane_vec3 twice_area = v3_cross(v3_sub(v1, v0), v3_sub(v2, v0));
+      lane_float area = 0.5f * sqrt(v3_dot(twice_area, twice_area));
       light_pdf = select(light_pdf, pdf_area * area / st.solid_angle, by_solid_angle);
     }
     weight = select(weight, power_heuristic(p->bsdf_pdf, light_pdf), bounced);

@@ -2,6 +2,7 @@
 // on the host, and through the real `intersect` and `shadow` kernels on the OpenCL device.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 #include <set>
@@ -76,8 +77,9 @@ void expect_same_hit(const HostHit& expected, const HostHit& got, float scene_si
       << "ray " << ray << " prims " << expected.prim << " vs " << got.prim;
 }
 
-void check_host_traversal(const std::vector<Triangle>& tris, size_t n_rays) {
-  Bvh bvh = build_bvh(tris);
+void check_host_traversal(const std::vector<Triangle>& tris, size_t n_rays,
+                          const BvhBuildOptions& options = {}) {
+  Bvh bvh = build_bvh(tris, options);
   std::vector<Ray> rays = make_rays(tris, n_rays, 7);
   size_t hits = 0;
   for (size_t i = 0; i < rays.size(); ++i) {
@@ -101,11 +103,39 @@ void check_host_traversal(const std::vector<Triangle>& tris, size_t n_rays) {
   EXPECT_LT(hits, n_rays);
 }
 
+// Small triangles among long diagonal slivers, whose boxes are hundreds of times theirs: the
+// triangles pre-splitting cuts into pieces (bvh_builder.cpp).
+BvhBuildOptions with_presplit() {
+  BvhBuildOptions options;
+  options.presplit = 16.0f;
+  return options;
+}
+
+std::vector<Triangle> sliver_soup(size_t n, uint32_t seed) {
+  std::vector<Triangle> tris = random_soup(n, seed, 0.05f);
+  std::mt19937 rng(seed + 1);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (size_t i = 0; i < n / 20; ++i) {
+    glm::vec3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng));
+    glm::vec3 side = 0.01f * glm::normalize(glm::cross(b - a, glm::vec3(u(rng), u(rng), u(rng))));
+    tris.push_back(Triangle{{a, b, a + side}, 0});
+  }
+  return tris;
+}
+
 TEST(BvhHost, RandomSoupsMatchBruteForce) {
   for (size_t n : {1, 3, 17, 200, 5000}) {
     SCOPED_TRACE("soup of " + std::to_string(n));
     check_host_traversal(random_soup(n, static_cast<uint32_t>(n), 0.2f), 2000);
   }
+}
+
+TEST(BvhHost, PresplitSliversMatchBruteForce) {
+  std::vector<Triangle> tris = sliver_soup(4000, 21);
+  Bvh bvh = build_bvh(tris, with_presplit());
+  ASSERT_GT(bvh.stats.references, tris.size() + 10) << "the slivers must be cut";
+  EXPECT_EQ(build_bvh(tris).stats.references, tris.size()) << "off by default";
+  check_host_traversal(tris, 3000, with_presplit());
 }
 
 TEST(BvhHost, BunnyMatchesBruteForce) {
@@ -134,6 +164,8 @@ TEST(BvhHost, AxisAlignedRayAlongATriangleEdgeOnABoxFace) {
   EXPECT_TRUE(any_hit_bvh(bvh, o, d, INFINITY));
 }
 
+// Without pre-splitting (the default): every triangle is in one lane of one leaf, whole inside
+// its boxes.
 TEST(BvhBuilder, EveryTriangleInExactlyOneLaneAndInsideItsBoxes) {
   std::vector<Triangle> tris = random_soup(3000, 11, 0.3f);
   Bvh bvh = build_bvh(tris);
@@ -177,6 +209,63 @@ TEST(BvhBuilder, EveryTriangleInExactlyOneLaneAndInsideItsBoxes) {
   for (size_t i = 0; i < tris.size(); ++i) EXPECT_EQ(seen.count(static_cast<int>(i)), 1u);
   EXPECT_LE(bvh.stats.depth, SWELL_MAX_TREE_DEPTH);
   EXPECT_GT(bvh.stats.lane_fill, 0.7);  // the SAH leaf cost counts blocks, so leaves fill them
+}
+
+// With pre-splitting a triangle may sit in several leaves, each reached through boxes that hold
+// only its piece. What the traversal needs: every point of a triangle lies inside all the boxes
+// on the way to some leaf holding it, and no leaf holds a triangle twice.
+TEST(BvhBuilder, PresplitTrianglesAreReachableAtEveryPoint) {
+  std::vector<Triangle> tris = sliver_soup(3000, 13);
+  Bvh bvh = build_bvh(tris, with_presplit());
+  ASSERT_GT(bvh.stats.references, tris.size()) << "the slivers must be cut";
+  // For each triangle, the box paths to the leaves that hold it.
+  std::vector<std::vector<std::vector<ChildBox>>> paths(tris.size());
+  std::vector<std::pair<int, std::vector<ChildBox>>> stack = {{0, {}}};
+  size_t in_several = 0;
+  while (!stack.empty()) {
+    auto [index, path] = stack.back();
+    stack.pop_back();
+    const BvhNode& n = bvh.nodes[static_cast<size_t>(index)];
+    for (int c = 0; c < SWELL_BVH_WIDTH; ++c) {
+      ChildBox box = child_box(n, c);
+      if (box.lo.x > box.hi.x) continue;
+      std::vector<ChildBox> boxes = path;
+      boxes.push_back(box);
+      if (n.child[c] >= 0) {
+        stack.push_back({n.child[c], boxes});
+        continue;
+      }
+      std::set<int> in_leaf;
+      int first = SWELL_LEAF_FIRST(n.child[c]), count = SWELL_LEAF_COUNT(n.child[c]);
+      for (int b = first; b < first + count; ++b) {
+        for (int lane = 0; lane < SWELL_BLOCK_SIZE; ++lane) {
+          int prim = bvh.blocks[static_cast<size_t>(b)].prim[lane];
+          if (prim < 0) continue;
+          EXPECT_TRUE(in_leaf.insert(prim).second) << "triangle " << prim << " twice in a leaf";
+          if (!paths[static_cast<size_t>(prim)].empty()) ++in_several;
+          paths[static_cast<size_t>(prim)].push_back(boxes);
+        }
+      }
+    }
+  }
+  EXPECT_GT(in_several, 0u) << "no triangle was split across leaves";
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+  for (size_t i = 0; i < tris.size(); ++i) {
+    ASSERT_FALSE(paths[i].empty()) << "triangle " << i << " is in no leaf";
+    const Triangle& t = tris[i];
+    for (int k = 0; k < 64; ++k) {
+      // The vertices, then uniform points over the triangle.
+      float s = std::sqrt(u01(rng)), w = u01(rng);
+      glm::vec3 p = k < 3 ? t.v[k] : (1 - s) * t.v[0] + s * (1 - w) * t.v[1] + s * w * t.v[2];
+      bool reached = std::any_of(paths[i].begin(), paths[i].end(), [&](const auto& boxes) {
+        return std::all_of(boxes.begin(), boxes.end(), [&](const ChildBox& b) {
+          return glm::all(glm::greaterThanEqual(p, b.lo)) && glm::all(glm::lessThanEqual(p, b.hi));
+        });
+      });
+      ASSERT_TRUE(reached) << "triangle " << i << " point " << k << " is in none of its leaves";
+    }
+  }
 }
 
 // When the SAH tree is deeper than allowed (the traversal stack holds (4 - 1) * depth + 1
@@ -231,9 +320,9 @@ TEST(BvhBuilder, TooDeepSahTreeFallsBackToMedianSplits) {
 // Runs the device kernels on ray batches.
 class KernelQueries {
  public:
-  explicit KernelQueries(const std::vector<Triangle>& tris)
+  explicit KernelQueries(const std::vector<Triangle>& tris, const BvhBuildOptions& options = {})
       : device_(test::default_device()),
-        bvh_(build_bvh(tris)),
+        bvh_(build_bvh(tris, options)),
         program_(
             build_program(device_, embedded_kernel_files(), "swell.cl", default_build_options())) {
     nodes_ = cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
@@ -331,14 +420,15 @@ class KernelQueries {
   cl::Buffer nodes_, blocks_;
 };
 
-void check_kernels(const std::vector<Triangle>& tris, size_t n_rays) {
+void check_kernels(const std::vector<Triangle>& tris, size_t n_rays,
+                   const BvhBuildOptions& options = {}) {
   std::vector<Ray> rays = make_rays(tris, n_rays, 99);
   Bounds bounds;
   for (const Triangle& t : tris) {
     for (const glm::vec3& v : t.v) bounds.grow(v);
   }
   const float scene_size = glm::length(bounds.extent());
-  KernelQueries kernels(tris);
+  KernelQueries kernels(tris, options);
   std::vector<HostHit> got = kernels.closest(rays);
   std::vector<HostHit> expected(rays.size());
   std::vector<float> tmax(rays.size());
@@ -360,6 +450,10 @@ TEST(BvhKernels, RandomSoupsMatchBruteForce) {
     SCOPED_TRACE("soup of " + std::to_string(n));
     check_kernels(random_soup(n, static_cast<uint32_t>(n + 5), 0.15f), 4000);
   }
+}
+
+TEST(BvhKernels, PresplitSliversMatchBruteForce) {
+  check_kernels(sliver_soup(3000, 31), 4000, with_presplit());
 }
 
 TEST(BvhKernels, BunnyMatchesBruteForce) {

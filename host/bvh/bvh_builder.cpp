@@ -76,24 +76,157 @@ int blocks_for(uint32_t n) {
   return static_cast<int>((n + SWELL_BLOCK_SIZE - 1) / SWELL_BLOCK_SIZE);
 }
 
+// Triangle pre-splitting (Karras and Aila, "Fast Parallel Construction of High-Quality Bounding
+// Volume Hierarchies", HPG 2013, section 4; after Ernst and Greiner's early split clipping, RT
+// 2007). A large or diagonal triangle has a box far larger than itself, and every node above it
+// inherits that box: rays enter nodes the triangle is nowhere near. Before the build, the
+// triangles with the largest boxes are cut into pieces at planes of a power-of-two grid over the
+// scene, each piece a reference with the tight box of the triangle's part on its side, so the
+// SAH build can separate the parts. The leaves still hold whole triangles, so the hits do not
+// change; a leaf that gets two pieces of one triangle keeps it once.
+
+// A convex polygon: the part of a triangle left after some cuts.
+struct Polygon {
+  static constexpr int kMax = 9;  // a triangle clipped by up to six planes
+  float4_v v[kMax];
+  int n = 0;
+};
+
+// Cuts a convex polygon at the plane x[axis] = plane into its parts below and above
+// (Sutherland and Hodgman's clipping, both sides at once).
+void clip_polygon(const Polygon& in, int axis, float plane, Polygon& below, Polygon& above) {
+  below.n = above.n = 0;
+  for (int i = 0; i < in.n; ++i) {
+    const float4_v a = in.v[i], b = in.v[(i + 1) % in.n];
+    const float da = a[axis] - plane, db = b[axis] - plane;
+    if (da <= 0.0f && below.n < Polygon::kMax) below.v[below.n++] = a;
+    if (da >= 0.0f && above.n < Polygon::kMax) above.v[above.n++] = a;
+    if ((da < 0.0f && db > 0.0f) || (da > 0.0f && db < 0.0f)) {
+      float4_v c = a + (b - a) * (da / (da - db));
+      c[axis] = plane;  // exactly on the plane, whatever the rounding of the lerp
+      if (below.n < Polygon::kMax) below.v[below.n++] = c;
+      if (above.n < Polygon::kMax) above.v[above.n++] = c;
+    }
+  }
+}
+
+Box polygon_box(const Polygon& p) {
+  Box b;
+  for (int i = 0; i < p.n; ++i) b.grow(p.v[i]);
+  return b;
+}
+
+// The coarsest plane of the power-of-two grid over `scene` strictly inside (lo, hi) on `axis`.
+// Cutting there lines the pieces up with the node boundaries a top-down build makes.
+bool grid_plane(const Box& scene, int axis, float lo, float hi, float* plane) {
+  const double extent = static_cast<double>(scene.hi[axis]) - scene.lo[axis];
+  if (!(extent > 0.0) || !(hi > lo)) return false;
+  for (int level = 1; level <= 24; ++level) {
+    const double step = extent / static_cast<double>(1 << level);
+    const double k = std::floor((static_cast<double>(hi) - scene.lo[axis]) / step);
+    const float candidate = static_cast<float>(scene.lo[axis] + k * step);
+    if (candidate > lo && candidate < hi) {
+      *plane = candidate;
+      return true;
+    }
+    if (step < (static_cast<double>(hi) - lo) * 0.5) break;
+  }
+  *plane = 0.5f * (lo + hi);
+  return *plane > lo && *plane < hi;
+}
+
+// Cuts the polygon (whose box is `box`) into at most `pieces` references, each the box of its part
+// (grown by a few ulps for the rounding of the clipped vertices, and kept inside `box`).
+void split_reference(const Polygon& poly, const Box& box, const Box& scene, uint32_t index,
+                     int pieces, std::vector<PrimRef>& out) {
+  if (pieces > 1) {
+    const float4_v e = box.hi - box.lo;
+    const int axis = e[0] >= e[1] ? (e[0] >= e[2] ? 0 : 2) : (e[1] >= e[2] ? 1 : 2);
+    float plane;
+    if (grid_plane(scene, axis, box.lo[axis], box.hi[axis], &plane)) {
+      Polygon below, above;
+      clip_polygon(poly, axis, plane, below, above);
+      if (below.n >= 3 && above.n >= 3) {
+        for (const Polygon* part : {&below, &above}) {
+          Box b = polygon_box(*part);
+          const float4_v slack = (b.hi - b.lo) * 1e-6f + 1e-30f;
+          b.lo = b.lo - slack;
+          b.hi = b.hi + slack;
+          b.lo = b.lo > box.lo ? b.lo : box.lo;
+          b.hi = b.hi < box.hi ? b.hi : box.hi;
+          const int half = part == &below ? pieces / 2 : pieces - pieces / 2;
+          split_reference(*part, b, scene, index, half, out);
+        }
+        return;
+      }
+    }
+  }
+  out.push_back(PrimRef{box, index});
+}
+
+// Cuts every triangle whose box is `threshold` times larger than the mean triangle box (in what
+// splitting can save, below) into about that many pieces, at most 64. A fine, even mesh has no
+// such triangle and is left alone: its pieces would only fill the leaves' lanes with duplicates.
+void presplit(const std::vector<Triangle>& triangles, float threshold, std::vector<PrimRef>& refs) {
+  if (!(threshold > 0.0f) || refs.empty()) return;
+  Box scene;
+  double mean_area = 0.0;
+  for (const PrimRef& r : refs) {
+    scene.grow(r.box);
+    mean_area += r.box.area();
+  }
+  mean_area /= static_cast<double>(refs.size());
+  if (!(mean_area > 0.0)) return;
+  // What splitting can save: the box's surface area less the limit of its pieces' total area,
+  // 2 A (|nx| + |ny| + |nz|) for a triangle of area A and unit normal n (Karras and Aila's
+  // A_aabb - A_ideal). An axis-aligned triangle gains little; a long diagonal one a lot.
+  auto pieces_of = [&](const PrimRef& r) {
+    const Triangle& t = triangles[r.index];
+    const glm::vec3 n2 = glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]);  // 2 A n
+    const double ideal = std::fabs(n2.x) + std::fabs(n2.y) + std::fabs(n2.z);
+    const double saving = std::max(0.0, static_cast<double>(r.box.area()) - ideal);
+    return static_cast<int>(std::clamp(std::floor(saving / (threshold * mean_area)), 1.0, 64.0));
+  };
+  std::vector<PrimRef> out;
+  out.reserve(refs.size());
+  for (const PrimRef& r : refs) {
+    const int pieces = pieces_of(r);
+    if (pieces == 1) {
+      out.push_back(r);
+      continue;
+    }
+    Polygon poly;
+    for (const glm::vec3& v : triangles[r.index].v) poly.v[poly.n++] = float4_v{v.x, v.y, v.z, 0};
+    split_reference(poly, r.box, scene, r.index, pieces, out);
+  }
+  refs.swap(out);
+}
+
 class BinaryBuilder {
  public:
   BinaryBuilder(const std::vector<Triangle>& triangles, const BvhBuildOptions& options)
       : options_(options),
-        refs_(triangles.size()),
-        // A binary tree over n primitives has at most 2n - 1 nodes. The array is allocated
+        refs_(references(triangles, options)),
+        // A binary tree over n references has at most 2n - 1 nodes. The array is allocated
         // uninitialised and each node constructed when allocated, so that only the pages of the
         // nodes actually used are touched (value-initialising 2n nodes cost ~10% of the build).
         nodes_(static_cast<BinaryNode*>(
-            ::operator new (std::max<size_t>(1, 2 * triangles.size()) * sizeof(BinaryNode),
-                            std::align_val_t{alignof(BinaryNode)}))) {
+            ::operator new (std::max<size_t>(1, 2 * refs_.size()) * sizeof(BinaryNode),
+                            std::align_val_t{alignof(BinaryNode)}))) {}
+
+  // One reference per triangle, then the pieces of pre-splitting.
+  static std::vector<PrimRef> references(const std::vector<Triangle>& triangles,
+                                         const BvhBuildOptions& options) {
+    std::vector<PrimRef> refs(triangles.size());
     for (size_t i = 0; i < triangles.size(); ++i) {
       Box b;
       for (const glm::vec3& v : triangles[i].v) {
         b.grow(float4_v{v.x, v.y, v.z, 0.0f});
       }
-      refs_[i] = PrimRef{b, static_cast<uint32_t>(i)};
+      refs[i] = PrimRef{b, static_cast<uint32_t>(i)};
     }
+    presplit(triangles, options.presplit, refs);
+    return refs;
   }
 
   int build() {
@@ -397,13 +530,21 @@ class WideFlattener {
   }
 
   int emit_leaf(const BinaryNode& leaf) {
-    int n_blocks = blocks_for(leaf.count);
+    // Pre-split pieces of one triangle that met in this leaf: the triangle once.
+    std::vector<uint32_t> prims;
+    prims.reserve(leaf.count);
+    for (uint32_t k = 0; k < leaf.count; ++k) {
+      uint32_t prim = prims_[leaf.first + k].index;
+      if (std::find(prims.begin(), prims.end(), prim) == prims.end()) prims.push_back(prim);
+    }
+    const uint32_t count = static_cast<uint32_t>(prims.size());
+    int n_blocks = blocks_for(count);
     for (int b = 0; b < n_blocks; ++b) {
       TriangleBlock block{};
       for (int lane = 0; lane < SWELL_BLOCK_SIZE; ++lane) {
         uint32_t k = static_cast<uint32_t>(b * SWELL_BLOCK_SIZE + lane);
-        if (k < leaf.count) {
-          uint32_t prim = prims_[leaf.first + k].index;
+        if (k < count) {
+          uint32_t prim = prims[k];
           const Triangle& t = triangles_[prim];
           for (int v = 0; v < 3; ++v) {
             block.v[v][0][lane] = t.v[v].x;
@@ -488,6 +629,7 @@ Bvh build_bvh(const std::vector<Triangle>& triangles, const BvhBuildOptions& opt
                   ")");
     }
     bvh.stats.triangles = triangles.size();
+    bvh.stats.references = builder.prims().size();
     bvh.stats.nodes = bvh.nodes.size();
     bvh.stats.blocks = bvh.blocks.size();
     bvh.stats.depth = flattener.max_depth();

@@ -1,5 +1,7 @@
 // Bounding volume hierarchy construction on the host, in the layout the kernels traverse.
 //
+// 0. Optionally (BvhBuildOptions::presplit, off by default), the triangles with the largest boxes
+//    are cut into pieces, each a reference with a tighter box (Karras and Aila, HPG 2013).
 // 1. A binary tree by binned SAH (Wald, "On fast Construction of SAH-based Bounding Volume
 //    Hierarchies", IEEE RT 2007): at each node the triangles' centroids are binned along each
 //    axis and the split plane with the lowest surface-area-heuristic cost is taken. Leaf cost
@@ -32,11 +34,17 @@ struct BvhBuildOptions {
   int median_split_depth = 1 << 30;
   // Deepest wide tree allowed; the traversal stack is sized for SWELL_MAX_TREE_DEPTH.
   int max_depth = SWELL_MAX_TREE_DEPTH;
+  // Pre-splitting (bvh_builder.cpp): triangles whose boxes are this many times the mean
+  // triangle box are cut into pieces (0: none, the default). A measured candidate, not the
+  // default: at 16, Sponza's rays were 1.04-1.16x faster, but the bunny's and the 1M mesh's
+  // bounce and shadow rays 0.84-0.98x (README, "Traversal against Embree").
+  float presplit = 0.0f;
 };
 
 struct BvhStats {
   size_t triangles = 0;
-  size_t nodes = 0;  // wide inner nodes
+  size_t references = 0;  // triangles plus the extra pieces of pre-splitting
+  size_t nodes = 0;       // wide inner nodes
   size_t leaves = 0;
   size_t blocks = 0;
   int depth = 0;           // wide levels, root = 1

@@ -75,7 +75,7 @@ struct Options {
   bool reorder = false;
   std::string candidate_options;  // a second build of swell's kernels, measured in the same rounds
   // A second BVH for the candidate, built with these options (key=value,...: bins, node_cost,
-  // block_cost, max_leaf_blocks).
+  // block_cost, max_leaf_blocks, presplit).
   BvhBuildOptions candidate_bvh;
   bool has_candidate_bvh = false;
   std::string candidate_bvh_text;
@@ -102,6 +102,8 @@ BvhBuildOptions parse_bvh_options(const std::string& text) {
         usage_error("--candidate-bvh: max_leaf_blocks must be 1.." +
                     std::to_string(SWELL_MAX_LEAF_BLOCKS));
       }
+    } else if (k == "presplit") {
+      b.presplit = std::stof(v);
     } else {
       usage_error("--candidate-bvh: unknown key '" + k + "'");
     }

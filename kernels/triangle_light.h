@@ -34,13 +34,17 @@ SWELL_INLINE lane_float arith_acos(lane_float x) {
 // x by solid angle: fc->emitter_sampling asks for it and x is close to the triangle's plane
 // (SWELL_SOLID_ANGLE_NEAR). The same test decides the density that MIS uses for a
 // BSDF ray that hits the light, so both agree on which density the light sample had.
+// A one-sided light sends nothing to a point behind its plane, by either strategy, so there the
+// cheaper area sample is drawn and found not to face x: the same image, without the spherical
+// triangle's trigonometry on the ceiling around the Cornell box's light.
 SWELL_INLINE lane_int use_solid_angle(__constant const FrameConstants* fc, lane_vec3 x,
                                       lane_vec3 v0, lane_vec3 v1, lane_vec3 v2, lane_vec3 ng) {
   if (fc->emitter_sampling != SWELL_EMITTER_SAMPLING_SOLID_ANGLE) return (lane_int)(0);
   lane_vec3 e0 = v3_sub(v1, v0), e1 = v3_sub(v2, v0), e2 = v3_sub(v2, v1);
   lane_float longest2 = fmax(v3_dot(e0, e0), fmax(v3_dot(e1, e1), v3_dot(e2, e2)));
-  lane_float plane = v3_dot(ng, v3_sub(v0, x));
-  return longest2 > SWELL_SOLID_ANGLE_NEAR * SWELL_SOLID_ANGLE_NEAR * plane * plane;
+  lane_float plane = v3_dot(ng, v3_sub(v0, x));  // < 0 in front of the emitting face
+  lane_int near = longest2 > SWELL_SOLID_ANGLE_NEAR * SWELL_SOLID_ANGLE_NEAR * plane * plane;
+  return fc->two_sided_lights ? near : near & (plane < 0.0f);
 }
 
 // The triangle v0 v1 v2 projected onto the unit sphere around x: the unit directions a, b, c

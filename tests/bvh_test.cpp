@@ -164,14 +164,10 @@ TEST(BvhHost, AxisAlignedRayAlongATriangleEdgeOnABoxFace) {
   EXPECT_TRUE(any_hit_bvh(bvh, o, d, INFINITY));
 }
 
-// Without pre-splitting (the default): every triangle is in one lane of one leaf, whole inside
-// its boxes.
-TEST(BvhBuilder, EveryTriangleInExactlyOneLaneAndInsideItsBoxes) {
-  std::vector<Triangle> tris = random_soup(3000, 11, 0.3f);
-  Bvh bvh = build_bvh(tris);
-  std::multiset<int> seen;
-  // Walk the tree and check each leaf's triangles lie inside every box on the way to it, as the
-  // traversal tests them (quantised, then turned back into floats).
+// Walks the tree and calls leaf(first_block, block_count, boxes) for every leaf, with the boxes on
+// the way to it as the traversal tests them (quantised, then turned back into floats).
+template <typename Leaf>
+void for_each_leaf(const Bvh& bvh, Leaf leaf) {
   std::vector<std::pair<int, std::vector<ChildBox>>> stack = {{0, {}}};
   while (!stack.empty()) {
     auto [index, path] = stack.back();
@@ -184,27 +180,38 @@ TEST(BvhBuilder, EveryTriangleInExactlyOneLaneAndInsideItsBoxes) {
       boxes.push_back(box);
       if (n.child[c] >= 0) {
         stack.push_back({n.child[c], boxes});
-        continue;
+      } else {
+        leaf(SWELL_LEAF_FIRST(n.child[c]), SWELL_LEAF_COUNT(n.child[c]), boxes);
       }
-      int first = SWELL_LEAF_FIRST(n.child[c]), count = SWELL_LEAF_COUNT(n.child[c]);
-      ASSERT_LE(first + count, static_cast<int>(bvh.blocks.size()));
-      for (int b = first; b < first + count; ++b) {
-        for (int lane = 0; lane < SWELL_BLOCK_SIZE; ++lane) {
-          int prim = bvh.blocks[static_cast<size_t>(b)].prim[lane];
-          if (prim < 0) continue;
-          seen.insert(prim);
-          for (const glm::vec3& v : tris[static_cast<size_t>(prim)].v) {
-            for (const ChildBox& on_the_way : boxes) {
-              for (int a = 0; a < 3; ++a) {
-                EXPECT_GE(v[a], on_the_way.lo[a]);
-                EXPECT_LE(v[a], on_the_way.hi[a]);
-              }
+    }
+  }
+}
+
+// Without pre-splitting (the default): every triangle is in one lane of one leaf, whole inside
+// its boxes.
+TEST(BvhBuilder, EveryTriangleInExactlyOneLaneAndInsideItsBoxes) {
+  std::vector<Triangle> tris = random_soup(3000, 11, 0.3f);
+  Bvh bvh = build_bvh(tris);
+  std::multiset<int> seen;
+  // Each leaf's triangles lie inside every box on the way to it.
+  for_each_leaf(bvh, [&](int first, int count, const std::vector<ChildBox>& boxes) {
+    ASSERT_LE(first + count, static_cast<int>(bvh.blocks.size()));
+    for (int b = first; b < first + count; ++b) {
+      for (int lane = 0; lane < SWELL_BLOCK_SIZE; ++lane) {
+        int prim = bvh.blocks[static_cast<size_t>(b)].prim[lane];
+        if (prim < 0) continue;
+        seen.insert(prim);
+        for (const glm::vec3& v : tris[static_cast<size_t>(prim)].v) {
+          for (const ChildBox& on_the_way : boxes) {
+            for (int a = 0; a < 3; ++a) {
+              EXPECT_GE(v[a], on_the_way.lo[a]);
+              EXPECT_LE(v[a], on_the_way.hi[a]);
             }
           }
         }
       }
     }
-  }
+  });
   ASSERT_EQ(seen.size(), tris.size());
   for (size_t i = 0; i < tris.size(); ++i) EXPECT_EQ(seen.count(static_cast<int>(i)), 1u);
   EXPECT_LE(bvh.stats.depth, SWELL_MAX_TREE_DEPTH);
@@ -220,34 +227,19 @@ TEST(BvhBuilder, PresplitTrianglesAreReachableAtEveryPoint) {
   ASSERT_GT(bvh.stats.references, tris.size()) << "the slivers must be cut";
   // For each triangle, the box paths to the leaves that hold it.
   std::vector<std::vector<std::vector<ChildBox>>> paths(tris.size());
-  std::vector<std::pair<int, std::vector<ChildBox>>> stack = {{0, {}}};
   size_t in_several = 0;
-  while (!stack.empty()) {
-    auto [index, path] = stack.back();
-    stack.pop_back();
-    const BvhNode& n = bvh.nodes[static_cast<size_t>(index)];
-    for (int c = 0; c < SWELL_BVH_WIDTH; ++c) {
-      ChildBox box = child_box(n, c);
-      if (box.lo.x > box.hi.x) continue;
-      std::vector<ChildBox> boxes = path;
-      boxes.push_back(box);
-      if (n.child[c] >= 0) {
-        stack.push_back({n.child[c], boxes});
-        continue;
-      }
-      std::set<int> in_leaf;
-      int first = SWELL_LEAF_FIRST(n.child[c]), count = SWELL_LEAF_COUNT(n.child[c]);
-      for (int b = first; b < first + count; ++b) {
-        for (int lane = 0; lane < SWELL_BLOCK_SIZE; ++lane) {
-          int prim = bvh.blocks[static_cast<size_t>(b)].prim[lane];
-          if (prim < 0) continue;
-          EXPECT_TRUE(in_leaf.insert(prim).second) << "triangle " << prim << " twice in a leaf";
-          if (!paths[static_cast<size_t>(prim)].empty()) ++in_several;
-          paths[static_cast<size_t>(prim)].push_back(boxes);
-        }
+  for_each_leaf(bvh, [&](int first, int count, const std::vector<ChildBox>& boxes) {
+    std::set<int> in_leaf;
+    for (int b = first; b < first + count; ++b) {
+      for (int lane = 0; lane < SWELL_BLOCK_SIZE; ++lane) {
+        int prim = bvh.blocks[static_cast<size_t>(b)].prim[lane];
+        if (prim < 0) continue;
+        EXPECT_TRUE(in_leaf.insert(prim).second) << "triangle " << prim << " twice in a leaf";
+        if (!paths[static_cast<size_t>(prim)].empty()) ++in_several;
+        paths[static_cast<size_t>(prim)].push_back(boxes);
       }
     }
-  }
+  });
   EXPECT_GT(in_several, 0u) << "no triangle was split across leaves";
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);

@@ -37,7 +37,7 @@ struct BvhBuildOptions {
   // Pre-splitting (bvh_builder.cpp): triangles whose boxes are this many times the mean
   // triangle box are cut into pieces (0: none, the default). A measured candidate, not the
   // default: at 16, Sponza's rays were 1.04-1.16x faster, but the bunny's and the 1M mesh's
-  // bounce and shadow rays 0.84-0.98x (README, "Traversal against Embree").
+  // bounce and shadow rays 0.84-0.98x (README, "Benchmarks": the candidates table).
   float presplit = 0.0f;
 };
 

@@ -530,14 +530,20 @@ class WideFlattener {
   }
 
   int emit_leaf(const BinaryNode& leaf) {
-    // Pre-split pieces of one triangle that met in this leaf: the triangle once.
-    std::vector<uint32_t> prims;
-    prims.reserve(leaf.count);
+    // The leaf's triangles, on the stack (a leaf holds at most SWELL_MAX_LEAF_BLOCKS blocks of
+    // references). Pre-split pieces of one triangle that met in this leaf give it once; without
+    // pre-splitting every reference is its own triangle and nothing is searched.
+    std::array<uint32_t, SWELL_MAX_LEAF_BLOCKS * SWELL_BLOCK_SIZE> prims;
+    if (leaf.count > prims.size())
+      throw Error("BVH leaf of " + std::to_string(leaf.count) +
+                  " references exceeds the leaf size");
+    const bool pieces = prims_.size() > triangles_.size();
+    uint32_t count = 0;
     for (uint32_t k = 0; k < leaf.count; ++k) {
       uint32_t prim = prims_[leaf.first + k].index;
-      if (std::find(prims.begin(), prims.end(), prim) == prims.end()) prims.push_back(prim);
+      if (!pieces || std::find(prims.begin(), prims.begin() + count, prim) == prims.begin() + count)
+        prims[count++] = prim;
     }
-    const uint32_t count = static_cast<uint32_t>(prims.size());
     int n_blocks = blocks_for(count);
     for (int b = 0; b < n_blocks; ++b) {
       TriangleBlock block{};

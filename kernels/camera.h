@@ -14,8 +14,8 @@ SWELL_INLINE void camera_ray(__constant const FrameConstants* fc, uint pixel, ui
   uint x = pixel % (uint)fc->width;
   uint y = pixel / (uint)fc->width;
   uint id = sampler_pixel_id(fc, pixel);
-  float jx = sampler_uniform(fc, id, sample, -1, SWELL_RNG_CAMERA_X);
-  float jy = sampler_uniform(fc, id, sample, -1, SWELL_RNG_CAMERA_Y);
+  float jx, jy;
+  sampler_uniform2(fc, id, sample, -1, SWELL_RNG_CAMERA_X, &jx, &jy);
   float sx = ((float)x + jx) / (float)fc->width;
   float sy = ((float)y + jy) / (float)fc->height;
   float3 d = load_float3_constant(fc->camera_top_left) +

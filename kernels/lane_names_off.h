@@ -16,12 +16,15 @@
 #undef hash_u32
 #undef rng_uniform
 #undef qmc_reverse_bits
-#undef qmc_sobol_second
+#undef qmc_sobol_second_reversed
 #undef qmc_laine_karras
 #undef qmc_owen_scramble
 #undef qmc_spread_bits
 #undef qmc_zsobol_index
+#undef sampler_sobol_index
+#undef sampler_sobol_coordinate
 #undef sampler_uniform
+#undef sampler_uniform2
 #undef offset_coordinate
 #undef offset_ray_origin
 #undef sample_cosine_hemisphere
@@ -43,6 +46,7 @@
 #undef sample_light
 #undef roulette
 #undef path_uniform
+#undef path_uniform2
 #undef v3_cross
 #undef ggx_d
 #undef ggx_g1

@@ -28,12 +28,15 @@
 #define rng_uniform rng_uniform_lanes
 // sampler.h
 #define qmc_reverse_bits qmc_reverse_bits_lanes
-#define qmc_sobol_second qmc_sobol_second_lanes
+#define qmc_sobol_second_reversed qmc_sobol_second_reversed_lanes
 #define qmc_laine_karras qmc_laine_karras_lanes
 #define qmc_owen_scramble qmc_owen_scramble_lanes
 #define qmc_spread_bits qmc_spread_bits_lanes
 #define qmc_zsobol_index qmc_zsobol_index_lanes
+#define sampler_sobol_index sampler_sobol_index_lanes
+#define sampler_sobol_coordinate sampler_sobol_coordinate_lanes
 #define sampler_uniform sampler_uniform_lanes
+#define sampler_uniform2 sampler_uniform2_lanes
 // geometry.h
 #define offset_coordinate offset_coordinate_lanes
 #define offset_ray_origin offset_ray_origin_lanes
@@ -77,6 +80,7 @@
 #define sample_light sample_light_lanes
 #define roulette roulette_lanes
 #define path_uniform path_uniform_lanes
+#define path_uniform2 path_uniform2_lanes
 #define v3_cross v3_cross_lanes
 #define ggx_d ggx_d_lanes
 #define ggx_g1 ggx_g1_lanes

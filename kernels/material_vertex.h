@@ -69,8 +69,8 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
   }
 
   lane_float u_lobe = path_uniform(fc, p, bounce, SWELL_RNG_LOBE);
-  lane_float u1 = path_uniform(fc, p, bounce, SWELL_RNG_BSDF_U);
-  lane_float u2 = path_uniform(fc, p, bounce, SWELL_RNG_BSDF_V);
+  lane_float u1, u2;
+  path_uniform2(fc, p, bounce, SWELL_RNG_BSDF_U, &u1, &u2);
   lane_float u_fresnel = path_uniform(fc, p, bounce, SWELL_RNG_FRESNEL);
   lane_vec3 wi, weight;
   lane_float pdf;

@@ -59,6 +59,12 @@ SWELL_INLINE lane_float path_uniform(__constant const FrameConstants* fc, const 
   return sampler_uniform(fc, p->pixel_id, p->sample, bounce, dimension);
 }
 
+// Both numbers of the 2D pair whose first dimension is `first` (sampler_uniform2).
+SWELL_INLINE void path_uniform2(__constant const FrameConstants* fc, const PathState* p, int bounce,
+                                int first, lane_float* u, lane_float* v) {
+  sampler_uniform2(fc, p->pixel_id, p->sample, bounce, first, u, v);
+}
+
 // A shadow ray from a vertex to a point on a light, with what it adds if nothing blocks it.
 typedef struct ShadowRay {
   lane_vec3 origin;
@@ -214,8 +220,8 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
                                    int bounce, const PathState* p, lane_vec3 x, lane_int alive,
                                    LightSample* ls) {
   lane_float u_select = path_uniform(fc, p, bounce, SWELL_RNG_LIGHT_SELECT);
-  lane_float u1 = path_uniform(fc, p, bounce, SWELL_RNG_LIGHT_U);
-  lane_float u2 = path_uniform(fc, p, bounce, SWELL_RNG_LIGHT_V);
+  lane_float u1, u2;
+  path_uniform2(fc, p, bounce, SWELL_RNG_LIGHT_U, &u1, &u2);
   lane_int pick_env = u_select < fc->env_select;  // never when env_select is 0, always at 1
   lane_int valid = (lane_int)(0);
   ls->wi = ls->radiance = ls->target = v3(0.0f, 0.0f, 0.0f);
@@ -361,8 +367,8 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
   if (fc->lights == SWELL_LIGHTS_NEE && bounce == fc->max_bounces) return (lane_int)(0);
 
   // The diffuse bounce, around the shading normal.
-  lane_float u3 = path_uniform(fc, p, bounce, SWELL_RNG_BSDF_U);
-  lane_float u4 = path_uniform(fc, p, bounce, SWELL_RNG_BSDF_V);
+  lane_float u3, u4;
+  path_uniform2(fc, p, bounce, SWELL_RNG_BSDF_U, &u3, &u4);
   lane_vec3 wl;  // bounce direction in the local frame (z along the normal)
   lane_float pdf;
   lane_vec3 weight;

@@ -63,17 +63,20 @@ SWELL_INLINE lane_uint qmc_reverse_bits(lane_uint x) {
   return (x >> 16) | (x << 16);
 }
 
-// The second dimension of the Sobol sequence at index i, as a 32-bit binary fraction: its
-// generator matrix is Pascal's triangle mod 2, whose column k (bit k of the index, from the top
-// fraction bit down) is the previous column xor itself shifted by one.
-SWELL_INLINE lane_uint qmc_sobol_second(lane_uint i) {
-  lane_uint r = (lane_uint)(0u);
-  uint v = 0x80000000u;
-  for (int k = 0; k < 32; ++k) {
-    r ^= ((lane_uint)(0u) - ((i >> k) & 1u)) & v;
-    v ^= v >> 1;
-  }
-  return r;
+// The second dimension of the Sobol sequence at index i, as a 32-bit binary fraction with its bits
+// in reverse order (bit j is the fraction's 2^-(j+1) digit), the order Owen scrambling works in.
+// Its generator matrix is Pascal's triangle mod 2: index bit k sets fraction digit j when C(k, j)
+// is odd, which by Lucas' theorem is when the bits of j are a subset of those of k. So digit j is
+// the parity of the index bits k that are supersets of j: a superset-sum (zeta) transform over
+// GF(2), five butterfly steps of a shift and an xor each, where a loop over the 32 columns took
+// 128 operations.
+SWELL_INLINE lane_uint qmc_sobol_second_reversed(lane_uint i) {
+  i ^= (i >> 1) & 0x55555555u;
+  i ^= (i >> 2) & 0x33333333u;
+  i ^= (i >> 4) & 0x0f0f0f0fu;
+  i ^= (i >> 8) & 0x00ff00ffu;
+  i ^= (i >> 16) & 0x0000ffffu;
+  return i;
 }
 
 // Burley's hash-based Owen scrambling (JCGT 2020, sec. 3, after Laine and Karras 2011): a
@@ -128,19 +131,17 @@ SWELL_INLINE lane_uint qmc_zsobol_index(__constant const FrameConstants* fc, lan
     lane_uint higher = (lane_uint)(0u);
     if (shift + 2 < 32) higher = m >> (shift + 2);
     lane_uint h = hash_u32(higher ^ dim_seed ^ ((uint)shift * 0x9e3779b1u));
-    // Fisher-Yates on (0 1 2 3), the four 2-bit fields of w: swap field f with field j, j
-    // uniform in 0..f (bits 0-1 of h; bits 8-23 mod 3, within 2^-16 of uniform; bit 31).
-    lane_uint w = (lane_uint)(0xe4u);
-#define SWELL_SWAP_FIELDS(f, j)                                       \
-  {                                                                   \
-    lane_uint a = (w >> (2u * (f))) & 3u, b = (w >> (2u * (j))) & 3u; \
-    w ^= ((a ^ b) << (2u * (f))) | ((a ^ b) << (2u * (j)));           \
-  }
-    SWELL_SWAP_FIELDS(1u, h >> 31);
-    SWELL_SWAP_FIELDS(2u, ((h >> 8) & 0xffffu) % 3u);
-    SWELL_SWAP_FIELDS(3u, h & 3u);
-#undef SWELL_SWAP_FIELDS
-    index |= ((w >> (2u * digit)) & 3u) << shift;
+    // A uniform one of the 24 permutations of the digit's four values, applied to this digit
+    // only. Seen as vectors of GF(2)^2, every permutation of them is one affine map d -> M d ^ a
+    // (S4 is the Klein group of the 4 translations, then the 6 invertible matrices that fix 0),
+    // and each M is R^i T^j: T swaps the two bits (j: bit 2 of h), R (i: bits 16-31 of h, times
+    // 3, within 2^-16 of uniform) is 1 -> 2 -> 3 -> 1, looked up in a 24-bit table whose byte i
+    // holds R^i's four 2-bit images. a: bits 0-1 of h.
+    lane_uint swap = ((digit ^ (digit >> 1)) & (h >> 2)) & 1u;
+    lane_uint t = digit ^ (swap | (swap << 1));
+    lane_uint i_rot = ((h >> 16) * 3u) >> 16;
+    lane_uint permuted = (((lane_uint)(0x9c78e4u) >> ((i_rot << 3) | (t << 1))) & 3u) ^ (h & 3u);
+    index |= permuted << shift;
   }
   if (odd) index |= (m & 1u) ^ (hash_u32((m >> 1) ^ dim_seed) & 1u);
   return index;
@@ -156,29 +157,69 @@ SWELL_INLINE uint sampler_pixel_id(__constant const FrameConstants* fc, uint pix
 }
 #endif
 
+// The Sobol index at which a sample of the pixel with sampler_pixel_id `pixel` takes its point in
+// the 2D pair (or 1D dimension) whose first dimension has counter c (rng_counter), for the sobol
+// or zsobol sampler; *key is what the scramble seeds of the point's coordinates hash. Both
+// coordinates of a pair share it, so sampler_uniform2 computes it once.
+SWELL_INLINE lane_uint sampler_sobol_index(__constant const FrameConstants* fc, lane_uint pixel,
+                                           lane_uint sample, uint c, lane_uint* key) {
+  lane_uint seed_hash = hash_u32((lane_uint)(fc->seed));
+  if (fc->sampler == SWELL_SAMPLER_SOBOL) {
+    lane_uint pixel_key = hash_u32(seed_hash ^ pixel);
+    *key = pixel_key;
+    return qmc_owen_scramble(sample, hash_u32(pixel_key ^ hash_u32((lane_uint)(c))));
+  }
+  *key = seed_hash;
+  return qmc_zsobol_index(fc, pixel, sample, hash_u32(seed_hash ^ hash_u32((lane_uint)(c))));
+}
+
+// Coordinate `coordinate` (0 or 1) of the Sobol point at `index`, Owen-scrambled with a seed hashed
+// from `key` and the pair's counter c, as a number in [0, 1): the top 24 bits of the fraction.
+SWELL_INLINE lane_float sampler_sobol_coordinate(lane_uint index, lane_uint key, uint c,
+                                                 int coordinate) {
+  lane_uint scramble_seed = hash_u32(key ^ hash_u32((lane_uint)(c + 1u + (uint)coordinate)));
+  // The first dimension (van der Corput) is the index with its bits reversed, so in reverse
+  // order it is the index itself.
+  lane_uint reversed = coordinate == 0 ? index : qmc_sobol_second_reversed(index);
+  // qmc_owen_scramble of the fraction, whose reversed bits are already at hand.
+  lane_uint bits = qmc_reverse_bits(qmc_laine_karras(reversed, scramble_seed));
+  return lane_convert_float(bits >> 8) * 0x1.0p-24f;
+}
+
 // The number in [0, 1) that dimension `dimension` of `bounce` (-1: the camera) draws for sample
 // `sample` of the pixel with sampler_pixel_id `pixel`, by fc->sampler. `dimension` is a constant
 // at every call.
 SWELL_INLINE lane_float sampler_uniform(__constant const FrameConstants* fc, lane_uint pixel,
                                         lane_uint sample, int bounce, int dimension) {
-  lane_uint seed_hash = hash_u32((lane_uint)(fc->seed));
   if (fc->sampler == SWELL_SAMPLER_INDEPENDENT) {
     // path_key(seed, pixel, sample), at this width.
+    lane_uint seed_hash = hash_u32((lane_uint)(fc->seed));
     return rng_uniform(hash_u32(hash_u32(seed_hash ^ pixel) ^ sample),
                        rng_counter(bounce, dimension));
   }
   int first = sampler_pair_first(bounce, dimension);
-  int coordinate = dimension - first;  // 0 or 1 within the pair (0 for a 1D dimension)
   uint c = 4u * rng_counter(bounce, first);
-  lane_uint index, scramble_seed;
-  if (fc->sampler == SWELL_SAMPLER_SOBOL) {
-    lane_uint pixel_key = hash_u32(seed_hash ^ pixel);
-    index = qmc_owen_scramble(sample, hash_u32(pixel_key ^ hash_u32((lane_uint)(c))));
-    scramble_seed = hash_u32(pixel_key ^ hash_u32((lane_uint)(c + 1u + (uint)coordinate)));
-  } else {
-    index = qmc_zsobol_index(fc, pixel, sample, hash_u32(seed_hash ^ hash_u32((lane_uint)(c))));
-    scramble_seed = hash_u32(seed_hash ^ hash_u32((lane_uint)(c + 1u + (uint)coordinate)));
+  lane_uint key;
+  lane_uint index = sampler_sobol_index(fc, pixel, sample, c, &key);
+  return sampler_sobol_coordinate(index, key, c, dimension - first);
+}
+
+// The two numbers of the 2D pair whose first dimension is `first` (SWELL_RNG_CAMERA_X,
+// SWELL_RNG_LIGHT_U or SWELL_RNG_BSDF_U) of `bounce`: the same bits as sampler_uniform of `first`
+// and `first + 1`, with the pair's Sobol index computed once.
+SWELL_INLINE void sampler_uniform2(__constant const FrameConstants* fc, lane_uint pixel,
+                                   lane_uint sample, int bounce, int first, lane_float* u,
+                                   lane_float* v) {
+  if (fc->sampler == SWELL_SAMPLER_INDEPENDENT) {
+    lane_uint seed_hash = hash_u32((lane_uint)(fc->seed));
+    lane_uint key = hash_u32(hash_u32(seed_hash ^ pixel) ^ sample);
+    *u = rng_uniform(key, rng_counter(bounce, first));
+    *v = rng_uniform(key, rng_counter(bounce, first + 1));
+    return;
   }
-  lane_uint bits = coordinate == 0 ? qmc_reverse_bits(index) : qmc_sobol_second(index);
-  return lane_convert_float(qmc_owen_scramble(bits, scramble_seed) >> 8) * 0x1.0p-24f;
+  uint c = 4u * rng_counter(bounce, first);
+  lane_uint key;
+  lane_uint index = sampler_sobol_index(fc, pixel, sample, c, &key);
+  *u = sampler_sobol_coordinate(index, key, c, 0);
+  *v = sampler_sobol_coordinate(index, key, c, 1);
 }

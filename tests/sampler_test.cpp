@@ -171,6 +171,60 @@ TEST(Sampler, PixelsAndDimensionsAreDecorrelated) {
   }
 }
 
+// sampler_uniform2, which computes a pair's Sobol index once, gives the bits of sampler_uniform on
+// the pair's two dimensions.
+TEST(Sampler, PairsMatchTheirTwoDimensions) {
+  for (Sampler s : {Sampler::independent, Sampler::sobol, Sampler::zsobol}) {
+    FrameConstants fc = frame(s, 50, 40, 64, 23);
+    std::vector<FrameConstants> one = {fc};
+    Probe& probe = sampler_probe();
+    cl::Buffer fcb = probe.upload(one);
+    for (const Pair& p : kPairs) {
+      for (uint32_t pixel : {0u, 1234u}) {
+        const uint32_t n = 64;
+        std::vector<float> uv =
+            probe.run<float>("probe_sampler_pair", 2 * n, 6, [&](cl::Kernel& k) {
+              k.setArg(0, fcb);
+              k.setArg(1, cl_uint(pixel));
+              k.setArg(2, cl_int(p.bounce));
+              k.setArg(3, cl_int(p.first));
+              k.setArg(4, cl_uint(0));
+              k.setArg(5, cl_uint(n));
+            });
+        std::vector<float> u = draw(fc, pixel, p.bounce, p.first, 0, n);
+        std::vector<float> v = draw(fc, pixel, p.bounce, p.first + 1, 0, n);
+        for (uint32_t i = 0; i < n; ++i) {
+          ASSERT_EQ(uv[2 * i], u[i]) << to_string(s) << " pixel " << pixel << " sample " << i;
+          ASSERT_EQ(uv[2 * i + 1], v[i]) << to_string(s) << " pixel " << pixel << " sample " << i;
+        }
+      }
+    }
+  }
+}
+
+// The sampler's bit-parallel Sobol second dimension against the definition: the generator matrix
+// (Pascal's triangle mod 2, column k the one before it xor itself shifted by one) times the index.
+TEST(Sampler, SobolSecondDimensionIsTheMatrixProduct) {
+  const uint32_t n = 1u << 16, stride = 65537u * 40503u;
+  std::vector<cl_uint> got =
+      sampler_probe().run<cl_uint>("probe_sobol_second", n, 2, [&](cl::Kernel& k) {
+        k.setArg(0, cl_uint(stride));
+        k.setArg(1, cl_uint(n));
+      });
+  int bad = 0;
+  for (uint32_t i = 0; i < n; ++i) {
+    const uint32_t index = (i * stride) ^ i;
+    uint32_t r = 0, v = 0x80000000u;
+    for (int k = 0; k < 32; ++k, v ^= v >> 1) {
+      if ((index >> k) & 1u) r ^= v;
+    }
+    uint32_t reversed = 0;
+    for (int b = 0; b < 32; ++b) reversed |= ((r >> b) & 1u) << (31 - b);
+    if (got[i] != reversed && ++bad <= 5) ADD_FAILURE() << "index " << index;
+  }
+  EXPECT_EQ(bad, 0);
+}
+
 TEST(Sampler, EightLanesMatchOneLane) {
   Probe probe("-DSWELL_SHADE_LANES=8", "kernels/sampler_probe.cl");
   for (Sampler s : {Sampler::independent, Sampler::sobol, Sampler::zsobol}) {

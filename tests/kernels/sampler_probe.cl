@@ -11,6 +11,26 @@ __kernel void probe_sampler(__constant const FrameConstants* fc, uint pixel, int
   out[i] = sampler_uniform(fc, sampler_pixel_id(fc, pixel), first_sample + i, bounce, dimension);
 }
 
+// Both numbers of the 2D pair that begins at dimension `first` of `bounce`, by sampler_uniform2:
+// out[2i] and out[2i + 1] for sample first_sample + i.
+__kernel void probe_sampler_pair(__constant const FrameConstants* fc, uint pixel, int bounce,
+                                 int first, uint first_sample, uint n, __global float* out) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  float u, v;
+  sampler_uniform2(fc, sampler_pixel_id(fc, pixel), first_sample + i, bounce, first, &u, &v);
+  out[2 * i] = u;
+  out[2 * i + 1] = v;
+}
+
+// Sobol's second dimension at index (i * stride) ^ i (spread over all 32 bits), as
+// qmc_sobol_second_reversed gives it: bit-reversed.
+__kernel void probe_sobol_second(uint stride, uint n, __global uint* out) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  out[i] = qmc_sobol_second_reversed((i * stride) ^ i);
+}
+
 #if SWELL_SHADE_LANES == 8
 // The 8-lane sampler (the CPU `shade` kernel's) against the one-path one: work-item i draws for
 // pixels 8i .. 8i + 7, sample 8i + 3 (lanes differ in both), and counts the lanes where the wide

@@ -46,11 +46,15 @@ SWELL_INLINE int sampler_pair_first(int bounce, int dimension) {
   return dimension;
 }
 
-// ceil(log2(n)) for n >= 1 (a loop on a frame constant: the same for every lane).
+// ceil(log2(n)) for n >= 1.
 SWELL_INLINE int sampler_ceil_log2(uint n) {
-  int l = 0;
-  while (l < 32 && ((uint)1 << l) < n) ++l;
-  return l;
+  return n <= 1u ? 0 : 32 - (int)clz(n - 1u);
+}
+
+// hash_u32 of a value that is the same for every lane (a frame constant, a counter), under a name
+// the wide code does not rename, so it is hashed once and not once per lane.
+SWELL_INLINE uint sampler_hash(uint x) {
+  return hash_u32(x);
 }
 #endif
 
@@ -115,7 +119,7 @@ SWELL_INLINE lane_uint qmc_spread_bits(lane_uint x) {
 // layout of pbrt-v4's ZSobolSampler::GetSampleIndex). A bijection that maps every aligned block
 // of 4^j indices (2^j for the bottom base-2 digit) onto another.
 SWELL_INLINE lane_uint qmc_zsobol_index(__constant const FrameConstants* fc, lane_uint morton,
-                                        lane_uint sample, lane_uint dim_seed) {
+                                        lane_uint sample, uint dim_seed) {
   int log2_res = sampler_ceil_log2((uint)max(fc->width, fc->height));
   int log2_spp = fc->log2_spp;
   lane_uint m = (morton << log2_spp) | sample;
@@ -130,7 +134,7 @@ SWELL_INLINE lane_uint qmc_zsobol_index(__constant const FrameConstants* fc, lan
     lane_uint digit = (m >> shift) & 3u;
     lane_uint higher = (lane_uint)(0u);
     if (shift + 2 < 32) higher = m >> (shift + 2);
-    lane_uint h = hash_u32(higher ^ dim_seed ^ ((uint)shift * 0x9e3779b1u));
+    lane_uint h = hash_u32(higher ^ (dim_seed ^ ((uint)shift * 0x9e3779b1u)));
     // A uniform one of the 24 permutations of the digit's four values, applied to this digit
     // only. Seen as vectors of GF(2)^2, every permutation of them is one affine map d -> M d ^ a
     // (S4 is the Klein group of the 4 translations, then the 6 invertible matrices that fix 0),
@@ -163,21 +167,21 @@ SWELL_INLINE uint sampler_pixel_id(__constant const FrameConstants* fc, uint pix
 // coordinates of a pair share it, so sampler_uniform2 computes it once.
 SWELL_INLINE lane_uint sampler_sobol_index(__constant const FrameConstants* fc, lane_uint pixel,
                                            lane_uint sample, uint c, lane_uint* key) {
-  lane_uint seed_hash = hash_u32((lane_uint)(fc->seed));
+  uint seed_hash = sampler_hash(fc->seed);
   if (fc->sampler == SWELL_SAMPLER_SOBOL) {
-    lane_uint pixel_key = hash_u32(seed_hash ^ pixel);
+    lane_uint pixel_key = hash_u32((lane_uint)(seed_hash) ^ pixel);
     *key = pixel_key;
-    return qmc_owen_scramble(sample, hash_u32(pixel_key ^ hash_u32((lane_uint)(c))));
+    return qmc_owen_scramble(sample, hash_u32(pixel_key ^ sampler_hash(c)));
   }
-  *key = seed_hash;
-  return qmc_zsobol_index(fc, pixel, sample, hash_u32(seed_hash ^ hash_u32((lane_uint)(c))));
+  *key = (lane_uint)(seed_hash);
+  return qmc_zsobol_index(fc, pixel, sample, sampler_hash(seed_hash ^ sampler_hash(c)));
 }
 
 // Coordinate `coordinate` (0 or 1) of the Sobol point at `index`, Owen-scrambled with a seed hashed
 // from `key` and the pair's counter c, as a number in [0, 1): the top 24 bits of the fraction.
 SWELL_INLINE lane_float sampler_sobol_coordinate(lane_uint index, lane_uint key, uint c,
                                                  int coordinate) {
-  lane_uint scramble_seed = hash_u32(key ^ hash_u32((lane_uint)(c + 1u + (uint)coordinate)));
+  lane_uint scramble_seed = hash_u32(key ^ sampler_hash(c + 1u + (uint)coordinate));
   // The first dimension (van der Corput) is the index with its bits reversed, so in reverse
   // order it is the index itself.
   lane_uint reversed = coordinate == 0 ? index : qmc_sobol_second_reversed(index);
@@ -193,7 +197,7 @@ SWELL_INLINE lane_float sampler_uniform(__constant const FrameConstants* fc, lan
                                         lane_uint sample, int bounce, int dimension) {
   if (fc->sampler == SWELL_SAMPLER_INDEPENDENT) {
     // path_key(seed, pixel, sample), at this width.
-    lane_uint seed_hash = hash_u32((lane_uint)(fc->seed));
+    lane_uint seed_hash = (lane_uint)(sampler_hash(fc->seed));
     return rng_uniform(hash_u32(hash_u32(seed_hash ^ pixel) ^ sample),
                        rng_counter(bounce, dimension));
   }
@@ -211,7 +215,7 @@ SWELL_INLINE void sampler_uniform2(__constant const FrameConstants* fc, lane_uin
                                    lane_uint sample, int bounce, int first, lane_float* u,
                                    lane_float* v) {
   if (fc->sampler == SWELL_SAMPLER_INDEPENDENT) {
-    lane_uint seed_hash = hash_u32((lane_uint)(fc->seed));
+    lane_uint seed_hash = (lane_uint)(sampler_hash(fc->seed));
     lane_uint key = hash_u32(hash_u32(seed_hash ^ pixel) ^ sample);
     *u = rng_uniform(key, rng_counter(bounce, first));
     *v = rng_uniform(key, rng_counter(bounce, first + 1));

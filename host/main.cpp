@@ -75,8 +75,8 @@ int main(int argc, char** argv) {
       "near a light, by area farther away; default) or area (a uniform point, everywhere)");
   auto* o_sampler = render->add_option(
       "--sampler", sampler,
-      "Which numbers the paths draw: independent (hashes, default), sobol (Owen-scrambled Sobol "
-      "per pixel) or zsobol (Z-order Sobol: blue-noise pixel errors)");
+      "Which numbers the paths draw: independent (hashes), sobol (Owen-scrambled Sobol per "
+      "pixel, default) or zsobol (Z-order Sobol: blue-noise pixel errors)");
   auto* o_paths = render->add_option("--paths", paths,
                                      "Paths in flight per batch (wavefront size), default 262144");
   auto* o_local = render->add_option("--local-size", local_size,

@@ -61,8 +61,11 @@ import OpenImageIO as oiio  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 REF_DIR = ROOT.parent / "shared" / "reference" / "cbox-original"
 def strategy(label, sampling, lights, *extra):
-    """A strategy: its label and the render options that select it."""
-    return (label, ["--sampling", sampling, "--lights", lights, *extra])
+    """A strategy: its label and the render options that select it. Its numbers are independent
+    unless `extra` names a --sampler (the study's baselines predate the quasi-Monte Carlo
+    samplers, and each of those has a line of its own)."""
+    sampler = [] if "--sampler" in extra else ["--sampler", "independent"]
+    return (label, ["--sampling", sampling, "--lights", lights, *sampler, *extra])
 
 
 STRATEGIES = [

@@ -269,6 +269,7 @@ TEST(Samplers, ConvergeToTheIndependentImage) {
   SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
   RenderSettings s = small_settings();
+  s.sampler = Sampler::independent;
   RenderResult independent = cornell.render(s);
   for (Sampler sampler : {Sampler::sobol, Sampler::zsobol}) {
     s.sampler = sampler;

@@ -254,7 +254,7 @@ TEST(SamplerSetting, ParsesAndKeysTheCheckpoint) {
   EXPECT_EQ(parse_sampler("sobol", "x"), Sampler::sobol);
   EXPECT_EQ(parse_sampler("zsobol", "x"), Sampler::zsobol);
   EXPECT_STREQ(to_string(Sampler::zsobol), "zsobol");
-  EXPECT_EQ(RenderSettings{}.sampler, Sampler::independent);
+  EXPECT_EQ(RenderSettings{}.sampler, Sampler::sobol);
   EXPECT_THROW(parse_sampler("halton", "--sampler"), Error);
   SceneSettings scene;
   scene.source = "/s/scene.json";

@@ -34,8 +34,8 @@ enum class EmitterSampling {
   area = SWELL_EMITTER_SAMPLING_AREA,
   solid_angle = SWELL_EMITTER_SAMPLING_SOLID_ANGLE
 };
-// Which numbers the paths draw (--sampler, "sampler"; kernels/sampler.h): independent hashes
-// (the default), Owen-scrambled Sobol per pixel, or the Z-order Sobol of Ahmed and Wonka.
+// Which numbers the paths draw (--sampler, "sampler"; kernels/sampler.h): independent hashes,
+// Owen-scrambled Sobol per pixel (the default), or the Z-order Sobol of Ahmed and Wonka.
 enum class Sampler {
   independent = SWELL_SAMPLER_INDEPENDENT,
   sobol = SWELL_SAMPLER_SOBOL,
@@ -53,7 +53,7 @@ struct RenderSettings {
   LightStrategy lights = LightStrategy::mis;
   EnvironmentSampling environment_sampling = EnvironmentSampling::importance;
   EmitterSampling emitter_sampling = EmitterSampling::solid_angle;
-  Sampler sampler = Sampler::independent;
+  Sampler sampler = Sampler::sobol;
   Integrator integrator = Integrator::wavefront;
   // Paths in flight per batch (the wavefront size); device memory is proportional to it.
   size_t paths = size_t{1} << 18;

@@ -417,9 +417,10 @@ struct Batch {
   void wavefront(cl_ulong first, cl_uint n) {
     const bool warm_up = launcher.warming_up();
     const DeviceScene& sc = k.scene;
+    // Each raygen work-item makes k.shade_lanes camera rays, as shade does (kernels/raygen.cl).
     launcher.launch(k.raygen.bind(constants, first, n, pb.ray_origin, pb.ray_direction,
                                   pb.throughput, pb.radiance, pb.path_key, pb.queues[0]),
-                    n);
+                    n, static_cast<size_t>(k.shade_lanes));
     queue.enqueueFillBuffer(pb.queue_counts, cl_uint(0), 0,
                             kCountsPerBounce * max_iterations * sizeof(cl_uint));
     cl_uint count = n;

@@ -21,6 +21,7 @@
 #undef qmc_owen_scramble
 #undef qmc_spread_bits
 #undef qmc_zsobol_index
+#undef sampler_path_key
 #undef sampler_sobol_index
 #undef sampler_sobol_coordinate
 #undef sampler_uniform

@@ -33,6 +33,7 @@
 #define qmc_owen_scramble qmc_owen_scramble_lanes
 #define qmc_spread_bits qmc_spread_bits_lanes
 #define qmc_zsobol_index qmc_zsobol_index_lanes
+#define sampler_path_key sampler_path_key_lanes
 #define sampler_sobol_index sampler_sobol_index_lanes
 #define sampler_sobol_coordinate sampler_sobol_coordinate_lanes
 #define sampler_uniform sampler_uniform_lanes

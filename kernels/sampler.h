@@ -161,6 +161,12 @@ SWELL_INLINE uint sampler_pixel_id(__constant const FrameConstants* fc, uint pix
 }
 #endif
 
+// rng.h's path_key(seed, pixel, sample) at this width: the key of the independent sampler's hashes.
+SWELL_INLINE lane_uint sampler_path_key(__constant const FrameConstants* fc, lane_uint pixel,
+                                        lane_uint sample) {
+  return hash_u32(hash_u32((lane_uint)(sampler_hash(fc->seed)) ^ pixel) ^ sample);
+}
+
 // The Sobol index at which a sample of the pixel with sampler_pixel_id `pixel` takes its point in
 // the 2D pair (or 1D dimension) whose first dimension has counter c (rng_counter), for the sobol
 // or zsobol sampler; *key is what the scramble seeds of the point's coordinates hash. Both
@@ -196,10 +202,7 @@ SWELL_INLINE lane_float sampler_sobol_coordinate(lane_uint index, lane_uint key,
 SWELL_INLINE lane_float sampler_uniform(__constant const FrameConstants* fc, lane_uint pixel,
                                         lane_uint sample, int bounce, int dimension) {
   if (fc->sampler == SWELL_SAMPLER_INDEPENDENT) {
-    // path_key(seed, pixel, sample), at this width.
-    lane_uint seed_hash = (lane_uint)(sampler_hash(fc->seed));
-    return rng_uniform(hash_u32(hash_u32(seed_hash ^ pixel) ^ sample),
-                       rng_counter(bounce, dimension));
+    return rng_uniform(sampler_path_key(fc, pixel, sample), rng_counter(bounce, dimension));
   }
   int first = sampler_pair_first(bounce, dimension);
   uint c = 4u * rng_counter(bounce, first);
@@ -215,8 +218,7 @@ SWELL_INLINE void sampler_uniform2(__constant const FrameConstants* fc, lane_uin
                                    lane_uint sample, int bounce, int first, lane_float* u,
                                    lane_float* v) {
   if (fc->sampler == SWELL_SAMPLER_INDEPENDENT) {
-    lane_uint seed_hash = (lane_uint)(sampler_hash(fc->seed));
-    lane_uint key = hash_u32(hash_u32(seed_hash ^ pixel) ^ sample);
+    lane_uint key = sampler_path_key(fc, pixel, sample);
     *u = rng_uniform(key, rng_counter(bounce, first));
     *v = rng_uniform(key, rng_counter(bounce, first + 1));
     return;

@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   size_t paths = 0, local_size = 0;
   float fov = 0.0f;
   std::string sampling, lights, integrator, environment, environment_sampling, emitter_sampling,
-      sampler;
+      roulette, sampler;
   float environment_strength = 1.0f;
   std::vector<float> camera_pos, look_at, up;
   bool two_sided = false;
@@ -73,6 +73,10 @@ int main(int argc, char** argv) {
       "--emitter-sampling", emitter_sampling,
       "How light sampling picks points on area lights: solid-angle (uniform over the solid angle "
       "near a light, by area farther away; default) or area (a uniform point, everywhere)");
+  auto* o_roulette = render->add_option(
+      "--roulette", roulette,
+      "Russian roulette's survival probability: sqrt (of the path's throughput, as Cycles; "
+      "default) or throughput (the throughput itself, as pbrt-v3)");
   auto* o_sampler = render->add_option(
       "--sampler", sampler,
       "Which numbers the paths draw: independent (hashes), sobol (Owen-scrambled Sobol per "
@@ -155,6 +159,7 @@ int main(int argc, char** argv) {
       ro.settings.emitter_sampling =
           swell::parse_emitter_sampling(emitter_sampling, "--emitter-sampling");
     }
+    if (o_roulette->count()) ro.settings.roulette = swell::parse_roulette(roulette, "--roulette");
     if (o_sampler->count()) ro.settings.sampler = swell::parse_sampler(sampler, "--sampler");
     if (o_environment->count()) {
       ro.environment = swell::parse_environment_option(environment, "--environment");

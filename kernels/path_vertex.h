@@ -287,13 +287,15 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
 // Russian roulette (Arvo and Kirk 1990): from fc->roulette_start on, survive with probability
 // q = min(1, sqrt(max throughput)) and divide by q, so the estimator stays unbiased while dim
 // paths stop early. The square root (as Cycles has it) ends paths later than q = throughput
-// would: a path that survives is boosted less, so the rare one that reaches a bright spot late
-// (the gap between the Cornell box's ceiling and its two-sided light) makes a smaller firefly.
+// (SWELL_ROULETTE_THROUGHPUT, pbrt-v3's rule) would: a path that survives is boosted less, so the
+// rare one that reaches a bright spot late (the gap between the Cornell box's ceiling and its
+// two-sided light) makes a smaller firefly, for about 5% more rays per path.
 // Returns the lanes of `alive` that survive.
 SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, int bounce, PathState* p,
                                lane_int alive) {
   if (bounce < fc->roulette_start) return alive;
-  lane_float q = fmin(sqrt(v3_max_component(p->throughput)), 1.0f);
+  lane_float m = v3_max_component(p->throughput);
+  lane_float q = fmin(fc->roulette_rule == SWELL_ROULETTE_SQRT ? sqrt(m) : m, 1.0f);
   alive &= path_uniform(fc, p, bounce, SWELL_RNG_ROULETTE) < q;
   p->throughput = v3_scale(p->throughput, 1.0f / q);
   return alive;

@@ -222,6 +222,7 @@ TEST(BadInput, OptionsFailNamingTheOption) {
       {"--sampling stratified",
        "--sampling: unknown sampling 'stratified' (expected uniform, cosine or bsdf)"},
       {"--lights sun", "--lights: unknown light strategy 'sun' (expected bsdf, nee or mis)"},
+      {"--roulette linear", "--roulette: unknown roulette 'linear' (expected sqrt or throughput)"},
       {"--integrator magic", "--integrator"},
       {"--fov 0", "--fov"},
       {"--fov 200", "--fov"},

@@ -403,6 +403,29 @@ TEST(Sampling, EmitterSamplingStrategiesConvergeToTheSameImage) {
   }
 }
 
+// Both Russian roulette rules (--roulette, kernels/path_vertex.h) are unbiased, so they estimate
+// the same image; the square root keeps paths alive longer, so with the same seed it traces more
+// rays (which also shows the setting reaches the kernels). 16 bounces, so roulette decides most
+// path lengths.
+TEST(Sampling, RouletteRulesConvergeToTheSameImage) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  CornellRender cornell;
+  RenderSettings s = small_settings();
+  s.spp = 128;
+  s.max_bounces = 16;
+  s.roulette = Roulette::throughput;
+  s.seed = 5;
+  RenderResult throughput = cornell.render(s);
+  s.roulette = Roulette::sqrt;
+  s.seed = 6;
+  RenderResult square_root = cornell.render(s);
+  test::NoiseAgreement n = test::compare_within_noise(throughput.film.mean_rgb(),
+                                                      square_root.film.mean_rgb(), 64, 64, 8);
+  EXPECT_LT(n.whole_image_z, kNoiseZ);
+  EXPECT_LT(n.worst_block_z, kNoiseZ);
+  EXPECT_GT(square_root.stats.total_rays, throughput.stats.total_rays);
+}
+
 // Direct light only, on a floor 5 cm under a one-sided triangle light facing it: the floor
 // beside the light is where solid-angle sampling is used and where its density is far from area
 // sampling's. Area-sampled NEE is the reference; solid-angle NEE, and MIS with each, must agree

@@ -63,6 +63,7 @@ nlohmann::json render_identity(const RenderSettings& s, const Camera& c, const S
                              {"two_sided_lights", s.two_sided_lights},
                              {"environment_sampling", to_string(s.environment_sampling)},
                              {"emitter_sampling", to_string(s.emitter_sampling)},
+                             {"roulette", to_string(s.roulette)},
                              {"sampler", to_string(s.sampler)},
                              {"camera",
                               {{"pos", to_vector(c.position)},

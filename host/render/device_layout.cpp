@@ -84,6 +84,7 @@ static_assert(offsetof(FrameConstants, has_textures) == 124);
 static_assert(offsetof(FrameConstants, sampler) == 128);
 static_assert(offsetof(FrameConstants, log2_spp) == 132);
 static_assert(offsetof(FrameConstants, emitter_sampling) == 136);
+static_assert(offsetof(FrameConstants, roulette_rule) == 140);
 
 static_assert(SWELL_LEAF_FIRST(SWELL_LEAF_ENTRY(12345, 8)) == 12345);
 static_assert(SWELL_LEAF_COUNT(SWELL_LEAF_ENTRY(12345, 8)) == 8);

@@ -287,6 +287,7 @@ FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camer
   fc.env_shadow_length = scene.env_shadow_length;
   fc.env_sampling = static_cast<int>(s.environment_sampling);
   fc.emitter_sampling = static_cast<int>(s.emitter_sampling);
+  fc.roulette_rule = static_cast<int>(s.roulette);
   fc.has_textures = scene.has_textures ? 1 : 0;
   fc.roulette_start = s.roulette_start;
   fc.two_sided_lights = s.two_sided_lights ? 1 : 0;

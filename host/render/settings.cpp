@@ -17,6 +17,7 @@ void SettingsOverrides::apply_to(RenderSettings& s) const {
   if (two_sided_lights) s.two_sided_lights = *two_sided_lights;
   if (environment_sampling) s.environment_sampling = *environment_sampling;
   if (emitter_sampling) s.emitter_sampling = *emitter_sampling;
+  if (roulette) s.roulette = *roulette;
   if (sampler) s.sampler = *sampler;
 }
 
@@ -74,6 +75,12 @@ Sampler parse_sampler(const std::string& value, const std::string& what) {
   throw Error(what + ": unknown sampler '" + value + "' (expected independent, sobol or zsobol)");
 }
 
+Roulette parse_roulette(const std::string& value, const std::string& what) {
+  if (value == "sqrt") return Roulette::sqrt;
+  if (value == "throughput") return Roulette::throughput;
+  throw Error(what + ": unknown roulette '" + value + "' (expected sqrt or throughput)");
+}
+
 Integrator parse_integrator(const std::string& value, const std::string& what) {
   if (value == "wavefront") return Integrator::wavefront;
   if (value == "megakernel") return Integrator::megakernel;
@@ -116,6 +123,10 @@ const char* to_string(EnvironmentSampling e) {
 
 const char* to_string(EmitterSampling e) {
   return e == EmitterSampling::area ? "area" : "solid-angle";
+}
+
+const char* to_string(Roulette r) {
+  return r == Roulette::sqrt ? "sqrt" : "throughput";
 }
 
 const char* to_string(Sampler s) {

@@ -41,6 +41,10 @@ enum class Sampler {
   sobol = SWELL_SAMPLER_SOBOL,
   zsobol = SWELL_SAMPLER_ZSOBOL
 };
+// Russian roulette's survival probability (--roulette; kernels/path_vertex.h): sqrt (the
+// square root of the throughput, Cycles' rule and the default) or throughput (the throughput
+// itself, pbrt-v3's rule and swell's until 2026-12-19).
+enum class Roulette { sqrt = SWELL_ROULETTE_SQRT, throughput = SWELL_ROULETTE_THROUGHPUT };
 enum class Integrator { wavefront, megakernel };
 
 struct RenderSettings {
@@ -60,6 +64,7 @@ struct RenderSettings {
   // Work-group size of every kernel; 0 picks one from the device.
   size_t local_size = 0;
   int roulette_start = 3;  // Russian roulette from this bounce on
+  Roulette roulette = Roulette::sqrt;
   // Whether area lights emit from both faces (Blender Cycles' default) or only from the front
   // face, the side the triangle's winding faces (pbrt's and Mitsuba's default).
   bool two_sided_lights = false;
@@ -77,6 +82,7 @@ struct SettingsOverrides {
   std::optional<EnvironmentSampling> environment_sampling;
   std::optional<EmitterSampling> emitter_sampling;
   std::optional<Sampler> sampler;
+  std::optional<Roulette> roulette;  // command line only
   void apply_to(RenderSettings& s) const;
 };
 
@@ -94,12 +100,14 @@ LightStrategy parse_lights(const std::string& value, const std::string& what);
 EnvironmentSampling parse_environment_sampling(const std::string& value, const std::string& what);
 EmitterSampling parse_emitter_sampling(const std::string& value, const std::string& what);
 Sampler parse_sampler(const std::string& value, const std::string& what);
+Roulette parse_roulette(const std::string& value, const std::string& what);
 Integrator parse_integrator(const std::string& value, const std::string& what);
 const char* to_string(Sampling s);
 const char* to_string(LightStrategy l);
 const char* to_string(EnvironmentSampling e);
 const char* to_string(EmitterSampling e);
 const char* to_string(Sampler s);
+const char* to_string(Roulette r);
 const char* to_string(Integrator i);
 
 // ceil(log2(spp)) for spp >= 1: zsobol numbers a pixel's samples in 2^log2_spp_ceil(spp) slots.

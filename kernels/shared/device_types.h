@@ -189,6 +189,10 @@ typedef struct Emitter {
 #define SWELL_SAMPLER_SOBOL 1
 #define SWELL_SAMPLER_ZSOBOL 2
 
+// Russian roulette's survival probability (--roulette; kernels/path_vertex.h roulette()).
+#define SWELL_ROULETTE_SQRT 0        // min(1, sqrt(max throughput)), as Cycles (the default)
+#define SWELL_ROULETTE_THROUGHPUT 1  // min(1, max throughput), as pbrt-v3
+
 // Everything a frame's kernels read that does not change during the frame (144 bytes).
 typedef struct FrameConstants {
   // Pinhole camera: the ray through image position (sx, sy) in [0,1]^2 (sy down) has direction
@@ -223,7 +227,7 @@ typedef struct FrameConstants {
   int sampler;       // SWELL_SAMPLER_*
   int log2_spp;      // ceil(log2(spp)): zsobol's sample index space per pixel is 2^log2_spp
   int emitter_sampling;  // SWELL_EMITTER_SAMPLING_*
-  int pad;
+  int roulette_rule;     // SWELL_ROULETTE_*
 } FrameConstants;
 
 // What escaped paths see (FrameConstants::env_kind).

@@ -43,6 +43,7 @@ typedef struct RaySetup {
   float3 inv_d;  // 1 / direction (tiny components clamped so no lane becomes 0 * inf = NaN)
   float3 o_inv;  // origin / direction, so a slab distance is one fma: bound * inv_d - o_inv
   int near_x, near_y, near_z;  // index of the near bound row of each axis (by direction sign)
+  int octant;                  // x < 0 | (y < 0) << 1 | (z < 0) << 2 (BvhNode::octant_order)
   // Watertight triangle test (Woop, Benthin, Wald, "Watertight Ray/Triangle Intersection",
   // JCGT 2013): the axis kz where the direction is largest becomes "z"; a shear maps the ray to
   // the +z axis, and the hit test becomes 2D edge functions that are exact in sign at shared
@@ -64,6 +65,7 @@ SWELL_INLINE RaySetup setup_ray(float3 o, float3 d) {
   r.near_x = r.inv_d.x < 0.0f ? 1 : 0;
   r.near_y = r.inv_d.y < 0.0f ? 3 : 2;
   r.near_z = r.inv_d.z < 0.0f ? 5 : 4;
+  r.octant = r.near_x | (r.near_y - 2) << 1 | (r.near_z - 4) << 2;
   float3 ad = fabs(d);
   int kz = ad.x > ad.y ? (ad.x > ad.z ? 0 : 2) : (ad.y > ad.z ? 1 : 2);
   int kx = kz == 2 ? 0 : kz + 1;
@@ -222,7 +224,20 @@ SWELL_INLINE void intersect_leaf_closest(__global const TriangleBlock* blocks, i
 #define SWELL_PUSH_ENTERED(lane, index) \
   if (mask.lane) stack_entry[sp++] = node->child[index];
 
-// Closest hit along o + t d for t in (0, tmax). Children are visited nearest first and entries
+#if SWELL_BVH_WIDTH == 8
+// The node's child slots for the ray's octant, nearest first, 3 bits each (the 24 bits at bit
+// 24 * octant of BvhNode::octant_order, which may straddle two words).
+SWELL_INLINE uint octant_order(__global const BvhNode* node, int octant) {
+  uint bit = 24u * (uint)octant, word = bit >> 5, shift = bit & 31u;
+  uint order = node->octant_order[word] >> shift;
+  if (shift > 8u) order |= node->octant_order[word + 1] << (32u - shift);
+  return order & 0xffffffu;
+}
+#define SWELL_ENTERED_BIT(lane, index) entered |= (uint)(mask.lane & (1 << index));
+#endif
+
+// Closest hit along o + t d for t in (0, tmax). Children are visited nearest first (by the
+// octant order with 8-wide nodes, by their entry distances with 4-wide ones) and entries
 // farther than the best hit so far are skipped when they are popped.
 SWELL_INLINE Hit intersect_closest(__global const BvhNode* nodes,
                                    __global const TriangleBlock* blocks, float3 o, float3 d,
@@ -242,6 +257,31 @@ SWELL_INLINE Hit intersect_closest(__global const BvhNode* nodes,
       __global const BvhNode* node = &nodes[entry];
       node_int mask;
       node_float tnear = intersect_node_boxes(node, &r, hit.t, &mask);
+#if SWELL_BVH_WIDTH == 8 && !defined(SWELL_CLOSEST_SORTED)
+      // Nearest first by the builder's order for the ray's octant (BvhNode::octant_order), not
+      // by sorting the entry distances: an insertion sort per node cost more than the few
+      // extra nodes the approximate order visits (traversal_bench, 3 paired rounds: primary
+      // rays 1.18x faster on the bunny in the box, 1.06x on Sponza, bounce rays 0.99-1.05x).
+      uint entered = 0;
+      SWELL_FOR_EACH_LANE(SWELL_ENTERED_BIT)
+      if (entered != 0) {
+        float tn[SWELL_BVH_WIDTH];
+        vstore8(tnear, 0, tn);
+        // Pushed farthest first, so the nearest is on top: the opposite octant's order is this
+        // one's reversed (its diagonal is this one's negated).
+        for (uint order = octant_order(node, r.octant ^ 7); entered != 0; order >>= 3) {
+          uint c = order & 7u;
+          if ((entered >> c) & 1u) {
+            stack_entry[sp] = node->child[c];
+            stack_t[sp] = tn[c];
+            ++sp;
+            entered &= ~(1u << c);
+          }
+        }
+        entry = stack_entry[--sp];
+        continue;
+      }
+#else
       int n = 0;
       float order_t[SWELL_BVH_WIDTH];
       int order_e[SWELL_BVH_WIDTH];
@@ -256,6 +296,7 @@ SWELL_INLINE Hit intersect_closest(__global const BvhNode* nodes,
         entry = order_e[0];
         continue;
       }
+#endif
     } else {
       intersect_leaf_closest(blocks, entry, &r, &hit);
     }
@@ -270,8 +311,16 @@ SWELL_INLINE Hit intersect_closest(__global const BvhNode* nodes,
 }
 
 // Whether anything is hit along o + t d for t in (0, tmax): stops at the first hit found.
+// The children of a node are visited in the builder's slot order, or with far_first the
+// farthest along the ray's octant first (8-wide nodes; BvhNode::octant_order). Far first is for
+// rays that leave the scene, towards the environment: what blocks them is rarely near the
+// surface they start on and often far from it (a roof, the walls above), and on the Sponza
+// atrium's shadow rays it made traversal 1.67x faster (traversal_bench, 3 paired rounds). A ray
+// towards an area light ends among the light's surroundings, which never block it; there the
+// slot order was the fastest of the three (far first 0.90x, nearest first 0.95x, bunny in the
+// box).
 SWELL_INLINE bool intersect_any(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
-                                float3 o, float3 d, float tmax) {
+                                float3 o, float3 d, float tmax, bool far_first) {
   RaySetup r = setup_ray(o, d);
   int stack_entry[SWELL_STACK_SIZE];
   int sp = 0;
@@ -281,7 +330,24 @@ SWELL_INLINE bool intersect_any(__global const BvhNode* nodes, __global const Tr
       __global const BvhNode* node = &nodes[entry];
       node_int mask;
       intersect_node_boxes(node, &r, tmax, &mask);
+#if SWELL_BVH_WIDTH == 8
+      if (far_first) {
+        // Pushed nearest first, so the farthest is popped first.
+        uint entered = 0;
+        SWELL_FOR_EACH_LANE(SWELL_ENTERED_BIT)
+        for (uint order = octant_order(node, r.octant); entered != 0; order >>= 3) {
+          uint c = order & 7u;
+          if ((entered >> c) & 1u) {
+            stack_entry[sp++] = node->child[c];
+            entered &= ~(1u << c);
+          }
+        }
+      } else {
+        SWELL_FOR_EACH_LANE(SWELL_PUSH_ENTERED)
+      }
+#else
       SWELL_FOR_EACH_LANE(SWELL_PUSH_ENTERED)
+#endif
     } else {
       int first = SWELL_LEAF_FIRST(entry);
       int count = SWELL_LEAF_COUNT(entry);

@@ -62,6 +62,7 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
       lane_vec3 side = v3_select(v3_neg(sp.n), sp.n, v3_dot(ls.wi, sp.n) > 0.0f);
       shadow->origin = offset_ray_origin(sp.x, side);
       shadow->direction = v3_sub(ls.target, shadow->origin);
+      shadow->far_first = select((lane_float)(0.0f), (lane_float)(1.0f), ls.environment);
       shadow->contribution = contribution;
       *has_shadow = shadowed;
       p->rays += select((lane_float)(0.0f), (lane_float)(1.0f), shadowed);

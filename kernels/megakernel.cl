@@ -32,7 +32,8 @@ SWELL_INLINE void trace_path(__constant const FrameConstants* fc, __global const
         kind == SWELL_KIND_DIFFUSE
             ? shade_vertex(fc, scene, bounce, lane_true, hit, p, &sr, &has_shadow)
             : shade_material_vertex(fc, scene, bounce, lane_true, hit, p, &sr, &has_shadow);
-    if (has_shadow && !intersect_any(nodes, blocks, sr.origin, sr.direction, 1.0f)) {
+    if (has_shadow &&
+        !intersect_any(nodes, blocks, sr.origin, sr.direction, 1.0f, sr.far_first != 0.0f)) {
       p->radiance += sr.contribution;
     }
     if (!continues) return;

@@ -70,6 +70,9 @@ typedef struct ShadowRay {
   lane_vec3 origin;
   lane_vec3 direction;  // not normalised: origin + direction is the (offset) point on the light
   lane_vec3 contribution;
+  // 1 for a ray towards the environment, whose traversal pops the farthest child first, else 0
+  // (intersect_any, bvh_traverse.h).
+  lane_float far_first;
 } ShadowRay;
 
 // The surface point a path's ray hit.
@@ -207,6 +210,7 @@ typedef struct LightSample {
   lane_float pdf;      // solid-angle density of wi: P(emitter) / area * dist^2 / cos_y
   lane_vec3 radiance;  // Le of the emitter
   lane_vec3 target;    // the point, moved off the light towards the vertex
+  lane_int environment;  // mask: the sample is a direction towards the environment
 } LightSample;
 
 // Light sampling (next-event estimation) from x: the environment with probability
@@ -226,6 +230,7 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
   lane_int valid = (lane_int)(0);
   ls->wi = ls->radiance = ls->target = v3(0.0f, 0.0f, 0.0f);
   ls->pdf = 0.0f;
+  ls->environment = pick_env;
   if (fc->num_emitters > 0 && lane_any(alive & !pick_env)) {
     // The remainder of u_select, uniform in [0, 1) again (u_select itself when env_select is 0).
     lane_float u_emitter = (u_select - fc->env_select) / (1.0f - fc->env_select);
@@ -359,6 +364,7 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
       lane_int shadowed = faces & (v3_max_component(contribution) > 0.0f);
       shadow->origin = origin;
       shadow->direction = v3_sub(ls.target, origin);
+      shadow->far_first = select((lane_float)(0.0f), (lane_float)(1.0f), ls.environment);
       shadow->contribution = contribution;
       *has_shadow = shadowed;
       p->rays += select((lane_float)(0.0f), (lane_float)(1.0f), shadowed);

@@ -119,7 +119,7 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
     lane_float zero = 0.0f;
     scatter_float4(shadow_origin, has_shadow, slot, sr.origin.x, sr.origin.y, sr.origin.z, zero);
     scatter_float4(shadow_direction, has_shadow, slot, sr.direction.x, sr.direction.y,
-                   sr.direction.z, zero);
+                   sr.direction.z, sr.far_first);
     scatter_float4(shadow_contribution, has_shadow, slot, sr.contribution.x, sr.contribution.y,
                    sr.contribution.z, zero);
   }

@@ -9,8 +9,9 @@ __kernel void shadow(__global const BvhNode* nodes, __global const TriangleBlock
   uint i = get_global_id(0);
   if (i >= count) return;
   uint slot = shadow_queue[i];
-  // The direction reaches the light point at t = 1.
-  if (!intersect_any(nodes, blocks, shadow_origin[slot].xyz, shadow_direction[slot].xyz, 1.0f)) {
+  // The direction reaches the light point at t = 1; w is ShadowRay::far_first.
+  float4 d = shadow_direction[slot];
+  if (!intersect_any(nodes, blocks, shadow_origin[slot].xyz, d.xyz, 1.0f, d.w != 0.0f)) {
     radiance[slot] += shadow_contribution[slot];
   }
 }

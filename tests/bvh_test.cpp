@@ -218,6 +218,46 @@ TEST(BvhBuilder, EveryTriangleInExactlyOneLaneAndInsideItsBoxes) {
   EXPECT_GT(bvh.stats.lane_fill, 0.7);  // the SAH leaf cost counts blocks, so leaves fill them
 }
 
+#if SWELL_BVH_WIDTH == 8
+// Each node's octant orders (BvhNode::octant_order) are permutations of its child slots, the
+// used slots first, sorted by the box centre's position along the octant's diagonal.
+TEST(BvhBuilder, OctantOrdersSortTheChildrenAlongEachDiagonal) {
+  std::vector<Triangle> tris = random_soup(3000, 17, 0.3f);
+  Bvh bvh = build_bvh(tris);
+  ASSERT_GT(bvh.nodes.size(), 10u);
+  for (const BvhNode& node : bvh.nodes) {
+    int used = 0;
+    while (used < SWELL_BVH_WIDTH && child_box(node, used).lo[0] <= child_box(node, used).hi[0])
+      ++used;
+    for (int octant = 0; octant < 8; ++octant) {
+      glm::vec3 diagonal(octant & 1 ? -1.0f : 1.0f, octant & 2 ? -1.0f : 1.0f,
+                         octant & 4 ? -1.0f : 1.0f);
+      int seen = 0;
+      float previous = -INFINITY;
+      for (int i = 0; i < SWELL_BVH_WIDTH; ++i) {
+        int bit = 24 * octant + 3 * i;
+        uint64_t words = node.octant_order[bit / 32] |
+                         (bit / 32 + 1 < 6 ? uint64_t{node.octant_order[bit / 32 + 1]} << 32 : 0);
+        int slot = static_cast<int>((words >> (bit % 32)) & 7);
+        EXPECT_EQ(seen & (1 << slot), 0) << "slot " << slot << " twice";
+        seen |= 1 << slot;
+        if (i < used) {
+          ASSERT_LT(slot, used);
+          ChildBox box = child_box(node, slot);
+          float key = 0.0f;
+          for (int a = 0; a < 3; ++a) key += diagonal[a] * (box.lo[a] + box.hi[a]);
+          // The quantised boxes can reorder centres closer than two grid steps.
+          float step = node.scale[0] + node.scale[1] + node.scale[2];
+          EXPECT_GE(key, previous - 4.0f * step) << "octant " << octant << " position " << i;
+          previous = key;
+        }
+      }
+      EXPECT_EQ(seen, 255);
+    }
+  }
+}
+#endif
+
 // With pre-splitting a triangle may sit in several leaves, each reached through boxes that hold
 // only its piece. What the traversal needs: every point of a triangle lies inside all the boxes
 // on the way to some leaf holding it, and no leaf holds a triangle twice.
@@ -354,12 +394,15 @@ class KernelQueries {
   }
 
   // Any hit for t in (0, tmax[i]), through the shadow kernel: its direction reaches the end at
-  // t = 1, and it adds the contribution (1) to radiance only when nothing is in the way.
-  std::vector<bool> occluded(const std::vector<Ray>& rays, const std::vector<float>& tmax) {
+  // t = 1, and it adds the contribution (1) to radiance only when nothing is in the way. With
+  // far_first the directions' w asks for the farthest-first order (ShadowRay::far_first).
+  std::vector<bool> occluded(const std::vector<Ray>& rays, const std::vector<float>& tmax,
+                             bool far_first) {
     size_t n = rays.size();
     std::vector<Ray> scaled = rays;
     for (size_t i = 0; i < n; ++i) scaled[i].d *= tmax[i];
-    cl::Buffer origin = upload_rays(scaled, false), direction = upload_rays(scaled, true);
+    cl::Buffer origin = upload_rays(scaled, false);
+    cl::Buffer direction = upload_rays(scaled, true, far_first ? 1.0f : 0.0f);
     cl::Buffer queue = identity(n);
     std::vector<cl_float4> ones(n, cl_float4{{1.0f, 1.0f, 1.0f, 0.0f}});
     std::vector<cl_float4> zeros(n, cl_float4{{0.0f, 0.0f, 0.0f, 0.0f}});
@@ -384,11 +427,11 @@ class KernelQueries {
   }
 
  private:
-  cl::Buffer upload_rays(const std::vector<Ray>& rays, bool direction) {
+  cl::Buffer upload_rays(const std::vector<Ray>& rays, bool direction, float w = 0.0f) {
     std::vector<cl_float4> v(rays.size());
     for (size_t i = 0; i < rays.size(); ++i) {
       const glm::vec3& x = direction ? rays[i].d : rays[i].o;
-      v[i] = cl_float4{{x.x, x.y, x.z, 0.0f}};
+      v[i] = cl_float4{{x.x, x.y, x.z, w}};
     }
     return cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                       v.size() * sizeof(cl_float4), v.data());
@@ -430,10 +473,14 @@ void check_kernels(const std::vector<Triangle>& tris, size_t n_rays,
     // Shadow rays that stop short of the closest hit, or reach past it.
     tmax[i] = expected[i].prim < 0 ? 1e3f : expected[i].t * ((i % 2) ? 0.9f : 1.1f);
   }
-  std::vector<bool> blocked = kernels.occluded(rays, tmax);
-  for (size_t i = 0; i < rays.size(); ++i) {
-    EXPECT_EQ(any_hit_brute_force(tris, rays[i].o, rays[i].d, tmax[i]), blocked[i])
-        << "ray " << i << " tmax " << tmax[i] << " closest " << expected[i].t;
+  // Both child orders of any-hit traversal: the builder's slots and farthest first.
+  for (bool far_first : {false, true}) {
+    std::vector<bool> blocked = kernels.occluded(rays, tmax, far_first);
+    for (size_t i = 0; i < rays.size(); ++i) {
+      EXPECT_EQ(any_hit_brute_force(tris, rays[i].o, rays[i].d, tmax[i]), blocked[i])
+          << "ray " << i << " tmax " << tmax[i] << " closest " << expected[i].t << " far first "
+          << far_first;
+    }
   }
 }
 

@@ -492,6 +492,38 @@ class WideFlattener {
     }
   }
 
+#if SWELL_BVH_WIDTH == 8
+  // For each octant of ray directions, the child slots sorted by how far along the octant's
+  // diagonal their box centres lie, nearest first (BvhNode::octant_order): closest-hit
+  // traversal visits the entered children in that order instead of sorting their distances,
+  // and any-hit traversal of a ray towards the environment in the reverse order
+  // (kernels/bvh_traverse.h says why and what each bought).
+  static void set_octant_orders(BvhNode& node, const std::vector<Box>& boxes) {
+    for (int octant = 0; octant < 8; ++octant) {
+      float sign[3] = {octant & 1 ? -1.0f : 1.0f, octant & 2 ? -1.0f : 1.0f,
+                       octant & 4 ? -1.0f : 1.0f};
+      std::array<int, SWELL_BVH_WIDTH> slots;
+      std::array<float, SWELL_BVH_WIDTH> key;
+      for (int c = 0; c < SWELL_BVH_WIDTH; ++c) {
+        slots[c] = c;
+        key[c] = INFINITY;  // unused slots last (no ray enters them)
+        if (c < static_cast<int>(boxes.size())) {
+          key[c] = 0.0f;
+          for (int a = 0; a < 3; ++a) key[c] += sign[a] * (boxes[c].lo[a] + boxes[c].hi[a]);
+        }
+      }
+      std::stable_sort(slots.begin(), slots.end(), [&](int x, int y) { return key[x] < key[y]; });
+      for (int i = 0; i < SWELL_BVH_WIDTH; ++i) {
+        int bit = 24 * octant + 3 * i;
+        // A slot's 3 bits may straddle two words.
+        uint64_t v = static_cast<uint64_t>(slots[i]) << (bit % 32);
+        node.octant_order[bit / 32] |= static_cast<uint32_t>(v);
+        if ((v >> 32) != 0) node.octant_order[bit / 32 + 1] |= static_cast<uint32_t>(v >> 32);
+      }
+    }
+  }
+#endif
+
   void fill_node(size_t wide_index, const std::vector<int>& children, int depth) {
     max_depth_ = std::max(max_depth_, depth);
     BvhNode node{};  // child entries 0
@@ -505,6 +537,9 @@ class WideFlattener {
     std::vector<Box> boxes;
     for (int child : children) boxes.push_back(binary_[child].box);
     quantise(node, boxes);
+#if SWELL_BVH_WIDTH == 8
+    set_octant_orders(node, boxes);
+#endif
     std::vector<std::pair<size_t, std::vector<int>>> inner_children;
     for (size_t c = 0; c < children.size(); ++c) {
       const BinaryNode& b = binary_[children[c]];

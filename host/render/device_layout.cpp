@@ -13,6 +13,9 @@ static_assert(offsetof(BvhNode, origin) == 0);
 static_assert(offsetof(BvhNode, scale) == 12);
 static_assert(offsetof(BvhNode, q) == 24);
 static_assert(offsetof(BvhNode, child) == 24 + 6 * SWELL_BVH_WIDTH);
+#if SWELL_BVH_WIDTH == 8
+static_assert(offsetof(BvhNode, octant_order) == 104);
+#endif
 
 static_assert(sizeof(TriangleBlock) == 40 * SWELL_BLOCK_SIZE);
 static_assert(offsetof(TriangleBlock, v) == 0);

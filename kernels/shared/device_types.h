@@ -80,7 +80,12 @@ typedef struct BvhNode {
   // Unused slots hold 0.
   int child[SWELL_BVH_WIDTH];
 #if SWELL_BVH_WIDTH == 8
-  int pad[6];
+  // The order in which traversal visits the children, one per octant of the ray direction
+  // (octant = x < 0 | (y < 0) << 1 | (z < 0) << 2): eight 3-bit child slots, nearest along the
+  // octant's diagonal first, as 24 bits at bit 24 * octant of these 192 bits (bvh_builder.cpp;
+  // octant_order in bvh_traverse.h). Closest-hit traversal visits them in this order, and
+  // any-hit traversal of rays towards the environment in the reverse order.
+  unsigned int octant_order[6];
 #endif
 } BvhNode;
 

@@ -108,7 +108,8 @@ __kernel void shadow_sorted(__global const BvhNode* nodes, __global const Triang
   uint i = get_global_id(0);
   if (i >= count) return;
   uint slot = queue[i];
-  if (!intersect_any(nodes, blocks, sorted_origin[i].xyz, sorted_direction[i].xyz, 1.0f)) {
+  float4 d = sorted_direction[i];
+  if (!intersect_any(nodes, blocks, sorted_origin[i].xyz, d.xyz, 1.0f, d.w != 0.0f)) {
     radiance[slot] += shadow_contribution[slot];
   }
 }

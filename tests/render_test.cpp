@@ -21,6 +21,15 @@ namespace {
 // percent in any block fails it at these sample counts.
 constexpr double kNoiseZ = 5.0;
 
+// Two 64x64 renders of one image agree within their noise: the whole image and every 8x8 block.
+void expect_agree_within_noise(const RenderResult& a, const RenderResult& b,
+                               const std::string& what = "") {
+  test::NoiseAgreement n =
+      test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
+  EXPECT_LT(n.whole_image_z, kNoiseZ) << what;
+  EXPECT_LT(n.worst_block_z, kNoiseZ) << what;
+}
+
 // ---------------------------------------------------------------------------------------------
 // White furnace: inside a closed surface whose walls all have albedo a and emit Le, radiance is
 // Le (1 + a + a^2 + ...) = Le / (1 - a) everywhere, whatever the geometry.
@@ -176,10 +185,7 @@ TEST(Determinism, SeedChangesTheNoiseNotTheImage) {
   s.seed = 12345;
   RenderResult b = cornell.render(s);
   EXPECT_FALSE(test::films_bit_identical(a.film, b.film));
-  test::NoiseAgreement n =
-      test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
-  EXPECT_LT(n.whole_image_z, kNoiseZ);
-  EXPECT_LT(n.worst_block_z, kNoiseZ);
+  expect_agree_within_noise(a, b);
 }
 
 // The wavefront size changes which paths share a batch, not the image: random numbers are keyed
@@ -227,10 +233,7 @@ TEST(Integrators, MegakernelMatchesWavefront) {
   EXPECT_EQ(same.stats.total_rays, a.stats.total_rays);
   s.seed = 99;
   RenderResult b = cornell.render(s);
-  test::NoiseAgreement n =
-      test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
-  EXPECT_LT(n.whole_image_z, kNoiseZ);
-  EXPECT_LT(n.worst_block_z, kNoiseZ);
+  expect_agree_within_noise(a, b);
 }
 
 // Every sampler's numbers depend only on (seed, pixel, sample, bounce, dimension)
@@ -275,10 +278,7 @@ TEST(Samplers, ConvergeToTheIndependentImage) {
     s.sampler = sampler;
     RenderResult r = cornell.render(s);
     EXPECT_FALSE(test::films_bit_identical(independent.film, r.film));
-    test::NoiseAgreement n =
-        test::compare_within_noise(independent.film.mean_rgb(), r.film.mean_rgb(), 64, 64, 8);
-    EXPECT_LT(n.whole_image_z, kNoiseZ) << to_string(sampler);
-    EXPECT_LT(n.worst_block_z, kNoiseZ) << to_string(sampler);
+    expect_agree_within_noise(independent, r, to_string(sampler));
   }
 }
 
@@ -352,10 +352,7 @@ TEST(Sampling, UniformAndCosineConvergeToTheSameImage) {
     s.sampling = Sampling::uniform;
     s.seed = 3;
     RenderResult b = cornell.render(s);
-    test::NoiseAgreement n =
-        test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
-    EXPECT_LT(n.whole_image_z, kNoiseZ) << to_string(l);
-    EXPECT_LT(n.worst_block_z, kNoiseZ) << to_string(l);
+    expect_agree_within_noise(a, b, to_string(l));
   }
 }
 
@@ -371,10 +368,7 @@ TEST(Sampling, LightStrategiesConvergeToTheSameImage) {
     s.lights = l;
     s.seed = 11;
     RenderResult b = cornell.render(s);
-    test::NoiseAgreement n =
-        test::compare_within_noise(mis.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
-    EXPECT_LT(n.whole_image_z, kNoiseZ) << to_string(l);
-    EXPECT_LT(n.worst_block_z, kNoiseZ) << to_string(l);
+    expect_agree_within_noise(mis, b, to_string(l));
   }
 }
 
@@ -396,10 +390,7 @@ TEST(Sampling, EmitterSamplingStrategiesConvergeToTheSameImage) {
     s.emitter_sampling = EmitterSampling::solid_angle;
     s.seed = 4;
     RenderResult angle = cornell.render(s);
-    test::NoiseAgreement n =
-        test::compare_within_noise(area.film.mean_rgb(), angle.film.mean_rgb(), 64, 64, 8);
-    EXPECT_LT(n.whole_image_z, kNoiseZ) << to_string(l);
-    EXPECT_LT(n.worst_block_z, kNoiseZ) << to_string(l);
+    expect_agree_within_noise(area, angle, to_string(l));
   }
 }
 
@@ -419,10 +410,7 @@ TEST(Sampling, RouletteRulesConvergeToTheSameImage) {
   s.roulette = Roulette::sqrt;
   s.seed = 6;
   RenderResult square_root = cornell.render(s);
-  test::NoiseAgreement n = test::compare_within_noise(throughput.film.mean_rgb(),
-                                                      square_root.film.mean_rgb(), 64, 64, 8);
-  EXPECT_LT(n.whole_image_z, kNoiseZ);
-  EXPECT_LT(n.worst_block_z, kNoiseZ);
+  expect_agree_within_noise(throughput, square_root);
   EXPECT_GT(square_root.stats.total_rays, throughput.stats.total_rays);
 }
 
@@ -517,10 +505,7 @@ TEST(Robustness, DuplicatedCoplanarFacesRenderLikeSingleFaces) {
   RenderResult a = test::render(test::default_device(), dup, s, c);
   s.seed = 8;
   RenderResult b = test::render(test::default_device(), nodup, s, c);
-  test::NoiseAgreement n =
-      test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
-  EXPECT_LT(n.whole_image_z, kNoiseZ);
-  EXPECT_LT(n.worst_block_z, kNoiseZ);
+  expect_agree_within_noise(a, b);
 }
 
 }  // namespace

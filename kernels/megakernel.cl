@@ -12,7 +12,7 @@
 
 // Runs path p from `first_bounce` (the bounce whose ray p->origin, p->direction is) to its end.
 // The order of operations is the wavefront's for each path: closest hit, shading by the kind
-// sort_hits would choose, the shadow ray's contribution, the next bounce.
+// intersect_sorted would choose, the shadow ray's contribution, the next bounce.
 SWELL_INLINE void trace_path(__constant const FrameConstants* fc, __global const BvhNode* nodes,
                              __global const TriangleBlock* blocks, const SceneView* scene,
                              int first_bounce, PathState* p) {
@@ -24,7 +24,8 @@ SWELL_INLINE void trace_path(__constant const FrameConstants* fc, __global const
     }
     ShadowRay sr;
     int has_shadow;
-    // The shading kernel sort_hits would choose; a miss is shade_vertex's (it ends the path).
+    // The shading kernel intersect_sorted would choose; a miss is shade_vertex's (it ends the
+    // path).
     int kind = hit.prim >= 0 ? scene->materials[scene->triangles[hit.prim].material].kind
                              : SWELL_KIND_DIFFUSE;
     // One path per work-item: width 1 of the shading code, its one lane active.

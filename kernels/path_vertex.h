@@ -206,10 +206,10 @@ SWELL_INLINE void shade_escaped_vertex(__constant const FrameConstants* fc, cons
 
 // A point on a light chosen by light sampling, seen from a vertex.
 typedef struct LightSample {
-  lane_vec3 wi;        // unit direction from the vertex to the point
-  lane_float pdf;      // solid-angle density of wi: P(emitter) / area * dist^2 / cos_y
-  lane_vec3 radiance;  // Le of the emitter
-  lane_vec3 target;    // the point, moved off the light towards the vertex
+  lane_vec3 wi;          // unit direction from the vertex to the point
+  lane_float pdf;        // solid-angle density of wi: P(emitter) / area * dist^2 / cos_y
+  lane_vec3 radiance;    // Le of the emitter
+  lane_vec3 target;      // the point, moved off the light towards the vertex
   lane_int environment;  // mask: the sample is a direction towards the environment
 } LightSample;
 
@@ -310,9 +310,9 @@ SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, int bounce, 
 // found the hit, finds the surface point (*sp, and in *prim a triangle index valid in every lane)
 // and adds the emission seen there. Returns the lanes of `active` that go on to scatter here: those
 // whose ray hit something (an escaped ray ends its path here when there is no environment; with
-// one, sort_hits sends it to shade_escaped instead), none past the bounce limit. Cycles' bounce
-// counting: with max_bounces = N a path scatters at most N + 1 times; the ray leaving the last
-// scattering vertex is traced only to pick up the emission it hits.
+// one, intersect_sorted sends it to shade_escaped instead), none past the bounce limit. Cycles'
+// bounce counting: with max_bounces = N a path scatters at most N + 1 times; the ray leaving the
+// last scattering vertex is traced only to pick up the emission it hits.
 SWELL_INLINE lane_int begin_vertex(__constant const FrameConstants* fc, const SceneView* scene,
                                    int bounce, lane_int active, Hit hit, PathState* p,
                                    SurfacePoint* sp, lane_int* prim) {

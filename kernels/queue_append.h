@@ -1,6 +1,6 @@
 // Queue appends with work-group aggregation, for the kernels that push path slots into queues
-// (sort_hits.cl: one queue per material kind; the shade kernels: the next bounce's queue and the
-// shadow queue).
+// (intersect_sorted.cl: one queue per material kind; the shade kernels: the next bounce's queue and
+// the shadow queue).
 //
 // Each work-item gets its position within the group, then one work-item per group reserves the
 // group's ranges with a single global atomic per queue. This replaces one contended global atomic

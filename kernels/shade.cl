@@ -1,7 +1,7 @@
 // Stage 3: shade the hits of the paths in a queue, then push the paths that continue into the next
 // queue and their shadow rays into the shadow queue. One kernel per kind of material, each over
-// the queue sort_hits filled for it, so a work-group shades one kind of material (Laine, Karras,
-// Aila, "Megakernels Considered Harmful", HPG 2013: a queue and a kernel per material):
+// the queue intersect_sorted filled for it, so a work-group shades one kind of material (Laine,
+// Karras, Aila, "Megakernels Considered Harmful", HPG 2013: a queue and a kernel per material):
 //   shade_diffuse  diffuse materials and misses, with shade_vertex (path_vertex.h)
 //   shade_glossy   materials with a glossy or mirror lobe, with shade_material_vertex
 //   shade_glass    materials with a glass lobe, with shade_material_vertex (material_vertex.h)

@@ -1,4 +1,4 @@
-// Stage 3b: the paths whose ray left the scene (sort_hits' escaped queue, when there is an
+// Stage 3b: the paths whose ray left the scene (intersect_sorted's escaped queue, when there is an
 // environment) add the environment's radiance, weighted by MIS against light sampling
 // (add_environment, path_vertex.h), and end. One path per work-item: the work is one map lookup.
 #include "common.h"

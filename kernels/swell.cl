@@ -3,7 +3,8 @@
 //
 //   raygen         camera rays for a batch of pixel samples                  (raygen.cl)
 //   intersect      closest hit for every ray in the queue                    (intersect.cl)
-//   sort_hits      the queue split by the kind of material hit               (sort_hits.cl)
+//   intersect_sorted  the same, then the queue split by the kind of material hit, for scenes
+//                  with more than one kind                                   (intersect_sorted.cl)
 //   shade_diffuse  emission, light sampling, diffuse bounce, roulette        (shade.cl)
 //   shade_glossy   the same for glossy and mirror materials, any lobe mix    (shade.cl)
 //   shade_glass    the same for glass materials                              (shade.cl)
@@ -12,9 +13,9 @@
 //   accumulate     each path's radiance into the film                        (accumulate.cl)
 #include "accumulate.cl"
 #include "intersect.cl"
+#include "intersect_sorted.cl"
 #include "megakernel.cl"
 #include "raygen.cl"
 #include "shade.cl"
 #include "shade_escaped.cl"
 #include "shadow.cl"
-#include "sort_hits.cl"

@@ -16,7 +16,7 @@ PATHS_SWEEP = [4096, 16384, 65536, 262144, 1048576]
 LOCAL_SWEEP = [16, 32, 64, 128, 256]
 # Paths each `shade` work-item shades (kernels/lanes.h); 1 is what a GPU runs.
 LANES_SWEEP = [1, 4, 8, 16]
-KERNELS = ["raygen", "intersect", "sort_hits", "shade_diffuse", "shade_glossy", "shade_glass",
+KERNELS = ["raygen", "intersect", "intersect_sorted", "shade_diffuse", "shade_glossy", "shade_glass",
            "shade_escaped", "shadow", "finish_paths", "accumulate", "megakernel"]
 
 

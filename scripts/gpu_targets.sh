@@ -113,7 +113,7 @@ for k in kernels:
     n, a = nv.get(k, {}), amd[k]
     print(f"| {k} | {n.get('regs', 'no ptxas')} | {n.get('stack', '')} | {a.get('vgpr_count')} | "
           f"{a.get('sgpr_count')} | {a.get('private_segment_fixed_size')} |")
-missing = {"raygen", "intersect", "sort_hits", "shade_diffuse", "shade_glossy", "shade_glass",
+missing = {"raygen", "intersect", "intersect_sorted", "shade_diffuse", "shade_glossy", "shade_glass",
            "shadow", "accumulate", "megakernel"} - set(kernels)
 if missing:
     sys.exit(f"gpu_targets: kernels missing from the AMD code object: {sorted(missing)}")

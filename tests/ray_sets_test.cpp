@@ -54,7 +54,8 @@ void expect_recording_matches_render(const Scene& scene, const Camera& camera,
   for (const TracedRays& r : batch.launches) {
     (r.kind == TracedRays::Kind::closest ? closest_launches : shadow_launches) += 1;
   }
-  EXPECT_EQ(closest_launches, launches_of(st, "intersect"));
+  // Closest hits come from intersect, or from intersect_sorted in a scene it sorts.
+  EXPECT_EQ(closest_launches, launches_of(st, "intersect") + launches_of(st, "intersect_sorted"));
   EXPECT_EQ(shadow_launches, launches_of(st, "shadow"));
 
   const TracedRays& first = batch.launches.front();

@@ -156,7 +156,7 @@ TEST(Reference, CyclesStudioUnderSunsetSkyAgrees) {
   expect_reference_agrees("studio-sunset", 0.015, 256);
 }
 
-// The per-material wavefront (sort_hits, then one shading kernel per kind, escaped paths to
+// The per-material wavefront (intersect_sorted, then one shading kernel per kind, escaped paths to
 // shade_escaped, the tail in finish_paths) and the megakernel (one path per work-item,
 // dispatching on the same kind) give the same film, bit for bit, on the material references and
 // the studio, for each light strategy.

@@ -23,18 +23,18 @@ double RenderStats::kernel_ms() const {
 std::string format_stats_table(const RenderStats& s) {
   std::ostringstream out;
   char line[256];
-  std::snprintf(line, sizeof line, "%-14s %9s %11s %14s %11s %7s\n", "kernel", "launches",
+  std::snprintf(line, sizeof line, "%-16s %9s %11s %14s %11s %7s\n", "kernel", "launches",
                 "total ms", "items", "M items/s", "share");
   out << line;
   double total_ms = s.kernel_ms();
   for (const KernelStats& k : s.kernels) {
-    std::snprintf(line, sizeof line, "%-14s %9llu %11.1f %14llu %11.2f %6.1f%%\n", k.name.c_str(),
+    std::snprintf(line, sizeof line, "%-16s %9llu %11.1f %14llu %11.2f %6.1f%%\n", k.name.c_str(),
                   static_cast<unsigned long long>(k.launches), k.ms,
                   static_cast<unsigned long long>(k.items), k.items_per_s() * 1e-6,
                   total_ms > 0.0 ? 100.0 * k.ms / total_ms : 0.0);
     out << line;
   }
-  std::snprintf(line, sizeof line, "%-14s %9s %11.1f\n", "all kernels", "", total_ms);
+  std::snprintf(line, sizeof line, "%-16s %9s %11.1f\n", "all kernels", "", total_ms);
   out << line;
   std::snprintf(line, sizeof line,
                 "%s, %s, %dx%d, %d spp, %zu paths in flight, work-group %zu\n"

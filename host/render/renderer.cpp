@@ -183,7 +183,8 @@ bool is_allocation_error(cl_int code) {
 }
 
 // Queue sizes the device counts per bounce, in queue_counts: the next bounce's queue and the
-// shadow queue (the shade kernels push), then one queue per material kind (sort_hits pushes).
+// shadow queue (the shade kernels push), then one queue per material kind (intersect_sorted
+// pushes).
 constexpr int kNextCount = 0, kShadowCount = 1, kKindCount = 2;
 constexpr int kCountsPerBounce = kKindCount + SWELL_NUM_KINDS;
 
@@ -307,7 +308,7 @@ struct Renderer::Impl {
                               build_options_for(device, extra_options, shade_lanes))),
         raygen(program, "raygen"),
         intersect(program, "intersect"),
-        sort_hits(program, "sort_hits"),
+        intersect_sorted(program, "intersect_sorted"),
         shade_diffuse(program, "shade_diffuse"),
         shade_glossy(program, "shade_glossy"),
         shade_glass(program, "shade_glass"),
@@ -320,8 +321,8 @@ struct Renderer::Impl {
   DeviceScene scene;
   int shade_lanes;  // SWELL_SHADE_LANES: each shade work-item shades this many paths
   cl::Program program;
-  Stage raygen, intersect, sort_hits, shade_diffuse, shade_glossy, shade_glass, shade_escaped,
-      shadow, accumulate, megakernel, finish_paths;
+  Stage raygen, intersect, intersect_sorted, shade_diffuse, shade_glossy, shade_glass,
+      shade_escaped, shadow, accumulate, megakernel, finish_paths;
 
   // The shading stage of each material kind, SWELL_KIND_* order (the escaped kind's takes other
   // arguments: Batch::wavefront launches it itself).
@@ -334,7 +335,7 @@ struct Renderer::Impl {
   size_t max_local_size(const cl::Device& device) const {
     size_t m = device.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
     for (const Stage* k :
-         {&raygen, &intersect, &sort_hits, &shade_diffuse, &shade_glossy, &shade_glass,
+         {&raygen, &intersect, &intersect_sorted, &shade_diffuse, &shade_glossy, &shade_glass,
           &shade_escaped, &shadow, &accumulate, &megakernel, &finish_paths}) {
       m = std::min(m, k->kernel.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device));
     }
@@ -356,7 +357,9 @@ struct Batch {
   size_t local_size;
   uint64_t num_pixels;
   int max_iterations;
-  bool sorted;  // the scene has materials that are not diffuse: sort_hits runs every bounce
+  // The scene has materials that are not diffuse (or an environment): intersect_sorted, not
+  // intersect, runs every bounce.
+  bool sorted;
   // From the second bounce on, a queue of at most this many paths is finished by finish_paths.
   cl_uint finish_below;
   std::vector<cl_uint> counts = std::vector<cl_uint>(kCountsPerBounce);
@@ -414,7 +417,7 @@ struct Batch {
     (*record)(rays);
   }
 
-  // raygen -> { intersect -> [sort_hits] -> shade_* -> shadow -> swap queues } per bounce.
+  // raygen -> { intersect or intersect_sorted -> shade_* -> shadow -> swap queues } per bounce.
   void wavefront(cl_ulong first, cl_uint n) {
     const bool warm_up = launcher.warming_up();
     const DeviceScene& sc = k.scene;
@@ -439,16 +442,17 @@ struct Batch {
         if (!warm_up) break;
       }
       record_rays(TracedRays::Kind::closest, bounce, paths, count, pb.ray_origin, pb.ray_direction);
-      launcher.launch(k.intersect.bind(sc.nodes, sc.blocks, paths, count, pb.ray_origin,
-                                       pb.ray_direction, pb.hits),
-                      count);
       if (!sorted) {
+        launcher.launch(k.intersect.bind(sc.nodes, sc.blocks, paths, count, pb.ray_origin,
+                                         pb.ray_direction, pb.hits),
+                        count);
         shade(k.shade_diffuse, bounce, paths, count, next);
       } else {
         launcher.launch(
-            k.sort_hits.bind(
-                constants, sc.triangles, sc.materials, paths, count, pb.hits, pb.kind_queues[0],
-                pb.kind_queues[1], pb.kind_queues[2], pb.kind_queues[3], pb.queue_counts,
+            k.intersect_sorted.bind(
+                constants, sc.nodes, sc.blocks, sc.triangles, sc.materials, paths, count,
+                pb.ray_origin, pb.ray_direction, pb.hits, pb.kind_queues[0], pb.kind_queues[1],
+                pb.kind_queues[2], pb.kind_queues[3], pb.queue_counts,
                 static_cast<cl_int>(kCountsPerBounce * bounce + kKindCount), group_scratch()),
             count);
         // The kind queues' sizes decide the shading launches.
@@ -601,7 +605,8 @@ struct Renderer::Session::State {
                             values.data());
     stats.nonfinite_samples = values[SWELL_COUNTER_NONFINITE];
     if (wavefront) {
-      stats.closest_rays = stats.kernels[launcher->row_of(k.intersect.name)].items;
+      const Stage& closest = batch->sorted ? k.intersect_sorted : k.intersect;
+      stats.closest_rays = stats.kernels[launcher->row_of(closest.name)].items;
       stats.shadow_rays = stats.kernels[launcher->row_of(k.shadow.name)].items;
       stats.finish_rays = batch->finish_rays;
     }
@@ -677,14 +682,14 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
   stats.spp = settings.spp;
   stats.local_size = local_size;
   // The rows of the throughput table, in pipeline order; a scene of diffuse materials only
-  // skips sort_hits and the other shading kernels.
+  // runs intersect instead of intersect_sorted and skips the other shading kernels.
   std::vector<const Stage*> rows = {&k.megakernel, &k.accumulate};
   if (wavefront) {
     rows = {&k.raygen, &k.intersect, &k.shade_diffuse, &k.shadow, &k.finish_paths, &k.accumulate};
     if (sorted) {
-      rows = {&k.raygen,      &k.intersect, &k.sort_hits,    &k.shade_diffuse, &k.shade_glossy,
-              &k.shade_glass, &k.shadow,    &k.finish_paths, &k.accumulate};
-      if (has_environment) rows.insert(rows.begin() + 6, &k.shade_escaped);
+      rows = {&k.raygen,      &k.intersect_sorted, &k.shade_diffuse, &k.shade_glossy,
+              &k.shade_glass, &k.shadow,           &k.finish_paths,  &k.accumulate};
+      if (has_environment) rows.insert(rows.begin() + 5, &k.shade_escaped);
     }
   }
   for (const Stage* row : rows) stats.kernel(row->name);

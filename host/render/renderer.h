@@ -2,10 +2,10 @@
 // wavefront (or the megakernel) batch by batch into a film.
 //
 // One batch of the wavefront (Batch::wavefront in renderer.cpp):
-//   raygen -> { intersect -> sort_hits -> shade_diffuse, shade_glossy, shade_glass,
+//   raygen -> { intersect_sorted -> shade_diffuse, shade_glossy, shade_glass,
 //               shade_escaped -> shadow -> swap queues } per bounce -> accumulate
-// (a scene whose materials are all diffuse, without an environment, skips sort_hits and the
-// other shading kernels; shade_escaped runs only with an environment).
+// (a scene whose materials are all diffuse, without an environment, runs intersect, which does
+// not sort, and only shade_diffuse; shade_escaped runs only with an environment).
 // Batches run in global sample order until every pixel has its samples.
 #pragma once
 

@@ -129,8 +129,9 @@ typedef struct TriangleUVs {
   float pad[2];
 } TriangleUVs;
 
-// Which shading kernel a material's hits go to (one wavefront queue each, kernels/sort_hits.cl):
-// only a diffuse lobe (and emission); a glossy or mirror lobe (with or without diffuse); glass.
+// Which shading kernel a material's hits go to (one wavefront queue each,
+// kernels/intersect_sorted.cl): only a diffuse lobe (and emission); a glossy or mirror lobe (with
+// or without diffuse); glass.
 #define SWELL_KIND_DIFFUSE 0
 #define SWELL_KIND_GLOSSY 1
 #define SWELL_KIND_GLASS 2
@@ -138,7 +139,8 @@ typedef struct TriangleUVs {
 // and there is no environment (then it goes to the diffuse queue, whose kernel ends the path).
 #define SWELL_KIND_ESCAPED 3
 #define SWELL_NUM_KINDS 4
-// The most queues one kernel appends to (sort_hits: one per kind); sizes the appends' scratch.
+// The most queues one kernel appends to (intersect_sorted: one per kind); sizes the appends'
+// scratch.
 #define SWELL_MAX_QUEUES 4
 
 // The lobes of a material, in the order of Material::lobe_cdf.
@@ -150,14 +152,14 @@ typedef struct TriangleUVs {
 // A material: a sum of optional lobes (host/scene/scene.h, README "Materials"); a lobe with a
 // zero colour is absent (112 bytes).
 typedef struct Material {
-  float diffuse[3];  // Lambertian reflectance rho: the BRDF is rho / pi
-  int kind;          // SWELL_KIND_*
-  float glossy[3];   // GGX reflection colour (no Fresnel: the colour scales the lobe)
-  float alpha;       // GGX alpha = roughness^2 of the glossy lobe
-  float mirror[3];   // perfect specular reflection colour
-  int emissive;      // non-zero when emission is non-zero
-  float glass[3];    // dielectric colour: scales reflection and transmission
-  float ior;         // glass index of refraction (inside over outside)
+  float diffuse[3];   // Lambertian reflectance rho: the BRDF is rho / pi
+  int kind;           // SWELL_KIND_*
+  float glossy[3];    // GGX reflection colour (no Fresnel: the colour scales the lobe)
+  float alpha;        // GGX alpha = roughness^2 of the glossy lobe
+  float mirror[3];    // perfect specular reflection colour
+  int emissive;       // non-zero when emission is non-zero
+  float glass[3];     // dielectric colour: scales reflection and transmission
+  float ior;          // glass index of refraction (inside over outside)
   float emission[3];  // emitted radiance Le (W sr^-1 m^-2 per channel)
   float glass_alpha;  // rough glass GGX alpha = glass_roughness^2; 0: smooth
   // P(BSDF sampling picks lobe <= i), i in SWELL_LOBE_* order, by the lobes' estimated albedo
@@ -216,7 +218,7 @@ typedef struct FrameConstants {
   int two_sided_lights;
   unsigned int seed;
   // The environment (kernels/environment.h): what escaped paths see.
-  int env_kind;  // SWELL_ENV_*
+  int env_kind;   // SWELL_ENV_*
   int env_width;  // SWELL_ENV_MAP: the lat-long map's texels, from env_offset in the texel buffer
   int env_height;
   // SWELL_ENV_CONSTANT: the radiance (times strength); SWELL_ENV_MAP: the strength, which scales
@@ -228,9 +230,9 @@ typedef struct FrameConstants {
   float env_shadow_length;
   int env_sampling;  // SWELL_ENV_SAMPLING_*
   int env_offset;
-  int has_textures;  // some material has a texture: shading looks them up
-  int sampler;       // SWELL_SAMPLER_*
-  int log2_spp;      // ceil(log2(spp)): zsobol's sample index space per pixel is 2^log2_spp
+  int has_textures;      // some material has a texture: shading looks them up
+  int sampler;           // SWELL_SAMPLER_*
+  int log2_spp;          // ceil(log2(spp)): zsobol's sample index space per pixel is 2^log2_spp
   int emitter_sampling;  // SWELL_EMITTER_SAMPLING_*
   int roulette_rule;     // SWELL_ROULETTE_*
 } FrameConstants;
@@ -241,7 +243,7 @@ typedef struct FrameConstants {
 #define SWELL_ENV_MAP 2       // a lat-long map, importance-sampled
 
 // Counters the kernels update on the device (one per frame, read back at the end).
-#define SWELL_COUNTER_NONFINITE 0  // samples dropped by accumulate because they were NaN or inf
+#define SWELL_COUNTER_NONFINITE 0    // samples dropped by accumulate because they were NaN or inf
 #define SWELL_COUNTER_FINISH_RAYS 1  // rays traced by finish_paths (read and reset every batch)
 #define SWELL_NUM_COUNTERS 4
 

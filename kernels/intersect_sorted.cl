@@ -1,0 +1,55 @@
+// Stage 2, for scenes with more than one kind of material: the closest hit of each ray in the
+// queue, as `intersect` finds it, and the path into one queue per shading kernel by the kind of
+// material its ray hit: diffuse, glossy/mirror, glass, and escaped (rays that left the scene, when
+// there is an environment; without one, misses go with the diffuse hits and shade_diffuse ends
+// them). So each shading kernel runs over one kind of material only, and its work-groups do not
+// diverge on the material (Laine, Karras, Aila, "Megakernels Considered Harmful", HPG 2013). The
+// order within a queue does not matter: every path's random numbers depend on its key, bounce and
+// dimension only.
+//
+// Until 2026-12-20 a separate kernel, sort_hits, read the hits back to do the partition; done here
+// while the hit is in registers, the two cost 3% less (Sphere box, 64 spp, 8 interleaved pairs:
+// their kernel time 1.00-1.24x, median 1.03x, lower in one pair; wall time median 1.03x).
+#include "common.h"
+#include "queue_append.h"
+
+// hits[slot] = (t, b1, b2, as_float(prim)) as in `intersect`; kind_queues[k] gets the slots of
+// kind k; queue_counts[count_index + k] counts them.
+__kernel void intersect_sorted(__constant const FrameConstants* fc, __global const BvhNode* nodes,
+                               __global const TriangleBlock* blocks,
+                               __global const ShadingTriangle* triangles,
+                               __global const Material* materials, __global const uint* queue,
+                               uint count, __global const float4* ray_origin,
+                               __global const float4* ray_direction, __global float4* hits,
+                               __global uint* diffuse_queue, __global uint* glossy_queue,
+                               __global uint* glass_queue, __global uint* escaped_queue,
+                               __global uint* queue_counts, int count_index,
+                               __local uint* group_scratch) {
+  __local uint group_base[SWELL_MAX_QUEUES];
+  // No early return: every work-item must reach the barriers of queue_append.
+  uint i = get_global_id(0);
+  int active = i < count;
+  uint slot = queue[active ? i : 0];
+  int prim = -1;
+  if (active) {
+    Hit h =
+        intersect_closest(nodes, blocks, ray_origin[slot].xyz, ray_direction[slot].xyz, INFINITY);
+    hits[slot] = (float4)(h.t, h.b1, h.b2, as_float(h.prim));
+    prim = h.prim;
+  }
+  // A miss goes to shade_escaped when there is an environment to see, else to shade_diffuse,
+  // which ends it.
+  int kind = fc->env_kind != SWELL_ENV_NONE ? SWELL_KIND_ESCAPED : SWELL_KIND_DIFFUSE;
+  if (prim >= 0) kind = materials[triangles[prim].material].kind;
+  uint pushes[SWELL_NUM_KINDS] = {0, 0, 0, 0}, index[SWELL_NUM_KINDS];
+  if (active) pushes[kind] = 1;
+  queue_append(SWELL_NUM_KINDS, pushes, &queue_counts[count_index], group_scratch, group_base,
+               index);
+  if (active) {
+    __global uint* target = kind == SWELL_KIND_ESCAPED  ? escaped_queue
+                            : kind == SWELL_KIND_GLASS  ? glass_queue
+                            : kind == SWELL_KIND_GLOSSY ? glossy_queue
+                                                        : diffuse_queue;
+    target[index[kind]] = slot;
+  }
+}

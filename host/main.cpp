@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   int spp = 0, width = 0, height = 0, max_bounces = 0;
   uint32_t seed = 0;
   size_t paths = 0, local_size = 0;
+  int samples_per_slot = 4;
   float fov = 0.0f;
   std::string sampling, lights, integrator, environment, environment_sampling, emitter_sampling,
       roulette, sampler;
@@ -83,6 +84,10 @@ int main(int argc, char** argv) {
       "pixel, default) or zsobol (Z-order Sobol: blue-noise pixel errors)");
   auto* o_paths = render->add_option("--paths", paths,
                                      "Paths in flight per batch (wavefront size), default 262144");
+  auto* o_samples_per_slot = render->add_option(
+      "--samples-per-slot", samples_per_slot,
+      "Wavefront: samples per batch per path in flight; above 1, the places of ended paths take "
+      "new camera paths (path regeneration). Same image for every value (default 4)");
   auto* o_local = render->add_option("--local-size", local_size,
                                      "Work-group size of every kernel (default: from the device)");
   auto* o_integrator =
@@ -148,6 +153,7 @@ int main(int argc, char** argv) {
     if (o_bounces->count()) ro.settings.max_bounces = max_bounces;
     if (o_seed->count()) ro.settings.seed = seed;
     if (o_paths->count()) ro.settings.paths = paths;
+    if (o_samples_per_slot->count()) ro.settings.samples_per_slot = samples_per_slot;
     if (o_two_sided->count()) ro.settings.two_sided_lights = two_sided;
     if (o_sampling->count()) ro.settings.sampling = swell::parse_sampling(sampling, "--sampling");
     if (o_lights->count()) ro.settings.lights = swell::parse_lights(lights, "--lights");

@@ -1,4 +1,6 @@
-// Stage 2: closest hit for the rays of the paths in the queue.
+// Stage 2: closest hit for the rays of the paths in the queue. The renderer's path state is packed
+// (shade.cl), and it passes the identity queue; the ray-set benchmarks also trace reordered
+// queues through it (tests/support/ray_sets.cpp).
 #include "common.h"
 
 // hits[slot] = (t, b1, b2, as_float(prim)), prim < 0 for a miss.

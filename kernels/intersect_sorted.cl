@@ -13,23 +13,21 @@
 #include "common.h"
 #include "queue_append.h"
 
-// hits[slot] = (t, b1, b2, as_float(prim)) as in `intersect`; kind_queues[k] gets the slots of
-// kind k; queue_counts[count_index + k] counts them.
-__kernel void intersect_sorted(__constant const FrameConstants* fc, __global const BvhNode* nodes,
-                               __global const TriangleBlock* blocks,
-                               __global const ShadingTriangle* triangles,
-                               __global const Material* materials, __global const uint* queue,
-                               uint count, __global const float4* ray_origin,
-                               __global const float4* ray_direction, __global float4* hits,
-                               __global uint* diffuse_queue, __global uint* glossy_queue,
-                               __global uint* glass_queue, __global uint* escaped_queue,
-                               __global uint* queue_counts, int count_index,
-                               __local uint* group_scratch) {
+// The rays are the path state's entries 0 .. count (packed, shade.cl); hits[i] = (t, b1, b2,
+// as_float(prim)) as in `intersect`; kind_queues[k] gets the entries of kind k;
+// queue_counts[count_index + k] counts them.
+__kernel void intersect_sorted(
+    __constant const FrameConstants* fc, __global const BvhNode* nodes,
+    __global const TriangleBlock* blocks, __global const ShadingTriangle* triangles,
+    __global const Material* materials, uint count, __global const float4* ray_origin,
+    __global const float4* ray_direction, __global float4* hits, __global uint* diffuse_queue,
+    __global uint* glossy_queue, __global uint* glass_queue, __global uint* escaped_queue,
+    __global uint* queue_counts, int count_index, __local uint* group_scratch) {
   __local uint group_base[SWELL_MAX_QUEUES];
   // No early return: every work-item must reach the barriers of queue_append.
   uint i = get_global_id(0);
   int active = i < count;
-  uint slot = queue[active ? i : 0];
+  uint slot = i;
   int prim = -1;
   if (active) {
     Hit h =

@@ -15,6 +15,7 @@
 #undef v3_max_component
 #undef hash_u32
 #undef rng_uniform
+#undef rng_counter_at
 #undef qmc_reverse_bits
 #undef qmc_sobol_second_reversed
 #undef qmc_laine_karras

@@ -26,6 +26,7 @@
 // rng.h
 #define hash_u32 hash_u32_lanes
 #define rng_uniform rng_uniform_lanes
+#define rng_counter_at rng_counter_at_lanes
 // sampler.h
 #define qmc_reverse_bits qmc_reverse_bits_lanes
 #define qmc_sobol_second_reversed qmc_sobol_second_reversed_lanes

@@ -25,7 +25,8 @@
 //                                     X(, 0) at width 1
 //   lane_at(v, c)                     component c of v (v.c; v itself at width 1), for the c
 //                                     that lane_for_each passes
-//   lane_convert_float, lane_convert_int, lane_as_float, lane_as_int: OpenCL's conversions
+//   lane_convert_float, lane_convert_int, lane_as_float, lane_as_int, lane_as_uint: OpenCL's
+//                                     conversions
 // A per-path `if` becomes a mask (a lane_int from a comparison) and `select`; a branch on a
 // frame constant stays a branch. Masks are only ever made from comparisons or lane_true and
 // combined with &, | and !, which mean the same at width 1 (0 or 1) and at width N (0 or -1).
@@ -57,6 +58,7 @@
 #undef lane_convert_int
 #undef lane_as_float
 #undef lane_as_int
+#undef lane_as_uint
 #undef SWELL_LANE_EACH
 #undef lane_for_each
 #undef lane_at
@@ -78,6 +80,7 @@
 #define lane_convert_int(x) ((int)(x))
 #define lane_as_float(x) as_float(x)
 #define lane_as_int(x) as_int(x)
+#define lane_as_uint(x) as_uint(x)
 #define lane_for_each(X) X(, 0)
 #define lane_at(v, c) (v)
 #else
@@ -121,4 +124,5 @@
 #define lane_convert_int(x) SWELL_CAT(convert_int, SWELL_LANES)(x)
 #define lane_as_float(x) SWELL_CAT(as_float, SWELL_LANES)(x)
 #define lane_as_int(x) SWELL_CAT(as_int, SWELL_LANES)(x)
+#define lane_as_uint(x) SWELL_CAT(as_uint, SWELL_LANES)(x)
 #endif

@@ -30,9 +30,9 @@ SWELL_INLINE lane_int same_side(lane_vec3 w, lane_vec3 n, lane_float local_z) {
 // As shade_vertex (path_vertex.h), for paths with a glossy or glass material (or any other: it
 // implements every lobe, the diffuse one included), with the same contract.
 SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
-                                            const SceneView* scene, int bounce, lane_int active,
-                                            Hit hit, PathState* p, ShadowRay* shadow,
-                                            lane_int* has_shadow) {
+                                            const SceneView* scene, lane_int bounce,
+                                            lane_int active, Hit hit, PathState* p,
+                                            ShadowRay* shadow, lane_int* has_shadow) {
   *has_shadow = (lane_int)(0);
   SurfacePoint sp;
   lane_int prim;
@@ -78,7 +78,7 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
   alive &= bsdf_sample(&lobes, wo, fc->sampling, u_lobe, u1, u2, u_fresnel, &wi, &weight, &pdf);
   // With light sampling only, a last bounce ray after a non-delta lobe could only find emission,
   // which it ignores (as in shade_vertex); after a delta lobe it counts, so it is traced.
-  if (fc->lights == SWELL_LIGHTS_NEE && bounce == fc->max_bounces) alive &= !(pdf > 0.0f);
+  if (fc->lights == SWELL_LIGHTS_NEE) alive &= (bounce != fc->max_bounces) | !(pdf > 0.0f);
   lane_vec3 direction = v3_normalize(to_world(wi, t, b, sp.ns));
   alive &= same_side(direction, sp.n, wi.z);
   p->throughput = v3_mul(p->throughput, weight);

@@ -62,30 +62,31 @@ __kernel void megakernel(__constant const FrameConstants* fc, __global const Bvh
   radiance[i] = (float4)(p.radiance, p.rays);
 }
 
-// The wavefront's tail: the paths in queue[0 .. count), whose rays are those of `bounce`, run to
-// their end; their radiance is left in their slots for accumulate.
+// The wavefront's tail: the paths of the state's entries 0 .. count (packed, shade.cl), each at
+// its own bounce, run to their end; their radiance is left in their sample's entry of the batch
+// for accumulate (the w of the ray's origin and direction: raygen.cl).
 __kernel void finish_paths(__constant const FrameConstants* fc, __global const BvhNode* nodes,
-                           __global const TriangleBlock* blocks, SWELL_SCENE_ARGS, int bounce,
-                           __global const uint* queue, uint count,
+                           __global const TriangleBlock* blocks, SWELL_SCENE_ARGS, uint count,
                            __global const float4* ray_origin, __global const float4* ray_direction,
-                           __global const float4* throughput, __global float4* radiance,
-                           __global const uint2* path_keys, __global uint* counters) {
+                           __global const float4* throughput, __global const uint2* path_keys,
+                           __global float4* radiance, __global uint* counters) {
   uint i = get_global_id(0);
   if (i >= count) return;
-  uint slot = queue[i];
+  float4 o = ray_origin[i], d = ray_direction[i];
+  uint entry = (uint)o.w;
   SceneView scene = SWELL_SCENE_VIEW;
   PathState p;
-  p.origin = ray_origin[slot].xyz;
-  p.direction = ray_direction[slot].xyz;
-  p.throughput = throughput[slot].xyz;
-  p.bsdf_pdf = throughput[slot].w;
-  p.radiance = radiance[slot].xyz;
-  p.rays = radiance[slot].w;
-  p.pixel_id = path_keys[slot].x;
-  p.sample = path_keys[slot].y;
+  p.origin = o.xyz;
+  p.direction = d.xyz;
+  p.throughput = throughput[i].xyz;
+  p.bsdf_pdf = throughput[i].w;
+  p.radiance = radiance[entry].xyz;
+  p.rays = radiance[entry].w;
+  p.pixel_id = path_keys[entry].x;
+  p.sample = path_keys[entry].y;
   float rays_before = p.rays;
-  trace_path(fc, nodes, blocks, &scene, bounce, &p);
-  radiance[slot] = (float4)(p.radiance, p.rays);
+  trace_path(fc, nodes, blocks, &scene, (int)d.w, &p);
+  radiance[entry] = (float4)(p.radiance, p.rays);
   // The rays this kernel traced, for the throughput report (a path's count is an exact integer).
   atomic_add(&counters[SWELL_COUNTER_FINISH_RAYS], (uint)(p.rays - rays_before));
 }

@@ -55,13 +55,13 @@ typedef struct PathState {
 // The number in [0, 1) that dimension `dimension` (SWELL_RNG_*) of `bounce` draws for path p, by
 // the frame's sampler (sampler.h).
 SWELL_INLINE lane_float path_uniform(__constant const FrameConstants* fc, const PathState* p,
-                                     int bounce, int dimension) {
+                                     lane_int bounce, int dimension) {
   return sampler_uniform(fc, p->pixel_id, p->sample, bounce, dimension);
 }
 
 // Both numbers of the 2D pair whose first dimension is `first` (sampler_uniform2).
-SWELL_INLINE void path_uniform2(__constant const FrameConstants* fc, const PathState* p, int bounce,
-                                int first, lane_float* u, lane_float* v) {
+SWELL_INLINE void path_uniform2(__constant const FrameConstants* fc, const PathState* p,
+                                lane_int bounce, int first, lane_float* u, lane_float* v) {
   sampler_uniform2(fc, p->pixel_id, p->sample, bounce, first, u, v);
 }
 
@@ -221,7 +221,7 @@ typedef struct LightSample {
 // lanes of `alive` where the sample can contribute (the light point faces x; the direction has
 // density).
 SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const SceneView* scene,
-                                   int bounce, const PathState* p, lane_vec3 x, lane_int alive,
+                                   lane_int bounce, const PathState* p, lane_vec3 x, lane_int alive,
                                    LightSample* ls) {
   lane_float u_select = path_uniform(fc, p, bounce, SWELL_RNG_LIGHT_SELECT);
   lane_float u1, u2;
@@ -296,11 +296,15 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
 // rare one that reaches a bright spot late (the gap between the Cornell box's ceiling and its
 // two-sided light) makes a smaller firefly, for about 5% more rays per path.
 // Returns the lanes of `alive` that survive.
-SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, int bounce, PathState* p,
+SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, lane_int bounce, PathState* p,
                                lane_int alive) {
-  if (bounce < fc->roulette_start) return alive;
+  // Only the lanes at roulette_start or later play; the others keep q = 1 (their draw is below 1,
+  // and their throughput is scaled by exactly 1).
+  lane_int plays = bounce >= fc->roulette_start;
+  if (!lane_any(alive & plays)) return alive;
   lane_float m = v3_max_component(p->throughput);
   lane_float q = fmin(fc->roulette_rule == SWELL_ROULETTE_SQRT ? sqrt(m) : m, 1.0f);
+  q = select((lane_float)(1.0f), q, plays);
   alive &= path_uniform(fc, p, bounce, SWELL_RNG_ROULETTE) < q;
   p->throughput = v3_scale(p->throughput, 1.0f / q);
   return alive;
@@ -314,7 +318,7 @@ SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, int bounce, 
 // bounce counting: with max_bounces = N a path scatters at most N + 1 times; the ray leaving the
 // last scattering vertex is traced only to pick up the emission it hits.
 SWELL_INLINE lane_int begin_vertex(__constant const FrameConstants* fc, const SceneView* scene,
-                                   int bounce, lane_int active, Hit hit, PathState* p,
+                                   lane_int bounce, lane_int active, Hit hit, PathState* p,
                                    SurfacePoint* sp, lane_int* prim) {
   p->rays += select((lane_float)(0.0f), (lane_float)(1.0f), active);  // the ray that found this hit
   lane_int alive = active & (hit.prim >= 0);
@@ -322,8 +326,7 @@ SWELL_INLINE lane_int begin_vertex(__constant const FrameConstants* fc, const Sc
   *prim = select((lane_int)(0), hit.prim, alive);
   *sp = surface_point(scene, *prim, hit.b1, hit.b2, p->direction, alive);
   add_emission(fc, scene, hit, *prim, sp, alive, p);
-  if (bounce > fc->max_bounces) return (lane_int)(0);
-  return alive;
+  return alive & (bounce <= fc->max_bounces);
 }
 
 // Shades the vertex where the ray of each path in `active` hit `hit` (at path depth `bounce`, 0
@@ -336,7 +339,7 @@ SWELL_INLINE lane_int begin_vertex(__constant const FrameConstants* fc, const Sc
 // instead: `alive &= condition` where the early return tested !condition, which decides alike
 // because those inputs (wl.z, the roulette draw) are never NaN.
 SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const SceneView* scene,
-                                   int bounce, lane_int active, Hit hit, PathState* p,
+                                   lane_int bounce, lane_int active, Hit hit, PathState* p,
                                    ShadowRay* shadow, lane_int* has_shadow) {
   *has_shadow = (lane_int)(0);
   SurfacePoint sp;
@@ -372,7 +375,8 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
   }
 
   // With light sampling only, the last bounce ray could only find emission, which it ignores.
-  if (fc->lights == SWELL_LIGHTS_NEE && bounce == fc->max_bounces) return (lane_int)(0);
+  if (fc->lights == SWELL_LIGHTS_NEE) alive &= bounce != fc->max_bounces;
+  if (!lane_any(alive)) return alive;
 
   // The diffuse bounce, around the shading normal.
   lane_float u3, u4;

@@ -1,6 +1,17 @@
-// Stage 1: camera rays for `count` consecutive pixel samples starting at global sample index
-// `first_sample`. Samples are numbered pass by pass (sample s is pixel s % P of pass s / P, P
-// pixels), so a batch touches a contiguous run of pixels and accumulate can add in sample order.
+// Stage 1: camera rays for `count` consecutive pixel samples, the batch's entries `first_entry`
+// .. `first_entry + count` (global sample index first_sample + entry). Samples are numbered pass by
+// pass (sample s is pixel s % P of pass s / P, P pixels), so a batch touches a contiguous run of
+// pixels and accumulate can add in sample order.
+//
+// The new paths are written, packed, to entries first_slot .. first_slot + count of the path state
+// (shade.cl): at the start of a batch from 0, later after the paths that continue from the last
+// bounce (path regeneration, which keeps the wavefront full while the batch has samples left;
+// host/render/renderer.cpp). What stays with the sample, its sampler key and its radiance, is
+// kept in the sample's entry of the batch, which the path's ray carries in its origin's w (its
+// bounce in its direction's w), so only the ray and the throughput move from bounce to bounce.
+// Both are stored as floats, exact below 2^24 (the host keeps a batch below it): stored as bit
+// patterns they were denormals, and the traversal's float4 arithmetic on them made `intersect`
+// 25% slower on PoCL.
 //
 // Each work-item makes the rays of SWELL_SHADE_LANES consecutive samples, as the shade kernels
 // shade that many paths (lanes.h): the camera's two sampler dimensions are drawn for all of them at
@@ -9,17 +20,17 @@
 #include "common.h"
 #include "lane_names_on.h"
 
-__kernel void raygen(__constant const FrameConstants* fc, ulong first_sample, uint count,
-                     __global float4* ray_origin, __global float4* ray_direction,
-                     __global float4* throughput, __global float4* radiance,
-                     __global uint2* path_keys, __global uint* queue) {
+__kernel void raygen(__constant const FrameConstants* fc, ulong first_sample, uint first_entry,
+                     uint count, __global float4* ray_origin, __global float4* ray_direction,
+                     __global float4* throughput, __global uint2* path_keys,
+                     __global float4* radiance, uint first_slot) {
   uint first = get_global_id(0) * SWELL_LANES;
   if (first >= count) return;
   ulong num_pixels = (ulong)fc->width * (ulong)fc->height;
   lane_uint pixel, id, sample;
 #define SWELL_LOCATE_LANE(l, k)                               \
   {                                                           \
-    ulong s = first_sample + first + k;                       \
+    ulong s = first_sample + first_entry + first + k;         \
     lane_at(pixel, l) = (uint)(s % num_pixels);               \
     lane_at(sample, l) = (uint)(s / num_pixels);              \
     lane_at(id, l) = sampler_pixel_id(fc, lane_at(pixel, l)); \
@@ -28,17 +39,19 @@ __kernel void raygen(__constant const FrameConstants* fc, ulong first_sample, ui
 #undef SWELL_LOCATE_LANE
   lane_float jx, jy;
   sampler_uniform2(fc, id, sample, -1, SWELL_RNG_CAMERA_X, &jx, &jy);
-#define SWELL_WRITE_LANE(l, k)                                                               \
-  if (first + k < count) {                                                                   \
-    uint i = first + k;                                                                      \
-    float3 o, d;                                                                             \
-    camera_ray_at(fc, lane_at(pixel, l), lane_at(jx, l), lane_at(jy, l), &o, &d);            \
-    ray_origin[i] = (float4)(o, 0.0f);                                                       \
-    ray_direction[i] = (float4)(d, 0.0f);                                                    \
-    throughput[i] = (float4)(1.0f, 1.0f, 1.0f, 0.0f); /* w: bsdf pdf, 0 for a camera ray */  \
-    radiance[i] = (float4)(0.0f);                                                            \
-    path_keys[i] = (uint2)(lane_at(id, l), lane_at(sample, l)); /* what the sampler needs */ \
-    queue[i] = i;                                                                            \
+#define SWELL_WRITE_LANE(l, k)                                                                   \
+  if (first + k < count) {                                                                       \
+    uint i = first + k;                                                                          \
+    uint slot = first_slot + i;                                                                  \
+    uint entry = first_entry + i;                                                                \
+    float3 o, d;                                                                                 \
+    camera_ray_at(fc, lane_at(pixel, l), lane_at(jx, l), lane_at(jy, l), &o, &d);                \
+    /* w: the sample's entry in the batch; the bounce, 0 */                                      \
+    ray_origin[slot] = (float4)(o, (float)entry);                                                \
+    ray_direction[slot] = (float4)(d, 0.0f);                                                     \
+    throughput[slot] = (float4)(1.0f, 1.0f, 1.0f, 0.0f); /* w: bsdf pdf, 0 for a camera ray */   \
+    radiance[entry] = (float4)(0.0f);                                                            \
+    path_keys[entry] = (uint2)(lane_at(id, l), lane_at(sample, l)); /* what the sampler needs */ \
   }
   lane_for_each(SWELL_WRITE_LANE);
 #undef SWELL_WRITE_LANE

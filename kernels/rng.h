@@ -20,9 +20,15 @@ inline lane_uint hash_u32(lane_uint x) {
 }
 
 // A uniform float in [0, 1): the top 24 bits of the hash, so every value is exact in float.
-// The counter (rng_counter) is the same for every lane.
-inline lane_float rng_uniform(lane_uint key, uint counter) {
-  return lane_convert_float(hash_u32(key ^ hash_u32((lane_uint)(counter))) >> 8) * 0x1.0p-24f;
+// The counter (rng_counter_at) is per lane: the paths a work-item shades can be at different
+// bounces (path regeneration, host/render/renderer.cpp).
+inline lane_float rng_uniform(lane_uint key, lane_uint counter) {
+  return lane_convert_float(hash_u32(key ^ hash_u32(counter)) >> 8) * 0x1.0p-24f;
+}
+
+// Counter of a random dimension at each lane's bounce: camera dimensions use bounce -1.
+inline lane_uint rng_counter_at(lane_int bounce, lane_int dimension) {
+  return lane_as_uint((bounce + 1) * SWELL_RNG_DIMS_PER_BOUNCE + dimension);
 }
 
 #if SWELL_LANES == 1
@@ -31,8 +37,8 @@ inline uint path_key(uint seed, uint pixel, uint sample) {
   return hash_u32(hash_u32(hash_u32(seed) ^ pixel) ^ sample);
 }
 
-// Counter of a random dimension: camera dimensions use bounce -1.
+// Counter of a random dimension: camera dimensions use bounce -1 (rng_counter_at of one path).
 inline uint rng_counter(int bounce, int dimension) {
-  return (uint)((bounce + 1) * SWELL_RNG_DIMS_PER_BOUNCE + dimension);
+  return rng_counter_at(bounce, dimension);
 }
 #endif

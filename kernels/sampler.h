@@ -119,7 +119,7 @@ SWELL_INLINE lane_uint qmc_spread_bits(lane_uint x) {
 // layout of pbrt-v4's ZSobolSampler::GetSampleIndex). A bijection that maps every aligned block
 // of 4^j indices (2^j for the bottom base-2 digit) onto another.
 SWELL_INLINE lane_uint qmc_zsobol_index(__constant const FrameConstants* fc, lane_uint morton,
-                                        lane_uint sample, uint dim_seed) {
+                                        lane_uint sample, lane_uint dim_seed) {
   int log2_res = sampler_ceil_log2((uint)max(fc->width, fc->height));
   int log2_spp = fc->log2_spp;
   lane_uint m = (morton << log2_spp) | sample;
@@ -172,40 +172,48 @@ SWELL_INLINE lane_uint sampler_path_key(__constant const FrameConstants* fc, lan
 // or zsobol sampler; *key is what the scramble seeds of the point's coordinates hash. Both
 // coordinates of a pair share it, so sampler_uniform2 computes it once.
 SWELL_INLINE lane_uint sampler_sobol_index(__constant const FrameConstants* fc, lane_uint pixel,
-                                           lane_uint sample, uint c, lane_uint* key) {
+                                           lane_uint sample, lane_uint c, lane_uint* key) {
   uint seed_hash = sampler_hash(fc->seed);
   if (fc->sampler == SWELL_SAMPLER_SOBOL) {
     lane_uint pixel_key = hash_u32((lane_uint)(seed_hash) ^ pixel);
     *key = pixel_key;
-    return qmc_owen_scramble(sample, hash_u32(pixel_key ^ sampler_hash(c)));
+    return qmc_owen_scramble(sample, hash_u32(pixel_key ^ hash_u32(c)));
   }
   *key = (lane_uint)(seed_hash);
-  return qmc_zsobol_index(fc, pixel, sample, sampler_hash(seed_hash ^ sampler_hash(c)));
+  return qmc_zsobol_index(fc, pixel, sample, hash_u32((lane_uint)(seed_hash) ^ hash_u32(c)));
 }
 
 // Coordinate `coordinate` (0 or 1) of the Sobol point at `index`, Owen-scrambled with a seed hashed
 // from `key` and the pair's counter c, as a number in [0, 1): the top 24 bits of the fraction.
-SWELL_INLINE lane_float sampler_sobol_coordinate(lane_uint index, lane_uint key, uint c,
-                                                 int coordinate) {
-  lane_uint scramble_seed = hash_u32(key ^ sampler_hash(c + 1u + (uint)coordinate));
+SWELL_INLINE lane_float sampler_sobol_coordinate(lane_uint index, lane_uint key, lane_uint c,
+                                                 lane_int coordinate) {
+  lane_uint scramble_seed = hash_u32(key ^ hash_u32(c + 1u + lane_as_uint(coordinate)));
   // The first dimension (van der Corput) is the index with its bits reversed, so in reverse
   // order it is the index itself.
-  lane_uint reversed = coordinate == 0 ? index : qmc_sobol_second_reversed(index);
+  lane_uint reversed = select(qmc_sobol_second_reversed(index), index, coordinate == 0);
   // qmc_owen_scramble of the fraction, whose reversed bits are already at hand.
   lane_uint bits = qmc_reverse_bits(qmc_laine_karras(reversed, scramble_seed));
   return lane_convert_float(bits >> 8) * 0x1.0p-24f;
 }
 
-// The number in [0, 1) that dimension `dimension` of `bounce` (-1: the camera) draws for sample
-// `sample` of the pixel with sampler_pixel_id `pixel`, by fc->sampler. `dimension` is a constant
-// at every call.
+// The number in [0, 1) that dimension `dimension` of `bounce` (-1: the camera, at width 1 only)
+// draws for sample `sample` of the pixel with sampler_pixel_id `pixel`, by fc->sampler. The bounce
+// is per lane: the paths of a work-item can be at different bounces (path regeneration); the
+// hashes of the dimension's counter that were once per work-item are per lane since, which costs
+// a vector hash where there was a scalar one. `dimension` is a constant at every call.
 SWELL_INLINE lane_float sampler_uniform(__constant const FrameConstants* fc, lane_uint pixel,
-                                        lane_uint sample, int bounce, int dimension) {
+                                        lane_uint sample, lane_int bounce, int dimension) {
   if (fc->sampler == SWELL_SAMPLER_INDEPENDENT) {
-    return rng_uniform(sampler_path_key(fc, pixel, sample), rng_counter(bounce, dimension));
+    return rng_uniform(sampler_path_key(fc, pixel, sample), rng_counter_at(bounce, dimension));
   }
+#if SWELL_LANES == 1
   int first = sampler_pair_first(bounce, dimension);
-  uint c = 4u * rng_counter(bounce, first);
+#else
+  // Per lane: the camera's (bounce -1) pairs differ from a path vertex's.
+  lane_int first = select((lane_int)(sampler_pair_first(0, dimension)),
+                          (lane_int)(sampler_pair_first(-1, dimension)), bounce < 0);
+#endif
+  lane_uint c = 4u * rng_counter_at(bounce, first);
   lane_uint key;
   lane_uint index = sampler_sobol_index(fc, pixel, sample, c, &key);
   return sampler_sobol_coordinate(index, key, c, dimension - first);
@@ -215,15 +223,15 @@ SWELL_INLINE lane_float sampler_uniform(__constant const FrameConstants* fc, lan
 // SWELL_RNG_LIGHT_U or SWELL_RNG_BSDF_U) of `bounce`: the same bits as sampler_uniform of `first`
 // and `first + 1`, with the pair's Sobol index computed once.
 SWELL_INLINE void sampler_uniform2(__constant const FrameConstants* fc, lane_uint pixel,
-                                   lane_uint sample, int bounce, int first, lane_float* u,
+                                   lane_uint sample, lane_int bounce, int first, lane_float* u,
                                    lane_float* v) {
   if (fc->sampler == SWELL_SAMPLER_INDEPENDENT) {
     lane_uint key = sampler_path_key(fc, pixel, sample);
-    *u = rng_uniform(key, rng_counter(bounce, first));
-    *v = rng_uniform(key, rng_counter(bounce, first + 1));
+    *u = rng_uniform(key, rng_counter_at(bounce, first));
+    *v = rng_uniform(key, rng_counter_at(bounce, first + 1));
     return;
   }
-  uint c = 4u * rng_counter(bounce, first);
+  lane_uint c = 4u * rng_counter_at(bounce, first);
   lane_uint key;
   lane_uint index = sampler_sobol_index(fc, pixel, sample, c, &key);
   *u = sampler_sobol_coordinate(index, key, c, 0);

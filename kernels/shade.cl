@@ -1,10 +1,19 @@
-// Stage 3: shade the hits of the paths in a queue, then push the paths that continue into the next
-// queue and their shadow rays into the shadow queue. One kernel per kind of material, each over
-// the queue intersect_sorted filled for it, so a work-group shades one kind of material (Laine,
-// Karras, Aila, "Megakernels Considered Harmful", HPG 2013: a queue and a kernel per material):
+// Stage 3: shade the hits of the paths in a queue, then write the paths that continue, packed, into
+// the next bounce's path state and their shadow rays, packed, into the shadow rays' arrays. One
+// kernel per kind of material, each over the queue intersect_sorted filled for it, so a work-group
+// shades one kind of material (Laine, Karras, Aila, "Megakernels Considered Harmful", HPG 2013: a
+// queue and a kernel per material):
 //   shade_diffuse  diffuse materials and misses, with shade_vertex (path_vertex.h)
 //   shade_glossy   materials with a glossy or mirror lobe, with shade_material_vertex
 //   shade_glass    materials with a glass lobe, with shade_material_vertex (material_vertex.h)
+//
+// The path state is packed: the paths of a bounce are entries 0 .. count of its arrays, and the
+// continuing ones are written to entries 0 .. of the other set of arrays in the order the queue
+// appends give them, with raygen's new paths after them (path regeneration). So every kernel
+// reads and writes its paths' state in runs of consecutive entries, and the paths of neighbouring
+// pixels stay neighbours, whatever the mix of bounces in flight (when the state stayed in fixed
+// slots, the refilled slots scattered the accesses and made intersect, shade and shadow 1.2-2x
+// slower per ray on the Sphere box).
 //
 // Each work-item shades SWELL_SHADE_LANES consecutive queue entries at once, one per lane
 // (lanes.h): 8 on a CPU, where that is what vectorises the shading, and 1 on a GPU.
@@ -39,12 +48,15 @@ SWELL_INLINE uint lane_count(lane_int m) {
   return n;
 }
 
-// queue[index], queue[index + 1], ... = the slots of the lanes set in the mask, in lane order.
-SWELL_INLINE void push_lanes(__global uint* queue, uint index, lane_int mask, lane_uint slot) {
-#define SWELL_PUSH_LANE(l, k) \
-  if (lane_at(mask, l)) queue[index++] = lane_at(slot, l);
-  lane_for_each(SWELL_PUSH_LANE);
-#undef SWELL_PUSH_LANE
+// The entries index, index + 1, ... of the lanes set in the mask, in lane order (where a queue
+// append put them), and whatever in the other lanes.
+SWELL_INLINE lane_uint packed_entries(uint index, lane_int mask) {
+  lane_uint at = (lane_uint)(0u);
+#define SWELL_PLACE_LANE(l, k) \
+  if (lane_at(mask, l)) lane_at(at, l) = index++;
+  lane_for_each(SWELL_PLACE_LANE);
+#undef SWELL_PLACE_LANE
+  return at;
 }
 
 // The body of the three kernels, for paths whose material is of `kind` (a constant at each call,
@@ -54,11 +66,12 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
   lane_uint entry = (lane_uint)(get_global_id(0) * SWELL_LANES) + lane_index;
   lane_int active = entry < count;
 #define SWELL_QUEUE(i) queue[i]
+  // Where each path's state is in this bounce's arrays.
   lane_uint slot = lane_gather_uint(SWELL_QUEUE, select((lane_uint)(0), entry, active));
 #undef SWELL_QUEUE
 
   // Load the paths. Inactive lanes read queue[0] (the queues are allocated for every path slot
-  // and zero-filled, so it holds a valid slot even when count is 0), load that slot's state and
+  // and zero-filled, so it holds a valid entry even when count is 0), load that entry's state and
   // store nothing.
 #define SWELL_HIT_T(i) hits[i].x
 #define SWELL_HIT_B1(i) hits[i].y
@@ -71,6 +84,12 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
 #define SWELL_RAYS(i) radiance[i].w
 #define SWELL_PIXEL(i) path_keys[i].x
 #define SWELL_SAMPLE(i) path_keys[i].y
+#define SWELL_ENTRY(i) (uint) ray_origin[i].w
+#define SWELL_BOUNCE(i) (int)ray_direction[i].w
+  // Each path's sample entry in the batch and its bounce (path regeneration mixes bounces in one
+  // queue), in the w of its ray.
+  lane_uint radiance_entry = lane_gather_uint(SWELL_ENTRY, slot);
+  lane_int bounce = lane_gather_int(SWELL_BOUNCE, slot);
   Hit hit;
   hit.t = lane_gather_float(SWELL_HIT_T, slot);
   hit.b1 = lane_gather_float(SWELL_HIT_B1, slot);
@@ -81,10 +100,10 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
   p.direction = lane_gather_xyz(SWELL_DIRECTION, slot);
   p.throughput = lane_gather_xyz(SWELL_THROUGHPUT, slot);
   p.bsdf_pdf = lane_gather_float(SWELL_BSDF_PDF, slot);
-  p.radiance = lane_gather_xyz(SWELL_RADIANCE, slot);
-  p.rays = lane_gather_float(SWELL_RAYS, slot);
-  p.pixel_id = lane_gather_uint(SWELL_PIXEL, slot);
-  p.sample = lane_gather_uint(SWELL_SAMPLE, slot);
+  p.radiance = lane_gather_xyz(SWELL_RADIANCE, radiance_entry);
+  p.rays = lane_gather_float(SWELL_RAYS, radiance_entry);
+  p.pixel_id = lane_gather_uint(SWELL_PIXEL, radiance_entry);
+  p.sample = lane_gather_uint(SWELL_SAMPLE, radiance_entry);
 #undef SWELL_HIT_T
 #undef SWELL_HIT_B1
 #undef SWELL_HIT_B2
@@ -96,6 +115,8 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
 #undef SWELL_RAYS
 #undef SWELL_PIXEL
 #undef SWELL_SAMPLE
+#undef SWELL_ENTRY
+#undef SWELL_BOUNCE
 
   SceneView scene = SWELL_SCENE_VIEW;
   ShadowRay sr;
@@ -105,36 +126,40 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
           ? shade_vertex(fc, &scene, bounce, active, hit, &p, &sr, &has_shadow)
           : shade_material_vertex(fc, &scene, bounce, active, hit, &p, &sr, &has_shadow);
 
-  // Store them back.
-  scatter_float4(radiance, active, slot, p.radiance.x, p.radiance.y, p.radiance.z, p.rays);
+  // Reserve the continuing paths' entries in the next bounce's state and the shadow rays'
+  // entries, in lane order, then store the paths there.
+  uint pushes[2] = {lane_count(continues), lane_count(has_shadow)}, index[2];
+  queue_append(2, pushes, &queue_counts[count_index], group_scratch, group_base, index);
+  scatter_float4(radiance, active, radiance_entry, p.radiance.x, p.radiance.y, p.radiance.z,
+                 p.rays);
   if (lane_any(continues)) {
-    lane_float zero = 0.0f;
-    scatter_float4(ray_origin, continues, slot, p.origin.x, p.origin.y, p.origin.z, zero);
-    scatter_float4(ray_direction, continues, slot, p.direction.x, p.direction.y, p.direction.z,
-                   zero);
-    scatter_float4(throughput, continues, slot, p.throughput.x, p.throughput.y, p.throughput.z,
+    lane_uint at = packed_entries(index[0], continues);
+    scatter_float4(next_origin, continues, at, p.origin.x, p.origin.y, p.origin.z,
+                   lane_convert_float(radiance_entry));
+    scatter_float4(next_direction, continues, at, p.direction.x, p.direction.y, p.direction.z,
+                   lane_convert_float(bounce + 1));
+    scatter_float4(next_throughput, continues, at, p.throughput.x, p.throughput.y, p.throughput.z,
                    p.bsdf_pdf);
   }
   if (lane_any(has_shadow)) {
+    lane_uint at = packed_entries(index[1], has_shadow);
     lane_float zero = 0.0f;
-    scatter_float4(shadow_origin, has_shadow, slot, sr.origin.x, sr.origin.y, sr.origin.z, zero);
-    scatter_float4(shadow_direction, has_shadow, slot, sr.direction.x, sr.direction.y,
-                   sr.direction.z, sr.far_first);
-    scatter_float4(shadow_contribution, has_shadow, slot, sr.contribution.x, sr.contribution.y,
+    scatter_float4(shadow_origin, has_shadow, at, sr.origin.x, sr.origin.y, sr.origin.z, zero);
+    scatter_float4(shadow_direction, has_shadow, at, sr.direction.x, sr.direction.y, sr.direction.z,
+                   sr.far_first);
+    scatter_float4(shadow_contribution, has_shadow, at, sr.contribution.x, sr.contribution.y,
                    sr.contribution.z, zero);
+#define SWELL_STORE_ENTRY(l, k) \
+  if (lane_at(has_shadow, l)) shadow_entry[lane_at(at, l)] = lane_at(radiance_entry, l);
+    lane_for_each(SWELL_STORE_ENTRY);
+#undef SWELL_STORE_ENTRY
   }
-
-  // Queue the continuing paths and the shadow rays, in lane order.
-  uint pushes[2] = {lane_count(continues), lane_count(has_shadow)}, index[2];
-  queue_append(2, pushes, &queue_counts[count_index], group_scratch, group_base, index);
-  push_lanes(next_queue, index[0], continues, slot);
-  push_lanes(shadow_queue, index[1], has_shadow, slot);
 }
 
-#define SWELL_SHADE_PASS                                                                   \
-  fc, SWELL_SCENE_PASS, bounce, queue, count, hits, ray_origin, ray_direction, throughput, \
-      radiance, path_keys, next_queue, shadow_queue, shadow_origin, shadow_direction,      \
-      shadow_contribution, queue_counts, count_index, group_scratch, group_base
+#define SWELL_SHADE_PASS                                                                        \
+  fc, SWELL_SCENE_PASS, queue, count, hits, ray_origin, ray_direction, throughput, next_origin, \
+      next_direction, next_throughput, path_keys, radiance, shadow_origin, shadow_direction,    \
+      shadow_contribution, shadow_entry, queue_counts, count_index, group_scratch, group_base
 
 // (__local variables may only be declared in a kernel, so each declares its group_base.)
 __kernel void shade_diffuse(SWELL_SHADE_ARGS) {

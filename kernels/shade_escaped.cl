@@ -5,18 +5,19 @@
 
 __kernel void shade_escaped(__constant const FrameConstants* fc, SWELL_SCENE_ARGS,
                             __global const uint* queue, uint count,
-                            __global const float4* ray_direction, __global const float4* throughput,
-                            __global float4* radiance) {
+                            __global const float4* ray_origin, __global const float4* ray_direction,
+                            __global const float4* throughput, __global float4* radiance) {
   uint i = get_global_id(0);
   if (i >= count) return;
-  uint slot = queue[i];
+  uint at = queue[i];
+  uint entry = (uint)ray_origin[at].w;  // the sample's entry in the batch (raygen.cl)
   SceneView scene = SWELL_SCENE_VIEW;
   PathState p;
-  p.direction = ray_direction[slot].xyz;
-  p.throughput = throughput[slot].xyz;
-  p.bsdf_pdf = throughput[slot].w;
-  p.radiance = radiance[slot].xyz;
-  p.rays = radiance[slot].w;
+  p.direction = ray_direction[at].xyz;
+  p.throughput = throughput[at].xyz;
+  p.bsdf_pdf = throughput[at].w;
+  p.radiance = radiance[entry].xyz;
+  p.rays = radiance[entry].w;
   shade_escaped_vertex(fc, &scene, lane_true, &p);
-  radiance[slot] = (float4)(p.radiance, p.rays);
+  radiance[entry] = (float4)(p.radiance, p.rays);
 }

@@ -218,6 +218,8 @@ TEST(BadInput, OptionsFailNamingTheOption) {
       {"--width 0", "--width"},
       {"--height -2", "--height"},
       {"--paths 0", "--paths"},
+      {"--samples-per-slot 0", "--samples-per-slot 0: must be in 1..64"},
+      {"--samples-per-slot 65", "--samples-per-slot 65: must be in 1..64"},
       {"--max-bounces -1", "--max-bounces"},
       {"--sampling stratified",
        "--sampling: unknown sampling 'stratified' (expected uniform, cosine or bsdf)"},

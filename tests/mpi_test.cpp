@@ -186,7 +186,7 @@ TEST(MpiRender, CheckpointsResumeAcrossRankCountsAndWithoutMpi) {
   EXPECT_TRUE(test::films_bit_identical(straight.film, by_two.film));
   expect_equal_within_rounding(straight.film, by_one.film);
   // A checkpoint made without MPI (stopped between passes: 4.5 spp) resumes under mpirun.
-  CommandResult r = test::run_command(alone() + "--spp 9 --time-limit 1e-9 --paths 5000 -o " +
+  CommandResult r = test::run_command(alone() + "--spp 9 --time-limit 1e-9 --paths 1250 -o " +
                                       fresh("solo.exr") + " --checkpoint " + fresh("solo.ck"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   ASSERT_EQ(read_checkpoint(path("solo.ck")).samples_done, 5000u);

@@ -22,7 +22,9 @@ RenderSettings small() {
   RenderSettings s;
   s.width = s.height = 48;
   s.spp = 12;
-  s.paths = 1000;  // many batches, not aligned with the 2304 pixels
+  // Batches of 1000 samples (4 per path in flight, path regeneration): many, not aligned with
+  // the 2304 pixels.
+  s.paths = 250;
   return s;
 }
 

@@ -179,6 +179,41 @@ TEST(Integrators, MegakernelMatchesWavefrontOnMaterialScenes) {
   }
 }
 
+// Path regeneration (RenderSettings::samples_per_slot): new camera paths take the places of the
+// ended ones in the packed path state, so one queue mixes paths at different bounces. Each path
+// still draws its numbers by its own bounce and adds to its own sample's entry, so the film is the
+// same bit for bit as without it, on the material references and the studio (whose escaped
+// paths end in shade_escaped). 1000 paths in flight: batches of 3000 and 16000 samples that do
+// not divide the 4096 pixels, many refills each.
+TEST(Integrators, PathRegenerationGivesTheSameFilm) {
+  SWELL_REQUIRE_SHARED("reference/cbox-sphere/scene.json");
+  SWELL_REQUIRE_SHARED("reference/studio-sunset/scene.json");
+  for (const char* name : {"cbox-glossy", "cbox-sphere", "studio-sunset"}) {
+    MaterialReference r = load_reference(name);
+    r.settings.width = r.settings.height = 64;
+    r.settings.spp = 8;
+    r.settings.paths = 1000;
+    r.settings.samples_per_slot = 1;  // no regeneration: batches of 1000 samples
+    RenderResult plain = test::render(test::default_device(), r.scene, r.settings, r.camera);
+    for (int k : {3, 16}) {
+      r.settings.samples_per_slot = k;
+      RenderResult regenerated =
+          test::render(test::default_device(), r.scene, r.settings, r.camera);
+      EXPECT_TRUE(test::films_bit_identical(plain.film, regenerated.film)) << name << " " << k;
+      EXPECT_EQ(plain.stats.total_rays, regenerated.stats.total_rays) << name << " " << k;
+      // It did regenerate: more raygen launches than batches, and fewer rays left to the tail.
+      const KernelStats* raygen = nullptr;
+      for (const KernelStats& ks : regenerated.stats.kernels) {
+        if (ks.name == "raygen") raygen = &ks;
+      }
+      ASSERT_NE(raygen, nullptr);
+      const uint64_t batches = (64u * 64u * 8u + 1000u * k - 1) / (1000u * k);
+      EXPECT_GT(raygen->launches, 2 * batches) << name << " " << k;
+      EXPECT_LT(regenerated.stats.finish_rays, plain.stats.finish_rays) << name << " " << k;
+    }
+  }
+}
+
 // The glossy and glass lobes are written for a lane width too (kernels/bsdf.h): at widths 1, 4, 8
 // and 16 of the shade kernels, and with what a GPU runs (width 1, local-atomic queue appends),
 // the material references give the same film bit for bit, for every sampling method.

@@ -205,6 +205,15 @@ TEST(Determinism, WavefrontSizeDoesNotChangeTheImage) {
         test::compare_within_noise(a.film.mean_rgb(), b.film.mean_rgb(), 64, 64, 8);
     EXPECT_LT(n.worst_block_z, kNoiseZ);
   }
+  // Nor does path regeneration (--samples-per-slot, 4 by default above): batches of 777 samples
+  // without it, 777 x 5 with more of it.
+  s.paths = 777;
+  for (int k : {1, 5}) {
+    s.samples_per_slot = k;
+    RenderResult c = cornell.render(s);
+    EXPECT_TRUE(test::films_bit_identical(a.film, c.film)) << "--samples-per-slot " << k;
+    EXPECT_EQ(a.stats.total_rays, c.stats.total_rays);
+  }
 }
 
 // Every traced ray is counted twice, independently: by the launch sizes and by the paths.

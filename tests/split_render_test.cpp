@@ -92,10 +92,12 @@ void expect_within_rounding(const Film& a, const Film& b) {
 TEST(Session, ChunkFilmsAddUpToOneRender) {
   SWELL_OPEN_DEVICES(d, "pthread");
   RenderSettings s = small();
-  s.paths = 1000;  // several batches per chunk, not aligned with the 1600 pixels
+  // Batches of 1000 samples (4 per path in flight): several per chunk, not aligned with the 1600
+  // pixels.
+  s.paths = 250;
   RenderResult whole = d.renderers[0]->render(s, d.cornell.camera);
   Renderer::Session session = d.renderers[0]->begin(s, d.cornell.camera);
-  EXPECT_EQ(session.paths(), 1000u);
+  EXPECT_EQ(session.paths(), 250u);
   Film sum(s.width, s.height);
   const uint64_t total = 40u * 40u * 12u, chunk = 2345;
   for (uint64_t first = 0; first < total; first += chunk) {
@@ -163,7 +165,7 @@ TEST(SplitRender, SameFilmForEverySplitAndOneDeviceWithinRounding) {
 TEST(SplitRender, FailingDeviceGivesItsChunkToTheOthers) {
   SWELL_OPEN_DEVICES(d, "pthread", "basic");
   RenderSettings s = small();
-  s.paths = 800;  // two batches per chunk: the failure comes mid-chunk
+  s.paths = 200;  // batches of 800 samples, two per chunk: the failure comes mid-chunk
   const Camera& cam = d.cornell.camera;
   Split reference = split(d.pick({0}), cam, s, 1);
   for (size_t failing : {0, 1}) {

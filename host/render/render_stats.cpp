@@ -68,6 +68,7 @@ nlohmann::json stats_to_json(const RenderStats& s) {
           {"height", s.height},
           {"spp", s.spp},
           {"paths", s.paths},
+          {"samples_per_slot", s.samples_per_slot},
           {"local_size", s.local_size},
           {"setup_s", s.setup_s},
           {"wall_s", s.wall_s},

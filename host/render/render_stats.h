@@ -23,6 +23,7 @@ struct RenderStats {
   int height = 0;
   int spp = 0;
   size_t paths = 0;           // wavefront size
+  int samples_per_slot = 1;   // a wavefront batch's samples per path in flight
   size_t local_size = 0;      // work-group size
   double setup_s = 0.0;       // program build, BVH upload, buffer allocation
   double wall_s = 0.0;        // the sample loop, first launch to film read back

@@ -182,38 +182,47 @@ bool is_allocation_error(cl_int code) {
          code == CL_OUT_OF_HOST_MEMORY || code == CL_INVALID_BUFFER_SIZE;
 }
 
-// Queue sizes the device counts per bounce, in queue_counts: the next bounce's queue and the
-// shadow queue (the shade kernels push), then one queue per material kind (intersect_sorted
-// pushes).
+// Queue sizes the device counts per bounce of the wavefront, in queue_counts: the paths that go on
+// to the next bounce and the shadow rays (the shade kernels push), then one queue per material
+// kind (intersect_sorted pushes). queue_counts is a ring of kCountRing bounces' counts, zeroed as
+// a whole each time it wraps (the host has read the older ones by then).
 constexpr int kNextCount = 0, kShadowCount = 1, kKindCount = 2;
 constexpr int kCountsPerBounce = kKindCount + SWELL_NUM_KINDS;
+constexpr int kCountRing = 64;
 
 // The path state, structure of arrays: one slot per path in flight. Megakernel paths keep only
-// their radiance; wavefront paths also keep their ray, hit, throughput, random-number key, a place
-// in the two path queues, in a material-kind queue and in the shadow queue, and a pending shadow
-// ray.
+// their radiance. Wavefront paths keep their ray and throughput in two sets of arrays, this
+// bounce's and the next's (shade.cl writes them packed), with the path's sample entry in the
+// batch and its bounce in the w of the ray's origin and direction; a hit, a place in a
+// material-kind queue, and a pending shadow ray. What stays with a sample, its radiance and its
+// sampler key (pixel, sample index), has one entry per sample of a batch: samples_per_slot per
+// slot in the wavefront (RenderSettings::samples_per_slot).
 struct PathBuffers {
-  cl::Buffer radiance, ray_origin, ray_direction, hits, throughput, path_key, queues[2],
-      kind_queues[SWELL_NUM_KINDS], shadow_queue, shadow_origin, shadow_direction,
-      shadow_contribution, queue_counts;
+  struct State {
+    cl::Buffer origin, direction, throughput;
+  };
+  cl::Buffer radiance, path_keys, hits, identity, kind_queues[SWELL_NUM_KINDS], shadow_origin,
+      shadow_direction, shadow_contribution, shadow_entry, queue_counts;
+  State state[2];
 
   // Each per-slot buffer with the bytes it holds per slot: the one list both the allocation and
   // the memory budget read. Kind queues only when the scene has a material that is not diffuse.
-  std::vector<std::pair<cl::Buffer*, size_t>> per_slot(bool wavefront, bool sorted) {
+  std::vector<std::pair<cl::Buffer*, size_t>> per_slot(bool wavefront, bool sorted,
+                                                       size_t samples_per_slot) {
     const size_t f4 = 4 * sizeof(cl_float), u = sizeof(cl_uint);
-    std::vector<std::pair<cl::Buffer*, size_t>> all = {{&radiance, f4}};
+    const size_t entries = wavefront ? samples_per_slot : 1;
+    std::vector<std::pair<cl::Buffer*, size_t>> all = {{&radiance, f4 * entries}};
     if (wavefront) {
-      all.insert(all.end(), {{&ray_origin, f4},
-                             {&ray_direction, f4},
-                             {&hits, f4},
-                             {&throughput, f4},
-                             {&path_key, 2 * u},  // (pixel, sample): uint2
-                             {&queues[0], u},
-                             {&queues[1], u},
-                             {&shadow_queue, u},
+      all.push_back({&path_keys, 2 * u * entries});  // (pixel, sample): uint2
+      for (State& s : state) {
+        all.insert(all.end(), {{&s.origin, f4}, {&s.direction, f4}, {&s.throughput, f4}});
+      }
+      all.insert(all.end(), {{&hits, f4},
+                             {&identity, u},
                              {&shadow_origin, f4},
                              {&shadow_direction, f4},
-                             {&shadow_contribution, f4}});
+                             {&shadow_contribution, f4},
+                             {&shadow_entry, u}});
       if (sorted) {
         for (cl::Buffer& q : kind_queues) all.push_back({&q, u});
       }
@@ -223,15 +232,20 @@ struct PathBuffers {
 
   PathBuffers() = default;
   PathBuffers(const cl::Context& context, const cl::CommandQueue& queue, size_t paths,
-              bool wavefront, bool sorted, int max_iterations) {
+              bool wavefront, bool sorted, size_t samples_per_slot) {
     if (wavefront) {
-      queue_counts = cl::Buffer(context, CL_MEM_READ_WRITE,
-                                kCountsPerBounce * max_iterations * sizeof(cl_uint));
+      queue_counts =
+          cl::Buffer(context, CL_MEM_READ_WRITE, kCountsPerBounce * kCountRing * sizeof(cl_uint));
     }
-    for (auto& [buffer, element] : per_slot(wavefront, sorted)) {
+    for (auto& [buffer, element] : per_slot(wavefront, sorted, samples_per_slot)) {
       *buffer = cl::Buffer(context, CL_MEM_READ_WRITE, paths * element);
       // Touch it, so a device that allocates lazily fails here rather than mid-render.
       queue.enqueueFillBuffer(*buffer, cl_uint(0), 0, paths * element);
+    }
+    if (wavefront) {  // the queue of `intersect` over the packed state: 0, 1, 2, ...
+      std::vector<cl_uint> entries(paths);
+      for (size_t i = 0; i < paths; ++i) entries[i] = static_cast<cl_uint>(i);
+      queue.enqueueWriteBuffer(identity, CL_TRUE, 0, paths * sizeof(cl_uint), entries.data());
     }
     queue.finish();
   }
@@ -246,9 +260,10 @@ cl_uint finish_threshold(size_t paths, size_t local_size) {
   return static_cast<cl_uint>(std::max(paths / 8, 4 * local_size));
 }
 
-size_t bytes_per_path_slot(Integrator integrator, bool sorted) {
+size_t bytes_per_path_slot(const RenderSettings& s, bool sorted) {
   size_t bytes = 0;
-  for (const auto& field : PathBuffers().per_slot(integrator == Integrator::wavefront, sorted)) {
+  for (const auto& field : PathBuffers().per_slot(s.integrator == Integrator::wavefront, sorted,
+                                                  static_cast<size_t>(s.samples_per_slot))) {
     bytes += field.second;
   }
   return bytes;
@@ -356,7 +371,7 @@ struct Batch {
   cl::Buffer &film_sum, &film_count, &counters;
   size_t local_size;
   uint64_t num_pixels;
-  int max_iterations;
+  cl_uint path_slots;  // the wavefront: paths in flight
   // The scene has materials that are not diffuse (or an environment): intersect_sorted, not
   // intersect, runs every bounce.
   bool sorted;
@@ -372,115 +387,140 @@ struct Batch {
     return cl::Local(local_size * SWELL_MAX_QUEUES * sizeof(cl_uint));
   }
 
-  // Shades the `count` paths listed in `queue` at `bounce` with one shading stage, pushing into
-  // `next` and the shadow queue.
-  // Each work-item shades k.shade_lanes paths.
-  void shade(Stage& stage, int bounce, const cl::Buffer& queue_in, cl_uint count,
-             const cl::Buffer& next) {
+  // Where the counts of a bounce of the batch (`iteration`) are in queue_counts.
+  static cl_int counts_at(int iteration, int first) {
+    return static_cast<cl_int>(kCountsPerBounce * (iteration % kCountRing) + first);
+  }
+
+  // Shades the `count` paths listed in `queue` (entries of this bounce's state, `from`) with one
+  // shading stage, writing the paths that continue to the next bounce's state (`to`) and their
+  // shadow rays to the shadow arrays. Each work-item shades k.shade_lanes paths.
+  void shade(Stage& stage, int iteration, const cl::Buffer& queue_in, cl_uint count,
+             const PathBuffers::State& from, const PathBuffers::State& to) {
     const DeviceScene& sc = k.scene;
-    stage.bind(constants, sc, static_cast<cl_int>(bounce), queue_in, count, pb.hits, pb.ray_origin,
-               pb.ray_direction, pb.throughput, pb.radiance, pb.path_key, next, pb.shadow_queue,
-               pb.shadow_origin, pb.shadow_direction, pb.shadow_contribution, pb.queue_counts,
-               static_cast<cl_int>(kCountsPerBounce * bounce + kNextCount), group_scratch());
+    stage.bind(constants, sc, queue_in, count, pb.hits, from.origin, from.direction,
+               from.throughput, to.origin, to.direction, to.throughput, pb.path_keys, pb.radiance,
+               pb.shadow_origin, pb.shadow_direction, pb.shadow_contribution, pb.shadow_entry,
+               pb.queue_counts, counts_at(iteration, kNextCount), group_scratch());
     launcher.launch(stage, count, static_cast<size_t>(k.shade_lanes));
   }
 
   // Reads `n` of this bounce's queue sizes, from `first`: a synchronisation.
-  void read_counts(int bounce, int first, int n) {
-    queue.enqueueReadBuffer(pb.queue_counts, CL_TRUE,
-                            (kCountsPerBounce * bounce + first) * sizeof(cl_uint),
+  void read_counts(int iteration, int first, int n) {
+    queue.enqueueReadBuffer(pb.queue_counts, CL_TRUE, counts_at(iteration, first) * sizeof(cl_uint),
                             n * sizeof(cl_uint), &counts[first]);
   }
 
-  // Hands the `count` rays listed in `slots` to the record hook (RenderControl::on_traced_rays),
-  // gathered in queue order.
-  void record_rays(TracedRays::Kind kind, int bounce, const cl::Buffer& slots, cl_uint count,
-                   const cl::Buffer& origin, const cl::Buffer& direction) {
+  // raygen: camera paths for the batch's entries [entry, entry + n), into the state `to` from
+  // its entry `at`.
+  void start_paths(cl_ulong first, cl_uint entry, cl_uint n, const PathBuffers::State& to,
+                   cl_uint at) {
+    // Each raygen work-item makes k.shade_lanes camera rays, as shade does (kernels/raygen.cl).
+    launcher.launch(k.raygen.bind(constants, first, entry, n, to.origin, to.direction,
+                                  to.throughput, pb.path_keys, pb.radiance, at),
+                    n, static_cast<size_t>(k.shade_lanes));
+  }
+
+  // Hands the first `count` rays of `origin` and `direction` to the record hook
+  // (RenderControl::on_traced_rays).
+  void record_rays(TracedRays::Kind kind, int bounce, cl_uint count, const cl::Buffer& origin,
+                   const cl::Buffer& direction) {
     if (record == nullptr || !*record || launcher.warming_up() || count == 0) return;
     const size_t f4 = sizeof(cl_float4);
-    std::vector<cl_uint> index(count);
-    size_t slots_total = origin.getInfo<CL_MEM_SIZE>() / f4;
-    std::vector<cl_float4> all_origin(slots_total), all_direction(slots_total);
-    queue.enqueueReadBuffer(slots, CL_TRUE, 0, count * sizeof(cl_uint), index.data());
-    queue.enqueueReadBuffer(origin, CL_TRUE, 0, slots_total * f4, all_origin.data());
-    queue.enqueueReadBuffer(direction, CL_TRUE, 0, slots_total * f4, all_direction.data());
     TracedRays rays;
     rays.kind = kind;
     rays.bounce = bounce;
     rays.tmax = kind == TracedRays::Kind::closest ? INFINITY : 1.0f;
-    rays.origin.reserve(count);
-    rays.direction.reserve(count);
-    for (cl_uint slot : index) {
-      rays.origin.push_back(all_origin[slot]);
-      rays.direction.push_back(all_direction[slot]);
+    rays.origin.resize(count);
+    rays.direction.resize(count);
+    queue.enqueueReadBuffer(origin, CL_TRUE, 0, count * f4, rays.origin.data());
+    queue.enqueueReadBuffer(direction, CL_TRUE, 0, count * f4, rays.direction.data());
+    // A path's ray carries its sample entry and bounce in w; a shadow ray's direction carries
+    // ShadowRay::far_first, which the recorded set keeps.
+    for (cl_float4& o : rays.origin) o.s[3] = 0.0f;
+    if (kind == TracedRays::Kind::closest) {
+      for (cl_float4& d : rays.direction) d.s[3] = 0.0f;
     }
     (*record)(rays);
   }
 
-  // raygen -> { intersect or intersect_sorted -> shade_* -> shadow -> swap queues } per bounce.
+  // The wavefront over the batch's `n` samples from global sample index `first`, in path_slots
+  // paths at a time: raygen fills the state, then per bounce { intersect or intersect_sorted ->
+  // shade_* -> shadow -> raygen after the paths that go on, while the batch has samples left ->
+  // swap the two states }, and finish_paths runs the last few paths to their end.
   void wavefront(cl_ulong first, cl_uint n) {
     const bool warm_up = launcher.warming_up();
     const DeviceScene& sc = k.scene;
-    // Each raygen work-item makes k.shade_lanes camera rays, as shade does (kernels/raygen.cl).
-    launcher.launch(k.raygen.bind(constants, first, n, pb.ray_origin, pb.ray_direction,
-                                  pb.throughput, pb.radiance, pb.path_key, pb.queues[0]),
-                    n, static_cast<size_t>(k.shade_lanes));
+    cl_uint started = std::min<cl_uint>(n, path_slots);
+    start_paths(first, 0, started, pb.state[0], 0);
     queue.enqueueFillBuffer(pb.queue_counts, cl_uint(0), 0,
-                            kCountsPerBounce * max_iterations * sizeof(cl_uint));
-    cl_uint count = n;
+                            kCountsPerBounce * kCountRing * sizeof(cl_uint));
+    cl_uint count = started;
     int current = 0;
-    for (int bounce = 0; bounce < max_iterations && (count > 0 || warm_up); ++bounce) {
-      const cl::Buffer& paths = pb.queues[current];
-      const cl::Buffer& next = pb.queues[1 - current];
-      // The tail: the last few paths run to their end in one launch (megakernel.cl).
-      if ((bounce > 0 && count <= finish_below) || warm_up) {
+    // A path ends after at most max_bounces + 2 bounces, so this ends once the batch's samples
+    // have all been started.
+    for (int it = 0; count > 0 || warm_up; ++it) {
+      if (it > 0 && it % kCountRing == 0) {
+        queue.enqueueFillBuffer(pb.queue_counts, cl_uint(0), 0,
+                                kCountsPerBounce * kCountRing * sizeof(cl_uint));
+      }
+      const PathBuffers::State& now = pb.state[current];
+      const PathBuffers::State& next = pb.state[1 - current];
+      // The tail: once every sample of the batch is started, the last few paths run to their end
+      // in one launch (megakernel.cl).
+      if ((it > 0 && started == n && count <= finish_below) || warm_up) {
         launcher.launch(
-            k.finish_paths.bind(constants, sc.nodes, sc.blocks, sc, static_cast<cl_int>(bounce),
-                                paths, count, pb.ray_origin, pb.ray_direction, pb.throughput,
-                                pb.radiance, pb.path_key, counters),
+            k.finish_paths.bind(constants, sc.nodes, sc.blocks, sc, count, now.origin,
+                                now.direction, now.throughput, pb.path_keys, pb.radiance, counters),
             count);
         if (!warm_up) break;
       }
-      record_rays(TracedRays::Kind::closest, bounce, paths, count, pb.ray_origin, pb.ray_direction);
+      record_rays(TracedRays::Kind::closest, it, count, now.origin, now.direction);
       if (!sorted) {
-        launcher.launch(k.intersect.bind(sc.nodes, sc.blocks, paths, count, pb.ray_origin,
-                                         pb.ray_direction, pb.hits),
+        launcher.launch(k.intersect.bind(sc.nodes, sc.blocks, pb.identity, count, now.origin,
+                                         now.direction, pb.hits),
                         count);
-        shade(k.shade_diffuse, bounce, paths, count, next);
+        shade(k.shade_diffuse, it, pb.identity, count, now, next);
       } else {
         launcher.launch(
-            k.intersect_sorted.bind(
-                constants, sc.nodes, sc.blocks, sc.triangles, sc.materials, paths, count,
-                pb.ray_origin, pb.ray_direction, pb.hits, pb.kind_queues[0], pb.kind_queues[1],
-                pb.kind_queues[2], pb.kind_queues[3], pb.queue_counts,
-                static_cast<cl_int>(kCountsPerBounce * bounce + kKindCount), group_scratch()),
+            k.intersect_sorted.bind(constants, sc.nodes, sc.blocks, sc.triangles, sc.materials,
+                                    count, now.origin, now.direction, pb.hits, pb.kind_queues[0],
+                                    pb.kind_queues[1], pb.kind_queues[2], pb.kind_queues[3],
+                                    pb.queue_counts, counts_at(it, kKindCount), group_scratch()),
             count);
         // The kind queues' sizes decide the shading launches.
-        read_counts(bounce, kKindCount, SWELL_NUM_KINDS);
+        read_counts(it, kKindCount, SWELL_NUM_KINDS);
         for (int kind = 0; kind < SWELL_KIND_ESCAPED; ++kind) {
-          shade(*k.shade_kind(kind), bounce, pb.kind_queues[kind], counts[kKindCount + kind], next);
+          shade(*k.shade_kind(kind), it, pb.kind_queues[kind], counts[kKindCount + kind], now,
+                next);
         }
         if (sc.constants.env_kind != SWELL_ENV_NONE) {
           const cl_uint escaped = counts[kKindCount + SWELL_KIND_ESCAPED];
           launcher.launch(
               k.shade_escaped.bind(constants, sc, pb.kind_queues[SWELL_KIND_ESCAPED], escaped,
-                                   pb.ray_direction, pb.throughput, pb.radiance),
+                                   now.origin, now.direction, now.throughput, pb.radiance),
               escaped);
         }
       }
-      // The next queue's and the shadow queue's sizes decide the next launches.
-      read_counts(bounce, kNextCount, 2);
+      // The next bounce's and the shadow rays' counts decide the next launches.
+      read_counts(it, kNextCount, 2);
       cl_uint shadows = counts[kShadowCount];
       if (shadows > 0 || warm_up) {
-        record_rays(TracedRays::Kind::shadow, bounce, pb.shadow_queue, shadows, pb.shadow_origin,
-                    pb.shadow_direction);
+        record_rays(TracedRays::Kind::shadow, it, shadows, pb.shadow_origin, pb.shadow_direction);
         launcher.launch(
-            k.shadow.bind(sc.nodes, sc.blocks, pb.shadow_queue, shadows, pb.shadow_origin,
+            k.shadow.bind(sc.nodes, sc.blocks, pb.shadow_entry, shadows, pb.shadow_origin,
                           pb.shadow_direction, pb.shadow_contribution, pb.radiance),
             shadows);
       }
       if (warm_up) break;
       count = counts[kNextCount];
+      // Path regeneration: new camera paths after the ones that go on, up to a full wavefront.
+      const cl_uint refill = std::min(path_slots - count, n - started);
+      if (refill > 0) {
+        start_paths(first, started, refill, next, count);
+        started += refill;
+        count += refill;
+      }
       current = 1 - current;
     }
   }
@@ -553,11 +593,11 @@ size_t fit_wavefront(const DeviceContext& device, const RenderSettings& settings
 // The path buffers for `paths` slots; when the device refuses the allocation, halves the
 // wavefront (with a warning) and tries again.
 PathBuffers allocate_paths(const DeviceContext& device, size_t& paths, bool wavefront, bool sorted,
-                           int max_iterations, size_t bytes_per_path,
+                           size_t samples_per_slot, size_t bytes_per_path,
                            std::vector<std::string>& warnings) {
   for (;;) {
     try {
-      return PathBuffers(device.context, device.queue, paths, wavefront, sorted, max_iterations);
+      return PathBuffers(device.context, device.queue, paths, wavefront, sorted, samples_per_slot);
     } catch (const cl::Error& e) {
       if (!is_allocation_error(e.err()) || paths <= 1024) {
         throw Error("device '" + device.info.name + "' could not allocate " +
@@ -612,13 +652,13 @@ struct Renderer::Session::State {
     }
   }
 
-  // The batch loop, the only one: batches of at most `paths` samples over [first, end) in global
-  // sample order, each added to the device film. After each batch `after_batch` (if any) gets the
-  // samples done so far and returns whether to go on. Returns where it stopped.
+  // The batch loop, the only one: batches of at most `batch_samples` samples over [first, end) in
+  // global sample order, each added to the device film. After each batch `after_batch` (if any)
+  // gets the samples done so far and returns whether to go on. Returns where it stopped.
   uint64_t run(uint64_t first, uint64_t end, const std::function<bool(uint64_t)>& after_batch) {
     uint64_t done = first;
     while (done < end) {
-      const cl_uint n = static_cast<cl_uint>(std::min<uint64_t>(done + paths, end) - done);
+      const cl_uint n = static_cast<cl_uint>(std::min<uint64_t>(done + batch_samples, end) - done);
       batch->run(wavefront, done, n);
       // accumulate reports samples; its launch counted one work-item per pixel touched.
       stats.kernels[launcher->row_of(k.accumulate.name)].items +=
@@ -638,7 +678,8 @@ struct Renderer::Session::State {
   uint64_t num_pixels = 0;
   uint64_t total_samples = 0;
   bool wavefront = true;
-  size_t paths = 0;
+  size_t paths = 0;          // path slots (the wavefront), or the megakernel's batch
+  size_t batch_samples = 0;  // samples per batch: paths, times samples_per_slot in the wavefront
   RenderStats stats;
   std::vector<std::string> warnings;
   cl::Buffer constants;
@@ -664,7 +705,7 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
   // Sorted by kind when there is more than one kind of hit to shade.
   const bool has_environment = k.scene.constants.env_kind != SWELL_ENV_NONE;
   const bool sorted = wavefront && (!k.scene.all_diffuse || has_environment);
-  const size_t bytes_per_path = bytes_per_path_slot(settings.integrator, sorted);
+  const size_t bytes_per_path = bytes_per_path_slot(settings, sorted);
   const uint64_t film_bytes = num_pixels * (f4 + sizeof(cl_uint));  // sums and sample counts
   paths = fit_wavefront(device, settings, control, k.scene, film_bytes, bytes_per_path,
                         static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples)),
@@ -697,9 +738,15 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
   FrameConstants fc = make_frame_constants(settings, camera, k.scene.constants);
   constants = cl::Buffer(context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof fc, &fc);
 
-  const int max_iterations = settings.max_bounces + 2;  // bounce ray of the last vertex included
-  pb = allocate_paths(device, paths, wavefront, sorted, max_iterations, bytes_per_path, warnings);
+  pb = allocate_paths(device, paths, wavefront, sorted,
+                      static_cast<size_t>(settings.samples_per_slot), bytes_per_path, warnings);
+  // A wavefront path carries its sample's entry in the batch as a float (kernels/raygen.cl),
+  // exact below 2^24.
+  batch_samples =
+      wavefront ? std::min(paths * static_cast<size_t>(settings.samples_per_slot), size_t{1} << 24)
+                : paths;
   stats.paths = paths;
+  stats.samples_per_slot = wavefront ? settings.samples_per_slot : 1;
   film_sum = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * f4);
   film_count = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * sizeof(cl_uint));
   counters = cl::Buffer(context, CL_MEM_READ_WRITE, SWELL_NUM_COUNTERS * sizeof(cl_uint));
@@ -710,7 +757,7 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
 
   launcher.emplace(queue, local_size, stats);
   batch.emplace(Batch{k, queue, *launcher, constants, pb, film_sum, film_count, counters,
-                      local_size, num_pixels, max_iterations, sorted,
+                      local_size, num_pixels, static_cast<cl_uint>(paths), sorted,
                       finish_threshold(paths, local_size)});
   on_traced_rays = control.on_traced_rays;
   batch->record = &on_traced_rays;

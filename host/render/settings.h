@@ -61,6 +61,14 @@ struct RenderSettings {
   Integrator integrator = Integrator::wavefront;
   // Paths in flight per batch (the wavefront size); device memory is proportional to it.
   size_t paths = size_t{1} << 18;
+  // Samples a wavefront batch holds per path in flight (--samples-per-slot). Above 1, new camera
+  // paths of the batch take the places of the paths that end (path regeneration), so the
+  // wavefront stays full until the batch's last bounces; 16 bytes of radiance and 8 of sampler
+  // key per sample. Every value gives the same image, bit for bit. The megakernel ignores it.
+  // 4: 0.97x the time of the build before it (fixed slots, no regeneration) on the Cornell box
+  // and 0.90x on the Sphere box, where 1 gave 1.10x and 0.98x (medians of 10 interleaved
+  // rounds, 2026-12-20; README "Benchmarks").
+  int samples_per_slot = 4;
   // Work-group size of every kernel; 0 picks one from the device.
   size_t local_size = 0;
   int roulette_start = 3;  // Russian roulette from this bounce on
@@ -82,7 +90,8 @@ struct SettingsOverrides {
   std::optional<EnvironmentSampling> environment_sampling;
   std::optional<EmitterSampling> emitter_sampling;
   std::optional<Sampler> sampler;
-  std::optional<Roulette> roulette;  // command line only
+  std::optional<Roulette> roulette;     // command line only
+  std::optional<int> samples_per_slot;  // command line only
   void apply_to(RenderSettings& s) const;
 };
 

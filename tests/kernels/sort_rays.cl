@@ -1,6 +1,6 @@
 // Ray reordering before a traversal, a candidate of issue 14 measured by traversal_bench --reorder
-// (tests/support/ray_sets.h builds it beside the renderer's program): the queue of a bounce's rays is
-// sorted by a ray key, the direction's octant, then a Morton code of the origin in the scene's
+// (tests/support/ray_sets.h builds it beside the renderer's program): the queue of a bounce's rays
+// is sorted by a ray key, the direction's octant, then a Morton code of the origin in the scene's
 // bounds, so the rays of one work-group start close together and point the same way, and walk
 // the same nodes while they are in cache (the coherence a wavefront can buy and a megakernel
 // cannot; cf. Pharr et al., "Rendering Complex Scenes with Memory-Coherent Ray Tracing",
@@ -110,6 +110,23 @@ __kernel void shadow_sorted(__global const BvhNode* nodes, __global const Triang
   uint slot = queue[i];
   float4 d = sorted_direction[i];
   if (!intersect_any(nodes, blocks, sorted_origin[i].xyz, d.xyz, 1.0f, d.w != 0.0f)) {
+    radiance[slot] += shadow_contribution[slot];
+  }
+}
+
+// shadow over the rays of a queue, gathered from their slots: what the renderer's shadow kernel
+// did before 2026-12-20, when the path state stayed in fixed slots (the renderer's shadow reads
+// its rays packed, in queue order, since). The sorted queue without the gather.
+__kernel void shadow_queued(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
+                            __global const uint* queue, uint count,
+                            __global const float4* shadow_origin,
+                            __global const float4* shadow_direction,
+                            __global const float4* shadow_contribution, __global float4* radiance) {
+  uint i = get_global_id(0);
+  if (i >= count) return;
+  uint slot = queue[i];
+  float4 d = shadow_direction[slot];
+  if (!intersect_any(nodes, blocks, shadow_origin[slot].xyz, d.xyz, 1.0f, d.w != 0.0f)) {
     radiance[slot] += shadow_contribution[slot];
   }
 }

@@ -95,6 +95,9 @@ KernelTracer::Prepared KernelTracer::prepare(const RaySet& set, const Bounds* re
   p.gather = reorder_bounds != nullptr && gather;
   if (p.gather) {
     p.kernel = cl::Kernel(sort_program_, set.any_hit ? "shadow_sorted" : "intersect_sorted");
+  } else if (reorder_bounds != nullptr && set.any_hit) {
+    // The renderer's shadow kernel reads its rays in queue order, with no slots to gather from.
+    p.kernel = cl::Kernel(sort_program_, "shadow_queued");
   } else {
     p.kernel = cl::Kernel(program_, set.any_hit ? "shadow" : "intersect");
   }

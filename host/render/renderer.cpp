@@ -260,10 +260,15 @@ cl_uint finish_threshold(size_t paths, size_t local_size) {
   return static_cast<cl_uint>(std::max(paths / 8, 4 * local_size));
 }
 
+// The batch's radiance entries per path slot: its largest buffer, which must fit one allocation.
+size_t radiance_entries_per_slot(const RenderSettings& s) {
+  return s.integrator == Integrator::wavefront ? static_cast<size_t>(s.samples_per_slot) : 1;
+}
+
 size_t bytes_per_path_slot(const RenderSettings& s, bool sorted) {
   size_t bytes = 0;
   for (const auto& field : PathBuffers().per_slot(s.integrator == Integrator::wavefront, sorted,
-                                                  static_cast<size_t>(s.samples_per_slot))) {
+                                                  radiance_entries_per_slot(s))) {
     bytes += field.second;
   }
   return bytes;
@@ -576,7 +581,8 @@ size_t fit_wavefront(const DeviceContext& device, const RenderSettings& settings
                 "'; render a smaller image, or use smaller textures or map");
   }
   uint64_t fit =
-      std::min<uint64_t>((budget - fixed_bytes) / bytes_per_path, device.info.max_allocation / f4);
+      std::min<uint64_t>((budget - fixed_bytes) / bytes_per_path,
+                         device.info.max_allocation / (f4 * radiance_entries_per_slot(settings)));
   if (paths > fit) {
     size_t smaller = 1;
     while (smaller * 2 <= fit) smaller *= 2;

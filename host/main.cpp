@@ -82,8 +82,8 @@ int main(int argc, char** argv) {
       "--sampler", sampler,
       "Which numbers the paths draw: independent (hashes), sobol (Owen-scrambled Sobol per "
       "pixel, default) or zsobol (Z-order Sobol: blue-noise pixel errors)");
-  auto* o_paths = render->add_option("--paths", paths,
-                                     "Paths in flight per batch (wavefront size), default 262144");
+  auto* o_paths =
+      render->add_option("--paths", paths, "Paths in flight (wavefront size), default 262144");
   auto* o_samples_per_slot = render->add_option(
       "--samples-per-slot", samples_per_slot,
       "Wavefront: samples per batch per path in flight; above 1, the places of ended paths take "

@@ -218,13 +218,14 @@ struct PathBuffers {
         all.insert(all.end(), {{&s.origin, f4}, {&s.direction, f4}, {&s.throughput, f4}});
       }
       all.insert(all.end(), {{&hits, f4},
-                             {&identity, u},
                              {&shadow_origin, f4},
                              {&shadow_direction, f4},
                              {&shadow_contribution, f4},
                              {&shadow_entry, u}});
       if (sorted) {
         for (cl::Buffer& q : kind_queues) all.push_back({&q, u});
+      } else {
+        all.push_back({&identity, u});  // intersect's and shade_diffuse's queue
       }
     }
     return all;
@@ -242,7 +243,7 @@ struct PathBuffers {
       // Touch it, so a device that allocates lazily fails here rather than mid-render.
       queue.enqueueFillBuffer(*buffer, cl_uint(0), 0, paths * element);
     }
-    if (wavefront) {  // the queue of `intersect` over the packed state: 0, 1, 2, ...
+    if (wavefront && !sorted) {  // the queue of `intersect` over the packed state: 0, 1, 2, ...
       std::vector<cl_uint> entries(paths);
       for (size_t i = 0; i < paths; ++i) entries[i] = static_cast<cl_uint>(i);
       queue.enqueueWriteBuffer(identity, CL_TRUE, 0, paths * sizeof(cl_uint), entries.data());
@@ -458,17 +459,17 @@ struct Batch {
     const DeviceScene& sc = k.scene;
     cl_uint started = std::min<cl_uint>(n, path_slots);
     start_paths(first, 0, started, pb.state[0], 0);
-    queue.enqueueFillBuffer(pb.queue_counts, cl_uint(0), 0,
-                            kCountsPerBounce * kCountRing * sizeof(cl_uint));
+    auto clear_counts = [&] {
+      queue.enqueueFillBuffer(pb.queue_counts, cl_uint(0), 0,
+                              kCountsPerBounce * kCountRing * sizeof(cl_uint));
+    };
+    clear_counts();
     cl_uint count = started;
     int current = 0;
     // A path ends after at most max_bounces + 2 bounces, so this ends once the batch's samples
     // have all been started.
     for (int it = 0; count > 0 || warm_up; ++it) {
-      if (it > 0 && it % kCountRing == 0) {
-        queue.enqueueFillBuffer(pb.queue_counts, cl_uint(0), 0,
-                                kCountsPerBounce * kCountRing * sizeof(cl_uint));
-      }
+      if (it > 0 && it % kCountRing == 0) clear_counts();
       const PathBuffers::State& now = pb.state[current];
       const PathBuffers::State& next = pb.state[1 - current];
       // The tail: once every sample of the batch is started, the last few paths run to their end

@@ -36,19 +36,28 @@ def write_exr(path, pixels, names=None):
     out.close()
 
 
+def fake_tools(folder):
+    """A folder holding the two peer scripts (empty), so detection gets past its check that
+    ../shared/tools has them whether or not ../shared is there."""
+    for name in ("cycles_render.py", "mitsuba_render.py"):
+        (Path(folder) / name).write_text("")
+    return Path(folder)
+
+
 class Detection(unittest.TestCase):
     def test_absent_peers_are_named_with_why(self):
         with tempfile.TemporaryDirectory() as tmp:
             env = {"PATH": tmp, "SWELL_MITSUBA_PYTHON": "/bin/false",
                    "DRJIT_LIBLLVM_PATH": "/bin/sh"}  # a file that exists: past the LLVM check
-            found, missing = bench_peers.detect_peers(env)
+            found, missing = bench_peers.detect_peers(env, tools=fake_tools(tmp))
         self.assertEqual(found, {})
         self.assertIn("blender is not installed", missing["cycles"])
         self.assertIn("pip install mitsuba", missing["mitsuba"])
 
     def test_missing_llvm_and_tools(self):
         env = {"PATH": "/nonexistent", "DRJIT_LIBLLVM_PATH": "/nonexistent/libLLVM.so"}
-        found, missing = bench_peers.detect_peers(env)
+        with tempfile.TemporaryDirectory() as tmp:
+            found, missing = bench_peers.detect_peers(env, tools=fake_tools(tmp))
         self.assertEqual(found, {})
         self.assertIn("libllvm19", missing["mitsuba"])
         found, missing = bench_peers.detect_peers(env, tools=Path("/nonexistent"))
@@ -126,6 +135,10 @@ class Matrix(unittest.TestCase):
     """The rounds, the rows and the ratios, with fake renderers that write synthetic images."""
 
     def run_fake(self, peers, seconds, noise, fail=()):
+        # The workloads' scene files are read from ../shared (as the C++ tests, skip without it).
+        absent = [str(w["scene"]) for w in bench_peers.workloads() if not Path(w["scene"]).exists()]
+        if absent:
+            self.skipTest(f"{', '.join(sorted(set(absent)))} absent (../shared)")
         with tempfile.TemporaryDirectory() as tmp:
             ref = np.full((8, 8, 3), 0.5)
             write_exr(Path(tmp) / "ref.exr", ref, ["R", "G", "B"])

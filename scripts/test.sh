@@ -18,4 +18,7 @@ else
   swell_build
 fi
 cd "$SWELL_BUILD_DIR"
-ctest --output-on-failure "$@"
+# Tests in parallel, one per core (SWELL_TEST_JOBS overrides): much of the suite is kernel
+# compiles, which are single-threaded, and each test process has its own TMPDIR
+# (tests/support/test_main.cpp).
+ctest --output-on-failure --parallel "${SWELL_TEST_JOBS:-$(nproc)}" "$@"

@@ -14,6 +14,9 @@ add_library(swell_test_support STATIC support/test_support.cpp support/image_sta
             ${SWELL_EMBEDDED_TEST_KERNELS})
 target_link_libraries(swell_test_support PUBLIC swell_core GTest::gtest Boost::headers)
 target_include_directories(swell_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# gtest's main with a TMPDIR of its own per test process (support/test_main.cpp), for ctest -j.
+add_library(swell_test_main STATIC support/test_main.cpp)
+target_link_libraries(swell_test_main PUBLIC GTest::gtest)
 # ../shared holds the public scenes and the reference render; tests that need it skip without it.
 target_compile_definitions(swell_test_support PUBLIC
   SWELL_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
@@ -23,7 +26,7 @@ target_compile_definitions(swell_test_support PUBLIC
 # One executable per concern. Every TEST becomes its own ctest entry.
 function(swell_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE swell_test_support GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE swell_test_support swell_test_main)
   add_dependencies(${name} swell)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
@@ -40,12 +43,12 @@ swell_test(cli_test cli_test.cpp)
 swell_test(chunks_test chunks_test.cpp)
 # PoCL lists its `basic` device next to `pthread` only when asked to.
 add_executable(device_test device_test.cpp)
-target_link_libraries(device_test PRIVATE swell_test_support GTest::gtest_main)
+target_link_libraries(device_test PRIVATE swell_test_support swell_test_main)
 gtest_discover_tests(device_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300 ENVIRONMENT "POCL_DEVICES=pthread basic")
 # A render split across PoCL's pthread and basic devices.
 add_executable(split_render_test split_render_test.cpp)
-target_link_libraries(split_render_test PRIVATE swell_test_support GTest::gtest_main)
+target_link_libraries(split_render_test PRIVATE swell_test_support swell_test_main)
 add_dependencies(split_render_test swell)
 gtest_discover_tests(split_render_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 300 ENVIRONMENT "POCL_DEVICES=pthread basic")

@@ -2,6 +2,7 @@
 // here does not matter.
 #ifndef SWELL_COMMON_H
 #define SWELL_COMMON_H
+#include "bvh_packet.h"
 #include "bvh_traverse.h"
 #include "camera.h"
 #include "shading.h"

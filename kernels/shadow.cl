@@ -8,6 +8,22 @@ __kernel void shadow(__global const BvhNode* nodes, __global const TriangleBlock
                      __global const float4* shadow_direction,
                      __global const float4* shadow_contribution, __global float4* radiance) {
   uint i = get_global_id(0);
+#if defined(SWELL_PACKET_TRAVERSAL) && SWELL_BVH_WIDTH == 8
+  // The packet candidate (bvh_packet.h): work-item 8j traces rays 8j .. 8j + 7, the others idle.
+  if (i % 8 != 0 || i >= count) return;
+  RaySetup r[8];
+  uint valid = 0;
+  for (uint k = 0; k < 8; ++k) {
+    uint j = min(i + k, count - 1);
+    r[k] = setup_ray(shadow_origin[j].xyz, shadow_direction[j].xyz);
+    if (i + k < count) valid |= 1u << k;
+  }
+  uint occluded = intersect_any_packet(nodes, blocks, r, valid, 1.0f);
+  for (uint k = 0; k < 8; ++k) {
+    if (((valid & ~occluded) >> k) & 1u) radiance[entries[i + k]] += shadow_contribution[i + k];
+  }
+  return;
+#endif
   if (i >= count) return;
   // The direction reaches the light point at t = 1; w is ShadowRay::far_first.
   float4 d = shadow_direction[i];

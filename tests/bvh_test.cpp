@@ -352,11 +352,12 @@ TEST(BvhBuilder, TooDeepSahTreeFallsBackToMedianSplits) {
 // Runs the device kernels on ray batches.
 class KernelQueries {
  public:
-  explicit KernelQueries(const std::vector<Triangle>& tris, const BvhBuildOptions& options = {})
+  explicit KernelQueries(const std::vector<Triangle>& tris, const BvhBuildOptions& options = {},
+                         const std::string& kernel_options = "")
       : device_(test::default_device()),
         bvh_(build_bvh(tris, options)),
-        program_(
-            build_program(device_, embedded_kernel_files(), "swell.cl", default_build_options())) {
+        program_(build_program(device_, embedded_kernel_files(), "swell.cl",
+                               default_build_options() + " " + kernel_options)) {
     nodes_ = cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                         bvh_.nodes.size() * sizeof(BvhNode), bvh_.nodes.data());
     blocks_ = cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
@@ -456,14 +457,21 @@ class KernelQueries {
 };
 
 void check_kernels(const std::vector<Triangle>& tris, size_t n_rays,
-                   const BvhBuildOptions& options = {}) {
+                   const BvhBuildOptions& options = {}, const std::string& kernel_options = "",
+                   bool coherent = false) {
   std::vector<Ray> rays = make_rays(tris, n_rays, 99);
+  if (coherent) {
+    // Runs of rays with the same direction signs, as packets of primary rays mostly are.
+    auto octant = [](const Ray& r) { return (r.d.x < 0) | (r.d.y < 0) << 1 | (r.d.z < 0) << 2; };
+    std::stable_sort(rays.begin(), rays.end(),
+                     [&](const Ray& a, const Ray& b) { return octant(a) < octant(b); });
+  }
   Bounds bounds;
   for (const Triangle& t : tris) {
     for (const glm::vec3& v : t.v) bounds.grow(v);
   }
   const float scene_size = glm::length(bounds.extent());
-  KernelQueries kernels(tris, options);
+  KernelQueries kernels(tris, options, kernel_options);
   std::vector<HostHit> got = kernels.closest(rays);
   std::vector<HostHit> expected(rays.size());
   std::vector<float> tmax(rays.size());
@@ -503,6 +511,18 @@ TEST(BvhKernels, BunnyMatchesBruteForce) {
 TEST(BvhKernels, TeapotMatchesBruteForce) {
   SWELL_REQUIRE_SHARED("scenes/utah-teapot/teapot.obj");
   check_kernels(test::load_shared_obj("utah-teapot/teapot.obj").triangles, 4000);
+}
+
+// The packet traversal candidate (kernels/bvh_packet.h, 8-wide nodes only): every packet of 8
+// consecutive rays, with mixed direction signs (random rays) and with the same signs.
+TEST(BvhKernels, PacketTraversalMatchesBruteForce) {
+  if (SWELL_BVH_WIDTH != 8) GTEST_SKIP() << "packets are built for 8-wide nodes only";
+  for (bool coherent : {false, true}) {
+    SCOPED_TRACE(coherent ? "same signs" : "mixed signs");
+    check_kernels(random_soup(3000, 11, 0.15f), 4003, {}, "-DSWELL_PACKET_TRAVERSAL", coherent);
+    check_kernels(sliver_soup(3000, 31), 4000, with_presplit(), "-DSWELL_PACKET_TRAVERSAL",
+                  coherent);
+  }
 }
 
 TEST(BvhKernels, CornellBoxWithDuplicatedFacesMatchesBruteForce) {

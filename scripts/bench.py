@@ -144,7 +144,13 @@ def main():
     parser.add_argument("--spp", type=int, default=None,
                         help="samples per pixel instead of 64 (a quicker, noisier matrix)")
     parser.add_argument("--no-micro", action="store_true", help="skip the kernel microbenchmarks")
+    parser.add_argument("--workloads", default=None,
+                        help="peers matrix: comma-separated workloads to run (cornell, bunny, "
+                             "cornell-reference; default: all), e.g. cornell-reference --repeat 8 "
+                             "for the relMSE over 8 seeds")
     args = parser.parse_args()
+    if args.workloads is not None and args.matrix != "peers":
+        parser.error("--workloads is for --matrix peers")
     if args.matrix == "peers":
         return bench_peers.main(args)
     out_dir = Path(args.out)

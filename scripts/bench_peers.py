@@ -428,6 +428,14 @@ def main(args):
     for peer, p in peers.items():
         print(f"bench: peer {peer}: {p['version']}", file=sys.stderr)
     work = workloads(args.spp)
+    if getattr(args, "workloads", None):
+        wanted = [w.strip() for w in args.workloads.split(",") if w.strip()]
+        unknown = sorted(set(wanted) - {w["name"] for w in work})
+        if unknown:
+            print(f"bench: --workloads: unknown workload(s) {', '.join(unknown)} (known: "
+                  f"{', '.join(w['name'] for w in work)})", file=sys.stderr)
+            sys.exit(2)
+        work = [w for w in work if w["name"] in wanted]
     present = []
     for w in work:
         files = [w["scene"]] + ([w["reference"]] if w["reference"] else [])

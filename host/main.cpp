@@ -118,6 +118,9 @@ int main(int argc, char** argv) {
                      "Continue the render saved in this checkpoint up to --spp; the result is "
                      "bit-identical to an uninterrupted render");
   render->add_option("--cl-options", ro.cl_options, "Extra OpenCL build options for the kernels");
+  render->add_flag("--spatial-splits", ro.spatial_splits,
+                   "Build the BVH with spatial splits (SBVH): faster rays where triangles are long "
+                   "or large, for a build 20-35x as long (off by default)");
   render->add_option("--device-memory", ro.device_memory_mib,
                      "Device memory swell may use, in MiB (default: 90% of the device's); a "
                      "wavefront that does not fit is made smaller");

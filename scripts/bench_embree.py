@@ -13,17 +13,30 @@ import sys
 from pathlib import Path
 
 
+def sbvh(s):
+    """The SBVH columns of a set: its ratio to Embree (target met or not) and its gain."""
+    if "candidate_ratio" not in s:
+        return " | |"
+    met = "met" if s["candidate_ratio"] >= s["target"] else "missed"
+    return (f"{s['candidate_ratio']:.2f} ({met}) | {s['candidate_over_swell']:.2f} "
+            f"({s['candidate_over_swell_min']:.2f}-{s['candidate_over_swell_max']:.2f}) "
+            f"{s['candidate_mismatches']} differing |")
+
+
 def table(report):
     lines = [f"swell on {report['device']} against Embree {report['embree_version']} "
              f"({report['embree_quality']} quality) on {report['threads']} threads, "
              f"{report['rounds']} interleaved rounds; ratio = swell / Embree rays/s, median of the "
              "per-round ratios (min-max). Embree 1: rtcIntersect1/rtcOccluded1 with Embree's "
-             "default flags (the bar); Cycles' flags: COMPACT | ROBUST; Embree 8: 8-ray packets",
+             "default flags (the bar); Cycles' flags: COMPACT | ROBUST; Embree 8: 8-ray packets; "
+             "SBVH: swell's BVH with spatial splits (swell render --spatial-splits), traced in the "
+             "same rounds",
              "",
              "| scene | kind | rays | swell M rays/s | Embree 1 M rays/s | ratio (range) | target | "
              "Cycles' flags M rays/s | swell / Cycles' (range) | "
-             "Embree 8 M rays/s | swell / Embree 8 (range) | mismatches (default, Cycles') |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "Embree 8 M rays/s | swell / Embree 8 (range) | mismatches (default, Cycles') | "
+             "SBVH / Embree 1 | SBVH / swell (range) |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for s in report["sets"]:
         e8 = (f"{s['embree8_rays_per_s'] / 1e6:.2f} | {s['ratio8']:.2f} "
               f"({s['ratio8_min']:.2f}-{s['ratio8_max']:.2f})") if "ratio8" in s else " | "
@@ -34,7 +47,7 @@ def table(report):
                      f"{s['target']:.1f} ({met}) | {s['embree_cycles_rays_per_s'] / 1e6:.2f} | "
                      f"{s['ratio_cycles']:.2f} ({s['ratio_cycles_min']:.2f}-"
                      f"{s['ratio_cycles_max']:.2f}) | {e8} | {s['mismatches']}, "
-                     f"{s['mismatches_cycles']} |")
+                     f"{s['mismatches_cycles']} | {sbvh(s)}")
     return lines
 
 
@@ -85,7 +98,9 @@ def run(build_dir, out_dir, repeat):
     if out.exists():
         out.unlink()
     rounds = max(5, repeat)
-    result = subprocess.run([str(exe), "--rounds", str(rounds), "--json", str(out)])
+    # The SBVH (--spatial-splits) as the candidate BVH, so one run measures both BVHs.
+    result = subprocess.run([str(exe), "--rounds", str(rounds), "--json", str(out),
+                             "--candidate-bvh", "spatial_alpha=1e-5"])
     if not out.exists():
         print(f"bench: {exe} wrote no report (exit {result.returncode})", file=sys.stderr)
         return result.returncode or 1

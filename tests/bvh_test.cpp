@@ -111,6 +111,13 @@ BvhBuildOptions with_presplit() {
   return options;
 }
 
+// Spatial splits (SBVH, bvh_builder.cpp) at Stich et al.'s threshold.
+BvhBuildOptions with_spatial_splits() {
+  BvhBuildOptions options;
+  options.spatial_alpha = 1e-5f;
+  return options;
+}
+
 std::vector<Triangle> sliver_soup(size_t n, uint32_t seed) {
   std::vector<Triangle> tris = random_soup(n, seed, 0.05f);
   std::mt19937 rng(seed + 1);
@@ -136,6 +143,13 @@ TEST(BvhHost, PresplitSliversMatchBruteForce) {
   ASSERT_GT(bvh.stats.references, tris.size() + 10) << "the slivers must be cut";
   EXPECT_EQ(build_bvh(tris).stats.references, tris.size()) << "off by default";
   check_host_traversal(tris, 3000, with_presplit());
+}
+
+TEST(BvhHost, SpatialSplitSliversMatchBruteForce) {
+  std::vector<Triangle> tris = sliver_soup(4000, 21);
+  Bvh bvh = build_bvh(tris, with_spatial_splits());
+  ASSERT_GT(bvh.stats.references, tris.size() + 10) << "the slivers must be cut";
+  check_host_traversal(tris, 3000, with_spatial_splits());
 }
 
 TEST(BvhHost, BunnyMatchesBruteForce) {
@@ -261,9 +275,11 @@ TEST(BvhBuilder, OctantOrdersSortTheChildrenAlongEachDiagonal) {
 // With pre-splitting a triangle may sit in several leaves, each reached through boxes that hold
 // only its piece. What the traversal needs: every point of a triangle lies inside all the boxes
 // on the way to some leaf holding it, and no leaf holds a triangle twice.
-TEST(BvhBuilder, PresplitTrianglesAreReachableAtEveryPoint) {
-  std::vector<Triangle> tris = sliver_soup(3000, 13);
-  Bvh bvh = build_bvh(tris, with_presplit());
+// Every point of every triangle lies in the boxes on the way to a leaf that holds it, when the
+// triangles are cut into pieces (pre-splitting, spatial splits).
+void expect_reachable_at_every_point(const std::vector<Triangle>& tris,
+                                     const BvhBuildOptions& options) {
+  Bvh bvh = build_bvh(tris, options);
   ASSERT_GT(bvh.stats.references, tris.size()) << "the slivers must be cut";
   // For each triangle, the box paths to the leaves that hold it.
   std::vector<std::vector<std::vector<ChildBox>>> paths(tris.size());
@@ -298,6 +314,14 @@ TEST(BvhBuilder, PresplitTrianglesAreReachableAtEveryPoint) {
       ASSERT_TRUE(reached) << "triangle " << i << " point " << k << " is in none of its leaves";
     }
   }
+}
+
+TEST(BvhBuilder, PresplitTrianglesAreReachableAtEveryPoint) {
+  expect_reachable_at_every_point(sliver_soup(3000, 13), with_presplit());
+}
+
+TEST(BvhBuilder, SpatialSplitTrianglesAreReachableAtEveryPoint) {
+  expect_reachable_at_every_point(sliver_soup(3000, 13), with_spatial_splits());
 }
 
 // When the SAH tree is deeper than allowed (the traversal stack holds (4 - 1) * depth + 1
@@ -501,6 +525,10 @@ TEST(BvhKernels, RandomSoupsMatchBruteForce) {
 
 TEST(BvhKernels, PresplitSliversMatchBruteForce) {
   check_kernels(sliver_soup(3000, 31), 4000, with_presplit());
+}
+
+TEST(BvhKernels, SpatialSplitSliversMatchBruteForce) {
+  check_kernels(sliver_soup(3000, 31), 4000, with_spatial_splits());
 }
 
 TEST(BvhKernels, BunnyMatchesBruteForce) {

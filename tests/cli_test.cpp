@@ -192,4 +192,38 @@ TEST(Cli, KernelBinaryCacheRoundTripAndCorruption) {
   EXPECT_EQ(swell::read_image(d / "a.exr").pixels, swell::read_image(d / "c.exr").pixels);
 }
 
+// --spatial-splits builds another BVH (the summary says so) of the same triangles, so the same
+// hits: the image may differ only where a ray meets two triangles at exactly the same distance (a
+// shared edge) and the other one's shading sends the path elsewhere. Sponza at 512x512, 16 spp
+// had no pixel different; more than 0.5% of the pixels different means rays missing triangles.
+TEST(Cli, SpatialSplitsRenderTheSameImage) {
+  SWELL_REQUIRE_SHARED("scenes/stanford-bunny/stanford-bunny.obj");
+  auto d = temp_dir("spatial");
+  const std::string args = "render " + std::string(SWELL_SOURCE_DIR) +
+                           "/scenes/bench/bunny-in-box.json --spp 4 --width 48 --height 48 -o ";
+  CommandResult plain = swell(args + (d / "plain.exr").string());
+  CommandResult spatial = swell(args + (d / "spatial.exr").string() + " --spatial-splits");
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  ASSERT_EQ(spatial.exit_code, 0) << spatial.output;
+  auto bvh_line = [](const std::string& out) {
+    size_t at = out.find("BVH: ");
+    return at == std::string::npos ? std::string() : out.substr(at, out.find(" nodes", at) - at);
+  };
+  ASSERT_FALSE(bvh_line(plain.output).empty()) << plain.output;
+  EXPECT_NE(bvh_line(plain.output), bvh_line(spatial.output)) << "the BVH did not change";
+  swell::Image a = swell::read_image(d / "plain.exr"), b = swell::read_image(d / "spatial.exr");
+  ASSERT_EQ(a.pixels.size(), b.pixels.size());
+  size_t differing = 0;
+  const size_t pixels = a.pixels.size() / static_cast<size_t>(a.channels);
+  for (size_t i = 0; i < pixels; ++i) {
+    for (int c = 0; c < a.channels; ++c) {
+      if (a.pixels[i * a.channels + c] != b.pixels[i * b.channels + c]) {
+        ++differing;
+        break;
+      }
+    }
+  }
+  EXPECT_LE(differing, pixels / 200) << differing << " of " << pixels << " pixels differ";
+}
+
 }  // namespace

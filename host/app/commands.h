@@ -36,8 +36,11 @@ struct RenderOptions {
   std::string snapshot_pattern;
   std::string checkpoint;  // save the film here periodically, on stop and at the end
   double checkpoint_interval_s = 60.0;
-  std::string resume;              // continue from this checkpoint
-  std::string cl_options;          // extra OpenCL build options
+  std::string resume;      // continue from this checkpoint
+  std::string cl_options;  // extra OpenCL build options
+  // Spatial splits in the BVH (SBVH; BvhBuildOptions::spatial_alpha): faster traversal of scenes
+  // with long or large triangles for a slower build, so off by default, as in Blender Cycles.
+  bool spatial_splits = false;
   uint64_t device_memory_mib = 0;  // device memory budget (0: 90% of the device's)
 };
 

@@ -273,6 +273,13 @@ int run_devices() {
 
 namespace {
 
+// The BVH the render options ask for (--spatial-splits).
+BvhBuildOptions bvh_options(const RenderOptions& options) {
+  BvhBuildOptions b;
+  if (options.spatial_splits) b.spatial_alpha = 1e-5f;
+  return b;
+}
+
 // The render of this process: alone (job == nullptr), or as one rank of an MPI job. Rank 0 of
 // a job does what a process alone does; the other ranks only render (no outputs, checkpoints,
 // progress or scene summary: rank 0 has them all).
@@ -285,7 +292,7 @@ int render_rank_of_job(mpi::Job& job, const RenderOptions& options,
                        const std::optional<Checkpoint>& resume, const nlohmann::json& identity,
                        ProgressPrinter& progress) {
   const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
-  Bvh bvh = build_bvh(scene.triangles);
+  Bvh bvh = build_bvh(scene.triangles, bvh_options(options));
   if (!options.quiet && job.root()) print_scene_summary(scene, bvh, infos);
   std::vector<std::unique_ptr<DeviceContext>> devices;
   std::vector<std::unique_ptr<Renderer>> renderers;
@@ -366,7 +373,7 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
       throw Error("--snapshot-spp: snapshots are written by one device only, not with --device " +
                   options.device);
     }
-    Bvh bvh = build_bvh(scene.triangles);
+    Bvh bvh = build_bvh(scene.triangles, bvh_options(options));
     if (!options.quiet) print_scene_summary(scene, bvh, infos);
     SplitJob job{
         infos,
@@ -389,7 +396,7 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
 
   const DeviceInfo& info = infos.front();
   DeviceContext device(info);
-  Bvh bvh = build_bvh(scene.triangles);
+  Bvh bvh = build_bvh(scene.triangles, bvh_options(options));
   if (!options.quiet) print_scene_summary(scene, bvh, infos);
   Renderer renderer(device, scene, bvh, options.cl_options);
 

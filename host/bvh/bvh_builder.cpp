@@ -87,7 +87,10 @@ int blocks_for(uint32_t n) {
 
 // A convex polygon: the part of a triangle left after some cuts.
 struct Polygon {
-  static constexpr int kMax = 9;  // a triangle clipped by up to six planes
+  // A triangle clipped by six planes has at most 9 vertices; spatial splits clip the part inside
+  // a reference's box again at a split plane, and the spare room keeps a vertex that rounding
+  // puts beside a redundant plane.
+  static constexpr int kMax = 16;
   float4_v v[kMax];
   int n = 0;
 };
@@ -113,6 +116,22 @@ void clip_polygon(const Polygon& in, int axis, float plane, Polygon& below, Poly
 Box polygon_box(const Polygon& p) {
   Box b;
   for (int i = 0; i < p.n; ++i) b.grow(p.v[i]);
+  return b;
+}
+
+// The box of a clipped part of a triangle, kept inside `within` (the box of what was clipped). A
+// clipped vertex is rounded by an ulp or so of its coordinates, so the box grows by a few ulps of
+// its coordinates' magnitude: grown only relative to its own extent, a small piece far from the
+// origin was left an ulp short of the triangle: in a spatial-split BVH, 1 in 1100-2400 of Sponza's
+// bounce rays then found another hit than in the plain BVH (traversal_bench), and none now.
+Box part_box(const Polygon& part, const Box& within) {
+  Box b = polygon_box(part);
+  const float4_v magnitude = (b.hi > -b.lo ? b.hi : -b.lo);
+  const float4_v slack = (b.hi - b.lo) * 1e-6f + magnitude * 1e-6f + 1e-30f;
+  b.lo = b.lo - slack;
+  b.hi = b.hi + slack;
+  b.lo = b.lo > within.lo ? b.lo : within.lo;
+  b.hi = b.hi < within.hi ? b.hi : within.hi;
   return b;
 }
 
@@ -148,12 +167,7 @@ void split_reference(const Polygon& poly, const Box& box, const Box& scene, uint
       clip_polygon(poly, axis, plane, below, above);
       if (below.n >= 3 && above.n >= 3) {
         for (const Polygon* part : {&below, &above}) {
-          Box b = polygon_box(*part);
-          const float4_v slack = (b.hi - b.lo) * 1e-6f + 1e-30f;
-          b.lo = b.lo - slack;
-          b.hi = b.hi + slack;
-          b.lo = b.lo > box.lo ? b.lo : box.lo;
-          b.hi = b.hi < box.hi ? b.hi : box.hi;
+          const Box b = part_box(*part, box);
           const int half = part == &below ? pieces / 2 : pieces - pieces / 2;
           split_reference(*part, b, scene, index, half, out);
         }
@@ -206,13 +220,23 @@ class BinaryBuilder {
  public:
   BinaryBuilder(const std::vector<Triangle>& triangles, const BvhBuildOptions& options)
       : options_(options),
+        triangles_(triangles),
         refs_(references(triangles, options)),
-        // A binary tree over n references has at most 2n - 1 nodes. The array is allocated
-        // uninitialised and each node constructed when allocated, so that only the pages of the
-        // nodes actually used are touched (value-initialising 2n nodes cost ~10% of the build).
-        nodes_(static_cast<BinaryNode*>(
-            ::operator new (std::max<size_t>(1, 2 * refs_.size()) * sizeof(BinaryNode),
-                            std::align_val_t{alignof(BinaryNode)}))) {}
+        spatial_budget_(options.spatial_alpha > 0.0f
+                            ? static_cast<size_t>(static_cast<double>(refs_.size()) *
+                                                  std::max(0.0f, options.spatial_budget))
+                            : 0),
+        // A binary tree over n references has at most 2n - 1 nodes. Spatial splits are tried
+        // while fewer than spatial_budget_ references were added, and one split adds at most
+        // the references there are, so there are at most 2 (n + budget) of them.
+        capacity_(std::max<size_t>(1, options.spatial_alpha > 0.0f
+                                          ? 4 * (refs_.size() + spatial_budget_)
+                                          : 2 * refs_.size())),
+        // The array is allocated uninitialised and each node constructed when allocated, so that
+        // only the pages of the nodes actually used are touched (value-initialising 2n nodes cost
+        // ~10% of the build).
+        nodes_(static_cast<BinaryNode*>(::operator new (capacity_ * sizeof(BinaryNode),
+                                                        std::align_val_t{alignof(BinaryNode)}))) {}
 
   // One reference per triangle, then the pieces of pre-splitting.
   static std::vector<PrimRef> references(const std::vector<Triangle>& triangles,
@@ -231,7 +255,14 @@ class BinaryBuilder {
 
   int build() {
     int root = allocate();
-    build_node(root, 0, static_cast<uint32_t>(refs_.size()), 0);
+    if (options_.spatial_alpha > 0.0f) {
+      std::vector<PrimRef> all;
+      all.swap(refs_);
+      refs_.reserve(all.size() + spatial_budget_);
+      build_spatial(root, std::move(all), 0);
+    } else {
+      build_node(root, 0, static_cast<uint32_t>(refs_.size()), 0);
+    }
     return root;
   }
 
@@ -243,6 +274,7 @@ class BinaryBuilder {
  private:
   int allocate() {
     uint32_t index = next_node_.fetch_add(1);
+    if (index >= capacity_) throw Error("BVH builder: node storage exhausted");
     new (&nodes_[index]) BinaryNode();
     return static_cast<int>(index);
   }
@@ -306,11 +338,27 @@ class BinaryBuilder {
     }
   }
 
-  // Binned SAH. Returns the partition point, or `first` (an empty left side) when a leaf is
-  // cheaper than any split (only for leaves that fit max_leaf_blocks).
-  uint32_t sah_split(uint32_t first, uint32_t count, const Box& box, const Box& centroid_box) {
+  // The best binned-SAH object split of p[0, n) (Wald 2007): centroids binned along each axis.
+  struct ObjectSplit {
+    float cost = std::numeric_limits<float>::infinity();  // sum of area x blocks of both sides
+    int axis = -1;                                        // -1: no plane separates the centroids
+    int split = 0;                                        // the first bin of the right side
+    float4_v lo = {0, 0, 0, 0}, scale = {0, 0, 0, 0};     // bin = (centroid - lo) * scale
+    Box left, right;                                      // the boxes of both sides
+    int bins = 0;
+    int4_v bins_of(const PrimRef& prim) const {
+      int4_v b = __builtin_convertvector((prim.box.centroid() - lo) * scale, int4_v);
+      b = b < 0 ? 0 : b;
+      return b > bins - 1 ? bins - 1 : b;
+    }
+    bool goes_left(const PrimRef& prim) const { return bins_of(prim)[axis] < split; }
+  };
+
+  ObjectSplit find_object_split(const PrimRef* p, uint32_t n, const Box& centroid_box) const {
     constexpr int kMaxBins = 64;
-    const int bins = std::clamp(options_.bins, 2, kMaxBins);
+    ObjectSplit s;
+    s.bins = std::clamp(options_.bins, 2, kMaxBins);
+    const int bins = s.bins;
     // Trivially constructible, so that only the bins in use are reset: initialising all
     // 3 x kMaxBins on every one of the ~n/4 calls took longer than binning the small nodes.
     struct Bin {
@@ -321,77 +369,271 @@ class BinaryBuilder {
     std::array<std::array<Bin, kMaxBins>, 3> bin;
     const Box empty;
     for (auto& axis_bins : bin) std::fill_n(axis_bins.begin(), bins, Bin{empty.lo, empty.hi, 0});
-    float4_v scale = {0.0f, 0.0f, 0.0f, 0.0f};
+    s.lo = centroid_box.lo;
     for (int a = 0; a < 3; ++a) {
       float extent = centroid_box.hi[a] - centroid_box.lo[a];
-      scale[a] = extent > 0.0f ? static_cast<float>(bins) * (1.0f - 1e-6f) / extent : 0.0f;
+      s.scale[a] = extent > 0.0f ? static_cast<float>(bins) * (1.0f - 1e-6f) / extent : 0.0f;
     }
-    // The bin of a primitive on all three axes at once.
-    auto bins_of = [&](const PrimRef& prim) {
-      int4_v b = __builtin_convertvector((prim.box.centroid() - centroid_box.lo) * scale, int4_v);
-      b = b < 0 ? 0 : b;
-      return b > bins - 1 ? bins - 1 : b;
-    };
-    for (uint32_t i = first; i < first + count; ++i) {
-      const PrimRef& p = refs_[i];
-      int4_v b = bins_of(p);
+    for (uint32_t i = 0; i < n; ++i) {
+      const PrimRef& r = p[i];
+      int4_v b = s.bins_of(r);  // the bin of a primitive on all three axes at once
       for (int a = 0; a < 3; ++a) {
         Bin& target = bin[a][b[a]];
-        target.lo = target.lo < p.box.lo ? target.lo : p.box.lo;
-        target.hi = target.hi > p.box.hi ? target.hi : p.box.hi;
+        target.lo = target.lo < r.box.lo ? target.lo : r.box.lo;
+        target.hi = target.hi > r.box.hi ? target.hi : r.box.hi;
         ++target.count;
       }
     }
-    float best_cost = std::numeric_limits<float>::infinity();
-    int best_axis = -1, best_split = 0;
     for (int a = 0; a < 3; ++a) {
-      if (scale[a] == 0.0f) continue;
+      if (s.scale[a] == 0.0f) continue;
       // Areas and counts of everything right of each plane.
       std::array<float, kMaxBins> right_area;
       std::array<uint32_t, kMaxBins> right_count;
       Box acc;
-      uint32_t n = 0;
+      uint32_t count = 0;
       for (int b = bins - 1; b > 0; --b) {
         acc.grow(bin[a][b].box());
-        n += bin[a][b].count;
+        count += bin[a][b].count;
         right_area[b] = acc.area();
-        right_count[b] = n;
+        right_count[b] = count;
       }
       acc = Box{};
-      n = 0;
+      count = 0;
       for (int b = 0; b < bins - 1; ++b) {
         acc.grow(bin[a][b].box());
-        n += bin[a][b].count;
-        if (n == 0 || right_count[b + 1] == 0) continue;
-        float cost = acc.area() * static_cast<float>(blocks_for(n)) +
+        count += bin[a][b].count;
+        if (count == 0 || right_count[b + 1] == 0) continue;
+        float cost = acc.area() * static_cast<float>(blocks_for(count)) +
                      right_area[b + 1] * static_cast<float>(blocks_for(right_count[b + 1]));
-        if (cost < best_cost) {
-          best_cost = cost;
-          best_axis = a;
-          best_split = b + 1;
+        if (cost < s.cost) {
+          s.cost = cost;
+          s.axis = a;
+          s.split = b + 1;
         }
       }
     }
-    float parent_area = box.area();
+    if (s.axis >= 0) {
+      for (int b = 0; b < bins; ++b) (b < s.split ? s.left : s.right).grow(bin[s.axis][b].box());
+    }
+    return s;
+  }
+
+  // Binned SAH. Returns the partition point, or `first` (an empty left side) when a leaf is
+  // cheaper than any split (only for leaves that fit max_leaf_blocks).
+  uint32_t sah_split(uint32_t first, uint32_t count, const Box& box, const Box& centroid_box) {
+    const ObjectSplit s = find_object_split(&refs_[first], count, centroid_box);
     int leaf_blocks = blocks_for(count);
-    float leaf_cost = static_cast<float>(leaf_blocks) * options_.block_cost;
-    if (best_axis < 0) {
+    if (s.axis < 0) {
       // All centroids coincide: no plane separates them. Keep a leaf if it fits, else split the
       // range in two arbitrarily so the tree stays valid.
       if (leaf_blocks <= options_.max_leaf_blocks) return first;
       return first + count / 2;
     }
-    float split_cost = options_.node_cost +
-                       (parent_area > 0.0f ? best_cost / parent_area : 0.0f) * options_.block_cost;
-    if (leaf_blocks <= options_.max_leaf_blocks && leaf_cost <= split_cost) return first;
-    auto middle =
-        std::partition(refs_.begin() + first, refs_.begin() + first + count,
-                       [&](const PrimRef& p) { return bins_of(p)[best_axis] < best_split; });
+    if (leaf_blocks <= options_.max_leaf_blocks && leaf_cost(count) <= split_cost(s.cost, box))
+      return first;
+    auto middle = std::partition(refs_.begin() + first, refs_.begin() + first + count,
+                                 [&](const PrimRef& p) { return s.goes_left(p); });
     return static_cast<uint32_t>(middle - refs_.begin());
   }
 
+  float leaf_cost(size_t count) const {
+    return static_cast<float>(blocks_for(static_cast<uint32_t>(count))) * options_.block_cost;
+  }
+  // The SAH cost of a split whose sides sum to `sides` (area x blocks), relative to the node.
+  float split_cost(float sides, const Box& box) const {
+    float parent_area = box.area();
+    return options_.node_cost +
+           (parent_area > 0.0f ? sides / parent_area : 0.0f) * options_.block_cost;
+  }
+
+  // --- Spatial splits (Stich, Friedrich, Dietrich, "Spatial Splits in Bounding Volume
+  // Hierarchies", HPG 2009): where the best object split leaves its two sides overlapping by more
+  // than spatial_alpha of the root's area, planes that cut references in two are binned as well,
+  // each straddling triangle clipped at the bin planes so a bin grows by the box of its part
+  // only, and the cheaper of the two splits is taken. References are copied into the subtrees,
+  // each a vector of its own, and leaves append theirs to refs_ in leaf order. ---
+
+  // The part of triangle `index` inside `box`.
+  Polygon part_in_box(uint32_t index, const Box& box) const {
+    Polygon poly, below, above;
+    for (const glm::vec3& v : triangles_[index].v) poly.v[poly.n++] = float4_v{v.x, v.y, v.z, 0};
+    for (int a = 0; a < 3; ++a) {
+      clip_polygon(poly, a, box.lo[a], below, above);
+      poly = above;
+      clip_polygon(poly, a, box.hi[a], below, above);
+      poly = below;
+    }
+    return poly;
+  }
+
+  struct SpatialSplit {
+    float cost = std::numeric_limits<float>::infinity();
+    int axis = -1;
+    float plane = 0.0f;
+  };
+
+  SpatialSplit find_spatial_split(const std::vector<PrimRef>& refs, const Box& box) const {
+    constexpr int kMaxBins = 64;
+    const int bins = std::clamp(options_.bins, 2, kMaxBins);
+    SpatialSplit best;
+    for (int a = 0; a < 3; ++a) {
+      const float extent = box.hi[a] - box.lo[a];
+      if (!(extent > 0.0f)) continue;
+      const float width = extent / static_cast<float>(bins);
+      auto plane_at = [&](int b) { return box.lo[a] + static_cast<float>(b) * width; };
+      auto bin_at = [&](float x) {
+        return std::clamp(static_cast<int>((x - box.lo[a]) / width), 0, bins - 1);
+      };
+      std::array<Box, kMaxBins> bin_box;
+      std::array<uint32_t, kMaxBins> enter{}, exit{};
+      for (const PrimRef& r : refs) {
+        const int b0 = bin_at(r.box.lo[a]), b1 = std::max(b0, bin_at(r.box.hi[a]));
+        ++enter[b0];
+        ++exit[b1];
+        if (b0 == b1) {
+          bin_box[b0].grow(r.box);
+          continue;
+        }
+        Polygon poly = part_in_box(r.index, r.box), below, above;
+        for (int b = b0; b < b1 && poly.n > 0; ++b) {
+          clip_polygon(poly, a, plane_at(b + 1), below, above);
+          if (below.n > 0) bin_box[b].grow(part_box(below, r.box));
+          poly = above;
+        }
+        if (poly.n > 0) bin_box[b1].grow(part_box(poly, r.box));
+      }
+      std::array<float, kMaxBins> right_area;
+      std::array<uint32_t, kMaxBins> right_count;
+      Box acc;
+      uint32_t count = 0;
+      for (int b = bins - 1; b > 0; --b) {
+        acc.grow(bin_box[b]);
+        count += exit[b];
+        right_area[b] = acc.area();
+        right_count[b] = count;
+      }
+      acc = Box{};
+      count = 0;
+      for (int b = 0; b < bins - 1; ++b) {
+        acc.grow(bin_box[b]);
+        count += enter[b];
+        if (count == 0 || right_count[b + 1] == 0) continue;
+        float cost = acc.area() * static_cast<float>(blocks_for(count)) +
+                     right_area[b + 1] * static_cast<float>(blocks_for(right_count[b + 1]));
+        if (cost < best.cost) {
+          best.cost = cost;
+          best.axis = a;
+          best.plane = plane_at(b + 1);
+        }
+      }
+    }
+    return best;
+  }
+
+  // Splits the references at the plane; a reference across it becomes two, each the box of its
+  // part (unless one part is empty: a triangle that only touches the plane).
+  void spatial_partition(const std::vector<PrimRef>& refs, const SpatialSplit& s,
+                         std::vector<PrimRef>& left, std::vector<PrimRef>& right) {
+    for (const PrimRef& r : refs) {
+      if (r.box.hi[s.axis] <= s.plane) {
+        left.push_back(r);
+      } else if (r.box.lo[s.axis] >= s.plane) {
+        right.push_back(r);
+      } else {
+        Polygon below, above;
+        clip_polygon(part_in_box(r.index, r.box), s.axis, s.plane, below, above);
+        if (below.n < 3) {
+          right.push_back(r);
+        } else if (above.n < 3) {
+          left.push_back(r);
+        } else {
+          left.push_back(PrimRef{part_box(below, r.box), r.index});
+          right.push_back(PrimRef{part_box(above, r.box), r.index});
+          ++extra_refs_;
+        }
+      }
+    }
+  }
+
+  void spatial_leaf(int index, const std::vector<PrimRef>& refs) {
+    make_leaf(nodes_[index], static_cast<uint32_t>(refs_.size()),
+              static_cast<uint32_t>(refs.size()));
+    refs_.insert(refs_.end(), refs.begin(), refs.end());
+  }
+
+  void build_spatial(int index, std::vector<PrimRef> refs, int depth) {
+    Box box, centroid_box;
+    for (const PrimRef& r : refs) {
+      box.grow(r.box);
+      centroid_box.grow(r.box.centroid());
+    }
+    nodes_[index].box = box;
+    const uint32_t count = static_cast<uint32_t>(refs.size());
+    if (depth == 0) root_area_ = box.area();
+    if (count <= SWELL_BLOCK_SIZE) {
+      spatial_leaf(index, refs);
+      return;
+    }
+    const bool fits = blocks_for(count) <= options_.max_leaf_blocks;
+    std::vector<PrimRef> left, right;
+    if (depth >= options_.median_split_depth) {
+      const int axis = widest_axis(centroid_box);
+      std::nth_element(refs.begin(), refs.begin() + count / 2, refs.end(),
+                       [&](const PrimRef& a, const PrimRef& b) {
+                         return a.box.centroid()[axis] < b.box.centroid()[axis];
+                       });
+      left.assign(refs.begin(), refs.begin() + count / 2);
+      right.assign(refs.begin() + count / 2, refs.end());
+    } else {
+      const ObjectSplit object = find_object_split(refs.data(), count, centroid_box);
+      SpatialSplit spatial;
+      Box overlap;
+      if (object.axis >= 0) {
+        overlap.lo = object.left.lo > object.right.lo ? object.left.lo : object.right.lo;
+        overlap.hi = object.left.hi < object.right.hi ? object.left.hi : object.right.hi;
+      }
+      const bool overlapping =
+          object.axis < 0 || overlap.area() > options_.spatial_alpha * root_area_;
+      if (overlapping && extra_refs_ < spatial_budget_) spatial = find_spatial_split(refs, box);
+      const float best = std::min(object.cost, spatial.cost);
+      if (object.axis < 0 && spatial.axis < 0) {
+        if (fits) {
+          spatial_leaf(index, refs);
+          return;
+        }
+        left.assign(refs.begin(), refs.begin() + count / 2);
+        right.assign(refs.begin() + count / 2, refs.end());
+      } else if (fits && leaf_cost(count) <= split_cost(best, box)) {
+        spatial_leaf(index, refs);
+        return;
+      } else if (spatial.cost < object.cost) {
+        spatial_partition(refs, spatial, left, right);
+      } else {
+        for (const PrimRef& r : refs) (object.goes_left(r) ? left : right).push_back(r);
+      }
+      if (left.empty() || right.empty()) {  // a spatial split that moved nothing: halve
+        left.clear();
+        right.clear();
+        left.assign(refs.begin(), refs.begin() + count / 2);
+        right.assign(refs.begin() + count / 2, refs.end());
+      }
+    }
+    refs = std::vector<PrimRef>();  // free this level's copy before the subtrees' own
+    int l = allocate();
+    int r = allocate();
+    nodes_[index].left = l;
+    nodes_[index].right = r;
+    build_spatial(l, std::move(left), depth + 1);
+    build_spatial(r, std::move(right), depth + 1);
+  }
+
   const BvhBuildOptions& options_;
+  const std::vector<Triangle>& triangles_;
   std::vector<PrimRef> refs_;
+  size_t spatial_budget_ = 0;  // how many references spatial splits may add
+  size_t capacity_ = 0;        // nodes allocated
+  size_t extra_refs_ = 0;      // references spatial splits added so far
+  float root_area_ = 0.0f;
   // BinaryNode is trivially destructible: freeing the storage is enough.
   struct FreeStorage {
     void operator()(BinaryNode* p) const {

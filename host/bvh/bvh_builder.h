@@ -6,6 +6,8 @@
 //    Hierarchies", IEEE RT 2007): at each node the triangles' centroids are binned along each
 //    axis and the split plane with the lowest surface-area-heuristic cost is taken. Leaf cost
 //    counts blocks of SWELL_BLOCK_SIZE triangles, since a block costs one vector test.
+//    Optionally (BvhBuildOptions::spatial_alpha, `swell render --spatial-splits`), planes that
+//    cut triangles are binned too, and a triangle may go to both sides (SBVH, Stich et al. 2009).
 // 2. Collapsed into a SWELL_BVH_WIDTH-wide tree: each wide node adopts up to that many
 //    descendants of the binary node, repeatedly opening the child with the largest surface area
 //    (as in Embree's wide BVH builders), so each traversal step tests all children's boxes with
@@ -39,6 +41,12 @@ struct BvhBuildOptions {
   // default: at 16, Sponza's rays were 1.04-1.16x faster, but the bunny's and the 1M mesh's
   // bounce and shadow rays 0.84-0.98x (README, "Benchmarks": the candidates table).
   float presplit = 0.0f;
+  // Spatial splits (SBVH; Stich et al., HPG 2009; bvh_builder.cpp): tried at nodes whose best
+  // object split leaves its sides overlapping by more than spatial_alpha of the root's surface
+  // area (0: never, the default; Stich et al. use 1e-5), until they have added spatial_budget
+  // times the triangle count in references.
+  float spatial_alpha = 0.0f;
+  float spatial_budget = 0.5f;
 };
 
 struct BvhStats {

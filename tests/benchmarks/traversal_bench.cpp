@@ -104,6 +104,10 @@ BvhBuildOptions parse_bvh_options(const std::string& text) {
       }
     } else if (k == "presplit") {
       b.presplit = std::stof(v);
+    } else if (k == "spatial_alpha") {
+      b.spatial_alpha = std::stof(v);
+    } else if (k == "spatial_budget") {
+      b.spatial_budget = std::stof(v);
     } else {
       usage_error("--candidate-bvh: unknown key '" + k + "'");
     }
@@ -437,9 +441,10 @@ int run(const Options& options) {
             std::make_unique<Bvh>(build_bvh(bs->scene.triangles, options.candidate_bvh)));
         const BvhStats& c = bvhs.back()->stats;
         std::fprintf(stderr,
-                     "traversal_bench: %s: candidate BVH %zu nodes, %zu blocks, lane fill %.2f, "
-                     "SAH %.2f\n",
-                     name.c_str(), c.nodes, c.blocks, c.lane_fill, c.sah_cost);
+                     "traversal_bench: %s: candidate BVH %zu nodes, %zu blocks, %zu references, "
+                     "lane fill %.2f, SAH %.2f, built in %.2f s\n",
+                     name.c_str(), c.nodes, c.blocks, c.references, c.lane_fill, c.sah_cost,
+                     c.build_seconds);
       }
       candidate = std::make_unique<test::KernelTracer>(
           device, options.has_candidate_bvh ? *bvhs.back() : *bvh,
@@ -602,20 +607,26 @@ int run(const Options& options) {
       row["mismatches8"] = m.mismatches8;
     }
     if (!m.candidate_s.empty()) {
-      std::vector<double> gain;
-      for (int r = 0; r < options.rounds; ++r) gain.push_back(m.swell_s[r] / m.candidate_s[r]);
+      std::vector<double> gain, over_embree;
+      for (int r = 0; r < options.rounds; ++r) {
+        gain.push_back(m.swell_s[r] / m.candidate_s[r]);
+        over_embree.push_back(m.embree_s[r] / m.candidate_s[r]);
+      }
       row["candidate_over_swell"] = median(gain);
+      // The candidate against the bar, as "ratio" is for the kernels as they are.
+      row["candidate_ratio"] = median(over_embree);
       row["candidate_over_swell_min"] = *std::min_element(gain.begin(), gain.end());
       row["candidate_over_swell_max"] = *std::max_element(gain.begin(), gain.end());
       row["candidate_mismatches"] = m.candidate_mismatches;
       row["candidate_rays_per_s"] = n / median(m.candidate_s);
       std::fprintf(stderr,
                    "traversal_bench: %s %s with '%s' '%s': %.2fx (%.2f-%.2f), %zu rays answered "
-                   "differently\n",
+                   "differently; %.2fx Embree\n",
                    m.scene.c_str(), m.set->kind.c_str(), options.candidate_options.c_str(),
                    options.candidate_bvh_text.c_str(), median(gain),
                    row["candidate_over_swell_min"].get<double>(),
-                   row["candidate_over_swell_max"].get<double>(), m.candidate_mismatches);
+                   row["candidate_over_swell_max"].get<double>(), m.candidate_mismatches,
+                   median(over_embree));
     }
     if (!m.sorted_s.empty()) {
       std::vector<double> gain, sorted_rate;

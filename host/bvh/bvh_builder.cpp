@@ -216,6 +216,44 @@ void presplit(const std::vector<Triangle>& triangles, float threshold, std::vect
   refs.swap(out);
 }
 
+// The cheapest plane between `bins` bins by SAH: the sum over both sides of area x blocks. Bin b
+// has the box box_of(b); left_count(b) references count on the left of a plane above it and
+// right_count(b) on the right of a plane below it (the same for object splits; for spatial
+// splits, the references that start and that end in the bin).
+struct Sweep {
+  float cost = std::numeric_limits<float>::infinity();
+  int split = 0;  // the first bin on the right
+};
+template <class BoxOf, class LeftCount, class RightCount>
+Sweep sah_sweep(int bins, BoxOf box_of, LeftCount left_count, RightCount right_count) {
+  constexpr int kMaxBins = 64;
+  std::array<float, kMaxBins> right_area;
+  std::array<uint32_t, kMaxBins> right_total;
+  Box acc;
+  uint32_t count = 0;
+  for (int b = bins - 1; b > 0; --b) {
+    acc.grow(box_of(b));
+    count += right_count(b);
+    right_area[b] = acc.area();
+    right_total[b] = count;
+  }
+  Sweep best;
+  acc = Box{};
+  count = 0;
+  for (int b = 0; b < bins - 1; ++b) {
+    acc.grow(box_of(b));
+    count += left_count(b);
+    if (count == 0 || right_total[b + 1] == 0) continue;
+    float cost = acc.area() * static_cast<float>(blocks_for(count)) +
+                 right_area[b + 1] * static_cast<float>(blocks_for(right_total[b + 1]));
+    if (cost < best.cost) {
+      best.cost = cost;
+      best.split = b + 1;
+    }
+  }
+  return best;
+}
+
 class BinaryBuilder {
  public:
   BinaryBuilder(const std::vector<Triangle>& triangles, const BvhBuildOptions& options)
@@ -386,30 +424,13 @@ class BinaryBuilder {
     }
     for (int a = 0; a < 3; ++a) {
       if (s.scale[a] == 0.0f) continue;
-      // Areas and counts of everything right of each plane.
-      std::array<float, kMaxBins> right_area;
-      std::array<uint32_t, kMaxBins> right_count;
-      Box acc;
-      uint32_t count = 0;
-      for (int b = bins - 1; b > 0; --b) {
-        acc.grow(bin[a][b].box());
-        count += bin[a][b].count;
-        right_area[b] = acc.area();
-        right_count[b] = count;
-      }
-      acc = Box{};
-      count = 0;
-      for (int b = 0; b < bins - 1; ++b) {
-        acc.grow(bin[a][b].box());
-        count += bin[a][b].count;
-        if (count == 0 || right_count[b + 1] == 0) continue;
-        float cost = acc.area() * static_cast<float>(blocks_for(count)) +
-                     right_area[b + 1] * static_cast<float>(blocks_for(right_count[b + 1]));
-        if (cost < s.cost) {
-          s.cost = cost;
-          s.axis = a;
-          s.split = b + 1;
-        }
+      auto count = [&](int b) { return bin[a][b].count; };
+      Sweep sweep = sah_sweep(
+          bins, [&](int b) { return bin[a][b].box(); }, count, count);
+      if (sweep.cost < s.cost) {
+        s.cost = sweep.cost;
+        s.axis = a;
+        s.split = sweep.split;
       }
     }
     if (s.axis >= 0) {
@@ -502,29 +523,13 @@ class BinaryBuilder {
         }
         if (poly.n > 0) bin_box[b1].grow(part_box(poly, r.box));
       }
-      std::array<float, kMaxBins> right_area;
-      std::array<uint32_t, kMaxBins> right_count;
-      Box acc;
-      uint32_t count = 0;
-      for (int b = bins - 1; b > 0; --b) {
-        acc.grow(bin_box[b]);
-        count += exit[b];
-        right_area[b] = acc.area();
-        right_count[b] = count;
-      }
-      acc = Box{};
-      count = 0;
-      for (int b = 0; b < bins - 1; ++b) {
-        acc.grow(bin_box[b]);
-        count += enter[b];
-        if (count == 0 || right_count[b + 1] == 0) continue;
-        float cost = acc.area() * static_cast<float>(blocks_for(count)) +
-                     right_area[b + 1] * static_cast<float>(blocks_for(right_count[b + 1]));
-        if (cost < best.cost) {
-          best.cost = cost;
-          best.axis = a;
-          best.plane = plane_at(b + 1);
-        }
+      Sweep sweep = sah_sweep(
+          bins, [&](int b) { return bin_box[b]; }, [&](int b) { return enter[b]; },
+          [&](int b) { return exit[b]; });
+      if (sweep.cost < best.cost) {
+        best.cost = sweep.cost;
+        best.axis = a;
+        best.plane = plane_at(sweep.split);
       }
     }
     return best;

@@ -325,13 +325,18 @@ class BinaryBuilder {
 
   // Splits [first, first + count) at its middle along the widest centroid axis.
   uint32_t median_split(uint32_t first, uint32_t count, const Box& centroid_box) {
+    median_order(refs_.begin() + first, refs_.begin() + first + count, centroid_box);
+    return first + count / 2;
+  }
+
+  // Orders [begin, end) so its first half has the lower centroids along the widest axis.
+  static void median_order(std::vector<PrimRef>::iterator begin, std::vector<PrimRef>::iterator end,
+                           const Box& centroid_box) {
     int axis = widest_axis(centroid_box);
-    uint32_t mid = first + count / 2;
-    std::nth_element(refs_.begin() + first, refs_.begin() + mid, refs_.begin() + first + count,
+    std::nth_element(begin, begin + (end - begin) / 2, end,
                      [&](const PrimRef& a, const PrimRef& b) {
                        return a.box.centroid()[axis] < b.box.centroid()[axis];
                      });
-    return mid;
   }
 
   static int widest_axis(const Box& b) {
@@ -581,14 +586,10 @@ class BinaryBuilder {
     }
     const bool fits = blocks_for(count) <= options_.max_leaf_blocks;
     std::vector<PrimRef> left, right;
+    bool halve = false;  // split the references in the middle of their order
     if (depth >= options_.median_split_depth) {
-      const int axis = widest_axis(centroid_box);
-      std::nth_element(refs.begin(), refs.begin() + count / 2, refs.end(),
-                       [&](const PrimRef& a, const PrimRef& b) {
-                         return a.box.centroid()[axis] < b.box.centroid()[axis];
-                       });
-      left.assign(refs.begin(), refs.begin() + count / 2);
-      right.assign(refs.begin() + count / 2, refs.end());
+      median_order(refs.begin(), refs.end(), centroid_box);
+      halve = true;
     } else {
       const ObjectSplit object = find_object_split(refs.data(), count, centroid_box);
       SpatialSplit spatial;
@@ -606,8 +607,7 @@ class BinaryBuilder {
           spatial_leaf(index, refs);
           return;
         }
-        left.assign(refs.begin(), refs.begin() + count / 2);
-        right.assign(refs.begin() + count / 2, refs.end());
+        halve = true;
       } else if (fits && leaf_cost(count) <= split_cost(best, box)) {
         spatial_leaf(index, refs);
         return;
@@ -616,12 +616,11 @@ class BinaryBuilder {
       } else {
         for (const PrimRef& r : refs) (object.goes_left(r) ? left : right).push_back(r);
       }
-      if (left.empty() || right.empty()) {  // a spatial split that moved nothing: halve
-        left.clear();
-        right.clear();
-        left.assign(refs.begin(), refs.begin() + count / 2);
-        right.assign(refs.begin() + count / 2, refs.end());
-      }
+      if (left.empty() || right.empty()) halve = true;  // a spatial split that moved nothing
+    }
+    if (halve) {
+      left.assign(refs.begin(), refs.begin() + count / 2);
+      right.assign(refs.begin() + count / 2, refs.end());
     }
     refs = std::vector<PrimRef>();  // free this level's copy before the subtrees' own
     int l = allocate();

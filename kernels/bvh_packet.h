@@ -1,6 +1,7 @@
 // Packet traversal of the 8-wide BVH: 8 rays through one traversal (issue 14's "8-ray packets
-// for the coherent primary and shadow sets"), a measured candidate: `traversal_bench
-// --candidate-options -DSWELL_PACKET_TRAVERSAL` traces the sets with it (intersect.cl, shadow.cl).
+// for the coherent primary and shadow sets"), measured candidates: `traversal_bench
+// --candidate-options -DSWELL_PACKET_TRAVERSAL` traces every set with it (intersect.cl,
+// shadow.cl), and `-DSWELL_PRIMARY_PACKETS=1` only the camera rays (packet_group, below).
 //
 // Masked packet traversal (Wald, Slusallek, Benthin, Wagner, "Interactive Rendering with Coherent
 // Ray Tracing", EG 2001; Embree's rtcIntersect8): the packet walks one stack, each entry with the
@@ -228,5 +229,65 @@ SWELL_INLINE uint intersect_any_packet(__global const BvhNode* nodes,
   }
 }
 
+// Which closest-hit rays `intersect` traces as packets. By default none. With the candidate
+// SWELL_PRIMARY_PACKETS=1, each group of 8 consecutive queue entries whose rays are all camera
+// rays (bounce 0, in the w of their direction; raygen writes a batch's new paths in pixel order,
+// so they come in such runs), the set where whole-set packets paid most; with the candidate
+// SWELL_PACKET_TRAVERSAL, every group. Measured in README, "Traversal against Embree": camera
+// rays in packets were 1.22x as fast on Sponza and 0.93x on the bunny in the box, so they are
+// not on. `queue` maps queue entries to path slots; every work-item of a group decides alike.
+SWELL_INLINE bool packet_group(__global const uint* queue, uint count,
+                               __global const float4* ray_direction, uint i) {
+  uint first = i & ~7u;
+#ifdef SWELL_PACKET_TRAVERSAL
+  return first < count;
+#else
+  // The work-item's own ray first: a bounce ray (most rays) decides at once, and alike for the
+  // whole group, as one ray that is not a camera ray makes the group single rays.
+  if (first + 8 > count || ray_direction[queue ? queue[i] : i].w != 0.0f) return false;
+  for (uint k = 0; k < 8; ++k) {
+    uint slot = queue ? queue[first + k] : first + k;
+    if (ray_direction[slot].w != 0.0f) return false;
+  }
+  return true;
+#endif
+}
+
+// The closest hits of queue entries first .. first + 7 (those below count), traced as one
+// packet, into hits[slot] as `intersect` writes them.
+SWELL_INLINE void trace_closest_packet(__global const BvhNode* nodes,
+                                       __global const TriangleBlock* blocks,
+                                       __global const uint* queue, uint count,
+                                       __global const float4* ray_origin,
+                                       __global const float4* ray_direction, __global float4* hits,
+                                       uint first) {
+  RaySetup r[8];
+  Hit h[8];
+  uint slot[8];
+  uint valid = 0;
+  for (uint k = 0; k < 8; ++k) {
+    uint e = min(first + k, count - 1);
+    slot[k] = queue ? queue[e] : e;
+    r[k] = setup_ray(ray_origin[slot[k]].xyz, ray_direction[slot[k]].xyz);
+    h[k].t = INFINITY;
+    h[k].b1 = h[k].b2 = 0.0f;
+    h[k].prim = -1;
+    if (first + k < count) valid |= 1u << k;
+  }
+  intersect_closest_packet(nodes, blocks, r, valid, h);
+  for (uint k = 0; k < 8; ++k) {
+    if ((valid >> k) & 1u) hits[slot[k]] = (float4)(h[k].t, h[k].b1, h[k].b2, as_float(h[k].prim));
+  }
+}
+
 #endif  // SWELL_BVH_WIDTH == 8
+#ifndef SWELL_PRIMARY_PACKETS
+#define SWELL_PRIMARY_PACKETS 0
+#endif
+#if SWELL_BVH_WIDTH == 8 && (SWELL_PRIMARY_PACKETS || defined(SWELL_PACKET_TRAVERSAL))
+#define SWELL_PACKETS_ENABLED 1
+#else
+#define SWELL_PACKETS_ENABLED 0
+#endif
+
 #endif  // SWELL_BVH_PACKET_H

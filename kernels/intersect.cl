@@ -8,26 +8,13 @@ __kernel void intersect(__global const BvhNode* nodes, __global const TriangleBl
                         __global const uint* queue, uint count, __global const float4* ray_origin,
                         __global const float4* ray_direction, __global float4* hits) {
   uint i = get_global_id(0);
-#if defined(SWELL_PACKET_TRAVERSAL) && SWELL_BVH_WIDTH == 8
-  // The packet candidate (bvh_packet.h): work-item 8j traces rays 8j .. 8j + 7, the others idle.
-  if (i % 8 != 0 || i >= count) return;
-  RaySetup r[8];
-  Hit h8[8];
-  uint valid = 0;
-  for (uint k = 0; k < 8; ++k) {
-    uint s = queue[min(i + k, count - 1)];
-    r[k] = setup_ray(ray_origin[s].xyz, ray_direction[s].xyz);
-    h8[k].t = INFINITY;
-    h8[k].b1 = h8[k].b2 = 0.0f;
-    h8[k].prim = -1;
-    if (i + k < count) valid |= 1u << k;
+#if SWELL_PACKETS_ENABLED
+  // Eight rays at once where they are coherent (bvh_packet.h: packet_group).
+  if (packet_group(queue, count, ray_direction, i)) {
+    if (i % 8 == 0)
+      trace_closest_packet(nodes, blocks, queue, count, ray_origin, ray_direction, hits, i);
+    return;
   }
-  intersect_closest_packet(nodes, blocks, r, valid, h8);
-  for (uint k = 0; k < 8; ++k) {
-    if (i + k < count)
-      hits[queue[i + k]] = (float4)(h8[k].t, h8[k].b1, h8[k].b2, as_float(h8[k].prim));
-  }
-  return;
 #endif
   if (i >= count) return;
   uint slot = queue[i];

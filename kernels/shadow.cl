@@ -9,7 +9,8 @@ __kernel void shadow(__global const BvhNode* nodes, __global const TriangleBlock
                      __global const float4* shadow_contribution, __global float4* radiance) {
   uint i = get_global_id(0);
 #if defined(SWELL_PACKET_TRAVERSAL) && SWELL_BVH_WIDTH == 8
-  // The packet candidate (bvh_packet.h): work-item 8j traces rays 8j .. 8j + 7, the others idle.
+  // The shadow-ray packets candidate (bvh_packet.h): work-item 8j traces rays 8j .. 8j + 7, the
+  // others idle.
   if (i % 8 != 0 || i >= count) return;
   RaySetup r[8];
   uint valid = 0;

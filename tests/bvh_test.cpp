@@ -388,9 +388,13 @@ class KernelQueries {
                          bvh_.blocks.size() * sizeof(TriangleBlock), bvh_.blocks.data());
   }
 
-  std::vector<HostHit> closest(const std::vector<Ray>& rays) {
+  // bounce_w: the w of each ray's direction, where the renderer keeps its bounce (0: a camera
+  // ray); every ray is a camera ray when it is empty.
+  std::vector<HostHit> closest(const std::vector<Ray>& rays,
+                               const std::vector<float>& bounce_w = {}) {
     size_t n = rays.size();
-    cl::Buffer origin = upload_rays(rays, false), direction = upload_rays(rays, true);
+    cl::Buffer origin = upload_rays(rays, false),
+               direction = upload_rays(rays, true, 0.0f, bounce_w);
     cl::Buffer queue = identity(n);
     cl::Buffer hits(device_.context, CL_MEM_READ_WRITE, n * sizeof(cl_float4));
     cl::Kernel k(program_, "intersect");
@@ -452,11 +456,12 @@ class KernelQueries {
   }
 
  private:
-  cl::Buffer upload_rays(const std::vector<Ray>& rays, bool direction, float w = 0.0f) {
+  cl::Buffer upload_rays(const std::vector<Ray>& rays, bool direction, float w = 0.0f,
+                         const std::vector<float>& ws = {}) {
     std::vector<cl_float4> v(rays.size());
     for (size_t i = 0; i < rays.size(); ++i) {
       const glm::vec3& x = direction ? rays[i].d : rays[i].o;
-      v[i] = cl_float4{{x.x, x.y, x.z, w}};
+      v[i] = cl_float4{{x.x, x.y, x.z, ws.empty() ? w : ws[i]}};
     }
     return cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                       v.size() * sizeof(cl_float4), v.data());
@@ -480,9 +485,10 @@ class KernelQueries {
   cl::Buffer nodes_, blocks_;
 };
 
+// bounce_w: as KernelQueries::closest.
 void check_kernels(const std::vector<Triangle>& tris, size_t n_rays,
                    const BvhBuildOptions& options = {}, const std::string& kernel_options = "",
-                   bool coherent = false) {
+                   bool coherent = false, const std::vector<float>& bounce_w = {}) {
   std::vector<Ray> rays = make_rays(tris, n_rays, 99);
   if (coherent) {
     // Runs of rays with the same direction signs, as packets of primary rays mostly are.
@@ -496,7 +502,7 @@ void check_kernels(const std::vector<Triangle>& tris, size_t n_rays,
   }
   const float scene_size = glm::length(bounds.extent());
   KernelQueries kernels(tris, options, kernel_options);
-  std::vector<HostHit> got = kernels.closest(rays);
+  std::vector<HostHit> got = kernels.closest(rays, bounce_w);
   std::vector<HostHit> expected(rays.size());
   std::vector<float> tmax(rays.size());
   for (size_t i = 0; i < rays.size(); ++i) {
@@ -551,6 +557,22 @@ TEST(BvhKernels, PacketTraversalMatchesBruteForce) {
     check_kernels(sliver_soup(3000, 31), 4000, with_presplit(), "-DSWELL_PACKET_TRAVERSAL",
                   coherent);
   }
+}
+
+// The primary-ray packets candidate (bvh_packet.h: packet_group): groups of 8 camera rays go as
+// one packet, a group with one bounce ray in it (w = 1) and the short tail go one ray at a time.
+TEST(BvhKernels, PrimaryRayPacketsMatchBruteForce) {
+  if (SWELL_BVH_WIDTH != 8) GTEST_SKIP() << "packets are built for 8-wide nodes only";
+  const size_t n = 4003;
+  std::vector<float> bounce_w(n, 0.0f);
+  for (size_t i = 0; i < n; ++i) {
+    if ((i / 8) % 3 == 1 && i % 8 == 5) bounce_w[i] = 1.0f;  // every third group mixed
+  }
+  // Random rays mix direction signs within a packet; the slivers' rays are sorted by sign, as
+  // camera rays mostly come.
+  check_kernels(random_soup(3000, 11, 0.15f), n, {}, "-DSWELL_PRIMARY_PACKETS=1", false, bounce_w);
+  check_kernels(sliver_soup(3000, 31), n, with_presplit(), "-DSWELL_PRIMARY_PACKETS=1", true,
+                bounce_w);
 }
 
 TEST(BvhKernels, CornellBoxWithDuplicatedFacesMatchesBruteForce) {

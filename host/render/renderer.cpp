@@ -441,12 +441,11 @@ struct Batch {
     rays.direction.resize(count);
     queue.enqueueReadBuffer(origin, CL_TRUE, 0, count * f4, rays.origin.data());
     queue.enqueueReadBuffer(direction, CL_TRUE, 0, count * f4, rays.direction.data());
-    // A path's ray carries its sample entry and bounce in w; a shadow ray's direction carries
-    // ShadowRay::far_first, which the recorded set keeps.
+    // A path's ray carries its sample entry in the origin's w, which means nothing outside the
+    // render, and its bounce in the direction's w, which the recorded set keeps (the
+    // primary-ray packets candidate picks camera rays, bounce 0, by it: bvh_packet.h); a
+    // shadow ray's direction carries ShadowRay::far_first, which the set keeps too.
     for (cl_float4& o : rays.origin) o.s[3] = 0.0f;
-    if (kind == TracedRays::Kind::closest) {
-      for (cl_float4& d : rays.direction) d.s[3] = 0.0f;
-    }
     (*record)(rays);
   }
 

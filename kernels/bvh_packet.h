@@ -234,8 +234,9 @@ SWELL_INLINE uint intersect_any_packet(__global const BvhNode* nodes,
 // rays (bounce 0, in the w of their direction; raygen writes a batch's new paths in pixel order,
 // so they come in such runs), the set where whole-set packets paid most; with the candidate
 // SWELL_PACKET_TRAVERSAL, every group. Measured in README, "Traversal against Embree": camera
-// rays in packets were 1.22x as fast on Sponza and 0.93x on the bunny in the box, so they are
-// not on. `queue` maps queue entries to path slots; every work-item of a group decides alike.
+// rays in packets were 1.20x as fast on Sponza, but 0.85x on the bunny in the box and 0.95x on
+// the 1M mesh, so they are not on. `queue` maps queue entries to path slots; every work-item of a
+// group decides alike.
 SWELL_INLINE bool packet_group(__global const uint* queue, uint count,
                                __global const float4* ray_direction, uint i) {
   uint first = i & ~7u;
@@ -281,6 +282,9 @@ SWELL_INLINE void trace_closest_packet(__global const BvhNode* nodes,
 }
 
 #endif  // SWELL_BVH_WIDTH == 8
+
+// Whether intersect.cl asks packet_group at all: one of the two candidates is on, and the nodes
+// are 8 wide.
 #ifndef SWELL_PRIMARY_PACKETS
 #define SWELL_PRIMARY_PACKETS 0
 #endif

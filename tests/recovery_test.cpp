@@ -158,7 +158,11 @@ const std::string kRender = std::string(SWELL_BINARY) + " render " + SWELL_SOURC
 
 // A signal during a render: the batch in flight finishes, every output and the checkpoint are
 // written with the samples done, the count is printed, the exit code says which signal. Resuming
-// then gives exactly the image of an uninterrupted render.
+// then gives exactly the image of an uninterrupted render. The signal is sent once the first
+// checkpoint exists (one after every batch), so the render is surely under way however slow the
+// machine: sent after a fixed 2 s, a SIGINT once reached a sanitizer build still building its
+// kernels, before the handlers were installed, and a background job of a non-interactive shell
+// ignores SIGINT until then, so the render ran to its end.
 void interrupt_and_resume(const char* signal, int expected_exit, const char* word) {
   // Files named by the signal: ctest -j runs the SIGINT and SIGTERM tests at the same time.
   const std::string tag = signal;
@@ -167,7 +171,8 @@ void interrupt_and_resume(const char* signal, int expected_exit, const char* wor
   std::filesystem::remove(ck);
   CommandResult r =
       test::run_command(kRender + "--spp 20000 -o " + png + " -o " + exr + " --checkpoint " + ck +
-                        " & pid=$!; sleep 2; kill -" + signal + " $pid; wait $pid");
+                        " --checkpoint-interval 0.001 & pid=$!; for i in $(seq 600); do [ -f " +
+                        ck + " ] && break; sleep 0.1; done; kill -" + signal + " $pid; wait $pid");
   EXPECT_EQ(r.exit_code, expected_exit) << r.output;
   EXPECT_NE(r.output.find(word), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("samples per pixel"), std::string::npos) << r.output;

@@ -235,8 +235,8 @@ SWELL_INLINE uint intersect_any_packet(__global const BvhNode* nodes,
 // so they come in such runs), the set where whole-set packets paid most; with the candidate
 // SWELL_PACKET_TRAVERSAL, every group. Measured in README, "Traversal against Embree": camera
 // rays in packets were 1.20x as fast on Sponza, but 0.85x on the bunny in the box and 0.95x on
-// the 1M mesh, so they are not on. `queue` maps queue entries to path slots; every work-item of a
-// group decides alike.
+// the 1M mesh, so they are not on. `queue` maps queue entries to path slots, as in `intersect`;
+// every work-item of a group decides alike.
 SWELL_INLINE bool packet_group(__global const uint* queue, uint count,
                                __global const float4* ray_direction, uint i) {
   uint first = i & ~7u;
@@ -245,10 +245,9 @@ SWELL_INLINE bool packet_group(__global const uint* queue, uint count,
 #else
   // The work-item's own ray first: a bounce ray (most rays) decides at once, and alike for the
   // whole group, as one ray that is not a camera ray makes the group single rays.
-  if (first + 8 > count || ray_direction[queue ? queue[i] : i].w != 0.0f) return false;
+  if (first + 8 > count || ray_direction[queue[i]].w != 0.0f) return false;
   for (uint k = 0; k < 8; ++k) {
-    uint slot = queue ? queue[first + k] : first + k;
-    if (ray_direction[slot].w != 0.0f) return false;
+    if (ray_direction[queue[first + k]].w != 0.0f) return false;
   }
   return true;
 #endif
@@ -267,8 +266,7 @@ SWELL_INLINE void trace_closest_packet(__global const BvhNode* nodes,
   uint slot[8];
   uint valid = 0;
   for (uint k = 0; k < 8; ++k) {
-    uint e = min(first + k, count - 1);
-    slot[k] = queue ? queue[e] : e;
+    slot[k] = queue[min(first + k, count - 1)];
     r[k] = setup_ray(ray_origin[slot[k]].xyz, ray_direction[slot[k]].xyz);
     h[k].t = INFINITY;
     h[k].b1 = h[k].b2 = 0.0f;

@@ -10,6 +10,7 @@
 
 #include "force_inline.h"
 #include "macros.h"
+#include "mask_any.h"
 #include "shared/device_types.h"
 
 // Result of a closest-hit query: prim < 0 means the ray escaped.
@@ -129,6 +130,9 @@ SWELL_INLINE node_float intersect_node_boxes(__global const BvhNode* node, const
   return tnear;
 }
 
+// Whether any lane of a block's mask is set (mask_any.h: OpenCL's any() branches per lane pair).
+#define block_any(m) SWELL_CAT(any_of, SWELL_BLOCK_SIZE)(m)
+
 // Watertight test of one ray against the SWELL_BLOCK_SIZE triangles of a block. Returns a lane mask
 // of hits closer than tmax (and farther than 0), with their distances and barycentrics.
 SWELL_INLINE block_int intersect_block(__global const TriangleBlock* block, const RaySetup* r,
@@ -168,7 +172,7 @@ SWELL_INLINE block_int intersect_block(__global const TriangleBlock* block, cons
   // det == 0 (a ray parallel to the triangle) fails the last test: tmax * |det| is 0, or NaN
   // for an infinite tmax.
   block_int hit = used & ~(any_negative & any_positive) & (ts > 0.0f) & (ts < tmax * fabs(det));
-  if (any(hit)) {
+  if (block_any(hit)) {
     block_float inv_det = 1.0f / det;
     *t_out = t_scaled * inv_det;
     *b1_out = v * inv_det;
@@ -185,7 +189,7 @@ SWELL_INLINE void intersect_leaf_closest(__global const TriangleBlock* blocks, i
   for (int b = first; b < first + count; ++b) {
     block_float t, b1, b2;
     block_int m = intersect_block(&blocks[b], r, hit->t, &t, &b1, &b2);
-    if (!any(m)) continue;
+    if (!block_any(m)) continue;
     // Nearest hit lane (lanes that missed compare as +inf).
     block_float tm = select((block_float)(INFINITY), t, m);
     int lane = 0;
@@ -353,7 +357,7 @@ SWELL_INLINE bool intersect_any(__global const BvhNode* nodes, __global const Tr
       int count = SWELL_LEAF_COUNT(entry);
       for (int b = first; b < first + count; ++b) {
         block_float t, b1, b2;
-        if (any(intersect_block(&blocks[b], &r, tmax, &t, &b1, &b2))) return true;
+        if (block_any(intersect_block(&blocks[b], &r, tmax, &t, &b1, &b2))) return true;
       }
     }
     if (sp == 0) return false;

@@ -41,6 +41,7 @@
 #error "define SWELL_LANES before including lanes.h"
 #endif
 #include "macros.h"
+#include "mask_any.h"
 
 #undef lane_float
 #undef lane_int
@@ -110,7 +111,8 @@
 #define lane_uint SWELL_CAT(uint, SWELL_LANES)
 #define lane_vec3 Vec3
 #define lane_true ((lane_int)(-1))
-#define lane_any(m) any(m)
+// mask_any.h, not any(), which PoCL lowers to a branch per pair of lanes.
+#define lane_any(m) SWELL_CAT(any_of, SWELL_LANES)(m)
 #define lane_gather_float(E, i) ((lane_float)(SWELL_LANE_EACH(E, i, )))
 #define lane_gather_int(E, i) ((lane_int)(SWELL_LANE_EACH(E, i, )))
 #define lane_gather_uint(E, i) ((lane_uint)(SWELL_LANE_EACH(E, i, )))

@@ -40,20 +40,23 @@ SWELL_INLINE void scatter_float4(__global float4* buffer, lane_int mask, lane_ui
 }
 
 // The number of lanes set in the mask m.
+// A tree of adds (mask_any.h): a lane-by-lane sum was a serial chain of compares.
 SWELL_INLINE uint lane_count(lane_int m) {
-  uint n = 0;
-#define SWELL_COUNT_LANE(l, k) n += lane_at(m, l) ? 1 : 0;
-  lane_for_each(SWELL_COUNT_LANE);
-#undef SWELL_COUNT_LANE
-  return n;
+#if SWELL_LANES == 1
+  return m != 0 ? 1u : 0u;
+#else
+  return SWELL_CAT(count_of, SWELL_LANES)(m);
+#endif
 }
 
 // The entries index, index + 1, ... of the lanes set in the mask, in lane order (where a queue
 // append put them), and whatever in the other lanes.
 SWELL_INLINE lane_uint packed_entries(uint index, lane_int mask) {
   lane_uint at = (lane_uint)(0u);
+// Without a branch per lane: every lane gets the running index, which only the set lanes advance.
 #define SWELL_PLACE_LANE(l, k) \
-  if (lane_at(mask, l)) lane_at(at, l) = index++;
+  lane_at(at, l) = index;      \
+  index += lane_at(mask, l) != 0 ? 1u : 0u;
   lane_for_each(SWELL_PLACE_LANE);
 #undef SWELL_PLACE_LANE
   return at;

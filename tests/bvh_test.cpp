@@ -393,8 +393,7 @@ class KernelQueries {
   std::vector<HostHit> closest(const std::vector<Ray>& rays,
                                const std::vector<float>& bounce_w = {}) {
     size_t n = rays.size();
-    cl::Buffer origin = upload_rays(rays, false),
-               direction = upload_rays(rays, true, 0.0f, bounce_w);
+    cl::Buffer origin = upload_rays(rays, false), direction = upload_rays(rays, true, bounce_w);
     cl::Buffer queue = identity(n);
     cl::Buffer hits(device_.context, CL_MEM_READ_WRITE, n * sizeof(cl_float4));
     cl::Kernel k(program_, "intersect");
@@ -431,7 +430,8 @@ class KernelQueries {
     std::vector<Ray> scaled = rays;
     for (size_t i = 0; i < n; ++i) scaled[i].d *= tmax[i];
     cl::Buffer origin = upload_rays(scaled, false);
-    cl::Buffer direction = upload_rays(scaled, true, far_first ? 1.0f : 0.0f);
+    cl::Buffer direction =
+        upload_rays(scaled, true, std::vector<float>(n, far_first ? 1.0f : 0.0f));
     cl::Buffer queue = identity(n);
     std::vector<cl_float4> ones(n, cl_float4{{1.0f, 1.0f, 1.0f, 0.0f}});
     std::vector<cl_float4> zeros(n, cl_float4{{0.0f, 0.0f, 0.0f, 0.0f}});
@@ -456,12 +456,13 @@ class KernelQueries {
   }
 
  private:
-  cl::Buffer upload_rays(const std::vector<Ray>& rays, bool direction, float w = 0.0f,
-                         const std::vector<float>& ws = {}) {
+  // The rays' origins or directions as float4s whose w is w[i] (0 when w is empty).
+  cl::Buffer upload_rays(const std::vector<Ray>& rays, bool direction,
+                         const std::vector<float>& w = {}) {
     std::vector<cl_float4> v(rays.size());
     for (size_t i = 0; i < rays.size(); ++i) {
       const glm::vec3& x = direction ? rays[i].d : rays[i].o;
-      v[i] = cl_float4{{x.x, x.y, x.z, ws.empty() ? w : ws[i]}};
+      v[i] = cl_float4{{x.x, x.y, x.z, w.empty() ? 0.0f : w[i]}};
     }
     return cl::Buffer(device_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                       v.size() * sizeof(cl_float4), v.data());

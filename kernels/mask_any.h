@@ -4,8 +4,9 @@
 // OpenCL's any() does the same, but PoCL 3.1 lowers it on an int8 to a chain of four tests on
 // pairs of lanes, each a branch that exits early. Those branches depend on the data (which of a
 // block's triangles a ray hits, which of the paths of a work-item sample a light) and mispredict:
-// in `intersect` on the Cornell box, perf put 15% of the kernel's samples on that chain. The OR
-// tree has no branch but the one on its result.
+// in `intersect` on the Cornell box, perf put about a fifth of the kernel's samples on that chain
+// (part of it the wait for the mask itself). The OR tree, which LLVM turns into one vmovmskps, has
+// no branch but the one on its result.
 #ifndef SWELL_MASK_ANY_H
 #define SWELL_MASK_ANY_H
 

@@ -78,6 +78,11 @@ int main(int argc, char** argv) {
       "--roulette", roulette,
       "Russian roulette's survival probability: sqrt (of the path's throughput, as Cycles; "
       "default) or throughput (the throughput itself, as pbrt-v3)");
+  int roulette_start = 0;
+  auto* o_roulette_start = render->add_option(
+      "--roulette-start", roulette_start,
+      "The first bounce at which Russian roulette may end a path (default 5; above "
+      "--max-bounces, none does)");
   auto* o_sampler = render->add_option(
       "--sampler", sampler,
       "Which numbers the paths draw: independent (hashes), sobol (Owen-scrambled Sobol per "
@@ -169,6 +174,7 @@ int main(int argc, char** argv) {
           swell::parse_emitter_sampling(emitter_sampling, "--emitter-sampling");
     }
     if (o_roulette->count()) ro.settings.roulette = swell::parse_roulette(roulette, "--roulette");
+    if (o_roulette_start->count()) ro.settings.roulette_start = roulette_start;
     if (o_sampler->count()) ro.settings.sampler = swell::parse_sampler(sampler, "--sampler");
     if (o_environment->count()) {
       ro.environment = swell::parse_environment_option(environment, "--environment");

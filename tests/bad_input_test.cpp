@@ -225,6 +225,7 @@ TEST(BadInput, OptionsFailNamingTheOption) {
        "--sampling: unknown sampling 'stratified' (expected uniform, cosine or bsdf)"},
       {"--lights sun", "--lights: unknown light strategy 'sun' (expected bsdf, nee or mis)"},
       {"--roulette linear", "--roulette: unknown roulette 'linear' (expected sqrt or throughput)"},
+      {"--roulette-start -1", "--roulette-start -1: must be in 0..1025"},
       {"--integrator magic", "--integrator"},
       {"--fov 0", "--fov"},
       {"--fov 200", "--fov"},

@@ -423,6 +423,25 @@ TEST(Sampling, RouletteRulesConvergeToTheSameImage) {
   EXPECT_GT(square_root.stats.total_rays, throughput.stats.total_rays);
 }
 
+// Where roulette starts (--roulette-start) changes the noise, not the image: from the first
+// vertex on, and never within the 16 bounces, estimate the same image, and the later start traces
+// far more rays (2.4x on a 64x64 box; 1.5x shows the setting reaches the kernels).
+TEST(Sampling, RouletteStartConvergesToTheSameImage) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  CornellRender cornell;
+  RenderSettings s = small_settings();
+  s.spp = 128;
+  s.max_bounces = 16;
+  s.roulette_start = 0;
+  s.seed = 7;
+  RenderResult early = cornell.render(s);
+  s.roulette_start = 17;
+  s.seed = 8;
+  RenderResult never = cornell.render(s);
+  expect_agree_within_noise(early, never);
+  EXPECT_GT(never.stats.total_rays, 1.5 * early.stats.total_rays);
+}
+
 // Direct light only, on a floor 5 cm under a one-sided triangle light facing it: the floor
 // beside the light is where solid-angle sampling is used and where its density is far from area
 // sampling's. Area-sampled NEE is the reference; solid-angle NEE, and MIS with each, must agree

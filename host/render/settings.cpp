@@ -18,6 +18,7 @@ void SettingsOverrides::apply_to(RenderSettings& s) const {
   if (environment_sampling) s.environment_sampling = *environment_sampling;
   if (emitter_sampling) s.emitter_sampling = *emitter_sampling;
   if (roulette) s.roulette = *roulette;
+  if (roulette_start) s.roulette_start = *roulette_start;
   if (samples_per_slot) s.samples_per_slot = *samples_per_slot;
   if (sampler) s.sampler = *sampler;
 }
@@ -168,6 +169,9 @@ void validate(const RenderSettings& s) {
   }
   if (s.paths == 0 || s.paths > (size_t{1} << 26)) {
     throw Error("--paths " + std::to_string(s.paths) + ": must be in 1..67108864");
+  }
+  if (s.roulette_start < 0 || s.roulette_start > 1025) {
+    throw Error("--roulette-start " + std::to_string(s.roulette_start) + ": must be in 0..1025");
   }
   if (s.samples_per_slot < 1 || s.samples_per_slot > 64) {
     throw Error("--samples-per-slot " + std::to_string(s.samples_per_slot) + ": must be in 1..64");

@@ -71,7 +71,10 @@ struct RenderSettings {
   int samples_per_slot = 4;
   // Work-group size of every kernel; 0 picks one from the device.
   size_t local_size = 0;
-  int roulette_start = 3;  // Russian roulette from this bounce on
+  // Russian roulette from this bounce on (--roulette-start). 5, as Mitsuba's rr_depth: on the
+  // two-sided Cornell reference it has 0.79x the relMSE of 3 per sample and 0.95x per second
+  // (README, "Light sampling near a light").
+  int roulette_start = 5;
   Roulette roulette = Roulette::sqrt;
   // Whether area lights emit from both faces (Blender Cycles' default) or only from the front
   // face, the side the triangle's winding faces (pbrt's and Mitsuba's default).
@@ -91,6 +94,7 @@ struct SettingsOverrides {
   std::optional<EmitterSampling> emitter_sampling;
   std::optional<Sampler> sampler;
   std::optional<Roulette> roulette;     // command line only
+  std::optional<int> roulette_start;    // command line only
   std::optional<int> samples_per_slot;  // command line only
   void apply_to(RenderSettings& s) const;
 };

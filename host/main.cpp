@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
   int roulette_start = 0;
   auto* o_roulette_start = render->add_option(
       "--roulette-start", roulette_start,
-      "The first bounce at which Russian roulette may end a path (default 5; above "
+      "The first bounce at which Russian roulette may end a path (default 3; above "
       "--max-bounces, none does)");
   auto* o_sampler = render->add_option(
       "--sampler", sampler,

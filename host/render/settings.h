@@ -71,10 +71,11 @@ struct RenderSettings {
   int samples_per_slot = 4;
   // Work-group size of every kernel; 0 picks one from the device.
   size_t local_size = 0;
-  // Russian roulette from this bounce on (--roulette-start). 5, as Mitsuba's rr_depth: on the
-  // two-sided Cornell reference it has 0.79x the relMSE of 3 per sample and 0.95x per second
-  // (README, "Light sampling near a light").
-  int roulette_start = 5;
+  // Russian roulette from this bounce on (--roulette-start). 5, Mitsuba's rr_depth, has 0.79x
+  // the relMSE of 3 per sample on the two-sided Cornell reference and 0.95x per second, but costs
+  // the bunny in the box about 1.45x the time per path, whose noise was not measured (README,
+  // "Light sampling near a light"); so 3 stays.
+  int roulette_start = 3;
   Roulette roulette = Roulette::sqrt;
   // Whether area lights emit from both faces (Blender Cycles' default) or only from the front
   // face, the side the triangle's winding faces (pbrt's and Mitsuba's default).

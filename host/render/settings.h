@@ -73,7 +73,7 @@ struct RenderSettings {
   size_t local_size = 0;
   // Russian roulette from this bounce on (--roulette-start). 5, Mitsuba's rr_depth, has 0.79x
   // the relMSE of 3 per sample on the two-sided Cornell reference and 0.95x per second, but costs
-  // the bunny in the box about 1.45x the time per path, whose noise was not measured (README,
+  // the bunny in the box about 1.4x the time per path, whose noise was not measured (README,
   // "Light sampling near a light"); so 3 stays.
   int roulette_start = 3;
   Roulette roulette = Roulette::sqrt;

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
 
   CLI::App* render = app.add_subcommand("render", "Render a scene (.obj or .json scene file)");
   swell::RenderOptions ro;
-  int spp = 0, width = 0, height = 0, max_bounces = 0;
+  int spp = 0, width = 0, height = 0, max_bounces = 0, roulette_start = 0;
   uint32_t seed = 0;
   size_t paths = 0, local_size = 0;
   int samples_per_slot = 4;
@@ -78,7 +78,6 @@ int main(int argc, char** argv) {
       "--roulette", roulette,
       "Russian roulette's survival probability: sqrt (of the path's throughput, as Cycles; "
       "default) or throughput (the throughput itself, as pbrt-v3)");
-  int roulette_start = 0;
   auto* o_roulette_start = render->add_option(
       "--roulette-start", roulette_start,
       "The first bounce at which Russian roulette may end a path (default 3; above "

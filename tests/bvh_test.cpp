@@ -232,6 +232,61 @@ TEST(BvhBuilder, EveryTriangleInExactlyOneLaneAndInsideItsBoxes) {
   EXPECT_GT(bvh.stats.lane_fill, 0.7);  // the SAH leaf cost counts blocks, so leaves fill them
 }
 
+// The exact bounds of the triangles under a node entry.
+Bounds bounds_under(const Bvh& bvh, const std::vector<Triangle>& tris, int entry) {
+  Bounds box;
+  if (entry < 0) {
+    for (int b = SWELL_LEAF_FIRST(entry); b < SWELL_LEAF_FIRST(entry) + SWELL_LEAF_COUNT(entry);
+         ++b) {
+      for (int prim : bvh.blocks[static_cast<size_t>(b)].prim) {
+        if (prim < 0) continue;
+        for (const glm::vec3& v : tris[static_cast<size_t>(prim)].v) box.grow(v);
+      }
+    }
+    return box;
+  }
+  const BvhNode& n = bvh.nodes[static_cast<size_t>(entry)];
+  for (int c = 0; c < SWELL_BVH_WIDTH; ++c) {
+    if (node_q(n, 0, c) > node_q(n, 1, c)) continue;  // unused slot
+    Bounds child = bounds_under(bvh, tris, n.child[c]);
+    box.grow(child.lo);
+    box.grow(child.hi);
+  }
+  return box;
+}
+
+// A quantised child box contains its triangles and lies within one grid step, plus the
+// rounding slack of 2^-19 of the scene's largest coordinate (bvh_builder.cpp, quantise), of
+// their exact bounds on every side. Each bound that moved out by a whole step more, as until
+// 2026-12-22, made every ray set trace 2-9% slower.
+TEST(BvhBuilder, QuantisedBoxesAreWithinOneStepOfTheirTriangles) {
+  std::vector<Triangle> tris = random_soup(3000, 11, 0.3f);
+  Bvh bvh = build_bvh(tris);
+  float magnitude = 0.0f;
+  for (const Triangle& t : tris)
+    for (const glm::vec3& v : t.v)
+      for (int a = 0; a < 3; ++a) magnitude = std::max(magnitude, std::fabs(v[a]));
+  const double slack = std::ldexp(static_cast<double>(magnitude), -19);
+  double loosest = 0.0;  // the largest gap, in steps beyond the slack
+  for (const BvhNode& n : bvh.nodes) {
+    for (int c = 0; c < SWELL_BVH_WIDTH; ++c) {
+      if (node_q(n, 0, c) > node_q(n, 1, c)) continue;
+      ChildBox box = child_box(n, c);
+      Bounds exact = bounds_under(bvh, tris, n.child[c]);
+      for (int a = 0; a < 3; ++a) {
+        ASSERT_LE(box.lo[a], exact.lo[a]);
+        ASSERT_GE(box.hi[a], exact.hi[a]);
+        double step = n.scale[a];
+        loosest = std::max({loosest, (exact.lo[a] - static_cast<double>(box.lo[a]) - slack) / step,
+                            (box.hi[a] - static_cast<double>(exact.hi[a]) - slack) / step});
+      }
+    }
+  }
+  // 1 + 1e-6: the float nudge of a decoded bound (child_box) is far below a step.
+  EXPECT_LE(loosest, 1.0 + 1e-6);
+  EXPECT_GT(loosest, 0.5);  // the grid's rounding does move some bounds out by most of a step
+}
+
 #if SWELL_BVH_WIDTH == 8
 // Each node's octant orders (BvhNode::octant_order) are permutations of its child slots, the
 // used slots first, sorted by the box centre's position along the octant's diagonal.

@@ -680,6 +680,13 @@ class WideFlattener {
     out_.blocks.reserve(blocks);
     out_.nodes.reserve(inner + 1);
     root_area_ = binary_[root].box.area();
+    const Box& scene = binary_[root].box;
+    double magnitude = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      magnitude = std::max({magnitude, std::fabs(static_cast<double>(scene.lo[a])),
+                            std::fabs(static_cast<double>(scene.hi[a]))});
+    }
+    slack_ = std::ldexp(magnitude, -19);
     out_.nodes.push_back(BvhNode{});
     if (binary_[root].left < 0) {
       // A single leaf: a root with one leaf child.
@@ -713,13 +720,17 @@ class WideFlattener {
     return children;
   }
 
-  // Quantises the children's boxes onto a grid of 2^k steps over the node (device_types.h).
-  // Every child box gets at least one whole step of slack on each side: the kernel computes a
-  // slab distance as q * (scale / d) + (origin - o) / d, whose rounding differs from that of
-  // (bound - o) / d by a few ulps of the node's extent, far less than a step, so no box the ray
-  // enters is ever missed. The slack and the rounding to the grid cost each box at most two
-  // steps, 2/251 of the node's extent, per side.
-  static void quantise(BvhNode& node, const std::vector<Box>& boxes) {
+  // Quantises the children's boxes onto a grid of 2^k steps over the node (device_types.h),
+  // each bound rounded outwards to the grid after moving it out by slack_, or by one step where
+  // the step is smaller than that.
+  // The kernel computes a slab distance as q * (scale / d) + (origin / d - o / d), whose rounding
+  // differs from that of the exact distance to the float bound by a few ulps of |o|, |origin| and
+  // t |d|. The part relative to t is covered by the traversal's 2 gamma(3) (Ize, JCGT 2013); the
+  // rest, for a ray that starts in the scene, is below 3 ulps of the scene's largest coordinate M,
+  // under 2^-21 M, and slack_ = 2^-19 M is four times that. (Until 2026-12-22 every bound moved
+  // out by a whole step, up to 2/251 of the node's extent per side: the boxes were looser, and
+  // every ray set traced 2-9% slower; README, "Benchmarks".)
+  void quantise(BvhNode& node, const std::vector<Box>& boxes) const {
     Box all;
     for (const Box& b : boxes) all.grow(b);
     for (int a = 0; a < 3; ++a) {
@@ -739,11 +750,12 @@ class WideFlattener {
       node.origin[a] = static_cast<float>(origin);
       if (node.origin[a] > origin) node.origin[a] = std::nextafter(node.origin[a], -INFINITY);
       node.scale[a] = static_cast<float>(step);
+      double slack = std::min(1.0, slack_ / step);  // in steps
       for (size_t c = 0; c < boxes.size(); ++c) {
         double lo = (static_cast<double>(boxes[c].lo[a]) - node.origin[a]) / step;
         double hi = (static_cast<double>(boxes[c].hi[a]) - node.origin[a]) / step;
-        set_q(node, 2 * a, static_cast<int>(c), std::clamp(std::floor(lo) - 1.0, 0.0, 255.0));
-        set_q(node, 2 * a + 1, static_cast<int>(c), std::clamp(std::ceil(hi) + 1.0, 0.0, 255.0));
+        set_q(node, 2 * a, static_cast<int>(c), std::clamp(std::floor(lo - slack), 0.0, 255.0));
+        set_q(node, 2 * a + 1, static_cast<int>(c), std::clamp(std::ceil(hi + slack), 0.0, 255.0));
       }
     }
   }
@@ -869,6 +881,7 @@ class WideFlattener {
   const std::vector<Triangle>& triangles_;
   Bvh& out_;
   float root_area_ = 0.0f;
+  double slack_ = 0.0;  // quantise(): 2^-19 of the scene's largest coordinate
   int max_depth_ = 0;
   double sah_cost_ = 0.0;
 };

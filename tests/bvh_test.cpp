@@ -178,6 +178,72 @@ TEST(BvhHost, AxisAlignedRayAlongATriangleEdgeOnABoxFace) {
   EXPECT_TRUE(any_hit_bvh(bvh, o, d, INFINITY));
 }
 
+// Triangles 1e-4 wide, each in a plane across one axis (so its box is flat there), near the
+// coordinate origin of a scene 200 wide (two large triangles at its corners), and rays from
+// across the scene aimed at them: their nodes have the finest grid steps (bvh_builder.cpp,
+// quantise), far finer than the rays' rounding, about 1e-5 from 100 away. These checks pass
+// without the boxes' slack as well: a ray aimed at a corner misses it by about as much, the
+// rounding of its direction, and so seldom grazes one within the boxes' own rounding.
+std::vector<Triangle> tiny_flat_triangles_in_a_large_scene() {
+  std::vector<Triangle> tris = {
+      Triangle{
+          {glm::vec3(-100, -100, -100), glm::vec3(-99, -100, -100), glm::vec3(-100, -99, -100)}, 0},
+      Triangle{{glm::vec3(100, 100, 100), glm::vec3(99, 100, 100), glm::vec3(100, 99, 100)}, 0}};
+  for (int i = 0; i < 27; ++i) {
+    glm::vec3 p = glm::vec3(1e-3f, 2e-3f, 5e-4f) + 1e-3f * glm::vec3(static_cast<float>(i % 3),
+                                                                     static_cast<float>(i / 3 % 3),
+                                                                     static_cast<float>(i / 9));
+    int across = i % 3;
+    glm::vec3 e1(0.0f), e2(0.0f);
+    e1[(across + 1) % 3] = 1e-4f;
+    e2[(across + 2) % 3] = 1e-4f;
+    tris.push_back(Triangle{{p, p + e1, p + e2 + 0.3f * e1}, 0});
+  }
+  return tris;
+}
+
+// at_corner: at each triangle's vertex v[0], a corner of its box in all three axes, instead.
+std::vector<Ray> rays_at_the_centroids(const std::vector<Triangle>& tris, size_t n,
+                                       bool at_corner = false) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<float> u(-100.0f, 100.0f);
+  std::vector<Ray> rays;
+  for (size_t i = 0; i < n; ++i) {
+    const Triangle& t = tris[2 + i % (tris.size() - 2)];
+    glm::vec3 target = at_corner ? t.v[0] : (t.v[0] + t.v[1] + t.v[2]) / 3.0f;
+    Ray r;
+    r.o = glm::vec3(u(rng), u(rng), u(rng));
+    r.d = glm::normalize(target - r.o);
+    rays.push_back(r);
+  }
+  return rays;
+}
+
+// The host traversal's triangle test is the brute force's, bit for bit, so even rays aimed at a
+// box corner, where rounding decides the hit, must get the same answer. (The device rounds
+// differently: BvhKernels' version aims at the centroids only.)
+TEST(BvhHost, TinyTrianglesSeenFromAcrossTheSceneMatchBruteForce) {
+  std::vector<Triangle> tris = tiny_flat_triangles_in_a_large_scene();
+  Bvh bvh = build_bvh(tris);
+  for (bool at_corner : {false, true}) {
+    SCOPED_TRACE(at_corner ? "rays at a corner" : "rays at the centroids");
+    std::vector<Ray> rays = rays_at_the_centroids(tris, 20000, at_corner);
+    size_t hits = 0;
+    for (size_t i = 0; i < rays.size(); ++i) {
+      HostHit bf = closest_hit_brute_force(tris, rays[i].o, rays[i].d, INFINITY);
+      HostHit bv = closest_hit_bvh(bvh, rays[i].o, rays[i].d, INFINITY);
+      ASSERT_EQ(bf.prim < 0, bv.prim < 0) << "ray " << i;
+      if (bf.prim < 0) continue;
+      ++hits;
+      ASSERT_EQ(bf.t, bv.t) << "ray " << i;
+      ASSERT_TRUE(any_hit_bvh(bvh, rays[i].o, rays[i].d, INFINITY)) << "ray " << i;
+    }
+    // Rays at the centroids miss only where a corner triangle or another one hides theirs; rays
+    // at a corner also where the rounding of their direction passes them beside it.
+    EXPECT_GT(hits, rays.size() / (at_corner ? 10 : 1) * 9 / 10);
+  }
+}
+
 // Walks the tree and calls leaf(first_block, block_count, boxes) for every leaf, with the boxes on
 // the way to it as the traversal tests them (quantised, then turned back into floats).
 template <typename Leaf>
@@ -591,6 +657,20 @@ TEST(BvhKernels, PresplitSliversMatchBruteForce) {
 
 TEST(BvhKernels, SpatialSplitSliversMatchBruteForce) {
   check_kernels(sliver_soup(3000, 31), 4000, with_spatial_splits());
+}
+
+TEST(BvhKernels, TinyTrianglesSeenFromAcrossTheSceneMatchBruteForce) {
+  std::vector<Triangle> tris = tiny_flat_triangles_in_a_large_scene();
+  std::vector<Ray> rays = rays_at_the_centroids(tris, 4000);
+  KernelQueries kernels(tris);
+  std::vector<HostHit> got = kernels.closest(rays);
+  std::vector<float> tmax(rays.size(), 1e3f);
+  std::vector<bool> blocked = kernels.occluded(rays, tmax, false);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    HostHit expected = closest_hit_brute_force(tris, rays[i].o, rays[i].d, INFINITY);
+    expect_same_hit(expected, got[i], 350.0f, i);
+    EXPECT_EQ(expected.prim >= 0, blocked[i]) << "ray " << i;
+  }
 }
 
 TEST(BvhKernels, BunnyMatchesBruteForce) {

@@ -721,41 +721,42 @@ class WideFlattener {
   }
 
   // Quantises the children's boxes onto a grid of 2^k steps over the node (device_types.h),
-  // each bound rounded outwards to the grid after moving it out by slack_, or by one step where
-  // the step is smaller than that.
+  // each bound moved out by slack_ and then rounded outwards to the grid.
   // The kernel computes a slab distance as q * (scale / d) + (origin / d - o / d), whose rounding
   // differs from that of the exact distance to the float bound by a few ulps of |o|, |origin| and
   // t |d|. The part relative to t is covered by the traversal's 2 gamma(3) (Ize, JCGT 2013); the
   // rest, for a ray that starts in the scene, is below 3 ulps of the scene's largest coordinate M,
-  // under 2^-21 M, and slack_ = 2^-19 M is four times that. (Until 2026-12-22 every bound moved
-  // out by a whole step, up to 2/251 of the node's extent per side: the boxes were looser, and
-  // every ray set traced 2-9% slower; README, "Benchmarks".)
+  // under 2^-21 M, and slack_ = 2^-19 M is four times that, in every node however small.
+  // (Until 2026-12-22 every bound moved out by a whole step instead, up to 2/251 of the node's
+  // extent per side: the boxes were looser, and every ray set traced 2-9% slower; README,
+  // "Benchmarks".)
   void quantise(BvhNode& node, const std::vector<Box>& boxes) const {
     Box all;
     for (const Box& b : boxes) all.grow(b);
     for (int a = 0; a < 3; ++a) {
-      double extent = static_cast<double>(all.hi[a]) - all.lo[a];
-      // The smallest power of two with extent <= 251 steps, so that the origin (rounded down to
-      // a step, one step below the lowest child) and one step above the highest child still fit
-      // in 0..255; and no finer than 2^-20 of the coordinates, so a step stays many float ulps
-      // wide however small the node is where it is.
+      // The grid covers the children's bounds moved out by the slack.
+      double lo_all = static_cast<double>(all.lo[a]) - slack_;
+      double hi_all = static_cast<double>(all.hi[a]) + slack_;
+      // The smallest power of two with that extent <= 253 steps, so that it still fits in 0..255
+      // with the origin rounded down to a step and the highest bound rounded up to one; and no
+      // finer than 2^-20 of the coordinates, so a step stays many float ulps wide however small
+      // the node is where it is.
       double magnitude = std::max(std::fabs(all.lo[a]), std::fabs(all.hi[a]));
-      double finest = std::max(extent / 251.0, std::ldexp(magnitude, -20));
+      double finest = std::max((hi_all - lo_all) / 253.0, std::ldexp(magnitude, -20));
       int e = finest > 0.0 ? static_cast<int>(std::floor(std::log2(finest))) : -126;
       e = std::clamp(e, -126, 127);
       while (e < 127 && std::ldexp(1.0, e) < finest) ++e;  // log2 rounding
       double step = std::ldexp(1.0, e);
-      // On the grid, at least one step below the lowest child; rounded down to a float.
-      double origin = std::floor((static_cast<double>(all.lo[a]) - step) / step) * step;
+      // On the grid, at or below the lowest bound; rounded down to a float.
+      double origin = std::floor(lo_all / step) * step;
       node.origin[a] = static_cast<float>(origin);
       if (node.origin[a] > origin) node.origin[a] = std::nextafter(node.origin[a], -INFINITY);
       node.scale[a] = static_cast<float>(step);
-      double slack = std::min(1.0, slack_ / step);  // in steps
       for (size_t c = 0; c < boxes.size(); ++c) {
-        double lo = (static_cast<double>(boxes[c].lo[a]) - node.origin[a]) / step;
-        double hi = (static_cast<double>(boxes[c].hi[a]) - node.origin[a]) / step;
-        set_q(node, 2 * a, static_cast<int>(c), std::clamp(std::floor(lo - slack), 0.0, 255.0));
-        set_q(node, 2 * a + 1, static_cast<int>(c), std::clamp(std::ceil(hi + slack), 0.0, 255.0));
+        double lo = (static_cast<double>(boxes[c].lo[a]) - slack_ - node.origin[a]) / step;
+        double hi = (static_cast<double>(boxes[c].hi[a]) + slack_ - node.origin[a]) / step;
+        set_q(node, 2 * a, static_cast<int>(c), std::clamp(std::floor(lo), 0.0, 255.0));
+        set_q(node, 2 * a + 1, static_cast<int>(c), std::clamp(std::ceil(hi), 0.0, 255.0));
       }
     }
   }

@@ -124,7 +124,8 @@ SWELL_INLINE node_float intersect_node_boxes(__global const BvhNode* node, const
   node_float tnear = max(max(tnx, tny), max(tnz, (node_float)(0.0f)));
   // Robust BVH traversal (Ize, "Robust BVH Ray Traversal", JCGT 2013): enlarge the exit distance
   // by 2 gamma(3) so rounding in the slab distances can never cull a box the ray does enter.
-  // (The quantised boxes also have a whole grid step of slack: bvh_builder.cpp.)
+  // (The rest of the rounding, a few ulps of the coordinates, is covered by the quantised
+  // boxes' margin: quantise in bvh_builder.cpp.)
   node_float tfar = min(min(tfx, tfy), min(tfz, (node_float)(tmax))) * 1.00000036f;
   *mask = islessequal(tnear, tfar);
   return tnear;

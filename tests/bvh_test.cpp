@@ -202,9 +202,10 @@ std::vector<Triangle> tiny_flat_triangles_in_a_large_scene() {
   return tris;
 }
 
-// at_corner: at each triangle's vertex v[0], a corner of its box in all three axes, instead.
-std::vector<Ray> rays_at_the_centroids(const std::vector<Triangle>& tris, size_t n,
-                                       bool at_corner = false) {
+// Rays from random points of the scene to each small triangle's centroid, or with at_corner to
+// its vertex v[0], a corner of its box in all three axes.
+std::vector<Ray> rays_from_across_the_scene(const std::vector<Triangle>& tris, size_t n,
+                                            bool at_corner = false) {
   std::mt19937 rng(23);
   std::uniform_real_distribution<float> u(-100.0f, 100.0f);
   std::vector<Ray> rays;
@@ -227,7 +228,7 @@ TEST(BvhHost, TinyTrianglesSeenFromAcrossTheSceneMatchBruteForce) {
   Bvh bvh = build_bvh(tris);
   for (bool at_corner : {false, true}) {
     SCOPED_TRACE(at_corner ? "rays at a corner" : "rays at the centroids");
-    std::vector<Ray> rays = rays_at_the_centroids(tris, 20000, at_corner);
+    std::vector<Ray> rays = rays_from_across_the_scene(tris, 20000, at_corner);
     size_t hits = 0;
     for (size_t i = 0; i < rays.size(); ++i) {
       HostHit bf = closest_hit_brute_force(tris, rays[i].o, rays[i].d, INFINITY);
@@ -661,7 +662,7 @@ TEST(BvhKernels, SpatialSplitSliversMatchBruteForce) {
 
 TEST(BvhKernels, TinyTrianglesSeenFromAcrossTheSceneMatchBruteForce) {
   std::vector<Triangle> tris = tiny_flat_triangles_in_a_large_scene();
-  std::vector<Ray> rays = rays_at_the_centroids(tris, 4000);
+  std::vector<Ray> rays = rays_from_across_the_scene(tris, 4000);
   KernelQueries kernels(tris);
   std::vector<HostHit> got = kernels.closest(rays);
   std::vector<float> tmax(rays.size(), 1e3f);

@@ -35,6 +35,7 @@
 #undef sample_uniform_triangle
 #undef orthonormal_basis
 #undef sample_emitter_index
+#undef emitter_remainder
 #undef power_heuristic
 #undef Hit
 #undef PathState

@@ -49,6 +49,7 @@
 #define sample_uniform_triangle sample_uniform_triangle_lanes
 #define orthonormal_basis orthonormal_basis_lanes
 #define sample_emitter_index sample_emitter_index_lanes
+#define emitter_remainder emitter_remainder_lanes
 #define power_heuristic power_heuristic_lanes
 // textures.h, environment.h
 #define texels_bilinear texels_bilinear_lanes

@@ -217,24 +217,30 @@ typedef struct LightSample {
 // fc->env_select, else an emitter; both choices are by power (host/render/device_scene.cpp). An
 // emitter is picked with probability proportional to its power, then a point on it uniformly or,
 // near it, a direction uniformly over its solid angle (triangle_light.h); a direction towards the
-// environment by environment.h's distribution. Returns the mask of the
-// lanes of `alive` where the sample can contribute (the light point faces x; the direction has
-// density).
+// environment by environment.h's distribution. One 2D pair of numbers (u1, u2) does it all: u1
+// makes the choices and, rescaled to what remains of it within the chosen step, places the
+// point with u2, so the pair's (0,2)-net stratifies the points on each light too, where a
+// separate choice number would leave each light a random subset of the net. Returns the mask of
+// the lanes of `alive` where the sample can contribute (the light point faces x; the direction
+// has density).
 SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const SceneView* scene,
                                    lane_int bounce, const PathState* p, lane_vec3 x, lane_int alive,
                                    LightSample* ls) {
-  lane_float u_select = path_uniform(fc, p, bounce, SWELL_RNG_LIGHT_SELECT);
   lane_float u1, u2;
   path_uniform2(fc, p, bounce, SWELL_RNG_LIGHT_U, &u1, &u2);
-  lane_int pick_env = u_select < fc->env_select;  // never when env_select is 0, always at 1
+  lane_int pick_env = u1 < fc->env_select;  // never when env_select is 0, always at 1
+  // u1 within [0, env_select), rescaled to [0, 1) for the environment (unused when env_select is
+  // 0, where this is the clamp's bound).
+  lane_float u_env = fmin(u1 / fc->env_select, 0x1.fffffep-1f);
   lane_int valid = (lane_int)(0);
   ls->wi = ls->radiance = ls->target = v3(0.0f, 0.0f, 0.0f);
   ls->pdf = 0.0f;
   ls->environment = pick_env;
   if (fc->num_emitters > 0 && lane_any(alive & !pick_env)) {
-    // The remainder of u_select, uniform in [0, 1) again (u_select itself when env_select is 0).
-    lane_float u_emitter = (u_select - fc->env_select) / (1.0f - fc->env_select);
+    // The remainder of u1, uniform in [0, 1) again (u1 itself when env_select is 0).
+    lane_float u_emitter = (u1 - fc->env_select) / (1.0f - fc->env_select);
     lane_int emitter = sample_emitter_index(scene->emitters, fc->num_emitters, u_emitter);
+    lane_float u_point = emitter_remainder(scene->emitters, emitter, u_emitter);
     lane_int light = lane_gather_int(SWELL_EMITTER_TRIANGLE, emitter);
     lane_vec3 l0 = lane_gather_vec3(SWELL_TRI_V0, light);
     lane_vec3 l1 = lane_gather_vec3(SWELL_TRI_V1, light);
@@ -245,7 +251,7 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
     lane_float area = lane_gather_float(SWELL_EMITTER_AREA, emitter);
     // By area: a uniform point y on the triangle.
     lane_float bary1, bary2;
-    sample_uniform_triangle(u1, u2, &bary1, &bary2);
+    sample_uniform_triangle(u_point, u2, &bary1, &bary2);
     lane_vec3 y = v3_add(v3_add(v3_scale(l0, 1.0f - bary1 - bary2), v3_scale(l1, bary1)),
                          v3_scale(l2, bary2));
     lane_vec3 to_light = v3_sub(y, x);
@@ -260,7 +266,7 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
     lane_int by_solid_angle = alive & (!pick_env) & use_solid_angle(fc, x, l0, l1, l2, ny);
     if (lane_any(by_solid_angle)) {
       SphericalTriangle st = spherical_triangle(x, l0, l1, l2);
-      lane_vec3 wi = sample_spherical_triangle(&st, u1, u2);
+      lane_vec3 wi = sample_spherical_triangle(&st, u_point, u2);
       lane_float wi_ny = v3_dot(ny, wi);
       lane_float t = v3_dot(ny, v3_sub(l0, x)) / wi_ny;
       lane_float cos_wi = fc->two_sided_lights ? fabs(wi_ny) : -wi_ny;
@@ -278,7 +284,7 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
   }
   if (fc->env_kind != SWELL_ENV_NONE && lane_any(alive & pick_env)) {
     lane_vec3 wi;
-    lane_float pdf = fc->env_select * environment_sample(fc, scene, u1, u2, &wi);
+    lane_float pdf = fc->env_select * environment_sample(fc, scene, u_env, u2, &wi);
     ls->wi = v3_select(ls->wi, wi, pick_env);
     ls->pdf = select(ls->pdf, pdf, pick_env);
     ls->radiance = v3_select(ls->radiance, environment_radiance(fc, scene, wi), pick_env);

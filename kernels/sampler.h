@@ -11,8 +11,8 @@
 //                bounce (camera x/y; light u/v; bsdf u/v) is the first two dimensions of the Sobol
 //                sequence (van der Corput and Sobol's second dimension) at a per-pixel, per-pair
 //                shuffled sample index; each coordinate is then Owen-scrambled with a seed hashed
-//                from the pixel, the pair and the coordinate. The 1D dimensions (light choice,
-//                roulette, lobe, Fresnel) are the scrambled van der Corput of their own shuffled
+//                from the pixel, the pair and the coordinate. The 1D dimensions (roulette,
+//                lobe, Fresnel) are the scrambled van der Corput of their own shuffled
 //                index. The shuffle (a nested uniform scramble of the index) maps the first 2^k
 //                samples to an aligned block of 2^k Sobol indices, so they form a (0,k,2)-net in
 //                every pair (and are stratified in every 1D dimension).

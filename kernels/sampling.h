@@ -70,6 +70,20 @@ inline lane_int sample_emitter_index(__global const Emitter* emitters, int n, la
   return lo;
 }
 
+// Where u falls within the cdf step of the emitter that sample_emitter_index picked for it:
+// (u - cdf[e - 1]) / (cdf[e] - cdf[e - 1]), uniform in [0, 1) again and independent of the
+// choice. Light sampling draws the point on the emitter from it and the pair's second number,
+// so one 2D pair both picks the emitter and places the point, and the pair's stratification
+// carries over to the points on every emitter (Cycles reuses its light number in the same way).
+inline lane_float emitter_remainder(__global const Emitter* emitters, lane_int e, lane_float u) {
+#define SWELL_EMITTER_CDF(i) emitters[i].cdf
+  lane_float hi = lane_gather_float(SWELL_EMITTER_CDF, e);
+  lane_float lo = lane_gather_float(SWELL_EMITTER_CDF, max(e - 1, 0));
+#undef SWELL_EMITTER_CDF
+  lo = select(lo, (lane_float)(0.0f), e == 0);
+  return clamp((u - lo) / (hi - lo), 0.0f, 0x1.fffffep-1f);
+}
+
 // Veach's power heuristic with beta = 2 (Veach and Guibas, SIGGRAPH 1995): the weight of the
 // strategy with density pa when the other strategy has density pb.
 inline lane_float power_heuristic(lane_float pa, lane_float pb) {

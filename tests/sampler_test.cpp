@@ -98,8 +98,7 @@ const Pair kPairs[] = {{-1, SWELL_RNG_CAMERA_X},
                        {0, SWELL_RNG_BSDF_U},
                        {5, SWELL_RNG_LIGHT_U},
                        {63, SWELL_RNG_BSDF_U}};
-const int kSingles[] = {SWELL_RNG_LIGHT_SELECT, SWELL_RNG_ROULETTE, SWELL_RNG_LOBE,
-                        SWELL_RNG_FRESNEL};
+const int kSingles[] = {SWELL_RNG_ROULETTE, SWELL_RNG_LOBE, SWELL_RNG_FRESNEL};
 
 // Checks the first 2^k samples of `pixel` for each k in ks.
 void expect_nets(const FrameConstants& fc, uint32_t pixel, const std::vector<int>& ks) {

@@ -228,6 +228,45 @@ TEST(Sampling, EmitterSelectionProportionalToPowerChiSquare) {
   EXPECT_GT(r.p_value, kAlpha) << "chi2 = " << r.statistic << " dof " << r.degrees_of_freedom;
 }
 
+// Light sampling draws the point on the chosen emitter from what remains of the choosing number
+// within the emitter's cdf step (emitter_remainder). That remainder must be uniform on [0, 1)
+// whichever emitter was chosen, or the points would crowd on some part of each light. Joint
+// chi-square over (emitter, remainder in 16 equal bins) against pdf_select / 16 each, 2^20
+// numbers; and every remainder within [0, 1).
+TEST(Sampling, EmitterRemainderUniformPerEmitterChiSquare) {
+  std::vector<glm::vec3> emission;
+  for (float r : {1.0f, 5.0f, 0.5f, 20.0f, 2.0f}) emission.emplace_back(r, r * 0.5f, r);
+  Scene scene = emitter_scene(emission);
+  std::vector<ShadingTriangle> tris = shading_triangles(scene);
+  std::vector<Emitter> table = build_emitter_table(scene, tris);
+  ASSERT_EQ(table.size(), 5u);
+  Probe probe;
+  const size_t n = 1 << 20;
+  const size_t bins = 16;
+  cl::Buffer emitters = probe.upload(table);
+  std::vector<cl_float2> picks =
+      probe.run<cl_float2>("probe_emitter_remainder", n, 4, [&](cl::Kernel& k) {
+        k.setArg(0, cl_uint(kSeed));
+        k.setArg(1, static_cast<cl_uint>(n));
+        k.setArg(2, emitters);
+        k.setArg(3, static_cast<cl_int>(table.size()));
+      });
+  std::vector<double> observed(table.size() * bins, 0.0), expected;
+  for (const cl_float2& p : picks) {
+    const int e = static_cast<int>(p.s[0]);
+    ASSERT_GE(e, 0);
+    ASSERT_LT(e, static_cast<int>(table.size()));
+    ASSERT_GE(p.s[1], 0.0f);
+    ASSERT_LT(p.s[1], 1.0f);
+    observed[static_cast<size_t>(e) * bins + static_cast<size_t>(p.s[1] * float(bins))] += 1.0;
+  }
+  for (const Emitter& e : table) {
+    for (size_t b = 0; b < bins; ++b) expected.push_back(e.pdf_select * n / double(bins));
+  }
+  test::ChiSquareResult r = test::chi_square_test(observed, expected);
+  EXPECT_GT(r.p_value, kAlpha) << "chi2 = " << r.statistic << " dof " << r.degrees_of_freedom;
+}
+
 // The CPU shade kernel runs the sampling routines 8 paths at a time (kernels/lanes.h). The
 // chi-square tests above check the one-path routines; this checks that the 8-lane ones return
 // exactly the same bits for the same random numbers, over 2^20 samples, with a 5-light table like

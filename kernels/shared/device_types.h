@@ -52,15 +52,14 @@
 // Random-number dimensions within one bounce (counter = base + bounce * stride + dimension).
 #define SWELL_RNG_CAMERA_X 0
 #define SWELL_RNG_CAMERA_Y 1
-#define SWELL_RNG_LIGHT_SELECT 0
-#define SWELL_RNG_LIGHT_U 1
-#define SWELL_RNG_LIGHT_V 2
-#define SWELL_RNG_BSDF_U 3
-#define SWELL_RNG_BSDF_V 4
-#define SWELL_RNG_ROULETTE 5
-#define SWELL_RNG_LOBE 6     // which lobe of a material BSDF sampling draws from
-#define SWELL_RNG_FRESNEL 7  // glass: reflection or refraction
-#define SWELL_RNG_DIMS_PER_BOUNCE 8
+#define SWELL_RNG_LIGHT_U 0  // also picks the light (kernels/path_vertex.h sample_light)
+#define SWELL_RNG_LIGHT_V 1
+#define SWELL_RNG_BSDF_U 2
+#define SWELL_RNG_BSDF_V 3
+#define SWELL_RNG_ROULETTE 4
+#define SWELL_RNG_LOBE 5     // which lobe of a material BSDF sampling draws from
+#define SWELL_RNG_FRESNEL 6  // glass: reflection or refraction
+#define SWELL_RNG_DIMS_PER_BOUNCE 7
 
 // A wide BVH node with quantised child boxes (128 bytes, two cache lines, when 8 wide; 64 when 4
 // wide). The child boxes are stored in 8-bit steps of a grid over the node: on that axis, child

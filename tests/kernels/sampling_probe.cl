@@ -41,7 +41,18 @@ __kernel void probe_emitter(uint seed, uint n, __global const Emitter* emitters,
   if (i >= n) return;
   uint key = path_key(seed, i, 0);
   out[i] = sample_emitter_index(emitters, n_emitters,
-                                rng_uniform(key, rng_counter(0, SWELL_RNG_LIGHT_SELECT)));
+                                rng_uniform(key, rng_counter(0, SWELL_RNG_LIGHT_U)));
+}
+
+// The emitter chosen for each number, and what remains of the number within its cdf step
+// (emitter_remainder): (emitter, remainder).
+__kernel void probe_emitter_remainder(uint seed, uint n, __global const Emitter* emitters,
+                                      int n_emitters, __global float2* out) {
+  uint i = get_global_id(0);
+  if (i >= n) return;
+  float u = rng_uniform(path_key(seed, i, 0), rng_counter(0, SWELL_RNG_LIGHT_U));
+  int e = sample_emitter_index(emitters, n_emitters, u);
+  out[i] = (float2)((float)e, emitter_remainder(emitters, e, u));
 }
 
 // The orthonormal basis around given normals: t (xyz) and b (xyz).
@@ -67,7 +78,7 @@ __kernel void probe_lanes_match(uint seed, uint n, __global const Emitter* emitt
   for (int l = 0; l < 8; ++l) keys[l] = path_key(seed, 8 * i + l, 0);
   uint8 key = vload8(0, keys);
   uint c1 = rng_counter(0, SWELL_RNG_BSDF_U), c2 = rng_counter(0, SWELL_RNG_BSDF_V);
-  uint c3 = rng_counter(0, SWELL_RNG_LIGHT_SELECT);
+  uint c3 = rng_counter(0, SWELL_RNG_ROULETTE);
   float8 u1 = rng_uniform_lanes(key, c1), u2 = rng_uniform_lanes(key, c2);
   float8 u3 = rng_uniform_lanes(key, c3);
   Vec3_lanes cosine = sample_cosine_hemisphere_lanes(u1, u2);
@@ -76,6 +87,7 @@ __kernel void probe_lanes_match(uint seed, uint n, __global const Emitter* emitt
   float8 b1, b2;
   sample_uniform_triangle_lanes(u1, u2, &b1, &b2);
   int8 emitter = sample_emitter_index_lanes(emitters, n_emitters, u3);
+  float8 remainder = emitter_remainder_lanes(emitters, emitter, u3);
   Vec3_lanes t, b;
   orthonormal_basis_lanes(cosine, &t, &b);
   // Points from near the origin (the absolute offset) to far from it (the ULP offset).
@@ -89,8 +101,9 @@ __kernel void probe_lanes_match(uint seed, uint n, __global const Emitter* emitt
   for (int f = 0; f < 21; ++f) vstore8(wide[f], 0, lanes[f]);
   int emitters_wide[8];
   vstore8(emitter, 0, emitters_wide);
-  float weights[8];
+  float weights[8], remainders[8];
   vstore8(weight, 0, weights);
+  vstore8(remainder, 0, remainders);
   int bad = 0;
   for (int l = 0; l < 8; ++l) {
     float s1 = rng_uniform(keys[l], c1), s2 = rng_uniform(keys[l], c2);
@@ -106,7 +119,9 @@ __kernel void probe_lanes_match(uint seed, uint n, __global const Emitter* emitt
         s1,      s2,  s3,   sc.x, sc.y, sc.z, su.x, su.y, su.z,     cosine_hemisphere_pdf(sc.z),
         sb1,     sb2, st.x, st.y, st.z, sb.x, sb.y, sb.z, smoved.x, smoved.y,
         smoved.z};
-    bool same = sample_emitter_index(emitters, n_emitters, s3) == emitters_wide[l] &&
+    int se = sample_emitter_index(emitters, n_emitters, s3);
+    bool same = se == emitters_wide[l] &&
+                as_uint(emitter_remainder(emitters, se, s3)) == as_uint(remainders[l]) &&
                 as_uint(power_heuristic(s1, s3)) == as_uint(weights[l]);
     for (int f = 0; f < 21; ++f) same = same && as_uint(scalar[f]) == as_uint(lanes[f][l]);
     if (!same) ++bad;

@@ -181,6 +181,19 @@ Scene emitter_scene(const std::vector<glm::vec3>& emission) {
   return scene;
 }
 
+// Runs one of the probes that take (seed, n, emitter table, table length) over n work-items.
+template <typename T>
+std::vector<T> run_emitter_probe(Probe& probe, const char* kernel, size_t n,
+                                 const std::vector<Emitter>& table) {
+  cl::Buffer emitters = probe.upload(table);
+  return probe.run<T>(kernel, n, 4, [&](cl::Kernel& k) {
+    k.setArg(0, cl_uint(kSeed));
+    k.setArg(1, static_cast<cl_uint>(n));
+    k.setArg(2, emitters);
+    k.setArg(3, static_cast<cl_int>(table.size()));
+  });
+}
+
 TEST(Sampling, EmitterSelectionProportionalToPowerChiSquare) {
   std::vector<glm::vec3> emission;
   for (float r : {1.0f, 5.0f, 0.5f, 20.0f, 2.0f, 0.0f}) emission.emplace_back(r, r * 0.5f, r);
@@ -210,13 +223,7 @@ TEST(Sampling, EmitterSelectionProportionalToPowerChiSquare) {
 
   Probe probe;
   const size_t n = 1 << 20;
-  cl::Buffer emitters = probe.upload(table);
-  std::vector<cl_int> picks = probe.run<cl_int>("probe_emitter", n, 4, [&](cl::Kernel& k) {
-    k.setArg(0, cl_uint(kSeed));
-    k.setArg(1, static_cast<cl_uint>(n));
-    k.setArg(2, emitters);
-    k.setArg(3, static_cast<cl_int>(table.size()));
-  });
+  std::vector<cl_int> picks = run_emitter_probe<cl_int>(probe, "probe_emitter", n, table);
   std::vector<double> observed(table.size(), 0.0), expected;
   for (cl_int p : picks) {
     ASSERT_GE(p, 0);
@@ -243,14 +250,8 @@ TEST(Sampling, EmitterRemainderUniformPerEmitterChiSquare) {
   Probe probe;
   const size_t n = 1 << 20;
   const size_t bins = 16;
-  cl::Buffer emitters = probe.upload(table);
   std::vector<cl_float2> picks =
-      probe.run<cl_float2>("probe_emitter_remainder", n, 4, [&](cl::Kernel& k) {
-        k.setArg(0, cl_uint(kSeed));
-        k.setArg(1, static_cast<cl_uint>(n));
-        k.setArg(2, emitters);
-        k.setArg(3, static_cast<cl_int>(table.size()));
-      });
+      run_emitter_probe<cl_float2>(probe, "probe_emitter_remainder", n, table);
   std::vector<double> observed(table.size() * bins, 0.0), expected;
   for (const cl_float2& p : picks) {
     const int e = static_cast<int>(p.s[0]);
@@ -281,14 +282,8 @@ TEST(Sampling, EightLaneRoutinesMatchTheOnePathRoutines) {
   ASSERT_EQ(table.size(), 5u);
   Probe probe("-DSWELL_SHADE_LANES=8");
   const size_t work_items = (1 << 20) / 8;
-  cl::Buffer emitters = probe.upload(table);
   std::vector<cl_int> bad =
-      probe.run<cl_int>("probe_lanes_match", work_items, 4, [&](cl::Kernel& k) {
-        k.setArg(0, cl_uint(kSeed));
-        k.setArg(1, static_cast<cl_uint>(work_items));
-        k.setArg(2, emitters);
-        k.setArg(3, static_cast<cl_int>(table.size()));
-      });
+      run_emitter_probe<cl_int>(probe, "probe_lanes_match", work_items, table);
   size_t mismatches = 0;
   for (cl_int b : bad) mismatches += static_cast<size_t>(b);
   EXPECT_EQ(mismatches, 0u);

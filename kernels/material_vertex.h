@@ -82,7 +82,6 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
   lane_vec3 direction = v3_normalize(to_world(wi, t, b, sp.ns));
   alive &= same_side(direction, sp.n, wi.z);
   p->throughput = v3_mul(p->throughput, weight);
-  alive = roulette(fc, bounce, p, alive);
   p->origin = offset_ray_origin(sp.x, v3_select(v3_neg(sp.n), sp.n, wi.z > 0.0f));
   p->direction = direction;
   p->bsdf_pdf = pdf;

@@ -295,13 +295,21 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
   return alive & valid;
 }
 
-// Russian roulette (Arvo and Kirk 1990): from fc->roulette_start on, survive with probability
-// q = min(1, sqrt(max throughput)) and divide by q, so the estimator stays unbiased while dim
-// paths stop early. The square root (as Cycles has it) ends paths later than q = throughput
+// Russian roulette (Arvo and Kirk 1990): from fc->roulette_start on, the path that left vertex
+// `bounce` goes on past the vertex its ray found with probability q = min(1, sqrt(max
+// throughput)), its throughput divided by q, so the estimator stays unbiased while dim paths stop
+// early. The square root (as Cycles has it) ends paths later than q = throughput
 // (SWELL_ROULETTE_THROUGHPUT, pbrt-v3's rule) would: a path that survives is boosted less, so the
 // rare one that reaches a bright spot late (the gap between the Cornell box's ceiling and its
 // two-sided light) makes a smaller firefly, for about 5% more rays per path.
-// Returns the lanes of `alive` that survive.
+// It is played at that next vertex (begin_vertex), after the emission found there is added with
+// the throughput as it was, as Cycles does (integrator_intersect_terminate): a path that roulette
+// ends loses what lies beyond the hit, not the light it hits, for the price of tracing its ray.
+// On the two-sided Cornell reference (256x256, 256 spp, 64 bounces, seeds 1-8) that lowered
+// relMSE from 0.01184 to 0.00959 for 1.09x the time; on the one-sided default box it bought no
+// noise for 1.10x the time (README, "Light sampling near a light"). q and the draw depend only
+// on the throughput and on (pixel, sample, bounce), so playing it a vertex later changes no
+// other number. Returns the lanes of `alive` that survive.
 SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, lane_int bounce, PathState* p,
                                lane_int alive) {
   // Only the lanes at roulette_start or later play; the others keep q = 1 (their draw is below 1,
@@ -311,16 +319,18 @@ SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, lane_int bou
   lane_float m = v3_max_component(p->throughput);
   lane_float q = fmin(fc->roulette_rule == SWELL_ROULETTE_SQRT ? sqrt(m) : m, 1.0f);
   q = select((lane_float)(1.0f), q, plays);
-  alive &= path_uniform(fc, p, bounce, SWELL_RNG_ROULETTE) < q;
+  // A camera ray's hit (bounce -1 here) never plays; its lanes draw bounce 0's number, unused.
+  alive &= path_uniform(fc, p, max(bounce, 0), SWELL_RNG_ROULETTE) < q;
   p->throughput = v3_scale(p->throughput, 1.0f / q);
   return alive;
 }
 
 // The start every path vertex shares (shade_vertex, shade_material_vertex): counts the ray that
 // found the hit, finds the surface point (*sp, and in *prim a triangle index valid in every lane)
-// and adds the emission seen there. Returns the lanes of `active` that go on to scatter here: those
-// whose ray hit something (an escaped ray ends its path here when there is no environment; with
-// one, intersect_sorted sends it to shade_escaped instead), none past the bounce limit. Cycles'
+// and adds the emission seen there, then plays Russian roulette for the path's ray (roulette).
+// Returns the lanes of `active` that go on to scatter here: those whose ray hit something (an
+// escaped ray ends its path here when there is no environment; with one, intersect_sorted sends
+// it to shade_escaped instead) and survived roulette, none past the bounce limit. Cycles'
 // bounce counting: with max_bounces = N a path scatters at most N + 1 times; the ray leaving the
 // last scattering vertex is traced only to pick up the emission it hits.
 SWELL_INLINE lane_int begin_vertex(__constant const FrameConstants* fc, const SceneView* scene,
@@ -332,7 +342,8 @@ SWELL_INLINE lane_int begin_vertex(__constant const FrameConstants* fc, const Sc
   *prim = select((lane_int)(0), hit.prim, alive);
   *sp = surface_point(scene, *prim, hit.b1, hit.b2, p->direction, alive);
   add_emission(fc, scene, hit, *prim, sp, alive, p);
-  return alive & (bounce <= fc->max_bounces);
+  alive &= bounce <= fc->max_bounces;
+  return roulette(fc, bounce - 1, p, alive);
 }
 
 // Shades the vertex where the ray of each path in `active` hit `hit` (at path depth `bounce`, 0
@@ -403,7 +414,6 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
   lane_vec3 t, b;
   orthonormal_basis(sp.ns, &t, &b);
   p->throughput = v3_mul(p->throughput, weight);
-  alive = roulette(fc, bounce, p, alive);
   p->origin = origin;
   p->direction =
       v3_normalize(v3_add(v3_add(v3_scale(t, wl.x), v3_scale(b, wl.y)), v3_scale(sp.ns, wl.z)));

@@ -442,6 +442,27 @@ TEST(Sampling, RouletteStartConvergesToTheSameImage) {
   EXPECT_GT(never.stats.total_rays, 1.5 * early.stats.total_rays);
 }
 
+// Roulette ends a path after the emission its ray finds, not before (kernels/path_vertex.h,
+// roulette; as Cycles). With light found only by BSDF rays (--lights bsdf) and one bounce, every
+// contribution is emission that a ray hits, so roulette from the first vertex must give the film
+// bit for bit as roulette from the second, where it never plays. Played before the ray is traced
+// (as swell did until 2026-12-22) it drops and boosts some of those hits: another film.
+TEST(Sampling, RouletteEndsAPathAfterTheLightItsRayFinds) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  CornellRender cornell;
+  RenderSettings s = small_settings();
+  s.spp = 16;
+  s.max_bounces = 0;
+  s.lights = LightStrategy::bsdf;
+  s.seed = 9;
+  s.roulette_start = 0;
+  RenderResult first = cornell.render(s);
+  s.roulette_start = 1;
+  RenderResult never = cornell.render(s);
+  EXPECT_TRUE(test::films_bit_identical(first.film, never.film));
+  EXPECT_EQ(first.stats.total_rays, never.stats.total_rays);
+}
+
 // Direct light only, on a floor 5 cm under a one-sided triangle light facing it: the floor
 // beside the light is where solid-angle sampling is used and where its density is far from area
 // sampling's. Area-sampled NEE is the reference; solid-angle NEE, and MIS with each, must agree

@@ -5,7 +5,7 @@
 //   intersect      closest hit for every ray in the queue                    (intersect.cl)
 //   intersect_sorted  the same, then the queue split by the kind of material hit, for scenes
 //                  with more than one kind                                   (intersect_sorted.cl)
-//   shade_diffuse  emission, light sampling, diffuse bounce, roulette        (shade.cl)
+//   shade_diffuse  emission, roulette, light sampling, diffuse bounce        (shade.cl)
 //   shade_glossy   the same for glossy and mirror materials, any lobe mix    (shade.cl)
 //   shade_glass    the same for glass materials                              (shade.cl)
 //   shade_escaped  the environment seen by rays that left the scene          (shade_escaped.cl)

@@ -120,6 +120,18 @@ TEST(CheckpointFile, RoundTripIsExactAndAtomic) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("max_bounces"), std::string::npos) << e.what();
   }
+  // A checkpoint from a build whose samples were other numbers (before
+  // SWELL_SAMPLE_NUMBERS_VERSION, or of another version) refuses too: its samples and the rest
+  // would not make the film of an uninterrupted render.
+  Checkpoint older = ck;
+  older.identity.erase("sample_numbers_version");
+  try {
+    check_resumable(older, render_identity(small(), c.camera, c.scene), dir / "a.ck");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sample_numbers_version = absent"), std::string::npos)
+        << e.what();
+  }
   RenderSettings more_spp = small();
   more_spp.spp = 1000;
   more_spp.paths = 77;

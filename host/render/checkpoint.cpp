@@ -65,6 +65,7 @@ nlohmann::json render_identity(const RenderSettings& s, const Camera& c, const S
                              {"emitter_sampling", to_string(s.emitter_sampling)},
                              {"roulette", to_string(s.roulette)},
                              {"sampler", to_string(s.sampler)},
+                             {"sample_numbers_version", SWELL_SAMPLE_NUMBERS_VERSION},
                              {"camera",
                               {{"pos", to_vector(c.position)},
                                {"look_at", to_vector(c.look_at)},

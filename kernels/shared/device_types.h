@@ -61,6 +61,13 @@
 #define SWELL_RNG_FRESNEL 6  // glass: reflection or refraction
 #define SWELL_RNG_DIMS_PER_BOUNCE 7
 
+// Which numbers a sample draws and how a path uses them, as a version: 2 since 2026-12-22 (light
+// sampling's choice from the light's pair, roulette after the hit). A checkpoint records it
+// (host/render/checkpoint.cpp), so a render is not resumed from a checkpoint whose samples were
+// other numbers, where the result could not be bit-identical to an uninterrupted render. Bump it
+// with any such change.
+#define SWELL_SAMPLE_NUMBERS_VERSION 2
+
 // A wide BVH node with quantised child boxes (128 bytes, two cache lines, when 8 wide; 64 when 4
 // wide). The child boxes are stored in 8-bit steps of a grid over the node: on that axis, child
 // c spans [origin + q[2a][c] * scale, origin + q[2a + 1][c] * scale], rounded outwards so the box

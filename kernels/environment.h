@@ -115,8 +115,7 @@ SWELL_INLINE lane_float cdf_remainder(__global const float* cdf, lane_int base, 
   lane_float hi = lane_gather_float(SWELL_CDF, base + i);
   lane_float lo = lane_gather_float(SWELL_CDF, base + max(i - 1, 0));
 #undef SWELL_CDF
-  lo = select(lo, (lane_float)(0.0f), i == 0);
-  return clamp((u - lo) / (hi - lo), 0.0f, 0x1.fffffep-1f);
+  return step_remainder(u, lo, hi, i == 0);
 }
 
 // A direction towards the environment for light sampling, from the random numbers (u1, u2): by

@@ -36,6 +36,7 @@
 #undef orthonormal_basis
 #undef sample_emitter_index
 #undef emitter_remainder
+#undef step_remainder
 #undef power_heuristic
 #undef Hit
 #undef PathState

@@ -50,6 +50,7 @@
 #define orthonormal_basis orthonormal_basis_lanes
 #define sample_emitter_index sample_emitter_index_lanes
 #define emitter_remainder emitter_remainder_lanes
+#define step_remainder step_remainder_lanes
 #define power_heuristic power_heuristic_lanes
 // textures.h, environment.h
 #define texels_bilinear texels_bilinear_lanes

@@ -229,9 +229,6 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
   lane_float u1, u2;
   path_uniform2(fc, p, bounce, SWELL_RNG_LIGHT_U, &u1, &u2);
   lane_int pick_env = u1 < fc->env_select;  // never when env_select is 0, always at 1
-  // u1 within [0, env_select), rescaled to [0, 1) for the environment (unused when env_select is
-  // 0, where this is the clamp's bound).
-  lane_float u_env = fmin(u1 / fc->env_select, 0x1.fffffep-1f);
   lane_int valid = (lane_int)(0);
   ls->wi = ls->radiance = ls->target = v3(0.0f, 0.0f, 0.0f);
   ls->pdf = 0.0f;
@@ -283,6 +280,8 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
     valid = (!pick_env) & sampled;
   }
   if (fc->env_kind != SWELL_ENV_NONE && lane_any(alive & pick_env)) {
+    // u1 within [0, env_select), rescaled to [0, 1) for the environment.
+    lane_float u_env = fmin(u1 / fc->env_select, 0x1.fffffep-1f);
     lane_vec3 wi;
     lane_float pdf = fc->env_select * environment_sample(fc, scene, u_env, u2, &wi);
     ls->wi = v3_select(ls->wi, wi, pick_env);

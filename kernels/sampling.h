@@ -70,6 +70,15 @@ inline lane_int sample_emitter_index(__global const Emitter* emitters, int n, la
   return lo;
 }
 
+// Where u falls within the cdf step [lo, hi) that a search found for it, lo taken as 0 for the
+// first step: (u - lo) / (hi - lo), clamped into [0, 1) against rounding. Both the emitter table
+// (emitter_remainder) and the environment's row and column cdfs (cdf_remainder) reuse their
+// number this way.
+inline lane_float step_remainder(lane_float u, lane_float lo, lane_float hi, lane_int first) {
+  lo = select(lo, (lane_float)(0.0f), first);
+  return clamp((u - lo) / (hi - lo), 0.0f, 0x1.fffffep-1f);
+}
+
 // Where u falls within the cdf step of the emitter that sample_emitter_index picked for it:
 // (u - cdf[e - 1]) / (cdf[e] - cdf[e - 1]), uniform in [0, 1) again and independent of the
 // choice. Light sampling draws the point on the emitter from it and the pair's second number,
@@ -80,8 +89,7 @@ inline lane_float emitter_remainder(__global const Emitter* emitters, lane_int e
   lane_float hi = lane_gather_float(SWELL_EMITTER_CDF, e);
   lane_float lo = lane_gather_float(SWELL_EMITTER_CDF, max(e - 1, 0));
 #undef SWELL_EMITTER_CDF
-  lo = select(lo, (lane_float)(0.0f), e == 0);
-  return clamp((u - lo) / (hi - lo), 0.0f, 0x1.fffffep-1f);
+  return step_remainder(u, lo, hi, e == 0);
 }
 
 // Veach's power heuristic with beta = 2 (Veach and Guibas, SIGGRAPH 1995): the weight of the

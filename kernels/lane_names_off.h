@@ -49,6 +49,9 @@
 #undef begin_vertex
 #undef sample_light
 #undef roulette
+#undef roulette_probability
+#undef ray_may_find_emission
+#undef end_dark_last_rays
 #undef path_uniform
 #undef path_uniform2
 #undef v3_cross

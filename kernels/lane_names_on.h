@@ -83,6 +83,9 @@
 #define begin_vertex begin_vertex_lanes
 #define sample_light sample_light_lanes
 #define roulette roulette_lanes
+#define roulette_probability roulette_probability_lanes
+#define ray_may_find_emission ray_may_find_emission_lanes
+#define end_dark_last_rays end_dark_last_rays_lanes
 #define path_uniform path_uniform_lanes
 #define path_uniform2 path_uniform2_lanes
 #define v3_cross v3_cross_lanes

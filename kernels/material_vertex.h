@@ -85,5 +85,5 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
   p->origin = offset_ray_origin(sp.x, v3_select(v3_neg(sp.n), sp.n, wi.z > 0.0f));
   p->direction = direction;
   p->bsdf_pdf = pdf;
-  return alive;
+  return end_dark_last_rays(fc, bounce, p, alive);
 }

@@ -294,6 +294,14 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
   return alive & valid;
 }
 
+// Russian roulette's survival probability q for a path with this throughput (--roulette), from
+// roulette_start on (roulette, end_dark_last_rays).
+SWELL_INLINE lane_float roulette_probability(__constant const FrameConstants* fc,
+                                             lane_vec3 throughput) {
+  lane_float m = v3_max_component(throughput);
+  return fmin(fc->roulette_rule == SWELL_ROULETTE_SQRT ? sqrt(m) : m, 1.0f);
+}
+
 // Russian roulette (Arvo and Kirk 1990): from fc->roulette_start on, the path that left vertex
 // `bounce` goes on past the vertex its ray found with probability q = min(1, sqrt(max
 // throughput)), its throughput divided by q, so the estimator stays unbiased while dim paths stop
@@ -306,22 +314,85 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
 // ends loses what lies beyond the hit, not the light it hits, for the price of tracing its ray.
 // On the two-sided Cornell reference (256x256, 256 spp, 64 bounces, seeds 1-8) that lowered
 // relMSE from 0.01184 to 0.00959 for 1.09x the time; on the one-sided default box it bought no
-// noise for 1.10x the time (README, "Light sampling near a light"). q and the draw depend only
-// on the throughput and on (pixel, sample, bounce), so playing it a vertex later changes no
-// other number. Returns the lanes of `alive` that survive.
+// noise for 1.10x the time, of which most of those rays are no longer traced since
+// (end_dark_last_rays: 0.93x the time there; README, "Light sampling near a light"). q and the
+// draw depend only on the throughput and on (pixel, sample, bounce), so playing it a vertex later
+// changes no other number. Returns the lanes of `alive` that survive.
 SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, lane_int bounce, PathState* p,
                                lane_int alive) {
   // Only the lanes at roulette_start or later play; the others keep q = 1 (their draw is below 1,
   // and their throughput is scaled by exactly 1).
   lane_int plays = bounce >= fc->roulette_start;
   if (!lane_any(alive & plays)) return alive;
-  lane_float m = v3_max_component(p->throughput);
-  lane_float q = fmin(fc->roulette_rule == SWELL_ROULETTE_SQRT ? sqrt(m) : m, 1.0f);
-  q = select((lane_float)(1.0f), q, plays);
+  lane_float q = select((lane_float)(1.0f), roulette_probability(fc, p->throughput), plays);
   // A camera ray's hit (bounce -1 here) never plays; its lanes draw bounce 0's number, unused.
   alive &= path_uniform(fc, p, max(bounce, 0), SWELL_RNG_ROULETTE) < q;
   p->throughput = v3_scale(p->throughput, 1.0f / q);
   return alive;
+}
+
+// Whether the ray o + t d (t > 0) of each lane may meet an emissive triangle: a slab test against
+// the padded box around them (FrameConstants::emission_lo, emission_hi). It is conservative as
+// pbrt-v3's Bounds3::IntersectP is (PBR 3rd ed., section 3.9.2): the exit distance is enlarged by
+// 2 gamma(3) for the rounding of the slab distances, so a ray whose closest hit emits always
+// passes. A direction component is clamped away from 0 as in setup_ray (bvh_traverse.h), so no
+// slab distance is 0 * inf.
+SWELL_INLINE lane_int ray_may_find_emission(__constant const FrameConstants* fc, lane_vec3 o,
+                                            lane_vec3 d) {
+  if (!fc->has_emission) return (lane_int)(0);
+  const float tiny = 1e-20f;
+  lane_float t_near = 0.0f, t_far = INFINITY;
+#define SWELL_SLAB(axis, a)                                                               \
+  {                                                                                       \
+    lane_float inv =                                                                      \
+        1.0f / select(copysign((lane_float)(tiny), d.axis), d.axis, fabs(d.axis) > tiny); \
+    lane_float t0 = (fc->emission_lo[a] - o.axis) * inv;                                  \
+    lane_float t1 = (fc->emission_hi[a] - o.axis) * inv;                                  \
+    t_near = fmax(t_near, fmin(t0, t1));                                                  \
+    t_far = fmin(t_far, fmax(t0, t1));                                                    \
+  }
+  SWELL_SLAB(x, 0)
+  SWELL_SLAB(y, 1)
+  SWELL_SLAB(z, 2)
+#undef SWELL_SLAB
+  return t_near <= t_far * 1.00000036f;
+}
+
+// -D SWELL_END_DARK_RAYS=0 traces those rays anyway (the tests compare the two films).
+#ifndef SWELL_END_DARK_RAYS
+#define SWELL_END_DARK_RAYS 1
+#endif
+
+// A path whose next vertex cannot scatter (roulette will end it there, or that vertex is past
+// the bounce limit) traces its ray only for the emission the ray finds (begin_vertex). Where
+// there is no environment to escape to and the ray cannot meet an emissive triangle
+// (ray_may_find_emission), or with light sampling only (--lights nee) after a bounce that is not
+// a delta one, that emission is none: such a path ends here, at the vertex it leaves, with the
+// radiance it would have ended with, and its ray is never traced. Cycles ends these paths after
+// tracing the ray, without shading, when the hit's shader emits nothing
+// (integrator_intersect_terminate, intersect_closest.h); here the roulette number is known a
+// vertex earlier, so the ray is not traced at all. roulette() draws
+// the same number from the same throughput again at the next vertex, so both decide alike.
+// Returns the lanes of `alive` that go on; called last in shade_vertex and
+// shade_material_vertex, after p holds the new ray and throughput.
+SWELL_INLINE lane_int end_dark_last_rays(__constant const FrameConstants* fc, lane_int bounce,
+                                         const PathState* p, lane_int alive) {
+#if SWELL_END_DARK_RAYS
+  if (fc->env_kind != SWELL_ENV_NONE || !lane_any(alive)) return alive;
+  lane_int last = alive & (bounce >= fc->max_bounces);
+  lane_int plays = alive & !last & (bounce >= fc->roulette_start);
+  if (lane_any(plays)) {
+    // !(u < q) as roulette() has it, so a NaN q decides alike too.
+    lane_float q = roulette_probability(fc, p->throughput);
+    last |= plays & !(path_uniform(fc, p, bounce, SWELL_RNG_ROULETTE) < q);
+  }
+  if (!lane_any(last)) return alive;
+  lane_int counts = fc->lights == SWELL_LIGHTS_NEE ? !(p->bsdf_pdf > 0.0f) : lane_true;
+  lane_int dark = last & (!counts | !ray_may_find_emission(fc, p->origin, p->direction));
+  return alive & !dark;
+#else
+  return alive;
+#endif
 }
 
 // The start every path vertex shares (shade_vertex, shade_material_vertex): counts the ray that
@@ -419,7 +490,7 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
   // Below the geometric surface: the shading normal would let the path through it.
   alive &= !sp.smooth | (v3_dot(p->direction, sp.n) > 0.0f);
   p->bsdf_pdf = pdf;
-  return alive;
+  return end_dark_last_rays(fc, bounce, p, alive);
 }
 
 #undef SWELL_TRI_V0

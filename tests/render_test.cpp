@@ -463,6 +463,53 @@ TEST(Sampling, RouletteEndsAPathAfterTheLightItsRayFinds) {
   EXPECT_EQ(first.stats.total_rays, never.stats.total_rays);
 }
 
+// A path whose next vertex cannot scatter (roulette will end it there, or the bounce limit) and
+// whose ray misses the box around the emitters ends without tracing that ray
+// (kernels/path_vertex.h, end_dark_last_rays). The ray could only have found emission, so the
+// film's radiance must be the same, bit for bit, as when every such ray is traced
+// (-DSWELL_END_DARK_RAYS=0), with fewer rays; for every light strategy, one- and two-sided lights,
+// both integrators, and with the glossy, mirror and glass shading kernel (the boxes and the floor
+// made of those).
+TEST(Sampling, EndingPathsBeforeADarkRayKeepsTheFilm) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  CornellRender cornell;
+  Scene scene = cornell.cornell.scene;
+  for (SceneMaterial& m : scene.materials) {
+    if (m.name == "tallBox") m.mirror = glm::vec3(0.8f);
+    if (m.name == "shortBox") {
+      m.diffuse = glm::vec3(0.0f);
+      m.glass = glm::vec3(1.0f);
+    }
+    if (m.name == "floor") {
+      m.glossy = glm::vec3(0.3f);
+      m.roughness = 0.3f;
+    }
+  }
+  Bvh bvh = build_bvh(scene.triangles);
+  Renderer ends(test::default_device(), scene, bvh, "");
+  Renderer traces(test::default_device(), scene, bvh, "-DSWELL_END_DARK_RAYS=0");
+  RenderSettings s = small_settings();
+  s.width = s.height = 32;
+  s.spp = 16;
+  s.roulette_start = 1;
+  for (LightStrategy l : {LightStrategy::mis, LightStrategy::nee, LightStrategy::bsdf}) {
+    for (bool two_sided : {false, true}) {
+      for (Integrator integrator : {Integrator::wavefront, Integrator::megakernel}) {
+        s.lights = l;
+        s.two_sided_lights = two_sided;
+        s.integrator = integrator;
+        RenderResult a = ends.render(s, cornell.cornell.camera);
+        RenderResult b = traces.render(s, cornell.cornell.camera);
+        std::string what = std::string(to_string(l)) + (two_sided ? ", two-sided" : "") + ", " +
+                           to_string(integrator);
+        EXPECT_TRUE(test::films_radiance_bit_identical(a.film, b.film)) << what;
+        EXPECT_LT(a.stats.total_rays, b.stats.total_rays) << what;
+        EXPECT_GT(a.stats.total_rays, 0u) << what;
+      }
+    }
+  }
+}
+
 // Direct light only, on a floor 5 cm under a one-sided triangle light facing it: the floor
 // beside the light is where solid-angle sampling is used and where its density is far from area
 // sampling's. Area-sampled NEE is the reference; solid-angle NEE, and MIS with each, must agree

@@ -7,8 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstring>
+#include <limits>
 #include <numbers>
+#include <random>
 #include <string>
 
 #include <glm/glm.hpp>
@@ -287,6 +290,140 @@ TEST(Sampling, EightLaneRoutinesMatchTheOnePathRoutines) {
   size_t mismatches = 0;
   for (cl_int b : bad) mismatches += static_cast<size_t>(b);
   EXPECT_EQ(mismatches, 0u);
+}
+
+// ray_may_find_emission (kernels/path_vertex.h) decides that a path's last ray finds no light,
+// and the path ends without tracing it: it may let a dark ray through, but must never stop a
+// ray towards a light. Rays from a floor and the air above it towards points of the lights
+// (vertices, edges and insides) must all pass; random rays that a double-precision slab test
+// finds clear of the lights' box by 1e-3 of the scene's size must all fail; and width 8 must
+// agree with width 1 on every ray. Three scenes: a flat axis-aligned quad light (its box has no
+// thickness), the same 1000 units from the origin, and a small tilted triangle.
+TEST(Sampling, EmissionBoxTestNeverStopsARayTowardsALight) {
+  struct Case {
+    const char* name;
+    glm::vec3 offset;
+    std::vector<std::array<glm::vec3, 3>> lights;
+  };
+  const glm::vec3 a(-0.25f, 2.0f, -0.25f), b(0.25f, 2.0f, -0.25f), c(0.25f, 2.0f, 0.25f),
+      d(-0.25f, 2.0f, 0.25f);
+  const std::vector<Case> cases = {
+      {"flat quad", glm::vec3(0.0f), {{a, b, c}, {a, c, d}}},
+      {"flat quad far away", glm::vec3(1000.0f, 0.0f, -1000.0f), {{a, b, c}, {a, c, d}}},
+      {"small tilted triangle",
+       glm::vec3(0.0f),
+       {{glm::vec3(0.3f, 1.0f, 0.2f), glm::vec3(0.31f, 1.004f, 0.2f),
+         glm::vec3(0.3f, 1.007f, 0.209f)}}}};
+  Probe probe("-DSWELL_SHADE_LANES=8");
+  const size_t n = 1 << 16;
+  std::mt19937 rng(kSeed);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  for (const Case& k : cases) {
+    Scene scene;
+    scene.materials.push_back(SceneMaterial{"floor", glm::vec3(0.5f)});
+    scene.materials.push_back(SceneMaterial{"light", glm::vec3(0.5f), glm::vec3(4.0f)});
+    const glm::vec3 f0(-5.0f, 0.0f, -5.0f), f1(5.0f, 0.0f, -5.0f), f2(5.0f, 0.0f, 5.0f),
+        f3(-5.0f, 0.0f, 5.0f);
+    scene.triangles.push_back(Triangle{{f0 + k.offset, f1 + k.offset, f2 + k.offset}, 0});
+    scene.triangles.push_back(Triangle{{f0 + k.offset, f2 + k.offset, f3 + k.offset}, 0});
+    for (const auto& l : k.lights) {
+      scene.triangles.push_back(Triangle{{l[0] + k.offset, l[1] + k.offset, l[2] + k.offset}, 1});
+    }
+    std::vector<ShadingTriangle> tris = shading_triangles(scene);
+    std::vector<Emitter> table = build_emitter_table(scene, tris);
+    Bounds box = emission_bounds(scene, table);
+    ASSERT_FALSE(box.empty()) << k.name;
+    FrameConstants fc{};
+    fc.has_emission = 1;
+    for (int axis = 0; axis < 3; ++axis) {
+      fc.emission_lo[axis] = box.lo[axis];
+      fc.emission_hi[axis] = box.hi[axis];
+    }
+    // Half the rays aim at the lights, half go anywhere.
+    std::vector<cl_float4> origins(n), directions(n);
+    std::vector<bool> aimed(n);
+    for (size_t i = 0; i < n; ++i) {
+      glm::vec3 o = k.offset + glm::vec3(10.0f * unit(rng) - 5.0f, 0.0f, 10.0f * unit(rng) - 5.0f);
+      if (i % 3 != 0) o.y = 3.0f * unit(rng);  // a third start on the floor itself
+      glm::vec3 dir;
+      aimed[i] = i % 2 == 0;
+      if (aimed[i]) {
+        const auto& l = k.lights[(i / 2) % k.lights.size()];
+        float b1 = unit(rng), b2 = unit(rng);
+        if (b1 + b2 > 1.0f) b1 = 1.0f - b1, b2 = 1.0f - b2;
+        switch ((i / 2) % 4) {
+          case 0:
+            b1 = (i / 8) % 3 == 1 ? 1.0f : 0.0f, b2 = (i / 8) % 3 == 2 ? 1.0f : 0.0f;
+            break;
+          case 1:
+            b2 = 0.0f;
+            break;  // the edge v0 v1
+          case 2:
+            b2 = 1.0f - b1;
+            break;  // the edge v1 v2
+          default:
+            break;  // inside
+        }
+        glm::vec3 target =
+            (1.0f - b1 - b2) * (l[0] + k.offset) + b1 * (l[1] + k.offset) + b2 * (l[2] + k.offset);
+        dir = glm::normalize(target - o);
+      } else {
+        float z = 2.0f * unit(rng) - 1.0f, phi = 2.0f * static_cast<float>(kPi) * unit(rng);
+        float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+        dir = glm::vec3(r * std::cos(phi), z, r * std::sin(phi));
+      }
+      origins[i] = {{o.x, o.y, o.z, 0.0f}};
+      directions[i] = {{dir.x, dir.y, dir.z, 0.0f}};
+    }
+    cl::Buffer fc_buffer = probe.upload(std::vector<FrameConstants>{fc});
+    cl::Buffer o_buffer = probe.upload(origins), d_buffer = probe.upload(directions);
+    // n work-items, of which the first n / 8 test 8 rays each and the others nothing.
+    std::vector<cl_int> out = probe.run<cl_int>("probe_emission_box", n, 4, [&](cl::Kernel& kk) {
+      kk.setArg(0, fc_buffer);
+      kk.setArg(1, static_cast<cl_uint>(n));
+      kk.setArg(2, o_buffer);
+      kk.setArg(3, d_buffer);
+    });
+    // The lights' box without its padding, grown by 1e-3 of the scene's size, in double.
+    Bounds all = scene.bounds();
+    double margin = 1e-3 * glm::length(glm::dvec3(all.extent()));
+    glm::dvec3 lo = glm::dvec3(box.lo) - margin, hi = glm::dvec3(box.hi) + margin;
+    size_t stopped_aimed = 0, wide_differs = 0, clear = 0, clear_passed = 0;
+    for (size_t i = 0; i < n; ++i) {
+      bool one = (out[i] & 1) != 0, wide = (out[i] & 2) != 0;
+      wide_differs += one != wide ? 1 : 0;
+      if (aimed[i]) {
+        stopped_aimed += one ? 0 : 1;
+        continue;
+      }
+      glm::dvec3 o(origins[i].s[0], origins[i].s[1], origins[i].s[2]);
+      glm::dvec3 dir(directions[i].s[0], directions[i].s[1], directions[i].s[2]);
+      double t_near = 0.0, t_far = std::numeric_limits<double>::infinity();
+      for (int axis = 0; axis < 3; ++axis) {
+        double t0 = (lo[axis] - o[axis]) / dir[axis], t1 = (hi[axis] - o[axis]) / dir[axis];
+        t_near = std::max(t_near, std::min(t0, t1));
+        t_far = std::min(t_far, std::max(t0, t1));
+      }
+      if (t_near > t_far) {
+        ++clear;
+        clear_passed += one ? 1 : 0;
+      }
+    }
+    EXPECT_EQ(stopped_aimed, 0u) << k.name;
+    EXPECT_EQ(wide_differs, 0u) << k.name;
+    EXPECT_EQ(clear_passed, 0u) << k.name;
+    EXPECT_GT(clear, n / 4) << k.name;  // the rays that must fail are most of the random ones
+    // Without emission nothing passes.
+    fc.has_emission = 0;
+    cl::Buffer dark_buffer = probe.upload(std::vector<FrameConstants>{fc});
+    std::vector<cl_int> dark = probe.run<cl_int>("probe_emission_box", n, 4, [&](cl::Kernel& kk) {
+      kk.setArg(0, dark_buffer);
+      kk.setArg(1, static_cast<cl_uint>(n));
+      kk.setArg(2, o_buffer);
+      kk.setArg(3, d_buffer);
+    });
+    EXPECT_EQ(std::count(dark.begin(), dark.end(), 0), static_cast<std::ptrdiff_t>(n)) << k.name;
+  }
 }
 
 // Solid-angle light sampling (kernels/triangle_light.h, Arvo 1995). Directions towards a triangle

@@ -61,7 +61,7 @@ static_assert(offsetof(Emitter, cdf) == 4);
 static_assert(offsetof(Emitter, pdf_select) == 8);
 static_assert(offsetof(Emitter, area) == 12);
 
-static_assert(sizeof(FrameConstants) == 144);
+static_assert(sizeof(FrameConstants) == 176);
 static_assert(offsetof(FrameConstants, camera_origin) == 0);
 static_assert(offsetof(FrameConstants, width) == 12);
 static_assert(offsetof(FrameConstants, camera_top_left) == 16);
@@ -88,6 +88,9 @@ static_assert(offsetof(FrameConstants, sampler) == 128);
 static_assert(offsetof(FrameConstants, log2_spp) == 132);
 static_assert(offsetof(FrameConstants, emitter_sampling) == 136);
 static_assert(offsetof(FrameConstants, roulette_rule) == 140);
+static_assert(offsetof(FrameConstants, emission_lo) == 144);
+static_assert(offsetof(FrameConstants, has_emission) == 156);
+static_assert(offsetof(FrameConstants, emission_hi) == 160);
 
 static_assert(SWELL_LEAF_FIRST(SWELL_LEAF_ENTRY(12345, 8)) == 12345);
 static_assert(SWELL_LEAF_COUNT(SWELL_LEAF_ENTRY(12345, 8)) == 8);

@@ -103,6 +103,24 @@ std::vector<::Material> device_materials(const Scene& scene) {
   return out;
 }
 
+Bounds emission_bounds(const Scene& scene, const std::vector<Emitter>& emitters) {
+  Bounds box;
+  for (const Emitter& e : emitters) {
+    for (const glm::vec3& v : scene.triangles[static_cast<size_t>(e.triangle)].v) box.grow(v);
+  }
+  if (box.empty()) return box;
+  // The bounce rays tested against the box start in the scene, so the rounding of the
+  // watertight triangle test and of the slab test is below a few ulps of the scene's largest
+  // coordinate M; 2^-16 M is hundreds of times that, and still tiny next to any light.
+  Bounds all = scene.bounds();
+  float m = 0.0f;
+  for (int a = 0; a < 3; ++a) m = std::max({m, std::fabs(all.lo[a]), std::fabs(all.hi[a])});
+  glm::vec3 pad(std::ldexp(m, -16));
+  box.lo -= pad;
+  box.hi += pad;
+  return box;
+}
+
 std::vector<Emitter> build_emitter_table(const Scene& scene,
                                          std::vector<ShadingTriangle>& triangles, float share) {
   std::vector<Emitter> emitters;
@@ -289,6 +307,7 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   std::vector<ShadingTriangle> tris = shading_triangles(scene, &vertex_normals);
   std::vector<Emitter> table = build_emitter_table(scene, tris, 1.0f - constants.env_select);
   constants.num_emitters = static_cast<int>(table.size());
+  constants.emission = emission_bounds(scene, table);
   std::vector<::Material> mats = device_materials(scene);
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     int t = scene.materials[i].diffuse_texture;

@@ -18,6 +18,10 @@ std::vector<Emitter> build_emitter_table(const Scene& scene,
                                          std::vector<ShadingTriangle>& triangles,
                                          float share = 1.0f);
 
+// A box around the emitters' triangles, padded for the kernels' conservative ray test
+// (SceneConstants::emission); empty when there are none.
+Bounds emission_bounds(const Scene& scene, const std::vector<Emitter>& emitters);
+
 // The triangles as shading reads them; with `normals`, the vertex normals of every triangle that
 // is not flat are appended there and indexed by ShadingTriangle::normals.
 std::vector<ShadingTriangle> shading_triangles(const Scene& scene,
@@ -46,6 +50,9 @@ struct SceneConstants {
   float env_select = 0.0f;  // P(light sampling picks the environment), by power
   float env_shadow_length = 1.0f;
   bool has_textures = false;  // some material has a texture
+  // FrameConstants::emission_lo, emission_hi: a padded box around the emissive triangles (empty
+  // when nothing emits).
+  Bounds emission;
 };
 
 struct DeviceScene {

@@ -316,6 +316,11 @@ FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camer
   fc.seed = s.seed;
   fc.sampler = static_cast<int>(s.sampler);
   fc.log2_spp = log2_spp_ceil(s.spp);
+  fc.has_emission = scene.emission.empty() ? 0 : 1;
+  for (int a = 0; a < 3; ++a) {
+    fc.emission_lo[a] = fc.has_emission ? scene.emission.lo[a] : 0.0f;
+    fc.emission_hi[a] = fc.has_emission ? scene.emission.hi[a] : 0.0f;
+  }
   return fc;
 }
 

@@ -206,7 +206,7 @@ typedef struct Emitter {
 #define SWELL_ROULETTE_SQRT 0        // min(1, sqrt(max throughput)), as Cycles (the default)
 #define SWELL_ROULETTE_THROUGHPUT 1  // min(1, max throughput), as pbrt-v3
 
-// Everything a frame's kernels read that does not change during the frame (144 bytes).
+// Everything a frame's kernels read that does not change during the frame (176 bytes).
 typedef struct FrameConstants {
   // Pinhole camera: the ray through image position (sx, sy) in [0,1]^2 (sy down) has direction
   // normalize(top_left + sx * horizontal - sy * vertical).
@@ -241,6 +241,14 @@ typedef struct FrameConstants {
   int log2_spp;          // ceil(log2(spp)): zsobol's sample index space per pixel is 2^log2_spp
   int emitter_sampling;  // SWELL_EMITTER_SAMPLING_*
   int roulette_rule;     // SWELL_ROULETTE_*
+  // A box around every emissive triangle, padded so that any ray whose closest hit is one of them
+  // enters it (its test, ray_may_find_emission, is conservative too); has_emission 0: nothing
+  // emits, and the box is empty. A path whose ray is traced only for the emission it finds ends
+  // without tracing it when the ray misses the box (path_vertex.h, end_dark_last_rays).
+  float emission_lo[3];
+  int has_emission;
+  float emission_hi[3];
+  int pad;
 } FrameConstants;
 
 // What escaped paths see (FrameConstants::env_kind).

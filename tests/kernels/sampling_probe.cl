@@ -181,3 +181,34 @@ __kernel void probe_spherical_lanes_match(uint seed, uint n, float4 v0, float4 v
   mismatches[i] = bad;
 }
 #endif
+
+// Whether ray i may meet an emissive triangle (ray_may_find_emission, path_vertex.h): bit 0 at
+// width 1 and, where the program has the 8-lane code, bit 1 at width 8, work-item i testing
+// rays 8i .. 8i + 7 (n a multiple of 8). Without the 8-lane code bit 1 repeats bit 0.
+__kernel void probe_emission_box(__constant const FrameConstants* fc, uint n,
+                                 __global const float4* origins, __global const float4* directions,
+                                 __global int* out) {
+  uint i = get_global_id(0);
+  if (8 * i + 8 > n) return;
+  int one[8], wide[8];
+  for (int l = 0; l < 8; ++l) {
+    one[l] = ray_may_find_emission(fc, origins[8 * i + l].xyz, directions[8 * i + l].xyz) ? 1 : 0;
+    wide[l] = one[l];
+  }
+#if SWELL_SHADE_LANES == 8
+  float c[6][8];
+  for (int l = 0; l < 8; ++l) {
+    float4 o = origins[8 * i + l], d = directions[8 * i + l];
+    c[0][l] = o.x;
+    c[1][l] = o.y;
+    c[2][l] = o.z;
+    c[3][l] = d.x;
+    c[4][l] = d.y;
+    c[5][l] = d.z;
+  }
+  Vec3_lanes o = v3_lanes(vload8(0, c[0]), vload8(0, c[1]), vload8(0, c[2]));
+  Vec3_lanes d = v3_lanes(vload8(0, c[3]), vload8(0, c[4]), vload8(0, c[5]));
+  vstore8(ray_may_find_emission_lanes(fc, o, d) != 0, 0, wide);
+#endif
+  for (int l = 0; l < 8; ++l) out[8 * i + l] = one[l] | (wide[l] != 0 ? 2 : 0);
+}

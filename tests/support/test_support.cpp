@@ -141,6 +141,14 @@ bool films_bit_identical(const Film& a, const Film& b) {
          a.count == b.count;
 }
 
+bool films_radiance_bit_identical(const Film& a, const Film& b) {
+  if (a.sum.size() != b.sum.size() || a.count != b.count) return false;
+  for (size_t i = 0; i < a.sum.size(); i += 4) {
+    if (std::memcmp(&a.sum[i], &b.sum[i], 3 * sizeof(float)) != 0) return false;
+  }
+  return true;
+}
+
 CommandResult run_command(const std::string& command) {
   FILE* p = popen(("(" + command + ") 2>&1").c_str(), "r");
   if (!p) return {-1, "popen failed: " + command};

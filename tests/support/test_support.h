@@ -56,6 +56,8 @@ ProjectScene cornell_box();
 
 // Whether two films hold the same sums and sample counts, bit for bit.
 bool films_bit_identical(const Film& a, const Film& b);
+// The same for the radiance alone: the rays counted in each pixel (Film::sum's w) may differ.
+bool films_radiance_bit_identical(const Film& a, const Film& b);
 
 // Runs `command` in a subshell; its exit status (128 + signal when killed) and its stdout and
 // stderr together.

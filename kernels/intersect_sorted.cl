@@ -13,16 +13,26 @@
 #include "common.h"
 #include "queue_append.h"
 
+// A ray marked escape_only (its bounce negated in the w of its direction; end_dark_last_rays,
+// path_vertex.h) can only add light by escaping: it is traced for any hit, farthest child first
+// (intersect_any, as a shadow ray towards the environment). Unblocked, it is a miss and goes to
+// shade_escaped; blocked, its path ends here, unshaded, with the ray counted in its radiance
+// entry's w. A closest hit would have ended it alike: the hit could be no emitter, and roulette
+// or the bounce limit ends the path at it. So the film is the same bit for bit.
+//
 // The rays are the path state's entries 0 .. count (packed, shade.cl); hits[i] = (t, b1, b2,
 // as_float(prim)) as in `intersect`; kind_queues[k] gets the entries of kind k;
 // queue_counts[count_index + k] counts them.
-__kernel void intersect_sorted(
-    __constant const FrameConstants* fc, __global const BvhNode* nodes,
-    __global const TriangleBlock* blocks, __global const ShadingTriangle* triangles,
-    __global const Material* materials, uint count, __global const float4* ray_origin,
-    __global const float4* ray_direction, __global float4* hits, __global uint* diffuse_queue,
-    __global uint* glossy_queue, __global uint* glass_queue, __global uint* escaped_queue,
-    __global uint* queue_counts, int count_index, __local uint* group_scratch) {
+__kernel void intersect_sorted(__constant const FrameConstants* fc, __global const BvhNode* nodes,
+                               __global const TriangleBlock* blocks,
+                               __global const ShadingTriangle* triangles,
+                               __global const Material* materials, uint count,
+                               __global const float4* ray_origin,
+                               __global const float4* ray_direction, __global float4* hits,
+                               __global uint* diffuse_queue, __global uint* glossy_queue,
+                               __global uint* glass_queue, __global uint* escaped_queue,
+                               __global uint* queue_counts, int count_index,
+                               __global float4* radiance, __local uint* group_scratch) {
   __local uint group_base[SWELL_MAX_QUEUES];
   // No early return: every work-item must reach the barriers of queue_append.
   uint i = get_global_id(0);
@@ -30,10 +40,19 @@ __kernel void intersect_sorted(
   uint slot = i;
   int prim = -1;
   if (active) {
-    Hit h =
-        intersect_closest(nodes, blocks, ray_origin[slot].xyz, ray_direction[slot].xyz, INFINITY);
-    hits[slot] = (float4)(h.t, h.b1, h.b2, as_float(h.prim));
-    prim = h.prim;
+    float4 o = ray_origin[slot], d = ray_direction[slot];
+    if (d.w < 0.0f) {
+      if (intersect_any(nodes, blocks, o.xyz, d.xyz, INFINITY, true)) {
+        radiance[(uint)o.w].w += 1.0f;  // the path ends here, with the ray it traced
+        active = 0;
+      } else {
+        hits[slot] = (float4)(INFINITY, 0.0f, 0.0f, as_float(-1));
+      }
+    } else {
+      Hit h = intersect_closest(nodes, blocks, o.xyz, d.xyz, INFINITY);
+      hits[slot] = (float4)(h.t, h.b1, h.b2, as_float(h.prim));
+      prim = h.prim;
+    }
   }
   // A miss goes to shade_escaped when there is an environment to see, else to shade_diffuse,
   // which ends it.

@@ -85,7 +85,9 @@ __kernel void finish_paths(__constant const FrameConstants* fc, __global const B
   p.pixel_id = path_keys[entry].x;
   p.sample = path_keys[entry].y;
   float rays_before = p.rays;
-  trace_path(fc, nodes, blocks, &scene, (int)d.w, &p);
+  // The bounce, negated for an escape_only ray (shade.cl): the loop traces it for its closest
+  // hit, which ends it alike.
+  trace_path(fc, nodes, blocks, &scene, (int)fabs(d.w), &p);
   radiance[entry] = (float4)(p.radiance, p.rays);
   // The rays this kernel traced, for the throughput report (a path's count is an exact integer).
   atomic_add(&counters[SWELL_COUNTER_FINISH_RAYS], (uint)(p.rays - rays_before));

@@ -50,6 +50,9 @@ typedef struct PathState {
   // Which sample of which pixel this path is: its random numbers are path_uniform's.
   lane_uint pixel_id;  // sampler_pixel_id of its pixel (sampler.h)
   lane_uint sample;    // index within the pixel
+  // Mask: the ray can only add light by escaping to the environment (end_dark_last_rays), so
+  // intersect_sorted asks only whether anything blocks it.
+  lane_int escape_only;
 } PathState;
 
 // The number in [0, 1) that dimension `dimension` (SWELL_RNG_*) of `bounce` draws for path p, by
@@ -364,21 +367,25 @@ SWELL_INLINE lane_int ray_may_find_emission(__constant const FrameConstants* fc,
 #endif
 
 // A path whose next vertex cannot scatter (roulette will end it there, or that vertex is past
-// the bounce limit) traces its ray only for the emission the ray finds (begin_vertex). Where
-// there is no environment to escape to and the ray cannot meet an emissive triangle
-// (ray_may_find_emission), or with light sampling only (--lights nee) after a bounce that is not
-// a delta one, that emission is none: such a path ends here, at the vertex it leaves, with the
-// radiance it would have ended with, and its ray is never traced. Cycles ends these paths after
-// tracing the ray, without shading, when the hit's shader emits nothing
+// the bounce limit) traces its ray only for the light the ray finds: the emission it hits
+// (begin_vertex) or the environment if it escapes. Where the ray cannot meet an emissive triangle
+// (ray_may_find_emission) and there is no environment, or with light sampling only (--lights
+// nee) after a bounce that is not a delta one, it finds none: such a path ends here, at the
+// vertex it leaves, with the radiance it would have ended with, and its ray is never traced.
+// With an environment, the ray that cannot meet an emissive triangle is marked escape_only: the
+// intersect stage then only asks whether anything blocks it (intersect_sorted), and a blocked
+// path ends there without shading, as its closest hit would have ended it. Cycles ends these
+// paths after tracing the ray, without shading, when the hit's shader emits nothing
 // (integrator_intersect_terminate, intersect_closest.h); here the roulette number is known a
-// vertex earlier, so the ray is not traced at all. roulette() draws
-// the same number from the same throughput again at the next vertex, so both decide alike.
-// Returns the lanes of `alive` that go on; called last in shade_vertex and
-// shade_material_vertex, after p holds the new ray and throughput.
+// vertex earlier, so the ray is not traced, or traced for any hit only. roulette() draws the same
+// number from the same throughput again at the next vertex, so both decide alike. Returns the
+// lanes of `alive` that go on; called last in shade_vertex and shade_material_vertex, after p
+// holds the new ray and throughput.
 SWELL_INLINE lane_int end_dark_last_rays(__constant const FrameConstants* fc, lane_int bounce,
-                                         const PathState* p, lane_int alive) {
+                                         PathState* p, lane_int alive) {
+  p->escape_only = (lane_int)(0);
 #if SWELL_END_DARK_RAYS
-  if (fc->env_kind != SWELL_ENV_NONE || !lane_any(alive)) return alive;
+  if (!lane_any(alive)) return alive;
   lane_int last = alive & (bounce >= fc->max_bounces);
   lane_int plays = alive & !last & (bounce >= fc->roulette_start);
   if (lane_any(plays)) {
@@ -388,7 +395,13 @@ SWELL_INLINE lane_int end_dark_last_rays(__constant const FrameConstants* fc, la
   }
   if (!lane_any(last)) return alive;
   lane_int counts = fc->lights == SWELL_LIGHTS_NEE ? !(p->bsdf_pdf > 0.0f) : lane_true;
-  lane_int dark = last & (!counts | !ray_may_find_emission(fc, p->origin, p->direction));
+  lane_int unlit = last & counts & !ray_may_find_emission(fc, p->origin, p->direction);
+  lane_int dark = last & !counts;
+  if (fc->env_kind == SWELL_ENV_NONE) {
+    dark |= unlit;
+  } else {
+    p->escape_only = unlit;
+  }
   return alive & !dark;
 #else
   return alive;

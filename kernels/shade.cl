@@ -88,9 +88,9 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
 #define SWELL_PIXEL(i) path_keys[i].x
 #define SWELL_SAMPLE(i) path_keys[i].y
 #define SWELL_ENTRY(i) (uint) ray_origin[i].w
-#define SWELL_BOUNCE(i) (int)ray_direction[i].w
+#define SWELL_BOUNCE(i) (int)fabs(ray_direction[i].w)
   // Each path's sample entry in the batch and its bounce (path regeneration mixes bounces in one
-  // queue), in the w of its ray.
+  // queue), in the w of its ray (the bounce negated for an escape_only ray).
   lane_uint radiance_entry = lane_gather_uint(SWELL_ENTRY, slot);
   lane_int bounce = lane_gather_int(SWELL_BOUNCE, slot);
   Hit hit;
@@ -99,6 +99,7 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
   hit.b2 = lane_gather_float(SWELL_HIT_B2, slot);
   hit.prim = lane_gather_int(SWELL_HIT_PRIM, slot);
   PathState p;
+  p.escape_only = (lane_int)(0);
   // p.origin is not read: shade_vertex sets the new origin from the hit point.
   p.direction = lane_gather_xyz(SWELL_DIRECTION, slot);
   p.throughput = lane_gather_xyz(SWELL_THROUGHPUT, slot);
@@ -139,8 +140,11 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
     lane_uint at = packed_entries(index[0], continues);
     scatter_float4(next_origin, continues, at, p.origin.x, p.origin.y, p.origin.z,
                    lane_convert_float(radiance_entry));
+    // An escape_only ray's bounce is stored negated (bounce + 1 is at least 1), for
+    // intersect_sorted.
+    lane_int next_bounce = select(bounce + 1, -(bounce + 1), p.escape_only);
     scatter_float4(next_direction, continues, at, p.direction.x, p.direction.y, p.direction.z,
-                   lane_convert_float(bounce + 1));
+                   lane_convert_float(next_bounce));
     scatter_float4(next_throughput, continues, at, p.throughput.x, p.throughput.y, p.throughput.z,
                    p.bsdf_pdf);
   }

@@ -464,12 +464,14 @@ TEST(Sampling, RouletteEndsAPathAfterTheLightItsRayFinds) {
 }
 
 // A path whose next vertex cannot scatter (roulette will end it there, or the bounce limit) and
-// whose ray misses the box around the emitters ends without tracing that ray
-// (kernels/path_vertex.h, end_dark_last_rays). The ray could only have found emission, so the
-// film's radiance must be the same, bit for bit, as when every such ray is traced
-// (-DSWELL_END_DARK_RAYS=0), with fewer rays; for every light strategy, one- and two-sided lights,
-// both integrators, and with the glossy, mirror and glass shading kernel (the boxes and the floor
-// made of those).
+// whose ray misses the box around the emitters ends without tracing that ray, or, under an
+// environment, has it traced for any hit only and ends unshaded if it is blocked
+// (kernels/path_vertex.h, end_dark_last_rays). The ray could only have found emission or the
+// sky, so the film's radiance must be the same, bit for bit, as when every such ray is traced
+// for its closest hit and shaded (-DSWELL_END_DARK_RAYS=0); for every light strategy, one- and
+// two-sided lights, with and without an environment, both integrators, and with the glossy,
+// mirror and glass shading kernel (the boxes and the floor made of those). Without an
+// environment fewer rays are traced; with one, fewer paths are shaded.
 TEST(Sampling, EndingPathsBeforeADarkRayKeepsTheFilm) {
   SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;
@@ -485,26 +487,43 @@ TEST(Sampling, EndingPathsBeforeADarkRayKeepsTheFilm) {
       m.roughness = 0.3f;
     }
   }
-  Bvh bvh = build_bvh(scene.triangles);
-  Renderer ends(test::default_device(), scene, bvh, "");
-  Renderer traces(test::default_device(), scene, bvh, "-DSWELL_END_DARK_RAYS=0");
+  Scene sky = scene;  // the box is open towards the camera
+  sky.environment.kind = Environment::Kind::constant;
+  sky.environment.radiance = glm::vec3(0.6f, 0.7f, 0.9f);
   RenderSettings s = small_settings();
   s.width = s.height = 32;
   s.spp = 16;
   s.roulette_start = 1;
-  for (LightStrategy l : {LightStrategy::mis, LightStrategy::nee, LightStrategy::bsdf}) {
-    for (bool two_sided : {false, true}) {
-      for (Integrator integrator : {Integrator::wavefront, Integrator::megakernel}) {
-        s.lights = l;
-        s.two_sided_lights = two_sided;
-        s.integrator = integrator;
-        RenderResult a = ends.render(s, cornell.cornell.camera);
-        RenderResult b = traces.render(s, cornell.cornell.camera);
-        std::string what = std::string(to_string(l)) + (two_sided ? ", two-sided" : "") + ", " +
-                           to_string(integrator);
-        EXPECT_TRUE(test::films_radiance_bit_identical(a.film, b.film)) << what;
-        EXPECT_LT(a.stats.total_rays, b.stats.total_rays) << what;
-        EXPECT_GT(a.stats.total_rays, 0u) << what;
+  auto shaded = [](const RenderResult& r) {
+    uint64_t n = 0;
+    for (const KernelStats& k : r.stats.kernels) {
+      if (k.name.rfind("shade_", 0) == 0) n += k.items;
+    }
+    return n;
+  };
+  for (const Scene* sc : {&scene, &sky}) {
+    const bool environment = sc == &sky;
+    Bvh bvh = build_bvh(sc->triangles);
+    Renderer ends(test::default_device(), *sc, bvh, "");
+    Renderer traces(test::default_device(), *sc, bvh, "-DSWELL_END_DARK_RAYS=0");
+    for (LightStrategy l : {LightStrategy::mis, LightStrategy::nee, LightStrategy::bsdf}) {
+      for (bool two_sided : {false, true}) {
+        for (Integrator integrator : {Integrator::wavefront, Integrator::megakernel}) {
+          s.lights = l;
+          s.two_sided_lights = two_sided;
+          s.integrator = integrator;
+          RenderResult a = ends.render(s, cornell.cornell.camera);
+          RenderResult b = traces.render(s, cornell.cornell.camera);
+          std::string what = std::string(to_string(l)) + (two_sided ? ", two-sided" : "") + ", " +
+                             to_string(integrator) + (environment ? ", environment" : "");
+          EXPECT_TRUE(test::films_radiance_bit_identical(a.film, b.film)) << what;
+          EXPECT_GT(a.stats.total_rays, 0u) << what;
+          if (!environment) {
+            EXPECT_LT(a.stats.total_rays, b.stats.total_rays) << what;
+          } else if (integrator == Integrator::wavefront) {
+            EXPECT_LT(shaded(a), shaded(b)) << what;
+          }
+        }
       }
     }
   }

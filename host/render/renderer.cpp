@@ -496,7 +496,8 @@ struct Batch {
             k.intersect_sorted.bind(constants, sc.nodes, sc.blocks, sc.triangles, sc.materials,
                                     count, now.origin, now.direction, pb.hits, pb.kind_queues[0],
                                     pb.kind_queues[1], pb.kind_queues[2], pb.kind_queues[3],
-                                    pb.queue_counts, counts_at(it, kKindCount), group_scratch()),
+                                    pb.queue_counts, counts_at(it, kKindCount), pb.radiance,
+                                    group_scratch()),
             count);
         // The kind queues' sizes decide the shading launches.
         read_counts(it, kKindCount, SWELL_NUM_KINDS);

@@ -76,6 +76,9 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"nan_vertex.obj", {":2:", "not finite"}},
       {"inf_vertex.obj", {":3:", "not finite"}},
       {"overflow_vertex.obj", {":3:", "not finite"}},
+      // Found by the OBJ fuzzer: a coordinate of 6.7e31 made traversal enter an unused child slot
+      // of a node (slab distances overflowing to infinity) and loop for ever (scene.h).
+      {"huge_vertex.obj", {":3:", "'066666666666666666666666666666666'", "beyond +-1e12"}},
       {"binary.obj", {"binary data", "not a text OBJ"}},
       {"negative_kd.obj", {"material 'bad'", "non-negative"}},
       {"negative_ks.obj", {"material 'bad'", "Ks must be finite and non-negative"}},
@@ -90,8 +93,11 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"missing_obj.json", {"objs[0]", "does-not-exist.obj", "file not found"}},
       {"truncated.json", {"truncated.json:1:", "not valid JSON"}},
       {"bad_transform.json", {"objs[0].scale", "three numbers"}},
+      {"huge_transform.json",
+       {"no_emitters.obj", "after the scene file's transform", "beyond +-1e12"}},
       {"no_objs.json", {"\"objs\"", "missing"}},
       {"camera_degenerate.json", {"camera.look_at", "must differ"}},
+      {"camera_far_away.json", {"camera.pos", "beyond +-1e12"}},
       {"bad_lights.json", {"\"lights\"", "bsdf, nee or mis"}},
       {"bad_quad_light.json", {"quad_lights[0].corners", "four"}},
       {"dark_quad_light.json", {"quad_lights[0].radiance", "not all zero"}},

@@ -7,6 +7,8 @@
 #include <set>
 #include <vector>
 
+#include "scene/scene.h"
+
 namespace swell {
 namespace {
 
@@ -140,6 +142,11 @@ void validate_obj_text(std::string_view text, const std::string& name, Warnings&
         }
         if (!std::isfinite(x)) {
           fail(name, line_number, "vertex coordinate '" + std::string(t[k]) + "' is not finite");
+        }
+        if (std::fabs(x) > kMaxCoordinate) {
+          fail(name, line_number,
+               "vertex coordinate '" + std::string(t[k]) +
+                   "' is beyond +-1e12, where single-precision ray tests overflow");
         }
       }
       ++so_far.v;

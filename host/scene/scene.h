@@ -9,6 +9,14 @@
 
 namespace swell {
 
+// The largest vertex coordinate a scene may have. The watertight triangle test multiplies three
+// coordinate differences (its scaled distance), and traversal multiplies a coordinate by the
+// inverse of a direction component clamped at 1e-20: beyond about 7e12 the first overflows single
+// precision, beyond about 3e18 the second, and then a box the ray misses can test as entered (an
+// endless traversal, found by the OBJ fuzzer). Loading refuses such coordinates, before and after
+// a scene file's transform.
+constexpr float kMaxCoordinate = 1e12f;
+
 // A material is a sum of lobes (README, "Materials"); a lobe whose colour is zero is absent.
 // Emission > 0 makes every triangle using it an area light.
 //   diffuse  Lambertian, BRDF diffuse / pi

@@ -375,15 +375,19 @@ TEST(Sampling, EmissionBoxTestNeverStopsARayTowardsALight) {
       origins[i] = {{o.x, o.y, o.z, 0.0f}};
       directions[i] = {{dir.x, dir.y, dir.z, 0.0f}};
     }
-    cl::Buffer fc_buffer = probe.upload(std::vector<FrameConstants>{fc});
     cl::Buffer o_buffer = probe.upload(origins), d_buffer = probe.upload(directions);
-    // n work-items, of which the first n / 8 test 8 rays each and the others nothing.
-    std::vector<cl_int> out = probe.run<cl_int>("probe_emission_box", n, 4, [&](cl::Kernel& kk) {
-      kk.setArg(0, fc_buffer);
-      kk.setArg(1, static_cast<cl_uint>(n));
-      kk.setArg(2, o_buffer);
-      kk.setArg(3, d_buffer);
-    });
+    // The probe over every ray with these frame constants: n work-items, of which the first
+    // n / 8 test 8 rays each and the others nothing.
+    auto test_rays = [&](const FrameConstants& constants) {
+      cl::Buffer fc_buffer = probe.upload(std::vector<FrameConstants>{constants});
+      return probe.run<cl_int>("probe_emission_box", n, 4, [&](cl::Kernel& kk) {
+        kk.setArg(0, fc_buffer);
+        kk.setArg(1, static_cast<cl_uint>(n));
+        kk.setArg(2, o_buffer);
+        kk.setArg(3, d_buffer);
+      });
+    };
+    std::vector<cl_int> out = test_rays(fc);
     // The lights' box without its padding, grown by 1e-3 of the scene's size, in double.
     Bounds all = scene.bounds();
     double margin = 1e-3 * glm::length(glm::dvec3(all.extent()));
@@ -415,13 +419,7 @@ TEST(Sampling, EmissionBoxTestNeverStopsARayTowardsALight) {
     EXPECT_GT(clear, n / 4) << k.name;  // the rays that must fail are most of the random ones
     // Without emission nothing passes.
     fc.has_emission = 0;
-    cl::Buffer dark_buffer = probe.upload(std::vector<FrameConstants>{fc});
-    std::vector<cl_int> dark = probe.run<cl_int>("probe_emission_box", n, 4, [&](cl::Kernel& kk) {
-      kk.setArg(0, dark_buffer);
-      kk.setArg(1, static_cast<cl_uint>(n));
-      kk.setArg(2, o_buffer);
-      kk.setArg(3, d_buffer);
-    });
+    std::vector<cl_int> dark = test_rays(fc);
     EXPECT_EQ(std::count(dark.begin(), dark.end(), 0), static_cast<std::ptrdiff_t>(n)) << k.name;
   }
 }

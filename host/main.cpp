@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   auto* o_sampling =
       render->add_option("--sampling", sampling,
                          "Bounce sampling of diffuse and glossy lobes: uniform, cosine, or bsdf "
-                         "(default: cosine for diffuse, GGX visible normals for glossy)");
+                         "(the default: cosine for diffuse, GGX visible normals for glossy)");
   auto* o_lights =
       render->add_option("--lights", lights, "How light is found: bsdf, nee or mis (default)");
   auto* o_environment = render->add_option(
@@ -92,8 +92,10 @@ int main(int argc, char** argv) {
       "--samples-per-slot", samples_per_slot,
       "Wavefront: samples per batch per path in flight; above 1, the places of ended paths take "
       "new camera paths (path regeneration). Same image for every value (default 4)");
-  auto* o_local = render->add_option("--local-size", local_size,
-                                     "Work-group size of every kernel (default: from the device)");
+  auto* o_local =
+      render->add_option("--local-size", local_size,
+                         "Work-group size of every kernel (default 64 on CPUs, 128 on GPUs, at "
+                         "most what every kernel allows)");
   auto* o_integrator =
       render->add_option("--integrator", integrator, "wavefront (default) or megakernel");
   auto* o_two_sided = render->add_flag("--two-sided-lights", two_sided,

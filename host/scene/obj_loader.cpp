@@ -345,15 +345,14 @@ void load_obj_text(const std::string& obj_text, const std::vector<MaterialLibrar
                     attrib.vertices[3 * static_cast<size_t>(vi) + 1],
                     attrib.vertices[3 * static_cast<size_t>(vi) + 2], 1.0f);
         tri.v[k] = glm::vec3(transform * p);
-        for (int a = 0; a < 3; ++a) {
-          // The file's own coordinates were checked (validate_obj_text); a transform can still
-          // move or scale them out of range.
-          if (!(std::fabs(tri.v[k][a]) <= kMaxCoordinate)) {
-            throw Error(name + ": vertex " + std::to_string(vi + 1) + " lies at " +
-                        std::to_string(tri.v[k][a]) +
-                        " after the scene file's transform, beyond +-1e12, where single-precision "
-                        "ray tests overflow");
-          }
+        // The file's own coordinates were checked (validate_obj_text); a transform can still
+        // move or scale them out of range.
+        if (!within_coordinate_limit(tri.v[k])) {
+          const glm::vec3& v = tri.v[k];
+          throw Error(name + ": vertex " + std::to_string(vi + 1) + " lies at (" +
+                      std::to_string(v.x) + ", " + std::to_string(v.y) + ", " +
+                      std::to_string(v.z) + ") after the scene file's transform, " +
+                      kBeyondCoordinateLimit);
         }
         tri.n[k] = glm::vec3(0.0f);
         int ti = mesh.indices[offset + k].texcoord_index;

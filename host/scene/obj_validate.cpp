@@ -145,8 +145,7 @@ void validate_obj_text(std::string_view text, const std::string& name, Warnings&
         }
         if (std::fabs(x) > kMaxCoordinate) {
           fail(name, line_number,
-               "vertex coordinate '" + std::string(t[k]) +
-                   "' is beyond +-1e12, where single-precision ray tests overflow");
+               "vertex coordinate '" + std::string(t[k]) + "' is " + kBeyondCoordinateLimit);
         }
       }
       ++so_far.v;

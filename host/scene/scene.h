@@ -16,6 +16,14 @@ namespace swell {
 // endless traversal, found by the OBJ fuzzer). Loading refuses such coordinates, before and after
 // a scene file's transform.
 constexpr float kMaxCoordinate = 1e12f;
+// Why a coordinate beyond it is refused, for the error messages.
+constexpr const char* kBeyondCoordinateLimit =
+    "beyond +-1e12, where single-precision ray tests overflow";
+
+// Whether every coordinate of p is within +-kMaxCoordinate (false for NaN).
+inline bool within_coordinate_limit(const glm::vec3& p) {
+  return glm::all(glm::lessThanEqual(glm::abs(p), glm::vec3(kMaxCoordinate)));
+}
 
 // A material is a sum of lobes (README, "Materials"); a lobe whose colour is zero is absent.
 // Emission > 0 makes every triangle using it an area light.

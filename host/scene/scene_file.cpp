@@ -211,10 +211,8 @@ Camera parse_camera(const json& j, const std::filesystem::path& source) {
   c.position = get_vec3(j["pos"], source, "camera.pos");
   c.look_at = get_vec3(j["look_at"], source, "camera.look_at");
   // Camera rays start at pos: beyond the scene's coordinate limit their traversal overflows too.
-  for (int a = 0; a < 3; ++a) {
-    if (!(std::fabs(c.position[a]) <= kMaxCoordinate)) {
-      fail(source, "camera.pos", "is beyond +-1e12, where single-precision ray tests overflow");
-    }
+  if (!within_coordinate_limit(c.position)) {
+    fail(source, "camera.pos", std::string("is ") + kBeyondCoordinateLimit);
   }
   if (j.contains("up")) c.up = get_vec3(j["up"], source, "camera.up");
   if (j.contains("fov")) c.fov_degrees = get_number(j["fov"], source, "camera.fov");

@@ -101,6 +101,7 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"bad_lights.json", {"\"lights\"", "bsdf, nee or mis"}},
       {"bad_quad_light.json", {"quad_lights[0].corners", "four"}},
       {"dark_quad_light.json", {"quad_lights[0].radiance", "not all zero"}},
+      {"far_quad_light.json", {"quad_lights[0].corners[1]", "beyond +-1e12"}},
       {"material_negative_ior.json", {"\"materials.glassy.ior\"", "must be positive"}},
       {"material_ior_zero.json", {"\"materials.glassy.ior\"", "must be positive"}},
       // JSON has no inf: 1e39 is a double, but beyond float's range.

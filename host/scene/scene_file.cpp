@@ -76,7 +76,11 @@ QuadLight parse_quad_light(const json& j, const std::filesystem::path& source, s
   }
   QuadLight q;
   for (size_t c = 0; c < 4; ++c) {
-    q.corners[c] = get_vec3(corners[c], source, where + ".corners[" + std::to_string(c) + "]");
+    const std::string key = where + ".corners[" + std::to_string(c) + "]";
+    q.corners[c] = get_vec3(corners[c], source, key);
+    if (!within_coordinate_limit(q.corners[c])) {
+      fail(source, key, std::string("is ") + kBeyondCoordinateLimit);
+    }
   }
   for (const Triangle& t : q.triangles(0)) {
     if (t.area() == 0.0f) fail(source, where + ".corners", "must span a quad of non-zero area");

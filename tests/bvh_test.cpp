@@ -299,6 +299,45 @@ TEST(BvhBuilder, EveryTriangleInExactlyOneLaneAndInsideItsBoxes) {
   EXPECT_GT(bvh.stats.lane_fill, 0.7);  // the SAH leaf cost counts blocks, so leaves fill them
 }
 
+// A wide node's unused child slots take cuts of its leaves where the SAH, with no node cost, says
+// the halves cost less (bvh_builder.cpp, fill_free_slots). The Cornell box is one node whose
+// binary tree gives it 5 blocks in 2 leaves; the cuts fill its 8 slots. In a soup most nodes are
+// full, and the few cuts must still lower the SAH cost without adding a node. Either way every
+// triangle stays in one lane (the brute-force tests above check the hits with the cuts, which
+// are on by default).
+TEST(BvhBuilder, FreeChildSlotsTakeLeafCutsThatLowerTheSahCost) {
+  SWELL_REQUIRE_SHARED("scenes/cornell-box/CornellBox-Original.obj");
+  std::vector<Triangle> box =
+      test::load_shared_obj("cornell-box/CornellBox-Original.obj").triangles;
+  BvhBuildOptions uncut;
+  uncut.free_slot_cut = 0.0f;
+  for (const auto& [name, tris] :
+       {std::pair{"Cornell box", box}, std::pair{"soup", random_soup(3000, 11, 0.3f)}}) {
+    SCOPED_TRACE(name);
+    Bvh before = build_bvh(tris, uncut);
+    Bvh after = build_bvh(tris);
+    EXPECT_EQ(after.stats.nodes, before.stats.nodes);
+    EXPECT_GT(after.stats.leaves, before.stats.leaves);
+    EXPECT_LT(after.stats.sah_cost, before.stats.sah_cost);
+    std::multiset<int> seen;
+    for_each_leaf(after, [&](int first, int count, const std::vector<ChildBox>&) {
+      for (int b = first; b < first + count; ++b) {
+        for (int prim : after.blocks[static_cast<size_t>(b)].prim) {
+          if (prim >= 0) seen.insert(prim);
+        }
+      }
+    });
+    ASSERT_EQ(seen.size(), tris.size());
+    for (size_t i = 0; i < tris.size(); ++i) EXPECT_EQ(seen.count(static_cast<int>(i)), 1u);
+  }
+  Bvh cut = build_bvh(box);
+  ASSERT_EQ(cut.stats.nodes, 1u);
+  for (int c = 0; c < SWELL_BVH_WIDTH; ++c) {
+    ChildBox b = child_box(cut.nodes[0], c);
+    EXPECT_LE(b.lo.x, b.hi.x) << "slot " << c << " unused";
+  }
+}
+
 // The exact bounds of the triangles under a node entry.
 Bounds bounds_under(const Bvh& bvh, const std::vector<Triangle>& tris, int entry) {
   Bounds box;

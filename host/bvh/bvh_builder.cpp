@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <future>
 #include <limits>
 #include <memory>
@@ -662,8 +663,13 @@ class BinaryBuilder {
 class WideFlattener {
  public:
   WideFlattener(const BinaryNode* nodes, size_t node_count, const std::vector<PrimRef>& prims,
-                const std::vector<Triangle>& triangles, Bvh& out)
-      : binary_(nodes), node_count_(node_count), prims_(prims), triangles_(triangles), out_(out) {}
+                const std::vector<Triangle>& triangles, const BvhBuildOptions& options, Bvh& out)
+      : binary_(nodes),
+        node_count_(node_count),
+        prims_(prims),
+        triangles_(triangles),
+        options_(options),
+        out_(out) {}
 
   void flatten(int root) {
     // Reserve the output: growing a million-triangle BVH's arrays by doubling spent ~10% of the
@@ -689,8 +695,11 @@ class WideFlattener {
     slack_ = std::ldexp(magnitude, -19);
     out_.nodes.push_back(BvhNode{});
     if (binary_[root].left < 0) {
-      // A single leaf: a root with one leaf child.
-      fill_node(0, {root}, 1);
+      // A single leaf: a root with one leaf child (cut into the root's free slots where that
+      // pays).
+      std::vector<int> children = {root};
+      fill_free_slots(children);
+      fill_node(0, children, 1);
     } else {
       fill_node(0, collect_children(root), 1);
     }
@@ -700,13 +709,23 @@ class WideFlattener {
   double sah_cost() const { return sah_cost_; }
 
  private:
+  // Binary node i: the builder's, or past them a leaf cut by fill_free_slots.
+  const BinaryNode& binary(int i) const {
+    return static_cast<size_t>(i) < node_count_ ? binary_[i] : cut_leaves_[i - node_count_];
+  }
+  // The references of leaf i, binary(i).count of them.
+  const PrimRef* leaf_refs(int i) const {
+    return static_cast<size_t>(i) < node_count_ ? &prims_[binary_[i].first]
+                                                : &cut_refs_[cut_leaves_[i - node_count_].first];
+  }
+
   std::vector<int> collect_children(int binary_index) {
-    std::vector<int> children = {binary_[binary_index].left, binary_[binary_index].right};
+    std::vector<int> children = {binary(binary_index).left, binary(binary_index).right};
     while (children.size() < SWELL_BVH_WIDTH) {
       int best = -1;
       float best_area = -1.0f;
       for (size_t i = 0; i < children.size(); ++i) {
-        const BinaryNode& c = binary_[children[i]];
+        const BinaryNode& c = binary(children[i]);
         if (c.left >= 0 && c.box.area() > best_area) {
           best_area = c.box.area();
           best = static_cast<int>(i);
@@ -714,10 +733,107 @@ class WideFlattener {
       }
       if (best < 0) break;  // all leaves
       int opened = children[best];
-      children[best] = binary_[opened].left;
-      children.push_back(binary_[opened].right);
+      children[best] = binary(opened).left;
+      children.push_back(binary(opened).right);
     }
+    fill_free_slots(children);
     return children;
+  }
+
+  // A leaf's references in the order of their centroids along `axis`; stable, so that the cut
+  // best_cut measured is the one fill_free_slots makes.
+  std::vector<PrimRef> sorted_refs(int leaf, int axis) const {
+    std::vector<PrimRef> refs(leaf_refs(leaf), leaf_refs(leaf) + binary(leaf).count);
+    std::stable_sort(refs.begin(), refs.end(), [axis](const PrimRef& x, const PrimRef& y) {
+      return x.box.centroid()[axis] < y.box.centroid()[axis];
+    });
+    return refs;
+  }
+
+  float leaf_cost(int leaf) const {
+    return binary(leaf).box.area() * static_cast<float>(blocks_for(binary(leaf).count));
+  }
+
+  // The cheapest cut of a leaf's references in two, by sorting their centroids along each axis
+  // and sweeping every position: its SAH cost, left area x blocks plus right area x blocks.
+  struct LeafCut {
+    float cost = std::numeric_limits<float>::infinity();
+    int axis = -1;
+    uint32_t left_count = 0;
+  };
+  LeafCut best_cut(int leaf) const {
+    LeafCut best;
+    const uint32_t n = binary(leaf).count;
+    if (n < 2) return best;
+    std::vector<float> right_area(n);
+    for (int a = 0; a < 3; ++a) {
+      const std::vector<PrimRef> refs = sorted_refs(leaf, a);
+      Box acc;
+      for (uint32_t k = n; k-- > 1;) {
+        acc.grow(refs[k].box);
+        right_area[k] = acc.area();
+      }
+      acc = Box{};
+      for (uint32_t k = 1; k < n; ++k) {
+        acc.grow(refs[k - 1].box);
+        float cost = acc.area() * static_cast<float>(blocks_for(k)) +
+                     right_area[k] * static_cast<float>(blocks_for(n - k));
+        if (cost < best.cost) best = LeafCut{cost, a, k};
+      }
+    }
+    return best;
+  }
+
+  // A new leaf of the given references; returns its index for binary().
+  int add_cut_leaf(const PrimRef* refs, uint32_t count) {
+    BinaryNode part;
+    part.first = static_cast<uint32_t>(cut_refs_.size());
+    part.count = count;
+    for (uint32_t k = 0; k < count; ++k) {
+      part.box.grow(refs[k].box);
+      cut_refs_.push_back(refs[k]);
+    }
+    cut_leaves_.push_back(part);
+    return static_cast<int>(node_count_ + cut_leaves_.size() - 1);
+  }
+
+  // A wide node whose binary subtree has fewer than SWELL_BVH_WIDTH nodes to adopt leaves child
+  // slots unused, while its box test costs the same for all slots. So a leaf child there is cut
+  // in two where the SAH, with no node cost (no node is added), says the two halves cost less
+  // than free_slot_cut times the leaf (BvhBuildOptions). The binary builder charges a node for
+  // every split, and stops at a block of 8 triangles, where two smaller boxes would cull more
+  // rays. Greedily, the cut with the largest saving first, until the slots are full. The
+  // 36-triangle Cornell box's one node of 5 blocks, 90% full, becomes 8 blocks, 56% full.
+  void fill_free_slots(std::vector<int>& children) {
+    if (options_.free_slot_cut <= 0.0f) return;
+    std::vector<LeafCut> cuts(children.size());
+    for (size_t i = 0; i < children.size(); ++i) {
+      if (binary(children[i]).left < 0) cuts[i] = best_cut(children[i]);
+    }
+    while (children.size() < SWELL_BVH_WIDTH) {
+      int best = -1;
+      float best_saving = 0.0f;
+      for (size_t i = 0; i < children.size(); ++i) {
+        if (binary(children[i]).left >= 0 || cuts[i].axis < 0) continue;
+        float before = leaf_cost(children[i]);
+        if (cuts[i].cost >= options_.free_slot_cut * before) continue;
+        if (before - cuts[i].cost > best_saving) {
+          best_saving = before - cuts[i].cost;
+          best = static_cast<int>(i);
+        }
+      }
+      if (best < 0) break;
+      const int leaf = children[best];
+      const LeafCut cut = cuts[best];
+      const std::vector<PrimRef> refs = sorted_refs(leaf, cut.axis);
+      const int left = add_cut_leaf(refs.data(), cut.left_count);
+      const int right = add_cut_leaf(refs.data() + cut.left_count,
+                                     static_cast<uint32_t>(refs.size()) - cut.left_count);
+      children[best] = left;
+      children.push_back(right);
+      cuts[best] = best_cut(left);
+      cuts.push_back(best_cut(right));
+    }
   }
 
   // Quantises the children's boxes onto a grid of 2^k steps over the node (device_types.h),
@@ -804,18 +920,18 @@ class WideFlattener {
       }
     }
     std::vector<Box> boxes;
-    for (int child : children) boxes.push_back(binary_[child].box);
+    for (int child : children) boxes.push_back(binary(child).box);
     quantise(node, boxes);
 #if SWELL_BVH_WIDTH == 8
     set_octant_orders(node, boxes);
 #endif
     std::vector<std::pair<size_t, std::vector<int>>> inner_children;
     for (size_t c = 0; c < children.size(); ++c) {
-      const BinaryNode& b = binary_[children[c]];
+      const BinaryNode& b = binary(children[c]);
       double rel_area = root_area_ > 0.0f ? b.box.area() / root_area_ : 0.0;
       if (b.left < 0) {
         int first_block = static_cast<int>(out_.blocks.size());
-        int n_blocks = emit_leaf(b);
+        int n_blocks = emit_leaf(leaf_refs(children[c]), b.count);
         node.child[c] = SWELL_LEAF_ENTRY(first_block, n_blocks);
         sah_cost_ += rel_area * n_blocks;
         ++out_.stats.leaves;
@@ -833,18 +949,17 @@ class WideFlattener {
       fill_node(index, grand_children, depth + 1);
   }
 
-  int emit_leaf(const BinaryNode& leaf) {
+  int emit_leaf(const PrimRef* refs, uint32_t ref_count) {
     // The leaf's triangles, on the stack (a leaf holds at most SWELL_MAX_LEAF_BLOCKS blocks of
     // references). Pre-split pieces of one triangle that met in this leaf give it once; without
     // pre-splitting every reference is its own triangle and nothing is searched.
     std::array<uint32_t, SWELL_MAX_LEAF_BLOCKS * SWELL_BLOCK_SIZE> prims;
-    if (leaf.count > prims.size())
-      throw Error("BVH leaf of " + std::to_string(leaf.count) +
-                  " references exceeds the leaf size");
+    if (ref_count > prims.size())
+      throw Error("BVH leaf of " + std::to_string(ref_count) + " references exceeds the leaf size");
     const bool pieces = prims_.size() > triangles_.size();
     uint32_t count = 0;
-    for (uint32_t k = 0; k < leaf.count; ++k) {
-      uint32_t prim = prims_[leaf.first + k].index;
+    for (uint32_t k = 0; k < ref_count; ++k) {
+      uint32_t prim = refs[k].index;
       if (!pieces || std::find(prims.begin(), prims.begin() + count, prim) == prims.begin() + count)
         prims[count++] = prim;
     }
@@ -880,7 +995,12 @@ class WideFlattener {
   size_t node_count_;
   const std::vector<PrimRef>& prims_;
   const std::vector<Triangle>& triangles_;
+  const BvhBuildOptions& options_;
   Bvh& out_;
+  // Leaves cut by fill_free_slots: binary(node_count_ + i) is cut_leaves_[i] (a deque, so that
+  // references to them stay valid while more are cut), whose range indexes cut_refs_.
+  std::deque<BinaryNode> cut_leaves_;
+  std::vector<PrimRef> cut_refs_;
   float root_area_ = 0.0f;
   double slack_ = 0.0;  // quantise(): 2^-19 of the scene's largest coordinate
   int max_depth_ = 0;
@@ -926,7 +1046,8 @@ Bvh build_bvh(const std::vector<Triangle>& triangles, const BvhBuildOptions& opt
     BinaryBuilder builder(triangles, opts);
     int root = builder.build();
     Bvh bvh;
-    WideFlattener flattener(builder.nodes(), builder.node_count(), builder.prims(), triangles, bvh);
+    WideFlattener flattener(builder.nodes(), builder.node_count(), builder.prims(), triangles, opts,
+                            bvh);
     flattener.flatten(root);
     const int max_depth = std::min(opts.max_depth, SWELL_MAX_TREE_DEPTH);
     if (flattener.max_depth() > max_depth && attempt < 2) {

@@ -12,6 +12,8 @@
 //    descendants of the binary node, repeatedly opening the child with the largest surface area
 //    (as in Embree's wide BVH builders), so each traversal step tests all children's boxes with
 //    one vector slab test.
+//    Where a wide node is left with unused child slots, its leaf children are cut in two into
+//    them while the SAH says the cut pays (BvhBuildOptions::free_slot_cut).
 // 3. Flattened: nodes depth-first with the root at 0, leaves as runs of TriangleBlocks; child
 //    boxes quantised to 8 bits on a grid over each node (kernels/shared/device_types.h).
 #pragma once
@@ -47,6 +49,12 @@ struct BvhBuildOptions {
   // times the triangle count in references.
   float spatial_alpha = 0.0f;
   float spatial_budget = 0.5f;
+  // Leaf cuts into free child slots (bvh_builder.cpp, WideFlattener::fill_free_slots): a leaf
+  // child of a wide node with unused slots is cut in two when the cut's SAH cost, with no node
+  // cost (the node is tested anyway), is below this fraction of the leaf's (0: never). On by
+  // default since 2026-12-23: the Cornell box's renders took 0.96x the time, the 1M mesh's
+  // primary rays 0.87x, the bunny's and Sponza's rays the same (README, "Benchmarks").
+  float free_slot_cut = 1.0f;
 };
 
 struct BvhStats {

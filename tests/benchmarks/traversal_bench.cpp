@@ -75,7 +75,7 @@ struct Options {
   bool reorder = false;
   std::string candidate_options;  // a second build of swell's kernels, measured in the same rounds
   // A second BVH for the candidate, built with these options (key=value,...: bins, node_cost,
-  // block_cost, max_leaf_blocks, presplit).
+  // block_cost, max_leaf_blocks, presplit, spatial_alpha, spatial_budget, free_slot_cut).
   BvhBuildOptions candidate_bvh;
   bool has_candidate_bvh = false;
   std::string candidate_bvh_text;
@@ -108,6 +108,8 @@ BvhBuildOptions parse_bvh_options(const std::string& text) {
       b.spatial_alpha = std::stof(v);
     } else if (k == "spatial_budget") {
       b.spatial_budget = std::stof(v);
+    } else if (k == "free_slot_cut") {
+      b.free_slot_cut = std::stof(v);
     } else {
       usage_error("--candidate-bvh: unknown key '" + k + "'");
     }

@@ -740,14 +740,21 @@ class WideFlattener {
     return children;
   }
 
-  // A leaf's references in the order of their centroids along `axis`; stable, so that the cut
-  // best_cut measured is the one fill_free_slots makes.
-  std::vector<PrimRef> sorted_refs(int leaf, int axis) const {
-    std::vector<PrimRef> refs(leaf_refs(leaf), leaf_refs(leaf) + binary(leaf).count);
-    std::stable_sort(refs.begin(), refs.end(), [axis](const PrimRef& x, const PrimRef& y) {
-      return x.box.centroid()[axis] < y.box.centroid()[axis];
-    });
-    return refs;
+  // A leaf holds at most this many references (emit_leaf).
+  static constexpr uint32_t kMaxLeafRefs = SWELL_MAX_LEAF_BLOCKS * SWELL_BLOCK_SIZE;
+  using LeafOrder = std::array<uint8_t, kMaxLeafRefs>;
+
+  // The positions of a leaf's n references in the order of their centroids along `axis`, by an
+  // insertion sort (n <= 64; stable, so that the cut best_cut measured is the one
+  // fill_free_slots makes).
+  static void sort_along(const PrimRef* refs, uint32_t n, int axis, LeafOrder& order) {
+    std::array<float, kMaxLeafRefs> key;
+    for (uint32_t k = 0; k < n; ++k) {
+      key[k] = refs[k].box.lo[axis] + refs[k].box.hi[axis];
+      uint32_t j = k;
+      for (; j > 0 && key[order[j - 1]] > key[k]; --j) order[j] = order[j - 1];
+      order[j] = static_cast<uint8_t>(k);
+    }
   }
 
   float leaf_cost(int leaf) const {
@@ -764,18 +771,20 @@ class WideFlattener {
   LeafCut best_cut(int leaf) const {
     LeafCut best;
     const uint32_t n = binary(leaf).count;
-    if (n < 2) return best;
-    std::vector<float> right_area(n);
+    if (n < 2 || n > kMaxLeafRefs) return best;
+    const PrimRef* refs = leaf_refs(leaf);
+    LeafOrder order;
+    std::array<float, kMaxLeafRefs> right_area;
     for (int a = 0; a < 3; ++a) {
-      const std::vector<PrimRef> refs = sorted_refs(leaf, a);
+      sort_along(refs, n, a, order);
       Box acc;
       for (uint32_t k = n; k-- > 1;) {
-        acc.grow(refs[k].box);
+        acc.grow(refs[order[k]].box);
         right_area[k] = acc.area();
       }
       acc = Box{};
       for (uint32_t k = 1; k < n; ++k) {
-        acc.grow(refs[k - 1].box);
+        acc.grow(refs[order[k - 1]].box);
         float cost = acc.area() * static_cast<float>(blocks_for(k)) +
                      right_area[k] * static_cast<float>(blocks_for(n - k));
         if (cost < best.cost) best = LeafCut{cost, a, k};
@@ -805,7 +814,7 @@ class WideFlattener {
   // rays. Greedily, the cut with the largest saving first, until the slots are full. The
   // 36-triangle Cornell box's one node of 5 blocks, 90% full, becomes 8 blocks, 56% full.
   void fill_free_slots(std::vector<int>& children) {
-    if (options_.free_slot_cut <= 0.0f) return;
+    if (options_.free_slot_cut <= 0.0f || children.size() >= SWELL_BVH_WIDTH) return;
     std::vector<LeafCut> cuts(children.size());
     for (size_t i = 0; i < children.size(); ++i) {
       if (binary(children[i]).left < 0) cuts[i] = best_cut(children[i]);
@@ -825,10 +834,13 @@ class WideFlattener {
       if (best < 0) break;
       const int leaf = children[best];
       const LeafCut cut = cuts[best];
-      const std::vector<PrimRef> refs = sorted_refs(leaf, cut.axis);
-      const int left = add_cut_leaf(refs.data(), cut.left_count);
-      const int right = add_cut_leaf(refs.data() + cut.left_count,
-                                     static_cast<uint32_t>(refs.size()) - cut.left_count);
+      const uint32_t n = binary(leaf).count;
+      LeafOrder order;
+      sort_along(leaf_refs(leaf), n, cut.axis, order);
+      std::array<PrimRef, kMaxLeafRefs> sorted;
+      for (uint32_t k = 0; k < n; ++k) sorted[k] = leaf_refs(leaf)[order[k]];
+      const int left = add_cut_leaf(sorted.data(), cut.left_count);
+      const int right = add_cut_leaf(sorted.data() + cut.left_count, n - cut.left_count);
       children[best] = left;
       children.push_back(right);
       cuts[best] = best_cut(left);

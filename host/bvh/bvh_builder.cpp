@@ -308,7 +308,8 @@ class BinaryBuilder {
   const BinaryNode* nodes() const { return nodes_.get(); }
   size_t node_count() const { return next_node_.load(); }
   // The primitives in leaf order: a leaf's range [first, first + count) indexes this.
-  const std::vector<PrimRef>& prims() const { return refs_; }
+  // (The flattener reorders a leaf's range when it cuts the leaf: WideFlattener::fill_free_slots.)
+  std::vector<PrimRef>& prims() { return refs_; }
 
  private:
   int allocate() {
@@ -662,7 +663,7 @@ class BinaryBuilder {
 // Turns the binary tree into the wide, flat device layout.
 class WideFlattener {
  public:
-  WideFlattener(const BinaryNode* nodes, size_t node_count, const std::vector<PrimRef>& prims,
+  WideFlattener(const BinaryNode* nodes, size_t node_count, std::vector<PrimRef>& prims,
                 const std::vector<Triangle>& triangles, const BvhBuildOptions& options, Bvh& out)
       : binary_(nodes),
         node_count_(node_count),
@@ -714,10 +715,7 @@ class WideFlattener {
     return static_cast<size_t>(i) < node_count_ ? binary_[i] : cut_leaves_[i - node_count_];
   }
   // The references of leaf i, binary(i).count of them.
-  const PrimRef* leaf_refs(int i) const {
-    return static_cast<size_t>(i) < node_count_ ? &prims_[binary_[i].first]
-                                                : &cut_refs_[cut_leaves_[i - node_count_].first];
-  }
+  const PrimRef* leaf_refs(int i) const { return &prims_[binary(i).first]; }
 
   std::vector<int> collect_children(int binary_index) {
     std::vector<int> children = {binary(binary_index).left, binary(binary_index).right};
@@ -742,6 +740,7 @@ class WideFlattener {
 
   // A leaf holds at most this many references (emit_leaf).
   static constexpr uint32_t kMaxLeafRefs = SWELL_MAX_LEAF_BLOCKS * SWELL_BLOCK_SIZE;
+  static_assert(kMaxLeafRefs <= 64, "best_cut gives each reference a bin of sah_sweep's 64");
   using LeafOrder = std::array<uint8_t, kMaxLeafRefs>;
 
   // The positions of a leaf's n references in the order of their centroids along `axis`, by an
@@ -762,7 +761,8 @@ class WideFlattener {
   }
 
   // The cheapest cut of a leaf's references in two, by sorting their centroids along each axis
-  // and sweeping every position: its SAH cost, left area x blocks plus right area x blocks.
+  // and sweeping every position (sah_sweep): its SAH cost, left area x blocks plus right area x
+  // blocks.
   struct LeafCut {
     float cost = std::numeric_limits<float>::infinity();
     int axis = -1;
@@ -774,34 +774,23 @@ class WideFlattener {
     if (n < 2 || n > kMaxLeafRefs) return best;
     const PrimRef* refs = leaf_refs(leaf);
     LeafOrder order;
-    std::array<float, kMaxLeafRefs> right_area;
+    // Every position is a cut: the sweep's bins are the sorted references, one each.
+    auto one = [](int) { return 1u; };
     for (int a = 0; a < 3; ++a) {
       sort_along(refs, n, a, order);
-      Box acc;
-      for (uint32_t k = n; k-- > 1;) {
-        acc.grow(refs[order[k]].box);
-        right_area[k] = acc.area();
-      }
-      acc = Box{};
-      for (uint32_t k = 1; k < n; ++k) {
-        acc.grow(refs[order[k - 1]].box);
-        float cost = acc.area() * static_cast<float>(blocks_for(k)) +
-                     right_area[k] * static_cast<float>(blocks_for(n - k));
-        if (cost < best.cost) best = LeafCut{cost, a, k};
-      }
+      Sweep s = sah_sweep(
+          static_cast<int>(n), [&](int b) { return refs[order[b]].box; }, one, one);
+      if (s.cost < best.cost) best = LeafCut{s.cost, a, static_cast<uint32_t>(s.split)};
     }
     return best;
   }
 
-  // A new leaf of the given references; returns its index for binary().
-  int add_cut_leaf(const PrimRef* refs, uint32_t count) {
+  // A new leaf of the references prims_[first, first + count); returns its index for binary().
+  int add_cut_leaf(uint32_t first, uint32_t count) {
     BinaryNode part;
-    part.first = static_cast<uint32_t>(cut_refs_.size());
+    part.first = first;
     part.count = count;
-    for (uint32_t k = 0; k < count; ++k) {
-      part.box.grow(refs[k].box);
-      cut_refs_.push_back(refs[k]);
-    }
+    for (uint32_t k = first; k < first + count; ++k) part.box.grow(prims_[k].box);
     cut_leaves_.push_back(part);
     return static_cast<int>(node_count_ + cut_leaves_.size() - 1);
   }
@@ -834,13 +823,15 @@ class WideFlattener {
       if (best < 0) break;
       const int leaf = children[best];
       const LeafCut cut = cuts[best];
-      const uint32_t n = binary(leaf).count;
+      // The leaf's range of prims_, in the cut's order, becomes the two halves' ranges.
+      const uint32_t first = binary(leaf).first, n = binary(leaf).count;
       LeafOrder order;
-      sort_along(leaf_refs(leaf), n, cut.axis, order);
+      sort_along(&prims_[first], n, cut.axis, order);
       std::array<PrimRef, kMaxLeafRefs> sorted;
-      for (uint32_t k = 0; k < n; ++k) sorted[k] = leaf_refs(leaf)[order[k]];
-      const int left = add_cut_leaf(sorted.data(), cut.left_count);
-      const int right = add_cut_leaf(sorted.data() + cut.left_count, n - cut.left_count);
+      for (uint32_t k = 0; k < n; ++k) sorted[k] = prims_[first + order[k]];
+      std::copy_n(sorted.begin(), n, prims_.begin() + first);
+      const int left = add_cut_leaf(first, cut.left_count);
+      const int right = add_cut_leaf(first + cut.left_count, n - cut.left_count);
       children[best] = left;
       children.push_back(right);
       cuts[best] = best_cut(left);
@@ -1005,14 +996,13 @@ class WideFlattener {
  private:
   const BinaryNode* binary_;
   size_t node_count_;
-  const std::vector<PrimRef>& prims_;
+  std::vector<PrimRef>& prims_;  // the builder's, in leaf order
   const std::vector<Triangle>& triangles_;
   const BvhBuildOptions& options_;
   Bvh& out_;
   // Leaves cut by fill_free_slots: binary(node_count_ + i) is cut_leaves_[i] (a deque, so that
-  // references to them stay valid while more are cut), whose range indexes cut_refs_.
+  // references to them stay valid while more are cut), each a part of its leaf's range of prims_.
   std::deque<BinaryNode> cut_leaves_;
-  std::vector<PrimRef> cut_refs_;
   float root_area_ = 0.0f;
   double slack_ = 0.0;  // quantise(): 2^-19 of the scene's largest coordinate
   int max_depth_ = 0;

@@ -956,7 +956,7 @@ class WideFlattener {
     // The leaf's triangles, on the stack (a leaf holds at most SWELL_MAX_LEAF_BLOCKS blocks of
     // references). Pre-split pieces of one triangle that met in this leaf give it once; without
     // pre-splitting every reference is its own triangle and nothing is searched.
-    std::array<uint32_t, SWELL_MAX_LEAF_BLOCKS * SWELL_BLOCK_SIZE> prims;
+    std::array<uint32_t, kMaxLeafRefs> prims;
     if (ref_count > prims.size())
       throw Error("BVH leaf of " + std::to_string(ref_count) + " references exceeds the leaf size");
     const bool pieces = prims_.size() > triangles_.size();

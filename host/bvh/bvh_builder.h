@@ -53,7 +53,7 @@ struct BvhBuildOptions {
   // child of a wide node with unused slots is cut in two when the cut's SAH cost, with no node
   // cost (the node is tested anyway), is below this fraction of the leaf's (0: never). On by
   // default since 2026-12-23: the Cornell box's renders took 0.96x the time, the 1M mesh's
-  // primary rays 0.87x, the bunny's and Sponza's rays the same (README, "Benchmarks").
+  // primary rays were 1.15x as fast, the bunny's and Sponza's the same (README, "Benchmarks").
   float free_slot_cut = 1.0f;
 };
 

@@ -28,7 +28,9 @@ def table(report):
              f"({report['embree_quality']} quality) on {report['threads']} threads, "
              f"{report['rounds']} interleaved rounds; ratio = swell / Embree rays/s, median of the "
              "per-round ratios (min-max). Embree 1: rtcIntersect1/rtcOccluded1 with Embree's "
-             "default flags (the bar); Cycles' flags: COMPACT | ROBUST; Embree 8: 8-ray packets; "
+             "default flags (the bar); Cycles' flags: COMPACT | ROBUST; Embree 8: 8-ray packets "
+             "(coherent-context flag on the primary and shadow sets), as Mitsuba 3 traces every "
+             "ray; "
              "SBVH: swell's BVH with spatial splits (swell render --spatial-splits), traced in the "
              "same rounds",
              "",
@@ -68,7 +70,7 @@ def plot(report, path):
     top.bar([i + 0.5 * w for i in x], [s["embree_cycles_rays_per_s"] / 1e6 for s in sets], w,
             label="Embree rtcIntersect1 (Cycles' flags)")
     top.bar([i + 1.5 * w for i in x], [s.get("embree8_rays_per_s", 0) / 1e6 for s in sets], w,
-            label="Embree rtcIntersect8 (coherent sets)")
+            label="Embree rtcIntersect8 (8-ray packets, as Mitsuba 3 traces)")
     top.set_ylabel("M rays/s")
     top.legend(fontsize=8)
     top.set_title(f"Traversal on {report['threads']} threads: swell against Embree "

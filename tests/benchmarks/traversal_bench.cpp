@@ -10,8 +10,10 @@
 //     timed by profiling events, as kernel_bench does;
 //   - by Embree's rtcIntersect1 / rtcOccluded1 on as many std::threads as the device has compute
 //     units (2 here), each taking chunks of the set from a shared counter, timed by the wall clock;
-//   - for the coherent sets (primary, shadow) also by rtcIntersect8 / rtcOccluded8 over packets of
-//     8 consecutive rays of the queue, with the coherent-context flag.
+//   - by rtcIntersect8 / rtcOccluded8 over packets of 8 consecutive rays of the queue, with the
+//     coherent-context flag for the coherent sets (primary, shadow). Mitsuba 3's LLVM variants
+//     trace every ray with these calls on an AVX2 CPU (8-wide packets of its megakernel's lanes;
+//     its scene_embree.inl), so the bounce sets are measured this way too.
 // Embree gets the same triangles (swell's scene arrays, RTC_GEOMETRY_TYPE_TRIANGLE), the same
 // rays and the same interval (tnear 0, tfar infinite or 1 for shadow rays), in two builds, both
 // RTC_BUILD_QUALITY_MEDIUM (--embree-quality high adds spatial splits):
@@ -287,12 +289,17 @@ void embree_single(RTCScene scene, const test::RaySet& set, size_t begin, size_t
   }
 }
 
+// The coherent sets, whose packets Embree traces with the coherent-context flag.
+bool coherent(const std::string& kind) {
+  return kind == "primary" || kind == "shadow";
+}
+
 // Traces rays [begin, end) of `set` as packets of 8 consecutive rays (begin a multiple of 8).
 void embree_packets(RTCScene scene, const test::RaySet& set, size_t begin, size_t end,
                     test::TraceResult* out) {
   RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcInitIntersectContext(&ctx);  // incoherent, Embree's default
+  if (coherent(set.kind)) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   for (size_t first = begin; first < end; first += 8) {
     alignas(32) int valid[8];
     alignas(32) RTCRayHit8 rh;
@@ -368,11 +375,6 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-// The coherent sets, for which Embree's 8-ray packets are measured too.
-bool coherent(const std::string& kind) {
-  return kind == "primary" || kind == "shadow";
 }
 
 // Issue 14's targets: swell / Embree single-ray throughput per kind of set.
@@ -513,10 +515,8 @@ int run(const Options& options) {
       m.candidate_mismatches = test::count_mismatches(
           *m.set, candidates[tracer_of]->trace(m.candidate_prepared), swell_hits);
     }
-    if (coherent(m.set->kind)) {
-      embree_trace(m.embree, *m.set, threads, 8, &e8);
-      m.mismatches8 = test::count_mismatches(*m.set, swell_hits, e8);
-    }
+    embree_trace(m.embree, *m.set, threads, 8, &e8);
+    m.mismatches8 = test::count_mismatches(*m.set, swell_hits, e8);
   }
 
   tracer_of = 0;
@@ -537,9 +537,7 @@ int run(const Options& options) {
       auto embree_once = [&] {
         m.embree_s.push_back(embree_trace(m.embree, *m.set, threads, 1, nullptr));
         m.embree_cycles_s.push_back(embree_trace(m.embree_cycles, *m.set, threads, 1, nullptr));
-        if (coherent(m.set->kind)) {
-          m.embree8_s.push_back(embree_trace(m.embree, *m.set, threads, 8, nullptr));
-        }
+        m.embree8_s.push_back(embree_trace(m.embree, *m.set, threads, 8, nullptr));
       };
       if (round % 2 == 0) {
         swell_once();

@@ -41,7 +41,7 @@ def table(report):
              "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for s in report["sets"]:
         e8 = (f"{s['embree8_rays_per_s'] / 1e6:.2f} | {s['ratio8']:.2f} "
-              f"({s['ratio8_min']:.2f}-{s['ratio8_max']:.2f})") if "ratio8" in s else " | "
+              f"({s['ratio8_min']:.2f}-{s['ratio8_max']:.2f})")
         met = "met" if s["meets_target"] else "missed"
         lines.append(f"| {s['scene']} | {s['kind']} | {s['rays']} | "
                      f"{s['swell_rays_per_s'] / 1e6:.2f} | {s['embree_rays_per_s'] / 1e6:.2f} | "
@@ -69,7 +69,7 @@ def plot(report, path):
             label="Embree rtcIntersect1 (default flags)")
     top.bar([i + 0.5 * w for i in x], [s["embree_cycles_rays_per_s"] / 1e6 for s in sets], w,
             label="Embree rtcIntersect1 (Cycles' flags)")
-    top.bar([i + 1.5 * w for i in x], [s.get("embree8_rays_per_s", 0) / 1e6 for s in sets], w,
+    top.bar([i + 1.5 * w for i in x], [s["embree8_rays_per_s"] / 1e6 for s in sets], w,
             label="Embree rtcIntersect8 (8-ray packets, as Mitsuba 3 traces)")
     top.set_ylabel("M rays/s")
     top.legend(fontsize=8)

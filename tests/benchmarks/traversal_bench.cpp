@@ -575,10 +575,8 @@ int run(const Options& options) {
       ratio.push_back(m.embree_s[r] / m.swell_s[r]);
       cycles_rate.push_back(n / m.embree_cycles_s[r]);
       ratio_cycles.push_back(m.embree_cycles_s[r] / m.swell_s[r]);
-      if (!m.embree8_s.empty()) {
-        embree8_rate.push_back(n / m.embree8_s[r]);
-        ratio8.push_back(m.embree8_s[r] / m.swell_s[r]);
-      }
+      embree8_rate.push_back(n / m.embree8_s[r]);
+      ratio8.push_back(m.embree8_s[r] / m.swell_s[r]);
     }
     nlohmann::json row;
     row["scene"] = m.scene;
@@ -599,13 +597,11 @@ int run(const Options& options) {
     row["ratio_cycles_max"] = *std::max_element(ratio_cycles.begin(), ratio_cycles.end());
     row["mismatches_cycles"] = m.mismatches_cycles;
     row["mismatch_fraction"] = m.mismatches / n;
-    if (!ratio8.empty()) {
-      row["embree8_rays_per_s"] = median(embree8_rate);
-      row["ratio8"] = median(ratio8);
-      row["ratio8_min"] = *std::min_element(ratio8.begin(), ratio8.end());
-      row["ratio8_max"] = *std::max_element(ratio8.begin(), ratio8.end());
-      row["mismatches8"] = m.mismatches8;
-    }
+    row["embree8_rays_per_s"] = median(embree8_rate);
+    row["ratio8"] = median(ratio8);
+    row["ratio8_min"] = *std::min_element(ratio8.begin(), ratio8.end());
+    row["ratio8_max"] = *std::max_element(ratio8.begin(), ratio8.end());
+    row["mismatches8"] = m.mismatches8;
     if (!m.candidate_s.empty()) {
       std::vector<double> gain, over_embree;
       for (int r = 0; r < options.rounds; ++r) {
@@ -660,13 +656,12 @@ int run(const Options& options) {
                      m.mismatches8 > options.max_mismatch_fraction * n;
     failed = failed || bad;
     std::printf(
-        "%-13s %-8s %8zu %10.3f %10.3f %6.2f  (%.2f-%.2f) %9.3f %7.2f %9s %7s %5zu/%zu%s\n",
+        "%-13s %-8s %8zu %10.3f %10.3f %6.2f  (%.2f-%.2f) %9.3f %7.2f %9.3f %7.2f %5zu/%zu%s\n",
         m.scene.c_str(), m.set->kind.c_str(), m.set->size(), median(swell_rate) / 1e6,
         median(embree_rate) / 1e6, median(ratio), row["ratio_min"].get<double>(),
         row["ratio_max"].get<double>(), median(cycles_rate) / 1e6, median(ratio_cycles),
-        ratio8.empty() ? "" : std::to_string(median(embree8_rate) / 1e6).substr(0, 6).c_str(),
-        ratio8.empty() ? "" : std::to_string(median(ratio8)).substr(0, 4).c_str(), m.mismatches,
-        m.mismatches_cycles, bad ? " TOO MANY" : "");
+        median(embree8_rate) / 1e6, median(ratio8), m.mismatches, m.mismatches_cycles,
+        bad ? " TOO MANY" : "");
     rows.push_back(row);
   }
   report["sets"] = rows;

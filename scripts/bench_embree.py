@@ -30,9 +30,8 @@ def table(report):
              "per-round ratios (min-max). Embree 1: rtcIntersect1/rtcOccluded1 with Embree's "
              "default flags (the bar); Cycles' flags: COMPACT | ROBUST; Embree 8: 8-ray packets "
              "(coherent-context flag on the primary and shadow sets), as Mitsuba 3 traces every "
-             "ray; "
-             "SBVH: swell's BVH with spatial splits (swell render --spatial-splits), traced in the "
-             "same rounds",
+             "ray; SBVH: swell's BVH with spatial splits (swell render --spatial-splits), traced "
+             "in the same rounds",
              "",
              "| scene | kind | rays | swell M rays/s | Embree 1 M rays/s | ratio (range) | target | "
              "Cycles' flags M rays/s | swell / Cycles' (range) | "

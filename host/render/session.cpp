@@ -1,0 +1,194 @@
+#include "render/session.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+
+namespace swell {
+namespace {
+
+// The paths in flight that fit the device memory budget (with a warning in `warnings` when
+// fewer than asked); throws when not even the film and the scene fit.
+size_t fit_wavefront(const DeviceContext& device, const RenderSettings& settings,
+                     const RenderControl& control, const DeviceScene& scene, uint64_t film_bytes,
+                     size_t bytes_per_path, size_t paths, std::vector<std::string>& warnings) {
+  const uint64_t fixed_bytes = scene.bytes + film_bytes;
+  const size_t f4 = 4 * sizeof(cl_float);
+  const uint64_t num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  uint64_t budget = control.device_memory_limit > 0 ? control.device_memory_limit
+                                                    : device.info.global_memory / 10 * 9;
+  if (fixed_bytes >= budget || num_pixels * f4 > device.info.max_allocation) {
+    auto mib = [](uint64_t bytes) { return std::to_string((bytes + (1 << 20) - 1) >> 20); };
+    throw Error("a " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
+                " image needs " + mib(fixed_bytes) + " MiB of device memory for the film (" +
+                mib(film_bytes) + " MiB) and the scene (" + mib(scene.bytes) +
+                " MiB, of which textures " + mib(scene.texture_bytes) + " MiB and environment " +
+                mib(scene.environment_bytes) + " MiB), more than the " +
+                std::to_string(budget >> 20) + " MiB allowed on '" + device.info.name +
+                "'; render a smaller image, or use smaller textures or map");
+  }
+  uint64_t fit =
+      std::min<uint64_t>((budget - fixed_bytes) / bytes_per_path,
+                         device.info.max_allocation / (f4 * radiance_entries_per_slot(settings)));
+  if (paths > fit) {
+    size_t smaller = 1;
+    while (smaller * 2 <= fit) smaller *= 2;
+    warnings.push_back(
+        "--paths " + std::to_string(paths) + " needs " +
+        std::to_string((paths * bytes_per_path) >> 20) + " MiB of device memory, more than the " +
+        std::to_string((budget - fixed_bytes) >> 20) + " MiB left on '" + device.info.name +
+        "'; using " + std::to_string(smaller) + " paths in flight instead");
+    paths = smaller;
+  }
+  return paths;
+}
+
+// The path buffers for `paths` slots; when the device refuses the allocation, halves the
+// wavefront (with a warning) and tries again.
+PathBuffers allocate_paths(const DeviceContext& device, size_t& paths, bool wavefront, bool sorted,
+                           size_t samples_per_slot, size_t bytes_per_path,
+                           std::vector<std::string>& warnings) {
+  for (;;) {
+    try {
+      return PathBuffers(device.context, device.queue, paths, wavefront, sorted, samples_per_slot);
+    } catch (const cl::Error& e) {
+      if (!is_allocation_error(e.err()) || paths <= 1024) {
+        throw Error("device '" + device.info.name + "' could not allocate " +
+                    std::to_string((paths * bytes_per_path) >> 20) + " MiB for " +
+                    std::to_string(paths) + " paths in flight (" + cl_error_name(e.err()) +
+                    "); try a smaller --paths or image");
+      }
+      warnings.push_back("device '" + device.info.name + "' refused " + std::to_string(paths) +
+                         " paths in flight (" + cl_error_name(e.err()) + "); using " +
+                         std::to_string(paths / 2) + " instead");
+      paths /= 2;
+    }
+  }
+}
+
+}  // namespace
+
+Renderer::Session::State::State(const DeviceContext& device_context, Renderer::Impl& impl,
+                                double renderer_setup_s, const RenderSettings& s,
+                                const Camera& camera, const RenderControl& control)
+    : device(device_context), queue(device_context.queue), k(impl), settings(s) {
+  validate(settings);
+  auto setup_start = Clock::now();
+  const cl::Context& context = device.context;
+
+  num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  total_samples = num_pixels * static_cast<uint64_t>(settings.spp);
+  wavefront = settings.integrator == Integrator::wavefront;
+  // Sorted by kind when there is more than one kind of hit to shade.
+  const bool has_environment = k.scene.constants.env_kind != SWELL_ENV_NONE;
+  const bool sorted = wavefront && (!k.scene.all_diffuse || has_environment);
+  const size_t bytes_per_path = bytes_per_path_slot(settings, sorted);
+  const uint64_t film_bytes = num_pixels * (f4 + sizeof(cl_uint));  // sums and sample counts
+  paths = fit_wavefront(device, settings, control, k.scene, film_bytes, bytes_per_path,
+                        static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples)),
+                        warnings);
+
+  // One work-group size for every kernel: each distinct size costs PoCL a compile.
+  size_t local_size = settings.local_size;
+  if (local_size == 0) local_size = device.info.is_cpu ? 64 : 128;
+  local_size = std::min(local_size, k.max_local_size(device.info.device));
+
+  stats.device = device.info.name;
+  stats.integrator = to_string(settings.integrator);
+  stats.width = settings.width;
+  stats.height = settings.height;
+  stats.spp = settings.spp;
+  stats.local_size = local_size;
+  // The rows of the throughput table, in pipeline order; a scene of diffuse materials only
+  // runs intersect instead of intersect_sorted and skips the other shading kernels.
+  std::vector<const Stage*> rows = {&k.megakernel, &k.accumulate};
+  if (wavefront) {
+    rows = {&k.raygen, &k.intersect, &k.shade_diffuse, &k.shadow, &k.finish_paths, &k.accumulate};
+    if (sorted) {
+      rows = {&k.raygen,      &k.intersect_sorted, &k.shade_diffuse, &k.shade_glossy,
+              &k.shade_glass, &k.shadow,           &k.finish_paths,  &k.accumulate};
+      if (has_environment) rows.insert(rows.begin() + 5, &k.shade_escaped);
+    }
+  }
+  for (const Stage* row : rows) stats.kernel(row->name);
+
+  FrameConstants fc = make_frame_constants(settings, camera, k.scene.constants);
+  constants = cl::Buffer(context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof fc, &fc);
+
+  pb = allocate_paths(device, paths, wavefront, sorted,
+                      static_cast<size_t>(settings.samples_per_slot), bytes_per_path, warnings);
+  // A wavefront path carries its sample's entry in the batch as a float (kernels/raygen.cl),
+  // exact below 2^24.
+  batch_samples =
+      wavefront ? std::min(paths * static_cast<size_t>(settings.samples_per_slot), size_t{1} << 24)
+                : paths;
+  stats.paths = paths;
+  stats.samples_per_slot = wavefront ? settings.samples_per_slot : 1;
+  film_sum = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * f4);
+  film_count = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * sizeof(cl_uint));
+  counters = cl::Buffer(context, CL_MEM_READ_WRITE, SWELL_NUM_COUNTERS * sizeof(cl_uint));
+  clear_film();
+  queue.enqueueFillBuffer(counters, cl_uint(0), 0, SWELL_NUM_COUNTERS * sizeof(cl_uint));
+  stats.bytes_per_path = bytes_per_path;
+  stats.device_bytes = k.scene.bytes + paths * bytes_per_path + film_bytes;
+
+  launcher.emplace(queue, local_size, stats);
+  batch.emplace(Batch{k, queue, *launcher, constants, pb, film_sum, film_count, counters,
+                      local_size, num_pixels, static_cast<cl_uint>(paths), sorted,
+                      finish_threshold(paths, local_size)});
+  on_traced_rays = control.on_traced_rays;
+  batch->record = &on_traced_rays;
+  // Every kernel once over empty work-groups, so PoCL compiles its work-group functions during
+  // setup rather than inside the timed loop. They add nothing to the film.
+  launcher->set_warm_up(paths);
+  batch->run(wavefront, 0, 0);
+  launcher->set_warm_up(0);
+  stats.setup_s = renderer_setup_s + seconds_since(setup_start);
+}
+
+Renderer::Session::Session(std::unique_ptr<State> state) : state_(std::move(state)) {}
+Renderer::Session::Session(Session&&) noexcept = default;
+Renderer::Session& Renderer::Session::operator=(Session&&) noexcept = default;
+Renderer::Session::~Session() = default;
+
+std::optional<Film> Renderer::Session::render_range(uint64_t first, uint64_t count,
+                                                    const std::function<bool()>& stop_requested) {
+  State& st = *state_;
+  const uint64_t end = first + count;
+  if (end > st.total_samples) {
+    throw Error("samples " + std::to_string(first) + ".." + std::to_string(end) +
+                " are beyond this render's " + std::to_string(st.total_samples));
+  }
+  st.clear_film();
+  bool stopped = false;
+  // Polled after every batch, the last one included (a failure that the test hook injects there
+  // still hits a chunk of one batch); a stop after the last batch keeps the finished film.
+  st.run(first, end, [&](uint64_t done) {
+    if (stop_requested && stop_requested()) {
+      stopped = done < end;
+      return false;
+    }
+    return true;
+  });
+  if (stopped) return std::nullopt;
+  Film film(st.settings.width, st.settings.height);
+  st.read_film(film);
+  st.read_counters();
+  st.stats.samples += count;
+  st.stats.total_rays += static_cast<uint64_t>(std::llround(film.total_rays()));
+  return film;
+}
+
+const RenderStats& Renderer::Session::stats() const {
+  return state_->stats;
+}
+
+const std::vector<std::string>& Renderer::Session::warnings() const {
+  return state_->warnings;
+}
+
+size_t Renderer::Session::paths() const {
+  return state_->paths;
+}
+
+}  // namespace swell

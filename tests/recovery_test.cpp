@@ -68,9 +68,10 @@ TEST(Resume, CheckpointsArrivePeriodicallyWithConsistentFilms) {
   RenderControl control;
   control.checkpoint_interval_s = 1e-9;  // after every batch
   int calls = 0;
-  control.on_checkpoint = [&](const Film& film, uint64_t done) {
+  control.on_checkpoint = [&](const FilmPrefix& p) {
     ++calls;
-    EXPECT_EQ(film.total_samples(), done);
+    EXPECT_EQ(p.film.total_samples(), p.samples_done);
+    EXPECT_TRUE(p.sums.empty());  // one device sums its film on the device
   };
   Bvh bvh = build_bvh(c.scene.triangles);
   Renderer renderer(test::default_device(), c.scene, bvh);

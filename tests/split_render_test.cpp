@@ -1,4 +1,4 @@
-// A render split across devices (render/split_render.h, app/split_command.cpp). ctest runs this
+// A render split across devices (render/split_render.h, render/render_loop.cpp). ctest runs this
 // with POCL_DEVICES="pthread basic", so PoCL's single-threaded `basic` device works beside its
 // `pthread` one. Both compute every sample to the same bits (Devices.BasicAndPthread... in
 // device_test), so whichever device renders which chunk, the chunk films are the same, and so is

@@ -6,19 +6,20 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <memory>
 #include <optional>
 
 #include "app/commands.h"
-#include "app/signals.h"
-#include "app/split_command.h"
 #include "bvh/bvh_builder.h"
 #include "cl/device.h"
 #include "core/error.h"
+#include "core/stop_signal.h"
 #include "image/image_io.h"
 #include "mpi/distributed_render.h"
 #include "mpi/job.h"
 #include "render/checkpoint.h"
+#include "render/render_loop.h"
 #include "render/renderer.h"
 #include "scene/scene_file.h"
 
@@ -280,63 +281,117 @@ BvhBuildOptions bvh_options(const RenderOptions& options) {
   return b;
 }
 
-// The render of this process: alone (job == nullptr), or as one rank of an MPI job. Rank 0 of
-// a job does what a process alone does; the other ranks only render (no outputs, checkpoints,
-// progress or scene summary: rank 0 has them all).
-// One rank of an MPI job (host/mpi/distributed_render.h), on every device of --device. Rank 0
-// does what a process alone does; the other ranks only render: no outputs, checkpoints,
-// progress or scene summary, since rank 0 has them all.
-int render_rank_of_job(mpi::Job& job, const RenderOptions& options,
-                       const std::vector<DeviceInfo>& infos, const Scene& scene,
-                       const RenderSettings& settings, const Camera& camera, const OutputPlan& plan,
-                       const std::optional<Checkpoint>& resume, const nlohmann::json& identity,
-                       ProgressPrinter& progress) {
-  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
-  Bvh bvh = build_bvh(scene.triangles, bvh_options(options));
-  if (!options.quiet && job.root()) print_scene_summary(scene, bvh, infos);
-  std::vector<std::unique_ptr<DeviceContext>> devices;
+// The devices of --device, each with the program built for it. The builds run side by side,
+// since each one is mostly the driver compiling on one core.
+struct OpenDevices {
+  std::vector<std::unique_ptr<DeviceContext>> contexts;
   std::vector<std::unique_ptr<Renderer>> renderers;
   std::vector<Renderer*> pointers;
-  for (const DeviceInfo& info : infos) {
-    devices.push_back(std::make_unique<DeviceContext>(info));
-    renderers.push_back(
-        std::make_unique<Renderer>(*devices.back(), scene, bvh, options.cl_options));
-    pointers.push_back(renderers.back().get());
-  }
-  // Before the ranks agree to start, so that a signal from then on stops them gracefully.
-  install_stop_signal_handlers(false);
-  job.agree_setup("");
+};
 
-  mpi::DistributedControl dc;
-  dc.render.on_progress = [&](uint64_t done, uint64_t total, double elapsed) {
+OpenDevices open_devices(const std::vector<DeviceInfo>& infos, const Scene& scene, const Bvh& bvh,
+                         const std::string& cl_options) {
+  OpenDevices d;
+  for (const DeviceInfo& info : infos) d.contexts.push_back(std::make_unique<DeviceContext>(info));
+  d.renderers.resize(d.contexts.size());
+  std::vector<std::future<void>> builds;
+  for (size_t i = 0; i < d.contexts.size(); ++i) {
+    builds.push_back(std::async(std::launch::async, [&, i] {
+      d.renderers[i] = std::make_unique<Renderer>(*d.contexts[i], scene, bvh, cl_options);
+    }));
+  }
+  for (std::future<void>& b : builds) b.get();  // the first build error, after all have ended
+  for (const auto& r : d.renderers) d.pointers.push_back(r.get());
+  return d;
+}
+
+// The policies of this render, whichever way it is split: progress on stderr, the stop signals,
+// --time-limit, --checkpoint every --checkpoint-interval and the --snapshot-spp images (whose
+// rows go to `snapshots`), with the memory budget.
+RenderControl make_control(const RenderOptions& options, const RenderSettings& settings,
+                           const OutputPlan& plan, const nlohmann::json& identity,
+                           ProgressPrinter& progress, nlohmann::json& snapshots) {
+  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  RenderControl control;
+  control.on_progress = [&progress](uint64_t done, uint64_t total, double elapsed) {
     progress(done, total, elapsed);
   };
-  dc.render.stop_requested = [] { return stop_signal() != 0; };
-  dc.render.time_limit_s = options.time_limit_s;
-  dc.render.device_memory_limit = options.device_memory_mib << 20;
-  dc.render.checkpoint_interval_s = options.checkpoint_interval_s;
-  dc.resume = resume ? &*resume : nullptr;
-  dc.chunk_spp = options.chunk_spp;
+  control.stop_requested = [] { return stop_signal() != 0; };
+  control.time_limit_s = options.time_limit_s;
+  control.device_memory_limit = options.device_memory_mib << 20;
   if (!options.checkpoint.empty()) {
-    dc.checkpoint = [&](const FilmAssembler::Prefix& p) {
+    control.checkpoint_interval_s = options.checkpoint_interval_s;
+    control.on_checkpoint = [&options, &identity](const FilmPrefix& p) {
       write_checkpoint(options.checkpoint, identity, p.samples_done, p.film, p.sums);
     };
   }
-  mpi::DistributedResult d = mpi::render_distributed(job, pointers, settings, camera, dc);
-  if (!d.root) return stop_signal() ? 128 + stop_signal() : 0;
-  RenderResult& result = d.result;
-  for (const std::string& w : result.warnings) print_warning(w);
-  if (!options.checkpoint.empty()) {
-    write_checkpoint(options.checkpoint, identity, result.film.total_samples(), result.film,
-                     d.sums);
-  }
-  nlohmann::json stats = stats_to_json(result.stats);
-  stats["chunk_spp"] = options.chunk_spp;
-  stats["mpi"] = d.report;
-  write_results(result, settings, plan, format_stats_table(result.stats), stats, options);
-  return report_stop(result, settings, options, pixels);
+  for (int spp : plan.snapshot_spp) control.snapshot_at.push_back(uint64_t(spp) * pixels);
+  control.on_snapshot = [&plan, &snapshots, pixels, settings](const Film& film, uint64_t done,
+                                                              double elapsed) {
+    int spp = static_cast<int>(done / pixels);
+    std::string path = plan.snapshot_path(spp);
+    write_image(path, Image{settings.width, settings.height, 3, film.mean_rgb()});
+    snapshots.push_back({{"spp", spp}, {"seconds", elapsed}, {"file", path}});
+  };
+  return control;
 }
 
+// What a render produced, however it was split: the film of the samples summed in order and its
+// double sums (when the chunks were summed on the host), the table and the stats JSON. `root` is
+// false on the ranks of an MPI job other than rank 0, which have nothing to write.
+struct Rendered {
+  bool root = true;
+  RenderResult result;
+  std::vector<double> sums;
+  std::string table;
+  nlohmann::json stats;
+};
+
+// This process alone, on one device or split across several.
+Rendered render_in_process(const OpenDevices& devices, const RenderSettings& settings,
+                           const Camera& camera, const RenderControl& control,
+                           const std::optional<Checkpoint>& resume, const RenderOptions& options) {
+  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  LocalRender local = render_local(devices.pointers, settings, camera, control,
+                                   resume ? &*resume : nullptr, pixels * options.chunk_spp);
+  Rendered r;
+  r.result = std::move(local.result);
+  r.sums = std::move(local.sums);
+  if (devices.pointers.size() > 1) {
+    r.table = format_split_stats_table(r.result.stats, local.shares);
+    r.stats = split_stats_to_json(r.result.stats, local.shares);
+    r.stats["chunk_spp"] = options.chunk_spp;
+  } else {
+    r.table = format_stats_table(r.result.stats);
+    r.stats = stats_to_json(r.result.stats);
+  }
+  return r;
+}
+
+// One rank of an MPI job (host/mpi/distributed_render.h), on every device of --device.
+Rendered render_in_job(mpi::Job& job, const OpenDevices& devices, const RenderSettings& settings,
+                       const Camera& camera, const RenderControl& control,
+                       const std::optional<Checkpoint>& resume, const RenderOptions& options) {
+  mpi::DistributedControl dc;
+  dc.render = control;
+  dc.resume = resume ? &*resume : nullptr;
+  dc.chunk_spp = options.chunk_spp;
+  mpi::DistributedResult d = mpi::render_distributed(job, devices.pointers, settings, camera, dc);
+  Rendered r;
+  r.root = d.root;
+  if (!d.root) return r;
+  r.result = std::move(d.result);
+  r.sums = std::move(d.sums);
+  r.table = format_stats_table(r.result.stats);
+  r.stats = stats_to_json(r.result.stats);
+  r.stats["chunk_spp"] = options.chunk_spp;
+  r.stats["mpi"] = d.report;
+  return r;
+}
+
+// The render of this process: alone (job == nullptr), or as one rank of an MPI job. Rank 0 of
+// a job does what a process alone does; the other ranks only render: no outputs, checkpoints,
+// progress or scene summary, since rank 0 has them all.
 int render_here(const RenderOptions& options, mpi::Job* job) {
   const bool worker = job != nullptr && !job->root();
   // Everything that can be wrong with the request is checked before the device is touched.
@@ -364,78 +419,33 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
     throw Error("--chunk-spp " + std::to_string(options.chunk_spp) + ": must be positive");
   }
   const std::vector<DeviceInfo> infos = select_devices(options.device);
-  ProgressPrinter progress(pixels, options.quiet);
-  if (job)
-    return render_rank_of_job(*job, options, infos, scene, settings, camera, plan, resume, identity,
-                              progress);
-  if (infos.size() > 1) {
-    if (!plan.snapshot_spp.empty()) {
-      throw Error("--snapshot-spp: snapshots are written by one device only, not with --device " +
-                  options.device);
-    }
-    Bvh bvh = build_bvh(scene.triangles, bvh_options(options));
-    if (!options.quiet) print_scene_summary(scene, bvh, infos);
-    SplitJob job{
-        infos,
-        scene,
-        bvh,
-        settings,
-        camera,
-        options,
-        identity,
-        resume ? &*resume : nullptr,
-        [&](uint64_t done, uint64_t total, double elapsed) { progress(done, total, elapsed); }};
-    SplitOutcome outcome = render_on_devices(job);
-    for (const std::string& w : outcome.result.warnings) print_warning(w);
-    nlohmann::json stats = split_stats_to_json(outcome.result.stats, outcome.devices);
-    stats["chunk_spp"] = options.chunk_spp;
-    write_results(outcome.result, settings, plan,
-                  format_split_stats_table(outcome.result.stats, outcome.devices), stats, options);
-    return report_stop(outcome.result, settings, options, pixels);
+  if (infos.size() > 1 && !plan.snapshot_spp.empty()) {
+    throw Error("--snapshot-spp: snapshots are written by one device only, not with --device " +
+                options.device);
   }
-
-  const DeviceInfo& info = infos.front();
-  DeviceContext device(info);
   Bvh bvh = build_bvh(scene.triangles, bvh_options(options));
-  if (!options.quiet) print_scene_summary(scene, bvh, infos);
-  Renderer renderer(device, scene, bvh, options.cl_options);
+  if (!options.quiet && !worker) print_scene_summary(scene, bvh, infos);
+  OpenDevices devices = open_devices(infos, scene, bvh, options.cl_options);
+  // Once the programs are built, so that a signal from then on stops the render gracefully. A
+  // rank of a job only ever stops gracefully (see signals.h); the ranks then agree to start.
+  install_stop_signal_handlers(job == nullptr);
+  if (job) job->agree_setup("");
 
-  install_stop_signal_handlers();
-  RenderControl control;
-  control.on_progress = [&](uint64_t done, uint64_t total, double elapsed) {
-    progress(done, total, elapsed);
-  };
-  control.stop_requested = [] { return stop_signal() != 0; };
-  control.time_limit_s = options.time_limit_s;
-  control.device_memory_limit = options.device_memory_mib << 20;
-  if (resume) {
-    control.resume_film = &resume->film;
-    control.resume_samples = resume->samples_done;
-  }
-  auto save_checkpoint = [&](const Film& film, uint64_t done) {
-    write_checkpoint(options.checkpoint, identity, done, film);
-  };
-  if (!options.checkpoint.empty()) {
-    control.checkpoint_interval_s = options.checkpoint_interval_s;
-    control.on_checkpoint = save_checkpoint;
-  }
-  for (int spp : plan.snapshot_spp) {
-    control.snapshot_at.push_back(static_cast<uint64_t>(spp) * pixels);
-  }
+  ProgressPrinter progress(pixels, options.quiet);
   nlohmann::json snapshots = nlohmann::json::array();
-  control.on_snapshot = [&](const Film& film, uint64_t done, double elapsed) {
-    int spp = static_cast<int>(done / pixels);
-    std::string path = plan.snapshot_path(spp);
-    write_image(path, Image{settings.width, settings.height, 3, film.mean_rgb()});
-    snapshots.push_back({{"spp", spp}, {"seconds", elapsed}, {"file", path}});
-  };
-  RenderResult result = renderer.render(settings, camera, control);
-  for (const std::string& w : result.warnings) print_warning(w);
-  if (!options.checkpoint.empty()) save_checkpoint(result.film, result.film.total_samples());
-  nlohmann::json stats = stats_to_json(result.stats);
-  if (!snapshots.empty()) stats["snapshots"] = snapshots;
-  write_results(result, settings, plan, format_stats_table(result.stats), stats, options);
-  return report_stop(result, settings, options, pixels);
+  const RenderControl control =
+      make_control(options, settings, plan, identity, progress, snapshots);
+  Rendered r = job ? render_in_job(*job, devices, settings, camera, control, resume, options)
+                   : render_in_process(devices, settings, camera, control, resume, options);
+  if (!r.root) return stop_signal() ? 128 + stop_signal() : 0;
+  for (const std::string& w : r.result.warnings) print_warning(w);
+  if (!options.checkpoint.empty()) {
+    write_checkpoint(options.checkpoint, identity, r.result.film.total_samples(), r.result.film,
+                     r.sums);
+  }
+  if (!snapshots.empty()) r.stats["snapshots"] = snapshots;
+  write_results(r.result, settings, plan, r.table, r.stats, options);
+  return report_stop(r.result, settings, options, pixels);
 }
 
 }  // namespace

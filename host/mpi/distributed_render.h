@@ -26,14 +26,13 @@
 namespace swell::mpi {
 
 struct DistributedControl {
-  // Progress, checkpoint interval and time limit (rank 0), stop_requested (every rank: its own
-  // signal), device_memory_limit (every rank). Its on_checkpoint is not used: see checkpoint.
+  // The policies of the render loop (render_loop.h): progress, checkpoints and the time limit on
+  // rank 0, which applies them to the samples reduced in order; stop_requested (every rank: its
+  // own signal) and device_memory_limit (every rank).
   RenderControl render;
   // Rank 0: continue this checkpoint (from its double sums when it has them, so that the result
   // is bit-identical to a render run straight through).
   const Checkpoint* resume = nullptr;
-  // Rank 0: writes a checkpoint of the samples reduced in order so far.
-  std::function<void(const FilmAssembler::Prefix&)> checkpoint;
   int chunk_spp = 1;  // samples per pixel per chunk (each chunk is chunk_spp passes over the image)
 };
 

@@ -13,11 +13,12 @@
 #include <thread>
 #include <vector>
 
-#include "app/signals.h"
 #include "core/error.h"
+#include "core/stop_signal.h"
 #include "mpi/distributed_render.h"
 #include "mpi/film_message.h"
 #include "mpi/rank_render.h"
+#include "render/render_loop.h"
 
 namespace swell::mpi {
 namespace {
@@ -230,14 +231,14 @@ DistributedResult run_worker(Job& job, const std::vector<Renderer*>& renderers,
 
 // --- rank 0 ----------------------------------------------------------------------------------
 
-// Rank 0's own chunks go straight into the assembler; the time of each add is the cost of
+// Rank 0's own chunks go straight into the assembled film; the time of each add is the cost of
 // summing one chunk film, which the report gives with the transfers.
 class TimedSink : public ChunkSink {
  public:
-  explicit TimedSink(FilmAssembler& assembler) : assembler_(assembler) {}
+  explicit TimedSink(ChunkSink& film) : film_(film) {}
   void add(const SampleChunk& chunk, const Film& film) override {
     auto start = Clock::now();
-    assembler_.add(chunk, film);
+    film_.add(chunk, film);
     std::lock_guard lock(mutex_);
     sums_.add(0, seconds_since(start));
   }
@@ -247,22 +248,24 @@ class TimedSink : public ChunkSink {
   }
 
  private:
-  FilmAssembler& assembler_;
+  ChunkSink& film_;
   std::mutex mutex_;
   Exchanges sums_;
 };
 
-// Rank 0's thread that serves the other ranks and does everything but render: progress,
-// checkpoints, the time limit and the stop.
+// Rank 0's thread that serves the other ranks: their chunk requests and films, and the stop. The
+// films it sums go into the assembled film, whose policies (progress, checkpoints) run as the
+// prefix grows, as they do for rank 0's own chunks.
 class Coordinator {
  public:
   Coordinator(Job& job, const DistributedControl& dc, ChunkQueue& queue, FilmAssembler& assembler,
-              const RenderSettings& settings)
+              ChunkSink& film, PolicyRunner& policies, const RenderSettings& settings)
       : job_(job),
         control_(dc.render),
-        checkpoint_(dc.checkpoint),
         queue_(queue),
         assembler_(assembler),
+        film_(film),
+        policies_(policies),
         settings_(settings),
         active_(static_cast<size_t>(job.size()), true),
         rows_(static_cast<size_t>(job.size())) {
@@ -286,7 +289,7 @@ class Coordinator {
 
   std::exception_ptr error() const { return error_; }
   bool stopped() const { return stopping_; }  // read once the thread has ended
-  double elapsed_s() const { return seconds_since(start_); }
+  double elapsed_s() const { return policies_.elapsed_s(); }
   const std::vector<nlohmann::json>& rows() const { return rows_; }
   nlohmann::json reduce_json() const {
     return {{"films_received", films_.json()},
@@ -296,24 +299,10 @@ class Coordinator {
 
  private:
   void loop() {
-    const uint64_t total = assembler_total();
-    uint64_t reported = assembler_.samples_done();
-    double last_checkpoint = 0.0;
     for (;;) {
       if (abandon.load()) return;
-      const double elapsed = elapsed_s();
-      const bool signalled = control_.stop_requested && control_.stop_requested();
-      const bool timed_out = control_.time_limit_s > 0.0 && elapsed >= control_.time_limit_s;
-      if ((signalled || timed_out || stop_all.load()) && !stopping_) begin_stop(signalled);
-      const uint64_t done = assembler_.samples_done();
-      if (done != reported) {
-        if (control_.on_progress) control_.on_progress(done, total, elapsed);
-        reported = done;
-      }
-      if (!stopping_ && checkpoint_ && control_.checkpoint_interval_s > 0.0 && done < total &&
-          elapsed - last_checkpoint >= control_.checkpoint_interval_s) {
-        checkpoint_(assembler_.prefix());
-        last_checkpoint = elapsed;
+      if ((stop_all.load() || policies_.stop_due()) && !stopping_) {
+        begin_stop(control_.stop_requested && control_.stop_requested());
       }
       MPI_Status st;
       if (workers_left_ > 0 && probe(MPI_ANY_SOURCE, MPI_ANY_TAG, st)) {
@@ -328,10 +317,6 @@ class Coordinator {
     }
   }
 
-  uint64_t assembler_total() const {
-    return static_cast<uint64_t>(settings_.width) * settings_.height * settings_.spp;
-  }
-
   // Sums the oldest film received. Films are summed when no message waits, so that a request
   // that arrives behind a film is answered first: a rank waits for its next chunk only as long
   // as its film takes to arrive, not as long as the sum takes.
@@ -339,7 +324,7 @@ class Coordinator {
     auto start = Clock::now();
     ChunkFilm cf = unpack_chunk_film(received_.front(), settings_.width, settings_.height);
     received_.pop_front();
-    assembler_.add(cf.chunk, cf.film);
+    film_.add(cf.chunk, cf.film);
     sums_.add(0, seconds_since(start));
   }
 
@@ -356,7 +341,7 @@ class Coordinator {
     }
     // At once: a rank that never answers again (a dead one: mpirun then SIGKILLs this one too)
     // must not cost the samples already reduced.
-    if (checkpoint_) checkpoint_(assembler_.prefix());
+    policies_.checkpoint(assembler_.prefix());
     if (signalled) {
       std::fprintf(stderr, "swell: stopping (%s): every rank stops after its batch in flight%s%s\n",
                    stop_signal() == SIGINT ? "SIGINT" : "SIGTERM",
@@ -408,11 +393,11 @@ class Coordinator {
 
   Job& job_;
   const RenderControl& control_;
-  const std::function<void(const FilmAssembler::Prefix&)>& checkpoint_;
   ChunkQueue& queue_;
   FilmAssembler& assembler_;
+  ChunkSink& film_;
+  PolicyRunner& policies_;
   const RenderSettings& settings_;
-  Clock::time_point start_ = Clock::now();
   std::vector<bool> active_;
   int workers_left_ = 0;
   bool stopping_ = false;
@@ -437,8 +422,11 @@ DistributedResult run_root(Job& job, const std::vector<Renderer*>& renderers,
       : resume->sums.empty()
           ? FilmAssembler(plan, resume->film)
           : FilmAssembler(plan, settings.width, settings.height, resume->sums, resume->film.count);
-  TimedSink sink(assembler);
-  Coordinator coordinator(job, dc, queue, assembler, settings);
+  PolicyRunner policies(control, plan.first, plan.total);
+  policies.start();
+  AssembledFilm film(assembler, policies);
+  TimedSink sink(film);
+  Coordinator coordinator(job, dc, queue, assembler, film, policies, settings);
   std::thread thread([&] { coordinator.serve(); });
   // The thread must be joined on every way out, an error of the local render included.
   struct Join {

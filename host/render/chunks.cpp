@@ -7,15 +7,43 @@
 
 namespace swell {
 
+namespace {
+
+uint64_t chunks_in(uint64_t samples, uint64_t chunk_samples) {
+  return (samples + chunk_samples - 1) / chunk_samples;
+}
+
+}  // namespace
+
+// The plan is a run of segments, [first, cut 1), [cut 1, cut 2), ... [last cut, total), each cut
+// into whole chunks from its start; cuts outside (first, total) end no segment.
 uint64_t ChunkPlan::chunks() const {
   if (total <= first || chunk_samples == 0) return 0;
-  return (total - first + chunk_samples - 1) / chunk_samples;
+  uint64_t n = 0, start = first;
+  for (uint64_t cut : cuts) {
+    if (cut <= start || cut >= total) continue;
+    n += chunks_in(cut - start, chunk_samples);
+    start = cut;
+  }
+  return n + chunks_in(total - start, chunk_samples);
 }
 
 SampleChunk ChunkPlan::chunk(uint64_t index) const {
   SampleChunk c;
   c.index = index;
-  c.first = first + index * chunk_samples;
+  uint64_t start = first, skip = index;
+  for (uint64_t cut : cuts) {
+    if (cut <= start || cut >= total) continue;
+    const uint64_t in_segment = chunks_in(cut - start, chunk_samples);
+    if (skip < in_segment) {
+      c.first = start + skip * chunk_samples;
+      c.count = std::min(chunk_samples, cut - c.first);
+      return c;
+    }
+    skip -= in_segment;
+    start = cut;
+  }
+  c.first = start + skip * chunk_samples;
   c.count = std::min(chunk_samples, total - c.first);
   return c;
 }

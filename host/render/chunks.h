@@ -12,6 +12,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -28,11 +29,14 @@ struct SampleChunk {
   uint64_t count = 0;
 };
 
-// The fixed cut of [first, total) into chunks of `chunk_samples` (the last may be shorter).
+// The fixed cut of [first, total) into chunks of `chunk_samples`. A chunk also ends at each of
+// `cuts` (ascending sample counts: a render's snapshots), and the next starts there; the last
+// chunk before a cut, and the last of all, may be shorter.
 struct ChunkPlan {
   uint64_t first = 0;
   uint64_t total = 0;
   uint64_t chunk_samples = 0;
+  std::vector<uint64_t> cuts;
 
   uint64_t chunks() const;
   SampleChunk chunk(uint64_t index) const;
@@ -53,6 +57,12 @@ class ChunkSink {
  public:
   virtual ~ChunkSink() = default;
   virtual void add(const SampleChunk& chunk, const Film& film) = 0;
+  // True for the film of one device (render_loop.h): its worker renders every chunk on top of the
+  // ones before in the device's film, and hands over a way to read that film instead of the
+  // chunk's own (add_in_place), so one device adds its samples in float as a single run does.
+  virtual bool in_place() const { return false; }
+  virtual void add_in_place(const SampleChunk& /*chunk*/,
+                            const std::function<Film()>& /*read_film*/) {}
 };
 
 // The chunks of a plan, handed out in order to any number of threads; chunks given back are
@@ -97,11 +107,7 @@ class FilmAssembler : public ChunkSink {
 
   // samples_done(), film() and sums() taken together under one lock, so that they agree (for a
   // checkpoint written while chunks keep arriving).
-  struct Prefix {
-    uint64_t samples_done = 0;
-    Film film;
-    std::vector<double> sums;
-  };
+  using Prefix = FilmPrefix;
   Prefix prefix() const;
 
   // Blocks until samples_done() changes from `seen` or the assembler is complete; returns it.

@@ -24,4 +24,14 @@ struct Film {
   double total_rays() const;
 };
 
+// The film of the first `samples_done` samples in sample order: exactly what a checkpoint holds.
+// `sums` are the double sums (RGB and rays per pixel) that a host-side sum of chunk films keeps,
+// so that a resumed render sums exactly as one run straight through; empty where the film was
+// summed on the device (one device).
+struct FilmPrefix {
+  uint64_t samples_done = 0;
+  Film film;
+  std::vector<double> sums;
+};
+
 }  // namespace swell

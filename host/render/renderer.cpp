@@ -8,7 +8,9 @@
 #include <string>
 
 #include "core/error.h"
+#include "render/render_loop.h"
 #include "render/session.h"
+#include "render/split_render.h"
 
 namespace swell {
 
@@ -41,76 +43,28 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
     }
   }
   Session session = begin(settings, camera, control);
-  Session::State& st = *session.state_;
+  const uint64_t first = control.resume_film ? control.resume_samples : 0;
+  if (control.resume_film) session.upload_film(*control.resume_film);
+
+  // One worker whose chunks are its batches, cut at the snapshots, so that the loop's policies
+  // see the film after every batch, as a batch loop of its own would.
+  ChunkPlan plan{first, total_samples, session.batch_samples(), control.snapshot_at};
+  ChunkQueue queue(plan);
+  PolicyRunner policies(control, first, total_samples);
+  DeviceFilm film(policies);
+  SplitControl loop;
+  loop.stop_requested = [&] { return policies.stop_due(); };
+  policies.start();
+  run_workers({Worker{&device_.info, &session, ""}}, queue, film, loop);
+
   RenderResult result;
-  result.warnings = st.warnings;
-  uint64_t done = 0;
-  if (control.resume_film) {
-    st.upload_film(*control.resume_film);
-    done = control.resume_samples;
-  }
-
-  // Reads the device film into result.film, unless it already holds the film after `done`
-  // samples (a batch can end at a snapshot, a checkpoint and the end of the render at once).
-  result.film = Film(settings.width, settings.height);
-  uint64_t film_read_at = std::numeric_limits<uint64_t>::max();
-  auto read_film = [&] {
-    if (film_read_at == done) return;
-    st.read_film(result.film);
-    film_read_at = done;
-  };
-
-  auto start = Clock::now();
-  const uint64_t first_sample = done;
-  double last_checkpoint = 0.0;
-  size_t next_snapshot = 0;
-  bool stopped = false;
-  // After every batch: the snapshot it ends at, progress, a checkpoint when one is due, then
-  // whether to stop.
-  auto after_batch = [&](uint64_t batch_end) {
-    done = batch_end;
-    double elapsed = seconds_since(start);
-    if (next_snapshot < control.snapshot_at.size() && done == control.snapshot_at[next_snapshot]) {
-      ++next_snapshot;
-      if (control.on_snapshot) {
-        read_film();
-        control.on_snapshot(result.film, done, elapsed);
-      }
-    }
-    if (control.on_progress) control.on_progress(done, total_samples, elapsed);
-    if (control.checkpoint_interval_s > 0.0 && control.on_checkpoint && done < total_samples &&
-        elapsed - last_checkpoint >= control.checkpoint_interval_s) {
-      read_film();
-      control.on_checkpoint(result.film, done);
-      last_checkpoint = elapsed;
-    }
-    if (done < total_samples) {
-      if ((control.stop_requested && control.stop_requested()) ||
-          (control.time_limit_s > 0.0 && elapsed >= control.time_limit_s)) {
-        stopped = true;
-      }
-    }
-    return !stopped;
-  };
-  // Batches end at every snapshot's sample count, so the loop runs up to one snapshot at a time.
-  while (done < total_samples && !stopped) {
-    while (next_snapshot < control.snapshot_at.size() &&
-           control.snapshot_at[next_snapshot] <= done) {
-      ++next_snapshot;
-    }
-    uint64_t end = total_samples;
-    if (next_snapshot < control.snapshot_at.size()) {
-      end = std::min(end, control.snapshot_at[next_snapshot]);
-    }
-    done = st.run(done, end, after_batch);
-  }
-
-  read_film();
-  st.read_counters();
+  result.warnings = session.warnings();
+  result.film = film.film([&] { return session.read_film(); });
+  const uint64_t done = result.film.total_samples();
   RenderStats& stats = result.stats;
-  stats = st.stats;
-  stats.wall_s = seconds_since(start);
-  stats.samples = done - first_sample;
+  stats = session.stats();
+  stats.wall_s = policies.elapsed_s();
+  stats.samples = done - first;
   double resumed_rays = control.resume_film ? control.resume_film->total_rays() : 0.0;
   stats.total_rays = static_cast<uint64_t>(std::llround(result.film.total_rays() - resumed_rays));
   result.complete = done == total_samples;

@@ -17,6 +17,7 @@
 #include "cl/device.h"
 #include "render/device_scene.h"
 #include "render/film.h"
+#include "render/render_policies.h"
 #include "render/render_stats.h"
 #include "render/settings.h"
 #include "scene/scene.h"
@@ -38,20 +39,10 @@ struct TracedRays {
   std::vector<cl_float4> origin, direction;
 };
 
-// Hooks the caller gives a render: progress, cancellation, time budget.
-struct RenderControl {
-  // Called after every batch with the samples done so far, the total, and seconds elapsed.
-  std::function<void(uint64_t done, uint64_t total, double elapsed_s)> on_progress;
-  // Polled after every batch; true stops the render after the batch in flight.
-  std::function<bool()> stop_requested;
-  double time_limit_s = 0.0;  // > 0: stop after the batch that crosses this many seconds
-  // Total sample counts (ascending) at which a batch must end and on_snapshot receive the film:
-  // with N pixels, count k * N is exactly k samples per pixel.
-  std::vector<uint64_t> snapshot_at;
-  std::function<void(const Film& film, uint64_t done, double elapsed_s)> on_snapshot;
-  // > 0: after the batch that crosses each such interval, on_checkpoint receives the film.
-  double checkpoint_interval_s = 0.0;
-  std::function<void(const Film& film, uint64_t done)> on_checkpoint;
+// What the caller gives a render: the policies of its loop (progress, stop, time limit,
+// snapshots, checkpoints: render_policies.h), the film to resume, the memory budget and a debug
+// hook.
+struct RenderControl : RenderPolicies {
   // Continue a render: the film of its first `resume_samples` samples (in sample order).
   const Film* resume_film = nullptr;
   uint64_t resume_samples = 0;
@@ -89,20 +80,28 @@ class Renderer {
     Session& operator=(Session&&) noexcept;
     ~Session();
 
-    // The film of global samples [first, first + count): the device film is zeroed, batches of at
-    // most paths() samples run in sample order, and the film is read back. `stop_requested` is
-    // polled after every batch; when it returns true before the range is done, the partial film
-    // is dropped and the result is empty. Kernel times, samples and rays add up in stats().
+    // Adds global samples [first, first + count) to the device film, in batches of at most
+    // batch_samples() in sample order. `stop_requested` is polled after every batch; false when it
+    // stopped the range before its end (the device film then holds part of the range).
+    bool accumulate_range(uint64_t first, uint64_t count,
+                          const std::function<bool()>& stop_requested = {});
+    // The film of global samples [first, first + count) alone: the device film is zeroed, the
+    // range accumulated and the film read back; empty when stopped before the range was done.
+    // The samples and rays add up in stats().
     std::optional<Film> render_range(uint64_t first, uint64_t count,
                                      const std::function<bool()>& stop_requested = {});
+    Film read_film();
+    void upload_film(const Film& film);  // a render resumed from a checkpoint
 
     // The kernel rows and counts of every range rendered so far (wall_s is the caller's).
     const RenderStats& stats() const;
+    RenderStats& stats();
     // Warnings of the set-up, e.g. a wavefront made smaller to fit the device.
     const std::vector<std::string>& warnings() const;
     size_t paths() const;
+    size_t batch_samples() const;  // samples per batch: paths, times samples_per_slot
 
-    struct State;  // renderer.cpp
+    struct State;  // session.h
 
    private:
     friend class Renderer;
@@ -116,7 +115,8 @@ class Renderer {
                 const RenderControl& control = {});
 
   // A whole render on this device, in global sample order, with progress, stop, time limit,
-  // snapshots, checkpoints and resume as `control` asks: a Session and its batch loop.
+  // snapshots, checkpoints and resume as `control` asks: the render loop (split_render.h) with
+  // this device as its one worker, its chunks its batches, summed in its own film.
   RenderResult render(const RenderSettings& settings, const Camera& camera,
                       const RenderControl& control = {});
 

@@ -151,18 +151,17 @@ Renderer::Session::Session(Session&&) noexcept = default;
 Renderer::Session& Renderer::Session::operator=(Session&&) noexcept = default;
 Renderer::Session::~Session() = default;
 
-std::optional<Film> Renderer::Session::render_range(uint64_t first, uint64_t count,
-                                                    const std::function<bool()>& stop_requested) {
+bool Renderer::Session::accumulate_range(uint64_t first, uint64_t count,
+                                         const std::function<bool()>& stop_requested) {
   State& st = *state_;
   const uint64_t end = first + count;
   if (end > st.total_samples) {
     throw Error("samples " + std::to_string(first) + ".." + std::to_string(end) +
                 " are beyond this render's " + std::to_string(st.total_samples));
   }
-  st.clear_film();
   bool stopped = false;
   // Polled after every batch, the last one included (a failure that the test hook injects there
-  // still hits a chunk of one batch); a stop after the last batch keeps the finished film.
+  // still hits a chunk of one batch); a stop after the last batch keeps the finished range.
   st.run(first, end, [&](uint64_t done) {
     if (stop_requested && stop_requested()) {
       stopped = done < end;
@@ -170,13 +169,37 @@ std::optional<Film> Renderer::Session::render_range(uint64_t first, uint64_t cou
     }
     return true;
   });
-  if (stopped) return std::nullopt;
-  Film film(st.settings.width, st.settings.height);
-  st.read_film(film);
   st.read_counters();
+  return !stopped;
+}
+
+std::optional<Film> Renderer::Session::render_range(uint64_t first, uint64_t count,
+                                                    const std::function<bool()>& stop_requested) {
+  State& st = *state_;
+  st.clear_film();
+  if (!accumulate_range(first, count, stop_requested)) return std::nullopt;
+  Film film = read_film();
   st.stats.samples += count;
   st.stats.total_rays += static_cast<uint64_t>(std::llround(film.total_rays()));
   return film;
+}
+
+Film Renderer::Session::read_film() {
+  Film film(state_->settings.width, state_->settings.height);
+  state_->read_film(film);
+  return film;
+}
+
+void Renderer::Session::upload_film(const Film& film) {
+  state_->upload_film(film);
+}
+
+RenderStats& Renderer::Session::stats() {
+  return state_->stats;
+}
+
+size_t Renderer::Session::batch_samples() const {
+  return state_->batch_samples;
 }
 
 const RenderStats& Renderer::Session::stats() const {

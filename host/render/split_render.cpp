@@ -31,7 +31,7 @@ std::string describe(const std::exception& e) {
 class Coordinator {
  public:
   Coordinator(ChunkSource& source, const std::function<bool()>& stop, size_t devices)
-      : source_(source), stop_(stop), devices_(devices), alive_(devices) {}
+      : source_(source), stop_(stop), devices_(devices) {}
 
   // Blocks until every device has set up (or failed to); the last to arrive calls `on_started`.
   void arrive(const std::function<void()>& on_started) {
@@ -41,10 +41,14 @@ class Coordinator {
     work_.wait(lock, [&] { return arrived_ == devices_; });
   }
 
+  // Polled by the workers after every batch (and only then, as the batch loop of one device
+  // polls it): a stop it reports holds for every worker from then on.
   bool stop_requested() {
-    if (fatal_flag_) return true;
-    return stop_ && stop_();
+    if (stopped()) return true;
+    if (stop_ && stop_()) stop_flag_ = true;
+    return stop_flag_;
   }
+  bool stopped() const { return fatal_flag_ || stop_flag_; }
 
   // The next chunk, or nothing when there is none and none in flight could come back (or when
   // the render stops). A source with nothing now while chunks are in flight elsewhere is asked
@@ -54,7 +58,7 @@ class Coordinator {
   std::optional<SampleChunk> take(bool wait = true) {
     std::unique_lock lock(mutex_);
     for (;;) {
-      if (stop_requested()) return std::nullopt;
+      if (stopped()) return std::nullopt;
       std::optional<SampleChunk> chunk = source_.next();
       if (chunk) {
         ++in_flight_;
@@ -70,9 +74,7 @@ class Coordinator {
     std::lock_guard lock(mutex_);
     if (give_back) source_.give_back(chunk);
     --in_flight_;
-    ++events_;
     work_.notify_all();
-    monitor_.notify_all();
   }
 
   // The first exception of the source, the sink or the caller: every device stops.
@@ -83,47 +85,19 @@ class Coordinator {
     work_.notify_all();
   }
 
-  void exit() {
-    std::lock_guard lock(mutex_);
-    --alive_;
-    ++events_;
-    work_.notify_all();
-    monitor_.notify_all();
-  }
-
-  // On the calling thread until every device is done: `on_wake` after every chunk released and
-  // at least every `interval` seconds.
-  void monitor(const std::function<void()>& on_wake, double interval) {
-    std::unique_lock lock(mutex_);
-    while (alive_ > 0) {
-      const uint64_t seen = events_;
-      monitor_.wait_for(lock, std::chrono::duration<double>(interval),
-                        [&] { return events_ != seen || alive_ == 0; });
-      if (!on_wake) continue;
-      lock.unlock();
-      try {
-        on_wake();
-      } catch (...) {
-        fail(std::current_exception());
-      }
-      lock.lock();
-    }
-  }
-
   std::exception_ptr fatal() const { return fatal_; }
 
  private:
   std::mutex mutex_;
-  std::condition_variable work_, monitor_;
+  std::condition_variable work_;
   ChunkSource& source_;
   const std::function<bool()>& stop_;
   const size_t devices_;
-  size_t alive_;          // device threads not yet done
   size_t arrived_ = 0;    // at the set-up barrier
   size_t in_flight_ = 0;  // chunks taken and not yet released
-  uint64_t events_ = 0;   // chunks released and devices done, for the monitor
   std::exception_ptr fatal_;
   std::atomic<bool> fatal_flag_ = false;
+  std::atomic<bool> stop_flag_ = false;
 };
 
 }  // namespace
@@ -148,133 +122,196 @@ std::optional<InjectedFailure> injected_failure_from_environment() {
   return failure;
 }
 
-SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSettings& settings,
-                         const Camera& camera, ChunkSource& source, ChunkSink& sink,
-                         const SplitControl& control) {
-  SplitResult result;
-  result.devices.resize(renderers.size());
-  std::vector<std::vector<std::string>> setup_warnings(renderers.size());
-  std::vector<std::optional<Clock::time_point>> started(renderers.size());
-  // When each device started its first chunk and finished its last (not when it stopped waiting
-  // for the others' last chunks).
-  std::vector<Clock::time_point> finished(renderers.size());
-  std::vector<char> session_ok(renderers.size(), 0);  // char: each thread writes its own
-  Coordinator coordinator(source, control.stop_requested, renderers.size());
-  RenderSettings sized = settings;
-  if (control.max_chunk_samples > 0) {
-    sized.paths = static_cast<size_t>(std::min<uint64_t>(sized.paths, control.max_chunk_samples));
+namespace {
+
+// What one worker did: its chunks and kernel rows, when it started its first chunk and finished
+// its last (not when it stopped waiting for the others' last chunks), and how it failed.
+struct WorkerRun {
+  std::optional<Clock::time_point> started;
+  Clock::time_point finished;
+  std::exception_ptr error;
+};
+
+// Renders the chunk with the worker's session, then hands it to the sink. False when the worker
+// must stop: the render stopped mid-chunk, or the device failed (both give the chunk back; a
+// failure is in share.error and run.error).
+bool render_chunk(const Worker& worker, const SampleChunk& chunk, ChunkSink& sink,
+                  const std::function<bool()>& poll, DeviceShare& share, WorkerRun& run,
+                  Coordinator& coordinator) {
+  Renderer::Session& session = *worker.session;
+  std::optional<Film> film;
+  bool finished = false;
+  try {
+    if (sink.in_place()) {
+      finished = session.accumulate_range(chunk.first, chunk.count, poll);
+    } else {
+      film = session.render_range(chunk.first, chunk.count, poll);
+      finished = film.has_value();
+    }
+  } catch (const std::exception& e) {
+    share.error = describe(e);
+    run.error = std::current_exception();
   }
+  if (!finished) {  // stopped mid-chunk, or failed: the chunk is unfinished
+    coordinator.release(chunk, true);
+    run.finished = Clock::now();
+    return false;
+  }
+  try {
+    if (sink.in_place()) {
+      sink.add_in_place(chunk, [&] { return session.read_film(); });
+    } else {
+      sink.add(chunk, *film);
+    }
+  } catch (...) {
+    coordinator.fail(std::current_exception());
+    coordinator.release(chunk, true);
+    return false;
+  }
+  ++share.chunks;
+  coordinator.release(chunk, false);
+  run.finished = Clock::now();
+  return true;
+}
 
-  auto work = [&](size_t i) {
-    const DeviceInfo& info = renderers[i]->device().info;
-    DeviceShare& share = result.devices[i];
-    share.index = info.index;
-    share.device = info.name;
-    share.stats.device = info.name;
-    std::optional<Renderer::Session> session;
+// One worker's thread: its first chunk before the set-up barrier, then chunks until none is left.
+void work(const Worker& worker, ChunkSink& sink, const SplitControl& control,
+          Coordinator& coordinator, DeviceShare& share, WorkerRun& run) {
+  share.index = worker.info->index;
+  share.device = worker.info->name;
+  share.stats.device = worker.info->name;
+  share.error = worker.setup_error;
+  // Each worker takes its first chunk before the barrier, so every device gets one even when
+  // another could render them all before this one's thread wakes up.
+  std::optional<SampleChunk> first;
+  bool take_more = worker.session != nullptr;
+  if (take_more) {
     try {
-      RenderControl memory;
-      memory.device_memory_limit = control.device_memory_limit;
-      session.emplace(renderers[i]->begin(sized, camera, memory));
-      setup_warnings[i] = session->warnings();
-      session_ok[i] = true;
-    } catch (const std::exception& e) {
-      share.error = describe(e);
+      first = coordinator.take(false);  // nothing: ask again after the barrier, waiting
+    } catch (...) {
+      coordinator.fail(std::current_exception());
+      take_more = false;
     }
-    // Each device takes its first chunk before the barrier, so every device gets one even when
-    // another could render them all before this one's thread wakes up.
-    std::optional<SampleChunk> first;
-    bool take_more = session.has_value();
-    if (session) {
-      try {
-        first = coordinator.take(false);  // nothing: ask again after the barrier, waiting
-      } catch (...) {
-        coordinator.fail(std::current_exception());
-        take_more = false;
-      }
+  }
+  coordinator.arrive(control.on_started);
+  const bool inject =
+      control.inject_failure && control.inject_failure->device_index == worker.info->index;
+  auto poll = [&] {
+    if (inject && share.chunks == control.inject_failure->after_chunks) {
+      throw cl::Error(CL_OUT_OF_RESOURCES, "SWELL_TEST_FAIL_DEVICE (test hook)");
     }
-    coordinator.arrive(control.on_started);
-    const bool inject =
-        control.inject_failure && control.inject_failure->device_index == info.index;
-    while (take_more) {
-      std::optional<SampleChunk> chunk;
-      try {
-        chunk = first ? std::exchange(first, std::nullopt) : coordinator.take();
-      } catch (...) {
-        coordinator.fail(std::current_exception());
-        break;
-      }
-      if (!chunk) break;
-      if (!started[i]) started[i] = Clock::now();
-      std::optional<Film> film;
-      try {
-        film = session->render_range(chunk->first, chunk->count, [&] {
-          if (inject && share.chunks == control.inject_failure->after_chunks) {
-            throw cl::Error(CL_OUT_OF_RESOURCES, "SWELL_TEST_FAIL_DEVICE (test hook)");
-          }
-          return coordinator.stop_requested();
-        });
-      } catch (const std::exception& e) {
-        share.error = describe(e);
-        coordinator.release(*chunk, true);
-        finished[i] = Clock::now();
-        break;
-      }
-      if (!film) {  // stopped mid-chunk: the chunk is unfinished
-        coordinator.release(*chunk, true);
-        finished[i] = Clock::now();
-        break;
-      }
-      try {
-        sink.add(*chunk, *film);
-      } catch (...) {
-        coordinator.fail(std::current_exception());
-        coordinator.release(*chunk, true);
-        break;
-      }
-      ++share.chunks;
-      coordinator.release(*chunk, false);
-      finished[i] = Clock::now();
-    }
-    if (session) share.stats = session->stats();
-    share.stats.wall_s =
-        started[i] ? std::chrono::duration<double>(finished[i] - *started[i]).count() : 0.0;
-    coordinator.exit();
+    return coordinator.stop_requested();
   };
+  while (take_more) {
+    std::optional<SampleChunk> chunk;
+    try {
+      chunk = first ? std::exchange(first, std::nullopt) : coordinator.take();
+    } catch (...) {
+      coordinator.fail(std::current_exception());
+      break;
+    }
+    if (!chunk) break;
+    if (!run.started) run.started = Clock::now();
+    take_more = render_chunk(worker, *chunk, sink, poll, share, run, coordinator);
+  }
+  if (worker.session) share.stats = worker.session->stats();
+  share.stats.wall_s =
+      run.started ? std::chrono::duration<double>(run.finished - *run.started).count() : 0.0;
+}
 
-  std::vector<std::thread> threads;
-  threads.reserve(renderers.size());
-  for (size_t i = 0; i < renderers.size(); ++i) threads.emplace_back(work, i);
-  coordinator.monitor(control.on_wake, control.wake_interval_s);
-  for (std::thread& t : threads) t.join();
-  if (coordinator.fatal()) std::rethrow_exception(coordinator.fatal());
-
+// The workers' shares, warnings and span into one result; throws when every worker failed.
+SplitResult gather(const std::vector<Worker>& workers, std::vector<DeviceShare>& shares,
+                   const std::vector<WorkerRun>& runs, bool in_place) {
+  SplitResult result;
   std::optional<Clock::time_point> first_start, last_finish;
   std::string errors;
   size_t failed = 0;
-  for (size_t i = 0; i < renderers.size(); ++i) {
-    const DeviceShare& d = result.devices[i];
-    for (const std::string& w : setup_warnings[i]) result.warnings.push_back(w);
+  for (size_t i = 0; i < workers.size(); ++i) {
+    const DeviceShare& d = shares[i];
+    if (workers[i].session) {
+      for (const std::string& w : workers[i].session->warnings()) result.warnings.push_back(w);
+    }
     result.chunks += d.chunks;
     result.samples += d.stats.samples;
-    if (started[i]) {
-      if (!first_start || *started[i] < *first_start) first_start = started[i];
-      if (!last_finish || finished[i] > *last_finish) last_finish = finished[i];
+    if (runs[i].started) {
+      if (!first_start || *runs[i].started < *first_start) first_start = runs[i].started;
+      if (!last_finish || runs[i].finished > *last_finish) last_finish = runs[i].finished;
     }
     if (d.error.empty()) continue;
     ++failed;
     const std::string name = "device " + std::to_string(d.index) + " (" + d.device + ")";
     errors += (errors.empty() ? "" : "; ") + name + ": " + d.error;
     result.warnings.push_back(
-        !session_ok[i] ? name + " could not set up the render and took no part: " + d.error
-                       : name + " failed after " + std::to_string(d.chunks) + " chunks: " +
-                             d.error + "; its chunk in flight went back to the other devices");
+        !workers[i].session ? name + " could not set up the render and took no part: " + d.error
+                            : name + " failed after " + std::to_string(d.chunks) + " chunks: " +
+                                  d.error + "; its chunk in flight went back to the other devices");
   }
-  if (failed == renderers.size()) throw Error("every device failed: " + errors);
+  if (failed == workers.size()) {
+    // The one device of Renderer::render fails as itself, with the error it raised.
+    if (in_place && runs[0].error) std::rethrow_exception(runs[0].error);
+    throw Error("every device failed: " + errors);
+  }
   if (first_start) {
     result.wall_s = std::chrono::duration<double>(*last_finish - *first_start).count();
   }
+  result.devices = std::move(shares);
   return result;
+}
+
+}  // namespace
+
+SplitResult run_workers(const std::vector<Worker>& workers, ChunkSource& source, ChunkSink& sink,
+                        const SplitControl& control) {
+  if (sink.in_place() && workers.size() != 1) {
+    throw Error("a film kept on the device takes exactly one worker");
+  }
+  std::vector<DeviceShare> shares(workers.size());
+  std::vector<WorkerRun> runs(workers.size());
+  Coordinator coordinator(source, control.stop_requested, workers.size());
+  if (workers.size() == 1) {  // one device: its loop on this thread
+    work(workers[0], sink, control, coordinator, shares[0], runs[0]);
+  } else {
+    std::vector<std::thread> threads;
+    threads.reserve(workers.size());
+    for (size_t i = 0; i < workers.size(); ++i) {
+      threads.emplace_back(
+          [&, i] { work(workers[i], sink, control, coordinator, shares[i], runs[i]); });
+    }
+    for (std::thread& t : threads) t.join();
+  }
+  if (coordinator.fatal()) std::rethrow_exception(coordinator.fatal());
+  return gather(workers, shares, runs, sink.in_place());
+}
+
+SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSettings& settings,
+                         const Camera& camera, ChunkSource& source, ChunkSink& sink,
+                         const SplitControl& control) {
+  RenderSettings sized = settings;
+  if (control.max_chunk_samples > 0) {
+    sized.paths = static_cast<size_t>(std::min<uint64_t>(sized.paths, control.max_chunk_samples));
+  }
+  RenderControl memory;
+  memory.device_memory_limit = control.device_memory_limit;
+  // Each device sets up its session on a thread of its own: each set-up is mostly the driver
+  // compiling work-group functions on one core.
+  std::vector<std::optional<Renderer::Session>> sessions(renderers.size());
+  std::vector<Worker> workers(renderers.size());
+  {
+    std::vector<std::thread> setups;
+    for (size_t i = 0; i < renderers.size(); ++i) {
+      workers[i].info = &renderers[i]->device().info;
+      setups.emplace_back([&, i] {
+        try {
+          sessions[i].emplace(renderers[i]->begin(sized, camera, memory));
+          workers[i].session = &*sessions[i];
+        } catch (const std::exception& e) {
+          workers[i].setup_error = describe(e);
+        }
+      });
+    }
+    for (std::thread& t : setups) t.join();
+  }
+  return run_workers(workers, source, sink, control);
 }
 
 }  // namespace swell

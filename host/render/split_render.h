@@ -1,8 +1,9 @@
-// One render split across several devices: one host thread per device pulls chunks of the
-// sample index space from a ChunkSource, renders each with its own Renderer::Session (its own
-// wavefront, sized for its memory), and hands each chunk's film to a ChunkSink. Where the chunks
-// come from and where the films go is the caller's: a local ChunkQueue and FilmAssembler for the
-// devices of one process, or rank 0 over MPI.
+// The render loop: one host thread per device pulls chunks of the sample index space from a
+// ChunkSource, renders each with its own Renderer::Session (its own wavefront, sized for its
+// memory), and hands each chunk's film to a ChunkSink. One device is the case of one worker
+// (Renderer::render); where the chunks come from and where the films go is the driver's: a local
+// ChunkQueue and FilmAssembler for the devices of one process, rank 0 over MPI, or the one
+// device's own film (render_loop.h).
 //
 // A device whose OpenCL work throws loses only its chunk in flight: that chunk goes back to the
 // source for the other devices, the device stops, and the result carries a warning naming it.
@@ -35,10 +36,6 @@ struct SplitControl {
   // Polled after every batch of every device: true stops each device after its batch in flight;
   // the chunks in flight then go back to the source unfinished.
   std::function<bool()> stop_requested;
-  // Called on the calling thread after each chunk a device finishes, and at least every
-  // wake_interval_s while the devices work: progress and checkpoints are the caller's.
-  std::function<void()> on_wake;
-  double wake_interval_s = 0.25;
   // Called once every device has set up and taken its first chunk, right before they render
   // (on one of the device threads): where the render's clock starts, as after one device's
   // warm-up.
@@ -62,12 +59,27 @@ struct SplitResult {
   double wall_s = 0.0;
 };
 
-// Renders chunks from `source` on every renderer at once until the source has none left (and no
-// device has one in flight that could come back), or stop is requested. Every device sets up
-// (Renderer::begin) and takes its first chunk before any renders, so a device slow to set up
-// still gets its share. Set settings.paths no larger than a chunk, or give max_chunk_samples.
-// Throws swell::Error when every device failed (naming each error), and rethrows an exception of
-// `source` or `sink` after stopping the devices.
+// One worker of the render loop: a device's render session, or the error that kept it from
+// setting one up (it then takes no part).
+struct Worker {
+  const DeviceInfo* info = nullptr;
+  Renderer::Session* session = nullptr;
+  std::string setup_error;
+};
+
+// The render loop, the only one: every worker pulls chunks from `source`, renders each with its
+// session and hands it to `sink`, until the source has none left (and no worker has one in flight
+// that could come back), or stop is requested. Every worker takes its first chunk before any
+// renders, so a device slow to set up still gets its share. A sink that keeps its film on the
+// device (ChunkSink::in_place) takes exactly one worker, whose chunks then add up in its device
+// film. Throws swell::Error when every worker failed (naming each error; with one worker, its own
+// exception), and rethrows an exception of `source` or `sink` after stopping the workers.
+SplitResult run_workers(const std::vector<Worker>& workers, ChunkSource& source, ChunkSink& sink,
+                        const SplitControl& control = {});
+
+// run_workers over one session per renderer, set up side by side (Renderer::begin, each device's
+// wavefront sized for its memory and at most max_chunk_samples). Set settings.paths no larger
+// than a chunk, or give max_chunk_samples.
 SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSettings& settings,
                          const Camera& camera, ChunkSource& source, ChunkSink& sink,
                          const SplitControl& control = {});

@@ -1,4 +1,4 @@
-#include "app/signals.h"
+#include "core/stop_signal.h"
 
 #include <csignal>
 

@@ -1,0 +1,95 @@
+#include "render/render_loop.h"
+
+#include "core/error.h"
+#include "render/split_render.h"
+
+namespace swell {
+
+void DeviceFilm::add(const SampleChunk&, const Film&) {
+  throw Error("the film of one device takes its chunks in place");
+}
+
+void DeviceFilm::add_in_place(const SampleChunk& chunk, const std::function<Film()>& read_film) {
+  done_ = chunk.first + chunk.count;
+  policies_.advance(done_, [&] {
+    last_read_ = FilmPrefix{done_, read_film(), {}};
+    return *last_read_;
+  });
+}
+
+Film DeviceFilm::film(const std::function<Film()>& read_film) {
+  if (last_read_ && last_read_->samples_done == done_) return last_read_->film;
+  return read_film();
+}
+
+void AssembledFilm::add(const SampleChunk& chunk, const Film& film) {
+  assembler_.add(chunk, film);
+  policies_.advance(assembler_.samples_done(), [&] { return assembler_.prefix(); });
+}
+
+namespace {
+
+// Several devices: chunks from one queue, their films summed on the host in chunk order.
+LocalRender render_split_locally(const std::vector<Renderer*>& renderers,
+                                 const RenderSettings& settings, const Camera& camera,
+                                 const RenderControl& control, const Checkpoint* resume,
+                                 uint64_t chunk_samples) {
+  const uint64_t total = static_cast<uint64_t>(settings.width) * settings.height * settings.spp;
+  const ChunkPlan plan{resume ? resume->samples_done : 0, total, chunk_samples};
+  std::optional<FilmAssembler> assembler;
+  if (!resume) {
+    assembler.emplace(plan, Film(settings.width, settings.height));
+  } else if (resume->sums.empty()) {
+    assembler.emplace(plan, resume->film);
+  } else {
+    // A split render's checkpoint: its double sums, so the resumed render sums exactly as a
+    // straight one.
+    assembler.emplace(plan, resume->film.width, resume->film.height, resume->sums,
+                      resume->film.count);
+  }
+  ChunkQueue queue(plan);
+  PolicyRunner policies(control, plan.first, total);
+  AssembledFilm sink(*assembler, policies);
+  SplitControl split;
+  split.stop_requested = [&] { return policies.stop_due(); };
+  split.on_started = [&] { policies.start(); };
+  split.device_memory_limit = control.device_memory_limit;
+  split.max_chunk_samples = plan.chunk_samples;
+  split.inject_failure = injected_failure_from_environment();
+  SplitResult done = render_split(renderers, settings, camera, queue, sink, split);
+
+  LocalRender out;
+  out.result.complete = assembler->complete();
+  if (!out.result.complete && !policies.stop_due()) {
+    throw Error("the devices stopped with " + std::to_string(total - assembler->samples_done()) +
+                " samples not rendered");
+  }
+  FilmPrefix prefix = assembler->prefix();
+  out.result.film = std::move(prefix.film);
+  out.sums = std::move(prefix.sums);
+  out.result.warnings = done.warnings;
+  out.shares = done.devices;
+  out.result.stats = sum_device_stats(done.devices);
+  out.result.stats.wall_s = done.wall_s;
+  return out;
+}
+
+}  // namespace
+
+LocalRender render_local(const std::vector<Renderer*>& renderers, const RenderSettings& settings,
+                         const Camera& camera, const RenderControl& control,
+                         const Checkpoint* resume, uint64_t chunk_samples) {
+  if (renderers.size() > 1) {
+    return render_split_locally(renderers, settings, camera, control, resume, chunk_samples);
+  }
+  RenderControl one = control;
+  if (resume) {
+    one.resume_film = &resume->film;
+    one.resume_samples = resume->samples_done;
+  }
+  LocalRender out;
+  out.result = renderers.front()->render(settings, camera, one);
+  return out;
+}
+
+}  // namespace swell

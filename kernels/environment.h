@@ -2,7 +2,7 @@
 // into, a constant or a lat-long map (FrameConstants::env_*), and how light sampling picks a
 // direction towards it.
 //
-// The lat-long convention (README, "Environment light"): direction d, y up, is at
+// The lat-long convention (docs/scene-format.md, "Environment light"): direction d, y up, is at
 //   u = 0.5 + atan2(d.x, -d.z) / (2 pi),   v = acos(d.y) / pi   (v = 0 the map's top row),
 // so a camera looking down -z sees the map's centre column. Inversely, with theta = pi v and
 // phi = 2 pi (u - 0.5): d = (sin theta sin phi, cos theta, -sin theta cos phi).

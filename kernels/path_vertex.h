@@ -318,7 +318,7 @@ SWELL_INLINE lane_float roulette_probability(__constant const FrameConstants* fc
 // On the two-sided Cornell reference (256x256, 256 spp, 64 bounces, seeds 1-8) that lowered
 // relMSE from 0.01184 to 0.00959 for 1.09x the time; on the one-sided default box it bought no
 // noise for 1.10x the time, most of which end_dark_last_rays has since taken back (0.93x the
-// time there; README, "Light sampling near a light"). q and the draw depend only on the
+// time there; docs/sampling.md, "Russian roulette"). q and the draw depend only on the
 // throughput and on (pixel, sample, bounce), so playing it a vertex later changes no other
 // number. Returns the lanes of `alive` that survive.
 SWELL_INLINE lane_int roulette(__constant const FrameConstants* fc, lane_int bounce, PathState* p,

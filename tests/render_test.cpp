@@ -446,7 +446,7 @@ TEST(Sampling, RouletteStartConvergesToTheSameImage) {
 // roulette; as Cycles). With light found only by BSDF rays (--lights bsdf) and one bounce, every
 // contribution is emission that a ray hits, so roulette from the first vertex must give the film
 // bit for bit as roulette from the second, where it never plays. Played before the ray is traced
-// (as swell did until 2026-12-22) it drops and boosts some of those hits: another film.
+// (as pbrt-v4 and Mitsuba 3 play it) it drops and boosts some of those hits: another film.
 TEST(Sampling, RouletteEndsAPathAfterTheLightItsRayFinds) {
   SWELL_REQUIRE_DEFAULT_SCENE();
   CornellRender cornell;

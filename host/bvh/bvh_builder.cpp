@@ -493,7 +493,7 @@ class BinaryBuilder {
     // A triangle inside the box, as every reference that was never split is, comes through the
     // six clips unchanged (clip_polygon keeps a vertex on the plane, in order, and adds none), so
     // they are skipped: the same BVH, built 1.5x as fast for Sponza and 1.8x for the bunny in the
-    // box (medians of 4 alternating runs, `swell render --spatial-splits`, 2026-12-21).
+    // box (medians of 4 alternating runs, `swell render --spatial-splits`).
     if (inside) return poly;
     for (int a = 0; a < 3; ++a) {
       clip_polygon(poly, a, box.lo[a], below, above);
@@ -846,9 +846,8 @@ class WideFlattener {
   // t |d|. The part relative to t is covered by the traversal's 2 gamma(3) (Ize, JCGT 2013); the
   // rest, for a ray that starts in the scene, is below 3 ulps of the scene's largest coordinate M,
   // under 2^-21 M, and slack_ = 2^-19 M is four times that, in every node however small.
-  // (Until 2026-12-22 every bound moved out by a whole step instead, up to 2/251 of the node's
-  // extent per side: the boxes were looser, and every ray set traced 2-9% slower; README,
-  // "Benchmarks".)
+  // A whole grid step of margin instead, up to 2/251 of the node's extent per side, makes the
+  // boxes looser: every ray set traced 2-9% slower with it (traversal_bench, docs/design.md).
   void quantise(BvhNode& node, const std::vector<Box>& boxes) const {
     Box all;
     for (const Box& b : boxes) all.grow(b);

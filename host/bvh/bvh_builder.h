@@ -41,7 +41,7 @@ struct BvhBuildOptions {
   // Pre-splitting (bvh_builder.cpp): triangles whose boxes are this many times the mean
   // triangle box are cut into pieces (0: none, the default). A measured candidate, not the
   // default: at 16, Sponza's rays were 1.04-1.16x faster, but the bunny's and the 1M mesh's
-  // bounce and shadow rays 0.84-0.98x (README, "Benchmarks": the candidates table).
+  // bounce and shadow rays 0.84-0.98x (traversal_bench --candidate-bvh presplit=16).
   float presplit = 0.0f;
   // Spatial splits (SBVH; Stich et al., HPG 2009; bvh_builder.cpp): tried at nodes whose best
   // object split leaves its sides overlapping by more than spatial_alpha of the root's surface
@@ -52,8 +52,9 @@ struct BvhBuildOptions {
   // Leaf cuts into free child slots (bvh_builder.cpp, WideFlattener::fill_free_slots): a leaf
   // child of a wide node with unused slots is cut in two when the cut's SAH cost, with no node
   // cost (the node is tested anyway), is below this fraction of the leaf's (0: never). On by
-  // default since 2026-12-23: the Cornell box's renders took 0.96x the time, the 1M mesh's
-  // primary rays were 1.15x as fast, the bunny's and Sponza's the same (README, "Benchmarks").
+  // default because it pays where a scene is a handful of blocks and costs nothing elsewhere: the
+  // Cornell box's renders took 0.96x the time, the 1M mesh's primary rays were 1.15x as fast, the
+  // bunny's and Sponza's the same (docs/design.md, "The wide BVH").
   float free_slot_cut = 1.0f;
 };
 

@@ -13,15 +13,15 @@
 
 namespace swell {
 
-// Appends the triangles of `path` (polygons triangulated, positions transformed by `transform`)
-// and its materials to `scene`. MTL materials become lobes as Blender's reference tool reads them
-// (../shared/tools/cycles_render.py, mtl_materials; README "Scene files"): Kd diffuse, Ke emission,
-// illum 4/6/7/9 glass (Tf, Ni), illum 3/5 mirror (Ks), otherwise glossy Ks with roughness
+// Appends the triangles of `path` (polygons triangulated, positions transformed by `transform`) and
+// its materials to `scene`. MTL materials become lobes as Blender's reference tool reads them
+// (../shared/tools/cycles_render.py, mtl_materials; docs/materials-and-textures.md): Kd diffuse, Ke
+// emission, illum 4/6/7/9 glass (Tf, Ni), illum 3/5 mirror (Ks), otherwise glossy Ks with roughness
 // (2 / (Ns + 2))^(1/4). A face whose three vertices have vn gets shading normals (transformed by
 // the inverse transpose of `transform`, normalised); a face with a vertex without one, or with a
 // zero or non-finite normal, gets none. A face whose three vertices have vt gets them as uvs (as
-// the file has them: v = 0 is the bottom row of the image). Degenerate triangles are skipped with
-// a warning that counts them. Throws swell::Error naming the file (and line where known) for files
+// the file has them: v = 0 is the bottom row of the image). Degenerate triangles are skipped with a
+// warning that counts them. Throws swell::Error naming the file (and line where known) for files
 // that cannot be read or parsed, and naming the file and material for a material out of range.
 //
 // The map_Kd texture of each material that a face uses is read (relative to its MTL's folder)

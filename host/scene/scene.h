@@ -25,7 +25,8 @@ inline bool within_coordinate_limit(const glm::vec3& p) {
   return glm::all(glm::lessThanEqual(glm::abs(p), glm::vec3(kMaxCoordinate)));
 }
 
-// A material is a sum of lobes (README, "Materials"); a lobe whose colour is zero is absent.
+// A material is a sum of lobes (docs/materials-and-textures.md); a lobe whose colour is zero is
+// absent.
 // Emission > 0 makes every triangle using it an area light.
 //   diffuse  Lambertian, BRDF diffuse / pi
 //   glossy   GGX microfacet reflection, alpha = roughness^2, separable Smith G, no Fresnel: the
@@ -98,7 +99,7 @@ struct Bounds {
 };
 
 // An image in linear RGB, 3 floats per texel, row 0 the top row of the file. 8-bit files are
-// decoded from sRGB when they are read (README, "Textures").
+// decoded from sRGB when they are read (docs/materials-and-textures.md).
 struct TextureImage {
   std::filesystem::path path;  // for messages
   int width = 0;
@@ -106,8 +107,8 @@ struct TextureImage {
   std::vector<float> rgb;  // width * height * 3
 };
 
-// Light arriving from infinitely far away, from every direction a path escapes into (README,
-// "Environment light").
+// Light arriving from infinitely far away, from every direction a path escapes into
+// (docs/scene-format.md, "Environment light").
 //   constant  radiance `radiance` * strength from every direction
 //   map       a lat-long image: direction d (y up) is at u = 0.5 + atan2(d.x, -d.z) / (2 pi),
 //             v = acos(d.y) / pi, v = 0 the top row; radiance texel * strength

@@ -114,9 +114,9 @@ __kernel void shadow_sorted(__global const BvhNode* nodes, __global const Triang
   }
 }
 
-// shadow over the rays of a queue, gathered from their slots: what the renderer's shadow kernel
-// did before 2026-12-20, when the path state stayed in fixed slots (the renderer's shadow reads
-// its rays packed, in queue order, since). The sorted queue without the gather.
+// shadow over the rays of a queue, gathered from their slots, as a renderer whose path state
+// stays in fixed slots would trace them (the renderer's shadow reads its rays packed, in queue
+// order). The sorted queue without the gather.
 __kernel void shadow_queued(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
                             __global const uint* queue, uint count,
                             __global const float4* shadow_origin,

@@ -407,65 +407,39 @@ class Coordinator {
   std::exception_ptr error_;
 };
 
-DistributedResult run_root(Job& job, const std::vector<Renderer*>& renderers,
-                           const RenderSettings& settings, const Camera& camera,
-                           const DistributedControl& dc) {
-  const RenderControl& control = dc.render;
-  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
-  const Checkpoint* resume = dc.resume;
-  const ChunkPlan plan{resume ? resume->samples_done : 0,
-                       pixels * static_cast<uint64_t>(settings.spp),
-                       pixels * static_cast<uint64_t>(dc.chunk_spp)};
-  ChunkQueue queue(plan);
-  FilmAssembler assembler =
-      !resume ? FilmAssembler(plan, Film(settings.width, settings.height))
-      : resume->sums.empty()
-          ? FilmAssembler(plan, resume->film)
-          : FilmAssembler(plan, settings.width, settings.height, resume->sums, resume->film.count);
-  PolicyRunner policies(control, plan.first, plan.total);
-  policies.start();
-  AssembledFilm film(assembler, policies);
-  TimedSink sink(film);
-  Coordinator coordinator(job, dc, queue, assembler, film, policies, settings);
-  std::thread thread([&] { coordinator.serve(); });
-  // The thread must be joined on every way out, an error of the local render included.
-  struct Join {
-    Coordinator& c;
-    std::thread& t;
-    bool failed = true;
-    ~Join() {
-      if (failed) c.abandon.store(true);
-      c.local_done.store(true);
-      if (t.joinable()) t.join();
+// The other ranks' rows (1 ..) into the job's stats, and their warnings and errors, each named
+// by its rank and host.
+void add_other_ranks(const std::vector<nlohmann::json>& rows, RenderStats& total,
+                     std::vector<std::string>& warnings) {
+  for (size_t r = 1; r < rows.size(); ++r) {
+    add_stats(total, stats_from_json(rows[r]));
+    const std::string name =
+        "rank " + std::to_string(r) + " (" + rows[r].at("host").get<std::string>() + ")";
+    for (const auto& w : rows[r].at("warnings"))
+      warnings.push_back(name + ": " + w.get<std::string>());
+    if (rows[r].contains("error")) {
+      warnings.push_back(name + " stopped rendering after " +
+                         std::to_string(rows[r].at("chunks").get<uint64_t>()) +
+                         " chunks: " + rows[r].at("error").get<std::string>() +
+                         "; the other ranks rendered its chunks");
     }
-  } join{coordinator, thread};
-  auto stop = [&] {
-    return coordinator.stop_all.load() || (control.stop_requested && control.stop_requested());
-  };
-  // SWELL_TEST_MPI_ROOT_IDLE=1 (a test hook): rank 0 renders nothing, so that the other ranks
-  // certainly render, send and are summed, whatever the timing.
-  const char* idle = std::getenv("SWELL_TEST_MPI_ROOT_IDLE");
-  RankWork work;
-  if (idle == nullptr || std::string(idle) != "1") {
-    work = render_rank(renderers, settings, camera, queue, sink, stop, control.device_memory_limit,
-                       plan.chunk_samples);
   }
-  join.failed = false;
-  coordinator.local_done.store(true);
-  thread.join();
-  if (coordinator.error()) std::rethrow_exception(coordinator.error());
-  // A chunk another rank gave back after rank 0's devices had run out of work (a device of that
-  // rank failed mid-chunk when its others had finished) is still in the queue, and every other
-  // rank has left: rank 0 renders what is left itself.
-  if (!assembler.complete() && !coordinator.stopped() && !stop()) {
-    RankWork rest = render_rank(renderers, settings, camera, queue, sink, stop,
-                                control.device_memory_limit, plan.chunk_samples);
-    const std::string device = work.stats.device.empty() ? rest.stats.device : work.stats.device;
-    add_stats(work.stats, rest.stats);
-    work.stats.device = device;
-    work.split.chunks += rest.split.chunks;
-  }
+}
 
+// Rank 0's work on what the other ranks left (`rest`) added to its work beside them.
+void add_rest(RankWork& work, const RankWork& rest) {
+  const std::string device = work.stats.device.empty() ? rest.stats.device : work.stats.device;
+  add_stats(work.stats, rest.stats);
+  work.stats.device = device;
+  work.split.chunks += rest.split.chunks;
+}
+
+// The job's film, stats and report on rank 0, once every rank has finished: rank 0's own work and
+// every other rank's row.
+DistributedResult job_result(Job& job, const RankWork& work, const Coordinator& coordinator,
+                             TimedSink& sink, const FilmAssembler& assembler, const ChunkPlan& plan,
+                             uint64_t pixels, const DistributedControl& dc) {
+  const Checkpoint* resume = dc.resume;
   DistributedResult out;
   out.root = true;
   const double wall = coordinator.elapsed_s();
@@ -478,20 +452,7 @@ DistributedResult run_root(Job& job, const std::vector<Renderer*>& renderers,
   rows[0] = rank_row(job, work, Exchanges{}, Exchanges{});
   RenderStats& total = out.result.stats;
   add_stats(total, work.stats);
-  for (size_t r = 1; r < rows.size(); ++r) {
-    add_stats(total, stats_from_json(rows[r]));
-    const std::string name =
-        "rank " + std::to_string(r) + " (" + rows[r].at("host").get<std::string>() + ")";
-    for (const auto& w : rows[r].at("warnings")) {
-      out.result.warnings.push_back(name + ": " + w.get<std::string>());
-    }
-    if (rows[r].contains("error")) {
-      out.result.warnings.push_back(name + " stopped rendering after " +
-                                    std::to_string(rows[r].at("chunks").get<uint64_t>()) +
-                                    " chunks: " + rows[r].at("error").get<std::string>() +
-                                    "; the other ranks rendered its chunks");
-    }
-  }
+  add_other_ranks(rows, total, out.result.warnings);
   // The job's figures: the samples reduced in order and the wall time of the whole job, so
   // paths/s is the job's throughput; busy time per rank is in its row.
   total.device = std::to_string(job.size()) + " ranks: " + total.device;
@@ -513,6 +474,58 @@ DistributedResult run_root(Job& job, const std::vector<Renderer*>& renderers,
                 {"wall_s", wall},
                 {"reduce", reduce}};
   return out;
+}
+
+DistributedResult run_root(Job& job, const std::vector<Renderer*>& renderers,
+                           const RenderSettings& settings, const Camera& camera,
+                           const DistributedControl& dc) {
+  const RenderControl& control = dc.render;
+  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  const Checkpoint* resume = dc.resume;
+  const ChunkPlan plan{resume ? resume->samples_done : 0,
+                       pixels * static_cast<uint64_t>(settings.spp),
+                       pixels * static_cast<uint64_t>(dc.chunk_spp)};
+  ChunkQueue queue(plan);
+  FilmAssembler assembler = assembler_from(plan, settings.width, settings.height, resume);
+  PolicyRunner policies(control, plan.first, plan.total);
+  policies.start();
+  AssembledFilm film(assembler, policies);
+  TimedSink sink(film);
+  Coordinator coordinator(job, dc, queue, assembler, film, policies, settings);
+  std::thread thread([&] { coordinator.serve(); });
+  // The thread must be joined on every way out, an error of the local render included.
+  struct Join {
+    Coordinator& c;
+    std::thread& t;
+    bool failed = true;
+    ~Join() {
+      if (failed) c.abandon.store(true);
+      c.local_done.store(true);
+      if (t.joinable()) t.join();
+    }
+  } join{coordinator, thread};
+  auto stop = [&] {
+    return coordinator.stop_all.load() || (control.stop_requested && control.stop_requested());
+  };
+  auto render_here = [&] {
+    return render_rank(renderers, settings, camera, queue, sink, stop, control.device_memory_limit,
+                       plan.chunk_samples);
+  };
+  // SWELL_TEST_MPI_ROOT_IDLE=1 (a test hook): rank 0 renders nothing, so that the other ranks
+  // certainly render, send and are summed, whatever the timing.
+  const char* idle = std::getenv("SWELL_TEST_MPI_ROOT_IDLE");
+  RankWork work;
+  if (idle == nullptr || std::string(idle) != "1") work = render_here();
+  join.failed = false;
+  coordinator.local_done.store(true);
+  thread.join();
+  if (coordinator.error()) std::rethrow_exception(coordinator.error());
+  // A chunk another rank gave back after rank 0's devices had run out of work (a device of that
+  // rank failed mid-chunk when its others had finished) is still in the queue, and every other
+  // rank has left: rank 0 renders what is left itself.
+  if (!assembler.complete() && !coordinator.stopped() && !stop()) add_rest(work, render_here());
+
+  return job_result(job, work, coordinator, sink, assembler, plan, pixels, dc);
 }
 
 }  // namespace

@@ -27,6 +27,16 @@ void AssembledFilm::add(const SampleChunk& chunk, const Film& film) {
   policies_.advance(assembler_.samples_done(), [&] { return assembler_.prefix(); });
 }
 
+FilmAssembler assembler_from(const ChunkPlan& plan, int width, int height,
+                             const Checkpoint* resume) {
+  if (!resume) return FilmAssembler(plan, Film(width, height));
+  if (resume->sums.empty()) return FilmAssembler(plan, resume->film);
+  // A checkpoint of chunks summed on the host: its double sums, so the resumed render sums
+  // exactly as a straight one.
+  return FilmAssembler(plan, resume->film.width, resume->film.height, resume->sums,
+                       resume->film.count);
+}
+
 namespace {
 
 // Several devices: chunks from one queue, their films summed on the host in chunk order.
@@ -36,20 +46,10 @@ LocalRender render_split_locally(const std::vector<Renderer*>& renderers,
                                  uint64_t chunk_samples) {
   const uint64_t total = static_cast<uint64_t>(settings.width) * settings.height * settings.spp;
   const ChunkPlan plan{resume ? resume->samples_done : 0, total, chunk_samples};
-  std::optional<FilmAssembler> assembler;
-  if (!resume) {
-    assembler.emplace(plan, Film(settings.width, settings.height));
-  } else if (resume->sums.empty()) {
-    assembler.emplace(plan, resume->film);
-  } else {
-    // A split render's checkpoint: its double sums, so the resumed render sums exactly as a
-    // straight one.
-    assembler.emplace(plan, resume->film.width, resume->film.height, resume->sums,
-                      resume->film.count);
-  }
+  FilmAssembler assembler = assembler_from(plan, settings.width, settings.height, resume);
   ChunkQueue queue(plan);
   PolicyRunner policies(control, plan.first, total);
-  AssembledFilm sink(*assembler, policies);
+  AssembledFilm sink(assembler, policies);
   SplitControl split;
   split.stop_requested = [&] { return policies.stop_due(); };
   split.on_started = [&] { policies.start(); };
@@ -59,12 +59,12 @@ LocalRender render_split_locally(const std::vector<Renderer*>& renderers,
   SplitResult done = render_split(renderers, settings, camera, queue, sink, split);
 
   LocalRender out;
-  out.result.complete = assembler->complete();
+  out.result.complete = assembler.complete();
   if (!out.result.complete && !policies.stop_due()) {
-    throw Error("the devices stopped with " + std::to_string(total - assembler->samples_done()) +
+    throw Error("the devices stopped with " + std::to_string(total - assembler.samples_done()) +
                 " samples not rendered");
   }
-  FilmPrefix prefix = assembler->prefix();
+  FilmPrefix prefix = assembler.prefix();
   out.result.film = std::move(prefix.film);
   out.sums = std::move(prefix.sums);
   out.result.warnings = done.warnings;

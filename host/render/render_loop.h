@@ -46,6 +46,11 @@ class AssembledFilm : public ChunkSink {
   PolicyRunner& policies_;
 };
 
+// The sum of a plan's chunk films, starting from the checkpoint it resumes (its double sums where
+// it has them), or from nothing.
+FilmAssembler assembler_from(const ChunkPlan& plan, int width, int height,
+                             const Checkpoint* resume);
+
 // A render on the devices of this process, from `resume` (or from nothing). One device is the
 // render loop's one worker with its film on the device (Renderer::render); several pull chunks of
 // `chunk_samples` from one queue and sum their films on the host, in chunk order.

@@ -23,6 +23,9 @@ Matrices:
             wavefront), interleaved, on the Cornell box, the bunny and the Cornell reference
             (relMSE x seconds); writes out/bench/peers.json, peers.md, peers.png
             (scripts/bench_peers.py; a peer that is not installed is skipped)
+  paired    this build against another (--baseline BINARY), interleaved, on the Cornell box,
+            the bunny and the Sphere box: the medians of the rounds' paths/s ratios, into
+            out/bench/paired.json and paired.md (scripts/bench_paired.py)
 """
 import argparse
 import json
@@ -34,6 +37,7 @@ from pathlib import Path
 
 import bench_embree  # next to this file, so on sys.path when run as a script
 import bench_matrix
+import bench_paired
 import bench_peers
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -136,7 +140,10 @@ def main():
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--binary", default=str(ROOT / "build/swell"))
     parser.add_argument("--matrix", default="quick", choices=["quick", "targets", "standard", "materials",
-                                                             "environment", "embree", "peers"])
+                                                             "environment", "embree", "peers",
+                                                             "paired"])
+    parser.add_argument("--baseline", default=None,
+                        help="paired matrix: the other build's swell binary to compare against")
     parser.add_argument("--repeat", type=int, default=3, help="runs per configuration")
     parser.add_argument("--out", default=str(ROOT / "out/bench"))
     parser.add_argument("--devices", default=None,
@@ -157,6 +164,11 @@ def main():
     out_dir.mkdir(parents=True, exist_ok=True)
     if args.matrix == "embree":
         sys.exit(bench_embree.run(Path(args.binary).parent, out_dir, args.repeat))
+    if args.matrix == "paired":
+        base = list(BASE)
+        if args.spp:
+            base[base.index("--spp") + 1] = str(args.spp)
+        sys.exit(bench_paired.run(args, base, run_swell, scene_args))
 
     configs = []  # (label, scene, extra args, env)
     base = list(BASE)

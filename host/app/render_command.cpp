@@ -14,6 +14,7 @@
 #include "bvh/bvh_builder.h"
 #include "cl/device.h"
 #include "core/error.h"
+#include "core/output_file.h"
 #include "core/stop_signal.h"
 #include "image/image_io.h"
 #include "mpi/distributed_render.h"
@@ -81,15 +82,6 @@ struct OutputPlan {
   }
 };
 
-void check_writable_folder(const std::string& option, const std::string& file) {
-  std::filesystem::path p(file);
-  std::filesystem::path folder = p.parent_path().empty() ? "." : p.parent_path();
-  if (!std::filesystem::is_directory(folder) || ::access(folder.c_str(), W_OK) != 0) {
-    throw Error(option + " " + file + ": folder '" + folder.string() +
-                "' does not exist or is not writable");
-  }
-}
-
 OutputPlan plan_outputs(const RenderOptions& options, const RenderSettings& settings) {
   OutputPlan plan;
   plan.images = options.outputs;
@@ -98,7 +90,7 @@ OutputPlan plan_outputs(const RenderOptions& options, const RenderSettings& sett
     std::string stem = default_output_stem(options.scene);
     plan.images = {stem + ".png", stem + ".exr"};
   }
-  for (const std::string& o : plan.images) check_output_path(o);
+  for (const std::string& o : plan.images) check_output_path("--output", o);
   if (!options.snapshot_spp.empty() &&
       options.snapshot_pattern.find("{spp}") == std::string::npos) {
     throw Error(
@@ -111,19 +103,37 @@ OutputPlan plan_outputs(const RenderOptions& options, const RenderSettings& sett
       throw Error("--snapshot-spp " + std::to_string(spp) + ": must be in 1.." +
                   std::to_string(settings.spp) + " (--spp)");
     }
-    check_output_path(plan.snapshot_path(spp));
+    check_output_path("--snapshot", plan.snapshot_path(spp));
   }
   plan.snapshot_spp = options.snapshot_spp;
   std::sort(plan.snapshot_spp.begin(), plan.snapshot_spp.end());
   plan.snapshot_spp.erase(std::unique(plan.snapshot_spp.begin(), plan.snapshot_spp.end()),
                           plan.snapshot_spp.end());
-  if (!options.stats_json.empty()) check_writable_folder("--stats-json", options.stats_json);
-  if (!options.checkpoint.empty()) check_writable_folder("--checkpoint", options.checkpoint);
+  if (!options.stats_json.empty()) check_output_file("--stats-json", options.stats_json);
+  if (!options.checkpoint.empty()) check_output_file("--checkpoint", options.checkpoint);
   if (options.checkpoint_interval_s <= 0.0) {
     throw Error("--checkpoint-interval " + std::to_string(options.checkpoint_interval_s) +
                 ": must be positive");
   }
   return plan;
+}
+
+// Refuses, before the render, an output that would overwrite one of the render's inputs (the
+// scene file, its OBJ and MTL files, textures, the environment map, the checkpoint resumed) or
+// another output.
+void check_output_roles(const OutputPlan& plan, const RenderOptions& options, const Scene& scene) {
+  FileRoles roles;
+  roles.input("the scene", options.scene);
+  for (const std::filesystem::path& f : scene.source_files) roles.input("the scene's file", f);
+  for (const TextureImage& texture : scene.textures) roles.input("the texture", texture.path);
+  if (scene.environment.kind == Environment::Kind::map) {
+    roles.input("the environment map", scene.environment.image.path);
+  }
+  if (!options.resume.empty()) roles.input("--resume", options.resume);
+  for (const std::string& o : plan.images) roles.output("--output", o);
+  for (int spp : plan.snapshot_spp) roles.output("--snapshot", plan.snapshot_path(spp));
+  if (!options.stats_json.empty()) roles.output("--stats-json", options.stats_json);
+  if (!options.checkpoint.empty()) roles.output("--checkpoint", options.checkpoint);
 }
 
 // The command line's environment in place of the scene file's (scene_file.environment, which
@@ -226,25 +236,34 @@ void print_scene_summary(const Scene& scene, const Bvh& bvh,
   }
 }
 
-// Writes the images and the statistics: `table` to stdout, `stats` to --stats-json.
-void write_results(const RenderResult& result, const RenderSettings& settings,
+// Writes the images and the statistics: `table` to stdout, `stats` to --stats-json. Each output is
+// written whole or not at all; one that fails is named and the others are still written. Returns
+// whether every one was written.
+bool write_results(const RenderResult& result, const RenderSettings& settings,
                    const OutputPlan& plan, const std::string& table, const nlohmann::json& stats,
                    const RenderOptions& options) {
+  bool all = true;
+  auto attempt = [&](const std::string& file, const std::function<void()>& write) {
+    try {
+      write();
+      if (!options.quiet) std::fprintf(stderr, "wrote %s\n", file.c_str());
+    } catch (const Error& e) {
+      std::fprintf(stderr, "swell: error: %s\n", e.what());
+      all = false;
+    }
+  };
   Image image{settings.width, settings.height, 3, result.film.mean_rgb()};
-  for (const std::string& o : plan.images) {
-    write_image(o, image);
-    if (!options.quiet) std::fprintf(stderr, "wrote %s\n", o.c_str());
-  }
+  for (const std::string& o : plan.images) attempt(o, [&] { write_image(o, image); });
   std::fputs(table.c_str(), stdout);
   if (!options.stats_json.empty()) {
-    std::ofstream out(options.stats_json);
-    out << stats.dump(2) << "\n";
-    if (!out) throw Error("--stats-json " + options.stats_json + ": writing failed");
+    attempt(options.stats_json,
+            [&] { write_file_atomically(options.stats_json, stats.dump(2) + "\n"); });
   }
   if (result.stats.nonfinite_samples > 0) {
     print_warning("dropped " + std::to_string(result.stats.nonfinite_samples) +
                   " NaN or infinite samples (counted as black)");
   }
+  return all;
 }
 
 // The exit code: 0 for a render that completed or reached its time limit, 128 + the signal that
@@ -330,8 +349,14 @@ RenderControl make_control(const RenderOptions& options, const RenderSettings& s
                                                               double elapsed) {
     int spp = static_cast<int>(done / pixels);
     std::string path = plan.snapshot_path(spp);
-    write_image(path, Image{settings.width, settings.height, 3, film.mean_rgb()});
-    snapshots.push_back({{"spp", spp}, {"seconds", elapsed}, {"file", path}});
+    nlohmann::json row = {{"spp", spp}, {"seconds", elapsed}, {"file", path}};
+    try {  // a snapshot that cannot be written is named; the render goes on
+      write_image(path, Image{settings.width, settings.height, 3, film.mean_rgb()});
+    } catch (const Error& e) {
+      std::fprintf(stderr, "swell: error: %s\n", e.what());
+      row["error"] = e.what();
+    }
+    snapshots.push_back(row);
   };
   return control;
 }
@@ -408,6 +433,7 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   if (!options.resume.empty() && !worker) resume = read_checkpoint(options.resume);
   const Scene scene = load_scene_reporting(scene_file, options, !worker);
   const Camera camera = resolve_camera(scene_file, scene, options);
+  if (!worker) check_output_roles(plan, options, scene);
 
   // What a checkpoint is keyed by; hashing the scene is only worth it when one is read or written.
   nlohmann::json identity;
@@ -439,13 +465,23 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
                    : render_in_process(devices, settings, camera, control, resume, options);
   if (!r.root) return stop_signal() ? 128 + stop_signal() : 0;
   for (const std::string& w : r.result.warnings) print_warning(w);
+  // Every output is attempted, the checkpoint first: one that fails is named, the others are
+  // still written, and the exit code says so.
+  bool written = true;
   if (!options.checkpoint.empty()) {
-    write_checkpoint(options.checkpoint, identity, r.result.film.total_samples(), r.result.film,
-                     r.sums);
+    try {
+      write_checkpoint(options.checkpoint, identity, r.result.film.total_samples(), r.result.film,
+                       r.sums);
+    } catch (const Error& e) {
+      std::fprintf(stderr, "swell: error: %s\n", e.what());
+      written = false;
+    }
   }
+  for (const nlohmann::json& s : snapshots) written = written && !s.contains("error");
   if (!snapshots.empty()) r.stats["snapshots"] = snapshots;
-  write_results(r.result, settings, plan, r.table, r.stats, options);
-  return report_stop(r.result, settings, options, pixels);
+  written = write_results(r.result, settings, plan, r.table, r.stats, options) && written;
+  const int code = report_stop(r.result, settings, options, pixels);
+  return written ? code : 1;
 }
 
 }  // namespace

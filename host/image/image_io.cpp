@@ -1,5 +1,6 @@
 #include "image/image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/output_file.h"
 
 namespace swell {
 namespace {
@@ -36,33 +38,31 @@ float linear_to_srgb(float v) {
   return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
 }
 
-void check_output_path(const std::filesystem::path& path) {
+void check_output_path(const std::string& option, const std::filesystem::path& path) {
   const std::string name = path.string();
   if (path.extension().empty()) {
     throw Error(name + ": output has no file extension; use e.g. .png or .exr");
   }
   auto out = OIIO::ImageOutput::create(name);
-  if (!out) {
+  if (!out || !out->supports("ioproxy")) {
     OIIO::geterror();  // clear OIIO's pending error
     throw Error(name + ": OpenImageIO cannot write '" + path.extension().string() +
                 "' files; use e.g. .png, .exr, .hdr, .tif or .jpg");
   }
-  std::filesystem::path folder = path.parent_path();
-  if (folder.empty()) folder = ".";
-  std::error_code ec;
-  if (!std::filesystem::is_directory(folder, ec)) {
-    throw Error(name + ": output folder '" + folder.string() +
-                "' does not exist; create it first (mkdir -p " + folder.string() + ")");
-  }
-  if (::access(folder.c_str(), W_OK) != 0) {
-    throw Error(name + ": output folder '" + folder.string() + "' is not writable");
-  }
+  check_output_file(option, path);
 }
 
-void write_image(const std::filesystem::path& path, const Image& image) {
+namespace {
+
+// The file's bytes, encoded in memory: whatever fails in the encoder (libjpeg on a full disk
+// would end the process) fails before a byte is written.
+std::string encode_image(const std::filesystem::path& path, const Image& image) {
   const std::string name = path.string();
   auto out = OIIO::ImageOutput::create(name);
   if (!out) throw Error(name + ": cannot write: " + OIIO::geterror());
+  std::vector<unsigned char> buffer;
+  OIIO::Filesystem::IOVecOutput proxy(buffer);
+  if (!out->set_ioproxy(&proxy)) throw Error(name + ": cannot write: " + out->geterror());
   const size_t n = static_cast<size_t>(image.width) * image.height * image.channels;
   bool ok;
   if (is_float_format(path)) {
@@ -78,8 +78,15 @@ void write_image(const std::filesystem::path& path, const Image& image) {
     spec.attribute("oiio:ColorSpace", "sRGB");
     ok = out->open(name, spec) && out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
   }
-  if (!ok) throw Error(name + ": writing failed: " + out->geterror());
-  if (!out->close()) throw Error(name + ": writing failed: " + out->geterror());
+  if (!ok || !out->close()) throw Error(name + ": writing failed: " + out->geterror());
+  out->geterror();  // a warning of the encoder's (libtiff's Exif directory) is not a failure
+  return std::string(buffer.begin(), buffer.end());
+}
+
+}  // namespace
+
+void write_image(const std::filesystem::path& path, const Image& image) {
+  write_file_atomically(path, encode_image(path, image));
 }
 
 Image read_image(const std::filesystem::path& path) {

@@ -23,12 +23,14 @@ struct Image {
 // 8-bit sRGB.
 bool is_float_format(const std::filesystem::path& path);
 
-// Throws swell::Error, naming the path, when OIIO cannot write its format or its folder does not
-// exist or is not writable. Meant to run before a long render.
-void check_output_path(const std::filesystem::path& path);
+// Throws swell::Error, naming the path, when OIIO cannot write its format, or when it cannot take
+// an output (check_output_file: a folder, a device, a missing or read-only folder). Meant to run
+// before a long render.
+void check_output_path(const std::string& option, const std::filesystem::path& path);
 
 // Writes linear RGB radiance: float formats as they are, 8-bit formats clamped to [0, 1] and
 // encoded with the sRGB transfer function (IEC 61966-2-1), as Cycles' "Standard" view does.
+// Encoded in memory, then written whole or not at all (write_file_atomically).
 void write_image(const std::filesystem::path& path, const Image& image);
 
 // Reads any image OIIO reads, as float. Throws swell::Error naming the file on failure.

@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/hash.h"
+#include "core/output_file.h"
 
 namespace swell {
 namespace {
@@ -94,32 +95,18 @@ void write_checkpoint(const std::filesystem::path& path, const nlohmann::json& i
                            {"height", film.height}};
   if (!sums.empty()) header["double_sums"] = true;
   std::string text = header.dump();
-  std::filesystem::path tmp = path;
-  tmp += ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw Error(path.string() +
-                  ": cannot write the checkpoint (folder missing or not writable?)");
-    uint32_t n = static_cast<uint32_t>(text.size());
-    out.write(kMagic, sizeof kMagic);
-    out.write(reinterpret_cast<const char*>(&n), sizeof n);
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.write(reinterpret_cast<const char*>(film.sum.data()),
-              static_cast<std::streamsize>(film.sum.size() * sizeof(float)));
-    out.write(reinterpret_cast<const char*>(film.count.data()),
-              static_cast<std::streamsize>(film.count.size() * sizeof(uint32_t)));
-    out.write(reinterpret_cast<const char*>(sums.data()),
-              static_cast<std::streamsize>(sums.size() * sizeof(double)));
-    out.flush();
-    if (!out) throw Error(path.string() + ": writing the checkpoint failed (disk full?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw Error(path.string() + ": cannot replace the checkpoint: " + ec.message());
-  }
+  auto append = [](std::string& bytes, const void* data, size_t size) {
+    bytes.append(static_cast<const char*>(data), size);
+  };
+  const uint32_t n = static_cast<uint32_t>(text.size());
+  std::string bytes;
+  append(bytes, kMagic, sizeof kMagic);
+  append(bytes, &n, sizeof n);
+  bytes += text;
+  append(bytes, film.sum.data(), film.sum.size() * sizeof(float));
+  append(bytes, film.count.data(), film.count.size() * sizeof(uint32_t));
+  append(bytes, sums.data(), sums.size() * sizeof(double));
+  write_file_atomically(path, bytes);
 }
 
 Checkpoint read_checkpoint(const std::filesystem::path& path) {

@@ -238,6 +238,7 @@ void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Sce
   if (!std::filesystem::exists(path, ec)) throw Error(name + ": file not found");
   if (std::filesystem::is_directory(path, ec)) throw Error(name + ": is a folder, not an OBJ file");
   std::string obj_text = read_file(path);
+  scene.source_files.push_back(path);
   std::vector<MaterialLibrary> libraries;
   for (const std::string& lib : material_libraries(obj_text)) {
     std::filesystem::path mtl = path.parent_path() / lib;
@@ -248,6 +249,7 @@ void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Sce
       continue;
     }
     libraries.push_back(MaterialLibrary{mtl, read_file(mtl)});
+    scene.source_files.push_back(mtl);
   }
   load_obj_text(obj_text, libraries, name, transform, scene, warnings, textures);
 }

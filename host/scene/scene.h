@@ -125,6 +125,9 @@ struct Scene {
   std::vector<SceneMaterial> materials;
   std::vector<TextureImage> textures;  // SceneMaterial::diffuse_texture indexes them
   Environment environment;
+  // Every file the scene was read from (OBJ and MTL files; textures and the environment map are
+  // in their own entries), so that no output can overwrite one.
+  std::vector<std::filesystem::path> source_files;
 
   size_t emissive_triangle_count() const;
   Bounds bounds() const;

@@ -6,10 +6,9 @@
 // order. Batches run in sample order too, so every pixel's sum is formed in the same order
 // whatever the wavefront size: the image is bit-identical across --paths on one device.
 #include "common.h"
+#include "shared/kernel_args.h"
 
-__kernel void accumulate(ulong first_sample, uint count, uint num_pixels,
-                         __global const float4* radiance, __global float4* film_sum,
-                         __global uint* film_count, __global uint* counters) {
+__kernel void accumulate(SWELL_PARAMS(Accumulate)) {
   uint j = get_global_id(0);
   if (j >= min(count, num_pixels)) return;
   uint pixel = (uint)((first_sample + j) % num_pixels);

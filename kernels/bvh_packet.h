@@ -16,6 +16,7 @@
 #define SWELL_BVH_PACKET_H
 
 #include "bvh_traverse.h"
+#include "shared/path_state.h"
 
 #if SWELL_BVH_WIDTH == 8
 
@@ -245,9 +246,9 @@ SWELL_INLINE bool packet_group(__global const uint* queue, uint count,
 #else
   // The work-item's own ray first: a bounce ray (most rays) decides at once, and alike for the
   // whole group, as one ray that is not a camera ray makes the group single rays.
-  if (first + 8 > count || ray_direction[queue[i]].w != 0.0f) return false;
+  if (first + 8 > count || !path_camera_ray(ray_direction[queue[i]])) return false;
   for (uint k = 0; k < 8; ++k) {
-    if (ray_direction[queue[first + k]].w != 0.0f) return false;
+    if (!path_camera_ray(ray_direction[queue[first + k]])) return false;
   }
   return true;
 #endif
@@ -275,7 +276,7 @@ SWELL_INLINE void trace_closest_packet(__global const BvhNode* nodes,
   }
   intersect_closest_packet(nodes, blocks, r, valid, h);
   for (uint k = 0; k < 8; ++k) {
-    if ((valid >> k) & 1u) hits[slot[k]] = (float4)(h[k].t, h[k].b1, h[k].b2, as_float(h[k].prim));
+    if ((valid >> k) & 1u) hits[slot[k]] = path_hit(h[k].t, h[k].b1, h[k].b2, h[k].prim);
   }
 }
 

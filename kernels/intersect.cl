@@ -2,11 +2,11 @@
 // (shade.cl), and it passes the identity queue; the ray-set benchmarks also trace reordered
 // queues through it (tests/support/ray_sets.cpp).
 #include "common.h"
+#include "shared/kernel_args.h"
+#include "shared/path_state.h"
 
 // hits[slot] = (t, b1, b2, as_float(prim)), prim < 0 for a miss.
-__kernel void intersect(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
-                        __global const uint* queue, uint count, __global const float4* ray_origin,
-                        __global const float4* ray_direction, __global float4* hits) {
+__kernel void intersect(SWELL_PARAMS(Intersect)) {
   uint i = get_global_id(0);
 #if SWELL_PACKETS_ENABLED
   // Eight rays at once where they are coherent (bvh_packet.h: packet_group).
@@ -19,5 +19,5 @@ __kernel void intersect(__global const BvhNode* nodes, __global const TriangleBl
   if (i >= count) return;
   uint slot = queue[i];
   Hit h = intersect_closest(nodes, blocks, ray_origin[slot].xyz, ray_direction[slot].xyz, INFINITY);
-  hits[slot] = (float4)(h.t, h.b1, h.b2, as_float(h.prim));
+  hits[slot] = path_hit(h.t, h.b1, h.b2, h.prim);
 }

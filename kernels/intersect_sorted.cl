@@ -11,9 +11,12 @@
 // while the hit is in registers, the two cost 3% less (Sphere box, 64 spp, 8 interleaved pairs:
 // their kernel time 1.00-1.24x, median 1.03x, lower in one pair; wall time median 1.03x).
 #include "common.h"
+#include "kinds.h"
 #include "queue_append.h"
+#include "shared/kernel_args.h"
+#include "shared/path_state.h"
 
-// A ray marked escape_only (its bounce negated in the w of its direction; end_dark_last_rays,
+// A ray marked escape_only (in the w of its direction, shared/path_state.h; end_dark_last_rays,
 // path_vertex.h) can only add light by escaping: it is traced for any hit, farthest child first
 // (intersect_any, as a shadow ray towards the environment). Unblocked, it is a miss and goes to
 // shade_escaped; blocked, its path ends here, unshaded, with the ray counted in its radiance
@@ -21,18 +24,9 @@
 // or the bounce limit ends the path at it. So the film is the same bit for bit.
 //
 // The rays are the path state's entries 0 .. count (packed, shade.cl); hits[i] = (t, b1, b2,
-// as_float(prim)) as in `intersect`; kind_queues[k] gets the entries of kind k;
-// queue_counts[count_index + k] counts them.
-__kernel void intersect_sorted(__constant const FrameConstants* fc, __global const BvhNode* nodes,
-                               __global const TriangleBlock* blocks,
-                               __global const ShadingTriangle* triangles,
-                               __global const Material* materials, uint count,
-                               __global const float4* ray_origin,
-                               __global const float4* ray_direction, __global float4* hits,
-                               __global uint* diffuse_queue, __global uint* glossy_queue,
-                               __global uint* glass_queue, __global uint* escaped_queue,
-                               __global uint* queue_counts, int count_index,
-                               __global float4* radiance, __local uint* group_scratch) {
+// as_float(prim)) as in `intersect`; the queue of kind k (<name>_queue, SWELL_ALL_KINDS) gets
+// the entries of kind k; queue_counts[count_index + k] counts them.
+__kernel void intersect_sorted(SWELL_PARAMS(IntersectSorted)) {
   __local uint group_base[SWELL_MAX_QUEUES];
   // No early return: every work-item must reach the barriers of queue_append.
   uint i = get_global_id(0);
@@ -41,16 +35,16 @@ __kernel void intersect_sorted(__constant const FrameConstants* fc, __global con
   int prim = -1;
   if (active) {
     float4 o = ray_origin[slot], d = ray_direction[slot];
-    if (d.w < 0.0f) {
+    if (path_escape_only(d)) {
       if (intersect_any(nodes, blocks, o.xyz, d.xyz, INFINITY, true)) {
-        radiance[(uint)o.w].w += 1.0f;  // the path ends here, with the ray it traced
+        radiance[path_entry(o)].w += 1.0f;  // the path ends here, with the ray it traced
         active = 0;
       } else {
-        hits[slot] = (float4)(INFINITY, 0.0f, 0.0f, as_float(-1));
+        hits[slot] = path_hit(INFINITY, 0.0f, 0.0f, -1);
       }
     } else {
       Hit h = intersect_closest(nodes, blocks, o.xyz, d.xyz, INFINITY);
-      hits[slot] = (float4)(h.t, h.b1, h.b2, as_float(h.prim));
+      hits[slot] = path_hit(h.t, h.b1, h.b2, h.prim);
       prim = h.prim;
     }
   }
@@ -58,15 +52,12 @@ __kernel void intersect_sorted(__constant const FrameConstants* fc, __global con
   // which ends it.
   int kind = fc->env_kind != SWELL_ENV_NONE ? SWELL_KIND_ESCAPED : SWELL_KIND_DIFFUSE;
   if (prim >= 0) kind = materials[triangles[prim].material].kind;
-  uint pushes[SWELL_NUM_KINDS] = {0, 0, 0, 0}, index[SWELL_NUM_KINDS];
+  uint pushes[SWELL_NUM_KINDS] = {0}, index[SWELL_NUM_KINDS];
   if (active) pushes[kind] = 1;
   queue_append(SWELL_NUM_KINDS, pushes, &queue_counts[count_index], group_scratch, group_base,
                index);
   if (active) {
-    __global uint* target = kind == SWELL_KIND_ESCAPED  ? escaped_queue
-                            : kind == SWELL_KIND_GLASS  ? glass_queue
-                            : kind == SWELL_KIND_GLOSSY ? glossy_queue
-                                                        : diffuse_queue;
+    __global uint* target = SWELL_QUEUE_OF_KIND;
     target[index[kind]] = slot;
   }
 }

@@ -9,6 +9,9 @@
 // a bounce of the wavefront costs more in launches and synchronisations than in work, so the
 // paths left run their remaining bounces in one launch, as Cycles X does on GPUs.
 #include "common.h"
+#include "kinds.h"
+#include "shared/kernel_args.h"
+#include "shared/path_state.h"
 
 // Runs path p from `first_bounce` (the bounce whose ray p->origin, p->direction is) to its end.
 // The order of operations is the wavefront's for each path: closest hit, shading by the kind
@@ -30,9 +33,7 @@ SWELL_INLINE void trace_path(__constant const FrameConstants* fc, __global const
                              : SWELL_KIND_DIFFUSE;
     // One path per work-item: width 1 of the shading code, its one lane active.
     int continues =
-        kind == SWELL_KIND_DIFFUSE
-            ? shade_vertex(fc, scene, bounce, lane_true, hit, p, &sr, &has_shadow)
-            : shade_material_vertex(fc, scene, bounce, lane_true, hit, p, &sr, &has_shadow);
+        SWELL_SHADE_BY_KIND((fc, scene, bounce, lane_true, hit, p, &sr, &has_shadow));
     if (has_shadow &&
         !intersect_any(nodes, blocks, sr.origin, sr.direction, 1.0f, sr.far_first != 0.0f)) {
       p->radiance += sr.contribution;
@@ -41,9 +42,7 @@ SWELL_INLINE void trace_path(__constant const FrameConstants* fc, __global const
   }
 }
 
-__kernel void megakernel(__constant const FrameConstants* fc, __global const BvhNode* nodes,
-                         __global const TriangleBlock* blocks, SWELL_SCENE_ARGS, ulong first_sample,
-                         uint count, __global float4* radiance) {
+__kernel void megakernel(SWELL_PARAMS(Megakernel)) {
   uint i = get_global_id(0);
   if (i >= count) return;
   SceneView scene = SWELL_SCENE_VIEW;
@@ -64,30 +63,25 @@ __kernel void megakernel(__constant const FrameConstants* fc, __global const Bvh
 
 // The wavefront's tail: the paths of the state's entries 0 .. count (packed, shade.cl), each at
 // its own bounce, run to their end; their radiance is left in their sample's entry of the batch
-// for accumulate (the w of the ray's origin and direction: raygen.cl).
-__kernel void finish_paths(__constant const FrameConstants* fc, __global const BvhNode* nodes,
-                           __global const TriangleBlock* blocks, SWELL_SCENE_ARGS, uint count,
-                           __global const float4* ray_origin, __global const float4* ray_direction,
-                           __global const float4* throughput, __global const uint2* path_keys,
-                           __global float4* radiance, __global uint* counters) {
+// for accumulate (the w of the ray's origin and direction: shared/path_state.h).
+__kernel void finish_paths(SWELL_PARAMS(FinishPaths)) {
   uint i = get_global_id(0);
   if (i >= count) return;
   float4 o = ray_origin[i], d = ray_direction[i];
-  uint entry = (uint)o.w;
+  uint entry = path_entry(o);
   SceneView scene = SWELL_SCENE_VIEW;
   PathState p;
   p.origin = o.xyz;
   p.direction = d.xyz;
   p.throughput = throughput[i].xyz;
-  p.bsdf_pdf = throughput[i].w;
+  p.bsdf_pdf = path_bsdf_pdf(throughput[i]);
   p.radiance = radiance[entry].xyz;
   p.rays = radiance[entry].w;
   p.pixel_id = path_keys[entry].x;
   p.sample = path_keys[entry].y;
   float rays_before = p.rays;
-  // The bounce, negated for an escape_only ray (shade.cl): the loop traces it for its closest
-  // hit, which ends it alike.
-  trace_path(fc, nodes, blocks, &scene, (int)fabs(d.w), &p);
+  // An escape_only ray is traced for its closest hit here, which ends it alike.
+  trace_path(fc, nodes, blocks, &scene, path_bounce(d), &p);
   radiance[entry] = (float4)(p.radiance, p.rays);
   // The rays this kernel traced, for the throughput report (a path's count is an exact integer).
   atomic_add(&counters[SWELL_COUNTER_FINISH_RAYS], (uint)(p.rays - rays_before));

@@ -8,22 +8,19 @@
 // bounce (path regeneration, which keeps the wavefront full while the batch has samples left;
 // host/render/renderer.cpp). What stays with the sample, its sampler key and its radiance, is
 // kept in the sample's entry of the batch, which the path's ray carries in its origin's w (its
-// bounce in its direction's w), so only the ray and the throughput move from bounce to bounce.
-// Both are stored as floats, exact below 2^24 (the host keeps a batch below it): stored as bit
-// patterns they were denormals, and the traversal's float4 arithmetic on them made `intersect`
-// 25% slower on PoCL.
+// bounce in its direction's w: shared/path_state.h), so only the ray and the throughput move from
+// bounce to bounce.
 //
 // Each work-item makes the rays of SWELL_SHADE_LANES consecutive samples, as the shade kernels
 // shade that many paths (lanes.h): the camera's two sampler dimensions are drawn for all of them at
 // once in vector lanes (zsobol's twelve-odd digit permutations ran scalar, one path at a time,
 // and made raygen four times slower than with independent numbers), the rest one lane at a time.
 #include "common.h"
+#include "shared/kernel_args.h"
+#include "shared/path_state.h"
 #include "lane_names_on.h"
 
-__kernel void raygen(__constant const FrameConstants* fc, ulong first_sample, uint first_entry,
-                     uint count, __global float4* ray_origin, __global float4* ray_direction,
-                     __global float4* throughput, __global uint2* path_keys,
-                     __global float4* radiance, uint first_slot) {
+__kernel void raygen(SWELL_PARAMS(Raygen)) {
   uint first = get_global_id(0) * SWELL_LANES;
   if (first >= count) return;
   ulong num_pixels = (ulong)fc->width * (ulong)fc->height;
@@ -47,8 +44,8 @@ __kernel void raygen(__constant const FrameConstants* fc, ulong first_sample, ui
     float3 o, d;                                                                                 \
     camera_ray_at(fc, lane_at(pixel, l), lane_at(jx, l), lane_at(jy, l), &o, &d);                \
     /* w: the sample's entry in the batch; the bounce, 0 */                                      \
-    ray_origin[slot] = (float4)(o, (float)entry);                                                \
-    ray_direction[slot] = (float4)(d, 0.0f);                                                     \
+    ray_origin[slot] = (float4)(o, path_entry_w(entry));                                         \
+    ray_direction[slot] = (float4)(d, path_bounce_w(0, 0));                                      \
     throughput[slot] = (float4)(1.0f, 1.0f, 1.0f, 0.0f); /* w: bsdf pdf, 0 for a camera ray */   \
     radiance[entry] = (float4)(0.0f);                                                            \
     path_keys[entry] = (uint2)(lane_at(id, l), lane_at(sample, l)); /* what the sampler needs */ \

@@ -1,33 +1,20 @@
 // The scene as the shading code sees it: the buffers of DeviceScene (host/render/device_scene.h),
-// in one struct, and the one argument list every kernel that shades takes them in.
+// in one struct, and that struct made of the kernel arguments of a scene (the `scene` role of
+// kernels/shared/kernel_args.h, which lists the buffers and says what they hold).
 #ifndef SWELL_SCENE_VIEW_H
 #define SWELL_SCENE_VIEW_H
 
 #include "shared/device_types.h"
+#include "shared/kernel_args.h"
 
+#define SWELL_SCENE_FIELD_(type, name) __global const type* name;
 typedef struct SceneView {
-  __global const ShadingTriangle* triangles;
-  __global const Material* materials;
-  __global const Emitter* emitters;
-  __global const VertexNormals* normals;
-  __global const TriangleUVs* uvs;
-  // Every texture's texels and the environment map's, linear RGB; the .w of an environment
-  // texel is the density with which environment sampling picks a point in it (environment.h).
-  __global const float4* texels;
-  // Environment sampling's cumulative distributions: env_height entries for the rows (the
-  // marginal), then env_width entries for each row (the conditionals).
-  __global const float* env_cdf;
+  SWELL_SCENE_BUFFERS(SWELL_SCENE_FIELD_)
 } SceneView;
+#undef SWELL_SCENE_FIELD_
 
-// The kernel arguments of a SceneView, in the order the host binds them (DeviceScene::bind_args
-// in host/render/renderer.cpp), and the SceneView made of them.
-#define SWELL_SCENE_ARGS                                                         \
-  __global const ShadingTriangle *triangles, __global const Material *materials, \
-      __global const Emitter *emitters, __global const VertexNormals *normals,   \
-      __global const TriangleUVs *uvs, __global const float4 *texels,            \
-      __global const float *env_cdf
-#define SWELL_SCENE_PASS triangles, materials, emitters, normals, uvs, texels, env_cdf
+// The SceneView of a kernel's scene arguments, in a kernel that takes them.
 #define SWELL_SCENE_VIEW \
-  { SWELL_SCENE_PASS }
+  { SWELL_DROP_FIRST(SWELL_SCENE_BUFFERS(SWELL_SCENE_PASS_)) }
 
 #endif  // SWELL_SCENE_VIEW_H

@@ -18,8 +18,10 @@
 // Each work-item shades SWELL_SHADE_LANES consecutive queue entries at once, one per lane
 // (lanes.h): 8 on a CPU, where that is what vectorises the shading, and 1 on a GPU.
 #include "common.h"
+#include "kinds.h"
 #include "queue_append.h"
-#include "shade_args.h"
+#include "shared/kernel_args.h"
+#include "shared/path_state.h"
 
 // The rest of this file is written at the kernel's lane width, with the shading code's _lanes names
 // when that width is above 1 (shading.h instantiated them).
@@ -62,9 +64,11 @@ SWELL_INLINE lane_uint packed_entries(uint index, lane_int mask) {
   return at;
 }
 
-// The body of the three kernels, for paths whose material is of `kind` (a constant at each call,
-// so the other vertex function is compiled out). Forced inline: it has barriers.
-SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int kind) {
+// The body of the kernels, for paths whose material is of `kind` (a constant at each call, so only
+// its vertex function is compiled). Its arguments are the kernels' (SWELL_ARGS_Shade,
+// kernels/shared/kernel_args.h): the paths queue[0 .. count) of this bounce's state. Forced inline:
+// it has barriers.
+SWELL_INLINE void shade_queue(SWELL_PARAMS(Shade), __local uint* group_base, int kind) {
   // No early return: every work-item must reach the barriers of queue_append.
   lane_uint entry = (lane_uint)(get_global_id(0) * SWELL_LANES) + lane_index;
   lane_int active = entry < count;
@@ -79,18 +83,18 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
 #define SWELL_HIT_T(i) hits[i].x
 #define SWELL_HIT_B1(i) hits[i].y
 #define SWELL_HIT_B2(i) hits[i].z
-#define SWELL_HIT_PRIM(i) as_int(hits[i].w)
+#define SWELL_HIT_PRIM(i) path_hit_prim(hits[i])
 #define SWELL_DIRECTION(i) ray_direction[i]
 #define SWELL_THROUGHPUT(i) throughput[i]
-#define SWELL_BSDF_PDF(i) throughput[i].w
+#define SWELL_BSDF_PDF(i) path_bsdf_pdf(throughput[i])
 #define SWELL_RADIANCE(i) radiance[i]
 #define SWELL_RAYS(i) radiance[i].w
 #define SWELL_PIXEL(i) path_keys[i].x
 #define SWELL_SAMPLE(i) path_keys[i].y
-#define SWELL_ENTRY(i) (uint) ray_origin[i].w
-#define SWELL_BOUNCE(i) (int)fabs(ray_direction[i].w)
+#define SWELL_ENTRY(i) path_entry(ray_origin[i])
+#define SWELL_BOUNCE(i) path_bounce(ray_direction[i])
   // Each path's sample entry in the batch and its bounce (path regeneration mixes bounces in one
-  // queue), in the w of its ray (the bounce negated for an escape_only ray).
+  // queue), in the w of its ray (shared/path_state.h).
   lane_uint radiance_entry = lane_gather_uint(SWELL_ENTRY, slot);
   lane_int bounce = lane_gather_int(SWELL_BOUNCE, slot);
   Hit hit;
@@ -126,9 +130,7 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
   ShadowRay sr;
   lane_int has_shadow;
   lane_int continues =
-      kind == SWELL_KIND_DIFFUSE
-          ? shade_vertex(fc, &scene, bounce, active, hit, &p, &sr, &has_shadow)
-          : shade_material_vertex(fc, &scene, bounce, active, hit, &p, &sr, &has_shadow);
+      SWELL_SHADE_BY_KIND((fc, &scene, bounce, active, hit, &p, &sr, &has_shadow));
 
   // Reserve the continuing paths' entries in the next bounce's state and the shadow rays'
   // entries, in lane order, then store the paths there.
@@ -139,12 +141,11 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
   if (lane_any(continues)) {
     lane_uint at = packed_entries(index[0], continues);
     scatter_float4(next_origin, continues, at, p.origin.x, p.origin.y, p.origin.z,
-                   lane_convert_float(radiance_entry));
-    // An escape_only ray's bounce is stored negated (bounce + 1 is at least 1), for
+                   lane_path_entry_w(radiance_entry));
+    // An escape_only ray is marked in its bounce's w (bounce + 1 is at least 1), for
     // intersect_sorted.
-    lane_int next_bounce = select(bounce + 1, -(bounce + 1), p.escape_only);
     scatter_float4(next_direction, continues, at, p.direction.x, p.direction.y, p.direction.z,
-                   lane_convert_float(next_bounce));
+                   lane_path_bounce_w(bounce + 1, p.escape_only));
     scatter_float4(next_throughput, continues, at, p.throughput.x, p.throughput.y, p.throughput.z,
                    p.bsdf_pdf);
   }
@@ -163,27 +164,14 @@ SWELL_INLINE void shade_queue(SWELL_SHADE_ARGS, __local uint* group_base, int ki
   }
 }
 
-#define SWELL_SHADE_PASS                                                                        \
-  fc, SWELL_SCENE_PASS, queue, count, hits, ray_origin, ray_direction, throughput, next_origin, \
-      next_direction, next_throughput, path_keys, radiance, shadow_origin, shadow_direction,    \
-      shadow_contribution, shadow_entry, queue_counts, count_index, group_scratch, group_base
-
+// One kernel per material kind, shade_<name> (SWELL_MATERIAL_KINDS, shared/device_types.h).
 // (__local variables may only be declared in a kernel, so each declares its group_base.)
-__kernel void shade_diffuse(SWELL_SHADE_ARGS) {
-  __local uint group_base[SWELL_MAX_QUEUES];
-  shade_queue(SWELL_SHADE_PASS, SWELL_KIND_DIFFUSE);
-}
-
-__kernel void shade_glossy(SWELL_SHADE_ARGS) {
-  __local uint group_base[SWELL_MAX_QUEUES];
-  shade_queue(SWELL_SHADE_PASS, SWELL_KIND_GLOSSY);
-}
-
-__kernel void shade_glass(SWELL_SHADE_ARGS) {
-  __local uint group_base[SWELL_MAX_QUEUES];
-  shade_queue(SWELL_SHADE_PASS, SWELL_KIND_GLASS);
-}
-
-#undef SWELL_SHADE_PASS
+#define SWELL_SHADE_KERNEL_(A, NAME, name, vertex)                        \
+  __kernel void shade_##name(SWELL_PARAMS(Shade)) {                       \
+    __local uint group_base[SWELL_MAX_QUEUES];                            \
+    shade_queue(SWELL_PASS(Shade), group_base, SWELL_KIND_##NAME);        \
+  }
+SWELL_MATERIAL_KINDS(SWELL_SHADE_KERNEL_, ~)
+#undef SWELL_SHADE_KERNEL_
 
 #include "lane_names_off.h"

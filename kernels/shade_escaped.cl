@@ -2,20 +2,19 @@
 // environment) add the environment's radiance, weighted by MIS against light sampling
 // (add_environment, path_vertex.h), and end. One path per work-item: the work is one map lookup.
 #include "common.h"
+#include "shared/kernel_args.h"
+#include "shared/path_state.h"
 
-__kernel void shade_escaped(__constant const FrameConstants* fc, SWELL_SCENE_ARGS,
-                            __global const uint* queue, uint count,
-                            __global const float4* ray_origin, __global const float4* ray_direction,
-                            __global const float4* throughput, __global float4* radiance) {
+__kernel void shade_escaped(SWELL_PARAMS(ShadeEscaped)) {
   uint i = get_global_id(0);
   if (i >= count) return;
   uint at = queue[i];
-  uint entry = (uint)ray_origin[at].w;  // the sample's entry in the batch (raygen.cl)
+  uint entry = path_entry(ray_origin[at]);  // the sample's entry in the batch
   SceneView scene = SWELL_SCENE_VIEW;
   PathState p;
   p.direction = ray_direction[at].xyz;
   p.throughput = throughput[at].xyz;
-  p.bsdf_pdf = throughput[at].w;
+  p.bsdf_pdf = path_bsdf_pdf(throughput[at]);
   p.radiance = radiance[entry].xyz;
   p.rays = radiance[entry].w;
   shade_escaped_vertex(fc, &scene, lane_true, &p);

@@ -2,11 +2,10 @@
 // entry of its path, entries[i] (shade.cl writes the shadow rays packed, entries 0 .. count). A
 // path has at most one shadow ray per bounce, so the add needs no atomics.
 #include "common.h"
+#include "shared/kernel_args.h"
+#include "shared/path_state.h"
 
-__kernel void shadow(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
-                     __global const uint* entries, uint count, __global const float4* shadow_origin,
-                     __global const float4* shadow_direction,
-                     __global const float4* shadow_contribution, __global float4* radiance) {
+__kernel void shadow(SWELL_PARAMS(Shadow)) {
   uint i = get_global_id(0);
 #if defined(SWELL_PACKET_TRAVERSAL) && SWELL_BVH_WIDTH == 8
   // The shadow-ray packets candidate (bvh_packet.h): work-item 8j traces rays 8j .. 8j + 7, the
@@ -28,7 +27,7 @@ __kernel void shadow(__global const BvhNode* nodes, __global const TriangleBlock
   if (i >= count) return;
   // The direction reaches the light point at t = 1; w is ShadowRay::far_first.
   float4 d = shadow_direction[i];
-  if (!intersect_any(nodes, blocks, shadow_origin[i].xyz, d.xyz, 1.0f, d.w != 0.0f)) {
+  if (!intersect_any(nodes, blocks, shadow_origin[i].xyz, d.xyz, 1.0f, shadow_far_first(d))) {
     radiance[entries[i]] += shadow_contribution[i];
   }
 }

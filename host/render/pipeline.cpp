@@ -63,17 +63,6 @@ Renderer::Impl::Impl(const DeviceContext& device, const Scene& scene, const Bvh&
       shade_lanes(
           defined_value(extra_options, "SWELL_SHADE_LANES").value_or(default_shade_lanes(device))),
       program(build_program(device, embedded_kernel_files(), "swell.cl",
-                            build_options_for(device, extra_options, shade_lanes))),
-      raygen(program, "raygen"),
-      intersect(program, "intersect"),
-      intersect_sorted(program, "intersect_sorted"),
-      shade_diffuse(program, "shade_diffuse"),
-      shade_glossy(program, "shade_glossy"),
-      shade_glass(program, "shade_glass"),
-      shade_escaped(program, "shade_escaped"),
-      shadow(program, "shadow"),
-      accumulate(program, "accumulate"),
-      megakernel(program, "megakernel"),
-      finish_paths(program, "finish_paths") {}
+                            build_options_for(device, extra_options, shade_lanes))) {}
 
 }  // namespace swell

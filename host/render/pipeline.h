@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "render/kernel_args.h"
 #include "render/renderer.h"
 
 namespace swell {
@@ -27,34 +28,25 @@ inline size_t round_up(size_t n, size_t multiple) {
   return ceil_div(n, multiple) * multiple;
 }
 
-// One kernel of the pipeline: its name is its row in the throughput table, and its arguments are
-// bound all at once, in the order of its .cl signature (bind), right before each launch. So a
-// kernel's argument list is written in one place, and adding a kernel adds one Stage.
+// One kernel of the pipeline: its name is its row in the throughput table.
 class Stage {
  public:
   Stage(const cl::Program& program, const char* name) : kernel(program, name), name(name) {}
 
-  template <typename... Args>
-  Stage& bind(const Args&... args) {
-    cl_uint index = 0;
-    (set(index, args), ...);
-    return *this;
-  }
-
   cl::Kernel kernel;
   const char* name;
+};
 
- private:
-  template <typename T>
-  void set(cl_uint& index, const T& arg) {
-    kernel.setArg(index++, arg);
-  }
-  // The scene's buffers, in the order of SWELL_SCENE_ARGS (kernels/scene_view.h).
-  void set(cl_uint& index, const DeviceScene& s) {
-    for (const cl::Buffer* b :
-         {&s.triangles, &s.materials, &s.emitters, &s.normals, &s.uvs, &s.texels, &s.env_cdf}) {
-      kernel.setArg(index++, *b);
-    }
+// A stage whose kernel takes the arguments of `Args` (host/render/kernel_args.h), bound all at
+// once by name right before each launch: the argument lists are written once, in
+// kernels/shared/kernel_args.h, and adding a kernel adds one entry there.
+template <typename Args>
+class StageOf : public Stage {
+ public:
+  using Stage::Stage;
+  StageOf& bind(const Args& args) {
+    args.set(kernel);
+    return *this;
   }
 };
 
@@ -146,45 +138,49 @@ constexpr int kNextCount = 0, kShadowCount = 1, kKindCount = 2;
 constexpr int kCountsPerBounce = kKindCount + SWELL_NUM_KINDS;
 constexpr int kCountRing = 64;
 
-// The path state, structure of arrays: one slot per path in flight. Megakernel paths keep only
-// their radiance. Wavefront paths keep their ray and throughput in two sets of arrays, this
-// bounce's and the next's (shade.cl writes them packed), with the path's sample entry in the
-// batch and its bounce in the w of the ray's origin and direction; a hit, a place in a
+// The path state, structure of arrays: one slot per path in flight, the buffers of
+// SWELL_PATH_BUFFERS (kernels/shared/kernel_args.h). Megakernel paths keep only their radiance.
+// Wavefront paths keep their ray and throughput in two sets of arrays, this bounce's and the
+// next's (shade.cl writes them packed), with the path's sample entry in the batch and its bounce
+// in the w of the ray's origin and direction (kernels/shared/path_state.h); a hit, a place in a
 // material-kind queue, and a pending shadow ray. What stays with a sample, its radiance and its
 // sampler key (pixel, sample index), has one entry per sample of a batch: samples_per_slot per
 // slot in the wavefront (RenderSettings::samples_per_slot).
 struct PathBuffers {
+#define SWELL_PATH_MEMBER_(type, name, ...) cl::Buffer name;
   struct State {
-    cl::Buffer origin, direction, throughput;
+    SWELL_PATH_RAYS(SWELL_PATH_MEMBER_)
   };
-  cl::Buffer radiance, path_keys, hits, identity, kind_queues[SWELL_NUM_KINDS], shadow_origin,
-      shadow_direction, shadow_contribution, shadow_entry, queue_counts;
+  SWELL_PATH_BUFFERS(SWELL_PATH_MEMBER_)
+#undef SWELL_PATH_MEMBER_
+  // identity: the queue of `intersect` and shade_diffuse over the packed state (0, 1, 2, ...)
+  // when the scene sorts no materials; else kind_queues, those of intersect_sorted.
+  KindQueues kind_queues;
+  cl::Buffer queue_counts;
   State state[2];
 
   // Each per-slot buffer with the bytes it holds per slot: the one list both the allocation and
   // the memory budget read. Kind queues only when the scene has a material that is not diffuse.
   std::vector<std::pair<cl::Buffer*, size_t>> per_slot(bool wavefront, bool sorted,
                                                        size_t samples_per_slot) {
-    const size_t f4 = 4 * sizeof(cl_float), u = sizeof(cl_uint);
-    const size_t entries = wavefront ? samples_per_slot : 1;
-    std::vector<std::pair<cl::Buffer*, size_t>> all = {{&radiance, f4 * entries}};
-    if (wavefront) {
-      all.push_back({&path_keys, 2 * u * entries});  // (pixel, sample): uint2
-      for (State& s : state) {
-        all.insert(all.end(), {{&s.origin, f4}, {&s.direction, f4}, {&s.throughput, f4}});
-      }
-      all.insert(all.end(), {{&hits, f4},
-                             {&shadow_origin, f4},
-                             {&shadow_direction, f4},
-                             {&shadow_contribution, f4},
-                             {&shadow_entry, u}});
-      if (sorted) {
-        for (cl::Buffer& q : kind_queues) all.push_back({&q, u});
-      } else {
-        all.push_back({&identity, u});  // intersect's and shade_diffuse's queue
-      }
+    const size_t per_sample = wavefront ? samples_per_slot : 1, per_slot = 1;
+    const bool all = true, unsorted = wavefront && !sorted;
+    std::vector<std::pair<cl::Buffer*, size_t>> buffers;
+#define SWELL_PATH_SLOT_(type, name, entries, when) \
+  if (when) buffers.push_back({&name, sizeof(SWELL_HOST_VALUE_##type) * entries});
+    SWELL_PATH_BUFFERS(SWELL_PATH_SLOT_)
+#define SWELL_PATH_RAY_SLOT_(type, name) \
+  buffers.push_back({&s.name, sizeof(SWELL_HOST_VALUE_##type)});
+    for (State& s : state) {
+      if (!wavefront) break;
+      SWELL_PATH_RAYS(SWELL_PATH_RAY_SLOT_)
     }
-    return all;
+#undef SWELL_PATH_SLOT_
+#undef SWELL_PATH_RAY_SLOT_
+    if (wavefront && sorted) {
+      for (cl::Buffer& q : kind_queues) buffers.push_back({&q, sizeof(cl_uint)});
+    }
+    return buffers;
   }
 
   PathBuffers() = default;
@@ -238,24 +234,42 @@ struct Renderer::Impl {
   DeviceScene scene;
   int shade_lanes;  // SWELL_SHADE_LANES: each shade work-item shades this many paths
   cl::Program program;
-  Stage raygen, intersect, intersect_sorted, shade_diffuse, shade_glossy, shade_glass,
-      shade_escaped, shadow, accumulate, megakernel, finish_paths;
+  // A stage per kernel of SWELL_KERNELS (kernels/shared/kernel_args.h), of the same name: raygen,
+  // intersect, intersect_sorted, shade_diffuse, ..., finish_paths.
+#define SWELL_STAGE_(name, Signature) StageOf<Signature##Args> name{program, #name};
+  SWELL_KERNELS(SWELL_STAGE_)
+#undef SWELL_STAGE_
 
   // The shading stage of each material kind, SWELL_KIND_* order (the escaped kind's takes other
   // arguments: Batch::wavefront launches it itself).
-  Stage* shade_kind(int kind) {
-    Stage* stages[SWELL_KIND_ESCAPED] = {&shade_diffuse, &shade_glossy, &shade_glass};
+  StageOf<ShadeArgs>* shade_kind(int kind) {
+#define SWELL_SHADE_STAGE_(A, NAME, name, vertex) &shade_##name,
+    StageOf<ShadeArgs>* stages[SWELL_KIND_ESCAPED] = {SWELL_MATERIAL_KINDS(SWELL_SHADE_STAGE_, ~)};
+#undef SWELL_SHADE_STAGE_
     return stages[kind];
+  }
+
+  // The rows of the throughput table, in pipeline order; a scene of diffuse materials only runs
+  // intersect instead of intersect_sorted and skips the other shading kernels, and shade_escaped
+  // runs only with an environment.
+  std::vector<const Stage*> rows(bool wavefront, bool sorted, bool has_environment) {
+    if (!wavefront) return {&megakernel, &accumulate};
+    if (!sorted) return {&raygen, &intersect, &shade_diffuse, &shadow, &finish_paths, &accumulate};
+    std::vector<const Stage*> r = {&raygen, &intersect_sorted};
+    for (int kind = 0; kind < SWELL_KIND_ESCAPED; ++kind) r.push_back(shade_kind(kind));
+    if (has_environment) r.push_back(&shade_escaped);
+    r.insert(r.end(), {&shadow, &finish_paths, &accumulate});
+    return r;
   }
 
   // The largest work-group size every kernel accepts on this device.
   size_t max_local_size(const cl::Device& device) const {
     size_t m = device.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
-    for (const Stage* k :
-         {&raygen, &intersect, &intersect_sorted, &shade_diffuse, &shade_glossy, &shade_glass,
-          &shade_escaped, &shadow, &accumulate, &megakernel, &finish_paths}) {
+#define SWELL_STAGE_POINTER_(name, Signature) static_cast<const Stage*>(&name),
+    for (const Stage* k : {SWELL_KERNELS(SWELL_STAGE_POINTER_)}) {
       m = std::min(m, k->kernel.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device));
     }
+#undef SWELL_STAGE_POINTER_
     return m;
   }
 };
@@ -295,13 +309,28 @@ struct Batch {
   // Shades the `count` paths listed in `queue` (entries of this bounce's state, `from`) with one
   // shading stage, writing the paths that continue to the next bounce's state (`to`) and their
   // shadow rays to the shadow arrays. Each work-item shades k.shade_lanes paths.
-  void shade(Stage& stage, int iteration, const cl::Buffer& queue_in, cl_uint count,
+  void shade(StageOf<ShadeArgs>& stage, int iteration, const cl::Buffer& queue_in, cl_uint count,
              const PathBuffers::State& from, const PathBuffers::State& to) {
-    const DeviceScene& sc = k.scene;
-    stage.bind(constants, sc, queue_in, count, pb.hits, from.origin, from.direction,
-               from.throughput, to.origin, to.direction, to.throughput, pb.path_keys, pb.radiance,
-               pb.shadow_origin, pb.shadow_direction, pb.shadow_contribution, pb.shadow_entry,
-               pb.queue_counts, counts_at(iteration, kNextCount), group_scratch());
+    stage.bind({.fc = constants,
+                .scene = k.scene,
+                .queue = queue_in,
+                .count = count,
+                .hits = pb.hits,
+                .ray_origin = from.origin,
+                .ray_direction = from.direction,
+                .throughput = from.throughput,
+                .next_origin = to.origin,
+                .next_direction = to.direction,
+                .next_throughput = to.throughput,
+                .path_keys = pb.path_keys,
+                .radiance = pb.radiance,
+                .shadow_origin = pb.shadow_origin,
+                .shadow_direction = pb.shadow_direction,
+                .shadow_contribution = pb.shadow_contribution,
+                .shadow_entry = pb.shadow_entry,
+                .queue_counts = pb.queue_counts,
+                .count_index = counts_at(iteration, kNextCount),
+                .group_scratch = group_scratch()});
     launcher.launch(stage, count, static_cast<size_t>(k.shade_lanes));
   }
 
@@ -316,8 +345,16 @@ struct Batch {
   void start_paths(cl_ulong first, cl_uint entry, cl_uint n, const PathBuffers::State& to,
                    cl_uint at) {
     // Each raygen work-item makes k.shade_lanes camera rays, as shade does (kernels/raygen.cl).
-    launcher.launch(k.raygen.bind(constants, first, entry, n, to.origin, to.direction,
-                                  to.throughput, pb.path_keys, pb.radiance, at),
+    launcher.launch(k.raygen.bind({.fc = constants,
+                                   .first_sample = first,
+                                   .first_entry = entry,
+                                   .count = n,
+                                   .ray_origin = to.origin,
+                                   .ray_direction = to.direction,
+                                   .throughput = to.throughput,
+                                   .path_keys = pb.path_keys,
+                                   .radiance = pb.radiance,
+                                   .first_slot = at}),
                     n, static_cast<size_t>(k.shade_lanes));
   }
 
@@ -338,9 +375,92 @@ struct Batch {
     // A path's ray carries its sample entry in the origin's w, which means nothing outside the
     // render, and its bounce in the direction's w, which the recorded set keeps (the
     // primary-ray packets candidate picks camera rays, bounce 0, by it: bvh_packet.h); a
-    // shadow ray's direction carries ShadowRay::far_first, which the set keeps too.
-    for (cl_float4& o : rays.origin) o.s[3] = 0.0f;
+    // shadow ray's direction carries ShadowRay::far_first, which the set keeps too
+    // (kernels/shared/path_state.h).
+    for (cl_float4& o : rays.origin) o = path_without_entry(o);
     (*record)(rays);
+  }
+
+  // intersect: the closest hits of the state `now`'s rays in `queue_in`, for shade_diffuse.
+  void closest(const cl::Buffer& queue_in, cl_uint count, const PathBuffers::State& now) {
+    const DeviceScene& sc = k.scene;
+    launcher.launch(k.intersect.bind({.nodes = sc.nodes,
+                                      .blocks = sc.blocks,
+                                      .queue = queue_in,
+                                      .count = count,
+                                      .ray_origin = now.origin,
+                                      .ray_direction = now.direction,
+                                      .hits = pb.hits}),
+                    count);
+  }
+
+  // intersect_sorted, then each kind's shading over its queue: the state `now`'s paths at bounce
+  // `it` shaded into the state `next`.
+  void sort_by_kind(int it, cl_uint count, const PathBuffers::State& now,
+                    const PathBuffers::State& next) {
+    const DeviceScene& sc = k.scene;
+    launcher.launch(k.intersect_sorted.bind({.fc = constants,
+                                             .nodes = sc.nodes,
+                                             .blocks = sc.blocks,
+                                             .triangles = sc.triangles,
+                                             .materials = sc.materials,
+                                             .count = count,
+                                             .ray_origin = now.origin,
+                                             .ray_direction = now.direction,
+                                             .hits = pb.hits,
+                                             .queues = pb.kind_queues,
+                                             .queue_counts = pb.queue_counts,
+                                             .count_index = counts_at(it, kKindCount),
+                                             .radiance = pb.radiance,
+                                             .group_scratch = group_scratch()}),
+                    count);
+    // The kind queues' sizes decide the shading launches.
+    read_counts(it, kKindCount, SWELL_NUM_KINDS);
+    for (int kind = 0; kind < SWELL_KIND_ESCAPED; ++kind) {
+      shade(*k.shade_kind(kind), it, pb.kind_queues[kind], counts[kKindCount + kind], now, next);
+    }
+    if (sc.constants.env_kind == SWELL_ENV_NONE) return;
+    const cl_uint escaped = counts[kKindCount + SWELL_KIND_ESCAPED];
+    launcher.launch(k.shade_escaped.bind({.fc = constants,
+                                          .scene = sc,
+                                          .queue = pb.kind_queues[SWELL_KIND_ESCAPED],
+                                          .count = escaped,
+                                          .ray_origin = now.origin,
+                                          .ray_direction = now.direction,
+                                          .throughput = now.throughput,
+                                          .radiance = pb.radiance}),
+                    escaped);
+  }
+
+  // shadow: the `shadows` shadow rays the shading queued.
+  void trace_shadows(cl_uint shadows) {
+    const DeviceScene& sc = k.scene;
+    launcher.launch(k.shadow.bind({.nodes = sc.nodes,
+                                   .blocks = sc.blocks,
+                                   .entries = pb.shadow_entry,
+                                   .count = shadows,
+                                   .shadow_origin = pb.shadow_origin,
+                                   .shadow_direction = pb.shadow_direction,
+                                   .shadow_contribution = pb.shadow_contribution,
+                                   .radiance = pb.radiance}),
+                    shadows);
+  }
+
+  // finish_paths: the state `now`'s `count` paths run to their end.
+  void finish(cl_uint count, const PathBuffers::State& now) {
+    const DeviceScene& sc = k.scene;
+    launcher.launch(k.finish_paths.bind({.fc = constants,
+                                         .nodes = sc.nodes,
+                                         .blocks = sc.blocks,
+                                         .scene = sc,
+                                         .count = count,
+                                         .ray_origin = now.origin,
+                                         .ray_direction = now.direction,
+                                         .throughput = now.throughput,
+                                         .path_keys = pb.path_keys,
+                                         .radiance = pb.radiance,
+                                         .counters = counters}),
+                    count);
   }
 
   // The wavefront over the batch's `n` samples from global sample index `first`, in path_slots
@@ -349,7 +469,6 @@ struct Batch {
   // swap the two states }, and finish_paths runs the last few paths to their end.
   void wavefront(cl_ulong first, cl_uint n) {
     const bool warm_up = launcher.warming_up();
-    const DeviceScene& sc = k.scene;
     cl_uint started = std::min<cl_uint>(n, path_slots);
     start_paths(first, 0, started, pb.state[0], 0);
     auto clear_counts = [&] {
@@ -368,49 +487,22 @@ struct Batch {
       // The tail: once every sample of the batch is started, the last few paths run to their end
       // in one launch (megakernel.cl).
       if ((it > 0 && started == n && count <= finish_below) || warm_up) {
-        launcher.launch(
-            k.finish_paths.bind(constants, sc.nodes, sc.blocks, sc, count, now.origin,
-                                now.direction, now.throughput, pb.path_keys, pb.radiance, counters),
-            count);
+        finish(count, now);
         if (!warm_up) break;
       }
       record_rays(TracedRays::Kind::closest, it, count, now.origin, now.direction);
       if (!sorted) {
-        launcher.launch(k.intersect.bind(sc.nodes, sc.blocks, pb.identity, count, now.origin,
-                                         now.direction, pb.hits),
-                        count);
+        closest(pb.identity, count, now);
         shade(k.shade_diffuse, it, pb.identity, count, now, next);
       } else {
-        launcher.launch(
-            k.intersect_sorted.bind(constants, sc.nodes, sc.blocks, sc.triangles, sc.materials,
-                                    count, now.origin, now.direction, pb.hits, pb.kind_queues[0],
-                                    pb.kind_queues[1], pb.kind_queues[2], pb.kind_queues[3],
-                                    pb.queue_counts, counts_at(it, kKindCount), pb.radiance,
-                                    group_scratch()),
-            count);
-        // The kind queues' sizes decide the shading launches.
-        read_counts(it, kKindCount, SWELL_NUM_KINDS);
-        for (int kind = 0; kind < SWELL_KIND_ESCAPED; ++kind) {
-          shade(*k.shade_kind(kind), it, pb.kind_queues[kind], counts[kKindCount + kind], now,
-                next);
-        }
-        if (sc.constants.env_kind != SWELL_ENV_NONE) {
-          const cl_uint escaped = counts[kKindCount + SWELL_KIND_ESCAPED];
-          launcher.launch(
-              k.shade_escaped.bind(constants, sc, pb.kind_queues[SWELL_KIND_ESCAPED], escaped,
-                                   now.origin, now.direction, now.throughput, pb.radiance),
-              escaped);
-        }
+        sort_by_kind(it, count, now, next);
       }
       // The next bounce's and the shadow rays' counts decide the next launches.
       read_counts(it, kNextCount, 2);
       cl_uint shadows = counts[kShadowCount];
       if (shadows > 0 || warm_up) {
         record_rays(TracedRays::Kind::shadow, it, shadows, pb.shadow_origin, pb.shadow_direction);
-        launcher.launch(
-            k.shadow.bind(sc.nodes, sc.blocks, pb.shadow_entry, shadows, pb.shadow_origin,
-                          pb.shadow_direction, pb.shadow_contribution, pb.radiance),
-            shadows);
+        trace_shadows(shadows);
       }
       if (warm_up) break;
       count = counts[kNextCount];
@@ -427,7 +519,13 @@ struct Batch {
 
   void megakernel(cl_ulong first, cl_uint n) {
     const DeviceScene& sc = k.scene;
-    launcher.launch(k.megakernel.bind(constants, sc.nodes, sc.blocks, sc, first, n, pb.radiance),
+    launcher.launch(k.megakernel.bind({.fc = constants,
+                                       .nodes = sc.nodes,
+                                       .blocks = sc.blocks,
+                                       .scene = sc,
+                                       .first_sample = first,
+                                       .count = n,
+                                       .radiance = pb.radiance}),
                     n);
   }
 
@@ -441,8 +539,13 @@ struct Batch {
     }
     // One work-item per pixel the batch touches; the items reported are samples.
     uint64_t accumulate_items = std::min<uint64_t>(n, num_pixels);
-    launcher.launch(k.accumulate.bind(first, n, static_cast<cl_uint>(num_pixels), pb.radiance,
-                                      film_sum, film_count, counters),
+    launcher.launch(k.accumulate.bind({.first_sample = first,
+                                       .count = n,
+                                       .num_pixels = static_cast<cl_uint>(num_pixels),
+                                       .radiance = pb.radiance,
+                                       .film_sum = film_sum,
+                                       .film_count = film_count,
+                                       .counters = counters}),
                     accumulate_items);
     queue.finish();
     if (use_wavefront) {  // finish_paths' ray count, reset each batch so it cannot overflow

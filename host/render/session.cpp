@@ -99,18 +99,8 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
   stats.height = settings.height;
   stats.spp = settings.spp;
   stats.local_size = local_size;
-  // The rows of the throughput table, in pipeline order; a scene of diffuse materials only
-  // runs intersect instead of intersect_sorted and skips the other shading kernels.
-  std::vector<const Stage*> rows = {&k.megakernel, &k.accumulate};
-  if (wavefront) {
-    rows = {&k.raygen, &k.intersect, &k.shade_diffuse, &k.shadow, &k.finish_paths, &k.accumulate};
-    if (sorted) {
-      rows = {&k.raygen,      &k.intersect_sorted, &k.shade_diffuse, &k.shade_glossy,
-              &k.shade_glass, &k.shadow,           &k.finish_paths,  &k.accumulate};
-      if (has_environment) rows.insert(rows.begin() + 5, &k.shade_escaped);
-    }
-  }
-  for (const Stage* row : rows) stats.kernel(row->name);
+  // The rows of the throughput table, in pipeline order.
+  for (const Stage* row : k.rows(wavefront, sorted, has_environment)) stats.kernel(row->name);
 
   FrameConstants fc = make_frame_constants(settings, camera, k.scene.constants);
   constants = cl::Buffer(context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof fc, &fc);

@@ -35,8 +35,8 @@ struct Renderer::Session::State {
                             values.data());
     stats.nonfinite_samples = values[SWELL_COUNTER_NONFINITE];
     if (wavefront) {
-      const Stage& closest = batch->sorted ? k.intersect_sorted : k.intersect;
-      stats.closest_rays = stats.kernels[launcher->row_of(closest.name)].items;
+      const char* closest = batch->sorted ? k.intersect_sorted.name : k.intersect.name;
+      stats.closest_rays = stats.kernels[launcher->row_of(closest)].items;
       stats.shadow_rays = stats.kernels[launcher->row_of(k.shadow.name)].items;
       stats.finish_rays = batch->finish_rays;
     }

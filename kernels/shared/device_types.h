@@ -135,19 +135,34 @@ typedef struct TriangleUVs {
   float pad[2];
 } TriangleUVs;
 
-// Which shading kernel a material's hits go to (one wavefront queue each,
-// kernels/intersect_sorted.cl): only a diffuse lobe (and emission); a glossy or mirror lobe (with
-// or without diffuse); glass.
-#define SWELL_KIND_DIFFUSE 0
-#define SWELL_KIND_GLOSSY 1
-#define SWELL_KIND_GLASS 2
-// Not a material: the ray escaped the scene (shade_escaped adds the environment), or it escaped
-// and there is no environment (then it goes to the diffuse queue, whose kernel ends the path).
-#define SWELL_KIND_ESCAPED 3
-#define SWELL_NUM_KINDS 4
-// The most queues one kernel appends to (intersect_sorted: one per kind); sizes the appends'
-// scratch.
-#define SWELL_MAX_QUEUES 4
+// The kinds of material, the one list of them: each has a shading kernel, shade_<name>
+// (kernels/shade.cl), and a wavefront queue that intersect_sorted fills with the paths whose ray
+// hit a material of the kind (kernels/intersect_sorted.cl). K(A, NAME, name, vertex) for each,
+// with A passed through: SWELL_KIND_NAME is its value in Material::kind, and `vertex` the device
+// function that shades its paths (kernels/kinds.h). Everything that has one entry per kind follows
+// from this list: the SWELL_KIND_* values, intersect_sorted's queue arguments and its choice of
+// queue, the host's queue buffers (PathBuffers), shading stages and throughput-table rows.
+//   DIFFUSE  only a diffuse lobe (and emission): shade_vertex (kernels/path_vertex.h)
+//   GLOSSY   a glossy or mirror lobe, with or without diffuse; GLASS  a glass lobe: both with
+//            shade_material_vertex (kernels/material_vertex.h), which shades any mix of lobes
+// Which kind a material is: device_material (host/render/device_scene.cpp).
+#define SWELL_MATERIAL_KINDS(K, A)            \
+  K(A, DIFFUSE, diffuse, shade_vertex)        \
+  K(A, GLOSSY, glossy, shade_material_vertex) \
+  K(A, GLASS, glass, shade_material_vertex)
+// The material kinds, then one that is not a material: the ray escaped the scene (shade_escaped
+// adds the environment), or it escaped and there is no environment (then it goes to the diffuse
+// queue, whose kernel ends the path).
+#define SWELL_ALL_KINDS(K, A) \
+  SWELL_MATERIAL_KINDS(K, A) K(A, ESCAPED, escaped, shade_escaped_vertex)
+#define SWELL_KIND_VALUE_(A, NAME, name, vertex) SWELL_KIND_##NAME,
+enum SwellKind {
+  SWELL_ALL_KINDS(SWELL_KIND_VALUE_, ~) SWELL_NUM_KINDS,
+  // The most queues one kernel appends to (intersect_sorted: one per kind); sizes the appends'
+  // scratch.
+  SWELL_MAX_QUEUES = SWELL_NUM_KINDS
+};
+#undef SWELL_KIND_VALUE_
 
 // The lobes of a material, in the order of Material::lobe_cdf.
 #define SWELL_LOBE_DIFFUSE 0

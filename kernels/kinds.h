@@ -18,9 +18,9 @@
 #define SWELL_SECOND(...) SWELL_SECOND_(__VA_ARGS__)
 #define SWELL_KEEP_UNLESS_0(x) x
 #define SWELL_KEEP_UNLESS_1(x)
-#define SWELL_VERTEX_ARM_(args, NAME, name, vertex)                                        \
-  SWELL_CAT(SWELL_KEEP_UNLESS_, SWELL_SECOND(SWELL_VERTEX_IS_GENERAL_##vertex, 0, ~))      \
-  (kind == SWELL_KIND_##NAME ? vertex args:)
+#define SWELL_VERTEX_ARM_(args, NAME, name, vertex)                                   \
+  SWELL_CAT(SWELL_KEEP_UNLESS_, SWELL_SECOND(SWELL_VERTEX_IS_GENERAL_##vertex, 0, ~)) \
+  (kind == SWELL_KIND_##NAME ? vertex args :)
 
 // The shading of a path vertex by the vertex function of the path's material kind, `kind` (a
 // variable in scope), with the arguments `args`, in parentheses, that every vertex function takes:

@@ -32,8 +32,7 @@ SWELL_INLINE void trace_path(__constant const FrameConstants* fc, __global const
     int kind = hit.prim >= 0 ? scene->materials[scene->triangles[hit.prim].material].kind
                              : SWELL_KIND_DIFFUSE;
     // One path per work-item: width 1 of the shading code, its one lane active.
-    int continues =
-        SWELL_SHADE_BY_KIND((fc, scene, bounce, lane_true, hit, p, &sr, &has_shadow));
+    int continues = SWELL_SHADE_BY_KIND((fc, scene, bounce, lane_true, hit, p, &sr, &has_shadow));
     if (has_shadow &&
         !intersect_any(nodes, blocks, sr.origin, sr.direction, 1.0f, sr.far_first != 0.0f)) {
       p->radiance += sr.contribution;

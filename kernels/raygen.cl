@@ -18,6 +18,7 @@
 #include "common.h"
 #include "shared/kernel_args.h"
 #include "shared/path_state.h"
+
 #include "lane_names_on.h"
 
 __kernel void raygen(SWELL_PARAMS(Raygen)) {

@@ -129,8 +129,7 @@ SWELL_INLINE void shade_queue(SWELL_PARAMS(Shade), __local uint* group_base, int
   SceneView scene = SWELL_SCENE_VIEW;
   ShadowRay sr;
   lane_int has_shadow;
-  lane_int continues =
-      SWELL_SHADE_BY_KIND((fc, &scene, bounce, active, hit, &p, &sr, &has_shadow));
+  lane_int continues = SWELL_SHADE_BY_KIND((fc, &scene, bounce, active, hit, &p, &sr, &has_shadow));
 
   // Reserve the continuing paths' entries in the next bounce's state and the shadow rays'
   // entries, in lane order, then store the paths there.
@@ -166,10 +165,10 @@ SWELL_INLINE void shade_queue(SWELL_PARAMS(Shade), __local uint* group_base, int
 
 // One kernel per material kind, shade_<name> (SWELL_MATERIAL_KINDS, shared/device_types.h).
 // (__local variables may only be declared in a kernel, so each declares its group_base.)
-#define SWELL_SHADE_KERNEL_(A, NAME, name, vertex)                        \
-  __kernel void shade_##name(SWELL_PARAMS(Shade)) {                       \
-    __local uint group_base[SWELL_MAX_QUEUES];                            \
-    shade_queue(SWELL_PASS(Shade), group_base, SWELL_KIND_##NAME);        \
+#define SWELL_SHADE_KERNEL_(A, NAME, name, vertex)                 \
+  __kernel void shade_##name(SWELL_PARAMS(Shade)) {                \
+    __local uint group_base[SWELL_MAX_QUEUES];                     \
+    shade_queue(SWELL_PASS(Shade), group_base, SWELL_KIND_##NAME); \
   }
 SWELL_MATERIAL_KINDS(SWELL_SHADE_KERNEL_, ~)
 #undef SWELL_SHADE_KERNEL_

@@ -5,7 +5,7 @@ include(GoogleTest)
 # Probe kernels that expose device functions (samplers, RNG) to the tests; they include files
 # from kernels/, so both folders are embedded together for them.
 file(GLOB SWELL_TEST_KERNEL_FILES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
-     ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl)
+     ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.h)
 swell_embed(SWELL_EMBEDDED_TEST_KERNELS ${CMAKE_CURRENT_SOURCE_DIR} embedded_test_kernel_files
             "${SWELL_TEST_KERNEL_FILES}")
 
@@ -57,6 +57,8 @@ swell_test(reference_test reference_test.cpp)
 swell_test(bad_input_test bad_input_test.cpp)
 swell_test(recovery_test recovery_test.cpp)
 swell_test(kernel_sources_test kernel_sources_test.cpp)
+# Every kernel's arguments against the kernel interface table (kernels/shared/kernel_args.h).
+swell_test(kernel_args_test kernel_args_test.cpp)
 swell_test(ray_sets_test ray_sets_test.cpp)
 # mpirun -np 2 and 3 (tests skip when swell is built without MPI or mpirun is missing).
 swell_test(mpi_test mpi_test.cpp)

@@ -60,13 +60,15 @@ std::vector<Sample> sample(const SceneMaterial& m, bool front, cl_float4 wo, siz
   ::Material d = device_material(m);
   cl::Buffer mb = probe().upload(std::vector<::Material>{d});
   std::vector<cl_float8> raw =
-      probe().run<cl_float8>("probe_bsdf_sample", n, 6, [&](cl::Kernel& k) {
-        k.setArg(0, cl_uint(kSeed));
-        k.setArg(1, static_cast<cl_uint>(n));
-        k.setArg(2, mb);
-        k.setArg(3, cl_int(front));
-        k.setArg(4, wo);
-        k.setArg(5, static_cast<cl_int>(sampling));
+      probe().run<cl_float8>("probe_bsdf_sample", n, [&](cl::Kernel& k, const cl::Buffer& out) {
+        test::ProbeBsdfSampleArgs{.seed = cl_uint(kSeed),
+                                  .n = static_cast<cl_uint>(n),
+                                  .material = mb,
+                                  .front = cl_int(front),
+                                  .wo = wo,
+                                  .sampling = static_cast<cl_int>(sampling),
+                                  .out = out}
+            .set(k);
       });
   std::vector<Sample> out;
   for (const cl_float8& r : raw) {
@@ -82,14 +84,17 @@ std::vector<cl_float4> eval(const SceneMaterial& m, bool front, cl_float4 wo,
   ::Material d = device_material(m);
   cl::Buffer mb = probe().upload(std::vector<::Material>{d});
   cl::Buffer db = probe().upload(dirs);
-  return probe().run<cl_float4>("probe_bsdf_eval", dirs.size(), 6, [&](cl::Kernel& k) {
-    k.setArg(0, static_cast<cl_uint>(dirs.size()));
-    k.setArg(1, mb);
-    k.setArg(2, cl_int(front));
-    k.setArg(3, wo);
-    k.setArg(4, static_cast<cl_int>(sampling));
-    k.setArg(5, db);
-  });
+  return probe().run<cl_float4>("probe_bsdf_eval", dirs.size(),
+                                [&](cl::Kernel& k, const cl::Buffer& out) {
+                                  test::ProbeBsdfEvalArgs{.n = static_cast<cl_uint>(dirs.size()),
+                                                          .material = mb,
+                                                          .front = cl_int(front),
+                                                          .wo = wo,
+                                                          .sampling = static_cast<cl_int>(sampling),
+                                                          .directions = db,
+                                                          .out = out}
+                                      .set(k);
+                                });
 }
 
 // Bins of the sphere (or the upper hemisphere): cos(theta) in [lo, 1] by nc, phi by np, and one
@@ -260,11 +265,13 @@ TEST(Bsdf, GgxDistributionsIntegrateToOne) {
         }
       }
       cl::Buffer nb = probe().upload(normals);
-      std::vector<cl_float2> d =
-          probe().run<cl_float2>("probe_ggx", normals.size(), 3, [&](cl::Kernel& k) {
-            k.setArg(0, static_cast<cl_uint>(normals.size()));
-            k.setArg(1, direction_at(cos_o));
-            k.setArg(2, nb);
+      std::vector<cl_float2> d = probe().run<cl_float2>(
+          "probe_ggx", normals.size(), [&](cl::Kernel& k, const cl::Buffer& out) {
+            test::ProbeGgxArgs{.n = static_cast<cl_uint>(normals.size()),
+                               .wo = direction_at(cos_o),
+                               .normals = nb,
+                               .out = out}
+                .set(k);
           });
       double projected = 0.0, visible = 0.0;
       for (size_t i = 0; i < d.size(); ++i) {

@@ -11,6 +11,7 @@
 #include "bvh/ray_queries.h"
 #include "cl/program.h"
 #include "render/device_scene.h"
+#include "render/kernel_args.h"
 #include "support/test_support.h"
 
 namespace swell {
@@ -558,13 +559,14 @@ class KernelQueries {
     cl::Buffer queue = identity(n);
     cl::Buffer hits(device_.context, CL_MEM_READ_WRITE, n * sizeof(cl_float4));
     cl::Kernel k(program_, "intersect");
-    k.setArg(0, nodes_);
-    k.setArg(1, blocks_);
-    k.setArg(2, queue);
-    k.setArg(3, static_cast<cl_uint>(n));
-    k.setArg(4, origin);
-    k.setArg(5, direction);
-    k.setArg(6, hits);
+    IntersectArgs{.nodes = nodes_,
+                  .blocks = blocks_,
+                  .queue = queue,
+                  .count = static_cast<cl_uint>(n),
+                  .ray_origin = origin,
+                  .ray_direction = direction,
+                  .hits = hits}
+        .set(k);
     launch(k, n);
     std::vector<cl_float4> out(n);
     device_.queue.enqueueReadBuffer(hits, CL_TRUE, 0, n * sizeof(cl_float4), out.data());
@@ -601,14 +603,15 @@ class KernelQueries {
     cl::Buffer radiance(device_.context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR,
                         n * sizeof(cl_float4), zeros.data());
     cl::Kernel k(program_, "shadow");
-    k.setArg(0, nodes_);
-    k.setArg(1, blocks_);
-    k.setArg(2, queue);
-    k.setArg(3, static_cast<cl_uint>(n));
-    k.setArg(4, origin);
-    k.setArg(5, direction);
-    k.setArg(6, contribution);
-    k.setArg(7, radiance);
+    ShadowArgs{.nodes = nodes_,
+               .blocks = blocks_,
+               .entries = queue,
+               .count = static_cast<cl_uint>(n),
+               .shadow_origin = origin,
+               .shadow_direction = direction,
+               .shadow_contribution = contribution,
+               .radiance = radiance}
+        .set(k);
     launch(k, n);
     device_.queue.enqueueReadBuffer(radiance, CL_TRUE, 0, n * sizeof(cl_float4), zeros.data());
     std::vector<bool> result(n);

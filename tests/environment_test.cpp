@@ -76,25 +76,31 @@ struct DeviceEnvironment {
   }
 
   std::vector<cl_float4> sample(size_t n) {
-    return probe.run<cl_float4>("probe_environment_sample", n, 5, [&](cl::Kernel& k) {
-      k.setArg(0, constants);
-      k.setArg(1, texels);
-      k.setArg(2, cdf);
-      k.setArg(3, cl_uint(kSeed));
-      k.setArg(4, static_cast<cl_uint>(n));
-    });
+    return probe.run<cl_float4>("probe_environment_sample", n,
+                                [&](cl::Kernel& k, const cl::Buffer& out) {
+                                  test::ProbeEnvironmentSampleArgs{.fc = constants,
+                                                                   .texels = texels,
+                                                                   .env_cdf = cdf,
+                                                                   .seed = cl_uint(kSeed),
+                                                                   .n = static_cast<cl_uint>(n),
+                                                                   .out = out}
+                                      .set(k);
+                                });
   }
 
   // (radiance, pdf) at each direction.
   std::vector<cl_float4> eval(const std::vector<cl_float4>& directions) {
     cl::Buffer d = probe.upload(directions);
-    return probe.run<cl_float4>("probe_environment_eval", directions.size(), 5, [&](cl::Kernel& k) {
-      k.setArg(0, constants);
-      k.setArg(1, texels);
-      k.setArg(2, cdf);
-      k.setArg(3, static_cast<cl_uint>(directions.size()));
-      k.setArg(4, d);
-    });
+    return probe.run<cl_float4>(
+        "probe_environment_eval", directions.size(), [&](cl::Kernel& k, const cl::Buffer& out) {
+          test::ProbeEnvironmentEvalArgs{.fc = constants,
+                                         .texels = texels,
+                                         .env_cdf = cdf,
+                                         .n = static_cast<cl_uint>(directions.size()),
+                                         .directions = d,
+                                         .out = out}
+              .set(k);
+        });
   }
 };
 

@@ -1,7 +1,8 @@
 // What the w components of the path state hold, and the one place they are read and written.
 //
-// A wavefront path's ray is two float4s of the state (SWELL_PATH_RAYS, kernels/shared/kernel_args.h)
-// whose w components carry what would otherwise take two more buffers:
+// A wavefront path's ray is two float4s of the state (SWELL_PATH_RAYS,
+// kernels/shared/kernel_args.h) whose w components carry what would otherwise take two more
+// buffers:
 //   origin.w      the path's sample entry in the batch, the index of its radiance and path_keys:
 //                 what stays with the sample while the ray moves from bounce to bounce (raygen.cl)
 //   direction.w   its bounce, 0 for a camera ray, negated for an escape_only ray (a ray that can

@@ -2,12 +2,13 @@
 // renderer's own random numbers (the key of pixel i, sample 0, at bounce 0, the dimensions
 // material_vertex.h uses), and evaluation at given directions. Directions are in the local
 // shading frame; `front` says whether wo is on the front face (glass enters).
+#include "kernels/probe_args.h"
 #include "shading.h"
 #include "shared/device_types.h"
+#include "shared/kernel_args.h"
 
 // Per sample: (wi.xyz, pdf) and (weight.xyz, 1 if bsdf_sample gave a direction else 0).
-__kernel void probe_bsdf_sample(uint seed, uint n, __global const Material* material, int front,
-                                float4 wo, int sampling, __global float8* out) {
+__kernel void probe_bsdf_sample(SWELL_PARAMS(ProbeBsdfSample)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   uint key = path_key(seed, i, 0);
@@ -23,9 +24,7 @@ __kernel void probe_bsdf_sample(uint seed, uint n, __global const Material* mate
 }
 
 // f(wo, wi).xyz and the sampling pdf (w) of the non-delta lobes at each direction wi.
-__kernel void probe_bsdf_eval(uint n, __global const Material* material, int front, float4 wo,
-                              int sampling, __global const float4* directions,
-                              __global float4* out) {
+__kernel void probe_bsdf_eval(SWELL_PARAMS(ProbeBsdfEval)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   SceneView scene = {0, material, 0, 0, 0, 0, 0};
@@ -36,7 +35,7 @@ __kernel void probe_bsdf_eval(uint n, __global const Material* material, int fro
 }
 
 // The GGX visible-normal density D_wo(m) and D(m) at each m, for directions[i].w = alpha.
-__kernel void probe_ggx(uint n, float4 wo, __global const float4* normals, __global float2* out) {
+__kernel void probe_ggx(SWELL_PARAMS(ProbeGgx)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   float alpha = normals[i].w;

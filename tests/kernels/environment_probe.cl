@@ -1,14 +1,13 @@
 // Exposes environment lookups and sampling (kernels/environment.h) to
 // tests/environment_test.cpp, with the renderer's own random numbers (the key of sample i, at
 // bounce 0, the light-sampling dimensions path_vertex.h uses).
+#include "kernels/probe_args.h"
 #include "shading.h"
 #include "shared/device_types.h"
+#include "shared/kernel_args.h"
 
 // Per sample: (wi.xyz, solid-angle pdf).
-__kernel void probe_environment_sample(__constant const FrameConstants* fc,
-                                       __global const float4* texels,
-                                       __global const float* env_cdf, uint seed, uint n,
-                                       __global float4* out) {
+__kernel void probe_environment_sample(SWELL_PARAMS(ProbeEnvironmentSample)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   SceneView scene = {0, 0, 0, 0, 0, texels, env_cdf};
@@ -20,10 +19,7 @@ __kernel void probe_environment_sample(__constant const FrameConstants* fc,
 }
 
 // Per direction: (radiance.xyz, the solid-angle pdf of sampling it).
-__kernel void probe_environment_eval(__constant const FrameConstants* fc,
-                                     __global const float4* texels,
-                                     __global const float* env_cdf, uint n,
-                                     __global const float4* directions, __global float4* out) {
+__kernel void probe_environment_eval(SWELL_PARAMS(ProbeEnvironmentEval)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   SceneView scene = {0, 0, 0, 0, 0, texels, env_cdf};

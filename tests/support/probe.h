@@ -7,9 +7,17 @@
 #include <vector>
 
 #include "cl/program.h"
+#include "kernels/probe_args.h"
+#include "render/kernel_args.h"
 #include "support/test_support.h"
 
 namespace swell::test {
+
+// ProbeBsdfSampleArgs, ...: the probes' arguments by name (tests/kernels/probe_args.h), as the
+// renderer's kernels take theirs (host/render/kernel_args.h).
+#define SWELL_PROBE_STRUCT_(Signature) SWELL_HOST_ARGS(Signature##Args, SWELL_ARGS_##Signature)
+SWELL_PROBE_SIGNATURES(SWELL_PROBE_STRUCT_)
+#undef SWELL_PROBE_STRUCT_
 
 // A program of one probe file (`root`, under tests/kernels/), built for the test device.
 class Probe {
@@ -20,14 +28,24 @@ class Probe {
         program_(build_program(device_, kernel_and_probe_files(), root,
                                default_build_options() + " " + extra_options)) {}
 
-  // Runs `name` over n work-items; `set_args` sets every argument but none is launched twice.
+  // Runs `name` over n work-items; `set_args` sets every argument but out_arg, the result's.
   template <typename T>
   std::vector<T> run(const char* name, size_t n, size_t out_arg,
                      const std::function<void(cl::Kernel&)>& set_args) {
+    return run<T>(name, n, [&](cl::Kernel& k, const cl::Buffer& out) {
+      set_args(k);
+      k.setArg(static_cast<cl_uint>(out_arg), out);
+    });
+  }
+
+  // Runs `name` over n work-items; `bind` sets its arguments, `out` (the result) among them,
+  // by name: bind(k, out) is `ProbeXArgs{..., .out = out}.set(k)`.
+  template <typename T>
+  std::vector<T> run(const char* name, size_t n,
+                     const std::function<void(cl::Kernel&, const cl::Buffer&)>& bind) {
     cl::Kernel k(program_, name);
     cl::Buffer out(device_.context, CL_MEM_WRITE_ONLY, n * sizeof(T));
-    set_args(k);
-    k.setArg(static_cast<cl_uint>(out_arg), out);
+    bind(k, out);
     const size_t local = 64;
     device_.queue.enqueueNDRangeKernel(
         k, cl::NullRange, cl::NDRange((n + local - 1) / local * local), cl::NDRange(local));

@@ -29,8 +29,9 @@
 #define SWELL_SHADE_BY_KIND(args) \
   (SWELL_MATERIAL_KINDS(SWELL_VERTEX_ARM_, args) SWELL_GENERAL_VERTEX args)
 
-// The queue argument (SWELL_PARAM_kind_queues, kernel_args.h) of the kind `kind`.
+// The queue argument (SWELL_PARAM_kind_queues, kernel_args.h) of the kind `kind`: a material
+// kind's, else the escaped rays'.
 #define SWELL_QUEUE_OF_(A, NAME, name, vertex) kind == SWELL_KIND_##NAME ? name##_queue:
-#define SWELL_QUEUE_OF_KIND (SWELL_ALL_KINDS(SWELL_QUEUE_OF_, ~) 0)
+#define SWELL_QUEUE_OF_KIND (SWELL_MATERIAL_KINDS(SWELL_QUEUE_OF_, ~) escaped_queue)
 
 #endif  // SWELL_KINDS_H

@@ -18,75 +18,40 @@
 #ifndef SWELL_PATH_STATE_H
 #define SWELL_PATH_STATE_H
 
+// Macros rather than functions, so each is the very expression the kernels would write by hand:
+// an inlined function reached the optimiser in another order and changed intersect_sorted's code.
 #ifdef __OPENCL_C_VERSION__
-#include "force_inline.h"
-typedef float4 path_float4;
 #define SWELL_PATH_W(v) (v).w
-#define SWELL_PATH_FN SWELL_INLINE
 #else
 #include <CL/cl_platform.h>
 
 #include <cmath>
-typedef cl_float4 path_float4;
 #define SWELL_PATH_W(v) (v).s[3]
-#define SWELL_PATH_FN inline
-using std::fabs;
 #endif
 
-// The sample entry of the path whose ray starts at `origin`.
-SWELL_PATH_FN unsigned int path_entry(path_float4 origin) {
-  return (unsigned int)SWELL_PATH_W(origin);
-}
+// The sample entry of the path whose ray starts at `origin`, and the w of an origin that
+// carries the sample entry `entry`.
+#define path_entry(origin) ((unsigned int)SWELL_PATH_W(origin))
+#define path_entry_w(entry) ((float)(entry))
 
-// The w of an origin that carries the sample entry `entry`.
-SWELL_PATH_FN float path_entry_w(unsigned int entry) {
-  return (float)entry;
-}
-
-// The bounce of the ray `direction` (whether escape_only or not).
-SWELL_PATH_FN int path_bounce(path_float4 direction) {
-  return (int)fabs(SWELL_PATH_W(direction));
-}
-
-// Whether the ray `direction` is escape_only: traced for any hit, towards the environment.
-SWELL_PATH_FN int path_escape_only(path_float4 direction) {
-  return SWELL_PATH_W(direction) < 0.0f;
-}
-
-// Whether the ray `direction` is a camera ray (bounce 0).
-SWELL_PATH_FN int path_camera_ray(path_float4 direction) {
-  return SWELL_PATH_W(direction) == 0.0f;
-}
-
-// The w of a direction at `bounce`, escape_only or not (bounce > 0 when escape_only).
-SWELL_PATH_FN float path_bounce_w(int bounce, int escape_only) {
-  return (float)(escape_only ? -bounce : bounce);
-}
+// The bounce of the ray `direction` (whether escape_only or not), whether it is escape_only
+// (traced for any hit, towards the environment), whether it is a camera ray (bounce 0), and the
+// w of a direction at `bounce`, escape_only or not (bounce > 0 when escape_only).
+#define path_bounce(direction) ((int)fabs(SWELL_PATH_W(direction)))
+#define path_escape_only(direction) (SWELL_PATH_W(direction) < 0.0f)
+#define path_camera_ray(direction) (SWELL_PATH_W(direction) == 0.0f)
+#define path_bounce_w(bounce, escape_only) ((float)((escape_only) ? -(bounce) : (bounce)))
 
 // The pdf of the BSDF sample that made the ray whose throughput is `throughput`.
-SWELL_PATH_FN float path_bsdf_pdf(path_float4 throughput) {
-  return SWELL_PATH_W(throughput);
-}
+#define path_bsdf_pdf(throughput) SWELL_PATH_W(throughput)
 
 // Whether the shadow ray `direction` is traced farthest child first (ShadowRay::far_first).
-SWELL_PATH_FN int shadow_far_first(path_float4 direction) {
-  return SWELL_PATH_W(direction) != 0.0f;
-}
-
-// The ray with its w cleared: the sample entry means nothing outside the render.
-SWELL_PATH_FN path_float4 path_without_entry(path_float4 origin) {
-  SWELL_PATH_W(origin) = 0.0f;
-  return origin;
-}
+#define shadow_far_first(direction) (SWELL_PATH_W(direction) != 0.0f)
 
 #ifdef __OPENCL_C_VERSION__
 // A hit as the state stores it, and its primitive.
-SWELL_INLINE float4 path_hit(float t, float b1, float b2, int prim) {
-  return (float4)(t, b1, b2, as_float(prim));
-}
-SWELL_INLINE int path_hit_prim(float4 hit) {
-  return as_int(hit.w);
-}
+#define path_hit(t, b1, b2, prim) ((float4)((t), (b1), (b2), as_float(prim)))
+#define path_hit_prim(hit) as_int((hit).w)
 
 // The same w components at the width of the shading code's lanes (lanes.h), for the code written
 // with the lane names: lane_path_entry_w(entry) for a lane_uint of entries, and
@@ -94,7 +59,12 @@ SWELL_INLINE int path_hit_prim(float4 hit) {
 #define lane_path_entry_w(entry) lane_convert_float(entry)
 #define lane_path_bounce_w(bounce, escape_only) \
   lane_convert_float(select((bounce), -(bounce), (escape_only)))
+#else
+// The ray origin with its w cleared: the sample entry means nothing outside the render.
+inline cl_float4 path_without_entry(cl_float4 origin) {
+  SWELL_PATH_W(origin) = 0.0f;
+  return origin;
+}
 #endif
 
-#undef SWELL_PATH_FN
 #endif  // SWELL_PATH_STATE_H

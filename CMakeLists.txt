@@ -71,7 +71,7 @@ target_compile_definitions(swell_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
                            SWELL_BLOCK_SIZE=${SWELL_BLOCK_SIZE})
 target_compile_options(swell_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 target_link_libraries(swell_core PUBLIC OpenCL::OpenCL OpenCL::HeadersCpp PkgConfig::OIIO
-                      glm::glm nlohmann_json::nlohmann_json Threads::Threads)
+                      glm::glm nlohmann_json::nlohmann_json Threads::Threads CLI11::CLI11)
 if(SWELL_HAVE_MPI)
   target_link_libraries(swell_core PUBLIC MPI::MPI_CXX)
   target_compile_definitions(swell_core PUBLIC SWELL_HAVE_MPI=1)
@@ -94,7 +94,7 @@ else()
 endif()
 
 add_executable(swell host/main.cpp)
-target_link_libraries(swell PRIVATE swell_core CLI11::CLI11)
+target_link_libraries(swell PRIVATE swell_core)
 target_compile_options(swell PRIVATE -Wall -Wextra)
 set_target_properties(swell PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

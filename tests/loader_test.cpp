@@ -527,8 +527,8 @@ TEST(SceneFileJson, TransformsAndRelativePaths) {
                         "spp": 3, "lights": "nee"})";
   SceneFile f = parse_scene_json(json, dir / "bunny.json");
   ASSERT_EQ(f.objs.size(), 1u);
-  EXPECT_EQ(*f.settings.spp, 3);
-  EXPECT_EQ(*f.settings.lights, "nee");
+  EXPECT_EQ(f.settings.values["spp"], 3);
+  EXPECT_EQ(f.settings.values["lights"], "nee");
   EXPECT_EQ(*overrides_from(f.settings).lights, LightStrategy::nee);
   Warnings warnings;
   Scene scaled = load_scene(f, warnings);
@@ -735,7 +735,7 @@ TEST(SceneFileSettings, RenderLayerChecksNamesNamingFileAndKey) {
   SceneFile f = parse_scene_json(
       R"({"objs": [{"path": "a.obj"}], "sampling": "stratified", "lights": "nee", "spp": 9})",
       "/s/scene.json");
-  EXPECT_EQ(*f.settings.sampling, "stratified");
+  EXPECT_EQ(f.settings.values["sampling"], "stratified");
   EXPECT_EQ(f.settings.source, std::filesystem::path("/s/scene.json"));
   try {
     overrides_from(f.settings);
@@ -745,13 +745,13 @@ TEST(SceneFileSettings, RenderLayerChecksNamesNamingFileAndKey) {
               "/s/scene.json: \"sampling\": unknown sampling 'stratified' (expected uniform, "
               "cosine or bsdf)");
   }
-  f.settings.sampling = "cosine";
+  f.settings.values["sampling"] = "cosine";
   SettingsOverrides o = overrides_from(f.settings);
   EXPECT_EQ(*o.sampling, Sampling::cosine);
   EXPECT_EQ(*o.lights, LightStrategy::nee);
   EXPECT_EQ(*o.spp, 9);
   EXPECT_FALSE(o.width.has_value());
-  f.settings.lights = "sun";
+  f.settings.values["lights"] = "sun";
   EXPECT_THROW(overrides_from(f.settings), Error);
 }
 

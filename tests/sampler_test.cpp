@@ -249,19 +249,19 @@ TEST(Sampler, EightLanesMatchOneLane) {
 // The setting: names, the default, the scene-file key and the checkpoint identity (zsobol's index
 // space per pixel, 2^ceil(log2 spp), is part of what a sample is, so it keys the checkpoint too).
 TEST(SamplerSetting, ParsesAndKeysTheCheckpoint) {
-  EXPECT_EQ(parse_sampler("independent", "x"), Sampler::independent);
-  EXPECT_EQ(parse_sampler("sobol", "x"), Sampler::sobol);
-  EXPECT_EQ(parse_sampler("zsobol", "x"), Sampler::zsobol);
+  EXPECT_EQ(parse_enum<Sampler>("independent", "x"), Sampler::independent);
+  EXPECT_EQ(parse_enum<Sampler>("sobol", "x"), Sampler::sobol);
+  EXPECT_EQ(parse_enum<Sampler>("zsobol", "x"), Sampler::zsobol);
   EXPECT_STREQ(to_string(Sampler::zsobol), "zsobol");
   EXPECT_EQ(RenderSettings{}.sampler, Sampler::sobol);
-  EXPECT_THROW(parse_sampler("halton", "--sampler"), Error);
+  EXPECT_THROW(parse_enum<Sampler>("halton", "--sampler"), Error);
   SceneSettings scene;
   scene.source = "/s/scene.json";
-  scene.sampler = "sobol";
+  scene.values["sampler"] = "sobol";
   RenderSettings s;
   overrides_from(scene).apply_to(s);
   EXPECT_EQ(s.sampler, Sampler::sobol);
-  scene.sampler = "stratified";
+  scene.values["sampler"] = "stratified";
   EXPECT_THROW(overrides_from(scene), Error);
   EXPECT_EQ(log2_spp_ceil(1), 0);
   EXPECT_EQ(log2_spp_ceil(2), 1);

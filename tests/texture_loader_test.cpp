@@ -631,23 +631,23 @@ TEST(EnvironmentOption, ValuesOfTheCommandLine) {
 // --- Settings -------------------------------------------------------------------------------
 
 TEST(EnvironmentSamplingSetting, ParsesAndKeysTheCheckpoint) {
-  EXPECT_EQ(parse_environment_sampling("importance", "x"), EnvironmentSampling::importance);
-  EXPECT_EQ(parse_environment_sampling("uniform", "x"), EnvironmentSampling::uniform);
+  EXPECT_EQ(parse_enum<EnvironmentSampling>("importance", "x"), EnvironmentSampling::importance);
+  EXPECT_EQ(parse_enum<EnvironmentSampling>("uniform", "x"), EnvironmentSampling::uniform);
   EXPECT_STREQ(to_string(EnvironmentSampling::importance), "importance");
   EXPECT_STREQ(to_string(EnvironmentSampling::uniform), "uniform");
   EXPECT_EQ(static_cast<int>(EnvironmentSampling::uniform), SWELL_ENV_SAMPLING_UNIFORM);
   EXPECT_EQ(RenderSettings{}.environment_sampling, EnvironmentSampling::importance);
-  expect_error([] { parse_environment_sampling("cosine", "--environment-sampling"); },
+  expect_error([] { parse_enum<EnvironmentSampling>("cosine", "--environment-sampling"); },
                {"--environment-sampling: unknown environment sampling 'cosine' (expected "
                 "importance or uniform)"},
                "cosine");
 
   SceneFile f = parse_with(R"("environment_sampling": "uniform")", "/s/scene.json");
-  EXPECT_EQ(*f.settings.environment_sampling, "uniform");
+  EXPECT_EQ(f.settings.values["environment_sampling"], "uniform");
   RenderSettings s;
   overrides_from(f.settings).apply_to(s);
   EXPECT_EQ(s.environment_sampling, EnvironmentSampling::uniform);
-  f.settings.environment_sampling = "stratified";
+  f.settings.values["environment_sampling"] = "stratified";
   expect_error([&] { overrides_from(f.settings); },
                {"/s/scene.json: \"environment_sampling\": unknown environment sampling "
                 "'stratified'"},

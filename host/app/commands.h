@@ -1,4 +1,4 @@
-// The subcommands of build/swell. main.cpp parses the command line into these option structs.
+// The subcommands of build/swell. app/cli.h parses the command line into these option structs.
 #pragma once
 
 #include <optional>
@@ -17,8 +17,6 @@ struct RenderOptions {
   // Samples per pixel of each chunk of a render split across devices (render/split_render.h).
   int chunk_spp = 4;
   SettingsOverrides settings;  // from the command line; override the scene file's
-  std::optional<Integrator> integrator;
-  std::optional<size_t> local_size;
   std::optional<glm::vec3> camera_pos, look_at, up;
   std::optional<float> fov;
   // --environment (a map, or a constant radiance) replaces the scene file's environment, strength

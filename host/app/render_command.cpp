@@ -61,8 +61,6 @@ RenderSettings resolve_settings(const SceneFile& scene_file, const RenderOptions
   RenderSettings settings;
   overrides_from(scene_file.settings).apply_to(settings);
   options.settings.apply_to(settings);
-  if (options.integrator) settings.integrator = *options.integrator;
-  if (options.local_size) settings.local_size = *options.local_size;
   validate(settings);
   return settings;
 }
@@ -236,8 +234,10 @@ void write_results(const RenderResult& result, const RenderSettings& settings,
   }
   std::fputs(table.c_str(), stdout);
   if (!options.stats_json.empty()) {
+    nlohmann::json j = stats;
+    j["settings"] = settings_to_json(settings);  // every setting, as asked for
     std::ofstream out(options.stats_json);
-    out << stats.dump(2) << "\n";
+    out << j.dump(2) << "\n";
     if (!out) throw Error("--stats-json " + options.stats_json + ": writing failed");
   }
   if (result.stats.nonfinite_samples > 0) {

@@ -52,27 +52,16 @@ std::vector<float> to_vector(const glm::vec3& v) {
 }  // namespace
 
 nlohmann::json render_identity(const RenderSettings& s, const Camera& c, const Scene& scene) {
-  nlohmann::json identity = {{"width", s.width},
-                             {"height", s.height},
-                             {"seed", s.seed},
-                             {"max_bounces", s.max_bounces},
-                             {"sampling", to_string(s.sampling)},
-                             {"lights", to_string(s.lights)},
-                             {"integrator", to_string(s.integrator)},
-                             {"roulette_start", s.roulette_start},
-                             {"two_sided_lights", s.two_sided_lights},
-                             {"environment_sampling", to_string(s.environment_sampling)},
-                             {"emitter_sampling", to_string(s.emitter_sampling)},
-                             {"roulette", to_string(s.roulette)},
-                             {"sampler", to_string(s.sampler)},
-                             {"sample_numbers_version", SWELL_SAMPLE_NUMBERS_VERSION},
-                             {"camera",
-                              {{"pos", to_vector(c.position)},
-                               {"look_at", to_vector(c.look_at)},
-                               {"up", to_vector(c.up)},
-                               {"fov", c.fov_degrees}}},
-                             {"scene", scene_hash(scene)},
-                             {"triangles", scene.triangles.size()}};
+  // The settings of the identity column (render/settings_table.h), then what else decides the
+  // value of a sample.
+  nlohmann::json identity = identity_settings(s);
+  identity["sample_numbers_version"] = SWELL_SAMPLE_NUMBERS_VERSION;
+  identity["camera"] = {{"pos", to_vector(c.position)},
+                        {"look_at", to_vector(c.look_at)},
+                        {"up", to_vector(c.up)},
+                        {"fov", c.fov_degrees}};
+  identity["scene"] = scene_hash(scene);
+  identity["triangles"] = scene.triangles.size();
   // zsobol numbers a pixel's samples in 2^ceil(log2(spp)) slots, so the sample budget's power of
   // two is part of what the samples are: a resume may raise --spp only within it.
   if (s.sampler == Sampler::zsobol) identity["zsobol_log2_spp"] = log2_spp_ceil(s.spp);

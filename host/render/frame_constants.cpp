@@ -21,11 +21,9 @@ FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camer
     fc.camera_horizontal[a] = horizontal[a];
     fc.camera_vertical[a] = vertical[a];
   }
-  fc.width = s.width;
-  fc.height = s.height;
-  fc.max_bounces = s.max_bounces;
-  fc.sampling = static_cast<int>(s.sampling);
-  fc.lights = static_cast<int>(s.lights);
+  // The settings the kernels read (their rows' FrameConstants column), and what derives from them.
+  put_frame_settings(fc, s);
+  fc.log2_spp = log2_spp_ceil(s.spp);
   fc.num_emitters = scene.num_emitters;
   fc.env_kind = scene.env_kind;
   fc.env_width = scene.env_width;
@@ -34,15 +32,7 @@ FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camer
   for (int a = 0; a < 3; ++a) fc.env_radiance[a] = scene.env_radiance[a];
   fc.env_select = scene.env_select;
   fc.env_shadow_length = scene.env_shadow_length;
-  fc.env_sampling = static_cast<int>(s.environment_sampling);
-  fc.emitter_sampling = static_cast<int>(s.emitter_sampling);
-  fc.roulette_rule = static_cast<int>(s.roulette);
   fc.has_textures = scene.has_textures ? 1 : 0;
-  fc.roulette_start = s.roulette_start;
-  fc.two_sided_lights = s.two_sided_lights ? 1 : 0;
-  fc.seed = s.seed;
-  fc.sampler = static_cast<int>(s.sampler);
-  fc.log2_spp = log2_spp_ceil(s.spp);
   fc.has_emission = scene.emission.empty() ? 0 : 1;
   for (int a = 0; a < 3; ++a) {
     fc.emission_lo[a] = fc.has_emission ? scene.emission.lo[a] : 0.0f;

@@ -1,181 +1,181 @@
 #include "render/settings.h"
 
+#include <limits>
+
 #include "core/error.h"
 #include "scene/scene_file.h"
 
 namespace swell {
+namespace {
+
+using nlohmann::json;
+
+// "must be positive" or "must be in 0..1024": a number row's range, as messages say it.
+template <class T>
+std::string range_text(const Setting<T>& row) {
+  if (row.min == 1 && row.max == std::numeric_limits<T>::max()) return "must be positive";
+  return "must be in " + std::to_string(row.min) + ".." + std::to_string(row.max);
+}
+
+json to_json(const auto& v) {
+  if constexpr (NamedEnum<std::decay_t<decltype(v)>>) {
+    return to_string(v);
+  } else {
+    return v;
+  }
+}
+
+// Reports a problem with one key of the scene file, as the scene parser does.
+[[noreturn]] void fail_key(const std::string& file, const char* key, const std::string& message) {
+  throw Error(file + ": \"" + key + "\" " + message);
+}
+
+// The scene file's value of `row`: of its type, in its range, or a name it knows.
+template <class T>
+T read_scene_value(const Setting<T>& row, const json& j, const std::string& file) {
+  if constexpr (kIsNumberSetting<T>) {
+    if (!j.is_number_integer()) fail_key(file, row.key, "must be an integer");
+    const int64_t v = j.get<int64_t>();
+    if (v < static_cast<int64_t>(row.min) ||
+        (v > 0 && static_cast<uint64_t>(v) > static_cast<uint64_t>(row.max))) {
+      fail_key(file, row.key,
+               "must be in " + std::to_string(row.min) + ".." + std::to_string(row.max) + " (got " +
+                   std::to_string(v) + ")");
+    }
+    return static_cast<T>(v);
+  } else if constexpr (std::is_same_v<T, bool>) {
+    if (!j.is_boolean()) fail_key(file, row.key, "must be true or false");
+    return j.get<bool>();
+  } else {
+    if (!j.is_string()) fail_key(file, row.key, "must be a string");
+    return parse_enum<T>(j.get<std::string>(), file + ": \"" + row.key + "\"");
+  }
+}
+
+// Another value than the default, and one out of range, for SettingRow.
+template <class T>
+void describe_values(const Setting<T>& row, SettingRow& out) {
+  out.default_text = setting_text(row.default_value);
+  if constexpr (kIsNumberSetting<T>) {
+    const T other = row.default_value != row.min ? row.min : row.max;
+    out.other_text = setting_text(other);
+    out.other_json = other;
+    using Limits = std::numeric_limits<T>;
+    const long long bad = row.max < Limits::max()   ? static_cast<long long>(row.max) + 1
+                          : row.min > Limits::min() ? static_cast<long long>(row.min) - 1
+                                                    : -1;
+    out.bad_text = std::to_string(bad);
+    out.bad_json = bad;
+  } else if constexpr (std::is_same_v<T, bool>) {
+    out.is_flag = true;
+    out.other_text = setting_text(!row.default_value);
+    out.other_json = !row.default_value;
+    out.bad_json = "yes";  // not a JSON boolean
+  } else {
+    for (const NamedValue<T>& n : EnumNames<T>::names) {
+      if (n.value != row.default_value) {
+        out.other_text = n.name;
+        break;
+      }
+    }
+    out.other_json = out.other_text;
+    out.bad_text = "no-such-" + std::string(row.name);
+    out.bad_json = out.bad_text;
+  }
+}
+
+}  // namespace
+
+void throw_unknown_name(const std::string& what, const char* kind, const std::string& value,
+                        const std::vector<const char*>& names) {
+  std::string list;
+  for (size_t i = 0; i < names.size(); ++i) {
+    list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + std::string(names[i]);
+  }
+  throw Error(what + ": unknown " + kind + " '" + value + "' (expected " + list + ")");
+}
 
 void SettingsOverrides::apply_to(RenderSettings& s) const {
-  if (width) s.width = *width;
-  if (height) s.height = *height;
-  if (spp) s.spp = *spp;
-  if (max_bounces) s.max_bounces = *max_bounces;
-  if (seed) s.seed = *seed;
-  if (sampling) s.sampling = *sampling;
-  if (lights) s.lights = *lights;
-  if (paths) s.paths = *paths;
-  if (two_sided_lights) s.two_sided_lights = *two_sided_lights;
-  if (environment_sampling) s.environment_sampling = *environment_sampling;
-  if (emitter_sampling) s.emitter_sampling = *emitter_sampling;
-  if (roulette) s.roulette = *roulette;
-  if (roulette_start) s.roulette_start = *roulette_start;
-  if (samples_per_slot) s.samples_per_slot = *samples_per_slot;
-  if (sampler) s.sampler = *sampler;
+  for_each_setting([&](const auto& row) {
+    if (const auto& v = this->*row.given) s.*row.field = *v;
+  });
 }
 
 SettingsOverrides overrides_from(const SceneSettings& scene) {
   SettingsOverrides o;
-  o.width = scene.width;
-  o.height = scene.height;
-  o.spp = scene.spp;
-  o.max_bounces = scene.max_bounces;
-  o.seed = scene.seed;
-  o.paths = scene.paths;
-  o.two_sided_lights = scene.two_sided_lights;
   const std::string file = scene.source.string();
-  if (scene.sampling) o.sampling = parse_sampling(*scene.sampling, file + ": \"sampling\"");
-  if (scene.lights) o.lights = parse_lights(*scene.lights, file + ": \"lights\"");
-  if (scene.environment_sampling) {
-    o.environment_sampling = parse_environment_sampling(*scene.environment_sampling,
-                                                        file + ": \"environment_sampling\"");
-  }
-  if (scene.sampler) o.sampler = parse_sampler(*scene.sampler, file + ": \"sampler\"");
+  for_each_setting([&](const auto& row) {
+    if (row.key && scene.values.contains(row.key)) {
+      o.*row.given = read_scene_value(row, scene.values[row.key], file);
+    }
+  });
   return o;
 }
 
-Sampling parse_sampling(const std::string& value, const std::string& what) {
-  if (value == "uniform") return Sampling::uniform;
-  if (value == "cosine") return Sampling::cosine;
-  if (value == "bsdf") return Sampling::bsdf;
-  throw Error(what + ": unknown sampling '" + value + "' (expected uniform, cosine or bsdf)");
+std::vector<std::string> setting_scene_keys() {
+  std::vector<std::string> keys;
+  for_each_setting([&](const auto& row) {
+    if (row.key) keys.push_back(row.key);
+  });
+  return keys;
 }
 
-LightStrategy parse_lights(const std::string& value, const std::string& what) {
-  if (value == "bsdf") return LightStrategy::bsdf;
-  if (value == "nee") return LightStrategy::nee;
-  if (value == "mis") return LightStrategy::mis;
-  throw Error(what + ": unknown light strategy '" + value + "' (expected bsdf, nee or mis)");
-}
-
-EnvironmentSampling parse_environment_sampling(const std::string& value, const std::string& what) {
-  if (value == "importance") return EnvironmentSampling::importance;
-  if (value == "uniform") return EnvironmentSampling::uniform;
-  throw Error(what + ": unknown environment sampling '" + value +
-              "' (expected importance or uniform)");
-}
-
-EmitterSampling parse_emitter_sampling(const std::string& value, const std::string& what) {
-  if (value == "area") return EmitterSampling::area;
-  if (value == "solid-angle") return EmitterSampling::solid_angle;
-  throw Error(what + ": unknown emitter sampling '" + value + "' (expected area or solid-angle)");
-}
-
-Sampler parse_sampler(const std::string& value, const std::string& what) {
-  if (value == "independent") return Sampler::independent;
-  if (value == "sobol") return Sampler::sobol;
-  if (value == "zsobol") return Sampler::zsobol;
-  throw Error(what + ": unknown sampler '" + value + "' (expected independent, sobol or zsobol)");
-}
-
-Roulette parse_roulette(const std::string& value, const std::string& what) {
-  if (value == "sqrt") return Roulette::sqrt;
-  if (value == "throughput") return Roulette::throughput;
-  throw Error(what + ": unknown roulette '" + value + "' (expected sqrt or throughput)");
-}
-
-Integrator parse_integrator(const std::string& value, const std::string& what) {
-  if (value == "wavefront") return Integrator::wavefront;
-  if (value == "megakernel") return Integrator::megakernel;
-  throw Error(what + ": unknown integrator '" + value + "' (expected wavefront or megakernel)");
-}
-
-const char* to_string(Sampling s) {
-  switch (s) {
-    case Sampling::uniform:
-      return "uniform";
-    case Sampling::cosine:
-      return "cosine";
-    case Sampling::bsdf:
-      return "bsdf";
+void validate(const RenderSettings& s) {
+  for_each_setting([&](const auto& row) {
+    using T = typename std::decay_t<decltype(row)>::value_type;
+    if constexpr (kIsNumberSetting<T>) {
+      const T v = s.*row.field;
+      if (v < row.min || v > row.max) {
+        throw Error(std::string(row.flag) + " " + std::to_string(v) + ": " + range_text(row));
+      }
+    }
+  });
+  // Pixel indices are 32-bit on the device.
+  if (static_cast<uint64_t>(s.width) * static_cast<uint64_t>(s.height) > (uint64_t{1} << 31)) {
+    throw Error("image size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+                " is too large (at most 2^31 pixels)");
   }
-  return "?";
 }
 
-const char* to_string(LightStrategy l) {
-  switch (l) {
-    case LightStrategy::bsdf:
-      return "bsdf";
-    case LightStrategy::nee:
-      return "nee";
-    case LightStrategy::mis:
-      return "mis";
-  }
-  return "?";
+nlohmann::json identity_settings(const RenderSettings& s) {
+  json j = json::object();
+  for_each_setting([&](const auto& row) {
+    if (row.identity) j[row.name] = to_json(s.*row.field);
+  });
+  return j;
 }
 
-const char* to_string(EnvironmentSampling e) {
-  switch (e) {
-    case EnvironmentSampling::importance:
-      return "importance";
-    case EnvironmentSampling::uniform:
-      return "uniform";
-  }
-  return "?";
+nlohmann::json settings_to_json(const RenderSettings& s) {
+  json j = json::object();
+  for_each_setting([&](const auto& row) { j[row.name] = to_json(s.*row.field); });
+  return j;
 }
 
-const char* to_string(EmitterSampling e) {
-  return e == EmitterSampling::area ? "area" : "solid-angle";
+void put_frame_settings(FrameConstants& fc, const RenderSettings& s) {
+  for_each_setting([&](const auto& row) { row.to_frame(fc, s.*row.field); });
 }
 
-const char* to_string(Roulette r) {
-  return r == Roulette::sqrt ? "sqrt" : "throughput";
-}
-
-const char* to_string(Sampler s) {
-  switch (s) {
-    case Sampler::independent:
-      return "independent";
-    case Sampler::sobol:
-      return "sobol";
-    case Sampler::zsobol:
-      return "zsobol";
-  }
-  return "?";
+const std::vector<SettingRow>& setting_rows() {
+  static const std::vector<SettingRow> rows = [] {
+    std::vector<SettingRow> out;
+    for_each_setting([&](const auto& row) {
+      SettingRow r;
+      r.name = row.name;
+      r.flag = row.flag;
+      r.key = row.key ? row.key : "";
+      r.identity = row.identity;
+      describe_values(row, r);
+      out.push_back(r);
+    });
+    return out;
+  }();
+  return rows;
 }
 
 int log2_spp_ceil(int spp) {
   int l = 0;
   while (l < 31 && (int64_t{1} << l) < spp) ++l;
   return l;
-}
-
-const char* to_string(Integrator i) {
-  return i == Integrator::wavefront ? "wavefront" : "megakernel";
-}
-
-void validate(const RenderSettings& s) {
-  // Pixel indices are 32-bit on the device.
-  if (s.width <= 0 || s.height <= 0) {
-    throw Error("image size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
-                ": --width and --height must be positive");
-  }
-  if (static_cast<uint64_t>(s.width) * static_cast<uint64_t>(s.height) > (uint64_t{1} << 31)) {
-    throw Error("image size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
-                " is too large (at most 2^31 pixels)");
-  }
-  if (s.spp <= 0) throw Error("--spp " + std::to_string(s.spp) + ": must be positive");
-  if (s.max_bounces < 0 || s.max_bounces > 1024) {
-    throw Error("--max-bounces " + std::to_string(s.max_bounces) + ": must be in 0..1024");
-  }
-  if (s.paths == 0 || s.paths > (size_t{1} << 26)) {
-    throw Error("--paths " + std::to_string(s.paths) + ": must be in 1..67108864");
-  }
-  if (s.roulette_start < 0 || s.roulette_start > 1025) {
-    throw Error("--roulette-start " + std::to_string(s.roulette_start) + ": must be in 0..1025");
-  }
-  if (s.samples_per_slot < 1 || s.samples_per_slot > 64) {
-    throw Error("--samples-per-slot " + std::to_string(s.samples_per_slot) + ": must be in 1..64");
-  }
 }
 
 }  // namespace swell

@@ -1,133 +1,170 @@
-// What a render is asked to do: image size, sample budget and sampling strategy.
+// What a render is asked to do: image size, sample budget and sampling strategy. Every setting is
+// a row of render/settings_table.h; this file makes the structs and the functions that read
+// the rows.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <vector>
 
-#include "kernels/shared/device_types.h"
+#include "render/settings_table.h"
 
 namespace swell {
 
-enum class Sampling {
-  uniform = SWELL_SAMPLING_UNIFORM,
-  cosine = SWELL_SAMPLING_COSINE,
-  bsdf = SWELL_SAMPLING_BSDF
-};
-enum class LightStrategy {
-  bsdf = SWELL_LIGHTS_BSDF,
-  nee = SWELL_LIGHTS_NEE,
-  mis = SWELL_LIGHTS_MIS
-};
-// How light sampling draws a direction towards the environment (--environment-sampling,
-// "environment_sampling"): from the distribution of its texels (importance, the default) or
-// uniformly over the sphere (uniform, for the sampling study). kernels/shared/device_types.h.
-enum class EnvironmentSampling {
-  importance = SWELL_ENV_SAMPLING_IMPORTANCE,
-  uniform = SWELL_ENV_SAMPLING_UNIFORM
-};
-// How light sampling draws a direction towards an area light (--emitter-sampling;
-// kernels/triangle_light.h): a uniform point on it (area), or near it uniformly over its solid
-// angle (solid-angle, the default, as Cycles does).
-enum class EmitterSampling {
-  area = SWELL_EMITTER_SAMPLING_AREA,
-  solid_angle = SWELL_EMITTER_SAMPLING_SOLID_ANGLE
-};
-// Which numbers the paths draw (--sampler, "sampler"; kernels/sampler.h): independent hashes,
-// Owen-scrambled Sobol per pixel (the default), or the Z-order Sobol of Ahmed and Wonka.
-enum class Sampler {
-  independent = SWELL_SAMPLER_INDEPENDENT,
-  sobol = SWELL_SAMPLER_SOBOL,
-  zsobol = SWELL_SAMPLER_ZSOBOL
-};
-// Russian roulette's survival probability (--roulette; kernels/path_vertex.h): sqrt (the
-// square root of the throughput, Cycles' rule and the default) or throughput (the throughput
-// itself, pbrt-v3's rule and swell's until 2026-12-19).
-enum class Roulette { sqrt = SWELL_ROULETTE_SQRT, throughput = SWELL_ROULETTE_THROUGHPUT };
-enum class Integrator { wavefront, megakernel };
-
+// The settings of a render: one field per row, with the row's default.
 struct RenderSettings {
-  int width = 512;
-  int height = 512;
-  int spp = 64;
-  int max_bounces = 8;  // Cycles' meaning: 0 is direct lighting only
-  uint32_t seed = 0;
-  Sampling sampling = Sampling::bsdf;
-  LightStrategy lights = LightStrategy::mis;
-  EnvironmentSampling environment_sampling = EnvironmentSampling::importance;
-  EmitterSampling emitter_sampling = EmitterSampling::solid_angle;
-  Sampler sampler = Sampler::sobol;
-  Integrator integrator = Integrator::wavefront;
-  // Paths in flight per batch (the wavefront size); device memory is proportional to it.
-  size_t paths = size_t{1} << 18;
-  // Samples a wavefront batch holds per path in flight (--samples-per-slot). Above 1, new camera
-  // paths of the batch take the places of the paths that end (path regeneration), so the
-  // wavefront stays full until the batch's last bounces; 16 bytes of radiance and 8 of sampler
-  // key per sample. Every value gives the same image, bit for bit. The megakernel ignores it.
-  // 4: 0.97x the time of the build before it (fixed slots, no regeneration) on the Cornell box
-  // and 0.90x on the Sphere box, where 1 gave 1.10x and 0.98x (medians of 10 interleaved
-  // rounds, 2026-12-20; README "Benchmarks").
-  int samples_per_slot = 4;
-  // Work-group size of every kernel; 0 picks one from the device.
-  size_t local_size = 0;
-  // Russian roulette from this bounce on (--roulette-start). 5, Mitsuba's rr_depth, has 0.79x
-  // the relMSE of 3 per sample on the two-sided Cornell reference and 0.95x per second, but costs
-  // the bunny in the box about 1.4x the time per path, whose noise was not measured (README,
-  // "Light sampling near a light"); so 3 stays.
-  int roulette_start = 3;
-  Roulette roulette = Roulette::sqrt;
-  // Whether area lights emit from both faces (Blender Cycles' default) or only from the front
-  // face, the side the triangle's winding faces (pbrt's and Mitsuba's default).
-  bool two_sided_lights = false;
+#define SWELL_SETTING_FIELD(member, Type, flag, key, default_value, ...) \
+  Type member = default_value;
+  SWELL_SETTINGS(SWELL_SETTING_FIELD)
+#undef SWELL_SETTING_FIELD
 };
 
-// Settings a scene file may give; unset fields keep the defaults (and the command line
-// overrides both).
+// Settings given by a scene file or the command line: one optional per row; those not given keep
+// the value beneath (the defaults, then the scene file's, then the command line's).
 struct SettingsOverrides {
-  std::optional<int> width, height, spp, max_bounces;
-  std::optional<uint32_t> seed;
-  std::optional<Sampling> sampling;
-  std::optional<LightStrategy> lights;
-  std::optional<size_t> paths;
-  std::optional<bool> two_sided_lights;
-  std::optional<EnvironmentSampling> environment_sampling;
-  std::optional<EmitterSampling> emitter_sampling;
-  std::optional<Sampler> sampler;
-  std::optional<Roulette> roulette;     // command line only
-  std::optional<int> roulette_start;    // command line only
-  std::optional<int> samples_per_slot;  // command line only
+#define SWELL_SETTING_OPTIONAL(member, Type, ...) std::optional<Type> member;
+  SWELL_SETTINGS(SWELL_SETTING_OPTIONAL)
+#undef SWELL_SETTING_OPTIONAL
   void apply_to(RenderSettings& s) const;
 };
 
-// The settings a scene file gives (scene/scene_file.h), converted: the sampling, light strategy
-// and environment sampling names are checked here, and an unknown one throws swell::Error naming
-// the scene file and the key, e.g. `scene.json: "sampling": unknown sampling 'x' (expected uniform,
-// cosine or bsdf)`.
+// --- Enums: one generic parse and name over EnumNames<E> (settings_table.h) -------------------
+
+template <class E>
+concept NamedEnum = std::is_enum_v<E> && requires {
+  EnumNames<E>::names;
+};
+
+template <NamedEnum E>
+const char* to_string(E e) {
+  for (const NamedValue<E>& n : EnumNames<E>::names) {
+    if (n.value == e) return n.name;
+  }
+  return "?";
+}
+
+// Throws swell::Error: "<what>: unknown <kind> '<value>' (expected a, b or c)".
+[[noreturn]] void throw_unknown_name(const std::string& what, const char* kind,
+                                     const std::string& value,
+                                     const std::vector<const char*>& names);
+
+// The value named `value`; throws swell::Error naming `what` (an option, or a file and its key)
+// and the accepted names, e.g. "--sampling: unknown sampling 'x' (expected uniform, cosine or
+// bsdf)".
+template <NamedEnum E>
+E parse_enum(const std::string& value, const std::string& what) {
+  std::vector<const char*> names;
+  for (const NamedValue<E>& n : EnumNames<E>::names) {
+    if (value == n.name) return n.value;
+    names.push_back(n.name);
+  }
+  throw_unknown_name(what, EnumNames<E>::what, value, names);
+}
+
+// --- The rows --------------------------------------------------------------------------------
+
+// One row of the table, typed: for_each_setting calls a generic visitor with each in turn.
+template <class T>
+struct Setting {
+  using value_type = T;
+  T RenderSettings::*field;
+  std::optional<T> SettingsOverrides::*given;
+  const char* name;           // the member: its name in the checkpoint identity and the stats JSON
+  const char* flag;           // "--spp"
+  const char* key;            // the scene file's key, or nullptr
+  T default_value, min, max;  // min and max: numbers only
+  bool identity;
+  void (*to_frame)(FrameConstants& fc, const T& value);  // does nothing for host-only settings
+  const char* help;
+};
+
+template <class T>
+inline constexpr bool kIsNumberSetting = std::is_integral_v<T> && !std::is_same_v<T, bool>;
+
+// The value as the kernels read it: enums as their SWELL_* value, bools as 0 or 1.
+template <class T>
+auto device_value(const T& v) {
+  if constexpr (std::is_enum_v<T>) {
+    return static_cast<int>(v);
+  } else if constexpr (std::is_same_v<T, bool>) {
+    return v ? 1 : 0;
+  } else {
+    return v;
+  }
+}
+
+template <class T, auto Field>
+void write_frame_constant(FrameConstants& fc, const T& value) {
+  if constexpr (!std::is_same_v<decltype(Field), std::nullptr_t>) {
+    using Target = std::remove_reference_t<decltype(fc.*Field)>;
+    fc.*Field = static_cast<Target>(device_value(value));
+  }
+}
+
+template <class Visit>
+void for_each_setting(Visit&& visit) {
+#define SWELL_SETTING_VISIT(member, Type, flag, key, default_value, min, max, identity, fc, help) \
+  visit(Setting<Type>{&RenderSettings::member, &SettingsOverrides::member, #member, flag, key,    \
+                      default_value, min, max, identity, &write_frame_constant<Type, fc>, help});
+  SWELL_SETTINGS(SWELL_SETTING_VISIT)
+#undef SWELL_SETTING_VISIT
+}
+
+// A value as the command line writes it: "64", "bsdf", "false".
+template <class T>
+std::string setting_text(const T& v) {
+  if constexpr (NamedEnum<T>) {
+    return to_string(v);
+  } else if constexpr (std::is_same_v<T, bool>) {
+    return v ? "true" : "false";
+  } else {
+    return std::to_string(v);
+  }
+}
+
+// A row described in words, for tests and documentation: every value as the command line
+// writes it, and as a scene file does.
+struct SettingRow {
+  std::string name, flag;
+  std::string key;       // "" when only the command line gives it
+  bool is_flag = false;  // a bool: a flag without a value
+  bool identity = false;
+  std::string default_text, other_text;  // the default, and another valid value
+  std::string bad_text;                  // a value out of range ("" for a flag)
+  nlohmann::json other_json, bad_json;   // the same in a scene file
+};
+const std::vector<SettingRow>& setting_rows();
+
+// --- What reads the rows -----------------------------------------------------------------------
+
+// The settings a scene file gives (scene/scene_file.h), converted and checked: a value of the
+// wrong type or out of range, or an unknown name, throws swell::Error naming the scene file and
+// the key, e.g. `scene.json: "sampling": unknown sampling 'x' (expected uniform, cosine or bsdf)`
+// or `scene.json: "spp" must be in 1..2147483647 (got 0)`.
 struct SceneSettings;
 SettingsOverrides overrides_from(const SceneSettings& scene);
 
-// Parse the names used on the command line and in scene files; throw swell::Error naming
-// `what` (an option or a file) and the accepted values.
-Sampling parse_sampling(const std::string& value, const std::string& what);
-LightStrategy parse_lights(const std::string& value, const std::string& what);
-EnvironmentSampling parse_environment_sampling(const std::string& value, const std::string& what);
-EmitterSampling parse_emitter_sampling(const std::string& value, const std::string& what);
-Sampler parse_sampler(const std::string& value, const std::string& what);
-Roulette parse_roulette(const std::string& value, const std::string& what);
-Integrator parse_integrator(const std::string& value, const std::string& what);
-const char* to_string(Sampling s);
-const char* to_string(LightStrategy l);
-const char* to_string(EnvironmentSampling e);
-const char* to_string(EmitterSampling e);
-const char* to_string(Sampler s);
-const char* to_string(Roulette r);
-const char* to_string(Integrator i);
+// The scene-file keys of the rows that have one.
+std::vector<std::string> setting_scene_keys();
+
+// Throws swell::Error naming the offending option when a value is out of range, e.g.
+// "--max-bounces -1: must be in 0..1024", or when the image has more than 2^31 pixels.
+void validate(const RenderSettings& s);
+
+// The rows of the checkpoint identity (render/checkpoint.h, render_identity), by member name.
+nlohmann::json identity_settings(const RenderSettings& s);
+
+// Every row by member name: the settings a render was asked for (the stats JSON's "settings").
+nlohmann::json settings_to_json(const RenderSettings& s);
+
+// The rows the kernels read, into their FrameConstants fields (make_frame_constants).
+void put_frame_settings(FrameConstants& fc, const RenderSettings& s);
 
 // ceil(log2(spp)) for spp >= 1: zsobol numbers a pixel's samples in 2^log2_spp_ceil(spp) slots.
 int log2_spp_ceil(int spp);
-
-// Throws swell::Error naming the offending setting when a value is out of range.
-void validate(const RenderSettings& s);
 
 }  // namespace swell

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "core/file.h"
+#include "render/settings.h"
 #include "scene/obj_loader.h"
 
 namespace swell {
@@ -45,18 +46,6 @@ glm::vec3 get_vec3(const json& j, const std::filesystem::path& source, const std
   if (!j.is_array() || j.size() != 3) fail(source, key, "must be an array of three numbers");
   return {get_number(j[0], source, key), get_number(j[1], source, key),
           get_number(j[2], source, key)};
-}
-
-int64_t get_integer(const json& j, const std::filesystem::path& source, const std::string& key,
-                    int64_t min_value, int64_t max_value) {
-  if (!j.is_number_integer()) fail(source, key, "must be an integer");
-  int64_t v = j.get<int64_t>();
-  if (v < min_value || v > max_value) {
-    fail(source, key,
-         "must be in " + std::to_string(min_value) + ".." + std::to_string(max_value) + " (got " +
-             std::to_string(v) + ")");
-  }
-  return v;
 }
 
 std::string get_string(const json& j, const std::filesystem::path& source, const std::string& key) {
@@ -277,11 +266,9 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
         ": not valid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
   }
   if (!j.is_object()) throw Error(source.string() + ": a scene file must be a JSON object");
-  check_keys(j,
-             {"objs", "materials", "camera", "width", "height", "spp", "max_bounces", "seed",
-              "sampling", "lights", "paths", "two_sided_lights", "quad_lights", "environment",
-              "environment_sampling", "sampler"},
-             source, "");
+  std::set<std::string> keys = {"objs", "materials", "camera", "quad_lights", "environment"};
+  for (const std::string& k : setting_scene_keys()) keys.insert(k);
+  check_keys(j, keys, source, "");
   SceneFile f;
   f.source = source;
   if (!j.contains("objs")) fail(source, "objs", "is missing (list the OBJ files to load)");
@@ -317,34 +304,10 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
   }
   if (j.contains("camera")) f.camera = parse_camera(j["camera"], source);
   if (j.contains("environment")) f.environment = parse_environment(j["environment"], source);
-  constexpr int64_t kMaxInt = 1 << 30;
-  SceneSettings& s = f.settings;
-  s.source = source;
-  if (j.contains("width"))
-    s.width = static_cast<int>(get_integer(j["width"], source, "width", 1, kMaxInt));
-  if (j.contains("height"))
-    s.height = static_cast<int>(get_integer(j["height"], source, "height", 1, kMaxInt));
-  if (j.contains("spp")) s.spp = static_cast<int>(get_integer(j["spp"], source, "spp", 1, kMaxInt));
-  if (j.contains("max_bounces")) {
-    s.max_bounces = static_cast<int>(get_integer(j["max_bounces"], source, "max_bounces", 0, 1024));
-  }
-  if (j.contains("seed")) {
-    s.seed = static_cast<uint32_t>(get_integer(j["seed"], source, "seed", 0, 0xffffffffLL));
-  }
-  if (j.contains("paths")) {
-    s.paths = static_cast<size_t>(get_integer(j["paths"], source, "paths", 1, 1 << 26));
-  }
-  // Names the render layer knows (render/settings.h, overrides_from).
-  if (j.contains("sampling")) s.sampling = get_string(j["sampling"], source, "sampling");
-  if (j.contains("lights")) s.lights = get_string(j["lights"], source, "lights");
-  if (j.contains("environment_sampling")) {
-    s.environment_sampling = get_string(j["environment_sampling"], source, "environment_sampling");
-  }
-  if (j.contains("sampler")) s.sampler = get_string(j["sampler"], source, "sampler");
-  if (j.contains("two_sided_lights")) {
-    if (!j["two_sided_lights"].is_boolean())
-      fail(source, "two_sided_lights", "must be true or false");
-    s.two_sided_lights = j["two_sided_lights"].get<bool>();
+  // The settings, as written; the render layer reads them (render/settings.h, overrides_from).
+  f.settings.source = source;
+  for (const std::string& k : setting_scene_keys()) {
+    if (j.contains(k)) f.settings.values[k] = j[k];
   }
   return f;
 }

@@ -40,6 +40,7 @@
 #include <functional>
 #include <glm/glm.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -71,18 +72,12 @@ struct QuadLight {
   }
 };
 
-// The render settings a scene file gives, as written there. The scene layer checks only their
-// JSON types and integer ranges; the render layer converts and checks the rest (render/settings.h,
-// overrides_from), naming `source` and the key.
+// The render settings a scene file gives, as written there: the keys of the settings table
+// (render/settings_table.h) that the file has, with their JSON values. The render layer converts
+// and checks them (render/settings.h, overrides_from), naming `source` and the key.
 struct SceneSettings {
   std::filesystem::path source;  // the scene file, for messages
-  std::optional<int> width, height, spp, max_bounces;
-  std::optional<uint32_t> seed;
-  std::optional<std::string> sampling, lights;      // names, e.g. "cosine", "mis"
-  std::optional<std::string> environment_sampling;  // "importance" or "uniform"
-  std::optional<std::string> sampler;               // "independent", "sobol" or "zsobol"
-  std::optional<size_t> paths;
-  std::optional<bool> two_sided_lights;
+  nlohmann::json values = nlohmann::json::object();
 };
 
 struct SceneFile {

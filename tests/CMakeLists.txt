@@ -40,6 +40,7 @@ swell_test(bsdf_test bsdf_test.cpp)
 swell_test(environment_test environment_test.cpp)
 swell_test(render_test render_test.cpp)
 swell_test(cli_test cli_test.cpp)
+swell_test(settings_test settings_test.cpp)
 swell_test(chunks_test chunks_test.cpp)
 # PoCL lists its `basic` device next to `pthread` only when asked to.
 add_executable(device_test device_test.cpp)

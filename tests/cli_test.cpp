@@ -62,6 +62,11 @@ TEST(Cli, RenderWritesImagesAndStats) {
   }
   EXPECT_EQ(j["width"], 48);
   EXPECT_EQ(j["spp"], 2);
+  // Every setting as asked for, by its row's name (render/settings_table.h).
+  EXPECT_EQ(j["settings"]["spp"], 2);
+  EXPECT_EQ(j["settings"]["height"], 32);
+  EXPECT_EQ(j["settings"]["sampler"], "sobol");
+  EXPECT_EQ(j["settings"]["two_sided_lights"], false);
   for (const char* k : {"raygen", "intersect", "shade_diffuse", "shadow", "accumulate"}) {
     ASSERT_TRUE(j["kernels"].contains(k)) << k;
     for (const char* f : {"launches", "ms", "items", "items_per_s"}) {

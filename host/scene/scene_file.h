@@ -17,6 +17,9 @@
 //     "environment_sampling": "importance", "sampler": "independent"
 //   }
 //
+// The render settings ("width" to "sampler" above) are the scene-file keys of the settings table
+// (render/settings_table.h), with the same types and ranges as their command-line options.
+//
 // Paths are relative to the JSON file. A transform scales, then rotates about x, then y, then z
 // (degrees), then translates. "fov" is the vertical field of view in degrees. A quad light is a
 // black, emissive quad (two triangles, corners 0-1-2 and 0-2-3) that emits radiance (an OBJ

@@ -63,8 +63,6 @@ RenderSettings resolve_settings(const SceneFile& scene_file, const RenderOptions
   RenderSettings settings;
   overrides_from(scene_file.settings).apply_to(settings);
   options.settings.apply_to(settings);
-  if (options.integrator) settings.integrator = *options.integrator;
-  if (options.local_size) settings.local_size = *options.local_size;
   validate(settings);
   return settings;
 }
@@ -256,8 +254,10 @@ bool write_results(const RenderResult& result, const RenderSettings& settings,
   for (const std::string& o : plan.images) attempt(o, [&] { write_image(o, image); });
   std::fputs(table.c_str(), stdout);
   if (!options.stats_json.empty()) {
+    nlohmann::json j = stats;
+    j["settings"] = settings_to_json(settings);  // every setting, as asked for
     attempt(options.stats_json,
-            [&] { write_file_atomically(options.stats_json, stats.dump(2) + "\n"); });
+            [&] { write_file_atomically(options.stats_json, j.dump(2) + "\n"); });
   }
   if (result.stats.nonfinite_samples > 0) {
     print_warning("dropped " + std::to_string(result.stats.nonfinite_samples) +

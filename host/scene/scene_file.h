@@ -17,6 +17,9 @@
 //     "environment_sampling": "importance", "sampler": "independent"
 //   }
 //
+// The render settings ("width" to "sampler" above) are the scene-file keys of the settings table
+// (render/settings_table.h), with the same types and ranges as their command-line options.
+//
 // Paths are relative to the JSON file. A transform scales, then rotates about x, then y, then z
 // (degrees), then translates. "fov" is the vertical field of view in degrees. A quad light is a
 // black, emissive quad (two triangles, corners 0-1-2 and 0-2-3) that emits radiance (an OBJ
@@ -40,6 +43,7 @@
 #include <functional>
 #include <glm/glm.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -71,18 +75,12 @@ struct QuadLight {
   }
 };
 
-// The render settings a scene file gives, as written there. The scene layer checks only their
-// JSON types and integer ranges; the render layer converts and checks the rest (render/settings.h,
-// overrides_from), naming `source` and the key.
+// The render settings a scene file gives, as written there: the keys of the settings table
+// (render/settings_table.h) that the file has, with their JSON values. The render layer converts
+// and checks them (render/settings.h, overrides_from), naming `source` and the key.
 struct SceneSettings {
   std::filesystem::path source;  // the scene file, for messages
-  std::optional<int> width, height, spp, max_bounces;
-  std::optional<uint32_t> seed;
-  std::optional<std::string> sampling, lights;      // names, e.g. "cosine", "mis"
-  std::optional<std::string> environment_sampling;  // "importance" or "uniform"
-  std::optional<std::string> sampler;               // "independent", "sobol" or "zsobol"
-  std::optional<size_t> paths;
-  std::optional<bool> two_sided_lights;
+  nlohmann::json values = nlohmann::json::object();
 };
 
 struct SceneFile {

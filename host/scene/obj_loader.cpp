@@ -229,6 +229,215 @@ void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialL
   }
 }
 
+// The libraries as one MTL text, as tinyobjloader reads them (at the first mtllib); the byte
+// offset where each begins goes to `library_starts`, for mtl_materials' line numbers.
+std::string joined_libraries(const std::vector<MaterialLibrary>& libraries,
+                             std::vector<size_t>& library_starts) {
+  std::string mtl_text;
+  for (const MaterialLibrary& lib : libraries) {
+    library_starts.push_back(mtl_text.size());
+    mtl_text += lib.text + "\n";
+  }
+  return mtl_text;
+}
+
+// Parses the OBJ (triangulated) and its MTL text into `reader`; tinyobjloader's warnings become
+// swell's, once each, and its error throws.
+void parse_obj(tinyobj::ObjReader& reader, const std::string& obj_text, const std::string& mtl_text,
+               const std::string& name, Warnings& warnings) {
+  tinyobj::ObjReaderConfig config;
+  config.triangulate = true;
+  config.vertex_color = false;
+  bool ok = reader.ParseFromString(obj_text, mtl_text, config);
+  if (!reader.Warning().empty()) {
+    std::istringstream lines(reader.Warning());
+    std::set<std::string> seen;
+    for (std::string line; std::getline(lines, line);) {
+      line = trim(line);
+      if (line.empty()) continue;
+      if (seen.insert(line).second) warnings.add(name + ": " + line);
+    }
+  }
+  if (!ok) throw Error(name + ": " + trim(reader.Error()));
+}
+
+// Appends the materials of this file to scene.materials (two files may use one name for
+// different materials) and returns where each of tinyobjloader's materials went.
+std::vector<int> add_materials(const tinyobj::ObjReader& reader,
+                               const std::vector<MtlMaterialInfo>& given, const std::string& name,
+                               Scene& scene, Warnings& warnings) {
+  const auto& materials = reader.GetMaterials();
+  std::vector<int> material_index(materials.size());
+  std::set<std::string> unknown_keys;  // warned once per key
+  for (size_t i = 0; i < materials.size(); ++i) {
+    const tinyobj::material_t& m = materials[i];
+    // tinyobjloader reads the MTL text once, for the first mtllib; any further mtllib adds an
+    // empty material, which gives no keys.
+    SceneMaterial mat =
+        to_scene_material(m, i < given.size() ? given[i].keys : std::set<std::string>{}, name);
+    for (const auto& [key, value] : m.unknown_parameter) {
+      if (unknown_keys.insert(key).second) {
+        warnings.add(name + ": unknown MTL key '" + key + "' ignored (first in material '" +
+                     mat.name + "')");
+      }
+    }
+    material_index[i] = static_cast<int>(scene.materials.size());
+    scene.materials.push_back(mat);
+  }
+  return material_index;
+}
+
+// What turning tinyobjloader's faces into triangles reads: its arrays, the transform and the
+// file's name for messages.
+struct FaceSource {
+  const tinyobj::attrib_t& attrib;
+  size_t vertex_count, normal_count, texcoord_count;
+  const glm::mat4& transform;
+  // Normals follow the inverse transpose of the transform, so they stay perpendicular to the
+  // surface under non-uniform scaling.
+  glm::mat3 normal_matrix;
+  const std::string& name;
+};
+
+// Corner k of `tri` from one face vertex: its position (transformed), its uv (has_uvs false when
+// it has no vt) and its normal (zero when it has no vn).
+void read_face_vertex(const FaceSource& src, const tinyobj::index_t& index, size_t k, Triangle& tri,
+                      bool& has_uvs) {
+  const std::string& name = src.name;
+  int vi = index.vertex_index;
+  // validate_obj_text has checked every index with tinyobjloader's reading of the lines;
+  // this is the last guard before the array, should the two ever read a line differently.
+  if (vi < 0 || static_cast<size_t>(vi) >= src.vertex_count) {
+    throw Error(name + ": a face refers to vertex " + std::to_string(vi + 1) +
+                ", but the file defines " + std::to_string(src.vertex_count));
+  }
+  glm::vec4 p(src.attrib.vertices[3 * static_cast<size_t>(vi) + 0],
+              src.attrib.vertices[3 * static_cast<size_t>(vi) + 1],
+              src.attrib.vertices[3 * static_cast<size_t>(vi) + 2], 1.0f);
+  tri.v[k] = glm::vec3(src.transform * p);
+  // The file's own coordinates were checked (validate_obj_text); a transform can still
+  // move or scale them out of range.
+  if (!within_coordinate_limit(tri.v[k])) {
+    const glm::vec3& v = tri.v[k];
+    throw Error(name + ": vertex " + std::to_string(vi + 1) + " lies at (" + std::to_string(v.x) +
+                ", " + std::to_string(v.y) + ", " + std::to_string(v.z) +
+                ") after the scene file's transform, " + kBeyondCoordinateLimit);
+  }
+  tri.n[k] = glm::vec3(0.0f);
+  int ti = index.texcoord_index;
+  if (ti == -1) {
+    has_uvs = false;  // this vertex has no vt
+  } else {
+    // The same guard as for vertices: validate_obj_text checked the index.
+    if (ti < 0 || static_cast<size_t>(ti) >= src.texcoord_count) {
+      throw Error(name + ": a face refers to texture coordinate " + std::to_string(ti + 1) +
+                  ", but the file defines " + std::to_string(src.texcoord_count));
+    }
+    tri.uv[k] = glm::vec2(src.attrib.texcoords[2 * static_cast<size_t>(ti) + 0],
+                          src.attrib.texcoords[2 * static_cast<size_t>(ti) + 1]);
+  }
+  int ni = index.normal_index;
+  if (ni == -1) return;  // this vertex has no vn
+  // The same guard for normals: validate_obj_text checked the index, this keeps the array.
+  if (ni < 0 || static_cast<size_t>(ni) >= src.normal_count) {
+    throw Error(name + ": a face refers to normal " + std::to_string(ni + 1) +
+                ", but the file defines " + std::to_string(src.normal_count));
+  }
+  glm::vec3 n(src.attrib.normals[3 * static_cast<size_t>(ni) + 0],
+              src.attrib.normals[3 * static_cast<size_t>(ni) + 1],
+              src.attrib.normals[3 * static_cast<size_t>(ni) + 2]);
+  tri.n[k] = src.normal_matrix * n;
+}
+
+// Normalises the triangle's vertex normals, or drops them all (flat shading) when one is missing,
+// zero or not finite; drops its uvs when a vertex had no vt.
+void finish_shading(Triangle& tri, bool has_uvs) {
+  tri.has_normals = true;
+  for (size_t k = 0; k < 3; ++k) {
+    // A vertex without vn, or a normal that is zero or not finite: the face is flat shaded.
+    // Divided by its largest component first, so a long normal's length cannot overflow.
+    glm::vec3 a = glm::abs(tri.n[k]);
+    float largest = std::max(a.x, std::max(a.y, a.z));
+    if (!(largest > 0.0f) || !std::isfinite(largest)) {
+      tri.has_normals = false;
+      break;
+    }
+    tri.n[k] = glm::normalize(tri.n[k] / largest);
+  }
+  if (!tri.has_normals) {
+    for (glm::vec3& n : tri.n) n = glm::vec3(0.0f);
+  }
+  // A face with a vertex without vt has no uvs at all (its material's texture is not used).
+  tri.has_uvs = has_uvs;
+  if (!has_uvs) {
+    for (glm::vec2& uv : tri.uv) uv = glm::vec2(0.0f);
+  }
+}
+
+// The scene material of face f: its own, or the file's "default" one, appended to the scene the
+// first time a face without a (known) material needs it.
+int face_material(const tinyobj::mesh_t& mesh, size_t f, const std::vector<int>& material_index,
+                  int& default_material, Scene& scene) {
+  int mid = mesh.material_ids.empty() ? -1 : mesh.material_ids[f];
+  if (mid >= 0 && static_cast<size_t>(mid) < material_index.size()) {
+    return material_index[static_cast<size_t>(mid)];
+  }
+  if (default_material < 0) {
+    default_material = static_cast<int>(scene.materials.size());
+    scene.materials.push_back(SceneMaterial{"default"});
+  }
+  return default_material;
+}
+
+// Appends the file's triangles to scene.triangles, skipping degenerate ones with a warning that
+// counts them; throws when none is left.
+void add_triangles(const tinyobj::ObjReader& reader, const std::vector<int>& material_index,
+                   const std::string& name, const glm::mat4& transform, Scene& scene,
+                   Warnings& warnings) {
+  const tinyobj::attrib_t& attrib = reader.GetAttrib();
+  const FaceSource src{attrib,
+                       attrib.vertices.size() / 3,
+                       attrib.normals.size() / 3,
+                       attrib.texcoords.size() / 2,
+                       transform,
+                       glm::transpose(glm::inverse(glm::mat3(transform))),
+                       name};
+  int default_material = -1;
+  size_t degenerate = 0;
+  size_t added = 0;
+  for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+    const tinyobj::mesh_t& mesh = shape.mesh;
+    size_t offset = 0;
+    for (size_t f = 0; f < mesh.num_face_vertices.size(); ++f) {
+      size_t nv = mesh.num_face_vertices[f];
+      if (nv != 3) {  // triangulation leaves only triangles; skip lines or points
+        offset += nv;
+        continue;
+      }
+      Triangle tri;
+      bool has_uvs = true;
+      for (size_t k = 0; k < 3; ++k) {
+        read_face_vertex(src, mesh.indices[offset + k], k, tri, has_uvs);
+      }
+      finish_shading(tri, has_uvs);
+      offset += 3;
+      tri.material = face_material(mesh, f, material_index, default_material, scene);
+      float area = tri.area();
+      if (!(area > 0.0f) || !std::isfinite(area)) {
+        ++degenerate;
+        continue;
+      }
+      scene.triangles.push_back(tri);
+      ++added;
+    }
+  }
+  if (degenerate > 0) {
+    warnings.add(name + ": skipped " + std::to_string(degenerate) +
+                 " degenerate triangle(s) with zero area");
+  }
+  if (added == 0) throw Error(name + ": contains no triangles to render");
+}
+
 }  // namespace
 
 void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Scene& scene,
@@ -265,165 +474,15 @@ void load_obj_text(const std::string& obj_text, const std::string& mtl_text,
 void load_obj_text(const std::string& obj_text, const std::vector<MaterialLibrary>& libraries,
                    const std::string& name, const glm::mat4& transform, Scene& scene,
                    Warnings& warnings, const ObjTextureOptions& textures) {
-  // tinyobjloader reads the libraries as one text, at the first mtllib.
-  std::string mtl_text;
   std::vector<size_t> library_starts;
-  for (const MaterialLibrary& lib : libraries) {
-    library_starts.push_back(mtl_text.size());
-    mtl_text += lib.text + "\n";
-  }
+  const std::string mtl_text = joined_libraries(libraries, library_starts);
   validate_obj_text(obj_text, name, warnings);
-  tinyobj::ObjReaderConfig config;
-  config.triangulate = true;
-  config.vertex_color = false;
   tinyobj::ObjReader reader;
-  bool ok = reader.ParseFromString(obj_text, mtl_text, config);
-  if (!reader.Warning().empty()) {
-    std::istringstream lines(reader.Warning());
-    std::set<std::string> seen;
-    for (std::string line; std::getline(lines, line);) {
-      line = trim(line);
-      if (line.empty()) continue;
-      if (seen.insert(line).second) warnings.add(name + ": " + line);
-    }
-  }
-  if (!ok) throw Error(name + ": " + trim(reader.Error()));
-
-  // Materials of this file, appended (two files may use one name for different materials).
-  const auto& materials = reader.GetMaterials();
-  std::vector<int> material_index(materials.size());
-  int default_material = -1;
-  std::set<std::string> unknown_keys;  // warned once per key
+  parse_obj(reader, obj_text, mtl_text, name, warnings);
   const std::vector<MtlMaterialInfo> given = mtl_materials(mtl_text, library_starts);
-  for (size_t i = 0; i < materials.size(); ++i) {
-    const tinyobj::material_t& m = materials[i];
-    // tinyobjloader reads the MTL text once, for the first mtllib; any further mtllib adds an
-    // empty material, which gives no keys.
-    SceneMaterial mat =
-        to_scene_material(m, i < given.size() ? given[i].keys : std::set<std::string>{}, name);
-    for (const auto& [key, value] : m.unknown_parameter) {
-      if (unknown_keys.insert(key).second) {
-        warnings.add(name + ": unknown MTL key '" + key + "' ignored (first in material '" +
-                     mat.name + "')");
-      }
-    }
-    material_index[i] = static_cast<int>(scene.materials.size());
-    scene.materials.push_back(mat);
-  }
-
+  const std::vector<int> material_index = add_materials(reader, given, name, scene, warnings);
   load_textures(reader, libraries, given, material_index, name, scene, warnings, textures);
-
-  const tinyobj::attrib_t& attrib = reader.GetAttrib();
-  const size_t vertex_count = attrib.vertices.size() / 3;
-  const size_t normal_count = attrib.normals.size() / 3;
-  const size_t texcoord_count = attrib.texcoords.size() / 2;
-  // Normals follow the inverse transpose of the transform, so they stay perpendicular to the
-  // surface under non-uniform scaling.
-  const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(transform)));
-  size_t degenerate = 0;
-  size_t added = 0;
-  for (const tinyobj::shape_t& shape : reader.GetShapes()) {
-    const tinyobj::mesh_t& mesh = shape.mesh;
-    size_t offset = 0;
-    for (size_t f = 0; f < mesh.num_face_vertices.size(); ++f) {
-      size_t nv = mesh.num_face_vertices[f];
-      if (nv != 3) {  // triangulation leaves only triangles; skip lines or points
-        offset += nv;
-        continue;
-      }
-      Triangle tri;
-      bool has_uvs = true;
-      for (size_t k = 0; k < 3; ++k) {
-        int vi = mesh.indices[offset + k].vertex_index;
-        // validate_obj_text has checked every index with tinyobjloader's reading of the lines;
-        // this is the last guard before the array, should the two ever read a line differently.
-        if (vi < 0 || static_cast<size_t>(vi) >= vertex_count) {
-          throw Error(name + ": a face refers to vertex " + std::to_string(vi + 1) +
-                      ", but the file defines " + std::to_string(vertex_count));
-        }
-        glm::vec4 p(attrib.vertices[3 * static_cast<size_t>(vi) + 0],
-                    attrib.vertices[3 * static_cast<size_t>(vi) + 1],
-                    attrib.vertices[3 * static_cast<size_t>(vi) + 2], 1.0f);
-        tri.v[k] = glm::vec3(transform * p);
-        // The file's own coordinates were checked (validate_obj_text); a transform can still
-        // move or scale them out of range.
-        if (!within_coordinate_limit(tri.v[k])) {
-          const glm::vec3& v = tri.v[k];
-          throw Error(name + ": vertex " + std::to_string(vi + 1) + " lies at (" +
-                      std::to_string(v.x) + ", " + std::to_string(v.y) + ", " +
-                      std::to_string(v.z) + ") after the scene file's transform, " +
-                      kBeyondCoordinateLimit);
-        }
-        tri.n[k] = glm::vec3(0.0f);
-        int ti = mesh.indices[offset + k].texcoord_index;
-        if (ti == -1) {
-          has_uvs = false;  // this vertex has no vt
-        } else {
-          // The same guard as for vertices: validate_obj_text checked the index.
-          if (ti < 0 || static_cast<size_t>(ti) >= texcoord_count) {
-            throw Error(name + ": a face refers to texture coordinate " + std::to_string(ti + 1) +
-                        ", but the file defines " + std::to_string(texcoord_count));
-          }
-          tri.uv[k] = glm::vec2(attrib.texcoords[2 * static_cast<size_t>(ti) + 0],
-                                attrib.texcoords[2 * static_cast<size_t>(ti) + 1]);
-        }
-        int ni = mesh.indices[offset + k].normal_index;
-        if (ni == -1) continue;  // this vertex has no vn
-        // The same guard for normals: validate_obj_text checked the index, this keeps the array.
-        if (ni < 0 || static_cast<size_t>(ni) >= normal_count) {
-          throw Error(name + ": a face refers to normal " + std::to_string(ni + 1) +
-                      ", but the file defines " + std::to_string(normal_count));
-        }
-        glm::vec3 n(attrib.normals[3 * static_cast<size_t>(ni) + 0],
-                    attrib.normals[3 * static_cast<size_t>(ni) + 1],
-                    attrib.normals[3 * static_cast<size_t>(ni) + 2]);
-        tri.n[k] = normal_matrix * n;
-      }
-      tri.has_normals = true;
-      for (size_t k = 0; k < 3; ++k) {
-        // A vertex without vn, or a normal that is zero or not finite: the face is flat shaded.
-        // Divided by its largest component first, so a long normal's length cannot overflow.
-        glm::vec3 a = glm::abs(tri.n[k]);
-        float largest = std::max(a.x, std::max(a.y, a.z));
-        if (!(largest > 0.0f) || !std::isfinite(largest)) {
-          tri.has_normals = false;
-          break;
-        }
-        tri.n[k] = glm::normalize(tri.n[k] / largest);
-      }
-      if (!tri.has_normals) {
-        for (glm::vec3& n : tri.n) n = glm::vec3(0.0f);
-      }
-      // A face with a vertex without vt has no uvs at all (its material's texture is not used).
-      tri.has_uvs = has_uvs;
-      if (!has_uvs) {
-        for (glm::vec2& uv : tri.uv) uv = glm::vec2(0.0f);
-      }
-      offset += 3;
-      int mid = mesh.material_ids.empty() ? -1 : mesh.material_ids[f];
-      if (mid >= 0 && static_cast<size_t>(mid) < material_index.size()) {
-        tri.material = material_index[static_cast<size_t>(mid)];
-      } else {
-        if (default_material < 0) {
-          default_material = static_cast<int>(scene.materials.size());
-          scene.materials.push_back(SceneMaterial{"default"});
-        }
-        tri.material = default_material;
-      }
-      float area = tri.area();
-      if (!(area > 0.0f) || !std::isfinite(area)) {
-        ++degenerate;
-        continue;
-      }
-      scene.triangles.push_back(tri);
-      ++added;
-    }
-  }
-  if (degenerate > 0) {
-    warnings.add(name + ": skipped " + std::to_string(degenerate) +
-                 " degenerate triangle(s) with zero area");
-  }
-  if (added == 0) throw Error(name + ": contains no triangles to render");
+  add_triangles(reader, material_index, name, transform, scene, warnings);
 }
 
 }  // namespace swell

@@ -94,11 +94,9 @@ void check_index(std::string_view token, const char* kind, long so_far, const st
   }
 }
 
-}  // namespace
-
-void validate_obj_text(std::string_view text, const std::string& name, Warnings& warnings) {
-  // Pass 1, over the raw lines: binary data (a NUL or another control character no text file
-  // has) and an empty file.
+// Pass 1 of validate_obj_text, over the raw lines: binary data (a NUL or another control
+// character no text file has) and an empty file.
+void check_text(std::string_view text, const std::string& name) {
   bool blank = true;
   int line_number = 0;
   for (size_t pos = 0; pos < text.size();) {
@@ -117,87 +115,116 @@ void validate_obj_text(std::string_view text, const std::string& name, Warnings&
     }
   }
   if (blank) throw Error(name + ": the file is empty");
+}
+
+// A "v" statement (tokens `t`): three coordinates, each a finite number within the coordinate
+// limit.
+void check_vertex(const std::vector<std::string_view>& t, const std::string& name,
+                  int line_number) {
+  if (t.size() < 4) {
+    fail(name, line_number,
+         "vertex needs three coordinates (x y z), got " + std::to_string(t.size() - 1) +
+             " (a truncated line?)");
+  }
+  for (size_t k = 1; k < 4; ++k) {
+    float x;
+    if (!parse_float(t[k], x)) {
+      fail(name, line_number, "vertex coordinate '" + std::string(t[k]) + "' is not a number");
+    }
+    if (!std::isfinite(x)) {
+      fail(name, line_number, "vertex coordinate '" + std::string(t[k]) + "' is not finite");
+    }
+    if (std::fabs(x) > kMaxCoordinate) {
+      fail(name, line_number,
+           "vertex coordinate '" + std::string(t[k]) + "' is " + kBeyondCoordinateLimit);
+    }
+  }
+}
+
+// A "vt" statement (tokens `t`): u, and v when given (tinyobjloader reads two; a third, w, is
+// unused), must be numbers and finite: they become the uvs of the faces that use them.
+void check_texture_coordinate(const std::vector<std::string_view>& t, const std::string& name,
+                              int line_number) {
+  if (t.size() < 2) fail(name, line_number, "texture coordinate needs u (and v), got none");
+  for (size_t k = 1; k < std::min<size_t>(t.size(), 3); ++k) {
+    float x;
+    if (!parse_float(t[k], x)) {
+      fail(name, line_number, "texture coordinate '" + std::string(t[k]) + "' is not a number");
+    }
+    if (!std::isfinite(x)) {
+      fail(name, line_number, "texture coordinate '" + std::string(t[k]) + "' is not finite");
+    }
+  }
+}
+
+// An "f" statement (tokens `t`): three vertices or more, each of whose indices (v, and vt and vn
+// where given) refers to one defined before this line.
+void check_face(const std::vector<std::string_view>& t, const Counts& so_far,
+                const std::string& name, int line_number) {
+  if (t.size() < 4) {
+    fail(name, line_number,
+         "face needs at least three vertices, got " + std::to_string(t.size() - 1) +
+             " (a truncated line?)");
+  }
+  for (size_t k = 1; k < t.size(); ++k) {
+    std::string_view ref = t[k];
+    size_t s1 = ref.find('/');
+    check_index(ref.substr(0, s1), "vertex", so_far.v, name, line_number);
+    if (s1 == std::string_view::npos) continue;
+    std::string_view rest = ref.substr(s1 + 1);
+    size_t s2 = rest.find('/');
+    std::string_view vt = rest.substr(0, s2);
+    if (!vt.empty()) check_index(vt, "texture", so_far.vt, name, line_number);
+    if (s2 != std::string_view::npos) {
+      std::string_view vn = rest.substr(s2 + 1);
+      if (!vn.empty()) check_index(vn, "normal", so_far.vn, name, line_number);
+    }
+  }
+}
+
+// Pass 2 of validate_obj_text, one statement (`line`, its comment cut off): checks it, counts
+// its v, vt or vn in `so_far`, and warns of an unknown statement once (`warned`).
+void check_statement(std::string_view line, int line_number, Counts& so_far,
+                     std::set<std::string>& warned, const std::string& name, Warnings& warnings) {
+  std::vector<std::string_view> t = tokens(line);
+  if (t.empty()) return;
+  std::string_view key = t[0];
+  if (key == "v") {
+    check_vertex(t, name, line_number);
+    ++so_far.v;
+  } else if (key == "vt" || key == "vn") {
+    // tinyobjloader takes "vt" and "vn" only with a blank after them: a bare "vn" at the end of
+    // the line, or "vn#...", is no normal there, and counting it here would let a face pass with
+    // an index past the parser's normals.
+    const bool followed_by_blank = key.data() + key.size() < line.data() + line.size();
+    if (!followed_by_blank) return;
+    if (key == "vt") check_texture_coordinate(t, name, line_number);
+    ++(key == "vt" ? so_far.vt : so_far.vn);
+  } else if (key == "f") {
+    check_face(t, so_far, name, line_number);
+  } else if (!kKnown.count(key)) {
+    std::string k(key);
+    if (warned.insert(k).second) {
+      warnings.add(name + ":" + std::to_string(line_number) + ": unknown OBJ statement '" + k +
+                   "' ignored");
+    }
+  }
+}
+
+}  // namespace
+
+void validate_obj_text(std::string_view text, const std::string& name, Warnings& warnings) {
+  check_text(text, name);
   // Pass 2: each statement.
   Counts so_far;
   std::set<std::string> warned;
-  line_number = 0;
+  int line_number = 0;
   for (size_t pos = 0; pos < text.size();) {
     std::string_view line = next_line(text, pos);
     ++line_number;
     size_t hash = line.find('#');
     if (hash != std::string_view::npos) line = line.substr(0, hash);
-    std::vector<std::string_view> t = tokens(line);
-    if (t.empty()) continue;
-    std::string_view key = t[0];
-    if (key == "v") {
-      if (t.size() < 4) {
-        fail(name, line_number,
-             "vertex needs three coordinates (x y z), got " + std::to_string(t.size() - 1) +
-                 " (a truncated line?)");
-      }
-      for (size_t k = 1; k < 4; ++k) {
-        float x;
-        if (!parse_float(t[k], x)) {
-          fail(name, line_number, "vertex coordinate '" + std::string(t[k]) + "' is not a number");
-        }
-        if (!std::isfinite(x)) {
-          fail(name, line_number, "vertex coordinate '" + std::string(t[k]) + "' is not finite");
-        }
-        if (std::fabs(x) > kMaxCoordinate) {
-          fail(name, line_number,
-               "vertex coordinate '" + std::string(t[k]) + "' is " + kBeyondCoordinateLimit);
-        }
-      }
-      ++so_far.v;
-    } else if (key == "vt" || key == "vn") {
-      // tinyobjloader takes "vt" and "vn" only with a blank after them: a bare "vn" at the end of
-      // the line, or "vn#...", is no normal there, and counting it here would let a face pass with
-      // an index past the parser's normals.
-      const bool followed_by_blank = key.data() + key.size() < line.data() + line.size();
-      if (!followed_by_blank) continue;
-      if (key == "vt") {
-        // u, and v when given (tinyobjloader reads two; a third, w, is unused), must be numbers
-        // and finite: they become the uvs of the faces that use them.
-        if (t.size() < 2) fail(name, line_number, "texture coordinate needs u (and v), got none");
-        for (size_t k = 1; k < std::min<size_t>(t.size(), 3); ++k) {
-          float x;
-          if (!parse_float(t[k], x)) {
-            fail(name, line_number,
-                 "texture coordinate '" + std::string(t[k]) + "' is not a number");
-          }
-          if (!std::isfinite(x)) {
-            fail(name, line_number, "texture coordinate '" + std::string(t[k]) + "' is not finite");
-          }
-        }
-      }
-      ++(key == "vt" ? so_far.vt : so_far.vn);
-    } else if (key == "f") {
-      if (t.size() < 4) {
-        fail(name, line_number,
-             "face needs at least three vertices, got " + std::to_string(t.size() - 1) +
-                 " (a truncated line?)");
-      }
-      for (size_t k = 1; k < t.size(); ++k) {
-        std::string_view ref = t[k];
-        size_t s1 = ref.find('/');
-        check_index(ref.substr(0, s1), "vertex", so_far.v, name, line_number);
-        if (s1 == std::string_view::npos) continue;
-        std::string_view rest = ref.substr(s1 + 1);
-        size_t s2 = rest.find('/');
-        std::string_view vt = rest.substr(0, s2);
-        if (!vt.empty()) check_index(vt, "texture", so_far.vt, name, line_number);
-        if (s2 != std::string_view::npos) {
-          std::string_view vn = rest.substr(s2 + 1);
-          if (!vn.empty()) check_index(vn, "normal", so_far.vn, name, line_number);
-        }
-      }
-    } else if (!kKnown.count(key)) {
-      std::string k(key);
-      if (warned.insert(k).second) {
-        warnings.add(name + ":" + std::to_string(line_number) + ": unknown OBJ statement '" + k +
-                     "' ignored");
-      }
-    }
+    check_statement(line, line_number, so_far, warned, name, warnings);
   }
 }
 

@@ -151,7 +151,12 @@ std::vector<Emitter> build_emitter_table(const Scene& scene,
   return emitters;
 }
 
-EnvironmentDistribution build_environment_distribution(const TextureImage& map) {
+namespace {
+
+// The environment sampling density over the texels of `map`, unnormalised: each texel's
+// filtered luminance times sin(theta) at its row. Adds the texels' densities to `total` and their
+// own luminance times sin(theta) to `integral`.
+std::vector<double> environment_density(const TextureImage& map, double& total, double& integral) {
   const int w = map.width, h = map.height;
   auto lum = [&](int x, int y) {
     x = (x + w) % w;              // columns wrap
@@ -163,7 +168,6 @@ EnvironmentDistribution build_environment_distribution(const TextureImage& map) 
   // of each edge neighbour and 1/64 of each corner one (the tent filter integrated over the
   // texel). So every direction where the filtered map has radiance has density.
   std::vector<double> func(static_cast<size_t>(w) * h);
-  double total = 0.0, integral = 0.0;
   for (int y = 0; y < h; ++y) {
     double sin_theta = std::sin(kPi * (y + 0.5) / h);
     for (int x = 0; x < w; ++x) {
@@ -177,27 +181,30 @@ EnvironmentDistribution build_environment_distribution(const TextureImage& map) 
       integral += centre * sin_theta;
     }
   }
-  EnvironmentDistribution d;
-  // d(omega) = sin(theta) dtheta dphi over texels of (pi / h) x (2 pi / w).
-  d.integral = integral * (kPi / h) * (2.0 * kPi / w);
-  if (!(total > 0.0)) {  // a black map: sample by sin(theta) alone
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x)
-        func[static_cast<size_t>(y) * w + x] = std::sin(kPi * (y + 0.5) / h);
-    }
-    total = 0.0;
-    for (double f : func) total += f;
+  return func;
+}
+
+// A black map's density, sin(theta) alone (so it is still sampled), over `func` (w by h texels);
+// returns its total.
+double uniform_sphere_density(std::vector<double>& func, int w, int h) {
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x)
+      func[static_cast<size_t>(y) * w + x] = std::sin(kPi * (y + 0.5) / h);
   }
-  const double mean_func = total / (static_cast<double>(w) * h);
-  d.pdf_uv.resize(func.size());
-  for (size_t i = 0; i < func.size(); ++i) d.pdf_uv[i] = static_cast<float>(func[i] / mean_func);
-  // Each cdf sums in the order of its total, so its last entry is exactly 1 (as device_material).
-  d.cdf.assign(static_cast<size_t>(h) + static_cast<size_t>(w) * h, 0.0f);
+  double total = 0.0;
+  for (double f : func) total += f;
+  return total;
+}
+
+// Each row's conditional cdf over `func` (w by h texels), into cdf[h + y w ...]; returns the
+// rows' sums, for the marginal cdf.
+std::vector<double> fill_row_cdfs(const std::vector<double>& func, int w, int h,
+                                  std::vector<float>& cdf) {
   std::vector<double> row_sum(h, 0.0);
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) row_sum[y] += func[static_cast<size_t>(y) * w + x];
     double running = 0.0;
-    float* row = &d.cdf[h + static_cast<size_t>(y) * w];
+    float* row = &cdf[h + static_cast<size_t>(y) * w];
     for (int x = 0; x < w; ++x) {
       running += func[static_cast<size_t>(y) * w + x];
       // A row with nothing in it is never picked; give it a uniform cdf anyway.
@@ -206,12 +213,36 @@ EnvironmentDistribution build_environment_distribution(const TextureImage& map) 
                    : static_cast<float>(x + 1) / w;
     }
   }
+  return row_sum;
+}
+
+// The rows' (marginal) cdf over their sums, into cdf[0 .. h).
+void fill_marginal_cdf(const std::vector<double>& row_sum, std::vector<float>& cdf) {
+  const int h = static_cast<int>(row_sum.size());
   double rows_total = 0.0, running = 0.0;
   for (double r : row_sum) rows_total += r;
   for (int y = 0; y < h; ++y) {
     running += row_sum[y];
-    d.cdf[y] = running == rows_total ? 1.0f : static_cast<float>(running / rows_total);
+    cdf[y] = running == rows_total ? 1.0f : static_cast<float>(running / rows_total);
   }
+}
+
+}  // namespace
+
+EnvironmentDistribution build_environment_distribution(const TextureImage& map) {
+  const int w = map.width, h = map.height;
+  double total = 0.0, integral = 0.0;
+  std::vector<double> func = environment_density(map, total, integral);
+  EnvironmentDistribution d;
+  // d(omega) = sin(theta) dtheta dphi over texels of (pi / h) x (2 pi / w).
+  d.integral = integral * (kPi / h) * (2.0 * kPi / w);
+  if (!(total > 0.0)) total = uniform_sphere_density(func, w, h);  // a black map: by sin(theta)
+  const double mean_func = total / (static_cast<double>(w) * h);
+  d.pdf_uv.resize(func.size());
+  for (size_t i = 0; i < func.size(); ++i) d.pdf_uv[i] = static_cast<float>(func[i] / mean_func);
+  // Each cdf sums in the order of its total, so its last entry is exactly 1 (as device_material).
+  d.cdf.assign(static_cast<size_t>(h) + static_cast<size_t>(w) * h, 0.0f);
+  fill_marginal_cdf(fill_row_cdfs(func, w, h, d.cdf), d.cdf);
   return d;
 }
 
@@ -248,11 +279,9 @@ float environment_select(const Scene& scene, double env_integral) {
   return static_cast<float>(env_power / (env_power + area_power));
 }
 
-}  // namespace
-
-DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh) {
-  // The texel buffer: every texture, then the environment map.
-  std::vector<cl_float4> texel_data;
+// Every texture's texels, one after another, appended to `texel_data`; returns where each
+// texture begins, for its materials.
+std::vector<int> append_texture_texels(const Scene& scene, std::vector<cl_float4>& texel_data) {
   std::vector<int> texture_offset;
   for (const TextureImage& t : scene.textures) {
     texture_offset.push_back(static_cast<int>(texel_data.size()));
@@ -260,11 +289,14 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
       texel_data.push_back({{t.rgb[i], t.rgb[i + 1], t.rgb[i + 2], 0.0f}});
     }
   }
-  texture_bytes = texel_data.size() * sizeof(cl_float4);
+  return texture_offset;
+}
 
-  const Environment& env = scene.environment;
-  std::vector<float> cdf;
-  double env_integral = 0.0;
+// The environment in the frame constants; a map's texels (each with its density p_uv beside its
+// colour) are appended to `texel_data`, its cdf goes to `cdf`. Returns the environment's
+// luminance integrated over the sphere, for environment_select.
+double add_environment(const Environment& env, std::vector<cl_float4>& texel_data,
+                       std::vector<float>& cdf, SceneConstants& constants) {
   if (env.kind == Environment::Kind::map) {
     EnvironmentDistribution d = build_environment_distribution(env.image);
     constants.env_kind = SWELL_ENV_MAP;
@@ -277,38 +309,45 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
       texel_data.push_back({{t[0], t[1], t[2], d.pdf_uv[i]}});
     }
     cdf = std::move(d.cdf);
-    env_integral = d.integral * env.strength;
-  } else if (env.kind == Environment::Kind::constant) {
+    return d.integral * env.strength;
+  }
+  if (env.kind == Environment::Kind::constant) {
     constants.env_kind = SWELL_ENV_CONSTANT;
     constants.env_radiance = env.radiance * env.strength;
-    env_integral =
-        4.0 * kPi *
-        luminance(constants.env_radiance.x, constants.env_radiance.y, constants.env_radiance.z);
+    return 4.0 * kPi *
+           luminance(constants.env_radiance.x, constants.env_radiance.y, constants.env_radiance.z);
   }
-  environment_bytes =
-      texel_data.size() * sizeof(cl_float4) - texture_bytes + cdf.size() * sizeof(float);
-  if (texel_data.size() * sizeof(cl_float4) > device.info.max_allocation) {
-    throw Error(
-        "the textures (" + std::to_string(texture_bytes >> 20) + " MiB) and the environment map (" +
-        std::to_string(environment_bytes >> 20) + " MiB) need one buffer of " +
-        std::to_string((texel_data.size() * sizeof(cl_float4)) >> 20) +
-        " MiB, more than the largest allocation '" + device.info.name + "' allows (" +
-        std::to_string(device.info.max_allocation >> 20) + " MiB); use smaller textures or map");
-  }
-  if (constants.env_kind != SWELL_ENV_NONE) {
-    constants.env_select = environment_select(scene, env_integral);
-    Bounds b = scene.bounds();
-    float diagonal = b.empty() ? 0.0f : glm::length(b.extent());
-    // From any point in the bounds, a point this far away is outside them.
-    constants.env_shadow_length = 2.0f * diagonal + 1.0f;
-  }
+  return 0.0;
+}
 
-  std::vector<VertexNormals> vertex_normals;
-  std::vector<ShadingTriangle> tris = shading_triangles(scene, &vertex_normals);
-  std::vector<Emitter> table = build_emitter_table(scene, tris, 1.0f - constants.env_select);
-  constants.num_emitters = static_cast<int>(table.size());
-  constants.emission = emission_bounds(scene, table);
-  std::vector<::Material> mats = device_materials(scene);
+// The textures and the environment map share one buffer (the kernels index one texel array), so
+// it must fit in one allocation.
+void check_texel_allocation(const DeviceContext& device, size_t texel_bytes, size_t texture_bytes,
+                            size_t environment_bytes) {
+  if (texel_bytes > device.info.max_allocation) {
+    throw Error("the textures (" + std::to_string(texture_bytes >> 20) +
+                " MiB) and the environment map (" + std::to_string(environment_bytes >> 20) +
+                " MiB) need one buffer of " + std::to_string(texel_bytes >> 20) +
+                " MiB, more than the largest allocation '" + device.info.name + "' allows (" +
+                std::to_string(device.info.max_allocation >> 20) +
+                " MiB); use smaller textures or map");
+  }
+}
+
+// With an environment: how often light sampling picks it, and how long a shadow ray towards it
+// must be to leave the scene.
+void set_environment_lighting(const Scene& scene, double env_integral, SceneConstants& constants) {
+  if (constants.env_kind == SWELL_ENV_NONE) return;
+  constants.env_select = environment_select(scene, env_integral);
+  Bounds b = scene.bounds();
+  float diagonal = b.empty() ? 0.0f : glm::length(b.extent());
+  // From any point in the bounds, a point this far away is outside them.
+  constants.env_shadow_length = 2.0f * diagonal + 1.0f;
+}
+
+// Points each textured material at its texture's texels in the texel buffer.
+void bind_textures(const Scene& scene, const std::vector<int>& texture_offset,
+                   std::vector<::Material>& mats, SceneConstants& constants) {
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     int t = scene.materials[i].diffuse_texture;
     if (t < 0) continue;
@@ -318,7 +357,12 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
     mats[i].texture_height = image.height;
     constants.has_textures = true;
   }
-  // Texture coordinates, only for the triangles a texture is looked up on.
+}
+
+// Texture coordinates, only for the triangles a texture is looked up on (ShadingTriangle::uvs
+// indexes them).
+std::vector<TriangleUVs> triangle_uvs(const Scene& scene, const std::vector<::Material>& mats,
+                                      std::vector<ShadingTriangle>& tris) {
   std::vector<TriangleUVs> uv_data;
   for (size_t i = 0; i < scene.triangles.size(); ++i) {
     const Triangle& t = scene.triangles[i];
@@ -331,9 +375,42 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
     }
     uv_data.push_back(uv);
   }
+  return uv_data;
+}
+
+// Whether every triangle's material is SWELL_KIND_DIFFUSE (DeviceScene::all_diffuse).
+bool all_triangles_diffuse(const Scene& scene, const std::vector<::Material>& mats) {
+  bool all = true;
   for (const Triangle& t : scene.triangles) {
-    all_diffuse = all_diffuse && mats[static_cast<size_t>(t.material)].kind == SWELL_KIND_DIFFUSE;
+    all = all && mats[static_cast<size_t>(t.material)].kind == SWELL_KIND_DIFFUSE;
   }
+  return all;
+}
+
+}  // namespace
+
+DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh) {
+  // The texel buffer: every texture, then the environment map.
+  std::vector<cl_float4> texel_data;
+  const std::vector<int> texture_offset = append_texture_texels(scene, texel_data);
+  texture_bytes = texel_data.size() * sizeof(cl_float4);
+  std::vector<float> cdf;
+  const double env_integral = add_environment(scene.environment, texel_data, cdf, constants);
+  environment_bytes =
+      texel_data.size() * sizeof(cl_float4) - texture_bytes + cdf.size() * sizeof(float);
+  check_texel_allocation(device, texel_data.size() * sizeof(cl_float4), texture_bytes,
+                         environment_bytes);
+  set_environment_lighting(scene, env_integral, constants);
+
+  std::vector<VertexNormals> vertex_normals;
+  std::vector<ShadingTriangle> tris = shading_triangles(scene, &vertex_normals);
+  std::vector<Emitter> table = build_emitter_table(scene, tris, 1.0f - constants.env_select);
+  constants.num_emitters = static_cast<int>(table.size());
+  constants.emission = emission_bounds(scene, table);
+  std::vector<::Material> mats = device_materials(scene);
+  bind_textures(scene, texture_offset, mats, constants);
+  std::vector<TriangleUVs> uv_data = triangle_uvs(scene, mats, tris);
+  all_diffuse = all_triangles_diffuse(scene, mats);
   nodes = upload(device, bvh.nodes, bytes);
   blocks = upload(device, bvh.blocks, bytes);
   triangles = upload(device, tris, bytes);

@@ -1,8 +1,10 @@
 // Scene loading: every Cornell box variant of ../shared loads with the triangle, material and
 // emitter counts that an independent reading of the files gives; JSON scene files and transforms.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <glm/gtc/matrix_transform.hpp>
@@ -437,6 +439,37 @@ TEST(LoaderNormals, BadNormalIndicesFailNamingFileAndLine) {
 // Windows ("\r\n") and classic Mac ("\r") line ends: the same triangles and materials as "\n".
 // swell's line check must split lines exactly as tinyobjloader does (a lone "\r" ends a line
 // there), or it checks indices against a different count of vertices than the parser makes.
+// The one check of every input path (core/file.h): it only looks at the file's type, so a FIFO is
+// never opened; links are followed. The CLI cases (a FIFO as an OBJ, a scene file or a texture,
+// /dev/zero as an OBJ) are in bad_input_test.cpp.
+TEST(LoaderInputFiles, OnlyRegularFilesPassTheCheck) {
+  const auto d = std::filesystem::temp_directory_path() / "swell_loader_input_files";
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  std::ofstream(d / "a.obj") << "v 0 0 0\n";
+  ASSERT_EQ(::mkfifo((d / "pipe.obj").c_str(), 0600), 0);
+  std::filesystem::create_symlink(d / "pipe.obj", d / "link-to-pipe.obj");
+  std::filesystem::create_symlink(d / "a.obj", d / "link-to-a.obj");
+  std::filesystem::create_symlink(d / "gone.obj", d / "dangling.obj");
+  EXPECT_NO_THROW(check_input_file(d / "a.obj", "an OBJ file"));
+  EXPECT_NO_THROW(check_input_file(d / "link-to-a.obj", "an OBJ file"));
+  const std::pair<std::filesystem::path, std::string> cases[] = {
+      {d / "missing.obj", "missing.obj: file not found"},
+      {d / "dangling.obj", "dangling.obj: file not found"},
+      {d, d.string() + ": is a folder, not an OBJ file"},
+      {d / "pipe.obj", "pipe.obj: is a named pipe (FIFO), not an OBJ file; give a regular file"},
+      {d / "link-to-pipe.obj", "link-to-pipe.obj: is a named pipe (FIFO)"},
+      {"/dev/null", "/dev/null: is a character device, not an OBJ file"},
+  };
+  for (const auto& [path, message] : cases) {
+    expect_error_containing([&] { check_input_file(path, "an OBJ file"); }, message, path.string());
+  }
+  expect_error_containing([&] { read_file(d / "pipe.obj"); }, "is a named pipe (FIFO)", "read");
+  expect_error_containing([&] { read_file("/dev/null"); }, "is a character device", "read");
+  EXPECT_EQ(read_file(d / "link-to-a.obj"), "v 0 0 0\n");
+  std::filesystem::remove_all(d);
+}
+
 TEST(CornellOriginal, LineEndsCrLfAndCrLoadTheSameTriangles) {
   SWELL_REQUIRE_SHARED("scenes/cornell-box/CornellBox-Original.obj");
   const std::filesystem::path dir = test::shared_dir() / "scenes/cornell-box";

@@ -234,15 +234,13 @@ void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialL
 void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Scene& scene,
               Warnings& warnings, const ObjTextureOptions& textures) {
   const std::string name = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error(name + ": file not found");
-  if (std::filesystem::is_directory(path, ec)) throw Error(name + ": is a folder, not an OBJ file");
-  std::string obj_text = read_file(path);
+  std::string obj_text = read_file(path, "an OBJ file");
   std::vector<MaterialLibrary> libraries;
   for (const std::string& lib : material_libraries(obj_text)) {
     std::filesystem::path mtl = path.parent_path() / lib;
-    std::ifstream probe(mtl);
-    if (!std::filesystem::is_regular_file(mtl, ec) || !probe) {
+    // Checked before it is opened: opening a FIFO would block.
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(mtl, ec) || !std::ifstream(mtl)) {
       warnings.add(name + ": material library '" + lib + "' not found in '" +
                    path.parent_path().string() + "'; its materials get the default (diffuse 0.5)");
       continue;

@@ -2,6 +2,7 @@
 // non-zero exit; never a crash, a hang or a silent wrong image. Runs build/swell on the corpus in
 // tests/corpus/ and on bad options, as a user would.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -9,6 +10,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 
 #include "image/image_io.h"
@@ -28,10 +30,17 @@ std::string out_dir() {
   return d.string();
 }
 
+// Runs a command with 4 GB of address space and 20 s: a regression that trusts a declared size
+// fails on its allocation instead of pushing the machine into the OOM killer, and one that opens
+// a FIFO fails on the timeout (exit 124) instead of hanging the suite.
+const std::string kGuarded = "ulimit -v 4000000 && timeout 20 ";
+
 // A render that must fail: non-zero exit (not a crash) and every fragment in the message.
-void expect_failure(const std::string& args, const std::vector<std::string>& fragments) {
-  CommandResult r = swell::test::run_command(
-      kSwell + " render " + args + " --spp 1 --width 8 --height 8 -q -o " + out_dir() + "/x.exr");
+void expect_failure(const std::string& args, const std::vector<std::string>& fragments,
+                    const std::string& prefix = "") {
+  CommandResult r =
+      swell::test::run_command(prefix + kSwell + " render " + args +
+                               " --spp 1 --width 8 --height 8 -q -o " + out_dir() + "/x.exr");
   EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.output;  // 1: a reported error, not a signal
   for (const std::string& f : fragments) {
     EXPECT_NE(r.output.find(f), std::string::npos) << args << ": no '" << f << "' in\n" << r.output;
@@ -40,9 +49,11 @@ void expect_failure(const std::string& args, const std::vector<std::string>& fra
 }
 
 // A render that must succeed with a warning containing every fragment.
-CommandResult expect_warning(const std::string& args, const std::vector<std::string>& fragments) {
-  CommandResult r = swell::test::run_command(
-      kSwell + " render " + args + " --spp 2 --width 8 --height 8 -o " + out_dir() + "/w.exr");
+CommandResult expect_warning(const std::string& args, const std::vector<std::string>& fragments,
+                             const std::string& prefix = "") {
+  CommandResult r =
+      swell::test::run_command(prefix + kSwell + " render " + args +
+                               " --spp 2 --width 8 --height 8 -o " + out_dir() + "/w.exr");
   EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.output;
   EXPECT_NE(r.output.find("warning"), std::string::npos) << r.output;
   for (const std::string& f : fragments) {
@@ -197,6 +208,85 @@ TEST(BadInput, MissingJsonTextureWarnsNamingTheKey) {
   expect_warning(kCorpus + "missing_texture.json",
                  {"missing_texture.json: \"materials.painted.diffuse_texture\"", "missing.png",
                   "file not found"});
+}
+
+// Declared sizes are checked against image_io.h's caps before a pixel is read. The corpus's
+// huge_texture.tif is 150 bytes declaring 16384 x 16384 texels of 16 channels (16 GiB as float):
+// a texture over the cap warns, and the render goes on with the material's colour.
+TEST(BadInput, HugeDeclaredTextureWarnsAndRenders) {
+  CommandResult r = expect_warning(kCorpus + "huge_texture.obj",
+                                   {"huge_texture.mtl:4: map_Kd 'huge_texture.tif'",
+                                    "16384x16384 texels of 16 channels, 16.0 GiB as float",
+                                    "more than the 4.0 GiB swell reads", "diffuse colour alone"},
+                                   kGuarded);
+  EXPECT_EQ(r.output.find("bad_alloc"), std::string::npos) << r.output;
+}
+
+// An environment map over the cap is an error naming the file and the declared size; this one
+// declares 128 channels (of 8192 x 8192 texels), over the cap on channels.
+TEST(BadInput, HugeDeclaredEnvironmentMapFailsNamingTheFileAndSize) {
+  expect_failure(kCorpus + "environment_huge_map.json",
+                 {"environment_huge_map.json: \"environment.path\"", "environment_huge_map.tif",
+                  "8192x8192 texels of 128 channels", "more than the 64 channels swell reads"},
+                 kGuarded);
+  expect_failure(kCorpus + "no_emitters.obj --environment " + kCorpus + "huge_texture.tif",
+                 {"--environment", "huge_texture.tif", "16384x16384 texels of 16 channels"},
+                 kGuarded);
+}
+
+// swell compare reads its images through the same reader: huge_image.png is 69 bytes declaring
+// 30000 x 30000 RGB (10.1 GiB as float). Exit 1, an error (2 is a failed threshold).
+TEST(BadInput, CompareRefusesAHugeDeclaredImage) {
+  const std::string small = out_dir() + "/small.exr";
+  swell::Image image;
+  image.width = image.height = 2;
+  image.channels = 3;
+  image.pixels.assign(12, 0.5f);
+  swell::write_image(small, image);
+  const std::string huge = kCorpus + "huge_image.png";
+  for (const std::string& args : {huge + " " + small, small + " " + huge}) {
+    CommandResult r = swell::test::run_command(kGuarded + kSwell + " compare " + args);
+    EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.output;
+    for (const char* f : {"huge_image.png", "30000x30000 texels of 3 channels, 10.1 GiB"}) {
+      EXPECT_NE(r.output.find(f), std::string::npos) << args << ": no '" << f << "' in\n"
+                                                     << r.output;
+    }
+  }
+}
+
+// Every input is checked to be a regular file before it is opened (core/file.h
+// check_input_file): a FIFO would block for ever and /dev/zero would be read until memory runs
+// out. Scene files and maps fail, textures and material libraries warn; none hangs.
+TEST(BadInput, NonRegularFilesAreRefusedBeforeOpening) {
+  const std::filesystem::path d = std::filesystem::path(out_dir()) / "fifo";
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  for (const char* name : {"fifo.obj", "fifo.json", "fifo.png", "fifo.mtl", "fifo.exr"}) {
+    ASSERT_EQ(::mkfifo((d / name).c_str(), 0600), 0) << (d / name);
+  }
+  const std::string dir = d.string() + "/";
+  expect_failure(dir + "fifo.obj", {"fifo.obj: is a named pipe (FIFO), not an OBJ file"}, kGuarded);
+  expect_failure(dir + "fifo.json", {"fifo.json: is a named pipe (FIFO)"}, kGuarded);
+  expect_failure("/dev/zero", {"/dev/zero: is a character device, not an OBJ file"}, kGuarded);
+  expect_failure(kCorpus + "no_emitters.obj --environment " + dir + "fifo.exr",
+                 {"--environment", "fifo.exr: is a named pipe (FIFO), not an image"}, kGuarded);
+  expect_failure(kCorpus + "no_emitters.obj --environment /dev/zero",
+                 {"--environment", "/dev/zero: is a character device, not an image"}, kGuarded);
+  // A texture and a material library that are FIFOs: warnings, and the render goes on.
+  const std::string triangle =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl painted\nf 1/1 2/2 3/3\n";
+  std::ofstream(d / "texture.mtl") << "newmtl painted\nKd 0.8 0.8 0.8\nmap_Kd fifo.png\n";
+  std::ofstream(d / "texture.obj") << "mtllib texture.mtl\n" << triangle;
+  expect_warning(dir + "texture.obj",
+                 {"texture.mtl:3: map_Kd 'fifo.png'", "is a named pipe (FIFO), not an image"},
+                 kGuarded);
+  std::ofstream(d / "library.obj") << "mtllib fifo.mtl\n" << triangle;
+  expect_warning(dir + "library.obj", {"material library 'fifo.mtl' not found"}, kGuarded);
+  CommandResult r = swell::test::run_command(kGuarded + kSwell + " compare " + dir + "fifo.exr " +
+                                             dir + "fifo.png");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("fifo.exr: is a named pipe (FIFO), not an image"), std::string::npos)
+      << r.output;
 }
 
 TEST(BadInput, UnusedMaterialEntryWarnsNamingIt) {

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <climits>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -200,6 +201,8 @@ TEST(TextureImages, UnreadableFilesFailNamingThem) {
   expect_error([&] { read_texture_image(d / "missing.png"); }, {"missing.png", "file not found"},
                "missing");
   expect_error([&] { read_texture_image(d); }, {"is a folder"}, "folder");
+  expect_error([&] { read_texture_image("/dev/null"); },
+               {"/dev/null: is a character device, not an image"}, "device");
   write_text(d / "garbage.png", "this is not a PNG file at all");
   expect_error([&] { read_texture_image(d / "garbage.png"); }, {"garbage.png", "cannot read"},
                "garbage");
@@ -210,6 +213,28 @@ TEST(TextureImages, UnreadableFilesFailNamingThem) {
   std::filesystem::copy_file(d / "full.png", d / "cut.png");
   std::filesystem::resize_file(d / "cut.png", std::filesystem::file_size(d / "full.png") / 2);
   expect_error([&] { read_texture_image(d / "cut.png"); }, {"cut.png", "cannot read"}, "cut");
+}
+
+// The caps on a declared size (image_io.h): exact at the boundary, and no overflow for any int
+// header. The files that declare such sizes are read through the CLI, under ulimit, in
+// bad_input_test.cpp.
+TEST(TextureImages, DeclaredSizesAreCheckedAgainstTheCaps) {
+  EXPECT_NO_THROW(check_image_size("a.exr", 16384, 16384, 4));  // exactly 4 GiB of float
+  EXPECT_NO_THROW(check_image_size("a.exr", 16384, 16384, 1));  // an RGB copy of 3 GiB
+  EXPECT_NO_THROW(check_image_size("a.exr", 1, 1, kMaxImageChannels));
+  expect_error([] { check_image_size("a.exr", 16384, 16385, 4); },
+               {"a.exr: image declares 16384x16385 texels of 4 channels, 4.0 GiB as float",
+                "more than the 4.0 GiB swell reads"},
+               "one row over");
+  expect_error([] { check_image_size("a.tif", 16384, 16384, 16); }, {"a.tif", "16.0 GiB as float"},
+               "16 channels");
+  expect_error([] { check_image_size("a.tif", 1, 1, kMaxImageChannels + 1); },
+               {"a.tif", "1x1 texels of 65 channels", "more than the 64 channels swell reads"},
+               "channels");
+  expect_error([] { check_image_size("a.tif", INT_MAX, INT_MAX, kMaxImageChannels); },
+               {"a.tif", "2147483647x2147483647 texels"}, "INT_MAX");
+  expect_error([] { check_image_size("a.tif", 0, 16, 3); }, {"a.tif", "no pixels"}, "empty");
+  expect_error([] { check_image_size("a.tif", 16, -1, 3); }, {"a.tif", "no pixels"}, "negative");
 }
 
 // --- MTL map_Kd -----------------------------------------------------------------------------

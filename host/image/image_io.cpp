@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <vector>
 
 #include "core/error.h"
+#include "core/file.h"
 
 namespace swell {
 namespace {
@@ -19,7 +21,63 @@ std::string lower_extension(const std::filesystem::path& path) {
   return ext;
 }
 
+// OIIO's error text on one line: its readers report several lines ("Read error ...\nPNG library
+// error"), and a warning or an error is one line.
+std::string one_line(std::string text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  for (size_t i = text.find('\n'); i != std::string::npos; i = text.find('\n', i)) {
+    text.replace(i, 1, "; ");
+  }
+  return text;
+}
+
+std::string gib(double bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f GiB", bytes / static_cast<double>(uint64_t{1} << 30));
+  return text;
+}
+
+// The one way an image file is opened: check_input_file first (OIIO would block on a FIFO and
+// read a device for ever), then the declared size against the caps, before a pixel is read.
+std::unique_ptr<OIIO::ImageInput> open_image(const std::filesystem::path& path,
+                                             const OIIO::ImageSpec* config) {
+  const std::string name = path.string();
+  check_input_file(path, "an image");
+  auto in = OIIO::ImageInput::open(name, config);
+  if (!in) throw Error(name + ": cannot read image: " + one_line(OIIO::geterror()));
+  const OIIO::ImageSpec& spec = in->spec();
+  // A volume's read_image fills depth planes; swell's buffers hold one.
+  if (spec.depth > 1) {
+    throw Error(name + ": cannot read image: it is a volume of " + std::to_string(spec.depth) +
+                " planes, not a 2D image");
+  }
+  check_image_size(name, spec.width, spec.height, spec.nchannels);
+  return in;
+}
+
 }  // namespace
+
+void check_image_size(const std::string& name, int width, int height, int channels) {
+  if (width <= 0 || height <= 0 || channels <= 0) {
+    throw Error(name + ": cannot read image: it has no pixels");
+  }
+  const std::string size = std::to_string(width) + "x" + std::to_string(height);
+  if (channels > kMaxImageChannels) {
+    throw Error(name + ": image declares " + size + " texels of " + std::to_string(channels) +
+                " channels, more than the " + std::to_string(kMaxImageChannels) +
+                " channels swell reads (a corrupt header?)");
+  }
+  // Both factors are below 2^31, so texels fits; the bytes are compared by division, as they
+  // could pass 2^64 for a header of INT_MAX x INT_MAX.
+  const uint64_t texels = static_cast<uint64_t>(width) * static_cast<uint64_t>(height);
+  const uint64_t per_texel = static_cast<uint64_t>(std::max(channels, 3)) * sizeof(float);
+  if (texels > kMaxImageBytes / per_texel) {
+    const double bytes = static_cast<double>(texels) * static_cast<double>(per_texel);
+    throw Error(name + ": image declares " + size + " texels of " + std::to_string(channels) +
+                " channels, " + gib(bytes) + " as float, more than the " +
+                gib(static_cast<double>(kMaxImageBytes)) + " swell reads (a corrupt header?)");
+  }
+}
 
 bool is_float_format(const std::filesystem::path& path) {
   std::string ext = lower_extension(path);
@@ -84,10 +142,7 @@ void write_image(const std::filesystem::path& path, const Image& image) {
 
 Image read_image(const std::filesystem::path& path) {
   const std::string name = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error(name + ": file not found");
-  auto in = OIIO::ImageInput::open(name);
-  if (!in) throw Error(name + ": cannot read image: " + OIIO::geterror());
+  auto in = open_image(path, nullptr);
   const OIIO::ImageSpec& spec = in->spec();
   Image image;
   image.width = spec.width;
@@ -97,7 +152,7 @@ Image read_image(const std::filesystem::path& path) {
   image.alpha_channel = spec.alpha_channel;
   image.pixels.resize(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) {
-    throw Error(name + ": cannot read image: " + in->geterror());
+    throw Error(name + ": cannot read image: " + one_line(in->geterror()));
   }
   in->close();
   return image;
@@ -107,16 +162,6 @@ Image read_image(const std::filesystem::path& path) {
 
 namespace swell {
 namespace {
-
-// OIIO's error text on one line: its readers report several lines ("Read error ...\nPNG library
-// error"), and a warning or an error is one line.
-std::string one_line(std::string text) {
-  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
-  for (size_t i = text.find('\n'); i != std::string::npos; i = text.find('\n', i)) {
-    text.replace(i, 1, "; ");
-  }
-  return text;
-}
 
 // srgb_to_linear of every 16-bit code: integer images are read as 16 bits (an 8-bit code c becomes
 // 257 c, so c / 255 exactly), and one table lookup per texel decodes them.
@@ -133,26 +178,14 @@ const std::vector<float>& srgb_decode_table() {
 
 Image read_linear_rgb(const std::filesystem::path& path) {
   const std::string name = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error(name + ": file not found");
-  if (std::filesystem::is_directory(path, ec)) throw Error(name + ": is a folder, not an image");
   // Colours as the file stores them: OIIO would otherwise multiply a PNG's or TGA's colours by
   // their alpha, which swell drops.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = OIIO::ImageInput::open(name, &config);
-  if (!in) throw Error(name + ": cannot read image: " + one_line(OIIO::geterror()));
+  auto in = open_image(path, &config);
   const OIIO::ImageSpec spec = in->spec();
   const int nch = spec.nchannels;
-  if (spec.width <= 0 || spec.height <= 0 || nch <= 0) {
-    throw Error(name + ": cannot read image: it has no pixels");
-  }
   const uint64_t texels = static_cast<uint64_t>(spec.width) * static_cast<uint64_t>(spec.height);
-  // A corrupt header can claim any size; 2^28 texels (16384 x 16384) is 3 GiB of float RGB.
-  if (texels > (uint64_t{1} << 28)) {
-    throw Error(name + ": image of " + std::to_string(spec.width) + "x" +
-                std::to_string(spec.height) + " texels is too large (at most 2^28 texels)");
-  }
   // The first three channels that are not alpha are R, G and B; with only one (grey, grey +
   // alpha) it is copied to all three.
   std::vector<int> colour;

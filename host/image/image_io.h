@@ -1,6 +1,7 @@
 // Image files, all through OpenImageIO.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -19,6 +20,24 @@ struct Image {
   }
 };
 
+// Image headers are trusted only this far. A file of a few hundred bytes can declare 16384 x 16384
+// texels of 128 channels, and reading it as float would allocate 128 GiB before the pixels turn
+// out to be missing; so every image read checks the declared size first (check_image_size) and
+// refuses the file, naming it and the size, without reading a pixel.
+//
+// At most 64 channels: swell's images have at most four (RGBA), and 64 leaves room for EXR files
+// with a few AOV layers while keeping a corrupt channel count from sizing anything.
+inline constexpr int kMaxImageChannels = 64;
+// At most 4 GiB of float pixels, counting at least three channels per texel since textures and
+// environment maps keep an RGB float copy of a grey image: 16384 x 16384 RGBA float is exactly
+// 4 GiB, so the largest common HDRIs (16K x 8K, with alpha) and any 16384^2 texture still load,
+// and the reader's peak (the file's channels plus that RGB copy) is at most 8 GiB.
+inline constexpr uint64_t kMaxImageBytes = uint64_t{4} << 30;
+
+// Throws swell::Error "NAME: image declares ..." when an image of this declared size is over
+// kMaxImageChannels or kMaxImageBytes (or has no pixels); exact for any int values.
+void check_image_size(const std::string& name, int width, int height, int channels);
+
 // Whether the extension stores linear float data (.exr, .hdr, .pfm, .tif); other formats get
 // 8-bit sRGB.
 bool is_float_format(const std::filesystem::path& path);
@@ -31,7 +50,9 @@ void check_output_path(const std::filesystem::path& path);
 // encoded with the sRGB transfer function (IEC 61966-2-1), as Cycles' "Standard" view does.
 void write_image(const std::filesystem::path& path, const Image& image);
 
-// Reads any image OIIO reads, as float. Throws swell::Error naming the file on failure.
+// Reads any image OIIO reads, as float. Throws swell::Error naming the file on failure: when it is
+// missing or not a regular file (core/file.h check_input_file), not an image OIIO reads, or over
+// the limits of check_image_size.
 Image read_image(const std::filesystem::path& path);
 
 // Reads an image as linear RGB for a texture or an environment map: `channels` 3, top row first.
@@ -39,7 +60,8 @@ Image read_image(const std::filesystem::path& path);
 // per texel with the exact IEC 61966-2-1 function (srgb_to_linear); float formats (EXR, HDR, float
 // TIFF) are linear and kept as they are. One colour channel (grey, with or without alpha) is copied
 // to R, G and B; alpha and any channel past the third are dropped. Throws swell::Error naming the
-// file when it is missing, a folder, not an image OIIO reads, truncated or corrupt, or too large.
+// file when it is missing, a folder or another non-regular file (a FIFO, a device), not an image
+// OIIO reads, truncated or corrupt, or over the limits of check_image_size.
 Image read_linear_rgb(const std::filesystem::path& path);
 
 // The sRGB transfer function of a linear value in [0, 1].

@@ -414,6 +414,41 @@ Rendered render_in_job(mpi::Job& job, const OpenDevices& devices, const RenderSe
   return r;
 }
 
+// The devices of --device, checked against what the render asks of them.
+std::vector<DeviceInfo> select_render_devices(const RenderOptions& options,
+                                              const OutputPlan& plan) {
+  if (options.chunk_spp <= 0) {
+    throw Error("--chunk-spp " + std::to_string(options.chunk_spp) + ": must be positive");
+  }
+  std::vector<DeviceInfo> infos = select_devices(options.device);
+  if (infos.size() > 1 && !plan.snapshot_spp.empty()) {
+    throw Error("--snapshot-spp: snapshots are written by one device only, not with --device " +
+                options.device);
+  }
+  return infos;
+}
+
+// Every output of a finished (or stopped) render, the checkpoint first, then the images and the
+// statistics: one that fails is named and the others are still written. Returns whether every
+// one was written, the snapshots written during the render included.
+bool write_outputs(Rendered& r, const RenderSettings& settings, const OutputPlan& plan,
+                   const nlohmann::json& identity, const nlohmann::json& snapshots,
+                   const RenderOptions& options) {
+  bool written = true;
+  if (!options.checkpoint.empty()) {
+    try {
+      write_checkpoint(options.checkpoint, identity, r.result.film.total_samples(), r.result.film,
+                       r.sums);
+    } catch (const Error& e) {
+      std::fprintf(stderr, "swell: error: %s\n", e.what());
+      written = false;
+    }
+  }
+  for (const nlohmann::json& s : snapshots) written = written && !s.contains("error");
+  if (!snapshots.empty()) r.stats["snapshots"] = snapshots;
+  return write_results(r.result, settings, plan, r.table, r.stats, options) && written;
+}
+
 // The render of this process: alone (job == nullptr), or as one rank of an MPI job. Rank 0 of
 // a job does what a process alone does; the other ranks only render: no outputs, checkpoints,
 // progress or scene summary, since rank 0 has them all.
@@ -441,19 +476,12 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
   if (resume) check_resume(*resume, identity, options, settings, pixels);
 
-  if (options.chunk_spp <= 0) {
-    throw Error("--chunk-spp " + std::to_string(options.chunk_spp) + ": must be positive");
-  }
-  const std::vector<DeviceInfo> infos = select_devices(options.device);
-  if (infos.size() > 1 && !plan.snapshot_spp.empty()) {
-    throw Error("--snapshot-spp: snapshots are written by one device only, not with --device " +
-                options.device);
-  }
+  const std::vector<DeviceInfo> infos = select_render_devices(options, plan);
   Bvh bvh = build_bvh(scene.triangles, bvh_options(options));
   if (!options.quiet && !worker) print_scene_summary(scene, bvh, infos);
   OpenDevices devices = open_devices(infos, scene, bvh, options.cl_options);
   // Once the programs are built, so that a signal from then on stops the render gracefully. A
-  // rank of a job only ever stops gracefully (see signals.h); the ranks then agree to start.
+  // rank of a job only ever stops gracefully (core/stop_signal.h); the ranks then agree to start.
   install_stop_signal_handlers(job == nullptr);
   if (job) job->agree_setup("");
 
@@ -465,21 +493,7 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
                    : render_in_process(devices, settings, camera, control, resume, options);
   if (!r.root) return stop_signal() ? 128 + stop_signal() : 0;
   for (const std::string& w : r.result.warnings) print_warning(w);
-  // Every output is attempted, the checkpoint first: one that fails is named, the others are
-  // still written, and the exit code says so.
-  bool written = true;
-  if (!options.checkpoint.empty()) {
-    try {
-      write_checkpoint(options.checkpoint, identity, r.result.film.total_samples(), r.result.film,
-                       r.sums);
-    } catch (const Error& e) {
-      std::fprintf(stderr, "swell: error: %s\n", e.what());
-      written = false;
-    }
-  }
-  for (const nlohmann::json& s : snapshots) written = written && !s.contains("error");
-  if (!snapshots.empty()) r.stats["snapshots"] = snapshots;
-  written = write_results(r.result, settings, plan, r.table, r.stats, options) && written;
+  const bool written = write_outputs(r, settings, plan, identity, snapshots, options);
   const int code = report_stop(r.result, settings, options, pixels);
   return written ? code : 1;
 }

@@ -234,7 +234,7 @@ SWELL_INLINE uint intersect_any_packet(__global const BvhNode* nodes,
 // SWELL_PRIMARY_PACKETS=1, each group of 8 consecutive queue entries whose rays are all camera
 // rays (bounce 0, in the w of their direction; raygen writes a batch's new paths in pixel order,
 // so they come in such runs), the set where whole-set packets paid most; with the candidate
-// SWELL_PACKET_TRAVERSAL, every group. Measured in README, "Traversal against Embree": camera
+// SWELL_PACKET_TRAVERSAL, every group. Measured with the traversal benchmark (docs/benchmarks.md): camera
 // rays in packets were 1.20x as fast on Sponza, but 0.85x on the bunny in the box and 0.95x on
 // the 1M mesh, so they are not on. `queue` maps queue entries to path slots, as in `intersect`;
 // every work-item of a group decides alike.

@@ -7,8 +7,8 @@
 // order within a queue does not matter: every path's random numbers depend on its key, bounce and
 // dimension only.
 //
-// Until 2026-12-20 a separate kernel, sort_hits, read the hits back to do the partition; done here
-// while the hit is in registers, the two cost 3% less (Sphere box, 64 spp, 8 interleaved pairs:
+// The partition is done here, while the hit is in registers: against a separate kernel that read
+// the hits back to do it, the two cost 3% less (Sphere box, 64 spp, 8 interleaved pairs:
 // their kernel time 1.00-1.24x, median 1.03x, lower in one pair; wall time median 1.03x).
 #include "common.h"
 #include "kinds.h"

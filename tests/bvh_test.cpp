@@ -364,8 +364,8 @@ Bounds bounds_under(const Bvh& bvh, const std::vector<Triangle>& tris, int entry
 
 // A quantised child box contains its triangles and lies within one grid step, plus the
 // rounding slack of 2^-19 of the scene's largest coordinate (bvh_builder.cpp, quantise), of
-// their exact bounds on every side. Each bound that moved out by a whole step more, as until
-// 2026-12-22, made every ray set trace 2-9% slower.
+// their exact bounds on every side. A bound that moved out by a whole step more made every ray set
+// trace 2-9% slower.
 TEST(BvhBuilder, QuantisedBoxesAreWithinOneStepOfTheirTriangles) {
   std::vector<Triangle> tris = random_soup(3000, 11, 0.3f);
   Bvh bvh = build_bvh(tris);

@@ -104,7 +104,7 @@ struct DeviceEnvironment {
   }
 };
 
-// The convention of the README: d = (sin theta sin phi, cos theta, -sin theta cos phi) with
+// The convention of docs/scene-format.md ("Environment light"): d = (sin theta sin phi, cos theta, -sin theta cos phi) with
 // theta = pi v, phi = 2 pi (u - 0.5).
 cl_float4 direction_at(double u, double v) {
   double theta = kPi * v, phi = 2.0 * kPi * (u - 0.5);

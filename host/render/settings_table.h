@@ -94,8 +94,8 @@ struct EnumNames<Sampler> {
 };
 
 // Russian roulette's survival probability (kernels/path_vertex.h): sqrt (the square root of the
-// throughput, Cycles' rule and the default) or throughput (the throughput itself, pbrt-v3's rule
-// and swell's until 2026-12-19).
+// throughput, Cycles' rule and the default) or throughput (the throughput itself, pbrt-v3's rule,
+// kept for the sampling study and for timing against older builds).
 enum class Roulette { sqrt = SWELL_ROULETTE_SQRT, throughput = SWELL_ROULETTE_THROUGHPUT };
 template <>
 struct EnumNames<Roulette> {
@@ -173,10 +173,9 @@ inline constexpr bool kNotIdentity = false;
   /* Samples a wavefront batch holds per path in flight. Above 1, new camera paths of the batch  */ \
   /* take the places of the paths that end (path regeneration), so the wavefront stays full until*/ \
   /* the batch's last bounces; 16 bytes of radiance and 8 of sampler key per sample. Every value */ \
-  /* gives the same image, bit for bit. The megakernel ignores it. 4: 0.97x the time of the build*/ \
-  /* before it (fixed slots, no regeneration) on the Cornell box and 0.90x on the Sphere box,    */ \
-  /* where 1 gave 1.10x and 0.98x (medians of 10 interleaved rounds, 2026-12-20; README          */ \
-  /* "Benchmarks").                                                                              */ \
+  /* gives the same image, bit for bit. The megakernel ignores it. 4 took 0.97x the time of     */ \
+  /* fixed slots without regeneration on the Cornell box and 0.90x on the Sphere box, where 1   */ \
+  /* took 1.10x and 0.98x (medians of 10 interleaved rounds; docs/benchmarks.md).               */ \
   SWELL_SETTING(samples_per_slot, int, "--samples-per-slot", nullptr, 4, 1, 64, kNotIdentity,       \
                 nullptr,                                                                            \
                 "Wavefront: samples per batch per path in flight; above 1, the places of ended "    \
@@ -188,7 +187,7 @@ inline constexpr bool kNotIdentity = false;
                 "kernel allows)")                                                                   \
   /* 5, Mitsuba's rr_depth, has 0.79x the relMSE of 3 per sample on the two-sided Cornell       */  \
   /* reference and 0.95x per second, but costs the bunny in the box about 1.4x the time per     */  \
-  /* path, whose noise was not measured (README, "Light sampling near a light"); so 3 stays.     */ \
+  /* path, whose noise was not measured (docs/sampling.md, "Russian roulette"); so 3 stays.      */ \
   SWELL_SETTING(roulette_start, int, "--roulette-start", nullptr, 3, 0, 1025, kIdentity,            \
                 &FrameConstants::roulette_start,                                                    \
                 "The first bounce at which Russian roulette may end a path (above --max-bounces, "  \

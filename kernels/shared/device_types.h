@@ -61,8 +61,8 @@
 #define SWELL_RNG_FRESNEL 6  // glass: reflection or refraction
 #define SWELL_RNG_DIMS_PER_BOUNCE 7
 
-// Which numbers a sample draws and how a path uses them, as a version: 2 since 2026-12-22 (light
-// sampling's choice from the light's pair, roulette after the hit). A checkpoint records it
+// Which numbers a sample draws and how a path uses them, as a version: 2 is light sampling's
+// choice from the light's pair and roulette after the hit. A checkpoint records it
 // (host/render/checkpoint.cpp), so a render is not resumed from a checkpoint whose samples were
 // other numbers, where the result could not be bit-identical to an uninterrupted render. Bump it
 // with any such change.
@@ -170,7 +170,7 @@ enum SwellKind {
 #define SWELL_LOBE_MIRROR 2
 #define SWELL_LOBE_GLASS 3
 
-// A material: a sum of optional lobes (host/scene/scene.h, README "Materials"); a lobe with a
+// A material: a sum of optional lobes (host/scene/scene.h, docs/materials-and-textures.md); a lobe with a
 // zero colour is absent (112 bytes).
 typedef struct Material {
   float diffuse[3];   // Lambertian reflectance rho: the BRDF is rho / pi

@@ -104,8 +104,8 @@ struct DeviceEnvironment {
   }
 };
 
-// The convention of docs/scene-format.md ("Environment light"): d = (sin theta sin phi, cos theta, -sin theta cos phi) with
-// theta = pi v, phi = 2 pi (u - 0.5).
+// The convention of docs/scene-format.md ("Environment light"): d = (sin theta sin phi, cos theta,
+// -sin theta cos phi) with theta = pi v, phi = 2 pi (u - 0.5).
 cl_float4 direction_at(double u, double v) {
   double theta = kPi * v, phi = 2.0 * kPi * (u - 0.5);
   return {{static_cast<float>(std::sin(theta) * std::sin(phi)), static_cast<float>(std::cos(theta)),

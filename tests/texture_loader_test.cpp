@@ -541,8 +541,10 @@ TEST(EnvironmentJson, BadValuesFailNamingTheKey) {
       {R"("environment": {"strength": 2})", "\"environment\" needs \"path\""},
       {R"("environment_sampling": 1)", "\"environment_sampling\" must be a string"},
   };
+  // The settings' keys are checked when the scene file's settings are resolved (overrides_from).
   for (const auto& [json, message] : cases) {
-    expect_error([&] { parse_with(json, "/s/x.json"); }, {"/s/x.json: " + message}, json);
+    expect_error([&] { overrides_from(parse_with(json, "/s/x.json").settings); },
+                 {"/s/x.json: " + message}, json);
   }
 }
 

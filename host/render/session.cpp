@@ -93,12 +93,7 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
   if (local_size == 0) local_size = device.info.is_cpu ? 64 : 128;
   local_size = std::min(local_size, k.max_local_size(device.info.device));
 
-  stats.device = device.info.name;
-  stats.integrator = to_string(settings.integrator);
-  stats.width = settings.width;
-  stats.height = settings.height;
-  stats.spp = settings.spp;
-  stats.local_size = local_size;
+  describe_in_stats(local_size);
   // The rows of the throughput table, in pipeline order.
   for (const Stage* row : k.rows(wavefront, sorted, has_environment)) stats.kernel(row->name);
 
@@ -114,11 +109,7 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
                 : paths;
   stats.paths = paths;
   stats.samples_per_slot = wavefront ? settings.samples_per_slot : 1;
-  film_sum = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * f4);
-  film_count = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * sizeof(cl_uint));
-  counters = cl::Buffer(context, CL_MEM_READ_WRITE, SWELL_NUM_COUNTERS * sizeof(cl_uint));
-  clear_film();
-  queue.enqueueFillBuffer(counters, cl_uint(0), 0, SWELL_NUM_COUNTERS * sizeof(cl_uint));
+  allocate_film();
   stats.bytes_per_path = bytes_per_path;
   stats.device_bytes = k.scene.bytes + paths * bytes_per_path + film_bytes;
 
@@ -134,6 +125,24 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
   batch->run(wavefront, 0, 0);
   launcher->set_warm_up(0);
   stats.setup_s = renderer_setup_s + seconds_since(setup_start);
+}
+
+void Renderer::Session::State::describe_in_stats(size_t local_size) {
+  stats.device = device.info.name;
+  stats.integrator = to_string(settings.integrator);
+  stats.width = settings.width;
+  stats.height = settings.height;
+  stats.spp = settings.spp;
+  stats.local_size = local_size;
+}
+
+void Renderer::Session::State::allocate_film() {
+  const cl::Context& context = device.context;
+  film_sum = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * f4);
+  film_count = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * sizeof(cl_uint));
+  counters = cl::Buffer(context, CL_MEM_READ_WRITE, SWELL_NUM_COUNTERS * sizeof(cl_uint));
+  clear_film();
+  queue.enqueueFillBuffer(counters, cl_uint(0), 0, SWELL_NUM_COUNTERS * sizeof(cl_uint));
 }
 
 Renderer::Session::Session(std::unique_ptr<State> state) : state_(std::move(state)) {}

@@ -11,6 +11,10 @@ struct Renderer::Session::State {
   State(const DeviceContext& device, Renderer::Impl& k, double renderer_setup_s,
         const RenderSettings& settings, const Camera& camera, const RenderControl& control);
 
+  // The render's figures in the throughput report that come from its settings.
+  void describe_in_stats(size_t local_size);
+  // The device film, zeroed, and the counters the kernels keep over the whole render.
+  void allocate_film();
   // Zeroes the device film (a chunk starts from nothing).
   void clear_film() {
     queue.enqueueFillBuffer(film_sum, cl_float(0), 0, num_pixels * f4);

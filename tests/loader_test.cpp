@@ -8,6 +8,7 @@
 #include <fstream>
 #include <functional>
 #include <glm/gtc/matrix_transform.hpp>
+#include <iterator>
 #include <map>
 #include <regex>
 #include <sstream>
@@ -786,6 +787,252 @@ TEST(SceneFileSettings, RenderLayerChecksNamesNamingFileAndKey) {
   EXPECT_FALSE(o.width.has_value());
   f.settings.values["lights"] = "sun";
   EXPECT_THROW(overrides_from(f.settings), Error);
+}
+
+// --- Mirroring transforms (issue 39, class 10). ---
+
+// A triangle with distinct uvs and normals at its corners, loaded under `transform`.
+Triangle load_corner_triangle(const glm::mat4& transform) {
+  Scene scene = load_text(
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\nvn 0.1 0 1\nvn 0 0.1 1\n"
+      "f 1/1/1 2/2/2 3/3/3\n",
+      transform);
+  EXPECT_EQ(scene.triangles.size(), 1u);
+  return scene.triangles.empty() ? Triangle{} : scene.triangles[0];
+}
+
+// The winding flips exactly when the determinant is negative: corners 1 and 2 swap, their uvs and
+// normals with them; a rotation by 180 degrees (two negative scales) keeps it.
+TEST(LoaderTransform, WindingFlipsExactlyWhenTheDeterminantIsNegative) {
+  const glm::vec3 v[3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  const glm::vec2 uv[3] = {{0, 0}, {1, 0}, {0, 1}};
+  const glm::vec3 n[3] = {{0, 0, 1}, {0.1f, 0, 1}, {0, 0.1f, 1}};
+  auto scaled = [](glm::vec3 s) { return glm::scale(glm::mat4(1.0f), s); };
+  const glm::mat4 turned =
+      glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(1, 2, 3)), 0.7f, glm::vec3(1, 2, 0));
+  const std::pair<glm::mat4, bool> cases[] = {
+      {glm::mat4(1.0f), false},
+      {scaled({-1, 1, 1}), true},
+      {scaled({1, -1, 1}), true},
+      {scaled({1, 1, -1}), true},
+      {scaled({-1, -1, 1}), false},
+      {scaled({-1, -1, -1}), true},
+      {turned, false},
+      {turned * scaled({2, 3, -0.5f}), true},
+      {turned * scaled({-2, -3, 0.5f}), false},
+  };
+  for (size_t c = 0; c < std::size(cases); ++c) {
+    const auto& [m, flips] = cases[c];
+    ASSERT_EQ(glm::determinant(m) < 0.0f, flips) << "case " << c;
+    const Triangle t = load_corner_triangle(m);
+    const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(m)));
+    const int order[3] = {0, flips ? 2 : 1, flips ? 1 : 2};
+    for (int k = 0; k < 3; ++k) {
+      const int from = order[k];
+      const glm::vec3 p = glm::vec3(m * glm::vec4(v[from], 1.0f));
+      for (int a = 0; a < 3; ++a) EXPECT_NEAR(t.v[k][a], p[a], 1e-5f) << "case " << c << " " << k;
+      EXPECT_EQ(t.uv[k], uv[from]) << "case " << c << " corner " << k;
+      const glm::vec3 want = glm::normalize(normal_matrix * n[from]);
+      for (int a = 0; a < 3; ++a) EXPECT_NEAR(t.n[k][a], want[a], 1e-5f) << "case " << c;
+    }
+    // The geometric normal keeps the side of the file's (its vn, as the inverse transpose takes
+    // it): the side a one-sided light emits from.
+    const glm::vec3 geometric = glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]);
+    EXPECT_GT(glm::dot(geometric, normal_matrix * n[0]), 0.0f) << "case " << c;
+  }
+}
+
+// A closed cube wound counter-clockwise seen from outside (as OBJ files are), mirrored about x,
+// and about x and z with a rotation: every geometric normal points outwards, as pbrt's do (it
+// flips the normals of a transform that swaps handedness), and agrees with the shading normal.
+TEST(LoaderTransform, MirroredCubeKeepsItsNormalsOutward) {
+  const std::string cube =
+      "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
+      "vn 0 0 -1\nvn 0 0 1\nvn -1 0 0\nvn 1 0 0\nvn 0 -1 0\nvn 0 1 0\n"
+      "f 1//1 4//1 3//1 2//1\nf 5//2 6//2 7//2 8//2\nf 1//3 5//3 8//3 4//3\n"
+      "f 2//4 3//4 7//4 6//4\nf 1//5 2//5 6//5 5//5\nf 4//6 8//6 7//6 3//6\n";
+  const glm::vec3 centre(4.0f, -1.0f, 2.0f);
+  for (const glm::vec3& scale :
+       {glm::vec3(1, 1, 1), glm::vec3(-1, 1, 1), glm::vec3(-2, 1, -0.5f)}) {
+    ObjReference ref;
+    ref.scale = scale;
+    ref.rotate_degrees = glm::vec3(10.0f, 30.0f, -20.0f);
+    ref.translate = centre;
+    Scene scene = load_text(cube, ref.matrix());
+    ASSERT_EQ(scene.triangles.size(), 12u);
+    for (const Triangle& t : scene.triangles) {
+      const glm::vec3 geometric = glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]);
+      const glm::vec3 middle = (t.v[0] + t.v[1] + t.v[2]) / 3.0f;
+      EXPECT_GT(glm::dot(geometric, middle - centre), 0.0f) << "inwards, scale " << scale.x;
+      ASSERT_TRUE(t.has_normals);
+      for (const glm::vec3& sn : t.n) EXPECT_GT(glm::dot(sn, geometric), 0.0f);
+    }
+  }
+}
+
+// An emissive quad facing the camera, seen directly, in a scene file; mirrored about x it lights
+// the other half of the image as brightly (a mirror that flipped the winding would turn the
+// one-sided light away from the camera: a black image).
+TEST(SceneFileJson, MirroredEmitterShinesAsTheUnmirroredOneMirroredInTheImage) {
+  const auto dir = std::filesystem::temp_directory_path() / "swell_loader_mirror";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "quad.mtl") << "newmtl light\nKd 0 0 0\nKe 5 5 5\n";
+  // Counter-clockwise seen from +z, where the camera is.
+  std::ofstream(dir / "quad.obj")
+      << "mtllib quad.mtl\nv 0.1 -0.4 0\nv 0.9 -0.4 0\nv 0.9 0.4 0\nv 0.1 0.4 0\n"
+         "usemtl light\nf 1 2 3 4\n";
+  auto render_with = [&](const std::string& transform, const std::string& file) {
+    std::ofstream(dir / file) << R"({"objs": [{"path": "quad.obj")" << transform << R"(}],
+        "camera": {"pos": [0, 0, 3], "look_at": [0, 0, 0], "fov": 40}})";
+    SceneFile f = read_scene_file(dir / file);
+    Warnings warnings;
+    Scene scene = load_scene(f, warnings);
+    EXPECT_EQ(scene.emissive_triangle_count(), 2u);
+    RenderSettings s;
+    s.width = s.height = 32;
+    s.spp = 4;
+    s.max_bounces = 1;
+    s.paths = 4096;
+    return test::render(test::default_device(), scene, s, *f.camera).film.mean_rgb();
+  };
+  const std::vector<float> plain = render_with("", "plain.json");
+  const std::vector<float> mirrored = render_with(R"(, "scale": [-1, 1, 1])", "mirrored.json");
+  ASSERT_EQ(plain.size(), mirrored.size());
+  // Each half's radiance: the quad lies right of the centre, its mirror image left.
+  auto halves = [](const std::vector<float>& rgb) {
+    std::pair<double, double> sums{0.0, 0.0};
+    for (int y = 0; y < 32; ++y) {
+      for (int x = 0; x < 32; ++x) {
+        (x < 16 ? sums.first : sums.second) += rgb[3 * static_cast<size_t>(y * 32 + x)];
+      }
+    }
+    return sums;
+  };
+  const auto [plain_left, plain_right] = halves(plain);
+  const auto [mirrored_left, mirrored_right] = halves(mirrored);
+  EXPECT_EQ(plain_left, 0.0);
+  EXPECT_EQ(mirrored_right, 0.0);
+  ASSERT_GT(plain_right, 0.0);
+  // Only the pixels on the quad's edges differ (their jittered samples cover it differently).
+  EXPECT_NEAR(mirrored_left / plain_right, 1.0, 0.05);
+  // A pixel inside the quad sees the emitter with every sample: exactly its radiance, mirrored.
+  const size_t row = 16 * 32;
+  EXPECT_EQ(plain[3 * (row + 23)], 5.0f);
+  EXPECT_EQ(mirrored[3 * (row + 31 - 23)], 5.0f);
+}
+
+// --- Names given twice, and textures never seen (issue 39, class 10). ---
+
+// JSON resolves a key given twice silently, to the last: the warning names both lines.
+TEST(SceneFileMaterials, DuplicateNamesWarnNamingBothLines) {
+  SceneFile f = parse_scene_json(
+      "{\"objs\": [{\"path\": \"a.obj\"}],\n"
+      " \"materials\": {\"paint\": {\"diffuse\": [1, 0, 0]},\n"
+      "               \"glass\": {\"diffuse\": [1, 1, 1]},\n"
+      "               \"p\\u0061int\": {\"diffuse\": [0, 1, 0]}}}",
+      "/scenes/scene.json");
+  ASSERT_EQ(f.warnings.size(), 1u);
+  EXPECT_EQ(f.warnings[0],
+            "/scenes/scene.json: \"materials.paint\" is given twice, at line 2 and at line 4; the "
+            "second is used and the first ignored (remove or rename one)");
+  EXPECT_EQ(f.materials.at("paint").diffuse, glm::vec3(0, 1, 0)) << "nlohmann keeps the last";
+  // load_scene passes it on.
+  Warnings warnings;
+  load_in_memory(
+      "{\"objs\": [{\"path\": \"a.obj\", \"path\": \"b.obj\"}],\n"
+      "\"materials\": {\"paint\": {}, \"paint\": {\"glossy\": [1, 1, 1]}}}",
+      warnings);
+  ASSERT_EQ(warnings.messages.size(), 2u);
+  EXPECT_NE(warnings.messages[0].find("\"objs[0].path\" is given twice, at line 1 and at line 1"),
+            std::string::npos)
+      << warnings.messages[0];
+  EXPECT_NE(
+      warnings.messages[1].find("\"materials.paint\" is given twice, at line 2 and at line 2"),
+      std::string::npos)
+      << warnings.messages[1];
+  // One key in two objects, strings that look like keys, and escaped quotes are no duplicates.
+  SceneFile g = parse_scene_json(
+      R"({"objs": [{"path": "a\"b\":.obj"}, {"path": "paint"}],
+          "materials": {"paint": {"diffuse": [1, 0, 0]}, "pain\"t": {"diffuse": [1, 0, 0]}}})",
+      "/scenes/scene.json");
+  EXPECT_TRUE(g.warnings.empty()) << g.warnings.front();
+}
+
+// tinyobjloader resolves a newmtl name given twice to the first (its map keeps the first); the
+// warning names both lines, in one library or in two.
+TEST(LoaderMtl, DuplicateMaterialNamesWarnNamingBothLines) {
+  const std::string obj = "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl paint\nf 1 2 3\n";
+  {
+    Scene scene;
+    Warnings warnings;
+    load_obj_text(obj,
+                  {MaterialLibrary{"/m/a.mtl",
+                                   "newmtl paint\nKd 1 0 0\n\nnewmtl other\n"
+                                   "Kd 0 0 1\nnewmtl paint\nKd 0 1 0\n"}},
+                  "/m/a.obj", glm::mat4(1.0f), scene, warnings);
+    ASSERT_EQ(warnings.messages.size(), 1u);
+    EXPECT_EQ(warnings.messages[0],
+              "/m/a.obj: material 'paint' is defined twice, at /m/a.mtl:1 and at /m/a.mtl:6; "
+              "faces use the first, the second is ignored (rename one of them)");
+    ASSERT_EQ(scene.triangles.size(), 1u);
+    EXPECT_EQ(scene.materials[static_cast<size_t>(scene.triangles[0].material)].diffuse,
+              glm::vec3(1, 0, 0));
+  }
+  Scene scene;
+  Warnings warnings;
+  load_obj_text(obj,
+                {MaterialLibrary{"/m/a.mtl", "newmtl paint\nKd 1 0 0\n"},
+                 MaterialLibrary{"/m/b.mtl", "# b\nnewmtl paint\nKd 0 1 0\n"}},
+                "/m/a.obj", glm::mat4(1.0f), scene, warnings);
+  ASSERT_EQ(warnings.messages.size(), 1u);
+  EXPECT_NE(warnings.messages[0].find("'paint' is defined twice, at /m/a.mtl:1 and at /m/b.mtl:2"),
+            std::string::npos)
+      << warnings.messages[0];
+}
+
+// A "diffuse_texture" on an OBJ whose faces of that material have no vt is read and never seen.
+TEST(SceneFileMaterials, TextureOnAnObjWithoutVtWarns) {
+  auto load = [](const std::string& json, Warnings& warnings) {
+    SceneFile f = parse_scene_json(json, "/scenes/scene.json");
+    return load_scene(
+        f, warnings,
+        [](const ObjReference& obj, Scene& scene, Warnings& w) {
+          const std::string name = obj.path.filename().string();
+          const std::string vt = name == "uv.obj" ? "vt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n" : "";
+          load_obj_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl paint\n" +
+                            (vt.empty() ? std::string("f 1 2 3\n") : vt),
+                        "newmtl paint\nKd 0.5 0.5 0.5\n", name, obj.matrix(), scene, w);
+        },
+        [](const std::filesystem::path& path) {
+          TextureImage image;
+          image.path = path;
+          image.width = image.height = 1;
+          image.rgb = {0.5f, 0.5f, 0.5f};
+          return image;
+        });
+  };
+  Warnings warnings;
+  load(R"({"objs": [{"path": "flat.obj"}, {"path": "uv.obj"}],
+           "materials": {"paint": {"diffuse_texture": "wood.png"}}})",
+       warnings);
+  ASSERT_EQ(warnings.messages.size(), 1u);
+  EXPECT_EQ(warnings.messages[0],
+            "/scenes/scene.json: \"materials.paint.diffuse_texture\" is never seen on objs[0] "
+            "(/scenes/flat.obj): its faces of material 'paint' have no vt (texture coordinates), "
+            "so they show the diffuse colour alone");
+  // The same through objs[i].material; an OBJ with vt does not warn.
+  Warnings w2;
+  load(
+      R"({"objs": [{"path": "uv.obj", "material": "wood"}, {"path": "flat.obj", "material": "wood"}],
+           "materials": {"wood": {"diffuse_texture": "wood.png"}}})",
+      w2);
+  ASSERT_EQ(w2.messages.size(), 1u);
+  EXPECT_NE(w2.messages[0].find("never seen on objs[1] (/scenes/flat.obj)"), std::string::npos)
+      << w2.messages[0];
+  Warnings w3;
+  load(R"({"objs": [{"path": "uv.obj"}], "materials": {"paint": {"diffuse_texture": "wood.png"}}})",
+       w3);
+  EXPECT_TRUE(w3.messages.empty()) << w3.messages.front();
 }
 
 }  // namespace

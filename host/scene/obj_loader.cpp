@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "core/file.h"
 #include "scene/obj_validate.h"
@@ -59,6 +61,7 @@ bool is_space(char c) {
 struct MtlMaterialInfo {
   std::set<std::string> keys;  // the keys it gives
   size_t library = 0;          // index of the library that defines it
+  int newmtl_line = 0;         // line of its newmtl in that library; 0: none
   int map_kd_line = 0;         // line of its (last) map_Kd in that library; 0: none
 };
 
@@ -102,6 +105,7 @@ std::vector<MtlMaterialInfo> mtl_materials(const std::string& mtl_text,
       if (named) out.push_back(current);
       current = MtlMaterialInfo{};
       current.library = library;
+      current.newmtl_line = line_number;
       named = e + 1 < line.size();
       continue;
     }
@@ -261,14 +265,49 @@ void parse_obj(tinyobj::ObjReader& reader, const std::string& obj_text, const st
   if (!ok) throw Error(name + ": " + trim(reader.Error()));
 }
 
+// Where material i's newmtl is, "file.mtl:LINE", for messages.
+std::string newmtl_location(const MtlMaterialInfo& info,
+                            const std::vector<MaterialLibrary>& libraries,
+                            const std::string& name) {
+  std::string where =
+      info.library < libraries.size() ? libraries[info.library].path.string() : name;
+  if (info.newmtl_line > 0) {
+    where += ':';
+    where += std::to_string(info.newmtl_line);
+  }
+  return where;
+}
+
+// A name given to two materials (in one MTL or in two libraries of one OBJ) is resolved silently
+// by tinyobjloader: usemtl finds the first (its material map keeps the first insert) and the
+// later one is never used. Says so, naming both definitions.
+void warn_duplicate_materials(const std::vector<tinyobj::material_t>& materials,
+                              const std::vector<MtlMaterialInfo>& given,
+                              const std::vector<MaterialLibrary>& libraries,
+                              const std::string& name, Warnings& warnings) {
+  std::map<std::string, size_t> first;  // by tinyobjloader's name, its map's key
+  for (size_t i = 0; i < materials.size() && i < given.size(); ++i) {
+    const std::string& key = materials[i].name;
+    if (key.empty()) continue;
+    auto [it, added] = first.emplace(key, i);
+    if (added) continue;
+    const std::string a = newmtl_location(given[it->second], libraries, name);
+    const std::string b = newmtl_location(given[i], libraries, name);
+    warnings.add(name + ": material '" + trim(key) + "' is defined twice, at " + a + " and at " +
+                 b + "; faces use the first, the second is ignored (rename one of them)");
+  }
+}
+
 // Appends the materials of this file to scene.materials (two files may use one name for
 // different materials) and returns where each of tinyobjloader's materials went.
 std::vector<int> add_materials(const tinyobj::ObjReader& reader,
-                               const std::vector<MtlMaterialInfo>& given, const std::string& name,
-                               Scene& scene, Warnings& warnings) {
+                               const std::vector<MtlMaterialInfo>& given,
+                               const std::vector<MaterialLibrary>& libraries,
+                               const std::string& name, Scene& scene, Warnings& warnings) {
   const auto& materials = reader.GetMaterials();
   std::vector<int> material_index(materials.size());
   std::set<std::string> unknown_keys;  // warned once per key
+  warn_duplicate_materials(materials, given, libraries, name, warnings);
   for (size_t i = 0; i < materials.size(); ++i) {
     const tinyobj::material_t& m = materials[i];
     // tinyobjloader reads the MTL text once, for the first mtllib; any further mtllib adds an
@@ -402,6 +441,11 @@ void add_triangles(const tinyobj::ObjReader& reader, const std::vector<int>& mat
                        transform,
                        glm::transpose(glm::inverse(glm::mat3(transform))),
                        name};
+  // A transform that mirrors (negative determinant: an odd number of negative scales) turns
+  // counter-clockwise corners clockwise, and so the geometric normal, which decides the side a
+  // one-sided light emits from, inwards. pbrt and Cycles keep a mirrored object's orientation:
+  // swapping two corners (with their normals and uvs) restores it.
+  const bool mirrored = glm::determinant(transform) < 0.0f;
   int default_material = -1;
   size_t degenerate = 0;
   size_t added = 0;
@@ -420,6 +464,11 @@ void add_triangles(const tinyobj::ObjReader& reader, const std::vector<int>& mat
         read_face_vertex(src, mesh.indices[offset + k], k, tri, has_uvs);
       }
       finish_shading(tri, has_uvs);
+      if (mirrored) {
+        std::swap(tri.v[1], tri.v[2]);
+        std::swap(tri.n[1], tri.n[2]);
+        std::swap(tri.uv[1], tri.uv[2]);
+      }
       offset += 3;
       tri.material = face_material(mesh, f, material_index, default_material, scene);
       float area = tri.area();
@@ -480,7 +529,8 @@ void load_obj_text(const std::string& obj_text, const std::vector<MaterialLibrar
   tinyobj::ObjReader reader;
   parse_obj(reader, obj_text, mtl_text, name, warnings);
   const std::vector<MtlMaterialInfo> given = mtl_materials(mtl_text, library_starts);
-  const std::vector<int> material_index = add_materials(reader, given, name, scene, warnings);
+  const std::vector<int> material_index =
+      add_materials(reader, given, libraries, name, scene, warnings);
   load_textures(reader, libraries, given, material_index, name, scene, warnings, textures);
   add_triangles(reader, material_index, name, transform, scene, warnings);
 }

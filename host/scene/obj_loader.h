@@ -19,10 +19,15 @@ namespace swell {
 // emission, illum 4/6/7/9 glass (Tf, Ni), illum 3/5 mirror (Ks), otherwise glossy Ks with roughness
 // (2 / (Ns + 2))^(1/4). A face whose three vertices have vn gets shading normals (transformed by
 // the inverse transpose of `transform`, normalised); a face with a vertex without one, or with a
-// zero or non-finite normal, gets none. A face whose three vertices have vt gets them as uvs (as
-// the file has them: v = 0 is the bottom row of the image). Degenerate triangles are skipped with a
-// warning that counts them. Throws swell::Error naming the file (and line where known) for files
-// that cannot be read or parsed, and naming the file and material for a material out of range.
+// zero or non-finite normal, gets none. A transform that mirrors (negative determinant) keeps the
+// orientation, as pbrt and Cycles do: each triangle's corners 1 and 2 (with their normals and uvs)
+// are swapped, so its geometric normal, the side a one-sided light emits from, still points
+// outwards. A face whose three vertices have vt gets them as uvs (as the file has them: v = 0 is
+// the bottom row of the image). Degenerate triangles are skipped with a warning that counts them.
+// A material name that an MTL (or two libraries) defines twice is a warning naming both newmtl
+// lines: faces use the first, as tinyobjloader resolves it. Throws swell::Error naming the file
+// (and line where known) for files that cannot be read or parsed, and naming the file and material
+// for a material out of range.
 //
 // The map_Kd texture of each material that a face uses is read (relative to its MTL's folder)
 // into scene.textures, once per file, and multiplies Kd (1 1 1 when the MTL gives map_Kd without

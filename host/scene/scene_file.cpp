@@ -3,6 +3,7 @@
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -222,6 +223,89 @@ Camera parse_camera(const json& j, const std::filesystem::path& source) {
 
 SceneFile parse_scene_json_checked(const std::string& text, const std::filesystem::path& source);
 
+// A "diffuse_texture" is looked up at a face's uvs, and a face without vt has none: on an OBJ whose
+// faces of that material all lack them, the texture is read and never seen (the material looks
+// like its "diffuse" alone). Says so for objs[index], whose triangles begin at first_triangle.
+void warn_unseen_textures(const SceneFile& file, const Scene& scene, size_t index,
+                          size_t first_triangle, Warnings& warnings) {
+  std::map<int, bool> textured;  // material index -> whether a face of it has uvs
+  for (size_t t = first_triangle; t < scene.triangles.size(); ++t) {
+    const Triangle& tri = scene.triangles[t];
+    const SceneMaterial& m = scene.materials[static_cast<size_t>(tri.material)];
+    if (m.diffuse_texture < 0 || !file.diffuse_textures.count(m.name)) continue;
+    textured[tri.material] = textured[tri.material] || tri.has_uvs;
+  }
+  for (const auto& [material, has_uvs] : textured) {
+    if (has_uvs) continue;
+    const std::string& name = scene.materials[static_cast<size_t>(material)].name;
+    warnings.add(file.source.string() + ": \"materials." + name +
+                 ".diffuse_texture\" is never seen on objs[" + std::to_string(index) + "] (" +
+                 file.objs[index].path.string() + "): its faces of material '" + name +
+                 "' have no vt (texture coordinates), so they show the diffuse colour alone");
+  }
+}
+
+// One object or array being scanned by duplicate_key_warnings.
+struct JsonScope {
+  bool array = false;
+  size_t index = 0;                  // of the current element, in an array
+  std::string path;                  // "materials", "objs[0]", ... ("" at the top)
+  std::string key;                   // the latest key, in an object
+  std::map<std::string, int> lines;  // each key's line, in an object
+};
+
+// A key that an object gives twice is valid JSON, and nlohmann keeps the last silently (a
+// "materials" entry pasted twice with other lobes, say). nlohmann reports no positions, so this
+// scans the text, which json::parse has already accepted, for the keys of every object and their
+// lines, and warns naming both.
+std::vector<std::string> duplicate_key_warnings(const std::string& text,
+                                                const std::filesystem::path& source) {
+  std::vector<std::string> out;
+  std::vector<JsonScope> scopes;
+  int line = 1;
+  auto child_path = [&]() -> std::string {
+    if (scopes.empty()) return "";
+    const JsonScope& s = scopes.back();
+    if (s.array) return s.path + "[" + std::to_string(s.index) + "]";
+    return s.path.empty() ? s.key : s.path + "." + s.key;
+  };
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+    } else if (c == '{' || c == '[') {
+      JsonScope s;
+      s.array = c == '[';
+      s.path = child_path();
+      scopes.push_back(std::move(s));
+    } else if (c == '}' || c == ']') {
+      if (!scopes.empty()) scopes.pop_back();
+    } else if (c == ',') {
+      if (!scopes.empty() && scopes.back().array) ++scopes.back().index;
+    } else if (c == '"') {
+      const size_t start = i;
+      for (++i; i < text.size() && text[i] != '"'; ++i) {
+        if (text[i] == '\\') ++i;  // an escaped character, '"' included
+      }
+      size_t next = text.find_first_not_of(" \t\r\n", i + 1);
+      if (scopes.empty() || scopes.back().array || next == std::string::npos || text[next] != ':') {
+        continue;  // a value, not a key
+      }
+      JsonScope& s = scopes.back();
+      // The key as JSON reads it (escapes resolved), so "r\u0065d" and "red" are one key.
+      s.key = json::parse(text.substr(start, i - start + 1)).get<std::string>();
+      auto [it, added] = s.lines.emplace(s.key, line);
+      if (added) continue;
+      const std::string name = s.path.empty() ? s.key : s.path + "." + s.key;
+      out.push_back(source.string() + ": \"" + name + "\" is given twice, at line " +
+                    std::to_string(it->second) + " and at line " + std::to_string(line) +
+                    "; the second is used and the first ignored (remove or rename one)");
+      it->second = line;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 glm::mat4 ObjReference::matrix() const {
@@ -271,6 +355,7 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
   check_keys(j, keys, source, "");
   SceneFile f;
   f.source = source;
+  f.warnings = duplicate_key_warnings(text, source);
   if (!j.contains("objs")) fail(source, "objs", "is missing (list the OBJ files to load)");
   const json& objs = j["objs"];
   if (!objs.is_array() || objs.empty()) fail(source, "objs", "must be a non-empty array");
@@ -343,6 +428,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings) {
 Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& load,
                  const ImageReader& read) {
   Scene scene;
+  for (const std::string& w : file.warnings) warnings.add(w);
   // The environment first: a map that cannot be read fails before a large OBJ is parsed.
   if (file.environment) scene.environment = load_environment(*file.environment, read, warnings);
   const bool from_json = file.source.extension() == ".json";
@@ -389,6 +475,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
         scene.triangles[t].material = it->second;
       }
       used.insert(*obj.material);
+      warn_unseen_textures(file, scene, i, first_triangle, warnings);
       continue;
     }
     // An entry replaces the OBJ's material of its name whole (lobes it does not give are zero).
@@ -398,6 +485,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
       scene.materials[m] = entry_material(entry->first, entry->second);
       used.insert(entry->first);
     }
+    warn_unseen_textures(file, scene, i, first_triangle, warnings);
   }
   for (const auto& [name, material] : file.materials) {
     if (!used.count(name)) {

@@ -94,6 +94,9 @@ struct SceneFile {
   std::vector<QuadLight> quad_lights;
   std::optional<Camera> camera;
   SceneSettings settings;
+  // What parse_scene_json found questionable in the text itself (a key given twice, which JSON
+  // resolves silently to the last); load_scene passes them on with its own.
+  std::vector<std::string> warnings;
 };
 
 // Reads a scene: a .json scene file, or an .obj (any other extension is read as OBJ). Throws
@@ -107,7 +110,12 @@ SceneFile parse_scene_json(const std::string& text, const std::filesystem::path&
 // and objs[i].material; reads the textures of the materials in use (a texture that cannot be read
 // is a warning naming the file and the key, and the material keeps its colour alone) and the
 // environment (a map that cannot be read, or has a negative or non-finite texel, is an error).
-// Warns about a "materials" entry that no OBJ material is called and no objs[i].material names.
+// Warns about a "materials" entry that no OBJ material is called and no objs[i].material names,
+// and about a "diffuse_texture" on an OBJ none of whose faces with that material has vt (texture
+// coordinates), where the texture would be read and never seen.
+//
+// parse_scene_json warns (SceneFile::warnings) about a key that an object gives twice, a
+// "materials" entry above all, naming both lines: the last one is used.
 Scene load_scene(const SceneFile& file, Warnings& warnings);
 
 // The same with another way to load each OBJ (load_scene passes load_obj on its path and

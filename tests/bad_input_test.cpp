@@ -11,6 +11,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <regex>
 
 #include "image/image_io.h"
@@ -478,6 +481,233 @@ TEST(BadInput, ImageTooLargeForTheDeviceFailsClearly) {
                                "--device-memory 64 -q -o " + out_dir() + "/m.exr");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("8192x8192 image needs"), std::string::npos) << r.output;
+}
+
+// --- Outputs (issue 39, classes 5 and 6). ---
+
+std::string file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// A small image, written with swell's own writer.
+void write_test_image(const std::filesystem::path& path, int width, int height) {
+  swell::Image image;
+  image.width = width;
+  image.height = height;
+  image.channels = 3;
+  image.pixels.assign(static_cast<size_t>(width) * height * 3, 0.5f);
+  swell::write_image(path.string(), image);
+}
+
+// Names given twice, in a scene file's "materials" and in an MTL, are resolved silently by the
+// parsers (JSON to the last, tinyobjloader to the first); a diffuse_texture on an OBJ without vt
+// is read and never seen. Each warns, naming both lines, or the material and the OBJ.
+TEST(BadInput, DuplicateNamesAndUnseenTexturesWarn) {
+  const std::filesystem::path d = std::filesystem::path(out_dir()) / "duplicates";
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  write_test_image(d / "wood.png", 2, 2);
+  std::ofstream(d / "tri.mtl") << "newmtl paint\nKd 1 0 0\nnewmtl paint\nKd 0 1 0\n";
+  std::ofstream(d / "tri.obj") << "mtllib tri.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl paint\n"
+                               << "f 1 2 3\n";
+  std::ofstream(d / "scene.json") << "{\"objs\": [{\"path\": \"tri.obj\"}],\n"
+                                  << " \"materials\": {\"paint\": {\"diffuse\": [1, 1, 1]},\n"
+                                  << "   \"paint\": {\"diffuse_texture\": \"wood.png\"}}}\n";
+  const std::string dir = d.string() + "/";
+  expect_warning(
+      dir + "scene.json",
+      {"scene.json: \"materials.paint\" is given twice, at line 2 and at line 3",
+       "tri.obj: material 'paint' is defined twice, at " + dir + "tri.mtl:1 and at " + dir +
+           "tri.mtl:3",
+       "\"materials.paint.diffuse_texture\" is never seen on objs[0] (" + dir + "tri.obj)",
+       "have no vt"});
+}
+
+// A render long enough (256^2 pixels at 100000 spp: hours) that failing at once, under kGuarded's
+// timeout, proves the check came before the render.
+const std::string kLong = " --width 256 --height 256 --spp 100000 -q ";
+
+// A path that is a device or a folder cannot take an output: refused before the render, naming
+// the option and the path (not a 0-byte file and "wrote" after it, as /dev/full once gave).
+TEST(BadInput, OutputsThatAreNotRegularFilesAreRefusedBeforeRendering) {
+  const std::filesystem::path d = std::filesystem::path(out_dir()) / "not_files";
+  std::filesystem::remove_all(d);
+  for (const char* folder : {"dir.exr", "dir", "snap-1.exr"}) {
+    std::filesystem::create_directories(d / folder);
+  }
+  const std::string dir = d.string() + "/";
+  const std::string scene = kCorpus + "no_emitters.obj";
+  const std::pair<std::string, std::vector<std::string>> cases[] = {
+      {"-o /dev/full", {"--output /dev/full: is not a regular file"}},
+      {"-o " + dir + "dir.exr", {"--output " + dir + "dir.exr: is a folder"}},
+      {"-o " + dir + "ok.exr --checkpoint " + dir + "dir",
+       {"--checkpoint " + dir + "dir: is a folder"}},
+      {"-o " + dir + "ok.exr --stats-json " + dir + "dir",
+       {"--stats-json " + dir + "dir: is a folder"}},
+      {"-o " + dir + "ok.exr --stats-json /dev/full", {"--stats-json /dev/full: is not a regular"}},
+      {"-o " + dir + "ok.exr --snapshot " + dir + "snap-{spp}.exr --snapshot-spp 1",
+       {"--snapshot " + dir + "snap-1.exr: is a folder"}},
+  };
+  for (const auto& [args, fragments] : cases) {
+    CommandResult r =
+        swell::test::run_command(kGuarded + kSwell + " render " + scene + kLong + args);
+    EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.output;
+    for (const std::string& f : fragments) {
+      EXPECT_NE(r.output.find(f), std::string::npos) << args << ": no '" << f << "' in\n"
+                                                     << r.output;
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(d / "ok.exr")) << "rendered before the check";
+  // swell compare --json: checked before the images are read.
+  const std::string image = dir + "image.exr";
+  write_test_image(image, 2, 2);
+  const std::pair<std::string, std::string> compare_cases[] = {
+      {"/dev/full", "--json /dev/full: is not a regular file"},
+      {dir + "dir", "--json " + dir + "dir: is a folder"},
+      {image, "--json " + image + ": is an input of this render (the test image"},
+  };
+  const std::string before = file_bytes(image);
+  for (const auto& [json, fragment] : compare_cases) {
+    CommandResult r = swell::test::run_command(kGuarded + kSwell + " compare " + image + " " +
+                                               image + " --json " + json);
+    EXPECT_EQ(r.exit_code, 1) << json << "\n" << r.output;
+    EXPECT_NE(r.output.find(fragment), std::string::npos) << json << "\n" << r.output;
+  }
+  EXPECT_EQ(file_bytes(image), before);
+}
+
+// A full disk: a tmpfs of 64 KiB, mounted in a private mount namespace (root only). Each output
+// that does not fit fails naming its file and leaves nothing at its path (not even a temporary
+// file); the others are still written, and the exit code is 1. A JPEG too: libjpeg once ended the
+// process on a full disk, without naming the file and before the other outputs.
+TEST(BadInput, FullDiskFailsNamingTheFileAndWritesTheOthers) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  const std::filesystem::path base = std::filesystem::path(out_dir()) / "full_disk";
+  std::filesystem::remove_all(base);
+  const std::filesystem::path disk = base / "disk", ok = base / "ok";
+  std::filesystem::create_directories(disk);
+  std::filesystem::create_directories(ok);
+  const std::string D = disk.string(), O = ok.string();
+  // 256^2 noisy pixels: the EXR (float) cannot fit in 64 KiB; the stats JSON can.
+  const std::string render = kSwell + " render " + kScene + " --width 256 --height 256 --spp 1 ";
+  std::ofstream(base / "run.sh") << "mount -t tmpfs -o size=64k tmpfs " << D
+                                 << " || { echo NO-MOUNT; exit 0; }\n"
+                                 << render << "-o " << D << "/big.exr -o " << O
+                                 << "/ok.png --stats-json " << D << "/s.json\necho EXIT1=$?\n"
+                                 << "echo LIST1=$(ls -A " << D << ")\n"
+                                 << "cp " << D << "/s.json " << O
+                                 << "/s.json\n"
+                                 // Then nothing fits at all.
+                                 << "dd if=/dev/zero of=" << D << "/filler bs=4096 2>/dev/null\n"
+                                 << render << "-o " << D << "/full.jpg -o " << D << "/full.png -o "
+                                 << O << "/ok2.exr --stats-json " << O << "/s2.json --snapshot "
+                                 << D << "/snap-{spp}.hdr --snapshot-spp 1\necho EXIT2=$?\n"
+                                 << "echo LIST2=$(ls -A " << D << ")\n";
+  CommandResult r = swell::test::run_command("timeout 120 unshare -m --propagation private sh " +
+                                             (base / "run.sh").string() + " 2>&1");
+  if (r.output.find("NO-MOUNT") != std::string::npos || r.exit_code != 0) {
+    GTEST_SKIP() << "cannot mount a tmpfs in a private mount namespace (needs root):\n" << r.output;
+  }
+  auto has = [&](const std::string& f) { return r.output.find(f) != std::string::npos; };
+  EXPECT_TRUE(has("EXIT1=1")) << r.output;
+  EXPECT_TRUE(has("swell: error: " + D + "/big.exr: writing failed: No space left on device"))
+      << r.output;
+  EXPECT_FALSE(has("wrote " + D + "/big.exr")) << r.output;
+  EXPECT_TRUE(has("wrote " + O + "/ok.png")) << r.output;
+  EXPECT_TRUE(has("wrote " + D + "/s.json")) << r.output;
+  EXPECT_TRUE(has("LIST1=s.json\n")) << "a partial or temporary file is left:\n" << r.output;
+  EXPECT_EQ(swell::read_image(O + "/ok.png").width, 256);
+  EXPECT_NO_THROW(nlohmann::json::parse(file_bytes(ok / "s.json"))) << file_bytes(ok / "s.json");
+
+  EXPECT_TRUE(has("EXIT2=1")) << r.output;
+  for (const char* f : {"/full.jpg", "/full.png", "/snap-1.hdr"}) {
+    EXPECT_TRUE(has(D + f + ": writing failed: No space left on device")) << f << "\n" << r.output;
+    EXPECT_FALSE(has("wrote " + D + f)) << r.output;
+  }
+  EXPECT_TRUE(has("LIST2=filler s.json\n")) << "a partial or temporary file is left:\n" << r.output;
+  EXPECT_EQ(swell::read_image(O + "/ok2.exr").width, 256);
+  const nlohmann::json stats = nlohmann::json::parse(file_bytes(ok / "s2.json"));
+  ASSERT_TRUE(stats.contains("snapshots")) << stats.dump();
+  EXPECT_TRUE(stats["snapshots"][0].contains("error")) << stats.dump();
+  EXPECT_FALSE(std::filesystem::exists(disk / "s.json")) << "the tmpfs leaked out of its namespace";
+}
+
+// An output that is one of the render's inputs, or another output, under any spelling of its
+// path (a link, "./", "..", relative to the working folder), is refused before the render, and
+// the file is untouched: the scene file, an OBJ, its MTL, a texture, the environment map (the
+// scene's or --environment's) and the checkpoint resumed.
+TEST(BadInput, OutputsThatWouldOverwriteAFileAreRefusedBeforeRendering) {
+  const std::filesystem::path d = std::filesystem::path(out_dir()) / "overwrite";
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  write_test_image(d / "tex.png", 2, 2);
+  write_test_image(d / "sky.exr", 4, 2);
+  write_test_image(d / "out.exr", 2, 2);
+  std::ofstream(d / "quad.mtl") << "newmtl painted\nKd 0.8 0.8 0.8\nmap_Kd tex.png\n";
+  std::ofstream(d / "quad.obj") << "mtllib quad.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n"
+                                << "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl painted\n"
+                                << "f 1/1 2/2 3/3 4/4\n";
+  std::ofstream(d / "scene.json") << R"({"objs": [{"path": "quad.obj"}],
+      "environment": {"path": "sky.exr"},
+      "camera": {"pos": [0, 0, 3], "look_at": [0, 0, 0]}})";
+  std::filesystem::create_symlink(d / "tex.png", d / "link.png");
+  const std::string dir = d.string() + "/";
+  const std::string scene = dir + "scene.json";
+  // A checkpoint to resume, from a render of the same settings.
+  CommandResult first = swell::test::run_command(kSwell + " render " + scene +
+                                                 " --width 8 --height 8 --spp 1 -q -o " + dir +
+                                                 "first.exr --checkpoint " + dir + "resume.ck");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  struct Overwrite {
+    std::string args;
+    std::string fragment;
+    std::string file;  // that must be untouched
+  };
+  const std::string input = ": is an input of this render (";
+  const Overwrite cases[] = {
+      {"--checkpoint " + scene + " -o " + dir + "a.exr", "--checkpoint " + scene + input,
+       "scene.json"},
+      {"--stats-json " + dir + "quad.obj -o " + dir + "a.exr",
+       "--stats-json " + dir + "quad.obj" + input, "quad.obj"},
+      {"--stats-json " + dir + "quad.mtl -o " + dir + "a.exr",
+       "--stats-json " + dir + "quad.mtl" + input, "quad.mtl"},
+      {"-o " + dir + "tex.png", "--output " + dir + "tex.png" + input + "the texture", "tex.png"},
+      {"-o " + dir + "./tex.png", "--output " + dir + "./tex.png" + input, "tex.png"},
+      {"-o " + dir + "link.png", "--output " + dir + "link.png" + input, "tex.png"},
+      {"-o " + dir + "../overwrite/tex.png", input, "tex.png"},
+      {"-o " + dir + "sky.exr", "--output " + dir + "sky.exr" + input + "the environment map",
+       "sky.exr"},
+      {"--environment " + dir + "sky.exr -o " + dir + "sky.exr", input + "the environment map",
+       "sky.exr"},
+      {"--stats-json " + dir + "out.exr -o " + dir + "out.exr",
+       "is also --output " + dir + "out.exr", "out.exr"},
+      {"--checkpoint " + dir + "out.exr -o " + dir + "out.exr",
+       "is also --output " + dir + "out.exr", "out.exr"},
+      {"-o " + dir + "out.exr -o " + dir + "./out.exr", "is also --output " + dir + "out.exr",
+       "out.exr"},
+      {"--resume " + dir + "resume.ck --stats-json " + dir + "resume.ck -o " + dir + "a.exr",
+       input + "--resume", "resume.ck"},
+  };
+  std::map<std::string, std::string> before;
+  for (const char* f :
+       {"scene.json", "quad.obj", "quad.mtl", "tex.png", "sky.exr", "out.exr", "resume.ck"}) {
+    before[f] = file_bytes(d / f);
+  }
+  auto check = [&](const std::string& command, const Overwrite& c) {
+    CommandResult r = swell::test::run_command(command);
+    EXPECT_EQ(r.exit_code, 1) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.fragment), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_EQ(file_bytes(d / c.file), before[c.file]) << c.args << ": " << c.file << " changed";
+  };
+  for (const Overwrite& c : cases) {
+    check(kGuarded + kSwell + " render " + scene + kLong + c.args, c);
+  }
+  // Spelt relative to the working folder.
+  check("cd " + dir + " && " + kGuarded + kSwell + " render scene.json" + kLong + "-o ./tex.png",
+        {"-o ./tex.png", input + "the texture", "tex.png"});
+  EXPECT_TRUE(std::filesystem::is_symlink(d / "link.png"));
+  EXPECT_FALSE(std::filesystem::exists(d / "a.exr")) << "rendered before the check";
 }
 
 }  // namespace

@@ -4,7 +4,9 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include "core/error.h"
@@ -219,6 +221,62 @@ TEST(Signals, SigintWritesOutputsAndResumesExactly) {
 TEST(Signals, SigtermWritesOutputsAndResumesExactly) {
   SWELL_REQUIRE_DEFAULT_SCENE();
   interrupt_and_resume("TERM", 143, "terminated (SIGTERM)");
+}
+
+// A second SIGINT ends the process at once (core/stop_signal.h), perhaps while the outputs are
+// being written: each is written to a temporary file and renamed into place, so every output path
+// then holds a complete image or nothing, never a truncated one; so does the checkpoint. The
+// second signal comes either soon after the first (before the batch in flight ends) or as soon as
+// the first of 15 outputs exists, while the others are being written.
+TEST(Signals, SecondSigintLeavesEveryOutputWholeOrAbsent) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  const std::string render = std::string(SWELL_BINARY) + " render " + SWELL_SOURCE_DIR +
+                             "/scenes/cornell-box/cornell-box.json --width 256 --height 256 -q ";
+  for (const bool during_writes : {false, true}) {
+    const std::string when = during_writes ? "during the writes" : "before the writes";
+    std::vector<std::string> outputs;
+    std::string args;
+    for (const char* ext : {"png", "exr", "jpg", "hdr", "tif"}) {
+      for (int k = 0; k < 3; ++k) {
+        outputs.push_back(tmp("double" + std::to_string(k) + "." + ext));
+        std::filesystem::remove(outputs.back());
+        args += " -o " + outputs.back();
+      }
+    }
+    const std::string ck = tmp("double.ck");
+    std::filesystem::remove(ck);
+    const std::string wait_second =
+        during_writes
+            ? "for i in $(seq 3000); do [ -f " + outputs.front() + " ] && break; sleep 0.01; done; "
+            : "sleep 0.05; ";
+    CommandResult r =
+        test::run_command(render + "--spp 20000" + args + " --checkpoint " + ck +
+                          " --checkpoint-interval 0.001 & pid=$!; for i in $(seq 600); do [ -f " +
+                          ck + " ] && break; sleep 0.1; done; kill -INT $pid; " + wait_second +
+                          "kill -INT $pid; " + "wait $pid");
+    EXPECT_EQ(r.exit_code, 130) << when << "\n" << r.output;
+    int whole = 0;
+    for (const std::string& o : outputs) {
+      if (!std::filesystem::exists(o)) continue;
+      try {
+        Image im = read_image(o);
+        EXPECT_EQ(im.width, 256) << o;
+        EXPECT_EQ(im.height, 256) << o;
+        ++whole;
+      } catch (const Error& e) {
+        ADD_FAILURE() << when << ": " << o << " is not a whole image: " << e.what();
+      }
+    }
+    if (during_writes) EXPECT_GE(whole, 1) << "the first output was seen";
+    EXPECT_NO_THROW(read_checkpoint(ck)) << when;
+    std::printf("second SIGINT %s: %d of %zu outputs whole, the others absent\n", when.c_str(),
+                whole, outputs.size());
+    // The temporary files of writes the second signal cut short (hidden, beside their outputs).
+    for (const auto& e :
+         std::filesystem::directory_iterator(std::filesystem::path(ck).parent_path())) {
+      if (e.path().filename().string().rfind(".double", 0) == 0) std::filesystem::remove(e.path());
+    }
+  }
 }
 
 TEST(TimeLimit, StopsCleanlyWithOutputsWritten) {

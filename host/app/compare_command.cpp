@@ -3,12 +3,22 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/output_file.h"
 #include "image/compare.h"
 #include "image/image_io.h"
 
 namespace swell {
 
 int run_compare(const CompareOptions& options) {
+  if (!options.json.empty()) {
+    // Before the images are read: a --json that cannot be written, or that is one of the images,
+    // fails without destroying anything.
+    check_output_file("--json", options.json);
+    FileRoles roles;
+    roles.input("the test image", options.test);
+    roles.input("the reference image", options.reference);
+    roles.output("--json", options.json);
+  }
   Image test = read_image(options.test);
   Image reference = read_image(options.reference);
   ImageComparison c;
@@ -19,12 +29,11 @@ int run_compare(const CompareOptions& options) {
   }
   std::fputs(format_comparison(c).c_str(), stdout);
   if (!options.json.empty()) {
-    std::ofstream out(options.json);
     nlohmann::json j = comparison_to_json(c);
     j["test"] = options.test;
     j["reference"] = options.reference;
-    out << j.dump(2) << "\n";
-    if (!out) throw Error("--json " + options.json + ": writing failed");
+    // Whole or not at all: a full disk leaves no empty or truncated file (issue 39, class 5).
+    write_file_atomically(options.json, j.dump(2) + "\n");
   }
   // Optional acceptance thresholds, so scripts can use compare as a check.
   bool ok = true;

@@ -97,6 +97,9 @@ float linear_to_srgb(float v) {
 }
 
 void check_output_path(const std::string& option, const std::filesystem::path& path) {
+  // What the path is comes before what its name says: "-o /dev/full" is refused as a device, not
+  // for its missing extension.
+  check_output_file(option, path);
   const std::string name = path.string();
   if (path.extension().empty()) {
     throw Error(name + ": output has no file extension; use e.g. .png or .exr");
@@ -107,7 +110,6 @@ void check_output_path(const std::string& option, const std::filesystem::path& p
     throw Error(name + ": OpenImageIO cannot write '" + path.extension().string() +
                 "' files; use e.g. .png, .exr, .hdr, .tif or .jpg");
   }
-  check_output_file(option, path);
 }
 
 namespace {

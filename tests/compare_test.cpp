@@ -1,11 +1,16 @@
 // The image comparison metrics against values computed by hand.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
 
 #include "core/error.h"
 #include "image/compare.h"
 #include "image/image_io.h"
+#include "support/test_support.h"
 
 namespace swell {
 namespace {
@@ -108,6 +113,84 @@ TEST(Compare, CommandLineWritesJsonAndFailsOnMismatch) {
   EXPECT_NE(run(a + " " + c), 0);  // sizes differ
   EXPECT_NE(run(a + " " + (dir / "missing.exr").string()), 0);
   std::filesystem::remove_all(dir);
+}
+
+// A NaN pixel spoils its channel's figures: it is counted, and its block sorts as the worst one
+// (NaN in std::sort is undefined behaviour) rather than vanishing from the percentile.
+TEST(Compare, NonFiniteValuesAreCountedPerChannel) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  Image r = constant_image(64, 64, 0.5f), t = r;
+  t.pixels[0] = nan;                                               // R of pixel (0, 0)
+  r.pixels[3 * 100 + 2] = std::numeric_limits<float>::infinity();  // B of pixel (36, 1)
+  ImageComparison c = compare_images(t, r);
+  EXPECT_EQ(c.non_finite_test, (std::vector<size_t>{1, 0, 0}));
+  EXPECT_EQ(c.non_finite_reference, (std::vector<size_t>{0, 0, 1}));
+  EXPECT_EQ(c.non_finite(), 2u);
+  EXPECT_TRUE(std::isnan(c.rel_mean_error[0]));
+  EXPECT_EQ(c.rel_mean_error[1], 0.0);
+  EXPECT_FALSE(std::isnan(c.block_rel_error_p95));  // 2 of 48 blocks bad: p95 is finite
+  nlohmann::json j = comparison_to_json(c);
+  EXPECT_EQ(j["non_finite_test"], nlohmann::json({1, 0, 0}));
+  EXPECT_EQ(j["non_finite_reference"], nlohmann::json({0, 0, 1}));
+  const std::string table = format_comparison(c);
+  EXPECT_NE(table.find("1 in the test image, 1 in the reference"), std::string::npos) << table;
+  EXPECT_NE(table.find("1/0"), std::string::npos) << table;
+}
+
+// One NaN pixel, an all-NaN image and a NaN in the reference each fail both thresholds (exit 2),
+// however loose, and the count is printed.
+TEST(Compare, NanFailsEveryThreshold) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  auto dir = std::filesystem::temp_directory_path() / "swell_compare_nan";
+  std::filesystem::create_directories(dir);
+  Image good = constant_image(32, 32, 0.5f), one_nan = good;
+  one_nan.pixels[3 * 40 + 1] = nan;  // G of one pixel
+  write_image(dir / "good.exr", good);
+  write_image(dir / "one_nan.exr", one_nan);
+  write_image(dir / "all_nan.exr", constant_image(32, 32, nan));
+  const std::string g = (dir / "good.exr").string(), one = (dir / "one_nan.exr").string(),
+                    all = (dir / "all_nan.exr").string();
+  struct Case {
+    std::string test, reference, count;
+  };
+  const Case cases[] = {{one, g, "1 in the test image, 0 in the reference"},
+                        {all, g, "3072 in the test image, 0 in the reference"},
+                        {g, one, "0 in the test image, 1 in the reference"}};
+  for (const Case& c : cases) {
+    for (const std::string& threshold : {"--max-rel-mean-error 0.5", "--max-block-p95 10"}) {
+      test::CommandResult r = test::run_command(std::string(SWELL_BINARY) + " compare " + c.test +
+                                                " " + c.reference + " " + threshold + " 2>&1");
+      EXPECT_EQ(r.exit_code, 2) << c.test << " " << c.reference << " " << threshold << "\n"
+                                << r.output;
+      EXPECT_NE(r.output.find(c.count), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find("non-finite values"), std::string::npos) << r.output;
+    }
+  }
+  // Without a threshold the figures are still reported, and the exit is 0.
+  test::CommandResult r = test::run_command(std::string(SWELL_BINARY) + " compare " + one + " " +
+                                            g + " --json " + (dir / "j.json").string() + " 2>&1");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "j.json"));
+  EXPECT_EQ(j["non_finite_test"], nlohmann::json({0, 1, 0}));
+  std::filesystem::remove_all(dir);
+}
+
+// A threshold must be a finite number (NaN compares false with everything, so it would pass any
+// image), and the block size at least 1, each said in a short line naming the option (CLI's own
+// range check prints 1.79769e+308 in 309 digits).
+TEST(Compare, ThresholdsAndBlockSizeAreChecked) {
+  const std::string images = " a.exr b.exr ";
+  for (const std::string& args :
+       {"--max-rel-mean-error nan", "--max-rel-mean-error inf", "--max-block-p95 nan",
+        "--max-block-p95 -0.1", "--block 0", "--block -3"}) {
+    test::CommandResult r =
+        test::run_command(std::string(SWELL_BINARY) + " compare" + images + args + " 2>&1");
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_NE(r.exit_code, 2) << args;  // 2 says the images differ
+    const std::string option = args.substr(0, args.find(' '));
+    EXPECT_NE(r.output.find(option + ": must be"), std::string::npos) << r.output;
+    EXPECT_LT(r.output.size(), 200u) << r.output;
+  }
 }
 
 }  // namespace

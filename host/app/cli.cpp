@@ -1,5 +1,7 @@
 #include "app/cli.h"
 
+#include <cmath>
+#include <cstdlib>
 #include <memory>
 
 #include "scene/environment.h"
@@ -137,21 +139,49 @@ void add_checkpoint_options(CLI::App* render, RenderOptions& ro) {
                      "bit-identical to an uninterrupted render (default: none)");
 }
 
+// CLI's own range checks print their bounds in full (1.79769e+308 as 309 digits): these say what
+// is wanted in words. They see the text before it is converted; what is not a number is left to
+// the conversion's own message.
+CLI::Validator at_least_one() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const long long v = std::strtoll(text.c_str(), &end, 10);
+        if (end == text.c_str() || *end != '\0' || v >= 1) return "";
+        return "must be a whole number of at least 1 (got " + text + ")";
+      },
+      "INT>=1");
+}
+
+CLI::Validator finite_non_negative() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0' || (std::isfinite(v) && v >= 0.0)) return "";
+        return "must be a finite number, 0 or more (got " + text + ")";
+      },
+      "FLOAT>=0");
+}
+
 void add_compare_options(CLI::App* compare, CompareOptions& co) {
   compare->add_option("test", co.test, "Image to check (any format OpenImageIO reads)")->required();
   compare->add_option("reference", co.reference, "Reference image")->required();
   compare->add_option("--json", co.json, "Also write the figures as JSON (default: none)");
   compare->add_option("--block", co.block_size, "Block size for block-mean errors")
-      ->check(CLI::PositiveNumber)
+      ->check(at_least_one())
       ->capture_default_str();
   compare
       ->add_option("--max-rel-mean-error", co.max_rel_mean_error,
-                   "Exit 2 when a channel's relative mean error exceeds this (e.g. 0.01; 0: never)")
+                   "Exit 2 when a channel's relative mean error exceeds this, or either image "
+                   "has a NaN or infinite value (e.g. 0.01; 0: never)")
+      ->check(finite_non_negative())
       ->capture_default_str();
   compare
       ->add_option("--max-block-p95", co.max_block_p95,
-                   "Exit 2 when the block-mean 95th percentile error exceeds this (e.g. 0.03; 0: "
-                   "never)")
+                   "Exit 2 when the block-mean 95th percentile error exceeds this, or either "
+                   "image has a NaN or infinite value (e.g. 0.03; 0: never)")
+      ->check(finite_non_negative())
       ->capture_default_str();
 }
 

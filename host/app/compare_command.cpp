@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -26,11 +27,20 @@ int run_compare(const CompareOptions& options) {
     out << j.dump(2) << "\n";
     if (!out) throw Error("--json " + options.json + ": writing failed");
   }
-  // Optional acceptance thresholds, so scripts can use compare as a check.
+  // Optional acceptance thresholds, so scripts can use compare as a check. A NaN or infinite
+  // value in either image fails every threshold given: the figures it spoils cannot vouch for
+  // the image (and NaN compares false with any threshold).
   bool ok = true;
   if (options.max_rel_mean_error > 0.0) {
     for (size_t k = 0; k < c.channels.size(); ++k) {
-      if (std::fabs(c.rel_mean_error[k]) > options.max_rel_mean_error) {
+      const size_t bad = c.non_finite_test[k] + c.non_finite_reference[k];
+      if (bad > 0) {
+        std::fprintf(stderr,
+                     "swell: channel %s: %zu non-finite values (%zu in the test image, %zu in the "
+                     "reference) fail --max-rel-mean-error\n",
+                     c.channels[k].c_str(), bad, c.non_finite_test[k], c.non_finite_reference[k]);
+        ok = false;
+      } else if (!(std::fabs(c.rel_mean_error[k]) <= options.max_rel_mean_error)) {
         std::fprintf(stderr, "swell: channel %s: relative mean error %.3f%% exceeds %.3f%%\n",
                      c.channels[k].c_str(), 100.0 * c.rel_mean_error[k],
                      100.0 * options.max_rel_mean_error);
@@ -38,10 +48,15 @@ int run_compare(const CompareOptions& options) {
       }
     }
   }
-  if (options.max_block_p95 > 0.0 && c.block_rel_error_p95 > options.max_block_p95) {
-    std::fprintf(stderr, "swell: block-mean 95th percentile error %.3f%% exceeds %.3f%%\n",
-                 100.0 * c.block_rel_error_p95, 100.0 * options.max_block_p95);
-    ok = false;
+  if (options.max_block_p95 > 0.0) {
+    if (c.non_finite() > 0) {
+      std::fprintf(stderr, "swell: %zu non-finite values fail --max-block-p95\n", c.non_finite());
+      ok = false;
+    } else if (!(c.block_rel_error_p95 <= options.max_block_p95)) {
+      std::fprintf(stderr, "swell: block-mean 95th percentile error %.3f%% exceeds %.3f%%\n",
+                   100.0 * c.block_rel_error_p95, 100.0 * options.max_block_p95);
+      ok = false;
+    }
   }
   return ok ? 0 : 2;
 }

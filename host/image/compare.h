@@ -23,6 +23,11 @@ struct ImageComparison {
   // block divides per-pixel noise by block_size, so this separates bias from noise.
   double block_rel_error_p95 = 0.0;
   std::vector<double> block_rel_error_p95_per_channel;
+  // Per channel: the NaN and infinite values of each image. The figures above include them (so a
+  // NaN pixel makes its channel's figures NaN) and a block holding one counts as infinitely wrong;
+  // run_compare fails every threshold when there is one.
+  std::vector<size_t> non_finite_test, non_finite_reference;
+  size_t non_finite() const;  // in both images, over every channel
 };
 
 // Throws swell::Error when the sizes or the colour channels of the images differ.

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
 
 #include "image/image_io.h"
 #include "support/test_support.h"
@@ -124,8 +125,18 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"material_colour_two_numbers.json", {"\"materials.chrome.diffuse\"", "three numbers"}},
       {"materials_not_object.json", {"\"materials\"", "must be an object"}},
       {"obj_material_missing.json", {"\"objs[0].material\"", "'chrome'", "does not define"}},
-      // Found by the fuzzer: nlohmann throws out_of_range, not parse_error, for 1e5555...
-      {"fuzz_number_overflow.json", {"invalid scene file", "number overflow"}},
+      // Found by the fuzzer: nlohmann throws out_of_range, not parse_error, for 1e5555..., with
+      // no position; the reader says where, and which key.
+      {"fuzz_number_overflow.json",
+       {"fuzz_number_overflow.json:1:49:", "\"cam+era.pos[3]\"", "out of range"}},
+      // JSON has no NaN or Infinity, and a number beyond double's range is not one.
+      {"json_nan_literal.json",
+       {"json_nan_literal.json:3:20:", "\"camera.fov\" is NaN", "JSON has no NaN"}},
+      {"json_infinity_literal.json",
+       {"json_infinity_literal.json:2:34:", "\"environment.radiance[1]\" is -Infinity",
+        "JSON has no NaN or infinity"}},
+      {"json_number_out_of_range.json",
+       {"json_number_out_of_range.json:3:20:", "\"camera.fov\" is 1e400", "out of range"}},
       // Texture coordinates and textures.
       {"vt_not_finite.obj", {":4:", "texture coordinate 'nan' is not finite"}},
       {"vt_not_a_number.obj", {":4:", "texture coordinate 'half' is not a number"}},
@@ -296,6 +307,27 @@ TEST(BadInput, UnusedMaterialEntryWarnsNamingIt) {
 
 // No emitters and no environment: a warning that the scene gets a white sky, and an image lit by
 // it (not a black one, not a hang).
+// 1000 unused materials (100,000 once printed 15 MB): a few warnings of the kind, then one line
+// that counts the rest.
+TEST(BadInput, ManyWarningsOfOneKindAreSummarised) {
+  const std::string scene = out_dir() + "/many_unused_materials.json";
+  {
+    std::ofstream f(scene);
+    f << R"({"objs": [{"path": ")" << kCorpus << R"(no_emitters.obj"}], "materials": {)";
+    for (int i = 0; i < 1000; ++i) f << (i ? ", " : "") << "\"m" << i << "\": {}";
+    f << "}}";
+  }
+  CommandResult r = expect_warning(scene, {"\"materials.m0\" is unused", "... and 995 more like"});
+  size_t unused = 0, lines = 0;
+  std::istringstream in(r.output);
+  for (std::string l; std::getline(in, l);) {
+    ++lines;
+    if (l.find("is unused") != std::string::npos) ++unused;
+  }
+  EXPECT_EQ(unused, 6u) << r.output;  // 5 shown and the summary, which quotes the first
+  EXPECT_LT(lines, 30u) << r.output;
+}
+
 TEST(BadInput, NoEmittersGetAWhiteSkyWithAWarning) {
   CommandResult r = expect_warning(kCorpus + "no_emitters.obj",
                                    {"no emitters", "no environment", "constant white sky"});

@@ -762,6 +762,62 @@ TEST(SceneFileMaterials, BadEntriesFailNamingTheKey) {
   }
 }
 
+// nlohmann's messages rewritten: file:line:column and the key of the value being read; a NaN or
+// Infinity literal (which JSON has not) and a number beyond double's range (which nlohmann throws
+// as out_of_range, with no position) said as such.
+TEST(SceneFileJson, SyntaxErrorsSayLineColumnAndKey) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"{\"objs\": [{\"path\": \"a.obj\"}],\n \"camera\": {\"fov\": NaN}}",
+       "/s/scene.json:2:20: not valid JSON: \"camera.fov\" is NaN, but JSON has no NaN"},
+      {R"({"objs": [{"path": "a.obj", "scale": [1, -inf, 1]}]})",
+       "/s/scene.json:1:42: not valid JSON: \"objs[0].scale[1]\" is -inf, but JSON has no NaN"},
+      {R"({"spp": Infinity})", "/s/scene.json:1:9: not valid JSON: \"spp\" is Infinity"},
+      {R"({"spp": 1e400, "objs": []})",
+       "/s/scene.json:1:9: \"spp\" is 1e400, a number out of range: it must be finite"},
+      {"{\"objs\": [{\"path\": \"a.obj\"}],\n\n  \"width\": -1e999}",
+       "/s/scene.json:3:12: \"width\" is -1e999, a number out of range"},
+      {R"({"objs": [1 2]})",
+       "/s/scene.json:1:13: not valid JSON: in \"objs[1]\": syntax error while parsing array - "
+       "unexpected number literal; expected ']'"},
+      {R"({"objs": [], })",
+       "/s/scene.json:1:14: not valid JSON: syntax error while parsing object key"},
+  };
+  for (const auto& [json, message] : cases) {
+    expect_error_containing([&] { parse_scene_json(json, "/s/scene.json"); }, message, json);
+    try {
+      parse_scene_json(json, "/s/scene.json");
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).find("json.exception"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// print_warnings shows kWarningsPerKind of each kind (the text less quoted names and digits),
+// then a line per kind cut short; the other kinds are shown whole and in order.
+TEST(Warnings, RepeatsAreSummarisedAfterAFewOfEachKind) {
+  EXPECT_EQ(warning_kind("a.obj:12: unknown OBJ statement 'foo'"),
+            warning_kind("a.obj:7: unknown OBJ statement 'bar'"));
+  EXPECT_EQ(warning_kind("s.json: \"materials.m1\" is unused: no OBJ material is called 'm1'"),
+            warning_kind("s.json: \"materials.x\" is unused: no OBJ material is called 'x'"));
+  EXPECT_NE(warning_kind("a.obj:12: unknown OBJ statement 'foo'"),
+            warning_kind("a.obj: skipped 3 degenerate triangles"));
+  Warnings w;
+  for (int i = 0; i < 1000; ++i)
+    w.add("s.json: \"materials.m" + std::to_string(i) + "\" is unused");
+  w.add("a.obj: skipped 3 degenerate triangles");
+  testing::internal::CaptureStderr();
+  print_warnings(w);
+  const std::string out = testing::internal::GetCapturedStderr();
+  std::vector<std::string> lines;
+  std::istringstream in(out);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), kWarningsPerKind + 2) << out;
+  EXPECT_EQ(lines[0], "swell: warning: s.json: \"materials.m0\" is unused");
+  EXPECT_EQ(lines[kWarningsPerKind], "swell: warning: a.obj: skipped 3 degenerate triangles");
+  EXPECT_EQ(lines.back(),
+            "swell: warning: ... and 995 more like: s.json: \"materials.m0\" is unused");
+}
+
 // The scene layer keeps "sampling" and "lights" as written; the render layer checks them and
 // names the scene file and key.
 TEST(SceneFileSettings, RenderLayerChecksNamesNamingFileAndKey) {

@@ -24,6 +24,17 @@ struct Warnings {
 
 // Prints "swell: warning: ..." on stderr.
 void print_warning(const std::string& message);
+
+// Prints the warnings in order, but only the first kWarningsPerKind of each kind, then one line
+// per kind cut short: "... and N more like: <the first of them>". A file can hold any number of
+// the same mistake (100,000 unused materials), and screens of one message hide the others.
+constexpr size_t kWarningsPerKind = 5;
 void print_warnings(const Warnings& warnings);
+void print_warnings(const std::vector<std::string>& messages);
+
+// The kind of a warning: its text without what is quoted ('...' or "...") and without digits, so
+// that "a.obj:3: unknown OBJ statement 'foo'" and "a.obj:9: unknown OBJ statement 'bar'" are one
+// kind, and "\"materials.m1\" is unused" and "\"materials.m2\" is unused" another.
+std::string warning_kind(const std::string& message);
 
 }  // namespace swell

@@ -1,5 +1,7 @@
 #include "scene/scene_file.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 #include <limits>
@@ -244,27 +246,141 @@ SceneFile parse_scene_json(const std::string& text, const std::filesystem::path&
 
 namespace {
 
-SceneFile parse_scene_json_checked(const std::string& text, const std::filesystem::path& source) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // e.byte is the 1-based offset of the error; report it as file:line:column.
-    size_t line = 1, column = 1;
-    for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
-      }
+// 1-based line and column of byte `offset` (0-based) of `text`.
+std::string line_and_column(const std::string& text, size_t offset) {
+  size_t line = 1, column = 1;
+  for (size_t i = 0; i < offset && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return std::to_string(line) + ":" + std::to_string(column);
+}
+
+// nlohmann's DOM builder, told of every event, and the key path of the value being read, so that
+// a syntax error or a number out of range says file:line:column and the key, as the checks of the
+// values do. What nlohmann reports is rewritten: its reason repeats its own "line, column", its
+// "last read" text starts before the mistake, and a number out of range (1e400) has no position.
+class SceneJsonReader {
+ public:
+  SceneJsonReader(const std::string& text, const std::filesystem::path& source, json& result)
+      : text_(text), source_(source), dom_(result, true) {}
+
+  bool null() { return done(dom_.null()); }
+  bool boolean(bool v) { return done(dom_.boolean(v)); }
+  bool number_integer(json::number_integer_t v) { return done(dom_.number_integer(v)); }
+  bool number_unsigned(json::number_unsigned_t v) { return done(dom_.number_unsigned(v)); }
+  bool number_float(json::number_float_t v, const json::string_t& s) {
+    return done(dom_.number_float(v, s));
+  }
+  bool string(json::string_t& v) { return done(dom_.string(v)); }
+  bool binary(json::binary_t& v) { return done(dom_.binary(v)); }
+  bool start_object(std::size_t n) {
+    path_.push_back({false, "", false, 0});
+    return dom_.start_object(n);
+  }
+  bool key(json::string_t& k) {
+    path_.back().key = k;
+    path_.back().in_value = true;
+    return dom_.key(k);
+  }
+  bool end_object() {
+    path_.pop_back();
+    return done(dom_.end_object());
+  }
+  bool start_array(std::size_t n) {
+    path_.push_back({true, "", true, 0});
+    return dom_.start_array(n);
+  }
+  bool end_array() {
+    path_.pop_back();
+    return done(dom_.end_array());
+  }
+
+  template <class Exception>
+  bool parse_error(std::size_t position, const std::string& token, const Exception& e) {
+    const std::string key = key_path();
+    std::string in_key;
+    if (!key.empty()) in_key.append("\"").append(key).append("\" ");
+    if (e.id == 406) {  // out_of_range.406: a number beyond double's range; position is its end
+      const size_t at = position >= token.size() ? position - token.size() : 0;
+      throw Error(where(at) + in_key + "is " + token +
+                  ", a number out of range: it must be finite (at most 3.4e38 in magnitude)");
+    }
+    // position is one past the byte the lexer stopped at, which may be inside a word: the word
+    // is what was written.
+    size_t begin = std::min(position > 0 ? position - 1 : 0, text_.size()), end = begin;
+    auto word_char = [](char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0; };
+    while (begin > 0 && word_char(text_[begin - 1])) --begin;
+    if (begin > 0 && (text_[begin - 1] == '-' || text_[begin - 1] == '+')) --begin;
+    while (end < text_.size() && word_char(text_[end])) ++end;
+    std::string word = text_.substr(begin, end - begin), lower = word;
+    for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (!lower.empty() && (lower[0] == '-' || lower[0] == '+')) lower.erase(0, 1);
+    if (lower == "nan" || lower == "inf" || lower == "infinity") {
+      throw Error(where(begin) + "not valid JSON: " + in_key + "is " + word +
+                  ", but JSON has no NaN or infinity: write a finite number");
     }
     std::string what = e.what();
-    size_t colon = what.rfind(": ");  // the reason follows nlohmann's last ": "
-    throw Error(
-        source.string() + ":" + std::to_string(line) + ":" + std::to_string(column) +
-        ": not valid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
+    const size_t column = what.find("column ");
+    const size_t colon = what.find(": ", column == std::string::npos ? 0 : column);
+    throw Error(where(position > 0 ? position - 1 : 0) +
+                "not valid JSON: " + (key.empty() ? "" : "in \"" + key + "\": ") +
+                (colon == std::string::npos ? what : what.substr(colon + 2)));
   }
+
+ private:
+  struct Level {
+    bool array;
+    std::string key;  // an object's key being read
+    bool in_value;    // an object's: between a key and the end of its value
+    size_t index;     // an array's: the element being read
+  };
+
+  // A value is complete: the next one is the next element, or comes after a key.
+  bool done(bool result) {
+    if (!path_.empty()) {
+      if (path_.back().array) {
+        ++path_.back().index;
+      } else {
+        path_.back().in_value = false;
+      }
+    }
+    return result;
+  }
+
+  // "camera.pos[3]": as far as the values being read go (not into an object between its keys).
+  std::string key_path() const {
+    std::string p;
+    for (const Level& l : path_) {
+      if (l.array) {  // appended, not added: GCC 12 warns falsely on "[" + text (-Wrestrict)
+        p.append("[").append(std::to_string(l.index)).append("]");
+      } else if (l.in_value) {
+        p += (p.empty() ? "" : ".") + l.key;
+      } else {
+        break;
+      }
+    }
+    return p;
+  }
+
+  std::string where(size_t offset) const {
+    return source_.string() + ":" + line_and_column(text_, offset) + ": ";
+  }
+
+  const std::string& text_;
+  const std::filesystem::path& source_;
+  nlohmann::detail::json_sax_dom_parser<json> dom_;
+  std::vector<Level> path_;
+};
+
+SceneFile parse_scene_json_checked(const std::string& text, const std::filesystem::path& source) {
+  json j;
+  SceneJsonReader reader(text, source, j);
+  json::sax_parse(text, &reader);
   if (!j.is_object()) throw Error(source.string() + ": a scene file must be a JSON object");
   std::set<std::string> keys = {"objs", "materials", "camera", "quad_lights", "environment"};
   for (const std::string& k : setting_scene_keys()) keys.insert(k);

@@ -324,5 +324,20 @@ TEST(MpiErrors, BadInputIsReportedOnceAndEveryRankExits) {
   EXPECT_NE(r.output.find("rank 1 could not start the render"), std::string::npos) << r.output;
 }
 
+// A bad option is found before MPI_Init, by every rank alike (the command line's parse, or its
+// check of a value): rank 0 alone prints it, the others exit quietly (after rank 0 has said it).
+TEST(MpiErrors, ABadOptionIsPrintedOnce) {
+  SWELL_REQUIRE_MPIRUN();
+  const std::pair<std::string, std::string> cases[] = {{"--spp not-a-number", "not-a-number"},
+                                                       {"--lights nope", "'nope'"}};
+  for (const auto& [args, fragment] : cases) {
+    CommandResult r = test::run_command(mpirun(2) + args + " 2>&1");
+    EXPECT_NE(r.exit_code, 0) << r.output;
+    const size_t at = r.output.find(fragment);
+    ASSERT_NE(at, std::string::npos) << args << "\n" << r.output;
+    EXPECT_EQ(r.output.find(fragment, at + 1), std::string::npos) << args << "\n" << r.output;
+  }
+}
+
 }  // namespace
 }  // namespace swell

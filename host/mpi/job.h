@@ -11,6 +11,22 @@ namespace swell::mpi {
 // rank's environment; PMIx and PMI launchers set PMIX_RANK or PMI_RANK).
 bool launched_by_mpirun();
 
+// The rank mpirun gave this process (OMPI_COMM_WORLD_RANK, PMIX_RANK or PMI_RANK), known before
+// MPI_Init and without MPI; 0 without mpirun.
+int launcher_rank();
+
+// False on the ranks other than 0 under mpirun. Every rank parses the same command line, so an
+// error found before the ranks can agree (a bad option, Job's refusal without MPI) is printed by
+// rank 0 alone, and the others exit with the same code quietly. (In mpirun's MPMD form, where
+// ranks may be given different options, a bad option of another rank's alone goes unsaid but for
+// mpirun's report of that rank's exit.)
+bool reports_command_line_errors();
+
+// The way out of a rank that leaves such an error to rank 0: returns `code`, after a second when
+// it is not 0, because mpirun ends the job (killing the ranks still running) as soon as one rank
+// exits non-zero, and rank 0 must have printed the error by then.
+int exit_quietly(int code);
+
 // The seconds mpirun waits after a SIGINT or SIGTERM before it sends SIGTERM to the ranks, and
 // again before SIGKILL (its odls_base_sigkill_timeout, which it passes to the ranks as
 // OMPI_MCA_odls_base_sigkill_timeout when given; 1 by default).

@@ -1,6 +1,8 @@
 // The parts of job.h that need no MPI library.
+#include <chrono>
 #include <cstdlib>
 #include <string>
+#include <thread>
 
 #include "mpi/job.h"
 
@@ -11,6 +13,26 @@ bool launched_by_mpirun() {
     if (std::getenv(name) != nullptr) return true;
   }
   return false;
+}
+
+int launcher_rank() {
+  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"}) {
+    const char* v = std::getenv(name);
+    if (v == nullptr) continue;
+    char* end = nullptr;
+    const long r = std::strtol(v, &end, 10);
+    if (end != v && *end == '\0' && r >= 0) return static_cast<int>(r);
+  }
+  return 0;
+}
+
+bool reports_command_line_errors() {
+  return launcher_rank() == 0;
+}
+
+int exit_quietly(int code) {
+  if (code != 0) std::this_thread::sleep_for(std::chrono::seconds(1));
+  return code;
 }
 
 double sigkill_timeout_s() {

@@ -307,7 +307,7 @@ class SceneJsonReader {
     if (!key.empty()) in_key.append("\"").append(key).append("\" ");
     if (e.id == 406) {  // out_of_range.406: a number beyond double's range; position is its end
       const size_t at = position >= token.size() ? position - token.size() : 0;
-      throw Error(where(at) + in_key + "is " + token +
+      throw Error(where(at) + in_key + "is " + shortened(token) +
                   ", a number out of range: it must be finite (at most 3.4e38 in magnitude)");
     }
     // position is one past the byte the lexer stopped at, which may be inside a word: the word
@@ -329,7 +329,7 @@ class SceneJsonReader {
     const size_t colon = what.find(": ", column == std::string::npos ? 0 : column);
     throw Error(where(position > 0 ? position - 1 : 0) +
                 "not valid JSON: " + (key.empty() ? "" : "in \"" + key + "\": ") +
-                (colon == std::string::npos ? what : what.substr(colon + 2)));
+                shortened(colon == std::string::npos ? what : what.substr(colon + 2)));
   }
 
  private:
@@ -365,6 +365,11 @@ class SceneJsonReader {
       }
     }
     return p;
+  }
+
+  // A number or a "last read" can be the rest of a large file.
+  static std::string shortened(const std::string& text) {
+    return text.size() <= 200 ? text : text.substr(0, 200) + "...";
   }
 
   std::string where(size_t offset) const {

@@ -492,7 +492,7 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   Rendered r = job ? render_in_job(*job, devices, settings, camera, control, resume, options)
                    : render_in_process(devices, settings, camera, control, resume, options);
   if (!r.root) return stop_signal() ? 128 + stop_signal() : 0;
-  for (const std::string& w : r.result.warnings) print_warning(w);
+  print_warnings(r.result.warnings);
   const bool written = write_outputs(r, settings, plan, identity, snapshots, options);
   const int code = report_stop(r.result, settings, options, pixels);
   return written ? code : 1;

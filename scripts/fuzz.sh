@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Fuzzes the OBJ/MTL loader (with the BVH builder behind it) and the JSON scene parser with
-# libFuzzer, each for a bounded time, starting from the malformed-input corpus, the project's
-# scene files and the Cornell boxes of ../shared/scenes (read in place). Builds with clang into
+# Fuzzes the OBJ/MTL loader (with the BVH builder behind it), the JSON scene parser and the
+# checkpoint reader with libFuzzer, each for a bounded time, starting from the malformed-input
+# corpus, the project's scene files, the Cornell boxes of ../shared/scenes (read in place) and the
+# valid checkpoints of tests/fuzz/seeds. Builds with clang into
 # build-fuzz/. Prints executions and crashes per target; a crash prints the sanitizer's summary and
 # the input, leaves the input in build-fuzz/crashes/<target>/ and makes the script fail.
 #   ./scripts/fuzz.sh [SECONDS per target, default 60]
@@ -89,4 +90,5 @@ with_mtl "$work/with-mtl" "$root"/tests/corpus/*.obj "$root"/../shared/scenes/co
 fuzz fuzz_obj "$root"/tests/corpus/*.obj "$work"/with-mtl/* "$root"/../shared/scenes/cornell-box ||
   status=1
 fuzz fuzz_scene_json "$root"/tests/corpus/*.json "$root"/scenes/*/*.json || status=1
+fuzz fuzz_checkpoint "$root"/tests/fuzz/seeds/*.ck "$root"/tests/corpus/*.ck || status=1
 exit $status

@@ -238,7 +238,7 @@ TEST(SplitRender, TestHookReadsIndexAndChunks) {
   EXPECT_FALSE(injected_failure_from_environment());
 }
 
-// --- Checkpoints with the double sums, and the old layout without them. ---
+// --- Checkpoints with the double sums, and the first format (without them or a checksum). ---
 
 std::string tmp(const std::string& name) {
   auto d = std::filesystem::temp_directory_path() / "swell_split";
@@ -246,7 +246,7 @@ std::string tmp(const std::string& name) {
   return (d / name).string();
 }
 
-TEST(SplitCheckpoint, DoubleSumsRoundTripAndTheOldLayoutStillReads) {
+TEST(SplitCheckpoint, DoubleSumsRoundTripAndTheOldLayoutIsRefused) {
   Film film(3, 2);
   std::vector<double> sums(film.sum.size());
   for (size_t i = 0; i < sums.size(); ++i) {
@@ -260,14 +260,33 @@ TEST(SplitCheckpoint, DoubleSumsRoundTripAndTheOldLayoutStillReads) {
   EXPECT_EQ(back.sums, sums);  // bit for bit: 1e-12 does not survive float
   EXPECT_TRUE(test::films_bit_identical(back.film, film));
 
-  // Damaged double sums are an error naming the file.
+  // Damaged double sums (the last before the 8 bytes of the checksum) are an error naming the
+  // file; so are double sums that do not round to the film, written with a valid checksum.
   {
     std::fstream f(tmp("sums.ck"), std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(-8, std::ios::end);
+    f.seekp(-16, std::ios::end);
     const double wrong = 1e30;
     f.write(reinterpret_cast<const char*>(&wrong), sizeof wrong);
   }
-  EXPECT_THROW(read_checkpoint(tmp("sums.ck")), Error);
+  try {
+    read_checkpoint(tmp("sums.ck"));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sums.ck: checksum mismatch"), std::string::npos)
+        << e.what();
+  }
+  std::vector<double> off = sums;
+  off[5] = 1e30;
+  write_checkpoint(tmp("off.ck"), identity, 24, film, off);
+  try {
+    read_checkpoint(tmp("off.ck"));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("off.ck: invalid checkpoint: pixel (1, 0) holds a double "
+                                         "green sum of 1e+30 that does not round to its float sum"),
+              std::string::npos)
+        << e.what();
+  }
   std::filesystem::resize_file(tmp("sums.ck"), std::filesystem::file_size(tmp("sums.ck")) - 4);
   try {
     read_checkpoint(tmp("sums.ck"));
@@ -276,7 +295,7 @@ TEST(SplitCheckpoint, DoubleSumsRoundTripAndTheOldLayoutStillReads) {
     EXPECT_NE(std::string(e.what()).find("sums.ck: truncated"), std::string::npos) << e.what();
   }
 
-  // The layout written before split renders, byte by byte: magic, header length, header, film.
+  // The first format, byte by byte: magic, header length, header, film, no checksum.
   {
     const std::string header = nlohmann::json{
         {"identity", identity},
@@ -292,10 +311,16 @@ TEST(SplitCheckpoint, DoubleSumsRoundTripAndTheOldLayoutStillReads) {
     out.write(reinterpret_cast<const char*>(film.count.data()),
               film.count.size() * sizeof(uint32_t));
   }
-  Checkpoint old = read_checkpoint(tmp("old.ck"));
-  EXPECT_TRUE(old.sums.empty());
-  EXPECT_EQ(old.samples_done, 24u);
-  EXPECT_TRUE(test::films_bit_identical(old.film, film));
+  // Its identity misses most of the scene, and nothing tells a damaged one: render again.
+  try {
+    read_checkpoint(tmp("old.ck"));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("old.ck: a checkpoint written by an older swell"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("render again"), std::string::npos) << e.what();
+  }
 }
 
 // --- The command line. ---

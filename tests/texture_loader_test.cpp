@@ -689,12 +689,12 @@ TEST(EnvironmentSamplingSetting, ParsesAndKeysTheCheckpoint) {
   EXPECT_EQ(render_identity(importance, camera, scene)["environment_sampling"], "importance");
   Scene sky = scene;
   sky.environment.kind = Environment::Kind::constant;
-  EXPECT_NE(render_identity(importance, camera, scene)["scene"],
-            render_identity(importance, camera, sky)["scene"]);
+  EXPECT_NE(render_identity(importance, camera, scene)["environment"],
+            render_identity(importance, camera, sky)["environment"]);
   Scene brighter = sky;
   brighter.environment.strength = 2.0f;
-  EXPECT_NE(render_identity(importance, camera, sky)["scene"],
-            render_identity(importance, camera, brighter)["scene"]);
+  EXPECT_NE(render_identity(importance, camera, sky)["environment"],
+            render_identity(importance, camera, brighter)["environment"]);
 }
 
 // --- The reference scene ------------------------------------------------------------------------

@@ -192,6 +192,14 @@ Camera resolve_camera(const SceneFile& scene_file, const Scene& scene,
 void check_resume(const Checkpoint& resume, const nlohmann::json& identity,
                   const RenderOptions& options, const RenderSettings& settings, uint64_t pixels) {
   check_resumable(resume, identity, options.resume);
+  // The identity holds the render's size, the header the film's: a film of another size would be
+  // uploaded as this render's.
+  if (resume.film.width != settings.width || resume.film.height != settings.height) {
+    throw Error("--resume " + options.resume + ": the checkpoint's film is " +
+                std::to_string(resume.film.width) + "x" + std::to_string(resume.film.height) +
+                ", this render is " + std::to_string(settings.width) + "x" +
+                std::to_string(settings.height));
+  }
   if (resume.samples_done > pixels * static_cast<uint64_t>(settings.spp)) {
     throw Error("--resume " + options.resume + ": the checkpoint already has " +
                 std::to_string(resume.samples_done / pixels) +

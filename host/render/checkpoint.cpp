@@ -1,53 +1,108 @@
 #include "render/checkpoint.h"
 
-#include <unistd.h>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 
 #include "core/error.h"
+#include "core/file.h"
 #include "core/hash.h"
 #include "core/output_file.h"
 
 namespace swell {
 namespace {
 
-constexpr char kMagic[8] = {'S', 'W', 'E', 'L', 'L', 'C', 'K', '1'};
-
-std::string scene_hash(const Scene& scene) {
-  uint64_t h = kFnv1aOffset;
-  for (const Triangle& t : scene.triangles) {
-    h = fnv1a(&t.v, sizeof t.v, h);
-    h = fnv1a(&t.material, sizeof t.material, h);
-  }
-  for (const SceneMaterial& m : scene.materials) {
-    h = fnv1a(&m.diffuse, sizeof m.diffuse, h);
-    h = fnv1a(&m.emission, sizeof m.emission, h);
-    h = fnv1a(&m.diffuse_texture, sizeof m.diffuse_texture, h);
-  }
-  // Textures and the environment decide the value of a sample too, so a checkpoint of one sky
-  // (or its strength) does not resume under another.
-  for (const Triangle& t : scene.triangles) {
-    if (t.has_uvs) h = fnv1a(&t.uv, sizeof t.uv, h);
-  }
-  auto hash_image = [&h](const TextureImage& image) {
-    h = fnv1a(&image.width, sizeof image.width, h);
-    h = fnv1a(&image.height, sizeof image.height, h);
-    h = fnv1a(image.rgb.data(), image.rgb.size() * sizeof(float), h);
-  };
-  for (const TextureImage& t : scene.textures) hash_image(t);
-  const Environment& env = scene.environment;
-  const int kind = static_cast<int>(env.kind);
-  h = fnv1a(&kind, sizeof kind, h);
-  if (env.kind != Environment::Kind::none) {
-    h = fnv1a(&env.radiance, sizeof env.radiance, h);
-    h = fnv1a(&env.strength, sizeof env.strength, h);
-    if (env.kind == Environment::Kind::map) hash_image(env.image);
-  }
-  return hex64(h);
-}
+constexpr char kMagic[8] = {'S', 'W', 'E', 'L', 'L', 'C', 'K', '2'};
+// What every format's magic starts with, to tell an older or newer checkpoint from another file.
+constexpr char kMagicStem[7] = {'S', 'W', 'E', 'L', 'L', 'C', 'K'};
+constexpr uint64_t kPrefixBytes = sizeof kMagic + sizeof(uint32_t);
+constexpr uint64_t kTrailerBytes = sizeof(uint64_t);
+constexpr uint32_t kMaxHeaderBytes = 1u << 24;
+// As render settings cap width * height.
+constexpr uint64_t kMaxPixels = uint64_t{1} << 31;
+// Radiance is a product of non-negative factors, so a render's sums are never negative; this
+// leaves room for a rounding error of a lobe's evaluation, and refuses any edited value.
+constexpr double kMostNegativeSum = -1e-3;
+// Past this many materials the identity holds their hash instead of their values, so that the
+// header stays small; the message then names "materials" alone.
+constexpr size_t kMaxListedMaterials = 256;
 
 std::vector<float> to_vector(const glm::vec3& v) {
   return {v.x, v.y, v.z};
+}
+
+template <class T>
+uint64_t hash_of(const T& value, uint64_t h) {
+  return fnv1a(&value, sizeof value, h);
+}
+
+nlohmann::json image_identity(const TextureImage& image) {
+  return {{"width", image.width},
+          {"height", image.height},
+          {"texels", hex64(fnv1a(image.rgb.data(), image.rgb.size() * sizeof(float)))}};
+}
+
+nlohmann::json material_identity(const SceneMaterial& m) {
+  return {{"diffuse", to_vector(m.diffuse)},
+          {"emission", to_vector(m.emission)},
+          {"glossy", to_vector(m.glossy)},
+          {"roughness", m.roughness},
+          {"mirror", to_vector(m.mirror)},
+          {"glass", to_vector(m.glass)},
+          {"ior", m.ior},
+          {"glass_roughness", m.glass_roughness},
+          {"diffuse_texture", m.diffuse_texture}};
+}
+
+// Positions, shading normals, uvs and material indices hashed apart, so that a refused resume
+// says which of them changed. Transforms and quad lights are in the positions (a scene's
+// triangles are in world space).
+nlohmann::json geometry_identity(const Scene& scene) {
+  uint64_t positions = kFnv1aOffset, normals = kFnv1aOffset, uvs = kFnv1aOffset,
+           materials = kFnv1aOffset;
+  for (const Triangle& t : scene.triangles) {
+    positions = fnv1a(t.v, sizeof t.v, positions);
+    const uint8_t has_normals = t.has_normals ? 1 : 0, has_uvs = t.has_uvs ? 1 : 0;
+    normals = hash_of(has_normals, normals);
+    if (t.has_normals) normals = fnv1a(t.n, sizeof t.n, normals);
+    uvs = hash_of(has_uvs, uvs);
+    if (t.has_uvs) uvs = fnv1a(t.uv, sizeof t.uv, uvs);
+    materials = hash_of(t.material, materials);
+  }
+  return {{"triangles", scene.triangles.size()},
+          {"positions", hex64(positions)},
+          {"normals", hex64(normals)},
+          {"uvs", hex64(uvs)},
+          {"materials", hex64(materials)}};
+}
+
+nlohmann::json materials_identity(const Scene& scene) {
+  nlohmann::json all = nlohmann::json::object();
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    std::string key = scene.materials[i].name;
+    // Names are unique in a loaded scene; an index keeps a duplicate apart all the same.
+    if (all.contains(key)) key += "#" + std::to_string(i);
+    all[key] = material_identity(scene.materials[i]);
+  }
+  if (scene.materials.size() > kMaxListedMaterials) {
+    const std::string text = all.dump();
+    return hex64(fnv1a(text.data(), text.size()));
+  }
+  return all;
+}
+
+nlohmann::json environment_identity(const Environment& env) {
+  switch (env.kind) {
+    case Environment::Kind::none:
+      return {{"kind", "none"}};
+    case Environment::Kind::constant:
+      return {
+          {"kind", "constant"}, {"radiance", to_vector(env.radiance)}, {"strength", env.strength}};
+    case Environment::Kind::map:
+      return {{"kind", "map"}, {"strength", env.strength}, {"map", image_identity(env.image)}};
+  }
+  return {{"kind", static_cast<int>(env.kind)}};
 }
 
 }  // namespace
@@ -61,12 +116,47 @@ nlohmann::json render_identity(const RenderSettings& s, const Camera& c, const S
                         {"look_at", to_vector(c.look_at)},
                         {"up", to_vector(c.up)},
                         {"fov", c.fov_degrees}};
-  identity["scene"] = scene_hash(scene);
-  identity["triangles"] = scene.triangles.size();
+  identity["geometry"] = geometry_identity(scene);
+  identity["materials"] = materials_identity(scene);
+  nlohmann::json textures = nlohmann::json::array();
+  for (const TextureImage& t : scene.textures) textures.push_back(image_identity(t));
+  identity["textures"] = textures;
+  identity["environment"] = environment_identity(scene.environment);
   // zsobol numbers a pixel's samples in 2^ceil(log2(spp)) slots, so the sample budget's power of
   // two is part of what the samples are: a resume may raise --spp only within it.
   if (s.sampler == Sampler::zsobol) identity["zsobol_log2_spp"] = log2_spp_ceil(s.spp);
   return identity;
+}
+
+std::string checkpoint_bytes(const nlohmann::json& identity, uint64_t samples_done,
+                             const Film& film, const std::vector<double>& sums) {
+  nlohmann::json header = {{"identity", identity},
+                           {"samples_done", samples_done},
+                           {"width", film.width},
+                           {"height", film.height}};
+  if (!sums.empty()) header["double_sums"] = true;
+  const std::string text = header.dump();
+  if (text.size() > kMaxHeaderBytes) {
+    throw Error("the checkpoint's header would be " + std::to_string(text.size()) +
+                " bytes, more than the 16 MiB a checkpoint may have");
+  }
+  auto append = [](std::string& bytes, const void* data, size_t size) {
+    bytes.append(static_cast<const char*>(data), size);
+  };
+  const uint32_t n = static_cast<uint32_t>(text.size());
+  std::string bytes;
+  bytes.reserve(kPrefixBytes + n + film.sum.size() * sizeof(float) +
+                film.count.size() * sizeof(uint32_t) + sums.size() * sizeof(double) +
+                kTrailerBytes);
+  append(bytes, kMagic, sizeof kMagic);
+  append(bytes, &n, sizeof n);
+  bytes += text;
+  append(bytes, film.sum.data(), film.sum.size() * sizeof(float));
+  append(bytes, film.count.data(), film.count.size() * sizeof(uint32_t));
+  append(bytes, sums.data(), sums.size() * sizeof(double));
+  const uint64_t checksum = fnv1a(bytes.data(), bytes.size());
+  append(bytes, &checksum, sizeof checksum);
+  return bytes;
 }
 
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& ck) {
@@ -78,90 +168,325 @@ void write_checkpoint(const std::filesystem::path& path, const nlohmann::json& i
   if (!sums.empty() && sums.size() != film.sum.size()) {
     throw Error(path.string() + ": the double sums do not match the film");
   }
-  nlohmann::json header = {{"identity", identity},
-                           {"samples_done", samples_done},
-                           {"width", film.width},
-                           {"height", film.height}};
-  if (!sums.empty()) header["double_sums"] = true;
-  std::string text = header.dump();
-  auto append = [](std::string& bytes, const void* data, size_t size) {
-    bytes.append(static_cast<const char*>(data), size);
-  };
-  const uint32_t n = static_cast<uint32_t>(text.size());
   std::string bytes;
-  append(bytes, kMagic, sizeof kMagic);
-  append(bytes, &n, sizeof n);
-  bytes += text;
-  append(bytes, film.sum.data(), film.sum.size() * sizeof(float));
-  append(bytes, film.count.data(), film.count.size() * sizeof(uint32_t));
-  append(bytes, sums.data(), sums.size() * sizeof(double));
+  try {
+    bytes = checkpoint_bytes(identity, samples_done, film, sums);
+  } catch (const Error& e) {
+    throw Error(path.string() + ": " + e.what());
+  }
   write_file_atomically(path, bytes);
 }
 
-Checkpoint read_checkpoint(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(name + ": checkpoint not found or not readable");
-  char magic[8];
-  uint32_t n = 0;
-  in.read(magic, sizeof magic);
-  in.read(reinterpret_cast<char*>(&n), sizeof n);
-  if (!in || std::memcmp(magic, kMagic, sizeof magic) != 0) {
-    throw Error(name + ": not a swell checkpoint (written by --checkpoint)");
+namespace {
+
+// Bytes in order from a file or from memory, hashed as they are read.
+class Source {
+ public:
+  virtual ~Source() = default;
+  // Whether all `n` bytes were there.
+  bool read(void* to, size_t n) {
+    if (!read_bytes(to, n)) return false;
+    hash_ = fnv1a(to, n, hash_);
+    return true;
   }
-  if (n > (1u << 24)) throw Error(name + ": corrupt checkpoint header");
-  std::string text(n, '\0');
-  in.read(text.data(), n);
-  if (!in) throw Error(name + ": truncated checkpoint");
-  nlohmann::json header;
-  try {
-    header = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception&) {
-    throw Error(name + ": corrupt checkpoint header");
+  uint64_t hash() const { return hash_; }
+  // Whether anything follows what has been read.
+  virtual bool more() = 0;
+
+ private:
+  virtual bool read_bytes(void* to, size_t n) = 0;
+  uint64_t hash_ = kFnv1aOffset;
+};
+
+class FileSource : public Source {
+ public:
+  explicit FileSource(std::ifstream& in) : in_(in) {}
+  bool more() override { return in_.peek() != std::ifstream::traits_type::eof(); }
+
+ private:
+  bool read_bytes(void* to, size_t n) override {
+    in_.read(static_cast<char*>(to), static_cast<std::streamsize>(n));
+    return static_cast<bool>(in_);
   }
-  Checkpoint ck;
+  std::ifstream& in_;
+};
+
+class MemorySource : public Source {
+ public:
+  explicit MemorySource(std::string_view bytes) : bytes_(bytes) {}
+  bool more() override { return at_ < bytes_.size(); }
+
+ private:
+  bool read_bytes(void* to, size_t n) override {
+    if (n > bytes_.size() - at_) return false;
+    std::memcpy(to, bytes_.data() + at_, n);
+    at_ += n;
+    return true;
+  }
+  std::string_view bytes_;
+  size_t at_ = 0;
+};
+
+std::string format_number(double v) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+// The header's fields, each checked for its type and range.
+struct Header {
+  nlohmann::json identity;
+  uint64_t samples_done = 0;
+  uint64_t width = 0, height = 0;
   bool double_sums = false;
+};
+
+Header parse_header(const std::string& text, const std::string& name) {
+  nlohmann::json j;
   try {
-    double_sums = header.value("double_sums", false);
-    ck.identity = header.at("identity");
-    ck.samples_done = header.at("samples_done").get<uint64_t>();
-    int w = header.at("width").get<int>(), h = header.at("height").get<int>();
-    if (w <= 0 || h <= 0 || static_cast<uint64_t>(w) * h > (uint64_t{1} << 31)) throw Error("size");
-    ck.film = Film(w, h);
-  } catch (const std::exception&) {
-    throw Error(name + ": corrupt checkpoint header");
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    throw Error(name + ": corrupt checkpoint header (not JSON)");
   }
-  in.read(reinterpret_cast<char*>(ck.film.sum.data()),
-          static_cast<std::streamsize>(ck.film.sum.size() * sizeof(float)));
-  in.read(reinterpret_cast<char*>(ck.film.count.data()),
-          static_cast<std::streamsize>(ck.film.count.size() * sizeof(uint32_t)));
-  if (!in) throw Error(name + ": truncated checkpoint (the film is incomplete)");
-  if (double_sums) {
-    ck.sums.resize(ck.film.sum.size());
-    in.read(reinterpret_cast<char*>(ck.sums.data()),
-            static_cast<std::streamsize>(ck.sums.size() * sizeof(double)));
-    if (!in) throw Error(name + ": truncated checkpoint (the double sums are incomplete)");
-    for (size_t i = 0; i < ck.sums.size(); ++i) {
-      if (static_cast<float>(ck.sums[i]) != ck.film.sum[i]) {
-        throw Error(name + ": corrupt checkpoint (the double sums do not match the film)");
+  auto bad = [&name](const std::string& what) {
+    return Error(name + ": corrupt checkpoint header (" + what + ")");
+  };
+  if (!j.is_object()) throw bad("not a JSON object");
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string& key = it.key();
+    if (key != "identity" && key != "samples_done" && key != "width" && key != "height" &&
+        key != "double_sums") {
+      throw bad("unknown key \"" + key + "\"");
+    }
+  }
+  Header h;
+  if (!j.contains("identity") || !j["identity"].is_object()) throw bad("no identity object");
+  h.identity = j["identity"];
+  auto unsigned_key = [&](const char* key) {
+    if (!j.contains(key) || !j[key].is_number_unsigned()) {
+      throw bad(std::string("\"") + key + "\" is not a whole number");
+    }
+    return j[key].get<uint64_t>();
+  };
+  h.samples_done = unsigned_key("samples_done");
+  h.width = unsigned_key("width");
+  h.height = unsigned_key("height");
+  if (h.width == 0 || h.height == 0 || h.width > kMaxPixels || h.height > kMaxPixels ||
+      h.width * h.height > kMaxPixels) {
+    throw bad("width " + std::to_string(h.width) + ", height " + std::to_string(h.height) +
+              ": a film has 1 to 2^31 pixels");
+  }
+  if (j.contains("double_sums")) {
+    if (!j["double_sums"].is_boolean()) throw bad("\"double_sums\" is not true or false");
+    h.double_sums = j["double_sums"].get<bool>();
+  }
+  return h;
+}
+
+// Every value against what a render writes (kernels/accumulate.cl): it drops a non-finite
+// sample, so every sum is finite; radiance and ray counts are never negative; samples go to
+// pixels in sample order, so the first S samples give every pixel floor or ceil of S / pixels;
+// a pixel without samples has nothing summed.
+void check_values(const Checkpoint& ck, const std::string& name) {
+  const Film& film = ck.film;
+  const uint64_t pixels = film.pixels();
+  const uint64_t least = ck.samples_done / pixels;
+  auto where = [&film](size_t p) {
+    return "pixel (" + std::to_string(p % film.width) + ", " + std::to_string(p / film.width) + ")";
+  };
+  static const char* const kChannel[4] = {"red", "green", "blue", "ray count"};
+  for (size_t p = 0; p < pixels; ++p) {
+    const uint32_t n = film.count[p];
+    if (n < least || n > least + 1) {
+      throw Error(name + ": invalid checkpoint: " + where(p) + " holds " + std::to_string(n) +
+                  " samples, where the first " + std::to_string(ck.samples_done) +
+                  " samples of the render give every pixel " + std::to_string(least) + " or " +
+                  std::to_string(least + 1));
+    }
+    for (int c = 0; c < 4; ++c) {
+      const float v = film.sum[4 * p + c];
+      const bool ok =
+          std::isfinite(v) && v >= (c == 3 ? 0.0 : kMostNegativeSum) && (n > 0 || v == 0.0f);
+      if (!ok) {
+        throw Error(name + ": invalid checkpoint: " + where(p) + " holds a " + kChannel[c] +
+                    " sum of " + format_number(v) + " over " + std::to_string(n) +
+                    " samples; a render's sums are finite, never negative, and 0 without samples");
+      }
+      if (!ck.sums.empty()) {
+        const double d = ck.sums[4 * p + c];
+        if (!std::isfinite(d) || static_cast<float>(d) != v) {
+          throw Error(name + ": invalid checkpoint: " + where(p) + " holds a double " +
+                      kChannel[c] + " sum of " + format_number(d) +
+                      " that does not round to its float sum " + format_number(v));
+        }
       }
     }
   }
   if (ck.film.total_samples() != ck.samples_done) {
-    throw Error(name + ": corrupt checkpoint (sample counts do not add up)");
+    throw Error(name + ": invalid checkpoint: the pixels hold " +
+                std::to_string(ck.film.total_samples()) + " samples, the header says " +
+                std::to_string(ck.samples_done));
   }
+}
+
+Checkpoint parse(Source& in, uint64_t size, const std::string& name) {
+  char magic[8];
+  uint32_t n = 0;
+  if (size < sizeof magic || !in.read(magic, sizeof magic) ||
+      std::memcmp(magic, kMagicStem, sizeof kMagicStem) != 0) {
+    throw Error(name + ": not a swell checkpoint (written by --checkpoint)");
+  }
+  if (magic[7] == '1') {
+    throw Error(name +
+                ": a checkpoint written by an older swell (format SWELLCK1, without a checksum "
+                "or a full scene identity), which this one cannot trust; render again");
+  }
+  if (magic[7] != kMagic[7]) {
+    throw Error(name + ": a checkpoint of another format (" + std::string(magic, sizeof magic) +
+                "; this swell reads SWELLCK2)");
+  }
+  if (size < kPrefixBytes + kTrailerBytes || !in.read(&n, sizeof n)) {
+    throw Error(name + ": truncated checkpoint (" + std::to_string(size) + " bytes)");
+  }
+  // The header's length is checked against the file's before it is read.
+  if (n > kMaxHeaderBytes) {
+    throw Error(name + ": corrupt checkpoint header (" + std::to_string(n) +
+                " bytes long, more than the 16 MiB a checkpoint may have)");
+  }
+  if (n > size - kPrefixBytes - kTrailerBytes) {
+    throw Error(name + ": truncated checkpoint (a header of " + std::to_string(n) +
+                " bytes in a file of " + std::to_string(size) + ")");
+  }
+  std::string text(n, '\0');
+  if (!in.read(text.data(), n)) throw Error(name + ": truncated checkpoint (in the header)");
+  const Header h = parse_header(text, name);
+
+  // The size the header declares, checked against the file's before the film is allocated.
+  const uint64_t pixels = h.width * h.height;
+  const uint64_t per_pixel =
+      4 * sizeof(float) + sizeof(uint32_t) + (h.double_sums ? 4 * sizeof(double) : 0);
+  const uint64_t declared = kPrefixBytes + n + pixels * per_pixel + kTrailerBytes;
+  const std::string film_text = std::to_string(h.width) + "x" + std::to_string(h.height) +
+                                (h.double_sums ? " film with double sums" : " film");
+  if (size < declared) {
+    throw Error(name + ": truncated checkpoint (its header declares a " + film_text + ", " +
+                std::to_string(declared) + " bytes; the file has " + std::to_string(size) + ")");
+  }
+  if (size > declared) {
+    throw Error(name + ": trailing bytes after the checkpoint (its header declares a " + film_text +
+                ", " + std::to_string(declared) + " bytes; the file has " + std::to_string(size) +
+                ", " + std::to_string(size - declared) + " more)");
+  }
+
+  Checkpoint ck;
+  ck.identity = h.identity;
+  ck.samples_done = h.samples_done;
+  ck.film = Film(static_cast<int>(h.width), static_cast<int>(h.height));
+  bool whole = in.read(ck.film.sum.data(), ck.film.sum.size() * sizeof(float)) &&
+               in.read(ck.film.count.data(), ck.film.count.size() * sizeof(uint32_t));
+  if (whole && h.double_sums) {
+    ck.sums.resize(ck.film.sum.size());
+    whole = in.read(ck.sums.data(), ck.sums.size() * sizeof(double));
+  }
+  const uint64_t computed = in.hash();
+  uint64_t stored = 0;
+  whole = whole && in.read(&stored, sizeof stored);
+  // The file shrank or grew while it was read.
+  if (!whole) throw Error(name + ": truncated checkpoint (the film is incomplete)");
+  if (in.more()) throw Error(name + ": trailing bytes after the checkpoint");
+  if (stored != computed) {
+    throw Error(name + ": checksum mismatch (the file is damaged or was edited)");
+  }
+  check_values(ck, name);
   return ck;
+}
+
+// The first place where `was` (the checkpoint's) and `now` (this render's) differ, as a path
+// below `at` ("materials.shiny.roughness", "textures[0].texels"); false when they are equal.
+bool first_difference(const nlohmann::json& was, const nlohmann::json& now, const std::string& at,
+                      std::string& where, std::string& was_text, std::string& now_text) {
+  auto child = [&at](const std::string& key) { return at.empty() ? key : at + "." + key; };
+  if (was.is_object() && now.is_object()) {
+    // Numbers (counts, sizes, parameters) first: they say more than a hash that differs with them.
+    for (auto it = now.begin(); it != now.end(); ++it) {
+      if (it.value().is_number() && was.contains(it.key()) &&
+          first_difference(was[it.key()], it.value(), child(it.key()), where, was_text, now_text)) {
+        return true;
+      }
+    }
+    for (auto it = now.begin(); it != now.end(); ++it) {
+      if (!was.contains(it.key())) {
+        where = child(it.key());
+        was_text = "absent";
+        now_text = it.value().dump();
+        return true;
+      }
+      if (first_difference(was[it.key()], it.value(), child(it.key()), where, was_text, now_text)) {
+        return true;
+      }
+    }
+    for (auto it = was.begin(); it != was.end(); ++it) {
+      if (!now.contains(it.key())) {
+        where = child(it.key());
+        was_text = it.value().dump();
+        now_text = "absent";
+        return true;
+      }
+    }
+    return false;
+  }
+  // Arrays of structures entry by entry; a colour or a position whole.
+  auto structured = [](const nlohmann::json& array) {
+    for (const nlohmann::json& v : array) {
+      if (v.is_structured()) return true;
+    }
+    return false;
+  };
+  if (was.is_array() && now.is_array() && was.size() == now.size() && structured(now)) {
+    for (size_t i = 0; i < now.size(); ++i) {
+      if (first_difference(was[i], now[i], at + "[" + std::to_string(i) + "]", where, was_text,
+                           now_text)) {
+        return true;
+      }
+    }
+    return false;
+  }
+  if (was == now) return false;
+  auto describe = [](const nlohmann::json& v) {
+    if (v.is_array() && v.size() > 4) return std::to_string(v.size()) + " entries";
+    std::string text = v.dump();
+    return text.size() > 200 ? text.substr(0, 200) + "..." : text;
+  };
+  where = at;
+  was_text = describe(was);
+  now_text = describe(now);
+  return true;
+}
+
+}  // namespace
+
+Checkpoint read_checkpoint(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  check_input_file(path, "a checkpoint");
+  std::error_code error;
+  const uint64_t size = std::filesystem::file_size(path, error);
+  std::ifstream in(path, std::ios::binary);
+  if (error || !in) throw Error(name + ": checkpoint cannot be read (check its permissions)");
+  FileSource source(in);
+  return parse(source, size, name);
+}
+
+Checkpoint parse_checkpoint(std::string_view bytes, const std::string& name) {
+  MemorySource source(bytes);
+  return parse(source, bytes.size(), name);
 }
 
 void check_resumable(const Checkpoint& ck, const nlohmann::json& identity,
                      const std::filesystem::path& path) {
-  for (auto it = identity.begin(); it != identity.end(); ++it) {
-    if (!ck.identity.contains(it.key()) || ck.identity[it.key()] != it.value()) {
-      std::string was = ck.identity.contains(it.key()) ? ck.identity[it.key()].dump() : "absent";
-      throw Error(path.string() + ": cannot resume: the checkpoint was made with " + it.key() +
-                  " = " + was + ", this render has " + it.value().dump() +
-                  " (only --spp, --paths and outputs may change)");
-    }
+  std::string where, was, now;
+  if (first_difference(ck.identity, identity, "", where, was, now)) {
+    throw Error(path.string() + ": cannot resume: the checkpoint was made with " + where + " = " +
+                was + ", this render has " + now + " (only --spp, --paths and outputs may change)");
   }
 }
 

@@ -453,7 +453,7 @@ bool first_difference(const nlohmann::json& was, const nlohmann::json& now, cons
   }
   if (was == now) return false;
   auto describe = [](const nlohmann::json& v) {
-    if (v.is_array() && v.size() > 4) return std::to_string(v.size()) + " entries";
+    if (v.is_array() && v.size() > 4) return "a list of " + std::to_string(v.size());
     std::string text = v.dump();
     return text.size() > 200 ? text.substr(0, 200) + "..." : text;
   };

@@ -348,6 +348,100 @@ TEST(BadInput, OptionsFailNamingTheOption) {
   }
 }
 
+// A render refused with exit 1 and every fragment in its message: never a signal, an abort, an
+// uncaught exception, or another exit code. The arguments give the whole command line after the
+// scene; `prefix` runs before it (a ulimit).
+void expect_refused(const std::string& args, const std::vector<std::string>& fragments,
+                    const std::string& prefix = "") {
+  CommandResult r = swell::test::run_command(prefix + kSwell + " render " + kScene + " " + args +
+                                             " -q -o " + out_dir() + "/r.exr");
+  EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.output;
+  for (const std::string& f : fragments) {
+    EXPECT_NE(r.output.find(f), std::string::npos) << args << ": no '" << f << "' in\n" << r.output;
+  }
+  for (const char* crash : {"terminate called", "Assertion", "bad_alloc", "stoul"}) {
+    EXPECT_EQ(r.output.find(crash), std::string::npos) << args << "\n" << r.output;
+  }
+}
+
+// Class 1 of issue 39: --local-size beyond its row (4096, and -64, which an unsigned parse once
+// wrapped into a huge size that crashed PoCL) is refused; 0 picks a size from the device. Every
+// unsigned option refuses a negative number instead of wrapping it, and a --device index beyond
+// 64 bits is "no device", not a failed std::stoul.
+TEST(BadInput, UnsignedOptionsAreParsedWithoutWrapping) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  const std::string small = "--spp 1 --width 8 --height 8 ";
+  expect_refused(small + "--local-size 4096", {"--local-size 4096: must be in 0..1024"});
+  expect_refused(small + "--local-size -64", {"--local-size -64: must be in 0..1024"});
+  expect_refused(small + "--paths -1", {"--paths -1: must be in 1..67108864"});
+  expect_refused(small + "--seed -1", {"--seed -1: must be in 0..4294967295"});
+  expect_refused(small + "--device-memory -1", {"--device-memory -1: must be in 0.."});
+  expect_refused("--spp -1 --width 8 --height 8", {"--spp -1: must be positive"});
+  expect_refused("--spp 99999999999999999999 --width 8 --height 8",
+                 {"--spp 99999999999999999999: out of range (must be positive)"});
+  expect_refused(small + "--device 99999999999999999999",
+                 {"--device 99999999999999999999: there is no device 99999999999999999999",
+                  "the devices are"});
+  CommandResult r = swell::test::run_command(kSwell + " render " + kScene + " " + small +
+                                             "--local-size 0 -o " + out_dir() + "/auto.exr");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("work-group 64"), std::string::npos) << r.output;
+}
+
+// Class 3 of issue 39: every number of the command line gets the check the same value gets from
+// a scene file (the camera's camera_problem, scene.h), and seconds are finite: NaN never means
+// "no limit" or a black image.
+TEST(BadInput, CommandLineNumbersGetTheSceneFilesChecks) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  const std::string small = "--spp 1 --width 8 --height 8 ";
+  const std::pair<std::string, std::string> cases[] = {
+      {"--camera-pos nan,0,0", "--camera-pos nan,0,0: must be finite"},
+      {"--look-at 0,nan,0", "--look-at 0,nan,0: must be finite"},
+      {"--up nan,1,0", "--up nan,1,0: must be finite"},
+      {"--camera-pos inf,0,0", "--camera-pos inf,0,0: must be finite"},
+      {"--camera-pos 0,1,1e13", "--camera-pos 0,1,1e+13: is beyond +-1e12"},
+      {"--look-at 0,1,-1e13", "--look-at 0,1,-1e+13: is beyond +-1e12"},
+      {"--up 0,1e-30,0", "--up must not be parallel to the view direction"},
+      {"--up 0,0,-1", "--up must not be parallel to the view direction"},
+      {"--fov nan", "--fov nan: must be between 0 and 180 degrees"},
+      {"--time-limit -1", "--time-limit -1: must be a finite number of seconds, 0 or more"},
+      {"--time-limit nan", "--time-limit nan: must be a finite number"},
+      {"--time-limit inf", "--time-limit inf: must be a finite number"},
+      {"--checkpoint-interval nan", "--checkpoint-interval nan: must be a finite, positive"},
+      {"--checkpoint-interval 0", "--checkpoint-interval 0: must be a finite, positive"},
+      {"--checkpoint-interval -1", "--checkpoint-interval -1: must be a finite, positive"},
+  };
+  for (const auto& [args, fragment] : cases) expect_refused(small + args, {fragment});
+  // The scene file's camera beyond 1e12 gets the same words.
+  expect_failure(kCorpus + "camera_far_away.json", {"camera.pos", "is beyond +-1e12"});
+}
+
+// Class 2 of issue 39: on a CPU device the device's memory is the host's, so the budget counts
+// the host's films and outputs, the largest single allocation and what `ulimit -v` leaves; an
+// image that does not fit is refused before anything is allocated, with figures that add up.
+TEST(BadInput, ImagesBeyondHostMemoryAreRefusedBeforeAllocating) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  const std::string guard3 = "ulimit -v 3000000 && timeout 120 ";
+  const std::string guard6 = "ulimit -v 6000000 && timeout 120 ";
+  expect_refused("--width 20000 --height 20000 --spp 1", {"a 20000x20000 image needs"}, guard3);
+  // Within the device's memory, beyond what the limit leaves: once std::bad_alloc.
+  expect_refused(
+      "--width 12000 --height 12000 --spp 1",
+      {"a 12000x12000 image needs", "of host memory", "this process may still map", "ulimit -v"},
+      guard6);
+  // Once an assertion in PoCL (pocl_create_migration_commands).
+  expect_refused("--width 22000 --height 22000 --spp 1", {"a 22000x22000 image needs"}, guard6);
+  // The film's sums alone are one allocation larger than the device allows (PoCL: 8 GiB here);
+  // the message names that limit, not the total budget.
+  CommandResult devices = swell::test::run_command(kSwell + " devices");
+  if (devices.output.find("pthread") != std::string::npos) {
+    expect_refused("--width 30000 --height 30000 --spp 1",
+                   {"a 30000x30000 image needs one allocation of 13733 MiB for the film's sums",
+                    "largest single allocation", "CL_DEVICE_MAX_MEM_ALLOC_SIZE"},
+                   guard6);
+  }
+}
+
 // Outputs are checked before rendering starts, so a long render never fails at the end.
 TEST(BadInput, OutputsAreCheckedBeforeRendering) {
   SWELL_REQUIRE_DEFAULT_SCENE();

@@ -124,6 +124,35 @@ TEST(Cli, BadOptionsFailWithAMessage) {
   }
 }
 
+// Class 9 of issue 39: a command line CLI11 cannot parse is bad input, exit 1 as the README
+// says (not CLI11's own codes, 104 to 114), with a message naming what was wrong; --help is 0.
+TEST(Cli, ParseErrorsExitOneNamingTheOption) {
+  SWELL_REQUIRE_DEFAULT_SCENE();
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"render " + kScene + " --no-such-option", "--no-such-option"},
+      {"render " + kScene + " --spp", "--spp"},
+      {"render " + kScene + " --spp abc", "--spp abc: not an integer"},
+      {"render " + kScene + " --fov abc", "--fov"},
+      {"render " + kScene + " --camera-pos 1,2", "--camera-pos"},
+      {"render " + kScene + " --spp 1 --spp 2", "--spp"},
+      {"render", "scene"},
+      {"", "subcommand"},
+      {"no-such-command", "no-such-command"},
+  };
+  for (const Case& c : cases) {
+    CommandResult r = swell(c.args + " -q");
+    EXPECT_EQ(r.exit_code, 1) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find("swell: error: "), std::string::npos) << c.args << "\n" << r.output;
+  }
+  for (const char* help : {"--help", "render --help", "compare --help"}) {
+    EXPECT_EQ(swell(help).exit_code, 0) << help;
+  }
+}
+
 // --environment replaces the scene file's environment, strength included; --environment-strength
 // alone changes only the strength. The scene summary says what the render got.
 TEST(Cli, EnvironmentOptionsOverrideTheSceneFile) {

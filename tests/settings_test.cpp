@@ -82,6 +82,43 @@ TEST(SettingsTable, EveryFlagRejectsAValueOutOfRangeNamingIt) {
   }
 }
 
+// Issue 39, class 1: a number row's option is read by the rows' own parse, in base 10 and checked
+// against the row, so a negative never wraps in an unsigned type; the scene file's value gets the
+// same range in the same words.
+TEST(SettingsTable, NumberFlagsAreReadInBaseTenWithoutWrapping) {
+  auto refused = [](const std::vector<std::string>& args, const std::string& message) {
+    try {
+      parse_overrides(args);
+      ADD_FAILURE() << "no error for " << args[0] << " " << args[1];
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()), message);
+    }
+  };
+  refused({"--paths", "-1"}, "--paths -1: must be in 1..67108864");
+  refused({"--local-size", "-64"}, "--local-size -64: must be in 0..1024");
+  refused({"--local-size", "4096"}, "--local-size 4096: must be in 0..1024");
+  refused({"--seed", "-1"}, "--seed -1: must be in 0..4294967295");
+  refused({"--spp", "99999999999999999999"},
+          "--spp 99999999999999999999: out of range (must be positive)");
+  refused({"--spp", "1.5"}, "--spp 1.5: not an integer (must be positive)");
+  refused({"--spp", "0x10"}, "--spp 0x10: not an integer (must be positive)");
+  refused({"--spp", ""}, "--spp : not an integer (must be positive)");
+  EXPECT_EQ(parse_render({"--spp", "010"}).spp, 10);  // not octal
+  EXPECT_EQ(parse_render({"--spp", "+3"}).spp, 3);
+  EXPECT_EQ(parse_render({"--local-size", "0"}).local_size, 0u);
+  for (const char* json : {R"({"objs": [{"path": "a.obj"}], "paths": -1})",
+                           R"({"objs": [{"path": "a.obj"}], "paths": 18446744073709551615})"}) {
+    try {
+      overrides_from(parse_scene_json(json, "/s.json").settings);
+      ADD_FAILURE() << "no error for " << json;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("\"paths\" must be in 1..67108864 (got "),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(SettingsTable, EverySceneFileKeyIsReadAndCheckedNamingFileAndKey) {
   std::set<std::string> keys;
   for (const SettingRow& row : setting_rows()) {

@@ -16,9 +16,11 @@ std::string flag_help(const char* help, bool default_value) {
 
 // A row of the settings table as an option: its flag, help and default; what it is given goes to
 // the row's optional in `given`, so that it overrides the scene file's.
+// A number or a name is taken as text and converted by the row's own parse (settings.h), not by
+// CLI11's, which reads "-1" into an unsigned type as 2^64 - 1 and "010" as octal.
 template <class T>
 void add_setting(CLI::App* app, const Setting<T>& row, SettingsOverrides& given, Finish& finish) {
-  using Raw = std::conditional_t<NamedEnum<T>, std::string, T>;  // a name, or the value itself
+  using Raw = std::conditional_t<std::is_same_v<T, bool>, bool, std::string>;
   auto raw = std::make_shared<Raw>();
   CLI::Option* option = nullptr;
   if constexpr (std::is_same_v<T, bool>) {
@@ -26,14 +28,29 @@ void add_setting(CLI::App* app, const Setting<T>& row, SettingsOverrides& given,
   } else {
     option =
         app->add_option(row.flag, *raw, row.help)->default_str(setting_text(row.default_value));
+    option->type_name(kIsNumberSetting<T> ? "INT" : "TEXT");
   }
   finish.push_back([row, raw, option, &given] {
     if (option->count() == 0) return;
     if constexpr (NamedEnum<T>) {
       given.*row.given = parse_enum<T>(*raw, row.flag);
+    } else if constexpr (kIsNumberSetting<T>) {
+      given.*row.given = parse_setting_number(row, *raw);
     } else {
       given.*row.given = *raw;
     }
+  });
+}
+
+// An integer option that is not a row: read as text, by the rows' parse, into `target`.
+template <class T>
+void add_integer(CLI::App* app, const std::string& flag, T& target, NumberRange range,
+                 const std::string& help, Finish& finish) {
+  auto raw = std::make_shared<std::string>();
+  CLI::Option* option =
+      app->add_option(flag, *raw, help)->default_str(std::to_string(target))->type_name("INT");
+  finish.push_back([=, &target] {
+    if (option->count()) target = static_cast<T>(parse_integer_option(*raw, range, flag));
   });
 }
 
@@ -50,27 +67,26 @@ void add_vec3(CLI::App* app, const std::string& name, std::optional<glm::vec3>& 
   });
 }
 
-void add_device_options(CLI::App* render, RenderOptions& ro) {
+void add_device_options(CLI::App* render, RenderOptions& ro, Finish& finish) {
   render->add_option("--device", ro.device,
                      "Device: index from `swell devices`, or part of a platform or device name "
                      "(default: the first CPU device); several separated by commas, or all, "
                      "split the render across them");
-  render
-      ->add_option("--chunk-spp", ro.chunk_spp,
-                   "With several devices or under mpirun: samples per pixel of each chunk the "
-                   "devices and ranks pull")
-      ->capture_default_str();
+  add_integer(render, "--chunk-spp", ro.chunk_spp, {1, kIntMax},
+              "With several devices or under mpirun: samples per pixel of each chunk the devices "
+              "and ranks pull",
+              finish);
   render->add_option("--cl-options", ro.cl_options,
                      "Extra OpenCL build options for the kernels (default: none)");
   render->add_flag("--spatial-splits", ro.spatial_splits,
                    flag_help("Build the BVH with spatial splits (SBVH): faster rays where "
                              "triangles are long or large, for a build 20-35x as long",
                              ro.spatial_splits));
-  render
-      ->add_option("--device-memory", ro.device_memory_mib,
-                   "Device memory swell may use, in MiB (0: 90% of the device's); a wavefront "
-                   "that does not fit is made smaller")
-      ->capture_default_str();
+  // Up to 2^40 MiB, so that the budget in bytes fits 64 bits.
+  add_integer(render, "--device-memory", ro.device_memory_mib, {0, int64_t{1} << 40},
+              "Device memory swell may use, in MiB (0: 90% of the device's); a wavefront that does "
+              "not fit is made smaller",
+              finish);
 }
 
 void add_scene_options(CLI::App* render, RenderOptions& ro, Finish& finish) {
@@ -164,7 +180,7 @@ CommandLine::CommandLine() {
   render = app.add_subcommand("render", "Render a scene (.obj or .json scene file)");
   RenderOptions& ro = render_options;
   render->add_option("scene", ro.scene, "Scene: an OBJ file or a JSON scene file")->required();
-  add_device_options(render, ro);
+  add_device_options(render, ro, finish_);
   for_each_setting([&](const auto& row) { add_setting(render, row, ro.settings, finish_); });
   add_scene_options(render, ro, finish_);
   add_output_options(render, ro);

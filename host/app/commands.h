@@ -1,6 +1,7 @@
 // The subcommands of build/swell. app/cli.h parses the command line into these option structs.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -55,7 +56,9 @@ int run_compare(const CompareOptions& options);
 // `swell devices`: prints every platform and device.
 int run_devices();
 
-// `swell render SCENE ...`. Returns the process exit code.
-int run_render(const RenderOptions& options);
+// `swell render SCENE ...`. Returns the process exit code. `read_options` converts and checks
+// the command line's values (CommandLine::finish); under mpirun it runs inside the job, so that
+// a value it refuses is reported once, by rank 0, as every other mistake in the request is.
+int run_render(const std::function<const RenderOptions&()>& read_options);
 
 }  // namespace swell

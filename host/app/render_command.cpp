@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <future>
 #include <memory>
+#include <new>
 #include <optional>
 
 #include "app/commands.h"
@@ -109,11 +111,27 @@ OutputPlan plan_outputs(const RenderOptions& options, const RenderSettings& sett
                           plan.snapshot_spp.end());
   if (!options.stats_json.empty()) check_output_file("--stats-json", options.stats_json);
   if (!options.checkpoint.empty()) check_output_file("--checkpoint", options.checkpoint);
-  if (options.checkpoint_interval_s <= 0.0) {
-    throw Error("--checkpoint-interval " + std::to_string(options.checkpoint_interval_s) +
-                ": must be positive");
-  }
   return plan;
+}
+
+// A number as the command line would give it: "-1", "0.5", "nan".
+std::string number_text(double v) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+// The command line's numbers of seconds: finite, so that NaN never means "no limit" through a
+// comparison that is always false.
+void check_seconds(const RenderOptions& options) {
+  if (!(std::isfinite(options.time_limit_s) && options.time_limit_s >= 0.0)) {
+    throw Error("--time-limit " + number_text(options.time_limit_s) +
+                ": must be a finite number of seconds, 0 or more (0: no limit)");
+  }
+  if (!(std::isfinite(options.checkpoint_interval_s) && options.checkpoint_interval_s > 0.0)) {
+    throw Error("--checkpoint-interval " + number_text(options.checkpoint_interval_s) +
+                ": must be a finite, positive number of seconds");
+  }
 }
 
 // Refuses, before the render, an output that would overwrite one of the render's inputs (the
@@ -177,15 +195,37 @@ Camera resolve_camera(const SceneFile& scene_file, const Scene& scene,
   if (options.look_at) camera.look_at = *options.look_at;
   if (options.up) camera.up = *options.up;
   if (options.fov) camera.fov_degrees = *options.fov;
-  if (!(camera.fov_degrees > 0.0f && camera.fov_degrees < 180.0f)) {
-    throw Error("--fov " + std::to_string(camera.fov_degrees) + ": must be between 0 and 180");
+  // The scene file's check (camera_problem), so that a value is refused from either origin.
+  const std::optional<CameraProblem> p = camera_problem(camera);
+  if (!p) return camera;
+  using Part = CameraProblem::Part;
+  auto vec = [](const glm::vec3& v) {
+    char text[128];
+    std::snprintf(text, sizeof text, "%g,%g,%g", static_cast<double>(v.x), static_cast<double>(v.y),
+                  static_cast<double>(v.z));
+    return std::string(text);
+  };
+  std::string what;
+  if (p->direction) {
+    what = "--camera-pos " + vec(camera.position) + ", --look-at " + vec(camera.look_at) +
+           ", --up " + vec(camera.up) + ": " + (p->part == Part::look_at ? "--look-at " : "--up ");
+  } else if (p->part == Part::fov) {
+    what = "--fov " + number_text(camera.fov_degrees) + ": ";
+  } else {
+    const glm::vec3& v = p->part == Part::position  ? camera.position
+                         : p->part == Part::look_at ? camera.look_at
+                                                    : camera.up;
+    what = std::string(p->part == Part::position  ? "--camera-pos "
+                       : p->part == Part::look_at ? "--look-at "
+                                                  : "--up ") +
+           vec(v) + ": ";
   }
-  if (glm::length(camera.look_at - camera.position) == 0.0f ||
-      glm::length(glm::cross(camera.look_at - camera.position, camera.up)) == 0.0f) {
-    throw Error(
-        "--camera-pos/--look-at/--up: the view direction must be non-zero and not parallel to up");
-  }
-  return camera;
+  // A value the command line did not give is the scene file's (or the default camera's).
+  const bool given = p->direction || (p->part == Part::position && options.camera_pos) ||
+                     (p->part == Part::look_at && options.look_at) ||
+                     (p->part == Part::up && options.up) || (p->part == Part::fov && options.fov);
+  throw Error(what + p->message +
+              (given ? "" : " (the scene's camera, not given on the command line)"));
 }
 
 // A checkpoint to continue must belong to this render and hold no more than --spp.
@@ -247,6 +287,9 @@ bool write_results(const RenderResult& result, const RenderSettings& settings,
       if (!options.quiet) std::fprintf(stderr, "wrote %s\n", file.c_str());
     } catch (const Error& e) {
       std::fprintf(stderr, "swell: error: %s\n", e.what());
+      all = false;
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "swell: error: out of host memory while writing %s\n", file.c_str());
       all = false;
     }
   };
@@ -329,7 +372,8 @@ OpenDevices open_devices(const std::vector<DeviceInfo>& infos, const Scene& scen
 // rows go to `snapshots`), with the memory budget.
 RenderControl make_control(const RenderOptions& options, const RenderSettings& settings,
                            const OutputPlan& plan, const nlohmann::json& identity,
-                           ProgressPrinter& progress, nlohmann::json& snapshots) {
+                           size_t device_count, ProgressPrinter& progress,
+                           nlohmann::json& snapshots) {
   const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
   RenderControl control;
   control.on_progress = [&progress](uint64_t done, uint64_t total, double elapsed) {
@@ -338,6 +382,10 @@ RenderControl make_control(const RenderOptions& options, const RenderSettings& s
   control.stop_requested = [] { return stop_signal() != 0; };
   control.time_limit_s = options.time_limit_s;
   control.device_memory_limit = options.device_memory_mib << 20;
+  control.host_bytes =
+      pixels * host_bytes_per_pixel(device_count,
+                                    !options.checkpoint.empty() || !plan.snapshot_spp.empty(),
+                                    !options.checkpoint.empty());
   if (!options.checkpoint.empty()) {
     control.checkpoint_interval_s = options.checkpoint_interval_s;
     control.on_checkpoint = [&options, &identity](const FilmPrefix& p) {
@@ -420,6 +468,7 @@ Rendered render_in_job(mpi::Job& job, const OpenDevices& devices, const RenderSe
 int render_here(const RenderOptions& options, mpi::Job* job) {
   const bool worker = job != nullptr && !job->root();
   // Everything that can be wrong with the request is checked before the device is touched.
+  check_seconds(options);
   SceneFile scene_file = read_scene_file(options.scene);
   apply_environment_options(scene_file, options);
   const RenderSettings settings = resolve_settings(scene_file, options);
@@ -460,7 +509,7 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   ProgressPrinter progress(pixels, options.quiet);
   nlohmann::json snapshots = nlohmann::json::array();
   const RenderControl control =
-      make_control(options, settings, plan, identity, progress, snapshots);
+      make_control(options, settings, plan, identity, infos.size(), progress, snapshots);
   Rendered r = job ? render_in_job(*job, devices, settings, camera, control, resume, options)
                    : render_in_process(devices, settings, camera, control, resume, options);
   if (!r.root) return stop_signal() ? 128 + stop_signal() : 0;
@@ -486,10 +535,10 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
 
 }  // namespace
 
-int run_render(const RenderOptions& options) {
-  if (!mpi::launched_by_mpirun()) return render_here(options, nullptr);
+int run_render(const std::function<const RenderOptions&()>& read_options) {
+  if (!mpi::launched_by_mpirun()) return render_here(read_options(), nullptr);
   mpi::Job job;
-  return job.run([&] { return render_here(options, &job); });
+  return job.run([&] { return render_here(read_options(), &job); });
 }
 
 }  // namespace swell

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cstdio>
 #include <sstream>
 
@@ -113,8 +114,13 @@ DeviceInfo select_device(const std::string& spec) {
   bool numeric =
       std::all_of(spec.begin(), spec.end(), [](unsigned char c) { return std::isdigit(c); });
   if (numeric) {
-    size_t index = std::stoul(spec);
-    if (index < devices.size()) return devices[index];
+    // An index of any length: one beyond 64 bits matches no device, like one beyond the list.
+    size_t index = 0;
+    const auto [end, ec] = std::from_chars(spec.data(), spec.data() + spec.size(), index);
+    if (ec == std::errc() && index < devices.size()) return devices[index];
+    throw Error("--device " + spec + ": there is no device " + spec + " (the indices are 0.." +
+                std::to_string(devices.size() - 1) + "); the devices are:\n" +
+                format_device_table(devices));
   } else {
     std::string needle = lower(spec);
     for (const DeviceInfo& d : devices) {

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <new>
 #include <vector>
 
 #include "cl/device.h"
@@ -71,6 +72,9 @@ int Job::run(const std::function<int()>& body) {
     return 1;
   } catch (const cl::Error& e) {
     message = "OpenCL error: " + cl_error_name(e.err()) + " in " + e.what();
+  } catch (const std::bad_alloc&) {
+    // As main says it: the big allocations name themselves (swell::Error); this is the rest.
+    message = "out of host memory (try a smaller image, --paths or scene)";
   } catch (const std::exception& e) {
     message = e.what();
   }

@@ -7,6 +7,15 @@
 
 namespace swell {
 
+// Bytes a film takes per pixel: four floats and a sample count, on the host and on the device.
+inline constexpr uint64_t kFilmBytesPerPixel = 4 * sizeof(float) + sizeof(uint32_t);
+
+// Bytes per pixel the host holds for a render on `devices` devices besides the devices' own
+// memory: its films (and a copy when policies, a checkpoint or snapshots, read the film during the
+// render), the image of the outputs, and the checkpoint when one is written. On a CPU device,
+// whose memory is the host's, the device's budget counts them too (render/session.cpp).
+uint64_t host_bytes_per_pixel(size_t devices, bool policies_read_film, bool checkpoint);
+
 struct Film {
   int width = 0;
   int height = 0;
@@ -16,6 +25,7 @@ struct Film {
   std::vector<uint32_t> count;  // samples added per pixel
 
   Film() = default;
+  // Throws swell::Error naming the image size when the host has not the memory for it.
   Film(int w, int h);
   size_t pixels() const { return static_cast<size_t>(width) * static_cast<size_t>(height); }
   // The estimate of each pixel, sum / count, three floats per pixel (0 where count is 0).

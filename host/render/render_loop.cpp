@@ -1,6 +1,7 @@
 #include "render/render_loop.h"
 
 #include "core/error.h"
+#include "core/memory.h"
 #include "render/split_render.h"
 
 namespace swell {
@@ -46,7 +47,10 @@ LocalRender render_split_locally(const std::vector<Renderer*>& renderers,
                                  uint64_t chunk_samples) {
   const uint64_t total = static_cast<uint64_t>(settings.width) * settings.height * settings.spp;
   const ChunkPlan plan{resume ? resume->samples_done : 0, total, chunk_samples};
-  FilmAssembler assembler = assembler_from(plan, settings.width, settings.height, resume);
+  const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
+  FilmAssembler assembler = allocating(
+      "the double sums of the film of several devices", pixels * (4 * sizeof(double) + 4),
+      [&] { return assembler_from(plan, settings.width, settings.height, resume); });
   ChunkQueue queue(plan);
   PolicyRunner policies(control, plan.first, total);
   AssembledFilm sink(assembler, policies);
@@ -54,6 +58,7 @@ LocalRender render_split_locally(const std::vector<Renderer*>& renderers,
   split.stop_requested = [&] { return policies.stop_due(); };
   split.on_started = [&] { policies.start(); };
   split.device_memory_limit = control.device_memory_limit;
+  split.host_bytes = control.host_bytes;
   split.max_chunk_samples = plan.chunk_samples;
   split.inject_failure = injected_failure_from_environment();
   SplitResult done = render_split(renderers, settings, camera, queue, sink, split);

@@ -49,6 +49,10 @@ struct RenderControl : RenderPolicies {
   // Device memory the render may use (0: 90% of the device's global memory). When the
   // wavefront does not fit, it is made smaller (with a warning in RenderResult::warnings).
   uint64_t device_memory_limit = 0;
+  // Bytes the host holds for this render besides the devices' memory (host_bytes_per_pixel,
+  // render/film.h; 0: the film read back only). A CPU device's memory is the host's, so its
+  // budget counts them: a render that does not fit is refused before anything is allocated.
+  uint64_t host_bytes = 0;
   // A debug hook for the traversal benchmark and its test (tests/support/ray_sets.h): when set,
   // the wavefront reads back each ray set right before tracing it and passes it here. It costs
   // a synchronisation and a copy per launch, so renders that are timed leave it unset; it changes

@@ -3,41 +3,76 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "core/memory.h"
 
 namespace swell {
 namespace {
 
 // The paths in flight that fit the device memory budget (with a warning in `warnings` when
-// fewer than asked); throws when not even the film and the scene fit.
+// fewer than asked); throws when not even the film and the scene fit, saying which limit they
+// exceed: the budget, the largest single allocation, or (a CPU device, whose memory is the
+// host's) the address space the process may still map.
 size_t fit_wavefront(const DeviceContext& device, const RenderSettings& settings,
                      const RenderControl& control, const DeviceScene& scene, uint64_t film_bytes,
                      size_t bytes_per_path, size_t paths, std::vector<std::string>& warnings) {
-  const uint64_t fixed_bytes = scene.bytes + film_bytes;
   const size_t f4 = 4 * sizeof(cl_float);
   const uint64_t num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
-  uint64_t budget = control.device_memory_limit > 0 ? control.device_memory_limit
-                                                    : device.info.global_memory / 10 * 9;
-  if (fixed_bytes >= budget || num_pixels * f4 > device.info.max_allocation) {
-    auto mib = [](uint64_t bytes) { return std::to_string((bytes + (1 << 20) - 1) >> 20); };
-    throw Error("a " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
-                " image needs " + mib(fixed_bytes) + " MiB of device memory for the film (" +
-                mib(film_bytes) + " MiB) and the scene (" + mib(scene.bytes) +
-                " MiB, of which textures " + mib(scene.texture_bytes) + " MiB and environment " +
-                mib(scene.environment_bytes) + " MiB), more than the " +
-                std::to_string(budget >> 20) + " MiB allowed on '" + device.info.name +
-                "'; render a smaller image, or use smaller textures or map");
+  const std::string image = std::to_string(settings.width) + "x" + std::to_string(settings.height);
+  const bool given = control.device_memory_limit > 0;
+  const uint64_t budget = given ? control.device_memory_limit : device.info.global_memory / 10 * 9;
+  const std::string allowed = "the " + mib_text(budget) + " allowed on '" + device.info.name +
+                              "' (" + (given ? "--device-memory" : "90% of its memory") + ")";
+  // The largest buffer is the film's sums, unless the radiance of the smallest wavefront is.
+  const uint64_t film_sum_bytes = num_pixels * f4;
+  if (film_sum_bytes > device.info.max_allocation) {
+    throw Error("a " + image + " image needs one allocation of " + mib_text(film_sum_bytes) +
+                " for the film's sums, more than the largest single allocation of " +
+                mib_text(device.info.max_allocation) + " that '" + device.info.name +
+                "' allows (CL_DEVICE_MAX_MEM_ALLOC_SIZE); render a smaller image");
+  }
+  // A CPU device's buffers are host memory, beside the host's own films and outputs.
+  const uint64_t host_bytes =
+      device.info.is_cpu ? std::max<uint64_t>(control.host_bytes, film_bytes) : 0;
+  const uint64_t fixed_bytes = scene.bytes + film_bytes + host_bytes;
+  const std::string needs =
+      "a " + image + " image needs " + mib_text(fixed_bytes) + " of device memory for the film (" +
+      mib_text(film_bytes) + ")" +
+      (host_bytes ? ", the host's films and outputs (" + mib_text(host_bytes) + ", host memory " +
+                        "being the CPU device's)"
+                  : std::string()) +
+      " and the scene (" + mib_text(scene.bytes) + ", of which textures " +
+      mib_text(scene.texture_bytes) + " and environment " + mib_text(scene.environment_bytes) + ")";
+  if (fixed_bytes >= budget) {
+    throw Error(needs + ", more than " + allowed +
+                "; render a smaller image, or use smaller textures or map");
+  }
+  uint64_t left = budget - fixed_bytes;
+  if (device.info.is_cpu) {
+    // The scene is uploaded already, so it is in what the process maps; the rest is not yet.
+    // A tenth of what is left stays for the driver's own work.
+    const uint64_t space = address_space_left() / 10 * 9;
+    const uint64_t to_map = film_bytes + host_bytes + 1024 * bytes_per_path;
+    if (to_map > space) {
+      throw Error("a " + image + " image needs " + mib_text(to_map) +
+                  " of host memory for the CPU device's film (" + mib_text(film_bytes) +
+                  "), the host's films and outputs (" + mib_text(host_bytes) +
+                  ") and at least 1024 paths in flight (" + mib_text(1024 * bytes_per_path) +
+                  "), more than the " + mib_text(space) +
+                  " this process may still map (90% of what its limit, ulimit -v, leaves); render "
+                  "a smaller image");
+    }
+    left = std::min(left, space - film_bytes - host_bytes);
   }
   uint64_t fit =
-      std::min<uint64_t>((budget - fixed_bytes) / bytes_per_path,
+      std::min<uint64_t>(left / bytes_per_path,
                          device.info.max_allocation / (f4 * radiance_entries_per_slot(settings)));
   if (paths > fit) {
     size_t smaller = 1;
     while (smaller * 2 <= fit) smaller *= 2;
-    warnings.push_back(
-        "--paths " + std::to_string(paths) + " needs " +
-        std::to_string((paths * bytes_per_path) >> 20) + " MiB of device memory, more than the " +
-        std::to_string((budget - fixed_bytes) >> 20) + " MiB left on '" + device.info.name +
-        "'; using " + std::to_string(smaller) + " paths in flight instead");
+    warnings.push_back("--paths " + std::to_string(paths) + " needs " +
+                       mib_text(paths * bytes_per_path) + " of device memory, more than the " +
+                       mib_text(left) + " left on '" + device.info.name + "'; using " +
+                       std::to_string(smaller) + " paths in flight instead");
     paths = smaller;
   }
   return paths;
@@ -89,9 +124,18 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
                         warnings);
 
   // One work-group size for every kernel: each distinct size costs PoCL a compile.
+  // An explicit size above what a kernel allows is refused, not clamped: a driver need not check
+  // it (PoCL does not, and crashes), and a silent change would make --local-size mean nothing.
+  const size_t kernel_limit = k.max_local_size(device.info.device);
   size_t local_size = settings.local_size;
-  if (local_size == 0) local_size = device.info.is_cpu ? 64 : 128;
-  local_size = std::min(local_size, k.max_local_size(device.info.device));
+  if (local_size > kernel_limit) {
+    throw Error("--local-size " + std::to_string(local_size) + ": more than the " +
+                std::to_string(kernel_limit) +
+                " work-items a work-group of every kernel may have on '" + device.info.name +
+                "' (CL_KERNEL_WORK_GROUP_SIZE); give at most " + std::to_string(kernel_limit) +
+                ", or 0 to let swell pick");
+  }
+  if (local_size == 0) local_size = std::min<size_t>(device.info.is_cpu ? 64 : 128, kernel_limit);
 
   stats.device = device.info.name;
   stats.integrator = to_string(settings.integrator);

@@ -1,5 +1,6 @@
 #include "render/settings.h"
 
+#include <charconv>
 #include <limits>
 
 #include "core/error.h"
@@ -9,13 +10,6 @@ namespace swell {
 namespace {
 
 using nlohmann::json;
-
-// "must be positive" or "must be in 0..1024": a number row's range, as messages say it.
-template <class T>
-std::string range_text(const Setting<T>& row) {
-  if (row.min == 1 && row.max == std::numeric_limits<T>::max()) return "must be positive";
-  return "must be in " + std::to_string(row.min) + ".." + std::to_string(row.max);
-}
 
 json to_json(const auto& v) {
   if constexpr (NamedEnum<std::decay_t<decltype(v)>>) {
@@ -35,12 +29,13 @@ template <class T>
 T read_scene_value(const Setting<T>& row, const json& j, const std::string& file) {
   if constexpr (kIsNumberSetting<T>) {
     if (!j.is_number_integer()) fail_key(file, row.key, "must be an integer");
-    const int64_t v = j.get<int64_t>();
-    if (v < static_cast<int64_t>(row.min) ||
-        (v > 0 && static_cast<uint64_t>(v) > static_cast<uint64_t>(row.max))) {
-      fail_key(file, row.key,
-               "must be in " + std::to_string(row.min) + ".." + std::to_string(row.max) + " (got " +
-                   std::to_string(v) + ")");
+    const NumberRange range = range_of(row);
+    // Above int64_t's range only as an unsigned JSON integer, which no row's range reaches.
+    const bool above =
+        j.is_number_unsigned() && j.get<uint64_t>() > static_cast<uint64_t>(range.max);
+    const int64_t v = above ? range.max : j.get<int64_t>();
+    if (above || v < range.min || v > range.max) {
+      fail_key(file, row.key, range_text(range) + " (got " + j.dump() + ")");
     }
     return static_cast<T>(v);
   } else if constexpr (std::is_same_v<T, bool>) {
@@ -86,6 +81,28 @@ void describe_values(const Setting<T>& row, SettingRow& out) {
 
 }  // namespace
 
+std::string range_text(NumberRange range) {
+  if (range.min == 1 && (range.max == kIntMax || range.max == static_cast<int64_t>(kUint32Max))) {
+    return "must be positive";
+  }
+  return "must be in " + std::to_string(range.min) + ".." + std::to_string(range.max);
+}
+
+int64_t parse_integer_option(const std::string& text, NumberRange range, const std::string& flag) {
+  const char* first = text.data();
+  const char* last = first + text.size();
+  int64_t v = 0;
+  const auto [end, ec] = std::from_chars(first + (text.starts_with('+') ? 1 : 0), last, v);
+  if (ec == std::errc::result_out_of_range) {
+    throw Error(flag + " " + text + ": out of range (" + range_text(range) + ")");
+  }
+  if (ec != std::errc() || end != last) {
+    throw Error(flag + " " + text + ": not an integer (" + range_text(range) + ")");
+  }
+  if (v < range.min || v > range.max) throw Error(flag + " " + text + ": " + range_text(range));
+  return v;
+}
+
 void throw_unknown_name(const std::string& what, const char* kind, const std::string& value,
                         const std::vector<const char*>& names) {
   std::string list;
@@ -126,7 +143,8 @@ void validate(const RenderSettings& s) {
     if constexpr (kIsNumberSetting<T>) {
       const T v = s.*row.field;
       if (v < row.min || v > row.max) {
-        throw Error(std::string(row.flag) + " " + std::to_string(v) + ": " + range_text(row));
+        throw Error(std::string(row.flag) + " " + std::to_string(v) + ": " +
+                    range_text(range_of(row)));
       }
     }
   });

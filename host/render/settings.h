@@ -139,6 +139,34 @@ struct SettingRow {
 };
 const std::vector<SettingRow>& setting_rows();
 
+// --- The one check of a number ------------------------------------------------------------------
+
+// A number row's range, as the checks compare with it: every row's min and max fit in int64_t.
+struct NumberRange {
+  int64_t min, max;
+};
+template <class T>
+NumberRange range_of(const Setting<T>& row) {
+  return {static_cast<int64_t>(row.min), static_cast<int64_t>(row.max)};
+}
+
+// "must be positive" (1..the type's largest) or "must be in 0..1024": the range, as every message
+// about a value out of it says it.
+std::string range_text(NumberRange range);
+
+// An integer option's text, read in base 10 and checked against `range`: the one parse of an
+// integer from the command line, so that "-1" is an error rather than 2^64 - 1 in an unsigned
+// type, "010" is ten, and a number beyond 64 bits is named as out of range. Throws swell::Error
+// naming the option and the text, e.g. "--paths -1: must be in 1..67108864" or "--spp abc: not an
+// integer (must be positive)".
+int64_t parse_integer_option(const std::string& text, NumberRange range, const std::string& flag);
+
+// A number row's value from the command line (parse_integer_option with the row's range).
+template <class T>
+T parse_setting_number(const Setting<T>& row, const std::string& text) {
+  return static_cast<T>(parse_integer_option(text, range_of(row), row.flag));
+}
+
 // --- What reads the rows -----------------------------------------------------------------------
 
 // The settings a scene file gives (scene/scene_file.h), converted and checked: a value of the

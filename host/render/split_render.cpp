@@ -292,6 +292,7 @@ SplitResult render_split(const std::vector<Renderer*>& renderers, const RenderSe
   }
   RenderControl memory;
   memory.device_memory_limit = control.device_memory_limit;
+  memory.host_bytes = control.host_bytes;
   // Each device sets up its session on a thread of its own: each set-up is mostly the driver
   // compiling work-group functions on one core.
   std::vector<std::optional<Renderer::Session>> sessions(renderers.size());

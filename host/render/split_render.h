@@ -42,6 +42,7 @@ struct SplitControl {
   std::function<void()> on_started;
   // Device memory each device may use (0: 90% of its global memory); see RenderControl.
   uint64_t device_memory_limit = 0;
+  uint64_t host_bytes = 0;  // see RenderControl
   // The largest chunk the source hands out (0: unknown). Each device's wavefront is at most this
   // big: slots beyond a chunk would never fill, and finish_paths, which takes over at 1/8 of the
   // wavefront, would run every bounce of a chunk smaller than that.

@@ -27,6 +27,46 @@ int Scene::find_or_add_material(const std::string& name) {
   return static_cast<int>(materials.size() - 1);
 }
 
+namespace {
+
+bool finite(const glm::vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+}  // namespace
+
+std::optional<CameraProblem> camera_problem(const Camera& c) {
+  using Part = CameraProblem::Part;
+  const glm::vec3 parts[] = {c.position, c.look_at, c.up};
+  const Part names[] = {Part::position, Part::look_at, Part::up};
+  for (int i = 0; i < 3; ++i) {
+    if (!finite(parts[i])) return CameraProblem{names[i], "must be finite"};
+  }
+  // Camera rays start at the position: beyond the scene's coordinate limit their traversal
+  // overflows too; and beyond it, the point looked at could make the view direction overflow.
+  if (!within_coordinate_limit(c.position)) {
+    return CameraProblem{Part::position, std::string("is ") + kBeyondCoordinateLimit};
+  }
+  if (!within_coordinate_limit(c.look_at)) {
+    return CameraProblem{Part::look_at, std::string("is ") + kBeyondCoordinateLimit};
+  }
+  if (!(c.fov_degrees > 0.0f && c.fov_degrees < 180.0f)) {
+    return CameraProblem{Part::fov, "must be between 0 and 180 degrees"};
+  }
+  const glm::vec3 forward = c.look_at - c.position;
+  if (glm::length(forward) == 0.0f) {
+    return CameraProblem{Part::look_at,
+                         "must differ from the camera position (the view direction is zero)", true};
+  }
+  // The right vector as make_frame_constants computes it: an up along the view direction, too
+  // small or too large to normalise leaves it zero or not finite.
+  const glm::vec3 right = glm::normalize(glm::cross(glm::normalize(forward), c.up));
+  if (!finite(right) || !(glm::length(right) > 0.5f)) {
+    return CameraProblem{Part::up, "must not be parallel to the view direction (nor zero)", true};
+  }
+  return std::nullopt;
+}
+
 Camera default_camera(const Bounds& bounds, float fov_degrees) {
   Camera c;
   c.fov_degrees = fov_degrees;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <glm/glm.hpp>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -75,6 +76,22 @@ struct Camera {
   glm::vec3 up{0.0f, 1.0f, 0.0f};
   float fov_degrees = 40.0f;
 };
+
+// What is wrong with a camera, whoever gave it: the part and why, e.g. {position, "is beyond
+// +-1e12, ..."}. Each origin names the part its own way (a scene file's "camera.pos", the
+// command line's --camera-pos).
+struct CameraProblem {
+  enum class Part { position, look_at, up, fov } part;
+  std::string message;
+  // The view direction is zero or along up: the problem is of position, look_at and up together.
+  bool direction = false;
+};
+
+// The one check of a camera, for the scene file and the command line alike: every number finite,
+// the position and the point looked at within kMaxCoordinate, the field of view in (0, 180)
+// degrees, and a view direction that is neither zero nor along up, so that the frame the kernels
+// get (make_frame_constants) is finite. nullopt when it is fine.
+std::optional<CameraProblem> camera_problem(const Camera& c);
 
 struct Bounds {
   glm::vec3 lo{std::numeric_limits<float>::infinity()};

@@ -203,19 +203,12 @@ Camera parse_camera(const json& j, const std::filesystem::path& source) {
   if (!j.contains("look_at")) fail(source, "camera.look_at", "is missing");
   c.position = get_vec3(j["pos"], source, "camera.pos");
   c.look_at = get_vec3(j["look_at"], source, "camera.look_at");
-  // Camera rays start at pos: beyond the scene's coordinate limit their traversal overflows too.
-  if (!within_coordinate_limit(c.position)) {
-    fail(source, "camera.pos", std::string("is ") + kBeyondCoordinateLimit);
-  }
   if (j.contains("up")) c.up = get_vec3(j["up"], source, "camera.up");
   if (j.contains("fov")) c.fov_degrees = get_number(j["fov"], source, "camera.fov");
-  if (!(c.fov_degrees > 0.0f && c.fov_degrees < 180.0f)) {
-    fail(source, "camera.fov", "must be between 0 and 180 degrees");
-  }
-  glm::vec3 forward = c.look_at - c.position;
-  if (glm::length(forward) == 0.0f) fail(source, "camera.look_at", "must differ from camera.pos");
-  if (glm::length(glm::cross(forward, c.up)) == 0.0f) {
-    fail(source, "camera.up", "must not be parallel to the viewing direction");
+  // The command line's camera has the same check (camera_problem, scene.h).
+  if (const std::optional<CameraProblem> p = camera_problem(c)) {
+    constexpr const char* keys[] = {"camera.pos", "camera.look_at", "camera.up", "camera.fov"};
+    fail(source, keys[static_cast<int>(p->part)], p->message);
   }
   return c;
 }

@@ -46,13 +46,11 @@ size_t ImageComparison::non_finite() const {
   return n;
 }
 
-ImageComparison compare_images(const Image& test, const Image& reference, int block_size) {
-  if (test.width != reference.width || test.height != reference.height) {
-    throw Error("image sizes differ: " + std::to_string(test.width) + "x" +
-                std::to_string(test.height) + " vs reference " + std::to_string(reference.width) +
-                "x" + std::to_string(reference.height));
-  }
-  std::vector<int> tc = colour_channels(test), rc = colour_channels(reference);
+namespace {
+
+// The two images' colour channels must be the same, by name and in order.
+void check_same_channels(const Image& test, const std::vector<int>& tc, const Image& reference,
+                         const std::vector<int>& rc) {
   if (tc.size() != rc.size()) {
     throw Error("colour channels differ: " + std::to_string(tc.size()) + " vs reference " +
                 std::to_string(rc.size()) + " (alpha is ignored)");
@@ -63,6 +61,18 @@ ImageComparison compare_images(const Image& test, const Image& reference, int bl
       throw Error("channels differ: " + a + " vs reference " + b);
     }
   }
+}
+
+}  // namespace
+
+ImageComparison compare_images(const Image& test, const Image& reference, int block_size) {
+  if (test.width != reference.width || test.height != reference.height) {
+    throw Error("image sizes differ: " + std::to_string(test.width) + "x" +
+                std::to_string(test.height) + " vs reference " + std::to_string(reference.width) +
+                "x" + std::to_string(reference.height));
+  }
+  std::vector<int> tc = colour_channels(test), rc = colour_channels(reference);
+  check_same_channels(test, tc, reference, rc);
   ImageComparison c;
   c.width = test.width;
   c.height = test.height;

@@ -329,9 +329,9 @@ void check_values(const Checkpoint& ck, const std::string& name) {
   }
 }
 
-Checkpoint parse(Source& in, uint64_t size, const std::string& name) {
+// The magic and the format version: an older or another format is refused, naming it.
+void check_format(Source& in, uint64_t size, const std::string& name) {
   char magic[8];
-  uint32_t n = 0;
   if (size < sizeof magic || !in.read(magic, sizeof magic) ||
       std::memcmp(magic, kMagicStem, sizeof kMagicStem) != 0) {
     throw Error(name + ": not a swell checkpoint (written by --checkpoint)");
@@ -345,6 +345,30 @@ Checkpoint parse(Source& in, uint64_t size, const std::string& name) {
     throw Error(name + ": a checkpoint of another format (" + std::string(magic, sizeof magic) +
                 "; this swell reads SWELLCK2)");
   }
+}
+
+// The size the header declares, checked against the file's before the film is allocated.
+void check_declared_size(const Header& h, uint32_t n, uint64_t size, const std::string& name) {
+  const uint64_t pixels = h.width * h.height;
+  const uint64_t per_pixel =
+      4 * sizeof(float) + sizeof(uint32_t) + (h.double_sums ? 4 * sizeof(double) : 0);
+  const uint64_t declared = kPrefixBytes + n + pixels * per_pixel + kTrailerBytes;
+  const std::string film_text = std::to_string(h.width) + "x" + std::to_string(h.height) +
+                                (h.double_sums ? " film with double sums" : " film");
+  if (size < declared) {
+    throw Error(name + ": truncated checkpoint (its header declares a " + film_text + ", " +
+                std::to_string(declared) + " bytes; the file has " + std::to_string(size) + ")");
+  }
+  if (size > declared) {
+    throw Error(name + ": trailing bytes after the checkpoint (its header declares a " + film_text +
+                ", " + std::to_string(declared) + " bytes; the file has " + std::to_string(size) +
+                ", " + std::to_string(size - declared) + " more)");
+  }
+}
+
+Checkpoint parse(Source& in, uint64_t size, const std::string& name) {
+  check_format(in, size, name);
+  uint32_t n = 0;
   if (size < kPrefixBytes + kTrailerBytes || !in.read(&n, sizeof n)) {
     throw Error(name + ": truncated checkpoint (" + std::to_string(size) + " bytes)");
   }
@@ -361,22 +385,7 @@ Checkpoint parse(Source& in, uint64_t size, const std::string& name) {
   if (!in.read(text.data(), n)) throw Error(name + ": truncated checkpoint (in the header)");
   const Header h = parse_header(text, name);
 
-  // The size the header declares, checked against the file's before the film is allocated.
-  const uint64_t pixels = h.width * h.height;
-  const uint64_t per_pixel =
-      4 * sizeof(float) + sizeof(uint32_t) + (h.double_sums ? 4 * sizeof(double) : 0);
-  const uint64_t declared = kPrefixBytes + n + pixels * per_pixel + kTrailerBytes;
-  const std::string film_text = std::to_string(h.width) + "x" + std::to_string(h.height) +
-                                (h.double_sums ? " film with double sums" : " film");
-  if (size < declared) {
-    throw Error(name + ": truncated checkpoint (its header declares a " + film_text + ", " +
-                std::to_string(declared) + " bytes; the file has " + std::to_string(size) + ")");
-  }
-  if (size > declared) {
-    throw Error(name + ": trailing bytes after the checkpoint (its header declares a " + film_text +
-                ", " + std::to_string(declared) + " bytes; the file has " + std::to_string(size) +
-                ", " + std::to_string(size - declared) + " more)");
-  }
+  check_declared_size(h, n, size, name);
 
   Checkpoint ck;
   ck.identity = h.identity;

@@ -12,6 +12,26 @@ namespace {
 // fewer than asked); throws when not even the film and the scene fit, saying which limit they
 // exceed: the budget, the largest single allocation, or (a CPU device, whose memory is the
 // host's) the address space the process may still map.
+// On a CPU device, the bytes the process may still map for the wavefront once the film and the
+// host's films and outputs are in (ulimit -v); throws when not even 1024 paths fit. The scene is
+// uploaded already, so it is in what the process maps. A tenth of what is left stays for the
+// driver's own work.
+uint64_t address_space_for_paths(const std::string& image, uint64_t film_bytes, uint64_t host_bytes,
+                                 size_t bytes_per_path) {
+  const uint64_t space = address_space_left() / 10 * 9;
+  const uint64_t to_map = film_bytes + host_bytes + 1024 * bytes_per_path;
+  if (to_map > space) {
+    throw Error("a " + image + " image needs " + mib_text(to_map) +
+                " of host memory for the CPU device's film (" + mib_text(film_bytes) +
+                "), the host's films and outputs (" + mib_text(host_bytes) +
+                ") and at least 1024 paths in flight (" + mib_text(1024 * bytes_per_path) +
+                "), more than the " + mib_text(space) +
+                " this process may still map (90% of what its limit, ulimit -v, leaves); render "
+                "a smaller image");
+  }
+  return space - film_bytes - host_bytes;
+}
+
 size_t fit_wavefront(const DeviceContext& device, const RenderSettings& settings,
                      const RenderControl& control, const DeviceScene& scene, uint64_t film_bytes,
                      size_t bytes_per_path, size_t paths, std::vector<std::string>& warnings) {
@@ -48,20 +68,7 @@ size_t fit_wavefront(const DeviceContext& device, const RenderSettings& settings
   }
   uint64_t left = budget - fixed_bytes;
   if (device.info.is_cpu) {
-    // The scene is uploaded already, so it is in what the process maps; the rest is not yet.
-    // A tenth of what is left stays for the driver's own work.
-    const uint64_t space = address_space_left() / 10 * 9;
-    const uint64_t to_map = film_bytes + host_bytes + 1024 * bytes_per_path;
-    if (to_map > space) {
-      throw Error("a " + image + " image needs " + mib_text(to_map) +
-                  " of host memory for the CPU device's film (" + mib_text(film_bytes) +
-                  "), the host's films and outputs (" + mib_text(host_bytes) +
-                  ") and at least 1024 paths in flight (" + mib_text(1024 * bytes_per_path) +
-                  "), more than the " + mib_text(space) +
-                  " this process may still map (90% of what its limit, ulimit -v, leaves); render "
-                  "a smaller image");
-    }
-    left = std::min(left, space - film_bytes - host_bytes);
+    left = std::min(left, address_space_for_paths(image, film_bytes, host_bytes, bytes_per_path));
   }
   uint64_t fit =
       std::min<uint64_t>(left / bytes_per_path,
@@ -101,6 +108,21 @@ PathBuffers allocate_paths(const DeviceContext& device, size_t& paths, bool wave
   }
 }
 
+// One work-group size for every kernel: each distinct size costs PoCL a compile. An explicit size
+// above what a kernel allows is refused, not clamped: a driver need not check it (PoCL does not,
+// and crashes), and a silent change would make --local-size mean nothing.
+size_t work_group_size(const DeviceContext& device, const Renderer::Impl& k, size_t asked) {
+  const size_t kernel_limit = k.max_local_size(device.info.device);
+  if (asked > kernel_limit) {
+    throw Error("--local-size " + std::to_string(asked) + ": more than the " +
+                std::to_string(kernel_limit) +
+                " work-items a work-group of every kernel may have on '" + device.info.name +
+                "' (CL_KERNEL_WORK_GROUP_SIZE); give at most " + std::to_string(kernel_limit) +
+                ", or 0 to let swell pick");
+  }
+  return asked != 0 ? asked : std::min<size_t>(device.info.is_cpu ? 64 : 128, kernel_limit);
+}
+
 }  // namespace
 
 Renderer::Session::State::State(const DeviceContext& device_context, Renderer::Impl& impl,
@@ -123,20 +145,7 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
                         static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples)),
                         warnings);
 
-  // One work-group size for every kernel: each distinct size costs PoCL a compile.
-  // An explicit size above what a kernel allows is refused, not clamped: a driver need not check
-  // it (PoCL does not, and crashes), and a silent change would make --local-size mean nothing.
-  const size_t kernel_limit = k.max_local_size(device.info.device);
-  size_t local_size = settings.local_size;
-  if (local_size > kernel_limit) {
-    throw Error("--local-size " + std::to_string(local_size) + ": more than the " +
-                std::to_string(kernel_limit) +
-                " work-items a work-group of every kernel may have on '" + device.info.name +
-                "' (CL_KERNEL_WORK_GROUP_SIZE); give at most " + std::to_string(kernel_limit) +
-                ", or 0 to let swell pick");
-  }
-  if (local_size == 0) local_size = std::min<size_t>(device.info.is_cpu ? 64 : 128, kernel_limit);
-
+  const size_t local_size = work_group_size(device, k, settings.local_size);
   describe_in_stats(local_size);
   // The rows of the throughput table, in pipeline order.
   for (const Stage* row : k.rows(wavefront, sorted, has_environment)) stats.kernel(row->name);

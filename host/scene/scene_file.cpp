@@ -528,6 +528,44 @@ SceneFile read_scene_file(const std::filesystem::path& path) {
   return parse_scene_json(read_file(path), path);
 }
 
+namespace {
+
+// The scene file's objs[i] into the scene, an error naming the entry where the file is JSON.
+void load_entry(const SceneFile& file, size_t i, const ObjLoader& load, Scene& scene,
+                Warnings& warnings) {
+  try {
+    load(file.objs[i], scene, warnings);
+  } catch (const Error& e) {
+    if (file.source.extension() != ".json") throw;
+    throw Error(file.source.string() + ": objs[" + std::to_string(i) + "]: " + e.what());
+  }
+}
+
+// A "materials" entry that no OBJ material is called and no objs[i].material names.
+void warn_unused_materials(const SceneFile& file, const std::set<std::string>& used,
+                           Warnings& warnings) {
+  for (const auto& [name, material] : file.materials) {
+    if (!used.count(name)) {
+      warnings.add(file.source.string() + ": \"materials." + name +
+                   "\" is unused: no OBJ material is called '" + name +
+                   "' and no objs[i].material names it");
+    }
+  }
+}
+
+// Each quad light: two black, emissive triangles with a material of their own.
+void add_quad_lights(const SceneFile& file, Scene& scene) {
+  for (size_t i = 0; i < file.quad_lights.size(); ++i) {
+    const QuadLight& q = file.quad_lights[i];
+    int material = static_cast<int>(scene.materials.size());
+    scene.materials.push_back(
+        SceneMaterial{"quad_lights[" + std::to_string(i) + "]", glm::vec3(0.0f), q.radiance});
+    for (const Triangle& t : q.triangles(material)) scene.triangles.push_back(t);
+  }
+}
+
+}  // namespace
+
 Scene load_scene(const SceneFile& file, Warnings& warnings) {
   return load_scene(file, warnings, [&file](const ObjReference& obj, Scene& scene, Warnings& w) {
     // The textures of MTL materials that the scene file replaces are never used: not read.
@@ -545,7 +583,6 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
   for (const std::string& w : file.warnings) warnings.add(w);
   // The environment first: a map that cannot be read fails before a large OBJ is parsed.
   if (file.environment) scene.environment = load_environment(*file.environment, read, warnings);
-  const bool from_json = file.source.extension() == ".json";
   std::set<std::string> used;           // "materials" entries that took effect
   std::map<std::string, int> assigned;  // objs[i].material entries, by their index in the scene
   std::map<std::string, int> textures;  // "materials" entries' diffuse_texture, once read
@@ -567,13 +604,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
     const ObjReference& obj = file.objs[i];
     const size_t first_material = scene.materials.size();
     const size_t first_triangle = scene.triangles.size();
-    try {
-      load(obj, scene, warnings);
-    } catch (const Error& e) {
-      if (!from_json) throw;
-      // Say which entry of the scene file named the broken OBJ.
-      throw Error(file.source.string() + ": objs[" + std::to_string(i) + "]: " + e.what());
-    }
+    load_entry(file, i, load, scene, warnings);
     if (obj.material) {
       // One material for the whole OBJ: its own are used by no triangle, and dropped.
       auto entry = file.materials.find(*obj.material);
@@ -601,20 +632,8 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
     }
     warn_unseen_textures(file, scene, i, first_triangle, warnings);
   }
-  for (const auto& [name, material] : file.materials) {
-    if (!used.count(name)) {
-      warnings.add(file.source.string() + ": \"materials." + name +
-                   "\" is unused: no OBJ material is called '" + name +
-                   "' and no objs[i].material names it");
-    }
-  }
-  for (size_t i = 0; i < file.quad_lights.size(); ++i) {
-    const QuadLight& q = file.quad_lights[i];
-    int material = static_cast<int>(scene.materials.size());
-    scene.materials.push_back(
-        SceneMaterial{"quad_lights[" + std::to_string(i) + "]", glm::vec3(0.0f), q.radiance});
-    for (const Triangle& t : q.triangles(material)) scene.triangles.push_back(t);
-  }
+  warn_unused_materials(file, used, warnings);
+  add_quad_lights(file, scene);
   return scene;
 }
 

@@ -94,6 +94,21 @@ TEST(KernelArgs, ProbeKernelsMatchTheirTable) {
   expect_matches(program_of(file), #name, test::Signature##Args::table());
   SWELL_PROBE_KERNELS(SWELL_CHECK_PROBE_)
 #undef SWELL_CHECK_PROBE_
+  std::map<std::string, cl::Program> lane_programs;  // built as the 8-lane shade kernel is
+  auto lane_program_of = [&](const char* file) -> const cl::Program& {
+    auto it = lane_programs.find(file);
+    if (it == lane_programs.end()) {
+      it = lane_programs
+               .emplace(file, program_with_arg_info(
+                                  files, file, default_build_options() + " -DSWELL_SHADE_LANES=8"))
+               .first;
+    }
+    return it->second;
+  };
+#define SWELL_CHECK_LANE_PROBE_(name, Signature, file) \
+  expect_matches(lane_program_of(file), #name, test::Signature##Args::table());
+  SWELL_PROBE_LANE_KERNELS(SWELL_CHECK_LANE_PROBE_)
+#undef SWELL_CHECK_LANE_PROBE_
 }
 
 // The host's structs take the scene as one field and the kind queues as one array, and set one

@@ -46,13 +46,15 @@ std::vector<float> draw(const FrameConstants& fc, uint32_t pixel, int bounce, in
   Probe& probe = sampler_probe();
   std::vector<FrameConstants> one = {fc};
   cl::Buffer fcb = probe.upload(one);
-  return probe.run<float>("probe_sampler", n, 6, [&](cl::Kernel& k) {
-    k.setArg(0, fcb);
-    k.setArg(1, cl_uint(pixel));
-    k.setArg(2, cl_int(bounce));
-    k.setArg(3, cl_int(dim));
-    k.setArg(4, cl_uint(first));
-    k.setArg(5, cl_uint(n));
+  return probe.run<float>("probe_sampler", n, [&](cl::Kernel& k, const cl::Buffer& out) {
+    test::ProbeSamplerArgs{.fc = fcb,
+                           .pixel = cl_uint(pixel),
+                           .bounce = cl_int(bounce),
+                           .dimension = cl_int(dim),
+                           .first_sample = cl_uint(first),
+                           .n = cl_uint(n),
+                           .out = out}
+        .set(k);
   });
 }
 
@@ -181,14 +183,16 @@ TEST(Sampler, PairsMatchTheirTwoDimensions) {
     for (const Pair& p : kPairs) {
       for (uint32_t pixel : {0u, 1234u}) {
         const uint32_t n = 64;
-        std::vector<float> uv =
-            probe.run<float>("probe_sampler_pair", 2 * n, 6, [&](cl::Kernel& k) {
-              k.setArg(0, fcb);
-              k.setArg(1, cl_uint(pixel));
-              k.setArg(2, cl_int(p.bounce));
-              k.setArg(3, cl_int(p.first));
-              k.setArg(4, cl_uint(0));
-              k.setArg(5, cl_uint(n));
+        std::vector<float> uv = probe.run<float>(
+            "probe_sampler_pair", 2 * n, [&](cl::Kernel& k, const cl::Buffer& out) {
+              test::ProbeSamplerPairArgs{.fc = fcb,
+                                         .pixel = cl_uint(pixel),
+                                         .bounce = cl_int(p.bounce),
+                                         .first = cl_int(p.first),
+                                         .first_sample = cl_uint(0),
+                                         .n = cl_uint(n),
+                                         .out = out}
+                  .set(k);
             });
         std::vector<float> u = draw(fc, pixel, p.bounce, p.first, 0, n);
         std::vector<float> v = draw(fc, pixel, p.bounce, p.first + 1, 0, n);
@@ -205,10 +209,9 @@ TEST(Sampler, PairsMatchTheirTwoDimensions) {
 // (Pascal's triangle mod 2, column k the one before it xor itself shifted by one) times the index.
 TEST(Sampler, SobolSecondDimensionIsTheMatrixProduct) {
   const uint32_t n = 1u << 16, stride = 65537u * 40503u;
-  std::vector<cl_uint> got =
-      sampler_probe().run<cl_uint>("probe_sobol_second", n, 2, [&](cl::Kernel& k) {
-        k.setArg(0, cl_uint(stride));
-        k.setArg(1, cl_uint(n));
+  std::vector<cl_uint> got = sampler_probe().run<cl_uint>(
+      "probe_sobol_second", n, [&](cl::Kernel& k, const cl::Buffer& out) {
+        test::ProbeSobolSecondArgs{.stride = cl_uint(stride), .n = cl_uint(n), .out = out}.set(k);
       });
   int bad = 0;
   for (uint32_t i = 0; i < n; ++i) {
@@ -232,12 +235,14 @@ TEST(Sampler, EightLanesMatchOneLane) {
     cl::Buffer fcb = probe.upload(one);
     for (int d = 0; d < SWELL_RNG_DIMS_PER_BOUNCE; ++d) {
       const uint32_t items = 250;
-      std::vector<cl_int> bad =
-          probe.run<cl_int>("probe_sampler_lanes", items, 4, [&](cl::Kernel& k) {
-            k.setArg(0, fcb);
-            k.setArg(1, cl_int(d == 1 ? -1 : 3));
-            k.setArg(2, cl_int(d));
-            k.setArg(3, cl_uint(items));
+      std::vector<cl_int> bad = probe.run<cl_int>(
+          "probe_sampler_lanes", items, [&](cl::Kernel& k, const cl::Buffer& out) {
+            test::ProbeSamplerLanesArgs{.fc = fcb,
+                                        .bounce = cl_int(d == 1 ? -1 : 3),
+                                        .dimension = cl_int(d),
+                                        .n = cl_uint(items),
+                                        .mismatches = out}
+                .set(k);
           });
       int total = 0;
       for (cl_int b : bad) total += b;

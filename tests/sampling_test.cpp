@@ -59,11 +59,13 @@ std::vector<double> integrate_hemisphere_pdf(Probe& probe, bool cosine, const He
     }
   }
   cl::Buffer d = probe.upload(dirs);
-  std::vector<float> pdf =
-      probe.run<float>("probe_hemisphere_pdf", dirs.size(), 3, [&](cl::Kernel& k) {
-        k.setArg(0, cl_int(cosine));
-        k.setArg(1, static_cast<cl_uint>(dirs.size()));
-        k.setArg(2, d);
+  std::vector<float> pdf = probe.run<float>(
+      "probe_hemisphere_pdf", dirs.size(), [&](cl::Kernel& k, const cl::Buffer& out) {
+        test::ProbeHemispherePdfArgs{.cosine = cl_int(cosine),
+                                     .n = static_cast<cl_uint>(dirs.size()),
+                                     .directions = d,
+                                     .pdf = out}
+            .set(k);
       });
   double cell = (1.0 / (bins.nc * sub)) * (2.0 * kPi / (bins.np * sub));
   std::vector<double> integral(static_cast<size_t>(bins.nc * bins.np), 0.0);
@@ -72,10 +74,10 @@ std::vector<double> integrate_hemisphere_pdf(Probe& probe, bool cosine, const He
 }
 
 std::vector<cl_float4> hemisphere_samples(Probe& probe, bool cosine, size_t n) {
-  return probe.run<cl_float4>("probe_hemisphere", n, 3, [&](cl::Kernel& k) {
-    k.setArg(0, cl_uint(kSeed));
-    k.setArg(1, cl_int(cosine));
-    k.setArg(2, static_cast<cl_uint>(n));
+  return probe.run<cl_float4>("probe_hemisphere", n, [&](cl::Kernel& k, const cl::Buffer& out) {
+    test::ProbeHemisphereArgs{
+        .seed = cl_uint(kSeed), .cosine = cl_int(cosine), .n = static_cast<cl_uint>(n), .out = out}
+        .set(k);
   });
 }
 
@@ -145,10 +147,11 @@ TEST(Sampling, ChiSquareHasPower) {
 TEST(Sampling, UniformTriangleChiSquare) {
   Probe probe;
   const size_t n = 1 << 20;
-  std::vector<cl_float2> samples = probe.run<cl_float2>("probe_triangle", n, 2, [&](cl::Kernel& k) {
-    k.setArg(0, cl_uint(kSeed));
-    k.setArg(1, static_cast<cl_uint>(n));
-  });
+  std::vector<cl_float2> samples =
+      probe.run<cl_float2>("probe_triangle", n, [&](cl::Kernel& k, const cl::Buffer& out) {
+        test::ProbeTriangleArgs{.seed = cl_uint(kSeed), .n = static_cast<cl_uint>(n), .out = out}
+            .set(k);
+      });
   const int g = 16;
   std::vector<double> observed(g * g, 0.0), expected(g * g, 0.0);
   for (const cl_float2& b : samples) {
@@ -184,16 +187,19 @@ Scene emitter_scene(const std::vector<glm::vec3>& emission) {
   return scene;
 }
 
-// Runs one of the probes that take (seed, n, emitter table, table length) over n work-items.
-template <typename T>
+// Runs one of the probes that take (seed, n, emitter table, table length, out), with the
+// arguments `Args`, over n work-items.
+template <typename T, typename Args>
 std::vector<T> run_emitter_probe(Probe& probe, const char* kernel, size_t n,
                                  const std::vector<Emitter>& table) {
   cl::Buffer emitters = probe.upload(table);
-  return probe.run<T>(kernel, n, 4, [&](cl::Kernel& k) {
-    k.setArg(0, cl_uint(kSeed));
-    k.setArg(1, static_cast<cl_uint>(n));
-    k.setArg(2, emitters);
-    k.setArg(3, static_cast<cl_int>(table.size()));
+  return probe.run<T>(kernel, n, [&](cl::Kernel& k, const cl::Buffer& out) {
+    Args{.seed = cl_uint(kSeed),
+         .n = static_cast<cl_uint>(n),
+         .emitters = emitters,
+         .n_emitters = static_cast<cl_int>(table.size()),
+         .out = out}
+        .set(k);
   });
 }
 
@@ -226,7 +232,8 @@ TEST(Sampling, EmitterSelectionProportionalToPowerChiSquare) {
 
   Probe probe;
   const size_t n = 1 << 20;
-  std::vector<cl_int> picks = run_emitter_probe<cl_int>(probe, "probe_emitter", n, table);
+  std::vector<cl_int> picks =
+      run_emitter_probe<cl_int, test::ProbeEmitterArgs>(probe, "probe_emitter", n, table);
   std::vector<double> observed(table.size(), 0.0), expected;
   for (cl_int p : picks) {
     ASSERT_GE(p, 0);
@@ -253,8 +260,8 @@ TEST(Sampling, EmitterRemainderUniformPerEmitterChiSquare) {
   Probe probe;
   const size_t n = 1 << 20;
   const size_t bins = 16;
-  std::vector<cl_float2> picks =
-      run_emitter_probe<cl_float2>(probe, "probe_emitter_remainder", n, table);
+  std::vector<cl_float2> picks = run_emitter_probe<cl_float2, test::ProbeEmitterRemainderArgs>(
+      probe, "probe_emitter_remainder", n, table);
   std::vector<double> observed(table.size() * bins, 0.0), expected;
   for (const cl_float2& p : picks) {
     const int e = static_cast<int>(p.s[0]);
@@ -285,8 +292,16 @@ TEST(Sampling, EightLaneRoutinesMatchTheOnePathRoutines) {
   ASSERT_EQ(table.size(), 5u);
   Probe probe("-DSWELL_SHADE_LANES=8");
   const size_t work_items = (1 << 20) / 8;
+  cl::Buffer emitters = probe.upload(table);
   std::vector<cl_int> bad =
-      run_emitter_probe<cl_int>(probe, "probe_lanes_match", work_items, table);
+      probe.run<cl_int>("probe_lanes_match", work_items, [&](cl::Kernel& k, const cl::Buffer& out) {
+        test::ProbeLanesMatchArgs{.seed = cl_uint(kSeed),
+                                  .n = static_cast<cl_uint>(work_items),
+                                  .emitters = emitters,
+                                  .n_emitters = static_cast<cl_int>(table.size()),
+                                  .mismatches = out}
+            .set(k);
+      });
   size_t mismatches = 0;
   for (cl_int b : bad) mismatches += static_cast<size_t>(b);
   EXPECT_EQ(mismatches, 0u);
@@ -380,11 +395,13 @@ TEST(Sampling, EmissionBoxTestNeverStopsARayTowardsALight) {
     // n / 8 test 8 rays each and the others nothing.
     auto test_rays = [&](const FrameConstants& constants) {
       cl::Buffer fc_buffer = probe.upload(std::vector<FrameConstants>{constants});
-      return probe.run<cl_int>("probe_emission_box", n, 4, [&](cl::Kernel& kk) {
-        kk.setArg(0, fc_buffer);
-        kk.setArg(1, static_cast<cl_uint>(n));
-        kk.setArg(2, o_buffer);
-        kk.setArg(3, d_buffer);
+      return probe.run<cl_int>("probe_emission_box", n, [&](cl::Kernel& kk, const cl::Buffer& out) {
+        test::ProbeEmissionBoxArgs{.fc = fc_buffer,
+                                   .n = static_cast<cl_uint>(n),
+                                   .origins = o_buffer,
+                                   .directions = d_buffer,
+                                   .out = out}
+            .set(kk);
       });
     };
     std::vector<cl_int> out = test_rays(fc);
@@ -449,14 +466,16 @@ void spherical_triangle_chi_square(const SphericalCase& c) {
   Probe probe;
   const size_t n = 1 << 20;
   auto f4 = [](glm::dvec3 v) { return cl_float4{{float(v.x), float(v.y), float(v.z), 0.0f}}; };
-  std::vector<cl_float4> samples =
-      probe.run<cl_float4>("probe_spherical_triangle", n, 6, [&](cl::Kernel& k) {
-        k.setArg(0, cl_uint(kSeed));
-        k.setArg(1, static_cast<cl_uint>(n));
-        k.setArg(2, f4(x));
-        k.setArg(3, f4(v0));
-        k.setArg(4, f4(v1));
-        k.setArg(5, f4(v2));
+  std::vector<cl_float4> samples = probe.run<cl_float4>(
+      "probe_spherical_triangle", n, [&](cl::Kernel& k, const cl::Buffer& out) {
+        test::ProbeSphericalTriangleArgs{.seed = cl_uint(kSeed),
+                                         .n = static_cast<cl_uint>(n),
+                                         .x = f4(x),
+                                         .v0 = f4(v0),
+                                         .v1 = f4(v1),
+                                         .v2 = f4(v2),
+                                         .out = out}
+            .set(k);
       });
   const double omega = solid_angle(x, v0, v1, v2);
   EXPECT_NEAR(samples[0].s[3], omega, 1e-4 * omega);
@@ -519,13 +538,15 @@ TEST(Sampling, SphericalTriangleChiSquareFarAway) {
 TEST(Sampling, EightLaneSphericalTriangleMatchesTheOnePathRoutine) {
   Probe probe("-DSWELL_SHADE_LANES=8");
   const size_t work_items = (1 << 18) / 8;
-  std::vector<cl_int> bad =
-      probe.run<cl_int>("probe_spherical_lanes_match", work_items, 5, [&](cl::Kernel& k) {
-        k.setArg(0, cl_uint(kSeed));
-        k.setArg(1, static_cast<cl_uint>(work_items));
-        k.setArg(2, cl_float4{{-0.3f, -0.2f, 0.5f, 0.0f}});
-        k.setArg(3, cl_float4{{0.6f, -0.1f, 0.55f, 0.0f}});
-        k.setArg(4, cl_float4{{0.1f, 0.7f, 0.45f, 0.0f}});
+  std::vector<cl_int> bad = probe.run<cl_int>(
+      "probe_spherical_lanes_match", work_items, [&](cl::Kernel& k, const cl::Buffer& out) {
+        test::ProbeSphericalLanesMatchArgs{.seed = cl_uint(kSeed),
+                                           .n = static_cast<cl_uint>(work_items),
+                                           .v0 = cl_float4{{-0.3f, -0.2f, 0.5f, 0.0f}},
+                                           .v1 = cl_float4{{0.6f, -0.1f, 0.55f, 0.0f}},
+                                           .v2 = cl_float4{{0.1f, 0.7f, 0.45f, 0.0f}},
+                                           .mismatches = out}
+            .set(k);
       });
   size_t mismatches = 0;
   for (cl_int b : bad) mismatches += static_cast<size_t>(b);
@@ -561,11 +582,11 @@ TEST(Sampling, OrthonormalBasisIsOrthonormal) {
   cl::Buffer nb = probe.upload(normals);
   cl::Buffer bb(test::default_device().context, CL_MEM_WRITE_ONLY,
                 normals.size() * sizeof(cl_float4));
-  std::vector<cl_float4> t =
-      probe.run<cl_float4>("probe_basis", normals.size(), 2, [&](cl::Kernel& k) {
-        k.setArg(0, static_cast<cl_uint>(normals.size()));
-        k.setArg(1, nb);
-        k.setArg(3, bb);
+  std::vector<cl_float4> t = probe.run<cl_float4>(
+      "probe_basis", normals.size(), [&](cl::Kernel& k, const cl::Buffer& out) {
+        test::ProbeBasisArgs{
+            .n = static_cast<cl_uint>(normals.size()), .normals = nb, .t_out = out, .b_out = bb}
+            .set(k);
       });
   std::vector<cl_float4> b(normals.size());
   test::default_device().queue.enqueueReadBuffer(bb, CL_TRUE, 0, b.size() * sizeof(cl_float4),

@@ -12,9 +12,33 @@
   K(probe_bsdf_eval, ProbeBsdfEval, "kernels/bsdf_probe.cl")                          \
   K(probe_ggx, ProbeGgx, "kernels/bsdf_probe.cl")                                     \
   K(probe_environment_sample, ProbeEnvironmentSample, "kernels/environment_probe.cl") \
-  K(probe_environment_eval, ProbeEnvironmentEval, "kernels/environment_probe.cl")
-#define SWELL_PROBE_SIGNATURES(S) \
-  S(ProbeBsdfSample) S(ProbeBsdfEval) S(ProbeGgx) S(ProbeEnvironmentSample) S(ProbeEnvironmentEval)
+  K(probe_environment_eval, ProbeEnvironmentEval, "kernels/environment_probe.cl")     \
+  K(probe_sampler, ProbeSampler, "kernels/sampler_probe.cl")                          \
+  K(probe_sampler_pair, ProbeSamplerPair, "kernels/sampler_probe.cl")                 \
+  K(probe_sobol_second, ProbeSobolSecond, "kernels/sampler_probe.cl")                 \
+  K(probe_hemisphere, ProbeHemisphere, "kernels/sampling_probe.cl")                   \
+  K(probe_hemisphere_pdf, ProbeHemispherePdf, "kernels/sampling_probe.cl")            \
+  K(probe_triangle, ProbeTriangle, "kernels/sampling_probe.cl")                       \
+  K(probe_emitter, ProbeEmitter, "kernels/sampling_probe.cl")                         \
+  K(probe_emitter_remainder, ProbeEmitterRemainder, "kernels/sampling_probe.cl")      \
+  K(probe_basis, ProbeBasis, "kernels/sampling_probe.cl")                             \
+  K(probe_spherical_triangle, ProbeSphericalTriangle, "kernels/sampling_probe.cl")    \
+  K(probe_emission_box, ProbeEmissionBox, "kernels/sampling_probe.cl")
+// The probes that exist only with the 8-lane shade kernel's options (-DSWELL_SHADE_LANES=8),
+// as SWELL_PROBE_KERNELS.
+#define SWELL_PROBE_LANE_KERNELS(K)                                     \
+  K(probe_sampler_lanes, ProbeSamplerLanes, "kernels/sampler_probe.cl") \
+  K(probe_lanes_match, ProbeLanesMatch, "kernels/sampling_probe.cl")    \
+  K(probe_spherical_lanes_match, ProbeSphericalLanesMatch, "kernels/sampling_probe.cl")
+// clang-format off
+#define SWELL_PROBE_SIGNATURES(S)                                                  \
+  S(ProbeBsdfSample) S(ProbeBsdfEval) S(ProbeGgx)                                  \
+  S(ProbeEnvironmentSample) S(ProbeEnvironmentEval)                                \
+  S(ProbeSampler) S(ProbeSamplerPair) S(ProbeSobolSecond) S(ProbeSamplerLanes)     \
+  S(ProbeHemisphere) S(ProbeHemispherePdf) S(ProbeTriangle) S(ProbeEmitter)        \
+  S(ProbeEmitterRemainder) S(ProbeBasis) S(ProbeLanesMatch)                        \
+  S(ProbeSphericalTriangle) S(ProbeSphericalLanesMatch) S(ProbeEmissionBox)
+// clang-format on
 
 // bsdf_probe.cl. `out` is every probe's result, one per work-item.
 #define SWELL_ARGS_ProbeBsdfSample(X)                                                   \
@@ -37,5 +61,51 @@
   X(constant, FrameConstants, fc)                                                         \
   X(in, float4, texels) X(in, float, env_cdf) X(value, uint, n) X(in, float4, directions) \
       X(out, float4, out)
+
+
+// sampler_probe.cl.
+#define SWELL_ARGS_ProbeSampler(X)                                                              \
+  X(constant, FrameConstants, fc)                                                               \
+  X(value, uint, pixel)                                                                         \
+  X(value, int, bounce) X(value, int, dimension) X(value, uint, first_sample) X(value, uint, n) \
+      X(out, float, out)
+#define SWELL_ARGS_ProbeSamplerPair(X)                                                      \
+  X(constant, FrameConstants, fc)                                                           \
+  X(value, uint, pixel)                                                                     \
+  X(value, int, bounce) X(value, int, first) X(value, uint, first_sample) X(value, uint, n) \
+      X(out, float, out)
+#define SWELL_ARGS_ProbeSobolSecond(X) X(value, uint, stride) X(value, uint, n) X(out, uint, out)
+#define SWELL_ARGS_ProbeSamplerLanes(X) \
+  X(constant, FrameConstants, fc)       \
+  X(value, int, bounce) X(value, int, dimension) X(value, uint, n) X(out, int, mismatches)
+
+// sampling_probe.cl.
+#define SWELL_ARGS_ProbeHemisphere(X) \
+  X(value, uint, seed) X(value, int, cosine) X(value, uint, n) X(out, float4, out)
+#define SWELL_ARGS_ProbeHemispherePdf(X) \
+  X(value, int, cosine) X(value, uint, n) X(in, float4, directions) X(out, float, pdf)
+#define SWELL_ARGS_ProbeTriangle(X) X(value, uint, seed) X(value, uint, n) X(out, float2, out)
+#define SWELL_ARGS_ProbeEmitter(X) \
+  X(value, uint, seed)             \
+  X(value, uint, n) X(in, Emitter, emitters) X(value, int, n_emitters) X(out, int, out)
+#define SWELL_ARGS_ProbeEmitterRemainder(X) \
+  X(value, uint, seed)                      \
+  X(value, uint, n) X(in, Emitter, emitters) X(value, int, n_emitters) X(out, float2, out)
+#define SWELL_ARGS_ProbeBasis(X) \
+  X(value, uint, n) X(in, float4, normals) X(out, float4, t_out) X(out, float4, b_out)
+#define SWELL_ARGS_ProbeLanesMatch(X) \
+  X(value, uint, seed)                \
+  X(value, uint, n) X(in, Emitter, emitters) X(value, int, n_emitters) X(out, int, mismatches)
+#define SWELL_ARGS_ProbeSphericalTriangle(X)                                      \
+  X(value, uint, seed)                                                            \
+  X(value, uint, n) X(value, float4, x) X(value, float4, v0) X(value, float4, v1) \
+      X(value, float4, v2) X(out, float4, out)
+#define SWELL_ARGS_ProbeSphericalLanesMatch(X)                                     \
+  X(value, uint, seed)                                                             \
+  X(value, uint, n) X(value, float4, v0) X(value, float4, v1) X(value, float4, v2) \
+      X(out, int, mismatches)
+#define SWELL_ARGS_ProbeEmissionBox(X) \
+  X(constant, FrameConstants, fc)      \
+  X(value, uint, n) X(in, float4, origins) X(in, float4, directions) X(out, int, out)
 
 #endif  // SWELL_PROBE_ARGS_H

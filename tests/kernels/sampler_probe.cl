@@ -1,11 +1,12 @@
 // Exposes the samplers (kernels/sampler.h) to tests/sampler_test.cpp.
+#include "kernels/probe_args.h"
 #include "shading.h"
 #include "shared/device_types.h"
+#include "shared/kernel_args.h"
 
 // The numbers that dimension `dimension` of `bounce` draws for samples first_sample ..
 // first_sample + n - 1 of `pixel`.
-__kernel void probe_sampler(__constant const FrameConstants* fc, uint pixel, int bounce,
-                            int dimension, uint first_sample, uint n, __global float* out) {
+__kernel void probe_sampler(SWELL_PARAMS(ProbeSampler)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   out[i] = sampler_uniform(fc, sampler_pixel_id(fc, pixel), first_sample + i, bounce, dimension);
@@ -13,8 +14,7 @@ __kernel void probe_sampler(__constant const FrameConstants* fc, uint pixel, int
 
 // Both numbers of the 2D pair that begins at dimension `first` of `bounce`, by sampler_uniform2:
 // out[2i] and out[2i + 1] for sample first_sample + i.
-__kernel void probe_sampler_pair(__constant const FrameConstants* fc, uint pixel, int bounce,
-                                 int first, uint first_sample, uint n, __global float* out) {
+__kernel void probe_sampler_pair(SWELL_PARAMS(ProbeSamplerPair)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   float u, v;
@@ -25,7 +25,7 @@ __kernel void probe_sampler_pair(__constant const FrameConstants* fc, uint pixel
 
 // Sobol's second dimension at index (i * stride) ^ i (spread over all 32 bits), as
 // qmc_sobol_second_reversed gives it: bit-reversed.
-__kernel void probe_sobol_second(uint stride, uint n, __global uint* out) {
+__kernel void probe_sobol_second(SWELL_PARAMS(ProbeSobolSecond)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   out[i] = qmc_sobol_second_reversed((i * stride) ^ i);
@@ -35,8 +35,7 @@ __kernel void probe_sobol_second(uint stride, uint n, __global uint* out) {
 // The 8-lane sampler (the CPU `shade` kernel's) against the one-path one: work-item i draws for
 // pixels 8i .. 8i + 7, sample 8i + 3 (lanes differ in both), and counts the lanes where the wide
 // number differs in any bit.
-__kernel void probe_sampler_lanes(__constant const FrameConstants* fc, int bounce, int dimension,
-                                  uint n, __global int* mismatches) {
+__kernel void probe_sampler_lanes(SWELL_PARAMS(ProbeSamplerLanes)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   uint8 pixel = (uint8)(8 * i) + (uint8)(0, 1, 2, 3, 4, 5, 6, 7);

@@ -1,10 +1,12 @@
 // Exposes the device sampling routines to tests/sampling_test.cpp: each probe draws its random
 // numbers exactly as the renderer does (the key of pixel i, sample 0, at bounce 0).
+#include "kernels/probe_args.h"
 #include "shading.h"
 #include "shared/device_types.h"
+#include "shared/kernel_args.h"
 
 // Direction (xyz, in the local frame, z along the normal) and its pdf (w).
-__kernel void probe_hemisphere(uint seed, int cosine, uint n, __global float4* out) {
+__kernel void probe_hemisphere(SWELL_PARAMS(ProbeHemisphere)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   uint key = path_key(seed, i, 0);
@@ -16,15 +18,14 @@ __kernel void probe_hemisphere(uint seed, int cosine, uint n, __global float4* o
 }
 
 // The pdfs at given directions (for integrating them over bins).
-__kernel void probe_hemisphere_pdf(int cosine, uint n, __global const float4* directions,
-                                   __global float* pdf) {
+__kernel void probe_hemisphere_pdf(SWELL_PARAMS(ProbeHemispherePdf)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   pdf[i] = cosine ? cosine_hemisphere_pdf(directions[i].z) : uniform_hemisphere_pdf();
 }
 
 // Barycentrics (b1, b2) of uniform points on a triangle.
-__kernel void probe_triangle(uint seed, uint n, __global float2* out) {
+__kernel void probe_triangle(SWELL_PARAMS(ProbeTriangle)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   uint key = path_key(seed, i, 0);
@@ -35,8 +36,7 @@ __kernel void probe_triangle(uint seed, uint n, __global float2* out) {
 }
 
 // Emitter indices chosen from the light-sampling table.
-__kernel void probe_emitter(uint seed, uint n, __global const Emitter* emitters, int n_emitters,
-                            __global int* out) {
+__kernel void probe_emitter(SWELL_PARAMS(ProbeEmitter)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   uint key = path_key(seed, i, 0);
@@ -46,8 +46,7 @@ __kernel void probe_emitter(uint seed, uint n, __global const Emitter* emitters,
 
 // The emitter chosen for each number, and what remains of the number within its cdf step
 // (emitter_remainder): (emitter, remainder).
-__kernel void probe_emitter_remainder(uint seed, uint n, __global const Emitter* emitters,
-                                      int n_emitters, __global float2* out) {
+__kernel void probe_emitter_remainder(SWELL_PARAMS(ProbeEmitterRemainder)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   float u = rng_uniform(path_key(seed, i, 0), rng_counter(0, SWELL_RNG_LIGHT_U));
@@ -56,8 +55,7 @@ __kernel void probe_emitter_remainder(uint seed, uint n, __global const Emitter*
 }
 
 // The orthonormal basis around given normals: t (xyz) and b (xyz).
-__kernel void probe_basis(uint n, __global const float4* normals, __global float4* t_out,
-                          __global float4* b_out) {
+__kernel void probe_basis(SWELL_PARAMS(ProbeBasis)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   float3 t, b;
@@ -70,8 +68,7 @@ __kernel void probe_basis(uint n, __global const float4* normals, __global float
 // The 8-lane sampling routines (the CPU `shade` kernel's, shading.h) against the one-path ones:
 // work-item i draws the inputs of samples 8i .. 8i + 7 in its lanes and counts the lanes where a
 // wide result differs in any bit from the scalar result for the same inputs.
-__kernel void probe_lanes_match(uint seed, uint n, __global const Emitter* emitters, int n_emitters,
-                                __global int* mismatches) {
+__kernel void probe_lanes_match(SWELL_PARAMS(ProbeLanesMatch)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   uint keys[8];
@@ -132,8 +129,7 @@ __kernel void probe_lanes_match(uint seed, uint n, __global const Emitter* emitt
 
 // Directions uniform over the spherical triangle v0 v1 v2 seen from x (triangle_light.h), with
 // the triangle's solid angle in w.
-__kernel void probe_spherical_triangle(uint seed, uint n, float4 x, float4 v0, float4 v1, float4 v2,
-                                       __global float4* out) {
+__kernel void probe_spherical_triangle(SWELL_PARAMS(ProbeSphericalTriangle)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   uint key = path_key(seed, i, 0);
@@ -146,8 +142,7 @@ __kernel void probe_spherical_triangle(uint seed, uint n, float4 x, float4 v0, f
 #if SWELL_SHADE_LANES == 8
 // The 8-lane spherical triangle routines against the one-path ones, as probe_lanes_match: lane l
 // of work-item i looks from a point of its own at the triangle and draws sample 8i + l.
-__kernel void probe_spherical_lanes_match(uint seed, uint n, float4 v0, float4 v1, float4 v2,
-                                          __global int* mismatches) {
+__kernel void probe_spherical_lanes_match(SWELL_PARAMS(ProbeSphericalLanesMatch)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   uint keys[8];
@@ -185,9 +180,7 @@ __kernel void probe_spherical_lanes_match(uint seed, uint n, float4 v0, float4 v
 // Whether ray i may meet an emissive triangle (ray_may_find_emission, path_vertex.h): bit 0 at
 // width 1 and, where the program has the 8-lane code, bit 1 at width 8, work-item i testing
 // rays 8i .. 8i + 7 (n a multiple of 8). Without the 8-lane code bit 1 repeats bit 0.
-__kernel void probe_emission_box(__constant const FrameConstants* fc, uint n,
-                                 __global const float4* origins, __global const float4* directions,
-                                 __global int* out) {
+__kernel void probe_emission_box(SWELL_PARAMS(ProbeEmissionBox)) {
   uint i = get_global_id(0);
   if (8 * i + 8 > n) return;
   int one[8], wide[8];

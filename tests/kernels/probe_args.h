@@ -23,7 +23,14 @@
   K(probe_emitter_remainder, ProbeEmitterRemainder, "kernels/sampling_probe.cl")      \
   K(probe_basis, ProbeBasis, "kernels/sampling_probe.cl")                             \
   K(probe_spherical_triangle, ProbeSphericalTriangle, "kernels/sampling_probe.cl")    \
-  K(probe_emission_box, ProbeEmissionBox, "kernels/sampling_probe.cl")
+  K(probe_emission_box, ProbeEmissionBox, "kernels/sampling_probe.cl")                \
+  K(ray_keys, SortRayKeys, "kernels/sort_rays.cl")                                    \
+  K(scan_buckets, SortScanBuckets, "kernels/sort_rays.cl")                            \
+  K(scatter_rays, SortScatterRays, "kernels/sort_rays.cl")                            \
+  K(scatter_gather_rays, SortScatterGatherRays, "kernels/sort_rays.cl")               \
+  K(intersect_sorted, SortIntersectSorted, "kernels/sort_rays.cl")                    \
+  K(shadow_sorted, SortShadowSorted, "kernels/sort_rays.cl")                          \
+  K(shadow_queued, SortShadowQueued, "kernels/sort_rays.cl")
 // The probes that exist only with the 8-lane shade kernel's options (-DSWELL_SHADE_LANES=8),
 // as SWELL_PROBE_KERNELS.
 #define SWELL_PROBE_LANE_KERNELS(K)                                     \
@@ -37,7 +44,9 @@
   S(ProbeSampler) S(ProbeSamplerPair) S(ProbeSobolSecond) S(ProbeSamplerLanes)     \
   S(ProbeHemisphere) S(ProbeHemispherePdf) S(ProbeTriangle) S(ProbeEmitter)        \
   S(ProbeEmitterRemainder) S(ProbeBasis) S(ProbeLanesMatch)                        \
-  S(ProbeSphericalTriangle) S(ProbeSphericalLanesMatch) S(ProbeEmissionBox)
+  S(ProbeSphericalTriangle) S(ProbeSphericalLanesMatch) S(ProbeEmissionBox)       \
+  S(SortRayKeys) S(SortScanBuckets) S(SortScatterRays) S(SortScatterGatherRays)    \
+  S(SortIntersectSorted) S(SortShadowSorted) S(SortShadowQueued)
 // clang-format on
 
 // bsdf_probe.cl. `out` is every probe's result, one per work-item.
@@ -107,5 +116,35 @@
 #define SWELL_ARGS_ProbeEmissionBox(X) \
   X(constant, FrameConstants, fc)      \
   X(value, uint, n) X(in, float4, origins) X(in, float4, directions) X(out, int, out)
+
+// sort_rays.cl (the ray reordering of tests/support/ray_sets.h; the traversal kernels there are
+// the sort's, not swell.cl's).
+#define SWELL_ARGS_SortRayKeys(X)                                              \
+  X(in, uint, queue)                                                           \
+  X(value, uint, count) X(in, float4, ray_origin) X(in, float4, ray_direction) \
+      X(value, float4, lo) X(value, float4, origin_scale) X(out, uint, keys) X(out, uint, buckets)
+#define SWELL_ARGS_SortScanBuckets(X) X(out, uint, buckets)
+#define SWELL_ARGS_SortScatterRays(X) \
+  X(in, uint, queue)                  \
+  X(value, uint, count) X(in, uint, keys) X(out, uint, buckets) X(out, uint, sorted_queue)
+#define SWELL_ARGS_SortScatterGatherRays(X)                                                \
+  X(in, uint, queue)                                                                       \
+  X(value, uint, count) X(in, uint, keys) X(out, uint, buckets) X(out, uint, sorted_queue) \
+      X(in, float4, ray_origin) X(in, float4, ray_direction) X(out, float4, sorted_origin) \
+          X(out, float4, sorted_direction)
+#define SWELL_ARGS_SortIntersectSorted(X)                               \
+  X(in, BvhNode, nodes)                                                 \
+  X(in, TriangleBlock, blocks) X(in, uint, queue) X(value, uint, count) \
+      X(in, float4, sorted_origin) X(in, float4, sorted_direction) X(out, float4, hits)
+#define SWELL_ARGS_SortShadowSorted(X)                                  \
+  X(in, BvhNode, nodes)                                                 \
+  X(in, TriangleBlock, blocks) X(in, uint, queue) X(value, uint, count) \
+      X(in, float4, sorted_origin) X(in, float4, sorted_direction)      \
+          X(in, float4, shadow_contribution) X(out, float4, radiance)
+#define SWELL_ARGS_SortShadowQueued(X)                                  \
+  X(in, BvhNode, nodes)                                                 \
+  X(in, TriangleBlock, blocks) X(in, uint, queue) X(value, uint, count) \
+      X(in, float4, shadow_origin) X(in, float4, shadow_direction)      \
+          X(in, float4, shadow_contribution) X(out, float4, radiance)
 
 #endif  // SWELL_PROBE_ARGS_H

@@ -18,6 +18,8 @@
 // rays moved (not counting its cost) had bought 1.04-1.53x, so the coherence is there, but this
 // sort does not buy it back. So the renderer does not run it.
 #include "common.h"
+#include "kernels/probe_args.h"
+#include "shared/kernel_args.h"
 
 // Bits of each axis in the origin's Morton code: 8 octants x 2^(3 * 4) cells.
 #define SWELL_SORT_BITS_PER_AXIS 4
@@ -32,9 +34,7 @@ inline uint sort_spread_bits(uint v) {
 
 // keys[i] = the key of the ray of queue[i]; buckets[key] counts them (zeroed before).
 // origin_scale = 2^bits / scene extent per axis, so a cell is (origin - lo) * origin_scale.
-__kernel void ray_keys(__global const uint* queue, uint count, __global const float4* ray_origin,
-                       __global const float4* ray_direction, float4 lo, float4 origin_scale,
-                       __global uint* keys, __global uint* buckets) {
+__kernel void ray_keys(SWELL_PARAMS(SortRayKeys)) {
   uint i = get_global_id(0);
   if (i >= count) return;
   uint slot = queue[i];
@@ -51,7 +51,7 @@ __kernel void ray_keys(__global const uint* queue, uint count, __global const fl
 
 // Exclusive prefix sum of the bucket counts, in place, by one work-item (a few microseconds for
 // 32768 buckets on a CPU; the other work-items of the group return).
-__kernel void scan_buckets(__global uint* buckets) {
+__kernel void scan_buckets(SWELL_PARAMS(SortScanBuckets)) {
   if (get_global_id(0) != 0) return;
   uint sum = 0;
   for (uint k = 0; k < SWELL_SORT_BUCKETS; ++k) {
@@ -62,8 +62,7 @@ __kernel void scan_buckets(__global uint* buckets) {
 }
 
 // sorted_queue[next offset of keys[i]'s bucket] = queue[i].
-__kernel void scatter_rays(__global const uint* queue, uint count, __global const uint* keys,
-                           __global uint* buckets, __global uint* sorted_queue) {
+__kernel void scatter_rays(SWELL_PARAMS(SortScatterRays)) {
   uint i = get_global_id(0);
   if (i >= count) return;
   sorted_queue[atomic_inc(&buckets[keys[i]])] = queue[i];
@@ -73,12 +72,7 @@ __kernel void scatter_rays(__global const uint* queue, uint count, __global cons
 // traversal reads its rays in order (intersect_sorted, shadow_sorted) and only the hit's write
 // goes to the path's slot. It moves the scattered reads out of the traversal loop into this
 // streaming kernel, where a CPU overlaps their cache misses.
-__kernel void scatter_gather_rays(__global const uint* queue, uint count, __global const uint* keys,
-                                  __global uint* buckets, __global uint* sorted_queue,
-                                  __global const float4* ray_origin,
-                                  __global const float4* ray_direction,
-                                  __global float4* sorted_origin,
-                                  __global float4* sorted_direction) {
+__kernel void scatter_gather_rays(SWELL_PARAMS(SortScatterGatherRays)) {
   uint i = get_global_id(0);
   if (i >= count) return;
   uint slot = queue[i];
@@ -89,10 +83,7 @@ __kernel void scatter_gather_rays(__global const uint* queue, uint count, __glob
 }
 
 // intersect (intersect.cl) over rays already in queue order.
-__kernel void intersect_sorted(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
-                               __global const uint* queue, uint count,
-                               __global const float4* sorted_origin,
-                               __global const float4* sorted_direction, __global float4* hits) {
+__kernel void intersect_sorted(SWELL_PARAMS(SortIntersectSorted)) {
   uint i = get_global_id(0);
   if (i >= count) return;
   Hit h = intersect_closest(nodes, blocks, sorted_origin[i].xyz, sorted_direction[i].xyz, INFINITY);
@@ -100,11 +91,7 @@ __kernel void intersect_sorted(__global const BvhNode* nodes, __global const Tri
 }
 
 // shadow (shadow.cl) over rays already in queue order.
-__kernel void shadow_sorted(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
-                            __global const uint* queue, uint count,
-                            __global const float4* sorted_origin,
-                            __global const float4* sorted_direction,
-                            __global const float4* shadow_contribution, __global float4* radiance) {
+__kernel void shadow_sorted(SWELL_PARAMS(SortShadowSorted)) {
   uint i = get_global_id(0);
   if (i >= count) return;
   uint slot = queue[i];
@@ -117,11 +104,7 @@ __kernel void shadow_sorted(__global const BvhNode* nodes, __global const Triang
 // shadow over the rays of a queue, gathered from their slots, as a renderer whose path state
 // stays in fixed slots would trace them (the renderer's shadow reads its rays packed, in queue
 // order). The sorted queue without the gather.
-__kernel void shadow_queued(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
-                            __global const uint* queue, uint count,
-                            __global const float4* shadow_origin,
-                            __global const float4* shadow_direction,
-                            __global const float4* shadow_contribution, __global float4* radiance) {
+__kernel void shadow_queued(SWELL_PARAMS(SortShadowQueued)) {
   uint i = get_global_id(0);
   if (i >= count) return;
   uint slot = queue[i];

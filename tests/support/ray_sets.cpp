@@ -7,6 +7,8 @@
 
 #include "cl/kernel_sources.h"
 #include "cl/program.h"
+#include "render/kernel_args.h"
+#include "support/probe.h"
 #include "support/test_support.h"
 
 namespace swell::test {
@@ -77,6 +79,61 @@ KernelTracer::KernelTracer(const DeviceContext& device, const Bvh& bvh,
   local_size_ = device.info.is_cpu ? 64 : 128;
 }
 
+// Binds p.kernel, the traversal that prepare chose, to p's rays (sorted or not) and output.
+void KernelTracer::bind_traversal(Prepared& p) const {
+  const cl::Buffer& queue = p.reorder ? p.sorted_queue : p.queue;
+  const cl_uint count = static_cast<cl_uint>(p.set->size());
+  if (p.gather && p.set->any_hit) {
+    SortShadowSortedArgs{.nodes = nodes_,
+                         .blocks = blocks_,
+                         .queue = queue,
+                         .count = count,
+                         .sorted_origin = p.sorted_origin,
+                         .sorted_direction = p.sorted_direction,
+                         .shadow_contribution = p.contribution,
+                         .radiance = p.out}
+        .set(p.kernel);
+  } else if (p.gather) {
+    SortIntersectSortedArgs{.nodes = nodes_,
+                            .blocks = blocks_,
+                            .queue = queue,
+                            .count = count,
+                            .sorted_origin = p.sorted_origin,
+                            .sorted_direction = p.sorted_direction,
+                            .hits = p.out}
+        .set(p.kernel);
+  } else if (p.reorder && p.set->any_hit) {
+    SortShadowQueuedArgs{.nodes = nodes_,
+                         .blocks = blocks_,
+                         .queue = queue,
+                         .count = count,
+                         .shadow_origin = p.origin,
+                         .shadow_direction = p.direction,
+                         .shadow_contribution = p.contribution,
+                         .radiance = p.out}
+        .set(p.kernel);
+  } else if (p.set->any_hit) {
+    ShadowArgs{.nodes = nodes_,
+               .blocks = blocks_,
+               .entries = queue,
+               .count = count,
+               .shadow_origin = p.origin,
+               .shadow_direction = p.direction,
+               .shadow_contribution = p.contribution,
+               .radiance = p.out}
+        .set(p.kernel);
+  } else {
+    IntersectArgs{.nodes = nodes_,
+                  .blocks = blocks_,
+                  .queue = queue,
+                  .count = count,
+                  .ray_origin = p.origin,
+                  .ray_direction = p.direction,
+                  .hits = p.out}
+        .set(p.kernel);
+  }
+}
+
 KernelTracer::Prepared KernelTracer::prepare(const RaySet& set, const Bounds* reorder_bounds,
                                              bool gather) const {
   const size_t n = set.size();
@@ -101,9 +158,6 @@ KernelTracer::Prepared KernelTracer::prepare(const RaySet& set, const Bounds* re
   } else {
     p.kernel = cl::Kernel(program_, set.any_hit ? "shadow" : "intersect");
   }
-  cl_uint index = 0;
-  p.kernel.setArg(index++, nodes_);
-  p.kernel.setArg(index++, blocks_);
   if (reorder_bounds) {
     // tests/kernels/sort_rays.cl: 8 octants x 2^(3 * 4) origin cells.
     const size_t buckets = 8 << 12;
@@ -114,43 +168,48 @@ KernelTracer::Prepared KernelTracer::prepare(const RaySet& set, const Bounds* re
     glm::vec3 e = glm::max(reorder_bounds->extent(), glm::vec3(1e-20f));
     cl_float4 lo{{reorder_bounds->lo.x, reorder_bounds->lo.y, reorder_bounds->lo.z, 0}};
     cl_float4 scale{{16.0f / e.x, 16.0f / e.y, 16.0f / e.z, 0}};
+    const cl_uint count = static_cast<cl_uint>(n);
     p.ray_keys = cl::Kernel(sort_program_, "ray_keys");
-    p.ray_keys.setArg(0, p.queue);
-    p.ray_keys.setArg(1, static_cast<cl_uint>(n));
-    p.ray_keys.setArg(2, p.origin);
-    p.ray_keys.setArg(3, p.direction);
-    p.ray_keys.setArg(4, lo);
-    p.ray_keys.setArg(5, scale);
-    p.ray_keys.setArg(6, p.keys);
-    p.ray_keys.setArg(7, p.buckets);
+    SortRayKeysArgs{.queue = p.queue,
+                    .count = count,
+                    .ray_origin = p.origin,
+                    .ray_direction = p.direction,
+                    .lo = lo,
+                    .origin_scale = scale,
+                    .keys = p.keys,
+                    .buckets = p.buckets}
+        .set(p.ray_keys);
     p.scan_buckets = cl::Kernel(sort_program_, "scan_buckets");
-    p.scan_buckets.setArg(0, p.buckets);
+    SortScanBucketsArgs{.buckets = p.buckets}.set(p.scan_buckets);
     p.scatter_rays = cl::Kernel(sort_program_, p.gather ? "scatter_gather_rays" : "scatter_rays");
-    p.scatter_rays.setArg(0, p.queue);
-    p.scatter_rays.setArg(1, static_cast<cl_uint>(n));
-    p.scatter_rays.setArg(2, p.keys);
-    p.scatter_rays.setArg(3, p.buckets);
-    p.scatter_rays.setArg(4, p.sorted_queue);
     if (p.gather) {
       p.sorted_origin = cl::Buffer(device_.context, CL_MEM_READ_WRITE, n * sizeof(cl_float4));
       p.sorted_direction = cl::Buffer(device_.context, CL_MEM_READ_WRITE, n * sizeof(cl_float4));
-      p.scatter_rays.setArg(5, p.origin);
-      p.scatter_rays.setArg(6, p.direction);
-      p.scatter_rays.setArg(7, p.sorted_origin);
-      p.scatter_rays.setArg(8, p.sorted_direction);
+      SortScatterGatherRaysArgs{.queue = p.queue,
+                                .count = count,
+                                .keys = p.keys,
+                                .buckets = p.buckets,
+                                .sorted_queue = p.sorted_queue,
+                                .ray_origin = p.origin,
+                                .ray_direction = p.direction,
+                                .sorted_origin = p.sorted_origin,
+                                .sorted_direction = p.sorted_direction}
+          .set(p.scatter_rays);
+    } else {
+      SortScatterRaysArgs{.queue = p.queue,
+                          .count = count,
+                          .keys = p.keys,
+                          .buckets = p.buckets,
+                          .sorted_queue = p.sorted_queue}
+          .set(p.scatter_rays);
     }
   }
-  p.kernel.setArg(index++, p.reorder ? p.sorted_queue : p.queue);
-  p.kernel.setArg(index++, static_cast<cl_uint>(n));
-  p.kernel.setArg(index++, p.gather ? p.sorted_origin : p.origin);
-  p.kernel.setArg(index++, p.gather ? p.sorted_direction : p.direction);
   if (set.any_hit) {
     // Unoccluded rays add their contribution (1) to the output, which starts at 0.
     std::vector<cl_float4> ones(n, cl_float4{{1, 1, 1, 0}});
     p.contribution = upload(ones.data(), n * sizeof(cl_float4));
-    p.kernel.setArg(index++, p.contribution);
   }
-  p.kernel.setArg(index++, p.out);
+  bind_traversal(p);
   p.global = (n + local_size_ - 1) / local_size_ * local_size_;
   // Warm-up: PoCL compiles the work-group function on the first launch of a size.
   time(p);

@@ -89,6 +89,8 @@ class KernelTracer {
   TraceResult trace(Prepared& p) const;
 
  private:
+  void bind_traversal(Prepared& p) const;
+
   const DeviceContext& device_;
   cl::Program program_, sort_program_;
   cl::Buffer nodes_, blocks_;

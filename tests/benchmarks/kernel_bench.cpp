@@ -16,6 +16,7 @@
 #include "bvh/bvh_builder.h"
 #include "bvh/ray_queries.h"
 #include "cl/program.h"
+#include "render/kernel_args.h"
 #include "scene/obj_loader.h"
 #include "scene/scene_file.h"
 #include "support/test_support.h"
@@ -131,17 +132,26 @@ void run_rays(benchmark::State& state, const char* kernel_name, const RaySet& ra
   cl::Buffer out(f.device.context, CL_MEM_READ_WRITE, n * 16);
   cl::Buffer contribution = upload(ones.data(), n * 16);
   cl::Kernel k(f.program, kernel_name);
-  k.setArg(0, f.nodes);
-  k.setArg(1, f.blocks);
-  k.setArg(2, queue);
-  k.setArg(3, static_cast<cl_uint>(n));
-  k.setArg(4, origin);
-  k.setArg(5, direction);
+  const cl_uint count = static_cast<cl_uint>(n);
   if (std::string(kernel_name) == "intersect") {
-    k.setArg(6, out);
+    IntersectArgs{.nodes = f.nodes,
+                  .blocks = f.blocks,
+                  .queue = queue,
+                  .count = count,
+                  .ray_origin = origin,
+                  .ray_direction = direction,
+                  .hits = out}
+        .set(k);
   } else {
-    k.setArg(6, contribution);
-    k.setArg(7, out);
+    ShadowArgs{.nodes = f.nodes,
+               .blocks = f.blocks,
+               .entries = queue,
+               .count = count,
+               .shadow_origin = origin,
+               .shadow_direction = direction,
+               .shadow_contribution = contribution,
+               .radiance = out}
+        .set(k);
   }
   size_t global = (n + f.local_size - 1) / f.local_size * f.local_size;
   f.device.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(global),

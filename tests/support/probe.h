@@ -28,16 +28,6 @@ class Probe {
         program_(build_program(device_, kernel_and_probe_files(), root,
                                default_build_options() + " " + extra_options)) {}
 
-  // Runs `name` over n work-items; `set_args` sets every argument but out_arg, the result's.
-  template <typename T>
-  std::vector<T> run(const char* name, size_t n, size_t out_arg,
-                     const std::function<void(cl::Kernel&)>& set_args) {
-    return run<T>(name, n, [&](cl::Kernel& k, const cl::Buffer& out) {
-      set_args(k);
-      k.setArg(static_cast<cl_uint>(out_arg), out);
-    });
-  }
-
   // Runs `name` over n work-items; `bind` sets its arguments, `out` (the result) among them,
   // by name: bind(k, out) is `ProbeXArgs{..., .out = out}.set(k)`.
   template <typename T>

@@ -113,6 +113,8 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"no_objs.json", {"\"objs\"", "missing"}},
       {"camera_degenerate.json", {"camera.look_at", "must differ"}},
       {"camera_far_away.json", {"camera.pos", "beyond +-1e12"}},
+      {"camera_look_at_far_away.json", {"camera.look_at", "beyond +-1e12"}},
+      {"camera_up_along_view.json", {"camera.up", "parallel to the view direction"}},
       {"bad_lights.json", {"\"lights\"", "bsdf, nee or mis"}},
       {"bad_quad_light.json", {"quad_lights[0].corners", "four"}},
       {"dark_quad_light.json", {"quad_lights[0].radiance", "not all zero"}},
@@ -306,6 +308,9 @@ TEST(BadInput, NonRegularFilesAreRefusedBeforeOpening) {
 TEST(BadInput, UnusedMaterialEntryWarnsNamingIt) {
   expect_warning(kCorpus + "unused_material.json",
                  {"unused_material.json", "\"materials.chrome\" is unused"});
+  expect_warning(kCorpus + "duplicate_material_keys.json",
+                 {"duplicate_material_keys.json", "\"materials.paint\" is given twice",
+                  "at line 2 and at line 3"});
 }
 
 // No emitters and no environment: a warning that the scene gets a white sky, and an image lit by

@@ -14,6 +14,11 @@ add_library(swell_test_support STATIC support/test_support.cpp support/image_sta
             ${SWELL_EMBEDDED_TEST_KERNELS})
 target_link_libraries(swell_test_support PUBLIC swell_core GTest::gtest Boost::headers)
 target_include_directories(swell_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# AddressSanitizer reserves terabytes of address space for its shadow memory, so the tests that
+# bound a command's memory with `ulimit -v` bound it by their timeout alone there.
+if(SWELL_SANITIZE)
+  target_compile_definitions(swell_test_support PUBLIC SWELL_SANITIZE_BUILD=1)
+endif()
 # gtest's main with a TMPDIR of its own per test process (support/test_main.cpp), for ctest -j.
 add_library(swell_test_main STATIC support/test_main.cpp)
 target_link_libraries(swell_test_main PUBLIC GTest::gtest)

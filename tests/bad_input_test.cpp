@@ -37,7 +37,12 @@ std::string out_dir() {
 // Runs a command with 4 GB of address space and 20 s: a regression that trusts a declared size
 // fails on its allocation instead of pushing the machine into the OOM killer, and one that opens
 // a FIFO fails on the timeout (exit 124) instead of hanging the suite.
+// Under AddressSanitizer (whose shadow memory needs terabytes of address space) the timeout alone.
+#if SWELL_SANITIZE_BUILD
+const std::string kGuarded = "timeout 20 ";
+#else
 const std::string kGuarded = "ulimit -v 4000000 && timeout 20 ";
+#endif
 
 // A render that must fail: non-zero exit (not a crash) and every fragment in the message.
 void expect_failure(const std::string& args, const std::vector<std::string>& fragments,
@@ -461,6 +466,10 @@ TEST(BadInput, CommandLineNumbersGetTheSceneFilesChecks) {
 // image that does not fit is refused before anything is allocated, with figures that add up.
 TEST(BadInput, ImagesBeyondHostMemoryAreRefusedBeforeAllocating) {
   SWELL_REQUIRE_DEFAULT_SCENE();
+#if SWELL_SANITIZE_BUILD
+  GTEST_SKIP() << "ulimit -v cannot bound a process under AddressSanitizer, which reserves "
+                  "terabytes of address space; the Release suite runs this test";
+#endif
   const std::string guard3 = "ulimit -v 3000000 && timeout 120 ";
   const std::string guard6 = "ulimit -v 6000000 && timeout 120 ";
   expect_refused("--width 20000 --height 20000 --spp 1", {"a 20000x20000 image needs"}, guard3);

@@ -572,7 +572,12 @@ TEST(TimeLimit, StopsCleanlyWithOutputsWritten) {
 
 // 4 GB of address space and 20 s: a reader that trusted checkpoint_huge_film.ck's header would
 // fail on allocating its 21 GiB instead of exhausting the machine.
+// Under AddressSanitizer (whose shadow memory needs terabytes of address space) the timeout alone.
+#if SWELL_SANITIZE_BUILD
+const std::string kGuarded = "timeout 20 ";
+#else
 const std::string kGuarded = "ulimit -v 4000000 && timeout 20 ";
+#endif
 const std::string kCorpus = std::string(SWELL_SOURCE_DIR) + "/tests/corpus/";
 
 TEST(CheckpointCorpus, BadCheckpointsFailNamingTheFileAndTheProblem) {

@@ -62,7 +62,7 @@ RenderResult Renderer::render(const RenderSettings& settings, const Camera& came
   result.film = film.film([&] { return session.read_film(); });
   const uint64_t done = result.film.total_samples();
   RenderStats& stats = result.stats;
-  stats = session.stats();
+  stats = session.final_stats();
   stats.wall_s = policies.elapsed_s();
   stats.samples = done - first;
   double resumed_rays = control.resume_film ? control.resume_film->total_rays() : 0.0;

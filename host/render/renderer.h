@@ -99,7 +99,9 @@ class Renderer {
 
     // The kernel rows and counts of every range rendered so far (wall_s is the caller's).
     const RenderStats& stats() const;
-    RenderStats& stats();
+    // The same with the counters the device keeps (NaN samples, finish_paths' rays) read back
+    // now, a synchronisation: once, after the last range accumulated in place.
+    const RenderStats& final_stats();
     // Warnings of the set-up, e.g. a wavefront made smaller to fit the device.
     const std::vector<std::string>& warnings() const;
     size_t paths() const;

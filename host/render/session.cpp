@@ -221,7 +221,6 @@ bool Renderer::Session::accumulate_range(uint64_t first, uint64_t count,
     }
     return true;
   });
-  st.read_counters();
   return !stopped;
 }
 
@@ -231,6 +230,7 @@ std::optional<Film> Renderer::Session::render_range(uint64_t first, uint64_t cou
   st.clear_film();
   if (!accumulate_range(first, count, stop_requested)) return std::nullopt;
   Film film = read_film();
+  st.read_counters();
   st.stats.samples += count;
   st.stats.total_rays += static_cast<uint64_t>(std::llround(film.total_rays()));
   return film;
@@ -246,7 +246,8 @@ void Renderer::Session::upload_film(const Film& film) {
   state_->upload_film(film);
 }
 
-RenderStats& Renderer::Session::stats() {
+const RenderStats& Renderer::Session::final_stats() {
+  state_->read_counters();
   return state_->stats;
 }
 

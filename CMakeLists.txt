@@ -93,6 +93,29 @@ else()
   target_link_libraries(swell_core PUBLIC tinyobjloader::tinyobjloader)
 endif()
 
+# Intel's CPU OpenCL runtime where scripts/setup.sh installed it (docs/devices-and-mpi.md, "Two
+# OpenCL implementations"). ocl-icd is pointed at its vendors folder from inside swell
+# (host/cl/device.cpp), and every executable loads the runtime's own TBB (2023) at start-up: Intel's
+# runtime, opened later by the ICD loader, shares the process's one libtbb.so.12, and the one
+# OpenImageIO brings (Debian's 2021.8) is too old for it (its platform then lists no device).
+# oneTBB keeps libtbb.so.12 backward compatible, so OpenImageIO runs on the newer one. Not in the
+# sanitizer build: see docs/testing.md.
+set(SWELL_INTEL_OPENCL_DIR "${CMAKE_SOURCE_DIR}/deps/intel-opencl" CACHE PATH
+    "Where scripts/setup.sh installs Intel's CPU OpenCL runtime")
+if(EXISTS "${SWELL_INTEL_OPENCL_DIR}/lib/libtbb.so.12" AND EXISTS "${SWELL_INTEL_OPENCL_DIR}/vendors"
+   AND NOT SWELL_SANITIZE)
+  set(SWELL_HAVE_INTEL_OPENCL ON)
+  target_compile_definitions(swell_core PRIVATE
+                             SWELL_INTEL_OPENCL_VENDORS="${SWELL_INTEL_OPENCL_DIR}/vendors")
+  target_link_options(swell_core PUBLIC "LINKER:--no-as-needed"
+                      "${SWELL_INTEL_OPENCL_DIR}/lib/libtbb.so.12" "LINKER:--as-needed"
+                      "LINKER:-rpath,${SWELL_INTEL_OPENCL_DIR}/lib")
+  message(STATUS "swell: Intel's CPU OpenCL runtime in ${SWELL_INTEL_OPENCL_DIR}")
+else()
+  set(SWELL_HAVE_INTEL_OPENCL OFF)
+  message(STATUS "swell: PoCL alone (no Intel OpenCL runtime in ${SWELL_INTEL_OPENCL_DIR})")
+endif()
+
 add_executable(swell host/main.cpp)
 target_link_libraries(swell PRIVATE swell_core)
 target_compile_options(swell PRIVATE -Wall -Wextra)

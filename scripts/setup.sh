@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Shared by render.sh, test.sh and bench.sh: install the Debian packages swell needs (only those
-# missing), then configure and build into $SWELL_BUILD_DIR (default build/, Release).
+# missing) and Intel's CPU OpenCL runtime into deps/intel-opencl (unless SWELL_NO_INTEL_OPENCL=1),
+# then configure and build into $SWELL_BUILD_DIR (default build/, Release).
 # Safe to run from any state: a fresh machine, an existing build, a re-run.
 set -euo pipefail
 
@@ -56,4 +57,56 @@ swell_build_sanitize() {
   swell_build -DSWELL_SANITIZE=ON
 }
 
+# Intel's oneAPI CPU OpenCL runtime, the second OpenCL implementation beside PoCL
+# (docs/devices-and-mpi.md, "Two OpenCL implementations"): three pinned wheels from PyPI, installed
+# by pip into a prefix of this checkout's own (deps/, git-ignored), never system-wide. Nothing is
+# written outside the checkout: swell finds the runtime through the vendors folder written here,
+# which the build names (CMakeLists.txt, SWELL_INTEL_OPENCL_DIR).
+SWELL_INTEL_OPENCL_DIR="$SWELL_ROOT/deps/intel-opencl"
+SWELL_INTEL_OPENCL_WHEELS=(intel-opencl-rt==2026.2.1 tbb==2023.2.0 intel-cmplr-lib-rt==2026.2.1)
+
+swell_install_intel_opencl() {
+  local prefix="$SWELL_INTEL_OPENCL_DIR" stamp="$SWELL_INTEL_OPENCL_DIR/installed"
+  if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "${SWELL_INTEL_OPENCL_WHEELS[*]}" ]; then
+    echo "setup: installing Intel's CPU OpenCL runtime (${SWELL_INTEL_OPENCL_WHEELS[*]}, about" \
+      "260 MB from PyPI) into $prefix; SWELL_NO_INTEL_OPENCL=1 skips it" >&2
+    local staging="$prefix.staging"
+    rm -rf "$staging"
+    # --prefix also turns off pip's refusal to touch a Debian-managed Python (PEP 668): nothing is
+    # installed into it. --no-deps: the three wheels are the whole runtime, pinned together.
+    if ! /usr/bin/python3 -m pip install --quiet --disable-pip-version-check --no-warn-script-location \
+      --no-compile --no-deps --root-user-action=ignore --prefix "$staging" "${SWELL_INTEL_OPENCL_WHEELS[@]}" >&2; then
+      rm -rf "$staging"
+      echo "setup: pip could not install Intel's OpenCL runtime; set SWELL_NO_INTEL_OPENCL=1 to" \
+        "build and test with PoCL alone" >&2
+      exit 1
+    fi
+    # Debian's pip puts a --prefix install under local/ (its posix_local scheme); others do not.
+    local tree="$staging"
+    [ -d "$staging/local/lib" ] && tree="$staging/local"
+    rm -rf "$prefix"
+    mkdir -p "$prefix"
+    mv "$tree/lib" "$prefix/lib"
+    rm -rf "$staging"
+    # The wheel's own ICD loader stays out: PoCL and Intel both come through Debian's ocl-icd,
+    # which the build links. Its ICD files name a placeholder prefix and are not used either.
+    rm -f "$prefix"/lib/libOpenCL.so*
+    rm -rf "$prefix"/lib/python3*
+    echo "${SWELL_INTEL_OPENCL_WHEELS[*]}" >"$stamp"
+  fi
+  # The vendors folder swell points ocl-icd at: Intel's ICD and every system ICD beside it
+  # (symbolic links, so an edited system ICD is seen at once; a new one after the next setup run).
+  # vendors-intel holds Intel's alone, for the tests on Intel (tests/CMakeLists.txt).
+  local icd="$prefix/lib/libintelocl.so"
+  mkdir -p "$prefix/vendors" "$prefix/vendors-intel"
+  find "$prefix/vendors" -maxdepth 1 -type l -name '*.icd' -delete
+  for f in /etc/OpenCL/vendors/*.icd; do
+    [ -e "$f" ] && ln -s "$f" "$prefix/vendors/$(basename "$f")"
+  done
+  echo "$icd" >"$prefix/vendors/swell-intel-cpu.icd"
+  echo "$icd" >"$prefix/vendors-intel/swell-intel-cpu.icd"
+}
+
+if [ "${SWELL_NO_INTEL_OPENCL:-0}" != "1" ]; then SWELL_PACKAGES+=(python3-pip); fi
 swell_install_packages "${SWELL_PACKAGES[@]}"
+if [ "${SWELL_NO_INTEL_OPENCL:-0}" != "1" ]; then swell_install_intel_opencl; fi

@@ -4,6 +4,9 @@
 #include <cctype>
 #include <charconv>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
 #include <sstream>
 
 #include "core/error.h"
@@ -34,9 +37,38 @@ constexpr const char* kInstallHint =
     "install an OpenCL driver, e.g. PoCL for the CPU: sudo apt-get install pocl-opencl-icd "
     "(then `clinfo -l` should list a device)";
 
+bool is_pocl(const std::string& platform_name) {
+  return platform_name.find("Portable Computing Language") != std::string::npos;
+}
+
+// Points ocl-icd (Debian's ICD loader, which the build links) at the vendors folder that
+// scripts/setup.sh wrote beside Intel's runtime in this checkout: Intel's ICD and links to every
+// system ICD. It must happen before the loader's first call, which reads the variable once per
+// process; child processes (the tests' `swell render`, mpirun's ranks) inherit it. Nothing is
+// written outside the checkout, so other checkouts and programs on the machine are unaffected.
+void use_checkout_opencl_vendors() {
+#ifdef SWELL_INTEL_OPENCL_VENDORS
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const auto set = [](const char* name) {
+      const char* v = std::getenv(name);
+      return v && *v;
+    };
+    if (set("OCL_ICD_VENDORS") || set("OPENCL_VENDOR_PATH")) return;  // the user's choice
+    if (const char* off = std::getenv("SWELL_NO_INTEL_OPENCL"); off && std::string(off) == "1") {
+      return;
+    }
+    std::error_code ec;
+    if (!std::filesystem::is_directory(SWELL_INTEL_OPENCL_VENDORS, ec)) return;
+    ::setenv("OCL_ICD_VENDORS", SWELL_INTEL_OPENCL_VENDORS, 0);
+  });
+#endif
+}
+
 }  // namespace
 
 std::vector<DeviceInfo> list_devices() {
+  use_checkout_opencl_vendors();
   std::vector<cl::Platform> platforms;
   try {
     cl::Platform::get(&platforms);
@@ -46,8 +78,16 @@ std::vector<DeviceInfo> list_devices() {
                 "): " + kInstallHint);
   }
   if (platforms.empty()) throw Error(std::string("no OpenCL platform found: ") + kInstallHint);
-  std::vector<DeviceInfo> out;
+  std::vector<std::pair<std::string, cl::Platform>> named;
   for (const cl::Platform& platform : platforms) {
+    named.emplace_back(trim(platform.getInfo<CL_PLATFORM_NAME>()), platform);
+  }
+  std::stable_sort(named.begin(), named.end(), [](const auto& a, const auto& b) {
+    if (is_pocl(a.first) != is_pocl(b.first)) return is_pocl(a.first);
+    return a.first < b.first;
+  });
+  std::vector<DeviceInfo> out;
+  for (const auto& [platform_name, platform] : named) {
     std::vector<cl::Device> devices;
     try {
       platform.getDevices(CL_DEVICE_TYPE_ALL, &devices);
@@ -59,7 +99,9 @@ std::vector<DeviceInfo> list_devices() {
       d.index = static_cast<int>(out.size());
       d.platform = platform;
       d.device = device;
-      d.platform_name = trim(platform.getInfo<CL_PLATFORM_NAME>());
+      d.platform_name = platform_name;
+      d.platform_vendor = trim(platform.getInfo<CL_PLATFORM_VENDOR>());
+      d.platform_version = trim(platform.getInfo<CL_PLATFORM_VERSION>());
       d.name = trim(device.getInfo<CL_DEVICE_NAME>());
       d.vendor = trim(device.getInfo<CL_DEVICE_VENDOR>());
       cl_device_type type = device.getInfo<CL_DEVICE_TYPE>();
@@ -122,12 +164,17 @@ DeviceInfo select_device(const std::string& spec) {
                 std::to_string(devices.size() - 1) + "); the devices are:\n" +
                 format_device_table(devices));
   } else {
+    // Platforms first: on an Intel CPU, PoCL's device is called "pthread-...-Intel(R) Xeon ...",
+    // yet `--device intel` means Intel's platform.
     std::string needle = lower(spec);
     for (const DeviceInfo& d : devices) {
-      if (lower(d.name).find(needle) != std::string::npos ||
-          lower(d.platform_name).find(needle) != std::string::npos) {
+      if (lower(d.platform_name).find(needle) != std::string::npos ||
+          lower(d.platform_vendor).find(needle) != std::string::npos) {
         return d;
       }
+    }
+    for (const DeviceInfo& d : devices) {
+      if (lower(d.name).find(needle) != std::string::npos) return d;
     }
   }
   throw Error("--device " + spec +

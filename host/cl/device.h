@@ -15,6 +15,8 @@ struct DeviceInfo {
   cl::Platform platform;
   cl::Device device;
   std::string platform_name;
+  std::string platform_vendor;   // "The pocl project", "Intel(R) Corporation"
+  std::string platform_version;  // the implementation's own version string
   std::string name;
   std::string vendor;
   std::string type;  // "CPU", "GPU", "accelerator" or "other"
@@ -27,13 +29,21 @@ struct DeviceInfo {
   std::string driver_version;
 };
 
-// Every device of every platform. Throws swell::Error saying how to install PoCL when there is
-// no OpenCL platform at all.
+// Every device of every platform: PoCL's platform first (so that index 0 and the default device
+// are what they were before a second implementation was installed), then the others by platform
+// name, so the indices do not depend on the order the ICD loader reads its vendors folder in.
+// Throws swell::Error saying how to install PoCL when there is no OpenCL platform at all.
+//
+// Intel's CPU runtime, where scripts/setup.sh installed it into this checkout, is listed beside
+// the system's ICDs: before the first OpenCL call, swell points ocl-icd at the checkout's vendors
+// folder (OCL_ICD_VENDORS), unless OCL_ICD_VENDORS or OPENCL_VENDOR_PATH is set already or
+// SWELL_NO_INTEL_OPENCL=1 (docs/devices-and-mpi.md, "Two OpenCL implementations").
 std::vector<DeviceInfo> list_devices();
 
 // The device a --device spec names: an index into list_devices(), or a case-insensitive substring
-// of the platform or device name; an empty spec picks the first CPU device (else the first
-// device). Throws swell::Error listing the devices when nothing matches.
+// of the platform name or vendor (`pocl`, `intel`), else of the device name (`pthread`); an empty
+// spec picks the first CPU device (else the first device). Throws swell::Error listing the
+// devices when nothing matches.
 DeviceInfo select_device(const std::string& spec);
 
 // The devices a --device list names: indices or names (as select_device reads them) separated by

@@ -64,7 +64,7 @@ TEST(KernelArgs, EveryKernelMatchesTheTable) {
     SCOPED_TRACE(lanes);
     const DeviceContext& device = test::default_device();
     cl::Program program = program_with_arg_info(embedded_kernel_files(), "swell.cl",
-                                                build_options_for(device, lanes, 8));
+                                                build_options_for(device.info, lanes, 8));
     size_t kernels = 0;
 #define SWELL_CHECK_KERNEL_(name, Signature)                \
   expect_matches(program, #name, Signature##Args::table()); \

@@ -71,9 +71,11 @@ void add_vec3(CLI::App* app, const std::string& name, std::optional<glm::vec3>& 
 
 void add_device_options(CLI::App* render, RenderOptions& ro, Finish& finish) {
   render->add_option("--device", ro.device,
-                     "Device: index from `swell devices`, or part of a platform or device name "
-                     "(default: the first CPU device); several separated by commas, or all, "
-                     "split the render across them");
+                     "Device: index from `swell devices`, or part of a platform name or vendor "
+                     "(pocl, intel) or device name (default: the first CPU device, PoCL's); "
+                     "several separated by commas, or all, split the render across them; auto: "
+                     "the fastest CPU implementation, by a short calibration render cached in "
+                     "~/.cache/swell/auto-device.json");
   add_integer(render, "--chunk-spp", ro.chunk_spp, {1, kIntMax},
               "With several devices or under mpirun: samples per pixel of each chunk the devices "
               "and ranks pull",

@@ -21,7 +21,9 @@
 #include "image/image_io.h"
 #include "mpi/distributed_render.h"
 #include "mpi/job.h"
+#include "render/auto_device.h"
 #include "render/checkpoint.h"
+#include "render/pipeline.h"
 #include "render/render_loop.h"
 #include "render/renderer.h"
 #include "scene/scene_file.h"
@@ -337,8 +339,16 @@ int report_stop(const RenderResult& result, const RenderSettings& settings,
 
 }  // namespace
 
+// The table, then each implementation's version and the options its kernels are built with by
+// default (a render's stats say what they were built with: --cl-options adds to these).
 int run_devices() {
-  std::fputs(format_device_table(list_devices()).c_str(), stdout);
+  const std::vector<DeviceInfo> devices = list_devices();
+  std::fputs(format_device_table(devices).c_str(), stdout);
+  for (const DeviceInfo& d : devices) {
+    std::printf("%d: %s, %s; kernels built with %s\n", d.index, d.platform_version.c_str(),
+                d.opencl_c_version.c_str(),
+                build_options_for(d, "", default_shade_lanes(d)).c_str());
+  }
   return 0;
 }
 
@@ -470,13 +480,27 @@ Rendered render_in_job(mpi::Job& job, const OpenDevices& devices, const RenderSe
   return r;
 }
 
+bool is_auto(std::string spec) {
+  std::transform(spec.begin(), spec.end(), spec.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return spec == "auto";
+}
+
 // The devices of --device, checked against what the render asks of them.
 std::vector<DeviceInfo> select_render_devices(const RenderOptions& options,
                                               const OutputPlan& plan) {
   if (options.chunk_spp <= 0) {
     throw Error("--chunk-spp " + std::to_string(options.chunk_spp) + ": must be positive");
   }
-  std::vector<DeviceInfo> infos = select_devices(options.device);
+  std::vector<DeviceInfo> infos;
+  if (is_auto(options.device)) {
+    const AutoChoice choice = choose_auto_device(auto_device_cache_file());
+    std::fprintf(stderr, "--device auto: %s (%s): %s\n", choice.device.name.c_str(),
+                 choice.device.platform_name.c_str(), choice.how.c_str());
+    infos = {choice.device};
+  } else {
+    infos = select_devices(options.device);
+  }
   if (infos.size() > 1 && !plan.snapshot_spp.empty()) {
     throw Error("--snapshot-spp: snapshots are written by one device only, not with --device " +
                 options.device);

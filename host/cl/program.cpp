@@ -22,6 +22,16 @@ std::string default_build_options() {
          " -DSWELL_BLOCK_SIZE=" + std::to_string(SWELL_BLOCK_SIZE);
 }
 
+std::filesystem::path user_cache_dir() {
+  if (const char* d = std::getenv("SWELL_CACHE_DIR"); d && *d) return d;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x)
+    return std::filesystem::path(x) / "swell";
+  if (const char* home = std::getenv("HOME"); home && *home) {
+    return std::filesystem::path(home) / ".cache" / "swell";
+  }
+  return {};
+}
+
 namespace {
 
 // FNV-1a of everything the compiled binary depends on, each part followed by a 0xff separator.
@@ -36,23 +46,16 @@ std::string cache_key(const std::string& source, const std::string& options, con
   return hex64(h);
 }
 
-// $SWELL_CACHE_DIR, else $XDG_CACHE_HOME/swell, else ~/.cache/swell; empty when caching is off
-// or no folder is known. Off by default on PoCL: it caches compiled kernels itself
-// (POCL_KERNEL_CACHE, on by default), and a program created from a binary misses that cache, so
-// start-up measured 1.6 s with swell's cache against 0.1 s with PoCL's alone. SWELL_KERNEL_CACHE=0
-// or 1 forces it off or on.
+// user_cache_dir(); empty when caching is off or no folder is known. Off by default on PoCL: it
+// caches compiled kernels itself (POCL_KERNEL_CACHE, on by default), and a program created from a
+// binary misses that cache, so start-up measured 1.6 s with swell's cache against 0.1 s with PoCL's
+// alone. SWELL_KERNEL_CACHE=0 or 1 forces it off or on.
 std::filesystem::path cache_dir(const DeviceInfo& device) {
   const char* force = std::getenv("SWELL_KERNEL_CACHE");
   if (force && std::string(force) == "0") return {};
   bool pocl = device.platform_name.find("Portable Computing Language") != std::string::npos;
   if (pocl && !(force && std::string(force) == "1")) return {};
-  if (const char* d = std::getenv("SWELL_CACHE_DIR"); d && *d) return d;
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x)
-    return std::filesystem::path(x) / "swell";
-  if (const char* home = std::getenv("HOME"); home && *home) {
-    return std::filesystem::path(home) / ".cache" / "swell";
-  }
-  return {};
+  return user_cache_dir();
 }
 
 [[noreturn]] void throw_build_error(const cl::Program& program, const DeviceContext& device,

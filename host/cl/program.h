@@ -1,6 +1,7 @@
 // Building the OpenCL program from the embedded kernel sources.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <string_view>
 
@@ -12,6 +13,10 @@ namespace swell {
 // The build options every swell program uses: OpenCL C 1.2, no vendor extensions, no fast-math
 // (isfinite() must keep working to drop NaN samples), and the host's BVH layout constants.
 std::string default_build_options();
+
+// swell's cache folder: $SWELL_CACHE_DIR, else $XDG_CACHE_HOME/swell, else ~/.cache/swell; empty
+// when none is known. It holds compiled kernels and the --device auto choice.
+std::filesystem::path user_cache_dir();
 
 // Builds `root` (a file of `files`, with its includes expanded) for the context's device. Throws
 // swell::Error with the compiler's build log when the build fails.

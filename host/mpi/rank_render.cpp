@@ -44,6 +44,9 @@ nlohmann::json rank_stats_json(const RankWork& work) {
 RenderStats stats_from_json(const nlohmann::json& j) {
   RenderStats s;
   s.device = j.at("device").get<std::string>();
+  s.platform = j.at("platform").get<std::string>();
+  s.opencl_c = j.at("opencl_c").get<std::string>();
+  s.build_options = j.at("build_options").get<std::string>();
   s.integrator = j.at("integrator").get<std::string>();
   s.width = j.at("width");
   s.height = j.at("height");

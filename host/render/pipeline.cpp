@@ -9,8 +9,8 @@ namespace swell {
 
 // Paths per work-item of the shade kernels (kernels/lanes.h): on a CPU, 8 lanes of one AVX
 // register shade 8 paths at once; a GPU shades one path per work-item.
-int default_shade_lanes(const DeviceContext& device) {
-  return device.info.is_cpu ? 8 : 1;
+int default_shade_lanes(const DeviceInfo& device) {
+  return device.is_cpu ? 8 : 1;
 }
 
 // The value of `-Dname=value` in `options`, if it is there. The host sizes launches by
@@ -39,12 +39,10 @@ std::optional<int> defined_value(const std::string& options, const std::string& 
 //   launches by (defined_value of `extra`, else default_shade_lanes);
 // - SWELL_GROUP_APPEND_SERIAL: on a CPU, the queue appends add up each work-group's pushes in a
 //   loop rather than with local atomics (kernels/queue_append.h).
-std::string build_options_for(const DeviceContext& device, const std::string& extra,
-                              int shade_lanes) {
+std::string build_options_for(const DeviceInfo& device, const std::string& extra, int shade_lanes) {
   std::string options = default_build_options();
   if (extra.find("SWELL_GROUP_APPEND_SERIAL") == std::string::npos) {
-    options +=
-        device.info.is_cpu ? " -DSWELL_GROUP_APPEND_SERIAL=1" : " -DSWELL_GROUP_APPEND_SERIAL=0";
+    options += device.is_cpu ? " -DSWELL_GROUP_APPEND_SERIAL=1" : " -DSWELL_GROUP_APPEND_SERIAL=0";
   }
   if (extra.find("SWELL_SHADE_LANES") == std::string::npos) {
     options += " -DSWELL_SHADE_LANES=" + std::to_string(shade_lanes);
@@ -60,9 +58,9 @@ bool is_allocation_error(cl_int code) {
 Renderer::Impl::Impl(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
                      const std::string& extra_options)
     : scene(device, scene, bvh),
-      shade_lanes(
-          defined_value(extra_options, "SWELL_SHADE_LANES").value_or(default_shade_lanes(device))),
-      program(build_program(device, embedded_kernel_files(), "swell.cl",
-                            build_options_for(device, extra_options, shade_lanes))) {}
+      shade_lanes(defined_value(extra_options, "SWELL_SHADE_LANES")
+                      .value_or(default_shade_lanes(device.info))),
+      build_options(build_options_for(device.info, extra_options, shade_lanes)),
+      program(build_program(device, embedded_kernel_files(), "swell.cl", build_options)) {}
 
 }  // namespace swell

@@ -124,10 +124,9 @@ class Launcher {
 };
 
 // The program's build options for this device, then `extra` (see pipeline.cpp).
-int default_shade_lanes(const DeviceContext& device);
+int default_shade_lanes(const DeviceInfo& device);
 std::optional<int> defined_value(const std::string& options, const std::string& name);
-std::string build_options_for(const DeviceContext& device, const std::string& extra,
-                              int shade_lanes);
+std::string build_options_for(const DeviceInfo& device, const std::string& extra, int shade_lanes);
 bool is_allocation_error(cl_int code);
 
 // Queue sizes the device counts per bounce of the wavefront, in queue_counts: the paths that go on
@@ -232,7 +231,8 @@ struct Renderer::Impl {
        const std::string& extra_options);
 
   DeviceScene scene;
-  int shade_lanes;  // SWELL_SHADE_LANES: each shade work-item shades this many paths
+  int shade_lanes;            // SWELL_SHADE_LANES: each shade work-item shades this many paths
+  std::string build_options;  // what the program was built with (in the stats)
   cl::Program program;
   // A stage per kernel of SWELL_KERNELS (kernels/shared/kernel_args.h), of the same name: raygen,
   // intersect, intersect_sorted, shade_diffuse, ..., finish_paths.

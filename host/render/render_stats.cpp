@@ -48,6 +48,10 @@ std::string format_stats_table(const RenderStats& s) {
     if (s.finish_rays > 0) out << " + " << s.finish_rays << " in finish_paths";
   }
   out << ")\n";
+  if (!s.platform.empty()) {
+    out << "OpenCL: " << s.platform << ", " << s.opencl_c << "; kernels built with "
+        << s.build_options << "\n";
+  }
   if (s.nonfinite_samples > 0) {
     out << "dropped " << s.nonfinite_samples << " NaN or infinite samples\n";
   }
@@ -63,6 +67,9 @@ nlohmann::json stats_to_json(const RenderStats& s) {
                        {"items_per_s", k.items_per_s()}};
   }
   return {{"device", s.device},
+          {"platform", s.platform},
+          {"opencl_c", s.opencl_c},
+          {"build_options", s.build_options},
           {"integrator", s.integrator},
           {"width", s.width},
           {"height", s.height},
@@ -113,6 +120,13 @@ RenderStats sum_device_stats(const std::vector<DeviceShare>& devices) {
       total.setup_s = 0.0;
     } else {
       total.device += " + " + s.device;
+      // Unlike implementations (`--device pocl,intel`): each one's own, in device order.
+      const auto join = [](std::string& into, const std::string& one) {
+        if (into.find(one) == std::string::npos) into += " + " + one;
+      };
+      join(total.platform, s.platform);
+      join(total.opencl_c, s.opencl_c);
+      join(total.build_options, s.build_options);
     }
     total.paths += s.paths;
     total.device_bytes += s.device_bytes;

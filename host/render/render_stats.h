@@ -18,6 +18,9 @@ struct KernelStats {
 
 struct RenderStats {
   std::string device;
+  std::string platform;       // the OpenCL implementation: its platform name and version
+  std::string opencl_c;       // the device's OpenCL C version
+  std::string build_options;  // the kernel program's build options
   std::string integrator;
   int width = 0;
   int height = 0;

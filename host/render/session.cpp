@@ -182,6 +182,9 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
 
 void Renderer::Session::State::describe_in_stats(size_t local_size) {
   stats.device = device.info.name;
+  stats.platform = device.info.platform_name + " (" + device.info.platform_version + ")";
+  stats.opencl_c = device.info.opencl_c_version;
+  stats.build_options = k.build_options;
   stats.integrator = to_string(settings.integrator);
   stats.width = settings.width;
   stats.height = settings.height;

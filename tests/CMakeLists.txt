@@ -21,7 +21,9 @@ if(SWELL_SANITIZE)
 endif()
 # gtest's main with a TMPDIR of its own per test process (support/test_main.cpp), for ctest -j.
 add_library(swell_test_main STATIC support/test_main.cpp)
-target_link_libraries(swell_test_main PUBLIC GTest::gtest)
+target_link_libraries(swell_test_main PUBLIC GTest::gtest swell_core)
+target_compile_definitions(swell_test_main PRIVATE
+                           SWELL_TEST_INTEL_OPENCL_DIR="${SWELL_INTEL_OPENCL_DIR}")
 # ../shared holds the public scenes and the reference render; tests that need it skip without it.
 target_compile_definitions(swell_test_support PUBLIC
   SWELL_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
@@ -68,6 +70,44 @@ swell_test(kernel_args_test kernel_args_test.cpp)
 swell_test(ray_sets_test ray_sets_test.cpp)
 # mpirun -np 2 and 3 (tests skip when swell is built without MPI or mpirun is missing).
 swell_test(mpi_test mpi_test.cpp)
+
+# The device-independent tests again on Intel's CPU OpenCL runtime, where scripts/setup.sh installed
+# it: the same executables, registered a second time as Intel.<Suite>.<Test> with label `intel`
+# and SWELL_TEST_IMPLEMENTATION=intel, so that they see Intel's runtime alone
+# (support/test_main.cpp). Everything above runs on PoCL alone. The subset keeps
+# ./scripts/test.sh under 15 minutes on 2 cores (docs/testing.md): the kernels' tests, not the
+# host's (loader, BVH build, settings, bad input), which do not depend on the implementation.
+# `ctest -L intel` runs them; `ctest -LE intel` the rest.
+function(swell_test_on_intel name)
+  cmake_parse_arguments(ARG "" "FILTER" "" ${ARGN})
+  set(filter)
+  if(ARG_FILTER)
+    set(filter TEST_FILTER ${ARG_FILTER})
+  endif()
+  gtest_discover_tests(${name} TEST_PREFIX "Intel." ${filter} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 LABELS intel
+                                  ENVIRONMENT "SWELL_TEST_IMPLEMENTATION=intel")
+endfunction()
+if(SWELL_HAVE_INTEL_OPENCL)
+  foreach(t render_test bsdf_test sampling_test sampler_test environment_test reference_test
+            device_test)
+    swell_test_on_intel(${t})
+  endforeach()
+  # Resume bit for bit and checkpoints of renders; the checkpoint file format is the host's.
+  swell_test_on_intel(recovery_test FILTER "Resume.*:CheckpointResume.*:TimeLimit.*:NonFinite.*")
+  # The traversal kernels against brute force, and every kernel's arguments as Intel reports them.
+  swell_test_on_intel(bvh_test FILTER "BvhKernels.*")
+  swell_test_on_intel(kernel_args_test)
+  # Device lists named by whatever the implementation calls its device.
+  swell_test_on_intel(bad_input_test FILTER "BadInput.Device*")
+endif()
+# PoCL and Intel side by side: the same seed on both, and renders split across the two.
+add_executable(implementations_test implementations_test.cpp)
+target_link_libraries(implementations_test PRIVATE swell_test_support swell_test_main)
+add_dependencies(implementations_test swell)
+gtest_discover_tests(implementations_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300 LABELS intel
+                                ENVIRONMENT "SWELL_TEST_IMPLEMENTATION=all")
 
 # The kernels compiled offline for NVIDIA and AMD GPU targets with every OpenCL extension off
 # (scripts/gpu_targets.sh), and a kernel that needs an extension, which that check must reject.

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include <regex>
 #include <sstream>
 
+#include "cl/device.h"
 #include "image/image_io.h"
 #include "support/test_support.h"
 
@@ -533,12 +535,19 @@ TEST(BadInput, DeviceMatchingNothingListsTheDevices) {
 // matches nothing each fail naming the option before anything renders; so does --chunk-spp 0.
 TEST(BadInput, DeviceListsFailNamingTheOption) {
   SWELL_REQUIRE_DEFAULT_SCENE();
+  // Device 0 by the first word of its name, in lower and in upper case, on whichever
+  // implementation lists it: "pthread" on PoCL, "AMD" on Intel's runtime on an AMD CPU.
+  std::string word = swell::list_devices().front().name;
+  word = word.substr(0, word.find_first_of(" -"));
+  std::string upper = word, lower = word;
+  for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   const std::pair<std::string, std::string> cases[] = {
       {"--device ,", "--device ,: an empty entry in the list"},
       {"--device 0,", "--device 0,: an empty entry in the list"},
       {"--device 0,,0", "--device 0,,0: an empty entry in the list"},
       {"--device 0,0", "--device 0,0: device 0 ("},
-      {"--device pthread,PTHREAD", "is listed twice"},
+      {"--device " + lower + "," + upper, "is listed twice"},
       {"--device 0,quantum-computer", "--device quantum-computer: no OpenCL device matches"},
       {"--chunk-spp 0 --device 0", "--chunk-spp 0: must be positive"},
   };

@@ -2,9 +2,11 @@
 // PoCL exposes its single-threaded `basic` device next to the `pthread` one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "core/error.h"
+#include "render/auto_device.h"
 #include "scene/scene_file.h"
 #include "support/image_stats.h"
 #include "support/test_support.h"
@@ -33,6 +35,32 @@ TEST(Devices, SelectByIndexNameAndDefault) {
   }
   // A platform name matches too.
   EXPECT_EQ(select_device(all.front().platform_name.substr(0, 8)).index, all.front().index);
+}
+
+// With one implementation, --device auto is its first CPU device, with nothing to measure or cache
+// (implementations_test.cpp tests the calibration with two).
+TEST(Devices, AutoWithOneImplementationPicksIt) {
+  std::vector<DeviceInfo> all = list_devices();
+  const std::string platform = all.front().platform_name;
+  if (std::any_of(all.begin(), all.end(),
+                  [&](const DeviceInfo& d) { return d.is_cpu && d.platform_name != platform; })) {
+    GTEST_SKIP() << "several CPU implementations are listed";
+  }
+  AutoChoice choice = choose_auto_device("");
+  EXPECT_EQ(choice.device.index, select_device("").index);
+  EXPECT_EQ(choice.how, "the only CPU implementation");
+}
+
+// `pocl` and `intel` name the implementations by platform vendor and name.
+TEST(Devices, ImplementationsByName) {
+  for (const DeviceInfo& d : list_devices()) {
+    if (d.platform_name.find("Portable Computing Language") != std::string::npos) {
+      EXPECT_EQ(select_device("pocl").platform_name, d.platform_name);
+    }
+    if (d.platform_name.find("Intel") != std::string::npos) {
+      EXPECT_EQ(select_device("intel").platform_name, d.platform_name);
+    }
+  }
 }
 
 TEST(Devices, NoMatchListsTheDevices) {

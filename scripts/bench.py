@@ -26,9 +26,13 @@ Matrices:
   paired    this build against another (--baseline BINARY), interleaved, on the Cornell box,
             the bunny and the Sphere box: the medians of the rounds' paths/s ratios, into
             out/bench/paired.json and paired.md (scripts/bench_paired.py)
+  implementations  PoCL against Intel's CPU OpenCL runtime, interleaved: every kernel's M items/s
+            and paths/s on the Cornell box, bunny, Sphere box, studio and Sponza, at 8 and 1 shade
+            lanes and work-groups of 64 and 256 (scripts/bench_implementations.py)
 """
 import argparse
 import json
+import re
 import statistics
 import subprocess
 import sys
@@ -37,6 +41,7 @@ from pathlib import Path
 
 import bench_embree  # next to this file, so on sys.path when run as a script
 import bench_matrix
+import bench_implementations
 import bench_paired
 import bench_peers
 
@@ -103,6 +108,18 @@ def scene_args(name):
     return [str(json_scene)]
 
 
+def platforms_and_devices(binary):
+    """[(index, platform, device)] from `swell devices`."""
+    out = subprocess.run([str(binary), "devices"], capture_output=True, text=True,
+                         check=True).stdout
+    rows = []
+    for line in out.splitlines()[1:]:
+        m = re.match(r"^(\d+)\s+(.*?)\s{2,}(.*?)\s{2,}", line)
+        if m:
+            rows.append((int(m.group(1)), m.group(2), m.group(3)))
+    return rows
+
+
 def memory_figures(binary):
     """Device memory per path slot, and for a 1080p render, read from swell's own report."""
     cornell = ROOT / "scenes/cornell-box/cornell-box.json"
@@ -141,7 +158,7 @@ def main():
     parser.add_argument("--binary", default=str(ROOT / "build/swell"))
     parser.add_argument("--matrix", default="quick", choices=["quick", "targets", "standard", "materials",
                                                              "environment", "embree", "peers",
-                                                             "paired"])
+                                                             "paired", "implementations"])
     parser.add_argument("--baseline", default=None,
                         help="paired matrix: the other build's swell binary to compare against")
     parser.add_argument("--repeat", type=int, default=3, help="runs per configuration")
@@ -169,6 +186,12 @@ def main():
         if args.spp:
             base[base.index("--spp") + 1] = str(args.spp)
         sys.exit(bench_paired.run(args, base, run_swell, scene_args))
+    if args.matrix == "implementations":
+        base = list(BASE)
+        if args.spp:
+            base[base.index("--spp") + 1] = str(args.spp)
+        sys.exit(bench_implementations.run(args, base, run_swell, scene_args,
+                                           lambda: platforms_and_devices(args.binary)))
 
     configs = []  # (label, scene, extra args, env)
     base = list(BASE)

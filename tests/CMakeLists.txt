@@ -84,8 +84,11 @@ function(swell_test_on_intel name)
   if(ARG_FILTER)
     set(filter TEST_FILTER ${ARG_FILTER})
   endif()
+  # 900 s, not 300: a test that builds several kernel variants (lane widths, append variants)
+  # compiles each on Intel's compiler, about 12 s of CPU each, which took over 300 s on a loaded
+  # machine; swell caches the binaries (~/.cache/swell), so later runs load them at once.
   gtest_discover_tests(${name} TEST_PREFIX "Intel." ${filter} DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 300 LABELS intel
+                       PROPERTIES TIMEOUT 900 LABELS intel
                                   ENVIRONMENT "SWELL_TEST_IMPLEMENTATION=intel")
 endfunction()
 if(SWELL_HAVE_INTEL_OPENCL)
@@ -106,7 +109,7 @@ add_executable(implementations_test implementations_test.cpp)
 target_link_libraries(implementations_test PRIVATE swell_test_support swell_test_main)
 add_dependencies(implementations_test swell)
 gtest_discover_tests(implementations_test DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 300 LABELS intel
+                     PROPERTIES TIMEOUT 900 LABELS intel
                                 ENVIRONMENT "SWELL_TEST_IMPLEMENTATION=all")
 
 # The kernels compiled offline for NVIDIA and AMD GPU targets with every OpenCL extension off

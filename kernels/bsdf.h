@@ -10,6 +10,9 @@
 //   glass    smooth: delta reflection with probability F and refraction with 1 - F, both scaled
 //            by the colour (Cycles' sharp Glass BSDF); rough: Walter et al. 2007's GGX dielectric
 //
+// A metallic-roughness material (SWELL_KIND_METALLIC_ROUGHNESS) has none of these lobes: its lanes
+// evaluate and sample the glTF BSDF of metallic_roughness.h instead, with its own strategies.
+//
 // Sampling picks one lobe with the probabilities of Material::lobe_cdf, then a direction from
 // it. For a non-delta lobe the estimate is f(wo, wi) cos / pdf(wi) with f the sum of the non-delta
 // lobes and pdf their one-sample mixture sum_j P_j pdf_j(wi) (the balance heuristic over lobes,
@@ -34,6 +37,9 @@ typedef struct Lobes {
   lane_float cdf0, cdf1, cdf2;
   // The selection probability of each lobe.
   lane_float p_diffuse, p_glossy, p_mirror, p_glass;
+  // Mask: the lane's material is a metallic-roughness one, whose parameters are `mr`.
+  lane_int metallic_roughness;
+  MetallicRoughness mr;
 } Lobes;
 
 // The lobes of `material` in each lane; `front`: the path arrived at the front face (from outside
@@ -68,6 +74,24 @@ SWELL_INLINE Lobes load_lobes(const SceneView* scene, lane_int material, lane_in
   l.p_glossy = l.cdf1 - l.cdf0;
   l.p_mirror = l.cdf2 - l.cdf1;
   l.p_glass = lane_gather_float(SWELL_MAT_CDF3, material) - l.cdf2;
+#define SWELL_MAT_KIND(i) scene->materials[i].kind
+  l.metallic_roughness = lane_gather_int(SWELL_MAT_KIND, material) == SWELL_KIND_METALLIC_ROUGHNESS;
+  l.mr.base = l.diffuse;
+  l.mr.alpha = l.alpha;
+  // Symmetric in ior and 1 / ior: a thin wall is the same from either side.
+  lane_float r = (1.0f - ior) / (1.0f + ior);
+  l.mr.f0 = r * r;
+  l.mr.metallic = 0.0f;
+  l.mr.transmission = 0.0f;
+  if (lane_any(l.metallic_roughness)) {
+#define SWELL_MAT_METALLIC(i) scene->materials[i].metallic
+#define SWELL_MAT_TRANSMISSION(i) scene->materials[i].transmission
+    l.mr.metallic = lane_gather_float(SWELL_MAT_METALLIC, material);
+    l.mr.transmission = lane_gather_float(SWELL_MAT_TRANSMISSION, material);
+#undef SWELL_MAT_METALLIC
+#undef SWELL_MAT_TRANSMISSION
+  }
+#undef SWELL_MAT_KIND
 #undef SWELL_MAT_DIFFUSE
 #undef SWELL_MAT_GLOSSY
 #undef SWELL_MAT_MIRROR
@@ -85,19 +109,7 @@ SWELL_INLINE Lobes load_lobes(const SceneView* scene, lane_int material, lane_in
 // The lanes whose material has a lobe light sampling can reach (not a delta).
 SWELL_INLINE lane_int has_smooth_lobe(const Lobes* l) {
   return (l->p_diffuse > 0.0f) | (l->p_glossy > 0.0f) |
-         ((l->p_glass > 0.0f) & (l->glass_alpha > 0.0f));
-}
-
-// A direction from a hemisphere strategy (--sampling uniform, or cosine for the others), and its
-// density at wi.
-SWELL_INLINE lane_vec3 sample_hemisphere(int sampling, lane_float u1, lane_float u2) {
-  return sampling == SWELL_SAMPLING_UNIFORM ? sample_uniform_hemisphere(u1, u2)
-                                            : sample_cosine_hemisphere(u1, u2);
-}
-SWELL_INLINE lane_float hemisphere_pdf(int sampling, lane_vec3 wi) {
-  lane_float pdf = sampling == SWELL_SAMPLING_UNIFORM ? (lane_float)(uniform_hemisphere_pdf())
-                                                      : cosine_hemisphere_pdf(wi.z);
-  return select((lane_float)(0.0f), pdf, wi.z > 0.0f);
+         ((l->p_glass > 0.0f) & (l->glass_alpha > 0.0f)) | l->metallic_roughness;
 }
 
 // The GGX reflection lobe without its colour: D(h) G1(wo) G1(wi) / (4 cos_o cos_i), and in
@@ -165,6 +177,12 @@ SWELL_INLINE lane_vec3 bsdf_eval(const Lobes* l, lane_vec3 wo, lane_vec3 wi, int
     f = v3_add(f, v3_scale(l->glass, g));
     total += select(zero, l->p_glass * glass_pdf, rough);
   }
+  if (lane_any(l->metallic_roughness)) {
+    lane_float mr_pdf;
+    lane_vec3 mr_f = mr_eval(&l->mr, wo, wi, sampling, &mr_pdf);
+    f = v3_select(f, mr_f, l->metallic_roughness);
+    total = select(total, mr_pdf, l->metallic_roughness);
+  }
   *pdf = total;
   return f;
 }
@@ -229,6 +247,17 @@ SWELL_INLINE lane_int bsdf_sample(const Lobes* l, lane_vec3 wo, int sampling, la
     ok &= delta | smooth;
     *weight = v3_select(*weight, v3_scale(f, fabs(dir.z) / p), smooth);
     *pdf = select(zero, p, smooth);
+  }
+  // Metallic-roughness lanes have no lobe above (so no direction yet): their own draw.
+  lane_int mr = l->metallic_roughness;
+  if (lane_any(mr)) {
+    lane_vec3 mr_wi, mr_weight;
+    lane_float mr_pdf;
+    lane_int mr_ok = mr_sample(&l->mr, wo, sampling, u_lobe, u1, u2, &mr_wi, &mr_weight, &mr_pdf);
+    *wi = v3_select(*wi, mr_wi, mr);
+    *weight = v3_select(*weight, mr_weight, mr);
+    *pdf = select(*pdf, mr_pdf, mr);
+    ok = select(ok, mr_ok, mr);
   }
   return ok;
 }

@@ -62,6 +62,13 @@
 #undef fresnel_dielectric
 #undef reflect_about
 #undef refract_through
+#undef MetallicRoughness
+#undef schlick_weight
+#undef ggx_visibility
+#undef mr_strategies
+#undef mr_eval
+#undef mr_sample
+#undef mr_textures
 #undef Lobes
 #undef load_lobes
 #undef has_smooth_lobe
@@ -76,6 +83,7 @@
 #undef same_side
 #undef shade_material_vertex
 #undef texels_bilinear
+#undef texture_at_uv
 #undef diffuse_albedo
 #undef env_atan2
 #undef env_direction_to_uv

@@ -54,6 +54,7 @@
 #define power_heuristic power_heuristic_lanes
 // textures.h, environment.h
 #define texels_bilinear texels_bilinear_lanes
+#define texture_at_uv texture_at_uv_lanes
 #define diffuse_albedo diffuse_albedo_lanes
 #define env_atan2 env_atan2_lanes
 #define env_direction_to_uv env_direction_to_uv_lanes
@@ -96,6 +97,13 @@
 #define fresnel_dielectric fresnel_dielectric_lanes
 #define reflect_about reflect_about_lanes
 #define refract_through refract_through_lanes
+#define MetallicRoughness MetallicRoughness_lanes
+#define schlick_weight schlick_weight_lanes
+#define ggx_visibility ggx_visibility_lanes
+#define mr_strategies mr_strategies_lanes
+#define mr_eval mr_eval_lanes
+#define mr_sample mr_sample_lanes
+#define mr_textures mr_textures_lanes
 #define Lobes Lobes_lanes
 #define load_lobes load_lobes_lanes
 #define has_smooth_lobe has_smooth_lobe_lanes

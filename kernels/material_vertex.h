@@ -1,5 +1,6 @@
 // The path vertex of a material with a glossy, mirror or glass lobe (SWELL_KIND_GLOSSY and
-// SWELL_KIND_GLASS): the `shade_glossy` and `shade_glass` kernels (shade.cl) and the
+// SWELL_KIND_GLASS) or of a metallic-roughness one (SWELL_KIND_METALLIC_ROUGHNESS): the
+// `shade_glossy`, `shade_glass` and `shade_metallic_roughness` kernels (shade.cl) and the
 // megakernel call it. Emission, light sampling, roulette and the surface point are
 // path_vertex.h's, so every material shares them; the lobes are bsdf.h's.
 //
@@ -27,6 +28,36 @@ SWELL_INLINE lane_int same_side(lane_vec3 w, lane_vec3 n, lane_float local_z) {
   return ((g > 0.0f) & (local_z > 0.0f)) | ((g < 0.0f) & (local_z < 0.0f));
 }
 
+// A metallic-roughness material's texture (Material::mr_texture_*) at the hit point, in the lanes
+// whose material has one and whose triangle has vt: its B multiplies the metallic factor and its G
+// the roughness, so G^2 multiplies alpha (glTF 2.0, 5.22, metallicRoughnessTexture).
+SWELL_INLINE void mr_textures(const SceneView* scene, lane_int material, lane_int prim,
+                              lane_float b1, lane_float b2, lane_int alive, MetallicRoughness* mr) {
+#define SWELL_MAT_MR_WIDTH(i) scene->materials[i].mr_texture_width
+#define SWELL_TRI_UVS(i) scene->triangles[i].uvs
+  lane_int width = lane_gather_int(SWELL_MAT_MR_WIDTH, material);
+  lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
+#undef SWELL_TRI_UVS
+  lane_int textured = alive & (width > 0) & (uvs >= 0);
+  if (!lane_any(textured)) return;
+  lane_int m = select((lane_int)(0), material, textured);
+  uvs = select((lane_int)(0), uvs, textured);
+#define SWELL_MAT_MR_OFFSET(i) scene->materials[i].mr_texture_offset
+#define SWELL_MAT_MR_HEIGHT(i) scene->materials[i].mr_texture_height
+#define SWELL_MAT_ALPHA(i) scene->materials[i].alpha
+  lane_int offset = lane_gather_int(SWELL_MAT_MR_OFFSET, m);
+  width = max(lane_gather_int(SWELL_MAT_MR_WIDTH, m), (lane_int)(1));
+  lane_int height = max(lane_gather_int(SWELL_MAT_MR_HEIGHT, m), (lane_int)(1));
+  lane_float alpha = lane_gather_float(SWELL_MAT_ALPHA, m);
+#undef SWELL_MAT_MR_OFFSET
+#undef SWELL_MAT_MR_WIDTH
+#undef SWELL_MAT_MR_HEIGHT
+#undef SWELL_MAT_ALPHA
+  lane_vec3 texel = texture_at_uv(scene, uvs, b1, b2, offset, width, height);
+  mr->metallic = select(mr->metallic, mr->metallic * texel.z, textured);
+  mr->alpha = select(mr->alpha, fmax(alpha * texel.y * texel.y, SWELL_MIN_ALPHA), textured);
+}
+
 // As shade_vertex (path_vertex.h), for paths with a glossy or glass material (or any other: it
 // implements every lobe, the diffuse one included), with the same contract.
 SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
@@ -41,6 +72,11 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
 
   Lobes lobes = load_lobes(scene, sp.material, sp.cos_out > 0.0f);
   lobes.diffuse = diffuse_albedo(fc, scene, sp.material, prim, hit.b1, hit.b2, alive);
+  lobes.mr.base = lobes.diffuse;
+  if (fc->has_textures && lane_any(lobes.metallic_roughness)) {
+    mr_textures(scene, sp.material, prim, hit.b1, hit.b2, alive & lobes.metallic_roughness,
+                &lobes.mr);
+  }
   lane_vec3 t, b;
   orthonormal_basis(sp.ns, &t, &b);
   lane_vec3 wo = to_local(v3_neg(p->direction), t, b, sp.ns);

@@ -35,6 +35,18 @@ inline lane_vec3 sample_uniform_hemisphere(lane_float u1, lane_float u2) {
   return v3(r * cospi(2.0f * u2), r * sinpi(2.0f * u2), z);
 }
 
+// A direction from a hemisphere strategy (--sampling uniform, or cosine for the others), and its
+// density at wi.
+SWELL_INLINE lane_vec3 sample_hemisphere(int sampling, lane_float u1, lane_float u2) {
+  return sampling == SWELL_SAMPLING_UNIFORM ? sample_uniform_hemisphere(u1, u2)
+                                            : sample_cosine_hemisphere(u1, u2);
+}
+SWELL_INLINE lane_float hemisphere_pdf(int sampling, lane_vec3 wi) {
+  lane_float pdf = sampling == SWELL_SAMPLING_UNIFORM ? (lane_float)(uniform_hemisphere_pdf())
+                                                      : cosine_hemisphere_pdf(wi.z);
+  return select((lane_float)(0.0f), pdf, wi.z > 0.0f);
+}
+
 // Uniform point on a triangle as the barycentrics (b1, b2) of v1 and v2, p = 1 / area
 // (Pharr, Jakob, Humphreys, PBR 3rd ed., 13.6.5: b0 = 1 - sqrt(u1), b1 = u2 sqrt(u1)).
 inline void sample_uniform_triangle(lane_float u1, lane_float u2, lane_float* b1, lane_float* b2) {

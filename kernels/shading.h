@@ -3,7 +3,8 @@
 // path per work-item under the plain names (the megakernel, the camera, the sampling tests) and,
 // when SWELL_SHADE_LANES is above 1, once more for SWELL_SHADE_LANES paths per work-item under
 // the names of lane_names_on.h (the shade kernels on a CPU). See lanes.h. The lobes of glossy and
-// glass materials (microfacet.h, bsdf.h, material_vertex.h) are part of it.
+// glass materials (microfacet.h, bsdf.h, material_vertex.h) and the metallic-roughness BSDF
+// (metallic_roughness.h) are part of it.
 //
 // After this header, the lane macros of lanes.h are those of width 1.
 #ifndef SWELL_SHADING_H
@@ -34,6 +35,7 @@
 #include "triangle_light.h"
 #include "path_vertex.h"
 #include "microfacet.h"
+#include "metallic_roughness.h"
 #include "bsdf.h"
 #include "material_vertex.h"
 
@@ -49,6 +51,7 @@
 #include "triangle_light.h"
 #include "path_vertex.h"
 #include "microfacet.h"
+#include "metallic_roughness.h"
 #include "bsdf.h"
 #include "material_vertex.h"
 #include "lane_names_off.h"

@@ -44,10 +44,39 @@ SWELL_INLINE lane_vec3 texels_bilinear(__global const float4* texels, lane_int o
   return v3_add(v3_scale(top, 1.0f - wt), v3_scale(bottom, wt));
 }
 
+// The texture of `width` x `height` texels from `offset` at the hit point of barycentrics (b1, b2)
+// on a triangle with the TriangleUVs `uvs`: bilinear at the interpolated texture coordinates, which
+// repeat in both directions, vt's v = 0 being the image's bottom row.
+SWELL_INLINE lane_vec3 texture_at_uv(const SceneView* scene, lane_int uvs, lane_float b1,
+                                     lane_float b2, lane_int offset, lane_int width,
+                                     lane_int height) {
+#define SWELL_UV0(i) scene->uvs[i].uv[0]
+#define SWELL_UV1(i) scene->uvs[i].uv[1]
+#define SWELL_UV2(i) scene->uvs[i].uv[2]
+#define SWELL_UV3(i) scene->uvs[i].uv[3]
+#define SWELL_UV4(i) scene->uvs[i].uv[4]
+#define SWELL_UV5(i) scene->uvs[i].uv[5]
+  lane_float b0 = 1.0f - b1 - b2;
+  lane_float u = b0 * lane_gather_float(SWELL_UV0, uvs) + b1 * lane_gather_float(SWELL_UV2, uvs) +
+                 b2 * lane_gather_float(SWELL_UV4, uvs);
+  lane_float v = b0 * lane_gather_float(SWELL_UV1, uvs) + b1 * lane_gather_float(SWELL_UV3, uvs) +
+                 b2 * lane_gather_float(SWELL_UV5, uvs);
+#undef SWELL_UV0
+#undef SWELL_UV1
+#undef SWELL_UV2
+#undef SWELL_UV3
+#undef SWELL_UV4
+#undef SWELL_UV5
+  // Repeat: the fractional parts, in [0, 1]; v = 0 is the bottom row, row 0 the top.
+  u -= floor(u);
+  v -= floor(v);
+  return texels_bilinear(scene->texels, offset, width, height, u * lane_convert_float(width),
+                         (1.0f - v) * lane_convert_float(height), 1);
+}
+
 // The diffuse colour of each lane's material at its hit point (triangle prim, barycentrics b1,
-// b2): Material::diffuse, times the material's texture at the interpolated texture coordinates
-// where it has one and the triangle has vt (as MTL's map_Kd multiplies Kd). The texture repeats in
-// both directions, and vt's v = 0 is the image's bottom row.
+// b2): Material::diffuse, times the material's texture (texture_at_uv) where it has one and the
+// triangle has vt (as MTL's map_Kd multiplies Kd).
 SWELL_INLINE lane_vec3 diffuse_albedo(__constant const FrameConstants* fc, const SceneView* scene,
                                       lane_int material, lane_int prim, lane_float b1,
                                       lane_float b2, lane_int alive) {
@@ -69,31 +98,9 @@ SWELL_INLINE lane_vec3 diffuse_albedo(__constant const FrameConstants* fc, const
   lane_int offset = lane_gather_int(SWELL_MAT_TEX_OFFSET, m);
   width = max(lane_gather_int(SWELL_MAT_TEX_WIDTH, m), (lane_int)(1));
   lane_int height = max(lane_gather_int(SWELL_MAT_TEX_HEIGHT, m), (lane_int)(1));
-#define SWELL_UV0(i) scene->uvs[i].uv[0]
-#define SWELL_UV1(i) scene->uvs[i].uv[1]
-#define SWELL_UV2(i) scene->uvs[i].uv[2]
-#define SWELL_UV3(i) scene->uvs[i].uv[3]
-#define SWELL_UV4(i) scene->uvs[i].uv[4]
-#define SWELL_UV5(i) scene->uvs[i].uv[5]
-  lane_float b0 = 1.0f - b1 - b2;
-  lane_float u = b0 * lane_gather_float(SWELL_UV0, uvs) + b1 * lane_gather_float(SWELL_UV2, uvs) +
-                 b2 * lane_gather_float(SWELL_UV4, uvs);
-  lane_float v = b0 * lane_gather_float(SWELL_UV1, uvs) + b1 * lane_gather_float(SWELL_UV3, uvs) +
-                 b2 * lane_gather_float(SWELL_UV5, uvs);
 #undef SWELL_MAT_TEX_OFFSET
 #undef SWELL_MAT_TEX_WIDTH
 #undef SWELL_MAT_TEX_HEIGHT
-#undef SWELL_UV0
-#undef SWELL_UV1
-#undef SWELL_UV2
-#undef SWELL_UV3
-#undef SWELL_UV4
-#undef SWELL_UV5
-  // Repeat: the fractional parts, in [0, 1]; v = 0 is the bottom row, row 0 the top.
-  u -= floor(u);
-  v -= floor(v);
-  lane_vec3 texel =
-      texels_bilinear(scene->texels, offset, width, height, u * lane_convert_float(width),
-                      (1.0f - v) * lane_convert_float(height), 1);
+  lane_vec3 texel = texture_at_uv(scene, uvs, b1, b2, offset, width, height);
   return v3_select(albedo, v3_mul(albedo, texel), textured);
 }

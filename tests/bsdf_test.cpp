@@ -43,6 +43,18 @@ SceneMaterial glass(float ior, float roughness) {
   return m;
 }
 
+// A metallic-roughness material (kernels/metallic_roughness.h).
+SceneMaterial metallic_roughness(glm::vec3 base, float metallic, float roughness, float ior = 1.5f,
+                                 float transmission = 0.0f) {
+  SceneMaterial m{"metallic_roughness", base};
+  m.metallic_roughness = true;
+  m.metallic = metallic;
+  m.roughness = roughness;
+  m.ior = ior;
+  m.transmission = transmission;
+  return m;
+}
+
 cl_float4 direction_at(double cos_theta, double phi = 0.3) {
   double s = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
   return cl_float4{{static_cast<float>(s * std::cos(phi)), static_cast<float>(s * std::sin(phi)),
@@ -317,11 +329,14 @@ TEST(Bsdf, SampledWeightIsEvalOverPdf) {
     bool front;
     Sampling sampling;
   };
-  for (const Case& c : {Case{glossy(0.5f), true, Sampling::bsdf},
-                        Case{glossy(0.3f, glm::vec3(0.5f)), true, Sampling::bsdf},
-                        Case{glass(1.5f, 0.4f), true, Sampling::bsdf},
-                        Case{glass(1.5f, 0.4f), false, Sampling::bsdf},
-                        Case{glossy(0.5f), true, Sampling::cosine}}) {
+  for (const Case& c :
+       {Case{glossy(0.5f), true, Sampling::bsdf},
+        Case{glossy(0.3f, glm::vec3(0.5f)), true, Sampling::bsdf},
+        Case{glass(1.5f, 0.4f), true, Sampling::bsdf},
+        Case{glass(1.5f, 0.4f), false, Sampling::bsdf}, Case{glossy(0.5f), true, Sampling::cosine},
+        Case{metallic_roughness(glm::vec3(0.7f, 0.5f, 0.2f), 0.3f, 0.4f), true, Sampling::bsdf},
+        Case{metallic_roughness(glm::vec3(0.9f), 0.0f, 0.6f, 1.5f, 0.7f), true, Sampling::bsdf},
+        Case{metallic_roughness(glm::vec3(0.5f), 0.5f, 0.5f), true, Sampling::uniform}}) {
     cl_float4 wo = direction_at(0.6, 0.4);
     std::vector<Sample> s = sample(c.m, c.front, wo, 4096, c.sampling);
     std::vector<cl_float4> dirs;
@@ -362,6 +377,197 @@ TEST(Bsdf, GgxAlbedoAtMostOneAndFallingWithRoughness) {
         if (r == 0.7f) EXPECT_NEAR(mean, 0.751, 0.006);
       }
       previous = mean;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The glTF 2.0 metallic-roughness BSDF (kernels/metallic_roughness.h).
+
+// The glTF BSDF written again from the specification's text (glTF 2.0 Appendix B, with
+// KHR_materials_ior and the thin-walled KHR_materials_transmission), in double precision and
+// without the kernels' code: f(v, l) cos(l) per channel; l below the surface is the transmission.
+glm::dvec3 gltf_f_cos(const SceneMaterial& m, const glm::dvec3& v, const glm::dvec3& l_in) {
+  const bool transmitted = l_in.z < 0.0;
+  const glm::dvec3 l(l_in.x, l_in.y, std::fabs(l_in.z));  // the light mirrored to v's side
+  const glm::dvec3 h = glm::normalize(v + l);
+  const double nl = l.z, nv = v.z, nh = h.z, vh = glm::dot(v, h);
+  if (nl <= 0.0 || nv <= 0.0 || vh <= 0.0 || nh <= 0.0) return glm::dvec3(0.0);
+  const double alpha = std::max(double(m.roughness) * m.roughness, 1e-3);
+  const double a2 = alpha * alpha;
+  const double d = a2 / (kPi * std::pow(nh * nh * (a2 - 1.0) + 1.0, 2.0));
+  // B.3.2: the height-correlated Smith joint masking-shadowing function, as V = G / (4 NL NV).
+  const double vis = 1.0 / (2.0 * (nl * std::sqrt(nv * nv * (1.0 - a2) + a2) +
+                                   nv * std::sqrt(nl * nl * (1.0 - a2) + a2)));
+  const double specular = vis * d;
+  const double fw = std::pow(1.0 - vh, 5.0);
+  const double f0 = std::pow((1.0 - m.ior) / (1.0 + m.ior), 2.0);
+  const double fr = f0 + (1.0 - f0) * fw;  // fresnel_mix's
+  const glm::dvec3 base(m.diffuse);
+  const double t = m.transmission, metallic = m.metallic;
+  // fresnel_mix(ior, mix(diffuse_brdf, base specular_btdf, t), specular_brdf)
+  const glm::dvec3 under = transmitted ? t * base * specular : (1.0 - t) * base / kPi;
+  const glm::dvec3 dielectric =
+      transmitted ? (1.0 - fr) * under : (1.0 - fr) * under + glm::dvec3(fr * specular);
+  // conductor_fresnel(base, specular_brdf)
+  const glm::dvec3 metal =
+      transmitted ? glm::dvec3(0.0) : specular * (base + (glm::dvec3(1.0) - base) * fw);
+  return ((1.0 - metallic) * dielectric + metallic * metal) * nl;
+}
+
+// The directional albedo at cos_o by the midpoint rule in (theta, phi) over the hemisphere (the
+// sphere with transmission): 2000 x 720 cells per hemisphere, fine enough for roughness >= 0.3
+// (the lobe of alpha 0.09 spans hundreds of cells).
+glm::dvec3 gltf_albedo(const SceneMaterial& m, double cos_o) {
+  const int nt = 2000, np = 720;
+  const glm::dvec3 v(std::sqrt(1.0 - cos_o * cos_o), 0.0, cos_o);
+  glm::dvec3 sum(0.0);
+  for (int side = 0; side < (m.transmission > 0.0f ? 2 : 1); ++side) {
+    for (int it = 0; it < nt; ++it) {
+      const double t = (it + 0.5) / nt * (kPi / 2), st = std::sin(t), ct = std::cos(t);
+      for (int ip = 0; ip < np; ++ip) {
+        const double p = (ip + 0.5) / np * 2.0 * kPi;
+        sum +=
+            gltf_f_cos(m, v, glm::dvec3(st * std::cos(p), st * std::sin(p), side ? -ct : ct)) * st;
+      }
+    }
+  }
+  return sum * (kPi / 2 / nt) * (2.0 * kPi / np);
+}
+
+// The kernel's albedo at cos_o: the mean sampled weight, with its standard error (of channel x).
+struct Albedo {
+  glm::dvec3 mean;
+  double se;
+};
+Albedo kernel_albedo(const SceneMaterial& m, double cos_o, size_t n = 1 << 20) {
+  glm::dvec3 sum(0.0);
+  double sum2 = 0.0;
+  for (const Sample& x : sample(m, true, direction_at(cos_o, 0.0), n)) {
+    glm::dvec3 w = x.ok ? glm::dvec3(x.weight) : glm::dvec3(0.0);
+    sum += w;
+    sum2 += w.x * w.x;
+  }
+  glm::dvec3 mean = sum / double(n);
+  return {mean, std::sqrt(std::max(0.0, sum2 / n - mean.x * mean.x) / n)};
+}
+
+// The sampling of every strategy (cosine diffuse, visible-normal specular, mirrored transmission,
+// chosen by the Fresnel-weighted albedo) against the pdf bsdf_eval reports, for several metallic,
+// roughness, ior and transmission values and views.
+TEST(MetallicRoughness, SamplingChiSquare) {
+  SphereBins upper, sphere;
+  sphere.lo = -1.0;
+  sphere.nc = 32;
+  check_chi_square(metallic_roughness(glm::vec3(0.8f), 0.0f, 0.5f), true, 0.8, upper,
+                   "dielectric, roughness 0.5, cos 0.8");
+  check_chi_square(metallic_roughness(glm::vec3(0.9f, 0.6f, 0.3f), 1.0f, 0.4f), true, 0.5, upper,
+                   "metal, roughness 0.4, cos 0.5");
+  check_chi_square(metallic_roughness(glm::vec3(0.5f), 0.5f, 0.7f, 1.33f), true, 0.2, upper,
+                   "metallic 0.5, roughness 0.7, ior 1.33, cos 0.2");
+  check_chi_square(metallic_roughness(glm::vec3(0.7f, 0.2f, 0.1f), 0.0f, 0.3f, 2.5f), true, 0.95,
+                   upper, "dielectric, roughness 0.3, ior 2.5, cos 0.95");
+  check_chi_square(metallic_roughness(glm::vec3(0.9f), 0.0f, 0.5f, 1.5f, 1.0f), true, 0.6, sphere,
+                   "transmission 1, roughness 0.5, cos 0.6");
+  check_chi_square(metallic_roughness(glm::vec3(0.8f), 0.2f, 0.8f, 1.5f, 0.5f), true, 0.3, sphere,
+                   "transmission 0.5, metallic 0.2, roughness 0.8, cos 0.3");
+}
+
+// f(wo, wi) = f(wi, wo), and across a thin wall f(wo, wi) = f(wi', wo') with ' the mirror image
+// through the surface (the frame has wo above).
+TEST(MetallicRoughness, IsReciprocal) {
+  std::mt19937 rng(11);
+  for (const SceneMaterial& m : {metallic_roughness(glm::vec3(0.8f, 0.5f, 0.2f), 0.0f, 0.4f),
+                                 metallic_roughness(glm::vec3(0.9f, 0.7f, 0.4f), 1.0f, 0.6f),
+                                 metallic_roughness(glm::vec3(0.6f), 0.4f, 0.9f, 1.8f, 0.6f)}) {
+    for (int i = 0; i < 200; ++i) {
+      glm::vec3 a = random_upper(rng), b = random_upper(rng);
+      if (m.transmission > 0.0f && i % 2 == 1) b.z = -b.z;
+      cl_float4 wo{{a.x, a.y, a.z, 0.0f}}, wi{{b.x, b.y, b.z, 0.0f}};
+      // The reverse path, in the frame whose z is on the side of its own wo (b).
+      float flip = b.z < 0.0f ? -1.0f : 1.0f;
+      cl_float4 ro{{b.x, b.y, flip * b.z, 0.0f}}, ri{{a.x, a.y, flip * a.z, 0.0f}};
+      cl_float4 f1 = eval(m, true, wo, {wi})[0], f2 = eval(m, true, ro, {ri})[0];
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_NEAR(f1.s[c], f2.s[c], 1e-4f * std::max(1.0f, f1.s[c])) << i << " channel " << c;
+      }
+    }
+  }
+}
+
+// White furnace: with a white base, the albedo is at most one wherever the specification's model
+// conserves energy: metals, and a dielectric whose base is all transmission (F and 1 - F of one
+// specular lobe). A dielectric with a diffuse base is not among them: fresnel_mix weights the
+// diffuse base by 1 - F(V.H) at every light direction while the specular layer takes F, so at
+// grazing views the sum exceeds one (1.22 at roughness 0.3, cos 0.17, by the integration below),
+// as the specification says of its own model; IndependentIntegration checks that case's value.
+TEST(MetallicRoughness, WhiteFurnaceAlbedoAtMostOne) {
+  const size_t n = 1 << 18;
+  for (float roughness : {0.0f, 0.2f, 0.5f, 1.0f}) {
+    for (double cos_o : {0.98, 0.5, 0.17}) {
+      for (const SceneMaterial& m :
+           {metallic_roughness(glm::vec3(1.0f), 1.0f, roughness),
+            metallic_roughness(glm::vec3(1.0f), 0.0f, roughness, 1.5f, 1.0f)}) {
+        Albedo a = kernel_albedo(m, cos_o, n);
+        EXPECT_LE(a.mean.x, 1.0 + 4.0 * a.se)
+            << "metallic " << m.metallic << ", transmission " << m.transmission << ", roughness "
+            << roughness << ", cos " << cos_o;
+        EXPECT_GT(a.mean.x, 0.25) << "roughness " << roughness << ", cos " << cos_o;
+      }
+    }
+  }
+}
+
+// A metal at roughness 0 is a mirror (alpha clamped to 1e-3) that reflects Schlick's
+// base + (1 - base)(1 - cos)^5 of each channel, in the mirror direction. GGX's tails reach far
+// even at alpha 1e-3 (P(tan theta_m > t) = alpha^2 / (alpha^2 + t^2): 4% of the normals are 5
+// alpha off), so the test is on the mean weight and on 99% of the directions within 0.05.
+TEST(MetallicRoughness, SmoothMetalIsSchlicksReflectance) {
+  const glm::vec3 base(0.9f, 0.6f, 0.3f);
+  for (double cos_o : {0.95, 0.6, 0.3, 0.1}) {
+    cl_float4 wo = direction_at(cos_o, 0.8);
+    const size_t n = 1 << 16;
+    std::vector<Sample> samples = sample(metallic_roughness(base, 1.0f, 0.0f), true, wo, n);
+    const double s = std::pow(1.0 - cos_o, 5.0);
+    glm::dvec3 sum(0.0);
+    size_t near_mirror = 0;
+    for (const Sample& x : samples) {
+      if (!x.ok) continue;
+      sum += glm::dvec3(x.weight);
+      if (std::fabs(x.wi.x + wo.s[0]) < 5e-2f && std::fabs(x.wi.y + wo.s[1]) < 5e-2f) ++near_mirror;
+    }
+    EXPECT_GE(near_mirror, n * 99 / 100) << "cos " << cos_o;
+    for (int c = 0; c < 3; ++c) {
+      double expected = base[c] + (1.0 - base[c]) * s;
+      EXPECT_NEAR(sum[c] / n, expected, 2e-3 * expected) << "cos " << cos_o << " channel " << c;
+    }
+  }
+}
+
+// The kernel's albedo (the mean sampled weight, so sampling and evaluation together) within 1% of
+// the independent numerical integration of the specification's formulas, per channel, at several
+// (metallic, roughness, ior, transmission, angle) points.
+TEST(MetallicRoughness, AlbedoMatchesIndependentIntegration) {
+  struct Point {
+    SceneMaterial m;
+    double cos_o;
+  };
+  const glm::vec3 base(0.9f, 0.6f, 0.3f);
+  for (const Point& p : {Point{metallic_roughness(base, 0.0f, 0.5f), 0.8},
+                         Point{metallic_roughness(base, 0.0f, 1.0f), 0.5},
+                         Point{metallic_roughness(glm::vec3(1.0f), 0.0f, 0.3f), 0.17},
+                         Point{metallic_roughness(base, 1.0f, 0.3f), 0.6},
+                         Point{metallic_roughness(base, 0.5f, 0.7f, 1.33f), 0.3},
+                         Point{metallic_roughness(base, 0.0f, 0.4f, 2.0f), 0.9},
+                         Point{metallic_roughness(base, 0.0f, 0.5f, 1.5f, 1.0f), 0.7},
+                         Point{metallic_roughness(base, 0.3f, 0.6f, 1.5f, 0.5f), 0.2}}) {
+    glm::dvec3 expected = gltf_albedo(p.m, p.cos_o);
+    Albedo a = kernel_albedo(p.m, p.cos_o);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(a.mean[c], expected[c], 0.01 * expected[c])
+          << "metallic " << p.m.metallic << ", roughness " << p.m.roughness << ", ior " << p.m.ior
+          << ", transmission " << p.m.transmission << ", cos " << p.cos_o << ", channel " << c
+          << " (standard error of channel 0: " << a.se << ")";
     }
   }
 }

@@ -9,6 +9,7 @@
 
 #include "scene/obj_loader.h"
 #include "scene/scene_file.h"
+#include "support/generated_scene.h"
 #include "support/image_stats.h"
 #include "support/test_support.h"
 
@@ -621,6 +622,48 @@ TEST(Robustness, DuplicatedCoplanarFacesRenderLikeSingleFaces) {
   s.seed = 8;
   RenderResult b = test::render(test::default_device(), nodup, s, c);
   expect_agree_within_noise(a, b);
+}
+
+// The metallic-roughness material renders, in both integrators: the generated box with a rough gold
+// sphere, rough white dielectric walls and a red wall that transmits half its base (thin-walled),
+// under the ceiling light. No sample is NaN or infinite; the megakernel's film is the wavefront's
+// bit for bit (the same device code on the same numbers); and BSDF sampling alone agrees with MIS
+// within noise, so the pdf light sampling weighs against is the density of the BSDF's own draws.
+TEST(MetallicRoughness, RendersAlikeInBothIntegrators) {
+  test::GeneratedScene g = test::displaced_sphere_in_box(4000);
+  for (SceneMaterial& m : g.scene.materials) {
+    if (m.name == "light") continue;
+    m.metallic_roughness = true;
+    m.metallic = 0.0f;
+    m.roughness = 0.6f;
+    if (m.name == "sphere") {
+      m.diffuse = glm::vec3(1.0f, 0.78f, 0.34f);
+      m.metallic = 1.0f;
+      m.roughness = 0.35f;
+    }
+    if (m.name == "red") m.transmission = 0.5f;
+  }
+  RenderSettings s = small_settings();
+  s.spp = 64;
+  RenderResult a = test::render(test::default_device(), g.scene, s, g.camera);
+  EXPECT_EQ(a.stats.nonfinite_samples, 0u);
+  EXPECT_GT(a.stats.kernel("shade_metallic_roughness").items, 0u);
+  double sum = 0.0;
+  for (float v : a.film.mean_rgb()) sum += v;
+  EXPECT_GT(sum, 0.0);
+  s.integrator = Integrator::megakernel;
+  RenderResult mega = test::render(test::default_device(), g.scene, s, g.camera);
+  EXPECT_TRUE(test::films_bit_identical(a.film, mega.film));
+  EXPECT_EQ(a.stats.total_rays, mega.stats.total_rays);
+  s.integrator = Integrator::wavefront;
+  s.lights = LightStrategy::bsdf;
+  s.spp = 256;
+  s.seed = 5;
+  RenderResult bsdf = test::render(test::default_device(), g.scene, s, g.camera);
+  s.lights = LightStrategy::mis;
+  s.seed = 6;
+  RenderResult mis = test::render(test::default_device(), g.scene, s, g.camera);
+  expect_agree_within_noise(bsdf, mis);
 }
 
 }  // namespace

@@ -32,7 +32,7 @@ static_assert(offsetof(ShadingTriangle, v2) == 32);
 static_assert(offsetof(ShadingTriangle, normals) == 44);
 static_assert(offsetof(ShadingTriangle, uvs) == 60);
 
-static_assert(sizeof(Material) == 112);
+static_assert(sizeof(Material) == 128);
 static_assert(offsetof(Material, diffuse) == 0);
 static_assert(offsetof(Material, kind) == 12);
 static_assert(offsetof(Material, glossy) == 16);
@@ -47,6 +47,10 @@ static_assert(offsetof(Material, lobe_cdf) == 80);
 static_assert(offsetof(Material, texture_offset) == 96);
 static_assert(offsetof(Material, texture_width) == 100);
 static_assert(offsetof(Material, texture_height) == 104);
+static_assert(offsetof(Material, metallic) == 108);
+static_assert(offsetof(Material, transmission) == 112);
+static_assert(offsetof(Material, mr_texture_offset) == 116);
+static_assert(offsetof(Material, mr_texture_height) == 124);
 
 static_assert(sizeof(TriangleUVs) == 32);
 static_assert(offsetof(TriangleUVs, uv) == 0);

@@ -80,6 +80,17 @@ std::vector<ShadingTriangle> shading_triangles(const Scene& scene,
   d.kind = is_nonzero(m.glass)                            ? SWELL_KIND_GLASS
            : is_nonzero(m.glossy) || is_nonzero(m.mirror) ? SWELL_KIND_GLOSSY
                                                           : SWELL_KIND_DIFFUSE;
+  if (m.metallic_roughness) {
+    // No lobes: the kernels evaluate the glTF BSDF from the base colour (`diffuse`), alpha, ior,
+    // metallic and transmission, and choose among its strategies themselves
+    // (kernels/metallic_roughness.h).
+    for (int a = 0; a < 3; ++a) d.glossy[a] = d.mirror[a] = d.glass[a] = 0.0f;
+    d.glass_alpha = 0.0f;
+    d.kind = SWELL_KIND_METALLIC_ROUGHNESS;
+    d.metallic = m.metallic;
+    d.transmission = m.transmission;
+    return d;
+  }
   // Lobe selection by estimated albedo: each lobe's colour mean (a lobe scales at most that much
   // energy), so a dim lobe is rarely sampled and a black one never.
   const float weight[4] = {mean(m.diffuse), mean(m.glossy), mean(m.mirror), mean(m.glass)};
@@ -357,6 +368,15 @@ void bind_textures(const Scene& scene, const std::vector<int>& texture_offset,
     mats[i].texture_height = image.height;
     constants.has_textures = true;
   }
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    int t = scene.materials[i].metallic_roughness_texture;
+    if (t < 0 || !scene.materials[i].metallic_roughness) continue;
+    const TextureImage& image = scene.textures[static_cast<size_t>(t)];
+    mats[i].mr_texture_offset = texture_offset[static_cast<size_t>(t)];
+    mats[i].mr_texture_width = image.width;
+    mats[i].mr_texture_height = image.height;
+    constants.has_textures = true;
+  }
 }
 
 // Texture coordinates, only for the triangles a texture is looked up on (ShadingTriangle::uvs
@@ -366,7 +386,8 @@ std::vector<TriangleUVs> triangle_uvs(const Scene& scene, const std::vector<::Ma
   std::vector<TriangleUVs> uv_data;
   for (size_t i = 0; i < scene.triangles.size(); ++i) {
     const Triangle& t = scene.triangles[i];
-    if (!t.has_uvs || mats[static_cast<size_t>(t.material)].texture_width == 0) continue;
+    const ::Material& m = mats[static_cast<size_t>(t.material)];
+    if (!t.has_uvs || (m.texture_width == 0 && m.mr_texture_width == 0)) continue;
     tris[i].uvs = static_cast<int>(uv_data.size());
     TriangleUVs uv{};
     for (int v = 0; v < 3; ++v) {

@@ -129,6 +129,35 @@ glm::vec3 to_vec3(const float v[3]) {
   return glm::vec3(v[0], v[1], v[2]);
 }
 
+// An MTL material of the PBR extension (Pr roughness, Pm metallic) as the glTF metallic-roughness
+// material: `mat` has its name, Kd (the base colour, times map_Kd) and Ke; Pm absent is 0, Pr
+// absent is the glossy lobe's (2 / (Ns + 2))^(1/4) from Ns (1 without Ns), Ni the ior (default
+// 1.5). Ks, Tf and illum do not apply.
+SceneMaterial to_metallic_roughness(const tinyobj::material_t& m,
+                                    const std::set<std::string>& given, SceneMaterial mat, float ns,
+                                    const std::string& file) {
+  auto fail = [&](const std::string& what) {
+    throw Error(file + ": material '" + mat.name + "': " + what);
+  };
+  auto unit = [&](const char* key, float value) {
+    if (!(value >= 0.0f && value <= 1.0f)) {
+      fail(std::string(key) + " must be in [0, 1] (got " + std::to_string(value) + ")");
+    }
+    return value;
+  };
+  mat.metallic_roughness = true;
+  mat.metallic = given.count("Pm") > 0 ? unit("Pm", m.metallic) : 0.0f;
+  mat.roughness = given.count("Pr") > 0 ? unit("Pr", m.roughness)
+                  : given.count("Ns") > 0
+                      ? static_cast<float>(std::pow(2.0 / (static_cast<double>(ns) + 2.0), 0.25))
+                      : 1.0f;
+  mat.ior = given.count("Ni") > 0 ? m.ior : 1.5f;
+  if (!std::isfinite(mat.ior) || !(mat.ior > 0.0f)) {
+    fail("Ni must be positive and finite (got " + std::to_string(mat.ior) + ")");
+  }
+  return mat;
+}
+
 // One MTL material as swell's lobes, exactly as Blender's reference tool reads it
 // (../shared/tools/cycles_render.py, mtl_materials): Kd diffuse and Ke emission always; then
 // illum 4, 6, 7 or 9 is glass (Tf, default 1 1 1; Ni, default 1.5), illum 3 or 5 a mirror (Ks),
@@ -157,6 +186,8 @@ SceneMaterial to_scene_material(const tinyobj::material_t& m, const std::set<std
   // would make it 0.6).
   mat.diffuse = has_map_kd && !has_kd ? glm::vec3(1.0f) : to_vec3(m.diffuse);
   mat.emission = to_vec3(m.emission);
+  if (given.count("Pr") > 0 || given.count("Pm") > 0)
+    return to_metallic_roughness(m, given, mat, ns, file);
   const glm::vec3 ks = to_vec3(m.specular);
   switch (m.illum) {
     case 4:

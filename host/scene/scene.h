@@ -49,6 +49,15 @@ struct SceneMaterial {
   // Index into Scene::textures of a texture that multiplies `diffuse` (MTL map_Kd, JSON
   // "diffuse_texture"), or -1.
   int diffuse_texture = -1;
+  // The glTF 2.0 metallic-roughness BSDF instead of the lobes (docs/materials-and-textures.md):
+  // `diffuse` is its base colour (times diffuse_texture), `roughness`, `ior` and `emission` are its
+  // own, and glossy, mirror, glass and glass_roughness are unused.
+  bool metallic_roughness = false;
+  float metallic = 1.0f;      // metallicFactor, in [0, 1]
+  float transmission = 0.0f;  // KHR_materials_transmission's factor, in [0, 1]: thin-walled
+  // Index into Scene::textures of a texture of linear texels whose B multiplies `metallic` and
+  // whose G multiplies `roughness` (glTF's metallicRoughnessTexture), or -1.
+  int metallic_roughness_texture = -1;
   bool is_emissive() const { return emission.x > 0.0f || emission.y > 0.0f || emission.z > 0.0f; }
 };
 

@@ -108,11 +108,65 @@ ObjReference parse_obj(const json& j, const std::filesystem::path& source, size_
   return o;
 }
 
+// The key of a "materials" entry's texture: "diffuse_texture", or a metallic-roughness material's
+// "base_color_texture" (both multiply SceneMaterial::diffuse).
+std::string texture_key(const SceneMaterial& m) {
+  return m.metallic_roughness ? "base_color_texture" : "diffuse_texture";
+}
+
 // A colour lobe: [r, g, b], finite and non-negative.
 glm::vec3 get_colour(const json& j, const std::filesystem::path& source, const std::string& key) {
   glm::vec3 c = get_vec3(j, source, key);
   if (glm::any(glm::lessThan(c, glm::vec3(0.0f)))) fail(source, key, "must be non-negative");
   return c;
+}
+
+// A number in [0, 1] at j[key], when there is one.
+void unit_number(const json& j, const char* key, const std::filesystem::path& source,
+                 const std::string& where, float& out) {
+  if (!j.contains(key)) return;
+  out = get_number(j[key], source, where + "." + key);
+  if (!(out >= 0.0f && out <= 1.0f)) {
+    fail(source, where + "." + key, "must be in [0, 1] (got " + std::to_string(out) + ")");
+  }
+}
+
+// A positive index of refraction at j["ior"], when there is one.
+void positive_ior(const json& j, const std::filesystem::path& source, const std::string& where,
+                  float& out) {
+  if (!j.contains("ior")) return;
+  out = get_number(j["ior"], source, where + ".ior");
+  if (!(out > 0.0f))
+    fail(source, where + ".ior", "must be positive (got " + std::to_string(out) + ")");
+}
+
+// An entry of "materials" with "type": "metallic_roughness": the glTF 2.0 metallic-roughness
+// material, with glTF's defaults for what it does not give (base colour 1, metallic 1, roughness 1,
+// ior 1.5, no transmission, no emission).
+SceneMaterial parse_metallic_roughness(const json& j, const std::filesystem::path& source,
+                                       const std::string& name) {
+  const std::string where = "materials." + name;
+  check_keys(j,
+             {"type", "base_color", "base_color_texture", "metallic", "roughness", "ior",
+              "transmission", "emission"},
+             source, where + ".");
+  SceneMaterial m;
+  m.name = name;
+  m.metallic_roughness = true;
+  m.diffuse = glm::vec3(1.0f);
+  m.roughness = 1.0f;
+  if (j.contains("base_color")) {
+    m.diffuse = get_colour(j["base_color"], source, where + ".base_color");
+    if (glm::any(glm::greaterThan(m.diffuse, glm::vec3(1.0f)))) {
+      fail(source, where + ".base_color", "must be in [0, 1] (a reflectance)");
+    }
+  }
+  if (j.contains("emission")) m.emission = get_colour(j["emission"], source, where + ".emission");
+  unit_number(j, "metallic", source, where, m.metallic);
+  unit_number(j, "roughness", source, where, m.roughness);
+  unit_number(j, "transmission", source, where, m.transmission);
+  positive_ior(j, source, where, m.ior);
+  return m;
 }
 
 // One entry of "materials": its lobes; what it does not give is zero (or the default roughness,
@@ -122,6 +176,13 @@ SceneMaterial parse_material(const json& j, const std::filesystem::path& source,
   const std::string where = "materials." + name;
   if (!j.is_object()) {
     fail(source, where, "must be an object of lobes, e.g. {\"diffuse\": [0.8, 0.8, 0.8]}");
+  }
+  if (j.contains("type")) {
+    if (get_string(j["type"], source, where + ".type") != "metallic_roughness") {
+      fail(source, where + ".type",
+           "must be \"metallic_roughness\" (the glTF material); a material of lobes has no type");
+    }
+    return parse_metallic_roughness(j, source, name);
   }
   check_keys(j,
              {"diffuse", "glossy", "mirror", "glass", "emission", "roughness", "ior",
@@ -136,20 +197,9 @@ SceneMaterial parse_material(const json& j, const std::filesystem::path& source,
   if (j.contains("mirror")) m.mirror = get_colour(j["mirror"], source, where + ".mirror");
   if (j.contains("glass")) m.glass = get_colour(j["glass"], source, where + ".glass");
   if (j.contains("emission")) m.emission = get_colour(j["emission"], source, where + ".emission");
-  auto unit_interval = [&](const char* key, float& out) {
-    if (!j.contains(key)) return;
-    out = get_number(j[key], source, where + "." + key);
-    if (!(out >= 0.0f && out <= 1.0f)) {
-      fail(source, where + "." + key, "must be in [0, 1] (got " + std::to_string(out) + ")");
-    }
-  };
-  unit_interval("roughness", m.roughness);
-  unit_interval("glass_roughness", m.glass_roughness);
-  if (j.contains("ior")) {
-    m.ior = get_number(j["ior"], source, where + ".ior");
-    if (!(m.ior > 0.0f))
-      fail(source, where + ".ior", "must be positive (got " + std::to_string(m.ior) + ")");
-  }
+  unit_number(j, "roughness", source, where, m.roughness);
+  unit_number(j, "glass_roughness", source, where, m.glass_roughness);
+  positive_ior(j, source, where, m.ior);
   return m;
 }
 
@@ -233,8 +283,9 @@ void warn_unseen_textures(const SceneFile& file, const Scene& scene, size_t inde
   for (const auto& [material, has_uvs] : textured) {
     if (has_uvs) continue;
     const std::string& name = scene.materials[static_cast<size_t>(material)].name;
-    warnings.add(file.source.string() + ": \"materials." + name +
-                 ".diffuse_texture\" is never seen on objs[" + std::to_string(index) + "] (" +
+    warnings.add(file.source.string() + ": \"materials." + name + "." +
+                 texture_key(scene.materials[static_cast<size_t>(material)]) +
+                 "\" is never seen on objs[" + std::to_string(index) + "] (" +
                  file.objs[index].path.string() + "): its faces of material '" + name +
                  "' have no vt (texture coordinates), so they show the diffuse colour alone");
   }
@@ -481,9 +532,10 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
     }
     for (auto it = materials.begin(); it != materials.end(); ++it) {
       f.materials[it.key()] = parse_material(it.value(), source, it.key());
-      if (it.value().contains("diffuse_texture")) {
-        f.diffuse_textures[it.key()] = parse_texture_path(
-            it.value()["diffuse_texture"], source, "materials." + it.key() + ".diffuse_texture");
+      const std::string key = texture_key(f.materials[it.key()]);
+      if (it.value().contains(key)) {
+        f.diffuse_textures[it.key()] =
+            parse_texture_path(it.value()[key], source, "materials." + it.key() + "." + key);
       }
     }
   }
@@ -595,7 +647,8 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
     if (first) {
       it->second = add_texture(
           scene, path->second,
-          file.source.string() + ": \"materials." + name + ".diffuse_texture\"", warnings, read);
+          file.source.string() + ": \"materials." + name + "." + texture_key(entry) + "\"",
+          warnings, read);
     }
     m.diffuse_texture = it->second;
     return m;

@@ -145,11 +145,14 @@ typedef struct TriangleUVs {
 //   DIFFUSE  only a diffuse lobe (and emission): shade_vertex (kernels/path_vertex.h)
 //   GLOSSY   a glossy or mirror lobe, with or without diffuse; GLASS  a glass lobe: both with
 //            shade_material_vertex (kernels/material_vertex.h), which shades any mix of lobes
+//   METALLIC_ROUGHNESS  the glTF 2.0 metallic-roughness BSDF (kernels/metallic_roughness.h), also
+//            with shade_material_vertex
 // Which kind a material is: device_material (host/render/device_scene.cpp).
 #define SWELL_MATERIAL_KINDS(K, A)            \
   K(A, DIFFUSE, diffuse, shade_vertex)        \
   K(A, GLOSSY, glossy, shade_material_vertex) \
-  K(A, GLASS, glass, shade_material_vertex)
+  K(A, GLASS, glass, shade_material_vertex)   \
+  K(A, METALLIC_ROUGHNESS, metallic_roughness, shade_material_vertex)
 // The material kinds, then one that is not a material: the ray escaped the scene (shade_escaped
 // adds the environment), or it escaped and there is no environment (then it goes to the diffuse
 // queue, whose kernel ends the path).
@@ -170,8 +173,11 @@ enum SwellKind {
 #define SWELL_LOBE_MIRROR 2
 #define SWELL_LOBE_GLASS 3
 
-// A material: a sum of optional lobes (host/scene/scene.h, docs/materials-and-textures.md); a lobe with a
-// zero colour is absent (112 bytes).
+// A material: a sum of optional lobes (host/scene/scene.h, docs/materials-and-textures.md); a lobe
+// with a zero colour is absent (128 bytes). A SWELL_KIND_METALLIC_ROUGHNESS material has no lobes
+// (every colour but `diffuse` and `emission` is zero, lobe_cdf too): `diffuse` is its base colour
+// (times the texture), `alpha` its roughness^2, `ior` its index, with `metallic`, `transmission`
+// and the metallic-roughness texture below (kernels/metallic_roughness.h).
 typedef struct Material {
   float diffuse[3];   // Lambertian reflectance rho: the BRDF is rho / pi
   int kind;           // SWELL_KIND_*
@@ -191,7 +197,14 @@ typedef struct Material {
   int texture_offset;
   int texture_width;
   int texture_height;
-  int pad;
+  float metallic;  // metallic-roughness: metallicFactor in [0, 1]
+  // metallic-roughness: KHR_materials_transmission's transmissionFactor in [0, 1] (thin-walled)
+  float transmission;
+  // metallic-roughness: the texture whose B multiplies `metallic` and whose G multiplies the
+  // roughness (so G^2 multiplies `alpha`), linear texels, as `texture_*`; mr_texture_width 0: none.
+  int mr_texture_offset;
+  int mr_texture_width;
+  int mr_texture_height;
 } Material;
 
 // Shading normals of a triangle with vertex normals (OBJ vn), indexed by

@@ -273,6 +273,30 @@ TEST(LoaderMtl, NiAndTfOfAnotherMaterialAreNotInherited) {
   expect_vec3_near(scene.materials[1].glass, glm::vec3(1.0f), "b.glass");
 }
 
+// The PBR extension: Pr or Pm makes the material the metallic-roughness one, Kd its base colour
+// and Ni its ior; Ks and illum do not apply. Out of [0, 1] is an error naming the material.
+TEST(LoaderMtl, PrOrPmIsTheMetallicRoughnessMaterial) {
+  Scene both = load_mtl("newmtl m\nKd 0.8 0.6 0.4\nKs 0.5 0.5 0.5\nPr 0.3\nPm 0.9\nNi 1.45\n");
+  const SceneMaterial& m = both.materials[0];
+  EXPECT_TRUE(m.metallic_roughness);
+  expect_vec3_near(m.diffuse, {0.8f, 0.6f, 0.4f}, "base colour");
+  EXPECT_FLOAT_EQ(m.roughness, 0.3f);
+  EXPECT_FLOAT_EQ(m.metallic, 0.9f);
+  EXPECT_FLOAT_EQ(m.ior, 1.45f);
+  expect_vec3_near(m.glossy, glm::vec3(0.0f), "glossy");
+  Scene pm = load_mtl("newmtl m\nKd 0.5 0.5 0.5\nPm 1\n");
+  EXPECT_TRUE(pm.materials[0].metallic_roughness);
+  EXPECT_FLOAT_EQ(pm.materials[0].roughness, 1.0f);  // no Pr, no Ns
+  EXPECT_FLOAT_EQ(pm.materials[0].ior, 1.5f);
+  Scene pr = load_mtl("newmtl m\nKd 0.5 0.5 0.5\nPr 0.5\n");
+  EXPECT_TRUE(pr.materials[0].metallic_roughness);
+  EXPECT_FLOAT_EQ(pr.materials[0].metallic, 0.0f);
+  Scene none = load_mtl("newmtl m\nKd 0.5 0.5 0.5\nKs 0.5 0.5 0.5\n");
+  EXPECT_FALSE(none.materials[0].metallic_roughness);
+  expect_error_containing([&] { load_mtl("newmtl m\nPr 1.5\n"); }, "Pr must be in [0, 1]", "Pr");
+  expect_error_containing([&] { load_mtl("newmtl m\nPm -1\n"); }, "Pm must be in [0, 1]", "Pm");
+}
+
 TEST(LoaderMtl, MirrorOnlyWithKs) {
   for (int illum : {3, 5}) {
     Scene with =
@@ -684,6 +708,48 @@ TEST(SceneFileMaterials, EveryKeyIsRead) {
   EXPECT_FLOAT_EQ(g.ior, 1.5f);
   EXPECT_FLOAT_EQ(g.glass_roughness, 0.0f);
   EXPECT_FLOAT_EQ(g.roughness, 0.5f);
+}
+
+// "type": "metallic_roughness": the glTF material with glTF's names and defaults; a lobe key in it,
+// another type or a value out of range is an error naming the key.
+TEST(SceneFileMaterials, MetallicRoughnessForm) {
+  SceneFile f = parse_scene_json(
+      R"({"objs": [{"path": "a.obj"}],
+          "materials": {"gold": {"type": "metallic_roughness", "base_color": [1, 0.78, 0.34],
+                                 "metallic": 0.75, "roughness": 0.25, "ior": 1.33,
+                                 "transmission": 0.5, "emission": [1, 2, 3]},
+                        "plain": {"type": "metallic_roughness"}}})",
+      "/s/scene.json");
+  const SceneMaterial& m = f.materials.at("gold");
+  EXPECT_TRUE(m.metallic_roughness);
+  expect_vec3_near(m.diffuse, {1.0f, 0.78f, 0.34f}, "base_color");
+  EXPECT_FLOAT_EQ(m.metallic, 0.75f);
+  EXPECT_FLOAT_EQ(m.roughness, 0.25f);
+  EXPECT_FLOAT_EQ(m.ior, 1.33f);
+  EXPECT_FLOAT_EQ(m.transmission, 0.5f);
+  expect_vec3_near(m.emission, {1, 2, 3}, "emission");
+  const SceneMaterial& d = f.materials.at("plain");
+  EXPECT_TRUE(d.metallic_roughness);
+  expect_vec3_near(d.diffuse, glm::vec3(1.0f), "default base_color");
+  EXPECT_FLOAT_EQ(d.metallic, 1.0f);
+  EXPECT_FLOAT_EQ(d.roughness, 1.0f);
+  EXPECT_FLOAT_EQ(d.ior, 1.5f);
+  EXPECT_FLOAT_EQ(d.transmission, 0.0f);
+  const std::string head = R"({"objs": [{"path": "a.obj"}], "materials": {"m": )";
+  for (const auto& [entry, message] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"type": "metallic_roughness", "glossy": [1, 1, 1]})", "materials.m.glossy"},
+           {R"({"type": "principled"})", "\"materials.m.type\" must be \"metallic_roughness\""},
+           {R"({"type": "metallic_roughness", "metallic": 1.5})",
+            "\"materials.m.metallic\" must be in [0, 1]"},
+           {R"({"type": "metallic_roughness", "base_color": [1.2, 0, 0]})",
+            "\"materials.m.base_color\" must be in [0, 1]"},
+           {R"({"type": "metallic_roughness", "transmission": -0.1})",
+            "\"materials.m.transmission\" must be in [0, 1]"},
+           {R"({"type": "metallic_roughness", "ior": 0})",
+            "\"materials.m.ior\" must be positive"}}) {
+    expect_error_containing([&] { parse_scene_json(head + entry + "}}", "/s/scene.json"); },
+                            message, entry);
+  }
 }
 
 TEST(SceneFileMaterials, ObjMaterialGivesEveryFaceOneMaterial) {

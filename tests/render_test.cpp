@@ -666,5 +666,50 @@ TEST(MetallicRoughness, RendersAlikeInBothIntegrators) {
   expect_agree_within_noise(bsdf, mis);
 }
 
+// The metallic-roughness texture (Material::mr_texture_*, which a glTF loader fills): its B
+// multiplies the metallic factor and its G the roughness. A sphere of factors metallic 1 and
+// roughness 0.8 under a texture of B 0 and G 0.5 renders as factors 0 and 0.4 without one (within
+// noise), and not as its factors alone.
+TEST(MetallicRoughness, TextureScalesMetallicAndRoughness) {
+  auto scene_with = [](float metallic, float roughness, bool textured) {
+    test::GeneratedScene g = test::displaced_sphere_in_box(4000);
+    Scene& s = g.scene;
+    for (size_t i = 0; i < s.materials.size(); ++i) {
+      SceneMaterial& m = s.materials[i];
+      if (m.name != "sphere") continue;
+      m.metallic_roughness = true;
+      m.diffuse = glm::vec3(0.9f, 0.6f, 0.3f);
+      m.metallic = metallic;
+      m.roughness = roughness;
+      if (!textured) continue;
+      TextureImage t;
+      t.width = t.height = 2;
+      for (int texel = 0; texel < 4; ++texel) t.rgb.insert(t.rgb.end(), {0.25f, 0.5f, 0.0f});
+      s.textures.push_back(t);
+      m.metallic_roughness_texture = static_cast<int>(s.textures.size() - 1);
+      for (Triangle& tri : s.triangles) {
+        if (tri.material != static_cast<int>(i)) continue;
+        tri.has_uvs = true;
+        for (int v = 0; v < 3; ++v) tri.uv[v] = glm::vec2(tri.v[v].x, tri.v[v].y);
+      }
+    }
+    return g;
+  };
+  RenderSettings s = small_settings();
+  s.spp = 128;
+  test::GeneratedScene textured = scene_with(1.0f, 0.8f, true);
+  RenderResult a = test::render(test::default_device(), textured.scene, s, textured.camera);
+  EXPECT_EQ(a.stats.nonfinite_samples, 0u);
+  s.seed = 4;
+  test::GeneratedScene factors = scene_with(0.0f, 0.4f, false);
+  RenderResult b = test::render(test::default_device(), factors.scene, s, factors.camera);
+  expect_agree_within_noise(a, b);
+  test::GeneratedScene untextured = scene_with(1.0f, 0.8f, false);
+  RenderResult c = test::render(test::default_device(), untextured.scene, s, untextured.camera);
+  test::NoiseAgreement n =
+      test::compare_within_noise(a.film.mean_rgb(), c.film.mean_rgb(), 64, 64, 8);
+  EXPECT_GT(n.worst_block_z, 10.0);
+}
+
 }  // namespace
 }  // namespace swell

@@ -6,6 +6,7 @@
 //   shade_diffuse  diffuse materials and misses, with shade_vertex (path_vertex.h)
 //   shade_glossy   materials with a glossy or mirror lobe, with shade_material_vertex
 //   shade_glass    materials with a glass lobe, with shade_material_vertex (material_vertex.h)
+//   shade_metallic_roughness  glTF metallic-roughness materials, with shade_material_vertex
 //
 // The path state is packed: the paths of a bounce are entries 0 .. count of its arrays, and the
 // continuing ones are written to entries 0 .. of the other set of arrays in the order the queue

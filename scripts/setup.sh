@@ -11,7 +11,7 @@ SWELL_BUILD_TYPE="${SWELL_BUILD_TYPE:-Release}"
 SWELL_PACKAGES=(
   cmake g++ make pkg-config
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
-  libopenimageio-dev libglm-dev libtinyobjloader-dev libcli11-dev nlohmann-json3-dev
+  libopenimageio-dev libglm-dev libtinyobjloader-dev libtinygltf-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev libboost-dev
   openmpi-bin libopenmpi-dev
   python3-numpy python3-matplotlib python3-openimageio unzip

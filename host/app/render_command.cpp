@@ -24,6 +24,7 @@
 #include "render/checkpoint.h"
 #include "render/render_loop.h"
 #include "render/renderer.h"
+#include "scene/gltf_loader.h"
 #include "scene/scene_file.h"
 
 namespace swell {
@@ -187,10 +188,51 @@ Scene load_scene_reporting(const SceneFile& scene_file, const RenderOptions& opt
   return scene;
 }
 
-// The scene file's camera (or one framing the scene), with the command line's changes.
-Camera resolve_camera(const SceneFile& scene_file, const Scene& scene,
-                      const RenderOptions& options) {
-  Camera camera = scene_file.camera ? *scene_file.camera : default_camera(scene.bounds());
+// The model's camera that --camera N names, or else the first perspective one; an orthographic
+// camera chosen is an error naming it, as is an N that the model does not place.
+std::optional<Camera> model_camera(const Scene& scene, int chosen) {
+  if (chosen >= 0) {
+    for (const SceneCamera& c : scene.cameras) {
+      if (c.index != chosen) continue;
+      if (!c.perspective) {
+        throw Error("--camera " + std::to_string(chosen) + ": " + c.where +
+                    " is orthographic; swell renders perspective cameras only");
+      }
+      return c.camera;
+    }
+    throw Error("--camera " + std::to_string(chosen) + ": the scene places no camera " +
+                std::to_string(chosen) + " (it places " + std::to_string(scene.cameras.size()) +
+                " glTF camera(s))");
+  }
+  for (const SceneCamera& c : scene.cameras) {
+    if (c.perspective) return c.camera;
+  }
+  if (!scene.cameras.empty()) {
+    throw Error(scene.cameras.front().where +
+                " is orthographic; swell renders perspective cameras only (give a camera with "
+                "--camera-pos and --look-at)");
+  }
+  return std::nullopt;
+}
+
+// The scene file's camera (or the model's, or one framing the scene), with the command line's
+// changes. `report`: whether to say that a glTF scene without a camera is framed from +z.
+Camera resolve_camera(const SceneFile& scene_file, const Scene& scene, const RenderOptions& options,
+                      const RenderSettings& settings, bool report) {
+  std::optional<Camera> from_model;
+  if (settings.camera >= 0 || !scene_file.camera) from_model = model_camera(scene, settings.camera);
+  Camera camera = from_model          ? *from_model
+                  : scene_file.camera ? *scene_file.camera
+                                      : default_camera(scene.bounds());
+  if (!from_model && !scene_file.camera && report) {
+    for (const std::filesystem::path& f : scene.source_files) {
+      if (!is_gltf_path(f)) continue;
+      print_warning(f.string() +
+                    ": the glTF scene has no camera; it is framed from +z as a bare OBJ is "
+                    "(give one with --camera-pos and --look-at)");
+      break;
+    }
+  }
   if (options.camera_pos) camera.position = *options.camera_pos;
   if (options.look_at) camera.look_at = *options.look_at;
   if (options.up) camera.up = *options.up;
@@ -277,6 +319,7 @@ void print_scene_summary(const Scene& scene, const Bvh& bvh,
                scene.textures.size(), describe_environment(scene.environment).c_str(),
                bvh.stats.nodes, bvh.stats.blocks, 100.0 * bvh.stats.lane_fill, bvh.stats.depth,
                bvh.stats.build_seconds * 1e3);
+  for (const std::string& note : scene.notes) std::fprintf(stderr, "scene: %s\n", note.c_str());
   for (const DeviceInfo& info : devices) {
     std::fprintf(stderr, "device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
   }
@@ -524,7 +567,7 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   std::optional<Checkpoint> resume;
   if (!options.resume.empty() && !worker) resume = read_checkpoint(options.resume);
   const Scene scene = load_scene_reporting(scene_file, options, !worker);
-  const Camera camera = resolve_camera(scene_file, scene, options);
+  const Camera camera = resolve_camera(scene_file, scene, options, settings, !worker);
   if (!worker) check_output_roles(plan, options, scene);
 
   // What a checkpoint is keyed by; hashing the scene is only worth it when one is read or written.

@@ -185,14 +185,11 @@ const std::vector<float>& srgb_decode_table() {
 
 }  // namespace
 
-Image read_linear_rgb(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  // Colours as the file stores them: OIIO would otherwise multiply a PNG's or TGA's colours by
-  // their alpha, which swell drops.
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = open_image(path, &config);
-  const OIIO::ImageSpec spec = in->spec();
+namespace {
+
+// The decoding of read_linear_rgb and decode_linear_rgb, from an opened image.
+Image linear_rgb_from(OIIO::ImageInput& in, const std::string& name) {
+  const OIIO::ImageSpec spec = in.spec();
   const int nch = spec.nchannels;
   const uint64_t texels = static_cast<uint64_t>(spec.width) * static_cast<uint64_t>(spec.height);
   // The first three channels that are not alpha are R, G and B; with only one (grey, grey +
@@ -208,12 +205,12 @@ Image read_linear_rgb(const std::filesystem::path& path) {
   const size_t n = static_cast<size_t>(texels) * static_cast<size_t>(nch);
   std::vector<float> values(linear ? n : 0);
   std::vector<uint16_t> codes(linear ? 0 : n);
-  const bool ok = linear ? in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, values.data())
-                         : in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT16, codes.data());
+  const bool ok = linear ? in.read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, values.data())
+                         : in.read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT16, codes.data());
   if (!ok) {
-    throw Error(name + ": cannot read image (truncated or corrupt?): " + one_line(in->geterror()));
+    throw Error(name + ": cannot read image (truncated or corrupt?): " + one_line(in.geterror()));
   }
-  in->close();
+  in.close();
 
   Image image;
   image.width = spec.width;
@@ -229,6 +226,42 @@ Image read_linear_rgb(const std::filesystem::path& path) {
     }
   }
   return image;
+}
+
+}  // namespace
+
+Image read_linear_rgb(const std::filesystem::path& path) {
+  // Colours as the file stores them: OIIO would otherwise multiply a PNG's or TGA's colours by
+  // their alpha, which swell drops.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = open_image(path, &config);
+  return linear_rgb_from(*in, path.string());
+}
+
+Image decode_linear_rgb(const std::string& name, const unsigned char* bytes, size_t size) {
+  // The format from the file's signature, as glTF asks (its mimeType is optional for a uri): PNG
+  // (ISO/IEC 15948, 5.2) or JPEG (ITU T.81, the SOI marker FF D8 and a marker's FF).
+  const char* format = nullptr;
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  if (size >= 8 && std::equal(bytes, bytes + 8, kPng)) format = "png";
+  if (size >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) format = "jpg";
+  if (!format) throw Error(name + ": cannot read image: it is neither a PNG nor a JPEG file");
+  OIIO::Filesystem::IOMemReader proxy(bytes, size);
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  // The extension picks OIIO's reader; the bytes come from the proxy, set before it opens.
+  const std::string fake = std::string("memory.") + format;
+  auto in = OIIO::ImageInput::create(format);
+  if (!in) throw Error(name + ": cannot read image: " + one_line(OIIO::geterror()));
+  OIIO::ImageSpec opened;
+  if (!in->set_ioproxy(&proxy) || !in->open(fake, opened, config)) {
+    throw Error(name + ": cannot read image: " + one_line(in->geterror()));
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.depth > 1) throw Error(name + ": cannot read image: it is a volume, not a 2D image");
+  check_image_size(name, spec.width, spec.height, spec.nchannels);
+  return linear_rgb_from(*in, name);
 }
 
 }  // namespace swell

@@ -66,6 +66,10 @@ Image read_image(const std::filesystem::path& path);
 // OIIO reads, truncated or corrupt, or over the limits of check_image_size.
 Image read_linear_rgb(const std::filesystem::path& path);
 
+// The same decoding of an image file held in memory (a glTF data URI or buffer view): a PNG or a
+// JPEG, told apart by its signature. `name` names it in messages.
+Image decode_linear_rgb(const std::string& name, const unsigned char* bytes, size_t size);
+
 // The sRGB transfer function of a linear value in [0, 1].
 float linear_to_srgb(float v);
 

@@ -200,5 +200,10 @@ inline constexpr bool kNotIdentity = false;
   /* winding faces (pbrt's and Mitsuba's default).                                              */  \
   SWELL_SETTING(two_sided_lights, bool, "--two-sided-lights", "two_sided_lights", false, {}, {},    \
                 kIdentity, &FrameConstants::two_sided_lights,                                       \
-                "Area lights emit from both faces (as Blender Cycles)")
+                "Area lights emit from both faces (as Blender Cycles)")                              \
+  /* A glTF file's camera by its index in the file's "cameras" (-1: the scene's first           */  \
+  /* perspective camera); the camera's position is in the checkpoint identity already.          */  \
+  SWELL_SETTING(camera, int, "--camera", nullptr, -1, -1, kIntMax, kNotIdentity, nullptr,           \
+                "The glTF camera to render through: its index in the file's cameras (-1: the "     \
+                "scene's first perspective camera)")
 // clang-format on

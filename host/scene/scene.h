@@ -66,6 +66,13 @@ struct Triangle {
   // file has them.
   bool has_uvs = false;
   glm::vec2 uv[3]{};
+  // glTF TANGENT at the vertices (xyz transformed like positions and normalised, w the sign of the
+  // bitangent, cross(n, t.xyz) * w) and COLOR_0 (linear RGBA), when the file has them. Read and
+  // kept for the normal maps and the metallic-roughness material; the kernels do not use them yet.
+  bool has_tangents = false;
+  glm::vec4 tangent[3]{};
+  bool has_colors = false;
+  glm::vec4 color[3]{};
   float area() const { return 0.5f * glm::length(glm::cross(v[1] - v[0], v[2] - v[0])); }
 };
 
@@ -75,6 +82,18 @@ struct Camera {
   glm::vec3 look_at{0.0f};
   glm::vec3 up{0.0f, 1.0f, 0.0f};
   float fov_degrees = 40.0f;
+};
+
+// A camera a scene file's model holds (a glTF camera with its node's transform), for the render
+// to choose (--camera). `index` is its place in the file's "cameras", `where` names it in messages
+// ("model.gltf: /cameras/1 'Front'"). An orthographic camera is listed so that choosing it can be
+// refused by name.
+struct SceneCamera {
+  std::filesystem::path source;
+  int index = 0;
+  std::string where;
+  bool perspective = true;
+  Camera camera;
 };
 
 // What is wrong with a camera, whoever gave it: the part and why, e.g. {position, "is beyond
@@ -145,6 +164,10 @@ struct Scene {
   // Every file the scene was read from (OBJ and MTL files; textures and the environment map are
   // in their own entries), so that no output can overwrite one.
   std::vector<std::filesystem::path> source_files;
+  // The cameras of the model files, in the order the files and their scenes' nodes list them.
+  std::vector<SceneCamera> cameras;
+  // Lines for the scene summary about how the scene was built (a glTF mesh flattened into copies).
+  std::vector<std::string> notes;
 
   size_t emissive_triangle_count() const;
   Bounds bounds() const;

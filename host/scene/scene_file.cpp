@@ -11,6 +11,7 @@
 
 #include "core/file.h"
 #include "render/settings.h"
+#include "scene/gltf_loader.h"
 #include "scene/obj_loader.h"
 
 namespace swell {
@@ -568,11 +569,25 @@ void add_quad_lights(const SceneFile& file, Scene& scene) {
 
 Scene load_scene(const SceneFile& file, Warnings& warnings) {
   return load_scene(file, warnings, [&file](const ObjReference& obj, Scene& scene, Warnings& w) {
-    // The textures of MTL materials that the scene file replaces are never used: not read.
-    ObjTextureOptions textures;
-    textures.replaced = [&file, &obj](const std::string& material) {
+    // The textures of materials that the scene file replaces are never used: not read.
+    auto replaced = [&file, &obj](const std::string& material) {
       return obj.material.has_value() || file.materials.count(material) > 0;
     };
+    if (is_gltf_path(obj.path)) {
+      GltfOptions options;
+      options.replaced = replaced;
+      const GltfContents contents = load_gltf(obj.path, obj.matrix(), scene, w, options);
+      if (!contents.lights.empty()) {
+        // KHR_lights_punctual is read (gltf_loader.h, GltfLight); the renderer's punctual lights
+        // are not there yet to take them.
+        w.add(obj.path.string() + ": " + std::to_string(contents.lights.size()) +
+              " KHR_lights_punctual light(s) read but not rendered yet (punctual lights are "
+              "pending)");
+      }
+      return;
+    }
+    ObjTextureOptions textures;
+    textures.replaced = replaced;
     load_obj(obj.path, obj.matrix(), scene, w, textures);
   });
 }

@@ -99,20 +99,22 @@ struct SceneFile {
   std::vector<std::string> warnings;
 };
 
-// Reads a scene: a .json scene file, or an .obj (any other extension is read as OBJ). Throws
+// Reads a scene: a .json scene file, or a bare model: a .gltf or .glb (glTF 2.0, gltf_loader.h), or
+// an .obj (any other extension is read as OBJ). Throws
 // swell::Error naming the file, and the key or line, when it is malformed.
 SceneFile read_scene_file(const std::filesystem::path& path);
 
 // Parses JSON scene text; `source` names it in errors and anchors relative paths.
 SceneFile parse_scene_json(const std::string& text, const std::filesystem::path& source);
 
-// Loads every OBJ the scene file names, and its quad lights, into one scene; applies "materials"
-// and objs[i].material; reads the textures of the materials in use (a texture that cannot be read
-// is a warning naming the file and the key, and the material keeps its colour alone) and the
-// environment (a map that cannot be read, or has a negative or non-finite texel, is an error).
-// Warns about a "materials" entry that no OBJ material is called and no objs[i].material names,
-// and about a "diffuse_texture" on an OBJ none of whose faces with that material has vt (texture
-// coordinates), where the texture would be read and never seen.
+// Loads every OBJ and glTF file the scene file names (objs[i].path ending in .gltf or .glb: the
+// transform applies on top of the file's own node transforms), and its quad lights, into one scene;
+// applies "materials" and objs[i].material; reads the textures of the materials in use (a texture
+// that cannot be read is a warning naming the file and the key, and the material keeps its colour
+// alone) and the environment (a map that cannot be read, or has a negative or non-finite texel, is
+// an error). Warns about a "materials" entry that no OBJ material is called and no objs[i].material
+// names, and about a "diffuse_texture" on an OBJ none of whose faces with that material has vt
+// (texture coordinates), where the texture would be read and never seen.
 //
 // parse_scene_json warns (SceneFile::warnings) about a key that an object gives twice, a
 // "materials" entry above all, naming both lines: the last one is used.

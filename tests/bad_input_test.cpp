@@ -178,6 +178,54 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
   }
 }
 
+// glTF files (tests/corpus/make_gltf_corpus.py writes them): each error names the file and the JSON
+// pointer of the object at fault, or the GLB byte; never a crash.
+TEST(BadInput, GltfFilesFailNamingFileAndPointer) {
+  const Case cases[] = {
+      {"gltf_truncated.glb", {"binary glTF (GLB)", "truncated", "length of 600 bytes"}},
+      {"gltf_wrong_magic.glb", {"wrong magic 'gLTF' at byte 0"}},
+      {"gltf_chunk_length.glb", {"chunk 0 at byte 12", "past the end"}},
+      {"gltf_accessor_past_buffer.gltf", {"/accessors/0", "run past the 36 bytes of /bufferViews/0"}},
+      {"gltf_buffer_view_past_buffer.gltf", {"/bufferViews/0", "past the 44 bytes of /buffers/0"}},
+      {"gltf_byte_stride.gltf", {"/accessors/0", "byteStride 4"}},
+      {"gltf_index_out_of_range.gltf", {"/accessors/1", "index 7", "past the 3 vertices"}},
+      {"gltf_sparse_index_out_of_range.gltf", {"/accessors/0/sparse/indices", "index 9"}},
+      {"gltf_nan_position.gltf", {"/accessors/0", "POSITION element 1 is NaN"}},
+      {"gltf_missing_image.gltf", {"/images/0", "does-not-exist.png", "cannot be read"}},
+      {"gltf_corrupt_image.gltf", {"/images/0", "cannot read image"}},
+      {"gltf_camera_yfov_zero.gltf", {"/cameras/0/perspective/yfov", "is 0", "(0, pi)"}},
+      // JSON has no NaN or infinity: the parser names the line and the number.
+      {"gltf_camera_yfov_nan.gltf", {"cannot read glTF", "line 86", "\"yfov\": N"}},
+      {"gltf_camera_yfov_infinite.gltf", {"cannot read glTF", "number overflow", "1e999"}},
+      {"gltf_orthographic_camera.gltf", {"/cameras/0 'top' is orthographic"}},
+      {"gltf_unknown_required_extension.gltf",
+       {"/extensionsRequired/0", "'EXT_unknown_thing' is required"}},
+      {"gltf_draco.gltf", {"/extensionsRequired/0", "Draco mesh compression", "not supported"}},
+      {"gltf_meshopt.gltf", {"/extensionsUsed/0", "meshopt compression", "not supported"}},
+      {"gltf_light_negative_intensity.gltf",
+       {"/extensions/KHR_lights_punctual/lights/0/intensity", "is -5"}},
+      {"gltf_light_unknown_type.gltf",
+       {"/extensions/KHR_lights_punctual/lights/0/type", "'area'", "point, spot or directional"}},
+      {"gltf_node_cycle.gltf", {"/nodes/1/children/0", "a cycle"}},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> f = c.fragments;
+    f.push_back(c.file);
+    expect_failure(kCorpus + c.file, f);
+  }
+}
+
+TEST(BadInput, GltfWarningsNameTheFileAndWhat) {
+  expect_warning(kCorpus + "gltf_unknown_used_extension.gltf",
+                 {"/extensionsUsed/0", "'EXT_unknown_thing' is not supported and ignored"});
+  expect_warning(kCorpus + "gltf_points_mode.gltf", {"mesh /meshes/1 'dots' draws points"});
+  expect_warning(kCorpus + "gltf_light_range.gltf",
+                 {"/extensions/KHR_lights_punctual/lights/0", "range is ignored"});
+  // --camera names a camera the file does not place.
+  expect_failure(kCorpus + "gltf_unknown_used_extension.gltf --camera 2",
+                 {"--camera 2", "no camera 2"});
+}
+
 TEST(BadInput, AFolderIsNotAScene) {
   expect_failure(kCorpus, {"folder"});
 }

@@ -417,8 +417,10 @@ SceneMaterial lobes_of(GltfReader& r, const GltfMaterialRecord& rec, const std::
                    ": emissiveTexture is not supported yet; the material does not emit");
     m.emission = glm::vec3(0.0f);
   }
-  if (rec.metallic > 0.0f || rec.normal_texture >= 0 || rec.metallic_roughness_texture >= 0 ||
-      rec.alpha_mode != "OPAQUE") {
+  // The default material (no "material") is metallic too, but says nothing the file chose.
+  const bool chosen = where != "the default material";
+  if (chosen && (rec.metallic > 0.0f || rec.normal_texture >= 0 ||
+                 rec.metallic_roughness_texture >= 0 || rec.alpha_mode != "OPAQUE")) {
     r.warn_once("mr",
                 "the glTF metallic-roughness material is not implemented yet: its materials "
                 "render as diffuse base colour (with glass for transmission and emission); "

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Fuzzes the OBJ/MTL loader (with the BVH builder behind it), the JSON scene parser and the
-# checkpoint reader with libFuzzer, each for a bounded time, starting from the malformed-input
+# Fuzzes the OBJ/MTL loader (with the BVH builder behind it), the glTF loader, the JSON scene
+# parser and the checkpoint reader with libFuzzer, each for a bounded time, starting from the malformed-input
 # corpus, the project's scene files, the Cornell boxes of ../shared/scenes (read in place) and the
 # valid checkpoints of tests/fuzz/seeds. Builds with clang into
 # build-fuzz/. Prints executions and crashes per target; a crash prints the sanitizer's summary and
@@ -89,6 +89,10 @@ status=0
 with_mtl "$work/with-mtl" "$root"/tests/corpus/*.obj "$root"/../shared/scenes/cornell-box/*.obj
 fuzz fuzz_obj "$root"/tests/corpus/*.obj "$work"/with-mtl/* "$root"/../shared/scenes/cornell-box ||
   status=1
+# The glTF corpus, the hand-written seeds and the shared samples that fit -max_len (their JSON; the
+# .bin files they name are not read, so the loader's "cannot read" paths are seeds too).
+fuzz fuzz_gltf "$root"/tests/corpus/gltf_* "$root"/tests/fuzz/seeds/*.gltf "$root"/tests/fuzz/seeds/*.glb \
+  "$root"/../shared/scenes/gltf-samples/*/*.gltf || status=1
 fuzz fuzz_scene_json "$root"/tests/corpus/*.json "$root"/scenes/*/*.json || status=1
 fuzz fuzz_checkpoint "$root"/tests/fuzz/seeds/*.ck "$root"/tests/corpus/*.ck || status=1
 exit $status

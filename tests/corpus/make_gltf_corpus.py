@@ -173,5 +173,72 @@ def main():
     write("gltf_light_range.gltf", with_light({"type": "point", "intensity": 5, "range": 3}))
 
 
+def seeds():
+    """Valid files for the glTF fuzzer (tests/fuzz/seeds/): a GLB, and a .gltf with a camera, the
+    three kinds of light, a textured material with KHR_texture_transform, a sparse accessor, an
+    interleaved buffer view, a node hierarchy with TRS and a mirroring matrix."""
+    out = os.path.join(HERE, "..", "fuzz", "seeds")
+    with open(os.path.join(out, "gltf_triangle.glb"), "wb") as f:
+        f.write(glb_triangle())
+    d = triangle()
+    # A 1x1 PNG (the fuzzer makes its images up; the bytes only need to be there).
+    png = base64.b64decode("iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAIAAACQd1PeAAAADElEQVR4nGP4z8AAAAMBAQDJ/pLvAAAAAElFTkSuQmCC")
+    uvs = struct.pack("<6f", 0, 0, 1, 0, 0, 1)
+    inter = struct.pack("<12f", 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0) + struct.pack("<6f", 0, 1, 0, 0, 1, 0)
+    sparse_idx = struct.pack("<B", 2) + b"\0\0\0"
+    sparse_val = struct.pack("<3f", 0, 2, 0)
+    data = POSITIONS + INDICES + uvs + inter + sparse_idx + sparse_val
+    d["buffers"] = [{"byteLength": len(data), "uri": data_uri(data)}]
+    o = len(POSITIONS) + len(INDICES)
+    d["bufferViews"] += [{"buffer": 0, "byteOffset": o, "byteLength": 24},
+                         {"buffer": 0, "byteOffset": o + 24, "byteLength": 72, "byteStride": 24},
+                         {"buffer": 0, "byteOffset": o + 96, "byteLength": 1},
+                         {"buffer": 0, "byteOffset": o + 100, "byteLength": 12}]
+    d["accessors"] += [
+        {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC2"},
+        {"bufferView": 3, "componentType": 5126, "count": 3, "type": "VEC3"},
+        {"bufferView": 3, "byteOffset": 12, "componentType": 5126, "count": 3, "type": "VEC3"},
+        {"componentType": 5126, "count": 3, "type": "VEC3",
+         "sparse": {"count": 1, "indices": {"bufferView": 4, "componentType": 5121},
+                    "values": {"bufferView": 5}}},
+    ]
+    d["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = 2
+    d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = 4
+    d["meshes"][0]["primitives"][0]["material"] = 0
+    d["meshes"].append({"primitives": [{"attributes": {"POSITION": 3}, "mode": 5}]})
+    d["meshes"].append({"primitives": [{"attributes": {"POSITION": 5}}]})
+    d["materials"] = [{"name": "painted", "emissiveFactor": [1, 0, 0],
+                       "pbrMetallicRoughness": {"baseColorTexture": {
+                           "index": 0, "extensions": {"KHR_texture_transform": {
+                               "offset": [0.5, 0], "rotation": 0.3, "scale": [2, 2]}}}},
+                       "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 3},
+                                      "KHR_materials_transmission": {"transmissionFactor": 0.5},
+                                      "KHR_materials_ior": {"ior": 1.4},
+                                      "KHR_materials_volume": {"thicknessFactor": 1}}}]
+    d["textures"] = [{"source": 0}]
+    d["images"] = [{"uri": data_uri(png, "image/png")}]
+    d["cameras"] = [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}]
+    d["extensionsUsed"] = ["KHR_lights_punctual", "KHR_texture_transform",
+                           "KHR_materials_emissive_strength", "KHR_materials_transmission",
+                           "KHR_materials_ior", "KHR_materials_volume"]
+    d["extensions"] = {"KHR_lights_punctual": {"lights": [
+        {"type": "point", "intensity": 100},
+        {"type": "spot", "intensity": 50, "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.6}},
+        {"type": "directional", "intensity": 3, "color": [1, 0.9, 0.8]}]}}
+    d["nodes"] = [
+        {"mesh": 0, "children": [1, 2], "translation": [0, 0, -1], "rotation": [0, 0.38, 0, 0.92]},
+        {"mesh": 1, "scale": [1, 2, 1]},
+        {"mesh": 2, "matrix": [-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]},
+        {"camera": 0, "translation": [0, 0, 4]},
+        {"extensions": {"KHR_lights_punctual": {"light": 0}}, "translation": [0, 2, 2]},
+        {"extensions": {"KHR_lights_punctual": {"light": 1}}, "translation": [0, 3, 0]},
+        {"extensions": {"KHR_lights_punctual": {"light": 2}}},
+    ]
+    d["scenes"] = [{"nodes": [0, 3, 4, 5, 6]}]
+    with open(os.path.join(out, "gltf_features.gltf"), "w") as f:
+        f.write(json.dumps(d, indent=1) + "\n")
+
+
 if __name__ == "__main__":
     main()
+    seeds()

@@ -185,7 +185,8 @@ TEST(BadInput, GltfFilesFailNamingFileAndPointer) {
       {"gltf_truncated.glb", {"binary glTF (GLB)", "truncated", "length of 600 bytes"}},
       {"gltf_wrong_magic.glb", {"wrong magic 'gLTF' at byte 0"}},
       {"gltf_chunk_length.glb", {"chunk 0 at byte 12", "past the end"}},
-      {"gltf_accessor_past_buffer.gltf", {"/accessors/0", "run past the 36 bytes of /bufferViews/0"}},
+      {"gltf_accessor_past_buffer.gltf",
+       {"/accessors/0", "run past the 36 bytes of /bufferViews/0"}},
       {"gltf_buffer_view_past_buffer.gltf", {"/bufferViews/0", "past the 44 bytes of /buffers/0"}},
       {"gltf_byte_stride.gltf", {"/accessors/0", "byteStride 4"}},
       {"gltf_index_out_of_range.gltf", {"/accessors/1", "index 7", "past the 3 vertices"}},
@@ -207,6 +208,8 @@ TEST(BadInput, GltfFilesFailNamingFileAndPointer) {
       {"gltf_light_unknown_type.gltf",
        {"/extensions/KHR_lights_punctual/lights/0/type", "'area'", "point, spot or directional"}},
       {"gltf_node_cycle.gltf", {"/nodes/1/children/0", "a cycle"}},
+      {"gltf_missing_buffer.gltf", {"does-not-exist.bin", "(/buffers/0)"}},
+      {"gltf_short_buffer.gltf", {"gltf_short_buffer.bin", "44", "got 10", "(/buffers/0)"}},
   };
   for (const Case& c : cases) {
     std::vector<std::string> f = c.fragments;

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -900,6 +902,28 @@ std::vector<std::string> lines_of(const std::string& text) {
   return out;
 }
 
+// tinygltf names a buffer file it cannot read by its uri alone ("File not found : a.bin"): the
+// pointer of the buffer with that uri, " (/buffers/1)", or "".
+std::string buffer_named_by(const std::string& bytes, bool glb, const std::string& err) {
+  std::string text = bytes;
+  if (glb) {  // validate_glb has checked the JSON chunk's header
+    uint32_t length = 0;
+    std::memcpy(&length, bytes.data() + 12, 4);
+    text = bytes.substr(20, length);
+  }
+  const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
+  if (!doc.is_object() || !doc.contains("buffers") || !doc["buffers"].is_array()) return "";
+  for (size_t i = 0; i < doc["buffers"].size(); ++i) {
+    const nlohmann::json& b = doc["buffers"][i];
+    if (!b.is_object() || !b.contains("uri") || !b["uri"].is_string()) continue;
+    const std::string uri = b["uri"];
+    if (!uri.empty() && uri.rfind("data:", 0) != 0 && err.find(uri) != std::string::npos) {
+      return " (" + pointer("buffers", i) + ")";
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 bool is_gltf_path(const std::filesystem::path& path) {
@@ -955,7 +979,7 @@ GltfContents load_gltf_bytes(const std::string& bytes, const std::string& name,
   if (!ok) {
     std::string message = name + ": cannot read glTF";
     for (const std::string& line : lines_of(err)) message += ": " + line;
-    throw Error(message);
+    throw Error(message + buffer_named_by(bytes, glb, err));
   }
   GltfReader r{name, base_dir, model, options, data.image_bytes, scene, warnings, {}, {}, {}, {}};
   for (const std::string& line : lines_of(warn)) {

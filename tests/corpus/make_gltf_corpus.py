@@ -157,6 +157,13 @@ def main():
     write("gltf_light_unknown_type.gltf", with_light({"type": "area", "intensity": 5}))
 
     d = triangle()
+    d["buffers"][0]["uri"] = "does-not-exist.bin"
+    write("gltf_missing_buffer.gltf", d)
+    d["buffers"][0]["uri"] = "gltf_short_buffer.bin"
+    write("gltf_short_buffer.gltf", d)
+    write("gltf_short_buffer.bin", POSITIONS[:10])
+
+    d = triangle()
     d["nodes"] = [{"mesh": 0, "children": [1]}, {"children": [0]}]
     write("gltf_node_cycle.gltf", d)
 

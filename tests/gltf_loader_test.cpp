@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -16,8 +17,11 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/file.h"
+#include "image/image_io.h"
 #include "scene/gltf_loader.h"
 #include "scene/scene_file.h"
+#include "scene/texture.h"
 #include "support/test_support.h"
 
 namespace {
@@ -536,6 +540,80 @@ TEST(GltfLoader, SceneFilesLoadGltfWithTransformAndMaterial) {
   EXPECT_EQ(s.triangles[0].v[1], glm::vec3(1, 0, 4));
   EXPECT_EQ(s.materials[s.triangles[0].material].name, "white");
   EXPECT_EQ(s.materials[s.triangles[0].material].diffuse, glm::vec3(1));
+}
+
+// An image embedded in a buffer view (GLB) or a data URI decodes through OpenImageIO exactly as the
+// same PNG read from a file: one decoder, one sRGB rule.
+TEST(GltfLoader, EmbeddedImagesDecodeAsTheSameFileDoes) {
+  const auto png = std::filesystem::temp_directory_path() / "gltf_embedded.png";
+  swell::Image image;
+  image.width = 2;
+  image.height = 1;
+  image.channels = 3;
+  image.pixels = {0.5f, 0.25f, 0.0f, 1.0f, 0.04f, 0.8f};
+  swell::write_image(png, image);
+  const std::string bytes = swell::read_file(png);
+  const swell::TextureImage expected = swell::read_texture_image(png);
+  for (bool in_view : {false, true}) {
+    Builder b;
+    const int pos = b.accessor(b.view(kTriangle), 5126, 3, "VEC3");
+    const int uv = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1}), 5126, 3, "VEC2");
+    b.doc["materials"] =
+        json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+    b.doc["textures"] = json::array({{{"source", 0}}});
+    if (in_view) {
+      const int v = b.view(std::vector<char>(bytes.begin(), bytes.end()));
+      b.doc["images"] = json::array({{{"bufferView", v}, {"mimeType", "image/png"}}});
+    } else {
+      b.doc["images"] = json::array({{{"uri", "data:image/png;base64," + base64(bytes)}}});
+    }
+    b.node({{"mesh", b.mesh({{"POSITION", pos}, {"TEXCOORD_0", uv}}, -1, 0)}});
+    Scene scene;
+    Warnings w;
+    load(in_view ? b.glb() : b.gltf(), scene, w, glm::mat4(1.0f), in_view);
+    ASSERT_EQ(scene.textures.size(), 1u) << in_view;
+    EXPECT_EQ(scene.textures[0].width, 2);
+    EXPECT_EQ(scene.textures[0].rgb, expected.rgb) << in_view;
+    EXPECT_EQ(scene.materials[scene.triangles[0].material].diffuse_texture, 0);
+  }
+  // A buffer view past its buffer is an error naming the image's reference.
+  Builder b = one_triangle();
+  b.doc["materials"] =
+      json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+  b.doc["meshes"][0]["primitives"][0]["material"] = 0;
+  b.doc["textures"] = json::array({{{"source", 0}}});
+  b.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 4}, {"byteLength", 4000}});
+  b.doc["images"] = json::array({{{"bufferView", 1}, {"mimeType", "image/png"}}});
+  EXPECT_NE(error_of(b.glb()).find("/bufferViews/1: its 4000 bytes from byte 4 run past"),
+            std::string::npos)
+      << error_of(b.glb());
+}
+
+// glTF's UV origin is the image's top-left (section 3.8.4.1). TextureCoordinateTest's four quads
+// each show the quadrant of its template that their place names ("Top Left" at the top left, and so
+// on: its screenshot): each quad's uvs must lie in that quadrant of the image as the kernels read
+// it (kernels/textures.h: v = 0 is the bottom row). An upside-down v puts the top quads' uvs in the
+// bottom half.
+TEST(GltfLoader, TextureCoordinateTestHasItsUvOriginTopLeft) {
+  const std::filesystem::path file =
+      swell::test::shared_dir() /
+      "scenes/gltf-samples/TextureCoordinateTest/TextureCoordinateTest.gltf";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " missing";
+  Scene scene;
+  Warnings w;
+  swell::load_gltf(file, glm::mat4(1.0f), scene, w);
+  const swell::Bounds all = scene.bounds();
+  int checked = 0;
+  for (const Triangle& tri : scene.triangles) {
+    if (!tri.has_uvs) continue;
+    const glm::vec3 c = (tri.v[0] + tri.v[1] + tri.v[2]) / 3.0f - all.center();
+    if (std::abs(c.x) < 0.1f * all.extent().x || std::abs(c.y) < 0.1f * all.extent().y) continue;
+    const glm::vec2 uv = (tri.uv[0] + tri.uv[1] + tri.uv[2]) / 3.0f;
+    EXPECT_EQ(c.x > 0, uv.x > 0.5f) << c.x << " " << c.y << ": u " << uv.x;
+    EXPECT_EQ(c.y > 0, uv.y > 0.5f) << c.x << " " << c.y << ": v " << uv.y;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 8);  // two triangles per quad
 }
 
 // ---- Against tinygltf's own view of the shared samples ----

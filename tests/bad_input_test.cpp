@@ -224,6 +224,12 @@ TEST(BadInput, GltfWarningsNameTheFileAndWhat) {
   expect_warning(kCorpus + "gltf_points_mode.gltf", {"mesh /meshes/1 'dots' draws points"});
   expect_warning(kCorpus + "gltf_light_range.gltf",
                  {"/extensions/KHR_lights_punctual/lights/0", "range is ignored"});
+  // The file's camera is used without a word; --camera 0 names it.
+  const std::string seed = std::string(SWELL_SOURCE_DIR) + "/tests/fuzz/seeds/gltf_features.gltf";
+  for (const std::string& camera : {"", " --camera 0"}) {
+    CommandResult r = expect_warning(seed + camera, {"3 KHR_lights_punctual light(s) read"});
+    EXPECT_EQ(r.output.find("has no camera"), std::string::npos) << r.output;
+  }
   // --camera names a camera the file does not place.
   expect_failure(kCorpus + "gltf_unknown_used_extension.gltf --camera 2",
                  {"--camera 2", "no camera 2"});

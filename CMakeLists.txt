@@ -88,6 +88,9 @@ if(SWELL_BUILD_FUZZERS)
   target_link_options(swell_core PUBLIC -fsanitize=address,undefined)
   target_sources(swell_core PRIVATE tests/fuzz/tinyobj_implementation.cpp
                  tests/fuzz/tinygltf_implementation.cpp)
+  # tinygltf without its stb_image reader and writer, in every file that includes it (the class's
+  # default callbacks name them): swell gives it an image callback (scene/gltf_loader.cpp).
+  target_compile_definitions(swell_core PUBLIC TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE)
   foreach(target fuzz_obj fuzz_scene_json fuzz_checkpoint fuzz_gltf)
     add_executable(${target} tests/fuzz/${target}.cpp)
     target_link_libraries(${target} PRIVATE swell_core)

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -52,6 +53,15 @@ std::string quoted_name(const std::string& n) {
 
 std::string pointer(const char* array, size_t i) {
   return std::string("/") + array + "/" + std::to_string(i);
+}
+
+// A JSON number as a float, clamped to float's range: a cast of a double beyond it is undefined,
+// and a file can say 1e300 anywhere. The checks after it (coordinate limits, ranges) then refuse
+// it.
+float to_float(double v) {
+  if (std::isnan(v)) return std::numeric_limits<float>::quiet_NaN();
+  const double m = std::numeric_limits<float>::max();
+  return static_cast<float>(std::clamp(v, -m, m));
 }
 
 bool finite_all(const std::vector<double>& v) {
@@ -132,8 +142,7 @@ glm::mat4 local_matrix(const GltfReader& r, size_t index) {
     }
     glm::mat4 m;
     for (int c = 0; c < 4; ++c) {
-      for (int k = 0; k < 4; ++k)
-        m[c][k] = static_cast<float>(n.matrix[static_cast<size_t>(4 * c + k)]);
+      for (int k = 0; k < 4; ++k) m[c][k] = to_float(n.matrix[static_cast<size_t>(4 * c + k)]);
     }
     return m;
   }
@@ -142,7 +151,8 @@ glm::mat4 local_matrix(const GltfReader& r, size_t index) {
     if (n.translation.size() != 3 || !finite_all(n.translation)) {
       r.fail(where + "/translation", "must be 3 finite numbers");
     }
-    t[3] = glm::vec4(glm::vec3(n.translation[0], n.translation[1], n.translation[2]), 1.0f);
+    t[3] = glm::vec4(to_float(n.translation[0]), to_float(n.translation[1]),
+                     to_float(n.translation[2]), 1.0f);
   }
   if (!n.rotation.empty()) {
     if (n.rotation.size() != 4 || !finite_all(n.rotation)) {
@@ -156,9 +166,9 @@ glm::mat4 local_matrix(const GltfReader& r, size_t index) {
   if (!n.scale.empty()) {
     if (n.scale.size() != 3 || !finite_all(n.scale))
       r.fail(where + "/scale", "must be 3 finite numbers");
-    s[0][0] = static_cast<float>(n.scale[0]);
-    s[1][1] = static_cast<float>(n.scale[1]);
-    s[2][2] = static_cast<float>(n.scale[2]);
+    s[0][0] = to_float(n.scale[0]);
+    s[1][1] = to_float(n.scale[1]);
+    s[2][2] = to_float(n.scale[2]);
   }
   return t * rot * s;
 }
@@ -247,6 +257,8 @@ UvTransform uv_transform(const GltfReader& r, const tinygltf::TextureInfo& info,
   const glm::dvec2 scale = vec2("scale", glm::dvec2(1.0));
   const double rotation = ext_number(e, "rotation", 0.0, w, r.name);
   const double tc = ext_number(e, "texCoord", info.texCoord, w, r.name);
+  if (!(tc >= 0.0 && tc < 16.0) || tc != std::floor(tc))
+    r.fail(w + "/texCoord", "must be a set index, 0 to 15");
   t.tex_coord = static_cast<int>(tc);
   // Columns: glm is column-major. translation * rotation * scale, with the extension's rotation
   // matrix [cos sin; -sin cos].
@@ -312,7 +324,8 @@ int scene_texture(GltfReader& r, int image) {
   const auto [bytes, size] = image_data(r, image);
   TextureImage decoded;
   try {
-    decoded = r.options.decode(path.string(), bytes, size);
+    decoded = r.options.decode(
+        img.bufferView < 0 && !img.uri.empty() ? path.string() : "the embedded image", bytes, size);
   } catch (const Error& e) {
     r.fail(where + quoted_name(img.name), e.what());
   }
@@ -356,12 +369,12 @@ GltfMaterialRecord material_record(GltfReader& r, size_t index) {
   };
   const std::string ew = where + "/extensions/";
   if (auto e = ext("KHR_materials_emissive_strength")) {
-    rec.emissive_strength = static_cast<float>(std::max(
-        0.0,
-        ext_number(*e, "emissiveStrength", 1.0, ew + "KHR_materials_emissive_strength", r.name)));
+    rec.emissive_strength =
+        to_float(std::max(0.0, ext_number(*e, "emissiveStrength", 1.0,
+                                          ew + "KHR_materials_emissive_strength", r.name)));
   }
   if (auto e = ext("KHR_materials_ior")) {
-    rec.ior = static_cast<float>(ext_number(*e, "ior", 1.5, ew + "KHR_materials_ior", r.name));
+    rec.ior = to_float(ext_number(*e, "ior", 1.5, ew + "KHR_materials_ior", r.name));
     // The extension allows 0 (a metal-like f0 of 1) or at least 1.
     if (!(rec.ior >= 1.0f) && rec.ior != 0.0f) {
       r.fail(ew + "KHR_materials_ior/ior", "must be 0 or at least 1");
@@ -373,10 +386,9 @@ GltfMaterialRecord material_record(GltfReader& r, size_t index) {
   }
   if (auto e = ext("KHR_materials_volume")) {
     const std::string w = ew + "KHR_materials_volume";
-    rec.thickness =
-        static_cast<float>(std::max(0.0, ext_number(*e, "thicknessFactor", 0.0, w, r.name)));
+    rec.thickness = to_float(std::max(0.0, ext_number(*e, "thicknessFactor", 0.0, w, r.name)));
     rec.attenuation_distance =
-        static_cast<float>(std::max(0.0, ext_number(*e, "attenuationDistance", 0.0, w, r.name)));
+        to_float(std::max(0.0, ext_number(*e, "attenuationDistance", 0.0, w, r.name)));
     if (e->IsObject() && e->Has("attenuationColor")) {
       const tinygltf::Value& v = e->Get("attenuationColor");
       if (!v.IsArray() || v.ArrayLen() != 3) r.fail(w + "/attenuationColor", "must be 3 numbers");
@@ -387,12 +399,12 @@ GltfMaterialRecord material_record(GltfReader& r, size_t index) {
     }
   }
   rec.alpha_mode = mat.alphaMode;
-  rec.alpha_cutoff = static_cast<float>(mat.alphaCutoff);
+  rec.alpha_cutoff = to_float(mat.alphaCutoff);
   rec.double_sided = mat.doubleSided;
   rec.base_color_texture = pbr.baseColorTexture.index;
   rec.metallic_roughness_texture = pbr.metallicRoughnessTexture.index;
   rec.normal_texture = mat.normalTexture.index;
-  rec.normal_scale = static_cast<float>(mat.normalTexture.scale);
+  rec.normal_scale = to_float(mat.normalTexture.scale);
   rec.emissive_texture = mat.emissiveTexture.index;
   rec.occlusion_texture = mat.occlusionTexture.index;
   return rec;
@@ -637,7 +649,7 @@ void add_primitive(GltfReader& r, size_t mesh, size_t prim, const glm::mat4& wor
         const glm::dvec2 uv = d.uv.apply(glm::dvec2(d.uvs.at(e, 0), d.uvs.at(e, 1)));
         // glTF's v runs down from the image's top row (section 3.8.4.1); swell's up from the
         // bottom row, as OBJ's.
-        tri.uv[k] = glm::vec2(static_cast<float>(uv.x), static_cast<float>(1.0 - uv.y));
+        tri.uv[k] = glm::vec2(to_float(uv.x), to_float(1.0 - uv.y));
         if (!std::isfinite(tri.uv[k].x) || !std::isfinite(tri.uv[k].y)) tri.has_uvs = false;
       }
       if (d.has_tangents) {
@@ -758,7 +770,8 @@ void add_light(GltfReader& r, const NodeInstance& at, const tinygltf::Value& ref
                              ": range is ignored: lights fall off with the inverse square law to "
                              "any distance (docs/gltf.md)");
   }
-  const glm::vec3 power(color * (l.intensity / kLumensPerWatt));
+  const glm::dvec3 watts = color * (l.intensity / kLumensPerWatt);
+  const glm::vec3 power(to_float(watts.x), to_float(watts.y), to_float(watts.z));
   if (out.type == GltfLight::Type::directional) {
     out.irradiance = power;
   } else {

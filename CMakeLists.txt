@@ -31,6 +31,9 @@ find_package(OpenCLHeadersCpp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(tinyobjloader CONFIG REQUIRED)
+# Debian's tinygltf 2.7 is a shared library (built with stb_image, which swell never calls: images
+# go through OpenImageIO, scene/gltf_loader.cpp).
+find_package(TinyGLTF CONFIG REQUIRED)
 find_package(glm CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
@@ -83,14 +86,18 @@ if(SWELL_BUILD_FUZZERS)
   endif()
   target_compile_options(swell_core PUBLIC -fsanitize=fuzzer-no-link,address,undefined -g)
   target_link_options(swell_core PUBLIC -fsanitize=address,undefined)
-  target_sources(swell_core PRIVATE tests/fuzz/tinyobj_implementation.cpp)
-  foreach(target fuzz_obj fuzz_scene_json fuzz_checkpoint)
+  target_sources(swell_core PRIVATE tests/fuzz/tinyobj_implementation.cpp
+                 tests/fuzz/tinygltf_implementation.cpp)
+  # tinygltf without its stb_image reader and writer, in every file that includes it (the class's
+  # default callbacks name them): swell gives it an image callback (scene/gltf_loader.cpp).
+  target_compile_definitions(swell_core PUBLIC TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE)
+  foreach(target fuzz_obj fuzz_scene_json fuzz_checkpoint fuzz_gltf)
     add_executable(${target} tests/fuzz/${target}.cpp)
     target_link_libraries(${target} PRIVATE swell_core)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   endforeach()
 else()
-  target_link_libraries(swell_core PUBLIC tinyobjloader::tinyobjloader)
+  target_link_libraries(swell_core PUBLIC tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)
 endif()
 
 # Intel's CPU OpenCL runtime where scripts/setup.sh installed it (docs/devices-and-mpi.md, "Two

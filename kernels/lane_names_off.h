@@ -48,6 +48,7 @@
 #undef add_emission
 #undef begin_vertex
 #undef sample_light
+#undef light_sample_weight
 #undef roulette
 #undef roulette_probability
 #undef ray_may_find_emission

@@ -82,6 +82,7 @@
 #define add_emission add_emission_lanes
 #define begin_vertex begin_vertex_lanes
 #define sample_light sample_light_lanes
+#define light_sample_weight light_sample_weight_lanes
 #define roulette roulette_lanes
 #define roulette_probability roulette_probability_lanes
 #define ray_may_find_emission ray_may_find_emission_lanes

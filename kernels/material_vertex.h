@@ -54,8 +54,7 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
     if (lane_any(faces)) {
       lane_float bsdf_pdf;
       lane_vec3 f = bsdf_eval(&lobes, wo, wi, fc->sampling, &bsdf_pdf);
-      lane_float weight =
-          fc->lights == SWELL_LIGHTS_MIS ? power_heuristic(ls.pdf, bsdf_pdf) : (lane_float)(1.0f);
+      lane_float weight = light_sample_weight(fc, &ls, bsdf_pdf);
       lane_vec3 contribution =
           v3_scale(v3_mul(v3_mul(p->throughput, f), ls.radiance), fabs(wi.z) * weight / ls.pdf);
       lane_int shadowed = faces & (v3_max_component(contribution) > 0.0f);

@@ -104,6 +104,12 @@ typedef struct SurfacePoint {
 #define SWELL_EMITTER_TRIANGLE(i) scene->emitters[i].triangle
 #define SWELL_EMITTER_PDF(i) scene->emitters[i].pdf_select
 #define SWELL_EMITTER_AREA(i) scene->emitters[i].area
+#define SWELL_DELTA_POSITION(i) scene->delta_lights[i].position
+#define SWELL_DELTA_TYPE(i) scene->delta_lights[i].type
+#define SWELL_DELTA_DIRECTION(i) scene->delta_lights[i].direction
+#define SWELL_DELTA_ANGLE_SCALE(i) scene->delta_lights[i].angle_scale
+#define SWELL_DELTA_INTENSITY(i) scene->delta_lights[i].intensity
+#define SWELL_DELTA_ANGLE_OFFSET(i) scene->delta_lights[i].angle_offset
 
 // The point where the ray `direction` hit triangle `prim` (a valid index in every lane) at
 // barycentrics (b1, b2). Vertex normals are read only in the lanes of `alive` whose triangle has
@@ -204,23 +210,40 @@ SWELL_INLINE void shade_escaped_vertex(__constant const FrameConstants* fc, cons
   add_environment(fc, scene, escaped, p);
 }
 
-// Whether light sampling has anything to sample: area lights or an environment.
+// Whether light sampling has anything to sample: area or punctual lights, or an environment.
 #define SWELL_HAS_LIGHTS(fc) ((fc)->num_emitters > 0 || (fc)->env_kind != SWELL_ENV_NONE)
 
 // A point on a light chosen by light sampling, seen from a vertex.
 typedef struct LightSample {
-  lane_vec3 wi;          // unit direction from the vertex to the point
-  lane_float pdf;        // solid-angle density of wi: P(emitter) / area * dist^2 / cos_y
-  lane_vec3 radiance;    // Le of the emitter
+  lane_vec3 wi;    // unit direction from the vertex to the point
+  lane_float pdf;  // solid-angle density of wi: P(emitter) / area * dist^2 / cos_y; a delta
+                   // light's P(emitter) alone
+  // Le of the emitter; of a delta light, what arrives at the vertex: I falloff / dist^2 (point,
+  // spot) or the irradiance E (directional), so that f Li cos / pdf is its estimate either way.
+  lane_vec3 radiance;
   lane_vec3 target;      // the point, moved off the light towards the vertex
-  lane_int environment;  // mask: the sample is a direction towards the environment
+  lane_int environment;  // mask: the sample is a direction to infinity (environment, directional)
+  // Mask: a punctual light, which no BSDF ray can find: its sample is weighed 1, not by MIS.
+  lane_int delta;
 } LightSample;
+
+// The MIS weight of a light sample whose BSDF density is bsdf_pdf: the power heuristic, or 1
+// with light sampling only and for a delta light (Veach 1997, section 9.2.4: a strategy that is
+// the only one to find a light takes all of its weight).
+SWELL_INLINE lane_float light_sample_weight(__constant const FrameConstants* fc,
+                                            const LightSample* ls, lane_float bsdf_pdf) {
+  if (fc->lights != SWELL_LIGHTS_MIS) return (lane_float)(1.0f);
+  return select(power_heuristic(ls->pdf, bsdf_pdf), (lane_float)(1.0f), ls->delta);
+}
 
 // Light sampling (next-event estimation) from x: the environment with probability
 // fc->env_select, else an emitter; both choices are by power (host/render/device_scene.cpp). An
 // emitter is picked with probability proportional to its power, then a point on it uniformly or,
 // near it, a direction uniformly over its solid angle (triangle_light.h); a direction towards the
-// environment by environment.h's distribution. One 2D pair of numbers (u1, u2) does it all: u1
+// environment by environment.h's distribution. The table's entries after the triangles are the
+// punctual lights (DeltaLight): towards a point or spot light's position, or against a
+// directional light's direction to infinity, with the spot's falloff, density P(entry) alone
+// (docs/sampling.md, "Delta lights"). One 2D pair of numbers (u1, u2) does it all: u1
 // makes the choices and, rescaled to what remains of it within the chosen step, places the
 // point with u2, so the pair's (0,2)-net stratifies the points on each light too, where a
 // separate choice number would leave each light a random subset of the net. Returns the mask of
@@ -236,12 +259,16 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
   ls->wi = ls->radiance = ls->target = v3(0.0f, 0.0f, 0.0f);
   ls->pdf = 0.0f;
   ls->environment = pick_env;
+  ls->delta = (lane_int)(0);
   if (fc->num_emitters > 0 && lane_any(alive & !pick_env)) {
     // The remainder of u1, uniform in [0, 1) again (u1 itself when env_select is 0).
     lane_float u_emitter = (u1 - fc->env_select) / (1.0f - fc->env_select);
     lane_int emitter = sample_emitter_index(scene->emitters, fc->num_emitters, u_emitter);
     lane_float u_point = emitter_remainder(scene->emitters, emitter, u_emitter);
-    lane_int light = lane_gather_int(SWELL_EMITTER_TRIANGLE, emitter);
+    lane_int entry = lane_gather_int(SWELL_EMITTER_TRIANGLE, emitter);
+    // A punctual light's entry (< 0): triangle 0 stands in for the triangle code's reads.
+    lane_int delta = alive & (!pick_env) & (entry < 0);
+    lane_int light = max(entry, 0);
     lane_vec3 l0 = lane_gather_vec3(SWELL_TRI_V0, light);
     lane_vec3 l1 = lane_gather_vec3(SWELL_TRI_V1, light);
     lane_vec3 l2 = lane_gather_vec3(SWELL_TRI_V2, light);
@@ -263,7 +290,8 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
     lane_int sampled = (cos_y > 0.0f) & (dist2 > 0.0f);
     // Near the light, by solid angle: y where a direction uniform over the light's spherical
     // triangle meets its plane.
-    lane_int by_solid_angle = alive & (!pick_env) & use_solid_angle(fc, x, l0, l1, l2, ny);
+    lane_int by_solid_angle =
+        alive & (!pick_env) & (!delta) & use_solid_angle(fc, x, l0, l1, l2, ny);
     if (lane_any(by_solid_angle)) {
       SphericalTriangle st = spherical_triangle(x, l0, l1, l2);
       lane_vec3 wi = sample_spherical_triangle(&st, u_point, u2);
@@ -281,6 +309,30 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
     // Offset the light point towards x too, so the light itself never blocks the ray.
     ls->target = offset_ray_origin(y, v3_select(v3_neg(ny), ny, ny_wi < 0.0f));
     valid = (!pick_env) & sampled;
+    if (fc->num_delta_lights > 0 && lane_any(delta)) {
+      lane_int index = select((lane_int)(0), SWELL_DELTA_LIGHT_INDEX(entry), delta);
+      lane_int directional = lane_gather_int(SWELL_DELTA_TYPE, index) == SWELL_DELTA_DIRECTIONAL;
+      lane_vec3 position = lane_gather_vec3(SWELL_DELTA_POSITION, index);
+      lane_vec3 axis = lane_gather_vec3(SWELL_DELTA_DIRECTION, index);
+      lane_vec3 to_light = v3_sub(position, x);
+      lane_float d2 = select(v3_dot(to_light, to_light), (lane_float)(1.0f), directional);
+      lane_vec3 wi = v3_select(v3_scale(to_light, 1.0f / sqrt(d2)), v3_neg(axis), directional);
+      // KHR_lights_punctual's spot falloff; a point or directional light has scale 0, offset 1.
+      lane_float s = clamp(-v3_dot(axis, wi) * lane_gather_float(SWELL_DELTA_ANGLE_SCALE, index) +
+                               lane_gather_float(SWELL_DELTA_ANGLE_OFFSET, index),
+                           0.0f, 1.0f);
+      lane_vec3 arriving = v3_scale(lane_gather_vec3(SWELL_DELTA_INTENSITY, index), s * s / d2);
+      ls->wi = v3_select(ls->wi, wi, delta);
+      ls->radiance = v3_select(ls->radiance, arriving, delta);
+      ls->pdf = select(ls->pdf, pdf_select, delta);
+      // A directional light's shadow ray leaves the scene, as the environment's does.
+      ls->target = v3_select(
+          ls->target,
+          v3_select(position, v3_add(x, v3_scale(wi, fc->env_shadow_length)), directional), delta);
+      ls->environment |= delta & directional;
+      ls->delta = delta;
+      valid = select(valid, (d2 > 0.0f) & (s > 0.0f), delta);
+    }
   }
   if (fc->env_kind != SWELL_ENV_NONE && lane_any(alive & pick_env)) {
     // u1 within [0, env_select), rescaled to [0, 1) for the environment.
@@ -460,8 +512,7 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
       lane_float bsdf_pdf = fc->sampling != SWELL_SAMPLING_UNIFORM
                                 ? cosine_hemisphere_pdf(cos_x)
                                 : (lane_float)(uniform_hemisphere_pdf());
-      lane_float weight =
-          fc->lights == SWELL_LIGHTS_MIS ? power_heuristic(ls.pdf, bsdf_pdf) : (lane_float)(1.0f);
+      lane_float weight = light_sample_weight(fc, &ls, bsdf_pdf);
       lane_vec3 contribution = v3_scale(v3_mul(v3_mul(p->throughput, albedo), ls.radiance),
                                         SWELL_INV_PI * cos_x * weight / ls.pdf);
       lane_int shadowed = faces & (v3_max_component(contribution) > 0.0f);
@@ -521,3 +572,9 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
 #undef SWELL_EMITTER_TRIANGLE
 #undef SWELL_EMITTER_PDF
 #undef SWELL_EMITTER_AREA
+#undef SWELL_DELTA_POSITION
+#undef SWELL_DELTA_TYPE
+#undef SWELL_DELTA_DIRECTION
+#undef SWELL_DELTA_ANGLE_SCALE
+#undef SWELL_DELTA_INTENSITY
+#undef SWELL_DELTA_ANGLE_OFFSET

@@ -148,8 +148,9 @@ TEST(SettingsTable, EverySceneFileKeyIsReadAndCheckedNamingFileAndKey) {
     }
   }
   // The keys the scene files of scenes/ and the documentation use.
-  for (const char* k : {"width", "height", "spp", "max_bounces", "seed", "sampling", "lights",
-                        "paths", "two_sided_lights", "environment_sampling", "sampler"}) {
+  for (const char* k :
+       {"width", "height", "spp", "max_bounces", "seed", "sampling", "light_sampling", "paths",
+        "two_sided_lights", "environment_sampling", "sampler"}) {
     EXPECT_TRUE(keys.count(k)) << k;
   }
   // A row without a key is the command line's only: a scene file may not give it.

@@ -169,7 +169,7 @@ Scene load_scene_reporting(const SceneFile& scene_file, const RenderOptions& opt
   Scene scene = load_scene(scene_file, warnings);
   if (report) print_warnings(warnings);
   const bool has_environment = scene.environment.kind != Environment::Kind::none;
-  if (scene.emissive_triangle_count() == 0 && !has_environment) {
+  if (scene.emissive_triangle_count() == 0 && scene.punctual_lights.empty() && !has_environment) {
     scene.environment.kind = Environment::Kind::constant;
     scene.environment.radiance = glm::vec3(1.0f);
     scene.environment.strength = options.environment_strength.value_or(1.0f);
@@ -185,6 +185,19 @@ Scene load_scene_reporting(const SceneFile& scene_file, const RenderOptions& opt
         "\"environment\" or --environment)");
   }
   return scene;
+}
+
+// Punctual lights are found by light sampling alone (docs/sampling.md, "Delta lights"): with
+// --lights bsdf they add nothing, and a scene lit by them alone renders black.
+void warn_unreachable_lights(const Scene& scene, const RenderSettings& settings) {
+  if (scene.punctual_lights.empty() || settings.lights != LightStrategy::bsdf) return;
+  const bool only =
+      scene.emissive_triangle_count() == 0 && scene.environment.kind == Environment::Kind::none;
+  print_warning(std::to_string(scene.punctual_lights.size()) +
+                " punctual (point, spot or directional) lights add nothing with --lights bsdf: no "
+                "BSDF ray can hit a delta light" +
+                (only ? ", and they are the scene's only lights, so the image is black" : "") +
+                " (use nee or mis)");
 }
 
 // The scene file's camera (or one framing the scene), with the command line's changes.
@@ -269,14 +282,15 @@ std::string describe_environment(const Environment& env) {
 
 void print_scene_summary(const Scene& scene, const Bvh& bvh,
                          const std::vector<DeviceInfo>& devices) {
-  std::fprintf(stderr,
-               "scene: %zu triangles, %zu materials, %zu emissive triangles, %zu textures, "
-               "environment %s; BVH: %zu nodes, %zu blocks (%.0f%% full), depth %d, built in "
-               "%.1f ms\n",
-               scene.triangles.size(), scene.materials.size(), scene.emissive_triangle_count(),
-               scene.textures.size(), describe_environment(scene.environment).c_str(),
-               bvh.stats.nodes, bvh.stats.blocks, 100.0 * bvh.stats.lane_fill, bvh.stats.depth,
-               bvh.stats.build_seconds * 1e3);
+  std::fprintf(
+      stderr,
+      "scene: %zu triangles, %zu materials, %zu emissive triangles, %zu punctual lights, "
+      "%zu textures, environment %s; BVH: %zu nodes, %zu blocks (%.0f%% full), depth %d, built in "
+      "%.1f ms\n",
+      scene.triangles.size(), scene.materials.size(), scene.emissive_triangle_count(),
+      scene.punctual_lights.size(), scene.textures.size(),
+      describe_environment(scene.environment).c_str(), bvh.stats.nodes, bvh.stats.blocks,
+      100.0 * bvh.stats.lane_fill, bvh.stats.depth, bvh.stats.build_seconds * 1e3);
   for (const DeviceInfo& info : devices) {
     std::fprintf(stderr, "device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
   }
@@ -524,6 +538,7 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   std::optional<Checkpoint> resume;
   if (!options.resume.empty() && !worker) resume = read_checkpoint(options.resume);
   const Scene scene = load_scene_reporting(scene_file, options, !worker);
+  if (!worker) warn_unreachable_lights(scene, settings);
   const Camera camera = resolve_camera(scene_file, scene, options);
   if (!worker) check_output_roles(plan, options, scene);
 

@@ -122,6 +122,18 @@ nlohmann::json render_identity(const RenderSettings& s, const Camera& c, const S
   for (const TextureImage& t : scene.textures) textures.push_back(image_identity(t));
   identity["textures"] = textures;
   identity["environment"] = environment_identity(scene.environment);
+  // Only when there are any, so that checkpoints of scenes without them keep their identity.
+  if (!scene.punctual_lights.empty()) {
+    nlohmann::json lights = nlohmann::json::array();
+    for (const PunctualLight& l : scene.punctual_lights) {
+      lights.push_back({{"type", static_cast<int>(l.type)},
+                        {"position", to_vector(l.position)},
+                        {"direction", to_vector(l.direction)},
+                        {"intensity", to_vector(l.intensity)},
+                        {"cones", {l.inner_cone, l.outer_cone}}});
+    }
+    identity["punctual_lights"] = lights;
+  }
   // zsobol numbers a pixel's samples in 2^ceil(log2(spp)) slots, so the sample budget's power of
   // two is part of what the samples are: a resume may raise --spp only within it.
   if (s.sampler == Sampler::zsobol) identity["zsobol_log2_spp"] = log2_spp_ceil(s.spp);

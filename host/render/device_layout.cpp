@@ -61,6 +61,14 @@ static_assert(offsetof(Emitter, cdf) == 4);
 static_assert(offsetof(Emitter, pdf_select) == 8);
 static_assert(offsetof(Emitter, area) == 12);
 
+static_assert(sizeof(DeltaLight) == 48, "DeltaLight: three float4 loads");
+static_assert(offsetof(DeltaLight, position) == 0);
+static_assert(offsetof(DeltaLight, type) == 12);
+static_assert(offsetof(DeltaLight, direction) == 16);
+static_assert(offsetof(DeltaLight, angle_scale) == 28);
+static_assert(offsetof(DeltaLight, intensity) == 32);
+static_assert(offsetof(DeltaLight, angle_offset) == 44);
+
 static_assert(sizeof(FrameConstants) == 176);
 static_assert(offsetof(FrameConstants, camera_origin) == 0);
 static_assert(offsetof(FrameConstants, width) == 12);
@@ -91,6 +99,7 @@ static_assert(offsetof(FrameConstants, roulette_rule) == 140);
 static_assert(offsetof(FrameConstants, emission_lo) == 144);
 static_assert(offsetof(FrameConstants, has_emission) == 156);
 static_assert(offsetof(FrameConstants, emission_hi) == 160);
+static_assert(offsetof(FrameConstants, num_delta_lights) == 172);
 
 static_assert(SWELL_LEAF_FIRST(SWELL_LEAF_ENTRY(12345, 8)) == 12345);
 static_assert(SWELL_LEAF_COUNT(SWELL_LEAF_ENTRY(12345, 8)) == 8);

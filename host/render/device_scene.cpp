@@ -106,6 +106,7 @@ std::vector<::Material> device_materials(const Scene& scene) {
 Bounds emission_bounds(const Scene& scene, const std::vector<Emitter>& emitters) {
   Bounds box;
   for (const Emitter& e : emitters) {
+    if (e.triangle < 0) continue;  // a punctual light: no BSDF ray finds it
     for (const glm::vec3& v : scene.triangles[static_cast<size_t>(e.triangle)].v) box.grow(v);
   }
   if (box.empty()) return box;
@@ -119,6 +120,54 @@ Bounds emission_bounds(const Scene& scene, const std::vector<Emitter>& emitters)
   box.lo -= pad;
   box.hi += pad;
   return box;
+}
+
+double scene_radius(const Scene& scene) {
+  Bounds b = scene.bounds();
+  return b.empty() ? 1.0 : 0.5 * glm::length(b.extent());
+}
+
+double punctual_light_power(const PunctualLight& light, double radius) {
+  const double lum = luminance(light.intensity.x, light.intensity.y, light.intensity.z);
+  switch (light.type) {
+    case PunctualLight::Type::point:
+      return 4.0 * kPi * lum;
+    case PunctualLight::Type::spot: {
+      // pbrt-v4's SpotLight::Phi: full intensity inside the inner cone, half on average between
+      // the cones (the smooth falloff is about that), nothing beyond.
+      const double ci = std::cos(light.inner_cone), co = std::cos(light.outer_cone);
+      return 2.0 * kPi * lum * ((1.0 - ci) + 0.5 * (ci - co));
+    }
+    case PunctualLight::Type::directional:
+      return kPi * radius * radius * lum;
+  }
+  return 0.0;
+}
+
+std::vector<DeltaLight> delta_lights(const Scene& scene) {
+  std::vector<DeltaLight> out;
+  for (const PunctualLight& l : scene.punctual_lights) {
+    DeltaLight d{};
+    d.type = l.type == PunctualLight::Type::point  ? SWELL_DELTA_POINT
+             : l.type == PunctualLight::Type::spot ? SWELL_DELTA_SPOT
+                                                   : SWELL_DELTA_DIRECTIONAL;
+    const glm::vec3 direction = glm::normalize(l.direction);
+    for (int a = 0; a < 3; ++a) {
+      d.position[a] = l.position[a];
+      d.direction[a] = l.type == PunctualLight::Type::point ? 0.0f : direction[a];
+      d.intensity[a] = l.intensity[a];
+    }
+    d.angle_scale = 0.0f;
+    d.angle_offset = 1.0f;
+    if (l.type == PunctualLight::Type::spot) {
+      // KHR_lights_punctual's reference implementation, as written in the extension's README.
+      const float cos_outer = std::cos(l.outer_cone);
+      d.angle_scale = 1.0f / std::max(1e-3f, std::cos(l.inner_cone) - cos_outer);
+      d.angle_offset = -cos_outer * d.angle_scale;
+    }
+    out.push_back(d);
+  }
+  return out;
 }
 
 std::vector<Emitter> build_emitter_table(const Scene& scene,
@@ -137,6 +186,16 @@ std::vector<Emitter> build_emitter_table(const Scene& scene,
     emitters.push_back(e);
     power.push_back(p);
   }
+  // The punctual lights after the triangles, by the same measure: a triangle's power pi A L
+  // over pi (so the triangles alone keep the numbers they always had).
+  const double radius = scene_radius(scene);
+  for (size_t i = 0; i < scene.punctual_lights.size(); ++i) {
+    Emitter e{};
+    e.triangle = SWELL_DELTA_LIGHT_ENTRY(static_cast<int>(i));
+    e.area = 1.0f;  // unused
+    emitters.push_back(e);
+    power.push_back(std::max(punctual_light_power(scene.punctual_lights[i], radius) / kPi, 1e-6));
+  }
   double total = 0.0;
   for (double p : power) total += p;
   double running = 0.0;
@@ -144,6 +203,7 @@ std::vector<Emitter> build_emitter_table(const Scene& scene,
     running += power[i];
     emitters[i].pdf_select = static_cast<float>(share * (power[i] / total));
     emitters[i].cdf = static_cast<float>(running / total);
+    if (emitters[i].triangle < 0) continue;
     triangles[static_cast<size_t>(emitters[i].triangle)].light_pdf_area =
         emitters[i].pdf_select / emitters[i].area;
   }
@@ -272,8 +332,8 @@ float environment_select(const Scene& scene, double env_integral) {
       area_power += kPi * t.area() * luminance(m.emission.x, m.emission.y, m.emission.z);
     }
   }
-  Bounds b = scene.bounds();
-  double r = b.empty() ? 1.0 : 0.5 * glm::length(b.extent());
+  const double r = scene_radius(scene);
+  for (const PunctualLight& l : scene.punctual_lights) area_power += punctual_light_power(l, r);
   double env_power = kPi * r * r * env_integral;
   if (!(env_power > 0.0)) return area_power > 0.0 ? 0.0f : 1.0f;
   return static_cast<float>(env_power / (env_power + area_power));
@@ -337,8 +397,10 @@ void check_texel_allocation(const DeviceContext& device, size_t texel_bytes, siz
 // With an environment: how often light sampling picks it, and how long a shadow ray towards it
 // must be to leave the scene.
 void set_environment_lighting(const Scene& scene, double env_integral, SceneConstants& constants) {
-  if (constants.env_kind == SWELL_ENV_NONE) return;
-  constants.env_select = environment_select(scene, env_integral);
+  if (constants.env_kind != SWELL_ENV_NONE) {
+    constants.env_select = environment_select(scene, env_integral);
+  }
+  // Directional lights' shadow rays go as far.
   Bounds b = scene.bounds();
   float diagonal = b.empty() ? 0.0f : glm::length(b.extent());
   // From any point in the bounds, a point this far away is outside them.
@@ -406,6 +468,7 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   std::vector<ShadingTriangle> tris = shading_triangles(scene, &vertex_normals);
   std::vector<Emitter> table = build_emitter_table(scene, tris, 1.0f - constants.env_select);
   constants.num_emitters = static_cast<int>(table.size());
+  constants.num_delta_lights = static_cast<int>(scene.punctual_lights.size());
   constants.emission = emission_bounds(scene, table);
   std::vector<::Material> mats = device_materials(scene);
   bind_textures(scene, texture_offset, mats, constants);
@@ -416,6 +479,7 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   triangles = upload(device, tris, bytes);
   materials = upload(device, mats, bytes);
   emitters = upload(device, table, bytes);
+  delta_lights = upload(device, swell::delta_lights(scene), bytes);
   normals = upload(device, vertex_normals, bytes);
   uvs = upload(device, uv_data, bytes);
   texels = upload(device, texel_data, bytes);

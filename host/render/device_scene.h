@@ -9,14 +9,26 @@
 
 namespace swell {
 
-// The light-sampling table: every emissive triangle, chosen with probability proportional to
-// its power (area times the luminance of its emitted radiance, as pbrt's PowerLightSampler).
-// `share` is the probability that light sampling picks an emitter at all (1 - env_select):
+// The light-sampling table: every emissive triangle, then every punctual light
+// (Scene::punctual_lights, as entries whose triangle is SWELL_DELTA_LIGHT_ENTRY(index)), each
+// chosen with probability proportional to its power (luminance-weighted, as pbrt's
+// PowerLightSampler): a triangle's pi A L, a punctual light's punctual_light_power, both over pi.
+// `share` is the probability that light sampling picks an entry at all (1 - env_select):
 // Emitter::pdf_select and ShadingTriangle::light_pdf_area include it, the cdf does not. Also sets
 // ShadingTriangle::light_pdf_area for MIS.
 std::vector<Emitter> build_emitter_table(const Scene& scene,
                                          std::vector<ShadingTriangle>& triangles,
                                          float share = 1.0f);
+
+// A punctual light's power for light selection, in watts of luminance (docs/sampling.md, "Delta
+// lights"): 4 pi I for a point light, pbrt-v4's 2 pi I ((1 - cos inner) + (cos inner - cos
+// outer) / 2) for a spot, and E pi r^2 for a directional light, the irradiance over the disc of
+// the scene's bounding radius r (scene_radius), as the environment's pi r^2 integral.
+double punctual_light_power(const PunctualLight& light, double radius);
+// Half the diagonal of the scene's bounds (1 for an empty scene).
+double scene_radius(const Scene& scene);
+// The punctual lights as the kernels read them (kernel_args.h, delta_lights).
+std::vector<DeltaLight> delta_lights(const Scene& scene);
 
 // A box around the emitters' triangles, padded for the kernels' conservative ray test
 // (SceneConstants::emission); empty when there are none.
@@ -43,7 +55,8 @@ EnvironmentDistribution build_environment_distribution(const TextureImage& map);
 // What the frame constants say about the scene: its lights (FrameConstants::num_emitters, env_*)
 // and whether it has textures.
 struct SceneConstants {
-  int num_emitters = 0;
+  int num_emitters = 0;      // entries of the light-sampling table
+  int num_delta_lights = 0;  // of which punctual lights
   int env_kind = SWELL_ENV_NONE;
   int env_width = 0, env_height = 0, env_offset = 0;
   glm::vec3 env_radiance{0.0f};
@@ -57,7 +70,8 @@ struct SceneConstants {
 
 struct DeviceScene {
   DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh);
-  cl::Buffer nodes, blocks, triangles, materials, emitters, normals, uvs, texels, env_cdf;
+  cl::Buffer nodes, blocks, triangles, materials, emitters, delta_lights, normals, uvs, texels,
+      env_cdf;
   SceneConstants constants;      // what the frame constants say about it
   size_t bytes = 0;              // device memory held by the scene
   size_t texture_bytes = 0;      // of which the textures' texels

@@ -25,6 +25,7 @@ FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camer
   put_frame_settings(fc, s);
   fc.log2_spp = log2_spp_ceil(s.spp);
   fc.num_emitters = scene.num_emitters;
+  fc.num_delta_lights = scene.num_delta_lights;
   fc.env_kind = scene.env_kind;
   fc.env_width = scene.env_width;
   fc.env_height = scene.env_height;

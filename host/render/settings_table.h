@@ -149,8 +149,8 @@ inline constexpr bool kNotIdentity = false;
                 &FrameConstants::sampling,                                                          \
                 "Bounce sampling of diffuse and glossy lobes: uniform, cosine, or bsdf (cosine "    \
                 "for diffuse, GGX visible normals for glossy)")                                     \
-  SWELL_SETTING(lights, LightStrategy, "--lights", "lights", LightStrategy::mis, {}, {}, kIdentity, \
-                &FrameConstants::lights, "How light is found: bsdf, nee or mis")                    \
+  SWELL_SETTING(lights, LightStrategy, "--lights", "light_sampling", LightStrategy::mis, {}, {},    \
+                kIdentity, &FrameConstants::lights, "How light is found: bsdf, nee or mis")         \
   SWELL_SETTING(environment_sampling, EnvironmentSampling, "--environment-sampling",                \
                 "environment_sampling", EnvironmentSampling::importance, {}, {}, kIdentity,         \
                 &FrameConstants::env_sampling,                                                      \

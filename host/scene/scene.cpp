@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.h"
+
 namespace swell {
 
 size_t Scene::emissive_triangle_count() const {
@@ -65,6 +67,66 @@ std::optional<CameraProblem> camera_problem(const Camera& c) {
     return CameraProblem{Part::up, "must not be parallel to the view direction (nor zero)", true};
   }
   return std::nullopt;
+}
+
+std::optional<PunctualLightProblem> punctual_light_problem(const PunctualLight& light) {
+  using Type = PunctualLight::Type;
+  if (!finite(light.intensity)) return PunctualLightProblem{"intensity", "must be finite"};
+  if (glm::any(glm::lessThan(light.intensity, glm::vec3(0.0f)))) {
+    return PunctualLightProblem{"intensity", "must be non-negative"};
+  }
+  if (light.type != Type::directional) {
+    if (!finite(light.position)) return PunctualLightProblem{"position", "must be finite"};
+    if (!within_coordinate_limit(light.position)) {
+      return PunctualLightProblem{"position", std::string("is ") + kBeyondCoordinateLimit};
+    }
+  }
+  if (light.type != Type::point) {
+    if (!finite(light.direction)) return PunctualLightProblem{"direction", "must be finite"};
+    // Normalising it must give a finite unit vector (a denormal length would not).
+    const glm::vec3 unit = light.direction / glm::length(light.direction);
+    if (!(glm::length(light.direction) > 0.0f) || !finite(unit)) {
+      return PunctualLightProblem{"direction", "must not be zero"};
+    }
+  }
+  if (light.type == Type::spot) {
+    constexpr float kHalfPi = 1.57079632679489662f;
+    if (!std::isfinite(light.inner_cone) || !(light.inner_cone >= 0.0f)) {
+      return PunctualLightProblem{"inner_angle", "must be at least 0"};
+    }
+    if (!std::isfinite(light.outer_cone) || !(light.outer_cone <= kHalfPi)) {
+      return PunctualLightProblem{"outer_angle", "must be at most 90 degrees"};
+    }
+    if (!(light.inner_cone < light.outer_cone)) {
+      return PunctualLightProblem{"inner_angle", "must be less than outer_angle"};
+    }
+  }
+  return std::nullopt;
+}
+
+PunctualLight gltf_punctual_light(const std::string& type, const std::string& name,
+                                  const glm::vec3& colour, float intensity,
+                                  const glm::vec3& position, const glm::vec3& direction,
+                                  float inner_cone, float outer_cone) {
+  PunctualLight l;
+  if (type == "point") {
+    l.type = PunctualLight::Type::point;
+  } else if (type == "spot") {
+    l.type = PunctualLight::Type::spot;
+  } else if (type == "directional") {
+    l.type = PunctualLight::Type::directional;
+  } else {
+    throw Error("light type '" + type + "' is not point, spot or directional");
+  }
+  l.name = name;
+  // candela -> W/sr and lux -> W/m^2 alike (docs/scene-format.md, "Light units").
+  l.intensity = colour * (intensity / kLumensPerWatt);
+  l.position = position;
+  const float length = glm::length(direction);
+  l.direction = length > 0.0f ? direction / length : direction;
+  l.inner_cone = inner_cone;
+  l.outer_cone = outer_cone;
+  return l;
 }
 
 Camera default_camera(const Bounds& bounds, float fov_degrees) {

@@ -137,11 +137,59 @@ struct Environment {
   TextureImage image;  // map
 };
 
+// A light at a point, or infinitely far away: a delta light, reached only by light sampling
+// (docs/scene-format.md, "Punctual lights"; docs/sampling.md, "Delta lights"). The scene file's
+// "lights" entries and glTF's KHR_lights_punctual (gltf_punctual_light below) fill it.
+//   point        radiant intensity `intensity` (W/sr per channel) from `position` in every
+//                direction: irradiance I cos(theta) / r^2 at distance r
+//   spot         the same along `direction`, times KHR_lights_punctual's smooth falloff between
+//                the cones: s = clamp((cos(angle to the axis) - cos outer) / (cos inner - cos
+//                outer), 0, 1), squared
+//   directional  irradiance `intensity` (W/m^2 per channel, on a plane facing it) arriving along
+//                `direction` from infinitely far away (a sun)
+struct PunctualLight {
+  enum class Type { point, spot, directional };
+  Type type = Type::point;
+  std::string name;               // for messages ("lights[2]", a glTF light's name)
+  glm::vec3 position{0.0f};       // point, spot
+  glm::vec3 direction{0, 0, -1};  // spot, directional: unit, the way the light travels
+  glm::vec3 intensity{0.0f};      // W/sr (point, spot) or W/m^2 (directional)
+  float inner_cone = 0.0f;        // spot: radians from the axis, 0 <= inner < outer <= pi/2
+  float outer_cone = 0.7853981633974483f;  // spot: pi/4, glTF's default
+};
+
+// What is wrong with a punctual light, whoever gave it (the scene file, a glTF file): the
+// field ("intensity", "position", "direction", "inner_angle", "outer_angle") and why; nullopt
+// when it is fine. Every number finite, intensity non-negative and not all zero, the position
+// within kMaxCoordinate, a non-zero direction, 0 <= inner < outer <= pi/2.
+struct PunctualLightProblem {
+  std::string field;
+  std::string message;
+};
+std::optional<PunctualLightProblem> punctual_light_problem(const PunctualLight& light);
+
+// Lumens per watt at 555 nm: the photometric-to-radiometric factor of Blender's glTF importer
+// (io_import_scene_gltf2, PBR_WATTS_TO_LUMENS = 683), so that swell and Cycles agree on a glTF
+// light (docs/scene-format.md, "Light units").
+constexpr float kLumensPerWatt = 683.0f;
+
+// A KHR_lights_punctual light as a PunctualLight, for the glTF loader: `type` is the extension's
+// "point", "spot" or "directional"; colour x intensity is in candela (point, spot: I / 683 W/sr)
+// or lux (directional: I / 683 W/m^2); `position` and `direction` are the node's world-space
+// origin and -z axis (the extension's lights shine along -z); the cone angles are the
+// extension's, in radians (defaults 0 and pi/4). `range` has no counterpart (the loader warns).
+// Throws swell::Error for an unknown type; check the result with punctual_light_problem.
+PunctualLight gltf_punctual_light(const std::string& type, const std::string& name,
+                                  const glm::vec3& colour, float intensity,
+                                  const glm::vec3& position, const glm::vec3& direction,
+                                  float inner_cone = 0.0f, float outer_cone = 0.7853981633974483f);
+
 struct Scene {
   std::vector<Triangle> triangles;
   std::vector<SceneMaterial> materials;
   std::vector<TextureImage> textures;  // SceneMaterial::diffuse_texture indexes them
   Environment environment;
+  std::vector<PunctualLight> punctual_lights;  // delta lights, beside the emissive triangles
   // Every file the scene was read from (OBJ and MTL files; textures and the environment map are
   // in their own entries), so that no output can overwrite one.
   std::vector<std::filesystem::path> source_files;

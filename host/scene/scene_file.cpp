@@ -56,10 +56,15 @@ std::string get_string(const json& j, const std::filesystem::path& source, const
   return j.get<std::string>();
 }
 
-QuadLight parse_quad_light(const json& j, const std::filesystem::path& source, size_t index) {
-  std::string where = "quad_lights[" + std::to_string(index) + "]";
+// A quad light at `where` ("quad_lights[0]", or "lights[2]" with "type": "quad").
+QuadLight parse_quad_light(const json& j, const std::filesystem::path& source,
+                           const std::string& where, bool typed = false) {
   if (!j.is_object()) fail(source, where, "must be an object");
-  check_keys(j, {"corners", "radiance"}, source, where + ".");
+  if (typed) {
+    check_keys(j, {"type", "corners", "radiance"}, source, where + ".");
+  } else {
+    check_keys(j, {"corners", "radiance"}, source, where + ".");
+  }
   if (!j.contains("corners")) fail(source, where + ".corners", "is missing");
   if (!j.contains("radiance")) fail(source, where + ".radiance", "is missing");
   const json& corners = j["corners"];
@@ -82,6 +87,97 @@ QuadLight parse_quad_light(const json& j, const std::filesystem::path& source, s
     fail(source, where + ".radiance", "must be non-negative and not all zero");
   }
   return q;
+}
+
+// One entry of "lights" that is not a quad: a punctual light (scene.h PunctualLight), its angles
+// given in degrees, each problem named by its key.
+PunctualLight parse_punctual_light(const json& j, const std::filesystem::path& source,
+                                   const std::string& where, const std::string& type) {
+  using Type = PunctualLight::Type;
+  PunctualLight l;
+  l.name = where;
+  std::set<std::string> keys = {"type"};
+  std::vector<std::string> required;
+  const char* power_key = "intensity";
+  if (type == "point") {
+    l.type = Type::point;
+    required = {"position", "intensity"};
+  } else if (type == "spot") {
+    l.type = Type::spot;
+    required = {"position", "direction", "intensity"};
+    keys.insert({"inner_angle", "outer_angle"});
+  } else {
+    l.type = Type::directional;
+    required = {"direction", "irradiance"};
+    power_key = "irradiance";
+  }
+  keys.insert(required.begin(), required.end());
+  check_keys(j, keys, source, where + ".");
+  for (const std::string& k : required) {
+    if (!j.contains(k)) fail(source, where + "." + k, "is missing");
+  }
+  const std::string power = where + "." + power_key;
+  l.intensity = get_vec3(j[power_key], source, power);
+  if (glm::any(glm::lessThan(l.intensity, glm::vec3(0.0f))) || l.intensity == glm::vec3(0.0f)) {
+    fail(source, power, "must be non-negative and not all zero");
+  }
+  if (j.contains("position")) l.position = get_vec3(j["position"], source, where + ".position");
+  if (j.contains("direction")) {
+    l.direction = get_vec3(j["direction"], source, where + ".direction");
+  }
+  if (l.type == Type::spot) {
+    float inner = 0.0f, outer = 45.0f;  // glTF's defaults, in degrees
+    if (j.contains("inner_angle"))
+      inner = get_number(j["inner_angle"], source, where + ".inner_angle");
+    if (j.contains("outer_angle"))
+      outer = get_number(j["outer_angle"], source, where + ".outer_angle");
+    if (!(outer > 0.0f && outer <= 90.0f)) {
+      fail(source, where + ".outer_angle",
+           "must be in (0, 90] degrees (got " + std::to_string(outer) + ")");
+    }
+    if (!(inner >= 0.0f && inner < outer)) {
+      fail(source, where + ".inner_angle",
+           "must be in [0, outer_angle) degrees (got " + std::to_string(inner) + ")");
+    }
+    l.inner_cone = glm::radians(inner);
+    l.outer_cone = glm::radians(outer);
+  }
+  if (std::optional<PunctualLightProblem> problem = punctual_light_problem(l)) {
+    const std::string key = problem->field == "intensity" ? power_key : problem->field;
+    fail(source, where + "." + key, problem->message);
+  }
+  if (l.type != Type::point) l.direction = glm::normalize(l.direction);
+  return l;
+}
+
+// "lights": a list of point, spot, directional and quad lights. The string it once was, the
+// light-sampling strategy, is now "light_sampling": say so.
+void parse_lights(const json& lights, const std::filesystem::path& source, SceneFile& f) {
+  if (lights.is_string()) {
+    fail(source, "lights",
+         "is now a list of lights; the light-sampling strategy (\"" + lights.get<std::string>() +
+             "\") moved to \"light_sampling\"");
+  }
+  if (!lights.is_array()) {
+    fail(source, "lights", "must be an array of lights, e.g. [{\"type\": \"point\", ...}]");
+  }
+  for (size_t i = 0; i < lights.size(); ++i) {
+    const std::string where = "lights[" + std::to_string(i) + "]";
+    const json& j = lights[i];
+    if (!j.is_object()) fail(source, where, "must be an object");
+    if (!j.contains("type")) {
+      fail(source, where + ".type", "is missing (point, spot, directional or quad)");
+    }
+    const std::string type = get_string(j["type"], source, where + ".type");
+    if (type == "quad") {
+      f.quad_lights.push_back(parse_quad_light(j, source, where, true));
+    } else if (type == "point" || type == "spot" || type == "directional") {
+      f.punctual_lights.push_back(parse_punctual_light(j, source, where, type));
+    } else {
+      fail(source, where + ".type",
+           "is '" + type + "', not a known light type (point, spot, directional or quad)");
+    }
+  }
 }
 
 ObjReference parse_obj(const json& j, const std::filesystem::path& source, size_t index) {
@@ -464,7 +560,8 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
   SceneJsonReader reader(text, source, j);
   json::sax_parse(text, &reader);
   if (!j.is_object()) throw Error(source.string() + ": a scene file must be a JSON object");
-  std::set<std::string> keys = {"objs", "materials", "camera", "quad_lights", "environment"};
+  std::set<std::string> keys = {"objs",   "materials",   "camera",
+                                "lights", "quad_lights", "environment"};
   for (const std::string& k : setting_scene_keys()) keys.insert(k);
   check_keys(j, keys, source, "");
   SceneFile f;
@@ -498,9 +595,11 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
     const json& lights = j["quad_lights"];
     if (!lights.is_array()) fail(source, "quad_lights", "must be an array");
     for (size_t i = 0; i < lights.size(); ++i) {
-      f.quad_lights.push_back(parse_quad_light(lights[i], source, i));
+      f.quad_lights.push_back(
+          parse_quad_light(lights[i], source, "quad_lights[" + std::to_string(i) + "]"));
     }
   }
+  if (j.contains("lights")) parse_lights(j["lights"], source, f);
   if (j.contains("camera")) f.camera = parse_camera(j["camera"], source);
   if (j.contains("environment")) f.environment = parse_environment(j["environment"], source);
   // The settings, as written; the render layer reads them (render/settings.h, overrides_from).
@@ -634,6 +733,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
   }
   warn_unused_materials(file, used, warnings);
   add_quad_lights(file, scene);
+  scene.punctual_lights = file.punctual_lights;
   return scene;
 }
 

@@ -10,15 +10,24 @@
 //                   "rightSphere": {"glass": [1, 1, 1], "ior": 1.5}},
 //     "camera": {"pos": [0, 1, 3.9], "look_at": [0, 1, 0], "up": [0, 1, 0], "fov": 40},
 //     "width": 512, "height": 512, "spp": 64, "max_bounces": 8, "seed": 0,
-//     "sampling": "cosine", "lights": "mis", "paths": 262144, "two_sided_lights": false,
+//     "sampling": "cosine", "light_sampling": "mis", "paths": 262144,
+//     "two_sided_lights": false,
 //     "quad_lights": [{"corners": [[-8, 14, -3.5], [8, 14, -3.5], [8, 14, 3.5], [-8, 14, 3.5]],
 //                      "radiance": [12, 11, 10]}],
+//     "lights": [{"type": "point", "position": [0, 4, 0], "intensity": [50, 50, 50]},
+//                {"type": "spot", "position": [0, 4, 0], "direction": [0, -1, 0],
+//                 "intensity": [80, 80, 80], "inner_angle": 20, "outer_angle": 30},
+//                {"type": "directional", "direction": [-1, -2, 0], "irradiance": [3, 3, 3]},
+//                {"type": "quad", "corners": [...], "radiance": [...]}],
 //     "environment": {"path": "sky.exr", "strength": 1},
 //     "environment_sampling": "importance", "sampler": "independent"
 //   }
 //
-// The render settings ("width" to "sampler" above) are the scene-file keys of the settings table
-// (render/settings_table.h), with the same types and ranges as their command-line options.
+// "lights" are point and spot lights of radiant intensity W/sr and directional lights of
+// irradiance W/m^2 (scene.h, PunctualLight; docs/scene-format.md, "Lights"), and quad lights as
+// "quad_lights" has them. The render settings ("width" to "sampler" above) are the scene-file keys
+// of the settings table (render/settings_table.h), with the same types and ranges as their
+// command-line options.
 //
 // Paths are relative to the JSON file. A transform scales, then rotates about x, then y, then z
 // (degrees), then translates. "fov" is the vertical field of view in degrees. A quad light is a
@@ -91,7 +100,9 @@ struct SceneFile {
   // against the scene file's folder; load_scene reads them.
   std::map<std::string, std::filesystem::path> diffuse_textures;
   std::optional<EnvironmentSpec> environment;  // "environment", its map not read yet
+  // "quad_lights", then the "lights" entries of type quad, in order.
   std::vector<QuadLight> quad_lights;
+  std::vector<PunctualLight> punctual_lights;  // "lights" of type point, spot and directional
   std::optional<Camera> camera;
   SceneSettings settings;
   // What parse_scene_json found questionable in the text itself (a key given twice, which JSON

@@ -211,8 +211,34 @@ typedef struct Emitter {
   float area;
 } Emitter;
 
-// Which numbers the random dimensions of a path draw (--sampler; kernels/sampler.h): independent
-// hashes, a padded Owen-scrambled Sobol sequence per pixel, or the Z-order (screen-space) Sobol.
+// A light-sampling table entry with triangle < 0 is a punctual light: DeltaLight
+// SWELL_DELTA_LIGHT_INDEX(triangle) (host/render/device_scene.cpp appends them after the
+// emissive triangles, by power like them).
+#define SWELL_DELTA_LIGHT_ENTRY(index) (-1 - (index))
+#define SWELL_DELTA_LIGHT_INDEX(triangle) (-1 - (triangle))
+
+// The kinds of punctual light (DeltaLight::type; host/scene/scene.h PunctualLight).
+#define SWELL_DELTA_POINT 0
+#define SWELL_DELTA_SPOT 1
+#define SWELL_DELTA_DIRECTIONAL 2
+
+// A punctual (delta) light: reached by light sampling only, never by a BSDF ray, so never
+// weighed by MIS (kernels/path_vertex.h sample_light; 48 bytes).
+typedef struct DeltaLight {
+  float position[3];   // point, spot
+  int type;            // SWELL_DELTA_*
+  float direction[3];  // spot, directional: unit, the way the light travels
+  // Spot: KHR_lights_punctual's falloff clamp(cos_axis * angle_scale + angle_offset, 0, 1)^2,
+  // angle_scale = 1 / max(1e-3, cos inner - cos outer), angle_offset = -cos outer * angle_scale.
+  // Point and directional: scale 0, offset 1 (no falloff).
+  float angle_scale;
+  float intensity[3];  // W/sr (point, spot); irradiance W/m^2 (directional)
+  float angle_offset;
+} DeltaLight;
+
+// Which numbers the random dimensions of a path draw// Which numbers the random dimensions of a
+// path draw (--sampler; kernels/sampler.h): independent hashes, a padded Owen-scrambled Sobol
+// sequence per pixel, or the Z-order (screen-space) Sobol.
 #define SWELL_SAMPLER_INDEPENDENT 0
 #define SWELL_SAMPLER_SOBOL 1
 #define SWELL_SAMPLER_ZSOBOL 2
@@ -263,7 +289,9 @@ typedef struct FrameConstants {
   float emission_lo[3];
   int has_emission;
   float emission_hi[3];
-  int pad;
+  // Of the num_emitters entries of the light-sampling table, how many are punctual lights
+  // (DeltaLight): 0 lets light sampling skip their code.
+  int num_delta_lights;
 } FrameConstants;
 
 // What escaped paths see (FrameConstants::env_kind).

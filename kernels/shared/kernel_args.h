@@ -25,11 +25,13 @@
 // texture's texels and the environment map's, linear RGB, the .w of an environment texel the
 // density with which environment sampling picks a point in it (environment.h). env_cdf:
 // environment sampling's cumulative distributions, env_height entries for the rows (the
-// marginal), then env_width entries for each row (the conditionals).
+// marginal), then env_width entries for each row (the conditionals). delta_lights: the punctual
+// lights that the emitter table's entries with a negative triangle name.
 #define SWELL_SCENE_BUFFERS(S)  \
   S(ShadingTriangle, triangles) \
   S(Material, materials)        \
   S(Emitter, emitters)          \
+  S(DeltaLight, delta_lights)   \
   S(VertexNormals, normals)     \
   S(TriangleUVs, uvs)           \
   S(float4, texels)             \

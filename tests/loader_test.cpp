@@ -205,9 +205,13 @@ TEST(LoaderMtl, CornellBoxGlossy) {
   expect_vec3_near(light.diffuse, glm::vec3(0.78f), "light.diffuse");
   expect_vec3_near(light.emission, glm::vec3(10.0f), "light.emission");
   expect_vec3_near(light.glossy, glm::vec3(0.0f), "light.glossy");
-  // (tinyobjloader's own note on the file's "d" beside "Tr" is the only warning.)
+  // tinyobjloader's own note on the file's "d" beside "Tr", and the keys swell does not use
+  // (Ka; d and Tr where they are not opaque) are the only warnings, each naming the MTL.
   for (const std::string& w : warnings.messages) {
-    EXPECT_NE(w.find("Both `d` and `Tr`"), std::string::npos) << w;
+    EXPECT_TRUE(w.find("Both `d` and `Tr`") != std::string::npos ||
+                w.find("' ignored") != std::string::npos)
+        << w;
+    EXPECT_NE(w.find("CornellBox-Glossy.mtl"), std::string::npos) << w;
   }
 }
 
@@ -299,10 +303,12 @@ TEST(LoaderMtl, GlossyRoughnessFromNs) {
   Scene illum1 = load_mtl("newmtl m\nKs 0.25 0 0\nillum 1\nNs 2\n");
   expect_vec3_near(illum1.materials[0].glossy, {0.25f, 0.0f, 0.0f}, "glossy");
   EXPECT_NEAR(illum1.materials[0].roughness, std::pow(0.5, 0.25), 1e-6);
-  // Transparency (d) is not part of the mapping and no longer warns.
+  // Transparency (d) is not part of the mapping yet: one warning says it is ignored.
   Warnings warnings;
   load_mtl("newmtl m\nKd 0.5 0.5 0.5\nd 0.5\n", &warnings);
-  EXPECT_TRUE(warnings.messages.empty()) << warnings.messages.front();
+  ASSERT_EQ(warnings.messages.size(), 1u);
+  EXPECT_NE(warnings.messages[0].find("test.mtl:3: MTL key 'd' ignored"), std::string::npos)
+      << warnings.messages[0];
 }
 
 TEST(LoaderMtl, OutOfRangeValuesFailNamingFileAndMaterial) {
@@ -521,6 +527,135 @@ TEST(ProjectScene, DefaultSceneIsTheSharedOriginalCornellBox) {
   }
 }
 
+// "lights": point, spot, directional and quad entries, in the units and conventions of
+// docs/scene-format.md (angles in degrees, directions normalised); the quad ones join
+// quad_lights, the others reach the scene's punctual_lights.
+TEST(SceneFileLights, ListOfPointSpotDirectionalAndQuadLights) {
+  std::filesystem::path corpus = std::filesystem::path(SWELL_SOURCE_DIR) / "tests/corpus";
+  SceneFile f = parse_scene_json(
+      R"({"objs": [{"path": "no_emitters.obj"}], "light_sampling": "nee",
+          "lights": [{"type": "point", "position": [1, 2, 3], "intensity": [4, 5, 6]},
+                     {"type": "spot", "position": [0, 4, 0], "direction": [0, -2, 0],
+                      "intensity": [8, 8, 8], "inner_angle": 20, "outer_angle": 30},
+                     {"type": "spot", "position": [0, 4, 0], "direction": [1, 0, 0],
+                      "intensity": [1, 1, 1]},
+                     {"type": "directional", "direction": [0, 0, -3], "irradiance": [2, 2, 2]},
+                     {"type": "quad", "corners": [[0, 1, 0], [1, 1, 0], [1, 1, 1], [0, 1, 1]],
+                      "radiance": [1, 1, 1]}]})",
+      corpus / "lights.json");
+  EXPECT_EQ(*overrides_from(f.settings).lights, LightStrategy::nee);
+  ASSERT_EQ(f.punctual_lights.size(), 4u);
+  ASSERT_EQ(f.quad_lights.size(), 1u);
+  using Type = PunctualLight::Type;
+  const PunctualLight &point = f.punctual_lights[0], &spot = f.punctual_lights[1];
+  EXPECT_EQ(point.type, Type::point);
+  EXPECT_EQ(point.position, glm::vec3(1, 2, 3));
+  EXPECT_EQ(point.intensity, glm::vec3(4, 5, 6));
+  EXPECT_EQ(point.name, "lights[0]");
+  EXPECT_EQ(spot.type, Type::spot);
+  EXPECT_EQ(spot.direction, glm::vec3(0, -1, 0));
+  EXPECT_FLOAT_EQ(spot.inner_cone, glm::radians(20.0f));
+  EXPECT_FLOAT_EQ(spot.outer_cone, glm::radians(30.0f));
+  // glTF's defaults: 0 and 45 degrees.
+  EXPECT_EQ(f.punctual_lights[2].inner_cone, 0.0f);
+  EXPECT_FLOAT_EQ(f.punctual_lights[2].outer_cone, glm::radians(45.0f));
+  EXPECT_EQ(f.punctual_lights[3].type, Type::directional);
+  EXPECT_EQ(f.punctual_lights[3].direction, glm::vec3(0, 0, -1));
+  EXPECT_EQ(f.punctual_lights[3].intensity, glm::vec3(2));
+  Warnings warnings;
+  Scene scene = load_scene(f, warnings);
+  EXPECT_EQ(scene.punctual_lights.size(), 4u);
+  EXPECT_EQ(scene.emissive_triangle_count(), 2u);
+}
+
+// The light-sampling strategy's key is "light_sampling"; "lights" as a string is an error that
+// says where it went, and every bad entry is named by its index and key.
+TEST(SceneFileLights, OldStringFormAndBadEntriesNameTheKey) {
+  auto message = [](const std::string& lights) {
+    try {
+      parse_scene_json(R"({"objs": [{"path": "a.obj"}], "lights": )" + lights + "}", "/s.json");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message(R"("mis")"),
+            "/s.json: \"lights\" is now a list of lights; the light-sampling strategy (\"mis\") "
+            "moved to \"light_sampling\"");
+  EXPECT_NE(message("{}").find("must be an array"), std::string::npos);
+  EXPECT_NE(message("[1]").find("\"lights[0]\" must be an object"), std::string::npos);
+  EXPECT_NE(message(R"([{"position": [0, 0, 0]}])").find("\"lights[0].type\" is missing"),
+            std::string::npos);
+  EXPECT_NE(message(R"([{"type": "sun"}])").find("\"lights[0].type\" is 'sun'"), std::string::npos);
+  const std::string ok = R"({"type": "point", "position": [0, 1, 0], "intensity": [1, 1, 1]})";
+  EXPECT_EQ(message("[" + ok + "]"), "no error");
+  EXPECT_NE(
+      message("[" + ok + R"(, {"type": "point", "position": [0, 1, 0], "intensity": [0, 0, 0]}])")
+          .find("\"lights[1].intensity\" must be non-negative and not all zero"),
+      std::string::npos);
+  EXPECT_NE(message(R"([{"type": "point", "position": [0, 1, 0], "intensity": 1}])")
+                .find("\"lights[0].intensity\" must be an array of three numbers"),
+            std::string::npos);
+  EXPECT_NE(message(R"([{"type": "spot", "position": [0, 1, 0], "direction": [0, -1, 0],
+                         "intensity": [1, 1, 1], "inner_angle": -1}])")
+                .find("\"lights[0].inner_angle\""),
+            std::string::npos);
+  EXPECT_NE(message(R"([{"type": "spot", "position": [0, 1, 0], "direction": [0, -1, 0],
+                         "intensity": [1, 1, 1], "inner_angle": 10, "outer_angle": 10}])")
+                .find("\"lights[0].inner_angle\" must be in [0, outer_angle)"),
+            std::string::npos);
+  EXPECT_NE(message(R"([{"type": "point", "position": [0, 1, 0], "intensity": [1, 1, 1],
+                         "direction": [0, 1, 0]}])")
+                .find("\"lights[0].direction\" is not a known key"),
+            std::string::npos);
+}
+
+// The glTF loader's door: KHR_lights_punctual in candela and lux becomes W/sr and W/m^2 by
+// Blender's 683 lm/W, and punctual_light_problem checks what any loader made.
+TEST(PunctualLightHost, GltfUnitsAndTheOneCheck) {
+  PunctualLight p = gltf_punctual_light("spot", "lamp", glm::vec3(1.0f, 0.5f, 0.25f), 683.0f,
+                                        glm::vec3(1, 2, 3), glm::vec3(0, 0, -2), 0.1f, 0.5f);
+  EXPECT_EQ(p.type, PunctualLight::Type::spot);
+  EXPECT_EQ(p.name, "lamp");
+  EXPECT_FLOAT_EQ(p.intensity.x, 1.0f);
+  EXPECT_FLOAT_EQ(p.intensity.y, 0.5f);
+  EXPECT_FLOAT_EQ(p.intensity.z, 0.25f);
+  EXPECT_EQ(p.direction, glm::vec3(0, 0, -1));
+  EXPECT_FALSE(punctual_light_problem(p));
+  PunctualLight sun = gltf_punctual_light("directional", "sun", glm::vec3(1.0f), 100000.0f,
+                                          glm::vec3(0.0f), glm::vec3(0, -1, 0));
+  EXPECT_NEAR(sun.intensity.x, 100000.0f / 683.0f, 1e-2);
+  EXPECT_FALSE(punctual_light_problem(sun));
+  EXPECT_THROW(
+      gltf_punctual_light("area", "x", glm::vec3(1.0f), 1.0f, glm::vec3(0.0f), glm::vec3(0, -1, 0)),
+      Error);
+  PunctualLight bad = p;
+  bad.intensity.y = -1.0f;
+  EXPECT_EQ(punctual_light_problem(bad)->field, "intensity");
+  bad = p;
+  bad.intensity.x = std::nanf("");
+  EXPECT_EQ(punctual_light_problem(bad)->field, "intensity");
+  bad = p;
+  bad.direction = glm::vec3(0.0f);
+  EXPECT_EQ(punctual_light_problem(bad)->field, "direction");
+  bad = p;
+  bad.outer_cone = 2.0f;  // beyond pi/2
+  EXPECT_EQ(punctual_light_problem(bad)->field, "outer_angle");
+  bad = p;
+  bad.inner_cone = 0.6f;  // beyond the outer cone
+  EXPECT_EQ(punctual_light_problem(bad)->field, "inner_angle");
+  bad = p;
+  bad.position.x = 1e13f;
+  EXPECT_EQ(punctual_light_problem(bad)->field, "position");
+  // A point light has no direction to check, a directional light no position.
+  PunctualLight point = p;
+  point.type = PunctualLight::Type::point;
+  point.direction = glm::vec3(0.0f);
+  EXPECT_FALSE(punctual_light_problem(point));
+  sun.position = glm::vec3(1e30f);
+  EXPECT_FALSE(punctual_light_problem(sun));
+}
+
 // A quad light of the scene file becomes two black, emissive triangles that cover the quad and
 // face the side its corners turn counter-clockwise around.
 TEST(SceneFileJson, QuadLightBecomesTwoEmissiveTriangles) {
@@ -558,11 +693,11 @@ TEST(SceneFileJson, TransformsAndRelativePaths) {
   std::string json = R"({"objs": [{"path": ")" + bunny.string() +
                      R"(", "scale": 8, "translate": [0.135, -0.264, 0.012]}],
                         "camera": {"pos": [0, 1, 3.9], "look_at": [0, 1, 0], "fov": 40},
-                        "spp": 3, "lights": "nee"})";
+                        "spp": 3, "light_sampling": "nee"})";
   SceneFile f = parse_scene_json(json, dir / "bunny.json");
   ASSERT_EQ(f.objs.size(), 1u);
   EXPECT_EQ(f.settings.values["spp"], 3);
-  EXPECT_EQ(f.settings.values["lights"], "nee");
+  EXPECT_EQ(f.settings.values["light_sampling"], "nee");
   EXPECT_EQ(*overrides_from(f.settings).lights, LightStrategy::nee);
   Warnings warnings;
   Scene scaled = load_scene(f, warnings);
@@ -819,11 +954,12 @@ TEST(Warnings, RepeatsAreSummarisedAfterAFewOfEachKind) {
             "swell: warning: ... and 995 more like: s.json: \"materials.m0\" is unused");
 }
 
-// The scene layer keeps "sampling" and "lights" as written; the render layer checks them and
-// names the scene file and key.
+// The scene layer keeps "sampling" and "light_sampling" as written; the render layer checks them
+// and names the scene file and key.
 TEST(SceneFileSettings, RenderLayerChecksNamesNamingFileAndKey) {
   SceneFile f = parse_scene_json(
-      R"({"objs": [{"path": "a.obj"}], "sampling": "stratified", "lights": "nee", "spp": 9})",
+      R"({"objs": [{"path": "a.obj"}], "sampling": "stratified", "light_sampling": "nee",
+          "spp": 9})",
       "/s/scene.json");
   EXPECT_EQ(f.settings.values["sampling"], "stratified");
   EXPECT_EQ(f.settings.source, std::filesystem::path("/s/scene.json"));
@@ -841,7 +977,7 @@ TEST(SceneFileSettings, RenderLayerChecksNamesNamingFileAndKey) {
   EXPECT_EQ(*o.lights, LightStrategy::nee);
   EXPECT_EQ(*o.spp, 9);
   EXPECT_FALSE(o.width.has_value());
-  f.settings.values["lights"] = "sun";
+  f.settings.values["light_sampling"] = "sun";
   EXPECT_THROW(overrides_from(f.settings), Error);
 }
 
@@ -1092,4 +1228,155 @@ TEST(SceneFileMaterials, TextureOnAnObjWithoutVtWarns) {
 }
 
 }  // namespace
+}  // namespace swell
+
+// --- MTL input as exporters write it (issue 36). ---
+
+namespace swell {
+namespace {
+
+// A folder of its own under the test's TMPDIR, emptied.
+std::filesystem::path fresh_folder(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+const char* kTriangleObj =
+    "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl m\n"
+    "f 1/1 2/2 3/3\n";
+
+// Loads dir/a.obj (mtllib line + a textured triangle) with dir/<mtl_name> holding `mtl`; the
+// texture reads go to a reader that records the paths and returns a 1x1 texel.
+struct MtlLoad {
+  Scene scene;
+  Warnings warnings;
+  std::vector<std::filesystem::path> read;
+};
+MtlLoad load_with_mtl(const std::filesystem::path& dir, const std::string& mtllib_line,
+                      const std::string& mtl_name, const std::string& mtl) {
+  std::ofstream(dir / "a.obj") << mtllib_line << "\n" << kTriangleObj;
+  if (!mtl_name.empty()) std::ofstream(dir / mtl_name) << mtl;
+  MtlLoad out;
+  ObjTextureOptions options;
+  options.read = [&out](const std::filesystem::path& p) {
+    out.read.push_back(p);
+    TextureImage t;
+    t.path = p;
+    t.width = t.height = 1;
+    t.rgb = {0.5f, 0.5f, 0.5f};
+    return t;
+  };
+  load_obj(dir / "a.obj", glm::mat4(1.0f), out.scene, out.warnings, options);
+  return out;
+}
+
+size_t count_containing(const Warnings& w, const std::string& text) {
+  return static_cast<size_t>(
+      std::count_if(w.messages.begin(), w.messages.end(),
+                    [&](const auto& m) { return m.find(text) != std::string::npos; }));
+}
+
+}  // namespace
+
+// Windows exports write `map_Kd textures\wood.png`: the '\' is a folder separator here too.
+TEST(LoaderMtlInput, BackslashTexturePathsAreFound) {
+  const auto dir = fresh_folder("swell_mtl_backslash");
+  MtlLoad l = load_with_mtl(dir, "mtllib a.mtl", "a.mtl",
+                            "newmtl m\nKd 1 1 1\nmap_Kd textures\\wood.png\n");
+  ASSERT_EQ(l.read.size(), 1u);
+  EXPECT_EQ(l.read[0], dir / "textures/wood.png");
+  EXPECT_GE(l.scene.materials[0].diffuse_texture, 0);
+}
+
+// The MTL spec gives -o, -s and -t one to three numbers (u [v [w]]); tinyobjloader always takes
+// three, so `-o 0.1 file.png` lost its file name. Each is padded with the spec's defaults.
+TEST(LoaderMtlInput, TextureOptionsTakeOneToThreeNumbers) {
+  const auto dir = fresh_folder("swell_mtl_options");
+  for (const std::string& options :
+       {"-o 0.1", "-o 0.1 0.2", "-o 0.1 0.2 0.3", "-s 2", "-s 2 2 -t 0.5", "-t 1 1 1 -o 0.5",
+        "-clamp on -s 3", "-bm 2 -o 1"}) {
+    MtlLoad l = load_with_mtl(dir, "mtllib a.mtl", "a.mtl",
+                              "newmtl m\nKd 1 1 1\nmap_Kd " + options + " wood.png\n");
+    ASSERT_EQ(l.read.size(), 1u) << options;
+    EXPECT_EQ(l.read[0], dir / "wood.png") << options;
+    // swell repeats the texture at the vt: the placement options are ignored, with a warning.
+    EXPECT_EQ(count_containing(l.warnings, "options -s, -o, -t and -clamp are ignored"), 1u)
+        << options;
+  }
+}
+
+// `mtllib` names several libraries separated by blanks, as the OBJ spec has it; a name with
+// blanks (Blender writes them) is one library when a file of that whole name exists.
+TEST(LoaderMtlInput, MtllibNamesWithSpaces) {
+  const auto dir = fresh_folder("swell_mtl_mtllib");
+  MtlLoad one =
+      load_with_mtl(dir, "mtllib my model.mtl", "my model.mtl", "newmtl m\nKd 0.25 0 0\n");
+  ASSERT_FALSE(one.scene.materials.empty());
+  EXPECT_EQ(one.scene.materials[0].diffuse, glm::vec3(0.25f, 0.0f, 0.0f));
+  EXPECT_EQ(count_containing(one.warnings, "not found"), 0u);
+  std::ofstream(dir / "second.mtl") << "newmtl n\nKd 0 0.5 0\n";
+  MtlLoad two =
+      load_with_mtl(dir, "mtllib first.mtl second.mtl", "first.mtl", "newmtl m\nKd 0.25 0 0\n");
+  EXPECT_EQ(count_containing(two.warnings, "not found"), 0u);
+  bool has_n = false;
+  for (const SceneMaterial& m : two.scene.materials) has_n = has_n || m.name == "n";
+  EXPECT_TRUE(has_n);
+  EXPECT_EQ(two.scene.materials[0].diffuse, glm::vec3(0.25f, 0.0f, 0.0f));
+}
+
+// Every MTL key swell does not use warns once, naming the library and line, tinyobjloader's own
+// keys (map_d, bump, Pr, ...) as well as those it does not know; `d 1` (opaque) and Ka (the
+// ambient light a path tracer computes) change nothing and are not warned about.
+TEST(LoaderMtlInput, EveryIgnoredKeyWarnsOnceNamingTheMtl) {
+  const auto dir = fresh_folder("swell_mtl_keys");
+  const std::vector<std::string> keys = {"map_d",  "map_bump", "bump",   "norm",   "Pr",     "Pm",
+                                         "map_Pr", "map_Pm",   "map_Ke", "map_Ks", "map_Ka", "foo"};
+  std::string mtl = "newmtl m\nKd 1 1 1\nd 1\nKa 0.2 0.2 0.2\n";
+  for (const std::string& k : keys) {
+    mtl += k + (k[0] == 'm' || k == "bump" || k == "norm" ? " t.png\n" : " 0.5\n");
+  }
+  mtl += "newmtl n\nKd 1 1 1\nmap_d t.png\nPr 0.3\n";  // again: no second warning
+  MtlLoad l = load_with_mtl(dir, "mtllib a.mtl", "a.mtl", mtl);
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const std::string where = (dir / "a.mtl").string() + ":" + std::to_string(5 + i) + ": ";
+    EXPECT_EQ(count_containing(l.warnings, "'" + keys[i] + "' ignored"), 1u) << keys[i];
+    EXPECT_EQ(count_containing(l.warnings, where), 1u) << keys[i];
+  }
+  EXPECT_EQ(count_containing(l.warnings, "unknown MTL key 'foo' ignored"), 1u);
+  EXPECT_EQ(count_containing(l.warnings, "MTL key 'map_d' ignored: alpha"), 1u);
+  EXPECT_EQ(count_containing(l.warnings, "'d' ignored"), 0u);
+  EXPECT_EQ(count_containing(l.warnings, "'Ka' ignored"), 0u);
+  EXPECT_EQ(count_containing(l.warnings, "a.obj"), 0u);
+}
+
+// tinyobjloader's own warnings about an MTL file are shown once each, naming the MTL file.
+TEST(LoaderMtlInput, TinyobjloaderWarningsNameTheMtl) {
+  const auto dir = fresh_folder("swell_mtl_tinyobj_warnings");
+  MtlLoad l = load_with_mtl(dir, "mtllib a.mtl", "a.mtl", "newmtl m\nKd 1 1 1\nd 0.5\nTr 0.5\n");
+  const std::string expected = (dir / "a.mtl").string() + ": Both `d` and `Tr`";
+  EXPECT_EQ(count_containing(l.warnings, expected), 1u);
+  EXPECT_EQ(count_containing(l.warnings, "Both `d` and `Tr`"), 1u);
+}
+
+// Blender's MTL export writes a Principled BSDF's Specular 0.5 as `Ks 0.5 0.5 0.5` (and Ns 0 for
+// roughness 1): read as Blender's importer reads it, a dielectric reflectance of 0.08 Ks = 0.04,
+// not a glossy lobe of half the light. Other MTL files keep Ks as the glossy colour.
+TEST(LoaderMtlInput, BlenderKsIsASpecularLevelNotAGlossyColour) {
+  const std::string material = "newmtl m\nNs 0\nKd 0.8 0.8 0.8\nKs 0.5 0.5 0.5\nillum 2\n";
+  Scene blender = load_mtl("# Blender MTL File: 'scene.blend'\n# Material Count: 1\n" + material);
+  expect_vec3_near(blender.materials[0].glossy, glm::vec3(0.04f), "glossy");
+  EXPECT_FLOAT_EQ(blender.materials[0].roughness, 1.0f);
+  expect_vec3_near(blender.materials[0].diffuse, glm::vec3(0.8f), "diffuse");
+  // Blender 3's header, and its default roughness 0.5: Ns = 1000 (1 - 0.5)^2 = 250.
+  Scene v3 = load_mtl(
+      "# Blender 3.6.0 MTL File: 'scene.blend'\nnewmtl m\nNs 250\nKd 0.8 0.8 0.8\n"
+      "Ks 0.5 0.5 0.5\nillum 2\n");
+  EXPECT_NEAR(v3.materials[0].roughness, 0.5f, 1e-6);
+  expect_vec3_near(v3.materials[0].glossy, glm::vec3(0.04f), "glossy");
+  Scene other = load_mtl(material);
+  expect_vec3_near(other.materials[0].glossy, glm::vec3(0.5f), "glossy");
+}
+
 }  // namespace swell

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
@@ -46,6 +47,25 @@ std::vector<std::string> material_libraries(const std::string& obj_text) {
   return libs;
 }
 
+// The files an OBJ's mtllib lines name. The OBJ spec's `mtllib filename1 filename2 ...` names
+// several libraries separated by blanks; exporters that allow blanks in a file name (Blender
+// writes `mtllib my model.mtl`) write one name with blanks. So a line's whole text is one name
+// when a file of that name exists beside the OBJ, and a list of names otherwise.
+std::vector<std::string> library_file_names(const std::vector<std::string>& lines,
+                                            const std::filesystem::path& obj) {
+  std::vector<std::string> out;
+  for (const std::string& line : lines) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(obj.parent_path() / line, ec)) {
+      out.push_back(line);
+      continue;
+    }
+    std::istringstream names(line);
+    for (std::string n; names >> n;) out.push_back(n);
+  }
+  return out;
+}
+
 bool finite_non_negative(const float v[3]) {
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(v[i]) || v[i] < 0.0f) return false;
@@ -59,10 +79,12 @@ bool is_space(char c) {
 
 // What swell reads from one material of an MTL text beside tinyobjloader's material_t.
 struct MtlMaterialInfo {
-  std::set<std::string> keys;  // the keys it gives
-  size_t library = 0;          // index of the library that defines it
-  int newmtl_line = 0;         // line of its newmtl in that library; 0: none
-  int map_kd_line = 0;         // line of its (last) map_Kd in that library; 0: none
+  std::set<std::string> keys;                // the keys it gives
+  std::map<std::string, int> key_line;       // the line of each key's first use, in its library
+  std::map<std::string, std::string> value;  // each key's (last) value, trimmed
+  size_t library = 0;                        // index of the library that defines it
+  int newmtl_line = 0;                       // line of its newmtl in that library; 0: none
+  int map_kd_line = 0;                       // line of its (last) map_Kd in that library; 0: none
 };
 
 // The keys each material of an MTL text gives, in the order of tinyobjloader's materials (its
@@ -110,6 +132,10 @@ std::vector<MtlMaterialInfo> mtl_materials(const std::string& mtl_text,
       continue;
     }
     current.keys.insert(key);
+    current.key_line.emplace(key, line_number);
+    size_t v = e;
+    while (v < line.size() && is_space(line[v])) ++v;
+    current.value[key] = line.substr(v);
     if (key == "map_Kd") current.map_kd_line = line_number;
   }
   out.push_back(current);
@@ -134,7 +160,7 @@ glm::vec3 to_vec3(const float v[3]) {
 // illum 4, 6, 7 or 9 is glass (Tf, default 1 1 1; Ni, default 1.5), illum 3 or 5 a mirror (Ks),
 // and any other illum with Ks > 0 glossy with roughness (2 / (Ns + 2))^(1/4) (Ns default 0).
 SceneMaterial to_scene_material(const tinyobj::material_t& m, const std::set<std::string>& given,
-                                const std::string& file) {
+                                const std::string& file, bool blender = false) {
   SceneMaterial mat;
   mat.name = trim(m.name);
   auto fail = [&](const std::string& what) {
@@ -176,7 +202,18 @@ SceneMaterial to_scene_material(const tinyobj::material_t& m, const std::set<std
       if (is_nonzero(ks)) mat.mirror = ks;
       break;
     default:
-      if (is_nonzero(ks)) {
+      if (is_nonzero(ks) && blender) {
+        // Blender's export of a Principled BSDF, read as Blender's importer reads it: Ks is the
+        // Specular level, a dielectric reflectance F0 = 0.08 Ks at normal incidence (0.04, an
+        // ior of 1.5, for the exporter's default 0.5), and Ns = 1000 (1 - roughness)^2
+        // (docs/materials-and-textures.md, "Blender's MTL files"). swell's glossy lobe has no
+        // Fresnel, so its colour is that reflectance.
+        const float level = (ks.x + ks.y + ks.z) / 3.0f;
+        mat.glossy = glm::vec3(std::min(0.08f * level, 1.0f));
+        mat.roughness = std::clamp(1.0f - static_cast<float>(std::sqrt(
+                                              std::min(static_cast<double>(ns), 1000.0) / 1000.0)),
+                                   0.0f, 1.0f);
+      } else if (is_nonzero(ks)) {
         mat.glossy = ks;
         mat.roughness = static_cast<float>(std::pow(2.0 / (static_cast<double>(ns) + 2.0), 0.25));
       }
@@ -217,6 +254,8 @@ void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialL
       where += ':';
       where += std::to_string(info.map_kd_line);
     }
+    // Windows exports separate folders with '\\': on this side, '/' (normalised_mtl_text has
+    // done it before tinyobjloader read the line).
     const std::string texname = trim(m.diffuse_texname);
     where += ": map_Kd '" + texname + "' of material '" + mat.name + "'";
     if (texname.empty()) {
@@ -233,6 +272,194 @@ void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialL
   }
 }
 
+// The texture statements of the MTL format (map_Kd and the rest, bump, disp, decal, refl, norm).
+bool is_texture_key(const std::string& key) {
+  return key.rfind("map_", 0) == 0 || key == "bump" || key == "disp" || key == "decal" ||
+         key == "refl" || key == "norm";
+}
+
+bool is_number(const std::string& token) {
+  if (token.empty()) return false;
+  char* end = nullptr;
+  std::strtod(token.c_str(), &end);
+  return end == token.c_str() + token.size();
+}
+
+// One line of MTL text as tinyobjloader should read it: in a texture statement, each of the
+// options -o, -s and -t, which the MTL spec gives one to three numbers (u [v [w]]), gets all
+// three, the missing ones at the spec's defaults (0 for -o and -t, 1 for -s), since
+// tinyobjloader always takes three and so swallowed the file name of `-o 0.1 file.png`; and the
+// file name's '\' separators (Windows exports) become '/'. Other lines are kept as they are.
+std::string normalised_mtl_line(const std::string& line) {
+  std::vector<std::string> tokens;
+  {
+    size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && is_space(line[i])) ++i;
+      size_t b = i;
+      while (i < line.size() && !is_space(line[i])) ++i;
+      if (i > b) tokens.push_back(line.substr(b, i - b));
+    }
+  }
+  if (tokens.size() < 2 || !is_texture_key(tokens[0])) return line;
+  std::string out = tokens[0];
+  size_t t = 1;
+  // Options, as tinyobjloader's ParseTextureNameAndOption takes them; what follows is the name.
+  while (t < tokens.size() && tokens[t].size() > 1 && tokens[t][0] == '-' &&
+         !is_number(tokens[t])) {
+    const std::string option = tokens[t++];
+    out += " " + option;
+    if (option == "-o" || option == "-s" || option == "-t") {
+      const char* fill = option == "-s" ? "1" : "0";
+      int given = 0;
+      // At most three numbers, and never the last token, which is the file name.
+      while (given < 3 && t + 1 < tokens.size() && is_number(tokens[t])) {
+        out += " " + tokens[t++];
+        ++given;
+      }
+      for (; given < 3; ++given) out += std::string(" ") + fill;
+    } else {
+      // Every other option takes its fixed count (-mm two, the others one): kept as written.
+      const int count = option == "-mm" ? 2 : 1;
+      for (int k = 0; k < count && t + 1 < tokens.size(); ++k) out += " " + tokens[t++];
+    }
+  }
+  for (; t < tokens.size(); ++t) {
+    std::string name = tokens[t];
+    std::replace(name.begin(), name.end(), '\\', '/');
+    out += " " + name;
+  }
+  return out;
+}
+
+// The MTL text with every line normalised (normalised_mtl_line), its line ends kept, so that
+// line numbers stay those of the file.
+std::string normalised_mtl_text(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  size_t pos = 0;
+  while (pos < text.size()) {
+    size_t end = text.find_first_of("\r\n", pos);
+    if (end == std::string::npos) end = text.size();
+    out += normalised_mtl_line(text.substr(pos, end - pos));
+    // "\r\n" is one line end, as a lone "\r" or "\n" is.
+    size_t next = std::min(end + 1, text.size());
+    if (end + 1 < text.size() && text[end] == '\r' && text[end + 1] == '\n') ++next;
+    out += text.substr(end, next - end);
+    pos = next;
+  }
+  return out;
+}
+
+// Whether an MTL text is Blender's export (its first line "# Blender MTL File: ..." or, since
+// Blender 3, "# Blender 3.6.0 MTL File: ..."), whose Ks means what Blender's importer reads.
+bool is_blender_mtl(const std::string& text) {
+  const size_t end = text.find_first_of("\r\n");
+  const std::string first = text.substr(0, end);
+  return first.rfind("# Blender", 0) == 0 && first.find("MTL File") != std::string::npos;
+}
+
+// The MTL keys swell reads (to_scene_material, load_textures; newmtl starts a material).
+bool is_used_mtl_key(const std::string& key) {
+  static const std::set<std::string> used = {"Kd", "Ks", "Ke", "Ns", "Ni", "Tf", "illum", "map_Kd"};
+  return used.count(key) > 0;
+}
+
+// Why swell ignores a key tinyobjloader knows, for the warning; "" for a key it does not know.
+std::string ignored_key_reason(const std::string& key) {
+  static const std::map<std::string, std::string> known = {
+      {"map_Ka", "ambient texture: a path tracer finds the ambient light itself"},
+      {"d", "dissolve (alpha) is not supported yet"},
+      {"Tr", "transparency (alpha) is not supported yet"},
+      {"map_d", "alpha textures are not supported yet (support is in progress)"},
+      {"map_bump", "bump maps are not supported yet (support is in progress)"},
+      {"map_Bump", "bump maps are not supported yet (support is in progress)"},
+      {"bump", "bump maps are not supported yet (support is in progress)"},
+      {"norm", "normal maps are not supported yet (support is in progress)"},
+      {"disp", "displacement is not supported"},
+      {"decal", "decal textures are not supported"},
+      {"refl", "reflection maps are not supported"},
+      {"Pr", "PBR roughness is not supported yet (support is in progress)"},
+      {"Pm", "PBR metallic is not supported yet (support is in progress)"},
+      {"Ps", "PBR sheen is not supported"},
+      {"Pc", "PBR clearcoat is not supported"},
+      {"Pcr", "PBR clearcoat roughness is not supported"},
+      {"aniso", "anisotropy is not supported"},
+      {"anisor", "anisotropy is not supported"},
+      {"map_Pr", "roughness textures are not supported yet (support is in progress)"},
+      {"map_Pm", "metallic textures are not supported yet (support is in progress)"},
+      {"map_Ps", "sheen textures are not supported"},
+      {"map_Ke",
+       "emission textures are not supported yet (support is in progress); the "
+       "material emits its Ke"},
+      {"map_Ks",
+       "specular textures are not supported yet (support is in progress); the glossy "
+       "colour is Ks alone"},
+      {"map_Ns", "specular exponent textures are not supported"},
+      {"Kt", "transmittance is read from Tf"},
+  };
+  auto it = known.find(key);
+  return it != known.end() ? it->second : "";
+}
+
+// Warns once per key and library about every MTL key swell does not use, tinyobjloader's own
+// keys included (it parses map_d, bump, Pr and the rest, so they never reach
+// unknown_parameter), naming the library and the line. `d 1` and `Tr 0` (opaque, as Blender and
+// most exporters write them) and Ka change nothing and are not warned about.
+void warn_ignored_keys(const std::vector<MtlMaterialInfo>& given,
+                       const std::vector<MaterialLibrary>& libraries, const std::string& name,
+                       Warnings& warnings) {
+  std::set<std::pair<size_t, std::string>> warned;
+  for (const MtlMaterialInfo& info : given) {
+    for (const auto& [key, line] : info.key_line) {
+      // Ka, the ambient colour of a rasteriser's lighting model, is what a path tracer computes
+      // (the light that arrives from everywhere else): nothing of it is lost, so it is silent.
+      if (is_used_mtl_key(key) || key == "Ka") continue;
+      const std::string value = info.value.count(key) ? trim(info.value.at(key)) : "";
+      if ((key == "d" && is_number(value) && std::strtod(value.c_str(), nullptr) == 1.0) ||
+          (key == "Tr" && is_number(value) && std::strtod(value.c_str(), nullptr) == 0.0)) {
+        continue;
+      }
+      if (!warned.insert({info.library, key}).second) continue;
+      std::string where =
+          info.library < libraries.size() ? libraries[info.library].path.string() : name;
+      where += ':';
+      where += std::to_string(line);
+      const std::string reason = ignored_key_reason(key);
+      warnings.add(where + ": " + (reason.empty() ? "unknown MTL key" : "MTL key") + " '" + key +
+                   "' ignored" + (reason.empty() ? "" : ": " + reason));
+    }
+  }
+}
+
+// A warning with its digits removed: tinyobjloader's line numbers in the libraries joined (as
+// the OBJ's parse reads them) are not those within each library.
+std::string without_digits(std::string s) {
+  s.erase(std::remove_if(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }), s.end());
+  return s;
+}
+
+// tinyobjloader's warnings about each library (its LoadMtl's), each once, naming the library;
+// returns them, so that parse_obj does not repeat them naming the OBJ.
+std::set<std::string> warn_library_parse(const std::vector<MaterialLibrary>& libraries,
+                                         Warnings& warnings) {
+  std::set<std::string> all;
+  for (const MaterialLibrary& lib : libraries) {
+    std::map<std::string, int> material_map;
+    std::vector<tinyobj::material_t> materials;
+    std::istringstream in(normalised_mtl_text(lib.text));
+    std::string warning, error;
+    tinyobj::LoadMtl(&material_map, &materials, &in, &warning, &error);
+    std::istringstream lines(warning + "\n" + error);
+    for (std::string line; std::getline(lines, line);) {
+      line = trim(line);
+      if (line.empty()) continue;
+      if (all.insert(without_digits(line)).second) warnings.add(lib.path.string() + ": " + line);
+    }
+  }
+  return all;
+}
+
 // The libraries as one MTL text, as tinyobjloader reads them (at the first mtllib); the byte
 // offset where each begins goes to `library_starts`, for mtl_materials' line numbers.
 std::string joined_libraries(const std::vector<MaterialLibrary>& libraries,
@@ -240,7 +467,7 @@ std::string joined_libraries(const std::vector<MaterialLibrary>& libraries,
   std::string mtl_text;
   for (const MaterialLibrary& lib : libraries) {
     library_starts.push_back(mtl_text.size());
-    mtl_text += lib.text + "\n";
+    mtl_text += normalised_mtl_text(lib.text) + "\n";
   }
   return mtl_text;
 }
@@ -248,7 +475,8 @@ std::string joined_libraries(const std::vector<MaterialLibrary>& libraries,
 // Parses the OBJ (triangulated) and its MTL text into `reader`; tinyobjloader's warnings become
 // swell's, once each, and its error throws.
 void parse_obj(tinyobj::ObjReader& reader, const std::string& obj_text, const std::string& mtl_text,
-               const std::string& name, Warnings& warnings) {
+               const std::string& name, Warnings& warnings,
+               const std::set<std::string>& library_warnings = {}) {
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;
@@ -258,7 +486,8 @@ void parse_obj(tinyobj::ObjReader& reader, const std::string& obj_text, const st
     std::set<std::string> seen;
     for (std::string line; std::getline(lines, line);) {
       line = trim(line);
-      if (line.empty()) continue;
+      // Those about a library were said naming it (warn_library_parse).
+      if (line.empty() || library_warnings.count(without_digits(line))) continue;
       if (seen.insert(line).second) warnings.add(name + ": " + line);
     }
   }
@@ -306,20 +535,16 @@ std::vector<int> add_materials(const tinyobj::ObjReader& reader,
                                const std::string& name, Scene& scene, Warnings& warnings) {
   const auto& materials = reader.GetMaterials();
   std::vector<int> material_index(materials.size());
-  std::set<std::string> unknown_keys;  // warned once per key
   warn_duplicate_materials(materials, given, libraries, name, warnings);
+  warn_ignored_keys(given, libraries, name, warnings);
   for (size_t i = 0; i < materials.size(); ++i) {
     const tinyobj::material_t& m = materials[i];
     // tinyobjloader reads the MTL text once, for the first mtllib; any further mtllib adds an
     // empty material, which gives no keys.
-    SceneMaterial mat =
-        to_scene_material(m, i < given.size() ? given[i].keys : std::set<std::string>{}, name);
-    for (const auto& [key, value] : m.unknown_parameter) {
-      if (unknown_keys.insert(key).second) {
-        warnings.add(name + ": unknown MTL key '" + key + "' ignored (first in material '" +
-                     mat.name + "')");
-      }
-    }
+    const bool blender = i < given.size() && given[i].library < libraries.size() &&
+                         is_blender_mtl(libraries[given[i].library].text);
+    SceneMaterial mat = to_scene_material(
+        m, i < given.size() ? given[i].keys : std::set<std::string>{}, name, blender);
     material_index[i] = static_cast<int>(scene.materials.size());
     scene.materials.push_back(mat);
   }
@@ -495,7 +720,7 @@ void load_obj(const std::filesystem::path& path, const glm::mat4& transform, Sce
   std::string obj_text = read_file(path, "an OBJ file");
   scene.source_files.push_back(path);
   std::vector<MaterialLibrary> libraries;
-  for (const std::string& lib : material_libraries(obj_text)) {
+  for (const std::string& lib : library_file_names(material_libraries(obj_text), path)) {
     std::filesystem::path mtl = path.parent_path() / lib;
     // Checked before it is opened: opening a FIFO would block.
     std::error_code ec;
@@ -526,8 +751,9 @@ void load_obj_text(const std::string& obj_text, const std::vector<MaterialLibrar
   std::vector<size_t> library_starts;
   const std::string mtl_text = joined_libraries(libraries, library_starts);
   validate_obj_text(obj_text, name, warnings);
+  const std::set<std::string> library_warnings = warn_library_parse(libraries, warnings);
   tinyobj::ObjReader reader;
-  parse_obj(reader, obj_text, mtl_text, name, warnings);
+  parse_obj(reader, obj_text, mtl_text, name, warnings, library_warnings);
   const std::vector<MtlMaterialInfo> given = mtl_materials(mtl_text, library_starts);
   const std::vector<int> material_index =
       add_materials(reader, given, libraries, name, scene, warnings);

@@ -64,12 +64,19 @@ else()
 endif()
 
 add_library(swell_core STATIC ${SWELL_CORE_SOURCES} ${SWELL_EMBEDDED_KERNELS})
+# Position-independent, so that the Python module (python/) links it into a shared object.
+set_target_properties(swell_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(swell_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
 target_compile_definitions(swell_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
                            CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS
                            GLM_FORCE_XYZW_ONLY SWELL_BVH_WIDTH=${SWELL_BVH_WIDTH}
                            SWELL_BLOCK_SIZE=${SWELL_BLOCK_SIZE})
 target_compile_options(swell_core PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+# Open Image Denoise is loaded at run time (image/denoise.h), from the pyoidn that
+# scripts/setup.sh installs into .deps/python among other places.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/host/image/denoise.cpp PROPERTIES
+                            COMPILE_DEFINITIONS SWELL_PYTHON_PACKAGES_DIR="${CMAKE_SOURCE_DIR}/.deps/python")
+target_link_libraries(swell_core PUBLIC ${CMAKE_DL_LIBS})
 target_link_libraries(swell_core PUBLIC OpenCL::OpenCL OpenCL::HeadersCpp PkgConfig::OIIO
                       glm::glm nlohmann_json::nlohmann_json Threads::Threads CLI11::CLI11)
 if(SWELL_HAVE_MPI)
@@ -97,6 +104,12 @@ add_executable(swell host/main.cpp)
 target_link_libraries(swell PRIVATE swell_core)
 target_compile_options(swell PRIVATE -Wall -Wextra)
 set_target_properties(swell PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The Python module `swell` (python/), for SWELL_PYTHON_EXECUTABLE (Debian's /usr/bin/python3).
+option(SWELL_BUILD_PYTHON "Build the Python module (needs pybind11)" ON)
+if(SWELL_BUILD_PYTHON AND NOT SWELL_BUILD_FUZZERS)
+  add_subdirectory(python)
+endif()
 
 if(SWELL_BUILD_TESTS)
   enable_testing()

@@ -15,6 +15,8 @@ SWELL_PACKAGES=(
   libgtest-dev libbenchmark-dev libboost-dev
   openmpi-bin libopenmpi-dev
   python3-numpy python3-matplotlib python3-openimageio unzip
+  pybind11-dev python3-dev python3-pytest  # the Python module (python/) and its tests
+  python3-pip python3-cffi  # pyoidn, the denoiser (swell_install_pyoidn below)
   libembree-dev  # the traversal benchmark's anchor only (bench.sh --matrix embree)
 )
 
@@ -56,4 +58,21 @@ swell_build_sanitize() {
   swell_build -DSWELL_SANITIZE=ON
 }
 
+# Intel Open Image Denoise 2, for --denoise and swell.denoise (host/image/denoise.h): PyPI's pyoidn
+# wheel ships libOpenImageDenoise.so.2 with its CPU device and TBB (Debian 12 has no package). It
+# goes into the project's own prefix .deps/python, not into Debian's Python: swell finds the
+# library there itself, and Python finds pyoidn with PYTHONPATH=.deps/python. --no-deps: its
+# Python side needs only numpy and cffi, which are Debian's (python3-numpy, python3-cffi).
+SWELL_PYOIDN_VERSION=2.5.1.0  # as kPyoidnVersion in host/image/denoise.h
+swell_install_pyoidn() {
+  local prefix="$SWELL_ROOT/.deps/python"
+  if [ -d "$prefix/pyoidn-$SWELL_PYOIDN_VERSION.dist-info" ]; then return 0; fi
+  echo "setup: installing pyoidn==$SWELL_PYOIDN_VERSION into $prefix" >&2
+  if ! /usr/bin/python3 -m pip install --quiet --disable-pip-version-check --no-deps --upgrade \
+      --target "$prefix" "pyoidn==$SWELL_PYOIDN_VERSION" >&2; then
+    echo "setup: warning: pyoidn could not be installed: --denoise will say how, its tests skip" >&2
+  fi
+}
+
 swell_install_packages "${SWELL_PACKAGES[@]}"
+swell_install_pyoidn

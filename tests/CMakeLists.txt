@@ -105,3 +105,15 @@ endif()
 add_test(NAME PeersBench.PurePython COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peers_bench_test.py -v)
 set_tests_properties(PeersBench.PurePython PROPERTIES TIMEOUT 60
                      ENVIRONMENT "SWELL_BINARY=$<TARGET_FILE:swell>")
+
+# The Python module's pytest suite (tests/python/), where the module is built (python/): one ctest
+# entry per file. The denoiser's tests skip, saying why, without pyoidn (scripts/setup.sh).
+if(SWELL_PYTHON_MODULE_DIR)
+  foreach(suite module denoise)
+    add_test(NAME Python.${suite}
+             COMMAND ${SWELL_PYTHON_EXECUTABLE_FOUND} -m pytest -q -rs -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py)
+    set_tests_properties(Python.${suite} PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "PYTHONPATH=${SWELL_PYTHON_MODULE_DIR};SWELL_BINARY=$<TARGET_FILE:swell>;SWELL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  endforeach()
+endif()

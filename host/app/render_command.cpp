@@ -13,11 +13,13 @@
 #include <optional>
 
 #include "app/commands.h"
+#include "app/render_steps.h"
 #include "bvh/bvh_builder.h"
 #include "cl/device.h"
 #include "core/error.h"
 #include "core/output_file.h"
 #include "core/stop_signal.h"
+#include "image/denoise.h"
 #include "image/image_io.h"
 #include "mpi/distributed_render.h"
 #include "mpi/job.h"
@@ -60,6 +62,8 @@ std::string default_output_stem(const std::string& scene) {
   return (std::filesystem::path("out") / std::filesystem::path(scene).stem()).string();
 }
 
+}  // namespace
+
 // The settings of the render: defaults, then the scene file's, then the command line's.
 RenderSettings resolve_settings(const SceneFile& scene_file, const RenderOptions& options) {
   RenderSettings settings;
@@ -68,6 +72,8 @@ RenderSettings resolve_settings(const SceneFile& scene_file, const RenderOptions
   validate(settings);
   return settings;
 }
+
+namespace {
 
 // Where the render writes: images, snapshots, statistics and checkpoints. Every path is checked
 // before the render starts, so a long render never fails at the end.
@@ -90,7 +96,10 @@ OutputPlan plan_outputs(const RenderOptions& options, const RenderSettings& sett
     std::string stem = default_output_stem(options.scene);
     plan.images = {stem + ".png", stem + ".exr"};
   }
-  for (const std::string& o : plan.images) check_output_path("--output", o);
+  for (const std::string& o : plan.images) {
+    check_output_path("--output", o);
+    if (settings.denoise) check_output_path("--denoise", denoised_path(o));
+  }
   if (!options.snapshot_spp.empty() &&
       options.snapshot_pattern.find("{spp}") == std::string::npos) {
     throw Error(
@@ -121,6 +130,8 @@ std::string number_text(double v) {
   return text;
 }
 
+}  // namespace
+
 // The command line's numbers of seconds: finite, so that NaN never means "no limit" through a
 // comparison that is always false.
 void check_seconds(const RenderOptions& options) {
@@ -134,10 +145,13 @@ void check_seconds(const RenderOptions& options) {
   }
 }
 
+namespace {
+
 // Refuses, before the render, an output that would overwrite one of the render's inputs (the
 // scene file, its OBJ and MTL files, textures, the environment map, the checkpoint resumed) or
 // another output.
-void check_output_roles(const OutputPlan& plan, const RenderOptions& options, const Scene& scene) {
+void check_output_roles(const OutputPlan& plan, const RenderOptions& options, const Scene& scene,
+                        const RenderSettings& settings) {
   FileRoles roles;
   roles.input("the scene", options.scene);
   for (const std::filesystem::path& f : scene.source_files) roles.input("the scene's file", f);
@@ -146,11 +160,16 @@ void check_output_roles(const OutputPlan& plan, const RenderOptions& options, co
     roles.input("the environment map", scene.environment.image.path);
   }
   if (!options.resume.empty()) roles.input("--resume", options.resume);
-  for (const std::string& o : plan.images) roles.output("--output", o);
+  for (const std::string& o : plan.images) {
+    roles.output("--output", o);
+    if (settings.denoise) roles.output("--denoise", denoised_path(o).string());
+  }
   for (int spp : plan.snapshot_spp) roles.output("--snapshot", plan.snapshot_path(spp));
   if (!options.stats_json.empty()) roles.output("--stats-json", options.stats_json);
   if (!options.checkpoint.empty()) roles.output("--checkpoint", options.checkpoint);
 }
+
+}  // namespace
 
 // The command line's environment in place of the scene file's (scene_file.environment, which
 // load_scene reads).
@@ -228,6 +247,8 @@ Camera resolve_camera(const SceneFile& scene_file, const Scene& scene,
               (given ? "" : " (the scene's camera, not given on the command line)"));
 }
 
+namespace {
+
 // A checkpoint to continue must belong to this render and hold no more than --spp.
 void check_resume(const Checkpoint& resume, const nlohmann::json& identity,
                   const RenderOptions& options, const RenderSettings& settings, uint64_t pixels) {
@@ -303,9 +324,21 @@ bool write_results(const RenderResult& result, const RenderSettings& settings,
   };
   Image image{settings.width, settings.height, 3, result.film.mean_rgb()};
   for (const std::string& o : plan.images) attempt(o, [&] { write_image(o, image); });
+  nlohmann::json j = stats;
+  if (settings.denoise) {
+    // The raw estimate stays in each output; its denoised copy goes beside it.
+    std::optional<DenoisedImage> denoised;
+    attempt("the denoised image", [&] {
+      denoised = denoise_image(image, nullptr, nullptr, "--denoise");
+      j["denoise"] = denoised->to_json();
+    });
+    for (const std::string& o : plan.images) {
+      const std::string d = denoised_path(o).string();
+      if (denoised) attempt(d, [&] { write_image(d, denoised->image); });
+    }
+  }
   std::fputs(table.c_str(), stdout);
   if (!options.stats_json.empty()) {
-    nlohmann::json j = stats;
     j["settings"] = settings_to_json(settings);  // every setting, as asked for
     attempt(options.stats_json,
             [&] { write_file_atomically(options.stats_json, j.dump(2) + "\n"); });
@@ -337,12 +370,43 @@ int report_stop(const RenderResult& result, const RenderSettings& settings,
 
 }  // namespace
 
+nlohmann::json DenoisedImage::to_json() const {
+  return {{"seconds", seconds},
+          {"filter", "RT"},
+          {"hdr", true},
+          {"auxiliary", auxiliary},
+          {"library", loaded_denoiser_library().string()}};
+}
+
+DenoisedImage denoise_image(const Image& color, const Image* albedo, const Image* normal,
+                            const std::string& what) {
+  auto rgb = [&](const Image* image, const char* name) -> const float* {
+    if (image == nullptr) return nullptr;
+    if (image->width != color.width || image->height != color.height || image->channels != 3) {
+      throw Error(what + ": the " + name + " image is not " + std::to_string(color.width) + "x" +
+                  std::to_string(color.height) + " with 3 channels");
+    }
+    return image->pixels.data();
+  };
+  DenoiseInput in;
+  in.width = color.width;
+  in.height = color.height;
+  in.color = rgb(&color, "colour");
+  in.albedo = rgb(albedo, "albedo");
+  in.normal = rgb(normal, "normal");
+  DenoisedImage d;
+  if (in.albedo) d.auxiliary.push_back("albedo");
+  if (in.normal) d.auxiliary.push_back("normal");
+  const auto start = std::chrono::steady_clock::now();
+  d.image = Image{color.width, color.height, 3, denoise(in, what)};
+  d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return d;
+}
+
 int run_devices() {
   std::fputs(format_device_table(list_devices()).c_str(), stdout);
   return 0;
 }
-
-namespace {
 
 // The BVH the render options ask for (--spatial-splits).
 BvhBuildOptions bvh_options(const RenderOptions& options) {
@@ -350,14 +414,6 @@ BvhBuildOptions bvh_options(const RenderOptions& options) {
   if (options.spatial_splits) b.spatial_alpha = 1e-5f;
   return b;
 }
-
-// The devices of --device, each with the program built for it. The builds run side by side,
-// since each one is mostly the driver compiling on one core.
-struct OpenDevices {
-  std::vector<std::unique_ptr<DeviceContext>> contexts;
-  std::vector<std::unique_ptr<Renderer>> renderers;
-  std::vector<Renderer*> pointers;
-};
 
 OpenDevices open_devices(const std::vector<DeviceInfo>& infos, const Scene& scene, const Bvh& bvh,
                          const std::string& cl_options) {
@@ -374,6 +430,8 @@ OpenDevices open_devices(const std::vector<DeviceInfo>& infos, const Scene& scen
   for (const auto& r : d.renderers) d.pointers.push_back(r.get());
   return d;
 }
+
+namespace {
 
 // The policies of this render, whichever way it is split: progress on stderr, the stop signals,
 // --time-limit, --checkpoint every --checkpoint-interval and the --snapshot-spp images (whose
@@ -417,16 +475,7 @@ RenderControl make_control(const RenderOptions& options, const RenderSettings& s
   return control;
 }
 
-// What a render produced, however it was split: the film of the samples summed in order and its
-// double sums (when the chunks were summed on the host), the table and the stats JSON. `root` is
-// false on the ranks of an MPI job other than rank 0, which have nothing to write.
-struct Rendered {
-  bool root = true;
-  RenderResult result;
-  std::vector<double> sums;
-  std::string table;
-  nlohmann::json stats;
-};
+}  // namespace
 
 // This process alone, on one device or split across several.
 Rendered render_in_process(const OpenDevices& devices, const RenderSettings& settings,
@@ -448,6 +497,8 @@ Rendered render_in_process(const OpenDevices& devices, const RenderSettings& set
   }
   return r;
 }
+
+namespace {
 
 // One rank of an MPI job (host/mpi/distributed_render.h), on every device of --device.
 Rendered render_in_job(mpi::Job& job, const OpenDevices& devices, const RenderSettings& settings,
@@ -525,7 +576,9 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   if (!options.resume.empty() && !worker) resume = read_checkpoint(options.resume);
   const Scene scene = load_scene_reporting(scene_file, options, !worker);
   const Camera camera = resolve_camera(scene_file, scene, options);
-  if (!worker) check_output_roles(plan, options, scene);
+  if (!worker) check_output_roles(plan, options, scene, settings);
+  // Without the library, --denoise fails now, saying how to install it, not after the render.
+  if (settings.denoise && !worker) load_denoiser("--denoise");
 
   // What a checkpoint is keyed by; hashing the scene is only worth it when one is read or written.
   nlohmann::json identity;

@@ -200,5 +200,10 @@ inline constexpr bool kNotIdentity = false;
   /* winding faces (pbrt's and Mitsuba's default).                                              */  \
   SWELL_SETTING(two_sided_lights, bool, "--two-sided-lights", "two_sided_lights", false, {}, {},    \
                 kIdentity, &FrameConstants::two_sided_lights,                                       \
-                "Area lights emit from both faces (as Blender Cycles)")
+                "Area lights emit from both faces (as Blender Cycles)")                             \
+  /* Host only: a denoised copy beside each output (image/denoise.h); the raw one is kept.     */   \
+  SWELL_SETTING(denoise, bool, "--denoise", nullptr, false, {}, {}, kNotIdentity, nullptr,          \
+                "Also write each output denoised by Intel Open Image Denoise (RT filter, HDR, "     \
+                "albedo and normal as auxiliary images when rendered) beside it, as "               \
+                "x.denoised.exr / x.denoised.png")
 // clang-format on

@@ -1,0 +1,82 @@
+// The steps of `swell render` (app/render_command.cpp) that the Python module (python/module.cpp)
+// takes too, so that a render from Python is the command line's render: the same settings, scene,
+// camera, devices, render loop, statistics and denoiser, and the same messages.
+#pragma once
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/commands.h"
+#include "bvh/bvh_builder.h"
+#include "cl/device.h"
+#include "image/image_io.h"
+#include "render/checkpoint.h"
+#include "render/renderer.h"
+#include "scene/scene_file.h"
+
+namespace swell {
+
+// The settings of the render: defaults, then the scene file's, then the command line's; checked.
+RenderSettings resolve_settings(const SceneFile& scene_file, const RenderOptions& options);
+
+// Throws swell::Error when --time-limit or --checkpoint-interval is not a usable number.
+void check_seconds(const RenderOptions& options);
+
+// The command line's environment in place of the scene file's (scene_file.environment, which
+// load_scene reads).
+void apply_environment_options(SceneFile& scene_file, const RenderOptions& options);
+
+// The scene's triangles, materials, textures and environment, with the loader's warnings printed
+// when `report`. A scene with no light at all gets a white sky (with a warning).
+Scene load_scene_reporting(const SceneFile& scene_file, const RenderOptions& options, bool report);
+
+// The scene file's camera (or one framing the scene), with the command line's changes; throws
+// swell::Error naming the option (or the scene's camera) when it is unusable.
+Camera resolve_camera(const SceneFile& scene_file, const Scene& scene,
+                      const RenderOptions& options);
+
+// The BVH the render options ask for (--spatial-splits).
+BvhBuildOptions bvh_options(const RenderOptions& options);
+
+// The devices of --device, each with the program built for it. The builds run side by side,
+// since each one is mostly the driver compiling on one core.
+struct OpenDevices {
+  std::vector<std::unique_ptr<DeviceContext>> contexts;
+  std::vector<std::unique_ptr<Renderer>> renderers;
+  std::vector<Renderer*> pointers;
+};
+OpenDevices open_devices(const std::vector<DeviceInfo>& infos, const Scene& scene, const Bvh& bvh,
+                         const std::string& cl_options);
+
+// What a render produced, however it was split: the film of the samples summed in order and its
+// double sums (when the chunks were summed on the host), the table and the stats JSON. `root` is
+// false on the ranks of an MPI job other than rank 0, which have nothing to write.
+struct Rendered {
+  bool root = true;
+  RenderResult result;
+  std::vector<double> sums;
+  std::string table;
+  nlohmann::json stats;
+};
+
+// This process alone, on one device or split across several.
+Rendered render_in_process(const OpenDevices& devices, const RenderSettings& settings,
+                           const Camera& camera, const RenderControl& control,
+                           const std::optional<Checkpoint>& resume, const RenderOptions& options);
+
+// A render's image denoised (--denoise, image/denoise.h), with the auxiliary images it had and the
+// seconds the denoiser took: what the stats JSON's "denoise" says.
+struct DenoisedImage {
+  Image image;
+  double seconds = 0.0;
+  std::vector<std::string> auxiliary;  // "albedo", "normal": the AOVs it was given
+  nlohmann::json to_json() const;
+};
+// `color` (and the optional AOV images, 3 channels each, the same size) through OIDN's RT filter.
+DenoisedImage denoise_image(const Image& color, const Image* albedo, const Image* normal,
+                            const std::string& what);
+
+}  // namespace swell

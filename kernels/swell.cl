@@ -11,7 +11,9 @@
 //   shade_escaped  the environment seen by rays that left the scene          (shade_escaped.cl)
 //   shadow         any-hit test of the shadow rays the shade kernels queued  (shadow.cl)
 //   accumulate     each path's radiance into the film                        (accumulate.cl)
+//   aov            with --aov: each sample's albedo, normal and depth into the AOV film (aov.cl)
 #include "accumulate.cl"
+#include "aov.cl"
 #include "intersect.cl"
 #include "intersect_sorted.cl"
 #include "megakernel.cl"

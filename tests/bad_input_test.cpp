@@ -121,6 +121,8 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"camera_look_at_far_away.json", {"camera.look_at", "beyond +-1e12"}},
       {"camera_up_along_view.json", {"camera.up", "parallel to the view direction"}},
       {"bad_lights.json", {"\"lights\"", "bsdf, nee or mis"}},
+      {"bad_aovs.json", {"\"aovs\"", "unknown AOV 'colour' (expected albedo, normal or depth)"}},
+      {"bad_aovs_type.json", {"\"aovs\"", "must be a list of names or a string"}},
       {"bad_quad_light.json", {"quad_lights[0].corners", "four"}},
       {"dark_quad_light.json", {"quad_lights[0].radiance", "not all zero"}},
       {"far_quad_light.json", {"quad_lights[0].corners[1]", "beyond +-1e12"}},

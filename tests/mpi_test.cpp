@@ -59,6 +59,32 @@ TEST(ChunkFilmMessage, CarriesOnlyTheTouchedPixelsAndRebuildsTheFilm) {
       mpi::unpack_chunk_film(mpi::pack_chunk_film(pass, full), w, h).film, full));
 }
 
+// A film with AOVs (--aov) carries its AOV sums for the same pixels, and a message with them is
+// not taken for one without, or the other way round.
+TEST(ChunkFilmMessage, CarriesTheAovSums) {
+  const int w = 5, h = 4;
+  Film full(w, h, true);
+  const Film plain = numbered_film(w, h);
+  full.sum = plain.sum;
+  full.count = plain.count;
+  for (size_t i = 0; i < full.aov.size(); ++i) full.aov[i] = 0.5f * static_cast<float>(i + 3);
+  SampleChunk chunk{3, 57, 7};  // pixels 17, 18, 19, 0, 1, 2, 3
+  std::vector<unsigned char> bytes = mpi::pack_chunk_film(chunk, full);
+  EXPECT_EQ(bytes.size(), mpi::chunk_film_bytes(chunk, 20, true));
+  EXPECT_EQ(bytes.size(), 64u + 7u * (20u + 32u));
+  mpi::ChunkFilm back = mpi::unpack_chunk_film(bytes, w, h, true);
+  ASSERT_TRUE(back.film.has_aovs());
+  for (size_t p = 0; p < 20; ++p) {
+    const bool touched = p >= 17 || p <= 3;
+    for (size_t c = 0; c < kAovFloatsPerPixel; ++c) {
+      const size_t i = kAovFloatsPerPixel * p + c;
+      EXPECT_EQ(back.film.aov[i], touched ? full.aov[i] : 0.0f) << p;
+    }
+  }
+  EXPECT_THROW(mpi::unpack_chunk_film(bytes, w, h, false), Error);
+  EXPECT_THROW(mpi::unpack_chunk_film(mpi::pack_chunk_film(chunk, plain), w, h, true), Error);
+}
+
 TEST(ChunkFilmMessage, RejectsAMessageOfAnotherImageOrTruncated) {
   const Film full = numbered_film(5, 4);
   std::vector<unsigned char> bytes = mpi::pack_chunk_film(SampleChunk{0, 0, 20}, full);

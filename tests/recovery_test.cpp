@@ -299,7 +299,7 @@ TEST(CheckpointFile, HugeDeclaredFilmFailsBeforeAllocating) {
         {"width", width},
         {"height", height}}.dump();
     const uint32_t n = static_cast<uint32_t>(header.size());
-    std::string bytes = "SWELLCK2";
+    std::string bytes = "SWELLCK3";
     bytes.append(reinterpret_cast<const char*>(&n), sizeof n);
     return bytes + header + std::string(8, '\0');
   };
@@ -315,9 +315,14 @@ TEST(CheckpointFile, OtherFormatsAreRefused) {
   older[7] = '1';
   EXPECT_CONTAINS(read_error(older), "edited.ck: a checkpoint written by an older swell");
   EXPECT_CONTAINS(read_error(older), "render again");
+  std::string second = older;
+  second[7] = '2';
+  EXPECT_CONTAINS(read_error(second),
+                  "edited.ck: a checkpoint written by an older swell (format "
+                  "SWELLCK2, before the AOVs");
   std::string newer = older;
-  newer[7] = '3';
-  EXPECT_CONTAINS(read_error(newer), "edited.ck: a checkpoint of another format (SWELLCK3");
+  newer[7] = '4';
+  EXPECT_CONTAINS(read_error(newer), "edited.ck: a checkpoint of another format (SWELLCK4");
   EXPECT_CONTAINS(read_error("SWELLCK"), "not a swell checkpoint");
   EXPECT_CONTAINS(read_error("PNG and more bytes than a magic"), "not a swell checkpoint");
 }
@@ -586,6 +591,9 @@ TEST(CheckpointCorpus, BadCheckpointsFailNamingTheFileAndTheProblem) {
     const char* fragment;
   } cases[] = {
       {"checkpoint_format1.ck", "a checkpoint written by an older swell"},
+      {"checkpoint_format2.ck", "a checkpoint written by an older swell (format SWELLCK2"},
+      {"checkpoint_aov_hits.ck",
+       "invalid checkpoint: pixel (1, 0) holds an AOV hit count sum of 2 over 1 samples"},
       {"checkpoint_checksum_mismatch.ck", "checksum mismatch (the file is damaged or was edited)"},
       {"checkpoint_trailing_bytes.ck", "trailing bytes after the checkpoint"},
       {"checkpoint_truncated.ck", "truncated checkpoint (its header declares a 2x1 film"},
@@ -616,6 +624,10 @@ TEST(CheckpointCorpus, FuzzerSeedsRead) {
   Checkpoint doubles = read_checkpoint(seeds + "checkpoint_2x1_double_sums.ck");
   EXPECT_EQ(doubles.sums.size(), 8u);
   EXPECT_TRUE(test::films_bit_identical(plain.film, doubles.film));
+  Checkpoint aovs = read_checkpoint(seeds + "checkpoint_2x1_aovs.ck");
+  ASSERT_EQ(aovs.film.aov.size(), 2 * kAovFloatsPerPixel);
+  EXPECT_EQ(aovs.film.aov[7], 2.0f);  // the first pixel's two hits
+  EXPECT_TRUE(test::films_bit_identical(plain.film, aovs.film));
 }
 
 // A checkpoint edited after it was written does not resume: before the checksum, NaN, inf and

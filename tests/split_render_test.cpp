@@ -72,7 +72,7 @@ Split split(const std::vector<Renderer*>& renderers, const Camera& camera,
   const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
   ChunkPlan plan{0, pixels * settings.spp, pixels * chunk_spp};
   ChunkQueue queue(plan);
-  FilmAssembler assembler(plan, Film(settings.width, settings.height));
+  FilmAssembler assembler(plan, Film(settings.width, settings.height, settings.aovs.any()));
   Split out;
   out.result = render_split(renderers, settings, camera, queue, assembler, control);
   out.film = assembler.film();
@@ -158,6 +158,29 @@ TEST(SplitRender, SameFilmForEverySplitAndOneDeviceWithinRounding) {
   RenderStats total = sum_device_stats(both.result.devices);
   EXPECT_EQ(total.samples, samples);
   EXPECT_EQ(total.total_rays, one.stats.total_rays);
+}
+
+// A render split across two devices carries the AOVs (--aov): the same AOV sums for every split
+// (chunk films summed in chunk order), within float rounding of one device's.
+TEST(SplitRender, CarriesTheAovs) {
+  SWELL_OPEN_DEVICES(d, "pthread", "basic");
+  RenderSettings s = small();
+  s.aovs = AovSet{7};
+  const Camera& cam = d.cornell.camera;
+  Split alone = split(d.pick({0}), cam, s, 1);
+  Split both = split(d.pick({0, 1}), cam, s, 1);
+  Split reversed = split(d.pick({1, 0}), cam, s, 1);
+  ASSERT_TRUE(both.film.has_aovs());
+  EXPECT_EQ(both.film.aov, alone.film.aov);
+  EXPECT_EQ(reversed.film.aov, alone.film.aov);
+  EXPECT_TRUE(test::films_bit_identical(both.film, alone.film));
+  RenderResult one = d.renderers[0]->render(s, cam);
+  ASSERT_EQ(one.film.aov.size(), both.film.aov.size());
+  for (size_t i = 0; i < one.film.aov.size(); ++i) {
+    ASSERT_NEAR(both.film.aov[i], one.film.aov[i],
+                1e-5 * std::max(1.0f, std::fabs(one.film.aov[i])))
+        << "at " << i;
+  }
 }
 
 // The injected failure on its first chunk (after its first batch): that chunk goes to the other

@@ -36,6 +36,8 @@ void add_setting(CLI::App* app, const Setting<T>& row, SettingsOverrides& given,
     if (option->count() == 0) return;
     if constexpr (NamedEnum<T>) {
       given.*row.given = parse_enum<T>(*raw, row.flag);
+    } else if constexpr (kIsAovSet<T>) {
+      given.*row.given = parse_aov_set(*raw, row.flag);
     } else if constexpr (kIsNumberSetting<T>) {
       given.*row.given = parse_setting_number(row, *raw);
     } else {
@@ -123,8 +125,13 @@ void add_scene_options(CLI::App* render, RenderOptions& ro, Finish& finish) {
 
 void add_output_options(CLI::App* render, RenderOptions& ro) {
   render->add_option("--output,-o", ro.outputs,
-                     "Output image; format from the extension (.exr linear float, .png 8-bit "
-                     "sRGB); repeat for several (default: out/<scene>.png and .exr)");
+                     "Output image; format from the extension (.exr linear float, with the --aov "
+                     "layers; .png 8-bit sRGB, the image alone); repeat for several (default: "
+                     "out/<scene>.png and .exr)");
+  render->add_flag("--aov-files", ro.aov_files,
+                   flag_help("With --aov: also write each AOV to its own EXR beside each output "
+                             "(out/x.png -> out/x.albedo.exr, out/x.normal.exr, out/x.depth.exr)",
+                             ro.aov_files));
   render->add_option("--stats-json", ro.stats_json,
                      "Write the throughput report as JSON (default: none)");
   render

@@ -26,6 +26,8 @@ struct RenderOptions {
   std::optional<EnvironmentSpec> environment;
   std::optional<float> environment_strength;
   std::vector<std::string> outputs;
+  // With --aov: also write each AOV to its own EXR beside each output (render/aov_output.h).
+  bool aov_files = false;
   std::string stats_json;
   double time_limit_s = 0.0;
   bool quiet = false;

@@ -21,6 +21,7 @@
 #include "image/image_io.h"
 #include "mpi/distributed_render.h"
 #include "mpi/job.h"
+#include "render/aov_output.h"
 #include "render/checkpoint.h"
 #include "render/render_loop.h"
 #include "render/renderer.h"
@@ -73,8 +74,9 @@ RenderSettings resolve_settings(const SceneFile& scene_file, const RenderOptions
 // before the render starts, so a long render never fails at the end.
 struct OutputPlan {
   std::vector<std::string> images;
-  std::string snapshot_pattern;   // with "{spp}"
-  std::vector<int> snapshot_spp;  // sorted, without repeats
+  std::vector<AovFile> aov_files;  // --aov-files: one file per AOV beside each image
+  std::string snapshot_pattern;    // with "{spp}"
+  std::vector<int> snapshot_spp;   // sorted, without repeats
   std::string snapshot_path(int spp) const {
     std::string p = snapshot_pattern;
     p.replace(p.find("{spp}"), 5, std::to_string(spp));
@@ -91,6 +93,27 @@ OutputPlan plan_outputs(const RenderOptions& options, const RenderSettings& sett
     plan.images = {stem + ".png", stem + ".exr"};
   }
   for (const std::string& o : plan.images) check_output_path("--output", o);
+  if (options.aov_files && !settings.aovs.any()) {
+    throw Error("--aov-files: no AOVs to write; name them with --aov (e.g. --aov albedo,normal)");
+  }
+  if (options.aov_files) {
+    for (const std::string& o : plan.images) {
+      for (const AovFile& f : aov_files_for(o, settings.aovs)) {
+        // out/x.png and out/x.exr share their AOV files.
+        const bool listed = std::any_of(plan.aov_files.begin(), plan.aov_files.end(),
+                                        [&](const AovFile& g) { return g.path == f.path; });
+        if (listed) continue;
+        check_output_path("--aov-files", f.path);
+        plan.aov_files.push_back(f);
+      }
+    }
+  } else if (settings.aovs.any() &&
+             std::none_of(plan.images.begin(), plan.images.end(),
+                          [](const std::string& o) { return takes_aov_layers(o); })) {
+    throw Error("--aov " + to_string(settings.aovs) +
+                ": no output takes the AOVs; add an EXR output (-o x.exr, whose layers they are) "
+                "or --aov-files (a file per AOV)");
+  }
   if (!options.snapshot_spp.empty() &&
       options.snapshot_pattern.find("{spp}") == std::string::npos) {
     throw Error(
@@ -147,6 +170,7 @@ void check_output_roles(const OutputPlan& plan, const RenderOptions& options, co
   }
   if (!options.resume.empty()) roles.input("--resume", options.resume);
   for (const std::string& o : plan.images) roles.output("--output", o);
+  for (const AovFile& f : plan.aov_files) roles.output("--aov-files", f.path);
   for (int spp : plan.snapshot_spp) roles.output("--snapshot", plan.snapshot_path(spp));
   if (!options.stats_json.empty()) roles.output("--stats-json", options.stats_json);
   if (!options.checkpoint.empty()) roles.output("--checkpoint", options.checkpoint);
@@ -301,8 +325,20 @@ bool write_results(const RenderResult& result, const RenderSettings& settings,
       all = false;
     }
   };
+  const AovSet aovs = settings.aovs;
   Image image{settings.width, settings.height, 3, result.film.mean_rgb()};
-  for (const std::string& o : plan.images) attempt(o, [&] { write_image(o, image); });
+  for (const std::string& o : plan.images) {
+    attempt(o, [&] {
+      write_image(
+          o, aovs.any() && takes_aov_layers(o) ? image_with_aov_layers(result.film, aovs) : image);
+    });
+  }
+  if (!plan.aov_files.empty()) {
+    const AovImages images = result.film.aov_images(aovs);
+    for (const AovFile& f : plan.aov_files) {
+      attempt(f.path.string(), [&] { write_image(f.path, aov_image(images, f.aov)); });
+    }
+  }
   std::fputs(table.c_str(), stdout);
   if (!options.stats_json.empty()) {
     nlohmann::json j = stats;
@@ -407,7 +443,9 @@ RenderControl make_control(const RenderOptions& options, const RenderSettings& s
     std::string path = plan.snapshot_path(spp);
     nlohmann::json row = {{"spp", spp}, {"seconds", elapsed}, {"file", path}};
     try {  // a snapshot that cannot be written is named; the render goes on
-      write_image(path, Image{settings.width, settings.height, 3, film.mean_rgb()});
+      write_image(path, settings.aovs.any() && takes_aov_layers(path)
+                            ? image_with_aov_layers(film, settings.aovs)
+                            : Image{settings.width, settings.height, 3, film.mean_rgb()});
     } catch (const Error& e) {
       std::fprintf(stderr, "swell: error: %s\n", e.what());
       row["error"] = e.what();

@@ -127,6 +127,8 @@ std::string encode_image(const std::filesystem::path& path, const Image& image) 
   bool ok;
   if (is_float_format(path)) {
     OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::FLOAT);
+    // The channels' names where the image gives them (AOV layers: render/aov_output.h).
+    if (!image.channel_names.empty()) spec.channelnames = image.channel_names;
     spec.attribute("oiio:ColorSpace", "Linear");
     ok = out->open(name, spec) && out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
   } else {

@@ -48,7 +48,9 @@ bool is_float_format(const std::filesystem::path& path);
 void check_output_path(const std::string& option, const std::filesystem::path& path);
 
 // Writes linear RGB radiance: float formats as they are, 8-bit formats clamped to [0, 1] and
-// encoded with the sRGB transfer function (IEC 61966-2-1), as Cycles' "Standard" view does.
+// encoded with the sRGB transfer function (IEC 61966-2-1), as Cycles' "Standard" view does. A
+// float format's channels are named by image.channel_names where it is not empty (OIIO's
+// defaults, R, G, B, A, otherwise).
 // Encoded in memory, then written whole or not at all (write_file_atomically).
 void write_image(const std::filesystem::path& path, const Image& image);
 

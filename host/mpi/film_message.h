@@ -8,7 +8,8 @@
 //
 // Layout (host byte order: every rank of a job runs the same binary on the same kind of CPU):
 // 8 uint64 (chunk index, first, count, width, height, first pixel, pixels, magic), then
-// pixels * 4 floats of sums, then pixels uint32 sample counts.
+// pixels * 4 floats of sums, then pixels uint32 sample counts, then with AOVs (--aov) pixels *
+// kAovFloatsPerPixel floats of AOV sums.
 #pragma once
 
 #include <cstdint>
@@ -26,8 +27,8 @@ struct PixelRun {
 };
 PixelRun pixels_touched(const SampleChunk& chunk, uint64_t pixels);
 
-// The size of the message of a chunk's film.
-uint64_t chunk_film_bytes(const SampleChunk& chunk, uint64_t pixels);
+// The size of the message of a chunk's film (with its AOV sums where `aovs`).
+uint64_t chunk_film_bytes(const SampleChunk& chunk, uint64_t pixels, bool aovs = false);
 
 std::vector<unsigned char> pack_chunk_film(const SampleChunk& chunk, const Film& film);
 
@@ -35,7 +36,9 @@ struct ChunkFilm {
   SampleChunk chunk;
   Film film;  // the whole image, zero outside the chunk's pixels
 };
-// Throws swell::Error when the bytes are not a chunk film of a width x height image.
-ChunkFilm unpack_chunk_film(const std::vector<unsigned char>& bytes, int width, int height);
+// Throws swell::Error when the bytes are not a chunk film of a width x height image, with AOV
+// sums where `aovs` and without them where not.
+ChunkFilm unpack_chunk_film(const std::vector<unsigned char>& bytes, int width, int height,
+                            bool aovs = false);
 
 }  // namespace swell::mpi

@@ -322,7 +322,8 @@ class Coordinator {
   // as its film takes to arrive, not as long as the sum takes.
   void sum_one() {
     auto start = Clock::now();
-    ChunkFilm cf = unpack_chunk_film(received_.front(), settings_.width, settings_.height);
+    ChunkFilm cf = unpack_chunk_film(received_.front(), settings_.width, settings_.height,
+                                     settings_.aovs.any());
     received_.pop_front();
     film_.add(cf.chunk, cf.film);
     sums_.add(0, seconds_since(start));
@@ -486,7 +487,8 @@ DistributedResult run_root(Job& job, const std::vector<Renderer*>& renderers,
                        pixels * static_cast<uint64_t>(settings.spp),
                        pixels * static_cast<uint64_t>(dc.chunk_spp)};
   ChunkQueue queue(plan);
-  FilmAssembler assembler = assembler_from(plan, settings.width, settings.height, resume);
+  FilmAssembler assembler =
+      assembler_from(plan, settings.width, settings.height, settings.aovs.any(), resume);
   PolicyRunner policies(control, plan.first, plan.total);
   policies.start();
   AssembledFilm film(assembler, policies);

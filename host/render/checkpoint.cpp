@@ -13,7 +13,7 @@
 namespace swell {
 namespace {
 
-constexpr char kMagic[8] = {'S', 'W', 'E', 'L', 'L', 'C', 'K', '2'};
+constexpr char kMagic[8] = {'S', 'W', 'E', 'L', 'L', 'C', 'K', '3'};
 // What every format's magic starts with, to tell an older or newer checkpoint from another file.
 constexpr char kMagicStem[7] = {'S', 'W', 'E', 'L', 'L', 'C', 'K'};
 constexpr uint64_t kPrefixBytes = sizeof kMagic + sizeof(uint32_t);
@@ -135,6 +135,7 @@ std::string checkpoint_bytes(const nlohmann::json& identity, uint64_t samples_do
                            {"width", film.width},
                            {"height", film.height}};
   if (!sums.empty()) header["double_sums"] = true;
+  if (film.has_aovs()) header["aovs"] = true;
   const std::string text = header.dump();
   if (text.size() > kMaxHeaderBytes) {
     throw Error("the checkpoint's header would be " + std::to_string(text.size()) +
@@ -146,13 +147,14 @@ std::string checkpoint_bytes(const nlohmann::json& identity, uint64_t samples_do
   const uint32_t n = static_cast<uint32_t>(text.size());
   std::string bytes;
   bytes.reserve(kPrefixBytes + n + film.sum.size() * sizeof(float) +
-                film.count.size() * sizeof(uint32_t) + sums.size() * sizeof(double) +
-                kTrailerBytes);
+                film.count.size() * sizeof(uint32_t) + film.aov.size() * sizeof(float) +
+                sums.size() * sizeof(double) + kTrailerBytes);
   append(bytes, kMagic, sizeof kMagic);
   append(bytes, &n, sizeof n);
   bytes += text;
   append(bytes, film.sum.data(), film.sum.size() * sizeof(float));
   append(bytes, film.count.data(), film.count.size() * sizeof(uint32_t));
+  append(bytes, film.aov.data(), film.aov.size() * sizeof(float));
   append(bytes, sums.data(), sums.size() * sizeof(double));
   const uint64_t checksum = fnv1a(bytes.data(), bytes.size());
   append(bytes, &checksum, sizeof checksum);
@@ -165,7 +167,7 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& ck) {
 
 void write_checkpoint(const std::filesystem::path& path, const nlohmann::json& identity,
                       uint64_t samples_done, const Film& film, const std::vector<double>& sums) {
-  if (!sums.empty() && sums.size() != film.sum.size()) {
+  if (!sums.empty() && sums.size() != film.sum.size() + film.aov.size()) {
     throw Error(path.string() + ": the double sums do not match the film");
   }
   std::string bytes;
@@ -239,6 +241,7 @@ struct Header {
   uint64_t samples_done = 0;
   uint64_t width = 0, height = 0;
   bool double_sums = false;
+  bool aovs = false;
 };
 
 Header parse_header(const std::string& text, const std::string& name) {
@@ -255,7 +258,7 @@ Header parse_header(const std::string& text, const std::string& name) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& key = it.key();
     if (key != "identity" && key != "samples_done" && key != "width" && key != "height" &&
-        key != "double_sums") {
+        key != "double_sums" && key != "aovs") {
       throw bad("unknown key \"" + key + "\"");
     }
   }
@@ -280,7 +283,51 @@ Header parse_header(const std::string& text, const std::string& name) {
     if (!j["double_sums"].is_boolean()) throw bad("\"double_sums\" is not true or false");
     h.double_sums = j["double_sums"].get<bool>();
   }
+  if (j.contains("aovs")) {
+    if (!j["aovs"].is_boolean()) throw bad("\"aovs\" is not true or false");
+    h.aovs = j["aovs"].get<bool>();
+  }
   return h;
+}
+
+// The AOV sums against what kernels/aov.cl writes: per sample an albedo in [0, 1], a unit normal
+// or 0, a depth >= 0 and a hit of 0 or 1; so over n samples every sum is finite, the albedo in
+// [0, n], each normal component in [-n, n], the hits a whole number in [0, n], the depth >= 0
+// (and 0 without hits). The double sums, where present, round to the float ones.
+void check_aov_values(const Checkpoint& ck, const std::string& name) {
+  const Film& film = ck.film;
+  static const char* const kAovChannel[kAovFloatsPerPixel] = {
+      "albedo red", "albedo green", "albedo blue", "depth",
+      "normal x",   "normal y",     "normal z",    "hit count"};
+  for (size_t p = 0; p < film.pixels(); ++p) {
+    const double n = film.count[p];
+    const float* a = &film.aov[kAovFloatsPerPixel * p];
+    for (size_t c = 0; c < kAovFloatsPerPixel; ++c) {
+      const float v = a[c];
+      // A float sum of n terms in [0, 1] (or [-1, 1]) may round a little past n.
+      const double slack = n * (1.0 + 1e-5);
+      bool ok = std::isfinite(v);
+      if (c < 3) ok = ok && v >= kMostNegativeSum && v <= slack;
+      if (c >= 4 && c < 7) ok = ok && std::fabs(v) <= slack;
+      if (c == 3) ok = ok && v >= 0.0f && (a[7] > 0.0f || v == 0.0f);
+      if (c == 7) ok = ok && v >= 0.0f && v <= n && v == std::floor(v);
+      if (!ok) {
+        throw Error(name + ": invalid checkpoint: pixel (" + std::to_string(p % film.width) + ", " +
+                    std::to_string(p / film.width) + ") holds an AOV " + kAovChannel[c] +
+                    " sum of " + format_number(v) + " over " + std::to_string(film.count[p]) +
+                    " samples, which no render writes");
+      }
+      if (!ck.sums.empty()) {
+        const double d = ck.sums[film.sum.size() + kAovFloatsPerPixel * p + c];
+        if (!std::isfinite(d) || static_cast<float>(d) != v) {
+          throw Error(name + ": invalid checkpoint: pixel (" + std::to_string(p % film.width) +
+                      ", " + std::to_string(p / film.width) + ") holds a double AOV " +
+                      kAovChannel[c] + " sum of " + format_number(d) +
+                      " that does not round to its float sum " + format_number(v));
+        }
+      }
+    }
+  }
 }
 
 // Every value against what a render writes (kernels/accumulate.cl): it drops a non-finite
@@ -322,6 +369,7 @@ void check_values(const Checkpoint& ck, const std::string& name) {
       }
     }
   }
+  if (film.has_aovs()) check_aov_values(ck, name);
   if (ck.film.total_samples() != ck.samples_done) {
     throw Error(name + ": invalid checkpoint: the pixels hold " +
                 std::to_string(ck.film.total_samples()) + " samples, the header says " +
@@ -341,9 +389,15 @@ void check_format(Source& in, uint64_t size, const std::string& name) {
                 ": a checkpoint written by an older swell (format SWELLCK1, without a checksum "
                 "or a full scene identity), which this one cannot trust; render again");
   }
+  if (magic[7] == '2') {
+    throw Error(name +
+                ": a checkpoint written by an older swell (format SWELLCK2, before the AOVs "
+                "and the \"aovs\" setting of the identity), which this one cannot resume; "
+                "render again");
+  }
   if (magic[7] != kMagic[7]) {
     throw Error(name + ": a checkpoint of another format (" + std::string(magic, sizeof magic) +
-                "; this swell reads SWELLCK2)");
+                "; this swell reads SWELLCK3)");
   }
 }
 
@@ -351,10 +405,12 @@ void check_format(Source& in, uint64_t size, const std::string& name) {
 void check_declared_size(const Header& h, uint32_t n, uint64_t size, const std::string& name) {
   const uint64_t pixels = h.width * h.height;
   const uint64_t per_pixel =
-      4 * sizeof(float) + sizeof(uint32_t) + (h.double_sums ? 4 * sizeof(double) : 0);
+      4 * sizeof(float) + sizeof(uint32_t) + (h.aovs ? kAovBytesPerPixel : 0) +
+      (h.double_sums ? (4 + (h.aovs ? kAovFloatsPerPixel : 0)) * sizeof(double) : 0);
   const uint64_t declared = kPrefixBytes + n + pixels * per_pixel + kTrailerBytes;
   const std::string film_text = std::to_string(h.width) + "x" + std::to_string(h.height) +
-                                (h.double_sums ? " film with double sums" : " film");
+                                (h.aovs ? " film with AOVs" : " film") +
+                                (h.double_sums ? " and double sums" : "");
   if (size < declared) {
     throw Error(name + ": truncated checkpoint (its header declares a " + film_text + ", " +
                 std::to_string(declared) + " bytes; the file has " + std::to_string(size) + ")");
@@ -390,11 +446,12 @@ Checkpoint parse(Source& in, uint64_t size, const std::string& name) {
   Checkpoint ck;
   ck.identity = h.identity;
   ck.samples_done = h.samples_done;
-  ck.film = Film(static_cast<int>(h.width), static_cast<int>(h.height));
+  ck.film = Film(static_cast<int>(h.width), static_cast<int>(h.height), h.aovs);
   bool whole = in.read(ck.film.sum.data(), ck.film.sum.size() * sizeof(float)) &&
-               in.read(ck.film.count.data(), ck.film.count.size() * sizeof(uint32_t));
+               in.read(ck.film.count.data(), ck.film.count.size() * sizeof(uint32_t)) &&
+               in.read(ck.film.aov.data(), ck.film.aov.size() * sizeof(float));
   if (whole && h.double_sums) {
-    ck.sums.resize(ck.film.sum.size());
+    ck.sums.resize(ck.film.sum.size() + ck.film.aov.size());
     whole = in.read(ck.sums.data(), ck.sums.size() * sizeof(double));
   }
   const uint64_t computed = in.hash();

@@ -1,23 +1,29 @@
 // Checkpoints: the film of a render in progress, saved so the render can continue later.
 //
-// File layout (format 2, "SWELLCK2"; little-endian, as every host swell runs on):
-//   8 bytes     "SWELLCK2"
+// File layout (format 3, "SWELLCK3"; little-endian, as every host swell runs on):
+//   8 bytes     "SWELLCK3"
 //   uint32 n    the length of the header
 //   n bytes     the header, JSON: {"identity": {...}, "samples_done": S, "width": W,
-//               "height": H} and "double_sums": true when the doubles below are present
+//               "height": H}, "aovs": true when the AOV sums are present and "double_sums": true
+//               when the doubles below are
 //   W*H*4 float the film's sums (RGB radiance and, fourth, the rays traced)
 //   W*H uint32  the samples per pixel
+//   W*H*8 float (only with "aovs") the AOV sums (render/film.h, kernels/aov.cl): albedo RGB,
+//               depth, normal XYZ, hits
 //   W*H*4 double (only with "double_sums") the same sums before rounding to float: a render split
-//               across devices or ranks sums its chunks' films in double precision
+//               across devices or ranks sums its chunks' films in double precision; with "aovs"
+//               W*H*8 doubles of the AOV sums follow
 //   uint64      FNV-1a (core/hash.h) of every byte before it
 // The size of the file is exactly what the header declares: the reader checks it against the
 // size on disk before it allocates the film, refuses trailing bytes, checks the checksum before
 // it trusts a value, then checks every value against what a render writes (finite sums, never
-// negative; floor or ceil of S / (W*H) samples in every pixel, summing to S). A file that fails
-// is an error naming it and what is wrong; nothing of it reaches a render.
+// negative; floor or ceil of S / (W*H) samples in every pixel, summing to S; AOV sums within
+// what S samples can sum to). A file that fails is an error naming it and what is wrong; nothing
+// of it reaches a render.
 // Format 1 ("SWELLCK1", without the checksum, with an identity that missed most of the scene) is
 // refused with a message to render again: its identity cannot tell whether it belongs to the
-// scene, so resuming it could silently mix two scenes' samples.
+// scene, so resuming it could silently mix two scenes' samples. Format 2 ("SWELLCK2", before the
+// AOVs) is refused the same way: its identity lacks the "aovs" setting, so no render resumes it.
 //
 // Because random numbers are keyed by sample index and batches run in sample order, a render
 // resumed from a checkpoint is bit-identical to one run straight through; a split render needs
@@ -40,8 +46,8 @@ struct Checkpoint {
   nlohmann::json identity;
   uint64_t samples_done = 0;
   Film film;
-  // Empty, or the film's sums in double precision (four per pixel), as a split render keeps them;
-  // film.sum is then these rounded to float.
+  // Empty, or the film's sums in double precision (four per pixel, then the AOV sums), as a split
+  // render keeps them; film.sum and film.aov are then these rounded to float.
   std::vector<double> sums;
 };
 

@@ -76,8 +76,11 @@ FilmAssembler::FilmAssembler(const ChunkPlan& plan, const Film& start)
     : plan_(plan),
       width_(start.width),
       height_(start.height),
+      aovs_(start.has_aovs()),
       sum_(start.sum.begin(), start.sum.end()),
-      count_(start.count) {}
+      count_(start.count) {
+  sum_.insert(sum_.end(), start.aov.begin(), start.aov.end());
+}
 
 FilmAssembler::FilmAssembler(const ChunkPlan& plan, int width, int height, std::vector<double> sums,
                              std::vector<uint32_t> counts)
@@ -87,7 +90,8 @@ FilmAssembler::FilmAssembler(const ChunkPlan& plan, int width, int height, std::
       sum_(std::move(sums)),
       count_(std::move(counts)) {
   const size_t pixels = static_cast<size_t>(width) * static_cast<size_t>(height);
-  if (sum_.size() != 4 * pixels || count_.size() != pixels) {
+  aovs_ = sum_.size() == (4 + kAovFloatsPerPixel) * pixels;
+  if ((sum_.size() != 4 * pixels && !aovs_) || count_.size() != pixels) {
     throw Error("the sums to assemble from do not match a " + std::to_string(width) + "x" +
                 std::to_string(height) + " film");
   }
@@ -103,6 +107,11 @@ void FilmAssembler::add(const SampleChunk& chunk, const Film& film) {
   if (chunk.index >= plan_.chunks() || chunk.index < next_index_ || waiting_.count(chunk.index)) {
     throw Error("chunk " + std::to_string(chunk.index) + " was added twice or is not in the plan");
   }
+  if (film.has_aovs() != aovs_) {
+    throw Error("the film of chunk " + std::to_string(chunk.index) +
+                (aovs_ ? " has no AOVs, where the render's has"
+                       : " has AOVs, where the render's has none"));
+  }
   if (chunk.index != next_index_) {
     waiting_.emplace(chunk.index, film);
     return;
@@ -117,7 +126,10 @@ void FilmAssembler::add(const SampleChunk& chunk, const Film& film) {
 }
 
 void FilmAssembler::add_in_order(const Film& film) {
-  for (size_t i = 0; i < sum_.size(); ++i) sum_[i] += static_cast<double>(film.sum[i]);
+  // The film's sums, then its AOV sums, as sum_ holds them.
+  const size_t n = film.sum.size();
+  for (size_t i = 0; i < n; ++i) sum_[i] += static_cast<double>(film.sum[i]);
+  for (size_t i = 0; i < film.aov.size(); ++i) sum_[n + i] += static_cast<double>(film.aov[i]);
   for (size_t p = 0; p < count_.size(); ++p) count_[p] += film.count[p];
   ++next_index_;
 }
@@ -138,8 +150,10 @@ bool FilmAssembler::complete() const {
 }
 
 Film FilmAssembler::film_locked() const {
-  Film f(width_, height_);
-  for (size_t i = 0; i < sum_.size(); ++i) f.sum[i] = static_cast<float>(sum_[i]);
+  Film f(width_, height_, aovs_);
+  const size_t n = f.sum.size();
+  for (size_t i = 0; i < n; ++i) f.sum[i] = static_cast<float>(sum_[i]);
+  for (size_t i = 0; i < f.aov.size(); ++i) f.aov[i] = static_cast<float>(sum_[n + i]);
   f.count = count_;
   return f;
 }

@@ -90,8 +90,9 @@ class FilmAssembler : public ChunkSink {
   // Starts from `start` (a checkpoint's film of the plan's first `plan.first` samples, or an
   // empty film of the image's size).
   FilmAssembler(const ChunkPlan& plan, const Film& start);
-  // Starts from the double sums (four per pixel) a split render's checkpoint keeps, so that a
-  // resumed split render sums exactly as one run straight through.
+  // Starts from the double sums (four per pixel, then kAovFloatsPerPixel per pixel with AOVs) a
+  // split render's checkpoint keeps, so that a resumed split render sums exactly as one run
+  // straight through.
   FilmAssembler(const ChunkPlan& plan, int width, int height, std::vector<double> sums,
                 std::vector<uint32_t> counts);
   // Throws swell::Error when the film has the wrong size or the chunk was already added.
@@ -102,7 +103,7 @@ class FilmAssembler : public ChunkSink {
   bool complete() const;
   // The film of samples_done() samples, rounded to float (for outputs and checkpoints).
   Film film() const;
-  // The double sums (four per pixel: RGB and rays) and counts of that film.
+  // The double sums of that film: four per pixel (RGB and rays), then its AOV sums.
   std::vector<double> sums() const;
 
   // samples_done(), film() and sums() taken together under one lock, so that they agree (for a
@@ -123,6 +124,8 @@ class FilmAssembler : public ChunkSink {
   mutable std::condition_variable progress_;
   ChunkPlan plan_;
   int width_ = 0, height_ = 0;
+  bool aovs_ = false;
+  // The film's sums (4 per pixel), then with AOVs its AOV sums (kAovFloatsPerPixel per pixel).
   std::vector<double> sum_;
   std::vector<uint32_t> count_;
   uint64_t next_index_ = 0;           // the first chunk not yet summed

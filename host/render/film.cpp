@@ -1,7 +1,9 @@
 #include "render/film.h"
 
+#include <limits>
 #include <string>
 
+#include "core/error.h"
 #include "core/memory.h"
 
 namespace swell {
@@ -14,11 +16,40 @@ std::string size_text(int w, int h) {
 
 }  // namespace
 
-Film::Film(int w, int h) : width(w), height(h) {
-  allocating("the film of a " + size_text(w, h) + " image", pixels() * kFilmBytesPerPixel, [&] {
+Film::Film(int w, int h, bool aovs) : width(w), height(h) {
+  const uint64_t per_pixel = kFilmBytesPerPixel + (aovs ? kAovBytesPerPixel : 0);
+  allocating("the film of a " + size_text(w, h) + " image", pixels() * per_pixel, [&] {
     sum.assign(4 * pixels(), 0.0f);
     count.assign(pixels(), 0);
+    if (aovs) aov.assign(kAovFloatsPerPixel * pixels(), 0.0f);
   });
+}
+
+AovImages Film::aov_images(AovSet which) const {
+  if (!has_aovs()) throw Error("the render has no AOVs (--aov)");
+  AovImages out;
+  out.width = width;
+  out.height = height;
+  const size_t n = pixels();
+  allocating("the AOV images of a " + size_text(width, height) + " image", 7 * sizeof(float) * n,
+             [&] {
+               if (which.has(Aov::albedo)) out.albedo.assign(3 * n, 0.0f);
+               if (which.has(Aov::normal)) out.normal.assign(3 * n, 0.0f);
+               if (which.has(Aov::depth)) out.depth.assign(n, 0.0f);
+             });
+  for (size_t p = 0; p < n; ++p) {
+    if (count[p] == 0) continue;
+    const float* a = &aov[kAovFloatsPerPixel * p];
+    const float inv = 1.0f / static_cast<float>(count[p]);
+    for (int c = 0; c < 3; ++c) {
+      if (!out.albedo.empty()) out.albedo[3 * p + c] = a[c] * inv;
+      if (!out.normal.empty()) out.normal[3 * p + c] = a[4 + c] * inv;
+    }
+    if (!out.depth.empty()) {
+      out.depth[p] = a[7] > 0.0f ? a[3] / a[7] : std::numeric_limits<float>::infinity();
+    }
+  }
+  return out;
 }
 
 std::vector<float> Film::mean_rgb() const {

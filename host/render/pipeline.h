@@ -252,13 +252,20 @@ struct Renderer::Impl {
   // The rows of the throughput table, in pipeline order; a scene of diffuse materials only runs
   // intersect instead of intersect_sorted and skips the other shading kernels, and shade_escaped
   // runs only with an environment.
-  std::vector<const Stage*> rows(bool wavefront, bool sorted, bool has_environment) {
-    if (!wavefront) return {&megakernel, &accumulate};
-    if (!sorted) return {&raygen, &intersect, &shade_diffuse, &shadow, &finish_paths, &accumulate};
-    std::vector<const Stage*> r = {&raygen, &intersect_sorted};
-    for (int kind = 0; kind < SWELL_KIND_ESCAPED; ++kind) r.push_back(shade_kind(kind));
-    if (has_environment) r.push_back(&shade_escaped);
-    r.insert(r.end(), {&shadow, &finish_paths, &accumulate});
+  // With AOVs (--aov) the aov kernel runs after accumulate, under either integrator.
+  std::vector<const Stage*> rows(bool wavefront, bool sorted, bool has_environment, bool aovs) {
+    std::vector<const Stage*> r;
+    if (!wavefront) {
+      r = {&megakernel, &accumulate};
+    } else if (!sorted) {
+      r = {&raygen, &intersect, &shade_diffuse, &shadow, &finish_paths, &accumulate};
+    } else {
+      r = {&raygen, &intersect_sorted};
+      for (int kind = 0; kind < SWELL_KIND_ESCAPED; ++kind) r.push_back(shade_kind(kind));
+      if (has_environment) r.push_back(&shade_escaped);
+      r.insert(r.end(), {&shadow, &finish_paths, &accumulate});
+    }
+    if (aovs) r.push_back(&aov);
     return r;
   }
 
@@ -283,6 +290,9 @@ struct Batch {
   const cl::Buffer& constants;
   PathBuffers& pb;
   cl::Buffer &film_sum, &film_count, &counters;
+  // The AOV film (two float4 per pixel, kernels/aov.cl) of a render with AOVs, else null: then
+  // the aov kernel is never launched, and a render without AOVs runs exactly as before.
+  const cl::Buffer* aov_film;
   size_t local_size;
   uint64_t num_pixels;
   cl_uint path_slots;  // the wavefront: paths in flight
@@ -547,6 +557,18 @@ struct Batch {
                                        .film_count = film_count,
                                        .counters = counters}),
                     accumulate_items);
+    if (aov_film) {
+      const DeviceScene& sc = k.scene;
+      launcher.launch(k.aov.bind({.fc = constants,
+                                  .nodes = sc.nodes,
+                                  .blocks = sc.blocks,
+                                  .scene = sc,
+                                  .first_sample = first,
+                                  .count = n,
+                                  .num_pixels = static_cast<cl_uint>(num_pixels),
+                                  .aov_film = *aov_film}),
+                      accumulate_items);
+    }
     queue.finish();
     if (use_wavefront) {  // finish_paths' ray count, reset each batch so it cannot overflow
       const size_t at = SWELL_COUNTER_FINISH_RAYS * sizeof(cl_uint);

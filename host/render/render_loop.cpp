@@ -28,9 +28,9 @@ void AssembledFilm::add(const SampleChunk& chunk, const Film& film) {
   policies_.advance(assembler_.samples_done(), [&] { return assembler_.prefix(); });
 }
 
-FilmAssembler assembler_from(const ChunkPlan& plan, int width, int height,
+FilmAssembler assembler_from(const ChunkPlan& plan, int width, int height, bool aovs,
                              const Checkpoint* resume) {
-  if (!resume) return FilmAssembler(plan, Film(width, height));
+  if (!resume) return FilmAssembler(plan, Film(width, height, aovs));
   if (resume->sums.empty()) return FilmAssembler(plan, resume->film);
   // A checkpoint of chunks summed on the host: its double sums, so the resumed render sums
   // exactly as a straight one.
@@ -49,8 +49,10 @@ LocalRender render_split_locally(const std::vector<Renderer*>& renderers,
   const ChunkPlan plan{resume ? resume->samples_done : 0, total, chunk_samples};
   const uint64_t pixels = static_cast<uint64_t>(settings.width) * settings.height;
   FilmAssembler assembler = allocating(
-      "the double sums of the film of several devices", pixels * (4 * sizeof(double) + 4),
-      [&] { return assembler_from(plan, settings.width, settings.height, resume); });
+      "the double sums of the film of several devices",
+      pixels * ((4 + (settings.aovs.any() ? kAovFloatsPerPixel : 0)) * sizeof(double) + 4), [&] {
+        return assembler_from(plan, settings.width, settings.height, settings.aovs.any(), resume);
+      });
   ChunkQueue queue(plan);
   PolicyRunner policies(control, plan.first, total);
   AssembledFilm sink(assembler, policies);

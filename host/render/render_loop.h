@@ -47,8 +47,8 @@ class AssembledFilm : public ChunkSink {
 };
 
 // The sum of a plan's chunk films, starting from the checkpoint it resumes (its double sums where
-// it has them), or from nothing.
-FilmAssembler assembler_from(const ChunkPlan& plan, int width, int height,
+// it has them), or from nothing (a film with AOV sums where `aovs`).
+FilmAssembler assembler_from(const ChunkPlan& plan, int width, int height, bool aovs,
                              const Checkpoint* resume);
 
 // A render on the devices of this process, from `resume` (or from nothing). One device is the

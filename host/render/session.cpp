@@ -136,11 +136,13 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
   num_pixels = static_cast<uint64_t>(settings.width) * settings.height;
   total_samples = num_pixels * static_cast<uint64_t>(settings.spp);
   wavefront = settings.integrator == Integrator::wavefront;
+  aovs = settings.aovs.any();
   // Sorted by kind when there is more than one kind of hit to shade.
   const bool has_environment = k.scene.constants.env_kind != SWELL_ENV_NONE;
   const bool sorted = wavefront && (!k.scene.all_diffuse || has_environment);
   const size_t bytes_per_path = bytes_per_path_slot(settings, sorted);
-  const uint64_t film_bytes = num_pixels * (f4 + sizeof(cl_uint));  // sums and sample counts
+  // Sums and sample counts, and the AOV sums.
+  const uint64_t film_bytes = num_pixels * (f4 + sizeof(cl_uint) + (aovs ? kAovBytesPerPixel : 0));
   paths = fit_wavefront(device, settings, control, k.scene, film_bytes, bytes_per_path,
                         static_cast<size_t>(std::min<uint64_t>(settings.paths, total_samples)),
                         warnings);
@@ -148,7 +150,7 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
   const size_t local_size = work_group_size(device, k, settings.local_size);
   describe_in_stats(local_size);
   // The rows of the throughput table, in pipeline order.
-  for (const Stage* row : k.rows(wavefront, sorted, has_environment)) stats.kernel(row->name);
+  for (const Stage* row : k.rows(wavefront, sorted, has_environment, aovs)) stats.kernel(row->name);
 
   FrameConstants fc = make_frame_constants(settings, camera, k.scene.constants);
   constants = cl::Buffer(context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof fc, &fc);
@@ -168,8 +170,8 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
 
   launcher.emplace(queue, local_size, stats);
   batch.emplace(Batch{k, queue, *launcher, constants, pb, film_sum, film_count, counters,
-                      local_size, num_pixels, static_cast<cl_uint>(paths), sorted,
-                      finish_threshold(paths, local_size)});
+                      aovs ? &aov_film : nullptr, local_size, num_pixels,
+                      static_cast<cl_uint>(paths), sorted, finish_threshold(paths, local_size)});
   on_traced_rays = control.on_traced_rays;
   batch->record = &on_traced_rays;
   // Every kernel once over empty work-groups, so PoCL compiles its work-group functions during
@@ -194,6 +196,7 @@ void Renderer::Session::State::allocate_film() {
   film_sum = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * f4);
   film_count = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * sizeof(cl_uint));
   counters = cl::Buffer(context, CL_MEM_READ_WRITE, SWELL_NUM_COUNTERS * sizeof(cl_uint));
+  if (aovs) aov_film = cl::Buffer(context, CL_MEM_READ_WRITE, num_pixels * kAovBytesPerPixel);
   clear_film();
   queue.enqueueFillBuffer(counters, cl_uint(0), 0, SWELL_NUM_COUNTERS * sizeof(cl_uint));
 }
@@ -237,7 +240,7 @@ std::optional<Film> Renderer::Session::render_range(uint64_t first, uint64_t cou
 }
 
 Film Renderer::Session::read_film() {
-  Film film(state_->settings.width, state_->settings.height);
+  Film film(state_->settings.width, state_->settings.height, state_->aovs);
   state_->read_film(film);
   return film;
 }

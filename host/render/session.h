@@ -1,6 +1,7 @@
 // The state of one render on one device between batches (Renderer::Session's inside).
 #pragma once
 
+#include "core/error.h"
 #include "render/pipeline.h"
 
 namespace swell {
@@ -19,17 +20,27 @@ struct Renderer::Session::State {
   void clear_film() {
     queue.enqueueFillBuffer(film_sum, cl_float(0), 0, num_pixels * f4);
     queue.enqueueFillBuffer(film_count, cl_uint(0), 0, num_pixels * sizeof(cl_uint));
+    if (aovs) queue.enqueueFillBuffer(aov_film, cl_float(0), 0, num_pixels * kAovBytesPerPixel);
   }
   // The device film becomes `film` (a render resumed from a checkpoint).
   void upload_film(const Film& film) {
     queue.enqueueWriteBuffer(film_sum, CL_TRUE, 0, num_pixels * f4, film.sum.data());
     queue.enqueueWriteBuffer(film_count, CL_TRUE, 0, num_pixels * sizeof(cl_uint),
                              film.count.data());
+    if (aovs) {
+      if (!film.has_aovs()) throw Error("the film to continue from has no AOVs (--aov)");
+      queue.enqueueWriteBuffer(aov_film, CL_TRUE, 0, num_pixels * kAovBytesPerPixel,
+                               film.aov.data());
+    }
   }
   void read_film(Film& film) {
     queue.enqueueReadBuffer(film_sum, CL_TRUE, 0, num_pixels * f4, film.sum.data());
     queue.enqueueReadBuffer(film_count, CL_TRUE, 0, num_pixels * sizeof(cl_uint),
                             film.count.data());
+    if (aovs) {
+      queue.enqueueReadBuffer(aov_film, CL_TRUE, 0, num_pixels * kAovBytesPerPixel,
+                              film.aov.data());
+    }
   }
   // The counters the device keeps over the whole render (NaN samples dropped) and the ray counts
   // of the launches, into stats.
@@ -72,13 +83,15 @@ struct Renderer::Session::State {
   uint64_t num_pixels = 0;
   uint64_t total_samples = 0;
   bool wavefront = true;
-  size_t paths = 0;          // path slots (the wavefront), or the megakernel's batch
+  bool aovs = false;  // settings.aovs is not empty: the AOV film is kept and the aov kernel runs
+  size_t paths = 0;   // path slots (the wavefront), or the megakernel's batch
   size_t batch_samples = 0;  // samples per batch: paths, times samples_per_slot in the wavefront
   RenderStats stats;
   std::vector<std::string> warnings;
   cl::Buffer constants;
   PathBuffers pb;
   cl::Buffer film_sum, film_count, counters;
+  cl::Buffer aov_film;               // with AOVs: kAovFloatsPerPixel floats per pixel
   std::optional<Launcher> launcher;  // both refer to the members above: State never moves
   std::optional<Batch> batch;
   // RenderControl::on_traced_rays, kept here because the caller's control may not outlive begin().

@@ -14,6 +14,8 @@ using nlohmann::json;
 json to_json(const auto& v) {
   if constexpr (NamedEnum<std::decay_t<decltype(v)>>) {
     return to_string(v);
+  } else if constexpr (kIsAovSet<std::decay_t<decltype(v)>>) {
+    return aov_names(v);  // a list, as a scene file gives it
   } else {
     return v;
   }
@@ -41,6 +43,17 @@ T read_scene_value(const Setting<T>& row, const json& j, const std::string& file
   } else if constexpr (std::is_same_v<T, bool>) {
     if (!j.is_boolean()) fail_key(file, row.key, "must be true or false");
     return j.get<bool>();
+  } else if constexpr (kIsAovSet<T>) {
+    const std::string what = file + ": \"" + row.key + "\"";
+    if (j.is_string()) return parse_aov_set(j.get<std::string>(), what);
+    if (!j.is_array()) fail_key(file, row.key, "must be a list of names or a string");
+    std::vector<std::string> names;
+    for (const json& name : j) {
+      if (!name.is_string())
+        fail_key(file, row.key, "must be a list of names (got " + name.dump() + ")");
+      names.push_back(name.get<std::string>());
+    }
+    return parse_aov_list(names, what);
   } else {
     if (!j.is_string()) fail_key(file, row.key, "must be a string");
     return parse_enum<T>(j.get<std::string>(), file + ": \"" + row.key + "\"");
@@ -66,6 +79,12 @@ void describe_values(const Setting<T>& row, SettingRow& out) {
     out.other_text = setting_text(!row.default_value);
     out.other_json = !row.default_value;
     out.bad_json = "yes";  // not a JSON boolean
+  } else if constexpr (kIsAovSet<T>) {
+    const AovSet other{static_cast<uint32_t>(Aov::albedo) | static_cast<uint32_t>(Aov::depth)};
+    out.other_text = to_string(other);
+    out.other_json = aov_names(other);
+    out.bad_text = "albedo,no-such-aov";
+    out.bad_json = nlohmann::json::array({"albedo", "no-such-aov"});
   } else {
     for (const NamedValue<T>& n : EnumNames<T>::names) {
       if (n.value != row.default_value) {
@@ -110,6 +129,51 @@ void throw_unknown_name(const std::string& what, const char* kind, const std::st
     list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + std::string(names[i]);
   }
   throw Error(what + ": unknown " + kind + " '" + value + "' (expected " + list + ")");
+}
+
+std::vector<std::string> aov_names(AovSet set) {
+  std::vector<std::string> names;
+  for (const NamedValue<Aov>& n : EnumNames<Aov>::names) {
+    if (set.has(n.value)) names.emplace_back(n.name);
+  }
+  return names;
+}
+
+std::string to_string(AovSet set) {
+  std::string text;
+  for (const std::string& name : aov_names(set)) text += (text.empty() ? "" : ",") + name;
+  return text.empty() ? "none" : text;
+}
+
+AovSet parse_aov_list(const std::vector<std::string>& names, const std::string& what) {
+  AovSet set;
+  for (const std::string& name : names) {
+    if (name.empty()) throw Error(what + ": an empty AOV name (expected albedo, normal or depth)");
+    const Aov aov = parse_enum<Aov>(name, what);
+    if (set.has(aov)) throw Error(what + ": '" + name + "' is named twice");
+    set.bits |= static_cast<uint32_t>(aov);
+  }
+  return set;
+}
+
+AovSet parse_aov_set(const std::string& text, const std::string& what) {
+  if (text.empty() || text == "none") return {};
+  if (text == "all") {
+    AovSet all;
+    for (const NamedValue<Aov>& n : EnumNames<Aov>::names)
+      all.bits |= static_cast<uint32_t>(n.value);
+    return all;
+  }
+  std::vector<std::string> names;
+  size_t start = 0;
+  for (;;) {
+    const size_t comma = text.find(',', start);
+    names.push_back(
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return parse_aov_list(names, what);
 }
 
 void SettingsOverrides::apply_to(RenderSettings& s) const {

@@ -65,6 +65,22 @@ E parse_enum(const std::string& value, const std::string& what) {
   throw_unknown_name(what, EnumNames<E>::what, value, names);
 }
 
+// --- AOV sets: a list of EnumNames<Aov> names -------------------------------------------------
+
+template <class T>
+inline constexpr bool kIsAovSet = std::is_same_v<T, AovSet>;
+
+// "albedo,normal,depth" (in that order, whatever order it was given in), or "none".
+std::string to_string(AovSet set);
+// Each AOV's name, in EnumNames<Aov> order.
+std::vector<std::string> aov_names(AovSet set);
+// The set named by `text`: names separated by commas, "all" or "none" (or ""). Throws
+// swell::Error naming `what`, e.g. "--aov: unknown AOV 'x' (expected albedo, normal or depth)",
+// "--aov: 'depth' is named twice".
+AovSet parse_aov_set(const std::string& text, const std::string& what);
+// The same from a list of names (a scene file's array).
+AovSet parse_aov_list(const std::vector<std::string>& names, const std::string& what);
+
 // --- The rows --------------------------------------------------------------------------------
 
 // One row of the table, typed: for_each_setting calls a generic visitor with each in turn.
@@ -117,7 +133,7 @@ void for_each_setting(Visit&& visit) {
 // A value as the command line writes it: "64", "bsdf", "false".
 template <class T>
 std::string setting_text(const T& v) {
-  if constexpr (NamedEnum<T>) {
+  if constexpr (NamedEnum<T> || kIsAovSet<T>) {
     return to_string(v);
   } else if constexpr (std::is_same_v<T, bool>) {
     return v ? "true" : "false";

@@ -112,6 +112,25 @@ struct EnumNames<Integrator> {
                                                      {Integrator::megakernel, "megakernel"}};
 };
 
+// The AOVs a render can write besides its image (--aov; kernels/aov.cl, docs/aovs.md): the
+// albedo and shading normal of the first non-delta surface each camera path meets, and the
+// distance along the camera ray to its first hit.
+enum class Aov : uint32_t { albedo = 1, normal = 2, depth = 4 };
+template <>
+struct EnumNames<Aov> {
+  static constexpr const char* what = "AOV";
+  static constexpr NamedValue<Aov> names[] = {
+      {Aov::albedo, "albedo"}, {Aov::normal, "normal"}, {Aov::depth, "depth"}};
+};
+// A set of AOVs, one bit per Aov, written "albedo,normal,depth" ("none": the empty set, the
+// default; "all": every one). render/settings.h reads and writes it (parse_aov_set, to_string).
+struct AovSet {
+  uint32_t bits = 0;
+  constexpr bool has(Aov a) const { return (bits & static_cast<uint32_t>(a)) != 0; }
+  constexpr bool any() const { return bits != 0; }
+  friend constexpr bool operator==(AovSet, AovSet) = default;
+};
+
 inline constexpr int kIntMax = std::numeric_limits<int>::max();
 inline constexpr uint32_t kUint32Max = std::numeric_limits<uint32_t>::max();
 inline constexpr size_t kSizeMax = std::numeric_limits<size_t>::max();
@@ -124,8 +143,9 @@ inline constexpr bool kNotIdentity = false;
 // SWELL_SETTING(member, Type, flag, scene_key, default, min, max, identity, frame_constant, help)
 //   member: the field of RenderSettings and SettingsOverrides, and the name of the setting in the
 //     checkpoint identity and the stats JSON ("settings").
-//   Type: int, uint32_t or size_t (a number in min..max), bool (a flag; min and max are {}), or an
-//     enum with EnumNames (min and max are {}: the names are its range).
+//   Type: int, uint32_t or size_t (a number in min..max), bool (a flag; min and max are {}), an
+//     enum with EnumNames (min and max are {}: the names are its range), or AovSet (a list of
+//     names; min and max are {}).
 //   flag: the command-line option. scene_key: the scene file's key, or nullptr (command line only).
 //   identity: kIdentity when a checkpoint made with another value must not resume.
 //   frame_constant: the FrameConstants field the kernels read it from (&FrameConstants::x, set by
@@ -200,5 +220,10 @@ inline constexpr bool kNotIdentity = false;
   /* winding faces (pbrt's and Mitsuba's default).                                              */  \
   SWELL_SETTING(two_sided_lights, bool, "--two-sided-lights", "two_sided_lights", false, {}, {},    \
                 kIdentity, &FrameConstants::two_sided_lights,                                       \
-                "Area lights emit from both faces (as Blender Cycles)")
+                "Area lights emit from both faces (as Blender Cycles)")                             \
+  /* Identity: a resumed render must sum the AOVs of the samples before it too. The kernels */     \
+  /* read no flag: the aov kernel runs only when the set is not empty (host/render/pipeline.h). */ \
+  SWELL_SETTING(aovs, AovSet, "--aov", "aovs", AovSet{}, {}, {}, kIdentity, nullptr,               \
+                "AOVs to render besides the image, comma-separated: albedo, normal, depth, all "   \
+                "or none; written as layers of the EXR output (docs/aovs.md)")
 // clang-format on

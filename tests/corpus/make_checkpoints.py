@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes the checkpoint cases of the corpus (checkpoint_*.ck) and the checkpoint fuzzer's seeds
-(tests/fuzz/seeds/*.ck) in the layout of host/render/checkpoint.h (format 2, "SWELLCK2"). Run it
+(tests/fuzz/seeds/*.ck) in the layout of host/render/checkpoint.h (format 3, "SWELLCK3"). Run it
 again when that layout changes: python3 tests/corpus/make_checkpoints.py"""
 import json
 import math
@@ -19,8 +19,8 @@ def fnv1a(data):
     return h
 
 
-def checkpoint(width, height, sums, counts, samples_done=None, doubles=None, magic=b"SWELLCK2",
-               header=None, checksum=True):
+def checkpoint(width, height, sums, counts, samples_done=None, doubles=None, magic=b"SWELLCK3",
+               header=None, checksum=True, aovs=None):
     if samples_done is None:
         samples_done = sum(counts)
     if header is None:
@@ -28,10 +28,14 @@ def checkpoint(width, height, sums, counts, samples_done=None, doubles=None, mag
                   "samples_done": samples_done, "width": width, "height": height}
         if doubles is not None:
             header["double_sums"] = True
+        if aovs is not None:
+            header["aovs"] = True
     text = json.dumps(header, separators=(",", ":")).encode()
     body = magic + struct.pack("<I", len(text)) + text
     body += struct.pack("<%df" % len(sums), *sums)
     body += struct.pack("<%dI" % len(counts), *counts)
+    if aovs is not None:
+        body += struct.pack("<%df" % len(aovs), *aovs)
     if doubles is not None:
         body += struct.pack("<%dd" % len(doubles), *doubles)
     if checksum:
@@ -58,6 +62,7 @@ def with_sum(index, value):
 
 flipped = bytearray(valid)
 flipped[len(valid) - 8 - 8 - 5] ^= 0x10  # a bit of the second pixel's sums
+write(HERE, "checkpoint_format2.ck", checkpoint(2, 1, SUMS, COUNTS, magic=b"SWELLCK2"))
 write(HERE, "checkpoint_format1.ck", checkpoint(2, 1, SUMS, COUNTS, magic=b"SWELLCK1",
                                                  checksum=False))
 write(HERE, "checkpoint_checksum_mismatch.ck", bytes(flipped))
@@ -71,9 +76,16 @@ write(HERE, "checkpoint_inf_sum.ck", with_sum(1, math.inf))
 write(HERE, "checkpoint_negative_sum.ck", with_sum(2, -1e30))
 write(HERE, "checkpoint_counts.ck", checkpoint(2, 1, SUMS, [3, 0]))
 write(HERE, "checkpoint_header_not_json.ck",
-      b"SWELLCK2" + struct.pack("<I", 5) + b"{\"ide" + b"\0" * 8)
+      b"SWELLCK3" + struct.pack("<I", 5) + b"{\"ide" + b"\0" * 8)
+# The AOV sums of each pixel (render/film.h): albedo RGB, depth, normal XYZ, hits. Two samples in
+# the first pixel, both hits; one in the second, a miss.
+AOVS = [1.5, 1.0, 0.5, 4.0, 0.0, 2.0, 0.0, 2.0, 0.25, 0.25, 0.25, 0.0, 0.0, 0.0, 0.0, 0.0]
+aovs_hits = list(AOVS)
+aovs_hits[15] = 2.0  # two hits in a pixel of one sample
+write(HERE, "checkpoint_aov_hits.ck", checkpoint(2, 1, SUMS, COUNTS, aovs=aovs_hits))
 
 os.makedirs(SEEDS, exist_ok=True)
 write(SEEDS, "checkpoint_2x1.ck", valid)
 write(SEEDS, "checkpoint_2x1_double_sums.ck",
       checkpoint(2, 1, SUMS, COUNTS, doubles=[float(v) for v in SUMS]))
+write(SEEDS, "checkpoint_2x1_aovs.ck", checkpoint(2, 1, SUMS, COUNTS, aovs=AOVS))

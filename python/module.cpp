@@ -30,6 +30,7 @@
 #include "image/compare.h"
 #include "image/denoise.h"
 #include "image/image_io.h"
+#include "render/aov_output.h"
 #include "render/split_render.h"
 
 namespace py = pybind11;
@@ -54,10 +55,16 @@ struct SceneErrorFrom : std::runtime_error {
 // file the module does not write.
 const std::map<std::string, std::string>& unavailable_options() {
   static const std::map<std::string, std::string> m = {
-      {"output", "call Render.write(path)"},      {"stats_json", "read Render.stats"},
-      {"snapshot", "render at each spp instead"}, {"snapshot_spp", "render at each spp instead"},
-      {"checkpoint", "use the command line"},     {"checkpoint_interval", "use the command line"},
-      {"resume", "use the command line"},         {"quiet", "the module prints no progress"},
+      {"output", "call Render.write(path)"},
+      {"stats_json", "read Render.stats"},
+      {"snapshot", "render at each spp instead"},
+      {"snapshot_spp", "render at each spp instead"},
+      {"checkpoint", "use the command line"},
+      {"checkpoint_interval", "use the command line"},
+      {"resume", "use the command line"},
+      {"quiet", "the module prints no progress"},
+      {"aov_files", "Render.aovs holds them, and Render.write(x.exr) writes them as layers"},
+      {"aov", "the keyword is aovs=, e.g. aovs=(\"albedo\", \"normal\")"},
       {"help", "see help(swell.render)"}};
   return m;
 }
@@ -100,6 +107,11 @@ std::vector<std::string> render_arguments(const std::string& scene, const py::kw
   std::vector<std::string> args = {"swell", "render", scene};
   for (const auto& [k, v] : kwargs) {
     const std::string key = k.cast<std::string>();
+    if (key == "__aov") {  // aovs=, which render() spells as --aov
+      args.push_back("--aov");
+      args.push_back(v.cast<std::string>());
+      continue;
+    }
     auto u = unavailable_options().find(key);
     if (u != unavailable_options().end()) {
       throw ValueErrorFrom("render(): " + key + " is not available from Python: " + u->second);
@@ -219,6 +231,8 @@ class PyScene {
 struct PyRender {
   int width = 0, height = 0;
   std::vector<float> rgb;
+  Film film;  // with its AOV sums, for the EXR layers of write()
+  AovSet aov_set;
   py::array_t<float> image;
   py::dict aovs;
   py::object stats;
@@ -230,7 +244,9 @@ struct PyRender {
   void write(const std::string& path) const {
     try {
       check_output_path("write", path);
-      write_image(path, Image{width, height, 3, rgb});
+      write_image(path, aov_set.any() && takes_aov_layers(path)
+                            ? image_with_aov_layers(film, aov_set)
+                            : Image{width, height, 3, rgb});
       if (denoised_image) write_image(denoised_path(path), denoised_image->image);
     } catch (const Error& e) {
       throw ValueErrorFrom(e.what());
@@ -288,17 +304,33 @@ py::object make_render(Rendered& r, const RenderSettings& settings, uint64_t pix
   out->height = settings.height;
   out->rgb = r.result.film.mean_rgb();
   out->image = image_array(settings.width, settings.height, out->rgb);
+  if (settings.aovs.any()) {
+    const AovImages a = r.result.film.aov_images(settings.aovs);
+    if (settings.aovs.has(Aov::albedo)) {
+      out->aovs["albedo"] = image_array(settings.width, settings.height, a.albedo);
+    }
+    if (settings.aovs.has(Aov::normal)) {
+      out->aovs["normal"] = image_array(settings.width, settings.height, a.normal);
+    }
+    if (settings.aovs.has(Aov::depth)) {
+      py::array_t<float> depth(
+          {static_cast<py::ssize_t>(settings.height), static_cast<py::ssize_t>(settings.width)});
+      std::memcpy(depth.mutable_data(), a.depth.data(), a.depth.size() * sizeof(float));
+      out->aovs["depth"] = depth;
+    }
+  }
+  out->aov_set = settings.aovs;
   out->complete = r.result.complete;
   out->spp_done = static_cast<double>(r.result.film.total_samples()) / static_cast<double>(pixels);
   nlohmann::json stats = r.stats;
   stats["settings"] = settings_to_json(settings);
   if (settings.denoise) {
-    out->denoised_image = denoise_image(Image{settings.width, settings.height, 3, out->rgb},
-                                        nullptr, nullptr, "denoise");
+    out->denoised_image = denoise_render(r.result.film, settings, "denoise");
     stats["denoise"] = out->denoised_image->to_json();
     out->denoised = image_array(settings.width, settings.height, out->denoised_image->image.pixels);
   }
   out->stats = json_to_python(stats);
+  out->film = std::move(r.result.film);
   return py::cast(std::move(out));
 }
 
@@ -362,10 +394,10 @@ py::object render(PyScene& scene, const py::kwargs& kwargs) {
     if (key == "progress") {
       progress = py::reinterpret_borrow<py::object>(v);
     } else if (key == "aovs") {
-      if (!v.is_none() && py::len(v) > 0) {
-        throw ValueErrorFrom(
-            "render(): aovs are not available in this build yet (the --aov option of the aov "
-            "branch)");
+      // The row of --aov (render/settings_table.h): ("albedo", "normal") is --aov albedo,normal.
+      if (!v.is_none()) {
+        const std::string text = argument_text(v);
+        options_kwargs["__aov"] = py::str(text.empty() ? "none" : text);
       }
     } else {
       options_kwargs[k] = v;
@@ -649,7 +681,7 @@ PYBIND11_MODULE(swell, m) {
         for (const auto& [k, kw] : render_keywords()) {
           if (!unavailable_options().count(k)) out.append(k);
         }
-        out.append("aovs");
+        out.append("aovs");  // --aov
         out.append("progress");
         return out;
       },

@@ -78,5 +78,9 @@ struct DenoisedImage {
 // `color` (and the optional AOV images, 3 channels each, the same size) through OIDN's RT filter.
 DenoisedImage denoise_image(const Image& color, const Image* albedo, const Image* normal,
                             const std::string& what);
+// The film's image denoised, with its albedo AOV (and its normal AOV, which OIDN takes only with
+// an albedo) as auxiliary images when the render has them (--aov albedo,normal).
+DenoisedImage denoise_render(const Film& film, const RenderSettings& settings,
+                             const std::string& what);
 
 }  // namespace swell

@@ -89,3 +89,20 @@ def test_a_missing_library_is_an_error_that_says_how_to_install_it(swell, cornel
     r = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True)
     assert "ValueError: denoise(): cannot load" in r.stdout, r.stdout + r.stderr
     assert "pip install pyoidn" in r.stdout
+
+
+@needs_oidn
+def test_the_albedo_and_normal_aovs_are_the_auxiliary_images(swell, cornell, tmp_path):
+    r = swell.render(cornell, aovs=("albedo", "normal"), denoise=True, **SMALL)
+    assert r.stats["denoise"]["auxiliary"] == ["albedo", "normal"]
+    expected = swell.denoise(r.image, albedo=r.aovs["albedo"], normal=r.aovs["normal"])
+    assert np.allclose(r.denoised, expected, rtol=1e-4, atol=1e-5)
+    assert not np.allclose(r.denoised, swell.denoise(r.image), rtol=1e-3, atol=1e-4)
+    # The command line: --denoise with --aov, even with a PNG output alone.
+    png = tmp_path / "x.png"
+    code, text = run_cli("render", CORNELL, "--width", "32", "--height", "24", "--spp", "4",
+                         "--aov", "albedo,normal", "--denoise", "-q", "-o", str(png),
+                         "-o", str(tmp_path / "x.exr"))
+    assert code == 0, text
+    assert np.allclose(read_exr(tmp_path / "x.denoised.exr"), expected, rtol=1e-4, atol=1e-5)
+    assert png.exists() and (tmp_path / "x.denoised.png").exists()

@@ -84,6 +84,8 @@ def keyword_cases():
     cases.append(("environment", bad, ["--environment", bad]))
     cases.append(("environment_strength", -1, ["--environment-strength", "-1"]))
     cases.append(("device", "no-such-device", ["--device", "no-such-device"]))
+    cases.append(("aovs", ("albedo", bad), ["--aov", "albedo," + bad]))
+    cases.append(("aovs", "albedo,,depth", ["--aov", "albedo,,depth"]))
     return cases
 
 
@@ -110,9 +112,10 @@ def test_every_option_of_the_command_line_is_a_keyword(swell, cornell):
              for line in out.splitlines() if line.lstrip().startswith("-")
              for name in line.split()[0].split(",") if name.startswith("--")}
     unavailable = {"output", "stats_json", "snapshot", "snapshot_spp", "checkpoint",
-                   "checkpoint_interval", "resume", "quiet", "help"}
+                   "checkpoint_interval", "resume", "quiet", "help", "aov_files", "aov"}
     keywords = set(swell.render_keywords())
     assert flags - unavailable <= keywords, flags - unavailable - keywords
+    assert "aov" in flags and "aovs" in keywords  # --aov is aovs=
     for kw in unavailable - {"help"}:
         with pytest.raises(ValueError, match="not available from Python"):
             swell.render(cornell, **{kw: "x"})
@@ -236,3 +239,29 @@ def test_compare_gives_the_command_lines_statistics(swell, cornell, tmp_path):
     assert swell.compare(a.image, a)["relmse_mean"] == 0.0
     with pytest.raises(ValueError, match="size|differ"):
         swell.compare(a, np.zeros((4, 4, 3), np.float32))
+
+
+def test_aovs_are_the_command_lines_exr_layers_bit_for_bit(swell, cornell, tmp_path):
+    exr = tmp_path / "cli.exr"
+    code, out = run_cli("render", CORNELL, "--width", "32", "--height", "24", "--spp", "4",
+                        "--aov", "albedo,normal,depth", "-q", "-o", str(exr))
+    assert code == 0, out
+    r = swell.render(cornell, aovs=("albedo", "normal", "depth"), **SMALL)
+    assert set(r.aovs) == {"albedo", "normal", "depth"}
+    assert r.aovs["albedo"].shape == (24, 32, 3) and r.aovs["albedo"].dtype == np.float32
+    assert r.aovs["normal"].shape == (24, 32, 3)
+    assert r.aovs["depth"].shape == (24, 32)
+    oiio = pytest.importorskip("OpenImageIO")
+    spec = oiio.ImageInput.open(str(exr)).spec()
+    names = list(spec.channelnames)
+    cli = read_exr(exr)
+    layer = lambda *n: cli[..., [names.index(c) for c in n]]
+    assert np.array_equal(layer("R", "G", "B"), r.image)
+    assert np.array_equal(layer("albedo.R", "albedo.G", "albedo.B"), r.aovs["albedo"])
+    assert np.array_equal(layer("N.X", "N.Y", "N.Z"), r.aovs["normal"])
+    assert np.array_equal(layer("Z")[..., 0], r.aovs["depth"])
+    # The image alone is the same with or without AOVs, and Render.write writes the layers.
+    assert np.array_equal(swell.render(cornell, **SMALL).image, r.image)
+    r.write(tmp_path / "py.exr")
+    assert np.array_equal(read_exr(tmp_path / "py.exr"), cli)
+    assert swell.render(cornell, aovs=(), **SMALL).aovs == {}

@@ -60,7 +60,7 @@ int add_material(Scene& scene, const std::string& name, glm::vec3 diffuse) {
 // The albedo of the diffuse Cornell box is each surface's Kd, exactly, in every pixel whose
 // camera rays all meet one material (host rays on a 9 x 9 grid over it hit the same one): at 1
 // sample per pixel the mean is the sample; at 16 the sum of 16 equal floats may round, by at most
-// 16 half-ulps, so within 1e-6 relative. The normal there is a unit vector, 0 off the box.
+// 16 half-ulps, so within 1e-6 relative.
 TEST(Aov, AlbedoOfTheDiffuseCornellBoxIsEachWallsKd) {
   SWELL_REQUIRE_DEFAULT_SCENE();
   test::ProjectScene c = test::cornell_box();
@@ -102,9 +102,11 @@ TEST(Aov, AlbedoOfTheDiffuseCornellBoxIsEachWallsKd) {
             ASSERT_NEAR(aov.albedo[3 * i + ch], kd, 1e-6f * kd) << "pixel " << x << "," << y;
           }
         }
-        // One plane per material here, so one normal, of unit length.
+        // A mean of unit normals: at most 1 long (shorter where a box's faces meet in the pixel,
+        // or the walls' slightly uneven faces), never 0 on a surface.
         const glm::vec3 n(aov.normal[3 * i], aov.normal[3 * i + 1], aov.normal[3 * i + 2]);
-        EXPECT_NEAR(glm::length(n), 1.0f, 1e-5f) << "pixel " << x << "," << y;
+        EXPECT_LE(glm::length(n), 1.0f + 1e-5f) << "pixel " << x << "," << y;
+        EXPECT_GT(glm::length(n), 0.5f) << "pixel " << x << "," << y;
       }
     }
     // Most of the image is walls, floor, ceiling and the two boxes.

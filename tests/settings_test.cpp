@@ -210,7 +210,8 @@ TEST(SettingsTable, CheckpointIdentityKeepsItsKeys) {
                                           "environment_sampling",
                                           "emitter_sampling",
                                           "roulette",
-                                          "sampler"};
+                                          "sampler",
+                                          "aovs"};
   EXPECT_EQ(keys, expected);
   EXPECT_EQ(j["sampling"], "bsdf");
   EXPECT_EQ(j["two_sided_lights"], false);

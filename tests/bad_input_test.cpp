@@ -135,6 +135,8 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"light_nan_intensity.json", {"light_nan_intensity.json:3:", "lights[0].intensity"}},
       // A directional light's power is its irradiance.
       {"light_directional_intensity.json", {"\"lights[0].intensity\"", "not a known key"}},
+      {"bad_aovs.json", {"\"aovs\"", "unknown AOV 'colour' (expected albedo, normal or depth)"}},
+      {"bad_aovs_type.json", {"\"aovs\"", "must be a list of names or a string"}},
       {"bad_quad_light.json", {"quad_lights[0].corners", "four"}},
       {"dark_quad_light.json", {"quad_lights[0].radiance", "not all zero"}},
       {"far_quad_light.json", {"quad_lights[0].corners[1]", "beyond +-1e12"}},

@@ -193,6 +193,26 @@ TEST(MpiRender, TwoAndThreeRanksEqualOneProcessAndAreBitIdentical) {
   EXPECT_EQ(mpi.at("reduce").at("films_received").at("bytes"), 12u * (64 + kPixels * 20));
 }
 
+// The film messages carry the AOV sums (--aov): two ranks give the same AOVs bit for bit run
+// after run, within float rounding of one process's, and their checkpoint holds them.
+TEST(MpiRender, TwoRanksCarryTheAovs) {
+  SWELL_REQUIRE_MPIRUN();
+  const std::string args = "--spp 6 --chunk-spp 1 --aov all";
+  Checkpoint one = film_of(alone(), args, "aov-one");
+  Checkpoint two = film_of(mpirun(2), args, "aov-two");
+  Checkpoint again = film_of(mpirun(2), args, "aov-two-again");
+  ASSERT_TRUE(two.film.has_aovs());
+  EXPECT_EQ(two.film.aov, again.film.aov);
+  EXPECT_EQ(two.sums.size(), (4 + kAovFloatsPerPixel) * kPixels);
+  ASSERT_EQ(one.film.aov.size(), two.film.aov.size());
+  double worst = 0.0;
+  for (size_t i = 0; i < one.film.aov.size(); ++i) {
+    const double x = one.film.aov[i], y = two.film.aov[i];
+    worst = std::max(worst, std::abs(x - y) / std::max(1e-6, std::max(std::abs(x), std::abs(y))));
+  }
+  EXPECT_LT(worst, 1e-5);
+}
+
 TEST(MpiRender, CheckpointsResumeAcrossRankCountsAndWithoutMpi) {
   SWELL_REQUIRE_MPIRUN();
   Checkpoint straight = film_of(mpirun(2), "--spp 9 --chunk-spp 2", "straight");

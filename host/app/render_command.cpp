@@ -429,7 +429,7 @@ RenderControl make_control(const RenderOptions& options, const RenderSettings& s
   control.host_bytes =
       pixels * host_bytes_per_pixel(device_count,
                                     !options.checkpoint.empty() || !plan.snapshot_spp.empty(),
-                                    !options.checkpoint.empty());
+                                    !options.checkpoint.empty(), settings.aovs.any());
   if (!options.checkpoint.empty()) {
     control.checkpoint_interval_s = options.checkpoint_interval_s;
     control.on_checkpoint = [&options, &identity](const FilmPrefix& p) {

@@ -70,15 +70,19 @@ uint64_t Film::total_samples() const {
   return n;
 }
 
-uint64_t host_bytes_per_pixel(size_t devices, bool policies_read_film, bool checkpoint) {
-  // The film read back, the mean RGB image of the outputs and its 8-bit bytes for a PNG.
-  uint64_t bytes = kFilmBytesPerPixel + 3 * sizeof(float) + 3;
-  if (policies_read_film) bytes += kFilmBytesPerPixel;  // the copy a policy keeps of the film
-  if (checkpoint) bytes += kFilmBytesPerPixel;          // the checkpoint's bytes, written whole
+uint64_t host_bytes_per_pixel(size_t devices, bool policies_read_film, bool checkpoint, bool aovs) {
+  // A film's bytes, with its AOV sums where the render has AOVs.
+  const uint64_t film = kFilmBytesPerPixel + (aovs ? kAovBytesPerPixel : 0);
+  // The film read back, the mean RGB image of the outputs and its 8-bit bytes for a PNG; with
+  // AOVs their images and the EXR of 10 channels.
+  uint64_t bytes = film + 3 * sizeof(float) + 3 + (aovs ? 17 * sizeof(float) : 0);
+  if (policies_read_film) bytes += film;  // the copy a policy keeps of the film
+  if (checkpoint) bytes += film;          // the checkpoint's bytes, written whole
   if (devices > 1) {
     // The FilmAssembler's double sums and counts, and the chunk films in flight and waiting.
-    bytes += 4 * sizeof(double) + sizeof(uint32_t) + (devices + 1) * kFilmBytesPerPixel;
-    if (checkpoint) bytes += 4 * sizeof(double);  // the double sums in the checkpoint
+    const uint64_t doubles = (4 + (aovs ? kAovFloatsPerPixel : 0)) * sizeof(double);
+    bytes += doubles + sizeof(uint32_t) + (devices + 1) * film;
+    if (checkpoint) bytes += doubles;  // the double sums in the checkpoint
   }
   return bytes;
 }

@@ -36,7 +36,9 @@ struct AovImages {
 // memory: its films (and a copy when policies, a checkpoint or snapshots, read the film during the
 // render), the image of the outputs, and the checkpoint when one is written. On a CPU device,
 // whose memory is the host's, the device's budget counts them too (render/session.cpp).
-uint64_t host_bytes_per_pixel(size_t devices, bool policies_read_film, bool checkpoint);
+// With `aovs`, the films' AOV sums and the AOV images too.
+uint64_t host_bytes_per_pixel(size_t devices, bool policies_read_film, bool checkpoint,
+                              bool aovs = false);
 
 struct Film {
   int width = 0;

@@ -4,6 +4,7 @@ references at 4, 16, 64 and 256 spp, the spp at which raw matches denoised-at-16
 seconds at 512 x 512, and the images side by side (raw 16 spp, denoised 16 spp, reference).
 
   PYTHONPATH=build/python /usr/bin/python3 scripts/denoise_study.py [--aovs] > out/denoise.json
+  PYTHONPATH=build/python /usr/bin/python3 scripts/denoise_study.py --time-only  # the seconds only
 """
 import json
 import math
@@ -52,7 +53,7 @@ def denoised_of(r):
 
 
 result = {}
-for name, s in SCENES.items():
+for name, s in ({} if "--time-only" in sys.argv else SCENES).items():
     scene = swell.load_scene(s["path"])
     reference = oiio.ImageBuf(s["reference"]).get_pixels(oiio.FLOAT)[..., :3]
     rows = []
@@ -80,15 +81,17 @@ for name, s in SCENES.items():
     r256 = rows[-1]["raw_relmse"]
     result[name] = dict(rows=rows, raw_spp_matching_denoised_16=256 * r256 / d16)
 
-# The denoiser's time at 512 x 512 (beauty only, and with two auxiliary images): median of 5.
-image = np.random.default_rng(1).random((512, 512, 3), dtype=np.float32)
-aux = np.full_like(image, 0.5)
-for label, args in [("beauty", {}), ("beauty_albedo_normal", dict(albedo=aux, normal=aux))]:
-    times = []
-    for _ in range(5):
-        t = time.perf_counter()
-        swell.denoise(image, **args)
-        times.append(time.perf_counter() - t)
-    result[f"denoise_512_seconds_{label}"] = statistics.median(times)
+# The denoiser's time at 256 x 256 and 512 x 512 (beauty only, and with two auxiliary images,
+# each prefiltered): median of 5.
+for size in (256, 512):
+    image = np.random.default_rng(1).random((size, size, 3), dtype=np.float32)
+    aux = np.full_like(image, 0.5)
+    for label, args in [("beauty", {}), ("beauty_albedo_normal", dict(albedo=aux, normal=aux))]:
+        times = []
+        for _ in range(5):
+            t = time.perf_counter()
+            swell.denoise(image, **args)
+            times.append(time.perf_counter() - t)
+        result[f"denoise_{size}_seconds_{label}"] = statistics.median(times)
 json.dump(result, sys.stdout, indent=2)
 print()

@@ -68,7 +68,8 @@ swell_install_pyoidn() {
   local prefix="$SWELL_ROOT/.deps/python"
   if [ -d "$prefix/pyoidn-$SWELL_PYOIDN_VERSION.dist-info" ]; then return 0; fi
   echo "setup: installing pyoidn==$SWELL_PYOIDN_VERSION into $prefix" >&2
-  if ! /usr/bin/python3 -m pip install --quiet --disable-pip-version-check --no-deps --upgrade \
+  if ! /usr/bin/python3 -m pip install --quiet --disable-pip-version-check --root-user-action=ignore \
+      --no-deps --upgrade \
       --target "$prefix" "pyoidn==$SWELL_PYOIDN_VERSION" >&2; then
     echo "setup: warning: pyoidn could not be installed: --denoise will say how, its tests skip" >&2
   fi

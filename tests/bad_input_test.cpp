@@ -120,7 +120,19 @@ TEST(BadInput, SceneFilesFailNamingFileAndLine) {
       {"camera_far_away.json", {"camera.pos", "beyond +-1e12"}},
       {"camera_look_at_far_away.json", {"camera.look_at", "beyond +-1e12"}},
       {"camera_up_along_view.json", {"camera.up", "parallel to the view direction"}},
-      {"bad_lights.json", {"\"lights\"", "bsdf, nee or mis"}},
+      // "lights" was the light-sampling strategy; it is now the list of lights.
+      {"bad_lights.json", {"\"lights\"", "moved to \"light_sampling\""}},
+      {"bad_light_sampling.json", {"\"light_sampling\"", "bsdf, nee or mis"}},
+      {"light_negative_intensity.json", {"\"lights[0].intensity\"", "non-negative"}},
+      {"light_unknown_type.json", {"\"lights[0].type\"", "'area'", "not a known light type"}},
+      {"light_zero_direction.json", {"\"lights[0].direction\"", "must not be zero"}},
+      {"light_spot_outer_above_90.json", {"\"lights[0].outer_angle\"", "(0, 90]"}},
+      {"light_spot_inner_above_outer.json", {"\"lights[0].inner_angle\"", "[0, outer_angle)"}},
+      {"light_missing_position.json", {"\"lights[0].position\"", "is missing"}},
+      {"light_far_away.json", {"\"lights[0].position\"", "beyond +-1e12"}},
+      {"light_nan_intensity.json", {"light_nan_intensity.json:3:", "lights[0].intensity"}},
+      // A directional light's power is its irradiance.
+      {"light_directional_intensity.json", {"\"lights[0].intensity\"", "not a known key"}},
       {"bad_quad_light.json", {"quad_lights[0].corners", "four"}},
       {"dark_quad_light.json", {"quad_lights[0].radiance", "not all zero"}},
       {"far_quad_light.json", {"quad_lights[0].corners[1]", "beyond +-1e12"}},
@@ -227,7 +239,7 @@ TEST(BadInput, GltfWarningsNameTheFileAndWhat) {
   // The file's camera is used without a word; --camera 0 names it.
   const std::string seed = std::string(SWELL_SOURCE_DIR) + "/tests/fuzz/seeds/gltf_features.gltf";
   for (const std::string& camera : {"", " --camera 0"}) {
-    CommandResult r = expect_warning(seed + camera, {"3 KHR_lights_punctual light(s) read"});
+    CommandResult r = expect_warning(seed + camera, {"metallic-roughness", "3 punctual lights"});
     EXPECT_EQ(r.output.find("has no camera"), std::string::npos) << r.output;
   }
   // --camera names a camera the file does not place.

@@ -437,18 +437,24 @@ TEST(GltfLoader, ReadsPunctualLightsInWatts) {
   b.node({{"extensions", light(2)}, {"rotation", {-std::sqrt(0.5), 0, 0, std::sqrt(0.5)}}});
   Scene scene;
   Warnings w;
-  const GltfContents c = load(b.gltf(), scene, w);
-  ASSERT_EQ(c.lights.size(), 3u);
-  EXPECT_EQ(c.lights[0].type, swell::GltfLight::Type::point);
-  EXPECT_EQ(c.lights[0].position, glm::vec3(1, 2, 3));
-  EXPECT_NEAR(c.lights[0].intensity.x, 1.0, 1e-6);
-  EXPECT_NEAR(c.lights[0].intensity.y, 0.5, 1e-6);
-  EXPECT_NEAR(c.lights[1].intensity.z, 2.0, 1e-6);
-  EXPECT_NEAR(c.lights[1].outer_cone_degrees, 0.5 * 180 / 3.14159265358979, 1e-4);
-  EXPECT_EQ(c.lights[2].type, swell::GltfLight::Type::directional);
-  EXPECT_NEAR(c.lights[2].irradiance.x, 10.0, 1e-5);
+  load(b.gltf(), scene, w);
+  const std::vector<swell::PunctualLight>& l = scene.punctual_lights;
+  ASSERT_EQ(l.size(), 3u);
+  EXPECT_EQ(l[0].type, swell::PunctualLight::Type::point);
+  EXPECT_EQ(l[0].position, glm::vec3(1, 2, 3));
+  EXPECT_NEAR(l[0].intensity.x, 1.0, 1e-6);
+  EXPECT_NEAR(l[0].intensity.y, 0.5, 1e-6);
+  EXPECT_NEAR(l[0].intensity.z, 0.0, 1e-6);
+  EXPECT_NE(l[0].name.find("/extensions/KHR_lights_punctual/lights/0"), std::string::npos);
+  EXPECT_EQ(l[1].type, swell::PunctualLight::Type::spot);
+  EXPECT_NEAR(l[1].intensity.z, 2.0, 1e-6);
+  EXPECT_NEAR(l[1].inner_cone, 0.1, 1e-7);
+  EXPECT_NEAR(l[1].outer_cone, 0.5, 1e-7);
+  EXPECT_NEAR(l[1].direction.z, -1.0, 1e-6);
+  EXPECT_EQ(l[2].type, swell::PunctualLight::Type::directional);
+  EXPECT_NEAR(l[2].intensity.x, 10.0, 1e-5);  // W/m^2
   // -90 degrees about x turns -z to -y: the sun shines down.
-  EXPECT_NEAR(c.lights[2].direction.y, -1.0, 1e-6);
+  EXPECT_NEAR(l[2].direction.y, -1.0, 1e-6);
   EXPECT_TRUE(contains(w.messages, "range is ignored"));
 }
 

@@ -13,21 +13,6 @@
 
 namespace swell {
 
-// A KHR_lights_punctual light in world space, in the units Blender's glTF importer gives Cycles
-// (docs/gltf.md): a point or spot light of intensity I candela has radiant intensity I / 683 W/sr
-// per unit of colour; a directional light of I lux has irradiance I / 683 W/m^2.
-struct GltfLight {
-  enum class Type { point, spot, directional };
-  Type type = Type::point;
-  std::string where;  // "model.gltf: /extensions/KHR_lights_punctual/lights/0 'Lamp'"
-  glm::vec3 position{0.0f};
-  glm::vec3 direction{0.0f, 0.0f, -1.0f};  // where it shines (spot, directional), unit length
-  glm::vec3 intensity{0.0f};               // point, spot: W/sr
-  glm::vec3 irradiance{0.0f};              // directional: W/m^2
-  float inner_cone_degrees = 0.0f;         // spot: full intensity inside
-  float outer_cone_degrees = 45.0f;        // spot: none outside
-};
-
 // What a glTF material gives beside the lobes it maps to today (docs/gltf.md, "Materials"), for
 // the metallic-roughness material. Texture references are image indices into Scene::textures once
 // read (-1: none or not read yet).
@@ -53,9 +38,9 @@ struct GltfMaterialRecord {
   float normal_scale = 1.0f;
 };
 
-// What load_gltf read beside the scene's triangles, materials, textures and cameras.
+// What load_gltf read beside the scene's triangles, materials, textures, cameras and punctual
+// lights.
 struct GltfContents {
-  std::vector<GltfLight> lights;
   std::vector<GltfMaterialRecord> materials;
   size_t mesh_instances = 0;    // primitives' meshes placed by nodes, copies included
   size_t flattened_copies = 0;  // of those, the second and later placements of a mesh
@@ -78,11 +63,12 @@ struct GltfOptions {
 // Appends the default scene (else scene 0) of the glTF file at `path` to `scene`: its nodes'
 // triangle primitives flattened into world-space triangles (node matrix or TRS, then `transform`;
 // a mesh placed by several nodes is copied, and Scene::notes says so), their materials (as the
-// closest lobes, docs/gltf.md), base-colour textures, and perspective and orthographic cameras in
-// Scene::cameras. glTF's UV origin is the image's top-left; the triangles' uvs are stored as OBJ's
-// (v = 0 the bottom row), so v becomes 1 - v. A transform with a negative determinant keeps the
-// faces' orientation as for an OBJ (corners 1 and 2 swapped). Throws swell::Error naming the file
-// and the JSON pointer of what is wrong (docs/gltf.md, "Errors").
+// closest lobes, docs/gltf.md), base-colour textures, perspective and orthographic cameras in
+// Scene::cameras, and KHR_lights_punctual lights in Scene::punctual_lights (gltf_punctual_light).
+// glTF's UV origin is the image's top-left; the triangles' uvs are stored as OBJ's (v = 0 the
+// bottom row), so v becomes 1 - v. A transform with a negative determinant keeps the faces'
+// orientation as for an OBJ (corners 1 and 2 swapped). Throws swell::Error naming the file and the
+// JSON pointer of what is wrong (docs/gltf.md, "Errors").
 GltfContents load_gltf(const std::filesystem::path& path, const glm::mat4& transform, Scene& scene,
                        Warnings& warnings, const GltfOptions& options = {});
 

@@ -28,10 +28,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     t.rgb = {0.5f, 0.5f, 0.5f, 1.0f, 0.25f, 0.0f};
     return t;
   };
-  swell::GltfContents contents;
   try {
-    contents = swell::load_gltf_bytes(input, "fuzz.gltf", "", false, glm::mat4(1.0f), scene,
-                                      warnings, options);
+    swell::load_gltf_bytes(input, "fuzz.gltf", "", false, glm::mat4(1.0f), scene, warnings,
+                           options);
   } catch (const swell::Error&) {
     return 0;
   }
@@ -50,10 +49,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       __builtin_trap();
     }
   }
-  for (const swell::GltfLight& l : contents.lights) {
-    if (!std::isfinite(glm::length(l.intensity)) || !std::isfinite(glm::length(l.irradiance))) {
-      __builtin_trap();
-    }
+  for (const swell::PunctualLight& l : scene.punctual_lights) {
+    if (swell::punctual_light_problem(l)) __builtin_trap();
   }
   if (scene.triangles.empty() || scene.triangles.size() > 100000) return 0;
   swell::BvhBuildOptions bvh;

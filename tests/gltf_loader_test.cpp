@@ -546,6 +546,13 @@ TEST(GltfLoader, SceneFilesLoadGltfWithTransformAndMaterial) {
   EXPECT_EQ(s.triangles[0].v[1], glm::vec3(1, 0, 4));
   EXPECT_EQ(s.materials[s.triangles[0].material].name, "white");
   EXPECT_EQ(s.materials[s.triangles[0].material].diffuse, glm::vec3(1));
+  // A glTF file's lights reach the scene through load_scene, beside the scene file's.
+  std::ofstream(dir / "lit.gltf") << swell::read_file(std::string(SWELL_SOURCE_DIR) +
+                                                      "/tests/corpus/gltf_light_range.gltf");
+  std::ofstream(dir / "lit.json") << R"({"objs": [{"path": "lit.gltf"}],
+      "lights": [{"type": "point", "position": [0, 3, 0], "intensity": [1, 1, 1]}]})";
+  Scene lit = swell::load_scene(swell::read_scene_file(dir / "lit.json"), w);
+  EXPECT_EQ(lit.punctual_lights.size(), 2u);
 }
 
 // An image embedded in a buffer view (GLB) or a data URI decodes through OpenImageIO exactly as the

@@ -741,7 +741,9 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
   }
   warn_unused_materials(file, used, warnings);
   add_quad_lights(file, scene);
-  scene.punctual_lights = file.punctual_lights;
+  // The scene file's "lights" beside those its glTF files brought (KHR_lights_punctual).
+  scene.punctual_lights.insert(scene.punctual_lights.end(), file.punctual_lights.begin(),
+                               file.punctual_lights.end());
   return scene;
 }
 

@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -23,9 +24,6 @@ namespace swell {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-// Blender's glTF importer (io_import_scene_gltf2, PBR_WATTS_TO_LUMENS = 683): candela and lux to
-// W/sr and W/m^2 at the photopic peak, which Cycles then renders (docs/gltf.md, "Lights").
-constexpr double kLumensPerWatt = 683.0;
 
 // Extensions swell reads (docs/gltf.md): anything else in extensionsRequired is an error, in
 // extensionsUsed a warning.
@@ -727,6 +725,8 @@ void add_camera(GltfReader& r, const NodeInstance& at, int index,
   r.scene.cameras.push_back(sc);
 }
 
+// A KHR_lights_punctual light placed by a node, into Scene::punctual_lights in watts
+// (gltf_punctual_light: I cd is I / 683 W/sr, I lux I / 683 W/m^2, as Blender's importer reads it).
 void add_light(GltfReader& r, const NodeInstance& at, const tinygltf::Value& ref) {
   const std::string from = pointer("nodes", at.node) + "/extensions/KHR_lights_punctual";
   if (!ref.IsObject() || !ref.Has("light") || !ref.Get("light").IsInt()) {
@@ -740,24 +740,16 @@ void add_light(GltfReader& r, const NodeInstance& at, const tinygltf::Value& ref
   }
   const tinygltf::Light& l = m.lights[static_cast<size_t>(index)];
   const std::string where = "/extensions/KHR_lights_punctual/lights/" + std::to_string(index);
-  GltfLight out;
-  out.where = r.name + ": " + where + quoted_name(l.name);
-  if (l.type == "point") {
-    out.type = GltfLight::Type::point;
-  } else if (l.type == "spot") {
-    out.type = GltfLight::Type::spot;
-  } else if (l.type == "directional") {
-    out.type = GltfLight::Type::directional;
-  } else {
+  if (l.type != "point" && l.type != "spot" && l.type != "directional") {
     r.fail(where + "/type", "is '" + l.type + "'; a light is point, spot or directional");
   }
-  glm::dvec3 color(1.0);
+  glm::vec3 color(1.0f);
   if (!l.color.empty()) {
     if (l.color.size() != 3 || !finite_all(l.color) ||
         std::any_of(l.color.begin(), l.color.end(), [](double c) { return c < 0.0; })) {
       r.fail(where + "/color", "must be 3 finite, non-negative numbers");
     }
-    color = glm::dvec3(l.color[0], l.color[1], l.color[2]);
+    color = glm::vec3(to_float(l.color[0]), to_float(l.color[1]), to_float(l.color[2]));
   }
   if (!std::isfinite(l.intensity) || l.intensity < 0.0) {
     char text[64];
@@ -770,32 +762,22 @@ void add_light(GltfReader& r, const NodeInstance& at, const tinygltf::Value& ref
                              ": range is ignored: lights fall off with the inverse square law to "
                              "any distance (docs/gltf.md)");
   }
-  const glm::dvec3 watts = color * (l.intensity / kLumensPerWatt);
-  const glm::vec3 power(to_float(watts.x), to_float(watts.y), to_float(watts.z));
-  if (out.type == GltfLight::Type::directional) {
-    out.irradiance = power;
-  } else {
-    out.intensity = power;
+  const glm::vec3 position(at.world * glm::vec4(0, 0, 0, 1));
+  const glm::vec3 direction = glm::mat3(at.world) * glm::vec3(0, 0, -1);  // lights shine along -z
+  const PunctualLight light = gltf_punctual_light(
+      l.type, r.name + ": " + where + quoted_name(l.name), color, to_float(l.intensity), position,
+      direction, to_float(l.spot.innerConeAngle), to_float(l.spot.outerConeAngle));
+  if (const std::optional<PunctualLightProblem> p = punctual_light_problem(light)) {
+    // Position and direction come from the node; the rest from the light.
+    const bool of_node = p->field == "position" || p->field == "direction";
+    const std::string field = p->field == "inner_angle"   ? "/spot/innerConeAngle"
+                              : p->field == "outer_angle" ? "/spot/outerConeAngle"
+                                                          : "/" + p->field;
+    r.fail(of_node ? pointer("nodes", at.node) + " (" + p->field + " of " + where + ")"
+                   : where + field,
+           p->message);
   }
-  if (out.type == GltfLight::Type::spot) {
-    const double inner = l.spot.innerConeAngle, outer = l.spot.outerConeAngle;
-    if (!(inner >= 0.0 && inner < outer && outer <= kPi / 2)) {
-      r.fail(where + "/spot",
-             "innerConeAngle and outerConeAngle must satisfy 0 <= inner < outer <= pi/2");
-    }
-    out.inner_cone_degrees = static_cast<float>(inner * 180.0 / kPi);
-    out.outer_cone_degrees = static_cast<float>(outer * 180.0 / kPi);
-  }
-  out.position = glm::vec3(at.world * glm::vec4(0, 0, 0, 1));
-  const glm::vec3 dir = glm::mat3(at.world) * glm::vec3(0, 0, -1);
-  const float len = glm::length(dir);
-  if (!(len > 0.0f) || !std::isfinite(len))
-    r.fail(pointer("nodes", at.node), "its transform has no direction");
-  out.direction = dir / len;
-  if (!within_coordinate_limit(out.position)) {
-    r.fail(pointer("nodes", at.node), std::string("the light lies ") + kBeyondCoordinateLimit);
-  }
-  r.contents.lights.push_back(out);
+  r.scene.punctual_lights.push_back(light);
 }
 
 void warn_unsupported_features(GltfReader& r) {

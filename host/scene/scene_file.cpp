@@ -727,14 +727,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings) {
     if (is_gltf_path(obj.path)) {
       GltfOptions options;
       options.replaced = replaced;
-      const GltfContents contents = load_gltf(obj.path, obj.matrix(), scene, w, options);
-      if (!contents.lights.empty()) {
-        // KHR_lights_punctual is read (gltf_loader.h, GltfLight); the renderer's punctual lights
-        // are not there yet to take them.
-        w.add(obj.path.string() + ": " + std::to_string(contents.lights.size()) +
-              " KHR_lights_punctual light(s) read but not rendered yet (punctual lights are "
-              "pending)");
-      }
+      load_gltf(obj.path, obj.matrix(), scene, w, options);
       return;
     }
     ObjTextureOptions textures;
@@ -801,7 +794,9 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
   }
   warn_unused_materials(file, used, warnings);
   add_quad_lights(file, scene);
-  scene.punctual_lights = file.punctual_lights;
+  // The scene file's "lights" beside those its glTF files brought (KHR_lights_punctual).
+  scene.punctual_lights.insert(scene.punctual_lights.end(), file.punctual_lights.begin(),
+                               file.punctual_lights.end());
   return scene;
 }
 

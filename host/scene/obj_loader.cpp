@@ -84,6 +84,7 @@ struct MtlMaterialInfo {
   std::map<std::string, std::string> value;  // each key's (last) value, trimmed
   size_t library = 0;                        // index of the library that defines it
   int newmtl_line = 0;                       // line of its newmtl in that library; 0: none
+  std::string name;                          // as its newmtl gives it, for messages
   int map_kd_line = 0;                       // line of its (last) map_Kd in that library; 0: none
 };
 
@@ -128,6 +129,7 @@ std::vector<MtlMaterialInfo> mtl_materials(const std::string& mtl_text,
       current = MtlMaterialInfo{};
       current.library = library;
       current.newmtl_line = line_number;
+      current.name = trim(line.substr(e));
       named = e + 1 < line.size();
       continue;
     }
@@ -427,7 +429,8 @@ void warn_ignored_keys(const std::vector<MtlMaterialInfo>& given,
       where += std::to_string(line);
       const std::string reason = ignored_key_reason(key);
       warnings.add(where + ": " + (reason.empty() ? "unknown MTL key" : "MTL key") + " '" + key +
-                   "' ignored" + (reason.empty() ? "" : ": " + reason));
+                   "' ignored" + (reason.empty() ? "" : ": " + reason) + " (first in material '" +
+                   info.name + "')");
     }
   }
 }

@@ -216,6 +216,19 @@ TEST(BadInput, MissingMaterialLibraryWarnsAndUsesTheDefault) {
   expect_warning(kCorpus + "missing_mtl.obj", {"missing_mtl.obj", "'missing.mtl' not found"});
 }
 
+// Punctual lights are light-sampled only: with --lights bsdf a scene lit by them alone is black,
+// and the render says so; a scene they light gets no white sky.
+TEST(BadInput, DeltaLightsWithBsdfSamplingOnlyWarn) {
+  CommandResult r = expect_warning(kCorpus + "point_light_only.json --lights bsdf",
+                                   {"add nothing with --lights bsdf", "the image is black"});
+  EXPECT_EQ(r.output.find("white sky"), std::string::npos) << r.output;
+  r = swell::test::run_command(kSwell + " render " + kCorpus +
+                               "point_light_only.json --spp 2 --width 8 --height 8 -o " +
+                               out_dir() + "/w.exr");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+}
+
 TEST(BadInput, UnknownMaterialKeyWarnsOnce) {
   CommandResult r = expect_warning(kCorpus + "unknown_mtl_key.obj", {"'sparkle'", "'glow'"});
   EXPECT_EQ(r.output.find("sparkle"), r.output.rfind("sparkle")) << "warned twice:\n" << r.output;

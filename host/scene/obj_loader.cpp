@@ -84,6 +84,7 @@ struct MtlMaterialInfo {
   std::map<std::string, std::string> value;  // each key's (last) value, trimmed
   size_t library = 0;                        // index of the library that defines it
   int newmtl_line = 0;                       // line of its newmtl in that library; 0: none
+  std::string name;                          // as its newmtl gives it, for messages
   int map_kd_line = 0;                       // line of its (last) map_Kd in that library; 0: none
 };
 
@@ -128,6 +129,7 @@ std::vector<MtlMaterialInfo> mtl_materials(const std::string& mtl_text,
       current = MtlMaterialInfo{};
       current.library = library;
       current.newmtl_line = line_number;
+      current.name = trim(line.substr(e));
       named = e + 1 < line.size();
       continue;
     }
@@ -390,9 +392,11 @@ bool is_blender_mtl(const std::string& text) {
   return first.rfind("# Blender", 0) == 0 && first.find("MTL File") != std::string::npos;
 }
 
-// The MTL keys swell reads (to_scene_material, load_textures; newmtl starts a material).
+// The MTL keys swell reads (to_scene_material, to_metallic_roughness, load_textures; newmtl starts
+// a material).
 bool is_used_mtl_key(const std::string& key) {
-  static const std::set<std::string> used = {"Kd", "Ks", "Ke", "Ns", "Ni", "Tf", "illum", "map_Kd"};
+  static const std::set<std::string> used = {"Kd", "Ks",    "Ke",     "Ns", "Ni",
+                                             "Tf", "illum", "map_Kd", "Pr", "Pm"};
   return used.count(key) > 0;
 }
 
@@ -410,8 +414,6 @@ std::string ignored_key_reason(const std::string& key) {
       {"disp", "displacement is not supported"},
       {"decal", "decal textures are not supported"},
       {"refl", "reflection maps are not supported"},
-      {"Pr", "PBR roughness is not supported yet (support is in progress)"},
-      {"Pm", "PBR metallic is not supported yet (support is in progress)"},
       {"Ps", "PBR sheen is not supported"},
       {"Pc", "PBR clearcoat is not supported"},
       {"Pcr", "PBR clearcoat roughness is not supported"},
@@ -458,7 +460,8 @@ void warn_ignored_keys(const std::vector<MtlMaterialInfo>& given,
       where += std::to_string(line);
       const std::string reason = ignored_key_reason(key);
       warnings.add(where + ": " + (reason.empty() ? "unknown MTL key" : "MTL key") + " '" + key +
-                   "' ignored" + (reason.empty() ? "" : ": " + reason));
+                   "' ignored" + (reason.empty() ? "" : ": " + reason) + " (first in material '" +
+                   info.name + "')");
     }
   }
 }

@@ -37,6 +37,8 @@ SWELL_INLINE int delta_only(const Lobes* l) {
 //   GLOSSY, GLASS  the sum of the lobes' colours: Kd (textured), the glossy colour, the mirror
 //            colour and the glass colour, each lobe's albedo as the BSDF's lobe choice estimates it
 //            (bsdf.h: the colours scale the lobes, without Fresnel), clamped to 1 per channel
+//   METALLIC_ROUGHNESS  its base colour (textured; it has no Lobes), what glTF viewers and OIDN
+//            take as the albedo of both its dielectric and its metal (f0 = base)
 // A new kind whose lobes are not these adds its albedo here.
 SWELL_INLINE float3 surface_albedo(__constant const FrameConstants* fc, const SceneView* scene,
                                    int kind, const SurfacePoint* sp, int prim, Hit hit,

@@ -428,7 +428,8 @@ py::object render(PyScene& scene, const py::kwargs& kwargs) {
       Prepared& p = scene.prepare(options, key);
       settings = resolve_settings(p.file, options);
       if (settings.denoise) load_denoiser("denoise", oidn_dirs);
-      const Camera camera = resolve_camera(p.file, *p.scene, options);
+      warn_unreachable_lights(*p.scene, settings);
+      const Camera camera = resolve_camera(p.file, *p.scene, options, settings, true);
       pixels = static_cast<uint64_t>(settings.width) * settings.height;
       RenderControl control;
       control.on_progress = [&shared](uint64_t done, uint64_t, double elapsed) {

@@ -74,6 +74,7 @@ def render(
     look_at: Sequence[float] | None = ...,
     up: Sequence[float] | None = ...,
     fov: float | None = ...,
+    camera: int | None = ...,
     environment: str | float | Sequence[float] | None = ...,
     environment_strength: float | None = ...,
     time_limit: float | None = ...,

@@ -330,8 +330,8 @@ TEST(GltfLoader, ReadsTrianglesStripsAndFansAndSkipsOtherModesNamingTheMesh) {
   EXPECT_TRUE(contains(w.messages, "mesh /meshes/2 'wires' draws lines, not triangles: skipped"));
 }
 
-// Base colour to the diffuse lobe, emission, transmission to glass; KHR_texture_transform on the
-// base-colour texture's uvs, and TEXCOORD_1 when the texture names it.
+// Materials as the metallic-roughness material (base colour, factors, ior, transmission, emission);
+// KHR_texture_transform on the base-colour texture's uvs, and TEXCOORD_1 when the texture names it.
 TEST(GltfLoader, MapsMaterialsAndTransformsTextureCoordinates) {
   Builder b;
   const int pos = b.accessor(b.view(kTriangle), 5126, 3, "VEC3");
@@ -362,7 +362,7 @@ TEST(GltfLoader, MapsMaterialsAndTransformsTextureCoordinates) {
   Scene scene;
   Warnings w;
   swell::GltfOptions options;
-  options.decode = [](const std::string& name, const unsigned char*, size_t) {
+  options.decode = [](const std::string& name, const unsigned char*, size_t, bool) {
     swell::TextureImage t;
     t.path = name;
     t.width = 1;
@@ -383,14 +383,51 @@ TEST(GltfLoader, MapsMaterialsAndTransformsTextureCoordinates) {
   EXPECT_FLOAT_EQ(scene.triangles[0].uv[1].x, 1.5f);
   EXPECT_FLOAT_EQ(scene.triangles[0].uv[1].y, 1.0f);
   EXPECT_FLOAT_EQ(scene.triangles[0].uv[2].y, 0.0f);  // (0, 0.5) -> (0.5, 1) -> v 0
+  EXPECT_TRUE(red.metallic_roughness);
+  EXPECT_EQ(red.metallic, 0.0f);
+  EXPECT_EQ(red.roughness, 1.0f);  // roughnessFactor's default
   const swell::SceneMaterial& glass = scene.materials[scene.triangles[1].material];
-  EXPECT_EQ(glass.glass, glm::vec3(1));
-  EXPECT_EQ(glass.diffuse, glm::vec3(0));
+  EXPECT_TRUE(glass.metallic_roughness);
+  EXPECT_EQ(glass.diffuse, glm::vec3(1));
+  EXPECT_EQ(glass.metallic, 1.0f);  // metallicFactor's default
+  EXPECT_FLOAT_EQ(glass.roughness, 0.2f);
   EXPECT_FLOAT_EQ(glass.ior, 1.33f);
-  EXPECT_FLOAT_EQ(glass.glass_roughness, 0.2f);
+  EXPECT_FLOAT_EQ(glass.transmission, 1.0f);
+  EXPECT_EQ(glass.metallic_roughness_texture, -1);
   ASSERT_EQ(c.materials.size(), 2u);
   EXPECT_FLOAT_EQ(c.materials[1].transmission, 1.0f);
-  EXPECT_TRUE(contains(w.messages, "metallic-roughness material is not implemented yet"));
+}
+
+// The metallic-roughness texture is data (section 3.9.2: linear), the base colour sRGB: one image
+// named by both becomes two textures, decoded each way.
+TEST(GltfLoader, MetallicRoughnessTextureIsReadAsData) {
+  Builder b;
+  const int pos = b.accessor(b.view(kTriangle), 5126, 3, "VEC3");
+  const int uv0 = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1}), 5126, 3, "VEC2");
+  b.doc["materials"] = json::array(
+      {{{"pbrMetallicRoughness",
+         {{"baseColorTexture", {{"index", 0}}}, {"metallicRoughnessTexture", {{"index", 0}}}}}}});
+  b.doc["textures"] = json::array({{{"source", 0}}});
+  b.doc["images"] = json::array({{{"uri", "data:image/png;base64,iVBORw0KGgo="}}});
+  b.node({{"mesh", b.mesh({{"POSITION", pos}, {"TEXCOORD_0", uv0}}, -1, 0)}});
+  Scene scene;
+  Warnings w;
+  swell::GltfOptions options;
+  options.decode = [](const std::string& name, const unsigned char*, size_t, bool srgb) {
+    swell::TextureImage t;
+    t.path = name;
+    t.width = 1;
+    t.height = 1;
+    t.rgb.assign(3, srgb ? 0.25f : 0.75f);
+    return t;
+  };
+  swell::load_gltf_bytes(b.gltf(), "m.gltf", "", false, glm::mat4(1.0f), scene, w, options);
+  const swell::SceneMaterial& m = scene.materials[scene.triangles[0].material];
+  ASSERT_EQ(scene.textures.size(), 2u);
+  ASSERT_GE(m.diffuse_texture, 0);
+  ASSERT_GE(m.metallic_roughness_texture, 0);
+  EXPECT_EQ(scene.textures[static_cast<size_t>(m.diffuse_texture)].rgb[0], 0.25f);
+  EXPECT_EQ(scene.textures[static_cast<size_t>(m.metallic_roughness_texture)].rgb[0], 0.75f);
 }
 
 TEST(GltfLoader, ReadsCamerasWithTheirNodesTransform) {

@@ -1393,16 +1393,18 @@ TEST(LoaderMtlInput, MtllibNamesWithSpaces) {
 }
 
 // Every MTL key swell does not use warns once, naming the library and line, tinyobjloader's own
-// keys (map_d, bump, Pr, ...) as well as those it does not know; `d 1` (opaque) and Ka (the
-// ambient light a path tracer computes) change nothing and are not warned about.
+// keys (map_d, bump, map_Pr, ...) as well as those it does not know; `d 1` (opaque) and Ka (the
+// ambient light a path tracer computes) change nothing and are not warned about, and Pr and Pm are
+// read (the metallic-roughness material).
 TEST(LoaderMtlInput, EveryIgnoredKeyWarnsOnceNamingTheMtl) {
   const auto dir = fresh_folder("swell_mtl_keys");
-  const std::vector<std::string> keys = {"map_d",  "map_bump", "bump",   "norm",   "Pr",     "Pm",
-                                         "map_Pr", "map_Pm",   "map_Ke", "map_Ks", "map_Ka", "foo"};
+  const std::vector<std::string> keys = {"map_d", "map_Pr", "map_Pm", "map_Ke", "map_bump",
+                                         "bump",  "norm",   "map_Ks", "map_Ka", "foo"};
   std::string mtl = "newmtl m\nKd 1 1 1\nd 1\nKa 0.2 0.2 0.2\n";
   for (const std::string& k : keys) {
     mtl += k + (k[0] == 'm' || k == "bump" || k == "norm" ? " t.png\n" : " 0.5\n");
   }
+  mtl += "Pr 0.5\nPm 0.5\n";                           // read: the metallic-roughness material
   mtl += "newmtl n\nKd 1 1 1\nmap_d t.png\nPr 0.3\n";  // again: no second warning
   MtlLoad l = load_with_mtl(dir, "mtllib a.mtl", "a.mtl", mtl);
   for (size_t i = 0; i < keys.size(); ++i) {
@@ -1414,6 +1416,8 @@ TEST(LoaderMtlInput, EveryIgnoredKeyWarnsOnceNamingTheMtl) {
   EXPECT_EQ(count_containing(l.warnings, "MTL key 'map_d' ignored: alpha"), 1u);
   EXPECT_EQ(count_containing(l.warnings, "'d' ignored"), 0u);
   EXPECT_EQ(count_containing(l.warnings, "'Ka' ignored"), 0u);
+  EXPECT_EQ(count_containing(l.warnings, "'Pr' ignored"), 0u);
+  EXPECT_EQ(count_containing(l.warnings, "'Pm' ignored"), 0u);
   EXPECT_EQ(count_containing(l.warnings, "a.obj"), 0u);
 }
 

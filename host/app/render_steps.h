@@ -33,10 +33,15 @@ void apply_environment_options(SceneFile& scene_file, const RenderOptions& optio
 // when `report`. A scene with no light at all gets a white sky (with a warning).
 Scene load_scene_reporting(const SceneFile& scene_file, const RenderOptions& options, bool report);
 
-// The scene file's camera (or one framing the scene), with the command line's changes; throws
-// swell::Error naming the option (or the scene's camera) when it is unusable.
-Camera resolve_camera(const SceneFile& scene_file, const Scene& scene,
-                      const RenderOptions& options);
+// The scene file's camera (or the glTF model's that --camera names, its first perspective one, or
+// one framing the scene), with the command line's changes; throws swell::Error naming the option
+// (or the scene's camera) when it is unusable. `report`: whether to warn that a glTF scene without
+// a camera is framed from +z.
+Camera resolve_camera(const SceneFile& scene_file, const Scene& scene, const RenderOptions& options,
+                      const RenderSettings& settings, bool report);
+
+// Warns that punctual lights add nothing with --lights bsdf (no BSDF ray hits a delta light).
+void warn_unreachable_lights(const Scene& scene, const RenderSettings& settings);
 
 // The BVH the render options ask for (--spatial-splits).
 BvhBuildOptions bvh_options(const RenderOptions& options);

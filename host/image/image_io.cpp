@@ -190,7 +190,7 @@ const std::vector<float>& srgb_decode_table() {
 namespace {
 
 // The decoding of read_linear_rgb and decode_linear_rgb, from an opened image.
-Image linear_rgb_from(OIIO::ImageInput& in, const std::string& name) {
+Image linear_rgb_from(OIIO::ImageInput& in, const std::string& name, bool srgb = true) {
   const OIIO::ImageSpec spec = in.spec();
   const int nch = spec.nchannels;
   const uint64_t texels = static_cast<uint64_t>(spec.width) * static_cast<uint64_t>(spec.height);
@@ -224,7 +224,9 @@ Image linear_rgb_from(OIIO::ImageInput& in, const std::string& name) {
   for (size_t t = 0; t < texels; ++t) {
     for (size_t k = 0; k < 3; ++k) {
       const size_t src = t * static_cast<size_t>(nch) + static_cast<size_t>(colour[k]);
-      image.pixels[t * 3 + k] = linear ? values[src] : decode[codes[src]];
+      image.pixels[t * 3 + k] = linear ? values[src]
+                                : srgb ? decode[codes[src]]
+                                       : static_cast<float>(codes[src]) / 65535.0f;
     }
   }
   return image;
@@ -241,7 +243,8 @@ Image read_linear_rgb(const std::filesystem::path& path) {
   return linear_rgb_from(*in, path.string());
 }
 
-Image decode_linear_rgb(const std::string& name, const unsigned char* bytes, size_t size) {
+Image decode_linear_rgb(const std::string& name, const unsigned char* bytes, size_t size,
+                        bool srgb) {
   // The format from the file's signature, as glTF asks (its mimeType is optional for a uri): PNG
   // (ISO/IEC 15948, 5.2) or JPEG (ITU T.81, the SOI marker FF D8 and a marker's FF).
   const char* format = nullptr;
@@ -263,7 +266,7 @@ Image decode_linear_rgb(const std::string& name, const unsigned char* bytes, siz
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.depth > 1) throw Error(name + ": cannot read image: it is a volume, not a 2D image");
   check_image_size(name, spec.width, spec.height, spec.nchannels);
-  return linear_rgb_from(*in, name);
+  return linear_rgb_from(*in, name, srgb);
 }
 
 }  // namespace swell

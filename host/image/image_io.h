@@ -69,8 +69,11 @@ Image read_image(const std::filesystem::path& path);
 Image read_linear_rgb(const std::filesystem::path& path);
 
 // The same decoding of an image file held in memory (a glTF data URI or buffer view): a PNG or a
-// JPEG, told apart by its signature. `name` names it in messages.
-Image decode_linear_rgb(const std::string& name, const unsigned char* bytes, size_t size);
+// JPEG, told apart by its signature. `name` names it in messages. `srgb` false: the integer codes
+// are data, not colours (glTF's metallic-roughness texture, section 3.9.2, is linear), and are
+// scaled to [0, 1] without the sRGB decoding.
+Image decode_linear_rgb(const std::string& name, const unsigned char* bytes, size_t size,
+                        bool srgb = true);
 
 // The sRGB transfer function of a linear value in [0, 1].
 float linear_to_srgb(float v);

@@ -89,7 +89,8 @@ struct GltfReader {
   Warnings& warnings;
   GltfContents contents;
   std::map<int, int> materials;  // glTF material (-1 the default) -> scene material
-  std::map<int, int> textures;   // glTF image -> scene texture (-1: not read)
+  // (glTF image, decoded as sRGB colour) -> scene texture (-1: not read)
+  std::map<std::pair<int, bool>, int> textures;
   std::set<std::string> warned;  // warnings given once per file, by kind
   size_t degenerate = 0;
   size_t triangles_added = 0;
@@ -310,8 +311,8 @@ std::pair<const unsigned char*, size_t> image_data(const GltfReader& r, int imag
 
 // The scene texture of glTF image `image`, decoded the first time a material uses it. An image that
 // cannot be decoded is an error naming it.
-int scene_texture(GltfReader& r, int image) {
-  auto found = r.textures.find(image);
+int scene_texture(GltfReader& r, int image, bool srgb) {
+  auto found = r.textures.find({image, srgb});
   if (found != r.textures.end()) return found->second;
   const tinygltf::Image& img = r.model.images[static_cast<size_t>(image)];
   const std::string where = pointer("images", static_cast<size_t>(image));
@@ -319,18 +320,22 @@ int scene_texture(GltfReader& r, int image) {
   // glTF file and the pointer.
   std::filesystem::path path = r.name + "#" + where;
   if (img.bufferView < 0 && !img.uri.empty()) path = r.base_dir / img.uri;
+  // The same image read as data is another texture (add_texture shares textures by their path).
+  if (!srgb) path += "#linear";
   const auto [bytes, size] = image_data(r, image);
   TextureImage decoded;
   try {
-    decoded = r.options.decode(
-        img.bufferView < 0 && !img.uri.empty() ? path.string() : "the embedded image", bytes, size);
+    decoded =
+        r.options.decode(img.bufferView < 0 && !img.uri.empty() ? (r.base_dir / img.uri).string()
+                                                                : "the embedded image",
+                         bytes, size, srgb);
   } catch (const Error& e) {
     r.fail(where + quoted_name(img.name), e.what());
   }
   const int index =
       add_texture(r.scene, path, r.name + ": " + where, r.warnings,
                   [&decoded](const std::filesystem::path&) { return std::move(decoded); });
-  r.textures[image] = index;
+  r.textures[{image, srgb}] = index;
   return index;
 }
 
@@ -408,20 +413,20 @@ GltfMaterialRecord material_record(GltfReader& r, size_t index) {
   return rec;
 }
 
-// The lobes swell has today for a glTF material (docs/gltf.md, "Materials"): base colour as the
-// diffuse colour (times the base-colour texture), the transmitted part as glass of the material's
-// ior and roughness, emission as emissiveFactor x strength.
-SceneMaterial lobes_of(GltfReader& r, const GltfMaterialRecord& rec, const std::string& name,
-                       const std::string& where) {
+// A glTF material as swell's metallic-roughness material (docs/materials-and-textures.md, glTF 2.0
+// Appendix B): base colour, metallic, roughness, KHR_materials_ior, KHR_materials_transmission
+// (thin-walled) and emission as emissiveFactor x strength. What it cannot take yet warns once per
+// file (docs/gltf.md, "Materials").
+SceneMaterial metallic_roughness_of(GltfReader& r, const GltfMaterialRecord& rec,
+                                    const std::string& name, const std::string& where) {
   SceneMaterial m;
   m.name = name;
-  const glm::vec3 base(rec.base_color);
-  m.diffuse = base * (1.0f - rec.transmission);
-  if (rec.transmission > 0.0f) {
-    m.glass = base * rec.transmission;
-    m.ior = rec.ior >= 1.0f ? rec.ior : 1.5f;
-    m.glass_roughness = rec.roughness;
-  }
+  m.metallic_roughness = true;
+  m.diffuse = glm::vec3(rec.base_color);
+  m.metallic = rec.metallic;
+  m.roughness = rec.roughness;
+  m.ior = rec.ior;
+  m.transmission = rec.transmission;
   m.emission = rec.emissive * rec.emissive_strength;
   if (rec.emissive_texture >= 0 && is_nonzero(m.emission)) {
     // Emission that a texture shapes, as a uniform emitter, would be a glowing object.
@@ -429,14 +434,14 @@ SceneMaterial lobes_of(GltfReader& r, const GltfMaterialRecord& rec, const std::
                    ": emissiveTexture is not supported yet; the material does not emit");
     m.emission = glm::vec3(0.0f);
   }
-  // The default material (no "material") is metallic too, but says nothing the file chose.
-  const bool chosen = where != "the default material";
-  if (chosen && (rec.metallic > 0.0f || rec.normal_texture >= 0 ||
-                 rec.metallic_roughness_texture >= 0 || rec.alpha_mode != "OPAQUE")) {
-    r.warn_once("mr",
-                "the glTF metallic-roughness material is not implemented yet: its materials "
-                "render as diffuse base colour (with glass for transmission and emission); "
-                "metallic, roughness, normal maps and alpha are ignored (docs/gltf.md)");
+  // What the material has that swell does not render yet, and what it renders instead.
+  std::vector<std::pair<std::string, std::string>> ignored;
+  if (rec.normal_texture >= 0) ignored.push_back({"normal maps", "the geometry's normals"});
+  if (rec.alpha_mode != "OPAQUE") ignored.push_back({"alphaMode " + rec.alpha_mode, "opaque"});
+  if (rec.thickness > 0.0f) ignored.push_back({"KHR_materials_volume", "thin-walled"});
+  for (const auto& [what, instead] : ignored) {
+    r.warn_once("ignored " + what, where + ": " + what + " not rendered yet: rendered " + instead +
+                                       " (docs/gltf.md, \"Materials\")");
   }
   return m;
 }
@@ -462,15 +467,23 @@ int scene_material(GltfReader& r, int index) {
   } else {
     rec.where = r.name + ": the default material";
   }
-  SceneMaterial sm = lobes_of(r, rec, name, where);
+  SceneMaterial sm = metallic_roughness_of(r, rec, name, where);
   if (rec.base_color_texture >= 0 && !(r.options.replaced && r.options.replaced(name))) {
     const std::string tw =
         pointer("materials", static_cast<size_t>(index)) + "/pbrMetallicRoughness/baseColorTexture";
     const int image = texture_image(r, rec.base_color_texture, tw);
     if (image >= 0) {
-      sm.diffuse_texture = scene_texture(r, image);
+      sm.diffuse_texture = scene_texture(r, image, true);
       // The texture multiplies the factor (section 3.9.2).
     }
+  }
+  // Its B scales metallic and its G roughness (section 3.9.2), read through the triangles' one uv
+  // set, that of the base-colour texture.
+  if (rec.metallic_roughness_texture >= 0 && !(r.options.replaced && r.options.replaced(name))) {
+    const std::string tw = pointer("materials", static_cast<size_t>(index)) +
+                           "/pbrMetallicRoughness/metallicRoughnessTexture";
+    const int image = texture_image(r, rec.metallic_roughness_texture, tw);
+    if (image >= 0) sm.metallic_roughness_texture = scene_texture(r, image, false);
   }
   const int scene_index = static_cast<int>(r.scene.materials.size());
   r.scene.materials.push_back(sm);
@@ -943,8 +956,8 @@ GltfContents load_gltf_bytes(const std::string& bytes, const std::string& name,
                              const GltfOptions& options_in) {
   GltfOptions options = options_in;
   if (!options.decode) {
-    options.decode = [](const std::string& n, const unsigned char* b, size_t s) {
-      Image image = decode_linear_rgb(n, b, s);
+    options.decode = [](const std::string& n, const unsigned char* b, size_t s, bool srgb) {
+      Image image = decode_linear_rgb(n, b, s, srgb);
       TextureImage t;
       t.path = n;
       t.width = image.width;

@@ -55,8 +55,10 @@ struct GltfOptions {
   bool read_files = true;
   // Decodes an image file's bytes into linear RGB; `name` names it in messages. By default
   // OpenImageIO (image_io.h, decode_linear_rgb), the one decoder of every texture: PNG and JPEG
-  // 8-bit are sRGB and decoded as such.
-  std::function<TextureImage(const std::string& name, const unsigned char* bytes, size_t size)>
+  // 8-bit are sRGB and decoded as such when `srgb` (colour textures), as data otherwise (the
+  // metallic-roughness texture).
+  std::function<TextureImage(const std::string& name, const unsigned char* bytes, size_t size,
+                             bool srgb)>
       decode;
 };
 

@@ -19,7 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   swell::GltfOptions options;
   options.read_files = false;
   // An image of fewer than 4 bytes fails to decode; any other is a 2x1 texture.
-  options.decode = [](const std::string& name, const unsigned char*, size_t bytes) {
+  options.decode = [](const std::string& name, const unsigned char*, size_t bytes, bool) {
     if (bytes < 4) throw swell::Error(name + ": cannot read image");
     swell::TextureImage t;
     t.path = name;

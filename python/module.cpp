@@ -27,6 +27,7 @@
 #include "app/render_steps.h"
 #include "cl/device.h"
 #include "core/error.h"
+#include "core/output_file.h"
 #include "image/compare.h"
 #include "image/denoise.h"
 #include "image/image_io.h"
@@ -59,9 +60,6 @@ const std::map<std::string, std::string>& unavailable_options() {
       {"stats_json", "read Render.stats"},
       {"snapshot", "render at each spp instead"},
       {"snapshot_spp", "render at each spp instead"},
-      {"checkpoint", "use the command line"},
-      {"checkpoint_interval", "use the command line"},
-      {"resume", "use the command line"},
       {"quiet", "the module prints no progress"},
       {"aov_files", "Render.aovs holds them, and Render.write(x.exr) writes them as layers"},
       {"aov", "the keyword is aovs=, e.g. aovs=(\"albedo\", \"normal\")"},
@@ -439,10 +437,31 @@ py::object render(PyScene& scene, const py::kwargs& kwargs) {
       control.stop_requested = [&shared] { return shared.stop.load(); };
       control.time_limit_s = options.time_limit_s;
       control.device_memory_limit = options.device_memory_mib << 20;
-      control.host_bytes = pixels * host_bytes_per_pixel(p.infos.size(), false, false);
+      // checkpoint= and resume=, as --checkpoint and --resume (render_command.cpp, render_here).
+      std::optional<Checkpoint> resume;
+      if (!options.resume.empty()) resume = read_checkpoint(options.resume);
+      nlohmann::json identity;
+      if (resume || !options.checkpoint.empty())
+        identity = render_identity(settings, camera, *p.scene);
+      if (resume) check_resume(*resume, identity, options, settings, pixels);
+      if (!options.checkpoint.empty()) {
+        check_output_file("checkpoint", options.checkpoint);
+        control.checkpoint_interval_s = options.checkpoint_interval_s;
+        control.on_checkpoint = [&options, &identity](const FilmPrefix& f) {
+          write_checkpoint(options.checkpoint, identity, f.samples_done, f.film, f.sums);
+        };
+      }
+      control.host_bytes =
+          pixels * host_bytes_per_pixel(p.infos.size(), !options.checkpoint.empty(),
+                                        !options.checkpoint.empty(), settings.aovs.any());
       std::thread worker([&] {
         try {
-          rendered = render_in_process(p.devices, settings, camera, control, std::nullopt, options);
+          rendered = render_in_process(p.devices, settings, camera, control, resume, options);
+          // The finished (or stopped) render's checkpoint, as the command line writes it.
+          if (!options.checkpoint.empty()) {
+            write_checkpoint(options.checkpoint, identity, rendered->result.film.total_samples(),
+                             rendered->result.film, rendered->sums);
+          }
         } catch (...) {
           failure = std::current_exception();
         }
@@ -658,8 +677,9 @@ PYBIND11_MODULE(swell, m) {
         "Renders `scene`. Every option of `swell render` is a keyword: its long name without "
         "'--', with '-' as '_' (--max-bounces: max_bounces); a flag takes True. Values are "
         "checked as the command line checks them, and refused with its message (ValueError); "
-        "keywords not given keep the scene file's value, then the default. output, stats_json, "
-        "snapshot, checkpoint and resume are the command line's: use Render.write and "
+        "keywords not given keep the scene file's value, then the default. checkpoint=, "
+        "checkpoint_interval= and resume= write and continue checkpoints as the command line "
+        "does; output, stats_json and snapshot are the command line's: use Render.write and "
         "Render.stats.\n\n"
         "progress(done_spp, spp, seconds) is called on the calling thread while the render runs. "
         "The GIL is released meanwhile; Ctrl-C stops the render after the batch in flight and "

@@ -78,6 +78,9 @@ def render(
     environment: str | float | Sequence[float] | None = ...,
     environment_strength: float | None = ...,
     time_limit: float | None = ...,
+    checkpoint: str | os.PathLike[str] | None = ...,
+    checkpoint_interval: float | None = ...,
+    resume: str | os.PathLike[str] | None = ...,
     # the module's own
     aovs: Sequence[Literal["albedo", "normal", "depth"]] = ...,
     progress: Callable[[float, int, float], object] | None = ...,

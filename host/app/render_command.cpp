@@ -329,8 +329,6 @@ Camera resolve_camera(const SceneFile& scene_file, const Scene& scene, const Ren
               (given ? "" : " (the scene's camera, not given on the command line)"));
 }
 
-namespace {
-
 // A checkpoint to continue must belong to this render and hold no more than --spp.
 void check_resume(const Checkpoint& resume, const nlohmann::json& identity,
                   const RenderOptions& options, const RenderSettings& settings, uint64_t pixels) {
@@ -349,6 +347,8 @@ void check_resume(const Checkpoint& resume, const nlohmann::json& identity,
                 " samples per pixel, more than --spp " + std::to_string(settings.spp));
   }
 }
+
+namespace {
 
 // "map sky.exr (1024x512), strength 1", "constant (1, 1, 1), strength 1" or "none".
 std::string describe_environment(const Environment& env) {

@@ -43,6 +43,11 @@ Camera resolve_camera(const SceneFile& scene_file, const Scene& scene, const Ren
 // Warns that punctual lights add nothing with --lights bsdf (no BSDF ray hits a delta light).
 void warn_unreachable_lights(const Scene& scene, const RenderSettings& settings);
 
+// A checkpoint to continue (--resume) must belong to this render (`identity`, render_identity)
+// and hold no more than --spp; throws swell::Error naming the file and the first difference.
+void check_resume(const Checkpoint& resume, const nlohmann::json& identity,
+                  const RenderOptions& options, const RenderSettings& settings, uint64_t pixels);
+
 // The BVH the render options ask for (--spatial-splits).
 BvhBuildOptions bvh_options(const RenderOptions& options);
 

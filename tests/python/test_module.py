@@ -37,6 +37,29 @@ def test_render_is_the_command_lines_render_bit_for_bit(swell, cornell, tmp_path
     assert np.array_equal(read_exr(tmp_path / "py.exr"), cli)
 
 
+def test_checkpoint_and_resume_continue_the_command_lines_render_bit_for_bit(swell, cornell,
+                                                                             tmp_path):
+    settings = dict(width=24, height=16, seed=3)
+    straight = swell.render(cornell, spp=8, **settings)
+    # A checkpoint the module writes, continued by the module.
+    ck = tmp_path / "a.ck"
+    half = swell.render(cornell, spp=4, checkpoint=str(ck), **settings)
+    assert ck.exists() and half.spp == 4.0
+    resumed = swell.render(cornell, spp=8, resume=str(ck), **settings)
+    assert np.array_equal(resumed.image, straight.image)
+    # One the command line writes, continued by the module.
+    cli_ck = tmp_path / "cli.ck"
+    code, out = run_cli("render", CORNELL, "--width", "24", "--height", "16", "--seed", "3",
+                        "--spp", "4", "-q", "-o", str(tmp_path / "cli.exr"),
+                        "--checkpoint", str(cli_ck))
+    assert code == 0, out
+    assert np.array_equal(swell.render(cornell, spp=8, resume=str(cli_ck), **settings).image,
+                          straight.image)
+    # Another render's checkpoint is refused with the command line's message.
+    with pytest.raises(ValueError, match="cannot resume: the checkpoint was made with seed"):
+        swell.render(cornell, spp=8, resume=str(ck), width=24, height=16, seed=4)
+
+
 def test_image_is_float32_height_by_width_by_3_with_row_0_the_top(swell, cornell):
     r = swell.render(cornell, width=40, height=30, spp=4)
     assert r.image.dtype == np.float32
@@ -111,8 +134,8 @@ def test_every_option_of_the_command_line_is_a_keyword(swell, cornell):
     flags = {name[2:].replace("-", "_")
              for line in out.splitlines() if line.lstrip().startswith("-")
              for name in line.split()[0].split(",") if name.startswith("--")}
-    unavailable = {"output", "stats_json", "snapshot", "snapshot_spp", "checkpoint",
-                   "checkpoint_interval", "resume", "quiet", "help", "aov_files", "aov"}
+    unavailable = {"output", "stats_json", "snapshot", "snapshot_spp", "quiet", "help",
+                   "aov_files", "aov"}
     keywords = set(swell.render_keywords())
     assert flags - unavailable <= keywords, flags - unavailable - keywords
     assert "aov" in flags and "aovs" in keywords  # --aov is aovs=

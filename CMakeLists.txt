@@ -136,8 +136,11 @@ target_compile_options(swell PRIVATE -Wall -Wextra)
 set_target_properties(swell PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # The Python module `swell` (python/), for SWELL_PYTHON_EXECUTABLE (Debian's /usr/bin/python3).
+# Not in the sanitizer build: an instrumented module cannot load into Debian's uninstrumented
+# Python (AddressSanitizer's runtime must come first), and its C++ is swell_core's, which the
+# sanitizer suite checks through the other tests (docs/testing.md).
 option(SWELL_BUILD_PYTHON "Build the Python module (needs pybind11)" ON)
-if(SWELL_BUILD_PYTHON AND NOT SWELL_BUILD_FUZZERS)
+if(SWELL_BUILD_PYTHON AND NOT SWELL_BUILD_FUZZERS AND NOT SWELL_SANITIZE)
   add_subdirectory(python)
 endif()
 

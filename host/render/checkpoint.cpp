@@ -199,6 +199,9 @@ class Source {
   virtual ~Source() = default;
   // Whether all `n` bytes were there.
   bool read(void* to, size_t n) {
+    // An empty section (a film without AOVs) has no storage: `to` may be null, which memcpy and
+    // istream::read must not be given.
+    if (n == 0) return true;
     if (!read_bytes(to, n)) return false;
     hash_ = fnv1a(to, n, hash_);
     return true;

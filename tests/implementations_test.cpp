@@ -111,7 +111,13 @@ TEST(Implementations, SameSeedAgreesOnEveryReferenceScene) {
                 name.c_str(), w, h, r.settings.spp, c.relmse_mean,
                 static_cast<unsigned long long>(b.stats.total_rays),
                 static_cast<unsigned long long>(a.stats.total_rays));
-    EXPECT_LE(c.relmse_mean, 1e-6) << name;
+    // 1e-6 everywhere but on the metallic DamagedHelmet under the courtyard sky: there 14 of its
+    // 1.76 M rays go another way (the two compilers round differently), as tens do in the other
+    // scenes, but a path that leaves a near-mirror metal in another direction sees another part of
+    // a sky with the sun in it. Measured at 256x256, 16 spp: 8870 pixels differ by more than 1e-5
+    // relative, 8 by more than 1e-2 (up to 0.28 of 2.8), and those 8 are the relMSE of 1.28e-6.
+    const double bound = name == "helmet-courtyard" ? 5e-6 : 1e-6;
+    EXPECT_LE(c.relmse_mean, bound) << name;
     ++compared;
   }
   EXPECT_GE(compared, 4);  // cbox-original, cbox-glossy, cbox-sphere, studio-sunset at least

@@ -26,23 +26,7 @@ Scene calibration_scene() {
   Scene scene;
   scene.materials.push_back(SceneMaterial{"walls", glm::vec3(0.7f), glm::vec3(0.0f)});
   scene.materials.push_back(SceneMaterial{"light", glm::vec3(0.0f), glm::vec3(12.0f)});
-  const auto corner = [](int x, int y, int z) {
-    return glm::vec3(x ? 1.0f : -1.0f, y ? 1.0f : -1.0f, z ? 1.0f : -1.0f);
-  };
-  const int faces[6][4][3] = {
-      {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}}, {{0, 1, 0}, {0, 1, 1}, {1, 1, 1}, {1, 1, 0}},
-      {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}}, {{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}},
-      {{0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}}, {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}},
-  };
-  for (const auto& f : faces) {
-    glm::vec3 q[4];
-    for (int i = 0; i < 4; ++i) q[i] = corner(f[i][0], f[i][1], f[i][2]);
-    for (Triangle t : {Triangle{{q[0], q[1], q[2]}, 0}, Triangle{{q[0], q[2], q[3]}, 0}}) {
-      const glm::vec3 n = glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]);
-      if (glm::dot(n, -(t.v[0] + t.v[1] + t.v[2])) < 0.0f) std::swap(t.v[1], t.v[2]);
-      scene.triangles.push_back(t);
-    }
-  }
+  append_inward_box(scene, 0);
   // Facing down (-y): (b - a) x (c - a) = (0, -0.36, 0).
   const glm::vec3 a(-0.3f, 0.99f, -0.3f), b(0.3f, 0.99f, -0.3f), c(0.3f, 0.99f, 0.3f),
       d(-0.3f, 0.99f, 0.3f);

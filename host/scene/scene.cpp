@@ -142,4 +142,26 @@ Camera default_camera(const Bounds& bounds, float fov_degrees) {
   return c;
 }
 
+void append_inward_box(Scene& scene, int material) {
+  const auto corner = [](int x, int y, int z) {
+    return glm::vec3(x ? 1.0f : -1.0f, y ? 1.0f : -1.0f, z ? 1.0f : -1.0f);
+  };
+  const int faces[6][4][3] = {
+      {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}}, {{0, 1, 0}, {0, 1, 1}, {1, 1, 1}, {1, 1, 0}},
+      {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}}, {{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}},
+      {{0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}}, {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}},
+  };
+  for (const auto& f : faces) {
+    glm::vec3 q[4];
+    for (int i = 0; i < 4; ++i) q[i] = corner(f[i][0], f[i][1], f[i][2]);
+    for (Triangle t :
+         {Triangle{{q[0], q[1], q[2]}, material}, Triangle{{q[0], q[2], q[3]}, material}}) {
+      // Wound so that the normal points into the box, towards its centre.
+      const glm::vec3 n = glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]);
+      if (glm::dot(n, -(t.v[0] + t.v[1] + t.v[2])) < 0.0f) std::swap(t.v[1], t.v[2]);
+      scene.triangles.push_back(t);
+    }
+  }
+}
+
 }  // namespace swell

@@ -236,4 +236,8 @@ struct Scene {
 // centre of the bounds, far enough that the larger of width and height fits the field of view.
 Camera default_camera(const Bounds& bounds, float fov_degrees = 40.0f);
 
+// Appends the 12 triangles of the box [-1, 1]^3 in `material`, each wound so that its normal
+// points into the box: the closed furnace box of the tests and of --device auto's calibration.
+void append_inward_box(Scene& scene, int material);
+
 }  // namespace swell

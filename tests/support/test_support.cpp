@@ -60,26 +60,7 @@ RenderResult render(const DeviceContext& device, const Scene& scene, const Rende
 Scene closed_box(glm::vec3 albedo, glm::vec3 emission) {
   Scene scene;
   scene.materials.push_back(SceneMaterial{"wall", albedo, emission});
-  auto corner = [](int x, int y, int z) {
-    return glm::vec3(x ? 1.0f : -1.0f, y ? 1.0f : -1.0f, z ? 1.0f : -1.0f);
-  };
-  const int faces[6][4][3] = {
-      {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}}, {{0, 1, 0}, {0, 1, 1}, {1, 1, 1}, {1, 1, 0}},
-      {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}}, {{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}},
-      {{0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}}, {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}},
-  };
-  for (const auto& f : faces) {
-    glm::vec3 q[4];
-    for (int i = 0; i < 4; ++i) q[i] = corner(f[i][0], f[i][1], f[i][2]);
-    scene.triangles.push_back(Triangle{{q[0], q[1], q[2]}, 0});
-    scene.triangles.push_back(Triangle{{q[0], q[2], q[3]}, 0});
-  }
-  // Wind every triangle so its normal points into the box (the emitting side).
-  for (Triangle& t : scene.triangles) {
-    glm::vec3 n = glm::cross(t.v[1] - t.v[0], t.v[2] - t.v[0]);
-    glm::vec3 centroid = (t.v[0] + t.v[1] + t.v[2]) / 3.0f;
-    if (glm::dot(n, -centroid) < 0.0f) std::swap(t.v[1], t.v[2]);
-  }
+  append_inward_box(scene, 0);
   return scene;
 }
 

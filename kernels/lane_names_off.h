@@ -84,7 +84,10 @@
 #undef same_side
 #undef shade_material_vertex
 #undef texels_bilinear
-#undef texture_at_uv
+#undef texel_pair
+#undef texture_rgba
+#undef texture_at_hit
+#undef textured_lanes
 #undef diffuse_albedo
 #undef env_atan2
 #undef env_direction_to_uv

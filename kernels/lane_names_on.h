@@ -54,7 +54,10 @@
 #define power_heuristic power_heuristic_lanes
 // textures.h, environment.h
 #define texels_bilinear texels_bilinear_lanes
-#define texture_at_uv texture_at_uv_lanes
+#define texel_pair texel_pair_lanes
+#define texture_rgba texture_rgba_lanes
+#define texture_at_hit texture_at_hit_lanes
+#define textured_lanes textured_lanes_lanes
 #define diffuse_albedo diffuse_albedo_lanes
 #define env_atan2 env_atan2_lanes
 #define env_direction_to_uv env_direction_to_uv_lanes

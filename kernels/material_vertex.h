@@ -28,32 +28,24 @@ SWELL_INLINE lane_int same_side(lane_vec3 w, lane_vec3 n, lane_float local_z) {
   return ((g > 0.0f) & (local_z > 0.0f)) | ((g < 0.0f) & (local_z < 0.0f));
 }
 
-// A metallic-roughness material's texture (Material::mr_texture_*) at the hit point, in the lanes
+// A metallic-roughness material's texture (Material::mr_texture) at the hit point, in the lanes
 // whose material has one and whose triangle has vt: its B multiplies the metallic factor and its G
 // the roughness, so G^2 multiplies alpha (glTF 2.0, 5.22, metallicRoughnessTexture).
 SWELL_INLINE void mr_textures(const SceneView* scene, lane_int material, lane_int prim,
                               lane_float b1, lane_float b2, lane_int alive, MetallicRoughness* mr) {
-#define SWELL_MAT_MR_WIDTH(i) scene->materials[i].mr_texture_width
+#define SWELL_MAT_MR_TEXTURE(i) scene->materials[i].mr_texture
 #define SWELL_TRI_UVS(i) scene->triangles[i].uvs
-  lane_int width = lane_gather_int(SWELL_MAT_MR_WIDTH, material);
-  lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
-#undef SWELL_TRI_UVS
-  lane_int textured = alive & (width > 0) & (uvs >= 0);
-  if (!lane_any(textured)) return;
-  lane_int m = select((lane_int)(0), material, textured);
-  uvs = select((lane_int)(0), uvs, textured);
-#define SWELL_MAT_MR_OFFSET(i) scene->materials[i].mr_texture_offset
-#define SWELL_MAT_MR_HEIGHT(i) scene->materials[i].mr_texture_height
 #define SWELL_MAT_ALPHA(i) scene->materials[i].alpha
-  lane_int offset = lane_gather_int(SWELL_MAT_MR_OFFSET, m);
-  width = max(lane_gather_int(SWELL_MAT_MR_WIDTH, m), (lane_int)(1));
-  lane_int height = max(lane_gather_int(SWELL_MAT_MR_HEIGHT, m), (lane_int)(1));
-  lane_float alpha = lane_gather_float(SWELL_MAT_ALPHA, m);
-#undef SWELL_MAT_MR_OFFSET
-#undef SWELL_MAT_MR_WIDTH
-#undef SWELL_MAT_MR_HEIGHT
+  lane_int texture = lane_gather_int(SWELL_MAT_MR_TEXTURE, material);
+  lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
+  lane_int textured = textured_lanes(alive, &texture, &uvs);
+  if (!lane_any(textured)) return;
+  lane_float alpha = lane_gather_float(SWELL_MAT_ALPHA, select((lane_int)(0), material, textured));
+#undef SWELL_MAT_MR_TEXTURE
+#undef SWELL_TRI_UVS
 #undef SWELL_MAT_ALPHA
-  lane_vec3 texel = texture_at_uv(scene, uvs, b1, b2, offset, width, height);
+  lane_float unused_alpha;
+  lane_vec3 texel = texture_at_hit(scene, texture, uvs, b1, b2, &unused_alpha);
   mr->metallic = select(mr->metallic, mr->metallic * texel.z, textured);
   mr->alpha = select(mr->alpha, fmax(alpha * texel.y * texel.y, SWELL_MIN_ALPHA), textured);
 }

@@ -1,5 +1,5 @@
-// Texture lookups: bilinear filtering of the texel buffer, and a material's textured diffuse
-// colour.
+// Texture lookups: the texture table's samplers (wrap modes, filters, transforms) over the texel
+// buffer, and a material's textured diffuse colour.
 //
 // Texels are linear (8-bit files were decoded from sRGB on the host before anything filters
 // them, as pbrt does), so filtering averages radiometric values. Texel (i, j) of a width x height
@@ -44,12 +44,94 @@ SWELL_INLINE lane_vec3 texels_bilinear(__global const float4* texels, lane_int o
   return v3_add(v3_scale(top, 1.0f - wt), v3_scale(bottom, wt));
 }
 
-// The texture of `width` x `height` texels from `offset` at the hit point of barycentrics (b1, b2)
-// on a triangle with the TriangleUVs `uvs`: bilinear at the interpolated texture coordinates, which
-// repeat in both directions, vt's v = 0 being the image's bottom row.
-SWELL_INLINE lane_vec3 texture_at_uv(const SceneView* scene, lane_int uvs, lane_float b1,
-                                     lane_float b2, lane_int offset, lane_int width,
-                                     lane_int height) {
+// One axis of a texture lookup (texture_rgba): `s` in [0, 1] across the image before wrapping
+// (any value), `size` texels on the axis, `wrap` a SWELL_WRAP_*, `nearest` whether the filter is
+// SWELL_FILTER_NEAREST. Sets the two texels to blend, i0 with weight 1 - *w and i1 with *w; both
+// are inside [0, size). Wrapping is done on the coordinate first, so that any value, even an
+// infinite or NaN one, reads inside the image with finite weights: repeat keeps the fractional
+// part, mirrored repeat folds the period [0, 2) onto [0, 1], clamp-to-edge clamps
+// (glTF 2.0, 5.26.1). A bilinear neighbour past an edge is the texel across it for repeat, and the
+// edge texel itself for the other two (the mirror image of the edge texel is the edge texel).
+SWELL_INLINE void texel_pair(lane_float s, lane_int size, lane_int wrap, lane_int nearest,
+                             lane_int* i0, lane_int* i1, lane_float* w) {
+  lane_float folded = s - 2.0f * floor(0.5f * s);
+  lane_float mirrored = select(folded, 2.0f - folded, folded > 1.0f);
+  lane_float wrapped = select(s - floor(s), mirrored, wrap == SWELL_WRAP_MIRRORED_REPEAT);
+  wrapped = select(wrapped, s, wrap == SWELL_WRAP_CLAMP_TO_EDGE);
+  // Clamps for clamp-to-edge, and takes a NaN (from an infinite or NaN s) to 0: fmax returns the
+  // other argument of a NaN.
+  wrapped = fmin(fmax(wrapped, 0.0f), 1.0f);
+  lane_float x = wrapped * lane_convert_float(size);
+  const lane_int zero = 0;
+  lane_int last = size - 1;
+  // Nearest: the texel that x lies in (x = size, the far edge, reads the last one).
+  lane_int in = clamp(lane_convert_int(floor(x)), zero, last);
+  // Linear: the texels whose centres surround x, at most one outside the image.
+  lane_float f = x - 0.5f;
+  lane_float f0 = floor(f);
+  lane_int a = lane_convert_int(f0), b = a + 1;
+  lane_int repeat = wrap == SWELL_WRAP_REPEAT;
+  a = select(a, select(zero, last, repeat), a < 0);
+  b = select(b, select(last, zero, repeat), b > last);
+  *i0 = select(clamp(a, zero, last), in, nearest);
+  *i1 = select(clamp(b, zero, last), in, nearest);
+  *w = select(f - f0, (lane_float)(0.0f), nearest);
+}
+
+// The RGB of texture `texture` (an index into the texture table) at image position (s, t) (s from
+// the left edge, t from the top, [0, 1] across the image), read with its sampler's wrap modes and
+// filter; its alpha goes to *alpha. Each lane's `texture` must be a valid index.
+SWELL_INLINE lane_vec3 texture_rgba(const SceneView* scene, lane_int texture, lane_float s,
+                                    lane_float t, lane_float* alpha) {
+#define SWELL_TEX_FIELD(i) scene->textures[i]
+#define SWELL_TEX_OFFSET(i) SWELL_TEX_FIELD(i).offset
+#define SWELL_TEX_WIDTH(i) SWELL_TEX_FIELD(i).width
+#define SWELL_TEX_HEIGHT(i) SWELL_TEX_FIELD(i).height
+#define SWELL_TEX_WRAP_S(i) SWELL_TEX_FIELD(i).wrap_s
+#define SWELL_TEX_WRAP_T(i) SWELL_TEX_FIELD(i).wrap_t
+#define SWELL_TEX_FILTER(i) SWELL_TEX_FIELD(i).filter
+  lane_int offset = lane_gather_int(SWELL_TEX_OFFSET, texture);
+  lane_int width = max(lane_gather_int(SWELL_TEX_WIDTH, texture), (lane_int)(1));
+  lane_int height = max(lane_gather_int(SWELL_TEX_HEIGHT, texture), (lane_int)(1));
+  lane_int wrap_s = lane_gather_int(SWELL_TEX_WRAP_S, texture);
+  lane_int wrap_t = lane_gather_int(SWELL_TEX_WRAP_T, texture);
+  lane_int nearest = lane_gather_int(SWELL_TEX_FILTER, texture) == SWELL_FILTER_NEAREST;
+#undef SWELL_TEX_FIELD
+#undef SWELL_TEX_OFFSET
+#undef SWELL_TEX_WIDTH
+#undef SWELL_TEX_HEIGHT
+#undef SWELL_TEX_WRAP_S
+#undef SWELL_TEX_WRAP_T
+#undef SWELL_TEX_FILTER
+  lane_int i0, i1, j0, j1;
+  lane_float ws, wt;
+  texel_pair(s, width, wrap_s, nearest, &i0, &i1, &ws);
+  texel_pair(t, height, wrap_t, nearest, &j0, &j1, &wt);
+  lane_int r0 = offset + j0 * width, r1 = offset + j1 * width;
+#define SWELL_TEXEL(i) scene->texels[i]
+#define SWELL_TEXEL_ALPHA(i) scene->texels[i].w
+  lane_vec3 c00 = lane_gather_xyz(SWELL_TEXEL, r0 + i0);
+  lane_vec3 c10 = lane_gather_xyz(SWELL_TEXEL, r0 + i1);
+  lane_vec3 c01 = lane_gather_xyz(SWELL_TEXEL, r1 + i0);
+  lane_vec3 c11 = lane_gather_xyz(SWELL_TEXEL, r1 + i1);
+  lane_float a00 = lane_gather_float(SWELL_TEXEL_ALPHA, r0 + i0);
+  lane_float a10 = lane_gather_float(SWELL_TEXEL_ALPHA, r0 + i1);
+  lane_float a01 = lane_gather_float(SWELL_TEXEL_ALPHA, r1 + i0);
+  lane_float a11 = lane_gather_float(SWELL_TEXEL_ALPHA, r1 + i1);
+#undef SWELL_TEXEL
+#undef SWELL_TEXEL_ALPHA
+  lane_vec3 top = v3_add(v3_scale(c00, 1.0f - ws), v3_scale(c10, ws));
+  lane_vec3 bottom = v3_add(v3_scale(c01, 1.0f - ws), v3_scale(c11, ws));
+  *alpha = (1.0f - wt) * (a00 * (1.0f - ws) + a10 * ws) + wt * (a01 * (1.0f - ws) + a11 * ws);
+  return v3_add(v3_scale(top, 1.0f - wt), v3_scale(bottom, wt));
+}
+
+// Texture `texture` (an index into the texture table, valid in every lane) at the hit point of
+// barycentrics (b1, b2) on a triangle with the TriangleUVs `uvs` (valid too): the texture
+// coordinates interpolated, mapped to the image by the texture's transform
+// (TextureDesc::transform), and read by texture_rgba. Its alpha goes to *alpha.
+SWELL_INLINE lane_vec3 texture_at_hit(const SceneView* scene, lane_int texture, lane_int uvs,
+                                      lane_float b1, lane_float b2, lane_float* alpha) {
 #define SWELL_UV0(i) scene->uvs[i].uv[0]
 #define SWELL_UV1(i) scene->uvs[i].uv[1]
 #define SWELL_UV2(i) scene->uvs[i].uv[2]
@@ -67,40 +149,56 @@ SWELL_INLINE lane_vec3 texture_at_uv(const SceneView* scene, lane_int uvs, lane_
 #undef SWELL_UV3
 #undef SWELL_UV4
 #undef SWELL_UV5
-  // Repeat: the fractional parts, in [0, 1]; v = 0 is the bottom row, row 0 the top.
-  u -= floor(u);
-  v -= floor(v);
-  return texels_bilinear(scene->texels, offset, width, height, u * lane_convert_float(width),
-                         (1.0f - v) * lane_convert_float(height), 1);
+#define SWELL_TEX_M0(i) scene->textures[i].transform[0]
+#define SWELL_TEX_M1(i) scene->textures[i].transform[1]
+#define SWELL_TEX_M2(i) scene->textures[i].transform[2]
+#define SWELL_TEX_M3(i) scene->textures[i].transform[3]
+#define SWELL_TEX_M4(i) scene->textures[i].transform[4]
+#define SWELL_TEX_M5(i) scene->textures[i].transform[5]
+  lane_float s = lane_gather_float(SWELL_TEX_M0, texture) * u +
+                 lane_gather_float(SWELL_TEX_M1, texture) * v +
+                 lane_gather_float(SWELL_TEX_M2, texture);
+  lane_float t = lane_gather_float(SWELL_TEX_M3, texture) * u +
+                 lane_gather_float(SWELL_TEX_M4, texture) * v +
+                 lane_gather_float(SWELL_TEX_M5, texture);
+#undef SWELL_TEX_M0
+#undef SWELL_TEX_M1
+#undef SWELL_TEX_M2
+#undef SWELL_TEX_M3
+#undef SWELL_TEX_M4
+#undef SWELL_TEX_M5
+  return texture_rgba(scene, texture, s, t, alpha);
+}
+
+// Which lanes read a material texture: alive, with a texture (`texture` >= 0) and a triangle with
+// texture coordinates (`uvs` >= 0). The indices of the other lanes are set to 0, a valid entry,
+// so that their gathers read inside the buffers (texture_at_hit's contract).
+SWELL_INLINE lane_int textured_lanes(lane_int alive, lane_int* texture, lane_int* uvs) {
+  lane_int textured = alive & (*texture >= 0) & (*uvs >= 0);
+  *texture = select((lane_int)(0), *texture, textured);
+  *uvs = select((lane_int)(0), *uvs, textured);
+  return textured;
 }
 
 // The diffuse colour of each lane's material at its hit point (triangle prim, barycentrics b1,
-// b2): Material::diffuse, times the material's texture (texture_at_uv) where it has one and the
+// b2): Material::diffuse, times the material's texture (texture_at_hit) where it has one and the
 // triangle has vt (as MTL's map_Kd multiplies Kd).
 SWELL_INLINE lane_vec3 diffuse_albedo(__constant const FrameConstants* fc, const SceneView* scene,
                                       lane_int material, lane_int prim, lane_float b1,
                                       lane_float b2, lane_int alive) {
 #define SWELL_MAT_DIFFUSE(i) scene->materials[i].diffuse
-#define SWELL_MAT_TEX_WIDTH(i) scene->materials[i].texture_width
+#define SWELL_MAT_DIFFUSE_TEXTURE(i) scene->materials[i].diffuse_texture
 #define SWELL_TRI_UVS(i) scene->triangles[i].uvs
   lane_vec3 albedo = lane_gather_vec3(SWELL_MAT_DIFFUSE, material);
   if (!fc->has_textures) return albedo;
-  lane_int width = lane_gather_int(SWELL_MAT_TEX_WIDTH, material);
+  lane_int texture = lane_gather_int(SWELL_MAT_DIFFUSE_TEXTURE, material);
   lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
 #undef SWELL_MAT_DIFFUSE
+#undef SWELL_MAT_DIFFUSE_TEXTURE
 #undef SWELL_TRI_UVS
-  lane_int textured = alive & (width > 0) & (uvs >= 0);
+  lane_int textured = textured_lanes(alive, &texture, &uvs);
   if (!lane_any(textured)) return albedo;
-  lane_int m = select((lane_int)(0), material, textured);
-  uvs = select((lane_int)(0), uvs, textured);
-#define SWELL_MAT_TEX_OFFSET(i) scene->materials[i].texture_offset
-#define SWELL_MAT_TEX_HEIGHT(i) scene->materials[i].texture_height
-  lane_int offset = lane_gather_int(SWELL_MAT_TEX_OFFSET, m);
-  width = max(lane_gather_int(SWELL_MAT_TEX_WIDTH, m), (lane_int)(1));
-  lane_int height = max(lane_gather_int(SWELL_MAT_TEX_HEIGHT, m), (lane_int)(1));
-#undef SWELL_MAT_TEX_OFFSET
-#undef SWELL_MAT_TEX_WIDTH
-#undef SWELL_MAT_TEX_HEIGHT
-  lane_vec3 texel = texture_at_uv(scene, uvs, b1, b2, offset, width, height);
+  lane_float alpha;
+  lane_vec3 texel = texture_at_hit(scene, texture, uvs, b1, b2, &alpha);
   return v3_select(albedo, v3_mul(albedo, texel), textured);
 }

@@ -377,7 +377,7 @@ TEST(GltfLoader, MapsMaterialsAndTransformsTextureCoordinates) {
   EXPECT_EQ(red.name, "red");
   EXPECT_EQ(red.diffuse, glm::vec3(0.8f, 0.1f, 0.1f));
   EXPECT_EQ(red.emission, glm::vec3(4, 2, 0));
-  EXPECT_EQ(red.diffuse_texture, 0);
+  EXPECT_EQ(red.diffuse_texture.image, 0);
   ASSERT_EQ(scene.textures.size(), 1u);
   // TEXCOORD_1 (0.5, 0) scaled by 2 and offset by (0.5, 0) is (1.5, 0); swell's v is 1 - v.
   EXPECT_FLOAT_EQ(scene.triangles[0].uv[1].x, 1.5f);
@@ -393,7 +393,7 @@ TEST(GltfLoader, MapsMaterialsAndTransformsTextureCoordinates) {
   EXPECT_FLOAT_EQ(glass.roughness, 0.2f);
   EXPECT_FLOAT_EQ(glass.ior, 1.33f);
   EXPECT_FLOAT_EQ(glass.transmission, 1.0f);
-  EXPECT_EQ(glass.metallic_roughness_texture, -1);
+  EXPECT_EQ(glass.metallic_roughness_texture.image, -1);
   ASSERT_EQ(c.materials.size(), 2u);
   EXPECT_FLOAT_EQ(c.materials[1].transmission, 1.0f);
 }
@@ -424,10 +424,10 @@ TEST(GltfLoader, MetallicRoughnessTextureIsReadAsData) {
   swell::load_gltf_bytes(b.gltf(), "m.gltf", "", false, glm::mat4(1.0f), scene, w, options);
   const swell::SceneMaterial& m = scene.materials[scene.triangles[0].material];
   ASSERT_EQ(scene.textures.size(), 2u);
-  ASSERT_GE(m.diffuse_texture, 0);
-  ASSERT_GE(m.metallic_roughness_texture, 0);
-  EXPECT_EQ(scene.textures[static_cast<size_t>(m.diffuse_texture)].rgb[0], 0.25f);
-  EXPECT_EQ(scene.textures[static_cast<size_t>(m.metallic_roughness_texture)].rgb[0], 0.75f);
+  ASSERT_GE(m.diffuse_texture.image, 0);
+  ASSERT_GE(m.metallic_roughness_texture.image, 0);
+  EXPECT_EQ(scene.textures[static_cast<size_t>(m.diffuse_texture.image)].rgb[0], 0.25f);
+  EXPECT_EQ(scene.textures[static_cast<size_t>(m.metallic_roughness_texture.image)].rgb[0], 0.75f);
 }
 
 TEST(GltfLoader, ReadsCamerasWithTheirNodesTransform) {
@@ -624,7 +624,7 @@ TEST(GltfLoader, EmbeddedImagesDecodeAsTheSameFileDoes) {
     ASSERT_EQ(scene.textures.size(), 1u) << in_view;
     EXPECT_EQ(scene.textures[0].width, 2);
     EXPECT_EQ(scene.textures[0].rgb, expected.rgb) << in_view;
-    EXPECT_EQ(scene.materials[scene.triangles[0].material].diffuse_texture, 0);
+    EXPECT_EQ(scene.materials[scene.triangles[0].material].diffuse_texture.image, 0);
   }
   // A buffer view past its buffer is an error naming the image's reference.
   Builder b = one_triangle();

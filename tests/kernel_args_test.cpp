@@ -115,10 +115,11 @@ TEST(KernelArgs, ProbeKernelsMatchTheirTable) {
 // kernel argument for each of their buffers.
 TEST(KernelArgs, SceneAndKindQueuesExpandToTheirBuffers) {
   std::vector<KernelArg> shade = ShadeArgs::table();
-  ASSERT_GE(shade.size(), 9u);
+  ASSERT_GE(shade.size(), 10u);
   EXPECT_STREQ(shade[1].name, "triangles");
   EXPECT_STREQ(shade[4].name, "delta_lights");
-  EXPECT_STREQ(shade[8].name, "env_cdf");
+  EXPECT_STREQ(shade[7].name, "textures");
+  EXPECT_STREQ(shade[9].name, "env_cdf");
   size_t queues = 0;
   for (const KernelArg& a : IntersectSortedArgs::table()) {
     queues += std::string(a.name).ends_with("_queue") ? 1 : 0;

@@ -1353,7 +1353,7 @@ TEST(LoaderMtlInput, BackslashTexturePathsAreFound) {
                             "newmtl m\nKd 1 1 1\nmap_Kd textures\\wood.png\n");
   ASSERT_EQ(l.read.size(), 1u);
   EXPECT_EQ(l.read[0], dir / "textures/wood.png");
-  EXPECT_GE(l.scene.materials[0].diffuse_texture, 0);
+  EXPECT_GE(l.scene.materials[0].diffuse_texture.image, 0);
 }
 
 // The MTL spec gives -o, -s and -t one to three numbers (u [v [w]]); tinyobjloader always takes

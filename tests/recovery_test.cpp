@@ -334,7 +334,7 @@ TEST(CheckpointIdentity, SceneChangesAreRefusedNamingWhatDiffers) {
   base.materials[0].name = "wall";
   base.materials[0].glossy = glm::vec3(0.3f);
   base.materials[0].roughness = 0.4f;
-  base.materials[0].diffuse_texture = 0;
+  base.materials[0].diffuse_texture.image = 0;
   base.materials.push_back(SceneMaterial{"lamp", glm::vec3(0.5f), glm::vec3(4.0f)});
   base.triangles[2].material = 1;
   for (Triangle& t : base.triangles) {
@@ -367,8 +367,12 @@ TEST(CheckpointIdentity, SceneChangesAreRefusedNamingWhatDiffers) {
       {"materials.lamp.emission = [4.0,4.0,4.0]",
        [](Scene& s, Camera&) { s.materials[1].emission = glm::vec3(5.0f); }},
       {"materials.wall.diffuse = [0.5", [](Scene& s, Camera&) { s.materials[0].diffuse.y = 0.6f; }},
-      {"materials.wall.diffuse_texture = 0",
-       [](Scene& s, Camera&) { s.materials[0].diffuse_texture = -1; }},
+      {"materials.wall.diffuse_texture.image = 0",
+       [](Scene& s, Camera&) { s.materials[0].diffuse_texture.image = -1; }},
+      {"materials.wall.diffuse_texture.wrap_s = 0",
+       [](Scene& s, Camera&) {
+         s.materials[0].diffuse_texture.sampler.wrap_s = TextureSampler::Wrap::clamp_to_edge;
+       }},
       {"materials.extra = absent", [](Scene& s, Camera&) { s.find_or_add_material("extra"); }},
       {"textures[0].texels", [](Scene& s, Camera&) { s.textures[0].rgb[4] = 0.55f; }},
       {"textures[0].height = 1",

@@ -686,7 +686,7 @@ TEST(MetallicRoughness, TextureScalesMetallicAndRoughness) {
       t.width = t.height = 2;
       for (int texel = 0; texel < 4; ++texel) t.rgb.insert(t.rgb.end(), {0.25f, 0.5f, 0.0f});
       s.textures.push_back(t);
-      m.metallic_roughness_texture = static_cast<int>(s.textures.size() - 1);
+      m.metallic_roughness_texture.image = static_cast<int>(s.textures.size() - 1);
       for (Triangle& tri : s.triangles) {
         if (tri.material != static_cast<int>(i)) continue;
         tri.has_uvs = true;

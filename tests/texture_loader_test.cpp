@@ -253,7 +253,7 @@ TEST(TexturesMtl, MapKdIsReadRelativeToTheMtlFolder) {
   EXPECT_EQ(scene.textures[0].width, 1);
   EXPECT_NEAR(scene.textures[0].rgb[0], 0.2158605f, 1e-7f);
   ASSERT_EQ(scene.materials.size(), 1u);
-  EXPECT_EQ(scene.materials[0].diffuse_texture, 0);
+  EXPECT_EQ(scene.materials[0].diffuse_texture.image, 0);
   EXPECT_EQ(scene.materials[0].diffuse, glm::vec3(0.5f, 0.25f, 1.0f)) << "Kd multiplies";
 }
 
@@ -269,8 +269,8 @@ TEST(TexturesMtl, MapKdWithoutKdIsTheTextureTimesOne) {
   ASSERT_EQ(scene.materials.size(), 2u);
   EXPECT_EQ(scene.materials[0].diffuse, glm::vec3(1.0f)) << "tinyobjloader's 0.6 is not used";
   EXPECT_EQ(scene.materials[1].diffuse, glm::vec3(0.0f)) << "Kd 0 0 0 given";
-  EXPECT_EQ(scene.materials[0].diffuse_texture, 0);
-  EXPECT_EQ(scene.materials[1].diffuse_texture, 0) << "one image for both";
+  EXPECT_EQ(scene.materials[0].diffuse_texture.image, 0);
+  EXPECT_EQ(scene.materials[1].diffuse_texture.image, 0) << "one image for both";
   EXPECT_EQ(scene.textures.size(), 1u);
 }
 
@@ -295,8 +295,8 @@ TEST(TexturesMtl, ASharedFileIsReadOnce) {
   for (const Triangle& t : scene.triangles) used.insert(t.material);
   int textured = 0;
   for (int m : used) {
-    EXPECT_EQ(scene.materials[static_cast<size_t>(m)].diffuse_texture, 0) << m;
-    textured += scene.materials[static_cast<size_t>(m)].diffuse_texture == 0;
+    EXPECT_EQ(scene.materials[static_cast<size_t>(m)].diffuse_texture.image, 0) << m;
+    textured += scene.materials[static_cast<size_t>(m)].diffuse_texture.image == 0;
   }
   EXPECT_EQ(textured, 4) << "a and b of a.obj, a of b.obj, j";
 }
@@ -323,7 +323,7 @@ TEST(TexturesMtl, MissingTextureWarnsNamingTheMtlFileAndLine) {
       << all;
   EXPECT_NE(all.find(b + ":2: map_Kd 'nothing.png' of material 'other'"), std::string::npos) << all;
   EXPECT_TRUE(scene.textures.empty());
-  for (const SceneMaterial& m : scene.materials) EXPECT_EQ(m.diffuse_texture, -1) << m.name;
+  for (const SceneMaterial& m : scene.materials) EXPECT_EQ(m.diffuse_texture.image, -1) << m.name;
   EXPECT_EQ(scene.materials[static_cast<size_t>(scene.find_or_add_material("lost"))].diffuse,
             glm::vec3(0.5f))
       << "its colour alone";
@@ -385,7 +385,8 @@ TEST(TexturesJson, DiffuseTextureIsRelativeToTheSceneFile) {
   Scene scene = load_scene(f, w);
   ASSERT_EQ(scene.textures.size(), 1u);
   EXPECT_EQ(scene.textures[0].width, 2);
-  EXPECT_EQ(scene.materials[static_cast<size_t>(scene.triangles[0].material)].diffuse_texture, 0);
+  EXPECT_EQ(scene.materials[static_cast<size_t>(scene.triangles[0].material)].diffuse_texture.image,
+            0);
   EXPECT_NE(joined(w).find("\"materials.n\" is unused"), std::string::npos) << joined(w);
 }
 
@@ -400,7 +401,7 @@ TEST(TexturesJson, MissingTextureWarnsNamingTheFileAndKey) {
                            (d / "nope.png").string() + ": file not found"),
             std::string::npos)
       << joined(w);
-  EXPECT_EQ(scene.materials[0].diffuse_texture, -1);
+  EXPECT_EQ(scene.materials[0].diffuse_texture.image, -1);
   EXPECT_EQ(scene.materials[0].diffuse, glm::vec3(0.3f));
 }
 
@@ -730,12 +731,12 @@ TEST(StudioSunset, ReferenceSceneLoads) {
   EXPECT_NEAR(checker.rgb[2], decode8(200), 1e-6);
   const SceneMaterial& ground =
       scene.materials[static_cast<size_t>(scene.find_or_add_material("ground"))];
-  EXPECT_EQ(ground.diffuse_texture, 0);
+  EXPECT_EQ(ground.diffuse_texture.image, 0);
   EXPECT_EQ(ground.diffuse, glm::vec3(1.0f));
   const SceneMaterial& bunny =
       scene.materials[static_cast<size_t>(scene.find_or_add_material("bunny"))];
   EXPECT_EQ(bunny.diffuse, glm::vec3(0.8f));
-  EXPECT_EQ(bunny.diffuse_texture, -1);
+  EXPECT_EQ(bunny.diffuse_texture.image, -1);
   // The ground quad's uvs run 0..4 over its 8 x 8 (v = 0 at z = +4, the near edge); the spheres
   // have uvs; the bunny has none.
   size_t with_uvs = 0, ground_triangles = 0;

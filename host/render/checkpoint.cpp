@@ -43,6 +43,18 @@ nlohmann::json image_identity(const TextureImage& image) {
           {"texels", hex64(fnv1a(image.rgb.data(), image.rgb.size() * sizeof(float)))}};
 }
 
+// A texture slot's image and how it is read (TextureSampler), every field that changes a lookup.
+nlohmann::json texture_identity(const TextureSlot& slot) {
+  const TextureSampler& s = slot.sampler;
+  const glm::mat3x2& t = s.transform;
+  return {{"image", slot.image},
+          {"wrap_s", static_cast<int>(s.wrap_s)},
+          {"wrap_t", static_cast<int>(s.wrap_t)},
+          {"nearest", s.nearest},
+          {"texcoord", s.texcoord},
+          {"transform", {t[0][0], t[1][0], t[2][0], t[0][1], t[1][1], t[2][1]}}};
+}
+
 nlohmann::json material_identity(const SceneMaterial& m) {
   return {{"diffuse", to_vector(m.diffuse)},
           {"emission", to_vector(m.emission)},
@@ -52,7 +64,11 @@ nlohmann::json material_identity(const SceneMaterial& m) {
           {"glass", to_vector(m.glass)},
           {"ior", m.ior},
           {"glass_roughness", m.glass_roughness},
-          {"diffuse_texture", m.diffuse_texture}};
+          {"diffuse_texture", texture_identity(m.diffuse_texture)},
+          {"metallic_roughness", m.metallic_roughness},
+          {"metallic", m.metallic},
+          {"transmission", m.transmission},
+          {"metallic_roughness_texture", texture_identity(m.metallic_roughness_texture)}};
 }
 
 // Positions, shading normals, uvs and material indices hashed apart, so that a refused resume

@@ -66,6 +66,11 @@ std::vector<ShadingTriangle> shading_triangles(const Scene& scene,
 
 ::Material device_material(const SceneMaterial& m) {
   ::Material d{};
+  // No textures (bind_textures sets those the material has), opaque.
+  d.diffuse_texture = d.mr_texture = d.alpha_texture = d.normal_texture = d.bump_texture = -1;
+  d.emission_texture = d.glossy_texture = d.roughness_texture = d.metallic_texture = -1;
+  d.alpha_mode = SWELL_ALPHA_OPAQUE;
+  d.alpha_factor = 1.0f;
   for (int a = 0; a < 3; ++a) {
     d.diffuse[a] = m.diffuse[a];
     d.glossy[a] = m.glossy[a];
@@ -350,17 +355,17 @@ float environment_select(const Scene& scene, double env_integral) {
   return static_cast<float>(env_power / (env_power + area_power));
 }
 
-// Every texture's texels, one after another, appended to `texel_data`; returns where each
-// texture begins, for its materials.
+// Every texture image's texels, one after another, appended to `texel_data` (alpha 1); returns
+// where each image begins, for the texture table.
 std::vector<int> append_texture_texels(const Scene& scene, std::vector<cl_float4>& texel_data) {
-  std::vector<int> texture_offset;
+  std::vector<int> image_offset;
   for (const TextureImage& t : scene.textures) {
-    texture_offset.push_back(static_cast<int>(texel_data.size()));
+    image_offset.push_back(static_cast<int>(texel_data.size()));
     for (size_t i = 0; i + 2 < t.rgb.size(); i += 3) {
-      texel_data.push_back({{t.rgb[i], t.rgb[i + 1], t.rgb[i + 2], 0.0f}});
+      texel_data.push_back({{t.rgb[i], t.rgb[i + 1], t.rgb[i + 2], 1.0f}});
     }
   }
-  return texture_offset;
+  return image_offset;
 }
 
 // The environment in the frame constants; a map's texels (each with its density p_uv beside its
@@ -418,27 +423,75 @@ void set_environment_lighting(const Scene& scene, double env_integral, SceneCons
   constants.env_shadow_length = 2.0f * diagonal + 1.0f;
 }
 
-// Points each textured material at its texture's texels in the texel buffer.
-void bind_textures(const Scene& scene, const std::vector<int>& texture_offset,
-                   std::vector<::Material>& mats, SceneConstants& constants) {
-  for (size_t i = 0; i < scene.materials.size(); ++i) {
-    int t = scene.materials[i].diffuse_texture;
-    if (t < 0) continue;
-    const TextureImage& image = scene.textures[static_cast<size_t>(t)];
-    mats[i].texture_offset = texture_offset[static_cast<size_t>(t)];
-    mats[i].texture_width = image.width;
-    mats[i].texture_height = image.height;
-    constants.has_textures = true;
+int device_wrap(TextureSampler::Wrap wrap) {
+  switch (wrap) {
+    case TextureSampler::Wrap::clamp_to_edge:
+      return SWELL_WRAP_CLAMP_TO_EDGE;
+    case TextureSampler::Wrap::mirrored_repeat:
+      return SWELL_WRAP_MIRRORED_REPEAT;
+    case TextureSampler::Wrap::repeat:
+      break;
   }
-  for (size_t i = 0; i < scene.materials.size(); ++i) {
-    int t = scene.materials[i].metallic_roughness_texture;
-    if (t < 0 || !scene.materials[i].metallic_roughness) continue;
-    const TextureImage& image = scene.textures[static_cast<size_t>(t)];
-    mats[i].mr_texture_offset = texture_offset[static_cast<size_t>(t)];
-    mats[i].mr_texture_width = image.width;
-    mats[i].mr_texture_height = image.height;
-    constants.has_textures = true;
+  return SWELL_WRAP_REPEAT;
+}
+
+// The texture table: one TextureDesc per distinct slot (image and sampler) the materials use.
+class TextureTable {
+ public:
+  TextureTable(const Scene& scene, const std::vector<int>& image_offset)
+      : scene_(scene), image_offset_(image_offset) {}
+
+  // The index of `slot`'s entry, added the first time; -1 for an absent slot.
+  int index_of(const TextureSlot& slot) {
+    if (!slot.present()) return -1;
+    for (size_t i = 0; i < slots_.size(); ++i) {
+      if (slots_[i] == slot) return static_cast<int>(i);
+    }
+    const TextureImage& image = scene_.textures.at(static_cast<size_t>(slot.image));
+    const TextureSampler& s = slot.sampler;
+    TextureDesc d{};
+    d.offset = image_offset_.at(static_cast<size_t>(slot.image));
+    d.width = image.width;
+    d.height = image.height;
+    d.format = SWELL_TEXELS_FLOAT4;
+    d.wrap_s = device_wrap(s.wrap_s);
+    d.wrap_t = device_wrap(s.wrap_t);
+    d.filter = s.nearest ? SWELL_FILTER_NEAREST : SWELL_FILTER_LINEAR;
+    d.texcoord = s.texcoord;
+    // Row by row: s = m[0] u + m[1] v + m[2], t = m[3] u + m[4] v + m[5] (GLM: [column][row]).
+    for (int c = 0; c < 3; ++c) {
+      d.transform[c] = s.transform[c][0];
+      d.transform[3 + c] = s.transform[c][1];
+    }
+    slots_.push_back(slot);
+    descs_.push_back(d);
+    return static_cast<int>(descs_.size() - 1);
   }
+  const std::vector<TextureDesc>& descs() const { return descs_; }
+
+ private:
+  const Scene& scene_;
+  const std::vector<int>& image_offset_;
+  std::vector<TextureSlot> slots_;
+  std::vector<TextureDesc> descs_;
+};
+
+// Points each textured material at its entries in the texture table; returns the table.
+std::vector<TextureDesc> bind_textures(const Scene& scene, const std::vector<int>& image_offset,
+                                       std::vector<::Material>& mats, SceneConstants& constants) {
+  TextureTable table(scene, image_offset);
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    const SceneMaterial& m = scene.materials[i];
+    mats[i].diffuse_texture = table.index_of(m.diffuse_texture);
+    mats[i].mr_texture = m.metallic_roughness ? table.index_of(m.metallic_roughness_texture) : -1;
+  }
+  constants.has_textures = !table.descs().empty();
+  return table.descs();
+}
+
+// Whether a material looks up any texture (its triangles need their texture coordinates).
+bool has_texture(const ::Material& m) {
+  return m.diffuse_texture >= 0 || m.mr_texture >= 0;
 }
 
 // Texture coordinates, only for the triangles a texture is looked up on (ShadingTriangle::uvs
@@ -449,7 +502,7 @@ std::vector<TriangleUVs> triangle_uvs(const Scene& scene, const std::vector<::Ma
   for (size_t i = 0; i < scene.triangles.size(); ++i) {
     const Triangle& t = scene.triangles[i];
     const ::Material& m = mats[static_cast<size_t>(t.material)];
-    if (!t.has_uvs || (m.texture_width == 0 && m.mr_texture_width == 0)) continue;
+    if (!t.has_uvs || !has_texture(m)) continue;
     tris[i].uvs = static_cast<int>(uv_data.size());
     TriangleUVs uv{};
     for (int v = 0; v < 3; ++v) {
@@ -475,7 +528,7 @@ bool all_triangles_diffuse(const Scene& scene, const std::vector<::Material>& ma
 DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh) {
   // The texel buffer: every texture, then the environment map.
   std::vector<cl_float4> texel_data;
-  const std::vector<int> texture_offset = append_texture_texels(scene, texel_data);
+  const std::vector<int> image_offset = append_texture_texels(scene, texel_data);
   texture_bytes = texel_data.size() * sizeof(cl_float4);
   std::vector<float> cdf;
   const double env_integral = add_environment(scene.environment, texel_data, cdf, constants);
@@ -492,7 +545,8 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   constants.num_delta_lights = static_cast<int>(scene.punctual_lights.size());
   constants.emission = emission_bounds(scene, table);
   std::vector<::Material> mats = device_materials(scene);
-  bind_textures(scene, texture_offset, mats, constants);
+  const std::vector<TextureDesc> texture_table =
+      bind_textures(scene, image_offset, mats, constants);
   std::vector<TriangleUVs> uv_data = triangle_uvs(scene, mats, tris);
   all_diffuse = all_triangles_diffuse(scene, mats);
   nodes = upload(device, bvh.nodes, bytes);
@@ -503,6 +557,7 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   delta_lights = upload(device, swell::delta_lights(scene), bytes);
   normals = upload(device, vertex_normals, bytes);
   uvs = upload(device, uv_data, bytes);
+  textures = upload(device, texture_table, bytes);
   texels = upload(device, texel_data, bytes);
   env_cdf = upload(device, cdf, bytes);
 }

@@ -473,7 +473,7 @@ int scene_material(GltfReader& r, int index) {
         pointer("materials", static_cast<size_t>(index)) + "/pbrMetallicRoughness/baseColorTexture";
     const int image = texture_image(r, rec.base_color_texture, tw);
     if (image >= 0) {
-      sm.diffuse_texture = scene_texture(r, image, true);
+      sm.diffuse_texture.image = scene_texture(r, image, true);
       // The texture multiplies the factor (section 3.9.2).
     }
   }
@@ -483,7 +483,7 @@ int scene_material(GltfReader& r, int index) {
     const std::string tw = pointer("materials", static_cast<size_t>(index)) +
                            "/pbrMetallicRoughness/metallicRoughnessTexture";
     const int image = texture_image(r, rec.metallic_roughness_texture, tw);
-    if (image >= 0) sm.metallic_roughness_texture = scene_texture(r, image, false);
+    if (image >= 0) sm.metallic_roughness_texture.image = scene_texture(r, image, false);
   }
   const int scene_index = static_cast<int>(r.scene.materials.size());
   r.scene.materials.push_back(sm);

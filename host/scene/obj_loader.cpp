@@ -301,7 +301,7 @@ void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialL
     }
     std::filesystem::path file(texname);
     if (file.is_relative()) file = folder / file;
-    mat.diffuse_texture = add_texture(scene, file, where, warnings, options.read);
+    mat.diffuse_texture.image = add_texture(scene, file, where, warnings, options.read);
   }
 }
 

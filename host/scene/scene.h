@@ -26,6 +26,32 @@ inline bool within_coordinate_limit(const glm::vec3& p) {
   return glm::all(glm::lessThanEqual(glm::abs(p), glm::vec3(kMaxCoordinate)));
 }
 
+// How a material reads a texture image: glTF 2.0's sampler (section 5.26) and its texture
+// reference's texCoord and KHR_texture_transform. OBJ/MTL and scene-file textures take the
+// defaults: repeat, bilinear, the plain mapping of OBJ's vt. The device's TextureDesc
+// (kernels/shared/device_types.h) holds the same.
+struct TextureSampler {
+  enum class Wrap { repeat, clamp_to_edge, mirrored_repeat };
+  Wrap wrap_s = Wrap::repeat;
+  Wrap wrap_t = Wrap::repeat;
+  bool nearest = false;  // magnification filter NEAREST; else bilinear
+  int texcoord = 0;      // which texture-coordinate set of the triangle it reads
+  // The image position (s, t) that texture coordinates (u, v) read: (s, t) = transform * (u, v, 1),
+  // s from the image's left edge and t from its top edge, in [0, 1] across the image. Triangle
+  // coordinates are OBJ's (v = 0 the bottom row), so the plain mapping is s = u, t = 1 - v
+  // (GLM's matrices are column-major: the columns are the images of u, of v and of 1).
+  glm::mat3x2 transform{1.0f, 0.0f, 0.0f, -1.0f, 0.0f, 1.0f};
+  bool operator==(const TextureSampler&) const = default;
+};
+
+// A material's texture: an image of Scene::textures (-1: none) and how it is read.
+struct TextureSlot {
+  int image = -1;
+  TextureSampler sampler;
+  bool present() const { return image >= 0; }
+  bool operator==(const TextureSlot&) const = default;
+};
+
 // A material is a sum of lobes (docs/materials-and-textures.md); a lobe whose colour is zero is
 // absent.
 // Emission > 0 makes every triangle using it an area light.
@@ -46,18 +72,18 @@ struct SceneMaterial {
   glm::vec3 glass{0.0f};     // Tf with illum 4, 6, 7 or 9
   float ior = 1.5f;          // Ni
   float glass_roughness = 0.0f;
-  // Index into Scene::textures of a texture that multiplies `diffuse` (MTL map_Kd, JSON
-  // "diffuse_texture"), or -1.
-  int diffuse_texture = -1;
+  // The texture that multiplies `diffuse` (MTL map_Kd, JSON "diffuse_texture", glTF
+  // baseColorTexture).
+  TextureSlot diffuse_texture;
   // The glTF 2.0 metallic-roughness BSDF instead of the lobes (docs/materials-and-textures.md):
   // `diffuse` is its base colour (times diffuse_texture), `roughness`, `ior` and `emission` are its
   // own, and glossy, mirror, glass and glass_roughness are unused.
   bool metallic_roughness = false;
   float metallic = 1.0f;      // metallicFactor, in [0, 1]
   float transmission = 0.0f;  // KHR_materials_transmission's factor, in [0, 1]: thin-walled
-  // Index into Scene::textures of a texture of linear texels whose B multiplies `metallic` and
-  // whose G multiplies `roughness` (glTF's metallicRoughnessTexture), or -1.
-  int metallic_roughness_texture = -1;
+  // A texture of linear texels whose B multiplies `metallic` and whose G multiplies `roughness`
+  // (glTF's metallicRoughnessTexture).
+  TextureSlot metallic_roughness_texture;
   bool is_emissive() const { return emission.x > 0.0f || emission.y > 0.0f || emission.z > 0.0f; }
 };
 
@@ -215,7 +241,7 @@ PunctualLight gltf_punctual_light(const std::string& type, const std::string& na
 struct Scene {
   std::vector<Triangle> triangles;
   std::vector<SceneMaterial> materials;
-  std::vector<TextureImage> textures;  // SceneMaterial::diffuse_texture indexes them
+  std::vector<TextureImage> textures;  // the images that TextureSlot::image indexes
   Environment environment;
   std::vector<PunctualLight> punctual_lights;  // delta lights, beside the emissive triangles
   // Every file the scene was read from (OBJ and MTL files; textures and the environment map are

@@ -374,7 +374,7 @@ void warn_unseen_textures(const SceneFile& file, const Scene& scene, size_t inde
   for (size_t t = first_triangle; t < scene.triangles.size(); ++t) {
     const Triangle& tri = scene.triangles[t];
     const SceneMaterial& m = scene.materials[static_cast<size_t>(tri.material)];
-    if (m.diffuse_texture < 0 || !file.diffuse_textures.count(m.name)) continue;
+    if (!m.diffuse_texture.present() || !file.diffuse_textures.count(m.name)) continue;
     textured[tri.material] = textured[tri.material] || tri.has_uvs;
   }
   for (const auto& [material, has_uvs] : textured) {
@@ -757,7 +757,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
           file.source.string() + ": \"materials." + name + "." + texture_key(entry) + "\"",
           warnings, read);
     }
-    m.diffuse_texture = it->second;
+    m.diffuse_texture.image = it->second;
     return m;
   };
   for (size_t i = 0; i < file.objs.size(); ++i) {

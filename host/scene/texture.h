@@ -42,7 +42,7 @@ void clamp_negative_texels(TextureImage& image);
 // names that file (by any spelling of its path), so materials that share a file share one image.
 // When it cannot be read, has a non-finite texel or substantial negative ones (TexelReport),
 // warns "`where`: what is wrong; the material uses its diffuse colour alone" and returns -1
-// (SceneMaterial::diffuse_texture's "none"); negligible negative values are clamped to 0, with a
+// (TextureSlot::image's "none"); negligible negative values are clamped to 0, with a
 // warning that counts them.
 int add_texture(Scene& scene, const std::filesystem::path& path, const std::string& where,
                 Warnings& warnings, const ImageReader& read);

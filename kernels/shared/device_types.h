@@ -135,6 +135,42 @@ typedef struct TriangleUVs {
   float pad[2];
 } TriangleUVs;
 
+// How a texture reads its image (TextureDesc), as glTF 2.0's samplers (section 5.26): wrap_s and
+// wrap_t, and the magnification filter (swell filters minified lookups the same way).
+#define SWELL_WRAP_REPEAT 0
+#define SWELL_WRAP_CLAMP_TO_EDGE 1
+#define SWELL_WRAP_MIRRORED_REPEAT 2
+#define SWELL_FILTER_LINEAR 0   // bilinear between the four nearest texel centres
+#define SWELL_FILTER_NEAREST 1  // the texel the point lies in
+// Material::alpha_mode, as glTF 2.0's alphaMode (section 3.9.5).
+#define SWELL_ALPHA_OPAQUE 0
+#define SWELL_ALPHA_MASK 1
+#define SWELL_ALPHA_BLEND 2
+
+// How a texture's texels are stored (TextureDesc::format).
+#define SWELL_TEXELS_FLOAT4 0  // linear RGBA floats in the texel buffer (float4 per texel)
+
+// A texture: an image in the texel buffer and how it is read (64 bytes). Materials name one by its
+// index in the texture table (Material::diffuse_texture, ...; -1: none); materials that read one
+// image the same way share an entry (host/render/device_scene.cpp). Texel (i, j) of a width x
+// height image covers [i, i + 1) x [j, j + 1) in texel units, row 0 the image's top row.
+typedef struct TextureDesc {
+  int offset;  // the first texel, in the texel buffer
+  int width;
+  int height;
+  int format;    // SWELL_TEXELS_*
+  int wrap_s;    // SWELL_WRAP_*, across the columns
+  int wrap_t;    // SWELL_WRAP_*, across the rows
+  int filter;    // SWELL_FILTER_*
+  int texcoord;  // which of the triangle's texture-coordinate sets it reads (0 only, so far)
+  // The image position (s, t) that texture coordinates (u, v) read, s from the image's left edge
+  // and t from its top edge, both in [0, 1] across the image: s = m[0] u + m[1] v + m[2],
+  // t = m[3] u + m[4] v + m[5]. Triangle coordinates are OBJ's (v = 0 the bottom row), so the
+  // plain mapping is s = u, t = 1 - v; KHR_texture_transform composes onto it.
+  float transform[6];
+  float pad[2];
+} TextureDesc;
+
 // The kinds of material, the one list of them: each has a shading kernel, shade_<name>
 // (kernels/shade.cl), and a wavefront queue that intersect_sorted fills with the paths whose ray
 // hit a material of the kind (kernels/intersect_sorted.cl). K(A, NAME, name, vertex) for each,
@@ -174,10 +210,11 @@ enum SwellKind {
 #define SWELL_LOBE_GLASS 3
 
 // A material: a sum of optional lobes (host/scene/scene.h, docs/materials-and-textures.md); a lobe
-// with a zero colour is absent (128 bytes). A SWELL_KIND_METALLIC_ROUGHNESS material has no lobes
-// (every colour but `diffuse` and `emission` is zero, lobe_cdf too): `diffuse` is its base colour
-// (times the texture), `alpha` its roughness^2, `ior` its index, with `metallic`, `transmission`
-// and the metallic-roughness texture below (kernels/metallic_roughness.h).
+// with a zero colour is absent (192 bytes: three cache lines). A SWELL_KIND_METALLIC_ROUGHNESS
+// material has no lobes (every colour but `diffuse` and `emission` is zero, lobe_cdf too):
+// `diffuse` is its base colour (times the texture), `alpha` its roughness^2, `ior` its index, with
+// `metallic`, `transmission` and the metallic-roughness texture below
+// (kernels/metallic_roughness.h).
 typedef struct Material {
   float diffuse[3];   // Lambertian reflectance rho: the BRDF is rho / pi
   int kind;           // SWELL_KIND_*
@@ -192,19 +229,37 @@ typedef struct Material {
   // P(BSDF sampling picks lobe <= i), i in SWELL_LOBE_* order, by the lobes' estimated albedo
   // (their colours' mean); the last entry is 1 (0 in every entry: no lobe, the material is black).
   float lobe_cdf[4];
-  // The texture that multiplies `diffuse`: texture_width x texture_height texels from
-  // texture_offset in the texel buffer (row 0 the image's top row); texture_width 0: none.
-  int texture_offset;
-  int texture_width;
-  int texture_height;
+  // Textures are indices into the texture table (TextureDesc), -1 for none.
+  int diffuse_texture;  // multiplies `diffuse` (MTL map_Kd, glTF baseColorTexture)
+  // metallic-roughness: the texture whose B multiplies `metallic` and whose G multiplies the
+  // roughness (so G^2 multiplies `alpha`), of linear texels (glTF metallicRoughnessTexture)
+  int mr_texture;
   float metallic;  // metallic-roughness: metallicFactor in [0, 1]
   // metallic-roughness: KHR_materials_transmission's transmissionFactor in [0, 1] (thin-walled)
   float transmission;
-  // metallic-roughness: the texture whose B multiplies `metallic` and whose G multiplies the
-  // roughness (so G^2 multiplies `alpha`), linear texels, as `texture_*`; mr_texture_width 0: none.
-  int mr_texture_offset;
-  int mr_texture_width;
-  int mr_texture_height;
+  // Coverage (glTF alphaMode, MTL map_d): SWELL_ALPHA_OPAQUE ignores it; MASK keeps the surface
+  // where alpha >= alpha_cutoff; BLEND lets a ray pass with probability 1 - alpha. alpha is
+  // alpha_factor times the .w of alpha_texture where there is one.
+  int alpha_mode;
+  float alpha_cutoff;
+  int alpha_texture;
+  float alpha_factor;
+  // Shading normals from a texture: a tangent-space normal map (normal_texture, its XY scaled by
+  // normal_scale), or a height map (bump_texture, heights scaled by bump_scale).
+  int normal_texture;
+  float normal_scale;
+  int bump_texture;
+  float bump_scale;
+  int emission_texture;   // multiplies `emission` (glTF emissiveTexture, MTL map_Ke)
+  int glossy_texture;     // multiplies `glossy` (MTL map_Ks)
+  int roughness_texture;  // MTL map_Pr: its R multiplies the roughness
+  int metallic_texture;   // MTL map_Pm: its R multiplies `metallic`
+  // metallic-roughness with KHR_materials_volume: Beer-Lambert absorption inside the closed
+  // volume, -ln(attenuationColor) / attenuationDistance per channel, and thicknessFactor (> 0: the
+  // mesh is a volume; 0: thin-walled).
+  float absorption[3];
+  float thickness;
+  int unused[4];  // free for the next material properties
 } Material;
 
 // Shading normals of a triangle with vertex normals (OBJ vn), indexed by

@@ -21,12 +21,13 @@
 #define SWELL_KERNEL_ARGS_H
 
 // The scene's buffers (host/render/device_scene.h, DeviceScene's members of the same names), in
-// the order the kernels take them and SceneView holds them (kernels/scene_view.h). texels: every
-// texture's texels and the environment map's, linear RGB, the .w of an environment texel the
-// density with which environment sampling picks a point in it (environment.h). env_cdf:
-// environment sampling's cumulative distributions, env_height entries for the rows (the
-// marginal), then env_width entries for each row (the conditionals). delta_lights: the punctual
-// lights that the emitter table's entries with a negative triangle name.
+// the order the kernels take them and SceneView holds them (kernels/scene_view.h). textures: the
+// texture table (TextureDesc), which the materials index. texels: every texture's texels and the
+// environment map's, linear RGB, the .w of an environment texel the density with which environment
+// sampling picks a point in it (environment.h). env_cdf: environment sampling's cumulative
+// distributions, env_height entries for the rows (the marginal), then env_width entries for each
+// row (the conditionals). delta_lights: the punctual lights that the emitter table's entries with a
+// negative triangle name.
 #define SWELL_SCENE_BUFFERS(S)  \
   S(ShadingTriangle, triangles) \
   S(Material, materials)        \
@@ -34,6 +35,7 @@
   S(DeltaLight, delta_lights)   \
   S(VertexNormals, normals)     \
   S(TriangleUVs, uvs)           \
+  S(TextureDesc, textures)      \
   S(float4, texels)             \
   S(float, env_cdf)
 
@@ -71,91 +73,97 @@
   K(megakernel, Megakernel)                          \
   K(finish_paths, FinishPaths)
 // Every signature once, for the host's structs.
-#define SWELL_SIGNATURES(S)                                                                      \
-  S(Raygen)                                                                                      \
-  S(Intersect) S(IntersectSorted) S(Shade) S(ShadeEscaped) S(Shadow) S(Accumulate) S(Megakernel) \
-      S(FinishPaths) S(Aov)
+#define SWELL_SIGNATURES(S)                                                                        \
+  S(Raygen)                                                                                        \
+  S(Intersect)                                                                                     \
+  S(IntersectSorted) S(Shade) S(ShadeEscaped) S(Shadow) S(Accumulate) S(Megakernel) S(FinishPaths) \
+      S(Aov)
 
 // raygen.cl: camera rays for `count` samples, the batch's entries first_entry .. (global sample
 // first_sample + entry), into the ray state from entry first_slot.
-#define SWELL_ARGS_Raygen(X)                                                              \
-  X(constant, FrameConstants, fc)                                                         \
-  X(value, ulong, first_sample) X(value, uint, first_entry) X(value, uint, count)         \
-      X(out, float4, ray_origin) X(out, float4, ray_direction) X(out, float4, throughput) \
-          X(out, uint2, path_keys) X(out, float4, radiance) X(value, uint, first_slot)
+#define SWELL_ARGS_Raygen(X)                                                            \
+  X(constant, FrameConstants, fc)                                                       \
+  X(value, ulong, first_sample)                                                         \
+  X(value, uint, first_entry) X(value, uint, count) X(out, float4, ray_origin)          \
+      X(out, float4, ray_direction) X(out, float4, throughput) X(out, uint2, path_keys) \
+          X(out, float4, radiance) X(value, uint, first_slot)
 
 // intersect.cl: the closest hits of the rays queue[0 .. count) of the state.
 #define SWELL_ARGS_Intersect(X)                                                                   \
   X(in, BvhNode, nodes)                                                                           \
-  X(in, TriangleBlock, blocks) X(in, uint, queue) X(value, uint, count) X(in, float4, ray_origin) \
-      X(in, float4, ray_direction) X(out, float4, hits)
+  X(in, TriangleBlock, blocks)                                                                    \
+  X(in, uint, queue) X(value, uint, count) X(in, float4, ray_origin) X(in, float4, ray_direction) \
+      X(out, float4, hits)
 
 // intersect_sorted.cl: the closest hits of the state's rays 0 .. count, each path into the queue
 // of the kind of material its ray hit, counted in queue_counts[count_index + kind].
-#define SWELL_ARGS_IntersectSorted(X)                                                        \
-  X(constant, FrameConstants, fc)                                                            \
-  X(in, BvhNode, nodes) X(in, TriangleBlock, blocks) X(in, ShadingTriangle, triangles)       \
-      X(in, Material, materials) X(value, uint, count) X(in, float4, ray_origin)             \
-          X(in, float4, ray_direction) X(out, float4, hits) X(kind_queues, uint, queues)     \
-              X(out, uint, queue_counts) X(value, int, count_index) X(out, float4, radiance) \
-                  X(local, uint, group_scratch)
+#define SWELL_ARGS_IntersectSorted(X)                                                       \
+  X(constant, FrameConstants, fc)                                                           \
+  X(in, BvhNode, nodes)                                                                     \
+  X(in, TriangleBlock, blocks) X(in, ShadingTriangle, triangles) X(in, Material, materials) \
+      X(value, uint, count) X(in, float4, ray_origin) X(in, float4, ray_direction)          \
+          X(out, float4, hits) X(kind_queues, uint, queues) X(out, uint, queue_counts)      \
+              X(value, int, count_index) X(out, float4, radiance) X(local, uint, group_scratch)
 
 // shade.cl, every shade_<kind>: the paths queue[0 .. count) of this bounce's state (ray_*,
 // throughput) shaded; the ones that continue written, packed, to the next bounce's state (next_*)
 // and their shadow rays to the shadow arrays, counted in queue_counts[count_index] and
 // [count_index + 1]; group_scratch is the queue appends' scratch (queue_append.h).
-#define SWELL_ARGS_Shade(X)                                                                    \
-  X(constant, FrameConstants, fc)                                                              \
-  X(scene, SceneView, scene) X(in, uint, queue) X(value, uint, count) X(in, float4, hits)      \
-      X(in, float4, ray_origin) X(in, float4, ray_direction) X(in, float4, throughput)         \
-          X(out, float4, next_origin) X(out, float4, next_direction)                           \
-              X(out, float4, next_throughput) X(in, uint2, path_keys) X(out, float4, radiance) \
-                  X(out, float4, shadow_origin) X(out, float4, shadow_direction)               \
-                      X(out, float4, shadow_contribution) X(out, uint, shadow_entry)           \
-                          X(out, uint, queue_counts) X(value, int, count_index)                \
-                              X(local, uint, group_scratch)
+#define SWELL_ARGS_Shade(X)                                                                      \
+  X(constant, FrameConstants, fc)                                                                \
+  X(scene, SceneView, scene)                                                                     \
+  X(in, uint, queue) X(value, uint, count) X(in, float4, hits) X(in, float4, ray_origin)         \
+      X(in, float4, ray_direction) X(in, float4, throughput) X(out, float4, next_origin)         \
+          X(out, float4, next_direction) X(out, float4, next_throughput) X(in, uint2, path_keys) \
+              X(out, float4, radiance) X(out, float4, shadow_origin)                             \
+                  X(out, float4, shadow_direction) X(out, float4, shadow_contribution)           \
+                      X(out, uint, shadow_entry) X(out, uint, queue_counts)                      \
+                          X(value, int, count_index) X(local, uint, group_scratch)
 
 // shade_escaped.cl: the environment seen by the paths queue[0 .. count), which then end.
-#define SWELL_ARGS_ShadeEscaped(X)                                                              \
-  X(constant, FrameConstants, fc)                                                               \
-  X(scene, SceneView, scene) X(in, uint, queue) X(value, uint, count) X(in, float4, ray_origin) \
-      X(in, float4, ray_direction) X(in, float4, throughput) X(out, float4, radiance)
+#define SWELL_ARGS_ShadeEscaped(X)                                                                \
+  X(constant, FrameConstants, fc)                                                                 \
+  X(scene, SceneView, scene)                                                                      \
+  X(in, uint, queue) X(value, uint, count) X(in, float4, ray_origin) X(in, float4, ray_direction) \
+      X(in, float4, throughput) X(out, float4, radiance)
 
 // shadow.cl: the shadow rays 0 .. count; an unblocked one adds its contribution to
 // radiance[entries[i]].
 #define SWELL_ARGS_Shadow(X)                                              \
   X(in, BvhNode, nodes)                                                   \
-  X(in, TriangleBlock, blocks) X(in, uint, entries) X(value, uint, count) \
-      X(in, float4, shadow_origin) X(in, float4, shadow_direction)        \
-          X(in, float4, shadow_contribution) X(out, float4, radiance)
+  X(in, TriangleBlock, blocks)                                            \
+  X(in, uint, entries) X(value, uint, count) X(in, float4, shadow_origin) \
+      X(in, float4, shadow_direction) X(in, float4, shadow_contribution) X(out, float4, radiance)
 
 // accumulate.cl: the radiance of the batch's `count` samples from first_sample into the film.
-#define SWELL_ARGS_Accumulate(X)                                           \
-  X(value, ulong, first_sample)                                            \
-  X(value, uint, count) X(value, uint, num_pixels) X(in, float4, radiance) \
-      X(out, float4, film_sum) X(out, uint, film_count) X(out, uint, counters)
+#define SWELL_ARGS_Accumulate(X)                                              \
+  X(value, ulong, first_sample)                                               \
+  X(value, uint, count)                                                       \
+  X(value, uint, num_pixels) X(in, float4, radiance) X(out, float4, film_sum) \
+      X(out, uint, film_count) X(out, uint, counters)
 
 // aov.cl: the AOVs of the batch's `count` samples from first_sample into the AOV film (two float4
 // per pixel), only where the render has AOVs (--aov).
-#define SWELL_ARGS_Aov(X)                                                            \
-  X(constant, FrameConstants, fc)                                                    \
-  X(in, BvhNode, nodes) X(in, TriangleBlock, blocks) X(scene, SceneView, scene)      \
-      X(value, ulong, first_sample) X(value, uint, count) X(value, uint, num_pixels) \
-          X(out, float4, aov_film)
+#define SWELL_ARGS_Aov(X)                                                               \
+  X(constant, FrameConstants, fc)                                                       \
+  X(in, BvhNode, nodes)                                                                 \
+  X(in, TriangleBlock, blocks) X(scene, SceneView, scene) X(value, ulong, first_sample) \
+      X(value, uint, count) X(value, uint, num_pixels) X(out, float4, aov_film)
 
 // megakernel.cl: `count` whole paths from sample first_sample, their radiance into radiance[i].
-#define SWELL_ARGS_Megakernel(X)                                                \
-  X(constant, FrameConstants, fc)                                               \
-  X(in, BvhNode, nodes) X(in, TriangleBlock, blocks) X(scene, SceneView, scene) \
-      X(value, ulong, first_sample) X(value, uint, count) X(out, float4, radiance)
+#define SWELL_ARGS_Megakernel(X)                                                        \
+  X(constant, FrameConstants, fc)                                                       \
+  X(in, BvhNode, nodes)                                                                 \
+  X(in, TriangleBlock, blocks) X(scene, SceneView, scene) X(value, ulong, first_sample) \
+      X(value, uint, count) X(out, float4, radiance)
 
 // megakernel.cl: the state's paths 0 .. count run to their end.
-#define SWELL_ARGS_FinishPaths(X)                                                    \
-  X(constant, FrameConstants, fc)                                                    \
-  X(in, BvhNode, nodes) X(in, TriangleBlock, blocks) X(scene, SceneView, scene)      \
-      X(value, uint, count) X(in, float4, ray_origin) X(in, float4, ray_direction)   \
-          X(in, float4, throughput) X(in, uint2, path_keys) X(out, float4, radiance) \
-              X(out, uint, counters)
+#define SWELL_ARGS_FinishPaths(X)                                                      \
+  X(constant, FrameConstants, fc)                                                      \
+  X(in, BvhNode, nodes)                                                                \
+  X(in, TriangleBlock, blocks) X(scene, SceneView, scene) X(value, uint, count)        \
+      X(in, float4, ray_origin) X(in, float4, ray_direction) X(in, float4, throughput) \
+          X(in, uint2, path_keys) X(out, float4, radiance) X(out, uint, counters)
 
 #ifdef __OPENCL_C_VERSION__
 // The kernel side: SWELL_PARAMS(Signature) is the parameter list of SWELL_ARGS_<Signature>, for a

@@ -47,7 +47,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
   }
   for (const swell::SceneMaterial& m : scene.materials) {
-    if (m.diffuse_texture < -1 || m.diffuse_texture >= static_cast<int>(scene.textures.size())) {
+    if (m.diffuse_texture.image < -1 ||
+        m.diffuse_texture.image >= static_cast<int>(scene.textures.size())) {
       __builtin_trap();
     }
   }

@@ -12,7 +12,7 @@ __kernel void probe_bsdf_sample(SWELL_PARAMS(ProbeBsdfSample)) {
   uint i = get_global_id(0);
   if (i >= n) return;
   uint key = path_key(seed, i, 0);
-  SceneView scene = {0, material, 0, 0, 0, 0, 0};
+  SceneView scene = {.materials = material};
   Lobes l = load_lobes(&scene, 0, front);
   float3 wi = (float3)(0.0f), weight = (float3)(0.0f);
   float pdf = 0.0f;
@@ -27,7 +27,7 @@ __kernel void probe_bsdf_sample(SWELL_PARAMS(ProbeBsdfSample)) {
 __kernel void probe_bsdf_eval(SWELL_PARAMS(ProbeBsdfEval)) {
   uint i = get_global_id(0);
   if (i >= n) return;
-  SceneView scene = {0, material, 0, 0, 0, 0, 0};
+  SceneView scene = {.materials = material};
   Lobes l = load_lobes(&scene, 0, front);
   float pdf;
   float3 f = bsdf_eval(&l, wo.xyz, directions[i].xyz, sampling, &pdf);

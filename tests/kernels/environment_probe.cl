@@ -10,7 +10,7 @@
 __kernel void probe_environment_sample(SWELL_PARAMS(ProbeEnvironmentSample)) {
   uint i = get_global_id(0);
   if (i >= n) return;
-  SceneView scene = {0, 0, 0, 0, 0, 0, texels, env_cdf};
+  SceneView scene = {.texels = texels, .env_cdf = env_cdf};
   uint key = path_key(seed, i, 0);
   float3 wi;
   float pdf = environment_sample(fc, &scene, rng_uniform(key, rng_counter(0, SWELL_RNG_LIGHT_U)),
@@ -22,7 +22,7 @@ __kernel void probe_environment_sample(SWELL_PARAMS(ProbeEnvironmentSample)) {
 __kernel void probe_environment_eval(SWELL_PARAMS(ProbeEnvironmentEval)) {
   uint i = get_global_id(0);
   if (i >= n) return;
-  SceneView scene = {0, 0, 0, 0, 0, 0, texels, env_cdf};
+  SceneView scene = {.texels = texels, .env_cdf = env_cdf};
   float3 d = directions[i].xyz;
   out[i] = (float4)(environment_radiance(fc, &scene, d), environment_pdf(fc, &scene, d));
 }

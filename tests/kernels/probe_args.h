@@ -13,6 +13,7 @@
   K(probe_ggx, ProbeGgx, "kernels/bsdf_probe.cl")                                     \
   K(probe_environment_sample, ProbeEnvironmentSample, "kernels/environment_probe.cl") \
   K(probe_environment_eval, ProbeEnvironmentEval, "kernels/environment_probe.cl")     \
+  K(probe_texture, ProbeTexture, "kernels/texture_probe.cl")                          \
   K(probe_sampler, ProbeSampler, "kernels/sampler_probe.cl")                          \
   K(probe_sampler_pair, ProbeSamplerPair, "kernels/sampler_probe.cl")                 \
   K(probe_sobol_second, ProbeSobolSecond, "kernels/sampler_probe.cl")                 \
@@ -40,7 +41,7 @@
 // clang-format off
 #define SWELL_PROBE_SIGNATURES(S)                                                  \
   S(ProbeBsdfSample) S(ProbeBsdfEval) S(ProbeGgx)                                  \
-  S(ProbeEnvironmentSample) S(ProbeEnvironmentEval)                                \
+  S(ProbeEnvironmentSample) S(ProbeEnvironmentEval) S(ProbeTexture)                \
   S(ProbeSampler) S(ProbeSamplerPair) S(ProbeSobolSecond) S(ProbeSamplerLanes)     \
   S(ProbeHemisphere) S(ProbeHemispherePdf) S(ProbeTriangle) S(ProbeEmitter)        \
   S(ProbeEmitterRemainder) S(ProbeBasis) S(ProbeLanesMatch)                        \
@@ -50,39 +51,47 @@
 // clang-format on
 
 // bsdf_probe.cl. `out` is every probe's result, one per work-item.
-#define SWELL_ARGS_ProbeBsdfSample(X)                                                   \
-  X(value, uint, seed)                                                                  \
-  X(value, uint, n) X(in, Material, material) X(value, int, front) X(value, float4, wo) \
-      X(value, int, sampling) X(out, float8, out)
-#define SWELL_ARGS_ProbeBsdfEval(X)                                                           \
+#define SWELL_ARGS_ProbeBsdfSample(X)                                                         \
+  X(value, uint, seed)                                                                        \
   X(value, uint, n)                                                                           \
   X(in, Material, material) X(value, int, front) X(value, float4, wo) X(value, int, sampling) \
-      X(in, float4, directions) X(out, float4, out)
+      X(out, float8, out)
+#define SWELL_ARGS_ProbeBsdfEval(X)                                                           \
+  X(value, uint, n)                                                                           \
+  X(in, Material, material)                                                                   \
+  X(value, int, front) X(value, float4, wo) X(value, int, sampling) X(in, float4, directions) \
+      X(out, float4, out)
 #define SWELL_ARGS_ProbeGgx(X) \
   X(value, uint, n) X(value, float4, wo) X(in, float4, normals) X(out, float2, out)
 
 // environment_probe.cl.
-#define SWELL_ARGS_ProbeEnvironmentSample(X)                                         \
-  X(constant, FrameConstants, fc)                                                    \
-  X(in, float4, texels) X(in, float, env_cdf) X(value, uint, seed) X(value, uint, n) \
-      X(out, float4, out)
-#define SWELL_ARGS_ProbeEnvironmentEval(X)                                                \
-  X(constant, FrameConstants, fc)                                                         \
-  X(in, float4, texels) X(in, float, env_cdf) X(value, uint, n) X(in, float4, directions) \
-      X(out, float4, out)
+#define SWELL_ARGS_ProbeEnvironmentSample(X) \
+  X(constant, FrameConstants, fc)            \
+  X(in, float4, texels)                      \
+  X(in, float, env_cdf) X(value, uint, seed) X(value, uint, n) X(out, float4, out)
+#define SWELL_ARGS_ProbeEnvironmentEval(X) \
+  X(constant, FrameConstants, fc)          \
+  X(in, float4, texels)                    \
+  X(in, float, env_cdf) X(value, uint, n) X(in, float4, directions) X(out, float4, out)
 
+// texture_probe.cl.
+#define SWELL_ARGS_ProbeTexture(X)                                                       \
+  X(in, TextureDesc, textures)                                                           \
+  X(in, float4, texels)                                                                  \
+  X(in, TriangleUVs, uvs) X(value, int, texture) X(value, uint, n) X(in, float4, points) \
+      X(out, float4, out)
 
 // sampler_probe.cl.
-#define SWELL_ARGS_ProbeSampler(X)                                                              \
-  X(constant, FrameConstants, fc)                                                               \
-  X(value, uint, pixel)                                                                         \
-  X(value, int, bounce) X(value, int, dimension) X(value, uint, first_sample) X(value, uint, n) \
-      X(out, float, out)
-#define SWELL_ARGS_ProbeSamplerPair(X)                                                      \
-  X(constant, FrameConstants, fc)                                                           \
-  X(value, uint, pixel)                                                                     \
-  X(value, int, bounce) X(value, int, first) X(value, uint, first_sample) X(value, uint, n) \
-      X(out, float, out)
+#define SWELL_ARGS_ProbeSampler(X) \
+  X(constant, FrameConstants, fc)  \
+  X(value, uint, pixel)            \
+  X(value, int, bounce)            \
+  X(value, int, dimension) X(value, uint, first_sample) X(value, uint, n) X(out, float, out)
+#define SWELL_ARGS_ProbeSamplerPair(X) \
+  X(constant, FrameConstants, fc)      \
+  X(value, uint, pixel)                \
+  X(value, int, bounce)                \
+  X(value, int, first) X(value, uint, first_sample) X(value, uint, n) X(out, float, out)
 #define SWELL_ARGS_ProbeSobolSecond(X) X(value, uint, stride) X(value, uint, n) X(out, uint, out)
 #define SWELL_ARGS_ProbeSamplerLanes(X) \
   X(constant, FrameConstants, fc)       \
@@ -105,46 +114,49 @@
 #define SWELL_ARGS_ProbeLanesMatch(X) \
   X(value, uint, seed)                \
   X(value, uint, n) X(in, Emitter, emitters) X(value, int, n_emitters) X(out, int, mismatches)
-#define SWELL_ARGS_ProbeSphericalTriangle(X)                                      \
-  X(value, uint, seed)                                                            \
-  X(value, uint, n) X(value, float4, x) X(value, float4, v0) X(value, float4, v1) \
-      X(value, float4, v2) X(out, float4, out)
-#define SWELL_ARGS_ProbeSphericalLanesMatch(X)                                     \
-  X(value, uint, seed)                                                             \
-  X(value, uint, n) X(value, float4, v0) X(value, float4, v1) X(value, float4, v2) \
-      X(out, int, mismatches)
+#define SWELL_ARGS_ProbeSphericalTriangle(X)                                         \
+  X(value, uint, seed)                                                               \
+  X(value, uint, n)                                                                  \
+  X(value, float4, x) X(value, float4, v0) X(value, float4, v1) X(value, float4, v2) \
+      X(out, float4, out)
+#define SWELL_ARGS_ProbeSphericalLanesMatch(X) \
+  X(value, uint, seed)                         \
+  X(value, uint, n)                            \
+  X(value, float4, v0) X(value, float4, v1) X(value, float4, v2) X(out, int, mismatches)
 #define SWELL_ARGS_ProbeEmissionBox(X) \
   X(constant, FrameConstants, fc)      \
   X(value, uint, n) X(in, float4, origins) X(in, float4, directions) X(out, int, out)
 
 // sort_rays.cl (the ray reordering of tests/support/ray_sets.h; the traversal kernels there are
 // the sort's, not swell.cl's).
-#define SWELL_ARGS_SortRayKeys(X)                                              \
-  X(in, uint, queue)                                                           \
-  X(value, uint, count) X(in, float4, ray_origin) X(in, float4, ray_direction) \
-      X(value, float4, lo) X(value, float4, origin_scale) X(out, uint, keys) X(out, uint, buckets)
+#define SWELL_ARGS_SortRayKeys(X)                                             \
+  X(in, uint, queue)                                                          \
+  X(value, uint, count)                                                       \
+  X(in, float4, ray_origin) X(in, float4, ray_direction) X(value, float4, lo) \
+      X(value, float4, origin_scale) X(out, uint, keys) X(out, uint, buckets)
 #define SWELL_ARGS_SortScanBuckets(X) X(out, uint, buckets)
 #define SWELL_ARGS_SortScatterRays(X) \
   X(in, uint, queue)                  \
   X(value, uint, count) X(in, uint, keys) X(out, uint, buckets) X(out, uint, sorted_queue)
-#define SWELL_ARGS_SortScatterGatherRays(X)                                                \
-  X(in, uint, queue)                                                                       \
-  X(value, uint, count) X(in, uint, keys) X(out, uint, buckets) X(out, uint, sorted_queue) \
-      X(in, float4, ray_origin) X(in, float4, ray_direction) X(out, float4, sorted_origin) \
-          X(out, float4, sorted_direction)
+#define SWELL_ARGS_SortScatterGatherRays(X)                                                    \
+  X(in, uint, queue)                                                                           \
+  X(value, uint, count)                                                                        \
+  X(in, uint, keys) X(out, uint, buckets) X(out, uint, sorted_queue) X(in, float4, ray_origin) \
+      X(in, float4, ray_direction) X(out, float4, sorted_origin) X(out, float4, sorted_direction)
 #define SWELL_ARGS_SortIntersectSorted(X)                               \
   X(in, BvhNode, nodes)                                                 \
-  X(in, TriangleBlock, blocks) X(in, uint, queue) X(value, uint, count) \
-      X(in, float4, sorted_origin) X(in, float4, sorted_direction) X(out, float4, hits)
+  X(in, TriangleBlock, blocks)                                          \
+  X(in, uint, queue) X(value, uint, count) X(in, float4, sorted_origin) \
+      X(in, float4, sorted_direction) X(out, float4, hits)
 #define SWELL_ARGS_SortShadowSorted(X)                                  \
   X(in, BvhNode, nodes)                                                 \
-  X(in, TriangleBlock, blocks) X(in, uint, queue) X(value, uint, count) \
-      X(in, float4, sorted_origin) X(in, float4, sorted_direction)      \
-          X(in, float4, shadow_contribution) X(out, float4, radiance)
+  X(in, TriangleBlock, blocks)                                          \
+  X(in, uint, queue) X(value, uint, count) X(in, float4, sorted_origin) \
+      X(in, float4, sorted_direction) X(in, float4, shadow_contribution) X(out, float4, radiance)
 #define SWELL_ARGS_SortShadowQueued(X)                                  \
   X(in, BvhNode, nodes)                                                 \
-  X(in, TriangleBlock, blocks) X(in, uint, queue) X(value, uint, count) \
-      X(in, float4, shadow_origin) X(in, float4, shadow_direction)      \
-          X(in, float4, shadow_contribution) X(out, float4, radiance)
+  X(in, TriangleBlock, blocks)                                          \
+  X(in, uint, queue) X(value, uint, count) X(in, float4, shadow_origin) \
+      X(in, float4, shadow_direction) X(in, float4, shadow_contribution) X(out, float4, radiance)
 
 #endif  // SWELL_PROBE_ARGS_H

@@ -17,8 +17,9 @@ Matrices:
             studio-sunset, textured, 320x240) and Sponza under the courtyard sky, wavefront and
             megakernel, first CPU device
   embree    issue 14, section 2: swell's intersect and shadow kernels against Embree 3 on the ray
-            sets swell traces (tests/benchmarks/traversal_bench.cpp), into out/bench/embree.json,
-            embree.md and embree.png (scripts/bench_embree.py)
+            sets swell traces (tests/benchmarks/traversal_bench.cpp), on every installed OpenCL
+            implementation (PoCL, Intel; or --devices) in the same rounds, into
+            out/bench/embree.json, embree.md and embree.png (scripts/bench_embree.py)
   peers     the issue-14 matrix: swell against Blender Cycles and Mitsuba 3 (megakernel and
             wavefront), interleaved, on the Cornell box, the bunny and the Cornell reference
             (relMSE x seconds); writes out/bench/peers.json, peers.md, peers.png
@@ -180,7 +181,15 @@ def main():
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     if args.matrix == "embree":
-        sys.exit(bench_embree.run(Path(args.binary).parent, out_dir, args.repeat))
+        # Every installed implementation unless --devices names some (issue 37: the traversal
+        # target is on the best one).
+        devices = args.devices
+        if devices is None:
+            platforms = [p.lower() for _, p, _ in platforms_and_devices(args.binary)]
+            found = [i for i in ("pocl", "intel")
+                     if any(i in p or (i == "pocl" and "portable" in p) for p in platforms)]
+            devices = ",".join(found) if len(found) > 1 else None
+        sys.exit(bench_embree.run(Path(args.binary).parent, out_dir, args.repeat, devices))
     if args.matrix == "paired":
         base = list(BASE)
         if args.spp:

@@ -2,10 +2,13 @@
 
 Runs build/tests/benchmarks/traversal_bench (built only where Embree 3 is installed: Debian's
 libembree-dev), which records the ray sets swell traces in one batch of the bunny in the box,
-Sponza and a generated 1M-triangle mesh, and traces each with swell's kernels on PoCL and with
-Embree on as many threads, in interleaved rounds. Writes out/bench/embree.json (the bench's own
-report: {"sets": [{"scene", "rays", "kind", "swell_rays_per_s", "embree_rays_per_s", "ratio",
-...}]}), embree.md (the table, also printed) and embree.png (the bar plot).
+Sponza and a generated 1M-triangle mesh, and traces each with swell's kernels on every installed
+OpenCL implementation (PoCL, and Intel's CPU runtime where scripts/setup.sh installed it; or the
+devices of --devices) and with Embree on as many threads, in interleaved rounds. Writes
+out/bench/embree.json (the bench's own report: {"sets": [{"scene", "rays", "kind",
+"swell_rays_per_s", "embree_rays_per_s", "ratio", "implementations": [{"platform", "ratio",
+...}], ...}]}, the top-level fields of the first device), embree.md (the tables, also printed) and
+embree.png (the bar plot).
 """
 import json
 import subprocess
@@ -23,8 +26,33 @@ def sbvh(s):
             f"{s['candidate_mismatches']} differing |")
 
 
+def implementations_table(report):
+    """Issue 37's twelve ratios: swell / Embree single rays per set, on each implementation, and
+    the best of them per set; empty when only one device ran."""
+    devices = report.get("devices", [])
+    if len(devices) < 2:
+        return []
+    names = [d["platform"] for d in devices]
+    lines = ["swell's rays/s over Embree's rtcIntersect1/rtcOccluded1 (default flags) on each "
+             "implementation, the same rays against the same Embree runs in every round; median "
+             "of the per-round ratios (min-max), target 1.0 on every set (issue 37)", "",
+             "| scene | kind | rays | Embree 1 M rays/s | " +
+             " | ".join(f"{n}: M rays/s | {n}: ratio" for n in names) + " | best |",
+             "|---|---|---:|---:|" + "---:|---:|" * len(names) + "---|"]
+    for s in report["sets"]:
+        impls = s["implementations"]
+        best = max(impls, key=lambda i: i["ratio"])
+        met = "met" if best["ratio"] >= s["target"] else "missed"
+        cells = " | ".join(f"{i['swell_rays_per_s'] / 1e6:.2f} | {i['ratio']:.2f} "
+                           f"({i['ratio_min']:.2f}-{i['ratio_max']:.2f})" for i in impls)
+        lines.append(f"| {s['scene']} | {s['kind']} | {s['rays']} | "
+                     f"{s['embree_rays_per_s'] / 1e6:.2f} | {cells} | {best['platform']} "
+                     f"{best['ratio']:.2f} ({met}) |")
+    return lines + [""]
+
+
 def table(report):
-    lines = [f"swell on {report['device']} against Embree {report['embree_version']} "
+    lines = implementations_table(report) + [f"swell on {report['device']} against Embree {report['embree_version']} "
              f"({report['embree_quality']} quality) on {report['threads']} threads, "
              f"{report['rounds']} interleaved rounds; ratio = swell / Embree rays/s, median of the "
              "per-round ratios (min-max). Embree 1: rtcIntersect1/rtcOccluded1 with Embree's "
@@ -63,7 +91,7 @@ def plot(report, path):
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(max(8, 0.9 * len(sets)), 8), sharex=True)
     w = 0.21
     top.bar([i - 1.5 * w for i in x], [s["swell_rays_per_s"] / 1e6 for s in sets], w,
-            label="swell (PoCL)")
+            label=f"swell ({report.get('platform', report['device'])})")
     top.bar([i - 0.5 * w for i in x], [s["embree_rays_per_s"] / 1e6 for s in sets], w,
             label="Embree rtcIntersect1 (default flags)")
     top.bar([i + 0.5 * w for i in x], [s["embree_cycles_rays_per_s"] / 1e6 for s in sets], w,
@@ -74,10 +102,16 @@ def plot(report, path):
     top.legend(fontsize=8)
     top.set_title(f"Traversal on {report['threads']} threads: swell against Embree "
                   f"{report['embree_version']}")
-    ratios = [s["ratio"] for s in sets]
-    err = [[s["ratio"] - s["ratio_min"] for s in sets], [s["ratio_max"] - s["ratio"] for s in sets]]
-    bottom.bar(list(x), ratios, 0.5, yerr=err, capsize=3, color="tab:blue",
-               label="swell / Embree single-ray (per-round range)")
+    n_impl = len(sets[0].get("implementations", [None]))
+    bw = 0.7 / n_impl
+    for k in range(n_impl):
+        rows = [s["implementations"][k] if "implementations" in s else s for s in sets]
+        name = rows[0].get("platform", report["device"])
+        err = [[r["ratio"] - r["ratio_min"] for r in rows],
+               [r["ratio_max"] - r["ratio"] for r in rows]]
+        bottom.bar([i + (k - (n_impl - 1) / 2) * bw for i in x], [r["ratio"] for r in rows], bw,
+                   yerr=err, capsize=3,
+                   label=f"swell on {name} / Embree single-ray (per-round range)")
     bottom.scatter(list(x), [s["target"] for s in sets], marker="_", s=400, color="red",
                    label="target", zorder=3)
     bottom.axhline(1.0, color="grey", lw=0.5)
@@ -89,7 +123,8 @@ def plot(report, path):
     fig.savefig(path, dpi=120)
 
 
-def run(build_dir, out_dir, repeat):
+def run(build_dir, out_dir, repeat, devices=None):
+    """`devices`: a swell --device list for the kernels (default: the default device)."""
     exe = Path(build_dir) / "tests/benchmarks/traversal_bench"
     if not exe.exists():
         print(f"bench: {exe} is not built: it needs Embree 3 (apt-get install libembree-dev, "
@@ -101,7 +136,8 @@ def run(build_dir, out_dir, repeat):
     rounds = max(5, repeat)
     # The SBVH (--spatial-splits) as the candidate BVH, so one run measures both BVHs.
     result = subprocess.run([str(exe), "--rounds", str(rounds), "--json", str(out),
-                             "--candidate-bvh", "spatial_alpha=1e-5"])
+                             "--candidate-bvh", "spatial_alpha=1e-5",
+                             *(["--devices", devices] if devices else [])])
     if not out.exists():
         print(f"bench: {exe} wrote no report (exit {result.returncode})", file=sys.stderr)
         return result.returncode or 1

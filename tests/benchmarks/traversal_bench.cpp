@@ -6,8 +6,10 @@
 // sphere in a box) one batch of swell's own wavefront is recorded (tests/support/ray_sets.h: the
 // renderer's record hook reads back every queue right before it is traced): primary rays, the
 // first bounce, the later bounces and every shadow ray. Each set is then traced
-//   - by swell's kernel on the OpenCL device (PoCL: one work-group per task on its threads),
-//     timed by profiling events, as kernel_bench does;
+//   - by swell's kernel on each OpenCL device of --devices (default SWELL_BENCH_DEVICE, else the
+//     default device; scripts/bench_embree.py names every installed implementation, PoCL and
+//     Intel's CPU runtime, issue 37), timed by profiling events, as kernel_bench does; the sets
+//     are recorded once, on the first device, so every implementation traces the same rays;
 //   - by Embree's rtcIntersect1 / rtcOccluded1 on as many std::threads as the device has compute
 //     units (2 here), each taking chunks of the set from a shared counter, timed by the wall clock;
 //   - by rtcIntersect8 / rtcOccluded8 over packets of 8 consecutive rays of the queue, with the
@@ -33,6 +35,7 @@
 // test swell runs), but never more than a few rays in ten thousand.
 //
 //   build/tests/benchmarks/traversal_bench [--rounds 5] [--scenes bunny-in-box,sponza,mesh1m]
+//       [--devices pocl,intel]
 //       [--json out/bench/embree.json] [--embree-quality medium|high] [--cl-options "..."]
 //       [--max-mismatch-fraction 1e-4] [--reorder] [--candidate-options "..."]
 //       [--candidate-bvh block_cost=2,bins=32,...]
@@ -71,6 +74,7 @@ struct Options {
   int rounds = 5;
   std::vector<std::string> scenes = {"bunny-in-box", "sponza", "mesh1m"};
   std::string json_path;
+  std::string devices;  // a --device list (select_devices); empty: SWELL_BENCH_DEVICE or default
   std::string embree_quality = "medium";
   std::string cl_options;
   double max_mismatch_fraction = 1e-4;
@@ -123,7 +127,7 @@ BvhBuildOptions parse_bvh_options(const std::string& text) {
   std::fprintf(
       stderr,
       "traversal_bench: %s\nusage: traversal_bench [--rounds N] [--scenes a,b] [--json "
-      "FILE] [--embree-quality medium|high] [--cl-options S] "
+      "FILE] [--devices a,b] [--embree-quality medium|high] [--cl-options S] "
       "[--max-mismatch-fraction F] [--reorder] [--candidate-options S] [--candidate-bvh k=v,...]\n",
       message.c_str());
   std::exit(1);
@@ -147,6 +151,8 @@ Options parse(int argc, char** argv) {
         for (std::string s; std::getline(ss, s, ',');) o.scenes.push_back(s);
       } else if (a == "--json") {
         o.json_path = value();
+      } else if (a == "--devices") {
+        o.devices = value();
       } else if (a == "--embree-quality") {
         o.embree_quality = value();
         if (o.embree_quality != "medium" && o.embree_quality != "high") {
@@ -377,11 +383,10 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// Issue 14's targets: swell / Embree single-ray throughput per kind of set.
-double target(const std::string& kind) {
-  if (kind == "primary") return 1.0;
-  if (kind == "shadow") return 0.8;
-  return 0.6;
+// Issue 37's targets, restated from issue 14's (primary 1.0, shadow 0.8, bounces 0.6): swell at
+// or above Embree's single-ray throughput on every kind of set, on the best implementation.
+double target(const std::string& /*kind*/) {
+  return 1.0;
 }
 
 struct Measured {
@@ -393,6 +398,11 @@ struct Measured {
   size_t mismatches_cycles = 0;
   std::vector<double> swell_s, embree_s, embree8_s;
   size_t mismatches = 0, mismatches8 = 0;
+  // The same set on the other devices of --devices (the first device's are the fields above), in
+  // the same rounds, against the same Embree runs.
+  std::vector<test::KernelTracer::Prepared> other_prepared;
+  std::vector<std::vector<double>> other_s;
+  std::vector<size_t> other_mismatches;
   // --reorder: swell sorting the queue by ray key on the device (kernels/sort_rays.cl) before
   // each traversal, in the same rounds; its time includes the sort's.
   bool sorted = false;
@@ -409,16 +419,26 @@ struct Measured {
 };
 
 int run(const Options& options) {
-  DeviceContext device(
-      select_device(std::getenv("SWELL_BENCH_DEVICE") ? std::getenv("SWELL_BENCH_DEVICE") : ""));
+  const char* env_device = std::getenv("SWELL_BENCH_DEVICE");
+  std::vector<std::unique_ptr<DeviceContext>> devices;
+  for (const DeviceInfo& info : select_devices(!options.devices.empty() ? options.devices
+                                               : env_device             ? env_device
+                                                                        : "")) {
+    devices.push_back(std::make_unique<DeviceContext>(info));
+  }
+  const DeviceContext& device = *devices[0];
   const int threads = static_cast<int>(std::max<uint32_t>(1, device.info.compute_units));
-  std::fprintf(stderr, "traversal_bench: device '%s', %d compute units; Embree %s on %d threads\n",
-               device.info.name.c_str(), device.info.compute_units, RTC_VERSION_STRING, threads);
+  for (const auto& d : devices) {
+    std::fprintf(stderr, "traversal_bench: device '%s' (%s), %d compute units\n",
+                 d->info.name.c_str(), d->info.platform_name.c_str(), d->info.compute_units);
+  }
+  std::fprintf(stderr, "traversal_bench: Embree %s on %d threads\n", RTC_VERSION_STRING, threads);
   // Everything stays alive through the rounds: scenes, BVHs, recorded sets, both tracers.
   std::vector<std::unique_ptr<BenchScene>> scenes;
   std::vector<std::unique_ptr<Bvh>> bvhs;
   std::vector<std::unique_ptr<std::vector<test::RaySet>>> sets;
   std::vector<std::unique_ptr<test::KernelTracer>> tracers, candidates;
+  std::vector<std::vector<std::unique_ptr<test::KernelTracer>>> other_tracers;  // [scene][device-1]
   std::vector<std::unique_ptr<EmbreeScene>> embrees;
   std::vector<Measured> all;
   for (const std::string& name : options.scenes) {
@@ -438,6 +458,10 @@ int run(const Options& options) {
         std::make_unique<EmbreeScene>(bs->scene.triangles, threads, options.embree_quality, true);
     auto t3 = Clock::now();
     auto tracer = std::make_unique<test::KernelTracer>(device, *bvh, options.cl_options);
+    std::vector<std::unique_ptr<test::KernelTracer>> others;
+    for (size_t d = 1; d < devices.size(); ++d) {
+      others.push_back(std::make_unique<test::KernelTracer>(*devices[d], *bvh, options.cl_options));
+    }
     std::unique_ptr<test::KernelTracer> candidate;
     if (!options.candidate_options.empty() || options.has_candidate_bvh) {
       if (options.has_candidate_bvh) {
@@ -473,6 +497,9 @@ int run(const Options& options) {
       m.scene = name;
       m.set = &set;
       m.prepared = tracer->prepare(set);
+      for (const auto& o : others) m.other_prepared.push_back(o->prepare(set));
+      m.other_s.resize(others.size());
+      m.other_mismatches.resize(others.size());
       m.embree = embree->scene;
       m.embree_cycles = embree_cycles->scene;
       if (candidate) {
@@ -492,6 +519,7 @@ int run(const Options& options) {
     bvhs.push_back(std::move(bvh));
     sets.push_back(std::move(s));
     tracers.push_back(std::move(tracer));
+    other_tracers.push_back(std::move(others));
     candidates.push_back(std::move(candidate));
     embrees.push_back(std::move(embree));
     embrees.push_back(std::move(embree_cycles));
@@ -511,6 +539,10 @@ int run(const Options& options) {
     m.mismatches_cycles = test::count_mismatches(*m.set, swell_hits, e1);
     embree_trace(m.embree, *m.set, threads, 1, &e1);
     m.mismatches = test::count_mismatches(*m.set, swell_hits, e1);
+    for (size_t d = 0; d < m.other_prepared.size(); ++d) {
+      m.other_mismatches[d] = test::count_mismatches(
+          *m.set, other_tracers[tracer_of][d]->trace(m.other_prepared[d]), e1);
+    }
     if (m.candidate) {
       m.candidate_mismatches = test::count_mismatches(
           *m.set, candidates[tracer_of]->trace(m.candidate_prepared), swell_hits);
@@ -526,7 +558,16 @@ int run(const Options& options) {
       Measured& m = all[i];
       if (i > 0 && all[i - 1].scene != m.scene) ++t;
       auto swell_once = [&] {
-        m.swell_s.push_back(tracers[t]->time(m.prepared));
+        // The devices in turn, the order reversed every other round, as swell and Embree are.
+        const size_t n_dev = m.other_prepared.size() + 1;
+        for (size_t k = 0; k < n_dev; ++k) {
+          const size_t d = round % 2 == 0 ? k : n_dev - 1 - k;
+          if (d == 0) {
+            m.swell_s.push_back(tracers[t]->time(m.prepared));
+          } else {
+            m.other_s[d - 1].push_back(other_tracers[t][d - 1]->time(m.other_prepared[d - 1]));
+          }
+        }
         if (m.candidate) m.candidate_s.push_back(candidates[t]->time(m.candidate_prepared));
         if (m.sorted) {
           m.sorted_s.push_back(tracers[t]->time(m.sorted_prepared));
@@ -552,6 +593,12 @@ int run(const Options& options) {
 
   nlohmann::json report;
   report["device"] = device.info.name;
+  report["platform"] = device.info.platform_name;
+  nlohmann::json device_list = nlohmann::json::array();
+  for (const auto& d : devices) {
+    device_list.push_back({{"device", d->info.name}, {"platform", d->info.platform_name}});
+  }
+  report["devices"] = device_list;
   report["threads"] = threads;
   report["embree_version"] = RTC_VERSION_STRING;
   report["embree_quality"] = options.embree_quality;
@@ -651,7 +698,37 @@ int run(const Options& options) {
                    row["sorted_over_unsorted_min"].get<double>(),
                    row["sorted_over_unsorted_max"].get<double>(), 100 * median(m.sort_share));
     }
-    const bool bad = m.mismatches > options.max_mismatch_fraction * n ||
+    // Every device of --devices against the same Embree runs (index 0: the fields above).
+    nlohmann::json impls = nlohmann::json::array();
+    bool bad_other = false;
+    for (size_t d = 0; d < devices.size(); ++d) {
+      const std::vector<double>& secs = d == 0 ? m.swell_s : m.other_s[d - 1];
+      std::vector<double> rate, r1;
+      for (int r = 0; r < options.rounds; ++r) {
+        rate.push_back(n / secs[r]);
+        r1.push_back(m.embree_s[r] / secs[r]);
+      }
+      const size_t mism = d == 0 ? m.mismatches : m.other_mismatches[d - 1];
+      bad_other = bad_other || mism > options.max_mismatch_fraction * n;
+      impls.push_back({{"device", devices[d]->info.name},
+                       {"platform", devices[d]->info.platform_name},
+                       {"swell_rays_per_s", median(rate)},
+                       {"ratio", median(r1)},
+                       {"ratio_min", *std::min_element(r1.begin(), r1.end())},
+                       {"ratio_max", *std::max_element(r1.begin(), r1.end())},
+                       {"ratio_rounds", r1},
+                       {"meets_target", median(r1) >= target(m.set->kind)},
+                       {"mismatches", mism}});
+      if (d > 0) {
+        std::fprintf(stderr,
+                     "traversal_bench: %s %s on %s: %.3f M rays/s, %.2fx Embree (%.2f-%.2f)\n",
+                     m.scene.c_str(), m.set->kind.c_str(), devices[d]->info.platform_name.c_str(),
+                     median(rate) / 1e6, median(r1), *std::min_element(r1.begin(), r1.end()),
+                     *std::max_element(r1.begin(), r1.end()));
+      }
+    }
+    row["implementations"] = impls;
+    const bool bad = bad_other || m.mismatches > options.max_mismatch_fraction * n ||
                      m.mismatches_cycles > options.max_mismatch_fraction * n ||
                      m.mismatches8 > options.max_mismatch_fraction * n;
     failed = failed || bad;

@@ -171,7 +171,8 @@ def main():
     parser.add_argument("--no-micro", action="store_true", help="skip the kernel microbenchmarks")
     parser.add_argument("--workloads", default=None,
                         help="peers matrix: comma-separated workloads to run (cornell, bunny, "
-                             "cornell-reference; default: all), e.g. cornell-reference --repeat 8 "
+                             "sponza, cornell-reference; default: all), e.g. cornell-reference "
+                             "--repeat 8 "
                              "for the relMSE over 8 seeds")
     args = parser.parse_args()
     if args.workloads is not None and args.matrix != "peers":

@@ -13,6 +13,9 @@ Workloads:
   cornell-reference  the same Cornell box at the reference's view, 256x256, 256 spp, 64 bounces:
                      relMSE against ../shared/reference/cbox-original/reference.exr, relMSE x
                      seconds; swell once per sampler (independent, sobol, zsobol)
+  sponza             scenes/bench/sponza-lit.json (Sponza's geometry in one grey diffuse, lit by
+                     a quad area light over its open roof: what the Mitsuba tool maps), 512x512,
+                     16 spp (a quarter of --spp), 8 bounces: time and paths/s
 
 Light conventions: Cycles always emits from both faces of a light; Mitsuba from the front face
 only, as swell by default. The reference is a Cycles render, so swell renders the relMSE workload
@@ -26,7 +29,12 @@ wall_s from --stats-json (the sample loop; kernel build and scene set-up not cou
 width x height x spp over those seconds, the same for every renderer. The seed of round k is k,
 for every renderer, so relMSE varies over the rounds too.
 
-Environment: SWELL_PEERS=cycles,mitsuba (or none) limits the peers tried; SWELL_BLENDER names
+--devices a,b renders swell's rows on those devices (`swell render --device`), each in the same
+rounds: the first as `swell`, the others as `swell@NAME` (timing workloads only; the relMSE
+workload runs on the first).
+
+Environment: SWELL_PEERS=cycles,mitsuba (or none) limits the peers tried;
+SWELL_MITSUBA_MODES=megakernel leaves out Mitsuba's wavefront mode (4x its time); SWELL_BLENDER names
 the blender binary; SWELL_MITSUBA_PYTHON the python that has `pip install mitsuba` (default:
 python3 on PATH, then /usr/bin/python3); DRJIT_LIBLLVM_PATH the LLVM library for Dr.Jit
 (default /usr/lib/x86_64-linux-gnu/libLLVM-19.so, Debian's libllvm19).
@@ -48,9 +56,9 @@ CORNELL = SHARED / "reference" / "cbox-original"
 LIBLLVM = "/usr/lib/x86_64-linux-gnu/libLLVM-19.so"
 RUN_TIMEOUT_S = 1800
 
-# The issue's targets: swell's paths/s over Mitsuba megakernel's, Cycles' relMSE x seconds over
-# swell's.
-PATHS_TARGET = 1.5
+# The targets: swell's paths/s over Mitsuba megakernel's (issue 37's restatement of issue 14's
+# 1.5), Cycles' relMSE x seconds over swell's.
+PATHS_TARGET = 1.25
 RELMSE_S_TARGET = 3.0
 
 SAMPLERS = ("independent", "sobol", "zsobol")
@@ -67,13 +75,21 @@ def workloads(spp=None):
          "width": 512, "height": 512, "spp": s, "max_bounces": 8, "reference": None},
         {"name": "cornell-reference", "scene": CORNELL / "spec.json", "width": 256,
          "height": 256, "spp": 256, "max_bounces": 64, "reference": CORNELL / "reference.exr"},
+        # A path in Sponza costs about four of the Cornell box's (66k triangles, a light mostly
+        # seen through the roof's opening), so a quarter of the samples keeps the rounds short;
+        # paths/s does not depend on spp (every batch is the whole image at 1 spp).
+        {"name": "sponza", "scene": ROOT / "scenes" / "bench" / "sponza-lit.json",
+         "width": 512, "height": 512, "spp": max(1, s // 4), "max_bounces": 8, "reference": None},
     ]
 
 
-def renderers(workload, peers):
+def renderers(workload, peers, devices=None, mitsuba_modes=("megakernel", "wavefront")):
     """The renderers of one workload, in the order a round runs them: [{"name", "kind", "lights",
-    "args"}]. Peers not in `peers` (absent, or not asked for) are left out."""
+    "args"}]. Peers not in `peers` (absent, or not asked for) are left out. `devices`: swell's
+    --device values, the first as `swell`, the others as `swell@NAME` (timing workloads)."""
     rows = []
+    devices = list(devices or [None])
+    on = (lambda d: ["--device", d] if d else [])
     quality = workload["reference"] is not None
     if "cycles" in peers:
         rows.append({"name": "cycles", "kind": "cycles", "lights": "two-sided", "args": []})
@@ -82,15 +98,17 @@ def renderers(workload, peers):
                      "args": ["--mode", "megakernel"]})
         # Mitsuba's wavefront draws the same samples as its megakernel (the same relMSE), and
         # takes four times as long: timing workloads only.
-        if not quality:
+        if not quality and "wavefront" in mitsuba_modes:
             rows.append({"name": "mitsuba-wavefront", "kind": "mitsuba", "lights": "one-sided",
                          "args": ["--mode", "wavefront"]})
     if quality:
         for s in SAMPLERS:
             rows.append({"name": f"swell-{s}", "kind": "swell", "lights": "two-sided",
-                         "args": ["--two-sided-lights", "--sampler", s]})
+                         "args": ["--two-sided-lights", "--sampler", s, *on(devices[0])]})
     else:
-        rows.append({"name": "swell", "kind": "swell", "lights": "one-sided", "args": []})
+        for k, d in enumerate(devices):
+            rows.append({"name": "swell" if k == 0 else f"swell@{d}", "kind": "swell",
+                         "lights": "one-sided", "args": on(d)})
     return rows
 
 
@@ -255,7 +273,7 @@ def derive(rows):
     wall_time_over_swell[workload][renderer]: the renderer's seconds over swell's (swell-independent
         in the relMSE workload); above 1, swell is faster;
     paths_per_s_swell_over_mitsuba[workload]: swell's paths/s over Mitsuba megakernel's (target
-        1.5);
+        1.25); [workload@NAME] for swell's row on device NAME (--devices);
     relmse_s_cycles_over_swell[sampler]: Cycles' relMSE x seconds over swell's with that sampler
         on the reference (target 3); both two-sided."""
     by = {(r["workload"], r["renderer"]): r["runs"] for r in rows}
@@ -269,13 +287,15 @@ def derive(rows):
         if s:
             out["wall_time_over_swell"].setdefault(w, {})[name] = s
     for (w, name), runs in by.items():
-        if name != "swell" or (w, "mitsuba-megakernel") not in by:
+        swell_row = name == "swell" or name.startswith("swell@")
+        if not swell_row or (w, "mitsuba-megakernel") not in by:
             continue
         s = spread(per_round(runs, by[(w, "mitsuba-megakernel")],
                              lambda x, y: x["paths_per_s"] / y["paths_per_s"]))
         if s:
-            out["paths_per_s_swell_over_mitsuba"][w] = dict(s, target=PATHS_TARGET,
-                                                            met=s["median"] >= PATHS_TARGET)
+            key = w + name[len("swell"):]
+            out["paths_per_s_swell_over_mitsuba"][key] = dict(s, target=PATHS_TARGET,
+                                                              met=s["median"] >= PATHS_TARGET)
     for (w, name), runs in by.items():
         if not name.startswith("swell-") or (w, "cycles") not in by:
             continue
@@ -288,7 +308,8 @@ def derive(rows):
     return out
 
 
-def run_matrix(work, peers, repeat, out_dir, run, log=print):
+def run_matrix(work, peers, repeat, out_dir, run, log=print, devices=None,
+               mitsuba_modes=("megakernel", "wavefront")):
     """Runs every workload x renderer `repeat` times, interleaved, through `run(renderer, scene,
     image, seed) -> seconds`; returns the rows ({"workload", "renderer", "lights", "runs"}, a run
     None where it failed). Images of the last round stay in out_dir/peers/."""
@@ -296,7 +317,7 @@ def run_matrix(work, peers, repeat, out_dir, run, log=print):
 
     img_dir = Path(out_dir) / "peers"
     img_dir.mkdir(parents=True, exist_ok=True)
-    plan = [(w, r) for w in work for r in renderers(w, peers)]
+    plan = [(w, r) for w in work for r in renderers(w, peers, devices, mitsuba_modes)]
     runs = {(w["name"], r["name"]): [] for w, r in plan}
     refs = {w["name"]: read_rgb(w["reference"]) for w in work if w["reference"] is not None}
     with tempfile.TemporaryDirectory() as tmp:
@@ -449,9 +470,15 @@ def main(args):
         return run_one(renderer, peers, args.binary, scene, image, seed)
 
     started = time.time()
+    devices = [d.strip() for d in args.devices.split(",")] if getattr(args, "devices", None) else None
+    modes = tuple(m.strip() for m in os.environ.get("SWELL_MITSUBA_MODES",
+                                                     "megakernel,wavefront").split(","))
     rows = run_matrix(present, peers, args.repeat, out_dir, run,
-                      log=lambda m: print(m, file=sys.stderr, flush=True))
+                      log=lambda m: print(m, file=sys.stderr, flush=True), devices=devices,
+                      mitsuba_modes=modes)
     report = {"matrix": "peers", "repeat": args.repeat, "command": " ".join(sys.argv),
+              "devices": devices, "mitsuba_modes": list(modes),
+              "load_average_at_end": os.getloadavg(),
               "minutes": (time.time() - started) / 60,
               "peers": {k: v["version"] for k, v in peers.items()}, "peers_absent": missing,
               "workloads": [{k: str(v) if isinstance(v, Path) else v for k, v in w.items()}

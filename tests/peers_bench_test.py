@@ -90,6 +90,24 @@ class Detection(unittest.TestCase):
                          ["cycles", "mitsuba-megakernel", "mitsuba-wavefront", "swell"])
         self.assertNotIn("--two-sided-lights", timing[-1]["args"])
 
+    def test_devices_and_mitsuba_modes(self):
+        timing = bench_peers.renderers(bench_peers.workloads()[0], {"mitsuba": {}},
+                                       ["pocl", "intel"], ("megakernel",))
+        self.assertEqual([(r["name"], r["args"]) for r in timing],
+                         [("mitsuba-megakernel", ["--mode", "megakernel"]),
+                          ("swell", ["--device", "pocl"]), ("swell@intel", ["--device", "intel"])])
+        quality = bench_peers.renderers(bench_peers.workloads()[2], {}, ["pocl", "intel"])
+        self.assertEqual({r["args"][-1] for r in quality}, {"pocl"})
+        runs = lambda sec: [{"seconds": x, "paths_per_s": 1 / x} for x in sec]
+        rows = [{"workload": "sponza", "renderer": n, "runs": runs(sec)}
+                for n, sec in (("mitsuba-megakernel", [3.0, 3.0]), ("swell", [2.0, 4.0]),
+                               ("swell@intel", [1.0, 2.0]))]
+        d = bench_peers.derive(rows)["paths_per_s_swell_over_mitsuba"]
+        self.assertAlmostEqual(d["sponza"]["median"], 1.125)
+        self.assertAlmostEqual(d["sponza@intel"]["median"], 2.25)
+        self.assertTrue(d["sponza@intel"]["met"])
+        self.assertFalse(d["sponza"]["met"])
+
 
 class RelMse(unittest.TestCase):
     def test_exact_value_and_alpha_ignored(self):
@@ -168,7 +186,8 @@ class Matrix(unittest.TestCase):
         calls, rows, report, md, plotted = self.run_fake(
             {}, {n: [1.0, 2.0, 3.0] for n in names}, {n: 0.05 for n in names})
         self.assertEqual({c[1] for c in calls}, set(names))
-        self.assertEqual(len(calls), 3 * 5)  # swell twice, then the three samplers; 3 rounds
+        # swell twice, then the three samplers, then Sponza; 3 rounds
+        self.assertEqual(len(calls), 3 * 6)
         d = report["ratios"]
         self.assertEqual(d["paths_per_s_swell_over_mitsuba"], {})
         self.assertEqual(d["relmse_s_cycles_over_swell"], {})

@@ -174,7 +174,12 @@ def main():
                              "sponza, cornell-reference; default: all), e.g. cornell-reference "
                              "--repeat 8 "
                              "for the relMSE over 8 seeds")
+    parser.add_argument("--swell-variants", default=None,
+                        help="peers matrix: more swell rows in the same rounds, 'NAME:ARGS;...' "
+                             "(e.g. 'wg256:--device intel --local-size 256')")
     args = parser.parse_args()
+    if args.swell_variants is not None and args.matrix != "peers":
+        parser.error("--swell-variants is for --matrix peers")
     if args.workloads is not None and args.matrix != "peers":
         parser.error("--workloads is for --matrix peers")
     if args.matrix == "peers":

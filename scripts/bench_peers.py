@@ -30,8 +30,9 @@ width x height x spp over those seconds, the same for every renderer. The seed o
 for every renderer, so relMSE varies over the rounds too.
 
 --devices a,b renders swell's rows on those devices (`swell render --device`), each in the same
-rounds: the first as `swell`, the others as `swell@NAME` (timing workloads only; the relMSE
-workload runs on the first).
+rounds: the first as `swell`, the others as `swell@NAME`; --swell-variants 'NAME:ARGS;...' adds
+rows `swell@NAME` rendered with those extra arguments (`wg256:--device intel --local-size 256`).
+Variants are for the timing workloads; the relMSE workload runs the first row's arguments.
 
 Environment: SWELL_PEERS=cycles,mitsuba (or none) limits the peers tried;
 SWELL_MITSUBA_MODES=megakernel leaves out Mitsuba's wavefront mode (4x its time); SWELL_BLENDER names
@@ -83,13 +84,32 @@ def workloads(spp=None):
     ]
 
 
-def renderers(workload, peers, devices=None, mitsuba_modes=("megakernel", "wavefront")):
-    """The renderers of one workload, in the order a round runs them: [{"name", "kind", "lights",
-    "args"}]. Peers not in `peers` (absent, or not asked for) are left out. `devices`: swell's
-    --device values, the first as `swell`, the others as `swell@NAME` (timing workloads)."""
-    rows = []
+def swell_variants(devices=None, extra=None):
+    """[(row name, swell arguments)]: `swell` on the first of `devices` (or the default device),
+    `swell@NAME` on each other device, then `swell@NAME` for each NAME:ARGS of `extra`
+    ('a:--local-size 256;b:--device intel')."""
+    import shlex
+
     devices = list(devices or [None])
-    on = (lambda d: ["--device", d] if d else [])
+    rows = [("swell" if k == 0 else f"swell@{d}", ["--device", d] if d else [])
+            for k, d in enumerate(devices)]
+    for item in (extra or "").split(";"):
+        if not item.strip():
+            continue
+        name, sep, args = item.partition(":")
+        if not sep or not name.strip():
+            raise ValueError(f"--swell-variants: '{item}' is not NAME:ARGS")
+        rows.append((f"swell@{name.strip()}", shlex.split(args)))
+    return rows
+
+
+def renderers(workload, peers, variants=None, mitsuba_modes=("megakernel", "wavefront")):
+    """The renderers of one workload, in the order a round runs them: [{"name", "kind", "lights",
+    "args"}]. Peers not in `peers` (absent, or not asked for) are left out. `variants`: swell's
+    rows of the timing workloads, swell_variants(); the relMSE workload runs the first's
+    arguments."""
+    rows = []
+    variants = variants or swell_variants()
     quality = workload["reference"] is not None
     if "cycles" in peers:
         rows.append({"name": "cycles", "kind": "cycles", "lights": "two-sided", "args": []})
@@ -104,11 +124,10 @@ def renderers(workload, peers, devices=None, mitsuba_modes=("megakernel", "wavef
     if quality:
         for s in SAMPLERS:
             rows.append({"name": f"swell-{s}", "kind": "swell", "lights": "two-sided",
-                         "args": ["--two-sided-lights", "--sampler", s, *on(devices[0])]})
+                         "args": ["--two-sided-lights", "--sampler", s, *variants[0][1]]})
     else:
-        for k, d in enumerate(devices):
-            rows.append({"name": "swell" if k == 0 else f"swell@{d}", "kind": "swell",
-                         "lights": "one-sided", "args": on(d)})
+        for name, args in variants:
+            rows.append({"name": name, "kind": "swell", "lights": "one-sided", "args": args})
     return rows
 
 
@@ -308,7 +327,7 @@ def derive(rows):
     return out
 
 
-def run_matrix(work, peers, repeat, out_dir, run, log=print, devices=None,
+def run_matrix(work, peers, repeat, out_dir, run, log=print, variants=None,
                mitsuba_modes=("megakernel", "wavefront")):
     """Runs every workload x renderer `repeat` times, interleaved, through `run(renderer, scene,
     image, seed) -> seconds`; returns the rows ({"workload", "renderer", "lights", "runs"}, a run
@@ -317,7 +336,7 @@ def run_matrix(work, peers, repeat, out_dir, run, log=print, devices=None,
 
     img_dir = Path(out_dir) / "peers"
     img_dir.mkdir(parents=True, exist_ok=True)
-    plan = [(w, r) for w in work for r in renderers(w, peers, devices, mitsuba_modes)]
+    plan = [(w, r) for w in work for r in renderers(w, peers, variants, mitsuba_modes)]
     runs = {(w["name"], r["name"]): [] for w, r in plan}
     refs = {w["name"]: read_rgb(w["reference"]) for w in work if w["reference"] is not None}
     with tempfile.TemporaryDirectory() as tmp:
@@ -471,13 +490,18 @@ def main(args):
 
     started = time.time()
     devices = [d.strip() for d in args.devices.split(",")] if getattr(args, "devices", None) else None
+    try:
+        variants = swell_variants(devices, getattr(args, "swell_variants", None))
+    except ValueError as e:
+        print(f"bench: {e}", file=sys.stderr)
+        sys.exit(2)
     modes = tuple(m.strip() for m in os.environ.get("SWELL_MITSUBA_MODES",
                                                      "megakernel,wavefront").split(","))
     rows = run_matrix(present, peers, args.repeat, out_dir, run,
-                      log=lambda m: print(m, file=sys.stderr, flush=True), devices=devices,
+                      log=lambda m: print(m, file=sys.stderr, flush=True), variants=variants,
                       mitsuba_modes=modes)
     report = {"matrix": "peers", "repeat": args.repeat, "command": " ".join(sys.argv),
-              "devices": devices, "mitsuba_modes": list(modes),
+              "swell_variants": variants, "mitsuba_modes": list(modes),
               "load_average_at_end": os.getloadavg(),
               "minutes": (time.time() - started) / 60,
               "peers": {k: v["version"] for k, v in peers.items()}, "peers_absent": missing,

@@ -91,12 +91,17 @@ class Detection(unittest.TestCase):
         self.assertNotIn("--two-sided-lights", timing[-1]["args"])
 
     def test_devices_and_mitsuba_modes(self):
-        timing = bench_peers.renderers(bench_peers.workloads()[0], {"mitsuba": {}},
-                                       ["pocl", "intel"], ("megakernel",))
+        variants = bench_peers.swell_variants(["pocl", "intel"], "wg:--device intel --local-size 256")
+        timing = bench_peers.renderers(bench_peers.workloads()[0], {"mitsuba": {}}, variants,
+                                       ("megakernel",))
         self.assertEqual([(r["name"], r["args"]) for r in timing],
                          [("mitsuba-megakernel", ["--mode", "megakernel"]),
-                          ("swell", ["--device", "pocl"]), ("swell@intel", ["--device", "intel"])])
-        quality = bench_peers.renderers(bench_peers.workloads()[2], {}, ["pocl", "intel"])
+                          ("swell", ["--device", "pocl"]), ("swell@intel", ["--device", "intel"]),
+                          ("swell@wg", ["--device", "intel", "--local-size", "256"])])
+        self.assertEqual(bench_peers.swell_variants(), [("swell", [])])
+        with self.assertRaises(ValueError):
+            bench_peers.swell_variants(None, "no colon")
+        quality = bench_peers.renderers(bench_peers.workloads()[2], {}, variants)
         self.assertEqual({r["args"][-1] for r in quality}, {"pocl"})
         runs = lambda sec: [{"seconds": x, "paths_per_s": 1 / x} for x in sec]
         rows = [{"workload": "sponza", "renderer": n, "runs": runs(sec)}

@@ -21,8 +21,9 @@ Matrices:
             implementation (PoCL, Intel; or --devices) in the same rounds, into
             out/bench/embree.json, embree.md and embree.png (scripts/bench_embree.py)
   peers     the issue-14 matrix: swell against Blender Cycles and Mitsuba 3 (megakernel and
-            wavefront), interleaved, on the Cornell box, the bunny and the Cornell reference
-            (relMSE x seconds); writes out/bench/peers.json, peers.md, peers.png
+            wavefront), interleaved, on the Cornell box, the bunny, the lit Sponza and the
+            Cornell reference (relMSE x seconds); --devices and --swell-variants add swell rows;
+            writes out/bench/peers.json, peers.md, peers.png
             (scripts/bench_peers.py; a peer that is not installed is skipped)
   paired    this build against another (--baseline BINARY), interleaved, on the Cornell box,
             the bunny and the Sphere box: the medians of the rounds' paths/s ratios, into

@@ -329,7 +329,8 @@ def derive(rows):
 
 def run_matrix(work, peers, repeat, out_dir, run, log=print, variants=None,
                mitsuba_modes=("megakernel", "wavefront")):
-    """Runs every workload x renderer `repeat` times, interleaved, through `run(renderer, scene,
+    """Runs every workload x renderer `repeat` times, interleaved (the order of a round reversed
+    every other round), through `run(renderer, scene,
     image, seed) -> seconds`; returns the rows ({"workload", "renderer", "lights", "runs"}, a run
     None where it failed). Images of the last round stay in out_dir/peers/."""
     import numpy as np  # noqa: F401 (fail early, before hours of rendering, if it is missing)
@@ -341,7 +342,9 @@ def run_matrix(work, peers, repeat, out_dir, run, log=print, variants=None,
     refs = {w["name"]: read_rgb(w["reference"]) for w in work if w["reference"] is not None}
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(repeat):
-            for w, r in plan:
+            # The order reversed every other round, so that a slow spell starting or ending
+            # mid-round does not always land on the same renderer.
+            for w, r in (plan if k % 2 == 0 else plan[::-1]):
                 scene = scene_file(w, k, Path(tmp) / f"{w['name']}-{k}.json")
                 image = img_dir / f"{w['name']}-{r['name']}.exr"
                 load = os.getloadavg()[0]

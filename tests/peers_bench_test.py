@@ -215,6 +215,9 @@ class Matrix(unittest.TestCase):
         self.assertEqual(seeds, sorted(seeds))
         self.assertEqual([c[1] for c in calls[:4]],
                          ["cycles", "mitsuba-megakernel", "mitsuba-wavefront", "swell"])
+        # The second round runs the plan backwards: Sponza's swell first, Cornell's Cycles last.
+        second = [c[1] for c in calls if c[2] == 1]
+        self.assertEqual(second, [c[1] for c in calls if c[2] == 0][::-1])
         self.assertEqual([c[0] for c in calls[:9]], [64] * 8 + [256])
         d = report["ratios"]
         # swell's paths/s over Mitsuba megakernel's = Mitsuba's seconds over swell's.

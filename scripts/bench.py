@@ -17,11 +17,13 @@ Matrices:
             studio-sunset, textured, 320x240) and Sponza under the courtyard sky, wavefront and
             megakernel, first CPU device
   embree    issue 14, section 2: swell's intersect and shadow kernels against Embree 3 on the ray
-            sets swell traces (tests/benchmarks/traversal_bench.cpp), into out/bench/embree.json,
-            embree.md and embree.png (scripts/bench_embree.py)
+            sets swell traces (tests/benchmarks/traversal_bench.cpp), on every installed OpenCL
+            implementation (PoCL, Intel; or --devices) in the same rounds, into
+            out/bench/embree.json, embree.md and embree.png (scripts/bench_embree.py)
   peers     the issue-14 matrix: swell against Blender Cycles and Mitsuba 3 (megakernel and
-            wavefront), interleaved, on the Cornell box, the bunny and the Cornell reference
-            (relMSE x seconds); writes out/bench/peers.json, peers.md, peers.png
+            wavefront), interleaved, on the Cornell box, the bunny, the lit Sponza and the
+            Cornell reference (relMSE x seconds); --devices and --swell-variants add swell rows;
+            writes out/bench/peers.json, peers.md, peers.png
             (scripts/bench_peers.py; a peer that is not installed is skipped)
   paired    this build against another (--baseline BINARY), interleaved, on the Cornell box,
             the bunny and the Sphere box: the medians of the rounds' paths/s ratios, into
@@ -170,9 +172,15 @@ def main():
     parser.add_argument("--no-micro", action="store_true", help="skip the kernel microbenchmarks")
     parser.add_argument("--workloads", default=None,
                         help="peers matrix: comma-separated workloads to run (cornell, bunny, "
-                             "cornell-reference; default: all), e.g. cornell-reference --repeat 8 "
+                             "sponza, cornell-reference; default: all), e.g. cornell-reference "
+                             "--repeat 8 "
                              "for the relMSE over 8 seeds")
+    parser.add_argument("--swell-variants", default=None,
+                        help="peers matrix: more swell rows in the same rounds, 'NAME:ARGS;...' "
+                             "(e.g. 'wg256:--device intel --local-size 256')")
     args = parser.parse_args()
+    if args.swell_variants is not None and args.matrix != "peers":
+        parser.error("--swell-variants is for --matrix peers")
     if args.workloads is not None and args.matrix != "peers":
         parser.error("--workloads is for --matrix peers")
     if args.matrix == "peers":
@@ -180,7 +188,15 @@ def main():
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     if args.matrix == "embree":
-        sys.exit(bench_embree.run(Path(args.binary).parent, out_dir, args.repeat))
+        # Every installed implementation unless --devices names some (issue 37: the traversal
+        # target is on the best one).
+        devices = args.devices
+        if devices is None:
+            platforms = [p.lower() for _, p, _ in platforms_and_devices(args.binary)]
+            found = [i for i in ("pocl", "intel")
+                     if any(i in p or (i == "pocl" and "portable" in p) for p in platforms)]
+            devices = ",".join(found) if len(found) > 1 else None
+        sys.exit(bench_embree.run(Path(args.binary).parent, out_dir, args.repeat, devices))
     if args.matrix == "paired":
         base = list(BASE)
         if args.spp:

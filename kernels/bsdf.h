@@ -83,11 +83,16 @@ SWELL_INLINE Lobes load_lobes(const SceneView* scene, lane_int material, lane_in
   l.mr.f0 = r * r;
   l.mr.metallic = 0.0f;
   l.mr.transmission = 0.0f;
+  l.mr.volume = (lane_int)(0);
+  l.mr.eta = l.eta;
   if (lane_any(l.metallic_roughness)) {
 #define SWELL_MAT_METALLIC(i) scene->materials[i].metallic
 #define SWELL_MAT_TRANSMISSION(i) scene->materials[i].transmission
     l.mr.metallic = lane_gather_float(SWELL_MAT_METALLIC, material);
     l.mr.transmission = lane_gather_float(SWELL_MAT_TRANSMISSION, material);
+#define SWELL_MAT_VOLUME(i) scene->materials[i].volume
+    l.mr.volume = l.metallic_roughness & (lane_gather_int(SWELL_MAT_VOLUME, material) != 0);
+#undef SWELL_MAT_VOLUME
 #undef SWELL_MAT_METALLIC
 #undef SWELL_MAT_TRANSMISSION
   }

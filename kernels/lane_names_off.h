@@ -67,9 +67,11 @@
 #undef schlick_weight
 #undef ggx_visibility
 #undef mr_strategies
+#undef mr_outside_cos
 #undef mr_eval
 #undef mr_sample
 #undef mr_textures
+#undef transmittance_exp
 #undef Lobes
 #undef load_lobes
 #undef has_smooth_lobe

@@ -102,9 +102,11 @@
 #define schlick_weight schlick_weight_lanes
 #define ggx_visibility ggx_visibility_lanes
 #define mr_strategies mr_strategies_lanes
+#define mr_outside_cos mr_outside_cos_lanes
 #define mr_eval mr_eval_lanes
 #define mr_sample mr_sample_lanes
 #define mr_textures mr_textures_lanes
+#define transmittance_exp transmittance_exp_lanes
 #define Lobes Lobes_lanes
 #define load_lobes load_lobes_lanes
 #define has_smooth_lobe has_smooth_lobe_lanes

@@ -28,6 +28,26 @@ SWELL_INLINE lane_int same_side(lane_vec3 w, lane_vec3 n, lane_float local_z) {
   return ((g > 0.0f) & (local_z > 0.0f)) | ((g < 0.0f) & (local_z < 0.0f));
 }
 
+// exp(x) for x <= 0 (Beer-Lambert's transmittance) from arithmetic only, as env_atan2
+// (environment.h): PoCL's 8-wide exp does not round as its scalar one does, and the 8-lane shade
+// kernels must give the megakernel's film bit for bit. x log2(e) = k + f with k an integer and
+// |f| <= 1/2; 2^f by its Taylor series to degree 7 (relative error below 1e-8, under float's
+// rounding); 2^k built in the exponent bits, at least 2^-125.
+SWELL_INLINE lane_float transmittance_exp(lane_float x) {
+  lane_float y = fmax(x * 1.44269504088896341f, -125.0f);  // 2^-125 is as good as 0 here
+  lane_float k = floor(y + 0.5f);
+  lane_float g = (y - k) * 0.69314718055994531f;  // f ln 2
+  lane_float p = 1.0f / 5040.0f;
+  p = p * g + 1.0f / 720.0f;
+  p = p * g + 1.0f / 120.0f;
+  p = p * g + 1.0f / 24.0f;
+  p = p * g + 1.0f / 6.0f;
+  p = p * g + 0.5f;
+  p = p * g + 1.0f;
+  p = p * g + 1.0f;
+  return p * lane_as_float((lane_convert_int(k) + 127) << 23);
+}
+
 // A metallic-roughness material's texture (Material::mr_texture_*) at the hit point, in the lanes
 // whose material has one and whose triangle has vt: its B multiplies the metallic factor and its G
 // the roughness, so G^2 multiplies alpha (glTF 2.0, 5.22, metallicRoughnessTexture).
@@ -76,6 +96,18 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
   if (fc->has_textures && lane_any(lobes.metallic_roughness)) {
     mr_textures(scene, sp.material, prim, hit.b1, hit.b2, alive & lobes.metallic_roughness,
                 &lobes.mr);
+  }
+  // KHR_materials_volume: a path that hit a volume's back face travelled inside it from its last
+  // vertex (closed, non-nested volumes), so it is attenuated by Beer-Lambert, exp(-sigma t), before
+  // it scatters or samples a light here. (The back face's own emission, added above, is not.)
+  lane_int inside = alive & lobes.mr.volume & (sp.cos_out < 0.0f);
+  if (lane_any(inside)) {
+#define SWELL_MAT_ATTENUATION(i) scene->materials[i].attenuation
+    lane_vec3 sigma = lane_gather_vec3(SWELL_MAT_ATTENUATION, sp.material);
+#undef SWELL_MAT_ATTENUATION
+    lane_vec3 kept = v3(transmittance_exp(-sigma.x * hit.t), transmittance_exp(-sigma.y * hit.t),
+                        transmittance_exp(-sigma.z * hit.t));
+    p->throughput = v3_select(p->throughput, v3_mul(p->throughput, kept), inside);
   }
   lane_vec3 t, b;
   orthonormal_basis(sp.ns, &t, &b);

@@ -19,6 +19,20 @@
 // So f = (1 - m) [(1 - F_d) ((1 - t) base / pi [wi above] + t base V D' [wi below]) + F_d V D
 // [above]] + m F_m V D [above], which is reciprocal (V.H = L.H).
 //
+// KHR_materials_volume (Material::volume, thickness > 0): the mesh is a closed volume of index
+// ior, and the transmission refracts instead: specular_btdf is the GGX transmission of Walter,
+// Marschner, Li and Torrance ("Microfacet Models for Refraction through Rough Surfaces", EGSR
+// 2007, eq. 21) with the same alpha and the height-correlated G2 = 4 |N.L| |N.V| V, about the
+// generalised half vector h = +-normalize(wo + eta wi) (eta: the index of wi's side over wo's):
+//   btdf = D G2 |wi.h| (wo.h) eta^2 / (|N.L| |N.V| (wo.h + eta wi.h)^2),
+// without Walter's 1 / eta^2 radiance factor, as swell's glass (bsdf.h): f(wo, wi) =
+// eta^2 f(wi, wo), and every sampled weight is at most one from either side. Schlick's F is
+// evaluated at the cosine on the outer side of the interface (Snell's from wo.h when wo is inside,
+// so 1 under total internal reflection), which makes F the same for a refraction and its reverse.
+// An index within SWELL_MR_MATCHED of 1 refracts nothing: the transmission is then the delta
+// wi = -wo (pdf 0, weight (1 - m)(1 - F_d(N.V)) t base / P(transmission)). Beer-Lambert
+// attenuation inside is applied by the path (material_vertex.h), not here.
+//
 // Sampling: a strategy is chosen by the Fresnel-weighted albedo estimated at wo (Schlick at N.V in
 // place of V.H): specular (1 - m) F_d + m F_m, diffuse (1 - m)(1 - F_d)(1 - t) mean(base),
 // transmission (1 - m)(1 - F_d) t mean(base); diffuse by the cosine, specular by GGX visible
@@ -36,7 +50,14 @@ typedef struct MetallicRoughness {
   lane_float transmission;  // transmissionFactor
   lane_float f0;            // the dielectric's normal reflectance, ((1 - ior) / (1 + ior))^2
   lane_float alpha;         // roughness^2, clamped to SWELL_MIN_ALPHA
+  lane_int volume;          // mask: a closed volume (KHR_materials_volume); else thin-walled
+  lane_float eta;           // of a volume: the index of the side away from wo over wo's side's
 } MetallicRoughness;
+
+#if SWELL_LANES == 1
+// |eta - 1| below this: an index-matched volume, whose transmission goes straight through.
+#define SWELL_MR_MATCHED 1e-3f
+#endif
 
 // Schlick's weight (1 - c)^5 for c = |V.H| (or N.V for the estimate), clamped to [0, 1].
 SWELL_INLINE lane_float schlick_weight(lane_float c) {
@@ -53,6 +74,14 @@ SWELL_INLINE lane_float ggx_visibility(lane_float cos_o, lane_float cos_i, lane_
   lane_float o = cos_i * sqrt(a2 + (1.0f - a2) * cos_o * cos_o);
   lane_float i = cos_o * sqrt(a2 + (1.0f - a2) * cos_i * cos_i);
   return 0.5f / (o + i);
+}
+
+// The cosine at which a volume's Fresnel is evaluated, for wo.h = v_h on wo's side and eta the
+// far side's index over wo's: v_h itself from outside (eta >= 1), and from inside the refracted
+// cosine (Snell), 0 under total internal reflection, so that F is 1 there.
+SWELL_INLINE lane_float mr_outside_cos(lane_float v_h, lane_float eta) {
+  lane_float sin2 = (1.0f - v_h * v_h) / (eta * eta);
+  return select(v_h, sqrt(fmax(1.0f - sin2, 0.0f)), eta < 1.0f);
 }
 
 // The probabilities of the diffuse and the transmission strategy at wo (cos_o = wo.z); specular
@@ -85,8 +114,9 @@ SWELL_INLINE lane_vec3 mr_eval(const MetallicRoughness* m, lane_vec3 wo, lane_ve
   lane_float v_h = v3_dot(wo, h);  // = wr.h: chi+(H.V) chi+(H.L)
   lane_int ok = (wo.z > 0.0f) & (wr.z > 0.0f) & (v_h > 0.0f);
   lane_float s = schlick_weight(v_h);
-  lane_float fd = m->f0 + (1.0f - m->f0) * s;
   lane_vec3 fm = v3_add(m->base, v3_scale(v3_sub(v3(1.0f, 1.0f, 1.0f), m->base), s));
+  if (lane_any(m->volume)) s = select(s, schlick_weight(mr_outside_cos(v_h, m->eta)), m->volume);
+  lane_float fd = m->f0 + (1.0f - m->f0) * s;
   lane_float vd = select(zero, ggx_d(h, m->alpha) * ggx_visibility(wo.z, wr.z, m->alpha), ok);
   lane_float dielectric = 1.0f - m->metallic;
   // Below: the transmitted base; above: the diffuse base, the dielectric's and the metal's
@@ -108,6 +138,27 @@ SWELL_INLINE lane_vec3 mr_eval(const MetallicRoughness* m, lane_vec3 wo, lane_ve
   by_normal = select(zero, by_normal, ok);
   *pdf = select(p_transmit * by_normal,
                 p_diffuse * hemisphere_pdf(sampling, wi) + p_specular * by_normal, above);
+
+  // A volume's transmission refracts through the generalised half vector (see the top).
+  lane_int refracts = m->volume & !above;
+  if (lane_any(refracts)) {
+    lane_vec3 ht = v3_normalize(v3_add(wo, v3_scale(wi, m->eta)));
+    ht = v3_select(ht, v3_neg(ht), ht.z < 0.0f);
+    lane_float wo_h = v3_dot(wo, ht), wi_h = v3_dot(wi, ht);
+    lane_int matched = fabs(m->eta - 1.0f) < SWELL_MR_MATCHED;
+    lane_int valid =
+        refracts & !matched & (wo.z > 0.0f) & (wi.z < 0.0f) & (wo_h > 0.0f) & (wi_h < 0.0f);
+    lane_float ft = m->f0 + (1.0f - m->f0) * schlick_weight(mr_outside_cos(wo_h, m->eta));
+    lane_float denom = wo_h + m->eta * wi_h;
+    lane_float jacobian = m->eta * m->eta * -wi_h / (denom * denom);  // dh / dwi (eq. 17)
+    lane_float btdf =
+        4.0f * ggx_d(ht, m->alpha) * ggx_visibility(wo.z, -wi.z, m->alpha) * wo_h * jacobian;
+    lane_float tw = dielectric * (1.0f - ft) * m->transmission * btdf;
+    f = v3_select(f, v3_scale(m->base, select(zero, tw, valid)), refracts);
+    lane_float by_half = sampling == SWELL_SAMPLING_BSDF ? ggx_vndf_pdf(wo, ht, m->alpha) * jacobian
+                                                         : hemisphere_pdf(sampling, wr);
+    *pdf = select(*pdf, select(zero, p_transmit * by_half, valid), refracts);
+  }
   return f;
 }
 
@@ -123,10 +174,24 @@ SWELL_INLINE lane_int mr_sample(const MetallicRoughness* m, lane_vec3 wo, int sa
   lane_int transmit = !diffuse & (u_lobe < p_diffuse + p_transmit);
   // The diffuse strategy, and every strategy by a hemisphere one (--sampling uniform or cosine).
   lane_vec3 dir = sample_hemisphere(sampling, u1, u2);
+  // A volume's transmission refracts wo through the visible normal (no direction under total
+  // internal reflection), kept mirrored above until the flip below.
+  // (A scalar condition picks a mask, rather than & with it: a vector mask's true is -1.)
+  lane_int refracts = sampling == SWELL_SAMPLING_BSDF ? transmit & m->volume : (lane_int)(0);
+  lane_int lost = (lane_int)(0);
   if (sampling == SWELL_SAMPLING_BSDF && lane_any(!diffuse)) {
-    dir = v3_select(reflect_about(wo, ggx_sample_vndf(wo, m->alpha, u1, u2)), dir, diffuse);
+    lane_vec3 normal = ggx_sample_vndf(wo, m->alpha, u1, u2);
+    lane_vec3 through = reflect_about(wo, normal);
+    if (lane_any(refracts)) {
+      lane_float wo_n = v3_dot(wo, normal);
+      lane_float sin2 = (1.0f - wo_n * wo_n) / (m->eta * m->eta);
+      lane_vec3 t = refract_through(wo, normal, m->eta, wo_n, sqrt(fmax(1.0f - sin2, 0.0f)));
+      through = v3_select(through, v3(t.x, t.y, -t.z), refracts);
+      lost = refracts & (sin2 >= 1.0f);
+    }
+    dir = v3_select(through, dir, diffuse);
   }
-  lane_int ok = (wo.z > 0.0f) & (dir.z > 0.0f);
+  lane_int ok = (wo.z > 0.0f) & (dir.z > 0.0f) & !lost;
   dir.z = select(dir.z, -dir.z, transmit);
   lane_float p;
   lane_vec3 f = mr_eval(m, wo, dir, sampling, &p);
@@ -134,5 +199,15 @@ SWELL_INLINE lane_int mr_sample(const MetallicRoughness* m, lane_vec3 wo, int sa
   *wi = dir;
   *pdf = select((lane_float)(0.0f), p, ok);
   *weight = v3_scale(f, select((lane_float)(0.0f), fabs(dir.z) / p, ok));
+  // An index-matched volume's transmission: straight through, a delta (see the top).
+  lane_int matched = transmit & m->volume & (fabs(m->eta - 1.0f) < SWELL_MR_MATCHED);
+  if (lane_any(matched)) {
+    lane_float fd = m->f0 + (1.0f - m->f0) * schlick_weight(wo.z);
+    lane_float w = (1.0f - m->metallic) * (1.0f - fd) * m->transmission / p_transmit;
+    *wi = v3_select(*wi, v3_neg(wo), matched);
+    *weight = v3_select(*weight, v3_scale(m->base, w), matched);
+    *pdf = select(*pdf, (lane_float)(0.0f), matched);
+    ok = select(ok, wo.z > 0.0f, matched);
+  }
   return ok;
 }

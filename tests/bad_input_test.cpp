@@ -243,9 +243,7 @@ TEST(BadInput, GltfWarningsNameTheFileAndWhat) {
   // The file's camera is used without a word; --camera 0 names it.
   const std::string seed = std::string(SWELL_SOURCE_DIR) + "/tests/fuzz/seeds/gltf_features.gltf";
   for (const std::string& camera : {"", " --camera 0"}) {
-    CommandResult r = expect_warning(
-        seed + camera,
-        {"KHR_materials_volume not rendered yet: rendered thin-walled", "3 punctual lights"});
+    CommandResult r = expect_warning(seed + camera, {"3 punctual lights"});
     EXPECT_EQ(r.output.find("has no camera"), std::string::npos) << r.output;
   }
   // --camera names a camera the file does not place.

@@ -55,6 +55,14 @@ SceneMaterial metallic_roughness(glm::vec3 base, float metallic, float roughness
   return m;
 }
 
+// The same as a closed volume (KHR_materials_volume, thickness > 0): its transmission refracts.
+SceneMaterial volume(glm::vec3 base, float metallic, float roughness, float ior,
+                     float transmission) {
+  SceneMaterial m = metallic_roughness(base, metallic, roughness, ior, transmission);
+  m.thickness = 1.0f;
+  return m;
+}
+
 cl_float4 direction_at(double cos_theta, double phi = 0.3) {
   double s = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
   return cl_float4{{static_cast<float>(s * std::cos(phi)), static_cast<float>(s * std::sin(phi)),
@@ -440,10 +448,10 @@ struct Albedo {
   glm::dvec3 mean;
   double se;
 };
-Albedo kernel_albedo(const SceneMaterial& m, double cos_o, size_t n = 1 << 20) {
+Albedo kernel_albedo(const SceneMaterial& m, double cos_o, size_t n = 1 << 20, bool front = true) {
   glm::dvec3 sum(0.0);
   double sum2 = 0.0;
-  for (const Sample& x : sample(m, true, direction_at(cos_o, 0.0), n)) {
+  for (const Sample& x : sample(m, front, direction_at(cos_o, 0.0), n)) {
     glm::dvec3 w = x.ok ? glm::dvec3(x.weight) : glm::dvec3(0.0);
     sum += w;
     sum2 += w.x * w.x;
@@ -568,6 +576,113 @@ TEST(MetallicRoughness, AlbedoMatchesIndependentIntegration) {
           << "metallic " << p.m.metallic << ", roughness " << p.m.roughness << ", ior " << p.m.ior
           << ", transmission " << p.m.transmission << ", cos " << p.cos_o << ", channel " << c
           << " (standard error of channel 0: " << a.se << ")";
+    }
+  }
+}
+
+// KHR_materials_volume: the refracting transmission (a visible normal, then refraction through it,
+// none under total internal reflection) against bsdf_eval's pdf, entering (front) and leaving,
+// alone and mixed with the diffuse base and a metal part.
+TEST(MetallicRoughness, VolumeSamplingChiSquare) {
+  SphereBins sphere;
+  sphere.lo = -1.0;
+  sphere.nc = 32;
+  check_chi_square(volume(glm::vec3(0.9f), 0.0f, 0.5f, 1.5f, 1.0f), true, 0.7, sphere,
+                   "volume entering, roughness 0.5, cos 0.7", 128);
+  check_chi_square(volume(glm::vec3(0.9f), 0.0f, 0.5f, 1.5f, 1.0f), false, 0.7, sphere,
+                   "volume leaving, roughness 0.5, cos 0.7", 128);
+  check_chi_square(volume(glm::vec3(0.8f, 0.6f, 0.9f), 0.0f, 0.3f, 1.33f, 1.0f), false, 0.4, sphere,
+                   "volume leaving, roughness 0.3, ior 1.33, cos 0.4 (partly total)", 128);
+  check_chi_square(volume(glm::vec3(0.7f), 0.2f, 0.8f, 2.0f, 0.5f), true, 0.3, sphere,
+                   "volume entering, transmission 0.5, metallic 0.2, roughness 0.8, ior 2", 128);
+}
+
+// Across a volume's interface f(wo, wi) = eta^2 f(wi, wo), with eta the index of wi's side over
+// wo's (swell's transmission keeps no 1 / eta^2 radiance factor, as its glass); reflections on
+// either side are reciprocal as they are.
+TEST(MetallicRoughness, VolumeIsReciprocal) {
+  std::mt19937 rng(12);
+  for (const SceneMaterial& m : {volume(glm::vec3(0.9f, 0.7f, 0.5f), 0.0f, 0.4f, 1.5f, 1.0f),
+                                 volume(glm::vec3(0.6f), 0.3f, 0.8f, 1.33f, 0.7f)}) {
+    for (bool front : {true, false}) {
+      const float eta = front ? m.ior : 1.0f / m.ior;
+      int refractions = 0;
+      for (int i = 0; i < 400; ++i) {
+        glm::vec3 a = random_upper(rng), b = random_upper(rng);
+        const bool refracts = i % 2 == 1;
+        if (refracts) b.z = -b.z;
+        cl_float4 wo{{a.x, a.y, a.z, 0.0f}}, wi{{b.x, b.y, b.z, 0.0f}};
+        // The reverse path in the frame whose z is on its own wo's side, from the other side.
+        float flip = refracts ? -1.0f : 1.0f;
+        cl_float4 ro{{b.x, b.y, flip * b.z, 0.0f}}, ri{{a.x, a.y, flip * a.z, 0.0f}};
+        cl_float4 f1 = eval(m, front, wo, {wi})[0];
+        cl_float4 f2 = eval(m, refracts ? !front : front, ro, {ri})[0];
+        const float k = refracts ? eta * eta : 1.0f;
+        if (refracts && f1.s[0] > 0.0f) ++refractions;
+        for (int c = 0; c < 3; ++c) {
+          ASSERT_NEAR(f1.s[c], k * f2.s[c], 2e-3f * std::max(1.0f, f1.s[c]))
+              << i << (front ? " front" : " back") << " channel " << c;
+        }
+      }
+      EXPECT_GT(refractions, 10);  // the test saw refractions, not only zeros
+    }
+  }
+}
+
+// White furnace of a volume with a white base and no absorption: from either side the albedo
+// is at most one (each sampled weight is G2 / G1 times F or 1 - F); at roughness 0 (alpha 1e-3)
+// it is one, since a smooth interface reflects F and transmits 1 - F of the same microfacet
+// (Schlick at the outer cosine, 1 under total internal reflection, which cos 0.2 inside is).
+TEST(MetallicRoughness, VolumeWhiteFurnace) {
+  const size_t n = 1 << 18;
+  for (bool front : {true, false}) {
+    for (float roughness : {0.0f, 0.3f, 0.7f}) {
+      for (double cos_o : {0.95, 0.5, 0.2}) {
+        Albedo a =
+            kernel_albedo(volume(glm::vec3(1.0f), 0.0f, roughness, 1.5f, 1.0f), cos_o, n, front);
+        const std::string what = std::string(front ? "entering" : "leaving") + ", roughness " +
+                                 std::to_string(roughness) + ", cos " + std::to_string(cos_o);
+        EXPECT_LE(a.mean.x, 1.0 + 4.0 * a.se + 1e-5) << what;  // 1e-5: float sums of weights 1
+        EXPECT_GT(a.mean.x, roughness == 0.0f ? 0.99 : 0.5) << what;
+      }
+    }
+  }
+}
+
+// The sampled albedo of a volume (the mean weight) equals the integral of bsdf_eval's f |cos| over
+// the sphere (the midpoint rule, 600 x 360 cells per hemisphere), entering and leaving: sampling
+// and evaluation are one BSDF, so light sampling (which evaluates) and BSDF sampling agree.
+TEST(MetallicRoughness, VolumeAlbedoIsTheIntegralOfEval) {
+  const int nt = 600, np = 360;
+  for (bool front : {true, false}) {
+    for (float roughness : {0.3f, 0.6f}) {
+      const SceneMaterial m = volume(glm::vec3(0.9f, 0.7f, 0.5f), 0.1f, roughness, 1.5f, 0.8f);
+      const double cos_o = 0.6;
+      cl_float4 wo = direction_at(cos_o, 0.0);
+      std::vector<cl_float4> dirs;
+      std::vector<double> weights;
+      for (int side = 0; side < 2; ++side) {
+        for (int it = 0; it < nt; ++it) {
+          const double t = (it + 0.5) / nt * (kPi / 2), st = std::sin(t), ct = std::cos(t);
+          for (int ip = 0; ip < np; ++ip) {
+            const double p = (ip + 0.5) / np * 2.0 * kPi;
+            dirs.push_back(cl_float4{{static_cast<float>(st * std::cos(p)),
+                                      static_cast<float>(st * std::sin(p)),
+                                      static_cast<float>(side ? -ct : ct), 0.0f}});
+            weights.push_back(ct * st * (kPi / 2 / nt) * (2.0 * kPi / np));
+          }
+        }
+      }
+      std::vector<cl_float4> f = eval(m, front, wo, dirs);
+      glm::dvec3 integral(0.0);
+      for (size_t k = 0; k < f.size(); ++k) {
+        integral += glm::dvec3(f[k].s[0], f[k].s[1], f[k].s[2]) * weights[k];
+      }
+      Albedo a = kernel_albedo(m, cos_o, 1 << 20, front);
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(a.mean[c], integral[c], 0.01 * integral[c])
+            << (front ? "entering" : "leaving") << ", roughness " << roughness << ", channel " << c;
+      }
     }
   }
 }

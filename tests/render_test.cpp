@@ -2,6 +2,7 @@
 // within noise.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -709,6 +710,118 @@ TEST(MetallicRoughness, TextureScalesMetallicAndRoughness) {
   test::NoiseAgreement n =
       test::compare_within_noise(a.film.mean_rgb(), c.film.mean_rgb(), 64, 64, 8);
   EXPECT_GT(n.worst_block_z, 10.0);
+}
+
+// KHR_materials_volume in whole renders. A slab [-2, 2]^2 x [-d/2, d/2] of a volume material
+// (white base, metallic 0, roughness 0, transmission 1, outward-wound), seen along -z through a
+// 1 degree field of view inside a constant environment of radiance 1.
+Scene volume_slab(float ior, glm::vec3 colour, float distance, float d) {
+  Scene scene;
+  SceneMaterial m{"slab", glm::vec3(1.0f)};
+  m.metallic_roughness = true;
+  m.metallic = 0.0f;
+  m.roughness = 0.0f;
+  m.ior = ior;
+  m.transmission = 1.0f;
+  m.thickness = d;
+  m.attenuation_color = colour;
+  m.attenuation_distance = distance;
+  scene.materials.push_back(m);
+  append_inward_box(scene, 0);
+  for (Triangle& t : scene.triangles) {
+    for (glm::vec3& v : t.v) v *= glm::vec3(2.0f, 2.0f, 0.5f * d);
+    std::swap(t.v[1], t.v[2]);  // outward
+  }
+  scene.environment.kind = Environment::Kind::constant;
+  scene.environment.radiance = glm::vec3(1.0f);
+  return scene;
+}
+
+std::vector<double> slab_channel_means(const Scene& scene, Integrator integrator, Film* film) {
+  RenderSettings s;
+  s.width = s.height = 8;
+  s.spp = 4096;
+  s.max_bounces = 64;
+  s.integrator = integrator;
+  Camera c;
+  c.position = glm::vec3(0.0f, 0.0f, 5.0f);
+  c.look_at = glm::vec3(0.0f);
+  c.fov_degrees = 1.0f;
+  RenderResult r = test::render(test::default_device(), scene, s, c);
+  EXPECT_EQ(r.stats.nonfinite_samples, 0u);
+  std::vector<float> rgb = r.film.mean_rgb();
+  std::vector<double> mean(3, 0.0);
+  for (size_t i = 0; i < rgb.size(); ++i) mean[i % 3] += rgb[i] / (rgb.size() / 3);
+  if (film) *film = r.film;
+  return mean;
+}
+
+// Beer-Lambert, analytically. Index-matched (ior 1: no refraction, f0 0, so nothing reflects at
+// normal incidence): the slab transmits exactly exp(-sigma d) with sigma = -ln(colour) / distance.
+// At ior 1.5 the two interfaces reflect F = f0 = 0.04 each at normal incidence (Schlick), and with
+// a = exp(-sigma d) the slab's reflection and transmission, summed over the light's internal
+// round trips, see the environment: F + (1 - F)^2 F a^2 / (1 - F^2 a^2) + (1 - F)^2 a /
+// (1 - F^2 a^2). Within 0.5% (the estimate's noise is below 0.1% here). The megakernel gives the
+// same film bit for bit.
+TEST(MetallicRoughness, VolumeAttenuatesByBeerLambert) {
+  const glm::vec3 colour(0.5f, 0.7f, 0.9f);
+  const float distance = 0.5f, d = 0.6f;
+  for (float ior : {1.0f, 1.5f}) {
+    Scene scene = volume_slab(ior, colour, distance, d);
+    Film wavefront, megakernel;
+    std::vector<double> mean = slab_channel_means(scene, Integrator::wavefront, &wavefront);
+    slab_channel_means(scene, Integrator::megakernel, &megakernel);
+    EXPECT_TRUE(test::films_bit_identical(wavefront, megakernel)) << "ior " << ior;
+    for (int c = 0; c < 3; ++c) {
+      const double a = std::exp(std::log(double(colour[c])) / distance * d);
+      const double f = ior == 1.0f ? 0.0 : 0.04;
+      const double expected =
+          f + ((1 - f) * (1 - f) * f * a * a + (1 - f) * (1 - f) * a) / (1 - f * f * a * a);
+      EXPECT_NEAR(mean[c], expected, 5e-3 * expected) << "ior " << ior << ", channel " << c;
+    }
+  }
+  // Without an attenuation distance nothing is absorbed.
+  std::vector<double> clear =
+      slab_channel_means(volume_slab(1.0f, colour, 0.0f, d), Integrator::wavefront, nullptr);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(clear[c], 1.0, 5e-3) << "channel " << c;
+}
+
+// A rough, absorbing volume sphere (the generated box's sphere, closed) in the metallic-roughness
+// box: no NaN, the megakernel's film is the wavefront's bit for bit, and BSDF sampling alone
+// agrees with MIS within noise (the refraction's pdf is its sampling density).
+TEST(MetallicRoughness, VolumeRendersAlikeInBothIntegrators) {
+  test::GeneratedScene g = test::displaced_sphere_in_box(4000);
+  for (SceneMaterial& m : g.scene.materials) {
+    if (m.name == "light") continue;
+    m.metallic_roughness = true;
+    m.metallic = 0.0f;
+    m.roughness = 0.6f;
+    if (m.name == "sphere") {
+      m.diffuse = glm::vec3(0.95f, 0.9f, 0.8f);
+      m.roughness = 0.25f;
+      m.transmission = 1.0f;
+      m.thickness = 1.0f;
+      m.attenuation_color = glm::vec3(0.4f, 0.6f, 0.9f);
+      m.attenuation_distance = 0.3f;
+    }
+  }
+  RenderSettings s = small_settings();
+  s.spp = 64;
+  RenderResult a = test::render(test::default_device(), g.scene, s, g.camera);
+  EXPECT_EQ(a.stats.nonfinite_samples, 0u);
+  s.integrator = Integrator::megakernel;
+  RenderResult mega = test::render(test::default_device(), g.scene, s, g.camera);
+  EXPECT_TRUE(test::films_bit_identical(a.film, mega.film));
+  EXPECT_EQ(a.stats.total_rays, mega.stats.total_rays);
+  s.integrator = Integrator::wavefront;
+  s.lights = LightStrategy::bsdf;
+  s.spp = 256;
+  s.seed = 5;
+  RenderResult bsdf = test::render(test::default_device(), g.scene, s, g.camera);
+  s.lights = LightStrategy::mis;
+  s.seed = 6;
+  RenderResult mis = test::render(test::default_device(), g.scene, s, g.camera);
+  expect_agree_within_noise(bsdf, mis);
 }
 
 }  // namespace

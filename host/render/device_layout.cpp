@@ -32,7 +32,7 @@ static_assert(offsetof(ShadingTriangle, v2) == 32);
 static_assert(offsetof(ShadingTriangle, normals) == 44);
 static_assert(offsetof(ShadingTriangle, uvs) == 60);
 
-static_assert(sizeof(Material) == 128);
+static_assert(sizeof(Material) == 144);
 static_assert(offsetof(Material, diffuse) == 0);
 static_assert(offsetof(Material, kind) == 12);
 static_assert(offsetof(Material, glossy) == 16);
@@ -51,6 +51,8 @@ static_assert(offsetof(Material, metallic) == 108);
 static_assert(offsetof(Material, transmission) == 112);
 static_assert(offsetof(Material, mr_texture_offset) == 116);
 static_assert(offsetof(Material, mr_texture_height) == 124);
+static_assert(offsetof(Material, volume) == 128);
+static_assert(offsetof(Material, attenuation) == 132);
 
 static_assert(sizeof(TriangleUVs) == 32);
 static_assert(offsetof(TriangleUVs, uv) == 0);

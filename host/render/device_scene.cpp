@@ -89,6 +89,14 @@ std::vector<ShadingTriangle> shading_triangles(const Scene& scene,
     d.kind = SWELL_KIND_METALLIC_ROUGHNESS;
     d.metallic = m.metallic;
     d.transmission = m.transmission;
+    d.volume = m.thickness > 0.0f && m.transmission > 0.0f ? 1 : 0;
+    for (int a = 0; a < 3; ++a) {
+      // A colour of 0 (all absorbed at the distance) is taken as 1e-6, so sigma stays finite.
+      d.attenuation[a] =
+          d.volume && m.attenuation_distance > 0.0f
+              ? -std::log(std::max(m.attenuation_color[a], 1e-6f)) / m.attenuation_distance
+              : 0.0f;
+    }
     return d;
   }
   // Lobe selection by estimated albedo: each lobe's colour mean (a lobe scales at most that much

@@ -414,9 +414,10 @@ GltfMaterialRecord material_record(GltfReader& r, size_t index) {
 }
 
 // A glTF material as swell's metallic-roughness material (docs/materials-and-textures.md, glTF 2.0
-// Appendix B): base colour, metallic, roughness, KHR_materials_ior, KHR_materials_transmission
-// (thin-walled) and emission as emissiveFactor x strength. What it cannot take yet warns once per
-// file (docs/gltf.md, "Materials").
+// Appendix B): base colour, metallic, roughness, KHR_materials_ior, KHR_materials_transmission,
+// KHR_materials_volume (thickness > 0: a closed volume; its thicknessTexture is a rasteriser's
+// stand-in for the distance a path tracer measures, and is not read) and emission as emissiveFactor
+// x strength. What it cannot take yet warns once per file (docs/gltf.md, "Materials").
 SceneMaterial metallic_roughness_of(GltfReader& r, const GltfMaterialRecord& rec,
                                     const std::string& name, const std::string& where) {
   SceneMaterial m;
@@ -427,6 +428,9 @@ SceneMaterial metallic_roughness_of(GltfReader& r, const GltfMaterialRecord& rec
   m.roughness = rec.roughness;
   m.ior = rec.ior;
   m.transmission = rec.transmission;
+  m.thickness = rec.thickness;
+  m.attenuation_color = rec.attenuation_color;
+  m.attenuation_distance = rec.attenuation_distance;
   m.emission = rec.emissive * rec.emissive_strength;
   if (rec.emissive_texture >= 0 && is_nonzero(m.emission)) {
     // Emission that a texture shapes, as a uniform emitter, would be a glowing object.
@@ -438,7 +442,6 @@ SceneMaterial metallic_roughness_of(GltfReader& r, const GltfMaterialRecord& rec
   std::vector<std::pair<std::string, std::string>> ignored;
   if (rec.normal_texture >= 0) ignored.push_back({"normal maps", "the geometry's normals"});
   if (rec.alpha_mode != "OPAQUE") ignored.push_back({"alphaMode " + rec.alpha_mode, "opaque"});
-  if (rec.thickness > 0.0f) ignored.push_back({"KHR_materials_volume", "thin-walled"});
   for (const auto& [what, instead] : ignored) {
     r.warn_once("ignored " + what, where + ": " + what + " not rendered yet: rendered " + instead +
                                        " (docs/gltf.md, \"Materials\")");

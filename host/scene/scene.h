@@ -54,7 +54,13 @@ struct SceneMaterial {
   // own, and glossy, mirror, glass and glass_roughness are unused.
   bool metallic_roughness = false;
   float metallic = 1.0f;      // metallicFactor, in [0, 1]
-  float transmission = 0.0f;  // KHR_materials_transmission's factor, in [0, 1]: thin-walled
+  float transmission = 0.0f;  // KHR_materials_transmission's factor, in [0, 1]
+  // KHR_materials_volume: with thickness > 0 and transmission > 0 the mesh is a closed volume
+  // (the transmission refracts with `ior`); otherwise thin-walled. Paths inside are attenuated by
+  // Beer-Lambert, sigma = -ln(attenuation_color) / attenuation_distance (0: infinitely far, none).
+  float thickness = 0.0f;
+  glm::vec3 attenuation_color{1.0f};
+  float attenuation_distance = 0.0f;
   // Index into Scene::textures of a texture of linear texels whose B multiplies `metallic` and
   // whose G multiplies `roughness` (glTF's metallicRoughnessTexture), or -1.
   int metallic_roughness_texture = -1;

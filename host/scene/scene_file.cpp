@@ -239,13 +239,15 @@ void positive_ior(const json& j, const std::filesystem::path& source, const std:
 
 // An entry of "materials" with "type": "metallic_roughness": the glTF 2.0 metallic-roughness
 // material, with glTF's defaults for what it does not give (base colour 1, metallic 1, roughness 1,
-// ior 1.5, no transmission, no emission).
+// ior 1.5, no transmission, no emission), and KHR_materials_volume's thickness (default 0:
+// thin-walled), attenuation_color (in [0, 1], default 1 1 1) and attenuation_distance (positive;
+// absent: infinite).
 SceneMaterial parse_metallic_roughness(const json& j, const std::filesystem::path& source,
                                        const std::string& name) {
   const std::string where = "materials." + name;
   check_keys(j,
              {"type", "base_color", "base_color_texture", "metallic", "roughness", "ior",
-              "transmission", "emission"},
+              "transmission", "emission", "thickness", "attenuation_color", "attenuation_distance"},
              source, where + ".");
   SceneMaterial m;
   m.name = name;
@@ -263,6 +265,28 @@ SceneMaterial parse_metallic_roughness(const json& j, const std::filesystem::pat
   unit_number(j, "roughness", source, where, m.roughness);
   unit_number(j, "transmission", source, where, m.transmission);
   positive_ior(j, source, where, m.ior);
+  if (j.contains("thickness")) {
+    m.thickness = get_number(j["thickness"], source, where + ".thickness");
+    if (!(m.thickness >= 0.0f)) {
+      fail(source, where + ".thickness",
+           "must be non-negative (got " + std::to_string(m.thickness) + ")");
+    }
+  }
+  if (j.contains("attenuation_color")) {
+    m.attenuation_color = get_colour(j["attenuation_color"], source, where + ".attenuation_color");
+    if (glm::any(glm::greaterThan(m.attenuation_color, glm::vec3(1.0f)))) {
+      fail(source, where + ".attenuation_color",
+           "must be in [0, 1] (what remains at the distance)");
+    }
+  }
+  if (j.contains("attenuation_distance")) {
+    m.attenuation_distance =
+        get_number(j["attenuation_distance"], source, where + ".attenuation_distance");
+    if (!(m.attenuation_distance > 0.0f)) {
+      fail(source, where + ".attenuation_distance",
+           "must be positive (got " + std::to_string(m.attenuation_distance) + ")");
+    }
+  }
   return m;
 }
 

@@ -174,7 +174,7 @@ enum SwellKind {
 #define SWELL_LOBE_GLASS 3
 
 // A material: a sum of optional lobes (host/scene/scene.h, docs/materials-and-textures.md); a lobe
-// with a zero colour is absent (128 bytes). A SWELL_KIND_METALLIC_ROUGHNESS material has no lobes
+// with a zero colour is absent (144 bytes). A SWELL_KIND_METALLIC_ROUGHNESS material has no lobes
 // (every colour but `diffuse` and `emission` is zero, lobe_cdf too): `diffuse` is its base colour
 // (times the texture), `alpha` its roughness^2, `ior` its index, with `metallic`, `transmission`
 // and the metallic-roughness texture below (kernels/metallic_roughness.h).
@@ -205,6 +205,12 @@ typedef struct Material {
   int mr_texture_offset;
   int mr_texture_width;
   int mr_texture_height;
+  // metallic-roughness with KHR_materials_volume (thickness > 0) and transmission > 0: non-zero
+  // when the mesh is a closed volume (the transmission refracts with `ior`); 0: thin-walled.
+  int volume;
+  // Of a volume: Beer-Lambert's attenuation coefficient per unit length, -ln(attenuationColor) /
+  // attenuationDistance (0: no absorption), applied over the distance a path travels inside.
+  float attenuation[3];
 } Material;
 
 // Shading normals of a triangle with vertex normals (OBJ vn), indexed by

@@ -353,7 +353,11 @@ TEST(GltfLoader, MapsMaterialsAndTransformsTextureCoordinates) {
         {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 1}}, {"roughnessFactor", 0.2}}},
         {"extensions",
          {{"KHR_materials_transmission", {{"transmissionFactor", 1}}},
-          {"KHR_materials_ior", {{"ior", 1.33}}}}}}});
+          {"KHR_materials_ior", {{"ior", 1.33}}},
+          {"KHR_materials_volume",
+           {{"thicknessFactor", 0.5},
+            {"attenuationColor", {0.5, 0.25, 1}},
+            {"attenuationDistance", 2}}}}}}});
   // A 1x1 PNG is not needed: the test decoder makes the texture up.
   b.doc["textures"] = json::array({{{"source", 0}}});
   b.doc["images"] = json::array({{{"uri", "data:image/png;base64,iVBORw0KGgo="}}});
@@ -393,6 +397,9 @@ TEST(GltfLoader, MapsMaterialsAndTransformsTextureCoordinates) {
   EXPECT_FLOAT_EQ(glass.roughness, 0.2f);
   EXPECT_FLOAT_EQ(glass.ior, 1.33f);
   EXPECT_FLOAT_EQ(glass.transmission, 1.0f);
+  EXPECT_FLOAT_EQ(glass.thickness, 0.5f);  // KHR_materials_volume: a closed volume
+  EXPECT_EQ(glass.attenuation_color, glm::vec3(0.5f, 0.25f, 1.0f));
+  EXPECT_FLOAT_EQ(glass.attenuation_distance, 2.0f);
   EXPECT_EQ(glass.metallic_roughness_texture, -1);
   ASSERT_EQ(c.materials.size(), 2u);
   EXPECT_FLOAT_EQ(c.materials[1].transmission, 1.0f);

@@ -870,6 +870,19 @@ TEST(SceneFileMaterials, MetallicRoughnessForm) {
   EXPECT_FLOAT_EQ(d.roughness, 1.0f);
   EXPECT_FLOAT_EQ(d.ior, 1.5f);
   EXPECT_FLOAT_EQ(d.transmission, 0.0f);
+  EXPECT_FLOAT_EQ(d.thickness, 0.0f);
+  EXPECT_FLOAT_EQ(d.attenuation_distance, 0.0f);
+  // KHR_materials_volume's keys.
+  SceneFile v = parse_scene_json(
+      R"({"objs": [{"path": "a.obj"}],
+          "materials": {"amber": {"type": "metallic_roughness", "transmission": 1, "thickness": 2,
+                                  "attenuation_color": [0.9, 0.5, 0.1],
+                                  "attenuation_distance": 0.2}}})",
+      "/s/scene.json");
+  const SceneMaterial& a = v.materials.at("amber");
+  EXPECT_FLOAT_EQ(a.thickness, 2.0f);
+  expect_vec3_near(a.attenuation_color, {0.9f, 0.5f, 0.1f}, "attenuation_color");
+  EXPECT_FLOAT_EQ(a.attenuation_distance, 0.2f);
   const std::string head = R"({"objs": [{"path": "a.obj"}], "materials": {"m": )";
   for (const auto& [entry, message] : std::vector<std::pair<std::string, std::string>>{
            {R"({"type": "metallic_roughness", "glossy": [1, 1, 1]})", "materials.m.glossy"},
@@ -880,8 +893,13 @@ TEST(SceneFileMaterials, MetallicRoughnessForm) {
             "\"materials.m.base_color\" must be in [0, 1]"},
            {R"({"type": "metallic_roughness", "transmission": -0.1})",
             "\"materials.m.transmission\" must be in [0, 1]"},
-           {R"({"type": "metallic_roughness", "ior": 0})",
-            "\"materials.m.ior\" must be positive"}}) {
+           {R"({"type": "metallic_roughness", "ior": 0})", "\"materials.m.ior\" must be positive"},
+           {R"({"type": "metallic_roughness", "thickness": -1})",
+            "\"materials.m.thickness\" must be non-negative"},
+           {R"({"type": "metallic_roughness", "attenuation_color": [1.5, 1, 1]})",
+            "\"materials.m.attenuation_color\" must be in [0, 1]"},
+           {R"({"type": "metallic_roughness", "attenuation_distance": 0})",
+            "\"materials.m.attenuation_distance\" must be positive"}}) {
     expect_error_containing([&] { parse_scene_json(head + entry + "}}", "/s/scene.json"); },
                             message, entry);
   }

@@ -54,8 +54,8 @@ static_assert(offsetof(Material, normal_texture) == 128);
 static_assert(offsetof(Material, bump_scale) == 140);
 static_assert(offsetof(Material, emission_texture) == 144);
 static_assert(offsetof(Material, metallic_texture) == 156);
-static_assert(offsetof(Material, absorption) == 160);
-static_assert(offsetof(Material, thickness) == 172);
+static_assert(offsetof(Material, volume) == 160);
+static_assert(offsetof(Material, attenuation) == 164);
 static_assert(offsetof(Material, unused) == 176);
 
 static_assert(sizeof(TextureDesc) == 64, "TextureDesc: one cache line");

@@ -254,11 +254,12 @@ typedef struct Material {
   int glossy_texture;     // multiplies `glossy` (MTL map_Ks)
   int roughness_texture;  // MTL map_Pr: its R multiplies the roughness
   int metallic_texture;   // MTL map_Pm: its R multiplies `metallic`
-  // metallic-roughness with KHR_materials_volume: Beer-Lambert absorption inside the closed
-  // volume, -ln(attenuationColor) / attenuationDistance per channel, and thicknessFactor (> 0: the
-  // mesh is a volume; 0: thin-walled).
-  float absorption[3];
-  float thickness;
+  // metallic-roughness with KHR_materials_volume (thickness > 0) and transmission > 0: non-zero
+  // when the mesh is a closed volume (the transmission refracts with `ior`); 0: thin-walled.
+  int volume;
+  // Of a volume: Beer-Lambert's attenuation coefficient per unit length, -ln(attenuationColor) /
+  // attenuationDistance (0: no absorption), applied over the distance a path travels inside.
+  float attenuation[3];
   int unused[4];  // free for the next material properties
 } Material;
 

@@ -132,23 +132,22 @@ SWELL_INLINE lane_vec3 texture_rgba(const SceneView* scene, lane_int texture, la
 // (TextureDesc::transform), and read by texture_rgba. Its alpha goes to *alpha.
 SWELL_INLINE lane_vec3 texture_at_hit(const SceneView* scene, lane_int texture, lane_int uvs,
                                       lane_float b1, lane_float b2, lane_float* alpha) {
-#define SWELL_UV0(i) scene->uvs[i].uv[0]
-#define SWELL_UV1(i) scene->uvs[i].uv[1]
-#define SWELL_UV2(i) scene->uvs[i].uv[2]
-#define SWELL_UV3(i) scene->uvs[i].uv[3]
-#define SWELL_UV4(i) scene->uvs[i].uv[4]
-#define SWELL_UV5(i) scene->uvs[i].uv[5]
+#define SWELL_TEX_SET(i) scene->textures[i].texcoord
+  // The first float of the texture's set: set s of TriangleUVs i is at uv[6 s], read as one float
+  // array (TriangleUVs is floats only).
+  lane_int set =
+      clamp(lane_gather_int(SWELL_TEX_SET, texture), (lane_int)(0), (lane_int)(SWELL_UV_SETS - 1));
+#undef SWELL_TEX_SET
+  lane_int base = uvs * (6 * SWELL_UV_SETS) + set * 6;
+#define SWELL_UV(i) ((__global const float*)scene->uvs)[i]
   lane_float b0 = 1.0f - b1 - b2;
-  lane_float u = b0 * lane_gather_float(SWELL_UV0, uvs) + b1 * lane_gather_float(SWELL_UV2, uvs) +
-                 b2 * lane_gather_float(SWELL_UV4, uvs);
-  lane_float v = b0 * lane_gather_float(SWELL_UV1, uvs) + b1 * lane_gather_float(SWELL_UV3, uvs) +
-                 b2 * lane_gather_float(SWELL_UV5, uvs);
-#undef SWELL_UV0
-#undef SWELL_UV1
-#undef SWELL_UV2
-#undef SWELL_UV3
-#undef SWELL_UV4
-#undef SWELL_UV5
+  lane_float u = b0 * lane_gather_float(SWELL_UV, base) +
+                 b1 * lane_gather_float(SWELL_UV, base + 2) +
+                 b2 * lane_gather_float(SWELL_UV, base + 4);
+  lane_float v = b0 * lane_gather_float(SWELL_UV, base + 1) +
+                 b1 * lane_gather_float(SWELL_UV, base + 3) +
+                 b2 * lane_gather_float(SWELL_UV, base + 5);
+#undef SWELL_UV
 #define SWELL_TEX_M0(i) scene->textures[i].transform[0]
 #define SWELL_TEX_M1(i) scene->textures[i].transform[1]
 #define SWELL_TEX_M2(i) scene->textures[i].transform[2]

@@ -331,7 +331,8 @@ TEST(GltfLoader, ReadsTrianglesStripsAndFansAndSkipsOtherModesNamingTheMesh) {
 }
 
 // Materials as the metallic-roughness material (base colour, factors, ior, transmission, emission);
-// KHR_texture_transform on the base-colour texture's uvs, and TEXCOORD_1 when the texture names it.
+// KHR_texture_transform and texCoord go to the texture's sampler; the triangles keep TEXCOORD_0 and
+// TEXCOORD_1.
 TEST(GltfLoader, MapsMaterialsAndTransformsTextureCoordinates) {
   Builder b;
   const int pos = b.accessor(b.view(kTriangle), 5126, 3, "VEC3");
@@ -379,10 +380,23 @@ TEST(GltfLoader, MapsMaterialsAndTransformsTextureCoordinates) {
   EXPECT_EQ(red.emission, glm::vec3(4, 2, 0));
   EXPECT_EQ(red.diffuse_texture.image, 0);
   ASSERT_EQ(scene.textures.size(), 1u);
-  // TEXCOORD_1 (0.5, 0) scaled by 2 and offset by (0.5, 0) is (1.5, 0); swell's v is 1 - v.
-  EXPECT_FLOAT_EQ(scene.triangles[0].uv[1].x, 1.5f);
-  EXPECT_FLOAT_EQ(scene.triangles[0].uv[1].y, 1.0f);
-  EXPECT_FLOAT_EQ(scene.triangles[0].uv[2].y, 0.0f);  // (0, 0.5) -> (0.5, 1) -> v 0
+  // The triangles keep both sets as the file has them, in OBJ's convention (v = 1 - v)...
+  EXPECT_EQ(scene.triangles[0].uv[1], glm::vec2(1.0f, 1.0f));
+  EXPECT_EQ(scene.triangles[0].uv1[1], glm::vec2(0.5f, 1.0f));
+  EXPECT_EQ(scene.triangles[0].uv1[2], glm::vec2(0.0f, 0.5f));
+  // ...and the texture reads set 1 through the extension's transform after OBJ's flip:
+  // (u, v) -> (u, 1 - v) -> scaled by 2, offset by (0.5, 0): s = 2 u + 0.5, t = 2 - 2 v.
+  const swell::TextureSampler& ts = red.diffuse_texture.sampler;
+  EXPECT_EQ(ts.texcoord, 1);
+  EXPECT_EQ(ts.transform[0], glm::vec2(2.0f, 0.0f));
+  EXPECT_EQ(ts.transform[1], glm::vec2(0.0f, -2.0f));
+  EXPECT_EQ(ts.transform[2], glm::vec2(0.5f, 2.0f));
+  // TEXCOORD_1 (0.5, 0) of vertex 1 is image position (1.5, 0), as the extension's formula says.
+  const glm::vec2 st = ts.transform * glm::vec3(scene.triangles[0].uv1[1], 1.0f);
+  EXPECT_FLOAT_EQ(st.x, 1.5f);
+  EXPECT_FLOAT_EQ(st.y, 0.0f);
+  EXPECT_EQ(ts.wrap_s, swell::TextureSampler::Wrap::repeat);  // no sampler: repeat, bilinear
+  EXPECT_FALSE(ts.nearest);
   EXPECT_TRUE(red.metallic_roughness);
   EXPECT_EQ(red.metallic, 0.0f);
   EXPECT_EQ(red.roughness, 1.0f);  // roughnessFactor's default
@@ -396,6 +410,72 @@ TEST(GltfLoader, MapsMaterialsAndTransformsTextureCoordinates) {
   EXPECT_EQ(glass.metallic_roughness_texture.image, -1);
   ASSERT_EQ(c.materials.size(), 2u);
   EXPECT_FLOAT_EQ(c.materials[1].transmission, 1.0f);
+}
+
+// A texture's sampler (section 5.26): wrap modes and the magnification filter, for the base colour
+// and the metallic-roughness texture each; KHR_texture_transform's rotation composes with OBJ's
+// flip. A wrap mode or filter outside the specification's values is an error naming its pointer.
+TEST(GltfLoader, ReadsSamplersAndTextureTransformsIntoEachSlot) {
+  auto build = [](json sampler) {
+    Builder b;
+    const int pos = b.accessor(b.view(kTriangle), 5126, 3, "VEC3");
+    const int uv0 = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1}), 5126, 3, "VEC2");
+    b.doc["materials"] =
+        json::array({{{"pbrMetallicRoughness",
+                       {{"baseColorTexture", {{"index", 0}}},
+                        {"metallicRoughnessTexture",
+                         {{"index", 1},
+                          {"extensions",
+                           {{"KHR_texture_transform",
+                             {{"rotation", 1.5707963267948966}, {"offset", {0, 1}}}}}}}}}}}});
+    b.doc["samplers"] = json::array({sampler, {{"wrapS", 10497}, {"wrapT", 33071}}});
+    b.doc["textures"] =
+        json::array({{{"source", 0}, {"sampler", 0}}, {{"source", 0}, {"sampler", 1}}});
+    b.doc["images"] = json::array({{{"uri", "data:image/png;base64,iVBORw0KGgo="}}});
+    b.node({{"mesh", b.mesh({{"POSITION", pos}, {"TEXCOORD_0", uv0}}, -1, 0)}});
+    return b.gltf();
+  };
+  swell::GltfOptions options;
+  options.decode = [](const std::string& name, const unsigned char*, size_t, bool) {
+    swell::TextureImage t;
+    t.path = name;
+    t.width = 1;
+    t.height = 1;
+    t.rgb = {0.5f, 0.5f, 0.5f};
+    return t;
+  };
+  Scene scene;
+  Warnings w;
+  swell::load_gltf_bytes(
+      build({{"wrapS", 33071}, {"wrapT", 33648}, {"magFilter", 9728}, {"minFilter", 9987}}),
+      "m.gltf", "", false, glm::mat4(1.0f), scene, w, options);
+  using Wrap = swell::TextureSampler::Wrap;
+  const swell::SceneMaterial& m = scene.materials[scene.triangles[0].material];
+  EXPECT_EQ(m.diffuse_texture.sampler.wrap_s, Wrap::clamp_to_edge);
+  EXPECT_EQ(m.diffuse_texture.sampler.wrap_t, Wrap::mirrored_repeat);
+  EXPECT_TRUE(m.diffuse_texture.sampler.nearest);
+  // No transform: the plain mapping s = u, t = 1 - v.
+  EXPECT_EQ(m.diffuse_texture.sampler.transform, swell::TextureSampler{}.transform);
+  const swell::TextureSampler& mr = m.metallic_roughness_texture.sampler;
+  EXPECT_EQ(mr.wrap_s, Wrap::repeat);
+  EXPECT_EQ(mr.wrap_t, Wrap::clamp_to_edge);
+  EXPECT_FALSE(mr.nearest);
+  // Rotation by pi/2 and offset (0, 1), the extension's example (without its scale): glTF uv
+  // (u, v) goes to (v, 1 - u). Triangle coordinates are (u, 1 - v), so (u, w) reads (1 - w, 1 - u).
+  for (const glm::vec2 uw :
+       {glm::vec2(0.0f, 0.0f), glm::vec2(0.25f, 0.5f), glm::vec2(1.0f, 0.75f)}) {
+    const glm::vec2 st = mr.transform * glm::vec3(uw, 1.0f);
+    EXPECT_NEAR(st.x, 1.0f - uw.y, 1e-6f);
+    EXPECT_NEAR(st.y, 1.0f - uw.x, 1e-6f);
+  }
+  // Two samplers make two slots of one image (the device's texture table dedups by slot).
+  EXPECT_EQ(scene.textures.size(), 2u);  // colour and data decodes of the one image
+
+  EXPECT_NE(error_of(build({{"wrapS", 12345}})).find("/samplers/0/wrapS: is 12345"),
+            std::string::npos)
+      << error_of(build({{"wrapS", 12345}}));
+  EXPECT_NE(error_of(build({{"magFilter", 9987}})).find("/samplers/0/magFilter"),
+            std::string::npos);
 }
 
 // The metallic-roughness texture is data (section 3.9.2: linear), the base colour sRGB: one image

@@ -147,14 +147,16 @@ TEST(TextureSampling, AlphaIsFilteredBesideTheColour) {
 
 // The transform maps interpolated texture coordinates to the image: with OBJ's plain mapping, vt
 // v = 1 is the top row; a second texture of the table with another transform (u and v swapped,
-// offset by a quarter) reads where that transform says.
+// offset by a quarter) reads where that transform says, and a texture whose texcoord is 1 reads
+// the triangle's second set.
 TEST(TextureSampling, TransformMapsTextureCoordinatesToTheImage) {
   TextureProbe probe;
   TextureDesc swapped = ramp_desc(SWELL_WRAP_REPEAT, SWELL_FILTER_NEAREST);
   const float m[6] = {0.0f, 1.0f, 0.25f, 1.0f, 0.0f, 0.0f};  // s = v + 0.25, t = u
   for (int k = 0; k < 6; ++k) swapped.transform[k] = m[k];
   // Vertex 0 at (u, v) = (0.1, 0.9), vertex 1 at (0.6, 0.9), vertex 2 at (0.1, 0.4).
-  TriangleUVs uv{{0.1f, 0.9f, 0.6f, 0.9f, 0.1f, 0.4f}, {0.0f, 0.0f}};
+  // Set 1 holds set 0's coordinates with vertices 1 and 2 exchanged.
+  TriangleUVs uv{{0.1f, 0.9f, 0.6f, 0.9f, 0.1f, 0.4f, 0.1f, 0.9f, 0.1f, 0.4f, 0.6f, 0.9f}};
   const std::vector<cl_float4> corners = {{{0, 0, 1, 0}}, {{1, 0, 1, 0}}, {{0, 1, 1, 0}}};
   std::vector<TextureDesc> descs = {ramp_desc(SWELL_WRAP_REPEAT, SWELL_FILTER_NEAREST), swapped};
   std::vector<cl_float4> plain = probe.read(descs, 0, corners, uv);
@@ -174,6 +176,16 @@ TEST(TextureSampling, TransformMapsTextureCoordinatesToTheImage) {
   EXPECT_EQ(moved[1].s[1], 1.0f);
   EXPECT_EQ(moved[2].s[0], 2.0f);
   EXPECT_EQ(moved[2].s[1], 0.0f);
+  // The plain mapping through set 1 (TextureDesc::texcoord 1): corners 1 and 2 read each other's
+  // texels.
+  descs[0].texcoord = 1;
+  std::vector<cl_float4> second = probe.read(descs, 0, corners, uv);
+  EXPECT_EQ(second[0].s[0], 0.0f);
+  EXPECT_EQ(second[0].s[1], 0.0f);
+  EXPECT_EQ(second[1].s[0], 0.0f);
+  EXPECT_EQ(second[1].s[1], 1.0f);
+  EXPECT_EQ(second[2].s[0], 2.0f);
+  EXPECT_EQ(second[2].s[1], 0.0f);
 }
 
 }  // namespace

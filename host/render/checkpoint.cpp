@@ -83,7 +83,13 @@ nlohmann::json geometry_identity(const Scene& scene) {
     normals = hash_of(has_normals, normals);
     if (t.has_normals) normals = fnv1a(t.n, sizeof t.n, normals);
     uvs = hash_of(has_uvs, uvs);
-    if (t.has_uvs) uvs = fnv1a(t.uv, sizeof t.uv, uvs);
+    if (t.has_uvs) {
+      uvs = fnv1a(t.uv, sizeof t.uv, uvs);
+      // Set 1 only where a file has one, so that the identity of a scene without it is unchanged.
+      const glm::vec2 zero(0.0f);
+      if (t.uv1[0] != zero || t.uv1[1] != zero || t.uv1[2] != zero)
+        uvs = fnv1a(t.uv1, sizeof t.uv1, uvs);
+    }
     materials = hash_of(t.material, materials);
   }
   return {{"triangles", scene.triangles.size()},

@@ -66,7 +66,7 @@ static_assert(offsetof(TextureDesc, filter) == 24);
 static_assert(offsetof(TextureDesc, texcoord) == 28);
 static_assert(offsetof(TextureDesc, transform) == 32);
 
-static_assert(sizeof(TriangleUVs) == 32);
+static_assert(sizeof(TriangleUVs) == 48);
 static_assert(offsetof(TriangleUVs, uv) == 0);
 
 static_assert(sizeof(VertexNormals) == 48);

@@ -508,6 +508,8 @@ std::vector<TriangleUVs> triangle_uvs(const Scene& scene, const std::vector<::Ma
     for (int v = 0; v < 3; ++v) {
       uv.uv[2 * v] = t.uv[v].x;
       uv.uv[2 * v + 1] = t.uv[v].y;
+      uv.uv[6 + 2 * v] = t.uv1[v].x;
+      uv.uv[6 + 2 * v + 1] = t.uv1[v].y;
     }
     uv_data.push_back(uv);
   }

@@ -226,50 +226,91 @@ size_t chosen_scene(const GltfReader& r) {
 
 // ---- Textures and materials ----
 
-// The KHR_texture_transform of a texture reference (offset, rotation, scale, texCoord), as a 2x3
-// matrix applied to glTF uvs: T * R * S of the extension's specification.
-struct UvTransform {
-  glm::dmat3 m{1.0};
-  int tex_coord = 0;
-  glm::dvec2 apply(glm::dvec2 uv) const { return glm::dvec2(m * glm::dvec3(uv, 1.0)); }
-};
-
-UvTransform uv_transform(const GltfReader& r, const tinygltf::TextureInfo& info,
-                         const std::string& where) {
-  UvTransform t;
-  t.tex_coord = info.texCoord;
+// The KHR_texture_transform of a texture reference (offset, rotation, scale, texCoord) and its
+// texCoord, as TextureSampler::texcoord and ::transform. The extension's matrix T * R * S maps glTF
+// uvs (v down from the image's top row, section 3.8.4.1) to the image position (s, t) directly;
+// triangles hold OBJ's v = 1 - v_gltf, so the sampler's transform is T * R * S * F with
+// F (u, v) = (u, 1 - v).
+void read_texture_transform(const GltfReader& r, const tinygltf::TextureInfo& info,
+                            const std::string& where, TextureSampler& sampler) {
+  int tex_coord = info.texCoord;
+  glm::dmat3 trs(1.0);
   auto it = info.extensions.find("KHR_texture_transform");
-  if (it == info.extensions.end()) return t;
-  const tinygltf::Value& e = it->second;
-  const std::string w = where + "/extensions/KHR_texture_transform";
-  auto vec2 = [&](const char* key, glm::dvec2 fallback) {
-    if (!e.IsObject() || !e.Has(key)) return fallback;
-    const tinygltf::Value& v = e.Get(key);
-    if (!v.IsArray() || v.ArrayLen() != 2 || !v.Get(0).IsNumber() || !v.Get(1).IsNumber() ||
-        !std::isfinite(v.Get(0).GetNumberAsDouble()) ||
-        !std::isfinite(v.Get(1).GetNumberAsDouble())) {
-      r.fail(w + "/" + key, "must be 2 finite numbers");
+  if (it != info.extensions.end()) {
+    const tinygltf::Value& e = it->second;
+    const std::string w = where + "/extensions/KHR_texture_transform";
+    auto vec2 = [&](const char* key, glm::dvec2 fallback) {
+      if (!e.IsObject() || !e.Has(key)) return fallback;
+      const tinygltf::Value& v = e.Get(key);
+      if (!v.IsArray() || v.ArrayLen() != 2 || !v.Get(0).IsNumber() || !v.Get(1).IsNumber() ||
+          !std::isfinite(v.Get(0).GetNumberAsDouble()) ||
+          !std::isfinite(v.Get(1).GetNumberAsDouble())) {
+        r.fail(w + "/" + key, "must be 2 finite numbers");
+      }
+      return glm::dvec2(v.Get(0).GetNumberAsDouble(), v.Get(1).GetNumberAsDouble());
+    };
+    const glm::dvec2 offset = vec2("offset", glm::dvec2(0.0));
+    const glm::dvec2 scale = vec2("scale", glm::dvec2(1.0));
+    const double rotation = ext_number(e, "rotation", 0.0, w, r.name);
+    const double tc = ext_number(e, "texCoord", info.texCoord, w, r.name);
+    if (!(tc >= 0.0 && tc < 16.0) || tc != std::floor(tc))
+      r.fail(w + "/texCoord", "must be a set index, 0 to 15");
+    tex_coord = static_cast<int>(tc);
+    // Columns: glm is column-major. translation * rotation * scale, with the extension's rotation
+    // matrix [cos sin; -sin cos].
+    const double c = std::cos(rotation), s = std::sin(rotation);
+    glm::dmat3 translation(1.0), rot(1.0), sc(1.0);
+    translation[2] = glm::dvec3(offset, 1.0);
+    rot[0] = glm::dvec3(c, -s, 0.0);
+    rot[1] = glm::dvec3(s, c, 0.0);
+    sc[0][0] = scale.x;
+    sc[1][1] = scale.y;
+    trs = translation * rot * sc;
+  }
+  glm::dmat3 flip(1.0);
+  flip[1][1] = -1.0;
+  flip[2][1] = 1.0;
+  const glm::dmat3 m = trs * flip;
+  for (int c = 0; c < 3; ++c) {
+    sampler.transform[c] = glm::vec2(static_cast<float>(m[c][0]), static_cast<float>(m[c][1]));
+  }
+  sampler.texcoord = tex_coord;
+}
+
+// The glTF sampler of texture `texture` (section 5.26) as the sampler's wrap modes and filter.
+// minFilter is not read: swell filters minified lookups as magnified ones (no mip maps).
+void read_sampler(const GltfReader& r, int texture, TextureSampler& sampler) {
+  const int index = r.model.textures[static_cast<size_t>(texture)].sampler;
+  if (index < 0) return;  // repeat, and the implementation's filter: bilinear
+  const std::string where = pointer("samplers", static_cast<size_t>(index));
+  if (static_cast<size_t>(index) >= r.model.samplers.size()) {
+    r.fail(pointer("textures", static_cast<size_t>(texture)) + "/sampler",
+           "names sampler " + std::to_string(index) + ", but the file has " +
+               std::to_string(r.model.samplers.size()));
+  }
+  const tinygltf::Sampler& s = r.model.samplers[static_cast<size_t>(index)];
+  auto wrap = [&](int v, const char* key) {
+    switch (v) {
+      case TINYGLTF_TEXTURE_WRAP_REPEAT:
+        return TextureSampler::Wrap::repeat;
+      case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE:
+        return TextureSampler::Wrap::clamp_to_edge;
+      case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT:
+        return TextureSampler::Wrap::mirrored_repeat;
+      default:
+        r.fail(where + "/" + key, "is " + std::to_string(v) +
+                                      "; a wrap mode is 10497 (repeat), 33071 (clamp to edge) "
+                                      "or 33648 (mirrored repeat)");
     }
-    return glm::dvec2(v.Get(0).GetNumberAsDouble(), v.Get(1).GetNumberAsDouble());
   };
-  const glm::dvec2 offset = vec2("offset", glm::dvec2(0.0));
-  const glm::dvec2 scale = vec2("scale", glm::dvec2(1.0));
-  const double rotation = ext_number(e, "rotation", 0.0, w, r.name);
-  const double tc = ext_number(e, "texCoord", info.texCoord, w, r.name);
-  if (!(tc >= 0.0 && tc < 16.0) || tc != std::floor(tc))
-    r.fail(w + "/texCoord", "must be a set index, 0 to 15");
-  t.tex_coord = static_cast<int>(tc);
-  // Columns: glm is column-major. translation * rotation * scale, with the extension's rotation
-  // matrix [cos sin; -sin cos].
-  const double c = std::cos(rotation), s = std::sin(rotation);
-  glm::dmat3 translation(1.0), rot(1.0), sc(1.0);
-  translation[2] = glm::dvec3(offset, 1.0);
-  rot[0] = glm::dvec3(c, -s, 0.0);
-  rot[1] = glm::dvec3(s, c, 0.0);
-  sc[0][0] = scale.x;
-  sc[1][1] = scale.y;
-  t.m = translation * rot * sc;
-  return t;
+  sampler.wrap_s = wrap(s.wrapS, "wrapS");
+  sampler.wrap_t = wrap(s.wrapT, "wrapT");
+  if (s.magFilter != -1 && s.magFilter != TINYGLTF_TEXTURE_FILTER_NEAREST &&
+      s.magFilter != TINYGLTF_TEXTURE_FILTER_LINEAR) {
+    r.fail(where + "/magFilter",
+           "is " + std::to_string(s.magFilter) + "; it is 9728 (nearest) or 9729 (linear)");
+  }
+  sampler.nearest = s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
 }
 
 // The image of a texture reference, or -1 (with a warning) when the texture has none.
@@ -337,6 +378,26 @@ int scene_texture(GltfReader& r, int image, bool srgb) {
                   [&decoded](const std::filesystem::path&) { return std::move(decoded); });
   r.textures[{image, srgb}] = index;
   return index;
+}
+
+// The slot of texture reference `info` (at JSON pointer `where`): its image, decoded as sRGB colour
+// or as data, read with the texture's sampler, its texCoord and its KHR_texture_transform. Absent
+// (with a warning) when the texture has no image or names a set past TEXCOORD_1.
+TextureSlot texture_slot(GltfReader& r, const tinygltf::TextureInfo& info, const std::string& where,
+                         bool srgb) {
+  TextureSlot slot;
+  const int image = texture_image(r, info.index, where);
+  if (image < 0) return slot;
+  read_sampler(r, info.index, slot.sampler);
+  read_texture_transform(r, info, where, slot.sampler);
+  if (slot.sampler.texcoord > 1) {
+    r.warnings.add(r.name + ": " + where + " reads TEXCOORD_" +
+                   std::to_string(slot.sampler.texcoord) +
+                   "; swell reads TEXCOORD_0 and TEXCOORD_1 only: the texture is not used");
+    return slot;
+  }
+  slot.image = scene_texture(r, image, srgb);
+  return slot;
 }
 
 float clamp_factor(double v) {
@@ -468,22 +529,19 @@ int scene_material(GltfReader& r, int index) {
     rec.where = r.name + ": the default material";
   }
   SceneMaterial sm = metallic_roughness_of(r, rec, name, where);
-  if (rec.base_color_texture >= 0 && !(r.options.replaced && r.options.replaced(name))) {
-    const std::string tw =
-        pointer("materials", static_cast<size_t>(index)) + "/pbrMetallicRoughness/baseColorTexture";
-    const int image = texture_image(r, rec.base_color_texture, tw);
-    if (image >= 0) {
-      sm.diffuse_texture.image = scene_texture(r, image, true);
-      // The texture multiplies the factor (section 3.9.2).
+  // The base colour's texture multiplies its factor; the metallic-roughness texture's B scales
+  // metallic and its G roughness, read as data (section 3.9.2).
+  if (index >= 0 && !(r.options.replaced && r.options.replaced(name))) {
+    const tinygltf::PbrMetallicRoughness& pbr =
+        m.materials[static_cast<size_t>(index)].pbrMetallicRoughness;
+    const std::string pw =
+        pointer("materials", static_cast<size_t>(index)) + "/pbrMetallicRoughness";
+    if (pbr.baseColorTexture.index >= 0)
+      sm.diffuse_texture = texture_slot(r, pbr.baseColorTexture, pw + "/baseColorTexture", true);
+    if (pbr.metallicRoughnessTexture.index >= 0) {
+      sm.metallic_roughness_texture =
+          texture_slot(r, pbr.metallicRoughnessTexture, pw + "/metallicRoughnessTexture", false);
     }
-  }
-  // Its B scales metallic and its G roughness (section 3.9.2), read through the triangles' one uv
-  // set, that of the base-colour texture.
-  if (rec.metallic_roughness_texture >= 0 && !(r.options.replaced && r.options.replaced(name))) {
-    const std::string tw = pointer("materials", static_cast<size_t>(index)) +
-                           "/pbrMetallicRoughness/metallicRoughnessTexture";
-    const int image = texture_image(r, rec.metallic_roughness_texture, tw);
-    if (image >= 0) sm.metallic_roughness_texture.image = scene_texture(r, image, false);
   }
   const int scene_index = static_cast<int>(r.scene.materials.size());
   r.scene.materials.push_back(sm);
@@ -497,10 +555,10 @@ int scene_material(GltfReader& r, int index) {
 
 // A primitive's attributes, read and checked.
 struct PrimitiveData {
-  AccessorValues positions, normals, uvs, tangents, colors;
-  bool has_normals = false, has_uvs = false, has_tangents = false, has_colors = false;
-  UvTransform uv;
-  std::vector<uint32_t> indices;  // the triangles' corners
+  AccessorValues positions, normals, uvs[2], tangents, colors;
+  bool has_normals = false, has_tangents = false, has_colors = false;
+  bool has_uvs[2] = {false, false};  // TEXCOORD_0, TEXCOORD_1
+  std::vector<uint32_t> indices;     // the triangles' corners
 };
 
 void check_finite(const GltfReader& r, const AccessorValues& v, int accessor, const char* what) {
@@ -610,18 +668,24 @@ void add_primitive(GltfReader& r, size_t mesh, size_t prim, const glm::mat4& wor
   d.has_colors =
       read_attribute(r, p, "COLOR_0", where, {TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4}, n, d.colors);
   const int material = scene_material(r, p.material);
-  // The uvs the base-colour texture reads (its texCoord, or KHR_texture_transform's), with the
-  // extension's transform applied, since it belongs to that texture reference alone.
-  if (p.material >= 0) {
-    const auto& info =
-        r.model.materials[static_cast<size_t>(p.material)].pbrMetallicRoughness.baseColorTexture;
-    if (info.index >= 0)
-      d.uv = uv_transform(r, info,
-                          pointer("materials", static_cast<size_t>(p.material)) +
-                              "/pbrMetallicRoughness/baseColorTexture");
+  // TEXCOORD_0 and TEXCOORD_1, which the material's textures choose between (their samplers hold
+  // each texture reference's texCoord and KHR_texture_transform).
+  for (int set = 0; set < 2; ++set) {
+    d.has_uvs[set] = read_attribute(r, p, "TEXCOORD_" + std::to_string(set), where,
+                                    {TINYGLTF_TYPE_VEC2}, n, d.uvs[set]);
   }
-  d.has_uvs = read_attribute(r, p, "TEXCOORD_" + std::to_string(d.uv.tex_coord), where,
-                             {TINYGLTF_TYPE_VEC2}, n, d.uvs);
+  // A texture naming a set the primitive lacks reads the other one (the file is invalid: a
+  // texCoord names an attribute of the primitive, section 3.9.2).
+  const SceneMaterial& sm = r.scene.materials[static_cast<size_t>(material)];
+  for (const TextureSlot* slot : {&sm.diffuse_texture, &sm.metallic_roughness_texture}) {
+    const int set = slot->sampler.texcoord;
+    if (!slot->present() || d.has_uvs[set] || !d.has_uvs[1 - set]) continue;
+    r.warn_once("missing set " + where, where + " has no TEXCOORD_" + std::to_string(set) +
+                                            " for its material's textures: they read TEXCOORD_" +
+                                            std::to_string(1 - set));
+    d.uvs[set] = d.uvs[1 - set];
+    d.has_uvs[set] = true;
+  }
   if (d.has_tangents || d.has_colors) {
     r.warn_once("tangents",
                 "TANGENT and COLOR_0 are read but not used yet (no normal maps or "
@@ -635,7 +699,7 @@ void add_primitive(GltfReader& r, size_t mesh, size_t prim, const glm::mat4& wor
     Triangle tri;
     tri.material = material;
     tri.has_normals = d.has_normals;
-    tri.has_uvs = d.has_uvs;
+    tri.has_uvs = d.has_uvs[0] || d.has_uvs[1];
     tri.has_tangents = d.has_tangents;
     tri.has_colors = d.has_colors;
     for (size_t k = 0; k < 3; ++k) {
@@ -656,12 +720,13 @@ void add_primitive(GltfReader& r, size_t mesh, size_t prim, const glm::mat4& wor
           tri.has_normals = false;
         }
       }
-      if (d.has_uvs) {
-        const glm::dvec2 uv = d.uv.apply(glm::dvec2(d.uvs.at(e, 0), d.uvs.at(e, 1)));
+      for (int set = 0; set < 2; ++set) {
+        if (!d.has_uvs[set]) continue;
         // glTF's v runs down from the image's top row (section 3.8.4.1); swell's up from the
-        // bottom row, as OBJ's.
-        tri.uv[k] = glm::vec2(to_float(uv.x), to_float(1.0 - uv.y));
-        if (!std::isfinite(tri.uv[k].x) || !std::isfinite(tri.uv[k].y)) tri.has_uvs = false;
+        // bottom row, as OBJ's (the samplers' transforms flip it back).
+        glm::vec2& uv = set == 0 ? tri.uv[k] : tri.uv1[k];
+        uv = glm::vec2(to_float(d.uvs[set].at(e, 0)), to_float(1.0 - d.uvs[set].at(e, 1)));
+        if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) tri.has_uvs = false;
       }
       if (d.has_tangents) {
         const glm::vec3 tv = glm::mat3(world) * vec3_at(d.tangents, e);
@@ -682,6 +747,7 @@ void add_primitive(GltfReader& r, size_t mesh, size_t prim, const glm::mat4& wor
       std::swap(tri.v[1], tri.v[2]);
       std::swap(tri.n[1], tri.n[2]);
       std::swap(tri.uv[1], tri.uv[2]);
+      std::swap(tri.uv1[1], tri.uv1[2]);
       std::swap(tri.tangent[1], tri.tangent[2]);
       std::swap(tri.color[1], tri.color[2]);
     }

@@ -98,9 +98,11 @@ struct Triangle {
   bool has_normals = false;
   glm::vec3 n[3]{};
   // Texture coordinates at the vertices (OBJ vt: v = 0 is the bottom row of the image), when the
-  // file has them.
+  // file has them: set 0, and set 1 (glTF TEXCOORD_1; zero when the file has none), which a
+  // texture reads by its TextureSampler::texcoord.
   bool has_uvs = false;
   glm::vec2 uv[3]{};
+  glm::vec2 uv1[3]{};
   // glTF TANGENT at the vertices (xyz transformed like positions and normalised, w the sign of the
   // bitangent, cross(n, t.xyz) * w) and COLOR_0 (linear RGBA), when the file has them. Read and
   // kept for the normal maps and the metallic-roughness material; the kernels do not use them yet.

@@ -129,10 +129,11 @@ typedef struct ShadingTriangle {
 } ShadingTriangle;
 
 // Texture coordinates at a triangle's vertices (OBJ vt; v = 0 the bottom row of the image),
-// indexed by ShadingTriangle::uvs (32 bytes).
+// indexed by ShadingTriangle::uvs (48 bytes): set 0 then set 1 (glTF TEXCOORD_0 and _1), which a
+// texture chooses by TextureDesc::texcoord.
+#define SWELL_UV_SETS 2
 typedef struct TriangleUVs {
-  float uv[6];  // u0, v0, u1, v1, u2, v2
-  float pad[2];
+  float uv[6 * SWELL_UV_SETS];  // set s: u0, v0, u1, v1, u2, v2 at uv[6 s ...]
 } TriangleUVs;
 
 // How a texture reads its image (TextureDesc), as glTF 2.0's samplers (section 5.26): wrap_s and
@@ -162,7 +163,7 @@ typedef struct TextureDesc {
   int wrap_s;    // SWELL_WRAP_*, across the columns
   int wrap_t;    // SWELL_WRAP_*, across the rows
   int filter;    // SWELL_FILTER_*
-  int texcoord;  // which of the triangle's texture-coordinate sets it reads (0 only, so far)
+  int texcoord;  // which of the triangle's texture-coordinate sets it reads (0 or 1, TriangleUVs)
   // The image position (s, t) that texture coordinates (u, v) read, s from the image's left edge
   // and t from its top edge, both in [0, 1] across the image: s = m[0] u + m[1] v + m[2],
   // t = m[3] u + m[4] v + m[5]. Triangle coordinates are OBJ's (v = 0 the bottom row), so the

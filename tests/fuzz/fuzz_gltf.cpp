@@ -41,6 +41,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (!swell::within_coordinate_limit(t.v[k])) __builtin_trap();
       if (t.has_normals && !(std::abs(glm::length(t.n[k]) - 1.0f) < 1e-3f)) __builtin_trap();
       if (t.has_uvs && !(std::isfinite(t.uv[k].x) && std::isfinite(t.uv[k].y))) __builtin_trap();
+      if (t.has_uvs && !(std::isfinite(t.uv1[k].x) && std::isfinite(t.uv1[k].y))) __builtin_trap();
     }
     if (t.material < 0 || t.material >= static_cast<int>(scene.materials.size())) __builtin_trap();
   }

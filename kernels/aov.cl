@@ -66,7 +66,8 @@ SWELL_INLINE SampleAov sample_aov(__constant const FrameConstants* fc,
   camera_ray(fc, pixel, sample, &p.origin, &p.direction);
   float3 weight = (float3)(1.0f);
   for (int bounce = 0;; ++bounce) {
-    Hit hit = intersect_closest(nodes, blocks, p.origin, p.direction, INFINITY);
+    Hit hit =
+        intersect_closest(nodes, blocks, p.origin, p.direction, INFINITY SWELL_WITH_SCENE(scene));
     if (hit.prim < 0) {
       if (fc->env_kind != SWELL_ENV_NONE) {
         a.albedo = weight * fmin(environment_radiance(fc, scene, p.direction), (float3)(1.0f));

@@ -18,7 +18,7 @@
 #include "bvh_traverse.h"
 #include "shared/path_state.h"
 
-#if SWELL_BVH_WIDTH == 8
+#if SWELL_BVH_WIDTH == 8 && !defined(SWELL_ALPHA_TEST)  // packets have no cut-out test
 
 // The rays' per-ray setup, structure-of-arrays: lane k is ray k.
 typedef struct RayPacket {
@@ -234,9 +234,9 @@ SWELL_INLINE uint intersect_any_packet(__global const BvhNode* nodes,
 // SWELL_PRIMARY_PACKETS=1, each group of 8 consecutive queue entries whose rays are all camera
 // rays (bounce 0, in the w of their direction; raygen writes a batch's new paths in pixel order,
 // so they come in such runs), the set where whole-set packets paid most; with the candidate
-// SWELL_PACKET_TRAVERSAL, every group. Measured with the traversal benchmark (docs/benchmarks.md): camera
-// rays in packets were 1.20x as fast on Sponza, but 0.85x on the bunny in the box and 0.95x on
-// the 1M mesh, so they are not on. `queue` maps queue entries to path slots, as in `intersect`;
+// SWELL_PACKET_TRAVERSAL, every group. Measured with the traversal benchmark (docs/benchmarks.md):
+// camera rays in packets were 1.20x as fast on Sponza, but 0.85x on the bunny in the box and 0.95x
+// on the 1M mesh, so they are not on. `queue` maps queue entries to path slots, as in `intersect`;
 // every work-item of a group decides alike.
 SWELL_INLINE bool packet_group(__global const uint* queue, uint count,
                                __global const float4* ray_direction, uint i) {
@@ -280,14 +280,15 @@ SWELL_INLINE void trace_closest_packet(__global const BvhNode* nodes,
   }
 }
 
-#endif  // SWELL_BVH_WIDTH == 8
+#endif  // SWELL_BVH_WIDTH == 8 && !SWELL_ALPHA_TEST
 
 // Whether intersect.cl asks packet_group at all: one of the two candidates is on, and the nodes
 // are 8 wide.
 #ifndef SWELL_PRIMARY_PACKETS
 #define SWELL_PRIMARY_PACKETS 0
 #endif
-#if SWELL_BVH_WIDTH == 8 && (SWELL_PRIMARY_PACKETS || defined(SWELL_PACKET_TRAVERSAL))
+#if SWELL_BVH_WIDTH == 8 && !defined(SWELL_ALPHA_TEST) && \
+    (SWELL_PRIMARY_PACKETS || defined(SWELL_PACKET_TRAVERSAL))
 #define SWELL_PACKETS_ENABLED 1
 #else
 #define SWELL_PACKETS_ENABLED 0

@@ -11,6 +11,7 @@
 #include "force_inline.h"
 #include "macros.h"
 #include "mask_any.h"
+#include "scene_view.h"
 #include "shared/device_types.h"
 
 // Result of a closest-hit query: prim < 0 means the ray escaped.
@@ -90,6 +91,20 @@ SWELL_INLINE RaySetup setup_ray(float3 o, float3 d) {
   r.okz = ok[kz];
   return r;
 }
+
+// Cut-outs (alpha.h): with SWELL_ALPHA_TEST, which the host defines only for a scene with a MASK
+// or BLEND material, a candidate hit on a triangle whose TriangleBlock::prim has
+// SWELL_PRIM_CUTOUT set is kept only where cutout_present (alpha.h, after the texture lookups it
+// uses) says the surface is there. Every traversal then takes the scene (SWELL_SCENE_PARAM, passed
+// with SWELL_WITH_SCENE); without it the traversal is the opaque one, unchanged.
+#ifdef SWELL_ALPHA_TEST
+#define SWELL_SCENE_PARAM , const SceneView* scene
+#define SWELL_WITH_SCENE(s) , (s)
+bool cutout_present(const SceneView* scene, int prim, float b1, float b2, const RaySetup* r);
+#else
+#define SWELL_SCENE_PARAM
+#define SWELL_WITH_SCENE(s)
+#endif
 
 // One row of a node's quantised child bounds (device_types.h) as slab distances along the ray:
 // bound = origin + q * scale, so (bound - o) / d = q * (scale / d) + (origin / d - o / d), one fma
@@ -182,15 +197,43 @@ SWELL_INLINE block_int intersect_block(__global const TriangleBlock* block, cons
   return hit;
 }
 
+#ifdef SWELL_ALPHA_TEST
+// The hit lanes `m` of a block less those on cut-out triangles where the surface is absent.
+// Only blocks with a flagged triangle among their hits pay for more than one test.
+SWELL_INLINE block_int cutout_filter(const SceneView* scene, __global const TriangleBlock* block,
+                                     const RaySetup* r, block_int m, block_float b1,
+                                     block_float b2) {
+  block_int prim = SWELL_BLOCK_LOAD(block->prim);
+  if (!block_any(m & ((prim & SWELL_PRIM_CUTOUT) != 0))) return m;
+  int ms[SWELL_BLOCK_SIZE], ps[SWELL_BLOCK_SIZE];
+  float b1s[SWELL_BLOCK_SIZE], b2s[SWELL_BLOCK_SIZE];
+  SWELL_BLOCK_STORE(m, ms);
+  SWELL_BLOCK_STORE(prim, ps);
+  SWELL_BLOCK_STORE(b1, b1s);
+  SWELL_BLOCK_STORE(b2, b2s);
+  for (int l = 0; l < SWELL_BLOCK_SIZE; ++l) {
+    if (ms[l] && (ps[l] & SWELL_PRIM_CUTOUT) &&
+        !cutout_present(scene, ps[l] & ~SWELL_PRIM_CUTOUT, b1s[l], b2s[l], r)) {
+      ms[l] = 0;
+    }
+  }
+  return SWELL_BLOCK_LOAD(ms);
+}
+#endif
+
 // Closest hit of the leaf's blocks, updating *hit when a closer triangle is found.
 SWELL_INLINE void intersect_leaf_closest(__global const TriangleBlock* blocks, int entry,
-                                         const RaySetup* r, Hit* hit) {
+                                         const RaySetup* r, Hit* hit SWELL_SCENE_PARAM) {
   int first = SWELL_LEAF_FIRST(entry);
   int count = SWELL_LEAF_COUNT(entry);
   for (int b = first; b < first + count; ++b) {
     block_float t, b1, b2;
     block_int m = intersect_block(&blocks[b], r, hit->t, &t, &b1, &b2);
     if (!block_any(m)) continue;
+#ifdef SWELL_ALPHA_TEST
+    m = cutout_filter(scene, &blocks[b], r, m, b1, b2);
+    if (!block_any(m)) continue;
+#endif
     // Nearest hit lane (lanes that missed compare as +inf).
     block_float tm = select((block_float)(INFINITY), t, m);
     int lane = 0;
@@ -208,7 +251,11 @@ SWELL_INLINE void intersect_leaf_closest(__global const TriangleBlock* blocks, i
     hit->t = best;
     hit->b1 = b1s[lane];
     hit->b2 = b2s[lane];
+#ifdef SWELL_ALPHA_TEST
+    hit->prim = blocks[b].prim[lane] & ~SWELL_PRIM_CUTOUT;
+#else
     hit->prim = blocks[b].prim[lane];
+#endif
   }
 }
 
@@ -246,7 +293,7 @@ SWELL_INLINE uint octant_order(__global const BvhNode* node, int octant) {
 // farther than the best hit so far are skipped when they are popped.
 SWELL_INLINE Hit intersect_closest(__global const BvhNode* nodes,
                                    __global const TriangleBlock* blocks, float3 o, float3 d,
-                                   float tmax) {
+                                   float tmax SWELL_SCENE_PARAM) {
   RaySetup r = setup_ray(o, d);
   Hit hit;
   hit.t = tmax;
@@ -303,7 +350,7 @@ SWELL_INLINE Hit intersect_closest(__global const BvhNode* nodes,
       }
 #endif
     } else {
-      intersect_leaf_closest(blocks, entry, &r, &hit);
+      intersect_leaf_closest(blocks, entry, &r, &hit SWELL_WITH_SCENE(scene));
     }
     // Pop the next entry that can still hold a closer hit.
     for (;;) {
@@ -325,7 +372,7 @@ SWELL_INLINE Hit intersect_closest(__global const BvhNode* nodes,
 // slot order was the fastest of the three (far first 0.90x, nearest first 0.95x, bunny in the
 // box).
 SWELL_INLINE bool intersect_any(__global const BvhNode* nodes, __global const TriangleBlock* blocks,
-                                float3 o, float3 d, float tmax, bool far_first) {
+                                float3 o, float3 d, float tmax, bool far_first SWELL_SCENE_PARAM) {
   RaySetup r = setup_ray(o, d);
   int stack_entry[SWELL_STACK_SIZE];
   int sp = 0;
@@ -358,7 +405,11 @@ SWELL_INLINE bool intersect_any(__global const BvhNode* nodes, __global const Tr
       int count = SWELL_LEAF_COUNT(entry);
       for (int b = first; b < first + count; ++b) {
         block_float t, b1, b2;
-        if (block_any(intersect_block(&blocks[b], &r, tmax, &t, &b1, &b2))) return true;
+        block_int m = intersect_block(&blocks[b], &r, tmax, &t, &b1, &b2);
+#ifdef SWELL_ALPHA_TEST
+        if (block_any(m)) m = cutout_filter(scene, &blocks[b], &r, m, b1, b2);
+#endif
+        if (block_any(m)) return true;
       }
     }
     if (sp == 0) return false;

@@ -18,6 +18,15 @@ __kernel void intersect(SWELL_PARAMS(Intersect)) {
 #endif
   if (i >= count) return;
   uint slot = queue[i];
+#ifdef SWELL_ALPHA_TEST
+  // A scene with cut-outs always runs intersect_sorted (Session: its alpha test needs the scene,
+  // which this kernel does not take); this one is never launched there.
+  Hit h;
+  h.t = NAN;
+  h.b1 = h.b2 = 0.0f;
+  h.prim = -1;
+#else
   Hit h = intersect_closest(nodes, blocks, ray_origin[slot].xyz, ray_direction[slot].xyz, INFINITY);
+#endif
   hits[slot] = path_hit(h.t, h.b1, h.b2, h.prim);
 }

@@ -30,20 +30,21 @@ __kernel void intersect_sorted(SWELL_PARAMS(IntersectSorted)) {
   __local uint group_base[SWELL_MAX_QUEUES];
   // No early return: every work-item must reach the barriers of queue_append.
   uint i = get_global_id(0);
+  SceneView scene = SWELL_SCENE_VIEW;
   int active = i < count;
   uint slot = i;
   int prim = -1;
   if (active) {
     float4 o = ray_origin[slot], d = ray_direction[slot];
     if (path_escape_only(d)) {
-      if (intersect_any(nodes, blocks, o.xyz, d.xyz, INFINITY, true)) {
+      if (intersect_any(nodes, blocks, o.xyz, d.xyz, INFINITY, true SWELL_WITH_SCENE(&scene))) {
         radiance[path_entry(o)].w += 1.0f;  // the path ends here, with the ray it traced
         active = 0;
       } else {
         hits[slot] = path_hit(INFINITY, 0.0f, 0.0f, -1);
       }
     } else {
-      Hit h = intersect_closest(nodes, blocks, o.xyz, d.xyz, INFINITY);
+      Hit h = intersect_closest(nodes, blocks, o.xyz, d.xyz, INFINITY SWELL_WITH_SCENE(&scene));
       hits[slot] = path_hit(h.t, h.b1, h.b2, h.prim);
       prim = h.prim;
     }
@@ -51,7 +52,7 @@ __kernel void intersect_sorted(SWELL_PARAMS(IntersectSorted)) {
   // A miss goes to shade_escaped when there is an environment to see, else to shade_diffuse,
   // which ends it.
   int kind = fc->env_kind != SWELL_ENV_NONE ? SWELL_KIND_ESCAPED : SWELL_KIND_DIFFUSE;
-  if (prim >= 0) kind = materials[triangles[prim].material].kind;
+  if (prim >= 0) kind = scene.materials[scene.triangles[prim].material].kind;
   uint pushes[SWELL_NUM_KINDS] = {0}, index[SWELL_NUM_KINDS];
   if (active) pushes[kind] = 1;
   queue_append(SWELL_NUM_KINDS, pushes, &queue_counts[count_index], group_scratch, group_base,

@@ -20,7 +20,8 @@ SWELL_INLINE void trace_path(__constant const FrameConstants* fc, __global const
                              __global const TriangleBlock* blocks, const SceneView* scene,
                              int first_bounce, PathState* p) {
   for (int bounce = first_bounce;; ++bounce) {
-    Hit hit = intersect_closest(nodes, blocks, p->origin, p->direction, INFINITY);
+    Hit hit =
+        intersect_closest(nodes, blocks, p->origin, p->direction, INFINITY SWELL_WITH_SCENE(scene));
     if (hit.prim < 0 && fc->env_kind != SWELL_ENV_NONE) {  // shade_escaped's path
       shade_escaped_vertex(fc, scene, lane_true, p);
       return;
@@ -33,8 +34,8 @@ SWELL_INLINE void trace_path(__constant const FrameConstants* fc, __global const
                              : SWELL_KIND_DIFFUSE;
     // One path per work-item: width 1 of the shading code, its one lane active.
     int continues = SWELL_SHADE_BY_KIND((fc, scene, bounce, lane_true, hit, p, &sr, &has_shadow));
-    if (has_shadow &&
-        !intersect_any(nodes, blocks, sr.origin, sr.direction, 1.0f, sr.far_first != 0.0f)) {
+    if (has_shadow && !intersect_any(nodes, blocks, sr.origin, sr.direction, 1.0f,
+                                     sr.far_first != 0.0f SWELL_WITH_SCENE(scene))) {
       p->radiance += sr.contribution;
     }
     if (!continues) return;

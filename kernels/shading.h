@@ -56,6 +56,8 @@
 #include "material_vertex.h"
 #include "lane_names_off.h"
 #endif
+// The traversal's alpha test (bvh_traverse.h declares it), at width 1, after the lookups it uses.
+#include "alpha.h"
 // clang-format on
 
 #endif  // SWELL_SHADING_H

@@ -1,9 +1,22 @@
 // Stage 4: any-hit test of the shadow rays; an unblocked ray adds its contribution to the radiance
 // entry of its path, entries[i] (shade.cl writes the shadow rays packed, entries 0 .. count). A
-// path has at most one shadow ray per bounce, so the add needs no atomics.
+// path has at most one shadow ray per bounce, so the add needs no atomics. `shadow` is the
+// kernel of opaque scenes; `shadow_cutouts` that of scenes with cut-outs, whose alpha test reads
+// the scene (alpha.h).
 #include "common.h"
 #include "shared/kernel_args.h"
 #include "shared/path_state.h"
+
+// Shadow ray i, traced; the scene goes to the traversal with SWELL_WITH_SCENE.
+#define SWELL_TRACE_SHADOW(i, scene_arg)                                             \
+  {                                                                                  \
+    /* The direction reaches the light point at t = 1; w is ShadowRay::far_first. */ \
+    float4 d = shadow_direction[i];                                                  \
+    if (!intersect_any(nodes, blocks, shadow_origin[i].xyz, d.xyz, 1.0f,             \
+                       shadow_far_first(d) SWELL_WITH_SCENE(scene_arg))) {           \
+      radiance[entries[i]] += shadow_contribution[i];                                \
+    }                                                                                \
+  }
 
 __kernel void shadow(SWELL_PARAMS(Shadow)) {
   uint i = get_global_id(0);
@@ -25,9 +38,17 @@ __kernel void shadow(SWELL_PARAMS(Shadow)) {
   return;
 #endif
   if (i >= count) return;
-  // The direction reaches the light point at t = 1; w is ShadowRay::far_first.
-  float4 d = shadow_direction[i];
-  if (!intersect_any(nodes, blocks, shadow_origin[i].xyz, d.xyz, 1.0f, shadow_far_first(d))) {
-    radiance[entries[i]] += shadow_contribution[i];
-  }
+#ifdef SWELL_ALPHA_TEST
+  // A scene with cut-outs runs shadow_cutouts (Batch::trace_shadows); this one is never launched.
+  return;
+#else
+  SWELL_TRACE_SHADOW(i, ~)
+#endif
+}
+
+__kernel void shadow_cutouts(SWELL_PARAMS(ShadowCutouts)) {
+  uint i = get_global_id(0);
+  if (i >= count) return;
+  SceneView scene = SWELL_SCENE_VIEW;
+  SWELL_TRACE_SHADOW(i, &scene)
 }

@@ -229,6 +229,13 @@ Image linear_rgb_from(OIIO::ImageInput& in, const std::string& name, bool srgb =
                                        : static_cast<float>(codes[src]) / 65535.0f;
     }
   }
+  if (spec.alpha_channel >= 0 && spec.alpha_channel < nch) {
+    image.alpha.resize(static_cast<size_t>(texels));
+    for (size_t t = 0; t < texels; ++t) {
+      const size_t src = t * static_cast<size_t>(nch) + static_cast<size_t>(spec.alpha_channel);
+      image.alpha[t] = linear ? values[src] : static_cast<float>(codes[src]) / 65535.0f;
+    }
+  }
   return image;
 }
 

@@ -15,6 +15,9 @@ struct Image {
   std::vector<float> pixels;               // row-major, top row first, `channels` floats per pixel
   std::vector<std::string> channel_names;  // as the file names them (R, G, B, A, ...)
   int alpha_channel = -1;                  // index of the alpha channel, -1 if none
+  // read_linear_rgb, decode_linear_rgb: the file's alpha channel, width * height values in [0, 1]
+  // (linear: alpha is coverage, never sRGB-encoded), empty where the file has none.
+  std::vector<float> alpha;
   float at(int x, int y, int c) const {
     return pixels[(static_cast<size_t>(y) * width + x) * channels + c];
   }

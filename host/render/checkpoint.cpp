@@ -56,19 +56,28 @@ nlohmann::json texture_identity(const TextureSlot& slot) {
 }
 
 nlohmann::json material_identity(const SceneMaterial& m) {
-  return {{"diffuse", to_vector(m.diffuse)},
-          {"emission", to_vector(m.emission)},
-          {"glossy", to_vector(m.glossy)},
-          {"roughness", m.roughness},
-          {"mirror", to_vector(m.mirror)},
-          {"glass", to_vector(m.glass)},
-          {"ior", m.ior},
-          {"glass_roughness", m.glass_roughness},
-          {"diffuse_texture", texture_identity(m.diffuse_texture)},
-          {"metallic_roughness", m.metallic_roughness},
-          {"metallic", m.metallic},
-          {"transmission", m.transmission},
-          {"metallic_roughness_texture", texture_identity(m.metallic_roughness_texture)}};
+  nlohmann::json j = {
+      {"diffuse", to_vector(m.diffuse)},
+      {"emission", to_vector(m.emission)},
+      {"glossy", to_vector(m.glossy)},
+      {"roughness", m.roughness},
+      {"mirror", to_vector(m.mirror)},
+      {"glass", to_vector(m.glass)},
+      {"ior", m.ior},
+      {"glass_roughness", m.glass_roughness},
+      {"diffuse_texture", texture_identity(m.diffuse_texture)},
+      {"metallic_roughness", m.metallic_roughness},
+      {"metallic", m.metallic},
+      {"transmission", m.transmission},
+      {"metallic_roughness_texture", texture_identity(m.metallic_roughness_texture)}};
+  // Coverage only where there is some, so an opaque material's identity is what it was.
+  if (m.has_cutouts()) {
+    j["alpha"] = {{"mode", m.alpha_mode == SceneMaterial::AlphaMode::mask ? "mask" : "blend"},
+                  {"cutoff", m.alpha_cutoff},
+                  {"factor", m.alpha_factor},
+                  {"texture", texture_identity(m.alpha_texture)}};
+  }
+  return j;
 }
 
 // Positions, shading normals, uvs and material indices hashed apart, so that a refused resume

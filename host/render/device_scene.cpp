@@ -69,8 +69,11 @@ std::vector<ShadingTriangle> shading_triangles(const Scene& scene,
   // No textures (bind_textures sets those the material has), opaque.
   d.diffuse_texture = d.mr_texture = d.alpha_texture = d.normal_texture = d.bump_texture = -1;
   d.emission_texture = d.glossy_texture = d.roughness_texture = d.metallic_texture = -1;
-  d.alpha_mode = SWELL_ALPHA_OPAQUE;
-  d.alpha_factor = 1.0f;
+  d.alpha_mode = m.alpha_mode == SceneMaterial::AlphaMode::mask    ? SWELL_ALPHA_MASK
+                 : m.alpha_mode == SceneMaterial::AlphaMode::blend ? SWELL_ALPHA_BLEND
+                                                                   : SWELL_ALPHA_OPAQUE;
+  d.alpha_cutoff = m.alpha_cutoff;
+  d.alpha_factor = m.alpha_mode == SceneMaterial::AlphaMode::opaque ? 1.0f : m.alpha_factor;
   for (int a = 0; a < 3; ++a) {
     d.diffuse[a] = m.diffuse[a];
     d.glossy[a] = m.glossy[a];
@@ -355,14 +358,16 @@ float environment_select(const Scene& scene, double env_integral) {
   return static_cast<float>(env_power / (env_power + area_power));
 }
 
-// Every texture image's texels, one after another, appended to `texel_data` (alpha 1); returns
+// Every texture image's texels, one after another, appended to `texel_data`; returns
 // where each image begins, for the texture table.
 std::vector<int> append_texture_texels(const Scene& scene, std::vector<cl_float4>& texel_data) {
   std::vector<int> image_offset;
   for (const TextureImage& t : scene.textures) {
     image_offset.push_back(static_cast<int>(texel_data.size()));
-    for (size_t i = 0; i + 2 < t.rgb.size(); i += 3) {
-      texel_data.push_back({{t.rgb[i], t.rgb[i + 1], t.rgb[i + 2], 1.0f}});
+    // Alpha enters here, in .w (TextureImage::alpha; 1 where the image has none).
+    for (size_t i = 0, p = 0; i + 2 < t.rgb.size(); i += 3, ++p) {
+      const float a = p < t.alpha.size() ? t.alpha[p] : 1.0f;
+      texel_data.push_back({{t.rgb[i], t.rgb[i + 1], t.rgb[i + 2], a}});
     }
   }
   return image_offset;
@@ -484,6 +489,7 @@ std::vector<TextureDesc> bind_textures(const Scene& scene, const std::vector<int
     const SceneMaterial& m = scene.materials[i];
     mats[i].diffuse_texture = table.index_of(m.diffuse_texture);
     mats[i].mr_texture = m.metallic_roughness ? table.index_of(m.metallic_roughness_texture) : -1;
+    mats[i].alpha_texture = m.has_cutouts() ? table.index_of(m.alpha_texture) : -1;
   }
   constants.has_textures = !table.descs().empty();
   return table.descs();
@@ -491,7 +497,7 @@ std::vector<TextureDesc> bind_textures(const Scene& scene, const std::vector<int
 
 // Whether a material looks up any texture (its triangles need their texture coordinates).
 bool has_texture(const ::Material& m) {
-  return m.diffuse_texture >= 0 || m.mr_texture >= 0;
+  return m.diffuse_texture >= 0 || m.mr_texture >= 0 || m.alpha_texture >= 0;
 }
 
 // Texture coordinates, only for the triangles a texture is looked up on (ShadingTriangle::uvs
@@ -512,6 +518,21 @@ std::vector<TriangleUVs> triangle_uvs(const Scene& scene, const std::vector<::Ma
     uv_data.push_back(uv);
   }
   return uv_data;
+}
+
+// The leaf blocks with SWELL_PRIM_CUTOUT set on the triangles of MASK and BLEND materials, whose
+// hits traversal tests for alpha (kernels/alpha.h).
+std::vector<TriangleBlock> flag_cutouts(std::vector<TriangleBlock> blocks,
+                                        const std::vector<ShadingTriangle>& tris,
+                                        const std::vector<::Material>& mats) {
+  for (TriangleBlock& b : blocks) {
+    for (int& prim : b.prim) {
+      if (prim < 0) continue;
+      const ::Material& m = mats[static_cast<size_t>(tris[static_cast<size_t>(prim)].material)];
+      if (m.alpha_mode != SWELL_ALPHA_OPAQUE) prim |= SWELL_PRIM_CUTOUT;
+    }
+  }
+  return blocks;
 }
 
 // Whether every triangle's material is SWELL_KIND_DIFFUSE (DeviceScene::all_diffuse).
@@ -549,8 +570,11 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
       bind_textures(scene, image_offset, mats, constants);
   std::vector<TriangleUVs> uv_data = triangle_uvs(scene, mats, tris);
   all_diffuse = all_triangles_diffuse(scene, mats);
+  has_cutouts = false;
+  for (const ::Material& m : mats) has_cutouts = has_cutouts || m.alpha_mode != SWELL_ALPHA_OPAQUE;
   nodes = upload(device, bvh.nodes, bytes);
-  blocks = upload(device, bvh.blocks, bytes);
+  blocks = has_cutouts ? upload(device, flag_cutouts(bvh.blocks, tris, mats), bytes)
+                       : upload(device, bvh.blocks, bytes);
   triangles = upload(device, tris, bytes);
   materials = upload(device, mats, bytes);
   emitters = upload(device, table, bytes);

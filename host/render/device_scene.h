@@ -78,6 +78,9 @@ struct DeviceScene {
   size_t environment_bytes = 0;  // and the environment map's texels and distribution
   // Every triangle's material is SWELL_KIND_DIFFUSE: the wavefront needs no sort by material.
   bool all_diffuse = true;
+  // Some material is MASK or BLEND: the program is built with SWELL_ALPHA_TEST, its triangles
+  // carry SWELL_PRIM_CUTOUT, and the wavefront runs intersect_sorted and shadow_cutouts.
+  bool has_cutouts = false;
 };
 
 }  // namespace swell

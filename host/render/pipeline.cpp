@@ -60,7 +60,10 @@ Renderer::Impl::Impl(const DeviceContext& device, const Scene& scene, const Bvh&
     : scene(device, scene, bvh),
       shade_lanes(defined_value(extra_options, "SWELL_SHADE_LANES")
                       .value_or(default_shade_lanes(device.info))),
-      build_options(build_options_for(device.info, extra_options, shade_lanes)),
+      // Only a scene with cut-outs compiles the traversal's alpha test (kernels/alpha.h), so the
+      // opaque scenes run the opaque traversal, unchanged.
+      build_options(build_options_for(device.info, extra_options, shade_lanes) +
+                    (this->scene.has_cutouts ? " -DSWELL_ALPHA_TEST=1" : "")),
       program(build_program(device, embedded_kernel_files(), "swell.cl", build_options)) {}
 
 }  // namespace swell

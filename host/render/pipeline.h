@@ -263,7 +263,9 @@ struct Renderer::Impl {
       r = {&raygen, &intersect_sorted};
       for (int kind = 0; kind < SWELL_KIND_ESCAPED; ++kind) r.push_back(shade_kind(kind));
       if (has_environment) r.push_back(&shade_escaped);
-      r.insert(r.end(), {&shadow, &finish_paths, &accumulate});
+      const Stage* shadows =
+          scene.has_cutouts ? static_cast<const Stage*>(&shadow_cutouts) : &shadow;
+      r.insert(r.end(), {shadows, &finish_paths, &accumulate});
     }
     if (aovs) r.push_back(&aov);
     return r;
@@ -412,8 +414,7 @@ struct Batch {
     launcher.launch(k.intersect_sorted.bind({.fc = constants,
                                              .nodes = sc.nodes,
                                              .blocks = sc.blocks,
-                                             .triangles = sc.triangles,
-                                             .materials = sc.materials,
+                                             .scene = sc,
                                              .count = count,
                                              .ray_origin = now.origin,
                                              .ray_direction = now.direction,
@@ -445,6 +446,19 @@ struct Batch {
   // shadow: the `shadows` shadow rays the shading queued.
   void trace_shadows(cl_uint shadows) {
     const DeviceScene& sc = k.scene;
+    if (sc.has_cutouts) {
+      launcher.launch(k.shadow_cutouts.bind({.nodes = sc.nodes,
+                                             .blocks = sc.blocks,
+                                             .scene = sc,
+                                             .entries = pb.shadow_entry,
+                                             .count = shadows,
+                                             .shadow_origin = pb.shadow_origin,
+                                             .shadow_direction = pb.shadow_direction,
+                                             .shadow_contribution = pb.shadow_contribution,
+                                             .radiance = pb.radiance}),
+                      shadows);
+      return;
+    }
     launcher.launch(k.shadow.bind({.nodes = sc.nodes,
                                    .blocks = sc.blocks,
                                    .entries = pb.shadow_entry,

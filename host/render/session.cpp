@@ -139,7 +139,8 @@ Renderer::Session::State::State(const DeviceContext& device_context, Renderer::I
   aovs = settings.aovs.any();
   // Sorted by kind when there is more than one kind of hit to shade.
   const bool has_environment = k.scene.constants.env_kind != SWELL_ENV_NONE;
-  const bool sorted = wavefront && (!k.scene.all_diffuse || has_environment);
+  // With cut-outs too: only intersect_sorted takes the scene that the alpha test reads.
+  const bool sorted = wavefront && (!k.scene.all_diffuse || has_environment || k.scene.has_cutouts);
   const size_t bytes_per_path = bytes_per_path_slot(settings, sorted);
   // Sums and sample counts, and the AOV sums.
   const uint64_t film_bytes = num_pixels * (f4 + sizeof(cl_uint) + (aovs ? kAovBytesPerPixel : 0));

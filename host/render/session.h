@@ -52,7 +52,8 @@ struct Renderer::Session::State {
     if (wavefront) {
       const char* closest = batch->sorted ? k.intersect_sorted.name : k.intersect.name;
       stats.closest_rays = stats.kernels[launcher->row_of(closest)].items;
-      stats.shadow_rays = stats.kernels[launcher->row_of(k.shadow.name)].items;
+      const char* shadow = k.scene.has_cutouts ? k.shadow_cutouts.name : k.shadow.name;
+      stats.shadow_rays = stats.kernels[launcher->row_of(shadow)].items;
       stats.finish_rays = batch->finish_rays;
     }
   }

@@ -401,7 +401,15 @@ GltfMaterialRecord material_record(GltfReader& r, size_t index) {
       }
     }
   }
+  // Section 3.9.5: alphaMode is one of three, alphaCutoff (MASK only) at least 0.
   rec.alpha_mode = mat.alphaMode;
+  if (rec.alpha_mode != "OPAQUE" && rec.alpha_mode != "MASK" && rec.alpha_mode != "BLEND") {
+    r.fail(where + "/alphaMode",
+           "unknown alpha mode \"" + rec.alpha_mode + "\" (OPAQUE, MASK or BLEND)");
+  }
+  if (!(mat.alphaCutoff >= 0.0) || !std::isfinite(mat.alphaCutoff)) {
+    r.fail(where + "/alphaCutoff", "must be a finite number of at least 0");
+  }
   rec.alpha_cutoff = to_float(mat.alphaCutoff);
   rec.double_sided = mat.doubleSided;
   rec.base_color_texture = pbr.baseColorTexture.index;
@@ -428,6 +436,13 @@ SceneMaterial metallic_roughness_of(GltfReader& r, const GltfMaterialRecord& rec
   m.ior = rec.ior;
   m.transmission = rec.transmission;
   m.emission = rec.emissive * rec.emissive_strength;
+  // Coverage (section 3.9.5): baseColorFactor's alpha times the base-colour texture's, which
+  // scene_material adds as alpha_texture.
+  m.alpha_mode = rec.alpha_mode == "MASK"    ? SceneMaterial::AlphaMode::mask
+                 : rec.alpha_mode == "BLEND" ? SceneMaterial::AlphaMode::blend
+                                             : SceneMaterial::AlphaMode::opaque;
+  m.alpha_cutoff = rec.alpha_cutoff;
+  m.alpha_factor = rec.base_color[3];
   if (rec.emissive_texture >= 0 && is_nonzero(m.emission)) {
     // Emission that a texture shapes, as a uniform emitter, would be a glowing object.
     r.warnings.add(r.name + ": " + where +
@@ -437,7 +452,6 @@ SceneMaterial metallic_roughness_of(GltfReader& r, const GltfMaterialRecord& rec
   // What the material has that swell does not render yet, and what it renders instead.
   std::vector<std::pair<std::string, std::string>> ignored;
   if (rec.normal_texture >= 0) ignored.push_back({"normal maps", "the geometry's normals"});
-  if (rec.alpha_mode != "OPAQUE") ignored.push_back({"alphaMode " + rec.alpha_mode, "opaque"});
   if (rec.thickness > 0.0f) ignored.push_back({"KHR_materials_volume", "thin-walled"});
   for (const auto& [what, instead] : ignored) {
     r.warn_once("ignored " + what, where + ": " + what + " not rendered yet: rendered " + instead +
@@ -474,7 +488,8 @@ int scene_material(GltfReader& r, int index) {
     const int image = texture_image(r, rec.base_color_texture, tw);
     if (image >= 0) {
       sm.diffuse_texture.image = scene_texture(r, image, true);
-      // The texture multiplies the factor (section 3.9.2).
+      // The texture multiplies the factor (section 3.9.2), its alpha the coverage (3.9.5).
+      if (sm.has_cutouts()) sm.alpha_texture = sm.diffuse_texture;
     }
   }
   // Its B scales metallic and its G roughness (section 3.9.2), read through the triangles' one uv
@@ -957,13 +972,7 @@ GltfContents load_gltf_bytes(const std::string& bytes, const std::string& name,
   GltfOptions options = options_in;
   if (!options.decode) {
     options.decode = [](const std::string& n, const unsigned char* b, size_t s, bool srgb) {
-      Image image = decode_linear_rgb(n, b, s, srgb);
-      TextureImage t;
-      t.path = n;
-      t.width = image.width;
-      t.height = image.height;
-      t.rgb = std::move(image.pixels);
-      return t;
+      return texture_image_from(decode_linear_rgb(n, b, s, srgb), n);
     };
   }
   const bool glb = binary || has_glb_magic(bytes);

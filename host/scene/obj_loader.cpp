@@ -255,8 +255,91 @@ SceneMaterial to_scene_material(const tinyobj::material_t& m, const std::set<std
   return mat;
 }
 
-// Reads the map_Kd texture of every material of this file that a face uses and the caller does
-// not replace, into scene.textures (add_texture: once per file, a warning when it cannot).
+// The map_Kd of one material (load_textures).
+void load_map_kd(const tinyobj::material_t& m, const MtlMaterialInfo& info,
+                 const std::vector<MaterialLibrary>& libraries, const std::string& name,
+                 SceneMaterial& mat, Scene& scene, Warnings& warnings,
+                 const ObjTextureOptions& options) {
+  // The line of the map_Kd in its own library, so the message points at it.
+  std::string where = name;
+  std::filesystem::path folder;
+  if (info.library < libraries.size()) {
+    where = libraries[info.library].path.string();
+    folder = libraries[info.library].path.parent_path();
+  }
+  if (info.map_kd_line > 0) {
+    // Appended in two steps: GCC 12 warns falsely (-Wrestrict) about ":" + std::to_string().
+    where += ':';
+    where += std::to_string(info.map_kd_line);
+  }
+  // Windows exports separate folders with '\\': on this side, '/' (normalised_mtl_text has
+  // done it before tinyobjloader read the line).
+  const std::string texname = trim(m.diffuse_texname);
+  where += ": map_Kd '" + texname + "' of material '" + mat.name + "'";
+  if (texname.empty()) {
+    warnings.add(where + ": no file name; the material uses its diffuse colour alone");
+    return;
+  }
+  if (has_placement_options(m.diffuse_texopt)) {
+    warnings.add(where +
+                 ": options -s, -o, -t and -clamp are ignored (the texture repeats at the vt)");
+  }
+  std::filesystem::path file(texname);
+  if (file.is_relative()) file = folder / file;
+  mat.diffuse_texture.image = add_texture(scene, file, where, warnings, options.read);
+}
+
+// Coverage from the MTL (docs/materials-and-textures.md, "Alpha"). `d` (or `Tr` = 1 - d, as
+// tinyobjloader reads it into dissolve) is the factor. The texture is map_d's: its alpha channel
+// where it has one, else its R (a grey mask, as Crytek Sponza's); without map_d, map_Kd's alpha
+// channel where it is not all 1. With a texture the material is MASK at 0.5: the masks real OBJ
+// scenes carry are binary (Sponza's leaves, chains and flowers), and a cut keeps the film sharp
+// with no noise; with `d` < 1 alone it is BLEND (a uniform dissolve is a fraction of coverage).
+void load_alpha(const tinyobj::material_t& m, const MtlMaterialInfo& info,
+                const std::vector<MaterialLibrary>& libraries, const std::string& name,
+                SceneMaterial& mat, Scene& scene, Warnings& warnings,
+                const ObjTextureOptions& options) {
+  const bool has_factor = info.keys.count("d") > 0 || info.keys.count("Tr") > 0;
+  const float factor = has_factor ? std::clamp(static_cast<float>(m.dissolve), 0.0f, 1.0f) : 1.0f;
+  int coverage = -1;
+  if (info.keys.count("map_d") > 0) {
+    std::string where =
+        info.library < libraries.size() ? libraries[info.library].path.string() : name;
+    std::filesystem::path folder = info.library < libraries.size()
+                                       ? libraries[info.library].path.parent_path()
+                                       : std::filesystem::path();
+    if (info.key_line.count("map_d")) {
+      where += ':';
+      where += std::to_string(info.key_line.at("map_d"));
+    }
+    const std::string texname = trim(m.alpha_texname);
+    where += ": map_d '" + texname + "' of material '" + mat.name + "'";
+    if (texname.empty()) {
+      warnings.add(where + ": no file name; the material is opaque");
+    } else {
+      std::filesystem::path file(texname);
+      if (file.is_relative()) file = folder / file;
+      coverage =
+          add_coverage_texture(scene, add_texture(scene, file, where, warnings, options.read));
+    }
+  } else if (mat.diffuse_texture.present() &&
+             !scene.textures[static_cast<size_t>(mat.diffuse_texture.image)].alpha.empty()) {
+    coverage = mat.diffuse_texture.image;
+  }
+  if (coverage >= 0) {
+    mat.alpha_mode = SceneMaterial::AlphaMode::mask;
+    mat.alpha_cutoff = 0.5f;
+    mat.alpha_texture.image = coverage;
+    mat.alpha_factor = factor;
+  } else if (factor < 1.0f) {
+    mat.alpha_mode = SceneMaterial::AlphaMode::blend;
+    mat.alpha_factor = factor;
+  }
+}
+
+// Reads the map_Kd and map_d textures of every material of this file that a face uses and the
+// caller does not replace, into scene.textures (add_texture: once per file, a warning when it
+// cannot), and the materials' coverage (load_alpha).
 void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialLibrary>& libraries,
                    const std::vector<MtlMaterialInfo>& given,
                    const std::vector<int>& material_index, const std::string& name, Scene& scene,
@@ -270,38 +353,13 @@ void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialL
   }
   for (size_t i = 0; i < materials.size(); ++i) {
     const tinyobj::material_t& m = materials[i];
-    const bool has_map_kd = i < given.size() && given[i].keys.count("map_Kd") > 0;
-    if (!has_map_kd || !used[i]) continue;
+    if (!used[i] || i >= given.size()) continue;
     SceneMaterial& mat = scene.materials[static_cast<size_t>(material_index[i])];
     if (options.replaced && options.replaced(mat.name)) continue;
     const MtlMaterialInfo& info = given[i];
-    // The line of the map_Kd in its own library, so the message points at it.
-    std::string where = name;
-    std::filesystem::path folder;
-    if (info.library < libraries.size()) {
-      where = libraries[info.library].path.string();
-      folder = libraries[info.library].path.parent_path();
-    }
-    if (info.map_kd_line > 0) {
-      // Appended in two steps: GCC 12 warns falsely (-Wrestrict) about ":" + std::to_string().
-      where += ':';
-      where += std::to_string(info.map_kd_line);
-    }
-    // Windows exports separate folders with '\\': on this side, '/' (normalised_mtl_text has
-    // done it before tinyobjloader read the line).
-    const std::string texname = trim(m.diffuse_texname);
-    where += ": map_Kd '" + texname + "' of material '" + mat.name + "'";
-    if (texname.empty()) {
-      warnings.add(where + ": no file name; the material uses its diffuse colour alone");
-      continue;
-    }
-    if (has_placement_options(m.diffuse_texopt)) {
-      warnings.add(where +
-                   ": options -s, -o, -t and -clamp are ignored (the texture repeats at the vt)");
-    }
-    std::filesystem::path file(texname);
-    if (file.is_relative()) file = folder / file;
-    mat.diffuse_texture.image = add_texture(scene, file, where, warnings, options.read);
+    if (info.keys.count("map_Kd") > 0)
+      load_map_kd(m, info, libraries, name, mat, scene, warnings, options);
+    load_alpha(m, info, libraries, name, mat, scene, warnings, options);
   }
 }
 
@@ -395,8 +453,8 @@ bool is_blender_mtl(const std::string& text) {
 // The MTL keys swell reads (to_scene_material, to_metallic_roughness, load_textures; newmtl starts
 // a material).
 bool is_used_mtl_key(const std::string& key) {
-  static const std::set<std::string> used = {"Kd", "Ks",    "Ke",     "Ns", "Ni",
-                                             "Tf", "illum", "map_Kd", "Pr", "Pm"};
+  static const std::set<std::string> used = {"Kd",     "Ks", "Ke", "Ns", "Ni", "Tf",   "illum",
+                                             "map_Kd", "Pr", "Pm", "d",  "Tr", "map_d"};
   return used.count(key) > 0;
 }
 
@@ -404,9 +462,6 @@ bool is_used_mtl_key(const std::string& key) {
 std::string ignored_key_reason(const std::string& key) {
   static const std::map<std::string, std::string> known = {
       {"map_Ka", "ambient texture: a path tracer finds the ambient light itself"},
-      {"d", "dissolve (alpha) is not supported yet"},
-      {"Tr", "transparency (alpha) is not supported yet"},
-      {"map_d", "alpha textures are not supported yet (support is in progress)"},
       {"map_bump", "bump maps are not supported yet (support is in progress)"},
       {"map_Bump", "bump maps are not supported yet (support is in progress)"},
       {"bump", "bump maps are not supported yet (support is in progress)"},

@@ -84,6 +84,16 @@ struct SceneMaterial {
   // A texture of linear texels whose B multiplies `metallic` and whose G multiplies `roughness`
   // (glTF's metallicRoughnessTexture).
   TextureSlot metallic_roughness_texture;
+  // Coverage (docs/materials-and-textures.md, "Alpha"): glTF alphaMode, MTL map_d / d. alpha =
+  // alpha_factor x alpha_texture's alpha channel (TextureImage::alpha). opaque ignores it; mask
+  // keeps the surface where alpha >= alpha_cutoff; blend lets a ray through with probability
+  // 1 - alpha.
+  enum class AlphaMode { opaque, mask, blend };
+  AlphaMode alpha_mode = AlphaMode::opaque;
+  float alpha_cutoff = 0.5f;  // glTF's default
+  float alpha_factor = 1.0f;  // in [0, 1]
+  TextureSlot alpha_texture;
+  bool has_cutouts() const { return alpha_mode != AlphaMode::opaque; }
   bool is_emissive() const { return emission.x > 0.0f || emission.y > 0.0f || emission.z > 0.0f; }
 };
 
@@ -176,6 +186,10 @@ struct TextureImage {
   int width = 0;
   int height = 0;
   std::vector<float> rgb;  // width * height * 3
+  // Linear coverage, width * height, from the file's alpha channel; empty where the file has
+  // none or it is all 1 (the texel's .w is then 1). has_alpha_channel: the file has one.
+  std::vector<float> alpha;
+  bool has_alpha_channel = false;
 };
 
 // Light arriving from infinitely far away, from every direction a path escapes into

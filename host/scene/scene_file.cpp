@@ -237,6 +237,38 @@ void positive_ior(const json& j, const std::filesystem::path& source, const std:
     fail(source, where + ".ior", "must be positive (got " + std::to_string(out) + ")");
 }
 
+// A "materials" entry's coverage (docs/scene-format.md, "Alpha"): "alpha" (the factor, in [0, 1]),
+// "alpha_mode" ("opaque", "mask" or "blend"; by default "mask" with an "alpha_texture", "blend"
+// with "alpha" < 1 alone, as the MTL's map_d and d), "alpha_cutoff" (MASK's threshold, at least
+// 0, 0.5 by default). The texture itself is read with the entry's other one.
+void parse_alpha(const json& j, const std::filesystem::path& source, const std::string& where,
+                 SceneMaterial& m) {
+  unit_number(j, "alpha", source, where, m.alpha_factor);
+  if (j.contains("alpha_cutoff")) {
+    m.alpha_cutoff = get_number(j["alpha_cutoff"], source, where + ".alpha_cutoff");
+    if (!(m.alpha_cutoff >= 0.0f) || !std::isfinite(m.alpha_cutoff)) {
+      fail(source, where + ".alpha_cutoff", "must be a finite number of at least 0");
+    }
+  }
+  const bool textured = j.contains("alpha_texture");
+  if (textured)
+    m.alpha_mode = SceneMaterial::AlphaMode::mask;
+  else if (m.alpha_factor < 1.0f)
+    m.alpha_mode = SceneMaterial::AlphaMode::blend;
+  if (j.contains("alpha_mode")) {
+    const std::string mode = get_string(j["alpha_mode"], source, where + ".alpha_mode");
+    if (mode == "opaque")
+      m.alpha_mode = SceneMaterial::AlphaMode::opaque;
+    else if (mode == "mask")
+      m.alpha_mode = SceneMaterial::AlphaMode::mask;
+    else if (mode == "blend")
+      m.alpha_mode = SceneMaterial::AlphaMode::blend;
+    else
+      fail(source, where + ".alpha_mode",
+           "must be \"opaque\", \"mask\" or \"blend\" (got \"" + mode + "\")");
+  }
+}
+
 // An entry of "materials" with "type": "metallic_roughness": the glTF 2.0 metallic-roughness
 // material, with glTF's defaults for what it does not give (base colour 1, metallic 1, roughness 1,
 // ior 1.5, no transmission, no emission).
@@ -245,7 +277,7 @@ SceneMaterial parse_metallic_roughness(const json& j, const std::filesystem::pat
   const std::string where = "materials." + name;
   check_keys(j,
              {"type", "base_color", "base_color_texture", "metallic", "roughness", "ior",
-              "transmission", "emission"},
+              "transmission", "emission", "alpha", "alpha_texture", "alpha_mode", "alpha_cutoff"},
              source, where + ".");
   SceneMaterial m;
   m.name = name;
@@ -263,6 +295,7 @@ SceneMaterial parse_metallic_roughness(const json& j, const std::filesystem::pat
   unit_number(j, "roughness", source, where, m.roughness);
   unit_number(j, "transmission", source, where, m.transmission);
   positive_ior(j, source, where, m.ior);
+  parse_alpha(j, source, where, m);
   return m;
 }
 
@@ -281,10 +314,11 @@ SceneMaterial parse_material(const json& j, const std::filesystem::path& source,
     }
     return parse_metallic_roughness(j, source, name);
   }
-  check_keys(j,
-             {"diffuse", "glossy", "mirror", "glass", "emission", "roughness", "ior",
-              "glass_roughness", "diffuse_texture"},
-             source, where + ".");
+  check_keys(
+      j,
+      {"diffuse", "glossy", "mirror", "glass", "emission", "roughness", "ior", "glass_roughness",
+       "diffuse_texture", "alpha", "alpha_texture", "alpha_mode", "alpha_cutoff"},
+      source, where + ".");
   SceneMaterial m;
   m.name = name;
   // A texture alone is the texture times 1, as Blender's reference tool reads it.
@@ -297,6 +331,7 @@ SceneMaterial parse_material(const json& j, const std::filesystem::path& source,
   unit_number(j, "roughness", source, where, m.roughness);
   unit_number(j, "glass_roughness", source, where, m.glass_roughness);
   positive_ior(j, source, where, m.ior);
+  parse_alpha(j, source, where, m);
   return m;
 }
 
@@ -635,6 +670,10 @@ SceneFile parse_scene_json_checked(const std::string& text, const std::filesyste
         f.diffuse_textures[it.key()] =
             parse_texture_path(it.value()[key], source, "materials." + it.key() + "." + key);
       }
+      if (it.value().contains("alpha_texture")) {
+        f.alpha_textures[it.key()] = parse_texture_path(it.value()["alpha_texture"], source,
+                                                        "materials." + it.key() + ".alpha_texture");
+      }
     }
   }
   for (size_t i = 0; i < f.objs.size(); ++i) {
@@ -746,8 +785,20 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
   std::map<std::string, int> assigned;  // objs[i].material entries, by their index in the scene
   std::map<std::string, int> textures;  // "materials" entries' diffuse_texture, once read
   // An entry as it goes into the scene, with its texture read the first time it is used.
+  std::map<std::string, int> coverage;  // and their alpha_texture
   auto entry_material = [&](const std::string& name, const SceneMaterial& entry) {
     SceneMaterial m = entry;
+    auto alpha_path = file.alpha_textures.find(name);
+    if (alpha_path != file.alpha_textures.end()) {
+      auto [it, first] = coverage.emplace(name, -1);
+      if (first) {
+        it->second = add_coverage_texture(
+            scene, add_texture(scene, alpha_path->second,
+                               file.source.string() + ": \"materials." + name + ".alpha_texture\"",
+                               warnings, read));
+      }
+      m.alpha_texture.image = it->second;
+    }
     auto path = file.diffuse_textures.find(name);
     if (path == file.diffuse_textures.end()) return m;
     auto [it, first] = textures.emplace(name, -1);

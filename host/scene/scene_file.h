@@ -99,6 +99,8 @@ struct SceneFile {
   // The "diffuse_texture" of those entries that give one, by name, relative paths resolved
   // against the scene file's folder; load_scene reads them.
   std::map<std::string, std::filesystem::path> diffuse_textures;
+  // Each entry's "alpha_texture" (docs/scene-format.md, "Alpha"), resolved the same way.
+  std::map<std::string, std::filesystem::path> alpha_textures;
   std::optional<EnvironmentSpec> environment;  // "environment", its map not read yet
   // "quad_lights", then the "lights" entries of type quad, in order.
   std::vector<QuadLight> quad_lights;

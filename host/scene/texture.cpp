@@ -19,14 +19,43 @@ std::filesystem::path identity_of(const std::filesystem::path& path) {
 
 }  // namespace
 
-TextureImage read_texture_image(const std::filesystem::path& path) {
-  Image image = read_linear_rgb(path);
+TextureImage texture_image_from(Image&& image, const std::filesystem::path& path) {
   TextureImage t;
   t.path = path;
   t.width = image.width;
   t.height = image.height;
   t.rgb = std::move(image.pixels);
+  t.has_alpha_channel = !image.alpha.empty();
+  if (std::any_of(image.alpha.begin(), image.alpha.end(), [](float a) { return a != 1.0f; })) {
+    t.alpha = std::move(image.alpha);
+  }
   return t;
+}
+
+TextureImage read_texture_image(const std::filesystem::path& path) {
+  return texture_image_from(read_linear_rgb(path), path);
+}
+
+int add_coverage_texture(Scene& scene, int image) {
+  if (image < 0) return -1;
+  const TextureImage& source = scene.textures.at(static_cast<size_t>(image));
+  if (source.has_alpha_channel) return image;  // its alpha channel is the coverage
+  // A grey mask: its R as alpha, in an image of its own (named apart from the colour texture).
+  std::filesystem::path path = source.path;
+  path += "#coverage";
+  for (size_t i = 0; i < scene.textures.size(); ++i) {
+    if (scene.textures[i].path == path) return static_cast<int>(i);
+  }
+  TextureImage t;
+  t.path = path;
+  t.width = source.width;
+  t.height = source.height;
+  t.rgb = source.rgb;
+  t.has_alpha_channel = true;
+  t.alpha.resize(static_cast<size_t>(t.width) * t.height);
+  for (size_t p = 0; p < t.alpha.size(); ++p) t.alpha[p] = std::clamp(t.rgb[p * 3], 0.0f, 1.0f);
+  scene.textures.push_back(std::move(t));
+  return static_cast<int>(scene.textures.size() - 1);
 }
 
 namespace {

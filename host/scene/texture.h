@@ -14,6 +14,16 @@ namespace swell {
 // formats are sRGB and decoded, float formats are linear). Throws swell::Error naming the file.
 TextureImage read_texture_image(const std::filesystem::path& path);
 
+// The TextureImage of a decoded image (image_io.h): its RGB, and its alpha channel where it has
+// one that is not all 1.
+struct Image;
+TextureImage texture_image_from(Image&& image, const std::filesystem::path& path);
+
+// The image at scene.textures[image] with its coverage taken from its alpha channel where it has
+// one, else from its R (a grey mask: MTL map_d), added to scene.textures once per image; returns
+// its index, or -1 for -1. (docs/materials-and-textures.md, "Alpha".)
+int add_coverage_texture(Scene& scene, int image);
+
 // How the loaders read image files (textures and environment maps): read_texture_image, unless a
 // caller passes another (the fuzzers, which must not read files a random input names). It throws
 // swell::Error naming the file when it cannot.

@@ -106,8 +106,14 @@ typedef struct BvhNode {
 // them.
 typedef struct TriangleBlock {
   float v[3][3][SWELL_BLOCK_SIZE];  // [vertex][axis][lane]
-  int prim[SWELL_BLOCK_SIZE];       // index into the ShadingTriangle array
+  int prim[SWELL_BLOCK_SIZE];       // index into the ShadingTriangle array, | SWELL_PRIM_CUTOUT
 } TriangleBlock;
+
+// Set in TriangleBlock::prim for a triangle of a MASK or BLEND material (Material::alpha_mode):
+// traversal tests its alpha before it accepts a hit (kernels/alpha.h). Only set where the
+// program is built with SWELL_ALPHA_TEST (the scene has such a material), so the opaque
+// traversal never sees it.
+#define SWELL_PRIM_CUTOUT 0x40000000
 
 // What shading needs to know about a triangle (64 bytes: one cache line).
 typedef struct ShadingTriangle {

@@ -68,6 +68,7 @@
   SWELL_MATERIAL_KINDS(SWELL_SHADE_KERNEL_ENTRY_, K) \
   K(shade_escaped, ShadeEscaped)                     \
   K(shadow, Shadow)                                  \
+  K(shadow_cutouts, ShadowCutouts)                   \
   K(accumulate, Accumulate)                          \
   K(aov, Aov)                                        \
   K(megakernel, Megakernel)                          \
@@ -77,7 +78,7 @@
   S(Raygen)                                                                                        \
   S(Intersect)                                                                                     \
   S(IntersectSorted) S(Shade) S(ShadeEscaped) S(Shadow) S(Accumulate) S(Megakernel) S(FinishPaths) \
-      S(Aov)
+      S(Aov) S(ShadowCutouts)
 
 // raygen.cl: camera rays for `count` samples, the batch's entries first_entry .. (global sample
 // first_sample + entry), into the ray state from entry first_slot.
@@ -100,7 +101,7 @@
 #define SWELL_ARGS_IntersectSorted(X)                                                       \
   X(constant, FrameConstants, fc)                                                           \
   X(in, BvhNode, nodes)                                                                     \
-  X(in, TriangleBlock, blocks) X(in, ShadingTriangle, triangles) X(in, Material, materials) \
+  X(in, TriangleBlock, blocks) X(scene, SceneView, scene)                                   \
       X(value, uint, count) X(in, float4, ray_origin) X(in, float4, ray_direction)          \
           X(out, float4, hits) X(kind_queues, uint, queues) X(out, uint, queue_counts)      \
               X(value, int, count_index) X(out, float4, radiance) X(local, uint, group_scratch)
@@ -134,6 +135,14 @@
   X(in, TriangleBlock, blocks)                                            \
   X(in, uint, entries) X(value, uint, count) X(in, float4, shadow_origin) \
       X(in, float4, shadow_direction) X(in, float4, shadow_contribution) X(out, float4, radiance)
+
+// shadow.cl, shadow_cutouts: the same for a scene with cut-outs (a MASK or BLEND material), whose
+// alpha test reads the scene (alpha.h).
+#define SWELL_ARGS_ShadowCutouts(X)                                                      \
+  X(in, BvhNode, nodes)                                                                  \
+  X(in, TriangleBlock, blocks) X(scene, SceneView, scene) X(in, uint, entries)           \
+      X(value, uint, count) X(in, float4, shadow_origin) X(in, float4, shadow_direction) \
+          X(in, float4, shadow_contribution) X(out, float4, radiance)
 
 // accumulate.cl: the radiance of the batch's `count` samples from first_sample into the film.
 #define SWELL_ARGS_Accumulate(X)                                              \

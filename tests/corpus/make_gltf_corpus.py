@@ -128,6 +128,17 @@ def main():
         f.write(text.replace("12345", "NaN") + "\n")
     with open(os.path.join(HERE, "gltf_camera_yfov_infinite.gltf"), "w") as f:
         f.write(text.replace("12345", "1e999") + "\n")
+    def with_alpha(**material):
+        d = triangle()
+        d["materials"] = [dict(name="leaf", **material)]
+        d["meshes"][0]["primitives"][0]["material"] = 0
+        return d
+
+    write("gltf_alpha_cutoff_negative.gltf", with_alpha(alphaMode="MASK", alphaCutoff=-0.5))
+    write("gltf_alpha_mode_unknown.gltf", with_alpha(alphaMode="CLIP"))
+    text = json.dumps(with_alpha(alphaMode="MASK", alphaCutoff=12345), indent=1)
+    with open(os.path.join(HERE, "gltf_alpha_cutoff_nan.gltf"), "w") as f:
+        f.write(text.replace("12345", "NaN") + "\n")
     write("gltf_orthographic_camera.gltf",
           with_camera({"type": "orthographic", "name": "top",
                        "orthographic": {"xmag": 1, "ymag": 1, "znear": 0.1, "zfar": 10}}))

@@ -327,12 +327,19 @@ TEST(LoaderMtl, GlossyRoughnessFromNs) {
   Scene illum1 = load_mtl("newmtl m\nKs 0.25 0 0\nillum 1\nNs 2\n");
   expect_vec3_near(illum1.materials[0].glossy, {0.25f, 0.0f, 0.0f}, "glossy");
   EXPECT_NEAR(illum1.materials[0].roughness, std::pow(0.5, 0.25), 1e-6);
-  // Transparency (d) is not part of the mapping yet: one warning says it is ignored.
+  // Dissolve (d < 1) without a texture is BLEND coverage of that factor
+  // (docs/materials-and-textures.md, "Alpha"), with no warning; Tr is 1 - d; d 1 is opaque.
   Warnings warnings;
-  load_mtl("newmtl m\nKd 0.5 0.5 0.5\nd 0.5\n", &warnings);
-  ASSERT_EQ(warnings.messages.size(), 1u);
-  EXPECT_NE(warnings.messages[0].find("test.mtl:3: MTL key 'd' ignored"), std::string::npos)
-      << warnings.messages[0];
+  Scene dissolved = load_mtl("newmtl m\nKd 0.5 0.5 0.5\nd 0.5\n", &warnings);
+  EXPECT_TRUE(warnings.messages.empty());
+  EXPECT_EQ(dissolved.materials[0].alpha_mode, SceneMaterial::AlphaMode::blend);
+  EXPECT_FLOAT_EQ(dissolved.materials[0].alpha_factor, 0.5f);
+  EXPECT_FALSE(dissolved.materials[0].alpha_texture.present());
+  Scene tr = load_mtl("newmtl m\nKd 0.5 0.5 0.5\nTr 0.25\n");
+  EXPECT_EQ(tr.materials[0].alpha_mode, SceneMaterial::AlphaMode::blend);
+  EXPECT_FLOAT_EQ(tr.materials[0].alpha_factor, 0.75f);
+  Scene opaque = load_mtl("newmtl m\nKd 0.5 0.5 0.5\nd 1\nTr 0\n");
+  EXPECT_EQ(opaque.materials[0].alpha_mode, SceneMaterial::AlphaMode::opaque);
 }
 
 TEST(LoaderMtl, OutOfRangeValuesFailNamingFileAndMaterial) {
@@ -1398,8 +1405,8 @@ TEST(LoaderMtlInput, MtllibNamesWithSpaces) {
 // read (the metallic-roughness material).
 TEST(LoaderMtlInput, EveryIgnoredKeyWarnsOnceNamingTheMtl) {
   const auto dir = fresh_folder("swell_mtl_keys");
-  const std::vector<std::string> keys = {"map_d", "map_Pr", "map_Pm", "map_Ke", "map_bump",
-                                         "bump",  "norm",   "map_Ks", "map_Ka", "foo"};
+  const std::vector<std::string> keys = {"map_Pr", "map_Pm", "map_Ke", "map_bump", "bump",
+                                         "norm",   "map_Ks", "map_Ka", "foo"};
   std::string mtl = "newmtl m\nKd 1 1 1\nd 1\nKa 0.2 0.2 0.2\n";
   for (const std::string& k : keys) {
     mtl += k + (k[0] == 'm' || k == "bump" || k == "norm" ? " t.png\n" : " 0.5\n");
@@ -1413,7 +1420,7 @@ TEST(LoaderMtlInput, EveryIgnoredKeyWarnsOnceNamingTheMtl) {
     EXPECT_EQ(count_containing(l.warnings, where), 1u) << keys[i];
   }
   EXPECT_EQ(count_containing(l.warnings, "unknown MTL key 'foo' ignored"), 1u);
-  EXPECT_EQ(count_containing(l.warnings, "MTL key 'map_d' ignored: alpha"), 1u);
+  EXPECT_EQ(count_containing(l.warnings, "'map_d' ignored"), 0u);  // read: coverage
   EXPECT_EQ(count_containing(l.warnings, "'d' ignored"), 0u);
   EXPECT_EQ(count_containing(l.warnings, "'Ka' ignored"), 0u);
   EXPECT_EQ(count_containing(l.warnings, "'Pr' ignored"), 0u);

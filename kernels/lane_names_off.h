@@ -70,6 +70,7 @@
 #undef mr_eval
 #undef mr_sample
 #undef mr_textures
+#undef mtl_textures
 #undef Lobes
 #undef load_lobes
 #undef has_smooth_lobe
@@ -89,6 +90,7 @@
 #undef texture_at_hit
 #undef textured_lanes
 #undef diffuse_albedo
+#undef emitted_radiance
 #undef env_atan2
 #undef env_direction_to_uv
 #undef env_texel_index

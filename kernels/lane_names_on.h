@@ -59,6 +59,7 @@
 #define texture_at_hit texture_at_hit_lanes
 #define textured_lanes textured_lanes_lanes
 #define diffuse_albedo diffuse_albedo_lanes
+#define emitted_radiance emitted_radiance_lanes
 #define env_atan2 env_atan2_lanes
 #define env_direction_to_uv env_direction_to_uv_lanes
 #define env_texel_index env_texel_index_lanes
@@ -108,6 +109,7 @@
 #define mr_eval mr_eval_lanes
 #define mr_sample mr_sample_lanes
 #define mr_textures mr_textures_lanes
+#define mtl_textures mtl_textures_lanes
 #define Lobes Lobes_lanes
 #define load_lobes load_lobes_lanes
 #define has_smooth_lobe has_smooth_lobe_lanes

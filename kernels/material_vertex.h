@@ -50,6 +50,46 @@ SWELL_INLINE void mr_textures(const SceneView* scene, lane_int material, lane_in
   mr->alpha = select(mr->alpha, fmax(alpha * texel.y * texel.y, SWELL_MIN_ALPHA), textured);
 }
 
+// The MTL material textures of each lane's material at the hit point, where it has them and the
+// triangle has vt: map_Ks's colour (Material::glossy_texture) multiplies the glossy colour;
+// map_Pr's R (roughness_texture) the metallic-roughness roughness, so R^2 its alpha, and map_Pm's
+// R (metallic_texture) its metallic, as glTF's metallicRoughnessTexture does (mr_textures).
+SWELL_INLINE void mtl_textures(const SceneView* scene, lane_int material, lane_int prim,
+                               lane_float b1, lane_float b2, lane_int alive, Lobes* lobes) {
+#define SWELL_MAT_GLOSSY_TEXTURE(i) scene->materials[i].glossy_texture
+#define SWELL_MAT_ROUGHNESS_TEXTURE(i) scene->materials[i].roughness_texture
+#define SWELL_MAT_METALLIC_TEXTURE(i) scene->materials[i].metallic_texture
+#define SWELL_TRI_UVS(i) scene->triangles[i].uvs
+  const lane_int uvs_of_prim = lane_gather_int(SWELL_TRI_UVS, prim);
+  lane_float unused_alpha;
+  lane_int texture = lane_gather_int(SWELL_MAT_GLOSSY_TEXTURE, material);
+  lane_int uvs = uvs_of_prim;
+  lane_int textured = textured_lanes(alive & !lobes->metallic_roughness, &texture, &uvs);
+  if (lane_any(textured)) {
+    lane_vec3 texel = texture_at_hit(scene, texture, uvs, b1, b2, &unused_alpha);
+    lobes->glossy = v3_select(lobes->glossy, v3_mul(lobes->glossy, texel), textured);
+  }
+  texture = lane_gather_int(SWELL_MAT_ROUGHNESS_TEXTURE, material);
+  uvs = uvs_of_prim;
+  textured = textured_lanes(alive & lobes->metallic_roughness, &texture, &uvs);
+  if (lane_any(textured)) {
+    lane_float r = texture_at_hit(scene, texture, uvs, b1, b2, &unused_alpha).x;
+    lobes->mr.alpha =
+        select(lobes->mr.alpha, fmax(lobes->mr.alpha * r * r, SWELL_MIN_ALPHA), textured);
+  }
+  texture = lane_gather_int(SWELL_MAT_METALLIC_TEXTURE, material);
+  uvs = uvs_of_prim;
+  textured = textured_lanes(alive & lobes->metallic_roughness, &texture, &uvs);
+  if (lane_any(textured)) {
+    lane_float m = texture_at_hit(scene, texture, uvs, b1, b2, &unused_alpha).x;
+    lobes->mr.metallic = select(lobes->mr.metallic, lobes->mr.metallic * m, textured);
+  }
+#undef SWELL_MAT_GLOSSY_TEXTURE
+#undef SWELL_MAT_ROUGHNESS_TEXTURE
+#undef SWELL_MAT_METALLIC_TEXTURE
+#undef SWELL_TRI_UVS
+}
+
 // As shade_vertex (path_vertex.h), for paths with a glossy or glass material (or any other: it
 // implements every lobe, the diffuse one included), with the same contract.
 SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
@@ -69,6 +109,7 @@ SWELL_INLINE lane_int shade_material_vertex(__constant const FrameConstants* fc,
     mr_textures(scene, sp.material, prim, hit.b1, hit.b2, alive & lobes.metallic_roughness,
                 &lobes.mr);
   }
+  if (fc->has_textures) mtl_textures(scene, sp.material, prim, hit.b1, hit.b2, alive, &lobes);
   lane_vec3 t, b;
   orthonormal_basis(sp.ns, &t, &b);
   lane_vec3 wo = to_local(v3_neg(p->direction), t, b, sp.ns);

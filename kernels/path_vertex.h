@@ -100,7 +100,6 @@ typedef struct SurfacePoint {
 #define SWELL_VN_N1(i) scene->normals[i].n1
 #define SWELL_VN_N2(i) scene->normals[i].n2
 #define SWELL_MAT_EMISSIVE(i) scene->materials[i].emissive
-#define SWELL_MAT_EMISSION(i) scene->materials[i].emission
 #define SWELL_EMITTER_TRIANGLE(i) scene->emitters[i].triangle
 #define SWELL_EMITTER_PDF(i) scene->emitters[i].pdf_select
 #define SWELL_EMITTER_AREA(i) scene->emitters[i].area
@@ -178,7 +177,8 @@ SWELL_INLINE void add_emission(__constant const FrameConstants* fc, const SceneV
     weight = select(weight, power_heuristic(p->bsdf_pdf, light_pdf), bounced);
   }
   lane_vec3 emitted =
-      v3_mul(v3_scale(p->throughput, weight), lane_gather_vec3(SWELL_MAT_EMISSION, sp->material));
+      v3_mul(v3_scale(p->throughput, weight),
+             emitted_radiance(fc, scene, sp->material, prim, hit.b1, hit.b2, sees_emission));
   p->radiance = v3_select(p->radiance, v3_add(p->radiance, emitted), sees_emission);
 }
 
@@ -305,7 +305,19 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
       sampled =
           select(sampled, (cos_wi > 0.0f) & (t > 0.0f) & (st.solid_angle > 0.0f), by_solid_angle);
     }
-    ls->radiance = lane_gather_vec3(SWELL_MAT_EMISSION, lane_gather_int(SWELL_TRI_MATERIAL, light));
+    // Le at y, which an emission texture varies: y's barycentrics, which the solid-angle sample
+    // does not give, from its position (the areas of the sub-triangles, by the normal equations
+    // of y - l0 = b1 e1 + b2 e2; Ericson, "Real-Time Collision Detection", 3.4).
+    if (lane_any(by_solid_angle)) {
+      lane_vec3 e1 = v3_sub(l1, l0), e2 = v3_sub(l2, l0), d = v3_sub(y, l0);
+      lane_float d11 = v3_dot(e1, e1), d12 = v3_dot(e1, e2), d22 = v3_dot(e2, e2);
+      lane_float dd1 = v3_dot(d, e1), dd2 = v3_dot(d, e2);
+      lane_float inv = 1.0f / (d11 * d22 - d12 * d12);
+      bary1 = select(bary1, (d22 * dd1 - d12 * dd2) * inv, by_solid_angle);
+      bary2 = select(bary2, (d11 * dd2 - d12 * dd1) * inv, by_solid_angle);
+    }
+    ls->radiance = emitted_radiance(fc, scene, lane_gather_int(SWELL_TRI_MATERIAL, light), light,
+                                    bary1, bary2, alive & (!pick_env) & (!delta));
     // Offset the light point towards x too, so the light itself never blocks the ray.
     ls->target = offset_ray_origin(y, v3_select(v3_neg(ny), ny, ny_wi < 0.0f));
     valid = (!pick_env) & sampled;
@@ -568,7 +580,6 @@ SWELL_INLINE lane_int shade_vertex(__constant const FrameConstants* fc, const Sc
 #undef SWELL_VN_N1
 #undef SWELL_VN_N2
 #undef SWELL_MAT_EMISSIVE
-#undef SWELL_MAT_EMISSION
 #undef SWELL_EMITTER_TRIANGLE
 #undef SWELL_EMITTER_PDF
 #undef SWELL_EMITTER_AREA

@@ -202,3 +202,28 @@ SWELL_INLINE lane_vec3 diffuse_albedo(__constant const FrameConstants* fc, const
   lane_vec3 texel = texture_at_hit(scene, texture, uvs, b1, b2, &alpha);
   return v3_select(albedo, v3_mul(albedo, texel), textured);
 }
+
+// The emitted radiance of each lane's material at the point of barycentrics (b1, b2) on triangle
+// `prim`: Material::emission, times its emission texture (glTF emissiveTexture, MTL map_Ke)
+// where it has one and the triangle has texture coordinates. Every place that evaluates Le calls
+// this (a path that hits the light, light sampling's point on it), so both strategies see the
+// same radiance and MIS stays unbiased; their densities do not depend on the texture.
+SWELL_INLINE lane_vec3 emitted_radiance(__constant const FrameConstants* fc, const SceneView* scene,
+                                        lane_int material, lane_int prim, lane_float b1,
+                                        lane_float b2, lane_int alive) {
+#define SWELL_MAT_EMISSION_RGB(i) scene->materials[i].emission
+#define SWELL_MAT_EMISSION_TEXTURE(i) scene->materials[i].emission_texture
+#define SWELL_TRI_UVS(i) scene->triangles[i].uvs
+  lane_vec3 emission = lane_gather_vec3(SWELL_MAT_EMISSION_RGB, material);
+  if (!fc->has_textures) return emission;
+  lane_int texture = lane_gather_int(SWELL_MAT_EMISSION_TEXTURE, material);
+  lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
+#undef SWELL_MAT_EMISSION_RGB
+#undef SWELL_MAT_EMISSION_TEXTURE
+#undef SWELL_TRI_UVS
+  lane_int textured = textured_lanes(alive, &texture, &uvs);
+  if (!lane_any(textured)) return emission;
+  lane_float alpha;
+  lane_vec3 texel = texture_at_hit(scene, texture, uvs, b1, b2, &alpha);
+  return v3_select(emission, v3_mul(emission, texel), textured);
+}

@@ -1393,13 +1393,13 @@ TEST(LoaderMtlInput, MtllibNamesWithSpaces) {
 }
 
 // Every MTL key swell does not use warns once, naming the library and line, tinyobjloader's own
-// keys (map_d, bump, map_Pr, ...) as well as those it does not know; `d 1` (opaque) and Ka (the
-// ambient light a path tracer computes) change nothing and are not warned about, and Pr and Pm are
-// read (the metallic-roughness material).
+// keys (map_d, bump, ...) as well as those it does not know; `d 1` (opaque) and Ka (the ambient
+// light a path tracer computes) change nothing and are not warned about, and Pr and Pm are read
+// (the metallic-roughness material), as are map_Ke, map_Ks, map_Pr and map_Pm
+// (material_textures_test.cpp).
 TEST(LoaderMtlInput, EveryIgnoredKeyWarnsOnceNamingTheMtl) {
   const auto dir = fresh_folder("swell_mtl_keys");
-  const std::vector<std::string> keys = {"map_d", "map_Pr", "map_Pm", "map_Ke", "map_bump",
-                                         "bump",  "norm",   "map_Ks", "map_Ka", "foo"};
+  const std::vector<std::string> keys = {"map_d", "map_bump", "bump", "norm", "map_Ka", "foo"};
   std::string mtl = "newmtl m\nKd 1 1 1\nd 1\nKa 0.2 0.2 0.2\n";
   for (const std::string& k : keys) {
     mtl += k + (k[0] == 'm' || k == "bump" || k == "norm" ? " t.png\n" : " 0.5\n");
@@ -1418,6 +1418,11 @@ TEST(LoaderMtlInput, EveryIgnoredKeyWarnsOnceNamingTheMtl) {
   EXPECT_EQ(count_containing(l.warnings, "'Ka' ignored"), 0u);
   EXPECT_EQ(count_containing(l.warnings, "'Pr' ignored"), 0u);
   EXPECT_EQ(count_containing(l.warnings, "'Pm' ignored"), 0u);
+  for (const char* read : {"map_Ke", "map_Ks", "map_Pr", "map_Pm"}) {
+    MtlLoad r = load_with_mtl(dir, "mtllib b.mtl", "b.mtl",
+                              std::string("newmtl m\nKd 1 1 1\n") + read + " t.png\n");
+    EXPECT_EQ(count_containing(r.warnings, "ignored"), 0u) << read;
+  }
   EXPECT_EQ(count_containing(l.warnings, "a.obj"), 0u);
 }
 

@@ -68,7 +68,11 @@ nlohmann::json material_identity(const SceneMaterial& m) {
           {"metallic_roughness", m.metallic_roughness},
           {"metallic", m.metallic},
           {"transmission", m.transmission},
-          {"metallic_roughness_texture", texture_identity(m.metallic_roughness_texture)}};
+          {"metallic_roughness_texture", texture_identity(m.metallic_roughness_texture)},
+          {"emission_texture", texture_identity(m.emission_texture)},
+          {"glossy_texture", texture_identity(m.glossy_texture)},
+          {"roughness_texture", texture_identity(m.roughness_texture)},
+          {"metallic_texture", texture_identity(m.metallic_texture)}};
 }
 
 // Positions, shading normals, uvs and material indices hashed apart, so that a refused resume

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "core/error.h"
@@ -30,6 +31,40 @@ double luminance(double r, double g, double b) {
 }
 
 constexpr double kPi = 3.14159265358979323846;
+
+// The luminance of each material's emission, as light selection weighs its triangles: `plain`,
+// of the factor Material::emission, and `textured`, for a triangle with texture coordinates,
+// which the emission texture multiplies (kernels/textures.h emitted_radiance): the factor times
+// the mean of the texture over its texels (issue 36: "for a textured emitter, averaged over its
+// texels"), the power the emitter has when its uvs cover the image once.
+struct EmittedLuminance {
+  double plain = 0.0, textured = 0.0;
+  double of(const Triangle& t) const { return t.has_uvs ? textured : plain; }
+};
+
+std::vector<EmittedLuminance> emitted_luminance(const Scene& scene) {
+  std::vector<EmittedLuminance> out(scene.materials.size());
+  std::vector<std::optional<glm::dvec3>> image_mean(scene.textures.size());
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    const SceneMaterial& m = scene.materials[i];
+    if (!m.is_emissive()) continue;
+    const glm::dvec3 e(m.emission);
+    out[i].plain = out[i].textured = luminance(e.x, e.y, e.z);
+    if (!m.emission_texture.present()) continue;
+    const size_t image = static_cast<size_t>(m.emission_texture.image);
+    if (!image_mean[image]) {
+      const TextureImage& tex = scene.textures.at(image);
+      glm::dvec3 sum(0.0);
+      for (size_t k = 0; k + 2 < tex.rgb.size(); k += 3) {
+        sum += glm::dvec3(tex.rgb[k], tex.rgb[k + 1], tex.rgb[k + 2]);
+      }
+      image_mean[image] = sum / std::max(1.0, static_cast<double>(tex.rgb.size() / 3));
+    }
+    const glm::dvec3 mean_texel = *image_mean[image];
+    out[i].textured = luminance(e.x * mean_texel.x, e.y * mean_texel.y, e.z * mean_texel.z);
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -190,12 +225,13 @@ std::vector<Emitter> build_emitter_table(const Scene& scene,
                                          std::vector<ShadingTriangle>& triangles, float share) {
   std::vector<Emitter> emitters;
   std::vector<double> power;
+  const std::vector<EmittedLuminance> emitted = emitted_luminance(scene);
   for (size_t i = 0; i < scene.triangles.size(); ++i) {
     const Triangle& t = scene.triangles[i];
     const SceneMaterial& m = scene.materials[static_cast<size_t>(t.material)];
     if (!m.is_emissive()) continue;
     double p = static_cast<double>(t.area()) *
-               std::max(luminance(m.emission.x, m.emission.y, m.emission.z), 1e-6);
+               std::max(emitted[static_cast<size_t>(t.material)].of(t), 1e-6);
     Emitter e{};
     e.triangle = static_cast<int>(i);
     e.area = t.area();
@@ -342,11 +378,11 @@ namespace {
 // Light sampling chooses between them by these powers.
 float environment_select(const Scene& scene, double env_integral) {
   double area_power = 0.0;
+  const std::vector<EmittedLuminance> emitted = emitted_luminance(scene);
   for (const Triangle& t : scene.triangles) {
     const SceneMaterial& m = scene.materials[static_cast<size_t>(t.material)];
-    if (m.is_emissive()) {
-      area_power += kPi * t.area() * luminance(m.emission.x, m.emission.y, m.emission.z);
-    }
+    if (m.is_emissive())
+      area_power += kPi * t.area() * emitted[static_cast<size_t>(t.material)].of(t);
   }
   const double r = scene_radius(scene);
   for (const PunctualLight& l : scene.punctual_lights) area_power += punctual_light_power(l, r);
@@ -484,6 +520,13 @@ std::vector<TextureDesc> bind_textures(const Scene& scene, const std::vector<int
     const SceneMaterial& m = scene.materials[i];
     mats[i].diffuse_texture = table.index_of(m.diffuse_texture);
     mats[i].mr_texture = m.metallic_roughness ? table.index_of(m.metallic_roughness_texture) : -1;
+    mats[i].emission_texture = m.is_emissive() ? table.index_of(m.emission_texture) : -1;
+    // The lobes' textures where their lobe exists: a metallic-roughness material has no glossy
+    // lobe, and only it has metallic.
+    mats[i].glossy_texture =
+        !m.metallic_roughness && is_nonzero(m.glossy) ? table.index_of(m.glossy_texture) : -1;
+    mats[i].roughness_texture = m.metallic_roughness ? table.index_of(m.roughness_texture) : -1;
+    mats[i].metallic_texture = m.metallic_roughness ? table.index_of(m.metallic_texture) : -1;
   }
   constants.has_textures = !table.descs().empty();
   return table.descs();
@@ -491,7 +534,8 @@ std::vector<TextureDesc> bind_textures(const Scene& scene, const std::vector<int
 
 // Whether a material looks up any texture (its triangles need their texture coordinates).
 bool has_texture(const ::Material& m) {
-  return m.diffuse_texture >= 0 || m.mr_texture >= 0;
+  return m.diffuse_texture >= 0 || m.mr_texture >= 0 || m.emission_texture >= 0 ||
+         m.glossy_texture >= 0 || m.roughness_texture >= 0 || m.metallic_texture >= 0;
 }
 
 // Texture coordinates, only for the triangles a texture is looked up on (ShadingTriangle::uvs

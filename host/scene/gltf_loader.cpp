@@ -428,12 +428,6 @@ SceneMaterial metallic_roughness_of(GltfReader& r, const GltfMaterialRecord& rec
   m.ior = rec.ior;
   m.transmission = rec.transmission;
   m.emission = rec.emissive * rec.emissive_strength;
-  if (rec.emissive_texture >= 0 && is_nonzero(m.emission)) {
-    // Emission that a texture shapes, as a uniform emitter, would be a glowing object.
-    r.warnings.add(r.name + ": " + where +
-                   ": emissiveTexture is not supported yet; the material does not emit");
-    m.emission = glm::vec3(0.0f);
-  }
   // What the material has that swell does not render yet, and what it renders instead.
   std::vector<std::pair<std::string, std::string>> ignored;
   if (rec.normal_texture >= 0) ignored.push_back({"normal maps", "the geometry's normals"});
@@ -484,6 +478,15 @@ int scene_material(GltfReader& r, int index) {
                            "/pbrMetallicRoughness/metallicRoughnessTexture";
     const int image = texture_image(r, rec.metallic_roughness_texture, tw);
     if (image >= 0) sm.metallic_roughness_texture.image = scene_texture(r, image, false);
+  }
+  // The emissive texture (sRGB) multiplies emissiveFactor x strength (section 3.9.3), read
+  // through the triangles' one uv set too; without emission (emissiveFactor's default is 0) it
+  // changes nothing and is not read.
+  if (rec.emissive_texture >= 0 && is_nonzero(sm.emission) &&
+      !(r.options.replaced && r.options.replaced(name))) {
+    const std::string tw = pointer("materials", static_cast<size_t>(index)) + "/emissiveTexture";
+    const int image = texture_image(r, rec.emissive_texture, tw);
+    if (image >= 0) sm.emission_texture.image = scene_texture(r, image, true);
   }
   const int scene_index = static_cast<int>(r.scene.materials.size());
   r.scene.materials.push_back(sm);

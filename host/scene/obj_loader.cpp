@@ -213,7 +213,9 @@ SceneMaterial to_scene_material(const tinyobj::material_t& m, const std::set<std
   // map_Kd without Kd is the texture times 1, as the reference tool reads it (tinyobjloader
   // would make it 0.6).
   mat.diffuse = has_map_kd && !has_kd ? glm::vec3(1.0f) : to_vec3(m.diffuse);
-  mat.emission = to_vec3(m.emission);
+  // map_Ke without Ke is the texture times 1, as map_Kd without Kd is.
+  mat.emission =
+      given.count("map_Ke") > 0 && given.count("Ke") == 0 ? glm::vec3(1.0f) : to_vec3(m.emission);
   if (given.count("Pr") > 0 || given.count("Pm") > 0)
     return to_metallic_roughness(m, given, mat, ns, file);
   const glm::vec3 ks = to_vec3(m.specular);
@@ -255,8 +257,39 @@ SceneMaterial to_scene_material(const tinyobj::material_t& m, const std::set<std
   return mat;
 }
 
-// Reads the map_Kd texture of every material of this file that a face uses and the caller does
-// not replace, into scene.textures (add_texture: once per file, a warning when it cannot).
+// A texture statement swell reads: its key, tinyobjloader's file name and options of it, the
+// slot it fills, whether its texels are colours (sRGB-decoded 8-bit) or data (map_Pr, map_Pm:
+// linear), and which materials have the slot (the lobe or material it multiplies).
+struct MtlTextureKey {
+  const char* key;
+  const std::string tinyobj::material_t::*texname;
+  const tinyobj::texture_option_t tinyobj::material_t::*texopt;
+  TextureSlot SceneMaterial::*slot;
+  bool colour;
+  bool (*applies)(const SceneMaterial&);
+};
+
+const MtlTextureKey kMtlTextureKeys[] = {
+    {"map_Kd", &tinyobj::material_t::diffuse_texname, &tinyobj::material_t::diffuse_texopt,
+     &SceneMaterial::diffuse_texture, true, [](const SceneMaterial&) { return true; }},
+    {"map_Ke", &tinyobj::material_t::emissive_texname, &tinyobj::material_t::emissive_texopt,
+     &SceneMaterial::emission_texture, true,
+     [](const SceneMaterial& m) { return m.is_emissive(); }},
+    {"map_Ks", &tinyobj::material_t::specular_texname, &tinyobj::material_t::specular_texopt,
+     &SceneMaterial::glossy_texture, true,
+     [](const SceneMaterial& m) { return !m.metallic_roughness && is_nonzero(m.glossy); }},
+    {"map_Pr", &tinyobj::material_t::roughness_texname, &tinyobj::material_t::roughness_texopt,
+     &SceneMaterial::roughness_texture, false,
+     [](const SceneMaterial& m) { return m.metallic_roughness; }},
+    {"map_Pm", &tinyobj::material_t::metallic_texname, &tinyobj::material_t::metallic_texopt,
+     &SceneMaterial::metallic_texture, false,
+     [](const SceneMaterial& m) { return m.metallic_roughness; }},
+};
+
+// Reads the textures (kMtlTextureKeys) of every material of this file that a face uses and the
+// caller does not replace, into scene.textures (add_texture: once per file, a warning when it
+// cannot). A texture whose lobe the material does not have (map_Ks beside Ks 0, map_Ke without
+// emission, map_Pr of a material without Pr or Pm) is not read, with a warning.
 void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialLibrary>& libraries,
                    const std::vector<MtlMaterialInfo>& given,
                    const std::vector<int>& material_index, const std::string& name, Scene& scene,
@@ -268,40 +301,67 @@ void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialL
       if (id >= 0 && static_cast<size_t>(id) < used.size()) used[static_cast<size_t>(id)] = true;
     }
   }
-  for (size_t i = 0; i < materials.size(); ++i) {
+  for (size_t i = 0; i < materials.size() && i < given.size(); ++i) {
+    if (!used[i]) continue;
     const tinyobj::material_t& m = materials[i];
-    const bool has_map_kd = i < given.size() && given[i].keys.count("map_Kd") > 0;
-    if (!has_map_kd || !used[i]) continue;
     SceneMaterial& mat = scene.materials[static_cast<size_t>(material_index[i])];
     if (options.replaced && options.replaced(mat.name)) continue;
     const MtlMaterialInfo& info = given[i];
-    // The line of the map_Kd in its own library, so the message points at it.
-    std::string where = name;
-    std::filesystem::path folder;
-    if (info.library < libraries.size()) {
-      where = libraries[info.library].path.string();
-      folder = libraries[info.library].path.parent_path();
+    for (const MtlTextureKey& k : kMtlTextureKeys) {
+      if (info.keys.count(k.key) == 0) continue;
+      // The line of the key in its own library, so the message points at it (map_Kd's last).
+      std::string where = name;
+      std::filesystem::path folder;
+      if (info.library < libraries.size()) {
+        where = libraries[info.library].path.string();
+        folder = libraries[info.library].path.parent_path();
+      }
+      const int line = std::string(k.key) == "map_Kd" ? info.map_kd_line
+                       : info.key_line.count(k.key)   ? info.key_line.at(k.key)
+                                                      : 0;
+      if (line > 0) {
+        // Appended in two steps: GCC 12 warns falsely (-Wrestrict) about ":" + std::to_string().
+        where += ':';
+        where += std::to_string(line);
+      }
+      // Windows exports separate folders with '\\': on this side, '/' (normalised_mtl_text has
+      // done it before tinyobjloader read the line).
+      const std::string texname = trim(m.*k.texname);
+      where += std::string(": ") + k.key + " '" + texname + "' of material '" + mat.name + "'";
+      if (texname.empty()) {
+        warnings.add(where + (std::string(k.key) == "map_Kd"
+                                  ? ": no file name; the material uses its diffuse colour alone"
+                                  : ": no file name; the texture is not used"));
+        continue;
+      }
+      if (!k.applies(mat)) {
+        warnings.add(where + ": the material has nothing it multiplies (" +
+                     (std::string(k.key) == "map_Ke"   ? "no Ke"
+                      : std::string(k.key) == "map_Ks" ? "no glossy lobe: Ks 0, or Pr/Pm"
+                                                       : "no Pr or Pm") +
+                     "); the texture is not used");
+        continue;
+      }
+      if (has_placement_options(m.*k.texopt)) {
+        warnings.add(where +
+                     ": options -s, -o, -t and -clamp are ignored (the texture repeats at the vt)");
+      }
+      std::filesystem::path file(texname);
+      if (file.is_relative()) file = folder / file;
+      if (k.colour) {
+        (mat.*k.slot).image = add_texture(scene, file, where, warnings, options.read);
+      } else {
+        // The same file read as data is another texture: add_texture shares textures by path.
+        std::filesystem::path data = file;
+        data += "#linear";
+        (mat.*k.slot).image =
+            add_texture(scene, data, where, warnings, [&](const std::filesystem::path&) {
+              TextureImage t = options.read_data(file);
+              t.path = data;
+              return t;
+            });
+      }
     }
-    if (info.map_kd_line > 0) {
-      // Appended in two steps: GCC 12 warns falsely (-Wrestrict) about ":" + std::to_string().
-      where += ':';
-      where += std::to_string(info.map_kd_line);
-    }
-    // Windows exports separate folders with '\\': on this side, '/' (normalised_mtl_text has
-    // done it before tinyobjloader read the line).
-    const std::string texname = trim(m.diffuse_texname);
-    where += ": map_Kd '" + texname + "' of material '" + mat.name + "'";
-    if (texname.empty()) {
-      warnings.add(where + ": no file name; the material uses its diffuse colour alone");
-      continue;
-    }
-    if (has_placement_options(m.diffuse_texopt)) {
-      warnings.add(where +
-                   ": options -s, -o, -t and -clamp are ignored (the texture repeats at the vt)");
-    }
-    std::filesystem::path file(texname);
-    if (file.is_relative()) file = folder / file;
-    mat.diffuse_texture.image = add_texture(scene, file, where, warnings, options.read);
   }
 }
 
@@ -395,8 +455,9 @@ bool is_blender_mtl(const std::string& text) {
 // The MTL keys swell reads (to_scene_material, to_metallic_roughness, load_textures; newmtl starts
 // a material).
 bool is_used_mtl_key(const std::string& key) {
-  static const std::set<std::string> used = {"Kd", "Ks",    "Ke",     "Ns", "Ni",
-                                             "Tf", "illum", "map_Kd", "Pr", "Pm"};
+  static const std::set<std::string> used = {"Kd",     "Ks",     "Ke",     "Ns",     "Ni",
+                                             "Tf",     "illum",  "map_Kd", "map_Ke", "map_Ks",
+                                             "map_Pr", "map_Pm", "Pr",     "Pm"};
   return used.count(key) > 0;
 }
 
@@ -419,15 +480,7 @@ std::string ignored_key_reason(const std::string& key) {
       {"Pcr", "PBR clearcoat roughness is not supported"},
       {"aniso", "anisotropy is not supported"},
       {"anisor", "anisotropy is not supported"},
-      {"map_Pr", "roughness textures are not supported yet (support is in progress)"},
-      {"map_Pm", "metallic textures are not supported yet (support is in progress)"},
       {"map_Ps", "sheen textures are not supported"},
-      {"map_Ke",
-       "emission textures are not supported yet (support is in progress); the "
-       "material emits its Ke"},
-      {"map_Ks",
-       "specular textures are not supported yet (support is in progress); the glossy "
-       "colour is Ks alone"},
       {"map_Ns", "specular exponent textures are not supported"},
       {"Kt", "transmittance is read from Tf"},
   };

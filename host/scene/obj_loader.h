@@ -36,6 +36,8 @@ namespace swell {
 // keeps its colour alone.
 struct ObjTextureOptions {
   ImageReader read = read_texture_image;
+  // How data textures (map_Pr, map_Pm: linear, not sRGB) are read.
+  ImageReader read_data = read_texture_data;
   // Materials whose texture is not read because the caller replaces them (load_scene: a scene
   // file's "materials" entry of that name, or an objs[i].material); empty: none.
   std::function<bool(const std::string& material)> replaced;

@@ -84,6 +84,15 @@ struct SceneMaterial {
   // A texture of linear texels whose B multiplies `metallic` and whose G multiplies `roughness`
   // (glTF's metallicRoughnessTexture).
   TextureSlot metallic_roughness_texture;
+  // The texture that multiplies `emission` (glTF emissiveTexture, sRGB; MTL map_Ke). Light
+  // selection weighs such an emitter by the mean of the texture (device_scene.cpp).
+  TextureSlot emission_texture;
+  // The texture that multiplies `glossy` (MTL map_Ks), sRGB like map_Kd.
+  TextureSlot glossy_texture;
+  // MTL map_Pr and map_Pm of a metallic-roughness material: linear texels whose R multiplies
+  // `roughness` and `metallic`.
+  TextureSlot roughness_texture;
+  TextureSlot metallic_texture;
   bool is_emissive() const { return emission.x > 0.0f || emission.y > 0.0f || emission.z > 0.0f; }
 };
 

@@ -19,14 +19,25 @@ std::filesystem::path identity_of(const std::filesystem::path& path) {
 
 }  // namespace
 
-TextureImage read_texture_image(const std::filesystem::path& path) {
-  Image image = read_linear_rgb(path);
+namespace {
+
+TextureImage texture_of(const std::filesystem::path& path, Image image) {
   TextureImage t;
   t.path = path;
   t.width = image.width;
   t.height = image.height;
   t.rgb = std::move(image.pixels);
   return t;
+}
+
+}  // namespace
+
+TextureImage read_texture_image(const std::filesystem::path& path) {
+  return texture_of(path, read_linear_rgb(path));
+}
+
+TextureImage read_texture_data(const std::filesystem::path& path) {
+  return texture_of(path, read_linear_rgb(path, false));
 }
 
 namespace {

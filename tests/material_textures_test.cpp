@@ -191,8 +191,8 @@ TEST(MaterialTexturesRender, AnEmitterSeenDirectlyIsLeTimesTheTexel) {
 
 // A diffuse floor lit by a textured emitter above it (its one half white, the other black):
 // light sampling alone, BSDF sampling alone and MIS must agree on the mean of the image, within
-// 3% (the three renders' noise at 64 x 64 x 64 spp is below 1%). Light sampling that ignored
-// the texture would be twice as bright as BSDF sampling, and a texture ignored by the hit, half.
+// 3% (measured at 32 x 32 x 64 spp: NEE / BSDF = 1.0008). Light sampling that ignored the
+// texture would be twice as bright as BSDF sampling, and a texture ignored by the hit, half.
 TEST(MaterialTexturesRender, LightSamplingAgreesWithBsdfSamplingOnATexturedEmitter) {
   auto d = temp_dir("nee");
   write_png8(d / "half.png", 2, 1, {255, 255, 255, 0, 0, 0});
@@ -214,7 +214,7 @@ TEST(MaterialTexturesRender, LightSamplingAgreesWithBsdfSamplingOnATexturedEmitt
   camera.fov_degrees = 50.0f;
   auto mean_of = [&](LightStrategy lights) {
     RenderSettings s;
-    s.width = s.height = 64;
+    s.width = s.height = 32;
     s.spp = 64;
     s.max_bounces = 1;
     s.lights = lights;

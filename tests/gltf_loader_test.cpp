@@ -430,6 +430,45 @@ TEST(GltfLoader, MetallicRoughnessTextureIsReadAsData) {
   EXPECT_EQ(scene.textures[static_cast<size_t>(m.metallic_roughness_texture.image)].rgb[0], 0.75f);
 }
 
+// The emissive texture is read as sRGB colour and multiplies emissiveFactor x strength; without
+// emission (emissiveFactor's default 0) it is not read. No warning either way.
+TEST(GltfLoader, EmissiveTextureIsReadAsColourWhereTheMaterialEmits) {
+  Builder b;
+  const int pos = b.accessor(b.view(kTriangle), 5126, 3, "VEC3");
+  const int uv0 = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1}), 5126, 3, "VEC2");
+  b.doc["materials"] = json::array(
+      {{{"emissiveFactor", {1, 0.5, 0.25}},
+        {"emissiveTexture", {{"index", 0}}},
+        {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4}}}}}},
+       {{"emissiveTexture", {{"index", 0}}}}});
+  b.doc["extensionsUsed"] = json::array({"KHR_materials_emissive_strength"});
+  b.doc["textures"] = json::array({{{"source", 0}}});
+  b.doc["images"] = json::array({{{"uri", "data:image/png;base64,iVBORw0KGgo="}}});
+  b.node({{"mesh", b.mesh({{"POSITION", pos}, {"TEXCOORD_0", uv0}}, -1, 0)}});
+  b.node({{"mesh", b.mesh({{"POSITION", pos}, {"TEXCOORD_0", uv0}}, -1, 1)}});
+  Scene scene;
+  Warnings w;
+  swell::GltfOptions options;
+  options.decode = [](const std::string& name, const unsigned char*, size_t, bool srgb) {
+    swell::TextureImage t;
+    t.path = name;
+    t.width = 1;
+    t.height = 1;
+    t.rgb.assign(3, srgb ? 0.25f : 0.75f);
+    return t;
+  };
+  swell::load_gltf_bytes(b.gltf(), "m.gltf", "", false, glm::mat4(1.0f), scene, w, options);
+  ASSERT_EQ(scene.triangles.size(), 2u);
+  const swell::SceneMaterial& glow = scene.materials[scene.triangles[0].material];
+  const swell::SceneMaterial& dark = scene.materials[scene.triangles[1].material];
+  EXPECT_EQ(glow.emission, glm::vec3(4.0f, 2.0f, 1.0f));
+  ASSERT_GE(glow.emission_texture.image, 0);
+  EXPECT_EQ(scene.textures[static_cast<size_t>(glow.emission_texture.image)].rgb[0], 0.25f);
+  EXPECT_FALSE(dark.is_emissive());
+  EXPECT_FALSE(dark.emission_texture.present());
+  for (const std::string& m : w.messages) EXPECT_EQ(m.find("emissive"), std::string::npos) << m;
+}
+
 TEST(GltfLoader, ReadsCamerasWithTheirNodesTransform) {
   Builder b = one_triangle();
   b.doc["cameras"] =

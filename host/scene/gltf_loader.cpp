@@ -508,12 +508,6 @@ SceneMaterial metallic_roughness_of(GltfReader& r, const GltfMaterialRecord& rec
                                              : SceneMaterial::AlphaMode::opaque;
   m.alpha_cutoff = rec.alpha_cutoff;
   m.alpha_factor = rec.base_color[3];
-  if (rec.emissive_texture >= 0 && is_nonzero(m.emission)) {
-    // Emission that a texture shapes, as a uniform emitter, would be a glowing object.
-    r.warnings.add(r.name + ": " + where +
-                   ": emissiveTexture is not supported yet; the material does not emit");
-    m.emission = glm::vec3(0.0f);
-  }
   // What the material has that swell does not render yet, and what it renders instead.
   std::vector<std::pair<std::string, std::string>> ignored;
   if (rec.normal_texture >= 0) ignored.push_back({"normal maps", "the geometry's normals"});
@@ -562,6 +556,15 @@ int scene_material(GltfReader& r, int index) {
       sm.metallic_roughness_texture =
           texture_slot(r, pbr.metallicRoughnessTexture, pw + "/metallicRoughnessTexture", false);
     }
+  }
+  // The emissive texture (sRGB) multiplies emissiveFactor x strength (section 3.9.3), through its
+  // own sampler and texture coordinates; without emission (emissiveFactor's default is 0) it
+  // changes nothing and is not read.
+  if (index >= 0 && rec.emissive_texture >= 0 && is_nonzero(sm.emission) &&
+      !(r.options.replaced && r.options.replaced(name))) {
+    sm.emission_texture =
+        texture_slot(r, m.materials[static_cast<size_t>(index)].emissiveTexture,
+                     pointer("materials", static_cast<size_t>(index)) + "/emissiveTexture", true);
   }
   const int scene_index = static_cast<int>(r.scene.materials.size());
   r.scene.materials.push_back(sm);

@@ -100,6 +100,15 @@ struct SceneMaterial {
   float alpha_factor = 1.0f;  // in [0, 1]
   TextureSlot alpha_texture;
   bool has_cutouts() const { return alpha_mode != AlphaMode::opaque; }
+  // The texture that multiplies `emission` (glTF emissiveTexture, sRGB; MTL map_Ke). Light
+  // selection weighs such an emitter by the mean of the texture (device_scene.cpp).
+  TextureSlot emission_texture;
+  // The texture that multiplies `glossy` (MTL map_Ks), sRGB like map_Kd.
+  TextureSlot glossy_texture;
+  // MTL map_Pr and map_Pm of a metallic-roughness material: linear texels whose R multiplies
+  // `roughness` and `metallic`.
+  TextureSlot roughness_texture;
+  TextureSlot metallic_texture;
   bool is_emissive() const { return emission.x > 0.0f || emission.y > 0.0f || emission.z > 0.0f; }
 };
 

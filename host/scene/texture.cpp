@@ -36,6 +36,10 @@ TextureImage read_texture_image(const std::filesystem::path& path) {
   return texture_image_from(read_linear_rgb(path), path);
 }
 
+TextureImage read_texture_data(const std::filesystem::path& path) {
+  return texture_image_from(read_linear_rgb(path, false), path);
+}
+
 int add_coverage_texture(Scene& scene, int image) {
   if (image < 0) return -1;
   const TextureImage& source = scene.textures.at(static_cast<size_t>(image));

@@ -23,6 +23,9 @@ TextureImage texture_image_from(Image&& image, const std::filesystem::path& path
 // one, else from its R (a grey mask: MTL map_d), added to scene.textures once per image; returns
 // its index, or -1 for -1. (docs/materials-and-textures.md, "Alpha".)
 int add_coverage_texture(Scene& scene, int image);
+// The same for a texture of data, not colours (MTL map_Pr, map_Pm): integer codes scaled to
+// [0, 1] without the sRGB decoding, float formats as they are.
+TextureImage read_texture_data(const std::filesystem::path& path);
 
 // How the loaders read image files (textures and environment maps): read_texture_image, unless a
 // caller passes another (the fuzzers, which must not read files a random input names). It throws

@@ -46,6 +46,9 @@
 #undef LightSample
 #undef surface_point
 #undef add_emission
+#undef shading_normal_from_textures
+#undef normal_mapped
+#undef bump_mapped
 #undef begin_vertex
 #undef sample_light
 #undef light_sample_weight
@@ -87,6 +90,7 @@
 #undef texel_pair
 #undef texture_rgba
 #undef texture_at_hit
+#undef texture_position
 #undef textured_lanes
 #undef diffuse_albedo
 #undef env_atan2

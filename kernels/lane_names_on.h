@@ -57,6 +57,7 @@
 #define texel_pair texel_pair_lanes
 #define texture_rgba texture_rgba_lanes
 #define texture_at_hit texture_at_hit_lanes
+#define texture_position texture_position_lanes
 #define textured_lanes textured_lanes_lanes
 #define diffuse_albedo diffuse_albedo_lanes
 #define env_atan2 env_atan2_lanes
@@ -84,6 +85,9 @@
 #define LightSample LightSample_lanes
 #define surface_point surface_point_lanes
 #define add_emission add_emission_lanes
+#define shading_normal_from_textures shading_normal_from_textures_lanes
+#define normal_mapped normal_mapped_lanes
+#define bump_mapped bump_mapped_lanes
 #define begin_vertex begin_vertex_lanes
 #define sample_light sample_light_lanes
 #define light_sample_weight light_sample_weight_lanes

@@ -80,10 +80,14 @@ typedef struct ShadowRay {
 
 // The surface point a path's ray hit.
 typedef struct SurfacePoint {
-  lane_vec3 x;         // position, from the barycentrics (more accurate than origin + t * dir)
-  lane_vec3 n;         // unit geometric normal on the side the ray arrived from
-  lane_vec3 ns;        // unit shading normal on that side (n where the triangle is flat)
-  lane_int smooth;     // mask: ns comes from vertex normals and may differ from n
+  lane_vec3 x;      // position, from the barycentrics (more accurate than origin + t * dir)
+  lane_vec3 n;      // unit geometric normal on the side the ray arrived from
+  lane_vec3 ns;     // unit shading normal on that side (n where the triangle is flat)
+  lane_int smooth;  // mask: ns comes from vertex normals or a texture and may differ from n
+  // Mask: ns is the negated normal of the surface's own orientation (the interpolated vertex
+  // normal, or the geometric one where there is none), because the ray arrived from its back;
+  // a tangent frame (normal maps) is built on that orientation.
+  lane_int flipped;
   lane_float cos_out;  // -dot(geometric normal, ray direction): > 0 on the front face
   lane_int material;
 } SurfacePoint;
@@ -128,6 +132,7 @@ SWELL_INLINE SurfacePoint surface_point(const SceneView* scene, lane_int prim, l
   sp.x = v3_add(v3_add(v3_scale(v0, b0), v3_scale(v1, b1)), v3_scale(v2, b2));
   sp.n = v3_select(v3_neg(ng), ng, sp.cos_out > 0.0f);
   sp.ns = sp.n;
+  sp.flipped = !(sp.cos_out > 0.0f);
   lane_int normals = lane_gather_int(SWELL_TRI_NORMALS, prim);
   sp.smooth = alive & (normals >= 0);
   if (lane_any(sp.smooth)) {
@@ -137,9 +142,11 @@ SWELL_INLINE SurfacePoint surface_point(const SceneView* scene, lane_int prim, l
                                     v3_scale(lane_gather_vec3(SWELL_VN_N2, vn), b2));
     lane_float len2 = v3_dot(interpolated, interpolated);
     lane_vec3 ns = v3_scale(interpolated, 1.0f / sqrt(fmax(len2, 1e-30f)));
-    ns = v3_select(ns, v3_neg(ns), v3_dot(ns, sp.n) < 0.0f);  // on the side the ray came from
+    lane_int behind = v3_dot(ns, sp.n) < 0.0f;
+    ns = v3_select(ns, v3_neg(ns), behind);  // on the side the ray came from
     sp.smooth &= (len2 > 0.0f) & (-v3_dot(ns, direction) > 0.0f);
     sp.ns = v3_select(sp.n, ns, sp.smooth);
+    sp.flipped = select(sp.flipped, behind, sp.smooth);
   }
   return sp;
 }
@@ -460,6 +467,192 @@ SWELL_INLINE lane_int end_dark_last_rays(__constant const FrameConstants* fc, la
 #endif
 }
 
+// The shading normal a tangent-space normal map gives (glTF 2.0, 3.9.3, normalTexture; MTL norm),
+// in the lanes of `mapped`: with (x, y, z) = (2 texel - 1) * (scale, scale, 1), the normal
+// normalize(x T + y B + z N) in the frame of the surface's own normal N (sp->ns unflipped), its
+// interpolated vertex tangent T made orthogonal to N (Gram-Schmidt) and the bitangent
+// B = w cross(N, T), w the tangent's sign. A texel that tilts nothing (x = y = 0) leaves the
+// normal as it is, bit for bit. Returns the lanes it changed; *normal holds their new normal.
+SWELL_INLINE lane_int normal_mapped(const SceneView* scene, const SurfacePoint* sp,
+                                    lane_int texture, lane_int uvs, lane_float scale, lane_float b1,
+                                    lane_float b2, lane_int mapped, lane_vec3* normal) {
+#define SWELL_UV_TANGENTS(i) scene->uvs[i].tangents
+  lane_int tangents = lane_gather_int(SWELL_UV_TANGENTS, uvs);
+#undef SWELL_UV_TANGENTS
+  mapped &= tangents >= 0;
+  if (!lane_any(mapped)) return mapped;
+  tangents = select((lane_int)(0), tangents, mapped);
+  lane_float alpha;
+  lane_vec3 texel = texture_at_hit(scene, texture, uvs, b1, b2, &alpha);
+  lane_float x = (2.0f * texel.x - 1.0f) * scale, y = (2.0f * texel.y - 1.0f) * scale;
+  lane_float z = 2.0f * texel.z - 1.0f;
+  mapped &= (x != 0.0f) | (y != 0.0f);
+#define SWELL_TAN_T0(i) scene->tangents[i].t0
+#define SWELL_TAN_T1(i) scene->tangents[i].t1
+#define SWELL_TAN_T2(i) scene->tangents[i].t2
+#define SWELL_TAN_W0(i) scene->tangents[i].t0[3]
+  lane_float b0 = 1.0f - b1 - b2;
+  lane_vec3 t = v3_add(v3_add(v3_scale(lane_gather_vec3(SWELL_TAN_T0, tangents), b0),
+                              v3_scale(lane_gather_vec3(SWELL_TAN_T1, tangents), b1)),
+                       v3_scale(lane_gather_vec3(SWELL_TAN_T2, tangents), b2));
+  lane_float w = lane_gather_float(SWELL_TAN_W0, tangents);
+#undef SWELL_TAN_T0
+#undef SWELL_TAN_T1
+#undef SWELL_TAN_T2
+#undef SWELL_TAN_W0
+  lane_vec3 n = v3_select(sp->ns, v3_neg(sp->ns), sp->flipped);
+  t = v3_sub(t, v3_scale(n, v3_dot(n, t)));
+  lane_float len2 = v3_dot(t, t);
+  // A tangent along the normal (degenerate texture coordinates): any frame, as the tilt has no
+  // direction to follow.
+  lane_vec3 any_t, any_b;
+  orthonormal_basis(n, &any_t, &any_b);
+  t = v3_select(any_t, v3_scale(t, 1.0f / sqrt(fmax(len2, 1e-30f))), len2 > 1e-12f);
+  lane_vec3 b = v3_scale(v3_cross(n, t), select((lane_float)(1.0f), (lane_float)(-1.0f), w < 0.0f));
+  *normal = v3_normalize(v3_add(v3_add(v3_scale(t, x), v3_scale(b, y)), v3_scale(n, z)));
+  return mapped;
+}
+
+// The shading normal a height map gives (bump mapping; MTL map_bump/bump with -bm), in the lanes
+// of `mapped`: the height h = bump_scale * (the texel's mean of R, G and B) displaces the surface
+// along its normal N, and the displaced surface's normal is, to first order (Blinn 1978; the
+// surface-gradient form of Mikkelsen, "Bump Mapping Unparametrized Surfaces on the GPU", 2010,
+// eq. 3, with the texture-space derivatives in place of the screen-space ones)
+//   N' = normalize(|d| N - sign(d) (h_u R1 + h_v R2)),  R1 = dpdv x N,  R2 = N x dpdu,
+//   d = dpdu . R1,
+// with dpdu, dpdv the triangle's position derivatives in its texture coordinates, and h_u, h_v
+// the height's derivatives: central differences one texel apart on the image (exact for a
+// bilinear ramp), chained through the texture's transform. They depend on the texture and the
+// surface only, not on the screen. A flat height (h_u = h_v = 0) leaves the normal as it is, bit
+// for bit. Returns the lanes it changed; *normal holds their new normal.
+SWELL_INLINE lane_int bump_mapped(const SceneView* scene, const SurfacePoint* sp, lane_int prim,
+                                  lane_int texture, lane_int uvs, lane_float scale, lane_float b1,
+                                  lane_float b2, lane_int mapped, lane_vec3* normal) {
+  lane_float s, t;
+  texture_position(scene, texture, uvs, b1, b2, &s, &t);
+#define SWELL_TEX_WIDTH(i) scene->textures[i].width
+#define SWELL_TEX_HEIGHT(i) scene->textures[i].height
+#define SWELL_TEX_M0(i) scene->textures[i].transform[0]
+#define SWELL_TEX_M1(i) scene->textures[i].transform[1]
+#define SWELL_TEX_M3(i) scene->textures[i].transform[3]
+#define SWELL_TEX_M4(i) scene->textures[i].transform[4]
+  lane_float ds =
+      1.0f / lane_convert_float(max(lane_gather_int(SWELL_TEX_WIDTH, texture), (lane_int)(1)));
+  lane_float dt =
+      1.0f / lane_convert_float(max(lane_gather_int(SWELL_TEX_HEIGHT, texture), (lane_int)(1)));
+  lane_float m0 = lane_gather_float(SWELL_TEX_M0, texture);
+  lane_float m1 = lane_gather_float(SWELL_TEX_M1, texture);
+  lane_float m3 = lane_gather_float(SWELL_TEX_M3, texture);
+  lane_float m4 = lane_gather_float(SWELL_TEX_M4, texture);
+#undef SWELL_TEX_WIDTH
+#undef SWELL_TEX_HEIGHT
+#undef SWELL_TEX_M0
+#undef SWELL_TEX_M1
+#undef SWELL_TEX_M3
+#undef SWELL_TEX_M4
+  lane_float alpha;
+  lane_vec3 hs1 = texture_rgba(scene, texture, s + ds, t, &alpha);
+  lane_vec3 hs0 = texture_rgba(scene, texture, s - ds, t, &alpha);
+  lane_vec3 ht1 = texture_rgba(scene, texture, s, t + dt, &alpha);
+  lane_vec3 ht0 = texture_rgba(scene, texture, s, t - dt, &alpha);
+  lane_float dh_ds = (hs1.x + hs1.y + hs1.z - hs0.x - hs0.y - hs0.z) * (scale / (6.0f * ds));
+  lane_float dh_dt = (ht1.x + ht1.y + ht1.z - ht0.x - ht0.y - ht0.z) * (scale / (6.0f * dt));
+  lane_float hu = dh_ds * m0 + dh_dt * m3;
+  lane_float hv = dh_ds * m1 + dh_dt * m4;
+  mapped &= (hu != 0.0f) | (hv != 0.0f);
+  if (!lane_any(mapped)) return mapped;
+    // dpdu, dpdv of the triangle (PBR 3rd ed., section 3.6.2).
+#define SWELL_UV0(i) scene->uvs[i].uv[0]
+#define SWELL_UV1(i) scene->uvs[i].uv[1]
+#define SWELL_UV2(i) scene->uvs[i].uv[2]
+#define SWELL_UV3(i) scene->uvs[i].uv[3]
+#define SWELL_UV4(i) scene->uvs[i].uv[4]
+#define SWELL_UV5(i) scene->uvs[i].uv[5]
+  lane_float u0 = lane_gather_float(SWELL_UV0, uvs), v0 = lane_gather_float(SWELL_UV1, uvs);
+  lane_float du1 = lane_gather_float(SWELL_UV2, uvs) - u0;
+  lane_float dv1 = lane_gather_float(SWELL_UV3, uvs) - v0;
+  lane_float du2 = lane_gather_float(SWELL_UV4, uvs) - u0;
+  lane_float dv2 = lane_gather_float(SWELL_UV5, uvs) - v0;
+#undef SWELL_UV0
+#undef SWELL_UV1
+#undef SWELL_UV2
+#undef SWELL_UV3
+#undef SWELL_UV4
+#undef SWELL_UV5
+  lane_vec3 p0 = lane_gather_vec3(SWELL_TRI_V0, prim);
+  lane_vec3 e1 = v3_sub(lane_gather_vec3(SWELL_TRI_V1, prim), p0);
+  lane_vec3 e2 = v3_sub(lane_gather_vec3(SWELL_TRI_V2, prim), p0);
+  lane_float det = du1 * dv2 - dv1 * du2;
+  mapped &= fabs(det) > 1e-20f;
+  lane_float inv = 1.0f / select((lane_float)(1.0f), det, mapped);
+  lane_vec3 dpdu = v3_scale(v3_sub(v3_scale(e1, dv2), v3_scale(e2, dv1)), inv);
+  lane_vec3 dpdv = v3_scale(v3_sub(v3_scale(e2, du1), v3_scale(e1, du2)), inv);
+  lane_vec3 n = v3_select(sp->ns, v3_neg(sp->ns), sp->flipped);
+  lane_vec3 r1 = v3_cross(dpdv, n), r2 = v3_cross(n, dpdu);
+  lane_float d = v3_dot(dpdu, r1);
+  lane_vec3 gradient = v3_add(v3_scale(r1, hu), v3_scale(r2, hv));
+  lane_vec3 bumped =
+      v3_sub(v3_scale(n, fabs(d)),
+             v3_scale(gradient, select((lane_float)(1.0f), (lane_float)(-1.0f), d < 0.0f)));
+  lane_float len2 = v3_dot(bumped, bumped);
+  mapped &= len2 > 0.0f;
+  *normal = v3_scale(bumped, 1.0f / sqrt(fmax(len2, 1e-30f)));
+  return mapped;
+}
+
+// The shading normal of the lanes of `alive` whose material has a normal map (normal_mapped) or a
+// height map (bump_mapped) and whose triangle has texture coordinates: sp->ns becomes the
+// textured normal, on the side the ray came from, and the lane is marked smooth, so that the
+// geometric normal still decides sides (a direction counts only where both normals put it on the
+// same side: no light leaks through the surface). A textured normal that faces away from the
+// viewer is not used (as surface_point does with vertex normals).
+SWELL_INLINE void shading_normal_from_textures(__constant const FrameConstants* fc,
+                                               const SceneView* scene, lane_int prim, lane_float b1,
+                                               lane_float b2, lane_vec3 direction, lane_int alive,
+                                               SurfacePoint* sp) {
+  if (!fc->has_textures) return;
+#define SWELL_MAT_NORMAL_TEXTURE(i) scene->materials[i].normal_texture
+#define SWELL_MAT_NORMAL_SCALE(i) scene->materials[i].normal_scale
+#define SWELL_MAT_BUMP_TEXTURE(i) scene->materials[i].bump_texture
+#define SWELL_MAT_BUMP_SCALE(i) scene->materials[i].bump_scale
+#define SWELL_TRI_UVS(i) scene->triangles[i].uvs
+  lane_int normal_texture = lane_gather_int(SWELL_MAT_NORMAL_TEXTURE, sp->material);
+  lane_int bump_texture = lane_gather_int(SWELL_MAT_BUMP_TEXTURE, sp->material);
+  if (!lane_any(alive & ((normal_texture >= 0) | (bump_texture >= 0)))) return;
+  lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
+  lane_int normal_uvs = uvs, bump_uvs = uvs;
+  lane_int by_normal = textured_lanes(alive, &normal_texture, &normal_uvs);
+  lane_int by_bump = textured_lanes(alive & !by_normal, &bump_texture, &bump_uvs);
+  lane_vec3 normal = sp->ns;
+  lane_int changed = (lane_int)(0);
+  if (lane_any(by_normal)) {
+    lane_float scale = lane_gather_float(SWELL_MAT_NORMAL_SCALE, sp->material);
+    lane_vec3 mapped;
+    lane_int m =
+        normal_mapped(scene, sp, normal_texture, normal_uvs, scale, b1, b2, by_normal, &mapped);
+    normal = v3_select(normal, mapped, m);
+    changed |= m;
+  }
+  if (lane_any(by_bump)) {
+    lane_float scale = lane_gather_float(SWELL_MAT_BUMP_SCALE, sp->material);
+    lane_vec3 bumped;
+    lane_int m =
+        bump_mapped(scene, sp, prim, bump_texture, bump_uvs, scale, b1, b2, by_bump, &bumped);
+    normal = v3_select(normal, bumped, m);
+    changed |= m;
+  }
+#undef SWELL_MAT_NORMAL_TEXTURE
+#undef SWELL_MAT_NORMAL_SCALE
+#undef SWELL_MAT_BUMP_TEXTURE
+#undef SWELL_MAT_BUMP_SCALE
+#undef SWELL_TRI_UVS
+  if (!lane_any(changed)) return;
+  normal = v3_select(normal, v3_neg(normal), sp->flipped);  // on the side the ray came from
+  changed &= -v3_dot(normal, direction) > 0.0f;
+  sp->ns = v3_select(sp->ns, normal, changed);
+  sp->smooth |= changed;
+}
+
 // The start every path vertex shares (shade_vertex, shade_material_vertex): counts the ray that
 // found the hit, finds the surface point (*sp, and in *prim a triangle index valid in every lane)
 // and adds the emission seen there, then plays Russian roulette for the path's ray (roulette).
@@ -476,6 +669,7 @@ SWELL_INLINE lane_int begin_vertex(__constant const FrameConstants* fc, const Sc
   if (!lane_any(alive)) return alive;
   *prim = select((lane_int)(0), hit.prim, alive);
   *sp = surface_point(scene, *prim, hit.b1, hit.b2, p->direction, alive);
+  shading_normal_from_textures(fc, scene, *prim, hit.b1, hit.b2, p->direction, alive, sp);
   add_emission(fc, scene, hit, *prim, sp, alive, p);
   alive &= bounce <= fc->max_bounces;
   return roulette(fc, bounce - 1, p, alive);

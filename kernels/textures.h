@@ -126,12 +126,12 @@ SWELL_INLINE lane_vec3 texture_rgba(const SceneView* scene, lane_int texture, la
   return v3_add(v3_scale(top, 1.0f - wt), v3_scale(bottom, wt));
 }
 
-// Texture `texture` (an index into the texture table, valid in every lane) at the hit point of
-// barycentrics (b1, b2) on a triangle with the TriangleUVs `uvs` (valid too): the texture
-// coordinates interpolated, mapped to the image by the texture's transform
-// (TextureDesc::transform), and read by texture_rgba. Its alpha goes to *alpha.
-SWELL_INLINE lane_vec3 texture_at_hit(const SceneView* scene, lane_int texture, lane_int uvs,
-                                      lane_float b1, lane_float b2, lane_float* alpha) {
+// The image position (*s, *t) (texture_rgba's) that texture `texture` (an index into the texture
+// table, valid in every lane) reads at the hit point of barycentrics (b1, b2) on a triangle with
+// the TriangleUVs `uvs` (valid too): the texture coordinates interpolated and mapped to the image
+// by the texture's transform (TextureDesc::transform).
+SWELL_INLINE void texture_position(const SceneView* scene, lane_int texture, lane_int uvs,
+                                   lane_float b1, lane_float b2, lane_float* s, lane_float* t) {
 #define SWELL_UV0(i) scene->uvs[i].uv[0]
 #define SWELL_UV1(i) scene->uvs[i].uv[1]
 #define SWELL_UV2(i) scene->uvs[i].uv[2]
@@ -155,18 +155,25 @@ SWELL_INLINE lane_vec3 texture_at_hit(const SceneView* scene, lane_int texture, 
 #define SWELL_TEX_M3(i) scene->textures[i].transform[3]
 #define SWELL_TEX_M4(i) scene->textures[i].transform[4]
 #define SWELL_TEX_M5(i) scene->textures[i].transform[5]
-  lane_float s = lane_gather_float(SWELL_TEX_M0, texture) * u +
-                 lane_gather_float(SWELL_TEX_M1, texture) * v +
-                 lane_gather_float(SWELL_TEX_M2, texture);
-  lane_float t = lane_gather_float(SWELL_TEX_M3, texture) * u +
-                 lane_gather_float(SWELL_TEX_M4, texture) * v +
-                 lane_gather_float(SWELL_TEX_M5, texture);
+  *s = lane_gather_float(SWELL_TEX_M0, texture) * u + lane_gather_float(SWELL_TEX_M1, texture) * v +
+       lane_gather_float(SWELL_TEX_M2, texture);
+  *t = lane_gather_float(SWELL_TEX_M3, texture) * u + lane_gather_float(SWELL_TEX_M4, texture) * v +
+       lane_gather_float(SWELL_TEX_M5, texture);
 #undef SWELL_TEX_M0
 #undef SWELL_TEX_M1
 #undef SWELL_TEX_M2
 #undef SWELL_TEX_M3
 #undef SWELL_TEX_M4
 #undef SWELL_TEX_M5
+}
+
+// Texture `texture` (valid in every lane) at the hit point of barycentrics (b1, b2) on a triangle
+// with the TriangleUVs `uvs` (valid too), read by texture_rgba at texture_position. Its alpha goes
+// to *alpha.
+SWELL_INLINE lane_vec3 texture_at_hit(const SceneView* scene, lane_int texture, lane_int uvs,
+                                      lane_float b1, lane_float b2, lane_float* alpha) {
+  lane_float s, t;
+  texture_position(scene, texture, uvs, b1, b2, &s, &t);
   return texture_rgba(scene, texture, s, t, alpha);
 }
 

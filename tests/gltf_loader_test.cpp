@@ -216,7 +216,7 @@ TEST(GltfLoader, ReadsEveryAccessorKind) {
   }
   EXPECT_EQ(scene.triangles[0].color[0], glm::vec4(1, 0, 0, 1));
   EXPECT_NEAR(scene.triangles[3].color[2].x, 32768.0 / 65535.0, 1e-6);
-  EXPECT_TRUE(contains(w.messages, "TANGENT and COLOR_0 are read but not used yet"));
+  EXPECT_TRUE(contains(w.messages, "COLOR_0 is read but not used yet"));
 }
 
 // Interleaved attributes: one buffer view with a byteStride, accessors at offsets in it.
@@ -758,6 +758,45 @@ TEST(GltfLoader, SharedSamplesMatchTinygltfsView) {
       EXPECT_NEAR(b.hi[a], box.hi[a], tol) << name << " axis " << a;
     }
   }
+}
+
+}  // namespace
+
+namespace {
+
+// normalTexture: a tangent-space normal map read as data (not sRGB), its `scale` kept, and no
+// "not rendered" warning.
+TEST(GltfLoader, ReadsTheNormalTextureAsDataWithItsScale) {
+  Builder b;
+  const int pos = b.accessor(b.view(kTriangle), 5126, 3, "VEC3");
+  const int uv0 = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1}), 5126, 3, "VEC2");
+  b.doc["materials"] =
+      json::array({{{"name", "bumpy"},
+                    {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}},
+                    {"normalTexture", {{"index", 0}, {"scale", 0.25}}}}});
+  b.doc["textures"] = json::array({{{"source", 0}}});
+  b.doc["images"] = json::array({{{"uri", "data:image/png;base64,iVBORw0KGgo="}}});
+  b.node({{"mesh", b.mesh({{"POSITION", pos}, {"TEXCOORD_0", uv0}}, -1, 0)}});
+  Scene scene;
+  Warnings w;
+  swell::GltfOptions options;
+  std::vector<bool> srgb_flags;
+  options.decode = [&srgb_flags](const std::string& name, const unsigned char*, size_t, bool srgb) {
+    srgb_flags.push_back(srgb);
+    swell::TextureImage t;
+    t.path = name;
+    t.width = t.height = 1;
+    t.rgb = {0.5f, 0.5f, 1.0f};
+    return t;
+  };
+  swell::load_gltf_bytes(b.gltf(), "m.gltf", "", false, glm::mat4(1.0f), scene, w, options);
+  const swell::SceneMaterial& m = scene.materials.at(0);
+  ASSERT_TRUE(m.normal_texture.present());
+  EXPECT_FLOAT_EQ(m.normal_scale, 0.25f);
+  // The base colour (sRGB) and the normal map (data) are two textures of the one image.
+  EXPECT_NE(m.normal_texture.image, m.diffuse_texture.image);
+  EXPECT_EQ(srgb_flags, (std::vector<bool>{true, false}));
+  EXPECT_FALSE(contains(w.messages, "normal maps not rendered"));
 }
 
 }  // namespace

@@ -1319,6 +1319,7 @@ struct MtlLoad {
   Scene scene;
   Warnings warnings;
   std::vector<std::filesystem::path> read;
+  std::vector<std::filesystem::path> read_data;  // by ObjTextureOptions::read_data
 };
 MtlLoad load_with_mtl(const std::filesystem::path& dir, const std::string& mtllib_line,
                       const std::string& mtl_name, const std::string& mtl) {
@@ -1334,6 +1335,14 @@ MtlLoad load_with_mtl(const std::filesystem::path& dir, const std::string& mtlli
     t.rgb = {0.5f, 0.5f, 0.5f};
     return t;
   };
+  options.read_data = [&out](const std::filesystem::path& p) {
+    out.read_data.push_back(p);
+    TextureImage t;
+    t.path = p;
+    t.width = t.height = 1;
+    t.rgb = {0.5f, 0.5f, 1.0f};
+    return t;
+  };
   load_obj(dir / "a.obj", glm::mat4(1.0f), out.scene, out.warnings, options);
   return out;
 }
@@ -1345,6 +1354,29 @@ size_t count_containing(const Warnings& w, const std::string& text) {
 }
 
 }  // namespace
+
+// norm is a tangent-space normal map and map_bump/bump a height map with -bm its scale, both
+// read as data (not sRGB), without the "ignored" warnings.
+TEST(LoaderMtlInput, NormAndBumpMapsAreReadAsDataWithTheBumpScale) {
+  const auto dir = fresh_folder("swell_mtl_normal_maps");
+  MtlLoad l = load_with_mtl(dir, "mtllib a.mtl", "a.mtl",
+                            "newmtl m\nKd 1 1 1\nmap_Kd c.png\nmap_bump -bm 0.3 h.png\n");
+  ASSERT_EQ(l.read_data.size(), 1u);
+  EXPECT_EQ(l.read_data[0], dir / "h.png");
+  const SceneMaterial& m = l.scene.materials[0];
+  EXPECT_GE(m.bump_texture.image, 0);
+  EXPECT_NE(m.bump_texture.image, m.diffuse_texture.image);
+  EXPECT_FLOAT_EQ(m.bump_scale, 0.3f);
+  EXPECT_EQ(count_containing(l.warnings, "ignored"), 0u);
+  MtlLoad n = load_with_mtl(dir, "mtllib a.mtl", "a.mtl", "newmtl m\nKd 1 1 1\nnorm n.png\n");
+  ASSERT_EQ(n.read_data.size(), 1u);
+  EXPECT_EQ(n.read_data[0], dir / "n.png");
+  EXPECT_GE(n.scene.materials[0].normal_texture.image, 0);
+  EXPECT_EQ(count_containing(n.warnings, "ignored"), 0u);
+  MtlLoad b = load_with_mtl(dir, "mtllib a.mtl", "a.mtl", "newmtl m\nKd 1 1 1\nbump h.png\n");
+  EXPECT_GE(b.scene.materials[0].bump_texture.image, 0);
+  EXPECT_FLOAT_EQ(b.scene.materials[0].bump_scale, 1.0f);
+}
 
 // Windows exports write `map_Kd textures\wood.png`: the '\' is a folder separator here too.
 TEST(LoaderMtlInput, BackslashTexturePathsAreFound) {
@@ -1393,13 +1425,13 @@ TEST(LoaderMtlInput, MtllibNamesWithSpaces) {
 }
 
 // Every MTL key swell does not use warns once, naming the library and line, tinyobjloader's own
-// keys (map_d, bump, map_Pr, ...) as well as those it does not know; `d 1` (opaque) and Ka (the
+// keys (map_d, map_Pr, ...) as well as those it does not know; `d 1` (opaque) and Ka (the
 // ambient light a path tracer computes) change nothing and are not warned about, and Pr and Pm are
 // read (the metallic-roughness material).
 TEST(LoaderMtlInput, EveryIgnoredKeyWarnsOnceNamingTheMtl) {
   const auto dir = fresh_folder("swell_mtl_keys");
-  const std::vector<std::string> keys = {"map_d", "map_Pr", "map_Pm", "map_Ke", "map_bump",
-                                         "bump",  "norm",   "map_Ks", "map_Ka", "foo"};
+  const std::vector<std::string> keys = {"map_d",  "map_Pr", "map_Pm", "map_Ke",
+                                         "map_Ks", "map_Ka", "foo"};
   std::string mtl = "newmtl m\nKd 1 1 1\nd 1\nKa 0.2 0.2 0.2\n";
   for (const std::string& k : keys) {
     mtl += k + (k[0] == 'm' || k == "bump" || k == "norm" ? " t.png\n" : " 0.5\n");

@@ -154,7 +154,7 @@ TEST(TextureSampling, TransformMapsTextureCoordinatesToTheImage) {
   const float m[6] = {0.0f, 1.0f, 0.25f, 1.0f, 0.0f, 0.0f};  // s = v + 0.25, t = u
   for (int k = 0; k < 6; ++k) swapped.transform[k] = m[k];
   // Vertex 0 at (u, v) = (0.1, 0.9), vertex 1 at (0.6, 0.9), vertex 2 at (0.1, 0.4).
-  TriangleUVs uv{{0.1f, 0.9f, 0.6f, 0.9f, 0.1f, 0.4f}, {0.0f, 0.0f}};
+  TriangleUVs uv{{0.1f, 0.9f, 0.6f, 0.9f, 0.1f, 0.4f}, -1, 0.0f};
   const std::vector<cl_float4> corners = {{{0, 0, 1, 0}}, {{1, 0, 1, 0}}, {{0, 1, 1, 0}}};
   std::vector<TextureDesc> descs = {ramp_desc(SWELL_WRAP_REPEAT, SWELL_FILTER_NEAREST), swapped};
   std::vector<cl_float4> plain = probe.read(descs, 0, corners, uv);

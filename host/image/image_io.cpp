@@ -234,13 +234,13 @@ Image linear_rgb_from(OIIO::ImageInput& in, const std::string& name, bool srgb =
 
 }  // namespace
 
-Image read_linear_rgb(const std::filesystem::path& path) {
+Image read_linear_rgb(const std::filesystem::path& path, bool srgb) {
   // Colours as the file stores them: OIIO would otherwise multiply a PNG's or TGA's colours by
   // their alpha, which swell drops.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
   auto in = open_image(path, &config);
-  return linear_rgb_from(*in, path.string());
+  return linear_rgb_from(*in, path.string(), srgb);
 }
 
 Image decode_linear_rgb(const std::string& name, const unsigned char* bytes, size_t size,

@@ -66,7 +66,9 @@ Image read_image(const std::filesystem::path& path);
 // to R, G and B; alpha and any channel past the third are dropped. Throws swell::Error naming the
 // file when it is missing, a folder or another non-regular file (a FIFO, a device), not an image
 // OIIO reads, truncated or corrupt, or over the limits of check_image_size.
-Image read_linear_rgb(const std::filesystem::path& path);
+// `srgb` false: integer codes are data (a normal or height map), scaled to [0, 1] without the
+// decoding, as decode_linear_rgb's.
+Image read_linear_rgb(const std::filesystem::path& path, bool srgb = true);
 
 // The same decoding of an image file held in memory (a glTF data URI or buffer view): a PNG or a
 // JPEG, told apart by its signature. `name` names it in messages. `srgb` false: the integer codes

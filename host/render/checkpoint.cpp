@@ -68,7 +68,11 @@ nlohmann::json material_identity(const SceneMaterial& m) {
           {"metallic_roughness", m.metallic_roughness},
           {"metallic", m.metallic},
           {"transmission", m.transmission},
-          {"metallic_roughness_texture", texture_identity(m.metallic_roughness_texture)}};
+          {"metallic_roughness_texture", texture_identity(m.metallic_roughness_texture)},
+          {"normal_texture", texture_identity(m.normal_texture)},
+          {"normal_scale", m.normal_scale},
+          {"bump_texture", texture_identity(m.bump_texture)},
+          {"bump_scale", m.bump_scale}};
 }
 
 // Positions, shading normals, uvs and material indices hashed apart, so that a refused resume

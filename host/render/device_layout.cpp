@@ -68,6 +68,10 @@ static_assert(offsetof(TextureDesc, transform) == 32);
 
 static_assert(sizeof(TriangleUVs) == 32);
 static_assert(offsetof(TriangleUVs, uv) == 0);
+static_assert(offsetof(TriangleUVs, tangents) == 24);
+static_assert(sizeof(VertexTangents) == 48);
+static_assert(offsetof(VertexTangents, t1) == 16);
+static_assert(offsetof(VertexTangents, t2) == 32);
 
 static_assert(sizeof(VertexNormals) == 48);
 static_assert(offsetof(VertexNormals, n1) == 12);

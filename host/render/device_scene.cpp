@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "render/tangents.h"
 
 namespace swell {
 
@@ -484,6 +485,11 @@ std::vector<TextureDesc> bind_textures(const Scene& scene, const std::vector<int
     const SceneMaterial& m = scene.materials[i];
     mats[i].diffuse_texture = table.index_of(m.diffuse_texture);
     mats[i].mr_texture = m.metallic_roughness ? table.index_of(m.metallic_roughness_texture) : -1;
+    // A normal map, else a height map: a material has one way to perturb its normal.
+    mats[i].normal_texture = table.index_of(m.normal_texture);
+    mats[i].normal_scale = m.normal_scale;
+    mats[i].bump_texture = m.normal_texture.present() ? -1 : table.index_of(m.bump_texture);
+    mats[i].bump_scale = m.bump_scale;
   }
   constants.has_textures = !table.descs().empty();
   return table.descs();
@@ -491,7 +497,8 @@ std::vector<TextureDesc> bind_textures(const Scene& scene, const std::vector<int
 
 // Whether a material looks up any texture (its triangles need their texture coordinates).
 bool has_texture(const ::Material& m) {
-  return m.diffuse_texture >= 0 || m.mr_texture >= 0;
+  return m.diffuse_texture >= 0 || m.mr_texture >= 0 || m.normal_texture >= 0 ||
+         m.bump_texture >= 0;
 }
 
 // Texture coordinates, only for the triangles a texture is looked up on (ShadingTriangle::uvs
@@ -505,6 +512,7 @@ std::vector<TriangleUVs> triangle_uvs(const Scene& scene, const std::vector<::Ma
     if (!t.has_uvs || !has_texture(m)) continue;
     tris[i].uvs = static_cast<int>(uv_data.size());
     TriangleUVs uv{};
+    uv.tangents = -1;  // vertex_tangents sets those of the normal-mapped triangles
     for (int v = 0; v < 3; ++v) {
       uv.uv[2 * v] = t.uv[v].x;
       uv.uv[2 * v + 1] = t.uv[v].y;
@@ -548,6 +556,7 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   const std::vector<TextureDesc> texture_table =
       bind_textures(scene, image_offset, mats, constants);
   std::vector<TriangleUVs> uv_data = triangle_uvs(scene, mats, tris);
+  std::vector<VertexTangents> tangent_data = vertex_tangents(scene, mats, tris, uv_data);
   all_diffuse = all_triangles_diffuse(scene, mats);
   nodes = upload(device, bvh.nodes, bytes);
   blocks = upload(device, bvh.blocks, bytes);
@@ -558,6 +567,7 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   normals = upload(device, vertex_normals, bytes);
   uvs = upload(device, uv_data, bytes);
   textures = upload(device, texture_table, bytes);
+  tangents = upload(device, tangent_data, bytes);
   texels = upload(device, texel_data, bytes);
   env_cdf = upload(device, cdf, bytes);
 }

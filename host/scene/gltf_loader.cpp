@@ -436,7 +436,6 @@ SceneMaterial metallic_roughness_of(GltfReader& r, const GltfMaterialRecord& rec
   }
   // What the material has that swell does not render yet, and what it renders instead.
   std::vector<std::pair<std::string, std::string>> ignored;
-  if (rec.normal_texture >= 0) ignored.push_back({"normal maps", "the geometry's normals"});
   if (rec.alpha_mode != "OPAQUE") ignored.push_back({"alphaMode " + rec.alpha_mode, "opaque"});
   if (rec.thickness > 0.0f) ignored.push_back({"KHR_materials_volume", "thin-walled"});
   for (const auto& [what, instead] : ignored) {
@@ -484,6 +483,15 @@ int scene_material(GltfReader& r, int index) {
                            "/pbrMetallicRoughness/metallicRoughnessTexture";
     const int image = texture_image(r, rec.metallic_roughness_texture, tw);
     if (image >= 0) sm.metallic_roughness_texture.image = scene_texture(r, image, false);
+  }
+  // A tangent-space normal map of linear texels whose XY `scale` multiplies (section 3.9.3).
+  if (rec.normal_texture >= 0 && !(r.options.replaced && r.options.replaced(name))) {
+    const std::string tw = pointer("materials", static_cast<size_t>(index)) + "/normalTexture";
+    const int image = texture_image(r, rec.normal_texture, tw);
+    if (image >= 0) {
+      sm.normal_texture.image = scene_texture(r, image, false);
+      sm.normal_scale = rec.normal_scale;
+    }
   }
   const int scene_index = static_cast<int>(r.scene.materials.size());
   r.scene.materials.push_back(sm);
@@ -622,10 +630,8 @@ void add_primitive(GltfReader& r, size_t mesh, size_t prim, const glm::mat4& wor
   }
   d.has_uvs = read_attribute(r, p, "TEXCOORD_" + std::to_string(d.uv.tex_coord), where,
                              {TINYGLTF_TYPE_VEC2}, n, d.uvs);
-  if (d.has_tangents || d.has_colors) {
-    r.warn_once("tangents",
-                "TANGENT and COLOR_0 are read but not used yet (no normal maps or "
-                "vertex colours in the kernels yet)");
+  if (d.has_colors) {
+    r.warn_once("colors", "COLOR_0 is read but not used yet (no vertex colours in the kernels)");
   }
   d.indices = triangle_corners(r, p, mode, n, where);
 

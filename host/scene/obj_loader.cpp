@@ -255,8 +255,30 @@ SceneMaterial to_scene_material(const tinyobj::material_t& m, const std::set<std
   return mat;
 }
 
-// Reads the map_Kd texture of every material of this file that a face uses and the caller does
-// not replace, into scene.textures (add_texture: once per file, a warning when it cannot).
+// A texture statement swell reads: its keys, the slot it fills, and whether its texels are
+// colours (sRGB-encoded in 8-bit files) or data (normal and height maps, read as they are).
+struct MtlTextureKey {
+  std::vector<std::string> keys;
+  TextureSlot SceneMaterial::*slot;
+  bool colour;
+  const char* fallback;  // what the material renders where the texture cannot be read
+};
+
+const std::vector<MtlTextureKey>& mtl_texture_keys() {
+  static const std::vector<MtlTextureKey> keys = {
+      {{"map_Kd"}, &SceneMaterial::diffuse_texture, true, "its diffuse colour alone"},
+      {{"norm"}, &SceneMaterial::normal_texture, false, "its geometry's normals"},
+      {{"map_bump", "map_Bump", "bump"},
+       &SceneMaterial::bump_texture,
+       false,
+       "its geometry's normals"},
+  };
+  return keys;
+}
+
+// Reads the map_Kd, norm and map_bump/bump textures of every material of this file that a face
+// uses and the caller does not replace, into scene.textures (add_texture: once per file, a warning
+// when it cannot). A bump map's -bm scales its heights (SceneMaterial::bump_scale).
 void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialLibrary>& libraries,
                    const std::vector<MtlMaterialInfo>& given,
                    const std::vector<int>& material_index, const std::string& name, Scene& scene,
@@ -269,39 +291,64 @@ void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialL
     }
   }
   for (size_t i = 0; i < materials.size(); ++i) {
+    if (i >= given.size() || !used[i]) continue;
     const tinyobj::material_t& m = materials[i];
-    const bool has_map_kd = i < given.size() && given[i].keys.count("map_Kd") > 0;
-    if (!has_map_kd || !used[i]) continue;
+    const MtlMaterialInfo& info = given[i];
     SceneMaterial& mat = scene.materials[static_cast<size_t>(material_index[i])];
     if (options.replaced && options.replaced(mat.name)) continue;
-    const MtlMaterialInfo& info = given[i];
-    // The line of the map_Kd in its own library, so the message points at it.
-    std::string where = name;
-    std::filesystem::path folder;
-    if (info.library < libraries.size()) {
-      where = libraries[info.library].path.string();
-      folder = libraries[info.library].path.parent_path();
+    for (const MtlTextureKey& kind : mtl_texture_keys()) {
+      std::string key;
+      for (const std::string& k : kind.keys) {
+        if (info.keys.count(k) > 0) key = k;
+      }
+      if (key.empty()) continue;
+      const bool diffuse = kind.slot == &SceneMaterial::diffuse_texture;
+      const bool bump = kind.slot == &SceneMaterial::bump_texture;
+      const std::string& texname_raw =
+          diffuse ? m.diffuse_texname : (bump ? m.bump_texname : m.normal_texname);
+      const tinyobj::texture_option_t& opt =
+          diffuse ? m.diffuse_texopt : (bump ? m.bump_texopt : m.normal_texopt);
+      // The line of the statement in its own library, so the message points at it.
+      std::string where = name;
+      std::filesystem::path folder;
+      if (info.library < libraries.size()) {
+        where = libraries[info.library].path.string();
+        folder = libraries[info.library].path.parent_path();
+      }
+      const int line =
+          diffuse ? info.map_kd_line : (info.key_line.count(key) ? info.key_line.at(key) : 0);
+      if (line > 0) {
+        // Appended in two steps: GCC 12 warns falsely (-Wrestrict) about ":" + std::to_string().
+        where += ':';
+        where += std::to_string(line);
+      }
+      // Windows exports separate folders with '\\': on this side, '/' (normalised_mtl_text has
+      // done it before tinyobjloader read the line).
+      const std::string texname = trim(texname_raw);
+      where += ": " + key + " '" + texname + "' of material '" + mat.name + "'";
+      if (texname.empty()) {
+        warnings.add(where + ": no file name; the material uses " + kind.fallback);
+        continue;
+      }
+      if (has_placement_options(opt)) {
+        warnings.add(where +
+                     ": options -s, -o, -t and -clamp are ignored (the texture repeats at the vt)");
+      }
+      std::filesystem::path file(texname);
+      if (file.is_relative()) file = folder / file;
+      if (kind.colour) {
+        (mat.*kind.slot).image = add_texture(scene, file, where, warnings, options.read);
+      } else {
+        // The same file read as data is another texture than read as colour (add_texture shares
+        // textures by their path).
+        std::filesystem::path data_path = file;
+        data_path += "#linear";
+        (mat.*kind.slot).image = add_texture(
+            scene, data_path, where, warnings,
+            [&options, &file](const std::filesystem::path&) { return options.read_data(file); });
+      }
+      if (bump) mat.bump_scale = static_cast<float>(opt.bump_multiplier);
     }
-    if (info.map_kd_line > 0) {
-      // Appended in two steps: GCC 12 warns falsely (-Wrestrict) about ":" + std::to_string().
-      where += ':';
-      where += std::to_string(info.map_kd_line);
-    }
-    // Windows exports separate folders with '\\': on this side, '/' (normalised_mtl_text has
-    // done it before tinyobjloader read the line).
-    const std::string texname = trim(m.diffuse_texname);
-    where += ": map_Kd '" + texname + "' of material '" + mat.name + "'";
-    if (texname.empty()) {
-      warnings.add(where + ": no file name; the material uses its diffuse colour alone");
-      continue;
-    }
-    if (has_placement_options(m.diffuse_texopt)) {
-      warnings.add(where +
-                   ": options -s, -o, -t and -clamp are ignored (the texture repeats at the vt)");
-    }
-    std::filesystem::path file(texname);
-    if (file.is_relative()) file = folder / file;
-    mat.diffuse_texture.image = add_texture(scene, file, where, warnings, options.read);
   }
 }
 
@@ -395,8 +442,9 @@ bool is_blender_mtl(const std::string& text) {
 // The MTL keys swell reads (to_scene_material, to_metallic_roughness, load_textures; newmtl starts
 // a material).
 bool is_used_mtl_key(const std::string& key) {
-  static const std::set<std::string> used = {"Kd", "Ks",    "Ke",     "Ns", "Ni",
-                                             "Tf", "illum", "map_Kd", "Pr", "Pm"};
+  static const std::set<std::string> used = {"Kd",   "Ks",       "Ke",       "Ns",  "Ni",
+                                             "Tf",   "illum",    "map_Kd",   "Pr",  "Pm",
+                                             "norm", "map_bump", "map_Bump", "bump"};
   return used.count(key) > 0;
 }
 
@@ -407,10 +455,6 @@ std::string ignored_key_reason(const std::string& key) {
       {"d", "dissolve (alpha) is not supported yet"},
       {"Tr", "transparency (alpha) is not supported yet"},
       {"map_d", "alpha textures are not supported yet (support is in progress)"},
-      {"map_bump", "bump maps are not supported yet (support is in progress)"},
-      {"map_Bump", "bump maps are not supported yet (support is in progress)"},
-      {"bump", "bump maps are not supported yet (support is in progress)"},
-      {"norm", "normal maps are not supported yet (support is in progress)"},
       {"disp", "displacement is not supported"},
       {"decal", "decal textures are not supported"},
       {"refl", "reflection maps are not supported"},

@@ -36,6 +36,9 @@ namespace swell {
 // keeps its colour alone.
 struct ObjTextureOptions {
   ImageReader read = read_texture_image;
+  // How it reads a texture of data, not colours (norm, map_bump): integer codes scaled to [0, 1]
+  // without the sRGB decoding.
+  ImageReader read_data = read_data_texture_image;
   // Materials whose texture is not read because the caller replaces them (load_scene: a scene
   // file's "materials" entry of that name, or an objs[i].material); empty: none.
   std::function<bool(const std::string& material)> replaced;

@@ -84,6 +84,13 @@ struct SceneMaterial {
   // A texture of linear texels whose B multiplies `metallic` and whose G multiplies `roughness`
   // (glTF's metallicRoughnessTexture).
   TextureSlot metallic_roughness_texture;
+  // Shading normals from a texture of linear texels (docs/materials-and-textures.md, "Normal and
+  // bump maps"): a tangent-space normal map (glTF normalTexture, MTL norm) whose XY normal_scale
+  // multiplies, else a height map (MTL map_bump/bump) whose heights bump_scale (-bm) multiplies.
+  TextureSlot normal_texture;
+  float normal_scale = 1.0f;
+  TextureSlot bump_texture;
+  float bump_scale = 1.0f;
   bool is_emissive() const { return emission.x > 0.0f || emission.y > 0.0f || emission.z > 0.0f; }
 };
 
@@ -103,7 +110,8 @@ struct Triangle {
   glm::vec2 uv[3]{};
   // glTF TANGENT at the vertices (xyz transformed like positions and normalised, w the sign of the
   // bitangent, cross(n, t.xyz) * w) and COLOR_0 (linear RGBA), when the file has them. Read and
-  // kept for the normal maps and the metallic-roughness material; the kernels do not use them yet.
+  // kept for the normal maps (tangents, host/render/tangents.h) and the metallic-roughness
+  // material.
   bool has_tangents = false;
   glm::vec4 tangent[3]{};
   bool has_colors = false;

@@ -17,16 +17,23 @@ std::filesystem::path identity_of(const std::filesystem::path& path) {
   return ec ? path.lexically_normal() : p;
 }
 
-}  // namespace
-
-TextureImage read_texture_image(const std::filesystem::path& path) {
-  Image image = read_linear_rgb(path);
+TextureImage texture_image_of(const std::filesystem::path& path, Image image) {
   TextureImage t;
   t.path = path;
   t.width = image.width;
   t.height = image.height;
   t.rgb = std::move(image.pixels);
   return t;
+}
+
+}  // namespace
+
+TextureImage read_texture_image(const std::filesystem::path& path) {
+  return texture_image_of(path, read_linear_rgb(path));
+}
+
+TextureImage read_data_texture_image(const std::filesystem::path& path) {
+  return texture_image_of(path, read_linear_rgb(path, false));
 }
 
 namespace {

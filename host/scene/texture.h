@@ -14,6 +14,10 @@ namespace swell {
 // formats are sRGB and decoded, float formats are linear). Throws swell::Error naming the file.
 TextureImage read_texture_image(const std::filesystem::path& path);
 
+// The same for an image of data (a normal or height map): integer codes are scaled to [0, 1]
+// without the sRGB decoding; float formats are read as they are.
+TextureImage read_data_texture_image(const std::filesystem::path& path);
+
 // How the loaders read image files (textures and environment maps): read_texture_image, unless a
 // caller passes another (the fuzzers, which must not read files a random input names). It throws
 // swell::Error naming the file when it cannot.

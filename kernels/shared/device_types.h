@@ -132,8 +132,20 @@ typedef struct ShadingTriangle {
 // indexed by ShadingTriangle::uvs (32 bytes).
 typedef struct TriangleUVs {
   float uv[6];  // u0, v0, u1, v1, u2, v2
-  float pad[2];
+  // Index of the triangle's VertexTangents, or -1: only a triangle whose material has a normal
+  // map has them (a normal map needs texture coordinates, so they are indexed from here).
+  int tangents;
+  float pad;
 } TriangleUVs;
+
+// Tangents at a triangle's vertices for its normal map (48 bytes): xyz the unit tangent (the
+// direction of increasing u), w the sign of the bitangent, B = w cross(N, T) (glTF 2.0's TANGENT;
+// generated from the texture coordinates where the file has none, host/render/tangents.cpp).
+typedef struct VertexTangents {
+  float t0[4];
+  float t1[4];
+  float t2[4];
+} VertexTangents;
 
 // How a texture reads its image (TextureDesc), as glTF 2.0's samplers (section 5.26): wrap_s and
 // wrap_t, and the magnification filter (swell filters minified lookups the same way).

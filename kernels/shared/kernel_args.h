@@ -27,7 +27,8 @@
 // sampling picks a point in it (environment.h). env_cdf: environment sampling's cumulative
 // distributions, env_height entries for the rows (the marginal), then env_width entries for each
 // row (the conditionals). delta_lights: the punctual lights that the emitter table's entries with a
-// negative triangle name.
+// negative triangle name. tangents: the vertex tangents of the normal-mapped triangles
+// (TriangleUVs::tangents).
 #define SWELL_SCENE_BUFFERS(S)  \
   S(ShadingTriangle, triangles) \
   S(Material, materials)        \
@@ -37,7 +38,8 @@
   S(TriangleUVs, uvs)           \
   S(TextureDesc, textures)      \
   S(float4, texels)             \
-  S(float, env_cdf)
+  S(float, env_cdf)              \
+  S(VertexTangents, tangents)
 
 // The path state, structure of arrays (host/render/pipeline.h, PathBuffers, allocates each with
 // these names; kernels/shared/path_state.h says what the w components hold). P(type, name,

@@ -27,6 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     swell::ObjTextureOptions textures;
     textures.read = fake_image;
+    textures.read_data = fake_image;
     swell::load_obj_text(obj, {swell::MaterialLibrary{"fuzz.mtl", mtl}}, "fuzz.obj",
                          glm::mat4(1.0f), scene, warnings, textures);
   } catch (const swell::Error&) {

@@ -41,6 +41,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
               "map_Kd wood.png\n";
           swell::ObjTextureOptions textures;
           textures.read = fake_image;
+          textures.read_data = fake_image;
           swell::load_obj_text(kObj, {swell::MaterialLibrary{"fuzz.mtl", kMtl}}, "fuzz.obj",
                                o.matrix(), scene, w, textures);
         },

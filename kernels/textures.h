@@ -126,19 +126,19 @@ SWELL_INLINE lane_vec3 texture_rgba(const SceneView* scene, lane_int texture, la
   return v3_add(v3_scale(top, 1.0f - wt), v3_scale(bottom, wt));
 }
 
-// Texture `texture` (an index into the texture table, valid in every lane) at the hit point of
-// barycentrics (b1, b2) on a triangle with the TriangleUVs `uvs` (valid too): the texture
-// coordinates interpolated, mapped to the image by the texture's transform
-// (TextureDesc::transform), and read by texture_rgba. Its alpha goes to *alpha.
-SWELL_INLINE lane_vec3 texture_at_hit(const SceneView* scene, lane_int texture, lane_int uvs,
-                                      lane_float b1, lane_float b2, lane_float* alpha) {
+// The image position (*s, *t) (texture_rgba's) that texture `texture` (an index into the texture
+// table, valid in every lane) reads at the hit point of barycentrics (b1, b2) on a triangle with
+// the TriangleUVs `uvs` (valid too): the texture coordinates interpolated and mapped to the image
+// by the texture's transform (TextureDesc::transform).
+SWELL_INLINE void texture_position(const SceneView* scene, lane_int texture, lane_int uvs,
+                                   lane_float b1, lane_float b2, lane_float* s, lane_float* t) {
 #define SWELL_TEX_SET(i) scene->textures[i].texcoord
-  // The first float of the texture's set: set s of TriangleUVs i is at uv[6 s], read as one float
-  // array (TriangleUVs is floats only).
+  // The first float of the texture's set: set s of TriangleUVs i is at uv[6 s], read through a
+  // float pointer with the struct's stride in floats (its uv array comes first).
   lane_int set =
       clamp(lane_gather_int(SWELL_TEX_SET, texture), (lane_int)(0), (lane_int)(SWELL_UV_SETS - 1));
 #undef SWELL_TEX_SET
-  lane_int base = uvs * (6 * SWELL_UV_SETS) + set * 6;
+  lane_int base = uvs * (lane_int)(sizeof(TriangleUVs) / sizeof(float)) + set * 6;
 #define SWELL_UV(i) ((__global const float*)scene->uvs)[i]
   lane_float b0 = 1.0f - b1 - b2;
   lane_float u = b0 * lane_gather_float(SWELL_UV, base) +
@@ -154,18 +154,25 @@ SWELL_INLINE lane_vec3 texture_at_hit(const SceneView* scene, lane_int texture, 
 #define SWELL_TEX_M3(i) scene->textures[i].transform[3]
 #define SWELL_TEX_M4(i) scene->textures[i].transform[4]
 #define SWELL_TEX_M5(i) scene->textures[i].transform[5]
-  lane_float s = lane_gather_float(SWELL_TEX_M0, texture) * u +
-                 lane_gather_float(SWELL_TEX_M1, texture) * v +
-                 lane_gather_float(SWELL_TEX_M2, texture);
-  lane_float t = lane_gather_float(SWELL_TEX_M3, texture) * u +
-                 lane_gather_float(SWELL_TEX_M4, texture) * v +
-                 lane_gather_float(SWELL_TEX_M5, texture);
+  *s = lane_gather_float(SWELL_TEX_M0, texture) * u + lane_gather_float(SWELL_TEX_M1, texture) * v +
+       lane_gather_float(SWELL_TEX_M2, texture);
+  *t = lane_gather_float(SWELL_TEX_M3, texture) * u + lane_gather_float(SWELL_TEX_M4, texture) * v +
+       lane_gather_float(SWELL_TEX_M5, texture);
 #undef SWELL_TEX_M0
 #undef SWELL_TEX_M1
 #undef SWELL_TEX_M2
 #undef SWELL_TEX_M3
 #undef SWELL_TEX_M4
 #undef SWELL_TEX_M5
+}
+
+// Texture `texture` (valid in every lane) at the hit point of barycentrics (b1, b2) on a triangle
+// with the TriangleUVs `uvs` (valid too), read by texture_rgba at texture_position. Its alpha goes
+// to *alpha.
+SWELL_INLINE lane_vec3 texture_at_hit(const SceneView* scene, lane_int texture, lane_int uvs,
+                                      lane_float b1, lane_float b2, lane_float* alpha) {
+  lane_float s, t;
+  texture_position(scene, texture, uvs, b1, b2, &s, &t);
   return texture_rgba(scene, texture, s, t, alpha);
 }
 

@@ -73,7 +73,11 @@ nlohmann::json material_identity(const SceneMaterial& m) {
       {"emission_texture", texture_identity(m.emission_texture)},
       {"glossy_texture", texture_identity(m.glossy_texture)},
       {"roughness_texture", texture_identity(m.roughness_texture)},
-      {"metallic_texture", texture_identity(m.metallic_texture)}};
+      {"metallic_texture", texture_identity(m.metallic_texture)},
+      {"normal_texture", texture_identity(m.normal_texture)},
+      {"normal_scale", m.normal_scale},
+      {"bump_texture", texture_identity(m.bump_texture)},
+      {"bump_scale", m.bump_scale}};
   // Coverage only where there is some, so an opaque material's identity is what it was.
   if (m.has_cutouts()) {
     j["alpha"] = {{"mode", m.alpha_mode == SceneMaterial::AlphaMode::mask ? "mask" : "blend"},

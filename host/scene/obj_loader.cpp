@@ -306,8 +306,9 @@ void load_alpha(const tinyobj::material_t& m, const MtlMaterialInfo& info,
 }
 
 // A texture statement swell reads: its key, tinyobjloader's file name and options of it, the
-// slot it fills, whether its texels are colours (sRGB-decoded 8-bit) or data (map_Pr, map_Pm:
-// linear), and which materials have the slot (the lobe or material it multiplies).
+// slot it fills, whether its texels are colours (sRGB-decoded 8-bit) or data (map_Pr, map_Pm,
+// norm, map_bump: linear), and which materials have the slot (the lobe or material it
+// multiplies).
 struct MtlTextureKey {
   const char* key;
   const std::string tinyobj::material_t::*texname;
@@ -332,11 +333,22 @@ const MtlTextureKey kMtlTextureKeys[] = {
     {"map_Pm", &tinyobj::material_t::metallic_texname, &tinyobj::material_t::metallic_texopt,
      &SceneMaterial::metallic_texture, false,
      [](const SceneMaterial& m) { return m.metallic_roughness; }},
+    // A tangent-space normal map, else a height map (docs/materials-and-textures.md, "Normal and
+    // bump maps"); tinyobjloader reads all three spellings of the bump map into bump_texname.
+    {"norm", &tinyobj::material_t::normal_texname, &tinyobj::material_t::normal_texopt,
+     &SceneMaterial::normal_texture, false, [](const SceneMaterial&) { return true; }},
+    {"map_bump", &tinyobj::material_t::bump_texname, &tinyobj::material_t::bump_texopt,
+     &SceneMaterial::bump_texture, false, [](const SceneMaterial&) { return true; }},
+    {"map_Bump", &tinyobj::material_t::bump_texname, &tinyobj::material_t::bump_texopt,
+     &SceneMaterial::bump_texture, false, [](const SceneMaterial&) { return true; }},
+    {"bump", &tinyobj::material_t::bump_texname, &tinyobj::material_t::bump_texopt,
+     &SceneMaterial::bump_texture, false, [](const SceneMaterial&) { return true; }},
 };
 
 // Reads the textures (kMtlTextureKeys) of every material of this file that a face uses and the
 // caller does not replace, into scene.textures (add_texture: once per file, a warning when it
-// cannot), and the materials' coverage (load_alpha). A texture whose lobe the material does not
+// cannot), and the materials' coverage (load_alpha). A bump map's -bm scales its heights
+// (SceneMaterial::bump_scale). A texture whose lobe the material does not
 // have (map_Ks beside Ks 0, map_Ke without emission, map_Pr of a material without Pr or Pm) is not
 // read, with a warning.
 void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialLibrary>& libraries,
@@ -410,6 +422,8 @@ void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialL
               return t;
             });
       }
+      if (k.slot == &SceneMaterial::bump_texture)
+        mat.bump_scale = static_cast<float>((m.*k.texopt).bump_multiplier);
     }
     load_alpha(m, info, libraries, name, mat, scene, warnings, options);
   }
@@ -506,8 +520,9 @@ bool is_blender_mtl(const std::string& text) {
 // a material).
 bool is_used_mtl_key(const std::string& key) {
   static const std::set<std::string> used = {
-      "Kd",     "Ks",     "Ke",     "Ns", "Ni", "Tf", "illum", "map_Kd", "map_Ke",
-      "map_Ks", "map_Pr", "map_Pm", "Pr", "Pm", "d",  "Tr",    "map_d"};
+      "Kd",     "Ks",     "Ke",     "Ns",     "Ni",       "Tf",       "illum",
+      "map_Kd", "map_Ke", "map_Ks", "map_Pr", "map_Pm",   "Pr",       "Pm",
+      "d",      "Tr",     "map_d",  "norm",   "map_bump", "map_Bump", "bump"};
   return used.count(key) > 0;
 }
 
@@ -515,10 +530,6 @@ bool is_used_mtl_key(const std::string& key) {
 std::string ignored_key_reason(const std::string& key) {
   static const std::map<std::string, std::string> known = {
       {"map_Ka", "ambient texture: a path tracer finds the ambient light itself"},
-      {"map_bump", "bump maps are not supported yet (support is in progress)"},
-      {"map_Bump", "bump maps are not supported yet (support is in progress)"},
-      {"bump", "bump maps are not supported yet (support is in progress)"},
-      {"norm", "normal maps are not supported yet (support is in progress)"},
       {"disp", "displacement is not supported"},
       {"decal", "decal textures are not supported"},
       {"refl", "reflection maps are not supported"},

@@ -36,7 +36,8 @@ namespace swell {
 // keeps its colour alone.
 struct ObjTextureOptions {
   ImageReader read = read_texture_image;
-  // How data textures (map_Pr, map_Pm: linear, not sRGB) are read.
+  // How it reads a texture of data, not colours (map_Pr, map_Pm, norm, map_bump): integer codes
+  // scaled to [0, 1] without the sRGB decoding.
   ImageReader read_data = read_texture_data;
   // Materials whose texture is not read because the caller replaces them (load_scene: a scene
   // file's "materials" entry of that name, or an objs[i].material); empty: none.

@@ -972,8 +972,9 @@ TEST(SceneFileMaterials, BadEntriesFailNamingTheKey) {
       {R"("materials": {"m": {"emission": [1e39, 0, 0]}})",
        "\"materials.m.emission\" must be finite"},
       {R"("materials": {"m": {"shiny": [1, 1, 1]}})",
-       "\"materials.m.shiny\" is not a known key (known: diffuse, diffuse_texture, emission, "
-       "glass, glass_roughness, glossy, ior, mirror, roughness)"},
+       "\"materials.m.shiny\" is not a known key (known: alpha, alpha_cutoff, alpha_mode, "
+       "alpha_texture, diffuse, diffuse_texture, emission, glass, glass_roughness, glossy, ior, "
+       "mirror, roughness)"},
       {R"("materials": {"m": [1, 1, 1]})", "\"materials.m\" must be an object of lobes"},
       {R"("materials": [{"diffuse": [1, 1, 1]}])", "\"materials\" must be an object"},
       {R"("materials": {"m": {}}, "objs": [{"path": "a.obj", "material": "n"}])",

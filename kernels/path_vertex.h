@@ -314,8 +314,9 @@ SWELL_INLINE lane_int sample_light(__constant const FrameConstants* fc, const Sc
     }
     // Le at y, which an emission texture varies: y's barycentrics, which the solid-angle sample
     // does not give, from its position (the areas of the sub-triangles, by the normal equations
-    // of y - l0 = b1 e1 + b2 e2; Ericson, "Real-Time Collision Detection", 3.4).
-    if (lane_any(by_solid_angle)) {
+    // of y - l0 = b1 e1 + b2 e2; Ericson, "Real-Time Collision Detection", 3.4). Without textures
+    // emitted_radiance reads no barycentrics, so the hot path skips them.
+    if (fc->has_textures && lane_any(by_solid_angle)) {
       lane_vec3 e1 = v3_sub(l1, l0), e2 = v3_sub(l2, l0), d = v3_sub(y, l0);
       lane_float d11 = v3_dot(e1, e1), d12 = v3_dot(e1, e2), d22 = v3_dot(e2, e2);
       lane_float dd1 = v3_dot(d, e1), dd2 = v3_dot(d, e2);

@@ -91,6 +91,7 @@
 #undef shade_material_vertex
 #undef texels_bilinear
 #undef texel_pair
+#undef texel_rgba
 #undef texture_rgba
 #undef texture_at_hit
 #undef texture_position

@@ -55,6 +55,7 @@
 // textures.h, environment.h
 #define texels_bilinear texels_bilinear_lanes
 #define texel_pair texel_pair_lanes
+#define texel_rgba texel_rgba_lanes
 #define texture_rgba texture_rgba_lanes
 #define texture_at_hit texture_at_hit_lanes
 #define texture_position texture_position_lanes

@@ -1,9 +1,10 @@
 // Texture lookups: the texture table's samplers (wrap modes, filters, transforms) over the texel
 // buffer, and a material's textured diffuse colour.
 //
-// Texels are linear (8-bit files were decoded from sRGB on the host before anything filters
-// them, as pbrt does), so filtering averages radiometric values. Texel (i, j) of a width x height
-// image covers [i, i + 1) x [j, j + 1) in texel units, with row 0 the image's top row.
+// Texels are decoded to linear values before anything filters them (8-bit ones through the
+// texel_decode table, texel_rgba), as pbrt does, so filtering averages radiometric values. Texel
+// (i, j) of a width x height image covers [i, i + 1) x [j, j + 1) in texel units, with row 0 the
+// image's top row.
 //
 // Written for a lane width (lanes.h); included by shading.h once per width, so no include guard.
 // swell: expanded at every include
@@ -78,6 +79,48 @@ SWELL_INLINE void texel_pair(lane_float s, lane_int size, lane_int wrap, lane_in
   *w = select(f - f0, (lane_float)(0.0f), nearest);
 }
 
+// Texel `i` of each lane's image, in the buffer of its format (TextureDesc::format): float4 in
+// `texels` where `is8` is unset, a word of 8-bit codes in `texels8` where it is set, decoded
+// through texel_decode from entry `decode_base` (0 for sRGB RGB, SWELL_TEXEL_DECODE_LINEAR for
+// linear; alpha is always linear). `any_float` and `any_8bit` say whether some lane has each
+// format, so a scene with one kind of texture gathers from one buffer. The other buffer's index
+// is 0 in a lane, which is valid (the host keeps one element in an empty buffer). The RGB is
+// returned, linear, and the alpha goes to *alpha.
+SWELL_INLINE lane_vec3 texel_rgba(const SceneView* scene, lane_int i, lane_int is8,
+                                  lane_int decode_base, int any_float, int any_8bit,
+                                  lane_float* alpha) {
+  lane_vec3 rgb = v3(0.0f, 0.0f, 0.0f);
+  lane_float a = 0.0f;
+  const lane_int zero = 0;
+  if (any_float) {
+    lane_int f = select(i, zero, is8);
+#define SWELL_TEXEL(k) scene->texels[k]
+#define SWELL_TEXEL_ALPHA(k) scene->texels[k].w
+    rgb = lane_gather_xyz(SWELL_TEXEL, f);
+    a = lane_gather_float(SWELL_TEXEL_ALPHA, f);
+#undef SWELL_TEXEL
+#undef SWELL_TEXEL_ALPHA
+  }
+  if (any_8bit) {
+#define SWELL_TEXEL8(k) scene->texels8[k]
+#define SWELL_DECODE(k) scene->texel_decode[k]
+    lane_uint w = lane_gather_uint(SWELL_TEXEL8, select(zero, i, is8));
+    lane_int r = decode_base + lane_as_int(w & 255u);
+    lane_int g = decode_base + lane_as_int((w >> 8) & 255u);
+    lane_int b = decode_base + lane_as_int((w >> 16) & 255u);
+    lane_int al = SWELL_TEXEL_DECODE_LINEAR + lane_as_int(w >> 24);
+    lane_vec3 decoded = v3(lane_gather_float(SWELL_DECODE, r), lane_gather_float(SWELL_DECODE, g),
+                           lane_gather_float(SWELL_DECODE, b));
+    lane_float decoded_alpha = lane_gather_float(SWELL_DECODE, al);
+#undef SWELL_TEXEL8
+#undef SWELL_DECODE
+    rgb = v3_select(rgb, decoded, is8);
+    a = select(a, decoded_alpha, is8);
+  }
+  *alpha = a;
+  return rgb;
+}
+
 // The RGB of texture `texture` (an index into the texture table) at image position (s, t) (s from
 // the left edge, t from the top, [0, 1] across the image), read with its sampler's wrap modes and
 // filter; its alpha goes to *alpha. Each lane's `texture` must be a valid index.
@@ -90,12 +133,15 @@ SWELL_INLINE lane_vec3 texture_rgba(const SceneView* scene, lane_int texture, la
 #define SWELL_TEX_WRAP_S(i) SWELL_TEX_FIELD(i).wrap_s
 #define SWELL_TEX_WRAP_T(i) SWELL_TEX_FIELD(i).wrap_t
 #define SWELL_TEX_FILTER(i) SWELL_TEX_FIELD(i).filter
+#define SWELL_TEX_FORMAT(i) SWELL_TEX_FIELD(i).format
   lane_int offset = lane_gather_int(SWELL_TEX_OFFSET, texture);
   lane_int width = max(lane_gather_int(SWELL_TEX_WIDTH, texture), (lane_int)(1));
   lane_int height = max(lane_gather_int(SWELL_TEX_HEIGHT, texture), (lane_int)(1));
   lane_int wrap_s = lane_gather_int(SWELL_TEX_WRAP_S, texture);
   lane_int wrap_t = lane_gather_int(SWELL_TEX_WRAP_T, texture);
   lane_int nearest = lane_gather_int(SWELL_TEX_FILTER, texture) == SWELL_FILTER_NEAREST;
+  lane_int format = lane_gather_int(SWELL_TEX_FORMAT, texture);
+#undef SWELL_TEX_FORMAT
 #undef SWELL_TEX_FIELD
 #undef SWELL_TEX_OFFSET
 #undef SWELL_TEX_WIDTH
@@ -108,18 +154,15 @@ SWELL_INLINE lane_vec3 texture_rgba(const SceneView* scene, lane_int texture, la
   texel_pair(s, width, wrap_s, nearest, &i0, &i1, &ws);
   texel_pair(t, height, wrap_t, nearest, &j0, &j1, &wt);
   lane_int r0 = offset + j0 * width, r1 = offset + j1 * width;
-#define SWELL_TEXEL(i) scene->texels[i]
-#define SWELL_TEXEL_ALPHA(i) scene->texels[i].w
-  lane_vec3 c00 = lane_gather_xyz(SWELL_TEXEL, r0 + i0);
-  lane_vec3 c10 = lane_gather_xyz(SWELL_TEXEL, r0 + i1);
-  lane_vec3 c01 = lane_gather_xyz(SWELL_TEXEL, r1 + i0);
-  lane_vec3 c11 = lane_gather_xyz(SWELL_TEXEL, r1 + i1);
-  lane_float a00 = lane_gather_float(SWELL_TEXEL_ALPHA, r0 + i0);
-  lane_float a10 = lane_gather_float(SWELL_TEXEL_ALPHA, r0 + i1);
-  lane_float a01 = lane_gather_float(SWELL_TEXEL_ALPHA, r1 + i0);
-  lane_float a11 = lane_gather_float(SWELL_TEXEL_ALPHA, r1 + i1);
-#undef SWELL_TEXEL
-#undef SWELL_TEXEL_ALPHA
+  lane_int is8 = format != SWELL_TEXELS_FLOAT4;
+  lane_int decode_base =
+      select((lane_int)(0), (lane_int)(SWELL_TEXEL_DECODE_LINEAR), format == SWELL_TEXELS_LINEAR8);
+  int any_float = lane_any(!is8), any_8bit = lane_any(is8);
+  lane_float a00, a10, a01, a11;
+  lane_vec3 c00 = texel_rgba(scene, r0 + i0, is8, decode_base, any_float, any_8bit, &a00);
+  lane_vec3 c10 = texel_rgba(scene, r0 + i1, is8, decode_base, any_float, any_8bit, &a10);
+  lane_vec3 c01 = texel_rgba(scene, r1 + i0, is8, decode_base, any_float, any_8bit, &a01);
+  lane_vec3 c11 = texel_rgba(scene, r1 + i1, is8, decode_base, any_float, any_8bit, &a11);
   lane_vec3 top = v3_add(v3_scale(c00, 1.0f - ws), v3_scale(c10, ws));
   lane_vec3 bottom = v3_add(v3_scale(c01, 1.0f - ws), v3_scale(c11, ws));
   *alpha = (1.0f - wt) * (a00 * (1.0f - ws) + a10 * ws) + wt * (a01 * (1.0f - ws) + a11 * ws);

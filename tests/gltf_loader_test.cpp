@@ -749,6 +749,7 @@ TEST(GltfLoader, EmbeddedImagesDecodeAsTheSameFileDoes) {
     load(in_view ? b.glb() : b.gltf(), scene, w, glm::mat4(1.0f), in_view);
     ASSERT_EQ(scene.textures.size(), 1u) << in_view;
     EXPECT_EQ(scene.textures[0].width, 2);
+    EXPECT_EQ(scene.textures[0].rgba8, expected.rgba8) << in_view;
     EXPECT_EQ(scene.textures[0].rgb, expected.rgb) << in_view;
     EXPECT_EQ(scene.materials[scene.triangles[0].material].diffuse_texture.image, 0);
   }

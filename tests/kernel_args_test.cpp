@@ -119,7 +119,8 @@ TEST(KernelArgs, SceneAndKindQueuesExpandToTheirBuffers) {
   EXPECT_STREQ(shade[1].name, "triangles");
   EXPECT_STREQ(shade[4].name, "delta_lights");
   EXPECT_STREQ(shade[7].name, "textures");
-  EXPECT_STREQ(shade[9].name, "env_cdf");
+  EXPECT_STREQ(shade[9].name, "texels8");
+  EXPECT_STREQ(shade[11].name, "env_cdf");
   size_t queues = 0;
   for (const KernelArg& a : IntersectSortedArgs::table()) {
     queues += std::string(a.name).ends_with("_queue") ? 1 : 0;

@@ -102,9 +102,10 @@ TEST(MaterialTexturesMtl, MapKeKsPrPmAreReadWithoutWarnings) {
   ASSERT_TRUE(pbr.metallic_texture.present());
   EXPECT_EQ(pbr.roughness_texture.image, pbr.metallic_texture.image) << "one data image";
   EXPECT_NE(pbr.roughness_texture.image, glow.emission_texture.image) << "data is not colour";
-  EXPECT_NEAR(scene.textures[static_cast<size_t>(glow.emission_texture.image)].rgb[0], decode8(102),
-              1e-6);
-  EXPECT_FLOAT_EQ(scene.textures[static_cast<size_t>(pbr.roughness_texture.image)].rgb[0], 0.4f);
+  EXPECT_NEAR(scene.textures[static_cast<size_t>(glow.emission_texture.image)].texel(0).x,
+              decode8(102), 1e-6);
+  EXPECT_FLOAT_EQ(scene.textures[static_cast<size_t>(pbr.roughness_texture.image)].texel(0).x,
+                  0.4f);
   // map_Ke without Ke: the texture times 1.
   EXPECT_EQ(bare.emission, glm::vec3(1.0f));
   EXPECT_TRUE(bare.emission_texture.present());
@@ -271,8 +272,8 @@ TEST(MaterialTexturesRender, TexturedFactorsMatchTheFactorsMultiplied) {
   auto d = temp_dir("factors");
   std::vector<unsigned char> grey(4 * 4 * 3, 102);
   write_png8(d / "grey.png", 4, 4, grey);
-  const float data = read_texture_data(d / "grey.png").rgb[0];
-  const float colour = read_texture_image(d / "grey.png").rgb[0];
+  const float data = float_texels(read_texture_data(d / "grey.png")).rgb[0];
+  const float colour = float_texels(read_texture_image(d / "grey.png")).rgb[0];
   ASSERT_EQ(data, 0.4f);
   RenderSettings s;
   s.width = s.height = 32;
@@ -308,6 +309,72 @@ TEST(MaterialTexturesRender, TexturedFactorsMatchTheFactorsMultiplied) {
       render_with("Kd 0 0 0\nKs 1 1 1\nNs 30\n",
                   [&](SceneMaterial& m) { m.glossy = glm::vec3(colour); })))
       << "map_Ks";
+}
+
+// 8-bit textures stay 8 bits on the device (TextureImage::rgba8, SWELL_TEXELS_SRGB8 and _LINEAR8)
+// and decode through the texel_decode table to exactly the floats of their float form, so a
+// scene renders bit-identically either way: colour (map_Kd, sRGB, with a partial alpha channel
+// that cuts the quad), coverage from a grey mask (map_d), data (map_Pr, linear) and a normal
+// map, in both integrators. One texture is kept as floats in the mixed render, so that a shading
+// work-item's lanes read both buffers at once.
+TEST(MaterialTexturesRender, EightBitTexturesRenderAsTheirFloatForm) {
+  auto d = temp_dir("eight_bit");
+  uint32_t state = 12345u;
+  auto next = [&] {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<unsigned char>(state >> 24);
+  };
+  std::vector<unsigned char> rgba(8 * 8 * 4), grey(8 * 8 * 3), normal(8 * 8 * 3);
+  for (unsigned char& c : rgba) c = next();
+  for (unsigned char& c : grey) c = next();
+  for (size_t i = 0; i < normal.size(); i += 3) {
+    normal[i] = static_cast<unsigned char>(96 + next() / 4);
+    normal[i + 1] = static_cast<unsigned char>(96 + next() / 4);
+    normal[i + 2] = 255;
+  }
+  auto write = [&](const std::string& name, int channels, const std::vector<unsigned char>& px) {
+    auto out = OIIO::ImageOutput::create(name);
+    OIIO::ImageSpec spec(8, 8, channels, OIIO::TypeDesc::UINT8);
+    ASSERT_TRUE(out->open((d / name).string(), spec)) << out->geterror();
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, px.data())) << out->geterror();
+    ASSERT_TRUE(out->close());
+  };
+  write("colour.png", 4, rgba);
+  write("grey.png", 3, grey);
+  write("normal.png", 3, normal);
+  write_text(d / "quad.mtl",
+             "newmtl m\nKd 1 1 1\nPr 0.8\nPm 0.3\nmap_Kd colour.png\nmap_Pr grey.png\n"
+             "norm normal.png\nnewmtl n\nKd 0.7 0.7 0.7\nmap_Kd grey.png\nmap_d grey.png\n");
+  write_text(d / "quad.obj",
+             "mtllib quad.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nv -1 -1 0.3\nv 1 -1 0.3\n"
+             "v 1 1 0.3\nv -1 1 0.3\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3\n"
+             "f 1/1 3/3 4/4\nusemtl n\nf 5/1 6/2 7/3\nf 5/1 7/3 8/4\n");
+  Warnings w;
+  Scene eight = load(d / "quad.obj", w);
+  // The three files (grey.png as a colour and as data) and the mask's coverage.
+  ASSERT_EQ(eight.textures.size(), 5u) << joined(w);
+  for (const TextureImage& t : eight.textures) ASSERT_TRUE(t.is_8bit()) << t.path;
+  ASSERT_EQ(eight.materials[1].alpha_mode, SceneMaterial::AlphaMode::mask);
+  Scene floats = eight, mixed = eight;
+  for (TextureImage& t : floats.textures) t = float_texels(t);
+  mixed.textures[0] = float_texels(mixed.textures[0]);
+  eight.environment.kind = floats.environment.kind = mixed.environment.kind =
+      Environment::Kind::constant;
+  RenderSettings s;
+  s.width = s.height = 32;
+  s.spp = 4;
+  Camera camera = front_camera();
+  camera.position = {0.5f, 1.0f, 3.0f};
+  for (Integrator integrator : {Integrator::wavefront, Integrator::megakernel}) {
+    s.integrator = integrator;
+    const Film reference = test::render(test::default_device(), floats, s, camera).film;
+    EXPECT_TRUE(test::films_bit_identical(
+        test::render(test::default_device(), eight, s, camera).film, reference))
+        << "8-bit, integrator " << static_cast<int>(integrator);
+    EXPECT_TRUE(test::films_bit_identical(
+        test::render(test::default_device(), mixed, s, camera).film, reference))
+        << "mixed, integrator " << static_cast<int>(integrator);
+  }
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "image/image_io.h"
+#include "kernels/shared/device_types.h"
 #include "render/checkpoint.h"
 #include "render/settings.h"
 #include "scene/environment.h"
@@ -103,7 +104,7 @@ const std::string kTriangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1
 TEST(TextureImages, EightBitIsDecodedFromSrgbExactly) {
   auto d = temp_dir("srgb");
   write_png8(d / "t.png", 2, 2, {0, 128, 255, 10, 11, 12, 50, 100, 200, 255, 255, 255});
-  TextureImage t = read_texture_image(d / "t.png");
+  TextureImage t = float_texels(read_texture_image(d / "t.png"));
   ASSERT_EQ(t.width, 2);
   ASSERT_EQ(t.height, 2);
   ASSERT_EQ(t.rgb.size(), 12u);
@@ -125,7 +126,7 @@ TEST(TextureImages, SixteenBitIsSrgbToo) {
   auto d = temp_dir("png16");
   write_pixels(d / "t.png", 1, 1, 3, OIIO::TypeDesc::UINT16,
                std::vector<uint16_t>{0, 32768, 65535});
-  TextureImage t = read_texture_image(d / "t.png");
+  TextureImage t = float_texels(read_texture_image(d / "t.png"));
   EXPECT_EQ(t.rgb[0], 0.0f);
   EXPECT_NEAR(t.rgb[1], srgb_to_linear(32768.0f / 65535.0f), 1e-7f);
   EXPECT_EQ(t.rgb[2], 1.0f);
@@ -135,12 +136,12 @@ TEST(TextureImages, FloatFormatsAreLinear) {
   auto d = temp_dir("float");
   const std::vector<float> v = {0.5f, 2.0f, 0.2158605f, 0.0f, 100.0f, 1e-3f};
   write_exr(d / "t.exr", 2, 1, v);
-  TextureImage exr = read_texture_image(d / "t.exr");
+  TextureImage exr = float_texels(read_texture_image(d / "t.exr"));
   ASSERT_EQ(exr.rgb.size(), v.size());
   for (size_t i = 0; i < v.size(); ++i) EXPECT_EQ(exr.rgb[i], v[i]) << i;
   // Radiance HDR (RGBE) keeps 8 bits of mantissa: linear, within its precision.
   write_exr(d / "t.hdr", 2, 1, v);
-  TextureImage hdr = read_texture_image(d / "t.hdr");
+  TextureImage hdr = float_texels(read_texture_image(d / "t.hdr"));
   // RGBE: one exponent per texel, so each value is within 1/64 of the texel's largest.
   for (size_t i = 0; i < v.size(); ++i) {
     const size_t t = i / 3 * 3;
@@ -156,18 +157,18 @@ TEST(TextureImages, TgaAndJpegAreSrgb) {
   write_png8(d / "t.tga", 8, 8, grey);
   write_png8(d / "t.jpg", 8, 8, grey);
   for (const char* f : {"t.tga", "t.jpg"}) {
-    TextureImage t = read_texture_image(d / f);
+    TextureImage t = float_texels(read_texture_image(d / f));
     ASSERT_EQ(t.rgb.size(), grey.size()) << f;
     // A flat JPEG block decodes to its value; allow one code either way.
     EXPECT_NEAR(t.rgb[0], 0.2158605f, 0.004f) << f;
   }
-  EXPECT_NEAR(read_texture_image(d / "t.tga").rgb[0], 0.2158605f, 1e-7f);
+  EXPECT_NEAR(float_texels(read_texture_image(d / "t.tga")).rgb[0], 0.2158605f, 1e-7f);
 }
 
 TEST(TextureImages, GreyIsExpandedAndAlphaDroppedWithoutPremultiplying) {
   auto d = temp_dir("grey");
   write_pixels(d / "g.png", 2, 1, 1, OIIO::TypeDesc::UINT8, std::vector<unsigned char>{128, 255});
-  TextureImage g = read_texture_image(d / "g.png");
+  TextureImage g = float_texels(read_texture_image(d / "g.png"));
   ASSERT_EQ(g.rgb.size(), 6u);
   for (int k = 0; k < 3; ++k) {
     EXPECT_NEAR(g.rgb[k], 0.2158605f, 1e-7f);
@@ -175,23 +176,84 @@ TEST(TextureImages, GreyIsExpandedAndAlphaDroppedWithoutPremultiplying) {
   }
   // Grey + alpha 0: the grey, not grey times alpha.
   write_pixels(d / "ga.png", 1, 1, 2, OIIO::TypeDesc::UINT8, std::vector<unsigned char>{128, 0});
-  TextureImage ga = read_texture_image(d / "ga.png");
+  TextureImage ga = float_texels(read_texture_image(d / "ga.png"));
   ASSERT_EQ(ga.rgb.size(), 3u);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(ga.rgb[k], 0.2158605f, 1e-7f);
   // RGBA with alpha 0.
   write_pixels(d / "rgba.png", 1, 1, 4, OIIO::TypeDesc::UINT8,
                std::vector<unsigned char>{255, 128, 0, 0});
-  TextureImage rgba = read_texture_image(d / "rgba.png");
+  TextureImage rgba = float_texels(read_texture_image(d / "rgba.png"));
   ASSERT_EQ(rgba.rgb.size(), 3u);
   EXPECT_EQ(rgba.rgb[0], 1.0f);
   EXPECT_NEAR(rgba.rgb[1], 0.2158605f, 1e-7f);
   EXPECT_EQ(rgba.rgb[2], 0.0f);
 }
 
+// An 8-bit file keeps its codes (issue 36: 8-bit textures stay 8 bits on the device), packed R |
+// G << 8 | B << 16 | A << 24, grey copied to RGB and A 255 without alpha; colours are sRGB and
+// data linear. Decoded (TextureImage::texel, the kernels' texel_decode table) they are exactly
+// read_linear_rgb's floats, alpha included. Files of more bits stay floats.
+TEST(TextureImages, EightBitFilesKeepTheirCodes) {
+  auto d = temp_dir("codes");
+  std::vector<unsigned char> px(16 * 16 * 4);
+  for (size_t i = 0; i < px.size(); ++i) px[i] = static_cast<unsigned char>((i * 37 + 11) & 255);
+  write_pixels(d / "rgba.png", 16, 16, 4, OIIO::TypeDesc::UINT8, px);
+  write_pixels(d / "grey.png", 2, 1, 1, OIIO::TypeDesc::UINT8, std::vector<unsigned char>{7, 200});
+  const TextureImage colour = read_texture_image(d / "rgba.png");
+  const TextureImage data = read_texture_data(d / "rgba.png");
+  ASSERT_TRUE(colour.is_8bit());
+  EXPECT_TRUE(colour.rgb.empty());
+  EXPECT_TRUE(colour.has_alpha_channel);
+  EXPECT_EQ(colour.encoding, TextureImage::Encoding::srgb);
+  EXPECT_EQ(data.encoding, TextureImage::Encoding::linear);
+  ASSERT_EQ(colour.rgba8.size(), 256u);
+  {
+    // The file's own codes (OIIO's PNG writer un-premultiplied px by its alpha).
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open((d / "rgba.png").string(), &config);
+    ASSERT_TRUE(in);
+    std::vector<unsigned char> file(16 * 16 * 4);
+    ASSERT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, file.data()));
+    for (size_t i = 0; i < 256; ++i) {
+      const unsigned char* c = &file[i * 4];
+      ASSERT_EQ(colour.rgba8[i],
+                uint32_t{c[0]} | uint32_t{c[1]} << 8 | uint32_t{c[2]} << 16 | uint32_t{c[3]} << 24)
+          << i;
+    }
+  }
+  const TextureImage grey = read_texture_image(d / "grey.png");
+  ASSERT_TRUE(grey.is_8bit());
+  EXPECT_FALSE(grey.has_alpha_channel);
+  EXPECT_EQ(grey.rgba8[1], 0xFFC8C8C8u);
+  EXPECT_FALSE(grey.has_partial_alpha());
+  EXPECT_TRUE(colour.has_partial_alpha());
+  for (bool srgb : {true, false}) {
+    const Image expected = read_linear_rgb(d / "rgba.png", srgb);
+    const TextureImage& t = srgb ? colour : data;
+    for (size_t i = 0; i < 256; ++i) {
+      const glm::vec4 v = t.texel(i);
+      ASSERT_EQ(v.x, expected.pixels[i * 3]) << i << " srgb " << srgb;
+      ASSERT_EQ(v.y, expected.pixels[i * 3 + 1]) << i;
+      ASSERT_EQ(v.z, expected.pixels[i * 3 + 2]) << i;
+      ASSERT_EQ(v.w, expected.alpha[i]) << i;
+    }
+  }
+  // The table itself: sRGB entries within float rounding of IEC 61966-2-1, linear ones c / 255.
+  const std::vector<float>& table = texel_decode_table();
+  ASSERT_EQ(table.size(), static_cast<size_t>(kTexelDecodeEntries));
+  for (int c = 0; c < 256; ++c) {
+    EXPECT_NEAR(table[static_cast<size_t>(c)], decode8(c), 1e-7) << c;
+    EXPECT_NEAR(table[static_cast<size_t>(SWELL_TEXEL_DECODE_LINEAR + c)], c / 255.0, 1e-7) << c;
+  }
+  write_pixels(d / "t16.png", 1, 1, 3, OIIO::TypeDesc::UINT16, std::vector<uint16_t>{0, 1, 2});
+  EXPECT_FALSE(read_texture_image(d / "t16.png").is_8bit());
+}
+
 TEST(TextureImages, RowZeroIsTheTopRowOfTheFile) {
   auto d = temp_dir("rows");
   write_png8(d / "t.png", 1, 2, {255, 0, 0, 0, 0, 255});  // red above blue
-  TextureImage t = read_texture_image(d / "t.png");
+  TextureImage t = float_texels(read_texture_image(d / "t.png"));
   EXPECT_EQ(t.rgb[0], 1.0f);
   EXPECT_EQ(t.rgb[5], 1.0f);
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "image/image_io.h"
 #include "support/probe.h"
 
 namespace swell {
@@ -42,15 +43,20 @@ struct TextureProbe {
 
   // Each point's (rgb, alpha) through texture `texture` of `descs`: mode 0 at image position
   // (x, y), mode 1 at barycentrics (x, y) on a triangle with texture coordinates `uv`.
+  // `texels` and `texels8` are the two texel buffers (ramp_texels and none by default).
   std::vector<cl_float4> read(const std::vector<TextureDesc>& descs, int texture,
-                              const std::vector<cl_float4>& points,
-                              TriangleUVs uv = TriangleUVs{}) {
-    cl::Buffer d = probe.upload(descs), t = probe.upload(ramp_texels());
+                              const std::vector<cl_float4>& points, TriangleUVs uv = TriangleUVs{},
+                              const std::vector<cl_float4>& texels = ramp_texels(),
+                              const std::vector<cl_uint>& texels8 = {0u}) {
+    cl::Buffer d = probe.upload(descs), t = probe.upload(texels), t8 = probe.upload(texels8);
+    cl::Buffer decode = probe.upload(texel_decode_table());
     cl::Buffer u = probe.upload(std::vector<TriangleUVs>{uv}), p = probe.upload(points);
     return probe.run<cl_float4>("probe_texture", points.size(),
                                 [&](cl::Kernel& k, const cl::Buffer& out) {
                                   test::ProbeTextureArgs{.textures = d,
                                                          .texels = t,
+                                                         .texels8 = t8,
+                                                         .texel_decode = decode,
                                                          .uvs = u,
                                                          .texture = texture,
                                                          .n = static_cast<cl_uint>(points.size()),
@@ -188,6 +194,48 @@ TEST(TextureSampling, TransformMapsTextureCoordinatesToTheImage) {
   EXPECT_EQ(second[1].s[1], 1.0f);
   EXPECT_EQ(second[2].s[0], 2.0f);
   EXPECT_EQ(second[2].s[1], 0.0f);
+}
+
+// An 8-bit image (SWELL_TEXELS_SRGB8 and _LINEAR8) reads bit-identically to its decoded float
+// form at any point, with either filter and any wrap: the kernel decodes each texel through the
+// texel_decode table before it filters, as the host decodes the float form.
+TEST(TextureSampling, EightBitTexelsReadAsTheirFloatForm) {
+  const int w = 5, h = 3;
+  std::vector<cl_uint> codes;
+  for (int i = 0; i < w * h; ++i) codes.push_back(0x9E3779B9u * static_cast<cl_uint>(i + 1));
+  const std::vector<float>& decode = texel_decode_table();
+  std::vector<cl_float4> points;
+  for (int i = 0; i < 64; ++i) {
+    points.push_back({{-1.3f + 0.061f * static_cast<float>(i),
+                       2.1f - 0.047f * static_cast<float>(i), 0.0f, 0.0f}});
+  }
+  TextureProbe probe;
+  for (int format : {SWELL_TEXELS_SRGB8, SWELL_TEXELS_LINEAR8}) {
+    const size_t base = format == SWELL_TEXELS_SRGB8 ? 0 : SWELL_TEXEL_DECODE_LINEAR;
+    std::vector<cl_float4> floats;
+    for (cl_uint c : codes) {
+      floats.push_back(
+          {{decode[base + (c & 255u)], decode[base + (c >> 8 & 255u)],
+            decode[base + (c >> 16 & 255u)], decode[SWELL_TEXEL_DECODE_LINEAR + (c >> 24)]}});
+    }
+    for (int wrap : {SWELL_WRAP_REPEAT, SWELL_WRAP_CLAMP_TO_EDGE, SWELL_WRAP_MIRRORED_REPEAT}) {
+      for (int filter : {SWELL_FILTER_LINEAR, SWELL_FILTER_NEAREST}) {
+        TextureDesc d = ramp_desc(wrap, filter);
+        d.width = w;
+        d.height = h;
+        std::vector<cl_float4> expected = probe.read({d}, 0, points, TriangleUVs{}, floats);
+        d.format = format;
+        std::vector<cl_float4> got =
+            probe.read({d}, 0, points, TriangleUVs{}, {{{0, 0, 0, 0}}}, codes);
+        for (size_t i = 0; i < points.size(); ++i) {
+          for (int k = 0; k < 4; ++k) {
+            ASSERT_EQ(got[i].s[k], expected[i].s[k]) << "format " << format << " wrap " << wrap
+                                                     << " filter " << filter << " point " << i;
+          }
+        }
+      }
+    }
+  }
 }
 
 }  // namespace

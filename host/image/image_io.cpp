@@ -189,8 +189,38 @@ const std::vector<float>& srgb_decode_table() {
 
 namespace {
 
-// The decoding of read_linear_rgb and decode_linear_rgb, from an opened image.
-Image linear_rgb_from(OIIO::ImageInput& in, const std::string& name, bool srgb = true) {
+// An 8-bit image's codes as Image::rgba8 words: `colour` the channels of R, G and B, `alpha` that
+// of alpha or -1.
+Image rgba8_from(OIIO::ImageInput& in, const std::string& name, const std::vector<int>& colour,
+                 int alpha) {
+  const OIIO::ImageSpec spec = in.spec();
+  const int nch = spec.nchannels;
+  const size_t texels = static_cast<size_t>(spec.width) * static_cast<size_t>(spec.height);
+  std::vector<uint8_t> codes(texels * static_cast<size_t>(nch));
+  if (!in.read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT8, codes.data())) {
+    throw Error(name + ": cannot read image (truncated or corrupt?): " + one_line(in.geterror()));
+  }
+  in.close();
+  Image image;
+  image.width = spec.width;
+  image.height = spec.height;
+  image.channels = 4;
+  image.channel_names = {"R", "G", "B", "A"};
+  image.rgba8.resize(texels);
+  for (size_t t = 0; t < texels; ++t) {
+    const uint8_t* c = &codes[t * static_cast<size_t>(nch)];
+    const uint32_t a = alpha >= 0 ? c[alpha] : 255u;
+    image.rgba8[t] = uint32_t{c[colour[0]]} | uint32_t{c[colour[1]]} << 8 |
+                     uint32_t{c[colour[2]]} << 16 | a << 24;
+  }
+  if (alpha >= 0) image.alpha_channel = 3;
+  return image;
+}
+
+// The decoding of read_linear_rgb and decode_linear_rgb (and read_texels, decode_texels with
+// `keep_8bit`), from an opened image.
+Image linear_rgb_from(OIIO::ImageInput& in, const std::string& name, bool srgb = true,
+                      bool keep_8bit = false) {
   const OIIO::ImageSpec spec = in.spec();
   const int nch = spec.nchannels;
   const uint64_t texels = static_cast<uint64_t>(spec.width) * static_cast<uint64_t>(spec.height);
@@ -202,6 +232,10 @@ Image linear_rgb_from(OIIO::ImageInput& in, const std::string& name, bool srgb =
   }
   if (colour.empty()) throw Error(name + ": cannot read image: it has only an alpha channel");
   if (colour.size() < 3) colour.assign(3, colour[0]);
+  const bool has_alpha = spec.alpha_channel >= 0 && spec.alpha_channel < nch;
+  if (keep_8bit && spec.format == OIIO::TypeDesc::UINT8 && spec.channelformats.empty()) {
+    return rgba8_from(in, name, colour, has_alpha ? spec.alpha_channel : -1);
+  }
 
   const bool linear = spec.format.is_floating_point();
   const size_t n = static_cast<size_t>(texels) * static_cast<size_t>(nch);
@@ -229,7 +263,7 @@ Image linear_rgb_from(OIIO::ImageInput& in, const std::string& name, bool srgb =
                                        : static_cast<float>(codes[src]) / 65535.0f;
     }
   }
-  if (spec.alpha_channel >= 0 && spec.alpha_channel < nch) {
+  if (has_alpha) {
     image.alpha.resize(static_cast<size_t>(texels));
     for (size_t t = 0; t < texels; ++t) {
       const size_t src = t * static_cast<size_t>(nch) + static_cast<size_t>(spec.alpha_channel);
@@ -241,17 +275,19 @@ Image linear_rgb_from(OIIO::ImageInput& in, const std::string& name, bool srgb =
 
 }  // namespace
 
-Image read_linear_rgb(const std::filesystem::path& path, bool srgb) {
+namespace {
+
+Image read_rgb(const std::filesystem::path& path, bool srgb, bool keep_8bit) {
   // Colours as the file stores them: OIIO would otherwise multiply a PNG's or TGA's colours by
   // their alpha, which swell drops.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
   auto in = open_image(path, &config);
-  return linear_rgb_from(*in, path.string(), srgb);
+  return linear_rgb_from(*in, path.string(), srgb, keep_8bit);
 }
 
-Image decode_linear_rgb(const std::string& name, const unsigned char* bytes, size_t size,
-                        bool srgb) {
+Image decode_rgb(const std::string& name, const unsigned char* bytes, size_t size, bool srgb,
+                 bool keep_8bit) {
   // The format from the file's signature, as glTF asks (its mimeType is optional for a uri): PNG
   // (ISO/IEC 15948, 5.2) or JPEG (ITU T.81, the SOI marker FF D8 and a marker's FF).
   const char* format = nullptr;
@@ -273,7 +309,41 @@ Image decode_linear_rgb(const std::string& name, const unsigned char* bytes, siz
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.depth > 1) throw Error(name + ": cannot read image: it is a volume, not a 2D image");
   check_image_size(name, spec.width, spec.height, spec.nchannels);
-  return linear_rgb_from(*in, name, srgb);
+  return linear_rgb_from(*in, name, srgb, keep_8bit);
+}
+
+}  // namespace
+
+Image read_linear_rgb(const std::filesystem::path& path, bool srgb) {
+  return read_rgb(path, srgb, false);
+}
+
+Image decode_linear_rgb(const std::string& name, const unsigned char* bytes, size_t size,
+                        bool srgb) {
+  return decode_rgb(name, bytes, size, srgb, false);
+}
+
+Image read_texels(const std::filesystem::path& path, bool srgb) {
+  return read_rgb(path, srgb, true);
+}
+
+Image decode_texels(const std::string& name, const unsigned char* bytes, size_t size, bool srgb) {
+  return decode_rgb(name, bytes, size, srgb, true);
+}
+
+const std::vector<float>& texel_decode_table() {
+  static const std::vector<float> table = [] {
+    // An 8-bit code c read as 16 bits is 257 c (c / 255 exactly); the entries are what
+    // linear_rgb_from makes of that.
+    const std::vector<float>& srgb = srgb_decode_table();
+    std::vector<float> t(kTexelDecodeEntries);
+    for (int c = 0; c < 256; ++c) {
+      t[static_cast<size_t>(c)] = srgb[static_cast<size_t>(257 * c)];
+      t[static_cast<size_t>(256 + c)] = static_cast<float>(257 * c) / 65535.0f;
+    }
+    return t;
+  }();
+  return table;
 }
 
 }  // namespace swell

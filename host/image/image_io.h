@@ -18,6 +18,10 @@ struct Image {
   // read_linear_rgb, decode_linear_rgb: the file's alpha channel, width * height values in [0, 1]
   // (linear: alpha is coverage, never sRGB-encoded), empty where the file has none.
   std::vector<float> alpha;
+  // read_texels, decode_texels of an 8-bit file: its codes instead of `pixels` and `alpha`, one
+  // word per texel, R | G << 8 | B << 16 | A << 24 (A 255 where the file has none), RGB still
+  // sRGB-encoded when `srgb` was asked (texel_decode_table decodes them).
+  std::vector<uint32_t> rgba8;
   float at(int x, int y, int c) const {
     return pixels[(static_cast<size_t>(y) * width + x) * channels + c];
   }
@@ -79,6 +83,20 @@ Image read_linear_rgb(const std::filesystem::path& path, bool srgb = true);
 // scaled to [0, 1] without the sRGB decoding.
 Image decode_linear_rgb(const std::string& name, const unsigned char* bytes, size_t size,
                         bool srgb = true);
+
+// The same two, except that an 8-bit file (PNG, JPEG, TGA, BMP of 8 bits per channel) keeps its
+// codes, in Image::rgba8, for textures that stay 8 bits on the device (TextureImage::rgba8).
+Image read_texels(const std::filesystem::path& path, bool srgb = true);
+Image decode_texels(const std::string& name, const unsigned char* bytes, size_t size,
+                    bool srgb = true);
+
+// The decoding of an 8-bit texel, the one table that both the host and the kernels read
+// (kernels/textures.h; uploaded with the scene): entry c (0-255) is the linear value of sRGB code
+// c, entry 256 + c that of linear code c (alpha, data). Each entry is exactly what
+// read_linear_rgb gives for that code, so an 8-bit texture filters to the same floats as its
+// float form.
+inline constexpr int kTexelDecodeEntries = 512;
+const std::vector<float>& texel_decode_table();
 
 // The sRGB transfer function of a linear value in [0, 1].
 float linear_to_srgb(float v);

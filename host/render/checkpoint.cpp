@@ -37,10 +37,15 @@ uint64_t hash_of(const T& value, uint64_t h) {
   return fnv1a(&value, sizeof value, h);
 }
 
+// Either form of the texels (TextureImage), with their alpha and encoding.
 nlohmann::json image_identity(const TextureImage& image) {
+  uint64_t h = fnv1a(image.rgb.data(), image.rgb.size() * sizeof(float));
+  h = fnv1a(image.alpha.data(), image.alpha.size() * sizeof(float), h);
+  h = fnv1a(image.rgba8.data(), image.rgba8.size() * sizeof(uint32_t), h);
   return {{"width", image.width},
           {"height", image.height},
-          {"texels", hex64(fnv1a(image.rgb.data(), image.rgb.size() * sizeof(float)))}};
+          {"encoding", image.encoding == TextureImage::Encoding::srgb ? "srgb" : "linear"},
+          {"texels", hex64(h)}};
 }
 
 // A texture slot's image and how it is read (TextureSampler), every field that changes a lookup.

@@ -2,6 +2,7 @@
 // kernels read: OpenCL C and C++ must agree on every size and offset.
 #include <cstddef>
 
+#include "image/image_io.h"
 #include "kernels/shared/device_types.h"
 
 namespace swell {
@@ -65,6 +66,8 @@ static_assert(offsetof(TextureDesc, wrap_s) == 16);
 static_assert(offsetof(TextureDesc, filter) == 24);
 static_assert(offsetof(TextureDesc, texcoord) == 28);
 static_assert(offsetof(TextureDesc, transform) == 32);
+static_assert(kTexelDecodeEntries == 2 * SWELL_TEXEL_DECODE_LINEAR,
+              "texel_decode: 256 sRGB entries, then 256 linear (image_io.h, texel_decode_table)");
 
 static_assert(sizeof(TriangleUVs) == 64);
 static_assert(offsetof(TriangleUVs, uv) == 0);

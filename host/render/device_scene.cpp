@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "image/image_io.h"
 #include "render/tangents.h"
 
 namespace swell {
@@ -55,11 +56,10 @@ std::vector<EmittedLuminance> emitted_luminance(const Scene& scene) {
     const size_t image = static_cast<size_t>(m.emission_texture.image);
     if (!image_mean[image]) {
       const TextureImage& tex = scene.textures.at(image);
+      const size_t n = static_cast<size_t>(tex.width) * static_cast<size_t>(tex.height);
       glm::dvec3 sum(0.0);
-      for (size_t k = 0; k + 2 < tex.rgb.size(); k += 3) {
-        sum += glm::dvec3(tex.rgb[k], tex.rgb[k + 1], tex.rgb[k + 2]);
-      }
-      image_mean[image] = sum / std::max(1.0, static_cast<double>(tex.rgb.size() / 3));
+      for (size_t k = 0; k < n; ++k) sum += glm::dvec3(glm::vec3(tex.texel(k)));
+      image_mean[image] = sum / std::max(1.0, static_cast<double>(n));
     }
     const glm::dvec3 mean_texel = *image_mean[image];
     out[i].textured = luminance(e.x * mean_texel.x, e.y * mean_texel.y, e.z * mean_texel.z);
@@ -374,11 +374,13 @@ namespace {
 
 template <typename T>
 cl::Buffer upload(const DeviceContext& device, const std::vector<T>& data, size_t& bytes) {
-  // A zero-sized buffer is invalid in OpenCL; keep one element.
-  std::vector<T> copy = data.empty() ? std::vector<T>(1) : data;
-  bytes += copy.size() * sizeof(T);
-  return cl::Buffer(device.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                    copy.size() * sizeof(T), copy.data());
+  // A zero-sized buffer is invalid in OpenCL; keep one element. The data is copied straight from
+  // `data` (no host copy first: the texel buffers are the scene's largest).
+  T one{};
+  const size_t n = std::max<size_t>(data.size(), 1);
+  bytes += n * sizeof(T);
+  return cl::Buffer(device.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, n * sizeof(T),
+                    const_cast<T*>(data.empty() ? &one : data.data()));
 }
 
 }  // namespace
@@ -403,11 +405,18 @@ float environment_select(const Scene& scene, double env_integral) {
   return static_cast<float>(env_power / (env_power + area_power));
 }
 
-// Every texture image's texels, one after another, appended to `texel_data`; returns
-// where each image begins, for the texture table.
-std::vector<int> append_texture_texels(const Scene& scene, std::vector<cl_float4>& texel_data) {
+// Where each texture image begins in the buffer of its form: the float images' texels appended
+// to `texel_data` as float4s, the 8-bit images' words counted in `texels8` (upload_texels8 writes
+// them from the scene, without a concatenated host copy). For the texture table.
+std::vector<int> append_texture_texels(const Scene& scene, std::vector<cl_float4>& texel_data,
+                                       size_t& texels8) {
   std::vector<int> image_offset;
   for (const TextureImage& t : scene.textures) {
+    if (t.is_8bit()) {
+      image_offset.push_back(static_cast<int>(texels8));
+      texels8 += t.rgba8.size();
+      continue;
+    }
     image_offset.push_back(static_cast<int>(texel_data.size()));
     // Alpha enters here, in .w (TextureImage::alpha; 1 where the image has none).
     for (size_t i = 0, p = 0; i + 2 < t.rgb.size(); i += 3, ++p) {
@@ -416,6 +425,22 @@ std::vector<int> append_texture_texels(const Scene& scene, std::vector<cl_float4
     }
   }
   return image_offset;
+}
+
+// The 8-bit texel buffer: `texels8` words, each 8-bit image's at its offset.
+cl::Buffer upload_texels8(const DeviceContext& device, const Scene& scene,
+                          const std::vector<int>& image_offset, size_t texels8, size_t& bytes) {
+  const size_t n = std::max<size_t>(texels8, 1);
+  bytes += n * sizeof(cl_uint);
+  cl::Buffer buffer(device.context, CL_MEM_READ_ONLY, n * sizeof(cl_uint));
+  for (size_t i = 0; i < scene.textures.size(); ++i) {
+    const TextureImage& t = scene.textures[i];
+    if (!t.is_8bit()) continue;
+    device.queue.enqueueWriteBuffer(buffer, CL_TRUE,
+                                    static_cast<size_t>(image_offset[i]) * sizeof(cl_uint),
+                                    t.rgba8.size() * sizeof(cl_uint), t.rgba8.data());
+  }
+  return buffer;
 }
 
 // The environment in the frame constants; a map's texels (each with its density p_uv beside its
@@ -503,7 +528,9 @@ class TextureTable {
     d.offset = image_offset_.at(static_cast<size_t>(slot.image));
     d.width = image.width;
     d.height = image.height;
-    d.format = SWELL_TEXELS_FLOAT4;
+    d.format = !image.is_8bit()                                 ? SWELL_TEXELS_FLOAT4
+               : image.encoding == TextureImage::Encoding::srgb ? SWELL_TEXELS_SRGB8
+                                                                : SWELL_TEXELS_LINEAR8;
     d.wrap_s = device_wrap(s.wrap_s);
     d.wrap_t = device_wrap(s.wrap_t);
     d.filter = s.nearest ? SWELL_FILTER_NEAREST : SWELL_FILTER_LINEAR;
@@ -611,14 +638,17 @@ bool all_triangles_diffuse(const Scene& scene, const std::vector<::Material>& ma
 DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh) {
   // The texel buffer: every texture, then the environment map.
   std::vector<cl_float4> texel_data;
-  const std::vector<int> image_offset = append_texture_texels(scene, texel_data);
-  texture_bytes = texel_data.size() * sizeof(cl_float4);
+  size_t texel8_count = 0;
+  const std::vector<int> image_offset = append_texture_texels(scene, texel_data, texel8_count);
+  texture_bytes = texel_data.size() * sizeof(cl_float4) + texel8_count * sizeof(cl_uint);
   std::vector<float> cdf;
   const double env_integral = add_environment(scene.environment, texel_data, cdf, constants);
-  environment_bytes =
-      texel_data.size() * sizeof(cl_float4) - texture_bytes + cdf.size() * sizeof(float);
-  check_texel_allocation(device, texel_data.size() * sizeof(cl_float4), texture_bytes,
-                         environment_bytes);
+  environment_bytes = texel_data.size() * sizeof(cl_float4) + texel8_count * sizeof(cl_uint) -
+                      texture_bytes + cdf.size() * sizeof(float);
+  // The larger of the two texel buffers (float4 and 8-bit) is the one that must fit.
+  check_texel_allocation(
+      device, std::max(texel_data.size() * sizeof(cl_float4), texel8_count * sizeof(cl_uint)),
+      texture_bytes, environment_bytes);
   set_environment_lighting(scene, env_integral, constants);
 
   std::vector<VertexNormals> vertex_normals;
@@ -647,6 +677,8 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   textures = upload(device, texture_table, bytes);
   tangents = upload(device, tangent_data, bytes);
   texels = upload(device, texel_data, bytes);
+  texels8 = upload_texels8(device, scene, image_offset, texel8_count, bytes);
+  texel_decode = upload(device, texel_decode_table(), bytes);
   env_cdf = upload(device, cdf, bytes);
 }
 

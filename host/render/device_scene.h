@@ -71,7 +71,7 @@ struct SceneConstants {
 struct DeviceScene {
   DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh);
   cl::Buffer nodes, blocks, triangles, materials, emitters, delta_lights, normals, uvs, textures,
-      texels, env_cdf, tangents;
+      texels, texels8, texel_decode, env_cdf, tangents;
   SceneConstants constants;      // what the frame constants say about it
   size_t bytes = 0;              // device memory held by the scene
   size_t texture_bytes = 0;      // of which the textures' texels

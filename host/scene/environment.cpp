@@ -77,13 +77,13 @@ Environment load_environment(const EnvironmentSpec& spec, const ImageReader& rea
   env.strength = spec.strength;
   if (spec.kind != Environment::Kind::map) return env;
   try {
-    env.image = read(spec.path);
+    // Filtered and sampled as floats (device_scene.cpp), whatever the file's depth.
+    env.image = float_texels(read(spec.path));
   } catch (const Error& e) {
     throw Error(spec.origin + ": " + e.what());
   }
   const std::string file = spec.origin + ": " + spec.path.string() + ": ";
-  if (env.image.width <= 0 || env.image.height <= 0 ||
-      env.image.rgb.size() != static_cast<size_t>(env.image.width) * env.image.height * 3) {
+  if (!env.image.has_texels()) {
     throw Error(file + "the image has no texels");
   }
   // One NaN or infinite texel would make every sample that sees it (and the sampling

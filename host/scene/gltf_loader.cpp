@@ -1052,7 +1052,7 @@ GltfContents load_gltf_bytes(const std::string& bytes, const std::string& name,
   GltfOptions options = options_in;
   if (!options.decode) {
     options.decode = [](const std::string& n, const unsigned char* b, size_t s, bool srgb) {
-      return texture_image_from(decode_linear_rgb(n, b, s, srgb), n);
+      return texture_image_from(decode_texels(n, b, s, srgb), n, srgb);
     };
   }
   const bool glb = binary || has_glb_magic(bytes);

@@ -291,7 +291,7 @@ void load_alpha(const tinyobj::material_t& m, const MtlMaterialInfo& info,
           add_coverage_texture(scene, add_texture(scene, file, where, warnings, options.read));
     }
   } else if (mat.diffuse_texture.present() &&
-             !scene.textures[static_cast<size_t>(mat.diffuse_texture.image)].alpha.empty()) {
+             scene.textures[static_cast<size_t>(mat.diffuse_texture.image)].has_partial_alpha()) {
     coverage = mat.diffuse_texture.image;
   }
   if (coverage >= 0) {

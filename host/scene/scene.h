@@ -1,6 +1,7 @@
 // The scene on the host: triangles with materials, in world space, plus an optional camera.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <glm/glm.hpp>
 #include <limits>
@@ -204,18 +205,37 @@ struct Bounds {
   }
 };
 
-// An image in linear RGB, 3 floats per texel, row 0 the top row of the file. 8-bit files are
-// decoded from sRGB when they are read (docs/materials-and-textures.md).
+// A texture's image, row 0 the top row of the file, in one of two forms
+// (docs/materials-and-textures.md, "Texture memory"):
+//   float  `rgb`, linear RGB, 3 floats per texel, and `alpha`: files of more than 8 bits per
+//          channel (16-bit PNG, EXR, HDR) and images made in code;
+//   8-bit  `rgba8`, the file's codes, one word per texel (R | G << 8 | B << 16 | A << 24), which
+//          stay 8 bits on the device and decode through texel_decode_table() (image_io.h):
+//          RGB by `encoding`, A always linear. Every 8-bit file is kept so (issue 36: 4 bytes a
+//          texel where float4 took 16).
 struct TextureImage {
   std::filesystem::path path;  // for messages
   int width = 0;
   int height = 0;
-  std::vector<float> rgb;  // width * height * 3
-  // Linear coverage, width * height, from the file's alpha channel; empty where the file has
-  // none or it is all 1 (the texel's .w is then 1). has_alpha_channel: the file has one.
+  std::vector<float> rgb;  // float: width * height * 3
+  // float: linear coverage, width * height, from the file's alpha channel; empty where the file
+  // has none or it is all 1 (the texel's .w is then 1). has_alpha_channel: the file has one.
   std::vector<float> alpha;
   bool has_alpha_channel = false;
+  std::vector<uint32_t> rgba8;  // 8-bit: width * height words, A 255 where the file has none
+  enum class Encoding { srgb, linear };
+  Encoding encoding = Encoding::srgb;  // of rgba8's RGB: colours are sRGB, data linear
+
+  bool is_8bit() const { return !rgba8.empty(); }
+  // Whether the image holds width * height texels in one of its forms.
+  bool has_texels() const;
+  // Texel i (y * width + x), linear RGBA, decoded as the kernels decode it.
+  glm::vec4 texel(size_t i) const;
+  // Whether any texel's alpha is below 1 (a cut-out coverage).
+  bool has_partial_alpha() const;
 };
+// The float form of an image (environment maps are filtered and sampled as floats).
+TextureImage float_texels(const TextureImage& image);
 
 // Light arriving from infinitely far away, from every direction a path escapes into
 // (docs/scene-format.md, "Environment light").

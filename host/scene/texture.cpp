@@ -19,11 +19,66 @@ std::filesystem::path identity_of(const std::filesystem::path& path) {
 
 }  // namespace
 
-TextureImage texture_image_from(Image&& image, const std::filesystem::path& path) {
+bool TextureImage::has_texels() const {
+  const size_t n =
+      static_cast<size_t>(std::max(width, 0)) * static_cast<size_t>(std::max(height, 0));
+  if (n == 0) return false;
+  return is_8bit() ? rgba8.size() == n && rgb.empty() : rgb.size() == n * 3;
+}
+
+glm::vec4 TextureImage::texel(size_t i) const {
+  if (is_8bit()) {
+    const std::vector<float>& decode = texel_decode_table();
+    const uint32_t w = rgba8[i];
+    const size_t base = encoding == Encoding::srgb ? 0 : 256;
+    return {decode[base + (w & 255u)], decode[base + (w >> 8 & 255u)],
+            decode[base + (w >> 16 & 255u)], decode[256 + (w >> 24)]};
+  }
+  return {rgb[i * 3], rgb[i * 3 + 1], rgb[i * 3 + 2], i < alpha.size() ? alpha[i] : 1.0f};
+}
+
+bool TextureImage::has_partial_alpha() const {
+  if (is_8bit()) {
+    return std::any_of(rgba8.begin(), rgba8.end(), [](uint32_t w) { return w >> 24 != 255u; });
+  }
+  return !alpha.empty();
+}
+
+TextureImage float_texels(const TextureImage& image) {
+  if (!image.is_8bit()) return image;
+  TextureImage t;
+  t.path = image.path;
+  t.width = image.width;
+  t.height = image.height;
+  t.has_alpha_channel = image.has_alpha_channel;
+  const size_t n = image.rgba8.size();
+  t.rgb.resize(n * 3);
+  bool partial = false;
+  for (size_t i = 0; i < n; ++i) {
+    const glm::vec4 v = image.texel(i);
+    t.rgb[i * 3] = v.x;
+    t.rgb[i * 3 + 1] = v.y;
+    t.rgb[i * 3 + 2] = v.z;
+    partial = partial || v.w != 1.0f;
+  }
+  if (partial) {
+    t.alpha.resize(n);
+    for (size_t i = 0; i < n; ++i) t.alpha[i] = image.texel(i).w;
+  }
+  return t;
+}
+
+TextureImage texture_image_from(Image&& image, const std::filesystem::path& path, bool srgb) {
   TextureImage t;
   t.path = path;
   t.width = image.width;
   t.height = image.height;
+  if (!image.rgba8.empty()) {
+    t.rgba8 = std::move(image.rgba8);
+    t.encoding = srgb ? TextureImage::Encoding::srgb : TextureImage::Encoding::linear;
+    t.has_alpha_channel = image.alpha_channel >= 0;
+    return t;
+  }
   t.rgb = std::move(image.pixels);
   t.has_alpha_channel = !image.alpha.empty();
   if (std::any_of(image.alpha.begin(), image.alpha.end(), [](float a) { return a != 1.0f; })) {
@@ -33,11 +88,11 @@ TextureImage texture_image_from(Image&& image, const std::filesystem::path& path
 }
 
 TextureImage read_texture_image(const std::filesystem::path& path) {
-  return texture_image_from(read_linear_rgb(path), path);
+  return texture_image_from(read_texels(path), path);
 }
 
 TextureImage read_texture_data(const std::filesystem::path& path) {
-  return texture_image_from(read_linear_rgb(path, false), path);
+  return texture_image_from(read_texels(path, false), path, false);
 }
 
 int add_coverage_texture(Scene& scene, int image) {
@@ -54,8 +109,17 @@ int add_coverage_texture(Scene& scene, int image) {
   t.path = path;
   t.width = source.width;
   t.height = source.height;
-  t.rgb = source.rgb;
   t.has_alpha_channel = true;
+  if (source.is_8bit()) {
+    // R's code as the alpha code: a mask's grey levels are coverage, as an alpha channel's are
+    // (linear; the RGB stays as the file has it).
+    t.rgba8 = source.rgba8;
+    t.encoding = source.encoding;
+    for (uint32_t& w : t.rgba8) w = (w & 0x00FFFFFFu) | (w & 255u) << 24;
+    scene.textures.push_back(std::move(t));
+    return static_cast<int>(scene.textures.size() - 1);
+  }
+  t.rgb = source.rgb;
   t.alpha.resize(static_cast<size_t>(t.width) * t.height);
   for (size_t p = 0; p < t.alpha.size(); ++p) t.alpha[p] = std::clamp(t.rgb[p * 3], 0.0f, 1.0f);
   scene.textures.push_back(std::move(t));
@@ -114,8 +178,7 @@ int add_texture(Scene& scene, const std::filesystem::path& path, const std::stri
     return -1;
   }
   // read_texture_image gives width * height texels; this guards against other readers.
-  if (image.width <= 0 || image.height <= 0 ||
-      image.rgb.size() != static_cast<size_t>(image.width) * image.height * 3) {
+  if (!image.has_texels()) {
     warnings.add(where + ": " + path.string() + ": the image has no texels" + fallback);
     return -1;
   }

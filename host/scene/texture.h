@@ -10,21 +10,22 @@
 
 namespace swell {
 
-// Reads an image file as a TextureImage in linear RGB (image_io.h, read_linear_rgb: integer
-// formats are sRGB and decoded, float formats are linear). Throws swell::Error naming the file.
+// Reads an image file as a TextureImage: an 8-bit file as its sRGB codes (TextureImage::rgba8),
+// others in linear RGB (image_io.h, read_linear_rgb: integer formats are sRGB and decoded, float
+// formats are linear). Throws swell::Error naming the file.
 TextureImage read_texture_image(const std::filesystem::path& path);
 
-// The TextureImage of a decoded image (image_io.h): its RGB, and its alpha channel where it has
-// one that is not all 1.
+// The TextureImage of a decoded image (image_io.h): its 8-bit codes (RGB sRGB-encoded if `srgb`,
+// else data), or its RGB and its alpha channel where it has one that is not all 1.
 struct Image;
-TextureImage texture_image_from(Image&& image, const std::filesystem::path& path);
+TextureImage texture_image_from(Image&& image, const std::filesystem::path& path, bool srgb = true);
 
 // The image at scene.textures[image] with its coverage taken from its alpha channel where it has
 // one, else from its R (a grey mask: MTL map_d), added to scene.textures once per image; returns
 // its index, or -1 for -1. (docs/materials-and-textures.md, "Alpha".)
 int add_coverage_texture(Scene& scene, int image);
-// The same for a texture of data, not colours (MTL map_Pr, map_Pm): integer codes scaled to
-// [0, 1] without the sRGB decoding, float formats as they are.
+// The same for a texture of data, not colours (MTL map_Pr, map_Pm): integer codes are linear
+// (8-bit ones kept as codes, TextureImage::Encoding::linear), float formats as they are.
 TextureImage read_texture_data(const std::filesystem::path& path);
 
 // How the loaders read image files (textures and environment maps): read_texture_image, unless a

@@ -22,9 +22,10 @@
 
 // The scene's buffers (host/render/device_scene.h, DeviceScene's members of the same names), in
 // the order the kernels take them and SceneView holds them (kernels/scene_view.h). textures: the
-// texture table (TextureDesc), which the materials index. texels: every texture's texels and the
-// environment map's, linear RGB, the .w of an environment texel the density with which environment
-// sampling picks a point in it (environment.h). env_cdf: environment sampling's cumulative
+// texture table (TextureDesc), which the materials index. texels: the float textures' texels and
+// the environment map's, linear RGB, the .w of an environment texel the density with which
+// environment sampling picks a point in it (environment.h). texels8: the 8-bit textures' texels,
+// and texel_decode the table that decodes them (device_types.h, SWELL_TEXELS_SRGB8). env_cdf: environment sampling's cumulative
 // distributions, env_height entries for the rows (the marginal), then env_width entries for each
 // row (the conditionals). delta_lights: the punctual lights that the emitter table's entries with a
 // negative triangle name. tangents: the vertex tangents of the normal-mapped triangles
@@ -38,7 +39,9 @@
   S(TriangleUVs, uvs)           \
   S(TextureDesc, textures)      \
   S(float4, texels)             \
-  S(float, env_cdf)              \
+  S(uint, texels8)              \
+  S(float, texel_decode)        \
+  S(float, env_cdf)             \
   S(VertexTangents, tangents)
 
 // The path state, structure of arrays (host/render/pipeline.h, PathBuffers, allocates each with

@@ -78,6 +78,8 @@
 #define SWELL_ARGS_ProbeTexture(X)                                                       \
   X(in, TextureDesc, textures)                                                           \
   X(in, float4, texels)                                                                  \
+  X(in, uint, texels8)                                                                   \
+  X(in, float, texel_decode)                                                             \
   X(in, TriangleUVs, uvs) X(value, int, texture) X(value, uint, n) X(in, float4, points) \
       X(out, float4, out)
 

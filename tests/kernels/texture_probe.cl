@@ -10,7 +10,11 @@
 __kernel void probe_texture(SWELL_PARAMS(ProbeTexture)) {
   uint i = get_global_id(0);
   if (i >= n) return;
-  SceneView scene = {.uvs = uvs, .textures = textures, .texels = texels};
+  SceneView scene = {.uvs = uvs,
+                     .textures = textures,
+                     .texels = texels,
+                     .texels8 = texels8,
+                     .texel_decode = texel_decode};
   float4 p = points[i];
   float alpha;
   float3 rgb = p.z > 0.5f ? texture_at_hit(&scene, texture, 0, p.x, p.y, &alpha)

@@ -23,14 +23,15 @@
 #include "image/image_io.h"
 #include "mpi/distributed_render.h"
 #include "mpi/job.h"
-#include "render/auto_device.h"
 #include "render/aov_output.h"
+#include "render/auto_device.h"
 #include "render/checkpoint.h"
 #include "render/pipeline.h"
 #include "render/render_loop.h"
 #include "render/renderer.h"
 #include "scene/gltf_loader.h"
 #include "scene/scene_file.h"
+#include "scene/texture.h"
 
 namespace swell {
 namespace {
@@ -708,7 +709,7 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   const OutputPlan plan = worker ? OutputPlan{} : plan_outputs(options, settings);
   std::optional<Checkpoint> resume;
   if (!options.resume.empty() && !worker) resume = read_checkpoint(options.resume);
-  const Scene scene = load_scene_reporting(scene_file, options, !worker);
+  Scene scene = load_scene_reporting(scene_file, options, !worker);
   if (!worker) warn_unreachable_lights(scene, settings);
   const Camera camera = resolve_camera(scene_file, scene, options, settings, !worker);
   if (!worker) check_output_roles(plan, options, scene, settings);
@@ -725,6 +726,9 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   Bvh bvh = build_bvh(scene.triangles, bvh_options(options));
   if (!options.quiet && !worker) print_scene_summary(scene, bvh, infos);
   OpenDevices devices = open_devices(infos, scene, bvh, options.cl_options);
+  // Nothing reads the scene's textures after this: every device has its copy, and the checkpoint
+  // identity was hashed above.
+  release_texture_texels(scene);
   // Once the programs are built, so that a signal from then on stops the render gracefully. A
   // rank of a job only ever stops gracefully (core/stop_signal.h); the ranks then agree to start.
   install_stop_signal_handlers(job == nullptr);

@@ -819,6 +819,12 @@ void add_triangles(const tinyobj::ObjReader& reader, const std::vector<int>& mat
   int default_material = -1;
   size_t degenerate = 0;
   size_t added = 0;
+  // Room for every face at once: growing by doubling could leave up to twice the triangles'
+  // memory reserved (Crytek Sponza's 262,267 triangles are just past 2^18).
+  size_t faces = 0;
+  for (const tinyobj::shape_t& shape : reader.GetShapes())
+    faces += shape.mesh.num_face_vertices.size();
+  scene.triangles.reserve(scene.triangles.size() + faces);
   for (const tinyobj::shape_t& shape : reader.GetShapes()) {
     const tinyobj::mesh_t& mesh = shape.mesh;
     size_t offset = 0;

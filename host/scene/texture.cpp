@@ -68,6 +68,14 @@ TextureImage float_texels(const TextureImage& image) {
   return t;
 }
 
+void release_texture_texels(Scene& scene) {
+  for (TextureImage& t : scene.textures) {
+    std::vector<float>().swap(t.rgb);
+    std::vector<float>().swap(t.alpha);
+    std::vector<uint32_t>().swap(t.rgba8);
+  }
+}
+
 TextureImage texture_image_from(Image&& image, const std::filesystem::path& path, bool srgb) {
   TextureImage t;
   t.path = path;

@@ -23,8 +23,10 @@ SWELL_INLINE float cutout_uniform(int prim, const RaySetup* r) {
 }
 
 // alpha = alpha_factor x the alpha_texture's alpha at the hit (a triangle without texture
-// coordinates reads no texture). MASK: the surface is there where alpha >= alpha_cutoff. BLEND:
-// it is there with probability alpha (a stochastic, unbiased stand-in for alpha blending).
+// coordinates reads no texture) x the vertex colour's alpha (glTF COLOR_0's A; 1 where the
+// triangle has none), as glTF 2.0 section 3.9.2 defines the base colour's alpha. MASK: the surface
+// is there where alpha >= alpha_cutoff. BLEND: it is there with probability alpha (a stochastic,
+// unbiased stand-in for alpha blending).
 bool cutout_present(const SceneView* scene, int prim, float b1, float b2, const RaySetup* r) {
   __global const ShadingTriangle* tri = &scene->triangles[prim];
   __global const Material* m = &scene->materials[tri->material];
@@ -32,6 +34,13 @@ bool cutout_present(const SceneView* scene, int prim, float b1, float b2, const 
   if (m->alpha_texture >= 0 && tri->uvs >= 0) {
     float a;
     texture_at_hit(scene, m->alpha_texture, tri->uvs, b1, b2, &a);
+    alpha *= a;
+  }
+  // Only a triangle with TriangleUVs or vertex colours has any (uvs != -1); the others read
+  // nothing more.
+  if (tri->uvs != -1) {
+    float a;
+    vertex_color(scene, prim, b1, b2, lane_true, &a);
     alpha *= a;
   }
   if (m->alpha_mode == SWELL_ALPHA_MASK) return alpha >= m->alpha_cutoff;

@@ -33,11 +33,13 @@ SWELL_INLINE int delta_only(const Lobes* l) {
 }
 
 // The albedo of a non-delta surface, by material kind (SWELL_MATERIAL_KINDS):
-//   DIFFUSE  its diffuse reflectance Kd, times its texture where it has one (diffuse_albedo)
+//   DIFFUSE  its diffuse reflectance Kd, times its texture where it has one and its vertex
+//            colour (glTF COLOR_0) where it has one (diffuse_albedo)
 //   GLOSSY, GLASS  the sum of the lobes' colours: Kd (textured), the glossy colour, the mirror
 //            colour and the glass colour, each lobe's albedo as the BSDF's lobe choice estimates it
 //            (bsdf.h: the colours scale the lobes, without Fresnel), clamped to 1 per channel
-//   METALLIC_ROUGHNESS  its base colour (textured; it has no Lobes), what glTF viewers and OIDN
+//   METALLIC_ROUGHNESS  its base colour (textured and coloured; it has no Lobes), what glTF viewers
+//   and OIDN
 //            take as the albedo of both its dielectric and its metal (f0 = base)
 // A new kind whose lobes are not these adds its albedo here.
 SWELL_INLINE float3 surface_albedo(__constant const FrameConstants* fc, const SceneView* scene,

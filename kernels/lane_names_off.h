@@ -95,6 +95,7 @@
 #undef texture_at_hit
 #undef texture_position
 #undef textured_lanes
+#undef vertex_color
 #undef diffuse_albedo
 #undef emitted_radiance
 #undef env_atan2

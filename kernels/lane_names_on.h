@@ -59,6 +59,7 @@
 #define texture_at_hit texture_at_hit_lanes
 #define texture_position texture_position_lanes
 #define textured_lanes textured_lanes_lanes
+#define vertex_color vertex_color_lanes
 #define diffuse_albedo diffuse_albedo_lanes
 #define emitted_radiance emitted_radiance_lanes
 #define env_atan2 env_atan2_lanes

@@ -1,5 +1,5 @@
 // Texture lookups: the texture table's samplers (wrap modes, filters, transforms) over the texel
-// buffer, and a material's textured diffuse colour.
+// buffer, a triangle's vertex colours, and a material's textured and coloured diffuse colour.
 //
 // Texels are linear (8-bit files were decoded from sRGB on the host before anything filters
 // them, as pbrt does), so filtering averages radiometric values. Texel (i, j) of a width x height
@@ -186,9 +186,51 @@ SWELL_INLINE lane_int textured_lanes(lane_int alive, lane_int* texture, lane_int
   return textured;
 }
 
+// The vertex colour (glTF COLOR_0, linear RGBA) of each lane's triangle `prim` at barycentrics
+// (b1, b2), interpolated linearly over the triangle as glTF interpolates every attribute
+// (section 3.7.2.1), in the lanes `alive` whose triangle has VertexColors; (1, 1, 1) and alpha 1
+// in the others (a triangle without COLOR_0, or with all (1, 1, 1, 1), has none: the colour then
+// multiplies nothing, bit for bit). Its alpha goes to *alpha. Each lane's `prim` must be valid.
+SWELL_INLINE lane_vec3 vertex_color(const SceneView* scene, lane_int prim, lane_float b1,
+                                    lane_float b2, lane_int alive, lane_float* alpha) {
+#define SWELL_TRI_UVS(i) scene->triangles[i].uvs
+#define SWELL_UV_COLORS(i) scene->uvs[i].colors
+  lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
+  // A triangle with TriangleUVs finds its colours there; one without holds their index encoded
+  // (SWELL_UVS_COLORS_ONLY), or -1: then this is -1 too.
+  lane_int colors = SWELL_UVS_COLORS_INDEX(uvs);
+  lane_int has_uvs = alive & (uvs >= 0);
+  if (lane_any(has_uvs)) {
+    lane_int from_uvs = lane_gather_int(SWELL_UV_COLORS, select((lane_int)(0), uvs, has_uvs));
+    colors = select(colors, from_uvs, has_uvs);
+  }
+#undef SWELL_TRI_UVS
+#undef SWELL_UV_COLORS
+  lane_int colored = alive & (colors >= 0);
+  *alpha = 1.0f;
+  if (!lane_any(colored)) return v3(1.0f, 1.0f, 1.0f);
+  // The three RGBA corners of VertexColors i are float4s 3 i, 3 i + 1 and 3 i + 2 (the struct is
+  // three float[4], 16-byte aligned).
+  lane_int first = select((lane_int)(0), colors, colored) * 3;
+#define SWELL_CORNER(i) ((__global const float4*)scene->vertex_colors)[i]
+#define SWELL_CORNER_ALPHA(i) ((__global const float4*)scene->vertex_colors)[i].w
+  lane_float b0 = 1.0f - b1 - b2;
+  lane_vec3 rgb = v3_add(v3_add(v3_scale(lane_gather_xyz(SWELL_CORNER, first), b0),
+                                v3_scale(lane_gather_xyz(SWELL_CORNER, first + 1), b1)),
+                         v3_scale(lane_gather_xyz(SWELL_CORNER, first + 2), b2));
+  lane_float a = b0 * lane_gather_float(SWELL_CORNER_ALPHA, first) +
+                 b1 * lane_gather_float(SWELL_CORNER_ALPHA, first + 1) +
+                 b2 * lane_gather_float(SWELL_CORNER_ALPHA, first + 2);
+#undef SWELL_CORNER
+#undef SWELL_CORNER_ALPHA
+  *alpha = select((lane_float)(1.0f), a, colored);
+  return v3_select(v3(1.0f, 1.0f, 1.0f), rgb, colored);
+}
+
 // The diffuse colour of each lane's material at its hit point (triangle prim, barycentrics b1,
 // b2): Material::diffuse, times the material's texture (texture_at_hit) where it has one and the
-// triangle has vt (as MTL's map_Kd multiplies Kd).
+// triangle has vt (as MTL's map_Kd multiplies Kd), times the triangle's vertex colour where it has
+// one (glTF 2.0's base colour: baseColorFactor x baseColorTexture x COLOR_0, section 3.9.2).
 SWELL_INLINE lane_vec3 diffuse_albedo(__constant const FrameConstants* fc, const SceneView* scene,
                                       lane_int material, lane_int prim, lane_float b1,
                                       lane_float b2, lane_int alive) {
@@ -196,17 +238,24 @@ SWELL_INLINE lane_vec3 diffuse_albedo(__constant const FrameConstants* fc, const
 #define SWELL_MAT_DIFFUSE_TEXTURE(i) scene->materials[i].diffuse_texture
 #define SWELL_TRI_UVS(i) scene->triangles[i].uvs
   lane_vec3 albedo = lane_gather_vec3(SWELL_MAT_DIFFUSE, material);
-  if (!fc->has_textures) return albedo;
-  lane_int texture = lane_gather_int(SWELL_MAT_DIFFUSE_TEXTURE, material);
-  lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
+  if (fc->has_textures) {
+    lane_int texture = lane_gather_int(SWELL_MAT_DIFFUSE_TEXTURE, material);
+    lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
+    lane_int textured = textured_lanes(alive, &texture, &uvs);
+    if (lane_any(textured)) {
+      lane_float alpha;
+      lane_vec3 texel = texture_at_hit(scene, texture, uvs, b1, b2, &alpha);
+      albedo = v3_select(albedo, v3_mul(albedo, texel), textured);
+    }
+  }
 #undef SWELL_MAT_DIFFUSE
 #undef SWELL_MAT_DIFFUSE_TEXTURE
 #undef SWELL_TRI_UVS
-  lane_int textured = textured_lanes(alive, &texture, &uvs);
-  if (!lane_any(textured)) return albedo;
-  lane_float alpha;
-  lane_vec3 texel = texture_at_hit(scene, texture, uvs, b1, b2, &alpha);
-  return v3_select(albedo, v3_mul(albedo, texel), textured);
+  if (fc->has_vertex_colors) {
+    lane_float alpha;
+    albedo = v3_mul(albedo, vertex_color(scene, prim, b1, b2, alive, &alpha));
+  }
+  return albedo;
 }
 
 // The emitted radiance of each lane's material at the point of barycentrics (b1, b2) on triangle

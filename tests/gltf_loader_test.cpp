@@ -216,7 +216,28 @@ TEST(GltfLoader, ReadsEveryAccessorKind) {
   }
   EXPECT_EQ(scene.triangles[0].color[0], glm::vec4(1, 0, 0, 1));
   EXPECT_NEAR(scene.triangles[3].color[2].x, 32768.0 / 65535.0, 1e-6);
-  EXPECT_TRUE(contains(w.messages, "COLOR_0 is read but not used yet"));
+  // COLOR_0 multiplies the base colour in the kernels (tests/vertex_color_test.cpp): no warning.
+  EXPECT_FALSE(contains(w.messages, "COLOR_0"));
+}
+
+// Float COLOR_0 outside [0, 1] is clamped, as the factors it multiplies are, with one warning
+// naming the primitive; a VEC3 colour has alpha 1.
+TEST(GltfLoader, ClampsFloatColorsOutsideTheUnitRange) {
+  Builder b;
+  const int pos = b.accessor(b.view(kTriangle), 5126, 3, "VEC3");
+  const int col =
+      b.accessor(b.view(std::vector<float>{1.5f, 0.25f, -0.5f, 0.5f, 0.5f, 0.5f, 0.0f, 1.0f, 2.0f}),
+                 5126, 3, "VEC3");
+  b.node({{"mesh", b.mesh({{"POSITION", pos}, {"COLOR_0", col}})}});
+  Scene scene;
+  Warnings w;
+  load(b.gltf(), scene, w);
+  ASSERT_EQ(scene.triangles.size(), 1u);
+  EXPECT_EQ(scene.triangles[0].color[0], glm::vec4(1.0f, 0.25f, 0.0f, 1.0f));
+  EXPECT_EQ(scene.triangles[0].color[1], glm::vec4(0.5f, 0.5f, 0.5f, 1.0f));
+  EXPECT_EQ(scene.triangles[0].color[2], glm::vec4(0.0f, 1.0f, 1.0f, 1.0f));
+  EXPECT_TRUE(contains(w.messages, "/meshes/0/primitives/0: COLOR_0 outside [0, 1] is clamped"));
+  EXPECT_EQ(w.messages.size(), 1u);
 }
 
 // Interleaved attributes: one buffer view with a byteStride, accessors at offsets in it.

@@ -342,6 +342,8 @@ TEST(CheckpointIdentity, SceneChangesAreRefusedNamingWhatDiffers) {
     t.uv[1] = glm::vec2(1, 0);
   }
   base.textures.push_back(TextureImage{"wood.png", 2, 1, {0.1f, 0.2f, 0.3f, 0.4f, 0.5f, 0.6f}});
+  base.triangles[4].has_colors = true;
+  for (glm::vec4& c : base.triangles[4].color) c = glm::vec4(0.2f, 0.4f, 0.6f, 1.0f);
   base.environment.kind = Environment::Kind::map;
   base.environment.image = TextureImage{"sky.exr", 1, 1, {1.0f, 1.0f, 1.0f}};
   Camera camera;
@@ -388,6 +390,12 @@ TEST(CheckpointIdentity, SceneChangesAreRefusedNamingWhatDiffers) {
        }},
       {"geometry.uvs", [](Scene& s, Camera&) { s.triangles[3].uv[2] = glm::vec2(0.5f); }},
       {"geometry.materials", [](Scene& s, Camera&) { s.triangles[2].material = 0; }},
+      {"geometry.colors", [](Scene& s, Camera&) { s.triangles[4].color[1].w = 0.5f; }},
+      {"geometry.colors",
+       [](Scene& s, Camera&) {
+         s.triangles[7].has_colors = true;
+         s.triangles[7].color[0] = glm::vec4(1.0f, 1.0f, 0.9f, 1.0f);
+       }},
       {"geometry.triangles = 12", [](Scene& s, Camera&) { s.triangles.pop_back(); }},
       {"environment.strength = 1.0", [](Scene& s, Camera&) { s.environment.strength = 2.0f; }},
       {"environment.map.texels", [](Scene& s, Camera&) { s.environment.image.rgb[1] = 0.5f; }},
@@ -408,6 +416,11 @@ TEST(CheckpointIdentity, SceneChangesAreRefusedNamingWhatDiffers) {
                       std::string("box.ck: cannot resume: the checkpoint was made with ") + c.what);
     }
   }
+  // COLOR_0 of all 1 renders as none, and its identity is that of none.
+  Scene white = base;
+  white.triangles[0].has_colors = true;
+  for (glm::vec4& c : white.triangles[0].color) c = glm::vec4(1.0f);
+  EXPECT_NO_THROW(check_resumable(ck, render_identity(small(), camera, white), "box.ck"));
   // A constant environment: its radiance.
   Scene sky = base;
   sky.environment.kind = Environment::Kind::constant;

@@ -158,7 +158,8 @@ TEST(TextureSampling, TransformMapsTextureCoordinatesToTheImage) {
   // Set 1 holds set 0's coordinates with vertices 1 and 2 exchanged.
   TriangleUVs uv{{0.1f, 0.9f, 0.6f, 0.9f, 0.1f, 0.4f, 0.1f, 0.9f, 0.1f, 0.4f, 0.6f, 0.9f},
                  -1,
-                 {0.0f, 0.0f, 0.0f}};
+                 -1,
+                 {0.0f, 0.0f}};
   const std::vector<cl_float4> corners = {{{0, 0, 1, 0}}, {{1, 0, 1, 0}}, {{0, 1, 1, 0}}};
   std::vector<TextureDesc> descs = {ramp_desc(SWELL_WRAP_REPEAT, SWELL_FILTER_NEAREST), swapped};
   std::vector<cl_float4> plain = probe.read(descs, 0, corners, uv);

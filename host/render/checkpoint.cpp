@@ -88,13 +88,21 @@ nlohmann::json material_identity(const SceneMaterial& m) {
   return j;
 }
 
-// Positions, shading normals, uvs and material indices hashed apart, so that a refused resume
-// says which of them changed. Transforms and quad lights are in the positions (a scene's
-// triangles are in world space).
+// Positions, shading normals, uvs, vertex colours and material indices hashed apart, so that a
+// refused resume says which of them changed. Transforms and quad lights are in the positions (a
+// scene's triangles are in world space).
 nlohmann::json geometry_identity(const Scene& scene) {
   uint64_t positions = kFnv1aOffset, normals = kFnv1aOffset, uvs = kFnv1aOffset,
-           materials = kFnv1aOffset;
-  for (const Triangle& t : scene.triangles) {
+           materials = kFnv1aOffset, colors = kFnv1aOffset;
+  bool any_colored = false;
+  for (size_t i = 0; i < scene.triangles.size(); ++i) {
+    const Triangle& t = scene.triangles[i];
+    // The colours that render (Triangle::colored), with the triangle they are on.
+    if (t.colored()) {
+      any_colored = true;
+      colors = hash_of(static_cast<uint64_t>(i), colors);
+      colors = fnv1a(t.color, sizeof t.color, colors);
+    }
     positions = fnv1a(t.v, sizeof t.v, positions);
     const uint8_t has_normals = t.has_normals ? 1 : 0, has_uvs = t.has_uvs ? 1 : 0;
     normals = hash_of(has_normals, normals);
@@ -109,11 +117,15 @@ nlohmann::json geometry_identity(const Scene& scene) {
     }
     materials = hash_of(t.material, materials);
   }
-  return {{"triangles", scene.triangles.size()},
-          {"positions", hex64(positions)},
-          {"normals", hex64(normals)},
-          {"uvs", hex64(uvs)},
-          {"materials", hex64(materials)}};
+  nlohmann::json identity = {{"triangles", scene.triangles.size()},
+                             {"positions", hex64(positions)},
+                             {"normals", hex64(normals)},
+                             {"uvs", hex64(uvs)},
+                             {"materials", hex64(materials)}};
+  // Only when some triangle is coloured, so that checkpoints of scenes without colours keep their
+  // identity.
+  if (any_colored) identity["colors"] = hex64(colors);
+  return identity;
 }
 
 nlohmann::json materials_identity(const Scene& scene) {

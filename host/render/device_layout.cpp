@@ -69,9 +69,15 @@ static_assert(offsetof(TextureDesc, transform) == 32);
 static_assert(sizeof(TriangleUVs) == 64);
 static_assert(offsetof(TriangleUVs, uv) == 0);
 static_assert(offsetof(TriangleUVs, tangents) == 48);
+static_assert(offsetof(TriangleUVs, colors) == 52);
 static_assert(sizeof(VertexTangents) == 48);
 static_assert(offsetof(VertexTangents, t1) == 16);
 static_assert(offsetof(VertexTangents, t2) == 32);
+static_assert(sizeof(VertexColors) == 48);
+static_assert(offsetof(VertexColors, c1) == 16);
+static_assert(offsetof(VertexColors, c2) == 32);
+static_assert(SWELL_UVS_COLORS_ONLY(0) == -2);
+static_assert(SWELL_UVS_COLORS_INDEX(SWELL_UVS_COLORS_ONLY(12345)) == 12345);
 
 static_assert(sizeof(VertexNormals) == 48);
 static_assert(offsetof(VertexNormals, n1) == 12);
@@ -91,7 +97,7 @@ static_assert(offsetof(DeltaLight, angle_scale) == 28);
 static_assert(offsetof(DeltaLight, intensity) == 32);
 static_assert(offsetof(DeltaLight, angle_offset) == 44);
 
-static_assert(sizeof(FrameConstants) == 176);
+static_assert(sizeof(FrameConstants) == 192);
 static_assert(offsetof(FrameConstants, camera_origin) == 0);
 static_assert(offsetof(FrameConstants, width) == 12);
 static_assert(offsetof(FrameConstants, camera_top_left) == 16);
@@ -122,6 +128,7 @@ static_assert(offsetof(FrameConstants, emission_lo) == 144);
 static_assert(offsetof(FrameConstants, has_emission) == 156);
 static_assert(offsetof(FrameConstants, emission_hi) == 160);
 static_assert(offsetof(FrameConstants, num_delta_lights) == 172);
+static_assert(offsetof(FrameConstants, has_vertex_colors) == 176);
 
 static_assert(SWELL_LEAF_FIRST(SWELL_LEAF_ENTRY(12345, 8)) == 12345);
 static_assert(SWELL_LEAF_COUNT(SWELL_LEAF_ENTRY(12345, 8)) == 8);

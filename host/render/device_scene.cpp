@@ -571,6 +571,7 @@ std::vector<TriangleUVs> triangle_uvs(const Scene& scene, const std::vector<::Ma
     tris[i].uvs = static_cast<int>(uv_data.size());
     TriangleUVs uv{};
     uv.tangents = -1;  // vertex_tangents sets those of the normal-mapped triangles
+    uv.colors = -1;    // triangle_colors sets those of the coloured triangles
     for (int v = 0; v < 3; ++v) {
       uv.uv[2 * v] = t.uv[v].x;
       uv.uv[2 * v + 1] = t.uv[v].y;
@@ -580,6 +581,31 @@ std::vector<TriangleUVs> triangle_uvs(const Scene& scene, const std::vector<::Ma
     uv_data.push_back(uv);
   }
   return uv_data;
+}
+
+// The vertex colours of the triangles whose COLOR_0 is not all 1 (Triangle::colored), indexed from
+// their TriangleUVs where they have one, else from ShadingTriangle::uvs (SWELL_UVS_COLORS_ONLY).
+std::vector<VertexColors> triangle_colors(const Scene& scene, std::vector<ShadingTriangle>& tris,
+                                          std::vector<TriangleUVs>& uvs) {
+  std::vector<VertexColors> out;
+  for (size_t i = 0; i < scene.triangles.size(); ++i) {
+    const Triangle& t = scene.triangles[i];
+    if (!t.colored()) continue;
+    const int index = static_cast<int>(out.size());
+    if (tris[i].uvs >= 0) {
+      uvs[static_cast<size_t>(tris[i].uvs)].colors = index;
+    } else {
+      tris[i].uvs = SWELL_UVS_COLORS_ONLY(index);
+    }
+    VertexColors c{};
+    for (int a = 0; a < 4; ++a) {
+      c.c0[a] = t.color[0][a];
+      c.c1[a] = t.color[1][a];
+      c.c2[a] = t.color[2][a];
+    }
+    out.push_back(c);
+  }
+  return out;
 }
 
 // The leaf blocks with SWELL_PRIM_CUTOUT set on the triangles of MASK and BLEND materials, whose
@@ -632,6 +658,8 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
       bind_textures(scene, image_offset, mats, constants);
   std::vector<TriangleUVs> uv_data = triangle_uvs(scene, mats, tris);
   std::vector<VertexTangents> tangent_data = vertex_tangents(scene, mats, tris, uv_data);
+  std::vector<VertexColors> color_data = triangle_colors(scene, tris, uv_data);
+  constants.has_vertex_colors = !color_data.empty();
   all_diffuse = all_triangles_diffuse(scene, mats);
   has_cutouts = false;
   for (const ::Material& m : mats) has_cutouts = has_cutouts || m.alpha_mode != SWELL_ALPHA_OPAQUE;
@@ -646,6 +674,7 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   uvs = upload(device, uv_data, bytes);
   textures = upload(device, texture_table, bytes);
   tangents = upload(device, tangent_data, bytes);
+  vertex_colors = upload(device, color_data, bytes);
   texels = upload(device, texel_data, bytes);
   env_cdf = upload(device, cdf, bytes);
 }

@@ -53,7 +53,7 @@ struct EnvironmentDistribution {
 EnvironmentDistribution build_environment_distribution(const TextureImage& map);
 
 // What the frame constants say about the scene: its lights (FrameConstants::num_emitters, env_*)
-// and whether it has textures.
+// and whether it has textures and vertex colours.
 struct SceneConstants {
   int num_emitters = 0;      // entries of the light-sampling table
   int num_delta_lights = 0;  // of which punctual lights
@@ -62,7 +62,8 @@ struct SceneConstants {
   glm::vec3 env_radiance{0.0f};
   float env_select = 0.0f;  // P(light sampling picks the environment), by power
   float env_shadow_length = 1.0f;
-  bool has_textures = false;  // some material has a texture
+  bool has_textures = false;       // some material has a texture
+  bool has_vertex_colors = false;  // some triangle has VertexColors
   // FrameConstants::emission_lo, emission_hi: a padded box around the emissive triangles (empty
   // when nothing emits).
   Bounds emission;
@@ -71,7 +72,7 @@ struct SceneConstants {
 struct DeviceScene {
   DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh);
   cl::Buffer nodes, blocks, triangles, materials, emitters, delta_lights, normals, uvs, textures,
-      texels, env_cdf, tangents;
+      texels, env_cdf, tangents, vertex_colors;
   SceneConstants constants;      // what the frame constants say about it
   size_t bytes = 0;              // device memory held by the scene
   size_t texture_bytes = 0;      // of which the textures' texels

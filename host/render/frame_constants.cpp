@@ -34,6 +34,7 @@ FrameConstants make_frame_constants(const RenderSettings& s, const Camera& camer
   fc.env_select = scene.env_select;
   fc.env_shadow_length = scene.env_shadow_length;
   fc.has_textures = scene.has_textures ? 1 : 0;
+  fc.has_vertex_colors = scene.has_vertex_colors ? 1 : 0;
   fc.has_emission = scene.emission.empty() ? 0 : 1;
   for (int a = 0; a < 3; ++a) {
     fc.emission_lo[a] = fc.has_emission ? scene.emission.lo[a] : 0.0f;

@@ -502,7 +502,7 @@ SceneMaterial metallic_roughness_of(GltfReader& r, const GltfMaterialRecord& rec
   m.attenuation_distance = rec.attenuation_distance;
   m.emission = rec.emissive * rec.emissive_strength;
   // Coverage (section 3.9.5): baseColorFactor's alpha times the base-colour texture's, which
-  // scene_material adds as alpha_texture.
+  // scene_material adds as alpha_texture, times COLOR_0's (the triangles', in the kernels).
   m.alpha_mode = rec.alpha_mode == "MASK"    ? SceneMaterial::AlphaMode::mask
                  : rec.alpha_mode == "BLEND" ? SceneMaterial::AlphaMode::blend
                                              : SceneMaterial::AlphaMode::opaque;
@@ -717,9 +717,6 @@ void add_primitive(GltfReader& r, size_t mesh, size_t prim, const glm::mat4& wor
     d.uvs[set] = d.uvs[1 - set];
     d.has_uvs[set] = true;
   }
-  if (d.has_colors) {
-    r.warn_once("colors", "COLOR_0 is read but not used yet (no vertex colours in the kernels)");
-  }
   d.indices = triangle_corners(r, p, mode, n, where);
 
   const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(world)));
@@ -765,8 +762,18 @@ void add_primitive(GltfReader& r, size_t mesh, size_t prim, const glm::mat4& wor
             len > 0.0f && std::isfinite(len) ? glm::vec4(tv / len, w) : glm::vec4(0.0f);
       }
       if (d.has_colors) {
-        tri.color[k] =
-            glm::vec4(vec3_at(d.colors, e), d.colors.components == 4 ? d.colors.at(e, 3) : 1.0);
+        // A multiplier of the base colour and its alpha (section 3.9.2), so in [0, 1] as they are
+        // (float colours outside are clamped, as the factors are; normalised integers are inside).
+        for (int c = 0; c < 4; ++c) {
+          const double v = c < d.colors.components ? d.colors.at(e, c) : 1.0;
+          tri.color[k][c] = clamp_factor(v);
+          if (tri.color[k][c] != static_cast<float>(v)) {
+            r.warn_once("color range " + where,
+                        where +
+                            ": COLOR_0 outside [0, 1] is clamped (it multiplies the base "
+                            "colour and its alpha)");
+          }
+        }
       }
     }
     if (!tri.has_normals) {

@@ -136,13 +136,19 @@ struct Triangle {
   glm::vec2 uv[3]{};
   glm::vec2 uv1[3]{};
   // glTF TANGENT at the vertices (xyz transformed like positions and normalised, w the sign of the
-  // bitangent, cross(n, t.xyz) * w) and COLOR_0 (linear RGBA), when the file has them. Read and
-  // kept for the normal maps (tangents, host/render/tangents.h) and the metallic-roughness
-  // material.
+  // bitangent, cross(n, t.xyz) * w), when the file has them, for the normal maps (tangents,
+  // host/render/tangents.h).
   bool has_tangents = false;
   glm::vec4 tangent[3]{};
+  // glTF COLOR_0 at the vertices (linear RGBA in [0, 1]), when the file has them: the RGB
+  // multiplies the base colour and the A the coverage (docs/materials-and-textures.md).
   bool has_colors = false;
   glm::vec4 color[3]{};
+  // Whether the colours change anything: COLOR_0 of all (1, 1, 1, 1) renders as none.
+  bool colored() const {
+    return has_colors && (color[0] != glm::vec4(1.0f) || color[1] != glm::vec4(1.0f) ||
+                          color[2] != glm::vec4(1.0f));
+  }
   float area() const { return 0.5f * glm::length(glm::cross(v[1] - v[0], v[2] - v[0])); }
 };
 

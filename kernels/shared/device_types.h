@@ -130,9 +130,18 @@ typedef struct ShadingTriangle {
   // Unit geometric normal, normalize(cross(v1 - v0, v2 - v0)): its side is the front face.
   float normal[3];
   // Index of the triangle's TriangleUVs, or -1: a triangle without a texture (or without vt)
-  // has none.
+  // has none. A triangle with vertex colours but no TriangleUVs holds
+  // SWELL_UVS_COLORS_ONLY(index of its VertexColors) here instead (<= -2).
   int uvs;
 } ShadingTriangle;
+
+// ShadingTriangle::uvs of a triangle that has vertex colours (VertexColors) but no TriangleUVs:
+// the colours' index, encoded below -1 (as SWELL_DELTA_LIGHT_ENTRY encodes a punctual light in the
+// emitter table). So the colours cost no bytes of the 64-byte ShadingTriangle, a triangle that is
+// only coloured gets no TriangleUVs (its textures, if any, read nothing: every texture lookup
+// tests uvs >= 0), and a triangle with TriangleUVs finds its colours at TriangleUVs::colors.
+#define SWELL_UVS_COLORS_ONLY(colors) (-2 - (colors))
+#define SWELL_UVS_COLORS_INDEX(uvs) (-2 - (uvs))
 
 // Texture coordinates at a triangle's vertices (OBJ vt; v = 0 the bottom row of the image),
 // indexed by ShadingTriangle::uvs (64 bytes): set 0 then set 1 (glTF TEXCOORD_0 and _1), which a
@@ -143,7 +152,9 @@ typedef struct TriangleUVs {
   // Index of the triangle's VertexTangents, or -1: only a triangle whose material has a normal
   // map has them (a normal map needs texture coordinates, so they are indexed from here).
   int tangents;
-  float pad[3];
+  // Index of the triangle's VertexColors, or -1 (none).
+  int colors;
+  float pad[2];
 } TriangleUVs;
 
 // Tangents at a triangle's vertices for its normal map (48 bytes): xyz the unit tangent (the
@@ -154,6 +165,16 @@ typedef struct VertexTangents {
   float t1[4];
   float t2[4];
 } VertexTangents;
+
+// glTF 2.0's COLOR_0 at a triangle's vertices, linear RGBA in [0, 1] (48 bytes): its RGB
+// multiplies the base colour and its A the coverage (sections 3.7.2.1, 3.9.2). Only a triangle
+// whose colours are not all (1, 1, 1, 1) has one, found from ShadingTriangle::uvs
+// (SWELL_UVS_COLORS_ONLY, TriangleUVs::colors).
+typedef struct VertexColors {
+  float c0[4];
+  float c1[4];
+  float c2[4];
+} VertexColors;
 
 // How a texture reads its image (TextureDesc), as glTF 2.0's samplers (section 5.26): wrap_s and
 // wrap_t, and the magnification filter (swell filters minified lookups the same way).
@@ -336,7 +357,7 @@ typedef struct DeltaLight {
 #define SWELL_ROULETTE_SQRT 0        // min(1, sqrt(max throughput)), as Cycles (the default)
 #define SWELL_ROULETTE_THROUGHPUT 1  // min(1, max throughput), as pbrt-v3
 
-// Everything a frame's kernels read that does not change during the frame (176 bytes).
+// Everything a frame's kernels read that does not change during the frame (192 bytes).
 typedef struct FrameConstants {
   // Pinhole camera: the ray through image position (sx, sy) in [0,1]^2 (sy down) has direction
   // normalize(top_left + sx * horizontal - sy * vertical).
@@ -381,6 +402,9 @@ typedef struct FrameConstants {
   // Of the num_emitters entries of the light-sampling table, how many are punctual lights
   // (DeltaLight): 0 lets light sampling skip their code.
   int num_delta_lights;
+  // Some triangle has vertex colours (VertexColors): shading looks them up.
+  int has_vertex_colors;
+  int pad[3];
 } FrameConstants;
 
 // What escaped paths see (FrameConstants::env_kind).

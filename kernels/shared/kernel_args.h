@@ -28,7 +28,8 @@
 // distributions, env_height entries for the rows (the marginal), then env_width entries for each
 // row (the conditionals). delta_lights: the punctual lights that the emitter table's entries with a
 // negative triangle name. tangents: the vertex tangents of the normal-mapped triangles
-// (TriangleUVs::tangents).
+// (TriangleUVs::tangents). vertex_colors: glTF COLOR_0 of the triangles whose colours are not all
+// 1 (ShadingTriangle::uvs, SWELL_UVS_COLORS_ONLY).
 #define SWELL_SCENE_BUFFERS(S)  \
   S(ShadingTriangle, triangles) \
   S(Material, materials)        \
@@ -39,7 +40,8 @@
   S(TextureDesc, textures)      \
   S(float4, texels)             \
   S(float, env_cdf)              \
-  S(VertexTangents, tangents)
+  S(VertexTangents, tangents)   \
+  S(VertexColors, vertex_colors)
 
 // The path state, structure of arrays (host/render/pipeline.h, PathBuffers, allocates each with
 // these names; kernels/shared/path_state.h says what the w components hold). P(type, name,

@@ -25,11 +25,12 @@
 // texture table (TextureDesc), which the materials index. texels: the float textures' texels and
 // the environment map's, linear RGB, the .w of an environment texel the density with which
 // environment sampling picks a point in it (environment.h). texels8: the 8-bit textures' texels,
-// and texel_decode the table that decodes them (device_types.h, SWELL_TEXELS_SRGB8). env_cdf: environment sampling's cumulative
-// distributions, env_height entries for the rows (the marginal), then env_width entries for each
-// row (the conditionals). delta_lights: the punctual lights that the emitter table's entries with a
+// and texel_decode the table that decodes them (device_types.h, SWELL_TEXELS_SRGB8). env_cdf:
+// environment sampling's cumulative distributions, env_height entries for the rows (the
+// marginal), then env_width entries for each row (the conditionals). delta_lights: the punctual lights that the emitter table's entries with a
 // negative triangle name. tangents: the vertex tangents of the normal-mapped triangles
-// (TriangleUVs::tangents).
+// (TriangleUVs::tangents). vertex_colors: glTF COLOR_0 of the triangles whose colours are not all
+// 1 (ShadingTriangle::uvs, SWELL_UVS_COLORS_ONLY).
 #define SWELL_SCENE_BUFFERS(S)  \
   S(ShadingTriangle, triangles) \
   S(Material, materials)        \
@@ -42,7 +43,8 @@
   S(uint, texels8)              \
   S(float, texel_decode)        \
   S(float, env_cdf)             \
-  S(VertexTangents, tangents)
+  S(VertexTangents, tangents)   \
+  S(VertexColors, vertex_colors)
 
 // The path state, structure of arrays (host/render/pipeline.h, PathBuffers, allocates each with
 // these names; kernels/shared/path_state.h says what the w components hold). P(type, name,

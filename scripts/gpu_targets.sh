@@ -67,17 +67,27 @@ fi
 # plain OpenCL C 1.2 too, though a GPU shades one path per work-item: the same check, for NVIDIA.
 ptx swell-lanes8 "-DSWELL_SHADE_LANES=8"
 
+# Scenes with cut-outs (MASK or BLEND materials) build the program with -DSWELL_ALPHA_TEST
+# (host/render/device_scene.h, has_cutouts): their any-hit traversal and shadow_cutouts kernel
+# must compile too.
+ptx swell-alpha "-DSWELL_ALPHA_TEST=1"
+
 # AMD: a code object; an unresolved builtin would be an undefined symbol.
-compile amdgcn-amd-amdhsa "-mcpu=gfx90a -nogpulib" amdgcn--amdhsa.bc amdgcn
-"$llvm/llc" -mtriple=amdgcn-amd-amdhsa -mcpu=gfx90a "$out/amdgcn-opt.bc" -o "$out/swell-gfx90a.s"
-"$llvm/llc" -mtriple=amdgcn-amd-amdhsa -mcpu=gfx90a -filetype=obj "$out/amdgcn-opt.bc" \
-  -o "$out/swell-gfx90a.o"
-undefined="$("$llvm/llvm-nm" -u "$out/swell-gfx90a.o")"
-if [ -n "$undefined" ]; then
-  echo "$undefined" >&2
-  echo "gpu_targets: undefined symbols in the AMD code object (above)" >&2
-  exit 1
-fi
+# amd NAME EXTRA_FLAGS: compiles $out/NAME.s and NAME.o, and fails on undefined symbols.
+amd() {
+  compile amdgcn-amd-amdhsa "-mcpu=gfx90a -nogpulib $2" amdgcn--amdhsa.bc "$1-amdgcn"
+  "$llvm/llc" -mtriple=amdgcn-amd-amdhsa -mcpu=gfx90a "$out/$1-amdgcn-opt.bc" -o "$out/$1.s"
+  "$llvm/llc" -mtriple=amdgcn-amd-amdhsa -mcpu=gfx90a -filetype=obj "$out/$1-amdgcn-opt.bc" \
+    -o "$out/$1.o"
+  undefined="$("$llvm/llvm-nm" -u "$out/$1.o")"
+  if [ -n "$undefined" ]; then
+    echo "$undefined" >&2
+    echo "gpu_targets: undefined symbols in the AMD code object $1.o (above)" >&2
+    exit 1
+  fi
+}
+amd swell-gfx90a ""
+amd swell-alpha-gfx90a "-DSWELL_ALPHA_TEST=1"
 
 # The report: per kernel, NVIDIA sm_90 registers and stack (from ptxas), AMD gfx90a VGPRs, SGPRs
 # and scratch (from the code object's metadata).
@@ -118,4 +128,4 @@ missing = {"raygen", "intersect", "intersect_sorted", "shade_diffuse", "shade_gl
 if missing:
     sys.exit(f"gpu_targets: kernels missing from the AMD code object: {sorted(missing)}")
 EOF
-echo "gpu_targets: all kernels compile for nvptx64 (sm_70+, also with 8 shading lanes) and amdgcn (gfx90a); report in $out/report.md"
+echo "gpu_targets: all kernels compile for nvptx64 (sm_70+, also with 8 shading lanes and with the alpha test) and amdgcn (gfx90a, also with the alpha test); report in $out/report.md"

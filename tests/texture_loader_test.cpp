@@ -313,7 +313,7 @@ TEST(TexturesMtl, MapKdIsReadRelativeToTheMtlFolder) {
   EXPECT_TRUE(w.messages.empty()) << joined(w);
   ASSERT_EQ(scene.textures.size(), 1u);
   EXPECT_EQ(scene.textures[0].width, 1);
-  EXPECT_NEAR(scene.textures[0].rgb[0], 0.2158605f, 1e-7f);
+  EXPECT_NEAR(scene.textures[0].texel(0).x, 0.2158605f, 1e-7f);
   ASSERT_EQ(scene.materials.size(), 1u);
   EXPECT_EQ(scene.materials[0].diffuse_texture.image, 0);
   EXPECT_EQ(scene.materials[0].diffuse, glm::vec3(0.5f, 0.25f, 1.0f)) << "Kd multiplies";
@@ -389,6 +389,37 @@ TEST(TexturesMtl, MissingTextureWarnsNamingTheMtlFileAndLine) {
   EXPECT_EQ(scene.materials[static_cast<size_t>(scene.find_or_add_material("lost"))].diffuse,
             glm::vec3(0.5f))
       << "its colour alone";
+}
+
+// Each texture key says what its material does without an unreadable file, not "its diffuse
+// colour alone" for all of them.
+TEST(TexturesMtl, AMissingTextureSaysWhatTheMaterialDoesWithoutIt) {
+  auto d = temp_dir("missing_roles");
+  write_text(d / "a.mtl",
+             "newmtl a\nKd 1 1 1\nd 0.5\nmap_d gone_d.png\nnorm gone_n.png\n"
+             "newmtl b\nKd 1 1 1\nmap_bump -bm 2 gone_b.png\nKe 1 1 1\nmap_Ke gone_e.png\n"
+             "newmtl c\nKd 1 1 1\nPr 0.5\nPm 0.5\nmap_Pr gone_r.png\nmap_Pm gone_m.png\n"
+             "newmtl e\nKd 0.2 0.2 0.2\nKs 0.5 0.5 0.5\nNs 20\nmap_Ks gone_s.png\n");
+  write_text(d / "a.obj", "mtllib a.mtl\n" + kTriangle +
+                              "usemtl a\nf 1/1 2/2 3/3\nusemtl b\nf 1/1 2/2 3/3\n"
+                              "usemtl c\nf 1/1 2/2 3/3\nusemtl e\nf 1/1 2/2 3/3\n");
+  Scene scene;
+  Warnings w;
+  load_obj(d / "a.obj", glm::mat4(1.0f), scene, w);
+  const std::string all = joined(w);
+  for (const auto& [file, consequence] : std::vector<std::pair<std::string, std::string>>{
+           {"gone_d.png", "its coverage is its d alone"},
+           {"gone_n.png", "the material keeps its smooth normals"},
+           {"gone_b.png", "the material keeps its smooth normals"},
+           {"gone_e.png", "the material emits its Ke alone"},
+           {"gone_r.png", "the material uses its Pr alone"},
+           {"gone_m.png", "the material uses its Pm alone"},
+           {"gone_s.png", "the material uses its Ks alone"}}) {
+    EXPECT_NE(all.find((d / file).string() + ": file not found; " + consequence), std::string::npos)
+        << file << "\n"
+        << all;
+  }
+  EXPECT_EQ(all.find("diffuse colour alone"), std::string::npos) << all;
 }
 
 TEST(TexturesMtl, CorruptOrBadTexelsWarn) {
@@ -788,9 +819,9 @@ TEST(StudioSunset, ReferenceSceneLoads) {
   EXPECT_EQ(checker.path.filename(), "checker.png");
   EXPECT_EQ(checker.width, 256);
   EXPECT_EQ(checker.height, 256);
-  EXPECT_NEAR(checker.rgb[0], decode8(40), 1e-6);
-  EXPECT_NEAR(checker.rgb[1], decode8(90), 1e-6);
-  EXPECT_NEAR(checker.rgb[2], decode8(200), 1e-6);
+  EXPECT_NEAR(checker.texel(0).x, decode8(40), 1e-6);
+  EXPECT_NEAR(checker.texel(0).y, decode8(90), 1e-6);
+  EXPECT_NEAR(checker.texel(0).z, decode8(200), 1e-6);
   const SceneMaterial& ground =
       scene.materials[static_cast<size_t>(scene.find_or_add_material("ground"))];
   EXPECT_EQ(ground.diffuse_texture.image, 0);

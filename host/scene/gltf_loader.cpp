@@ -373,9 +373,10 @@ int scene_texture(GltfReader& r, int image, bool srgb) {
   } catch (const Error& e) {
     r.fail(where + quoted_name(img.name), e.what());
   }
-  const int index =
-      add_texture(r.scene, path, r.name + ": " + where, r.warnings,
-                  [&decoded](const std::filesystem::path&) { return std::move(decoded); });
+  const int index = add_texture(
+      r.scene, path, r.name + ": " + where, r.warnings,
+      [&decoded](const std::filesystem::path&) { return std::move(decoded); },
+      "the texture is not used");
   r.textures[{image, srgb}] = index;
   return index;
 }

@@ -287,8 +287,8 @@ void load_alpha(const tinyobj::material_t& m, const MtlMaterialInfo& info,
     } else {
       std::filesystem::path file(texname);
       if (file.is_relative()) file = folder / file;
-      coverage =
-          add_coverage_texture(scene, add_texture(scene, file, where, warnings, options.read));
+      coverage = add_coverage_texture(scene, add_texture(scene, file, where, warnings, options.read,
+                                                         "its coverage is its d alone"));
     }
   } else if (mat.diffuse_texture.present() &&
              scene.textures[static_cast<size_t>(mat.diffuse_texture.image)].has_partial_alpha()) {
@@ -316,33 +316,41 @@ struct MtlTextureKey {
   TextureSlot SceneMaterial::*slot;
   bool colour;
   bool (*applies)(const SceneMaterial&);
+  // What the material does without the texture, for the warning when it cannot be read.
+  const char* without;
 };
 
 const MtlTextureKey kMtlTextureKeys[] = {
     {"map_Kd", &tinyobj::material_t::diffuse_texname, &tinyobj::material_t::diffuse_texopt,
-     &SceneMaterial::diffuse_texture, true, [](const SceneMaterial&) { return true; }},
+     &SceneMaterial::diffuse_texture, true, [](const SceneMaterial&) { return true; },
+     "the material uses its diffuse colour alone"},
     {"map_Ke", &tinyobj::material_t::emissive_texname, &tinyobj::material_t::emissive_texopt,
-     &SceneMaterial::emission_texture, true,
-     [](const SceneMaterial& m) { return m.is_emissive(); }},
+     &SceneMaterial::emission_texture, true, [](const SceneMaterial& m) { return m.is_emissive(); },
+     "the material emits its Ke alone"},
     {"map_Ks", &tinyobj::material_t::specular_texname, &tinyobj::material_t::specular_texopt,
      &SceneMaterial::glossy_texture, true,
-     [](const SceneMaterial& m) { return !m.metallic_roughness && is_nonzero(m.glossy); }},
+     [](const SceneMaterial& m) { return !m.metallic_roughness && is_nonzero(m.glossy); },
+     "the material uses its Ks alone"},
     {"map_Pr", &tinyobj::material_t::roughness_texname, &tinyobj::material_t::roughness_texopt,
      &SceneMaterial::roughness_texture, false,
-     [](const SceneMaterial& m) { return m.metallic_roughness; }},
+     [](const SceneMaterial& m) { return m.metallic_roughness; }, "the material uses its Pr alone"},
     {"map_Pm", &tinyobj::material_t::metallic_texname, &tinyobj::material_t::metallic_texopt,
      &SceneMaterial::metallic_texture, false,
-     [](const SceneMaterial& m) { return m.metallic_roughness; }},
+     [](const SceneMaterial& m) { return m.metallic_roughness; }, "the material uses its Pm alone"},
     // A tangent-space normal map, else a height map (docs/materials-and-textures.md, "Normal and
     // bump maps"); tinyobjloader reads all three spellings of the bump map into bump_texname.
     {"norm", &tinyobj::material_t::normal_texname, &tinyobj::material_t::normal_texopt,
-     &SceneMaterial::normal_texture, false, [](const SceneMaterial&) { return true; }},
+     &SceneMaterial::normal_texture, false, [](const SceneMaterial&) { return true; },
+     "the material keeps its smooth normals"},
     {"map_bump", &tinyobj::material_t::bump_texname, &tinyobj::material_t::bump_texopt,
-     &SceneMaterial::bump_texture, false, [](const SceneMaterial&) { return true; }},
+     &SceneMaterial::bump_texture, false, [](const SceneMaterial&) { return true; },
+     "the material keeps its smooth normals"},
     {"map_Bump", &tinyobj::material_t::bump_texname, &tinyobj::material_t::bump_texopt,
-     &SceneMaterial::bump_texture, false, [](const SceneMaterial&) { return true; }},
+     &SceneMaterial::bump_texture, false, [](const SceneMaterial&) { return true; },
+     "the material keeps its smooth normals"},
     {"bump", &tinyobj::material_t::bump_texname, &tinyobj::material_t::bump_texopt,
-     &SceneMaterial::bump_texture, false, [](const SceneMaterial&) { return true; }},
+     &SceneMaterial::bump_texture, false, [](const SceneMaterial&) { return true; },
+     "the material keeps its smooth normals"},
 };
 
 // Reads the textures (kMtlTextureKeys) of every material of this file that a face uses and the
@@ -410,17 +418,19 @@ void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialL
       std::filesystem::path file(texname);
       if (file.is_relative()) file = folder / file;
       if (k.colour) {
-        (mat.*k.slot).image = add_texture(scene, file, where, warnings, options.read);
+        (mat.*k.slot).image = add_texture(scene, file, where, warnings, options.read, k.without);
       } else {
         // The same file read as data is another texture: add_texture shares textures by path.
         std::filesystem::path data = file;
         data += "#linear";
-        (mat.*k.slot).image =
-            add_texture(scene, data, where, warnings, [&](const std::filesystem::path&) {
+        (mat.*k.slot).image = add_texture(
+            scene, data, where, warnings,
+            [&](const std::filesystem::path&) {
               TextureImage t = options.read_data(file);
               t.path = data;
               return t;
-            });
+            },
+            k.without);
       }
       if (k.slot == &SceneMaterial::bump_texture)
         mat.bump_scale = static_cast<float>((m.*k.texopt).bump_multiplier);

@@ -820,7 +820,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
         it->second = add_coverage_texture(
             scene, add_texture(scene, alpha_path->second,
                                file.source.string() + ": \"materials." + name + ".alpha_texture\"",
-                               warnings, read));
+                               warnings, read, "its coverage is its alpha alone"));
       }
       m.alpha_texture.image = it->second;
     }

@@ -172,12 +172,12 @@ void clamp_negative_texels(TextureImage& image) {
 }
 
 int add_texture(Scene& scene, const std::filesystem::path& path, const std::string& where,
-                Warnings& warnings, const ImageReader& read) {
+                Warnings& warnings, const ImageReader& read, const std::string& without) {
   const std::filesystem::path id = identity_of(path);
   for (size_t i = 0; i < scene.textures.size(); ++i) {
     if (identity_of(scene.textures[i].path) == id) return static_cast<int>(i);
   }
-  const std::string fallback = "; the material uses its diffuse colour alone";
+  const std::string fallback = "; " + without;
   TextureImage image;
   try {
     image = read(path);

@@ -60,10 +60,12 @@ void clamp_negative_texels(TextureImage& image);
 // The index in scene.textures of the image at `path`, read with `read` the first time a material
 // names that file (by any spelling of its path), so materials that share a file share one image.
 // When it cannot be read, has a non-finite texel or substantial negative ones (TexelReport),
-// warns "`where`: what is wrong; the material uses its diffuse colour alone" and returns -1
+// warns "`where`: what is wrong; `without`" and returns -1 (`without` says what the material does
+// without it: "the material uses its diffuse colour alone", "the material is opaque", ...)
 // (TextureSlot::image's "none"); negligible negative values are clamped to 0, with a
 // warning that counts them.
 int add_texture(Scene& scene, const std::filesystem::path& path, const std::string& where,
-                Warnings& warnings, const ImageReader& read);
+                Warnings& warnings, const ImageReader& read,
+                const std::string& without = "the material uses its diffuse colour alone");
 
 }  // namespace swell

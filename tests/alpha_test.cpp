@@ -35,15 +35,6 @@ Scene floor_scene(glm::vec3 floor_emission = glm::vec3(0.0f)) {
   return scene;
 }
 
-Camera top_camera() {
-  Camera camera;
-  camera.position = glm::vec3(0.0f, 3.0f, 0.0f);
-  camera.look_at = glm::vec3(0.0f);
-  camera.up = glm::vec3(0.0f, 0.0f, -1.0f);
-  camera.fov_degrees = 60.0f;
-  return camera;
-}
-
 // A black quad at height y over x in [-1, 1], z in [-5, 5], facing up, with texture coordinates
 // u = (x + 1) / 2, v = (z + 5) / 10 (OBJ's: the image's row t = 1 - v), of a MASK or BLEND
 // material: coverage from the kPattern texture (NEAREST) or the factor alone.
@@ -128,8 +119,8 @@ TEST(Alpha, MaskShadowIsExactlyTheOpaqueTexels) {
   for (Integrator integrator : {Integrator::wavefront, Integrator::megakernel}) {
     s.integrator = integrator;
     std::vector<float> image =
-        test::render(test::default_device(), scene, s, top_camera()).film.mean_rgb();
-    FrameConstants fc = make_frame_constants(s, top_camera(), SceneConstants{});
+        test::render(test::default_device(), scene, s, test::top_camera()).film.mean_rgb();
+    FrameConstants fc = make_frame_constants(s, test::top_camera(), SceneConstants{});
     int shaded = 0, lit = 0, lit_through = 0;
     for (int y = 0; y < kSize; ++y) {
       for (int x = 0; x < kSize; ++x) {
@@ -162,8 +153,8 @@ TEST(Alpha, MaskShadowIsExactlyTheOpaqueTexels) {
 double blend_transmission(const Scene& scene, const RenderSettings& s, float y_quad,
                           bool camera_sees_floor_emission) {
   std::vector<float> image =
-      test::render(test::default_device(), scene, s, top_camera()).film.mean_rgb();
-  FrameConstants fc = make_frame_constants(s, top_camera(), SceneConstants{});
+      test::render(test::default_device(), scene, s, test::top_camera()).film.mean_rgb();
+  FrameConstants fc = make_frame_constants(s, test::top_camera(), SceneConstants{});
   double sum = 0.0;
   int n = 0;
   for (int y = 0; y < kSize; ++y) {
@@ -204,8 +195,8 @@ TEST(Alpha, CameraRaysSeeThroughMaskAndBlend) {
   add_cutout_quad(scene, 1.5f, SceneMaterial::AlphaMode::mask, true, 1.0f);
   RenderSettings s = direct_settings(4);
   std::vector<float> image =
-      test::render(test::default_device(), scene, s, top_camera()).film.mean_rgb();
-  FrameConstants fc = make_frame_constants(s, top_camera(), SceneConstants{});
+      test::render(test::default_device(), scene, s, test::top_camera()).film.mean_rgb();
+  FrameConstants fc = make_frame_constants(s, test::top_camera(), SceneConstants{});
   int seen = 0, hidden = 0;
   for (int y = 0; y < kSize; ++y) {
     for (int x = 0; x < kSize; ++x) {

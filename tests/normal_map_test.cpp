@@ -71,15 +71,6 @@ void add_sun(Scene& scene, glm::vec3 direction) {
   scene.punctual_lights.push_back(sun);
 }
 
-Camera top_camera() {
-  Camera camera;
-  camera.position = glm::vec3(0.0f, 3.0f, 0.0f);
-  camera.look_at = glm::vec3(0.0f);
-  camera.up = glm::vec3(0.0f, 0.0f, -1.0f);
-  camera.fov_degrees = 60.0f;
-  return camera;
-}
-
 RenderSettings settings(int spp, int bounces) {
   RenderSettings s;
   s.width = s.height = kSize;
@@ -89,7 +80,7 @@ RenderSettings settings(int spp, int bounces) {
 }
 
 RenderResult render(const Scene& scene, const RenderSettings& s) {
-  return test::render(test::default_device(), scene, s, top_camera());
+  return test::render(test::default_device(), scene, s, test::top_camera());
 }
 
 // The sun of floor tests: from the upper left, wi = (-0.6, 0.8, 0).

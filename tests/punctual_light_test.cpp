@@ -30,15 +30,6 @@ Scene floor_scene() {
   return scene;
 }
 
-Camera top_camera() {
-  Camera camera;
-  camera.position = glm::vec3(0.0f, 3.0f, 0.0f);
-  camera.look_at = glm::vec3(0.0f);
-  camera.up = glm::vec3(0.0f, 0.0f, -1.0f);
-  camera.fov_degrees = 60.0f;
-  return camera;
-}
-
 RenderSettings direct_settings(int spp) {
   RenderSettings s;
   s.width = s.height = kSize;
@@ -110,8 +101,8 @@ TEST(PunctualLights, PointLightMatchesTheAnalyticIrradiance) {
     RenderSettings s = direct_settings(64);
     s.lights = strategy;
     std::vector<float> image =
-        test::render(test::default_device(), scene, s, top_camera()).film.mean_rgb();
-    std::vector<float> expected = expected_image(s, top_camera(), [&](glm::vec3 p) {
+        test::render(test::default_device(), scene, s, test::top_camera()).film.mean_rgb();
+    std::vector<float> expected = expected_image(s, test::top_camera(), [&](glm::vec3 p) {
       glm::vec3 to_light = light.position - p;
       float r2 = glm::dot(to_light, to_light);
       float cos_theta = to_light.y / std::sqrt(r2);
@@ -136,7 +127,7 @@ TEST(PunctualLights, DirectionalLightGivesExactlyERhoOverPi) {
   scene.punctual_lights.push_back(sun);
   RenderSettings s = direct_settings(4);
   std::vector<float> image =
-      test::render(test::default_device(), scene, s, top_camera()).film.mean_rgb();
+      test::render(test::default_device(), scene, s, test::top_camera()).film.mean_rgb();
   const glm::vec3 expected = sun.intensity * 0.8f * kRho / kPi;
   for (size_t i = 0; i < image.size(); ++i) {
     ASSERT_NEAR(image[i], expected[i % 3], 1e-6 * expected[i % 3]) << "pixel " << i / 3;
@@ -149,8 +140,8 @@ TEST(PunctualLights, DirectionalLightGivesExactlyERhoOverPi) {
   glm::vec3 a(-1, 30, -5), b(1, 30, -5), c(1, 30, 5), d(-1, 30, 5);
   scene.triangles.push_back(Triangle{{a, d, c}, 1});
   scene.triangles.push_back(Triangle{{a, c, b}, 1});
-  image = test::render(test::default_device(), scene, s, top_camera()).film.mean_rgb();
-  FrameConstants fc = make_frame_constants(s, top_camera(), SceneConstants{});
+  image = test::render(test::default_device(), scene, s, test::top_camera()).film.mean_rgb();
+  FrameConstants fc = make_frame_constants(s, test::top_camera(), SceneConstants{});
   int shaded = 0, lit = 0;
   for (int y = 0; y < kSize; ++y) {
     for (int x = 0; x < kSize; ++x) {
@@ -187,7 +178,7 @@ TEST(PunctualLights, SpotFalloffInsideBetweenAndOutsideTheCones) {
   scene.punctual_lights.push_back(spot);
   RenderSettings s = direct_settings(64);
   std::vector<float> image =
-      test::render(test::default_device(), scene, s, top_camera()).film.mean_rgb();
+      test::render(test::default_device(), scene, s, test::top_camera()).film.mean_rgb();
   const float cos_inner = std::cos(spot.inner_cone), cos_outer = std::cos(spot.outer_cone);
   auto falloff = [&](glm::vec3 p) {
     glm::vec3 wi = glm::normalize(spot.position - p);
@@ -195,7 +186,7 @@ TEST(PunctualLights, SpotFalloffInsideBetweenAndOutsideTheCones) {
     float t = std::clamp((cd - cos_outer) / (cos_inner - cos_outer), 0.0f, 1.0f);
     return t * t;
   };
-  std::vector<float> expected = expected_image(s, top_camera(), [&](glm::vec3 p) {
+  std::vector<float> expected = expected_image(s, test::top_camera(), [&](glm::vec3 p) {
     glm::vec3 to_light = spot.position - p;
     float r2 = glm::dot(to_light, to_light);
     return kRho / kPi * spot.intensity * falloff(p) * (to_light.y / std::sqrt(r2)) / r2;
@@ -204,7 +195,7 @@ TEST(PunctualLights, SpotFalloffInsideBetweenAndOutsideTheCones) {
   std::printf("spot light: worst pixel error %.2e of the peak\n", worst);
   EXPECT_LT(worst, 2e-3);
   // Each region is in the image: the inner cone (falloff 1), the ramp and the dark outside.
-  FrameConstants fc = make_frame_constants(s, top_camera(), SceneConstants{});
+  FrameConstants fc = make_frame_constants(s, test::top_camera(), SceneConstants{});
   int inner = 0, ramp = 0, outside = 0;
   for (int y = 0; y < kSize; ++y) {
     for (int x = 0; x < kSize; ++x) {
@@ -316,9 +307,9 @@ TEST(PunctualLights, IntegratorsAgreeAndMisNeverWeighsDeltaLights) {
   scene.punctual_lights = {point, spot, sun};
   RenderSettings s = direct_settings(16);
   s.max_bounces = 4;
-  RenderResult wavefront = test::render(test::default_device(), scene, s, top_camera());
+  RenderResult wavefront = test::render(test::default_device(), scene, s, test::top_camera());
   s.integrator = Integrator::megakernel;
-  RenderResult megakernel = test::render(test::default_device(), scene, s, top_camera());
+  RenderResult megakernel = test::render(test::default_device(), scene, s, test::top_camera());
   EXPECT_TRUE(test::films_bit_identical(wavefront.film, megakernel.film));
   EXPECT_EQ(wavefront.stats.nonfinite_samples, 0u);
   // And with the quad light emitting: MIS against NEE alone, within noise.
@@ -327,11 +318,11 @@ TEST(PunctualLights, IntegratorsAgreeAndMisNeverWeighsDeltaLights) {
   s.spp = 64;
   s.lights = LightStrategy::mis;
   std::vector<float> mis =
-      test::render(test::default_device(), scene, s, top_camera()).film.mean_rgb();
+      test::render(test::default_device(), scene, s, test::top_camera()).film.mean_rgb();
   s.lights = LightStrategy::nee;
   s.seed = 7;
   std::vector<float> nee =
-      test::render(test::default_device(), scene, s, top_camera()).film.mean_rgb();
+      test::render(test::default_device(), scene, s, test::top_camera()).film.mean_rgb();
   test::NoiseAgreement n = test::compare_within_noise(mis, nee, kSize, kSize, 8);
   EXPECT_LT(n.whole_image_z, 5.0);
   EXPECT_LT(n.worst_block_z, 5.0);
@@ -340,9 +331,9 @@ TEST(PunctualLights, IntegratorsAgreeAndMisNeverWeighsDeltaLights) {
   s.max_bounces = 0;
   s.seed = 0;
   s.lights = LightStrategy::mis;
-  RenderResult with_mis = test::render(test::default_device(), scene, s, top_camera());
+  RenderResult with_mis = test::render(test::default_device(), scene, s, test::top_camera());
   s.lights = LightStrategy::nee;
-  RenderResult nee_only = test::render(test::default_device(), scene, s, top_camera());
+  RenderResult nee_only = test::render(test::default_device(), scene, s, test::top_camera());
   EXPECT_TRUE(test::films_radiance_bit_identical(with_mis.film, nee_only.film));
   glm::dvec3 m = test::mean_rgb(with_mis.film.mean_rgb());
   EXPECT_GT(m.x, 0.0);

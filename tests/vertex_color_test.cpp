@@ -85,15 +85,6 @@ int add_image(Scene& scene, glm::vec3 rgb, int w = 4) {
   return static_cast<int>(scene.textures.size() - 1);
 }
 
-Camera top_camera() {
-  Camera camera;
-  camera.position = glm::vec3(0.0f, 3.0f, 0.0f);
-  camera.look_at = glm::vec3(0.0f);
-  camera.up = glm::vec3(0.0f, 0.0f, -1.0f);
-  camera.fov_degrees = 60.0f;
-  return camera;
-}
-
 RenderSettings settings(int spp, int bounces) {
   RenderSettings s;
   s.width = s.height = kSize;
@@ -103,12 +94,13 @@ RenderSettings settings(int spp, int bounces) {
 }
 
 RenderResult render(const Scene& scene, const RenderSettings& s) {
-  return test::render(test::default_device(), scene, s, top_camera());
+  return test::render(test::default_device(), scene, s, test::top_camera());
 }
 
 // The point at height y that the ray through pixel (x, y)'s centre meets (kernels/camera.h).
 glm::vec3 pixel_point(int px, int py, float height) {
-  const FrameConstants fc = make_frame_constants(settings(1, 0), top_camera(), SceneConstants{});
+  const FrameConstants fc =
+      make_frame_constants(settings(1, 0), test::top_camera(), SceneConstants{});
   const float sx = (px + 0.5f) / kSize, sy = (py + 0.5f) / kSize;
   glm::vec3 o(fc.camera_origin[0], fc.camera_origin[1], fc.camera_origin[2]);
   glm::vec3 tl(fc.camera_top_left[0], fc.camera_top_left[1], fc.camera_top_left[2]);

@@ -57,6 +57,15 @@ RenderResult render(const DeviceContext& device, const Scene& scene, const Rende
   return renderer.render(settings, camera);
 }
 
+Camera top_camera() {
+  Camera camera;
+  camera.position = glm::vec3(0.0f, 3.0f, 0.0f);
+  camera.look_at = glm::vec3(0.0f);
+  camera.up = glm::vec3(0.0f, 0.0f, -1.0f);
+  camera.fov_degrees = 60.0f;
+  return camera;
+}
+
 Scene closed_box(glm::vec3 albedo, glm::vec3 emission) {
   Scene scene;
   scene.materials.push_back(SceneMaterial{"wall", albedo, emission});

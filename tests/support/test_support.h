@@ -71,6 +71,10 @@ CommandResult run_command(const std::string& command);
 RenderResult render(const DeviceContext& device, const Scene& scene, const RenderSettings& settings,
                     const Camera& camera);
 
+// The floor tests' view: 3 above the origin, looking straight down at the plane y = 0, the
+// image's up along -z, a 60 degree field of view.
+Camera top_camera();
+
 // A closed cube [-1, 1]^3 of six quads with normals pointing inwards, all of one material.
 Scene closed_box(glm::vec3 albedo, glm::vec3 emission);
 

@@ -64,11 +64,7 @@ SceneMaterial metallic_roughness() {
 }
 
 void add_sun(Scene& scene, glm::vec3 direction) {
-  PunctualLight sun;
-  sun.type = PunctualLight::Type::directional;
-  sun.direction = glm::normalize(direction);
-  sun.intensity = glm::vec3(1.0f, 2.0f, 3.0f);
-  scene.punctual_lights.push_back(sun);
+  test::add_sun(scene, direction, glm::vec3(1.0f, 2.0f, 3.0f));
 }
 
 RenderSettings settings(int spp, int bounces) {

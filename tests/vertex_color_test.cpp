@@ -68,11 +68,7 @@ SceneMaterial metallic_roughness() {
 }
 
 void add_sun(Scene& scene, glm::vec3 direction) {
-  PunctualLight sun;
-  sun.type = PunctualLight::Type::directional;
-  sun.direction = glm::normalize(direction);
-  sun.intensity = kIrradiance;
-  scene.punctual_lights.push_back(sun);
+  test::add_sun(scene, direction, kIrradiance);
 }
 
 // A constant w x 1 image of texel `rgb`.

@@ -66,6 +66,14 @@ Camera top_camera() {
   return camera;
 }
 
+void add_sun(Scene& scene, glm::vec3 direction, glm::vec3 irradiance) {
+  PunctualLight sun;
+  sun.type = PunctualLight::Type::directional;
+  sun.direction = glm::normalize(direction);
+  sun.intensity = irradiance;
+  scene.punctual_lights.push_back(sun);
+}
+
 Scene closed_box(glm::vec3 albedo, glm::vec3 emission) {
   Scene scene;
   scene.materials.push_back(SceneMaterial{"wall", albedo, emission});

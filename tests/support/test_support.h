@@ -75,6 +75,10 @@ RenderResult render(const DeviceContext& device, const Scene& scene, const Rende
 // image's up along -z, a 60 degree field of view.
 Camera top_camera();
 
+// Adds a directional light (a sun) travelling along `direction` (normalised here), of irradiance
+// `irradiance` on a surface facing it.
+void add_sun(Scene& scene, glm::vec3 direction, glm::vec3 irradiance);
+
 // A closed cube [-1, 1]^3 of six quads with normals pointing inwards, all of one material.
 Scene closed_box(glm::vec3 albedo, glm::vec3 emission);
 

@@ -316,7 +316,8 @@ TEST(MaterialTexturesRender, TexturedFactorsMatchTheFactorsMultiplied) {
 // scene renders bit-identically either way: colour (map_Kd, sRGB, with a partial alpha channel
 // that cuts the quad), coverage from a grey mask (map_d), data (map_Pr, linear) and a normal
 // map, in both integrators. One texture is kept as floats in the mixed render, so that a shading
-// work-item's lanes read both buffers at once.
+// work-item's lanes read both buffers at once; and the 8-bit images are read in place from the
+// scene's packed block (DeviceScene::read_in_place) or copied from blocks apart, alike.
 TEST(MaterialTexturesRender, EightBitTexturesRenderAsTheirFloatForm) {
   auto d = temp_dir("eight_bit");
   uint32_t state = 12345u;
@@ -355,11 +356,19 @@ TEST(MaterialTexturesRender, EightBitTexturesRenderAsTheirFloatForm) {
   ASSERT_EQ(eight.textures.size(), 5u) << joined(w);
   for (const TextureImage& t : eight.textures) ASSERT_TRUE(t.is_8bit()) << t.path;
   ASSERT_EQ(eight.materials[1].alpha_mode, SceneMaterial::AlphaMode::mask);
-  Scene floats = eight, mixed = eight;
+  // load_scene packed them into one block (pack_texels8), which a CPU device reads in place;
+  // `apart` gives each image a block of its own again, which the device copies instead.
+  for (const TextureImage& t : eight.textures) {
+    ASSERT_EQ(t.rgba8.block(), eight.textures[0].rgba8.block()) << t.path;
+  }
+  Scene floats = eight, mixed = eight, apart = eight;
   for (TextureImage& t : floats.textures) t = float_texels(t);
   mixed.textures[0] = float_texels(mixed.textures[0]);
+  for (TextureImage& t : apart.textures) {
+    t.rgba8 = TexelWords(std::vector<uint32_t>(t.rgba8.begin(), t.rgba8.end()));
+  }
   eight.environment.kind = floats.environment.kind = mixed.environment.kind =
-      Environment::Kind::constant;
+      apart.environment.kind = Environment::Kind::constant;
   RenderSettings s;
   s.width = s.height = 32;
   s.spp = 4;
@@ -374,6 +383,9 @@ TEST(MaterialTexturesRender, EightBitTexturesRenderAsTheirFloatForm) {
     EXPECT_TRUE(test::films_bit_identical(
         test::render(test::default_device(), mixed, s, camera).film, reference))
         << "mixed, integrator " << static_cast<int>(integrator);
+    EXPECT_TRUE(test::films_bit_identical(
+        test::render(test::default_device(), apart, s, camera).film, reference))
+        << "8-bit in blocks apart, integrator " << static_cast<int>(integrator);
   }
 }
 

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -248,6 +249,49 @@ TEST(TextureImages, EightBitFilesKeepTheirCodes) {
   }
   write_pixels(d / "t16.png", 1, 1, 3, OIIO::TypeDesc::UINT16, std::vector<uint16_t>{0, 1, 2});
   EXPECT_FALSE(read_texture_image(d / "t16.png").is_8bit());
+}
+
+// pack_texels8 moves every 8-bit image into one page-aligned block in scene order, each at the
+// sum of the sizes before it, with its words unchanged; the images' own blocks are freed, and
+// float images are left as they are.
+TEST(TextureImages, PackingPutsEveryEightBitImageInOneBlock) {
+  Scene scene;
+  std::vector<std::weak_ptr<const uint32_t>> own;
+  std::vector<std::vector<uint32_t>> words;
+  for (int i = 0; i < 3; ++i) {
+    std::vector<uint32_t> w(static_cast<size_t>(5 + 7 * i));
+    for (size_t k = 0; k < w.size(); ++k) w[k] = static_cast<uint32_t>(k * 2654435761u + i);
+    TextureImage t;
+    t.width = static_cast<int>(w.size());
+    t.height = 1;
+    t.rgba8 = TexelWords(w);
+    own.push_back(t.rgba8.block());
+    words.push_back(w);
+    scene.textures.push_back(std::move(t));
+    if (i == 0) {
+      TextureImage f;  // a float image between them
+      f.width = f.height = 1;
+      f.rgb = {0.5f, 0.25f, 1.0f};
+      scene.textures.push_back(f);
+    }
+  }
+  pack_texels8(scene);
+  const std::shared_ptr<const uint32_t>& block = scene.textures[0].rgba8.block();
+  ASSERT_TRUE(block);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(block.get()) % 4096, 0u);
+  EXPECT_TRUE(scene.textures[1].rgba8.empty());
+  EXPECT_EQ(scene.textures[1].rgb, (std::vector<float>{0.5f, 0.25f, 1.0f}));
+  size_t offset = 0;
+  for (size_t i = 0, image = 0; i < scene.textures.size(); ++i) {
+    const TexelWords& t = scene.textures[i].rgba8;
+    if (t.empty()) continue;
+    EXPECT_EQ(t.block(), block) << i;
+    EXPECT_EQ(t.offset(), offset) << i;
+    EXPECT_TRUE(std::equal(t.begin(), t.end(), words[image].begin(), words[image].end())) << i;
+    EXPECT_TRUE(own[image].expired()) << "image " << image << "'s own block is still held";
+    offset += t.size();
+    ++image;
+  }
 }
 
 TEST(TextureImages, RowZeroIsTheTopRowOfTheFile) {

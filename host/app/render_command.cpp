@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <future>
 #include <memory>
 #include <new>
@@ -17,6 +18,7 @@
 #include "bvh/bvh_builder.h"
 #include "cl/device.h"
 #include "core/error.h"
+#include "core/memory.h"
 #include "core/output_file.h"
 #include "core/stop_signal.h"
 #include "image/denoise.h"
@@ -534,18 +536,29 @@ BvhBuildOptions bvh_options(const RenderOptions& options) {
   return b;
 }
 
-OpenDevices open_devices(const std::vector<DeviceInfo>& infos, const Scene& scene, const Bvh& bvh,
+OpenDevices open_devices(const std::vector<DeviceInfo>& infos, Scene scene, Bvh bvh,
                          const std::string& cl_options) {
   OpenDevices d;
   for (const DeviceInfo& info : infos) d.contexts.push_back(std::make_unique<DeviceContext>(info));
-  d.renderers.resize(d.contexts.size());
-  std::vector<std::future<void>> builds;
-  for (size_t i = 0; i < d.contexts.size(); ++i) {
-    builds.push_back(std::async(std::launch::async, [&, i] {
-      d.renderers[i] = std::make_unique<Renderer>(*d.contexts[i], scene, bvh, cl_options);
-    }));
-  }
-  for (std::future<void>& b : builds) b.get();  // the first build error, after all have ended
+  const size_t n = d.contexts.size();
+  // Each step on every device side by side; the first error, after all have ended.
+  const auto on_every_device = [n](const std::function<void(size_t)>& step) {
+    std::vector<std::future<void>> steps;
+    for (size_t i = 0; i < n; ++i) steps.push_back(std::async(std::launch::async, step, i));
+    for (std::future<void>& s : steps) s.get();
+  };
+  std::vector<std::optional<DeviceScene>> uploaded(n);
+  on_every_device([&](size_t i) { uploaded[i].emplace(*d.contexts[i], scene, bvh); });
+  scene = Scene();
+  bvh = Bvh();
+  return_free_memory();
+  d.renderers.resize(n);
+  on_every_device([&](size_t i) {
+    d.renderers[i] =
+        std::make_unique<Renderer>(*d.contexts[i], std::move(*uploaded[i]), cl_options);
+    uploaded[i].reset();
+  });
+  return_free_memory();  // what the compilers used for a while
   for (const auto& r : d.renderers) d.pointers.push_back(r.get());
   return d;
 }
@@ -654,6 +667,7 @@ std::vector<DeviceInfo> select_render_devices(const RenderOptions& options,
   if (options.chunk_spp <= 0) {
     throw Error("--chunk-spp " + std::to_string(options.chunk_spp) + ": must be positive");
   }
+  load_opencl_drivers_for(options.device);  // a render opens these devices and no others
   std::vector<DeviceInfo> infos;
   if (is_auto(options.device)) {
     const AutoChoice choice = choose_auto_device(auto_device_cache_file());
@@ -725,10 +739,9 @@ int render_here(const RenderOptions& options, mpi::Job* job) {
   const std::vector<DeviceInfo> infos = select_render_devices(options, plan);
   Bvh bvh = build_bvh(scene.triangles, bvh_options(options));
   if (!options.quiet && !worker) print_scene_summary(scene, bvh, infos);
-  OpenDevices devices = open_devices(infos, scene, bvh, options.cl_options);
-  // Nothing reads the scene's textures after this: every device has its copy, and the checkpoint
-  // identity was hashed above.
-  release_texture_texels(scene);
+  // The scene and its BVH go to the devices, which free them once uploaded: nothing reads them
+  // after this (the checkpoint identity was hashed above).
+  OpenDevices devices = open_devices(infos, std::move(scene), std::move(bvh), options.cl_options);
   // Once the programs are built, so that a signal from then on stops the render gracefully. A
   // rank of a job only ever stops gracefully (core/stop_signal.h); the ranks then agree to start.
   install_stop_signal_handlers(job == nullptr);

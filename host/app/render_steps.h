@@ -51,14 +51,17 @@ void check_resume(const Checkpoint& resume, const nlohmann::json& identity,
 // The BVH the render options ask for (--spatial-splits).
 BvhBuildOptions bvh_options(const RenderOptions& options);
 
-// The devices of --device, each with the program built for it. The builds run side by side,
-// since each one is mostly the driver compiling on one core.
+// The devices of --device, each with the scene uploaded and the program built for it. The
+// uploads, then the builds, run side by side, since each one is mostly one core's work. The scene
+// and its BVH are freed between the two: every device holds what it renders by then (a CPU device
+// reads the packed texels in place, DeviceScene::read_in_place), and the compiler's memory would
+// otherwise come on top of both copies.
 struct OpenDevices {
   std::vector<std::unique_ptr<DeviceContext>> contexts;
   std::vector<std::unique_ptr<Renderer>> renderers;
   std::vector<Renderer*> pointers;
 };
-OpenDevices open_devices(const std::vector<DeviceInfo>& infos, const Scene& scene, const Bvh& bvh,
+OpenDevices open_devices(const std::vector<DeviceInfo>& infos, Scene scene, Bvh bvh,
                          const std::string& cl_options);
 
 // What a render produced, however it was split: the film of the samples summed in order and its

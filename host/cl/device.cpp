@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <sstream>
 
@@ -41,15 +42,51 @@ bool is_pocl(const std::string& platform_name) {
   return platform_name.find("Portable Computing Language") != std::string::npos;
 }
 
+#ifdef SWELL_INTEL_OPENCL_VENDORS
+// Whether the checkout's vendors folder lists PoCL's ICD beside Intel's (setup.sh links every
+// system ICD there), so that PoCL is there without it.
+bool system_has_pocl() {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(SWELL_INTEL_OPENCL_VENDORS, ec)) {
+    if (entry.path().extension() != ".icd") continue;
+    std::ifstream icd(entry.path());
+    std::string library;
+    std::getline(icd, library);
+    if (lower(library).find("pocl") != std::string::npos) return true;
+  }
+  return false;
+}
+#endif
+
+// Whether a --device spec names PoCL's devices alone: the default (the first CPU device, PoCL's,
+// which is listed first) or entries that each name PoCL's platform (pocl, portable) or one of its
+// device kinds (pthread, basic). Indices are counted over every platform, so they are not.
+bool names_pocl_alone(const std::string& spec) {
+  if (spec.empty()) return true;
+  std::stringstream entries(lower(spec));
+  std::string entry;
+  while (std::getline(entries, entry, ',')) {
+    bool pocl = false;
+    for (const char* word : {"pocl", "portable", "pthread", "basic"}) {
+      pocl = pocl || entry.find(word) != std::string::npos;
+    }
+    if (!pocl) return false;
+  }
+  return true;
+}
+
 // Points ocl-icd (Debian's ICD loader, which the build links) at the vendors folder that
 // scripts/setup.sh wrote beside Intel's runtime in this checkout: Intel's ICD and links to every
 // system ICD. It must happen before the loader's first call, which reads the variable once per
 // process; child processes (the tests' `swell render`, mpirun's ranks) inherit it. Nothing is
 // written outside the checkout, so other checkouts and programs on the machine are unaffected.
-void use_checkout_opencl_vendors() {
+// With `intel_wanted` false (load_opencl_drivers_for a spec that names PoCL alone) the folder is
+// left out where the system has PoCL: ocl-icd opens every ICD it lists at the first call, and
+// Intel's runtime takes about 90 MB of a process that never uses it.
+void use_checkout_opencl_vendors(bool intel_wanted = true) {
 #ifdef SWELL_INTEL_OPENCL_VENDORS
   static std::once_flag once;
-  std::call_once(once, [] {
+  std::call_once(once, [intel_wanted] {
     const auto set = [](const char* name) {
       const char* v = std::getenv(name);
       return v && *v;
@@ -60,12 +97,19 @@ void use_checkout_opencl_vendors() {
     }
     std::error_code ec;
     if (!std::filesystem::is_directory(SWELL_INTEL_OPENCL_VENDORS, ec)) return;
+    if (!intel_wanted && system_has_pocl()) return;
     ::setenv("OCL_ICD_VENDORS", SWELL_INTEL_OPENCL_VENDORS, 0);
   });
+#else
+  (void)intel_wanted;
 #endif
 }
 
 }  // namespace
+
+void load_opencl_drivers_for(const std::string& device_spec) {
+  use_checkout_opencl_vendors(!names_pocl_alone(device_spec));
+}
 
 std::vector<DeviceInfo> list_devices() {
   use_checkout_opencl_vendors();

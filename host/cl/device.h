@@ -40,6 +40,13 @@ struct DeviceInfo {
 // SWELL_NO_INTEL_OPENCL=1 (docs/devices-and-mpi.md, "Two OpenCL implementations").
 std::vector<DeviceInfo> list_devices();
 
+// For a process that opens the devices of one --device spec and no others (`swell render`), as
+// its first OpenCL call: where the spec names PoCL alone (the default, or entries naming pocl,
+// pthread or basic) and the system has PoCL, Intel's runtime is not loaded, since ocl-icd opens
+// every driver it lists at the first call and Intel's takes about 90 MB (docs/devices-and-mpi.md).
+// Other processes (the Python module, the tests) see every device, whatever they choose later.
+void load_opencl_drivers_for(const std::string& device_spec);
+
 // The device a --device spec names: an index into list_devices(), or a case-insensitive substring
 // of the platform name or vendor (`pocl`, `intel`), else of the device name (`pthread`); an empty
 // spec picks the first CPU device (else the first device). Throws swell::Error listing the

@@ -1,6 +1,9 @@
 #include "core/memory.h"
 
 #include <sys/resource.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <unistd.h>
 
 #include <fstream>
@@ -29,6 +32,12 @@ std::string mib_text(uint64_t bytes) {
 
 void throw_out_of_host_memory(const std::string& what, uint64_t bytes) {
   throw Error("out of host memory for " + what + " (" + mib_text(bytes) + ")");
+}
+
+void return_free_memory() {
+#if defined(__GLIBC__)
+  ::malloc_trim(0);
+#endif
 }
 
 }  // namespace swell

@@ -2,6 +2,7 @@
 // needed the memory when there is none left.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <new>
 #include <string>
@@ -30,5 +31,29 @@ decltype(auto) allocating(const std::string& what, uint64_t bytes, F&& allocate)
     throw_out_of_host_memory(what, bytes);
   }
 }
+
+// Allocates on 4096-byte boundaries: host arrays that a CPU device reads in place
+// (CL_MEM_USE_HOST_PTR). PoCL reads them in place at any alignment (measured); Intel's CPU
+// runtime only when they are page aligned (Intel, "OpenCL Developer Guide for Intel Core and
+// Xeon Processors": "Mapping Memory Objects").
+template <class T>
+struct PageAlignedAllocator {
+  using value_type = T;
+  static constexpr std::align_val_t kAlignment{4096};
+  PageAlignedAllocator() = default;
+  template <class U>
+  PageAlignedAllocator(const PageAlignedAllocator<U>&) {}
+  T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlignment)); }
+  void deallocate(T* p, size_t) { ::operator delete(p, kAlignment); }
+  template <class U>
+  bool operator==(const PageAlignedAllocator<U>&) const {
+    return true;
+  }
+};
+
+// Hands memory that was freed back to the system (glibc's malloc_trim: free pages inside the
+// heaps too, not only at their tops), so that the host memory a large load or build used for a
+// while is not counted against the render; a no-op elsewhere.
+void return_free_memory();
 
 }  // namespace swell

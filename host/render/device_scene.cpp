@@ -1,6 +1,7 @@
 #include "render/device_scene.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -383,6 +384,22 @@ cl::Buffer upload(const DeviceContext& device, const std::vector<T>& data, size_
                     const_cast<T*>(data.empty() ? &one : data.data()));
 }
 
+// An array built for this device: a CPU device reads it in place, kept in `read_in_place` for as
+// long as the buffer lives; another device gets a copy and the array is freed.
+template <typename T>
+cl::Buffer upload(const DeviceContext& device, std::vector<T>&& data, size_t& bytes,
+                  std::vector<std::shared_ptr<const void>>& read_in_place) {
+  if (!device.info.is_cpu || data.empty()) {
+    const std::vector<T> built = std::move(data);
+    return upload(device, built, bytes);
+  }
+  auto held = std::make_shared<const std::vector<T>>(std::move(data));
+  bytes += held->size() * sizeof(T);
+  read_in_place.push_back(held);
+  return cl::Buffer(device.context, CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR,
+                    held->size() * sizeof(T), const_cast<T*>(held->data()));
+}
+
 }  // namespace
 
 namespace {
@@ -427,11 +444,36 @@ std::vector<int> append_texture_texels(const Scene& scene, std::vector<cl_float4
   return image_offset;
 }
 
-// The 8-bit texel buffer: `texels8` words, each 8-bit image's at its offset.
+// The block of the 8-bit images' words when they lie in it as the texel buffer needs them: all
+// in one block (pack_texels8), each at its offset; null otherwise.
+std::shared_ptr<const uint32_t> packed_texels8(const Scene& scene,
+                                               const std::vector<int>& image_offset) {
+  std::shared_ptr<const uint32_t> block;
+  for (size_t i = 0; i < scene.textures.size(); ++i) {
+    const TexelWords& words = scene.textures[i].rgba8;
+    if (words.empty()) continue;
+    if (!block) block = words.block();
+    if (words.block() != block || words.offset() != static_cast<size_t>(image_offset[i])) {
+      return nullptr;
+    }
+  }
+  return block;
+}
+
+// The 8-bit texel buffer: `texels8` words, each 8-bit image's at its offset. A CPU device reads
+// the scene's packed block in place (DeviceScene::read_in_place).
 cl::Buffer upload_texels8(const DeviceContext& device, const Scene& scene,
-                          const std::vector<int>& image_offset, size_t texels8, size_t& bytes) {
+                          const std::vector<int>& image_offset, size_t texels8, size_t& bytes,
+                          std::vector<std::shared_ptr<const void>>& read_in_place) {
   const size_t n = std::max<size_t>(texels8, 1);
   bytes += n * sizeof(cl_uint);
+  if (device.info.is_cpu && texels8 > 0) {
+    if (std::shared_ptr<const uint32_t> block = packed_texels8(scene, image_offset)) {
+      read_in_place.push_back(block);
+      return cl::Buffer(device.context, CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR,
+                        texels8 * sizeof(cl_uint), const_cast<uint32_t*>(block.get()));
+    }
+  }
   cl::Buffer buffer(device.context, CL_MEM_READ_ONLY, n * sizeof(cl_uint));
   for (size_t i = 0; i < scene.textures.size(); ++i) {
     const TextureImage& t = scene.textures[i];
@@ -662,6 +704,7 @@ bool all_triangles_diffuse(const Scene& scene, const std::vector<::Material>& ma
 }  // namespace
 
 DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const Bvh& bvh) {
+  const auto start = std::chrono::steady_clock::now();
   // The texel buffer: every texture, then the environment map.
   std::vector<cl_float4> texel_data;
   size_t texel8_count = 0;
@@ -693,22 +736,24 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   all_diffuse = all_triangles_diffuse(scene, mats);
   has_cutouts = false;
   for (const ::Material& m : mats) has_cutouts = has_cutouts || m.alpha_mode != SWELL_ALPHA_OPAQUE;
+  std::vector<std::shared_ptr<const void>>& held = read_in_place;
   nodes = upload(device, bvh.nodes, bytes);
-  blocks = has_cutouts ? upload(device, flag_cutouts(bvh.blocks, tris, mats), bytes)
+  blocks = has_cutouts ? upload(device, flag_cutouts(bvh.blocks, tris, mats), bytes, held)
                        : upload(device, bvh.blocks, bytes);
-  triangles = upload(device, tris, bytes);
   materials = upload(device, mats, bytes);
-  emitters = upload(device, table, bytes);
+  emitters = upload(device, std::move(table), bytes, held);
   delta_lights = upload(device, swell::delta_lights(scene), bytes);
-  normals = upload(device, vertex_normals, bytes);
-  uvs = upload(device, uv_data, bytes);
+  triangles = upload(device, std::move(tris), bytes, held);
+  normals = upload(device, std::move(vertex_normals), bytes, held);
+  uvs = upload(device, std::move(uv_data), bytes, held);
   textures = upload(device, texture_table, bytes);
-  tangents = upload(device, tangent_data, bytes);
-  vertex_colors = upload(device, color_data, bytes);
-  texels = upload(device, texel_data, bytes);
-  texels8 = upload_texels8(device, scene, image_offset, texel8_count, bytes);
+  tangents = upload(device, std::move(tangent_data), bytes, held);
+  vertex_colors = upload(device, std::move(color_data), bytes, held);
+  texels = upload(device, std::move(texel_data), bytes, held);
+  texels8 = upload_texels8(device, scene, image_offset, texel8_count, bytes, held);
   texel_decode = upload(device, texel_decode_table(), bytes);
-  env_cdf = upload(device, cdf, bytes);
+  env_cdf = upload(device, std::move(cdf), bytes, held);
+  upload_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace swell

@@ -1,6 +1,7 @@
 // The scene in device memory: BVH, shading triangles, materials and the light-sampling table.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "bvh/bvh_builder.h"
@@ -82,6 +83,11 @@ struct DeviceScene {
   // Some material is MASK or BLEND: the program is built with SWELL_ALPHA_TEST, its triangles
   // carry SWELL_PRIM_CUTOUT, and the wavefront runs intersect_sorted and shadow_cutouts.
   bool has_cutouts = false;
+  double upload_s = 0.0;  // building and uploading it (RenderStats::setup_s counts it)
+  // On a CPU device, the host arrays its buffers read in place (CL_MEM_USE_HOST_PTR) instead of
+  // holding copies: the scene's packed 8-bit texels (pack_texels8) and the arrays built for it
+  // here. The device's memory is the host's, so a copy would only double it.
+  std::vector<std::shared_ptr<const void>> read_in_place;
 };
 
 }  // namespace swell

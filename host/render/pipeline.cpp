@@ -55,9 +55,9 @@ bool is_allocation_error(cl_int code) {
          code == CL_OUT_OF_HOST_MEMORY || code == CL_INVALID_BUFFER_SIZE;
 }
 
-Renderer::Impl::Impl(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
+Renderer::Impl::Impl(const DeviceContext& device, DeviceScene&& scene,
                      const std::string& extra_options)
-    : scene(device, scene, bvh),
+    : scene(std::move(scene)),
       shade_lanes(defined_value(extra_options, "SWELL_SHADE_LANES")
                       .value_or(default_shade_lanes(device.info))),
       // Only a scene with cut-outs compiles the traversal's alpha test (kernels/alpha.h), so the

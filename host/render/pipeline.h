@@ -227,8 +227,7 @@ inline size_t bytes_per_path_slot(const RenderSettings& s, bool sorted) {
 }
 
 struct Renderer::Impl {
-  Impl(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
-       const std::string& extra_options);
+  Impl(const DeviceContext& device, DeviceScene&& scene, const std::string& extra_options);
 
   DeviceScene scene;
   int shade_lanes;            // SWELL_SHADE_LANES: each shade work-item shades this many paths

@@ -16,10 +16,15 @@ namespace swell {
 
 Renderer::Renderer(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
                    const std::string& extra_build_options)
+    : Renderer(device, DeviceScene(device, scene, bvh), extra_build_options) {}
+
+Renderer::Renderer(const DeviceContext& device, DeviceScene scene,
+                   const std::string& extra_build_options)
     : device_(device) {
   auto start = Clock::now();
-  impl_ = std::make_unique<Impl>(device, scene, bvh, extra_build_options);
-  setup_s_ = seconds_since(start);
+  const double upload_s = scene.upload_s;
+  impl_ = std::make_unique<Impl>(device, std::move(scene), extra_build_options);
+  setup_s_ = upload_s + seconds_since(start);
 }
 
 Renderer::~Renderer() = default;

@@ -73,6 +73,10 @@ class Renderer {
   // scene and its BVH.
   Renderer(const DeviceContext& device, const Scene& scene, const Bvh& bvh,
            const std::string& extra_build_options = "");
+  // The same with the scene on the device already, so that a caller can free the host's scene
+  // before the program is built (open_devices): the compiler's memory then never adds to it.
+  Renderer(const DeviceContext& device, DeviceScene scene,
+           const std::string& extra_build_options = "");
   ~Renderer();
 
   // One render's device state: the frame constants, the wavefront sized for this device, the

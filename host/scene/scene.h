@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <glm/glm.hpp>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -211,6 +212,35 @@ struct Bounds {
   }
 };
 
+// An 8-bit image's texel words (TextureImage::rgba8), read-only: a run of `size` words from
+// `offset` in a block of memory that several images may share. Loading gives each image a block
+// of its own; pack_texels8 (texture.h) then moves every image of a scene into one page-aligned
+// block in scene order, which a CPU device reads in place instead of holding a copy
+// (device_scene.cpp, upload_texels8).
+class TexelWords {
+ public:
+  TexelWords() = default;
+  explicit TexelWords(std::vector<uint32_t> words);  // in a block of their own
+  TexelWords(std::shared_ptr<const uint32_t> block, size_t offset, size_t size)
+      : block_(std::move(block)), offset_(offset), size_(size) {}
+
+  const uint32_t* data() const { return block_ ? block_.get() + offset_ : nullptr; }
+  size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  uint32_t operator[](size_t i) const { return data()[i]; }
+  const uint32_t* begin() const { return data(); }
+  const uint32_t* end() const { return data() + size_; }
+  // The block's first word, which keeps the block alive, and where these words begin in it.
+  const std::shared_ptr<const uint32_t>& block() const { return block_; }
+  size_t offset() const { return offset_; }
+  bool operator==(const TexelWords& other) const;  // the same words
+
+ private:
+  std::shared_ptr<const uint32_t> block_;
+  size_t offset_ = 0;
+  size_t size_ = 0;
+};
+
 // A texture's image, row 0 the top row of the file, in one of two forms
 // (docs/materials-and-textures.md, "Texture memory"):
 //   float  `rgb`, linear RGB, 3 floats per texel, and `alpha`: files of more than 8 bits per
@@ -228,7 +258,7 @@ struct TextureImage {
   // has none or it is all 1 (the texel's .w is then 1). has_alpha_channel: the file has one.
   std::vector<float> alpha;
   bool has_alpha_channel = false;
-  std::vector<uint32_t> rgba8;  // 8-bit: width * height words, A 255 where the file has none
+  TexelWords rgba8;  // 8-bit: width * height words, A 255 where the file has none
   enum class Encoding { srgb, linear };
   Encoding encoding = Encoding::srgb;  // of rgba8's RGB: colours are sRGB, data linear
 

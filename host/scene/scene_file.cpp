@@ -13,6 +13,7 @@
 #include "render/settings.h"
 #include "scene/gltf_loader.h"
 #include "scene/obj_loader.h"
+#include "scene/texture.h"
 
 namespace swell {
 namespace {
@@ -873,6 +874,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
   // The scene file's "lights" beside those its glTF files brought (KHR_lights_punctual).
   scene.punctual_lights.insert(scene.punctual_lights.end(), file.punctual_lights.begin(),
                                file.punctual_lights.end());
+  pack_texels8(scene);
   return scene;
 }
 

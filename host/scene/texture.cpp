@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/memory.h"
 #include "image/image_io.h"
 
 namespace swell {
@@ -18,6 +19,16 @@ std::filesystem::path identity_of(const std::filesystem::path& path) {
 }
 
 }  // namespace
+
+TexelWords::TexelWords(std::vector<uint32_t> words) : size_(words.size()) {
+  if (words.empty()) return;
+  auto own = std::make_shared<const std::vector<uint32_t>>(std::move(words));
+  block_ = std::shared_ptr<const uint32_t>(own, own->data());
+}
+
+bool TexelWords::operator==(const TexelWords& other) const {
+  return std::equal(begin(), end(), other.begin(), other.end());
+}
 
 bool TextureImage::has_texels() const {
   const size_t n =
@@ -68,11 +79,25 @@ TextureImage float_texels(const TextureImage& image) {
   return t;
 }
 
-void release_texture_texels(Scene& scene) {
+void pack_texels8(Scene& scene) {
+  size_t words = 0;
+  for (const TextureImage& t : scene.textures) words += t.rgba8.size();
+  if (words == 0) return;
+  // Not value-initialised: a page of the block takes memory only once an image is copied into
+  // it, and each image's own block is handed back as soon as it is copied, so packing holds
+  // about one image more than the images do (not twice them).
+  PageAlignedAllocator<uint32_t> allocator;
+  uint32_t* words_ptr = allocating("the textures' texels", words * sizeof(uint32_t),
+                                   [&] { return allocator.allocate(words); });
+  const std::shared_ptr<uint32_t> block(
+      words_ptr, [allocator, words](uint32_t* p) mutable { allocator.deallocate(p, words); });
+  size_t offset = 0;
   for (TextureImage& t : scene.textures) {
-    std::vector<float>().swap(t.rgb);
-    std::vector<float>().swap(t.alpha);
-    std::vector<uint32_t>().swap(t.rgba8);
+    if (t.rgba8.empty()) continue;
+    std::copy(t.rgba8.begin(), t.rgba8.end(), block.get() + offset);
+    t.rgba8 = TexelWords(block, offset, t.rgba8.size());
+    offset += t.rgba8.size();
+    return_free_memory();
   }
 }
 
@@ -82,7 +107,7 @@ TextureImage texture_image_from(Image&& image, const std::filesystem::path& path
   t.width = image.width;
   t.height = image.height;
   if (!image.rgba8.empty()) {
-    t.rgba8 = std::move(image.rgba8);
+    t.rgba8 = TexelWords(std::move(image.rgba8));
     t.encoding = srgb ? TextureImage::Encoding::srgb : TextureImage::Encoding::linear;
     t.has_alpha_channel = image.alpha_channel >= 0;
     return t;
@@ -121,9 +146,10 @@ int add_coverage_texture(Scene& scene, int image) {
   if (source.is_8bit()) {
     // R's code as the alpha code: a mask's grey levels are coverage, as an alpha channel's are
     // (linear; the RGB stays as the file has it).
-    t.rgba8 = source.rgba8;
+    std::vector<uint32_t> words(source.rgba8.begin(), source.rgba8.end());
+    for (uint32_t& w : words) w = (w & 0x00FFFFFFu) | (w & 255u) << 24;
+    t.rgba8 = TexelWords(std::move(words));
     t.encoding = source.encoding;
-    for (uint32_t& w : t.rgba8) w = (w & 0x00FFFFFFu) | (w & 255u) << 24;
     scene.textures.push_back(std::move(t));
     return static_cast<int>(scene.textures.size() - 1);
   }

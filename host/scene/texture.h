@@ -28,10 +28,11 @@ int add_coverage_texture(Scene& scene, int image);
 // (8-bit ones kept as codes, TextureImage::Encoding::linear), float formats as they are.
 TextureImage read_texture_data(const std::filesystem::path& path);
 
-// Frees the texels of every texture image of `scene` (not the environment's), keeping their
-// paths and sizes: once the devices hold their copies, the host's would only double the largest
-// part of a textured scene's memory (docs/materials-and-textures.md, "Texture memory").
-void release_texture_texels(Scene& scene);
+// Moves the words of every 8-bit texture image of `scene` into one page-aligned block, in the
+// order of scene.textures, each image's own block freed as soon as it is copied, so that the
+// largest part of a textured scene is in memory once: a CPU device reads the block in place
+// (device_scene.cpp) where it would otherwise hold a copy of every image.
+void pack_texels8(Scene& scene);
 
 // How the loaders read image files (textures and environment maps): read_texture_image, unless a
 // caller passes another (the fuzzers, which must not read files a random input names). It throws

@@ -80,15 +80,16 @@ SWELL_INLINE void texel_pair(lane_float s, lane_int size, lane_int wrap, lane_in
 }
 
 // Texel `i` of each lane's image, in the buffer of its format (TextureDesc::format): float4 in
-// `texels` where `is8` is unset, a word of 8-bit codes in `texels8` where it is set, decoded
-// through texel_decode from entry `decode_base` (0 for sRGB RGB, SWELL_TEXEL_DECODE_LINEAR for
-// linear; alpha is always linear). `any_float` and `any_8bit` say whether some lane has each
-// format, so a scene with one kind of texture gathers from one buffer. The other buffer's index
-// is 0 in a lane, which is valid (the host keeps one element in an empty buffer). The RGB is
-// returned, linear, and the alpha goes to *alpha.
-SWELL_INLINE lane_vec3 texel_rgba(const SceneView* scene, lane_int i, lane_int is8,
-                                  lane_int decode_base, int any_float, int any_8bit,
-                                  lane_float* alpha) {
+// `texels` where `is8` is unset, 8-bit codes in `texels8` where it is set (a word per texel, or
+// where `grey` is set, a code per texel, four to a word, and the alpha that code too where
+// `coverage` is set), decoded through texel_decode from entry `decode_base` (0 for sRGB RGB,
+// SWELL_TEXEL_DECODE_LINEAR for linear; alpha is always linear). `any_float` and `any_8bit` say
+// whether some lane has each format, so a scene with one kind of texture gathers from one buffer.
+// The other buffer's index is 0 in a lane, which is valid (the host keeps one element in an empty
+// buffer). The RGB is returned, linear, and the alpha goes to *alpha.
+SWELL_INLINE lane_vec3 texel_rgba(const SceneView* scene, lane_int i, lane_int is8, lane_int grey,
+                                  lane_int coverage, lane_int decode_base, int any_float,
+                                  int any_8bit, lane_float* alpha) {
   lane_vec3 rgb = v3(0.0f, 0.0f, 0.0f);
   lane_float a = 0.0f;
   const lane_int zero = 0;
@@ -104,7 +105,11 @@ SWELL_INLINE lane_vec3 texel_rgba(const SceneView* scene, lane_int i, lane_int i
   if (any_8bit) {
 #define SWELL_TEXEL8(k) scene->texels8[k]
 #define SWELL_DECODE(k) scene->texel_decode[k]
-    lane_uint w = lane_gather_uint(SWELL_TEXEL8, select(zero, i, is8));
+    lane_uint w = lane_gather_uint(SWELL_TEXEL8, select(zero, select(i, i >> 2, grey), is8));
+    // A grey texel as the word of its RGBA codes: byte i % 4 of its word, from the low byte.
+    lane_uint code = (w >> lane_as_uint((i & 3) << 3)) & 255u;
+    w = select(w, code | code << 8 | code << 16 | select((lane_uint)(255u), code, coverage) << 24,
+               grey);
     lane_int r = decode_base + lane_as_int(w & 255u);
     lane_int g = decode_base + lane_as_int((w >> 8) & 255u);
     lane_int b = decode_base + lane_as_int((w >> 16) & 255u);
@@ -153,16 +158,22 @@ SWELL_INLINE lane_vec3 texture_rgba(const SceneView* scene, lane_int texture, la
   lane_float ws, wt;
   texel_pair(s, width, wrap_s, nearest, &i0, &i1, &ws);
   texel_pair(t, height, wrap_t, nearest, &j0, &j1, &wt);
-  lane_int r0 = offset + j0 * width, r1 = offset + j1 * width;
   lane_int is8 = format != SWELL_TEXELS_FLOAT4;
+  lane_int grey = SWELL_TEXELS_IS_GREY(format), coverage = SWELL_TEXELS_IS_COVERAGE(format);
   lane_int decode_base =
-      select((lane_int)(0), (lane_int)(SWELL_TEXEL_DECODE_LINEAR), format == SWELL_TEXELS_LINEAR8);
+      select((lane_int)(0), (lane_int)(SWELL_TEXEL_DECODE_LINEAR), SWELL_TEXELS_IS_LINEAR(format));
+  // A grey image's offset counts words of four texels; its texels are counted from the first.
+  lane_int first = select(offset, offset * 4, grey);
+  lane_int r0 = first + j0 * width, r1 = first + j1 * width;
   int any_float = lane_any(!is8), any_8bit = lane_any(is8);
   lane_float a00, a10, a01, a11;
-  lane_vec3 c00 = texel_rgba(scene, r0 + i0, is8, decode_base, any_float, any_8bit, &a00);
-  lane_vec3 c10 = texel_rgba(scene, r0 + i1, is8, decode_base, any_float, any_8bit, &a10);
-  lane_vec3 c01 = texel_rgba(scene, r1 + i0, is8, decode_base, any_float, any_8bit, &a01);
-  lane_vec3 c11 = texel_rgba(scene, r1 + i1, is8, decode_base, any_float, any_8bit, &a11);
+#define SWELL_TEXEL_AT(k, a) \
+  texel_rgba(scene, k, is8, grey, coverage, decode_base, any_float, any_8bit, a)
+  lane_vec3 c00 = SWELL_TEXEL_AT(r0 + i0, &a00);
+  lane_vec3 c10 = SWELL_TEXEL_AT(r0 + i1, &a10);
+  lane_vec3 c01 = SWELL_TEXEL_AT(r1 + i0, &a01);
+  lane_vec3 c11 = SWELL_TEXEL_AT(r1 + i1, &a11);
+#undef SWELL_TEXEL_AT
   lane_vec3 top = v3_add(v3_scale(c00, 1.0f - ws), v3_scale(c10, ws));
   lane_vec3 bottom = v3_add(v3_scale(c01, 1.0f - ws), v3_scale(c11, ws));
   *alpha = (1.0f - wt) * (a00 * (1.0f - ws) + a10 * ws) + wt * (a01 * (1.0f - ws) + a11 * ws);

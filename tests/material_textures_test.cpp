@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -325,9 +326,12 @@ TEST(MaterialTexturesRender, EightBitTexturesRenderAsTheirFloatForm) {
     state = state * 1664525u + 1013904223u;
     return static_cast<unsigned char>(state >> 24);
   };
-  std::vector<unsigned char> rgba(8 * 8 * 4), grey(8 * 8 * 3), normal(8 * 8 * 3);
+  std::vector<unsigned char> rgba(8 * 8 * 4), grey(8 * 8 * 3), normal(8 * 8 * 3), mask(8 * 8),
+      rough(8 * 8);
   for (unsigned char& c : rgba) c = next();
   for (unsigned char& c : grey) c = next();
+  for (unsigned char& c : mask) c = next();
+  for (unsigned char& c : rough) c = next();
   for (size_t i = 0; i < normal.size(); i += 3) {
     normal[i] = static_cast<unsigned char>(96 + next() / 4);
     normal[i + 1] = static_cast<unsigned char>(96 + next() / 4);
@@ -343,18 +347,27 @@ TEST(MaterialTexturesRender, EightBitTexturesRenderAsTheirFloatForm) {
   write("colour.png", 4, rgba);
   write("grey.png", 3, grey);
   write("normal.png", 3, normal);
+  write("mask.png", 1, mask);
+  write("rough.png", 1, rough);
   write_text(d / "quad.mtl",
-             "newmtl m\nKd 1 1 1\nPr 0.8\nPm 0.3\nmap_Kd colour.png\nmap_Pr grey.png\n"
-             "norm normal.png\nnewmtl n\nKd 0.7 0.7 0.7\nmap_Kd grey.png\nmap_d grey.png\n");
+             "newmtl m\nKd 1 1 1\nPr 0.8\nPm 0.3\nmap_Kd colour.png\nmap_Pr rough.png\n"
+             "norm normal.png\nnewmtl n\nKd 0.7 0.7 0.7\nmap_Kd grey.png\nmap_d mask.png\n"
+             "newmtl o\nKd 0.7 0.7 0.7\nmap_Kd mask.png\nmap_d grey.png\n");
   write_text(d / "quad.obj",
              "mtllib quad.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nv -1 -1 0.3\nv 1 -1 0.3\n"
-             "v 1 1 0.3\nv -1 1 0.3\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3\n"
-             "f 1/1 3/3 4/4\nusemtl n\nf 5/1 6/2 7/3\nf 5/1 7/3 8/4\n");
+             "v 1 1 0.3\nv -1 1 0.3\nv -1 -1 0.6\nv 1 -1 0.6\nv 1 1 0.6\nv -1 1 0.6\nvt 0 0\n"
+             "vt 1 0\nvt 1 1\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\nusemtl n\n"
+             "f 5/1 6/2 7/3\nf 5/1 7/3 8/4\nusemtl o\nf 9/1 10/2 11/3\nf 9/1 11/3 12/4\n");
   Warnings w;
   Scene eight = load(d / "quad.obj", w);
-  // The three files (grey.png as a colour and as data) and the mask's coverage.
-  ASSERT_EQ(eight.textures.size(), 5u) << joined(w);
-  for (const TextureImage& t : eight.textures) ASSERT_TRUE(t.is_8bit()) << t.path;
+  // Every layout: RGBA words (colour.png, normal.png, grey.png and its coverage) and grey codes
+  // (rough.png as data, mask.png as a colour and as a grey mask's coverage).
+  std::set<TextureImage::Layout8> layouts;
+  for (const TextureImage& t : eight.textures) {
+    ASSERT_TRUE(t.is_8bit()) << t.path;
+    layouts.insert(t.layout);
+  }
+  ASSERT_EQ(layouts.size(), 3u) << joined(w);
   ASSERT_EQ(eight.materials[1].alpha_mode, SceneMaterial::AlphaMode::mask);
   // load_scene packed them into one block (pack_texels8), which a CPU device reads in place;
   // `apart` gives each image a block of its own again, which the device copies instead.

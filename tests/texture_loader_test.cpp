@@ -223,10 +223,14 @@ TEST(TextureImages, EightBitFilesKeepTheirCodes) {
           << i;
     }
   }
+  // A grey file: one code per texel, four to a word, decoded as R = G = B, alpha 1.
   const TextureImage grey = read_texture_image(d / "grey.png");
-  ASSERT_TRUE(grey.is_8bit());
+  ASSERT_TRUE(grey.is_grey8());
+  EXPECT_TRUE(grey.has_texels());
   EXPECT_FALSE(grey.has_alpha_channel);
-  EXPECT_EQ(grey.rgba8[1], 0xFFC8C8C8u);
+  ASSERT_EQ(grey.rgba8.size(), 1u);
+  EXPECT_EQ(grey.rgba8[0], 7u | 200u << 8);
+  EXPECT_EQ(grey.texel(1), glm::vec4(glm::vec3(texel_decode_table()[200]), 1.0f));
   EXPECT_FALSE(grey.has_partial_alpha());
   EXPECT_TRUE(colour.has_partial_alpha());
   for (bool srgb : {true, false}) {
@@ -246,6 +250,37 @@ TEST(TextureImages, EightBitFilesKeepTheirCodes) {
   for (int c = 0; c < 256; ++c) {
     EXPECT_NEAR(table[static_cast<size_t>(c)], decode8(c), 1e-7) << c;
     EXPECT_NEAR(table[static_cast<size_t>(SWELL_TEXEL_DECODE_LINEAR + c)], c / 255.0, 1e-7) << c;
+  }
+  // Grey files of every width pack across rows, four codes to a word, and decode as their float
+  // form, as colours and as data; a grey mask's coverage image reads its codes as alpha too.
+  for (int w : {1, 3, 5}) {
+    std::vector<unsigned char> codes(static_cast<size_t>(w) * 3);
+    for (size_t i = 0; i < codes.size(); ++i) codes[i] = static_cast<unsigned char>(i * 53 + 9);
+    write_pixels(d / "g.png", w, 3, 1, OIIO::TypeDesc::UINT8, codes);
+    for (bool srgb : {true, false}) {
+      const TextureImage g =
+          srgb ? read_texture_image(d / "g.png") : read_texture_data(d / "g.png");
+      ASSERT_TRUE(g.is_grey8()) << w;
+      ASSERT_EQ(g.rgba8.size(), (codes.size() + 3) / 4) << w;
+      const Image expected = read_linear_rgb(d / "g.png", srgb);
+      for (size_t i = 0; i < codes.size(); ++i) {
+        for (int c = 0; c < 3; ++c) {
+          ASSERT_EQ(g.texel(i)[c], expected.pixels[i * 3 + static_cast<size_t>(c)])
+              << "width " << w << " texel " << i << " srgb " << srgb;
+        }
+        ASSERT_EQ(g.texel(i).w, 1.0f);
+      }
+      Scene scene;
+      scene.textures.push_back(g);
+      const int mask = add_coverage_texture(scene, 0);
+      const TextureImage& coverage = scene.textures[static_cast<size_t>(mask)];
+      ASSERT_EQ(coverage.layout, TextureImage::Layout8::grey_coverage);
+      EXPECT_TRUE(coverage.has_partial_alpha());
+      for (size_t i = 0; i < codes.size(); ++i) {
+        ASSERT_EQ(coverage.texel(i).w, texel_decode_table()[SWELL_TEXEL_DECODE_LINEAR + codes[i]]);
+        ASSERT_EQ(glm::vec3(coverage.texel(i)), glm::vec3(g.texel(i)));
+      }
+    }
   }
   write_pixels(d / "t16.png", 1, 1, 3, OIIO::TypeDesc::UINT16, std::vector<uint16_t>{0, 1, 2});
   EXPECT_FALSE(read_texture_image(d / "t16.png").is_8bit());

@@ -197,9 +197,9 @@ TEST(TextureSampling, TransformMapsTextureCoordinatesToTheImage) {
   EXPECT_EQ(second[2].s[1], 0.0f);
 }
 
-// An 8-bit image (SWELL_TEXELS_SRGB8 and _LINEAR8) reads bit-identically to its decoded float
-// form at any point, with either filter and any wrap: the kernel decodes each texel through the
-// texel_decode table before it filters, as the host decodes the float form.
+// An 8-bit image (SWELL_TEXELS_SRGB8 and _LINEAR8, and the grey formats) reads bit-identically to
+// its decoded float form at any point, with either filter and any wrap: the kernel decodes each
+// texel through the texel_decode table before it filters, as the host decodes the float form.
 TEST(TextureSampling, EightBitTexelsReadAsTheirFloatForm) {
   const int w = 5, h = 3;
   std::vector<cl_uint> codes;
@@ -210,11 +210,26 @@ TEST(TextureSampling, EightBitTexelsReadAsTheirFloatForm) {
     points.push_back({{-1.3f + 0.061f * static_cast<float>(i),
                        2.1f - 0.047f * static_cast<float>(i), 0.0f, 0.0f}});
   }
+  // The grey formats read byte k % 4 of word k / 4 (so the words above hold four images' worth,
+  // and the image starts at word `grey_offset`): R = G = B, alpha 1 or, as coverage, the code.
+  const int grey_offset = 1;
+  std::vector<cl_uint> grey_words(static_cast<size_t>(grey_offset), 0xFFFFFFFFu);
+  grey_words.insert(grey_words.end(), codes.begin(), codes.end());
   TextureProbe probe;
-  for (int format : {SWELL_TEXELS_SRGB8, SWELL_TEXELS_LINEAR8}) {
-    const size_t base = format == SWELL_TEXELS_SRGB8 ? 0 : SWELL_TEXEL_DECODE_LINEAR;
+  for (int format : {SWELL_TEXELS_SRGB8, SWELL_TEXELS_LINEAR8, SWELL_TEXELS_GREY_SRGB8,
+                     SWELL_TEXELS_GREY_LINEAR8, SWELL_TEXELS_GREY_COVERAGE_SRGB8,
+                     SWELL_TEXELS_GREY_COVERAGE_LINEAR8}) {
+    const size_t base = SWELL_TEXELS_IS_LINEAR(format) ? SWELL_TEXEL_DECODE_LINEAR : 0;
     std::vector<cl_float4> floats;
-    for (cl_uint c : codes) {
+    for (size_t k = 0; k < codes.size(); ++k) {
+      const cl_uint c = codes[k];
+      if (SWELL_TEXELS_IS_GREY(format)) {
+        const cl_uint g = codes[k / 4] >> (k % 4 * 8) & 255u;
+        const float a =
+            SWELL_TEXELS_IS_COVERAGE(format) ? decode[SWELL_TEXEL_DECODE_LINEAR + g] : 1;
+        floats.push_back({{decode[base + g], decode[base + g], decode[base + g], a}});
+        continue;
+      }
       floats.push_back(
           {{decode[base + (c & 255u)], decode[base + (c >> 8 & 255u)],
             decode[base + (c >> 16 & 255u)], decode[SWELL_TEXEL_DECODE_LINEAR + (c >> 24)]}});
@@ -226,8 +241,9 @@ TEST(TextureSampling, EightBitTexelsReadAsTheirFloatForm) {
         d.height = h;
         std::vector<cl_float4> expected = probe.read({d}, 0, points, TriangleUVs{}, floats);
         d.format = format;
-        std::vector<cl_float4> got =
-            probe.read({d}, 0, points, TriangleUVs{}, {{{0, 0, 0, 0}}}, codes);
+        if (SWELL_TEXELS_IS_GREY(format)) d.offset = grey_offset;
+        std::vector<cl_float4> got = probe.read({d}, 0, points, TriangleUVs{}, {{{0, 0, 0, 0}}},
+                                                SWELL_TEXELS_IS_GREY(format) ? grey_words : codes);
         for (size_t i = 0; i < points.size(); ++i) {
           for (int k = 0; k < 4; ++k) {
             ASSERT_EQ(got[i].s[k], expected[i].s[k]) << "format " << format << " wrap " << wrap

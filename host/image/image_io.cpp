@@ -204,6 +204,14 @@ Image rgba8_from(OIIO::ImageInput& in, const std::string& name, const std::vecto
   Image image;
   image.width = spec.width;
   image.height = spec.height;
+  if (nch == 1) {  // grey: a quarter of the words (bump and height maps, masks, roughness)
+    image.channels = 1;
+    image.channel_names = {"Y"};
+    image.grey8 = true;
+    image.rgba8.assign((texels + 3) / 4, 0u);
+    for (size_t t = 0; t < texels; ++t) image.rgba8[t / 4] |= uint32_t{codes[t]} << (t % 4 * 8);
+    return image;
+  }
   image.channels = 4;
   image.channel_names = {"R", "G", "B", "A"};
   image.rgba8.resize(texels);

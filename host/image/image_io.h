@@ -20,8 +20,11 @@ struct Image {
   std::vector<float> alpha;
   // read_texels, decode_texels of an 8-bit file: its codes instead of `pixels` and `alpha`, one
   // word per texel, R | G << 8 | B << 16 | A << 24 (A 255 where the file has none), RGB still
-  // sRGB-encoded when `srgb` was asked (texel_decode_table decodes them).
+  // sRGB-encoded when `srgb` was asked (texel_decode_table decodes them). A file of one channel
+  // (grey, no alpha) has `grey8` set instead and one code per texel, four to a word: texel t in
+  // byte t % 4 of word t / 4, from the low byte.
   std::vector<uint32_t> rgba8;
+  bool grey8 = false;
   float at(int x, int y, int c) const {
     return pixels[(static_cast<size_t>(y) * width + x) * channels + c];
   }

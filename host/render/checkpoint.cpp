@@ -42,6 +42,7 @@ nlohmann::json image_identity(const TextureImage& image) {
   uint64_t h = fnv1a(image.rgb.data(), image.rgb.size() * sizeof(float));
   h = fnv1a(image.alpha.data(), image.alpha.size() * sizeof(float), h);
   h = fnv1a(image.rgba8.data(), image.rgba8.size() * sizeof(uint32_t), h);
+  if (image.is_grey8()) h = hash_of(image.layout, h);
   return {{"width", image.width},
           {"height", image.height},
           {"encoding", image.encoding == TextureImage::Encoding::srgb ? "srgb" : "linear"},

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -460,6 +461,21 @@ std::shared_ptr<const uint32_t> packed_texels8(const Scene& scene,
   return block;
 }
 
+// How the kernels read an image's texels (TextureDesc::format).
+int texel_format(const TextureImage& image) {
+  if (!image.is_8bit()) return SWELL_TEXELS_FLOAT4;
+  const bool srgb = image.encoding == TextureImage::Encoding::srgb;
+  switch (image.layout) {
+    case TextureImage::Layout8::grey:
+      return srgb ? SWELL_TEXELS_GREY_SRGB8 : SWELL_TEXELS_GREY_LINEAR8;
+    case TextureImage::Layout8::grey_coverage:
+      return srgb ? SWELL_TEXELS_GREY_COVERAGE_SRGB8 : SWELL_TEXELS_GREY_COVERAGE_LINEAR8;
+    case TextureImage::Layout8::rgba:
+      break;
+  }
+  return srgb ? SWELL_TEXELS_SRGB8 : SWELL_TEXELS_LINEAR8;
+}
+
 // The 8-bit texel buffer: `texels8` words, each 8-bit image's at its offset. A CPU device reads
 // the scene's packed block in place (DeviceScene::read_in_place).
 cl::Buffer upload_texels8(const DeviceContext& device, const Scene& scene,
@@ -527,6 +543,14 @@ void check_texel_allocation(const DeviceContext& device, size_t texel_bytes, siz
   }
 }
 
+// The kernels index the 8-bit texels with an int, a grey image's from 4 times its word offset.
+void check_texels8_index(size_t texels8) {
+  if (texels8 > static_cast<size_t>(std::numeric_limits<int>::max()) / 4) {
+    throw Error("the 8-bit textures take " + std::to_string((texels8 * 4) >> 20) +
+                " MiB, more than the kernels index (2048 MiB); use smaller textures");
+  }
+}
+
 // With an environment: how often light sampling picks it, and how long a shadow ray towards it
 // must be to leave the scene.
 void set_environment_lighting(const Scene& scene, double env_integral, SceneConstants& constants) {
@@ -570,9 +594,7 @@ class TextureTable {
     d.offset = image_offset_.at(static_cast<size_t>(slot.image));
     d.width = image.width;
     d.height = image.height;
-    d.format = !image.is_8bit()                                 ? SWELL_TEXELS_FLOAT4
-               : image.encoding == TextureImage::Encoding::srgb ? SWELL_TEXELS_SRGB8
-                                                                : SWELL_TEXELS_LINEAR8;
+    d.format = texel_format(image);
     d.wrap_s = device_wrap(s.wrap_s);
     d.wrap_t = device_wrap(s.wrap_t);
     d.filter = s.nearest ? SWELL_FILTER_NEAREST : SWELL_FILTER_LINEAR;
@@ -718,6 +740,7 @@ DeviceScene::DeviceScene(const DeviceContext& device, const Scene& scene, const 
   check_texel_allocation(
       device, std::max(texel_data.size() * sizeof(cl_float4), texel8_count * sizeof(cl_uint)),
       texture_bytes, environment_bytes);
+  check_texels8_index(texel8_count);
   set_environment_lighting(scene, env_integral, constants);
 
   std::vector<VertexNormals> vertex_normals;

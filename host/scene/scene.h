@@ -245,10 +245,11 @@ class TexelWords {
 // (docs/materials-and-textures.md, "Texture memory"):
 //   float  `rgb`, linear RGB, 3 floats per texel, and `alpha`: files of more than 8 bits per
 //          channel (16-bit PNG, EXR, HDR) and images made in code;
-//   8-bit  `rgba8`, the file's codes, one word per texel (R | G << 8 | B << 16 | A << 24), which
-//          stay 8 bits on the device and decode through texel_decode_table() (image_io.h):
-//          RGB by `encoding`, A always linear. Every 8-bit file is kept so (issue 36: 4 bytes a
-//          texel where float4 took 16).
+//   8-bit  `rgba8`, the file's codes, one word per texel (R | G << 8 | B << 16 | A << 24), or
+//          for a grey file one code per texel, four to a word (`layout`), which stay 8 bits on
+//          the device and decode through texel_decode_table() (image_io.h): RGB by `encoding`,
+//          A always linear. Every 8-bit file is kept so (issue 36: 4 bytes a texel where float4
+//          took 16, 1 for grey).
 struct TextureImage {
   std::filesystem::path path;  // for messages
   int width = 0;
@@ -258,11 +259,17 @@ struct TextureImage {
   // has none or it is all 1 (the texel's .w is then 1). has_alpha_channel: the file has one.
   std::vector<float> alpha;
   bool has_alpha_channel = false;
-  TexelWords rgba8;  // 8-bit: width * height words, A 255 where the file has none
+  TexelWords rgba8;  // 8-bit: width * height words (A 255 where the file has none), or for grey
+  // How rgba8 holds the texels: a word each (rgba), or a code each, four to a word, texel i in
+  // byte i % 4 of word i / 4 from the low byte (grey: R = G = B the code, A 1; grey_coverage: A
+  // the code too, linear, for a grey mask read as coverage).
+  enum class Layout8 { rgba, grey, grey_coverage };
+  Layout8 layout = Layout8::rgba;
   enum class Encoding { srgb, linear };
   Encoding encoding = Encoding::srgb;  // of rgba8's RGB: colours are sRGB, data linear
 
   bool is_8bit() const { return !rgba8.empty(); }
+  bool is_grey8() const { return is_8bit() && layout != Layout8::rgba; }
   // Whether the image holds width * height texels in one of its forms.
   bool has_texels() const;
   // Texel i (y * width + x), linear RGBA, decoded as the kernels decode it.

@@ -34,13 +34,18 @@ bool TextureImage::has_texels() const {
   const size_t n =
       static_cast<size_t>(std::max(width, 0)) * static_cast<size_t>(std::max(height, 0));
   if (n == 0) return false;
-  return is_8bit() ? rgba8.size() == n && rgb.empty() : rgb.size() == n * 3;
+  if (!is_8bit()) return rgb.size() == n * 3;
+  return rgba8.size() == (is_grey8() ? (n + 3) / 4 : n) && rgb.empty();
 }
 
 glm::vec4 TextureImage::texel(size_t i) const {
   if (is_8bit()) {
     const std::vector<float>& decode = texel_decode_table();
-    const uint32_t w = rgba8[i];
+    uint32_t w = rgba8[is_grey8() ? i / 4 : i];
+    if (is_grey8()) {  // the word of its RGBA codes, as the kernels make it (textures.h)
+      const uint32_t g = w >> (i % 4 * 8) & 255u;
+      w = g | g << 8 | g << 16 | (layout == Layout8::grey_coverage ? g : 255u) << 24;
+    }
     const size_t base = encoding == Encoding::srgb ? 0 : 256;
     return {decode[base + (w & 255u)], decode[base + (w >> 8 & 255u)],
             decode[base + (w >> 16 & 255u)], decode[256 + (w >> 24)]};
@@ -49,6 +54,14 @@ glm::vec4 TextureImage::texel(size_t i) const {
 }
 
 bool TextureImage::has_partial_alpha() const {
+  if (is_8bit() && layout == Layout8::grey) return false;
+  if (is_8bit() && layout == Layout8::grey_coverage) {
+    const size_t n = static_cast<size_t>(width) * static_cast<size_t>(height);
+    for (size_t i = 0; i < n; ++i) {
+      if ((rgba8[i / 4] >> (i % 4 * 8) & 255u) != 255u) return true;
+    }
+    return false;
+  }
   if (is_8bit()) {
     return std::any_of(rgba8.begin(), rgba8.end(), [](uint32_t w) { return w >> 24 != 255u; });
   }
@@ -62,7 +75,7 @@ TextureImage float_texels(const TextureImage& image) {
   t.width = image.width;
   t.height = image.height;
   t.has_alpha_channel = image.has_alpha_channel;
-  const size_t n = image.rgba8.size();
+  const size_t n = static_cast<size_t>(image.width) * static_cast<size_t>(image.height);
   t.rgb.resize(n * 3);
   bool partial = false;
   for (size_t i = 0; i < n; ++i) {
@@ -108,6 +121,7 @@ TextureImage texture_image_from(Image&& image, const std::filesystem::path& path
   t.height = image.height;
   if (!image.rgba8.empty()) {
     t.rgba8 = TexelWords(std::move(image.rgba8));
+    if (image.grey8) t.layout = TextureImage::Layout8::grey;
     t.encoding = srgb ? TextureImage::Encoding::srgb : TextureImage::Encoding::linear;
     t.has_alpha_channel = image.alpha_channel >= 0;
     return t;
@@ -143,6 +157,14 @@ int add_coverage_texture(Scene& scene, int image) {
   t.width = source.width;
   t.height = source.height;
   t.has_alpha_channel = true;
+  if (source.is_grey8()) {
+    // The same codes, read as coverage too (SWELL_TEXELS_GREY_COVERAGE_*).
+    t.rgba8 = TexelWords(std::vector<uint32_t>(source.rgba8.begin(), source.rgba8.end()));
+    t.layout = TextureImage::Layout8::grey_coverage;
+    t.encoding = source.encoding;
+    scene.textures.push_back(std::move(t));
+    return static_cast<int>(scene.textures.size() - 1);
+  }
   if (source.is_8bit()) {
     // R's code as the alpha code: a mask's grey levels are coverage, as an alpha channel's are
     // (linear; the RGB stays as the file has it).

@@ -188,13 +188,26 @@ typedef struct VertexColors {
 #define SWELL_ALPHA_MASK 1
 #define SWELL_ALPHA_BLEND 2
 
-// How a texture's texels are stored (TextureDesc::format): float4 in `texels`, or one uint per
-// texel in `texels8` (R | G << 8 | B << 16 | A << 24), decoded through the table `texel_decode`
-// (kernels/shared/kernel_args.h): entry c the linear value of sRGB code c, entry 256 + c that of
-// linear code c. Alpha is always linear (host/image/image_io.h, texel_decode_table).
+// How a texture's texels are stored (TextureDesc::format): float4 in `texels`, or in `texels8`
+// either one uint per texel (R | G << 8 | B << 16 | A << 24) or, for a grey image, one code per
+// texel, four to a uint (texel k of the image in byte k % 4 of its word k / 4, from the low
+// byte), decoded through the table `texel_decode` (kernels/shared/kernel_args.h): entry c the
+// linear value of sRGB code c, entry 256 + c that of linear code c. Alpha is always linear
+// (host/image/image_io.h, texel_decode_table).
 #define SWELL_TEXELS_FLOAT4 0   // linear RGBA floats in the texel buffer (float4 per texel)
 #define SWELL_TEXELS_SRGB8 1    // 8-bit codes, RGB sRGB-encoded (colours: base colour, emission)
 #define SWELL_TEXELS_LINEAR8 2  // 8-bit codes, RGB linear (data: normals, heights, roughness)
+// Grey, R = G = B the code: alpha 1, or (_COVERAGE, a grey mask read as coverage) alpha the
+// code too, linear.
+#define SWELL_TEXELS_GREY_SRGB8 3
+#define SWELL_TEXELS_GREY_LINEAR8 4
+#define SWELL_TEXELS_GREY_COVERAGE_SRGB8 5
+#define SWELL_TEXELS_GREY_COVERAGE_LINEAR8 6
+#define SWELL_TEXELS_IS_GREY(format) ((format) >= SWELL_TEXELS_GREY_SRGB8)
+#define SWELL_TEXELS_IS_COVERAGE(format) ((format) >= SWELL_TEXELS_GREY_COVERAGE_SRGB8)
+#define SWELL_TEXELS_IS_LINEAR(format)                                          \
+  ((format) == SWELL_TEXELS_LINEAR8 || (format) == SWELL_TEXELS_GREY_LINEAR8 || \
+   (format) == SWELL_TEXELS_GREY_COVERAGE_LINEAR8)
 #define SWELL_TEXEL_DECODE_LINEAR 256  // where texel_decode's linear entries begin
 
 // A texture: an image in the texel buffer and how it is read (64 bytes). Materials name one by its
@@ -202,7 +215,7 @@ typedef struct VertexColors {
 // image the same way share an entry (host/render/device_scene.cpp). Texel (i, j) of a width x
 // height image covers [i, i + 1) x [j, j + 1) in texel units, row 0 the image's top row.
 typedef struct TextureDesc {
-  int offset;  // the first texel, in the buffer of its format (texels or texels8)
+  int offset;  // the first texel (a grey image's first word), in the buffer of its format
   int width;
   int height;
   int format;    // SWELL_TEXELS_*

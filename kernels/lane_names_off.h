@@ -96,6 +96,7 @@
 #undef texture_at_hit
 #undef texture_position
 #undef textured_lanes
+#undef material_texel
 #undef vertex_color
 #undef diffuse_albedo
 #undef emitted_radiance

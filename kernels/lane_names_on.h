@@ -60,6 +60,7 @@
 #define texture_at_hit texture_at_hit_lanes
 #define texture_position texture_position_lanes
 #define textured_lanes textured_lanes_lanes
+#define material_texel material_texel_lanes
 #define vertex_color vertex_color_lanes
 #define diffuse_albedo diffuse_albedo_lanes
 #define emitted_radiance emitted_radiance_lanes

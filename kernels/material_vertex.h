@@ -56,16 +56,14 @@ SWELL_INLINE void mr_textures(const SceneView* scene, lane_int material, lane_in
 #define SWELL_MAT_MR_TEXTURE(i) scene->materials[i].mr_texture
 #define SWELL_TRI_UVS(i) scene->triangles[i].uvs
 #define SWELL_MAT_ALPHA(i) scene->materials[i].alpha
-  lane_int texture = lane_gather_int(SWELL_MAT_MR_TEXTURE, material);
-  lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
-  lane_int textured = textured_lanes(alive, &texture, &uvs);
+  lane_int textured;
+  lane_vec3 texel = material_texel(scene, lane_gather_int(SWELL_MAT_MR_TEXTURE, material),
+                                   lane_gather_int(SWELL_TRI_UVS, prim), b1, b2, alive, &textured);
   if (!lane_any(textured)) return;
   lane_float alpha = lane_gather_float(SWELL_MAT_ALPHA, select((lane_int)(0), material, textured));
 #undef SWELL_MAT_MR_TEXTURE
 #undef SWELL_TRI_UVS
 #undef SWELL_MAT_ALPHA
-  lane_float unused_alpha;
-  lane_vec3 texel = texture_at_hit(scene, texture, uvs, b1, b2, &unused_alpha);
   mr->metallic = select(mr->metallic, mr->metallic * texel.z, textured);
   mr->alpha = select(mr->alpha, fmax(alpha * texel.y * texel.y, SWELL_MIN_ALPHA), textured);
 }
@@ -80,30 +78,21 @@ SWELL_INLINE void mtl_textures(const SceneView* scene, lane_int material, lane_i
 #define SWELL_MAT_ROUGHNESS_TEXTURE(i) scene->materials[i].roughness_texture
 #define SWELL_MAT_METALLIC_TEXTURE(i) scene->materials[i].metallic_texture
 #define SWELL_TRI_UVS(i) scene->triangles[i].uvs
-  const lane_int uvs_of_prim = lane_gather_int(SWELL_TRI_UVS, prim);
-  lane_float unused_alpha;
-  lane_int texture = lane_gather_int(SWELL_MAT_GLOSSY_TEXTURE, material);
-  lane_int uvs = uvs_of_prim;
-  lane_int textured = textured_lanes(alive & !lobes->metallic_roughness, &texture, &uvs);
-  if (lane_any(textured)) {
-    lane_vec3 texel = texture_at_hit(scene, texture, uvs, b1, b2, &unused_alpha);
-    lobes->glossy = v3_select(lobes->glossy, v3_mul(lobes->glossy, texel), textured);
-  }
-  texture = lane_gather_int(SWELL_MAT_ROUGHNESS_TEXTURE, material);
-  uvs = uvs_of_prim;
-  textured = textured_lanes(alive & lobes->metallic_roughness, &texture, &uvs);
-  if (lane_any(textured)) {
-    lane_float r = texture_at_hit(scene, texture, uvs, b1, b2, &unused_alpha).x;
-    lobes->mr.alpha =
-        select(lobes->mr.alpha, fmax(lobes->mr.alpha * r * r, SWELL_MIN_ALPHA), textured);
-  }
-  texture = lane_gather_int(SWELL_MAT_METALLIC_TEXTURE, material);
-  uvs = uvs_of_prim;
-  textured = textured_lanes(alive & lobes->metallic_roughness, &texture, &uvs);
-  if (lane_any(textured)) {
-    lane_float m = texture_at_hit(scene, texture, uvs, b1, b2, &unused_alpha).x;
-    lobes->mr.metallic = select(lobes->mr.metallic, lobes->mr.metallic * m, textured);
-  }
+  const lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
+  const lane_int mtl_lanes = alive & !lobes->metallic_roughness;
+  const lane_int mr_lanes = alive & lobes->metallic_roughness;
+  lane_int textured;
+  lobes->glossy = v3_mul(
+      lobes->glossy, material_texel(scene, lane_gather_int(SWELL_MAT_GLOSSY_TEXTURE, material), uvs,
+                                    b1, b2, mtl_lanes, &textured));
+  lane_float r = material_texel(scene, lane_gather_int(SWELL_MAT_ROUGHNESS_TEXTURE, material), uvs,
+                                b1, b2, mr_lanes, &textured)
+                     .x;
+  lobes->mr.alpha =
+      select(lobes->mr.alpha, fmax(lobes->mr.alpha * r * r, SWELL_MIN_ALPHA), textured);
+  lobes->mr.metallic *= material_texel(scene, lane_gather_int(SWELL_MAT_METALLIC_TEXTURE, material),
+                                       uvs, b1, b2, mr_lanes, &textured)
+                            .x;
 #undef SWELL_MAT_GLOSSY_TEXTURE
 #undef SWELL_MAT_ROUGHNESS_TEXTURE
 #undef SWELL_MAT_METALLIC_TEXTURE

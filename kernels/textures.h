@@ -240,6 +240,21 @@ SWELL_INLINE lane_int textured_lanes(lane_int alive, lane_int* texture, lane_int
   return textured;
 }
 
+// A material's texture `texture` (its index in the texture table, -1: none) at the hit point of
+// barycentrics (b1, b2) on a triangle with the TriangleUVs `uvs` (-1: none), in the lanes
+// `alive` that have both; *textured says which. The other lanes read (1, 1, 1), so that a factor
+// times the texel is the factor itself, bit for bit. Every textured factor (diffuse, emission,
+// glossy, roughness, metallic) reads its texture through this.
+SWELL_INLINE lane_vec3 material_texel(const SceneView* scene, lane_int texture, lane_int uvs,
+                                      lane_float b1, lane_float b2, lane_int alive,
+                                      lane_int* textured) {
+  *textured = textured_lanes(alive, &texture, &uvs);
+  const lane_vec3 none = v3(1.0f, 1.0f, 1.0f);
+  if (!lane_any(*textured)) return none;
+  lane_float unused_alpha;
+  return v3_select(none, texture_at_hit(scene, texture, uvs, b1, b2, &unused_alpha), *textured);
+}
+
 // The vertex colour (glTF COLOR_0, linear RGBA) of each lane's triangle `prim` at barycentrics
 // (b1, b2), interpolated linearly over the triangle as glTF interpolates every attribute
 // (section 3.7.2.1), in the lanes `alive` whose triangle has VertexColors; (1, 1, 1) and alpha 1
@@ -293,14 +308,10 @@ SWELL_INLINE lane_vec3 diffuse_albedo(__constant const FrameConstants* fc, const
 #define SWELL_TRI_UVS(i) scene->triangles[i].uvs
   lane_vec3 albedo = lane_gather_vec3(SWELL_MAT_DIFFUSE, material);
   if (fc->has_textures) {
-    lane_int texture = lane_gather_int(SWELL_MAT_DIFFUSE_TEXTURE, material);
-    lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
-    lane_int textured = textured_lanes(alive, &texture, &uvs);
-    if (lane_any(textured)) {
-      lane_float alpha;
-      lane_vec3 texel = texture_at_hit(scene, texture, uvs, b1, b2, &alpha);
-      albedo = v3_select(albedo, v3_mul(albedo, texel), textured);
-    }
+    lane_int textured;
+    albedo = v3_mul(albedo,
+                    material_texel(scene, lane_gather_int(SWELL_MAT_DIFFUSE_TEXTURE, material),
+                                   lane_gather_int(SWELL_TRI_UVS, prim), b1, b2, alive, &textured));
   }
 #undef SWELL_MAT_DIFFUSE
 #undef SWELL_MAT_DIFFUSE_TEXTURE
@@ -324,15 +335,14 @@ SWELL_INLINE lane_vec3 emitted_radiance(__constant const FrameConstants* fc, con
 #define SWELL_MAT_EMISSION_TEXTURE(i) scene->materials[i].emission_texture
 #define SWELL_TRI_UVS(i) scene->triangles[i].uvs
   lane_vec3 emission = lane_gather_vec3(SWELL_MAT_EMISSION_RGB, material);
-  if (!fc->has_textures) return emission;
-  lane_int texture = lane_gather_int(SWELL_MAT_EMISSION_TEXTURE, material);
-  lane_int uvs = lane_gather_int(SWELL_TRI_UVS, prim);
+  if (fc->has_textures) {
+    lane_int textured;
+    emission = v3_mul(
+        emission, material_texel(scene, lane_gather_int(SWELL_MAT_EMISSION_TEXTURE, material),
+                                 lane_gather_int(SWELL_TRI_UVS, prim), b1, b2, alive, &textured));
+  }
 #undef SWELL_MAT_EMISSION_RGB
 #undef SWELL_MAT_EMISSION_TEXTURE
 #undef SWELL_TRI_UVS
-  lane_int textured = textured_lanes(alive, &texture, &uvs);
-  if (!lane_any(textured)) return emission;
-  lane_float alpha;
-  lane_vec3 texel = texture_at_hit(scene, texture, uvs, b1, b2, &alpha);
-  return v3_select(emission, v3_mul(emission, texel), textured);
+  return emission;
 }

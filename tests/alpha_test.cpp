@@ -25,14 +25,9 @@ constexpr int kCols = 4, kRows = 8;
 const int kPattern[kRows][kCols] = {{1, 0, 1, 0}, {0, 1, 1, 0}, {1, 1, 0, 0}, {0, 0, 1, 1},
                                     {1, 0, 0, 1}, {0, 1, 0, 1}, {1, 1, 1, 0}, {0, 0, 0, 1}};
 
-// A diffuse floor y = 0 over [-2, 2]^2 facing up (+y).
+// The diffuse floor (test::floor_scene) of albedo kRho, emitting `floor_emission`.
 Scene floor_scene(glm::vec3 floor_emission = glm::vec3(0.0f)) {
-  Scene scene;
-  scene.materials.push_back(SceneMaterial{"floor", glm::vec3(kRho), floor_emission});
-  glm::vec3 a(-2, 0, -2), b(2, 0, -2), c(2, 0, 2), d(-2, 0, 2);
-  scene.triangles.push_back(Triangle{{a, d, c}, 0});
-  scene.triangles.push_back(Triangle{{a, c, b}, 0});
-  return scene;
+  return test::floor_scene(SceneMaterial{"floor", glm::vec3(kRho), floor_emission});
 }
 
 // A black quad at height y over x in [-1, 1], z in [-5, 5], facing up, with texture coordinates

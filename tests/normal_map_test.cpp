@@ -35,22 +35,6 @@ int add_image(Scene& scene, glm::vec3 rgb, int w = 4, bool ramp = false) {
   return static_cast<int>(scene.textures.size() - 1);
 }
 
-// The floor y = 0 over [-2, 2]^2 facing +y with uvs u = (x + 2) / 4, v = (2 - z) / 4: its tangent
-// T = +x (dp/du = 4 x) and bitangent B = cross(N, T) = -z (dp/dv = -4 z), right-handed (w = 1).
-Scene floor_scene(const SceneMaterial& m) {
-  Scene scene;
-  scene.materials.push_back(m);
-  const glm::vec3 a(-2, 0, -2), b(2, 0, -2), c(2, 0, 2), d(-2, 0, 2);
-  auto uv = [](glm::vec3 p) { return glm::vec2((p.x + 2.0f) / 4.0f, (2.0f - p.z) / 4.0f); };
-  for (const auto& tri : {std::array<glm::vec3, 3>{a, d, c}, std::array<glm::vec3, 3>{a, c, b}}) {
-    Triangle t{{tri[0], tri[1], tri[2]}, 0};
-    t.has_uvs = true;
-    for (int k = 0; k < 3; ++k) t.uv[k] = uv(tri[k]);
-    scene.triangles.push_back(t);
-  }
-  return scene;
-}
-
 SceneMaterial diffuse() {
   return SceneMaterial{"floor", glm::vec3(kRho), glm::vec3(0.0f)};
 }
@@ -86,7 +70,7 @@ const glm::vec3 kSunDirection(0.6f, -0.8f, 0.0f);
 // bit, for the diffuse and the metallic-roughness material, with bounces and an environment.
 TEST(NormalMaps, FlatNormalMapIsBitIdenticalToNone) {
   for (const SceneMaterial& m : {diffuse(), metallic_roughness()}) {
-    Scene plain = floor_scene(m);
+    Scene plain = test::floor_scene(m);
     add_sun(plain, kSunDirection);
     plain.environment.kind = Environment::Kind::constant;
     plain.environment.radiance = glm::vec3(0.2f);
@@ -102,7 +86,7 @@ TEST(NormalMaps, FlatNormalMapIsBitIdenticalToNone) {
 // A constant height map (no gradient) likewise.
 TEST(NormalMaps, ConstantBumpMapIsBitIdenticalToNone) {
   for (const SceneMaterial& m : {diffuse(), metallic_roughness()}) {
-    Scene plain = floor_scene(m);
+    Scene plain = test::floor_scene(m);
     add_sun(plain, kSunDirection);
     Scene bumped = plain;
     bumped.materials[0].bump_texture.image = add_image(bumped, glm::vec3(0.5f));
@@ -139,7 +123,7 @@ int expect_lit_by(const std::vector<float>& image, const RenderSettings& s, glm:
 TEST(NormalMaps, TiltedNormalMapGivesTheCosineOfTheTiltedNormal) {
   const float c30 = std::sqrt(3.0f) / 2.0f;
   for (float scale : {1.0f, 0.5f}) {
-    Scene scene = floor_scene(diffuse());
+    Scene scene = test::floor_scene(diffuse());
     add_sun(scene, kSunDirection);
     scene.materials[0].normal_texture.image =
         add_image(scene, glm::vec3(0.25f, 0.5f, (1.0f + c30) / 2.0f));
@@ -157,7 +141,7 @@ TEST(NormalMaps, TiltedNormalMapGivesTheCosineOfTheTiltedNormal) {
 // only the pixels whose floor point is more than 3 texels (0.75) from the edge are checked.
 TEST(NormalMaps, LinearHeightRampTiltsTheNormalByAtanOfTheSlope) {
   const float bump_scale = 2.0f, slope = bump_scale / 4.0f;
-  Scene scene = floor_scene(diffuse());
+  Scene scene = test::floor_scene(diffuse());
   add_sun(scene, kSunDirection);
   scene.materials[0].bump_texture.image = add_image(scene, glm::vec3(0.0f), 16, true);
   scene.materials[0].bump_scale = bump_scale;
@@ -194,7 +178,7 @@ TEST(NormalMaps, LinearHeightRampTiltsTheNormalByAtanOfTheSlope) {
 TEST(NormalMaps, NoLightFromBelowTheGeometricSurface) {
   for (const SceneMaterial& m : {diffuse(), metallic_roughness()}) {
     for (Integrator integrator : {Integrator::wavefront, Integrator::megakernel}) {
-      Scene scene = floor_scene(m);
+      Scene scene = test::floor_scene(m);
       add_sun(scene, glm::vec3(-0.9f, 0.436f, 0.0f));
       const glm::vec3 n = glm::normalize(glm::vec3(0.995f, 0.1f, 0.0f));
       scene.materials[0].normal_texture.image =
@@ -210,7 +194,7 @@ TEST(NormalMaps, NoLightFromBelowTheGeometricSurface) {
 // The megakernel and the wavefront give the same film bit for bit with a normal-mapped diffuse
 // floor and a bump-mapped metallic-roughness quad over it, lit by the sun and a sky.
 TEST(NormalMaps, MegakernelAndWavefrontAgreeBitForBit) {
-  Scene scene = floor_scene(diffuse());
+  Scene scene = test::floor_scene(diffuse());
   scene.materials[0].normal_texture.image = add_image(scene, glm::vec3(0.3f, 0.6f, 0.9f));
   SceneMaterial mr = metallic_roughness();
   mr.bump_texture.image = add_image(scene, glm::vec3(0.0f), 16, true);

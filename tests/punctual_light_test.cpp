@@ -19,15 +19,10 @@ constexpr float kPi = 3.14159265358979323846f;
 constexpr float kRho = 0.5f;  // the floor's albedo
 constexpr int kSize = 48;     // image width and height
 
-// A diffuse floor y = 0 over [-2, 2]^2 facing up (+y), seen from above by a camera whose view
-// it fills.
+// The diffuse floor (test::floor_scene) of albedo kRho, seen from above by a camera whose view it
+// fills.
 Scene floor_scene() {
-  Scene scene;
-  scene.materials.push_back(SceneMaterial{"floor", glm::vec3(kRho), glm::vec3(0.0f)});
-  glm::vec3 a(-2, 0, -2), b(2, 0, -2), c(2, 0, 2), d(-2, 0, 2);
-  scene.triangles.push_back(Triangle{{a, d, c}, 0});
-  scene.triangles.push_back(Triangle{{a, c, b}, 0});
-  return scene;
+  return test::floor_scene(SceneMaterial{"floor", glm::vec3(kRho), glm::vec3(0.0f)});
 }
 
 RenderSettings direct_settings(int spp) {

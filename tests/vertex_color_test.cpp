@@ -30,23 +30,6 @@ const glm::vec3 kIrradiance(1.0f, 2.0f, 3.0f);
 // The sun: from the upper left, wi = (-0.6, 0.8, 0), so cos = 0.8 on the floor.
 const glm::vec3 kSunDirection(0.6f, -0.8f, 0.0f);
 
-// The floor y = 0 over [-2, 2]^2 facing +y, two triangles (a, d, c) with x < z and (a, c, b) with
-// x > z, with uvs u = (x + 2) / 4, v = (2 - z) / 4.
-const glm::vec3 kA(-2, 0, -2), kB(2, 0, -2), kC(2, 0, 2), kD(-2, 0, 2);
-Scene floor_scene(const SceneMaterial& m) {
-  Scene scene;
-  scene.materials.push_back(m);
-  auto uv = [](glm::vec3 p) { return glm::vec2((p.x + 2.0f) / 4.0f, (2.0f - p.z) / 4.0f); };
-  for (const auto& tri :
-       {std::array<glm::vec3, 3>{kA, kD, kC}, std::array<glm::vec3, 3>{kA, kC, kB}}) {
-    Triangle t{{tri[0], tri[1], tri[2]}, 0};
-    t.has_uvs = true;
-    for (int k = 0; k < 3; ++k) t.uv[k] = uv(tri[k]);
-    scene.triangles.push_back(t);
-  }
-  return scene;
-}
-
 // Sets COLOR_0 of triangle i to color(vertex position).
 template <class F>
 void color_triangle(Scene& scene, size_t i, F color) {
@@ -125,7 +108,7 @@ const float* pixel(const std::vector<float>& image, int x, int y) {
 // floor without colours. The albedo AOV is rho c there, rho here.
 TEST(VertexColors, ConstantColorMultipliesTheDiffuseColour) {
   const glm::vec4 c(0.8f, 0.5f, 0.25f, 1.0f);
-  Scene plain = floor_scene(diffuse());
+  Scene plain = test::floor_scene(diffuse());
   add_sun(plain, kSunDirection);
   Scene colored = plain;
   color_triangle(colored, 0, [&](glm::vec3) { return c; });
@@ -172,7 +155,7 @@ TEST(VertexColors, ConstantColorMultipliesTheDiffuseColour) {
 // sampling decision depends on the colour).
 TEST(VertexColors, ConstantColorMultipliesTheMetallicRoughnessBaseColour) {
   const glm::vec4 c(0.8f, 0.5f, 0.25f, 1.0f);
-  Scene colored = floor_scene(metallic_roughness());
+  Scene colored = test::floor_scene(metallic_roughness());
   add_sun(colored, kSunDirection);
   for (size_t i = 0; i < 2; ++i) color_triangle(colored, i, [&](glm::vec3) { return c; });
   Scene factor = colored;
@@ -196,7 +179,7 @@ TEST(VertexColors, ConstantColorMultipliesTheMetallicRoughnessBaseColour) {
 // the metallic-roughness material, textured, with bounces and an environment.
 TEST(VertexColors, AllOneColorsAreBitIdenticalToNone) {
   for (const SceneMaterial& m : {diffuse(), metallic_roughness()}) {
-    Scene plain = floor_scene(m);
+    Scene plain = test::floor_scene(m);
     plain.materials[0].diffuse_texture.image = add_image(plain, glm::vec3(0.9f, 0.7f, 0.6f));
     add_sun(plain, kSunDirection);
     plain.environment.kind = Environment::Kind::constant;
@@ -222,7 +205,7 @@ TEST(VertexColors, RampIsInterpolatedBarycentrically) {
     return glm::vec4(0.5f + 0.0625f * p.x, 0.5f - 0.0625f * p.z, 0.25f + 0.03125f * (p.x + p.z),
                      1.0f);
   };
-  Scene scene = floor_scene(diffuse());
+  Scene scene = test::floor_scene(diffuse());
   add_sun(scene, kSunDirection);
   for (size_t i = 0; i < 2; ++i) color_triangle(scene, i, ramp);
   const RenderSettings s = settings(16, 0);
@@ -252,7 +235,7 @@ TEST(VertexColors, RampIsInterpolatedBarycentrically) {
 // and the floor below it (x < 0) is not in its shadow. Both integrators; pixels within a
 // footprint of the edges x = 0 and x = 1 are left out.
 TEST(VertexColors, ColorAlphaBelowTheCutoffRemovesAMaskSurface) {
-  Scene scene = floor_scene(diffuse());
+  Scene scene = test::floor_scene(diffuse());
   PunctualLight sun;
   sun.type = PunctualLight::Type::directional;
   sun.direction = glm::vec3(0.0f, -1.0f, 0.0f);
@@ -301,7 +284,7 @@ TEST(VertexColors, ColorAlphaBelowTheCutoffRemovesAMaskSurface) {
 // diffuse floor, a coloured metallic-roughness quad over it (colours only, no texture
 // coordinates) and a coloured BLEND quad, lit by the sun and a sky, with bounces.
 TEST(VertexColors, MegakernelAndWavefrontAgreeBitForBit) {
-  Scene scene = floor_scene(diffuse());
+  Scene scene = test::floor_scene(diffuse());
   scene.materials[0].diffuse_texture.image = add_image(scene, glm::vec3(0.9f, 0.8f, 0.7f));
   for (size_t i = 0; i < 2; ++i) {
     color_triangle(scene, i, [](glm::vec3 p) {
@@ -337,7 +320,7 @@ TEST(VertexColors, MegakernelAndWavefrontAgreeBitForBit) {
 // The device scene holds a record only for the triangles whose colours are not all 1; a scene
 // without such triangles leaves the frame constants' flag off.
 TEST(VertexColors, OnlyColoredTrianglesGetARecord) {
-  Scene scene = floor_scene(diffuse());
+  Scene scene = test::floor_scene(diffuse());
   EXPECT_FALSE(DeviceScene(test::default_device(), scene, build_bvh(scene.triangles))
                    .constants.has_vertex_colors);
   color_triangle(scene, 0, [](glm::vec3) { return glm::vec4(1.0f); });

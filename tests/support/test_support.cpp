@@ -57,6 +57,20 @@ RenderResult render(const DeviceContext& device, const Scene& scene, const Rende
   return renderer.render(settings, camera);
 }
 
+Scene floor_scene(const SceneMaterial& m) {
+  Scene scene;
+  scene.materials.push_back(m);
+  const glm::vec3 a(-2, 0, -2), b(2, 0, -2), c(2, 0, 2), d(-2, 0, 2);
+  auto uv = [](glm::vec3 p) { return glm::vec2((p.x + 2.0f) / 4.0f, (2.0f - p.z) / 4.0f); };
+  for (const auto& tri : {std::array<glm::vec3, 3>{a, d, c}, std::array<glm::vec3, 3>{a, c, b}}) {
+    Triangle t{{tri[0], tri[1], tri[2]}, 0};
+    t.has_uvs = true;
+    for (int k = 0; k < 3; ++k) t.uv[k] = uv(tri[k]);
+    scene.triangles.push_back(t);
+  }
+  return scene;
+}
+
 Camera top_camera() {
   Camera camera;
   camera.position = glm::vec3(0.0f, 3.0f, 0.0f);

@@ -71,6 +71,13 @@ CommandResult run_command(const std::string& command);
 RenderResult render(const DeviceContext& device, const Scene& scene, const RenderSettings& settings,
                     const Camera& camera);
 
+// The floor tests' plane: y = 0 over [-2, 2]^2 facing +y, of material `m` (the scene's only one),
+// two triangles (a, d, c) with x < z and (a, c, b) with x > z (a, b, c, d the corners from
+// (-2, 0, -2) counter-clockwise seen from above), with texture coordinates u = (x + 2) / 4,
+// v = (2 - z) / 4, so its tangent T = +x and bitangent B = cross(N, T) = -z. top_camera sees it
+// fill the image.
+Scene floor_scene(const SceneMaterial& m);
+
 // The floor tests' view: 3 above the origin, looking straight down at the plane y = 0, the
 // image's up along -z, a 60 degree field of view.
 Camera top_camera();

@@ -470,6 +470,37 @@ TEST(TexturesMtl, MissingTextureWarnsNamingTheMtlFileAndLine) {
       << "its colour alone";
 }
 
+// A grey mask's coverage is its codes scaled to [0, 1] (data, as an alpha channel is), whatever
+// its depth: 0.2 and 0.6 from an 8-bit and a 16-bit map_d and a scene file's alpha_texture alike,
+// where an sRGB decoding would make them 0.033 and 0.32 (and the 0.5 cut would drop the 0.6).
+TEST(TexturesMtl, GreyMasksAreLinearCoverageAtEveryDepth) {
+  auto d = temp_dir("mask_depths");
+  write_pixels(d / "m8.png", 2, 1, 1, OIIO::TypeDesc::UINT8, std::vector<unsigned char>{51, 153});
+  write_pixels(d / "m16.png", 2, 1, 1, OIIO::TypeDesc::UINT16,
+               std::vector<uint16_t>{13107, 39321});
+  write_text(d / "a.mtl", "newmtl a\nKd 1 1 1\nmap_d m8.png\nnewmtl b\nKd 1 1 1\nmap_d m16.png\n");
+  write_text(d / "a.obj",
+             "mtllib a.mtl\n" + kTriangle + "usemtl a\nf 1/1 2/2 3/3\nusemtl b\nf 1/1 2/2 3/3\n");
+  write_text(d / "s.json",
+             R"({"objs": [{"path": "a.obj", "material": "c"}],
+                 "materials": {"c": {"diffuse": [1, 1, 1], "alpha_texture": "m16.png"}}})");
+  Warnings w;
+  const Scene obj = load_scene(read_scene_file(d / "a.obj"), w);
+  const Scene file = load_scene(read_scene_file(d / "s.json"), w);
+  ASSERT_TRUE(w.messages.empty()) << joined(w);
+  auto expect_coverage = [](const Scene& scene, size_t material, const std::string& what) {
+    const SceneMaterial& m = scene.materials.at(material);
+    ASSERT_EQ(m.alpha_mode, SceneMaterial::AlphaMode::mask) << what;
+    ASSERT_TRUE(m.alpha_texture.present()) << what;
+    const TextureImage& t = scene.textures.at(static_cast<size_t>(m.alpha_texture.image));
+    EXPECT_NEAR(t.texel(0).w, 0.2f, 1e-6f) << what;
+    EXPECT_NEAR(t.texel(1).w, 0.6f, 1e-6f) << what;
+  };
+  expect_coverage(obj, 0, "8-bit map_d");
+  expect_coverage(obj, 1, "16-bit map_d");
+  expect_coverage(file, 0, "16-bit alpha_texture");
+}
+
 // Each texture key says what its material does without an unreadable file, not "its diffuse
 // colour alone" for all of them.
 TEST(TexturesMtl, AMissingTextureSaysWhatTheMaterialDoesWithoutIt) {

@@ -802,7 +802,7 @@ Scene load_scene(const SceneFile& file, Warnings& warnings) {
 }
 
 Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& load,
-                 const ImageReader& read) {
+                 const ImageReader& read, const ImageReader& read_data) {
   Scene scene;
   for (const std::string& w : file.warnings) warnings.add(w);
   // The environment first: a map that cannot be read fails before a large OBJ is parsed.
@@ -818,10 +818,20 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
     if (alpha_path != file.alpha_textures.end()) {
       auto [it, first] = coverage.emplace(name, -1);
       if (first) {
+        // Read as data (named apart from the same file read as colours), as MTL's map_d.
+        std::filesystem::path data = alpha_path->second;
+        data += "#linear";
         it->second = add_coverage_texture(
-            scene, add_texture(scene, alpha_path->second,
-                               file.source.string() + ": \"materials." + name + ".alpha_texture\"",
-                               warnings, read, "its coverage is its alpha alone"));
+            scene, add_texture(
+                       scene, data,
+                       file.source.string() + ": \"materials." + name + ".alpha_texture\"",
+                       warnings,
+                       [&](const std::filesystem::path&) {
+                         TextureImage t = read_data(alpha_path->second);
+                         t.path = data;
+                         return t;
+                       },
+                       "its coverage is its alpha alone"));
       }
       m.alpha_texture.image = it->second;
     }

@@ -135,9 +135,11 @@ Scene load_scene(const SceneFile& file, Warnings& warnings);
 
 // The same with another way to load each OBJ (load_scene passes load_obj on its path and
 // matrix; the fuzzer passes OBJ text from memory), and to read images (the fuzzer's reads no
-// file). The OBJ loader appends to the scene, as load_obj does.
+// file): colours by `read`, data by `read_data` (an alpha_texture: coverage is linear). The OBJ
+// loader appends to the scene, as load_obj does.
 using ObjLoader = std::function<void(const ObjReference&, Scene&, Warnings&)>;
 Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& load,
-                 const ImageReader& read = read_texture_image);
+                 const ImageReader& read = read_texture_image,
+                 const ImageReader& read_data = read_texture_data);
 
 }  // namespace swell

@@ -45,7 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           swell::load_obj_text(kObj, {swell::MaterialLibrary{"fuzz.mtl", kMtl}}, "fuzz.obj",
                                o.matrix(), scene, w, textures);
         },
-        fake_image);
+        fake_image, fake_image);
     for (const swell::Triangle& t : scene.triangles) {
       if (t.material < 0 || static_cast<size_t>(t.material) >= scene.materials.size()) {
         __builtin_trap();  // a face without a material

@@ -39,6 +39,17 @@ TEST(Devices, SelectByIndexNameAndDefault) {
 
 // With one implementation, --device auto is its first CPU device, with nothing to measure or cache
 // (implementations_test.cpp tests the calibration with two).
+// The specs for which `swell render` leaves Intel's runtime unloaded (load_opencl_drivers_for):
+// those that can only name PoCL's devices.
+TEST(Devices, SpecsThatNamePoclAlone) {
+  for (const char* spec : {"", "pocl", "PoCL", "pthread", "basic", "Portable", "pocl,basic"}) {
+    EXPECT_TRUE(device_spec_names_pocl_alone(spec)) << "'" << spec << "'";
+  }
+  for (const char* spec : {"0", "1", "intel", "all", "auto", "pocl,intel", "p", "cpu"}) {
+    EXPECT_FALSE(device_spec_names_pocl_alone(spec)) << "'" << spec << "'";
+  }
+}
+
 TEST(Devices, AutoWithOneImplementationPicksIt) {
   std::vector<DeviceInfo> all = list_devices();
   const std::string platform = all.front().platform_name;

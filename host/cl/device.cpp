@@ -58,31 +58,15 @@ bool system_has_pocl() {
 }
 #endif
 
-// Whether a --device spec names PoCL's devices alone: the default (the first CPU device, PoCL's,
-// which is listed first) or entries that each name PoCL's platform (pocl, portable) or one of its
-// device kinds (pthread, basic). Indices are counted over every platform, so they are not.
-bool names_pocl_alone(const std::string& spec) {
-  if (spec.empty()) return true;
-  std::stringstream entries(lower(spec));
-  std::string entry;
-  while (std::getline(entries, entry, ',')) {
-    bool pocl = false;
-    for (const char* word : {"pocl", "portable", "pthread", "basic"}) {
-      pocl = pocl || entry.find(word) != std::string::npos;
-    }
-    if (!pocl) return false;
-  }
-  return true;
-}
-
 // Points ocl-icd (Debian's ICD loader, which the build links) at the vendors folder that
 // scripts/setup.sh wrote beside Intel's runtime in this checkout: Intel's ICD and links to every
 // system ICD. It must happen before the loader's first call, which reads the variable once per
 // process; child processes (the tests' `swell render`, mpirun's ranks) inherit it. Nothing is
 // written outside the checkout, so other checkouts and programs on the machine are unaffected.
-// With `intel_wanted` false (load_opencl_drivers_for a spec that names PoCL alone) the folder is
-// left out where the system has PoCL: ocl-icd opens every ICD it lists at the first call, and
-// Intel's runtime takes about 90 MB of a process that never uses it.
+// With `intel_wanted` false (load_opencl_drivers_for a spec that names PoCL alone,
+// device_spec_names_pocl_alone) the folder is left out where the system has PoCL: ocl-icd opens
+// every ICD it lists at the first call, and Intel's runtime takes about 90 MB of a process that
+// never uses it.
 void use_checkout_opencl_vendors(bool intel_wanted = true) {
 #ifdef SWELL_INTEL_OPENCL_VENDORS
   static std::once_flag once;
@@ -107,8 +91,22 @@ void use_checkout_opencl_vendors(bool intel_wanted = true) {
 
 }  // namespace
 
+bool device_spec_names_pocl_alone(const std::string& spec) {
+  if (spec.empty()) return true;
+  std::stringstream entries(lower(spec));
+  std::string entry;
+  while (std::getline(entries, entry, ',')) {
+    bool pocl = false;
+    for (const char* word : {"pocl", "portable", "pthread", "basic"}) {
+      pocl = pocl || entry.find(word) != std::string::npos;
+    }
+    if (!pocl) return false;
+  }
+  return true;
+}
+
 void load_opencl_drivers_for(const std::string& device_spec) {
-  use_checkout_opencl_vendors(!names_pocl_alone(device_spec));
+  use_checkout_opencl_vendors(!device_spec_names_pocl_alone(device_spec));
 }
 
 std::vector<DeviceInfo> list_devices() {

@@ -46,6 +46,10 @@ std::vector<DeviceInfo> list_devices();
 // every driver it lists at the first call and Intel's takes about 90 MB (docs/devices-and-mpi.md).
 // Other processes (the Python module, the tests) see every device, whatever they choose later.
 void load_opencl_drivers_for(const std::string& device_spec);
+// Whether a --device spec names PoCL's devices alone: the default (the first CPU device, PoCL's,
+// which is listed first) or entries that each contain pocl, portable, pthread or basic (PoCL's
+// vendor and platform, its device kinds). Indices count every platform's devices, so they do not.
+bool device_spec_names_pocl_alone(const std::string& spec);
 
 // The device a --device spec names: an index into list_devices(), or a case-insensitive substring
 // of the platform name or vendor (`pocl`, `intel`), else of the device name (`pthread`); an empty

@@ -257,24 +257,6 @@ SceneMaterial to_scene_material(const tinyobj::material_t& m, const std::set<std
   return mat;
 }
 
-// A texture of data, not colours (map_Pr, map_Pm, norm, map_bump, map_d): `file` read by
-// options.read_data, its integer codes scaled to [0, 1] without the sRGB decoding. The same file
-// read as colours is another texture, so this one is named `file#linear` (add_texture shares
-// textures by path).
-int add_data_texture(Scene& scene, const std::filesystem::path& file, const std::string& where,
-                     Warnings& warnings, const ObjTextureOptions& options, const char* without) {
-  std::filesystem::path data = file;
-  data += "#linear";
-  return add_texture(
-      scene, data, where, warnings,
-      [&](const std::filesystem::path&) {
-        TextureImage t = options.read_data(file);
-        t.path = data;
-        return t;
-      },
-      without);
-}
-
 // Coverage from the MTL (docs/materials-and-textures.md, "Alpha"). `d` (or `Tr` = 1 - d, as
 // tinyobjloader reads it into dissolve) is the factor. The texture is map_d's: its alpha channel
 // where it has one, else its R (a grey mask, as Crytek Sponza's); without map_d, map_Kd's alpha
@@ -308,7 +290,8 @@ void load_alpha(const tinyobj::material_t& m, const MtlMaterialInfo& info,
       // Coverage is data: a grey level's code scaled to [0, 1], as an alpha channel's, whatever
       // the file's depth (an sRGB decoding would cut a 16-bit mask's 0.6 as 0.32).
       coverage = add_coverage_texture(
-          scene, add_data_texture(scene, file, where, warnings, options, "its coverage is its d alone"));
+          scene, add_data_texture(scene, file, where, warnings, options.read_data,
+                                  "its coverage is its d alone"));
     }
   } else if (mat.diffuse_texture.present() &&
              scene.textures[static_cast<size_t>(mat.diffuse_texture.image)].has_partial_alpha()) {
@@ -440,7 +423,8 @@ void load_textures(const tinyobj::ObjReader& reader, const std::vector<MaterialL
       if (k.colour) {
         (mat.*k.slot).image = add_texture(scene, file, where, warnings, options.read, k.without);
       } else {
-        (mat.*k.slot).image = add_data_texture(scene, file, where, warnings, options, k.without);
+        (mat.*k.slot).image =
+            add_data_texture(scene, file, where, warnings, options.read_data, k.without);
       }
       if (k.slot == &SceneMaterial::bump_texture)
         mat.bump_scale = static_cast<float>((m.*k.texopt).bump_multiplier);

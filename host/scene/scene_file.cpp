@@ -818,20 +818,12 @@ Scene load_scene(const SceneFile& file, Warnings& warnings, const ObjLoader& loa
     if (alpha_path != file.alpha_textures.end()) {
       auto [it, first] = coverage.emplace(name, -1);
       if (first) {
-        // Read as data (named apart from the same file read as colours), as MTL's map_d.
-        std::filesystem::path data = alpha_path->second;
-        data += "#linear";
+        // Read as data, as MTL's map_d.
         it->second = add_coverage_texture(
-            scene, add_texture(
-                       scene, data,
-                       file.source.string() + ": \"materials." + name + ".alpha_texture\"",
-                       warnings,
-                       [&](const std::filesystem::path&) {
-                         TextureImage t = read_data(alpha_path->second);
-                         t.path = data;
-                         return t;
-                       },
-                       "its coverage is its alpha alone"));
+            scene,
+            add_data_texture(scene, alpha_path->second,
+                             file.source.string() + ": \"materials." + name + ".alpha_texture\"",
+                             warnings, read_data, "its coverage is its alpha alone"));
       }
       m.alpha_texture.image = it->second;
     }

@@ -261,4 +261,18 @@ int add_texture(Scene& scene, const std::filesystem::path& path, const std::stri
   return static_cast<int>(scene.textures.size() - 1);
 }
 
+int add_data_texture(Scene& scene, const std::filesystem::path& path, const std::string& where,
+                     Warnings& warnings, const ImageReader& read_data, const std::string& without) {
+  std::filesystem::path data = path;
+  data += "#linear";
+  return add_texture(
+      scene, data, where, warnings,
+      [&](const std::filesystem::path&) {
+        TextureImage t = read_data(path);
+        t.path = data;
+        return t;
+      },
+      without);
+}
+
 }  // namespace swell

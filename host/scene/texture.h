@@ -68,5 +68,11 @@ void clamp_negative_texels(TextureImage& image);
 int add_texture(Scene& scene, const std::filesystem::path& path, const std::string& where,
                 Warnings& warnings, const ImageReader& read,
                 const std::string& without = "the material uses its diffuse colour alone");
+// The same for a texture of data, not colours (MTL map_Pr, map_Pm, norm, map_bump, map_d; a
+// scene file's alpha_texture), read by `read_data` (read_texture_data: integer codes scaled to
+// [0, 1] without the sRGB decoding). The same file read as colours is another texture, so this
+// one is named `path#linear`.
+int add_data_texture(Scene& scene, const std::filesystem::path& path, const std::string& where,
+                     Warnings& warnings, const ImageReader& read_data, const std::string& without);
 
 }  // namespace swell

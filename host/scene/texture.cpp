@@ -58,7 +58,7 @@ bool TextureImage::has_partial_alpha() const {
   if (is_8bit() && layout == Layout8::grey_coverage) {
     const size_t n = static_cast<size_t>(width) * static_cast<size_t>(height);
     for (size_t i = 0; i < n; ++i) {
-      if ((rgba8[i / 4] >> (i % 4 * 8) & 255u) != 255u) return true;
+      if (texel(i).w < 1.0f) return true;  // texel() unpacks the grey code
     }
     return false;
   }
